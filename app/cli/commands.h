@@ -1,0 +1,27 @@
+// The hwm subcommands. Each returns the process exit status; errors are thrown as hwm::Error and
+// reported by main() with a non-zero exit.
+#pragma once
+
+#include <string>
+
+#include "cli/args.h"
+#include "core/mesh.h"
+#include "io/mesh_io.h"
+
+namespace hwm::cli {
+
+int cmd_info(int argc, char** argv);
+int cmd_normalize(int argc, char** argv);
+int cmd_embed(int argc, char** argv);
+int cmd_extract(int argc, char** argv);
+int cmd_verify(int argc, char** argv);
+int cmd_attack(int argc, char** argv);
+
+// Reads a mesh honouring --triangulate.
+Mesh load_input(Args& args, const std::string& path);
+// Writes OUT honouring --precision and --binary; refuses to overwrite `input`.
+void save_output(Args& args, const Mesh& mesh, const std::string& out, const std::string& input);
+// Prints `text` to stdout, and with --json the JSON instead.
+void print(const std::string& text);
+
+}  // namespace hwm::cli

@@ -1,0 +1,13 @@
+# hwm_watermark: everything GL-free (mesh, I/O, wavelet, keys, schemes, attacks, metrics, evaluation).
+add_library(hwm_watermark STATIC
+  core/mesh.cpp
+  core/topology.cpp
+  core/mesh_stats.cpp
+  io/atomic_file.cpp
+  io/mesh_io.cpp
+  wavelet/lazy_wavelet.cpp
+)
+target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hwm_watermark
+  PUBLIC Threads::Threads
+  PRIVATE OpenMeshCore PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)

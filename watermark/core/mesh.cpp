@@ -1,0 +1,34 @@
+#include "core/mesh.h"
+
+#include <limits>
+
+#include "core/error.h"
+#include "core/topology.h"
+
+namespace hwm {
+
+BoundingBox bounding_box(const std::vector<Vec3>& points) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  BoundingBox b{{inf, inf, inf}, {-inf, -inf, -inf}};
+  for (const Vec3& p : points) {
+    for (int i = 0; i < 3; ++i) {
+      if (p[i] < b.min[i]) b.min[i] = p[i];
+      if (p[i] > b.max[i]) b.max[i] = p[i];
+    }
+  }
+  if (points.empty()) b = {};
+  return b;
+}
+
+void validate_mesh(const Mesh& mesh, const std::string& name) {
+  if (mesh.points.empty()) throw MeshError(name + ": empty mesh (no vertices)");
+  if (mesh.faces.empty()) throw MeshError(name + ": no faces");
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (!is_finite(mesh.points[v]))
+      throw MeshError(name + ": vertex " + std::to_string(v) + " has a NaN or infinite coordinate");
+  Topology topo;
+  const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), true);
+  if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
+}
+
+}  // namespace hwm

@@ -1,0 +1,40 @@
+// The triangle mesh type of the GL-free library: indexed faces over double-precision points, in the
+// file's vertex and face order. Validation turns every problem a file can have into a MeshError.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace hwm {
+
+using Tri = std::array<int, 3>;
+
+struct Mesh {
+  std::vector<Vec3> points;
+  std::vector<Tri> faces;
+  // Optional per-vertex RGB colours (written to PLY/OFF/OBJ when present).
+  std::vector<std::array<std::uint8_t, 3>> colors;
+
+  int num_vertices() const { return static_cast<int>(points.size()); }
+  int num_faces() const { return static_cast<int>(faces.size()); }
+};
+
+struct BoundingBox {
+  Vec3 min, max;
+  Vec3 center() const { return midpoint(min, max); }
+  double diagonal() const { return norm(max - min); }
+};
+
+BoundingBox bounding_box(const std::vector<Vec3>& points);
+
+// Throws MeshError naming `name` and the first problem: empty mesh, non-finite coordinates, face index out
+// of range, degenerate face (repeated vertex), an edge with more than two faces or used twice in the same
+// direction (non-manifold or inconsistently oriented), a vertex whose faces form more than one fan
+// (non-manifold vertex), an isolated vertex.
+void validate_mesh(const Mesh& mesh, const std::string& name);
+
+}  // namespace hwm

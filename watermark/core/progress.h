@@ -1,0 +1,41 @@
+// Progress reporting and cooperative cancellation for long work (embedding, attacks, evaluation).
+// Work calls check() at consistent points; the UI thread reads fraction() and requests a stop through
+// the std::stop_source that owns the token (OpenMesh decimater Observer::abort() style).
+#pragma once
+
+#include <atomic>
+#include <stop_token>
+#include <string>
+
+#include "core/error.h"
+
+namespace hwm {
+
+class Progress {
+ public:
+  Progress() = default;
+  explicit Progress(std::stop_token token) : token_(std::move(token)) {}
+
+  // Sets the fraction done (0..1) and throws Cancelled when a stop was requested.
+  void update(double fraction) {
+    fraction_.store(fraction, std::memory_order_relaxed);
+    check();
+  }
+  void check() const {
+    if (token_.stop_requested()) throw Cancelled();
+  }
+  double fraction() const { return fraction_.load(std::memory_order_relaxed); }
+  bool stop_requested() const { return token_.stop_requested(); }
+
+ private:
+  std::stop_token token_;
+  std::atomic<double> fraction_{0.0};
+};
+
+// For callers that need no progress: a Progress that never stops.
+inline Progress& null_progress() {
+  thread_local Progress p;
+  return p;
+}
+
+}  // namespace hwm

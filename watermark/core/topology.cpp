@@ -1,0 +1,173 @@
+#include "core/topology.h"
+
+#include <numeric>
+
+namespace hwm {
+
+std::string TopologyIssue::describe() const {
+  switch (kind) {
+    case kNone: return "no problem";
+    case kIndexOutOfRange:
+      return "face " + std::to_string(face) + " references vertex " + std::to_string(vertex) + ", which does not exist";
+    case kDegenerateFace: return "face " + std::to_string(face) + " repeats vertex " + std::to_string(vertex);
+    case kNonManifoldEdge:
+      return "non-manifold: edge (" + std::to_string(vertex) + ", " + std::to_string(other) +
+             ") has more than two faces (first at face " + std::to_string(face) + ")";
+    case kDuplicateDirectedEdge:
+      return "non-manifold or inconsistently oriented: edge (" + std::to_string(vertex) + ", " +
+             std::to_string(other) + ") is used twice in the same direction (face " + std::to_string(face) + ")";
+    case kNonManifoldVertex:
+      return "non-manifold: the faces around vertex " + std::to_string(vertex) + " form more than one fan";
+    case kIsolatedVertex: return "vertex " + std::to_string(vertex) + " is isolated (in no face)";
+  }
+  return "unknown problem";
+}
+
+TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_vertices) {
+  faces_ = &faces;
+  const int nf = static_cast<int>(faces.size());
+  const int nh = 3 * nf;
+  TopologyIssue issue;
+  for (int f = 0; f < nf; ++f) {
+    for (int i = 0; i < 3; ++i) {
+      const int v = faces[f][i];
+      if (v < 0 || v >= nv) return {TopologyIssue::kIndexOutOfRange, f, v, -1};
+    }
+    if (faces[f][0] == faces[f][1] || faces[f][0] == faces[f][2])
+      return {TopologyIssue::kDegenerateFace, f, faces[f][0], -1};
+    if (faces[f][1] == faces[f][2]) return {TopologyIssue::kDegenerateFace, f, faces[f][1], -1};
+  }
+  // Outgoing half-edges grouped by origin (CSR), then each opposite is found in the target's short list.
+  std::vector<int> offset(nv + 1, 0);
+  for (const Tri& t : faces) {
+    ++offset[t[0] + 1];
+    ++offset[t[1] + 1];
+    ++offset[t[2] + 1];
+  }
+  std::partial_sum(offset.begin(), offset.end(), offset.begin());
+  std::vector<int> list(nh);
+  {
+    std::vector<int> fill(offset.begin(), offset.end() - 1);
+    for (int h = 0; h < nh; ++h) list[fill[faces[h / 3][h % 3]]++] = h;
+  }
+  opp_.assign(nh, -1);
+  for (int h = 0; h < nh; ++h) {
+    const int a = from(h), b = to(h);
+    int found = -1, count = 0;
+    for (int k = offset[b]; k < offset[b + 1]; ++k) {
+      const int g = list[k];
+      if (to(g) == a) {
+        found = g;
+        ++count;
+      }
+    }
+    if (count > 1) return {TopologyIssue::kNonManifoldEdge, h / 3, a, b};
+    for (int k = offset[a]; k < offset[a + 1]; ++k) {
+      const int g = list[k];
+      if (g != h && to(g) == b) return {TopologyIssue::kDuplicateDirectedEdge, h / 3, a, b};
+    }
+    opp_[h] = found;
+  }
+  out_.assign(nv, -1);
+  for (int v = 0; v < nv; ++v) {
+    int boundary_count = 0;
+    for (int k = offset[v]; k < offset[v + 1]; ++k) {
+      const int h = list[k];
+      if (opp_[h] < 0) {
+        ++boundary_count;
+        out_[v] = h;
+      }
+    }
+    if (out_[v] < 0 && offset[v] < offset[v + 1]) out_[v] = list[offset[v]];
+    if (!check_vertices) continue;
+    if (offset[v] == offset[v + 1]) return {TopologyIssue::kIsolatedVertex, -1, v, -1};
+    if (boundary_count > 1) return {TopologyIssue::kNonManifoldVertex, -1, v, -1};
+    // One fan must reach every outgoing half-edge of v.
+    int visited = 0;
+    const int start = out_[v];
+    int h = start;
+    do {
+      ++visited;
+      h = opp_[prev(h)];
+    } while (h >= 0 && h != start && visited <= offset[v + 1] - offset[v]);
+    if (visited != offset[v + 1] - offset[v]) return {TopologyIssue::kNonManifoldVertex, -1, v, -1};
+  }
+  return issue;
+}
+
+bool Topology::ring(int v, std::vector<int>& out) const {
+  const int start = out_[v];
+  if (start < 0) return false;
+  const bool boundary = opp_[start] < 0;
+  int h = start;
+  while (true) {
+    out.push_back(to(h));
+    const int p = prev(h);
+    const int n = opp_[p];
+    if (n < 0) {
+      out.push_back(from(p));  // last neighbour of a boundary fan
+      break;
+    }
+    if (n == start) break;
+    h = n;
+  }
+  return boundary;
+}
+
+Topology::Rings Topology::rings() const {
+  Rings r;
+  const int nv = num_vertices();
+  r.offset.resize(nv + 1);
+  r.boundary.resize(nv);
+  r.vertex.reserve(opp_.size() + nv);
+  for (int v = 0; v < nv; ++v) {
+    r.offset[v] = static_cast<int>(r.vertex.size());
+    r.boundary[v] = ring(v, r.vertex) ? 1 : 0;
+  }
+  r.offset[nv] = static_cast<int>(r.vertex.size());
+  return r;
+}
+
+int Topology::count_boundary_loops() const {
+  std::vector<unsigned char> seen(opp_.size(), 0);
+  int loops = 0;
+  for (int h = 0; h < num_halfedges(); ++h) {
+    if (opp_[h] >= 0 || seen[h]) continue;
+    ++loops;
+    // Walk the boundary: from the end of h, the next boundary half-edge is the last of that vertex's fan.
+    int g = h;
+    while (!seen[g]) {
+      seen[g] = 1;
+      int n = next(g);
+      while (opp_[n] >= 0) n = next(opp_[n]);
+      g = n;
+    }
+  }
+  return loops;
+}
+
+int Topology::count_components() const {
+  const int nv = num_vertices();
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Tri& t : *faces_) {
+    parent[find(t[1])] = find(t[0]);
+    parent[find(t[2])] = find(t[0]);
+  }
+  int c = 0;
+  for (int v = 0; v < nv; ++v)
+    if (find(v) == v && out_[v] >= 0) ++c;
+  return c;
+}
+
+int Topology::count_edges() const {
+  int interior = 0, boundary = 0;
+  for (int h = 0; h < num_halfedges(); ++h) (opp_[h] < 0 ? boundary : interior)++;
+  return interior / 2 + boundary;
+}
+
+}  // namespace hwm

@@ -1,0 +1,19 @@
+// Outputs are written atomically: to a temporary file in the destination folder, then renamed over the
+// destination, so a failed or interrupted write never leaves a half-written file or destroys an old one.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace hwm {
+
+// Writes `content` to `path` atomically; throws Error naming the path on failure.
+void write_file_atomically(const std::string& path, std::string_view content);
+
+// Reads a whole file (decompressing .gz files); throws MeshError naming the path on failure.
+std::string read_file(const std::string& path);
+
+// True when both paths name the same existing file (used to refuse overwriting an input).
+bool same_file(const std::string& a, const std::string& b);
+
+}  // namespace hwm

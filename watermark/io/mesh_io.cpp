@@ -1,0 +1,575 @@
+#include "io/mesh_io.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cstring>
+#include <filesystem>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+
+namespace hwm {
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string p = path;
+  if (p.size() > 3 && p.compare(p.size() - 3, 3, ".gz") == 0) p.resize(p.size() - 3);
+  std::string ext = std::filesystem::path(p).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+// Line-oriented tokenizer over an in-memory file with line numbers for error messages.
+class Lines {
+ public:
+  explicit Lines(std::string_view data) : data_(data) {}
+  bool next(std::string_view& line) {
+    while (pos_ < data_.size()) {
+      size_t end = data_.find('\n', pos_);
+      if (end == std::string_view::npos) end = data_.size();
+      line = data_.substr(pos_, end - pos_);
+      pos_ = end + 1;
+      ++number_;
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      return true;
+    }
+    return false;
+  }
+  int number() const { return number_; }
+  size_t position() const { return pos_; }
+
+ private:
+  std::string_view data_;
+  size_t pos_ = 0;
+  int number_ = 0;
+};
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+// Splits on whitespace, stopping at a '#' comment.
+void split(std::string_view line, std::vector<std::string_view>& tokens) {
+  tokens.clear();
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && is_space(line[i])) ++i;
+    if (i >= line.size() || line[i] == '#') break;
+    size_t j = i;
+    while (j < line.size() && !is_space(line[j])) ++j;
+    tokens.push_back(line.substr(i, j - i));
+    i = j;
+  }
+}
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw MeshError(path + ": " + what); }
+
+double parse_double(std::string_view s, const std::string& path, int line) {
+  double v = 0;
+  const char* b = s.data();
+  if (!s.empty() && *b == '+') ++b;
+  const auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
+  if (ec == std::errc::result_out_of_range) return v;  // denormal or overflow: let validation judge
+  if (ec != std::errc() || p != s.data() + s.size()) {
+    // from_chars does not take "nan"/"inf" spellings with signs in every libstdc++; accept them explicitly.
+    std::string t(s);
+    std::transform(t.begin(), t.end(), t.begin(), ::tolower);
+    if (t == "nan" || t == "-nan" || t == "+nan") return std::numeric_limits<double>::quiet_NaN();
+    if (t == "inf" || t == "+inf" || t == "infinity") return std::numeric_limits<double>::infinity();
+    if (t == "-inf" || t == "-infinity") return -std::numeric_limits<double>::infinity();
+    fail(path, "line " + std::to_string(line) + ": '" + std::string(s) + "' is not a number");
+  }
+  return v;
+}
+
+long long parse_int(std::string_view s, const std::string& path, int line) {
+  long long v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size())
+    fail(path, "line " + std::to_string(line) + ": '" + std::string(s) + "' is not an integer");
+  return v;
+}
+
+void add_polygon(Mesh& m, const std::vector<int>& poly, const ReadOptions& opt, const std::string& path,
+                 int line) {
+  if (poly.size() < 3) fail(path, "line " + std::to_string(line) + ": a face needs at least 3 vertices");
+  if (poly.size() > 3 && !opt.triangulate)
+    fail(path, "line " + std::to_string(line) + ": face with " + std::to_string(poly.size()) +
+                   " sides; hwm needs triangles (use --triangulate to fan-triangulate polygons)");
+  for (size_t i = 1; i + 1 < poly.size(); ++i) m.faces.push_back({poly[0], poly[i], poly[i + 1]});
+}
+
+Mesh read_off(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  Lines lines(data);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  // Header: "OFF" (or COFF/NOFF/...), counts possibly on the same line.
+  auto next_tokens = [&]() {
+    while (lines.next(line)) {
+      split(line, tok);
+      if (!tok.empty()) return true;
+    }
+    return false;
+  };
+  if (!next_tokens()) fail(path, "empty file");
+  const std::string_view magic = tok[0];
+  if (magic.size() < 3 || magic.substr(magic.size() - 3) != "OFF") fail(path, "not an OFF file (no OFF header)");
+  const bool has_color = magic.find('C') != std::string_view::npos;
+  std::vector<std::string_view> counts(tok.begin() + 1, tok.end());
+  if (counts.empty()) {
+    if (!next_tokens()) fail(path, "truncated: no vertex and face counts after the OFF header");
+    counts = tok;
+  }
+  if (counts.size() < 2) fail(path, "line " + std::to_string(lines.number()) + ": expected vertex and face counts");
+  const long long nv = parse_int(counts[0], path, lines.number());
+  const long long nf = parse_int(counts[1], path, lines.number());
+  if (nv < 0 || nf < 0 || nv > (1LL << 31) - 1 || nf > (1LL << 31) - 1) fail(path, "bad vertex or face count");
+  Mesh m;
+  m.points.reserve(nv);
+  for (long long i = 0; i < nv; ++i) {
+    if (!next_tokens())
+      fail(path, "truncated: header announces " + std::to_string(nv) + " vertices, file ends after " +
+                     std::to_string(i));
+    if (tok.size() < 3) fail(path, "line " + std::to_string(lines.number()) + ": a vertex needs 3 coordinates");
+    m.points.push_back({parse_double(tok[0], path, lines.number()), parse_double(tok[1], path, lines.number()),
+                        parse_double(tok[2], path, lines.number())});
+    if (has_color && tok.size() >= 6) {
+      std::array<std::uint8_t, 3> c{};
+      for (int k = 0; k < 3; ++k) {
+        const double x = parse_double(tok[3 + k], path, lines.number());
+        c[k] = static_cast<std::uint8_t>(std::clamp(x <= 1.0 && tok[3 + k].find('.') != std::string_view::npos
+                                                        ? x * 255.0 + 0.5 : x, 0.0, 255.0));
+      }
+      m.colors.push_back(c);
+    }
+  }
+  if (!m.colors.empty() && m.colors.size() != m.points.size()) m.colors.clear();
+  m.faces.reserve(nf);
+  std::vector<int> poly;
+  for (long long i = 0; i < nf; ++i) {
+    if (!next_tokens())
+      fail(path, "truncated: header announces " + std::to_string(nf) + " faces, file ends after " + std::to_string(i));
+    const long long n = parse_int(tok[0], path, lines.number());
+    if (n < 0 || static_cast<long long>(tok.size()) < n + 1)
+      fail(path, "line " + std::to_string(lines.number()) + ": face has fewer indices than its count " +
+                     std::to_string(n));
+    poly.clear();
+    for (long long k = 0; k < n; ++k) {
+      const long long idx = parse_int(tok[1 + k], path, lines.number());
+      if (idx < 0 || idx >= nv)
+        fail(path, "line " + std::to_string(lines.number()) + ": vertex index " + std::to_string(idx) +
+                       " out of range (" + std::to_string(nv) + " vertices)");
+      poly.push_back(static_cast<int>(idx));
+    }
+    add_polygon(m, poly, opt, path, lines.number());
+  }
+  return m;
+}
+
+Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  Lines lines(data);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  Mesh m;
+  std::vector<int> poly;
+  struct PendingFace { std::vector<long long> idx; int line; };
+  std::vector<long long> raw;
+  bool any_vertex_line = false;
+  while (lines.next(line)) {
+    split(line, tok);
+    if (tok.empty()) continue;
+    if (tok[0] == "v") {
+      any_vertex_line = true;
+      if (tok.size() < 4) fail(path, "line " + std::to_string(lines.number()) + ": a vertex needs 3 coordinates");
+      m.points.push_back({parse_double(tok[1], path, lines.number()), parse_double(tok[2], path, lines.number()),
+                          parse_double(tok[3], path, lines.number())});
+    } else if (tok[0] == "f") {
+      poly.clear();
+      for (size_t k = 1; k < tok.size(); ++k) {
+        std::string_view t = tok[k];
+        const size_t slash = t.find('/');
+        if (slash != std::string_view::npos) t = t.substr(0, slash);
+        long long idx = parse_int(t, path, lines.number());
+        const long long nv = static_cast<long long>(m.points.size());
+        if (idx < 0) idx = nv + idx + 1;  // relative index
+        if (idx < 1 || idx > nv)
+          fail(path, "line " + std::to_string(lines.number()) + ": vertex index " + std::string(tok[k]) +
+                         " out of range (" + std::to_string(nv) + " vertices so far)");
+        poly.push_back(static_cast<int>(idx - 1));
+      }
+      add_polygon(m, poly, opt, path, lines.number());
+    }
+  }
+  if (!any_vertex_line && m.faces.empty()) fail(path, "not an OBJ mesh (no 'v' or 'f' lines)");
+  return m;
+}
+
+// ---- PLY ----
+struct PlyProperty {
+  std::string name;
+  std::string type;        // scalar type, or the item type of a list
+  std::string count_type;  // non-empty for lists
+};
+struct PlyElement {
+  std::string name;
+  long long count = 0;
+  std::vector<PlyProperty> props;
+};
+
+int ply_type_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+class BinaryCursor {
+ public:
+  BinaryCursor(std::string_view data, size_t pos, bool big_endian, const std::string& path)
+      : data_(data), pos_(pos), big_(big_endian), path_(path) {}
+  double read(const std::string& type, const std::string& what) {
+    const int n = ply_type_size(type);
+    if (pos_ + n > data_.size()) fail(path_, "truncated binary PLY data while reading " + what);
+    unsigned char b[8];
+    std::memcpy(b, data_.data() + pos_, n);
+    pos_ += n;
+    if (big_) std::reverse(b, b + n);
+    auto get = [&](auto v) { std::memcpy(&v, b, sizeof v); return v; };
+    if (type == "char" || type == "int8") return get(std::int8_t{});
+    if (type == "uchar" || type == "uint8") return get(std::uint8_t{});
+    if (type == "short" || type == "int16") return get(std::int16_t{});
+    if (type == "ushort" || type == "uint16") return get(std::uint16_t{});
+    if (type == "int" || type == "int32") return get(std::int32_t{});
+    if (type == "uint" || type == "uint32") return get(std::uint32_t{});
+    if (type == "float" || type == "float32") return get(float{});
+    return get(double{});
+  }
+
+ private:
+  std::string_view data_;
+  size_t pos_;
+  bool big_;
+  const std::string& path_;
+};
+
+Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  Lines lines(data);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  if (!lines.next(line) || line != "ply") fail(path, "not a PLY file (first line is not 'ply')");
+  std::string format;
+  std::vector<PlyElement> elements;
+  bool header_done = false;
+  while (lines.next(line)) {
+    split(line, tok);
+    if (tok.empty()) continue;
+    if (tok[0] == "format") {
+      if (tok.size() < 2) fail(path, "bad format line");
+      format = tok[1];
+    } else if (tok[0] == "element") {
+      if (tok.size() < 3) fail(path, "line " + std::to_string(lines.number()) + ": bad element line");
+      elements.push_back({std::string(tok[1]), parse_int(tok[2], path, lines.number()), {}});
+    } else if (tok[0] == "property") {
+      if (elements.empty()) fail(path, "property before any element");
+      PlyProperty p;
+      if (tok.size() >= 5 && tok[1] == "list") {
+        p.count_type = tok[2];
+        p.type = tok[3];
+        p.name = tok[4];
+      } else if (tok.size() >= 3) {
+        p.type = tok[1];
+        p.name = tok[2];
+      } else {
+        fail(path, "line " + std::to_string(lines.number()) + ": bad property line");
+      }
+      if (ply_type_size(p.type) == 0 || (!p.count_type.empty() && ply_type_size(p.count_type) == 0))
+        fail(path, "line " + std::to_string(lines.number()) + ": unknown PLY type");
+      elements.back().props.push_back(p);
+    } else if (tok[0] == "end_header") {
+      header_done = true;
+      break;
+    }
+  }
+  if (!header_done) fail(path, "truncated PLY header (no end_header)");
+  if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+    fail(path, "unknown PLY format '" + format + "'");
+  Mesh m;
+  long long nv_total = -1;
+  for (const PlyElement& e : elements)
+    if (e.name == "vertex") nv_total = e.count;
+  if (nv_total < 0) fail(path, "PLY file has no vertex element");
+  std::vector<int> poly;
+  const bool ascii = format == "ascii";
+  BinaryCursor cur(data, lines.position(), format == "binary_big_endian", path);
+  std::vector<double> values;
+  for (const PlyElement& e : elements) {
+    int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, iface = -1;
+    for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+      const std::string& n = e.props[k].name;
+      if (n == "x") ix = k;
+      if (n == "y") iy = k;
+      if (n == "z") iz = k;
+      if (n == "red") ir = k;
+      if (n == "green") ig = k;
+      if (n == "blue") ib = k;
+      if ((n == "vertex_indices" || n == "vertex_index") && !e.props[k].count_type.empty()) iface = k;
+    }
+    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) fail(path, "PLY vertex element lacks x, y or z");
+    const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
+    for (long long i = 0; i < e.count; ++i) {
+      values.clear();
+      poly.clear();
+      std::vector<std::string_view> ascii_tok;
+      size_t t = 0;
+      if (ascii) {
+        do {
+          if (!lines.next(line))
+            fail(path, "truncated: element '" + e.name + "' announces " + std::to_string(e.count) +
+                           " entries, file ends after " + std::to_string(i));
+          split(line, ascii_tok);
+        } while (ascii_tok.empty());
+      }
+      auto read_value = [&](const std::string& type) -> double {
+        if (!ascii) return cur.read(type, e.name + " " + std::to_string(i));
+        if (t >= ascii_tok.size())
+          fail(path, "line " + std::to_string(lines.number()) + ": too few values for element " + e.name);
+        return parse_double(ascii_tok[t++], path, lines.number());
+      };
+      for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+        const PlyProperty& p = e.props[k];
+        if (p.count_type.empty()) {
+          values.push_back(read_value(p.type));
+        } else {
+          const double n = read_value(p.count_type);
+          if (n < 0 || n > 1e6) fail(path, "bad list length in element " + e.name);
+          values.push_back(0);
+          for (int q = 0; q < static_cast<int>(n); ++q) {
+            const double idx = read_value(p.type);
+            if (k == iface) {
+              if (idx < 0 || idx >= static_cast<double>(nv_total))
+                fail(path, "face " + std::to_string(i) + " references vertex " + std::to_string(idx) +
+                               ", out of range");
+              poly.push_back(static_cast<int>(idx));
+            }
+          }
+        }
+      }
+      if (is_vertex) {
+        m.points.push_back({values[ix], values[iy], values[iz]});
+        if (colors) {
+          const bool is_float = e.props[ir].type.find("float") == 0 || e.props[ir].type == "double";
+          auto c8 = [&](double v) {
+            return static_cast<std::uint8_t>(std::clamp(is_float ? v * 255.0 + 0.5 : v, 0.0, 255.0));
+          };
+          m.colors.push_back({c8(values[ir]), c8(values[ig]), c8(values[ib])});
+        }
+      } else if (is_face && iface >= 0) {
+        add_polygon(m, poly, opt, path, ascii ? lines.number() : static_cast<int>(i));
+      }
+    }
+  }
+  return m;
+}
+
+Mesh read_stl_openmesh(const std::string& path) {
+  struct Traits : OpenMesh::DefaultTraits {
+    typedef OpenMesh::Vec3d Point;
+    typedef OpenMesh::Vec3d Normal;
+  };
+  using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+  OMesh om;
+  OpenMesh::IO::Options o;
+  if (!OpenMesh::IO::read_mesh(om, path, o)) fail(path, "cannot read STL file (malformed or truncated)");
+  Mesh m;
+  m.points.reserve(om.n_vertices());
+  for (auto v : om.vertices()) {
+    const auto& p = om.point(v);
+    m.points.push_back({p[0], p[1], p[2]});
+  }
+  for (auto f : om.faces()) {
+    Tri t;
+    int k = 0;
+    for (auto v : om.fv_range(f)) {
+      if (k < 3) t[k] = v.idx();
+      ++k;
+    }
+    if (k != 3) fail(path, "STL facet with " + std::to_string(k) + " vertices");
+    m.faces.push_back(t);
+  }
+  return m;
+}
+
+void append_double(std::string& out, double v, int precision) {
+  char buf[64];
+  std::to_chars_result r = precision > 0
+                               ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
+                               : std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+void append_int(std::string& out, long long v) {
+  char buf[24];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+void append_point(std::string& out, const Vec3& p, int precision) {
+  append_double(out, p.x, precision);
+  out += ' ';
+  append_double(out, p.y, precision);
+  out += ' ';
+  append_double(out, p.z, precision);
+}
+
+}  // namespace
+
+double round_to_digits(double x, int digits) {
+  if (digits <= 0 || !std::isfinite(x)) return x;
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, digits);
+  double y = 0;
+  std::from_chars(buf, r.ptr, y);
+  return y;
+}
+
+Vec3 round_to_digits(const Vec3& v, int digits) {
+  return {round_to_digits(v.x, digits), round_to_digits(v.y, digits), round_to_digits(v.z, digits)};
+}
+
+Mesh read_mesh(const std::string& path, const ReadOptions& options) {
+  const std::string ext = lower_extension(path);
+  Mesh m;
+  if (ext == ".stl") {
+    if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
+      fail(path, "compressed STL is not supported; decompress it first");
+    if (!std::filesystem::exists(path)) fail(path, "no such file");
+    m = read_stl_openmesh(path);
+  } else {
+    const std::string data = read_file(path);
+    if (data.empty()) fail(path, "empty file");
+    if (ext == ".off") m = read_off(data, path, options);
+    else if (ext == ".obj") m = read_obj(data, path, options);
+    else if (ext == ".ply") m = read_ply(data, path, options);
+    else fail(path, "unknown mesh format '" + ext + "' (hwm reads .obj, .off, .ply, .stl, and their .gz)");
+  }
+  if (options.validate) validate_mesh(m, path);
+  return m;
+}
+
+std::string format_mesh(const Mesh& m, const std::string& extension, const WriteOptions& opt) {
+  std::string out;
+  out.reserve(m.points.size() * 64 + m.faces.size() * 24);
+  const bool colors = m.colors.size() == m.points.size() && !m.colors.empty();
+  if (extension == ".off") {
+    out += colors ? "COFF\n" : "OFF\n";
+    append_int(out, m.num_vertices());
+    out += ' ';
+    append_int(out, m.num_faces());
+    out += " 0\n";
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      append_point(out, m.points[v], opt.precision);
+      if (colors) {
+        for (int k = 0; k < 3; ++k) {
+          out += ' ';
+          append_int(out, m.colors[v][k]);
+        }
+        out += " 255";
+      }
+      out += '\n';
+    }
+    for (const Tri& t : m.faces) {
+      out += "3 ";
+      append_int(out, t[0]);
+      out += ' ';
+      append_int(out, t[1]);
+      out += ' ';
+      append_int(out, t[2]);
+      out += '\n';
+    }
+  } else if (extension == ".obj") {
+    for (int v = 0; v < m.num_vertices(); ++v) {
+      out += "v ";
+      append_point(out, m.points[v], opt.precision);
+      if (colors) {
+        for (int k = 0; k < 3; ++k) {
+          out += ' ';
+          append_double(out, m.colors[v][k] / 255.0, 4);
+        }
+      }
+      out += '\n';
+    }
+    for (const Tri& t : m.faces) {
+      out += "f ";
+      append_int(out, t[0] + 1);
+      out += ' ';
+      append_int(out, t[1] + 1);
+      out += ' ';
+      append_int(out, t[2] + 1);
+      out += '\n';
+    }
+  } else if (extension == ".ply") {
+    out += "ply\nformat ";
+    out += opt.binary ? "binary_little_endian" : "ascii";
+    out += " 1.0\ncomment written by hwm\nelement vertex ";
+    append_int(out, m.num_vertices());
+    out += "\nproperty double x\nproperty double y\nproperty double z\n";
+    if (colors) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+    out += "element face ";
+    append_int(out, m.num_faces());
+    out += "\nproperty list uchar int vertex_indices\nend_header\n";
+    if (opt.binary) {
+      static_assert(std::endian::native == std::endian::little, "binary PLY writer assumes a little-endian host");
+      for (int v = 0; v < m.num_vertices(); ++v) {
+        const Vec3 p = round_to_digits(m.points[v], opt.precision);
+        out.append(reinterpret_cast<const char*>(&p.x), 8);
+        out.append(reinterpret_cast<const char*>(&p.y), 8);
+        out.append(reinterpret_cast<const char*>(&p.z), 8);
+        if (colors) out.append(reinterpret_cast<const char*>(m.colors[v].data()), 3);
+      }
+      for (const Tri& t : m.faces) {
+        out += static_cast<char>(3);
+        out.append(reinterpret_cast<const char*>(t.data()), 12);
+      }
+    } else {
+      for (int v = 0; v < m.num_vertices(); ++v) {
+        append_point(out, m.points[v], opt.precision);
+        if (colors) {
+          for (int k = 0; k < 3; ++k) {
+            out += ' ';
+            append_int(out, m.colors[v][k]);
+          }
+        }
+        out += '\n';
+      }
+      for (const Tri& t : m.faces) {
+        out += "3 ";
+        append_int(out, t[0]);
+        out += ' ';
+        append_int(out, t[1]);
+        out += ' ';
+        append_int(out, t[2]);
+        out += '\n';
+      }
+    }
+  } else {
+    throw Error("unknown output format '" + extension + "' (hwm writes .obj, .off and .ply)");
+  }
+  return out;
+}
+
+void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options) {
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (!is_finite(mesh.points[v]))
+      throw Error(path + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
+  const std::string ext = lower_extension(path);
+  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
+    throw Error(path + ": writing compressed files is not supported");
+  write_file_atomically(path, format_mesh(mesh, ext, options));
+}
+
+}  // namespace hwm

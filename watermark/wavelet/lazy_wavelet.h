@@ -1,0 +1,77 @@
+// The lazy wavelet of semiregular triangle meshes (Section II, Fig. 1 of the paper): detection of 1-to-4
+// subdivision connectivity, analysis into a base mesh plus one wavelet coefficient vector (WCV) per coarse
+// edge and level, c = v_odd - (v_a + v_b) / 2, and its exact inverse (synthesis). Level j is the mesh
+// after j decompositions: level 0 is the input, level J the base mesh; details[j] holds the WCVs attached
+// to the edges of level j. See docs/wavelet.md for the canonical choice on all-regular meshes.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/progress.h"
+
+namespace hwm {
+
+struct Level {
+  std::vector<Vec3> points;
+  std::vector<Tri> faces;
+};
+
+// One decomposition step, from level j - 1 (fine) to level j (coarse).
+struct DetailLevel {
+  std::vector<int> even;                     // coarse vertex -> its index in the fine level
+  std::vector<std::array<int, 2>> edges;     // coarse edges (coarse vertex indices, first < second)
+  std::vector<int> odd;                      // per coarse edge: the fine vertex predicted from its midpoint
+  std::vector<std::array<int, 2>> edge_faces;  // coarse faces on either side of each edge (-1: boundary)
+  std::vector<Vec3> wcv;                     // wavelet coefficient vectors, one per coarse edge
+  // Rounding correction so that unmodified coefficients synthesise bit for bit: the fine point is
+  // (midpoint + wcv) + residual. set_wcv() clears it; it is zero for nearly every edge.
+  std::vector<Vec3> residual;
+};
+
+struct AnalysisOptions {
+  int max_levels = -1;  // stop after this many decompositions (-1: as many as the connectivity allows)
+};
+
+class Hierarchy {
+ public:
+  std::vector<Level> levels;         // levels[0] = input, levels[J] = base mesh
+  std::vector<DetailLevel> details;  // details[j], j = 1..J (details[0] is empty)
+  // Why the analysis stopped after J levels: the first offending element of level J + 1, or the limit.
+  std::string stop_reason;
+  // Number of odd vertices whose rounding needed a residual (reported, normally 0 or a handful).
+  int residual_count = 0;
+
+  int num_levels() const { return static_cast<int>(levels.size()) - 1; }
+  int coarsest() const { return num_levels(); }
+
+  // Replaces the WCV of `edge` at `level` (1..J); the next synthesis uses exactly midpoint + c.
+  void set_wcv(int level, int edge, const Vec3& c) {
+    details[level].wcv[edge] = c;
+    details[level].residual[edge] = Vec3{};
+  }
+  // Rebuilds the points of levels to .. from - 1 from the points of level `from` and the details.
+  void synthesize(int from, int to = 0);
+  // Synthesises a single step, level j -> level j - 1.
+  void synthesize_step(int j);
+
+  Mesh mesh(int level) const;
+};
+
+// Analyses `mesh` (which validate_mesh accepted) into its multiresolution hierarchy. J may be 0: the
+// mesh has no subdivision connectivity, and stop_reason says why. Never throws on non-semiregular input.
+Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options = {}, Progress& progress = null_progress());
+
+// As analyze(), but throws NotSemiregularError naming `name` unless at least `min_levels` levels exist.
+Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min_levels = 1,
+                              const AnalysisOptions& options = {}, Progress& progress = null_progress());
+
+// Predicted odd point of edge e of level j from the current points of level j.
+inline Vec3 predicted(const Hierarchy& h, int j, int e) {
+  const auto& ed = h.details[j].edges[e];
+  return midpoint(h.levels[j].points[ed[0]], h.levels[j].points[ed[1]]);
+}
+
+}  // namespace hwm
