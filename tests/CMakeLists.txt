@@ -1,1 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+get_filename_component(HWM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
+
+add_library(hwm_test_support INTERFACE)
+target_include_directories(hwm_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(hwm_test_support INTERFACE
+  HWM_SHARED_DIR="${HWM_SHARED_DIR}"
+  HWM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HWM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+target_link_libraries(hwm_test_support INTERFACE hwm_watermark GTest::gtest GTest::gtest_main)
+
+# One GoogleTest executable per unit under test.
+function(hwm_add_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE hwm_test_support)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+hwm_add_test(test_mesh_io)
+hwm_add_test(test_lazy_wavelet)
+
+if(HWM_BUILD_APP)
+  add_test(NAME cli_tests COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:hwm> ${HWM_SHARED_DIR})
+  set_tests_properties(cli_tests PROPERTIES TIMEOUT 900)
+endif()

@@ -6,6 +6,7 @@ add_library(hwm_watermark STATIC
   io/atomic_file.cpp
   io/mesh_io.cpp
   wavelet/lazy_wavelet.cpp
+  attacks/subdivision.cpp
 )
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark

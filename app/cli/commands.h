@@ -19,8 +19,10 @@ int cmd_attack(int argc, char** argv);
 
 // Reads a mesh honouring --triangulate.
 Mesh load_input(Args& args, const std::string& path);
-// Writes OUT honouring --precision and --binary; refuses to overwrite `input`.
-void save_output(Args& args, const Mesh& mesh, const std::string& out, const std::string& input);
+// --precision and --binary.
+WriteOptions write_options(Args& args);
+// Writes OUT atomically; refuses to overwrite `input`.
+void save_output(const Mesh& mesh, const std::string& out, const std::string& input, const WriteOptions& wo);
 // Prints `text` to stdout, and with --json the JSON instead.
 void print(const std::string& text);
 

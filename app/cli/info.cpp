@@ -17,12 +17,16 @@ Mesh load_input(Args& args, const std::string& path) {
   return read_mesh(path, ro);
 }
 
-void save_output(Args& args, const Mesh& mesh, const std::string& out, const std::string& input) {
-  if (same_file(out, input)) throw Error(out + ": refusing to overwrite the input file; choose another output");
+WriteOptions write_options(Args& args) {
   WriteOptions wo;
   wo.precision = args.integer("precision", 0);
   wo.binary = args.flag("binary");
   if (wo.precision < 0 || wo.precision > 17) throw ParameterError("--precision must be between 1 and 17");
+  return wo;
+}
+
+void save_output(const Mesh& mesh, const std::string& out, const std::string& input, const WriteOptions& wo) {
+  if (same_file(out, input)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   write_mesh(mesh, out, wo);
 }
 
@@ -61,8 +65,8 @@ int cmd_info(int argc, char** argv) {
   const bool json = args.flag("json");
   AnalysisOptions ao;
   ao.max_levels = args.integer("max-levels", -1);
-  args.finish();
   const Mesh mesh = load_input(args, path);
+  args.finish();
   const Hierarchy h = analyze(mesh, ao);
   const MeshStats s = mesh_stats(mesh, h);
   if (json) {
@@ -97,10 +101,13 @@ int cmd_normalize(int argc, char** argv) {
   Args args(argc, argv, 2, {"triangulate", "binary"});
   if (args.positionals().size() != 2) throw ParameterError("usage: hwm normalize IN OUT [--precision N]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
-  Mesh mesh = load_input(args, in);
-  normalize_to_unit_sphere(mesh);
-  save_output(args, mesh, out, in);
+  ReadOptions ro;
+  ro.triangulate = args.flag("triangulate");
+  WriteOptions wo = write_options(args);
   args.finish();
+  Mesh mesh = read_mesh(in, ro);
+  normalize_to_unit_sphere(mesh);
+  save_output(mesh, out, in, wo);
   print("wrote " + out + " (bounding-box centre at the origin, inside the unit sphere)\n");
   return 0;
 }

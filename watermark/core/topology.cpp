@@ -37,7 +37,8 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
       return {TopologyIssue::kDegenerateFace, f, faces[f][0], -1};
     if (faces[f][1] == faces[f][2]) return {TopologyIssue::kDegenerateFace, f, faces[f][1], -1};
   }
-  // Outgoing half-edges grouped by origin (CSR), then each opposite is found in the target's short list.
+  // Outgoing half-edges grouped by origin (CSR) with their targets stored alongside, so that finding an
+  // opposite scans a short contiguous list.
   std::vector<int> offset(nv + 1, 0);
   for (const Tri& t : faces) {
     ++offset[t[0] + 1];
@@ -45,40 +46,46 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
     ++offset[t[2] + 1];
   }
   std::partial_sum(offset.begin(), offset.end(), offset.begin());
-  std::vector<int> list(nh);
+  struct Out {
+    int h, to;
+  };
+  std::vector<Out> list(nh);
   {
     std::vector<int> fill(offset.begin(), offset.end() - 1);
-    for (int h = 0; h < nh; ++h) list[fill[faces[h / 3][h % 3]]++] = h;
+    for (int f = 0; f < nf; ++f) {
+      const Tri& t = faces[f];
+      list[fill[t[0]]++] = {3 * f, t[1]};
+      list[fill[t[1]]++] = {3 * f + 1, t[2]};
+      list[fill[t[2]]++] = {3 * f + 2, t[0]};
+    }
   }
   opp_.assign(nh, -1);
-  for (int h = 0; h < nh; ++h) {
-    const int a = from(h), b = to(h);
-    int found = -1, count = 0;
-    for (int k = offset[b]; k < offset[b + 1]; ++k) {
-      const int g = list[k];
-      if (to(g) == a) {
-        found = g;
-        ++count;
+  for (int a = 0; a < nv; ++a) {
+    const int begin = offset[a], end = offset[a + 1];
+    for (int k = begin; k < end; ++k) {
+      const int b = list[k].to, h = list[k].h;
+      for (int q = k + 1; q < end; ++q)
+        if (list[q].to == b) return {TopologyIssue::kDuplicateDirectedEdge, h / 3, a, b};
+      int found = -1;
+      for (int q = offset[b]; q < offset[b + 1]; ++q) {
+        if (list[q].to != a) continue;
+        if (found >= 0) return {TopologyIssue::kNonManifoldEdge, h / 3, a, b};
+        found = list[q].h;
       }
+      opp_[h] = found;
     }
-    if (count > 1) return {TopologyIssue::kNonManifoldEdge, h / 3, a, b};
-    for (int k = offset[a]; k < offset[a + 1]; ++k) {
-      const int g = list[k];
-      if (g != h && to(g) == b) return {TopologyIssue::kDuplicateDirectedEdge, h / 3, a, b};
-    }
-    opp_[h] = found;
   }
   out_.assign(nv, -1);
   for (int v = 0; v < nv; ++v) {
     int boundary_count = 0;
     for (int k = offset[v]; k < offset[v + 1]; ++k) {
-      const int h = list[k];
+      const int h = list[k].h;
       if (opp_[h] < 0) {
         ++boundary_count;
         out_[v] = h;
       }
     }
-    if (out_[v] < 0 && offset[v] < offset[v + 1]) out_[v] = list[offset[v]];
+    if (out_[v] < 0 && offset[v] < offset[v + 1]) out_[v] = list[offset[v]].h;
     if (!check_vertices) continue;
     if (offset[v] == offset[v + 1]) return {TopologyIssue::kIsolatedVertex, -1, v, -1};
     if (boundary_count > 1) return {TopologyIssue::kNonManifoldVertex, -1, v, -1};

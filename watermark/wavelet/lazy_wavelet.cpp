@@ -1,6 +1,7 @@
 #include "wavelet/lazy_wavelet.h"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -11,6 +12,22 @@
 namespace hwm {
 
 namespace {
+
+bool bit_equal(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
+
+// w + r, except that a +0.0 residual keeps w as it is (even -0.0) and a -0.0 residual flips the sign of
+// a zero w (a signed zero that addition cannot produce).
+double add_residual(double w, double r) {
+  if (r != 0) return w + r;
+  return std::signbit(r) && w == 0 ? -w : w;
+}
+double residual_of(double v, double w) {
+  if (v == 0 && w == 0 && std::signbit(v) != std::signbit(w)) return -0.0;
+  return v == w ? 0.0 : v - w;
+}
+Vec3 add_residual(const Vec3& w, const Vec3& r) {
+  return {add_residual(w.x, r.x), add_residual(w.y, r.y), add_residual(w.z, r.z)};
+}
 
 enum Label : signed char { kUnknown = 0, kEven = 1, kOdd = 2 };
 
@@ -39,7 +56,6 @@ class Decomposer {
   bool run(Level& coarse, DetailLevel& detail, Progress& progress) {
     const int nv = static_cast<int>(fine_.points.size());
     const int nf = static_cast<int>(fine_.faces.size());
-    if (nf % 4 != 0) return failure(std::to_string(nf) + " faces is not a multiple of 4");
     const TopologyIssue issue = topo_.build(fine_.faces, nv, false);
     if (issue.kind != TopologyIssue::kNone) return failure(issue.describe());
     rings_ = topo_.rings();
@@ -68,8 +84,15 @@ class Decomposer {
         }
       }
     }
-    comp_faces_.assign(comp_vertices.size(), {});
-    for (int f = 0; f < nf; ++f) comp_faces_[component_[fine_.faces[f][0]]].push_back(f);
+    const int nc = static_cast<int>(comp_vertices.size());
+    comp_face_offset_.assign(nc + 1, 0);
+    for (int f = 0; f < nf; ++f) ++comp_face_offset_[component_[fine_.faces[f][0]] + 1];
+    std::partial_sum(comp_face_offset_.begin(), comp_face_offset_.end(), comp_face_offset_.begin());
+    comp_faces_.resize(nf);
+    {
+      std::vector<int> fill(comp_face_offset_.begin(), comp_face_offset_.end() - 1);
+      for (int f = 0; f < nf; ++f) comp_faces_[fill[component_[fine_.faces[f][0]]]++] = f;
+    }
 
     for (size_t c = 0; c < comp_vertices.size(); ++c) {
       if (!label_component(comp_vertices[c], static_cast<int>(c))) return false;
@@ -113,7 +136,7 @@ class Decomposer {
         label_[v] = kUnknown;
         ea_[v] = eb_[v] = -1;
       }
-      const Attempt a = attempt(seeds[s], verts, comp);
+      const Attempt a = attempt(seeds[s], verts, comp, seeds.size() > 1);
       if (!a.ok) {
         if (first_reason.empty()) first_reason = a.reason;
         continue;
@@ -167,9 +190,9 @@ class Decomposer {
   // The even vertex across odd vertex m from even neighbour a, or -1 when m cannot be odd.
   int across(int m, int a, std::string& why) const {
     if (!regular(rings_, m)) {
-      why = "vertex " + std::to_string(m) + " has valence " +
-            std::to_string(rings_.offset[m + 1] - rings_.offset[m]) +
-            " but must be an odd vertex (valence 6, or 4 on the boundary) next to even vertex " + std::to_string(a);
+      why = std::string(rings_.boundary[m] ? "boundary vertex " : "vertex ") + std::to_string(m) + " has valence " +
+            std::to_string(rings_.offset[m + 1] - rings_.offset[m]) + "; as the odd neighbour of even vertex " +
+            std::to_string(a) + " it would need valence " + (rings_.boundary[m] ? "4" : "6");
       return -1;
     }
     const int i = ring_index(m, a);
@@ -183,7 +206,7 @@ class Decomposer {
     return ring_at(m, (i + 3) % 6);
   }
 
-  Attempt attempt(const Seed& seed, const std::vector<int>& verts, int comp) {
+  Attempt attempt(const Seed& seed, const std::vector<int>& verts, int comp, bool want_energy) {
     Attempt res;
     std::vector<int> queue;
     queue.reserve(verts.size() / 3 + 4);
@@ -234,7 +257,8 @@ class Decomposer {
       }
     }
     // Every vertex of a connected component is reached; check the faces form the split pattern.
-    for (int f : comp_faces_[comp]) {
+    for (int k = comp_face_offset_[comp]; k < comp_face_offset_[comp + 1]; ++k) {
+      const int f = comp_faces_[k];
       const Tri& t = fine_.faces[f];
       const int evens = (label_[t[0]] == kEven) + (label_[t[1]] == kEven) + (label_[t[2]] == kEven);
       if (evens > 1) return fail("face " + std::to_string(f) + " has two even vertices");
@@ -253,6 +277,7 @@ class Decomposer {
       }
     }
     res.ok = true;
+    if (!want_energy) return res;
     for (int v : verts) {
       if (label_[v] != kOdd) continue;
       const Vec3 c = fine_.points[v] - midpoint(fine_.points[ea_[v]], fine_.points[eb_[v]]);
@@ -349,25 +374,18 @@ class Decomposer {
         return;
       }
     }
-    {
-      Topology ct;
-      const TopologyIssue issue = ct.build(coarse.faces, nc, true);
-      if (issue.kind != TopologyIssue::kNone) {
-        failure("the coarser mesh would not be a manifold triangle mesh (" + issue.describe() + ")");
+    // Two coarse faces sharing an edge and all three vertices are the same triangle twice.
+    for (int e = 0; e < ne; ++e) {
+      const auto& ef = d.edge_faces[e];
+      if (ef[1] < 0) continue;
+      const Tri &p = coarse.faces[ef[0]], &q = coarse.faces[ef[1]];
+      int shared = 0;
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) shared += p[i] == q[k];
+      if (shared == 3) {
+        failure("coarse faces " + std::to_string(ef[0]) + " and " + std::to_string(ef[1]) +
+                " would have the same three vertices (degenerate coarser mesh)");
         return;
-      }
-      for (int e = 0; e < ne; ++e) {
-        const auto& ef = d.edge_faces[e];
-        if (ef[1] < 0) continue;
-        const Tri &p = coarse.faces[ef[0]], &q = coarse.faces[ef[1]];
-        int shared = 0;
-        for (int i = 0; i < 3; ++i)
-          for (int k = 0; k < 3; ++k) shared += p[i] == q[k];
-        if (shared == 3) {
-          failure("coarse faces " + std::to_string(ef[0]) + " and " + std::to_string(ef[1]) +
-                  " would have the same three vertices (degenerate coarser mesh)");
-          return;
-        }
       }
     }
     d.wcv.resize(ne);
@@ -377,15 +395,16 @@ class Decomposer {
       const Vec3 mid = midpoint(coarse.points[d.edges[e][0]], coarse.points[d.edges[e][1]]);
       const Vec3 v = fine_.points[m];
       const Vec3 c = v - mid;
-      const Vec3 w = mid + c;
       d.wcv[e] = c;
-      d.residual[e] = w == v ? Vec3{} : v - w;
-      if (!(w == v)) {
-        ++residual_count_;
-        if (!(w + d.residual[e] == v)) {
-          failure("internal: odd vertex " + std::to_string(m) + " cannot be reconstructed bit for bit");
-          return;
-        }
+      const Vec3 w = mid + c;
+      if (bit_equal(w, v)) continue;
+      // v - w is exact here (w is within a few ulps of v); a -0.0 component marks a negative zero that
+      // addition cannot produce.
+      d.residual[e] = {residual_of(v.x, w.x), residual_of(v.y, w.y), residual_of(v.z, w.z)};
+      ++residual_count_;
+      if (!bit_equal(add_residual(w, d.residual[e]), v)) {
+        failure("internal: odd vertex " + std::to_string(m) + " cannot be reconstructed bit for bit");
+        return;
       }
     }
   }
@@ -400,7 +419,7 @@ class Decomposer {
   Topology::Rings rings_;
   std::vector<signed char> label_;
   std::vector<int> ea_, eb_, component_;
-  std::vector<std::vector<int>> comp_faces_;
+  std::vector<int> comp_faces_, comp_face_offset_;
   std::string reason_;
 };
 
@@ -447,8 +466,7 @@ void Hierarchy::synthesize_step(int j) {
   const int ne = static_cast<int>(d.edges.size());
   for (int e = 0; e < ne; ++e) {
     const Vec3 w = midpoint(cp[d.edges[e][0]], cp[d.edges[e][1]]) + d.wcv[e];
-    const Vec3& r = d.residual[e];
-    fp[d.odd[e]] = (r.x == 0 && r.y == 0 && r.z == 0) ? w : w + r;
+    fp[d.odd[e]] = add_residual(w, d.residual[e]);
   }
 }
 

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Command-line tests: exit codes, JSON fields and error messages of the hwm executable.
+# Usage: run_cli_tests.sh HWM SHARED_DIR
+set -uo pipefail
+HWM="$1"
+SHARED="$2"
+M="$SHARED/meshes"
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+fails=0
+ok() { echo "ok   $1"; }
+bad() { echo "FAIL $1"; fails=$((fails + 1)); }
+check() { local name="$1"; shift; if "$@"; then ok "$name"; else bad "$name"; fi; }
+json() { python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d'+sys.argv[1]))" "$2"; }
+
+for t in "$(dirname "$0")"/cli_*.sh; do source "$t"; done
+
+echo "$fails failure(s)"
+[[ $fails -eq 0 ]]
