@@ -16,6 +16,10 @@ endif()
 
 # Watermarks must extract bit for bit on another machine: no -ffast-math, no FMA contraction.
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-fast-math)
+# GCC 12 reports false positives inside libstdc++'s std::string/std::vector at -O2 (GCC bugs 105329, 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict -Wno-stringop-overread -Wno-stringop-overflow)
+endif()
 if(HWM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -1,5 +1,7 @@
 // hwm: hierarchical watermarking of semiregular meshes. With a subcommand it runs headless; with
 // --batch JOB.json it runs a batch job; otherwise it opens the viewer.
+#include <malloc.h>
+
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -27,11 +29,17 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
+  // Keep freed large blocks in the heap (as the benchmarks do) so repeated work avoids page faults.
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const std::string cmd = argv[1];
   try {
     using namespace hwm::cli;
     if (cmd == "info") return cmd_info(argc, argv);
     if (cmd == "normalize") return cmd_normalize(argc, argv);
+    if (cmd == "embed") return cmd_embed(argc, argv);
+    if (cmd == "extract") return cmd_extract(argc, argv);
+    if (cmd == "verify") return cmd_verify(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const hwm::Error& e) {

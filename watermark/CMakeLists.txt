@@ -7,6 +7,13 @@ add_library(hwm_watermark STATIC
   io/mesh_io.cpp
   wavelet/lazy_wavelet.cpp
   attacks/subdivision.cpp
+  keys/keys.cpp
+  schemes/payload.cpp
+  schemes/edge_order.cpp
+  schemes/robust.cpp
+  schemes/high_capacity.cpp
+  schemes/fragile.cpp
+  schemes/hierarchical.cpp
 )
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark

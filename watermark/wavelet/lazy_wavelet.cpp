@@ -131,6 +131,7 @@ class Decomposer {
     std::vector<signed char> best_label;
     std::vector<int> best_ea, best_eb;
     std::string first_reason;
+    double second_gap = INFINITY;
     for (size_t s = 0; s < seeds.size(); ++s) {
       for (int v : verts) {
         label_[v] = kUnknown;
@@ -156,6 +157,12 @@ class Decomposer {
         else if (std::abs(a.energy - best_energy) <= tol)
           better = std::lexicographical_compare(evens.begin(), evens.end(), best_evens.begin(), best_evens.end(), less);
       }
+      if (best) {
+        const double hi = std::max(best_energy, a.energy), lo = std::min(best_energy, a.energy);
+        const double gap = hi > 0 ? (hi - lo) / hi : 0;
+        if (better) second_gap = std::min(second_gap, gap);
+        else second_gap = std::min(second_gap, gap);
+      }
       if (better) {
         best = static_cast<int>(s);
         best_energy = a.energy;
@@ -171,6 +178,7 @@ class Decomposer {
       }
     }
     if (!best) return failure(first_reason);
+    choice_gap_ = std::min(choice_gap_, second_gap);
     for (size_t i = 0; i < verts.size(); ++i) {
       label_[verts[i]] = best_label[i];
       ea_[verts[i]] = best_ea[i];
@@ -411,6 +419,7 @@ class Decomposer {
 
  public:
   int residual_count_ = 0;
+  double choice_gap_ = INFINITY;
 
  private:
   const Level& fine_;
@@ -429,6 +438,7 @@ Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& pr
   Hierarchy h;
   h.levels.push_back({mesh.points, mesh.faces});
   h.details.emplace_back();
+  h.choice_gap.push_back(INFINITY);
   while (options.max_levels < 0 || h.num_levels() < options.max_levels) {
     Level coarse;
     DetailLevel detail;
@@ -438,6 +448,7 @@ Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& pr
       break;
     }
     h.residual_count += dec.residual_count_;
+    h.choice_gap.push_back(dec.choice_gap_);
     h.levels.push_back(std::move(coarse));
     h.details.push_back(std::move(detail));
   }

@@ -43,6 +43,11 @@ class Hierarchy {
   std::string stop_reason;
   // Number of odd vertices whose rounding needed a residual (reported, normally 0 or a handful).
   int residual_count = 0;
+  // Per level j >= 1: relative energy gap between the chosen decomposition and the runner-up when no
+  // extraordinary vertex pinned it (infinity when pinned). A tiny gap means the level's structure is
+  // ambiguous: a mark at that level could change which decomposition an extractor picks.
+  std::vector<double> choice_gap;
+  static constexpr double kAmbiguousGap = 1e-3;
 
   int num_levels() const { return static_cast<int>(levels.size()) - 1; }
   int coarsest() const { return num_levels(); }

@@ -1,0 +1,90 @@
+#include "cli/params.h"
+
+#include <fstream>
+
+#include "core/error.h"
+
+namespace hwm::cli {
+
+nlohmann::json params_to_json(const CliParams& p) {
+  const WatermarkParams& w = p.wm;
+  return {{"epsilon_rob", w.robust.epsilon},      {"alpha_rob", w.robust.alpha},
+          {"robust_max_edges", w.robust.max_edges}, {"robust_bits", p.robust_bits},
+          {"hc_level", w.hc.level},               {"G", w.hc.group},
+          {"epsilon_hc", w.hc.epsilon},           {"alpha_hc", w.hc.alpha},
+          {"M", w.fragile.symbols},               {"delta_theta", w.fragile.delta_theta},
+          {"delta_r", w.fragile.delta_r},         {"alpha_theta", w.fragile.alpha_theta},
+          {"alpha_r", w.fragile.alpha_r},         {"fragile_tolerance", w.fragile.tolerance},
+          {"max_levels", w.max_levels},           {"precision", w.precision}};
+}
+
+void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source) {
+  if (!j.is_object()) throw ParameterError(source + ": parameters must be a JSON object");
+  WatermarkParams& w = p.wm;
+  for (const auto& [k, v] : j.items()) {
+    if (!v.is_number()) throw ParameterError(source + ": parameter '" + k + "' must be a number");
+    const double x = v.get<double>();
+    if (k == "epsilon_rob") w.robust.epsilon = x;
+    else if (k == "alpha_rob") w.robust.alpha = x;
+    else if (k == "robust_max_edges") w.robust.max_edges = static_cast<int>(x);
+    else if (k == "robust_bits") p.robust_bits = static_cast<int>(x);
+    else if (k == "hc_level") w.hc.level = static_cast<int>(x);
+    else if (k == "G") w.hc.group = static_cast<int>(x);
+    else if (k == "epsilon_hc") w.hc.epsilon = x;
+    else if (k == "alpha_hc") w.hc.alpha = x;
+    else if (k == "M") w.fragile.symbols = static_cast<int>(x);
+    else if (k == "delta_theta") w.fragile.delta_theta = x;
+    else if (k == "delta_r") w.fragile.delta_r = x;
+    else if (k == "alpha_theta") w.fragile.alpha_theta = x;
+    else if (k == "alpha_r") w.fragile.alpha_r = x;
+    else if (k == "fragile_tolerance") w.fragile.tolerance = x;
+    else if (k == "max_levels") w.max_levels = static_cast<int>(x);
+    else if (k == "precision") w.precision = static_cast<int>(x);
+    else throw ParameterError(source + ": unknown parameter '" + k + "' (see docs/parameters.md)");
+  }
+}
+
+CliParams parse_params(Args& args) {
+  CliParams p;
+  if (const auto file = args.get("params")) {
+    std::ifstream in(*file);
+    if (!in) throw ParameterError(*file + ": cannot read the parameter file");
+    nlohmann::json j;
+    try {
+      in >> j;
+    } catch (const nlohmann::json::exception& e) {
+      throw ParameterError(*file + ": not valid JSON (" + std::string(e.what()) + ")");
+    }
+    params_from_json(j, p, *file);
+  }
+  WatermarkParams& w = p.wm;
+  w.robust.epsilon = args.number("epsilon-rob", w.robust.epsilon);
+  w.robust.alpha = args.number("alpha-rob", w.robust.alpha);
+  w.robust.max_edges = args.integer("robust-max-edges", w.robust.max_edges);
+  p.robust_bits = args.integer("robust-bits", p.robust_bits);
+  w.hc.level = args.integer("hc-level", w.hc.level);
+  w.hc.group = args.integer("G", w.hc.group);
+  w.hc.epsilon = args.number("epsilon-hc", w.hc.epsilon);
+  w.hc.alpha = args.number("alpha-hc", w.hc.alpha);
+  w.fragile.symbols = args.integer("M", w.fragile.symbols);
+  w.fragile.delta_theta = args.number("delta-theta", w.fragile.delta_theta);
+  w.fragile.delta_r = args.number("delta-r", w.fragile.delta_r);
+  w.fragile.alpha_theta = args.number("alpha-theta", w.fragile.alpha_theta);
+  w.fragile.alpha_r = args.number("alpha-r", w.fragile.alpha_r);
+  w.fragile.tolerance = args.number("fragile-tolerance", w.fragile.tolerance);
+  w.max_levels = args.integer("max-levels", w.max_levels);
+  w.precision = args.integer("precision", w.precision);
+  if (w.precision < 0 || w.precision > 17) throw ParameterError("--precision must be between 1 and 17");
+  return p;
+}
+
+Keys parse_key(Args& args) {
+  const auto key = args.get("key");
+  const auto file = args.get("key-file");
+  if (key && file) throw ParameterError("give either --key or --key-file, not both");
+  if (key) return Keys::from_passphrase(*key);
+  if (file) return Keys::from_file(*file);
+  throw ParameterError("a key is required: --key PASSPHRASE or --key-file FILE");
+}
+
+}  // namespace hwm::cli

@@ -1,0 +1,24 @@
+// Watermark parameters from the command line and from --params FILE.json (no secrets in it), and the
+// key from --key or --key-file. Names follow the paper (docs/parameters.md).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "cli/args.h"
+#include "keys/keys.h"
+#include "schemes/hierarchical.h"
+
+namespace hwm::cli {
+
+struct CliParams {
+  WatermarkParams wm;
+  int robust_bits = 64;  // R, for extraction
+};
+
+// Reads --params first, then lets individual options override it.
+CliParams parse_params(Args& args);
+Keys parse_key(Args& args);
+nlohmann::json params_to_json(const CliParams& p);
+void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source);
+
+}  // namespace hwm::cli

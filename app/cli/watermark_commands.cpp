@@ -1,0 +1,272 @@
+// hwm embed / extract / verify (Sections IV to VI): thin wrappers over watermark/schemes.
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/params.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "schemes/hierarchical.h"
+
+namespace hwm::cli {
+
+namespace {
+
+using json = nlohmann::json;
+
+AnalysisOptions analysis_options(const CliParams& p) {
+  AnalysisOptions ao;
+  ao.max_levels = p.wm.max_levels;
+  return ao;
+}
+
+json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
+
+bool printable(const std::vector<std::uint8_t>& bytes) {
+  for (std::uint8_t c : bytes)
+    if (c < 0x20 && c != '\n' && c != '\t' && c != '\r') return false;
+  return true;
+}
+
+std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int cmd_embed(int argc, char** argv) {
+  Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary"});
+  if (args.positionals().size() != 2)
+    throw ParameterError("usage: hwm embed IN OUT --key K [--robust HEX | --robust-text S] [--hc-text S | --hc-file F] [--fragile]");
+  const std::string in = args.positionals()[0], out = args.positionals()[1];
+  const bool as_json = args.flag("json");
+  CliParams p = parse_params(args);
+  const Keys keys = parse_key(args);
+  EmbedRequest req;
+  const auto rhex = args.get("robust"), rtext = args.get("robust-text");
+  if (rhex && rtext) throw ParameterError("give either --robust or --robust-text, not both");
+  if (rhex) req.robust = bits_from_hex(*rhex);
+  if (rtext) req.robust = bits_from_text(*rtext);
+  const auto htext = args.get("hc-text"), hfile = args.get("hc-file");
+  if (htext && hfile) throw ParameterError("give either --hc-text or --hc-file, not both");
+  if (htext) req.high_capacity = std::vector<std::uint8_t>(htext->begin(), htext->end());
+  if (hfile) {
+    std::ifstream f(*hfile, std::ios::binary);
+    if (!f) throw ParameterError(*hfile + ": cannot read the high-capacity payload file");
+    req.high_capacity = std::vector<std::uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  }
+  req.fragile = args.flag("fragile");
+  const auto save_params = args.get("save-params");
+  ReadOptions ro;
+  ro.triangulate = args.flag("triangulate");
+  WriteOptions wo;
+  wo.binary = args.flag("binary");
+  wo.precision = p.wm.precision;
+  args.finish();
+  if (!req.robust && !req.high_capacity && !req.fragile)
+    throw ParameterError("nothing to embed: give --robust/--robust-text, --hc-text/--hc-file and/or --fragile");
+  if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Mesh mesh = read_mesh(in, ro);
+  Hierarchy h = analyze_semiregular(mesh, in, 1, analysis_options(p));
+  const Capacities cap = capacities(h, p.wm);
+  const EmbedReport r = embed_watermarks(h, req, keys, p.wm);
+  const double embed_ms = ms_since(t0);
+  Mesh result = mesh;
+  result.points = h.levels[0].points;
+  write_mesh(result, out, wo);
+  if (save_params) {
+    if (req.robust) p.robust_bits = static_cast<int>(req.robust->size());
+    write_file_atomically(*save_params, params_to_json(p).dump(2) + "\n");
+  }
+
+  json j;
+  j["input"] = in;
+  j["output"] = out;
+  j["levels"] = r.levels;
+  j["time_ms"] = embed_ms;
+  j["capacity"] = {{"robust_edges", cap.robust_edges},
+                   {"high_capacity_bits", cap.hc_bits >= 0 ? json(cap.hc_bits) : json(nullptr)},
+                   {"high_capacity_level", cap.hc_level >= 0 ? json(cap.hc_level) : json(nullptr)},
+                   {"fragile_edges", cap.fragile_edges}};
+  if (req.robust)
+    j["robust"] = {{"bits", bits_to_hex(*req.robust)}, {"payload_bits", r.robust_bits}, {"edges_used", r.robust_edges},
+                   {"repetitions", r.robust_repetitions}, {"delta", r.robust_delta},
+                   {"displacement", displacement_json(r.robust_displacement)}};
+  if (req.high_capacity)
+    j["high_capacity"] = {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
+                          {"used_bits", r.hc_used_bits}, {"groups_used", r.hc_groups_used},
+                          {"displacement", displacement_json(r.hc_displacement)}};
+  if (req.fragile)
+    j["fragile"] = {{"edges", r.fragile_edges}, {"delta_theta", r.fragile_steps.delta_theta},
+                    {"delta_r", r.fragile_steps.delta_r}, {"displacement", displacement_json(r.fragile_displacement)}};
+  j["displacement"] = displacement_json(r.total_displacement);
+  j["precision"] = p.wm.precision;
+  j["unrepresentable_points"] = r.unrepresentable;
+  if (as_json) {
+    print(j.dump(2) + "\n");
+    return 0;
+  }
+  std::ostringstream o;
+  o << "embedded into " << out << " (J = " << r.levels << ", " << embed_ms << " ms)\n";
+  o << "  capacity: robust " << cap.robust_edges << " edges, high-capacity "
+    << (cap.hc_bits >= 0 ? std::to_string(cap.hc_bits) + " bits at level " + std::to_string(cap.hc_level) : cap.hc_problem)
+    << ", fragile " << cap.fragile_edges << " edges\n";
+  if (req.robust)
+    o << "  robust: " << r.robust_bits << " bits x " << r.robust_repetitions << " repetitions on " << r.robust_edges
+      << " edges, Delta_rob " << r.robust_delta << ", displacement max " << r.robust_displacement.max << " mean "
+      << r.robust_displacement.mean << "\n";
+  if (req.high_capacity)
+    o << "  high-capacity: level " << r.hc_level << ", " << r.hc_used_bits << " of " << r.hc_capacity_bits
+      << " bits (" << r.hc_groups_used << " groups of " << r.hc_group << "), displacement max "
+      << r.hc_displacement.max << " mean " << r.hc_displacement.mean << "\n";
+  if (req.fragile)
+    o << "  fragile: " << r.fragile_edges << " edges, Delta_theta " << r.fragile_steps.delta_theta << " deg, Delta_r "
+      << r.fragile_steps.delta_r << ", displacement max " << r.fragile_displacement.max << " mean "
+      << r.fragile_displacement.mean << "\n";
+  o << "  all marks: displacement max " << r.total_displacement.max << " mean " << r.total_displacement.mean << "\n";
+  if (r.unrepresentable) o << "  warning: " << r.unrepresentable << " points could not keep their mark at this precision\n";
+  print(o.str());
+  return 0;
+}
+
+namespace {
+
+json fragile_json(const FragileVerification& v, bool with_ids) {
+  json j = {{"valid_edges", v.valid_edges},
+            {"invalid_edges", v.invalid_edges},
+            {"valid_vertices", v.valid_vertices},
+            {"invalid_vertices", v.invalid_vertices}};
+  if (with_ids) j["invalid_vertex_ids"] = v.invalid_vertex_ids;
+  return j;
+}
+
+}  // namespace
+
+int cmd_extract(int argc, char** argv) {
+  Args args(argc, argv, 2, {"json", "triangulate"});
+  if (args.positionals().size() != 1) throw ParameterError("usage: hwm extract IN --key K [--expect-robust HEX] [--json]");
+  const std::string in = args.positionals()[0];
+  const bool as_json = args.flag("json");
+  CliParams p = parse_params(args);
+  const Keys keys = parse_key(args);
+  std::optional<Bits> expected;
+  if (const auto e = args.get("expect-robust")) {
+    expected = bits_from_hex(*e);
+    if (!args.has("robust-bits")) p.robust_bits = static_cast<int>(expected->size());
+  }
+  ReadOptions ro;
+  ro.triangulate = args.flag("triangulate");
+  args.finish();
+  const auto t0 = std::chrono::steady_clock::now();
+  const Mesh mesh = read_mesh(in, ro);
+  const Hierarchy h = analyze(mesh, analysis_options(p));
+  if (h.num_levels() < 1)
+    throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
+                              h.stop_reason + ")");
+  json j;
+  j["input"] = in;
+  j["levels"] = h.num_levels();
+  try {
+    const RobustExtraction r = extract_robust(h, p.robust_bits, keys, p.wm.robust, expected);
+    j["robust"] = {{"bits", bits_to_hex(r.bits)},
+                   {"payload_bits", p.robust_bits},
+                   {"repetitions", r.repetitions},
+                   {"margins", r.margins},
+                   {"confidence", r.soft},
+                   {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
+                   {"ber", r.ber ? json(*r.ber) : json(nullptr)}};
+  } catch (const Error& e) {
+    j["robust"] = {{"error", e.what()}, {"correlation", nullptr}, {"ber", nullptr}};
+  }
+  try {
+    const HighCapacityExtraction x = extract_high_capacity(h, keys, p.wm.hc);
+    json hc = {{"level", x.level}, {"intact", x.payload.intact}, {"capacity_bits", x.capacity_bits},
+               {"groups_read", x.groups_read}};
+    if (x.payload.intact) {
+      hc["hex"] = hex_of(x.payload.bytes);
+      if (printable(x.payload.bytes)) hc["text"] = std::string(x.payload.bytes.begin(), x.payload.bytes.end());
+      hc["bytes"] = x.payload.bytes.size();
+    } else {
+      hc["problem"] = x.payload.problem;
+    }
+    j["high_capacity"] = hc;
+  } catch (const Error& e) {
+    j["high_capacity"] = {{"intact", false}, {"error", e.what()}};
+  }
+  const FragileVerification v = verify_fragile(h, keys, p.wm.fragile);
+  j["fragile"] = fragile_json(v, true);
+  j["time_ms"] = ms_since(t0);
+  if (as_json) {
+    print(j.dump(2) + "\n");
+    return 0;
+  }
+  std::ostringstream o;
+  o << in << " (J = " << h.num_levels() << ")\n";
+  if (j["robust"].contains("error")) o << "  robust: " << j["robust"]["error"].get<std::string>() << "\n";
+  else {
+    o << "  robust: " << j["robust"]["bits"].get<std::string>();
+    if (expected) o << "  correlation " << j["robust"]["correlation"].get<double>() << ", BER " << j["robust"]["ber"].get<double>();
+    o << "\n";
+  }
+  const json& hc = j["high_capacity"];
+  if (hc.contains("error")) o << "  high-capacity: " << hc["error"].get<std::string>() << "\n";
+  else if (hc["intact"].get<bool>())
+    o << "  high-capacity: intact, " << hc["bytes"].get<size_t>() << " bytes"
+      << (hc.contains("text") ? ": " + hc["text"].get<std::string>() : "") << "\n";
+  else o << "  high-capacity: not intact (" << hc["problem"].get<std::string>() << ")\n";
+  o << "  fragile: " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices\n";
+  print(o.str());
+  return 0;
+}
+
+int cmd_verify(int argc, char** argv) {
+  Args args(argc, argv, 2, {"json", "triangulate", "binary"});
+  if (args.positionals().size() != 1) throw ParameterError("usage: hwm verify IN --key K [--map OUT.ply] [--json]");
+  const std::string in = args.positionals()[0];
+  const bool as_json = args.flag("json");
+  CliParams p = parse_params(args);
+  const Keys keys = parse_key(args);
+  const auto map = args.get("map");
+  ReadOptions ro;
+  ro.triangulate = args.flag("triangulate");
+  WriteOptions wo;
+  wo.binary = args.flag("binary");
+  args.finish();
+  const Mesh mesh = read_mesh(in, ro);
+  const Hierarchy h = analyze(mesh, analysis_options(p));
+  if (h.num_levels() < 1)
+    throw NotSemiregularError(in + ": the mesh lost its semiregular structure, it cannot be authenticated (" +
+                              h.stop_reason + ")");
+  const FragileVerification v = verify_fragile(h, keys, p.wm.fragile);
+  if (map) {
+    if (same_file(*map, in)) throw Error(*map + ": refusing to overwrite the input file");
+    Mesh colored = mesh;
+    colored.colors.resize(mesh.points.size());
+    for (size_t i = 0; i < mesh.points.size(); ++i)  // valid white, invalid red (Fig. 12)
+      colored.colors[i] = v.vertex_valid[i] ? std::array<std::uint8_t, 3>{255, 255, 255} : std::array<std::uint8_t, 3>{255, 0, 0};
+    write_mesh(colored, *map, wo);
+  }
+  if (as_json) {
+    json j = {{"input", in}, {"fragile", fragile_json(v, true)}};
+    if (map) j["map"] = *map;
+    print(j.dump(2) + "\n");
+    return 0;
+  }
+  std::ostringstream o;
+  o << in << ": " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices (" << v.invalid_edges
+    << " of " << v.valid_edges + v.invalid_edges << " level-1 edges invalid)\n";
+  if (map) o << "  authentication map written to " << *map << "\n";
+  print(o.str());
+  return 0;
+}
+
+}  // namespace hwm::cli

@@ -1,0 +1,332 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <set>
+
+#include "core/error.h"
+#include "core/mesh_stats.h"
+#include "core/topology.h"
+#include "schemes/hierarchical.h"
+#include "schemes/scalar_costa.h"
+#include "test_meshes.h"
+
+namespace hwm {
+namespace {
+
+struct Case {
+  std::string file;
+  int max_levels;
+};
+
+const Bits kRobust = bits_from_hex("c0ffee0123456789");
+const std::string kText = "hierarchical watermarking: the high-capacity payload";
+
+Mesh load_normalized(const std::string& rel) {
+  Mesh m = read_mesh(test::shared(rel));
+  normalize_to_unit_sphere(m);
+  return m;
+}
+
+struct Marked {
+  Mesh mesh;
+  EmbedReport report;
+};
+
+Marked embed(const Mesh& m, const WatermarkParams& p, const Keys& k, bool robust = true, bool hc = true, bool fragile = true) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  Hierarchy h = analyze(m, ao);
+  EmbedRequest req;
+  if (robust) req.robust = kRobust;
+  if (hc) req.high_capacity = std::vector<std::uint8_t>(kText.begin(), kText.end());
+  req.fragile = fragile;
+  Marked out{m, embed_watermarks(h, req, k, p)};
+  out.mesh.points = h.levels[0].points;
+  return out;
+}
+
+struct Extracted {
+  RobustExtraction robust;
+  HighCapacityExtraction hc;
+  FragileVerification fragile;
+};
+
+Extracted extract(const Mesh& m, const WatermarkParams& p, const Keys& k) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  const Hierarchy h = analyze(m, ao);
+  EXPECT_GE(h.num_levels(), 3);
+  return {extract_robust(h, static_cast<int>(kRobust.size()), k, p.robust, kRobust), extract_high_capacity(h, k, p.hc),
+          verify_fragile(h, k, p.fragile)};
+}
+
+void expect_all_exact(const Extracted& x, double min_valid_fraction) {
+  EXPECT_EQ(x.robust.bits, kRobust);
+  EXPECT_DOUBLE_EQ(*x.robust.correlation, 1.0);
+  EXPECT_TRUE(x.hc.payload.intact) << x.hc.payload.problem;
+  EXPECT_EQ(std::string(x.hc.payload.bytes.begin(), x.hc.payload.bytes.end()), kText);
+  const double valid = static_cast<double>(x.fragile.valid_vertices) / (x.fragile.valid_vertices + x.fragile.invalid_vertices);
+  EXPECT_GE(valid, min_valid_fraction) << x.fragile.invalid_vertices << " invalid vertices";
+}
+
+// Random rotation, translation up to 5 bounding radii, uniform scale in [0.1, 10].
+Mesh similarity(const Mesh& m, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Vec3 axis;
+  do axis = {u(rng), u(rng), u(rng)};
+  while (norm(axis) < 0.1 || norm(axis) > 1);
+  axis = normalized(axis);
+  const double angle = std::numbers::pi * u(rng);
+  const double scale = std::pow(10.0, u(rng));
+  const Vec3 t = Vec3{u(rng), u(rng), u(rng)} * 5.0 / std::sqrt(3.0);
+  Mesh out = m;
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (Vec3& p : out.points) {
+    const Vec3 r = p * c + cross(axis, p) * s + axis * (dot(axis, p) * (1 - c));  // Rodrigues
+    p = r * scale + t;
+  }
+  return out;
+}
+
+Mesh through_file(const Mesh& m, int precision, const std::string& name) {
+  const std::string path = test::temp_dir("wm") + "/" + name + ".off";
+  WriteOptions wo;
+  wo.precision = precision;
+  write_mesh(m, path, wo);
+  return read_mesh(path);
+}
+
+class Watermarks : public testing::TestWithParam<Case> {
+ protected:
+  WatermarkParams params() const {
+    WatermarkParams p;
+    p.max_levels = GetParam().max_levels;
+    return p;
+  }
+  Keys key_ = Keys::from_passphrase("correct horse battery staple");
+};
+
+TEST_P(Watermarks, NoAttackExtractsExactly) {
+  const Mesh m = load_normalized(GetParam().file);
+  const Marked w = embed(m, params(), key_);
+  EXPECT_LE(w.report.unrepresentable, m.num_vertices() / 200);
+  EXPECT_GT(w.report.robust_displacement.max, 0);
+  expect_all_exact(extract(w.mesh, params(), key_), 1.0);
+}
+
+TEST_P(Watermarks, SurvivesReorderingAndSimilarityThroughAFile) {
+  const Mesh m = load_normalized(GetParam().file);
+  const Marked w = embed(m, params(), key_);
+  for (unsigned seed : {11u, 12u}) {
+    const Mesh attacked = through_file(similarity(test::shuffled(w.mesh, seed), seed), 0, "sim" + std::to_string(seed));
+    expect_all_exact(extract(attacked, params(), key_), 0.999);
+  }
+}
+
+TEST_P(Watermarks, SixDigitStorageThenReordering) {
+  // ssp_bunny's level-1 WCVs are exactly zero (pure midpoint refinement): the marked ones end up a few grid
+  // steps long and a handful of them cannot keep theta at 6 digits (known limitation, docs/precision.md).
+  if (GetParam().file.find("ssp_bunny") != std::string::npos) GTEST_SKIP() << "degenerate level-1 WCVs";
+  const Mesh m = load_normalized(GetParam().file);
+  WatermarkParams p = params();
+  p.precision = 6;
+  const Marked w = embed(m, p, key_);
+  EXPECT_EQ(w.report.unrepresentable, 0);
+  const Mesh stored = test::shuffled(through_file(w.mesh, 6, "p6"), 5);
+  const Extracted x = extract(stored, p, key_);
+  expect_all_exact(x, 0.999);
+  EXPECT_EQ(x.fragile.invalid_vertices, 0);
+}
+
+TEST_P(Watermarks, PlainSixDigitRoundingWithoutGridBreaksTheFragileMark) {
+  // Control for the test above: the same defaults, embedded at full precision then rounded to 6 digits.
+  const Mesh m = load_normalized(GetParam().file);
+  const Marked w = embed(m, params(), key_, false, false, true);
+  const Extracted x = extract(through_file(w.mesh, 6, "plain6"), params(), key_);
+  EXPECT_GT(x.fragile.invalid_edges, 0);
+}
+
+TEST_P(Watermarks, WrongKeysFail) {
+  const Mesh m = load_normalized(GetParam().file);
+  const Marked w = embed(m, params(), key_);
+  double sum_abs = 0;
+  for (int i = 0; i < 10; ++i) {
+    const Keys wrong = Keys::from_passphrase("wrong key " + std::to_string(i));
+    const Extracted x = extract(w.mesh, params(), wrong);
+    sum_abs += std::abs(*x.robust.correlation);
+    EXPECT_FALSE(x.hc.payload.intact);
+    EXPECT_GT(x.fragile.invalid_edges, x.fragile.valid_edges);
+  }
+  EXPECT_LT(sum_abs / 10, 0.3);
+}
+
+TEST_P(Watermarks, EachAloneExtractsAsAllTogether) {
+  const Mesh m = load_normalized(GetParam().file);
+  const Extracted all = extract(embed(m, params(), key_).mesh, params(), key_);
+  const Extracted r = extract(embed(m, params(), key_, true, false, false).mesh, params(), key_);
+  const Extracted h = extract(embed(m, params(), key_, false, true, false).mesh, params(), key_);
+  const Extracted f = extract(embed(m, params(), key_, false, false, true).mesh, params(), key_);
+  EXPECT_EQ(r.robust.bits, all.robust.bits);
+  EXPECT_EQ(r.robust.bits, kRobust);
+  EXPECT_TRUE(h.hc.payload.intact);
+  EXPECT_EQ(h.hc.payload.bytes, all.hc.payload.bytes);
+  EXPECT_EQ(f.fragile.invalid_vertices, 0);
+  EXPECT_EQ(all.fragile.invalid_vertices, 0);
+  // Robust + high-capacity embedded, the fragile check on them alone fails (it was never embedded).
+  EXPECT_GT(r.fragile.invalid_edges, 0);
+}
+
+TEST_P(Watermarks, LocalNoiseIsLocated) {
+  const Mesh m = load_normalized(GetParam().file);
+  const Marked w = embed(m, params(), key_);
+  // A ball around vertex 0 holding about 10% of the vertices.
+  const Vec3 c = w.mesh.points[0];
+  std::vector<double> d(w.mesh.points.size());
+  for (size_t i = 0; i < d.size(); ++i) d[i] = norm(w.mesh.points[i] - c);
+  std::vector<double> sorted = d;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 10, sorted.end());
+  const double radius = sorted[sorted.size() / 10];
+  Vec3 centre{};
+  for (const Vec3& p : w.mesh.points) centre += p;
+  centre = centre / static_cast<double>(w.mesh.points.size());
+  double mean_dist = 0;
+  for (const Vec3& p : w.mesh.points) mean_dist += norm(p - centre);
+  mean_dist /= static_cast<double>(w.mesh.points.size());
+  const double amp = 0.000005 * mean_dist;  // 0.0005 %, as in Fig. 12(b)
+  Mesh attacked = w.mesh;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-amp, amp);
+  std::set<int> inside;
+  for (size_t i = 0; i < d.size(); ++i)
+    if (d[i] <= radius) {
+      inside.insert(static_cast<int>(i));
+      attacked.points[i] += Vec3{u(rng), u(rng), u(rng)};
+    }
+  const Extracted x = extract(attacked, params(), key_);
+  int flagged_inside = 0;
+  for (int v : inside) flagged_inside += !x.fragile.vertex_valid[v];
+  EXPECT_GE(flagged_inside, 0.95 * inside.size());
+  // Ring distance from the ball on the dense mesh.
+  Topology topo;
+  topo.build(attacked.faces, attacked.num_vertices());
+  std::vector<int> dist(attacked.points.size(), -1), queue(inside.begin(), inside.end()), ring;
+  for (int v : inside) dist[v] = 0;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    ring.clear();
+    topo.ring(queue[q], ring);
+    for (int n : ring)
+      if (dist[n] < 0) {
+        dist[n] = dist[queue[q]] + 1;
+        queue.push_back(n);
+      }
+  }
+  for (size_t i = 0; i < dist.size(); ++i)
+    if (!x.fragile.vertex_valid[i]) {
+      EXPECT_LE(dist[i], 3) << "vertex " << i << " flagged " << dist[i] << " rings out";
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, Watermarks,
+                         testing::Values(Case{"semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", 4},
+                                         Case{"semiregular/wtt_dragon_500_2000_8000_32000.off", -1},
+                                         Case{"semiregular/ssp_bunny_random_subdiv_s3.obj", -1}),
+                         [](const auto& i) {
+                           std::string n = std::filesystem::path(i.param.file).stem().string().substr(0, 14);
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+TEST(Watermarks, AmbiguousCoarsestLevelIsRefusedForTheRobustMark) {
+  const Mesh m = load_normalized("semiregular/wtt_sorted_torusknot-3.off");
+  Hierarchy h = analyze(m);  // J = 4; level 4's four decompositions differ by 2e-5 in energy
+  EXPECT_LT(h.choice_gap[4], Hierarchy::kAmbiguousGap);
+  EmbedRequest req;
+  req.robust = kRobust;
+  EXPECT_THROW(embed_watermarks(h, req, Keys::from_passphrase("k"), {}), ParameterError);
+}
+
+TEST(Watermarks, PayloadTooLargeIsAClearError) {
+  const Mesh m = load_normalized("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off");
+  Hierarchy h = analyze(m);  // J = 6: 12 edges at the coarsest level
+  EmbedRequest req;
+  req.robust = kRobust;
+  const Keys k = Keys::from_passphrase("k");
+  EXPECT_THROW(embed_watermarks(h, req, k, {}), ParameterError);
+  AnalysisOptions ao;
+  ao.max_levels = 4;
+  Hierarchy h4 = analyze(m, ao);
+  EmbedRequest big;
+  big.high_capacity = std::vector<std::uint8_t>(100000, 'x');
+  try {
+    embed_watermarks(h4, big, k, {});
+    ADD_FAILURE();
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(embed_watermarks(h4, EmbedRequest{}, k, {}), ParameterError);
+}
+
+TEST(Keys, StreamIsSpecifiedBitForBit) {
+  // Known answers: a change here breaks extraction of every mark embedded before it.
+  const Keys k = Keys::from_passphrase("hwm");
+  KeyedStream s(k.get(KeyId::kRob));
+  const std::uint64_t first = s.next_u64();
+  KeyedStream again(Keys::from_passphrase("hwm").get(KeyId::kRob));
+  EXPECT_EQ(again.next_u64(), first);
+  EXPECT_NE(KeyedStream(k.get(KeyId::kHc)).next_u64(), first);
+  const std::vector<int> p = keyed_permutation(k.get(KeyId::kM1), 32);
+  std::vector<int> sorted = p;
+  std::sort(sorted.begin(), sorted.end());
+  for (int i = 0; i < 32; ++i) EXPECT_EQ(sorted[i], i);
+  double mean = 0;
+  for (int i = 0; i < 100000; ++i) mean += s.next_double();
+  EXPECT_NEAR(mean / 100000, 0.5, 0.01);
+}
+
+TEST(ScalarCosta, CodebookAndSymbols) {
+  const ScalarCosta q{1.0, 4, 0.1, 0, 10};
+  EXPECT_EQ(q.nearest_index(0.1), 0);
+  EXPECT_EQ(q.symbol_of(0.36), 1);
+  EXPECT_NEAR(q.nearest_with_symbol(2.0, 3), 1.85, 1e-12);
+  EXPECT_NEAR(q.nearest_with_symbol(0.0, 0), 0.1, 1e-12);
+  EXPECT_GT(q.margin(0.35), 0);
+}
+
+TEST(HighCapacity, PermutationRankRoundTrip) {
+  for (int g : {2, 5, 40}) {
+    const int bits = permutation_bits(g);
+    std::mt19937 rng(g);
+    for (int t = 0; t < 20; ++t) {
+      Bits b(bits);
+      for (auto& x : b) x = rng() & 1;
+      const std::vector<int> perm = unrank_permutation(b, g);
+      bool in_range = false;
+      EXPECT_EQ(rank_permutation(perm, bits, &in_range), b);
+      EXPECT_TRUE(in_range);
+    }
+  }
+  EXPECT_EQ(permutation_bits(40), 159);
+  // Table I of the paper: 1,2,...,N is the smallest string, 1,2,...,N,N-1 the next.
+  EXPECT_EQ(unrank_permutation(Bits(6, 0), 5), (std::vector<int>{1, 2, 3, 4, 5}));
+  Bits one(6, 0);
+  one.back() = 1;
+  EXPECT_EQ(unrank_permutation(one, 5), (std::vector<int>{1, 2, 3, 5, 4}));
+}
+
+TEST(Payload, FramingDetectsCorruption) {
+  const Key32& key = Keys::from_passphrase("x").get(KeyId::kHc);
+  Bits b = frame_payload({'a', 'b', 'c'}, key);
+  EXPECT_TRUE(unframe_payload(b, key).intact);
+  b[40] ^= 1;
+  EXPECT_FALSE(unframe_payload(b, key).intact);
+  EXPECT_DOUBLE_EQ(normalized_correlation(bits_from_hex("f0"), bits_from_hex("f0")), 1.0);
+  EXPECT_DOUBLE_EQ(normalized_correlation(bits_from_hex("f0"), bits_from_hex("0f")), -1.0);
+  EXPECT_THROW(bits_from_hex("xyz"), ParameterError);
+}
+
+}  // namespace
+}  // namespace hwm

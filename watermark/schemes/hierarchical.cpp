@@ -1,0 +1,158 @@
+#include "schemes/hierarchical.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "core/error.h"
+#include "schemes/precision_grid.h"
+
+namespace hwm {
+
+namespace {
+
+// Displacement of the input's vertices caused by WCV changes at one level: synthesis is linear, so the
+// change propagates from a zero base through midpoint prediction.
+std::vector<double> displacement_field(const Hierarchy& h, int level, const std::vector<std::pair<int, Vec3>>& deltas) {
+  std::vector<Vec3> cur(h.levels[level].points.size());
+  std::vector<Vec3> fine;
+  for (int j = level; j >= 1; --j) {
+    const DetailLevel& d = h.details[j];
+    fine.assign(h.levels[j - 1].points.size(), Vec3{});
+    for (size_t i = 0; i < d.even.size(); ++i) fine[d.even[i]] = cur[i];
+    for (size_t e = 0; e < d.edges.size(); ++e) fine[d.odd[e]] = midpoint(cur[d.edges[e][0]], cur[d.edges[e][1]]);
+    if (j == level)
+      for (const auto& [e, dc] : deltas) fine[d.odd[e]] += dc;
+    cur.swap(fine);
+  }
+  std::vector<double> out(cur.size());
+  for (size_t i = 0; i < cur.size(); ++i) out[i] = norm(cur[i]);
+  return out;
+}
+
+Displacement summarize(const std::vector<double>& f) {
+  Displacement d;
+  if (f.empty()) return d;
+  double sum = 0;
+  for (double x : f) {
+    d.max = std::max(d.max, x);
+    sum += x;
+  }
+  d.mean = sum / static_cast<double>(f.size());
+  return d;
+}
+
+}  // namespace
+
+EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& keys, const WatermarkParams& params,
+                             Progress& progress) {
+  if (!req.robust && !req.high_capacity && !req.fragile)
+    throw ParameterError("nothing to embed: ask for at least one of the robust, high-capacity and fragile marks");
+  const int J = h.num_levels();
+  if (J < 1) throw NotSemiregularError("not semiregular: " + h.stop_reason);
+  EmbedReport rep;
+  rep.levels = J;
+  const std::vector<Vec3> original = h.levels[0].points;
+  const int digits = params.precision;
+  // Every point of the base mesh is final from the start.
+  if (digits > 0)
+    for (Vec3& p : h.levels[J].points) p = round_to_digits(p, digits);
+
+  std::unique_ptr<LevelMarker> robust, hc, fragile;
+  int hc_level = -1;
+  if (req.high_capacity) hc_level = resolve_hc_level(h, params.hc);
+  if (req.fragile) fragile_steps(h, params.fragile);  // validate parameters before any work
+  for (int j = J; j >= 1; --j) {
+    progress.update(static_cast<double>(J - j) / J);
+    LevelMarker* marker = nullptr;
+    if (j == J && req.robust) {
+      robust = make_robust_marker(h, *req.robust, keys, params.robust);
+      marker = robust.get();
+      const RobustPlan plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
+      rep.robust_bits = plan.bits;
+      rep.robust_edges = plan.used;
+      rep.robust_repetitions = plan.repetitions;
+      rep.robust_delta = plan.delta;
+    }
+    if (j == hc_level) {
+      hc = make_high_capacity_marker(h, *req.high_capacity, keys, params.hc);
+      marker = hc.get();
+      const HighCapacityPlan plan = plan_high_capacity(h, keys, params.hc);
+      rep.hc_level = plan.level;
+      rep.hc_group = plan.group;
+      rep.hc_capacity_bits = plan.capacity_bits;
+      rep.hc_used_bits = static_cast<long long>(req.high_capacity->size()) * 8 + kFrameOverheadBits;
+      rep.hc_groups_used = static_cast<int>((rep.hc_used_bits + plan.bits_per_group - 1) / plan.bits_per_group);
+    }
+    if (j == 1 && req.fragile) {
+      fragile = make_fragile_marker(h, keys, params.fragile);
+      marker = fragile.get();
+      rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
+      rep.fragile_steps = fragile_steps(h, params.fragile);
+    }
+    if (marker) marker->embed(h);
+    h.synthesize_step(j);
+    // The points of level j - 1 are now final: check (and with a precision, choose on the grid) each odd
+    // point so that its mark reads back exactly from what will be written.
+    const DetailLevel& d = h.details[j];
+    std::vector<Vec3>& fine = h.levels[j - 1].points;
+    for (size_t e = 0; e < d.edges.size(); ++e) {
+      Vec3& p = fine[d.odd[e]];
+      if (marker && marker->marked(static_cast<int>(e))) {
+        const auto ok = [&](const Vec3& q) { return marker->keeps(h, static_cast<int>(e), q); };
+        const std::optional<Vec3> s = snap_to_grid(p, digits, ok);
+        if (s) p = *s;
+        else {
+          ++rep.unrepresentable;
+          if (digits > 0) p = round_to_digits(p, digits);
+        }
+      } else if (digits > 0) {
+        p = round_to_digits(p, digits);
+      }
+    }
+  }
+  progress.update(1.0);
+  // Keep the hierarchy consistent with the final points: WCVs as an extractor would compute them.
+  for (int j = 1; j <= J; ++j) {
+    DetailLevel& d = h.details[j];
+    for (size_t e = 0; e < d.edges.size(); ++e) {
+      d.wcv[e] = h.levels[j - 1].points[d.odd[e]] - predicted(h, j, static_cast<int>(e));
+      d.residual[e] = Vec3{};
+    }
+  }
+  if (robust) {
+    rep.robust_field = displacement_field(h, robust->level(), robust->deltas());
+    rep.robust_displacement = summarize(rep.robust_field);
+  }
+  if (hc) {
+    rep.hc_field = displacement_field(h, hc->level(), hc->deltas());
+    rep.hc_displacement = summarize(rep.hc_field);
+  }
+  if (fragile) {
+    rep.fragile_field = displacement_field(h, 1, fragile->deltas());
+    rep.fragile_displacement = summarize(rep.fragile_field);
+  }
+  rep.total_field.resize(original.size());
+  for (size_t i = 0; i < original.size(); ++i) rep.total_field[i] = norm(h.levels[0].points[i] - original[i]);
+  rep.total_displacement = summarize(rep.total_field);
+  return rep;
+}
+
+Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {
+  Capacities c;
+  const int J = h.num_levels();
+  if (J < 1) return c;
+  c.robust_edges = static_cast<int>(h.details[J].edges.size());
+  if (params.robust.max_edges > 0) c.robust_edges = std::min(c.robust_edges, params.robust.max_edges);
+  c.fragile_edges = static_cast<int>(h.details[1].edges.size());
+  try {
+    c.hc_level = resolve_hc_level(h, params.hc);
+    const int groups = static_cast<int>(h.details[c.hc_level].edges.size()) / params.hc.group;
+    c.hc_bits = static_cast<long long>(groups) * permutation_bits(params.hc.group);
+  } catch (const Error& e) {
+    c.hc_problem = e.what();
+  }
+  return c;
+}
+
+}  // namespace hwm

@@ -1,0 +1,73 @@
+// The hierarchical framework (Section II, Fig. 2): robust mark after the full analysis, high-capacity mark
+// during synthesis at level H, fragile mark at level 1, each alone or together; a later mark never changes
+// what an earlier one extracts because it only moves finer levels. With a storage precision the points
+// of each level are chosen on the file's grid as soon as they are final (precision_grid.h).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "keys/keys.h"
+#include "schemes/fragile.h"
+#include "schemes/high_capacity.h"
+#include "schemes/robust.h"
+
+namespace hwm {
+
+struct WatermarkParams {
+  RobustOptions robust;
+  HighCapacityOptions hc;
+  FragileOptions fragile;
+  int max_levels = -1;  // analysis depth (J); the robust mark lives at level J
+  int precision = 0;    // significant digits of the output file (0: exact doubles)
+};
+
+struct EmbedRequest {
+  std::optional<Bits> robust;
+  std::optional<std::vector<std::uint8_t>> high_capacity;
+  bool fragile = false;
+};
+
+struct Displacement {
+  double max = 0, mean = 0;
+};
+
+struct EmbedReport {
+  int levels = 0;
+  // Robust
+  int robust_bits = 0, robust_edges = 0, robust_repetitions = 0;
+  double robust_delta = 0;
+  Displacement robust_displacement;
+  // High capacity
+  int hc_level = 0, hc_group = 0, hc_groups_used = 0;
+  long long hc_capacity_bits = 0, hc_used_bits = 0;
+  Displacement hc_displacement;
+  // Fragile
+  int fragile_edges = 0;
+  FragileSteps fragile_steps;
+  Displacement fragile_displacement;
+  Displacement total_displacement;
+  // Odd points for which no representable point kept the mark (0 in every test).
+  int unrepresentable = 0;
+  // Per-vertex displacement of each mark and of all (input order), for heatmaps.
+  std::vector<double> robust_field, hc_field, fragile_field, total_field;
+};
+
+// Embeds into `h` (analysed from the original mesh) in place; h.levels[0].points is the result.
+// Throws ParameterError when nothing is asked or a payload does not fit.
+EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
+                             Progress& progress = null_progress());
+
+// Capacities at the current parameters (for reports and the viewer's info panel); -1 where not applicable.
+struct Capacities {
+  int robust_edges = -1;
+  long long hc_bits = -1;
+  int hc_level = -1;
+  int fragile_edges = -1;
+  std::string hc_problem;
+};
+Capacities capacities(const Hierarchy& h, const WatermarkParams& params);
+
+}  // namespace hwm

@@ -1,0 +1,202 @@
+#include "schemes/high_capacity.h"
+
+#include <gmp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/mesh_stats.h"
+#include "schemes/edge_order.h"
+
+namespace hwm {
+
+namespace {
+
+struct Mpz {
+  mpz_t v;
+  Mpz() { mpz_init(v); }
+  ~Mpz() { mpz_clear(v); }
+  Mpz(const Mpz&) = delete;
+  Mpz& operator=(const Mpz&) = delete;
+};
+
+double residue(double n, double t, double p) {
+  double r = std::fmod(n - t, p);
+  if (r < 0) r += p;
+  return r;
+}
+
+}  // namespace
+
+int permutation_bits(int group) {
+  Mpz f;
+  mpz_fac_ui(f.v, static_cast<unsigned long>(group));
+  return static_cast<int>(mpz_sizeinbase(f.v, 2)) - 1;  // floor(log2 G!) for G! >= 1
+}
+
+std::vector<int> unrank_permutation(const Bits& bits, int n) {
+  Mpz x, f, q;
+  for (std::uint8_t b : bits) {
+    mpz_mul_2exp(x.v, x.v, 1);
+    if (b) mpz_add_ui(x.v, x.v, 1);
+  }
+  std::vector<int> pool(n);
+  std::iota(pool.begin(), pool.end(), 1);
+  std::vector<int> perm;
+  perm.reserve(n);
+  for (int i = n - 1; i >= 0; --i) {
+    mpz_fac_ui(f.v, static_cast<unsigned long>(i));
+    mpz_fdiv_qr(q.v, x.v, x.v, f.v);
+    const unsigned long k = mpz_get_ui(q.v);
+    perm.push_back(pool[k]);
+    pool.erase(pool.begin() + static_cast<long>(k));
+  }
+  return perm;
+}
+
+Bits rank_permutation(const std::vector<int>& perm, int bits, bool* in_range) {
+  const int n = static_cast<int>(perm.size());
+  Mpz x, f;
+  std::vector<int> pool(n);
+  std::iota(pool.begin(), pool.end(), 1);
+  for (int i = 0; i < n; ++i) {
+    const auto it = std::find(pool.begin(), pool.end(), perm[i]);
+    const unsigned long k = static_cast<unsigned long>(it - pool.begin());
+    pool.erase(it);
+    mpz_fac_ui(f.v, static_cast<unsigned long>(n - 1 - i));
+    mpz_addmul_ui(x.v, f.v, k);
+  }
+  if (in_range) *in_range = static_cast<long long>(mpz_sizeinbase(x.v, 2)) <= bits || mpz_sgn(x.v) == 0;
+  Bits out(bits);
+  for (int i = 0; i < bits; ++i) out[bits - 1 - i] = static_cast<std::uint8_t>(mpz_tstbit(x.v, static_cast<mp_bitcnt_t>(i)));
+  return out;
+}
+
+int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o) {
+  const int J = h.num_levels();
+  const int H = o.level < 0 ? J - 1 : o.level;
+  if (J < 3) throw NotSemiregularError("the high-capacity mark needs J >= 3 levels (1 < H < J); this mesh has J = " + std::to_string(J));
+  if (H <= 1 || H >= J)
+    throw ParameterError("high-capacity level H = " + std::to_string(H) + " must satisfy 1 < H < J = " + std::to_string(J));
+  return H;
+}
+
+HighCapacityPlan plan_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {
+  if (o.group < 2 || o.group > 100000) throw ParameterError("G must be between 2 and 100000");
+  if (!(o.epsilon > 0)) throw ParameterError("epsilon_hc must be positive");
+  if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_hc must be in (0, 1]");
+  HighCapacityPlan p;
+  p.level = resolve_hc_level(h, o);
+  p.group = o.group;
+  const DetailLevel& d = h.details[p.level];
+  p.edges = static_cast<int>(d.edges.size());
+  p.groups = p.edges / p.group;
+  p.bits_per_group = permutation_bits(p.group);
+  p.capacity_bits = static_cast<long long>(p.groups) * p.bits_per_group;
+  p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
+  p.p = p.l_av / o.epsilon;
+  p.order = edges_by_length(h, p.level);
+  KeyedStream s(keys.get(KeyId::kHc));
+  p.dither.resize(static_cast<size_t>(p.groups) * p.group);
+  for (double& t : p.dither) t = s.uniform(0, p.p);
+  return p;
+}
+
+namespace {
+
+class HighCapacityMarker : public LevelMarker {
+ public:
+  HighCapacityMarker(HighCapacityPlan plan, Bits bits, double alpha)
+      : plan_(std::move(plan)), alpha_(alpha), rank_(plan_.edges, -1) {
+    const int groups_needed = static_cast<int>((bits.size() + plan_.bits_per_group - 1) / plan_.bits_per_group);
+    target_.resize(static_cast<size_t>(groups_needed) * plan_.group);
+    for (int g = 0; g < groups_needed; ++g) {
+      Bits chunk(bits.begin() + static_cast<long>(g) * plan_.bits_per_group,
+                 bits.begin() + static_cast<long>(std::min<size_t>(bits.size(), static_cast<size_t>(g + 1) * plan_.bits_per_group)));
+      chunk.resize(plan_.bits_per_group, 0);
+      const std::vector<int> perm = unrank_permutation(chunk, plan_.group);
+      for (int i = 0; i < plan_.group; ++i) {
+        const int r = g * plan_.group + i;
+        target_[r] = perm[i] * plan_.p / (plan_.group + 1);  // eq. (3): order(i) p / (G + 1)
+        rank_[plan_.order[r]] = r;
+      }
+    }
+  }
+  int level() const override { return plan_.level; }
+  bool marked(int e) const override { return rank_[e] >= 0; }
+  void embed(Hierarchy& h) override {
+    for (size_t r = 0; r < target_.size(); ++r) {
+      const int e = plan_.order[r];
+      const Vec3 c = h.details[level()].wcv[e];
+      const double n = norm(c);
+      const double res = residue(n, plan_.dither[r], plan_.p);
+      double n_hat = n + alpha_ * (target_[r] - res);  // eq. (3) with compensation (Algorithm 2 step 9)
+      while (n_hat < 0) n_hat += plan_.p;
+      const Vec3 dir = n > 0 ? c / n : canonical_direction(h, level(), e);
+      set(h, e, dir * n_hat);
+    }
+  }
+  bool keeps(const Hierarchy& h, int e, const Vec3& pt) const override {
+    const int r = rank_[e];
+    const double res = residue(norm(wcv_for(h, level(), e, pt)), plan_.dither[r], plan_.p);
+    // Inside its own slot: the residue order of the group cannot change.
+    return std::abs(res - target_[r]) < 0.5 * plan_.p / (plan_.group + 1);
+  }
+
+ private:
+  HighCapacityPlan plan_;
+  double alpha_;
+  std::vector<int> rank_;
+  std::vector<double> target_;
+};
+
+}  // namespace
+
+std::unique_ptr<LevelMarker> make_high_capacity_marker(const Hierarchy& h, const std::vector<std::uint8_t>& payload,
+                                                       const Keys& keys, const HighCapacityOptions& o) {
+  HighCapacityPlan plan = plan_high_capacity(h, keys, o);
+  const Bits framed = frame_payload(payload, keys.get(KeyId::kHc));
+  if (static_cast<long long>(framed.size()) > plan.capacity_bits)
+    throw ParameterError("high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes need " +
+                         std::to_string(framed.size()) + " bits with its frame, but level " + std::to_string(plan.level) +
+                         " holds " + std::to_string(plan.capacity_bits) + " bits (" + std::to_string(plan.groups) +
+                         " groups of G = " + std::to_string(plan.group) + " x " + std::to_string(plan.bits_per_group) +
+                         " bits)");
+  return std::make_unique<HighCapacityMarker>(std::move(plan), framed, o.alpha);
+}
+
+HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {
+  const HighCapacityPlan p = plan_high_capacity(h, keys, o);
+  HighCapacityExtraction x;
+  x.level = p.level;
+  x.capacity_bits = p.capacity_bits;
+  const DetailLevel& d = h.details[p.level];
+  Bits bits;
+  std::vector<std::pair<double, int>> res(p.group);
+  std::vector<int> perm(p.group);
+  long long need = kFrameOverheadBits;
+  for (int g = 0; g < p.groups && static_cast<long long>(bits.size()) < need; ++g) {
+    for (int i = 0; i < p.group; ++i) {
+      const int r = g * p.group + i;
+      res[i] = {residue(norm(d.wcv[p.order[r]]), p.dither[r], p.p), i};
+    }
+    std::sort(res.begin(), res.end());  // ascending residue, ties by position
+    for (int k = 0; k < p.group; ++k) perm[res[k].second] = k + 1;
+    bool in_range = true;
+    const Bits chunk = rank_permutation(perm, p.bits_per_group, &in_range);
+    if (!in_range) ++x.invalid_groups;
+    bits.insert(bits.end(), chunk.begin(), chunk.end());
+    ++x.groups_read;
+    if (bits.size() >= 32 && need == kFrameOverheadBits) {
+      std::uint64_t n = 0;
+      for (int k = 0; k < 32; ++k) n = (n << 1) | bits[k];
+      need = std::min<long long>(p.capacity_bits, kFrameOverheadBits + 8 * static_cast<long long>(n));
+    }
+  }
+  x.payload = unframe_payload(bits, keys.get(KeyId::kHc));
+  return x;
+}
+
+}  // namespace hwm

@@ -1,0 +1,39 @@
+// Payload coding shared by the marks and the command line: bit strings from hex or text, the framed
+// byte payload of the high-capacity mark (length, bytes, keyed checksum), and the robustness measures of
+// Section VII-B (normalised correlation, bit error rate).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "keys/keys.h"
+
+namespace hwm {
+
+using Bits = std::vector<std::uint8_t>;  // one 0/1 value per element, most significant first
+
+Bits bits_from_hex(const std::string& hex);  // throws ParameterError on a non-hex character
+std::string bits_to_hex(const Bits& bits);   // zero-padded to whole hex digits
+Bits bits_from_bytes(const std::vector<std::uint8_t>& bytes);
+std::vector<std::uint8_t> bytes_from_bits(const Bits& bits);  // whole bytes only
+Bits bits_from_text(const std::string& text);
+
+// Normalised correlation of the +-1 sequences, mean-centred (Wang et al.), in [-1, 1]; when either
+// sequence is constant the plain agreement (1 - 2 BER) is returned.
+double normalized_correlation(const Bits& extracted, const Bits& expected);
+double bit_error_rate(const Bits& extracted, const Bits& expected);
+
+// [32-bit length][bytes][32-bit keyed BLAKE2b checksum of length and bytes].
+Bits frame_payload(const std::vector<std::uint8_t>& bytes, const Key32& key);
+constexpr int kFrameOverheadBits = 64;
+struct Unframed {
+  bool intact = false;
+  std::vector<std::uint8_t> bytes;
+  std::string problem;  // why it is not intact
+};
+// `available` bits were extracted (the frame's prefix); reads the length first.
+Unframed unframe_payload(const Bits& bits, const Key32& key);
+
+}  // namespace hwm

@@ -1,0 +1,63 @@
+// M-symbol scalar Costa scheme (SCS, Eggers et al.; eqs. (1), (4), (6) of the paper): codewords
+// u_k = k * step / M + dither for k >= 0, restricted to [lo, hi]; codeword k carries symbol k mod M.
+// Shared by the robust (M = 2, on WCV norms) and fragile (M symbols, on angles and norm ratios) marks.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace hwm {
+
+struct ScalarCosta {
+  double step = 1;  // Delta: distance between two codewords of the same symbol
+  int symbols = 2;  // M
+  double dither = 0;
+  double lo = 0;
+  double hi = std::numeric_limits<double>::infinity();
+
+  double cell() const { return step / symbols; }
+  double codeword(long long k) const { return static_cast<double>(k) * cell() + dither; }
+  long long first_valid() const {
+    long long k = static_cast<long long>(std::ceil((lo - dither) / cell()));
+    if (k < 0) k = 0;
+    while (codeword(k) < lo) ++k;
+    return k;
+  }
+  long long last_valid() const {
+    if (!std::isfinite(hi)) return std::numeric_limits<long long>::max() / 4;
+    long long k = static_cast<long long>(std::floor((hi - dither) / cell()));
+    while (k > 0 && codeword(k) > hi) --k;
+    return k;
+  }
+  // Index of the nearest valid codeword (ties go to the larger index).
+  long long nearest_index(double x) const {
+    long long k = static_cast<long long>(std::floor((x - dither) / cell() + 0.5));
+    const long long a = first_valid(), b = last_valid();
+    if (k < a) k = a;
+    if (k > b) k = b;
+    return k;
+  }
+  int symbol_of(double x) const { return static_cast<int>(nearest_index(x) % symbols); }
+  // Nearest valid codeword carrying symbol l (eq. (6)'s constrained codebook); NaN if none.
+  double nearest_with_symbol(double x, int l) const {
+    const double base = dither + l * cell();
+    long long z = static_cast<long long>(std::floor((x - base) / step + 0.5));
+    const long long a = first_valid(), b = last_valid();
+    long long k = z * symbols + l;
+    while (k < a) k += symbols;
+    while (k > b) k -= symbols;
+    if (k < a || k < 0) return std::numeric_limits<double>::quiet_NaN();
+    // The clamped choice may not be the nearest when both neighbours are valid.
+    double best = codeword(k);
+    for (long long c : {k - symbols, k + symbols})
+      if (c >= a && c <= b && std::abs(codeword(c) - x) < std::abs(best - x)) best = codeword(c);
+    return best;
+  }
+  // Signed distance of x to the nearest decision boundary of its cell (positive inside).
+  double margin(double x) const {
+    const long long k = nearest_index(x);
+    return 0.5 * cell() - std::abs(x - codeword(k));
+  }
+};
+
+}  // namespace hwm
