@@ -1,0 +1,58 @@
+// Embedding all three marks and extracting all three, wavelet analysis included (issue: watermarks).
+#include <benchmark/benchmark.h>
+
+#include "bench_meshes.h"
+#include "schemes/hierarchical.h"
+
+namespace {
+
+hwm::EmbedRequest request() {
+  hwm::EmbedRequest r;
+  r.robust = hwm::bits_from_hex("c0ffee0123456789");
+  const std::string text = "benchmark payload for the high-capacity mark";
+  r.high_capacity = std::vector<std::uint8_t>(text.begin(), text.end());
+  r.fragile = true;
+  return r;
+}
+
+// Arg: Loop subdivisions of the 16k bunny analysed to J = 4 + extra (16k, 65k, 262k, 1M vertices).
+void BM_EmbedAll(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  const hwm::Mesh& m = hwm::bench::bunny(extra);
+  hwm::WatermarkParams p;
+  p.max_levels = 4 + extra;
+  const hwm::Keys k = hwm::Keys::from_passphrase("bench");
+  const hwm::EmbedRequest req = request();
+  for (auto _ : state) {
+    hwm::AnalysisOptions ao;
+    ao.max_levels = p.max_levels;
+    hwm::Hierarchy h = hwm::analyze(m, ao);
+    benchmark::DoNotOptimize(hwm::embed_watermarks(h, req, k, p).total_displacement.max);
+  }
+  state.counters["vertices"] = m.num_vertices();
+}
+BENCHMARK(BM_EmbedAll)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
+
+void BM_ExtractAll(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  const hwm::Mesh& m = hwm::bench::bunny(extra);
+  hwm::WatermarkParams p;
+  p.max_levels = 4 + extra;
+  const hwm::Keys k = hwm::Keys::from_passphrase("bench");
+  hwm::AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  hwm::Hierarchy h = hwm::analyze(m, ao);
+  hwm::embed_watermarks(h, request(), k, p);
+  hwm::Mesh marked = m;
+  marked.points = h.levels[0].points;
+  for (auto _ : state) {
+    const hwm::Hierarchy x = hwm::analyze(marked, ao);
+    benchmark::DoNotOptimize(hwm::extract_robust(x, 64, k, p.robust).bits.data());
+    benchmark::DoNotOptimize(hwm::extract_high_capacity(x, k, p.hc).payload.intact);
+    benchmark::DoNotOptimize(hwm::verify_fragile(x, k, p.fragile).valid_vertices);
+  }
+  state.counters["vertices"] = m.num_vertices();
+}
+BENCHMARK(BM_ExtractAll)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
