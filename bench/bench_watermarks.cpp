@@ -15,18 +15,28 @@ hwm::EmbedRequest request() {
   return r;
 }
 
+// Parameters and analysis depth for the bunny subdivided `extra` times (J = 4 + extra).
+hwm::WatermarkParams params_for(int extra) {
+  hwm::WatermarkParams p;
+  p.max_levels = 4 + extra;
+  return p;
+}
+
+hwm::AnalysisOptions analysis_for(const hwm::WatermarkParams& p) {
+  hwm::AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  return ao;
+}
+
 // Arg: Loop subdivisions of the 16k bunny analysed to J = 4 + extra (16k, 65k, 262k, 1M vertices).
 void BM_EmbedAll(benchmark::State& state) {
   const int extra = static_cast<int>(state.range(0));
   const hwm::Mesh& m = hwm::bench::bunny(extra);
-  hwm::WatermarkParams p;
-  p.max_levels = 4 + extra;
+  const hwm::WatermarkParams p = params_for(extra);
   const hwm::Keys k = hwm::Keys::from_passphrase("bench");
   const hwm::EmbedRequest req = request();
   for (auto _ : state) {
-    hwm::AnalysisOptions ao;
-    ao.max_levels = p.max_levels;
-    hwm::Hierarchy h = hwm::analyze(m, ao);
+    hwm::Hierarchy h = hwm::analyze(m, analysis_for(p));
     benchmark::DoNotOptimize(hwm::embed_watermarks(h, req, k, p).total_displacement.max);
   }
   state.counters["vertices"] = m.num_vertices();
@@ -36,11 +46,9 @@ BENCHMARK(BM_EmbedAll)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
 void BM_ExtractAll(benchmark::State& state) {
   const int extra = static_cast<int>(state.range(0));
   const hwm::Mesh& m = hwm::bench::bunny(extra);
-  hwm::WatermarkParams p;
-  p.max_levels = 4 + extra;
+  const hwm::WatermarkParams p = params_for(extra);
   const hwm::Keys k = hwm::Keys::from_passphrase("bench");
-  hwm::AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
+  const hwm::AnalysisOptions ao = analysis_for(p);
   hwm::Hierarchy h = hwm::analyze(m, ao);
   hwm::embed_watermarks(h, request(), k, p);
   hwm::Mesh marked = m;

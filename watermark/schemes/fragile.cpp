@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "core/error.h"
 #include "schemes/edge_order.h"
@@ -126,22 +127,23 @@ class FragileMarker : public LevelMarker {
       set(h, e, dir * (r_hat * f.len));
     }
   }
+  // The embedded symbol must come back from both theta and r.
   bool keeps(const Hierarchy& h, int e, const Vec3& p) const override {
-    return edge_symbols_agree(h, e, wcv_for(h, 1, e, p), gr_[e]) && symbol_of_theta(h, e, wcv_for(h, 1, e, p)) == symbol_[e];
+    const auto [st, sr] = symbols(h, e, wcv_for(h, 1, e, p), gr_[e]);
+    return st == symbol_[e] && sr == symbol_[e];
   }
 
   bool edge_symbols_agree(const Hierarchy& h, int e, const Vec3& c, double gr) const {
+    const auto [st, sr] = symbols(h, e, c, gr);
+    return st == sr;
+  }
+  // (symbol read from theta, symbol read from r) for WCV c of edge e.
+  std::pair<int, int> symbols(const Hierarchy& h, int e, const Vec3& c, double gr) const {
     const EdgeFrame f = frame(h, e, c);
     ScalarCosta qt = tables_.theta, qr = tables_.r;
     qt.dither = tables_.dither_theta[table_index(tables_.scramble_theta, gr)];
     qr.dither = tables_.dither_r[table_index(tables_.scramble_r, gr)];
-    return tables_.map_theta[qt.symbol_of(f.theta)] == tables_.map_r[qr.symbol_of(f.ratio)];
-  }
-  int symbol_of_theta(const Hierarchy& h, int e, const Vec3& c) const {
-    const EdgeFrame f = frame(h, e, c);
-    ScalarCosta qt = tables_.theta;
-    qt.dither = tables_.dither_theta[table_index(tables_.scramble_theta, gr_[e])];
-    return tables_.map_theta[qt.symbol_of(f.theta)];
+    return {tables_.map_theta[qt.symbol_of(f.theta)], tables_.map_r[qr.symbol_of(f.ratio)]};
   }
   const FragileSteps& steps() const { return steps_; }
 

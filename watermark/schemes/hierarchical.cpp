@@ -61,34 +61,33 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   std::unique_ptr<LevelMarker> robust, hc, fragile;
   int hc_level = -1;
   if (req.high_capacity) hc_level = resolve_hc_level(h, params.hc);
-  if (req.fragile) fragile_steps(h, params.fragile);  // validate parameters before any work
+  if (req.fragile) rep.fragile_steps = fragile_steps(h, params.fragile);  // validates before any work
   for (int j = J; j >= 1; --j) {
     progress.update(static_cast<double>(J - j) / J);
     LevelMarker* marker = nullptr;
     if (j == J && req.robust) {
-      robust = make_robust_marker(h, *req.robust, keys, params.robust);
-      marker = robust.get();
-      const RobustPlan plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
+      RobustPlan plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
       rep.robust_bits = plan.bits;
       rep.robust_edges = plan.used;
       rep.robust_repetitions = plan.repetitions;
       rep.robust_delta = plan.delta;
+      robust = make_robust_marker(std::move(plan), *req.robust, params.robust.alpha);
+      marker = robust.get();
     }
     if (j == hc_level) {
-      hc = make_high_capacity_marker(h, *req.high_capacity, keys, params.hc);
-      marker = hc.get();
-      const HighCapacityPlan plan = plan_high_capacity(h, keys, params.hc);
+      HighCapacityPlan plan = plan_high_capacity(h, keys, params.hc);
       rep.hc_level = plan.level;
       rep.hc_group = plan.group;
       rep.hc_capacity_bits = plan.capacity_bits;
       rep.hc_used_bits = static_cast<long long>(req.high_capacity->size()) * 8 + kFrameOverheadBits;
       rep.hc_groups_used = static_cast<int>((rep.hc_used_bits + plan.bits_per_group - 1) / plan.bits_per_group);
+      hc = make_high_capacity_marker(std::move(plan), *req.high_capacity, keys, params.hc.alpha);
+      marker = hc.get();
     }
     if (j == 1 && req.fragile) {
       fragile = make_fragile_marker(h, keys, params.fragile);
       marker = fragile.get();
       rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
-      rep.fragile_steps = fragile_steps(h, params.fragile);
     }
     if (marker) marker->embed(h);
     h.synthesize_step(j);

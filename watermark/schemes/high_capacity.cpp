@@ -154,9 +154,8 @@ class HighCapacityMarker : public LevelMarker {
 
 }  // namespace
 
-std::unique_ptr<LevelMarker> make_high_capacity_marker(const Hierarchy& h, const std::vector<std::uint8_t>& payload,
-                                                       const Keys& keys, const HighCapacityOptions& o) {
-  HighCapacityPlan plan = plan_high_capacity(h, keys, o);
+std::unique_ptr<LevelMarker> make_high_capacity_marker(HighCapacityPlan plan, const std::vector<std::uint8_t>& payload,
+                                                       const Keys& keys, double alpha) {
   const Bits framed = frame_payload(payload, keys.get(KeyId::kHc));
   if (static_cast<long long>(framed.size()) > plan.capacity_bits)
     throw ParameterError("high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes need " +
@@ -164,7 +163,7 @@ std::unique_ptr<LevelMarker> make_high_capacity_marker(const Hierarchy& h, const
                          " holds " + std::to_string(plan.capacity_bits) + " bits (" + std::to_string(plan.groups) +
                          " groups of G = " + std::to_string(plan.group) + " x " + std::to_string(plan.bits_per_group) +
                          " bits)");
-  return std::make_unique<HighCapacityMarker>(std::move(plan), framed, o.alpha);
+  return std::make_unique<HighCapacityMarker>(std::move(plan), framed, alpha);
 }
 
 HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {

@@ -36,8 +36,9 @@ HighCapacityPlan plan_high_capacity(const Hierarchy& h, const Keys& keys, const 
 // floor(log2 G!) exactly.
 int permutation_bits(int group);
 
-std::unique_ptr<LevelMarker> make_high_capacity_marker(const Hierarchy& h, const std::vector<std::uint8_t>& payload,
-                                                       const Keys& keys, const HighCapacityOptions& o);
+// The marker for a plan made by plan_high_capacity; throws ParameterError when the framed payload does not fit.
+std::unique_ptr<LevelMarker> make_high_capacity_marker(HighCapacityPlan plan, const std::vector<std::uint8_t>& payload,
+                                                       const Keys& keys, double alpha);
 
 struct HighCapacityExtraction {
   Unframed payload;

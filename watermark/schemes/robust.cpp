@@ -82,9 +82,8 @@ class RobustMarker : public LevelMarker {
 
 }  // namespace
 
-std::unique_ptr<LevelMarker> make_robust_marker(const Hierarchy& h, const Bits& payload, const Keys& keys,
-                                                const RobustOptions& o) {
-  return std::make_unique<RobustMarker>(plan_robust(h, static_cast<int>(payload.size()), keys, o), payload, o.alpha);
+std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& payload, double alpha) {
+  return std::make_unique<RobustMarker>(std::move(plan), payload, alpha);
 }
 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,

@@ -36,8 +36,8 @@ struct RobustPlan {
 // Throws ParameterError when R bits do not fit (N_J < R) or the parameters are out of range.
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o);
 
-std::unique_ptr<LevelMarker> make_robust_marker(const Hierarchy& h, const Bits& payload, const Keys& keys,
-                                                const RobustOptions& o);
+// The marker for a plan made by plan_robust with payload.size() bits.
+std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& payload, double alpha);
 
 struct RobustExtraction {
   Bits bits;
