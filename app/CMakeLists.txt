@@ -4,6 +4,8 @@ add_library(hwm_cli STATIC
   cli/info.cpp
   cli/params.cpp
   cli/watermark_commands.cpp
+  cli/attack_params.cpp
+  cli/attack_command.cpp
 )
 target_include_directories(hwm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_cli PUBLIC hwm_watermark nlohmann_json::nlohmann_json)

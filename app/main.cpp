@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     if (cmd == "embed") return cmd_embed(argc, argv);
     if (cmd == "extract") return cmd_extract(argc, argv);
     if (cmd == "verify") return cmd_verify(argc, argv);
+    if (cmd == "attack") return cmd_attack(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const hwm::Error& e) {

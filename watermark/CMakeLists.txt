@@ -7,6 +7,12 @@ add_library(hwm_watermark STATIC
   io/mesh_io.cpp
   wavelet/lazy_wavelet.cpp
   attacks/subdivision.cpp
+  attacks/attacks.cpp
+  attacks/noise.cpp
+  attacks/smoothing.cpp
+  attacks/quantization.cpp
+  attacks/local.cpp
+  attacks/connectivity.cpp
   keys/keys.cpp
   schemes/payload.cpp
   schemes/edge_order.cpp
@@ -18,4 +24,4 @@ add_library(hwm_watermark STATIC
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE OpenMeshCore PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE OpenMeshCore OpenMeshTools PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)

@@ -44,6 +44,17 @@ Keys Keys::from_file(const std::string& path) {
   return from_bytes(bytes.data(), bytes.size());
 }
 
+Key32 seed_key(std::uint64_t seed) {
+  ensure_sodium();
+  static constexpr char kSeedDomain[] = "hwm attack seed v1";
+  std::uint8_t le[8];
+  for (int i = 0; i < 8; ++i) le[i] = static_cast<std::uint8_t>(seed >> (8 * i));
+  Key32 k{};
+  crypto_generichash(k.data(), k.size(), le, sizeof le, reinterpret_cast<const unsigned char*>(kSeedDomain),
+                     sizeof kSeedDomain - 1);
+  return k;
+}
+
 KeyedStream::KeyedStream(const Key32& key, std::uint64_t stream_id) : key_(key), nonce_(stream_id) {
   ensure_sodium();
 }

@@ -52,6 +52,10 @@ class KeyedStream {
   std::size_t pos_ = 512;
 };
 
+// Attack and evaluation randomness: the ChaCha20 key BLAKE2b-256(key = "hwm attack seed v1", message = seed as
+// 8 little-endian bytes), so an attack with --seed S gives the same bytes on any machine.
+Key32 seed_key(std::uint64_t seed);
+
 // Keyed Fisher-Yates permutation of 0 .. n-1 (perm[i] for i from n-1 down to 1 swaps i with below(i + 1)).
 std::vector<int> keyed_permutation(const Key32& key, int n, std::uint64_t stream_id = 0);
 

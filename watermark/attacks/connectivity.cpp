@@ -1,0 +1,98 @@
+// Connectivity attacks (Section IV-D): cropping and quadric-error simplification through OpenMesh's
+// decimater. The marks are not expected to survive them; extraction must say the structure is gone.
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+
+#include <algorithm>
+
+#include "attacks/attacks.h"
+#include "core/error.h"
+
+namespace hwm {
+
+namespace {
+
+struct Traits : OpenMesh::DefaultTraits {
+  typedef OpenMesh::Vec3d Point;
+  typedef OpenMesh::Vec3d Normal;
+};
+using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+
+// Keeps the faces in `keep`, drops the vertices no kept face uses, and composes `source`.
+void keep_faces(Mesh& mesh, const std::vector<std::uint8_t>& keep, std::vector<int>* source) {
+  std::vector<int> index(mesh.points.size(), -1);
+  Mesh out;
+  std::vector<int> src;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (!keep[f]) continue;
+    Tri t = mesh.faces[f];
+    for (int& v : t) {
+      if (index[v] < 0) {
+        index[v] = out.num_vertices();
+        out.points.push_back(mesh.points[v]);
+        if (!mesh.colors.empty()) out.colors.push_back(mesh.colors[v]);
+        src.push_back(source && !source->empty() ? (*source)[v] : v);
+      }
+      v = index[v];
+    }
+    out.faces.push_back(t);
+  }
+  if (out.faces.empty()) throw ParameterError("the crop removed every face");
+  mesh = std::move(out);
+  if (source) *source = std::move(src);
+}
+
+}  // namespace
+
+void crop(Mesh& mesh, double fraction, std::vector<int>* source) {
+  const BoundingBox bb = bounding_box(mesh.points);
+  const Vec3 ext = bb.max - bb.min;
+  const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+  const double cut = bb.max[axis] - fraction * ext[axis];
+  std::vector<std::uint8_t> keep(mesh.faces.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Tri& t = mesh.faces[f];
+    keep[f] = (mesh.points[t[0]][axis] + mesh.points[t[1]][axis] + mesh.points[t[2]][axis]) / 3 <= cut;
+  }
+  keep_faces(mesh, keep, source);
+}
+
+Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
+  OMesh om;
+  om.reserve(mesh.points.size(), mesh.points.size() * 3, mesh.faces.size());
+  std::vector<OMesh::VertexHandle> vh;
+  vh.reserve(mesh.points.size());
+  for (const Vec3& p : mesh.points) vh.push_back(om.add_vertex(OMesh::Point(p.x, p.y, p.z)));
+  for (const Tri& t : mesh.faces)
+    if (!om.add_face(vh[t[0]], vh[t[1]], vh[t[2]]).is_valid())
+      throw MeshError("the mesh is not a manifold triangle mesh, it cannot be simplified");
+  progress.check();
+  OpenMesh::Decimater::DecimaterT<OMesh> dec(om);
+  OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
+  dec.add(quadric);
+  dec.module(quadric).unset_max_err();
+  if (!dec.initialize()) throw Error("the OpenMesh decimater failed to initialise");
+  dec.decimate_to(static_cast<size_t>(std::max(4, target_vertices)));
+  om.garbage_collection();
+  progress.check();
+  Mesh out;
+  out.points.reserve(om.n_vertices());
+  for (auto v : om.vertices()) {
+    const auto& p = om.point(v);
+    out.points.push_back({p[0], p[1], p[2]});
+  }
+  for (auto f : om.faces()) {
+    Tri t;
+    int k = 0;
+    for (auto v : om.fv_range(f)) t[k++] = v.idx();
+    out.faces.push_back(t);
+  }
+  return out;
+}
+
+void simplify(Mesh& mesh, double ratio, Progress& progress) {
+  mesh = decimate_to(mesh, static_cast<int>(ratio * mesh.num_vertices()), progress);
+}
+
+}  // namespace hwm
