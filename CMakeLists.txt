@@ -32,6 +32,7 @@ pkg_check_modules(GMP REQUIRED IMPORTED_TARGET gmp)
 find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(TBB REQUIRED)
 
 add_subdirectory(watermark)
 if(HWM_BUILD_APP)

@@ -19,6 +19,7 @@ const char* kUsage =
     "  extract IN --key K [...]                      extract the robust and high-capacity marks\n"
     "  verify IN --key K [--map OUT.ply]             fragile authentication map\n"
     "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
+    "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style)\n"
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
     "See docs/cli.md for every option.\n";
 
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
     if (cmd == "extract") return cmd_extract(argc, argv);
     if (cmd == "verify") return cmd_verify(argc, argv);
     if (cmd == "attack") return cmd_attack(argc, argv);
+    if (cmd == "metrics") return cmd_metrics(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const hwm::Error& e) {

@@ -13,6 +13,8 @@ add_library(hwm_watermark STATIC
   attacks/quantization.cpp
   attacks/local.cpp
   attacks/connectivity.cpp
+  metrics/closest_point.cpp
+  metrics/hausdorff.cpp
   keys/keys.cpp
   schemes/payload.cpp
   schemes/edge_order.cpp
@@ -24,4 +26,4 @@ add_library(hwm_watermark STATIC
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE OpenMeshCore OpenMeshTools PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE OpenMeshCore OpenMeshTools TBB::tbb PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)

@@ -16,6 +16,8 @@ int cmd_embed(int argc, char** argv);
 int cmd_extract(int argc, char** argv);
 int cmd_verify(int argc, char** argv);
 int cmd_attack(int argc, char** argv);
+int cmd_metrics(int argc, char** argv);
+bool same_connectivity(const Mesh& a, const Mesh& b);
 
 // Reads a mesh honouring --triangulate.
 Mesh load_input(Args& args, const std::string& path);

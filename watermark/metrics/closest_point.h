@@ -1,0 +1,47 @@
+// Closest points on a triangle mesh through a bounding-volume hierarchy (median split, 4 triangles per
+// leaf, nearer child first, pruning by the best distance so far). A query may pass an upper bound (for
+// example the previous sample's distance plus the step between the samples), which only prunes: the
+// answer is the exact minimum whatever the bound, so results do not depend on the visiting order or on
+// how samples are split across threads. Used by the Metro-style distances and by the remesher.
+#pragma once
+
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace hwm {
+
+struct ClosestHit {
+  double distance2 = 0;
+  Vec3 point;
+  int face = -1;
+};
+
+// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+class TriangleBvh {
+ public:
+  explicit TriangleBvh(const Mesh& mesh);
+  // The closest point of the mesh to p. `bound2`, when finite, must be at least the true squared distance.
+  ClosestHit closest(const Vec3& p, double bound2 = INFINITY) const;
+  // Starts from the exact distance to `hint_face` (for example the previous sample's answer), which prunes
+  // far more than a distance bound; the answer is the same as closest(p).
+  ClosestHit closest_from(const Vec3& p, int hint_face) const;
+  int num_triangles() const { return static_cast<int>(face_.size()); }
+
+ private:
+  struct Node {
+    double lo[3], hi[3];
+    int first;  // leaf: first triangle; inner: right child (left child is this + 1)
+    int count;  // leaf: triangles (> 0); inner: 0
+  };
+  void build(int node, int begin, int end, std::vector<Vec3>& centroid, std::vector<int>& order);
+  std::vector<Node> nodes_;
+  std::vector<Vec3> tri_;  // three points per triangle, in leaf order
+  std::vector<int> face_;  // the input face of each leaf-order triangle
+  std::vector<int> slot_;  // the leaf-order slot of each input face
+  ClosestHit search(const Vec3& p, ClosestHit best, bool found) const;
+};
+
+}  // namespace hwm
