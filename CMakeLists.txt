@@ -36,6 +36,8 @@ find_package(TBB REQUIRED)
 
 add_subdirectory(watermark)
 if(HWM_BUILD_APP)
+  add_subdirectory(shaders)
+  add_subdirectory(engine)
   add_subdirectory(app)
 endif()
 if(HWM_BUILD_TESTS)

@@ -5,3 +5,13 @@ add_executable(hwm_bench bench_main.cpp bench_wavelet.cpp bench_watermarks.cpp b
 target_include_directories(hwm_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hwm_bench PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")
 target_link_libraries(hwm_bench PRIVATE hwm_watermark benchmark::benchmark)
+
+# CGAL comparison (benchmark-only dependency, libcgal-dev): off by default, it takes minutes to compile.
+option(HWM_BENCH_CGAL "Build the CGAL Hausdorff comparison benchmark" OFF)
+if(HWM_BENCH_CGAL)
+  find_package(CGAL REQUIRED)
+  add_executable(hwm_bench_cgal bench_main.cpp bench_cgal.cpp)
+  target_include_directories(hwm_bench_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(hwm_bench_cgal PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")
+  target_link_libraries(hwm_bench_cgal PRIVATE hwm_watermark benchmark::benchmark CGAL::CGAL)
+endif()

@@ -4,9 +4,12 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/args.h"
 #include "core/mesh.h"
 #include "io/mesh_io.h"
+#include "schemes/hierarchical.h"
 
 namespace hwm::cli {
 
@@ -25,6 +28,11 @@ Mesh load_input(Args& args, const std::string& path);
 WriteOptions write_options(Args& args);
 // Writes OUT atomically; refuses to overwrite `input`.
 void save_output(const Mesh& mesh, const std::string& out, const std::string& input, const WriteOptions& wo);
+// The JSON of `hwm extract` (robust.bits / correlation / ber, high_capacity.text / hex / intact, fragile.*),
+// shared by --batch.
+nlohmann::json extraction_to_json(const Extraction& x, int robust_bits);
+nlohmann::json fragile_json(const FragileVerification& v, bool with_ids);
+
 // Prints `text` to stdout, and with --json the JSON instead.
 void print(const std::string& text);
 

@@ -138,9 +138,7 @@ int cmd_embed(int argc, char** argv) {
   return 0;
 }
 
-namespace {
-
-json fragile_json(const FragileVerification& v, bool with_ids) {
+nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
   json j = {{"valid_edges", v.valid_edges},
             {"invalid_edges", v.invalid_edges},
             {"valid_vertices", v.valid_vertices},
@@ -149,7 +147,39 @@ json fragile_json(const FragileVerification& v, bool with_ids) {
   return j;
 }
 
-}  // namespace
+nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
+  json j;
+  j["levels"] = x.levels;
+  if (x.robust) {
+    const RobustExtraction& r = *x.robust;
+    j["robust"] = {{"bits", bits_to_hex(r.bits)},
+                   {"payload_bits", robust_bits},
+                   {"repetitions", r.repetitions},
+                   {"margins", r.margins},
+                   {"confidence", r.soft},
+                   {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
+                   {"ber", r.ber ? json(*r.ber) : json(nullptr)}};
+  } else {
+    j["robust"] = {{"error", x.robust_error}, {"correlation", nullptr}, {"ber", nullptr}};
+  }
+  if (x.high_capacity) {
+    const HighCapacityExtraction& h = *x.high_capacity;
+    json hc = {{"level", h.level}, {"intact", h.payload.intact}, {"capacity_bits", h.capacity_bits},
+               {"groups_read", h.groups_read}};
+    if (h.payload.intact) {
+      hc["hex"] = hex_of(h.payload.bytes);
+      if (printable(h.payload.bytes)) hc["text"] = std::string(h.payload.bytes.begin(), h.payload.bytes.end());
+      hc["bytes"] = h.payload.bytes.size();
+    } else {
+      hc["problem"] = h.payload.problem;
+    }
+    j["high_capacity"] = hc;
+  } else {
+    j["high_capacity"] = {{"intact", false}, {"error", x.hc_error}};
+  }
+  j["fragile"] = fragile_json(x.fragile, true);
+  return j;
+}
 
 int cmd_extract(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate"});
@@ -172,38 +202,10 @@ int cmd_extract(int argc, char** argv) {
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
                               h.stop_reason + ")");
-  json j;
+  const Extraction x = extract_watermarks(h, keys, p.wm, p.robust_bits, expected);
+  json j = extraction_to_json(x, p.robust_bits);
   j["input"] = in;
-  j["levels"] = h.num_levels();
-  try {
-    const RobustExtraction r = extract_robust(h, p.robust_bits, keys, p.wm.robust, expected);
-    j["robust"] = {{"bits", bits_to_hex(r.bits)},
-                   {"payload_bits", p.robust_bits},
-                   {"repetitions", r.repetitions},
-                   {"margins", r.margins},
-                   {"confidence", r.soft},
-                   {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
-                   {"ber", r.ber ? json(*r.ber) : json(nullptr)}};
-  } catch (const Error& e) {
-    j["robust"] = {{"error", e.what()}, {"correlation", nullptr}, {"ber", nullptr}};
-  }
-  try {
-    const HighCapacityExtraction x = extract_high_capacity(h, keys, p.wm.hc);
-    json hc = {{"level", x.level}, {"intact", x.payload.intact}, {"capacity_bits", x.capacity_bits},
-               {"groups_read", x.groups_read}};
-    if (x.payload.intact) {
-      hc["hex"] = hex_of(x.payload.bytes);
-      if (printable(x.payload.bytes)) hc["text"] = std::string(x.payload.bytes.begin(), x.payload.bytes.end());
-      hc["bytes"] = x.payload.bytes.size();
-    } else {
-      hc["problem"] = x.payload.problem;
-    }
-    j["high_capacity"] = hc;
-  } catch (const Error& e) {
-    j["high_capacity"] = {{"intact", false}, {"error", e.what()}};
-  }
-  const FragileVerification v = verify_fragile(h, keys, p.wm.fragile);
-  j["fragile"] = fragile_json(v, true);
+  const FragileVerification& v = x.fragile;
   j["time_ms"] = ms_since(t0);
   if (as_json) {
     print(j.dump(2) + "\n");

@@ -137,6 +137,25 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   return rep;
 }
 
+Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                              const std::optional<Bits>& expected) {
+  Extraction x;
+  x.levels = h.num_levels();
+  if (x.levels < 1) throw NotSemiregularError("the mesh lost its semiregular structure (" + h.stop_reason + ")");
+  try {
+    x.robust = extract_robust(h, robust_bits, keys, params.robust, expected);
+  } catch (const Error& e) {
+    x.robust_error = e.what();
+  }
+  try {
+    x.high_capacity = extract_high_capacity(h, keys, params.hc);
+  } catch (const Error& e) {
+    x.hc_error = e.what();
+  }
+  x.fragile = verify_fragile(h, keys, params.fragile);
+  return x;
+}
+
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {
   Capacities c;
   const int J = h.num_levels();

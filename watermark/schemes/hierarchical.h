@@ -60,6 +60,19 @@ struct EmbedReport {
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
                              Progress& progress = null_progress());
 
+// Blind extraction of all three marks from an analysed mesh; a mark that cannot be read (wrong level,
+// ambiguous decomposition) gives its error message instead of throwing, so one report covers all three.
+struct Extraction {
+  int levels = 0;
+  std::optional<RobustExtraction> robust;
+  std::string robust_error;
+  std::optional<HighCapacityExtraction> high_capacity;
+  std::string hc_error;
+  FragileVerification fragile;
+};
+Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                              const std::optional<Bits>& expected = std::nullopt);
+
 // Capacities at the current parameters (for reports and the viewer's info panel); -1 where not applicable.
 struct Capacities {
   int robust_edges = -1;

@@ -1,0 +1,31 @@
+// Colormaps for per-vertex scalars (viridis, plasma, a diverging cool-warm) and the categorical
+// authentication map of Fig. 12 (valid white, invalid red), with auto, fixed and symmetric ranges.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hwm::engine {
+
+enum class Colormap { kViridis, kPlasma, kCoolWarm, kAuthentication };
+Colormap colormap_from_name(const std::string& name);  // throws std::invalid_argument
+const char* colormap_name(Colormap c);
+bool is_categorical(Colormap c);
+
+using Rgb = std::array<std::uint8_t, 3>;
+// t in [0, 1]; for the authentication map t < 0.5 is valid (white) and t >= 0.5 invalid (red).
+Rgb colormap_color(Colormap c, float t);
+// 256 texels for the colormap texture.
+std::vector<std::uint8_t> colormap_texels(Colormap c);
+
+struct ScalarRange {
+  enum class Mode { kAuto, kFixed, kSymmetric };
+  Mode mode = Mode::kAuto;
+  float lo = 0, hi = 1;  // for kFixed
+  // The range to draw these values with: auto = [min, max]; symmetric = [-m, m] with m = max |v|.
+  std::array<float, 2> resolve(const std::vector<float>& values) const;
+};
+
+}  // namespace hwm::engine

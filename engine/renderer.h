@@ -1,0 +1,77 @@
+// Mesh rendering on OpenGL 3.3 core: smooth or flat shading, wireframe overlay, per-vertex scalars
+// through a colormap texture, screen-space overlays (colour bar), and offscreen renders of any size into
+// a framebuffer object, read back as an Image (optionally with a transparent background). Needs a
+// current context (Window or OsmesaContext) whose GL functions were loaded with load_gl().
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/camera.h"
+#include "engine/colormap.h"
+#include "engine/image.h"
+
+namespace hwm::engine {
+
+// Loads the GL 3.3 core functions through `get_proc` (glfwGetProcAddress or OSMesaGetProcAddress).
+// Throws std::runtime_error when the context lacks OpenGL 3.3.
+void load_gl(void* (*get_proc)(const char*));
+std::string gl_description();  // "OpenGL 4.5 (Core Profile) Mesa ..., llvmpipe ..."
+
+struct RenderStyle {
+  bool flat = false;
+  bool wireframe = false;
+  bool scalars = false;  // colour by the scalar buffer
+  Colormap colormap = Colormap::kViridis;
+  std::array<float, 2> range{0, 1};
+  std::array<float, 3> base_color{0.80f, 0.80f, 0.82f};
+  std::array<float, 3> line_color{0.12f, 0.12f, 0.14f};
+  std::array<float, 4> background{1, 1, 1, 1};
+  bool colorbar = false;  // draw the colour bar (or the authentication legend) at the right
+  std::string colorbar_title;
+};
+
+class MeshRenderer {
+ public:
+  MeshRenderer();
+  ~MeshRenderer();
+  MeshRenderer(const MeshRenderer&) = delete;
+  MeshRenderer& operator=(const MeshRenderer&) = delete;
+
+  // Three floats per vertex, three indices per triangle; computes area-weighted vertex normals.
+  void set_mesh(const std::vector<float>& positions, const std::vector<unsigned>& indices);
+  // One value per vertex; re-uploads only the scalar buffer. Throws std::invalid_argument on a size mismatch.
+  void set_scalars(const std::vector<float>& values);
+  void clear_scalars();
+  bool has_mesh() const { return index_count_ > 0; }
+  int mesh_uploads() const { return mesh_uploads_; }
+  int scalar_uploads() const { return scalar_uploads_; }
+  std::array<float, 3> bbox_min() const { return lo_; }
+  std::array<float, 3> bbox_max() const { return hi_; }
+
+  // Draws into the bound framebuffer's viewport (x, y, w, h in pixels, y from the bottom); clears it.
+  void draw(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h);
+  // Draws `image` with its top-left corner at (x, y) (pixels from the top left of a fb_w x fb_h target).
+  void draw_overlay(const Image& image, int x, int y, int fb_w, int fb_h);
+  // The colour bar for `style` (cached: rebuilt only when its inputs change).
+  const Image& colorbar_image(const RenderStyle& style, int height);
+
+  // Renders at w x h into an offscreen framebuffer (4x multisampled) and reads it back.
+  Image render_offscreen(const Camera& camera, const RenderStyle& style, int w, int h, bool transparent = false);
+
+ private:
+  void upload_colormap(Colormap map);
+  unsigned program_ = 0, overlay_program_ = 0;
+  unsigned vao_ = 0, position_vbo_ = 0, normal_vbo_ = 0, scalar_vbo_ = 0, ebo_ = 0;
+  unsigned overlay_vao_ = 0, overlay_vbo_ = 0, overlay_texture_ = 0, colormap_texture_ = 0;
+  int colormap_loaded_ = -1;
+  int vertex_count_ = 0, index_count_ = 0;
+  int mesh_uploads_ = 0, scalar_uploads_ = 0;
+  std::array<float, 3> lo_{0, 0, 0}, hi_{1, 1, 1};
+  Image colorbar_;
+  std::string colorbar_key_;
+};
+
+}  // namespace hwm::engine

@@ -1,0 +1,11 @@
+# Writes OUTPUT, a C++ source defining hwm::engine::shader_source(name) over the GLSL files in SOURCES.
+string(REPLACE "," ";" SOURCES "${SOURCES}")
+set(body "// Generated from shaders/*.glsl by shaders/embed_shaders.cmake: do not edit.\n#include <cstring>\n#include <stdexcept>\n#include <string>\nnamespace hwm::engine {\nconst char* shader_source(const char* name) {\n")
+foreach(f ${SOURCES})
+  get_filename_component(n ${f} NAME)
+  file(READ ${f} text)
+  string(APPEND body "  if (!std::strcmp(name, \"${n}\")) return R\"hwm_glsl(${text})hwm_glsl\";\n")
+endforeach()
+string(APPEND body "  throw std::runtime_error(std::string(\"unknown shader \") + name);\n}\n}  // namespace hwm::engine\n")
+file(WRITE ${OUTPUT}.tmp "${body}")
+file(RENAME ${OUTPUT}.tmp ${OUTPUT})
