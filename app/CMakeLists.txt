@@ -7,9 +7,22 @@ add_library(hwm_cli STATIC
   cli/attack_params.cpp
   cli/attack_command.cpp
   cli/metrics_command.cpp
+  session/session.cpp
+  viewer/job_runner.cpp
 )
 target_include_directories(hwm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_cli PUBLIC hwm_watermark nlohmann_json::nlohmann_json)
 
+# The GL side of the app: batch renders and the viewer (engine + ImGui).
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+add_library(hwm_gui STATIC
+  render/scene.cpp
+  batch/batch.cpp
+  viewer/viewer.cpp
+  viewer/file_browser.cpp
+)
+target_include_directories(hwm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hwm_gui PUBLIC hwm_cli hwm_engine PRIVATE PkgConfig::IMGUI)
+
 add_executable(hwm main.cpp)
-target_link_libraries(hwm PRIVATE hwm_cli)
+target_link_libraries(hwm PRIVATE hwm_gui)

@@ -6,13 +6,18 @@
 #include <cstring>
 #include <string>
 
+#include "batch/batch.h"
+#include "cli/args.h"
 #include "cli/commands.h"
 #include "core/error.h"
+#include "viewer/viewer.h"
 
 namespace {
 
 const char* kUsage =
-    "usage: hwm COMMAND ...\n"
+    "usage: hwm [FILE] [--script ACTIONS.json [--script-report OUT.json]]   open the viewer\n"
+    "       hwm --batch JOB.json [--out DIR] [--quiet]   headless job through OSMesa (docs/batch.md)\n"
+    "       hwm COMMAND ...\n"
     "  info FILE [--json] [--max-levels N]          mesh and multiresolution statistics\n"
     "  normalize IN OUT [--precision N]             centre and scale into the unit sphere\n"
     "  embed IN OUT --key K [...]                    embed robust / high-capacity / fragile marks\n"
@@ -26,16 +31,36 @@ const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? 2 : 0;
+  if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+    std::fputs(kUsage, stdout);
+    return 0;
   }
   // Keep freed large blocks in the heap (as the benchmarks do) so repeated work avoids page faults.
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  const std::string cmd = argv[1];
+  const std::string cmd = argc >= 2 ? argv[1] : "";
   try {
     using namespace hwm::cli;
+    if (cmd == "--batch") {
+      Args args(argc, argv, 2, {"quiet"});
+      if (args.positionals().size() != 1) throw hwm::ParameterError("usage: hwm --batch JOB.json [--out DIR] [--quiet]");
+      const std::string out = args.get_or("out", "");
+      const bool quiet = args.flag("quiet");
+      args.finish();
+      return hwm::app::run_batch(args.positionals()[0], out, quiet);
+    }
+    if (cmd.empty() || cmd.rfind("--", 0) == 0 || cmd.find('.') != std::string::npos || cmd.find('/') != std::string::npos) {
+      Args args(argc, argv, 1, {});
+      hwm::app::ViewerOptions vo;
+      if (args.positionals().size() > 1) throw hwm::ParameterError("the viewer opens one mesh at a time");
+      if (!args.positionals().empty()) vo.file = args.positionals()[0];
+      vo.script = args.get_or("script", "");
+      vo.script_report = args.get_or("script-report", "");
+      vo.width = args.integer("width", vo.width);
+      vo.height = args.integer("height", vo.height);
+      args.finish();
+      return hwm::app::run_viewer(vo);
+    }
     if (cmd == "info") return cmd_info(argc, argv);
     if (cmd == "normalize") return cmd_normalize(argc, argv);
     if (cmd == "embed") return cmd_embed(argc, argv);

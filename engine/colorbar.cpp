@@ -24,14 +24,15 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
 
 Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, int height, int scale) {
   const std::uint8_t ink[4] = {20, 20, 20, 255};
-  const std::uint8_t halo[4] = {255, 255, 255, 200};
+  const std::uint8_t halo[4] = {255, 255, 255, 215};
   const int pad = 6 * scale, bar_w = 10 * scale, text_h = 8 * scale;
+  const int title_scale = std::max(1, scale - 1);
   if (is_categorical(map)) {
     const char* labels[2] = {"valid", "invalid"};
-    const int w = pad * 2 + bar_w + 6 * scale + std::max(text_width(labels[1], scale), text_width(title, scale));
+    const int w = pad * 2 + std::max(bar_w + 6 * scale + text_width(labels[1], scale), text_width(title, title_scale));
     Image img(w, pad * 2 + text_h * 4, 0);
     img.fill_rect(0, 0, img.width, img.height, halo);
-    draw_text(img, pad, pad, title, ink, scale);
+    draw_text(img, pad, pad, title, ink, title_scale);
     for (int i = 0; i < 2; ++i) {
       const Rgb c = colormap_color(map, i == 0 ? 0.0f : 1.0f);
       const int y = pad + text_h * (i + 1) + 4 * scale * i + 2 * scale;
@@ -51,10 +52,10 @@ Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, 
     labels.push_back(b);
     label_w = std::max(label_w, text_width(b, scale));
   }
-  const int w = std::max(pad * 2 + bar_w + 8 * scale + label_w, pad * 2 + text_width(title, scale));
+  const int w = std::max(pad * 2 + bar_w + 8 * scale + label_w, pad * 2 + text_width(title, title_scale));
   Image img(w, height, 0);
   img.fill_rect(0, 0, img.width, img.height, halo);
-  draw_text(img, pad, pad, title, ink, scale);
+  draw_text(img, pad, pad, title, ink, title_scale);
   const int top = pad * 2 + text_h, bottom = height - pad - text_h / 2;
   const std::uint8_t border[4] = {60, 60, 60, 255};
   img.fill_rect(pad - 1, top - 1, pad + bar_w + 1, bottom + 1, border);

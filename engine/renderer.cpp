@@ -266,7 +266,13 @@ Image MeshRenderer::render_offscreen(const Camera& camera, const RenderStyle& st
   if (complete) {
     RenderStyle s = style;
     if (transparent) s.background[3] = 0;
-    draw(camera, s, 0, 0, w, h);
+    // The colour bar gets its own strip at the right, so it never hides the mesh.
+    const bool bar = style.colorbar && style.scalars;
+    const int bar_w = bar ? colorbar_image(style, h).width + 16 : 0;
+    glViewport(0, 0, w, h);
+    glClearColor(s.background[0], s.background[1], s.background[2], s.background[3]);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    draw(camera, s, 0, 0, bar_w < w / 2 ? w - bar_w : w, h);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb[1]);
     glFramebufferRenderbuffer(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[2]);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fb[0]);

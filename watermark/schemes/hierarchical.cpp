@@ -158,13 +158,14 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
 
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {
   Capacities c;
-  const int J = h.num_levels();
+  // A hierarchy analysed deeper than params.max_levels is read as if the analysis had stopped there.
+  const int J = params.max_levels > 0 ? std::min(params.max_levels, h.num_levels()) : h.num_levels();
   if (J < 1) return c;
   c.robust_edges = static_cast<int>(h.details[J].edges.size());
   if (params.robust.max_edges > 0) c.robust_edges = std::min(c.robust_edges, params.robust.max_edges);
   c.fragile_edges = static_cast<int>(h.details[1].edges.size());
   try {
-    c.hc_level = resolve_hc_level(h, params.hc);
+    c.hc_level = resolve_hc_level(h, params.hc, J);
     const int groups = static_cast<int>(h.details[c.hc_level].edges.size()) / params.hc.group;
     c.hc_bits = static_cast<long long>(groups) * permutation_bits(params.hc.group);
   } catch (const Error& e) {

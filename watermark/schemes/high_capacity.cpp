@@ -74,8 +74,8 @@ Bits rank_permutation(const std::vector<int>& perm, int bits, bool* in_range) {
   return out;
 }
 
-int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o) {
-  const int J = h.num_levels();
+int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o, int levels) {
+  const int J = levels >= 0 ? std::min(levels, h.num_levels()) : h.num_levels();
   const int H = o.level < 0 ? J - 1 : o.level;
   if (J < 3) throw NotSemiregularError("the high-capacity mark needs J >= 3 levels (1 < H < J); this mesh has J = " + std::to_string(J));
   if (H <= 1 || H >= J)

@@ -31,7 +31,8 @@ struct HighCapacityPlan {
   std::vector<double> dither;  // per rank, in [0, p)
 };
 
-int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o);  // throws ParameterError
+// `levels` >= 0 reads the hierarchy as if the analysis stopped there (the viewer's capacities). Throws ParameterError.
+int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o, int levels = -1);
 HighCapacityPlan plan_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o);
 // floor(log2 G!) exactly.
 int permutation_bits(int group);

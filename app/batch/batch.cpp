@@ -1,0 +1,197 @@
+#include "batch/batch.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "cli/attack_params.h"
+#include "core/error.h"
+#include "engine/osmesa_context.h"
+#include "engine/renderer.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "render/scene.h"
+#include "session/session.h"
+
+namespace hwm::app {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+struct Version {
+  Mesh mesh;
+  std::map<std::string, std::vector<float>> fields;  // per-vertex maps available for renders
+};
+
+void log(bool quiet, const std::string& s) {
+  if (!quiet) std::fprintf(stderr, "hwm batch: %s\n", s.c_str());
+}
+
+}  // namespace
+
+int run_batch(const std::string& job_path, const std::string& out_override, bool quiet) {
+  json job;
+  try {
+    job = json::parse(read_file(job_path));
+  } catch (const json::exception& e) {
+    throw ParameterError(job_path + ": not a valid JSON job (" + e.what() + ")");
+  }
+  if (!job.is_object()) throw ParameterError(job_path + ": a job must be a JSON object");
+  static const std::set<std::string> known = {"input", "output_dir", "key", "params", "embed", "attacks", "renders",
+                                              "metrics", "save_watermarked", "description"};
+  for (const auto& [k, v] : job.items())
+    if (!known.count(k)) throw ParameterError(job_path + ": unknown job field \"" + k + "\"");
+  const fs::path job_dir = fs::absolute(job_path).parent_path();
+  if (!job.contains("input")) throw ParameterError(job_path + ": the job needs an \"input\" mesh");
+  fs::path input = job["input"].get<std::string>();
+  if (input.is_relative()) input = job_dir / input;
+  const fs::path out_dir = out_override.empty() ? fs::path(job.value("output_dir", "out/batch")) : fs::path(out_override);
+  fs::create_directories(out_dir);
+
+  Settings s;
+  try {
+    if (job.contains("params")) cli::params_from_json(job["params"], s.params, job_path);
+    s.key = job.value("key", s.key);
+    const json e = job.value("embed", json::object());
+    s.robust = e.contains("robust");
+    if (s.robust) s.robust_hex = e["robust"].get<std::string>();
+    s.high_capacity = e.contains("hc_text");
+    if (s.high_capacity) s.hc_text = e["hc_text"].get<std::string>();
+    s.fragile = e.value("fragile", false);
+  } catch (const json::exception& ex) {
+    throw ParameterError(job_path + ": " + ex.what());
+  }
+
+  json summary;
+  summary["job"] = job_path;
+  summary["input"] = input.string();
+  const auto t0 = std::chrono::steady_clock::now();
+  log(quiet, "loading " + input.string());
+  const LoadedMesh loaded = load_mesh_file(input.string(), s.params.wm);
+  summary["vertices"] = loaded.mesh.num_vertices();
+  summary["levels"] = loaded.stats.levels;
+  summary["semiregular"] = loaded.semiregular;
+  if (!loaded.semiregular) summary["reason"] = loaded.stats.reason;
+
+  std::map<std::string, Version> versions;
+  versions["original"].mesh = loaded.mesh;
+  const bool embed = s.robust || s.high_capacity || s.fragile;
+  if (embed) {
+    if (!loaded.semiregular) throw NotSemiregularError(input.string() + ": not semiregular: " + loaded.stats.reason);
+    log(quiet, "embedding");
+    const Embedded em = embed_mesh(loaded.mesh, s);
+    Version& w = versions["watermarked"];
+    w.mesh = em.mesh;
+    w.fields["robust"] = to_floats(em.report.robust_field);
+    w.fields["high_capacity"] = to_floats(em.report.hc_field);
+    w.fields["fragile"] = to_floats(em.report.fragile_field);
+    w.fields["total"] = to_floats(em.report.total_field);
+    versions["original"].fields = w.fields;
+    summary["embed"] = embed_json(em.report, em.ms);
+    if (job.contains("save_watermarked")) {
+      const fs::path p = out_dir / job["save_watermarked"].get<std::string>();
+      WriteOptions wo;
+      wo.precision = s.params.wm.precision;
+      write_mesh(em.mesh, p.string(), wo);
+      summary["watermarked_file"] = p.string();
+    }
+    const Checked c = check_mesh(em.mesh, s);
+    w.fields["authentication"] = c.invalid;
+    summary["watermarked"] = c.json;
+    if (job.value("metrics", true)) summary["watermarked"]["metrics"] = distance_json(mesh_distance(loaded.mesh, em.mesh));
+  }
+  const Mesh& reference = versions.count("watermarked") ? versions["watermarked"].mesh : loaded.mesh;
+
+  json attacks = json::array();
+  int index = 0;
+  for (const json& a : job.value("attacks", json::array())) {
+    const std::string where = job_path + ": attacks[" + std::to_string(index++) + "]";
+    const AttackOptions opt = cli::attack_from_json(a, where);
+    const std::string name = a.value("name", "attack" + std::to_string(index));
+    log(quiet, "attack " + name + ": " + opt.describe());
+    const AttackResult r = apply_attacks(reference, opt);
+    json entry = {{"name", name}, {"attack", cli::attack_to_json(opt)}, {"vertices", r.mesh.num_vertices()}};
+    Version& v = versions[name];
+    v.mesh = r.mesh;
+    if (job.value("metrics", true)) {
+      const MeshDistance d = mesh_distance(reference, r.mesh);
+      entry["metrics"] = distance_json(d);
+      v.fields["distance"] = to_floats(d.field_b);
+    }
+    if (embed) {
+      try {
+        const Checked c = check_mesh(r.mesh, s);
+        entry["extraction"] = c.json;
+        v.fields["authentication"] = c.invalid;
+        if (!r.region.empty()) {
+          const Localisation l = localisation(r.region, c.invalid);
+          entry["localisation"] = {{"region_vertices", l.region}, {"flagged", l.flagged}, {"tpr", l.tpr}, {"fpr", l.fpr}};
+        }
+      } catch (const NotSemiregularError& e) {
+        entry["extraction"] = {{"error", e.what()}};
+      }
+    }
+    attacks.push_back(entry);
+  }
+  summary["attacks"] = attacks;
+
+  json renders = json::array();
+  if (job.contains("renders") && !job["renders"].empty()) {
+    log(quiet, "rendering through OSMesa");
+    engine::OsmesaContext gl;
+    summary["gl"] = engine::gl_description();
+    engine::MeshRenderer renderer;
+    std::string uploaded;
+    index = 0;
+    for (const json& rj : job["renders"]) {
+      const std::string where = job_path + ": renders[" + std::to_string(index++) + "]";
+      RenderSpec spec;
+      try {
+        spec = render_spec_from_json(rj);
+      } catch (const std::invalid_argument& e) {
+        throw ParameterError(where + ": " + e.what());
+      }
+      auto it = versions.find(spec.version);
+      if (it == versions.end()) throw ParameterError(where + ": no version \"" + spec.version + "\" (original, watermarked or an attack name)");
+      if (uploaded != spec.version) {
+        upload_mesh(renderer, it->second.mesh);
+        uploaded = spec.version;
+      }
+      if (spec.map != "none") {
+        auto f = it->second.fields.find(spec.map);
+        if (f == it->second.fields.end())
+          throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"");
+        renderer.set_scalars(f->second);
+        spec.style.range = spec.map == "authentication" ? std::array<float, 2>{0, 1} : spec.range.resolve(f->second);
+      } else {
+        renderer.clear_scalars();
+      }
+      engine::Camera cam;
+      try {
+        cam = spec_camera(renderer, spec);
+      } catch (const std::invalid_argument& e) {
+        throw ParameterError(where + ": " + e.what());
+      }
+      const engine::Image img = renderer.render_offscreen(cam, spec.style, spec.width, spec.height, spec.transparent);
+      const fs::path file = out_dir / spec.file;
+      engine::write_png(img, file.string());
+      renders.push_back({{"file", file.string()}, {"version", spec.version}, {"map", spec.map},
+                         {"range", spec.style.range}, {"camera", cam.to_json()}});
+      log(quiet, "wrote " + file.string());
+    }
+  }
+  summary["renders"] = renders;
+  summary["time_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const fs::path summary_path = out_dir / "summary.json";
+  write_file_atomically(summary_path.string(), summary.dump(2) + "\n");
+  log(quiet, "summary in " + summary_path.string());
+  return 0;
+}
+
+}  // namespace hwm::app

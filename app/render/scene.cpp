@@ -1,0 +1,89 @@
+#include "render/scene.h"
+
+#include <set>
+#include <stdexcept>
+
+namespace hwm::app {
+
+void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh) {
+  std::vector<float> pos(3 * mesh.points.size());
+  for (size_t i = 0; i < mesh.points.size(); ++i)
+    for (int k = 0; k < 3; ++k) pos[3 * i + k] = static_cast<float>(mesh.points[i][k]);
+  std::vector<unsigned> idx(3 * mesh.faces.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) idx[3 * f + k] = static_cast<unsigned>(mesh.faces[f][k]);
+  r.set_mesh(pos, idx);
+}
+
+std::vector<float> to_floats(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
+
+std::string map_title(const std::string& map) {
+  if (map == "robust") return "robust displacement";
+  if (map == "high_capacity") return "high-capacity displacement";
+  if (map == "fragile") return "fragile displacement";
+  if (map == "total") return "displacement, all marks";
+  if (map == "authentication") return "authentication";
+  if (map == "distance") return "distance to watermarked";
+  return map;
+}
+
+RenderSpec render_spec_from_json(const nlohmann::json& j) {
+  static const std::set<std::string> known = {"file", "version", "map", "colormap", "range", "flat", "wireframe",
+                                              "colorbar", "transparent", "width", "height", "camera", "yaw",
+                                              "pitch", "zoom", "background"};
+  for (const auto& [k, v] : j.items())
+    if (!known.count(k)) throw std::invalid_argument("unknown render option \"" + k + "\"");
+  RenderSpec s;
+  try {
+    s.file = j.at("file").get<std::string>();
+    s.version = j.value("version", s.version);
+    s.map = j.value("map", s.map);
+    static const std::set<std::string> maps = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance"};
+    if (!maps.count(s.map)) throw std::invalid_argument("unknown map \"" + s.map + "\"");
+    s.style.colormap = engine::colormap_from_name(j.value("colormap", s.map == "authentication" ? "authentication" : "viridis"));
+    if (s.map == "authentication") s.style.colormap = engine::Colormap::kAuthentication;
+    if (j.contains("range")) {
+      const auto& r = j["range"];
+      if (r.is_string() && r == "auto") s.range.mode = engine::ScalarRange::Mode::kAuto;
+      else if (r.is_string() && r == "symmetric") s.range.mode = engine::ScalarRange::Mode::kSymmetric;
+      else if (r.is_array() && r.size() == 2) {
+        s.range.mode = engine::ScalarRange::Mode::kFixed;
+        s.range.lo = r[0].get<float>(), s.range.hi = r[1].get<float>();
+      } else throw std::invalid_argument("range must be \"auto\", \"symmetric\" or [lo, hi]");
+    }
+    s.style.flat = j.value("flat", false);
+    s.style.wireframe = j.value("wireframe", false);
+    s.style.colorbar = j.value("colorbar", s.map != "none");
+    s.transparent = j.value("transparent", false);
+    s.width = j.value("width", s.width);
+    s.height = j.value("height", s.height);
+    if (s.width < 16 || s.height < 16 || s.width > 8192 || s.height > 8192)
+      throw std::invalid_argument("width and height must be between 16 and 8192");
+    if (j.contains("camera")) s.camera = j["camera"];
+    s.yaw = j.value("yaw", 0.0f), s.pitch = j.value("pitch", 0.0f), s.zoom = j.value("zoom", 1.0f);
+    if (j.contains("background")) {
+      const auto& b = j["background"];
+      for (int k = 0; k < 3; ++k) s.style.background[k] = b.at(k).get<float>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(e.what());
+  }
+  s.style.scalars = s.map != "none";
+  s.style.colorbar_title = map_title(s.map);
+  return s;
+}
+
+engine::Camera spec_camera(const engine::MeshRenderer& r, const RenderSpec& spec) {
+  engine::Camera c;
+  const auto lo = r.bbox_min(), hi = r.bbox_max();
+  c.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]});
+  if (!spec.camera.is_null()) {
+    c.from_json(spec.camera);
+    return c;
+  }
+  c.orbit(spec.yaw, spec.pitch);
+  if (spec.zoom != 1) c.zoom(spec.zoom);
+  return c;
+}
+
+}  // namespace hwm::app

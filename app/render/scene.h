@@ -1,0 +1,37 @@
+// The bridge between watermark/ meshes and engine/ buffers (the only place that knows both), and the
+// render description shared by --batch jobs and the viewer's screenshot button.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "engine/camera.h"
+#include "engine/renderer.h"
+
+namespace hwm::app {
+
+void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh);
+std::vector<float> to_floats(const std::vector<double>& v);
+
+// A render request: which scalar map, colormap and range, shading, size and camera.
+struct RenderSpec {
+  std::string file;
+  std::string version = "watermarked";
+  std::string map = "none";  // none, robust, high_capacity, fragile, total, authentication, distance
+  engine::RenderStyle style;
+  engine::ScalarRange range;
+  int width = 800, height = 600;
+  bool transparent = false;
+  nlohmann::json camera;       // a saved camera, or null to fit the mesh
+  float yaw = 0, pitch = 0, zoom = 1;
+};
+// Throws std::invalid_argument naming the field.
+RenderSpec render_spec_from_json(const nlohmann::json& j);
+// Frames the renderer's mesh, then applies spec.camera or yaw / pitch / zoom.
+engine::Camera spec_camera(const engine::MeshRenderer& r, const RenderSpec& spec);
+std::string map_title(const std::string& map);
+
+}  // namespace hwm::app

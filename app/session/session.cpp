@@ -1,0 +1,121 @@
+#include "session/session.h"
+
+#include <chrono>
+
+#include "core/error.h"
+#include "cli/commands.h"
+#include "io/mesh_io.h"
+
+namespace hwm::app {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+AnalysisOptions analysis_options(const WatermarkParams& p) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  return ao;
+}
+}  // namespace
+
+EmbedRequest Settings::request() const {
+  EmbedRequest r;
+  if (robust) r.robust = bits_from_hex(robust_hex);
+  if (high_capacity) r.high_capacity = std::vector<std::uint8_t>(hc_text.begin(), hc_text.end());
+  r.fragile = fragile;
+  return r;
+}
+
+Keys Settings::keys() const { return Keys::from_passphrase(key); }
+
+LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress) {
+  LoadedMesh l;
+  l.path = path;
+  l.mesh = read_mesh(path);
+  progress.update(0.5);
+  auto h = std::make_shared<Hierarchy>(analyze(l.mesh, analysis_options(params)));
+  l.stats = mesh_stats(l.mesh, *h);
+  l.semiregular = h->num_levels() >= 1;
+  l.capacities = capacities(*h, params);
+  l.hierarchy = std::move(h);
+  progress.update(1.0);
+  return l;
+}
+
+Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const EmbedRequest req = s.request();
+  const Keys keys = s.keys();
+  Hierarchy h = analyze_semiregular(original, "the mesh", 1, analysis_options(s.params.wm));
+  progress.update(0.2);
+  Embedded e;
+  e.report = embed_watermarks(h, req, keys, s.params.wm, progress);
+  e.mesh = original;
+  e.mesh.points = h.levels[0].points;
+  e.mesh.colors.clear();
+  e.ms = ms_since(t0);
+  return e;
+}
+
+Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Keys keys = s.keys();
+  std::optional<Bits> expected;
+  int bits = s.params.robust_bits;
+  if (s.robust) {
+    expected = bits_from_hex(s.robust_hex);
+    bits = static_cast<int>(expected->size());
+  }
+  const Hierarchy h = analyze(mesh, analysis_options(s.params.wm));
+  progress.update(0.5);
+  Checked c;
+  c.extraction = extract_watermarks(h, keys, s.params.wm, bits, expected);
+  c.json = cli::extraction_to_json(c.extraction, bits);
+  c.invalid.resize(mesh.points.size());
+  for (size_t i = 0; i < c.invalid.size(); ++i) c.invalid[i] = c.extraction.fragile.vertex_valid[i] ? 0.0f : 1.0f;
+  c.ms = ms_since(t0);
+  c.json["time_ms"] = c.ms;
+  progress.update(1.0);
+  return c;
+}
+
+Localisation localisation(const std::vector<std::uint8_t>& region, const std::vector<float>& invalid) {
+  Localisation l;
+  int outside = 0;
+  for (size_t i = 0; i < invalid.size(); ++i) {
+    const bool in = i < region.size() && region[i];
+    const bool bad = invalid[i] > 0.5f;
+    l.region += in;
+    outside += !in;
+    l.flagged += bad;
+    l.true_positive += in && bad;
+    l.false_positive += !in && bad;
+  }
+  l.tpr = l.region ? static_cast<double>(l.true_positive) / l.region : 0;
+  l.fpr = outside ? static_cast<double>(l.false_positive) / outside : 0;
+  return l;
+}
+
+nlohmann::json distance_json(const MeshDistance& d) {
+  return {{"hd", d.hd},           {"mrms", d.mrms},       {"hd_relative", d.hd / d.bbox_diagonal},
+          {"mrms_relative", d.mrms / d.bbox_diagonal}, {"rms_ab", d.ab.rms}, {"rms_ba", d.ba.rms},
+          {"mean_ab", d.ab.mean}, {"mean_ba", d.ba.mean}, {"max_ab", d.ab.max}, {"max_ba", d.ba.max},
+          {"bbox_diagonal", d.bbox_diagonal}};
+}
+
+nlohmann::json embed_json(const EmbedReport& r, double ms) {
+  auto disp = [](const Displacement& d) { return nlohmann::json{{"max", d.max}, {"mean", d.mean}}; };
+  return {{"levels", r.levels},
+          {"time_ms", ms},
+          {"robust", {{"bits", r.robust_bits}, {"edges", r.robust_edges}, {"repetitions", r.robust_repetitions},
+                      {"delta", r.robust_delta}, {"displacement", disp(r.robust_displacement)}}},
+          {"high_capacity", {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
+                             {"used_bits", r.hc_used_bits}, {"displacement", disp(r.hc_displacement)}}},
+          {"fragile", {{"edges", r.fragile_edges}, {"delta_theta", r.fragile_steps.delta_theta},
+                       {"delta_r", r.fragile_steps.delta_r}, {"displacement", disp(r.fragile_displacement)}}},
+          {"displacement", disp(r.total_displacement)},
+          {"unrepresentable_points", r.unrepresentable}};
+}
+
+}  // namespace hwm::app

@@ -1,0 +1,71 @@
+// What the viewer and --batch do, as GL-free functions over meshes: load and analyse, embed, attack,
+// extract and verify, measure. The GUI runs them on its worker thread and the batch runner calls them
+// in sequence, so both give the same numbers for the same inputs.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "attacks/attacks.h"
+#include "cli/params.h"
+#include "core/mesh_stats.h"
+#include "metrics/hausdorff.h"
+#include "schemes/hierarchical.h"
+
+namespace hwm::app {
+
+// The watermark panel's contents (and a batch job's "key", "embed" and "params").
+struct Settings {
+  std::string key = "hwm demo key";
+  bool robust = true;
+  std::string robust_hex = "c0ffee0123456789";
+  bool high_capacity = true;
+  std::string hc_text = "hwm: hierarchical watermarking of semiregular meshes";
+  bool fragile = true;
+  cli::CliParams params;
+  EmbedRequest request() const;  // throws ParameterError on a malformed payload
+  Keys keys() const;             // throws ParameterError on an empty key
+};
+
+struct LoadedMesh {
+  std::string path;
+  Mesh mesh;
+  MeshStats stats;
+  Capacities capacities;
+  bool semiregular = false;
+  std::shared_ptr<const Hierarchy> hierarchy;  // for capacities at new parameters
+};
+// Reads and analyses; a mesh that is not semiregular loads (stats.reason says why) but cannot be marked.
+LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress = null_progress());
+
+struct Embedded {
+  Mesh mesh;
+  EmbedReport report;
+  double ms = 0;
+};
+Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress = null_progress());
+
+struct Checked {
+  Extraction extraction;
+  nlohmann::json json;          // as `hwm extract --json`
+  std::vector<float> invalid;   // per vertex: 1 where the fragile mark fails (Fig. 12), 0 elsewhere
+  double ms = 0;
+};
+// Extracts all three marks; throws NotSemiregularError when the structure is gone.
+Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress = null_progress());
+
+// Fragile localisation against an attacked region: true positives are region vertices flagged invalid.
+struct Localisation {
+  int region = 0, flagged = 0, true_positive = 0, false_positive = 0;
+  double tpr = 0, fpr = 0;
+};
+Localisation localisation(const std::vector<std::uint8_t>& region, const std::vector<float>& invalid);
+
+nlohmann::json distance_json(const MeshDistance& d);
+nlohmann::json embed_json(const EmbedReport& r, double ms);
+
+}  // namespace hwm::app

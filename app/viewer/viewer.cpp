@@ -1,0 +1,869 @@
+#include "viewer/viewer.h"
+
+#include <glad/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <unistd.h>
+
+#include "cli/attack_params.h"
+#include "core/error.h"
+#include "engine/renderer.h"
+#include "engine/window.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "render/scene.h"
+#include "session/session.h"
+#include "viewer/file_browser.h"
+#include "viewer/job_runner.h"
+
+namespace hwm::app {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::string default_mesh_path() {
+  // The source tree's assets (the executable lives in build*/app/), or HWM_ASSETS_DIR when set.
+  if (const char* d = std::getenv("HWM_ASSETS_DIR")) return std::string(d) + "/bunny_semiregular.off";
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
+    if (fs::exists(p / "assets/bunny_semiregular.off")) return (p / "assets/bunny_semiregular.off").string();
+  return "assets/bunny_semiregular.off";
+}
+
+namespace {
+
+enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2 };
+const char* kVersionNames[] = {"original", "watermarked", "attacked"};
+const char* kMaps[] = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance"};
+
+struct Version {
+  std::optional<Mesh> mesh;
+  std::map<std::string, std::vector<float>> fields;
+  std::optional<Checked> check;
+  std::vector<std::uint8_t> region;
+  std::string description;
+  int generation = 0;  // bumped when the mesh changes, so renderers re-upload
+};
+
+struct Slot {  // one viewport's renderer and what it holds
+  std::unique_ptr<engine::MeshRenderer> renderer;
+  int version = -1, generation = -1;
+  std::string map;
+  int field_generation = -1;
+};
+
+std::deque<std::string> g_dropped;
+void on_drop(GLFWwindow*, int count, const char** paths) {
+  for (int i = 0; i < count; ++i) g_dropped.push_back(paths[i]);
+}
+
+void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+bool input_double(const char* label, double* v, const char* help, double step = 0, const char* fmt = "%.6g") {
+  const bool changed = ImGui::InputDouble(label, v, step, step * 10, fmt);
+  tooltip(help);
+  return changed;
+}
+
+bool input_int(const char* label, int* v, const char* help) {
+  const bool changed = ImGui::InputInt(label, v);
+  tooltip(help);
+  return changed;
+}
+
+// Möller-Trumbore; returns the ray parameter or -1.
+double ray_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, p = cross(d, e2);
+  const double det = dot(e1, p);
+  if (std::abs(det) < 1e-300) return -1;
+  const double inv = 1 / det;
+  const Vec3 t = o - a;
+  const double u = dot(t, p) * inv;
+  if (u < 0 || u > 1) return -1;
+  const Vec3 q = cross(t, e1);
+  const double v = dot(d, q) * inv;
+  if (v < 0 || u + v > 1) return -1;
+  return dot(e2, q) * inv;
+}
+
+class Viewer {
+ public:
+  explicit Viewer(const ViewerOptions& o) : options_(o), window_(o.width, o.height, "hwm") {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window_.handle(), true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+    glfwSetDropCallback(window_.handle(), on_drop);
+    for (Slot& s : slots_) s.renderer = std::make_unique<engine::MeshRenderer>();
+    if (!o.script.empty()) load_script(o.script);
+    open(o.file.empty() ? default_mesh_path() : o.file);
+  }
+
+  ~Viewer() {
+    runner_.cancel();
+    runner_.wait();
+    for (Slot& s : slots_) s.renderer.reset();
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+
+  int run() {
+    while (!window_.should_close() && !quit_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (runner_.busy() || script_active()) glfwPollEvents();
+      else glfwWaitEventsTimeout(0.05);
+      while (!g_dropped.empty()) {
+        open(g_dropped.front());
+        g_dropped.pop_front();
+      }
+      handle_status(runner_.poll());
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      draw_ui();
+      ImGui::Render();
+      int w = 0, h = 0;
+      window_.framebuffer_size(w, h);
+      draw_scene(w, h);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      run_script(w, h);  // after drawing, so screenshots see this frame
+      window_.swap();
+      ++frames_;
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (runner_.busy()) {
+        ++frames_busy_;
+        max_busy_frame_ms_ = std::max(max_busy_frame_ms_, ms);
+      }
+      frame_ms_ = 0.9 * frame_ms_ + 0.1 * ms;
+    }
+    write_script_report();
+    return script_failed_ ? 1 : 0;
+  }
+
+ private:
+  // ---------------------------------------------------------------- jobs
+  void open(const std::string& path) {
+    const WatermarkParams params = settings_.params.wm;
+    const bool started = runner_.start("load " + path, [this, path, params](Progress& p) -> JobRunner::Commit {
+      auto loaded = std::make_shared<LoadedMesh>(load_mesh_file(path, params, p));
+      return [this, loaded] {
+        loaded_ = loaded;
+        for (Version& v : versions_) v = Version{};
+        versions_[kOriginal].mesh = loaded->mesh;
+        versions_[kOriginal].description = fs::path(loaded->path).filename().string();
+        ++versions_[kOriginal].generation;
+        left_version_ = kOriginal;
+        right_version_ = kOriginal;
+        map_ = "none";
+        fit_pending_ = true;
+        recent_.add(loaded->path);
+        window_.set_title("hwm - " + loaded->path);
+        log("loaded " + loaded->path + (loaded->semiregular ? "" : " (not semiregular: " + loaded->stats.reason + ")"));
+        if (!loaded->semiregular) show_remesh_hint_ = true;
+        choose_levels();
+      };
+    });
+    if (!started) log_error("a job is running; wait or cancel it before opening " + path);
+  }
+
+  // With "max levels" on auto (-1), stops the analysis at the coarsest level that still has room for the
+  // robust payload (the bundled bunny has 12 edges at J = 6 but 192 at level 4).
+  void choose_levels() {
+    WatermarkParams& w = settings_.params.wm;
+    if (!loaded_ || !loaded_->semiregular || w.max_levels >= 0 || !settings_.robust) return;
+    const int bits = static_cast<int>(4 * settings_.robust_hex.size());
+    const auto& lv = loaded_->stats.per_level;
+    for (int j = static_cast<int>(lv.size()) - 1; j >= 1; --j)
+      if (lv[j].edges >= bits) {
+        if (j < static_cast<int>(lv.size()) - 1) {
+          w.max_levels = j;
+          log("max levels set to " + std::to_string(j) + ": level " + std::to_string(j) + " is the coarsest with at least " +
+              std::to_string(bits) + " edges for the robust payload");
+        }
+        return;
+      }
+  }
+
+  void embed() {
+    if (!loaded_ || !loaded_->semiregular) return log_error("load a semiregular mesh first");
+    const Settings s = settings_;
+    const Mesh original = loaded_->mesh;
+    runner_.start("embed", [this, s, original](Progress& p) -> JobRunner::Commit {
+      auto e = std::make_shared<Embedded>(embed_mesh(original, s, p));
+      auto c = std::make_shared<Checked>(check_mesh(e->mesh, s, p));
+      return [this, e, c] {
+        Version& w = versions_[kWatermarked];
+        w = Version{};
+        w.mesh = e->mesh;
+        w.fields["robust"] = to_floats(e->report.robust_field);
+        w.fields["high_capacity"] = to_floats(e->report.hc_field);
+        w.fields["fragile"] = to_floats(e->report.fragile_field);
+        w.fields["total"] = to_floats(e->report.total_field);
+        w.fields["authentication"] = c->invalid;
+        w.check = *c;
+        w.description = "watermarked";
+        w.generation = ++generation_;
+        versions_[kOriginal].fields = w.fields;
+        versions_[kOriginal].fields.erase("authentication");
+        versions_[kAttacked] = Version{};
+        report_ = e->report;
+        embed_ms_ = e->ms;
+        left_version_ = kWatermarked;
+        if (map_ == "none") map_ = "total";
+        log("embedded in " + std::to_string(static_cast<int>(e->ms)) + " ms; max displacement " +
+            std::to_string(e->report.total_displacement.max));
+      };
+    });
+  }
+
+  void attack() {
+    const int src = versions_[kWatermarked].mesh ? kWatermarked : kOriginal;
+    if (!versions_[src].mesh) return log_error("load a mesh first");
+    const Mesh mesh = *versions_[src].mesh;
+    const AttackOptions a = attack_;
+    const Settings s = settings_;
+    const bool marked = versions_[kWatermarked].mesh.has_value();
+    runner_.start("attack", [this, mesh, a, s, marked](Progress& p) -> JobRunner::Commit {
+      auto r = std::make_shared<AttackResult>(apply_attacks(mesh, a, p));
+      auto d = std::make_shared<MeshDistance>(mesh_distance(mesh, r->mesh, {}, p));
+      std::shared_ptr<Checked> c;
+      std::string lost;
+      if (marked) {
+        try {
+          c = std::make_shared<Checked>(check_mesh(r->mesh, s, p));
+        } catch (const NotSemiregularError& e) {
+          lost = e.what();
+        }
+      }
+      return [this, r, d, c, a, lost] {
+        Version& v = versions_[kAttacked];
+        v = Version{};
+        v.mesh = r->mesh;
+        v.region = r->region;
+        v.fields["distance"] = to_floats(d->field_b);
+        if (c) {
+          v.fields["authentication"] = c->invalid;
+          v.check = *c;
+        }
+        v.description = a.describe();
+        v.generation = ++generation_;
+        attack_distance_ = *d;
+        left_version_ = kAttacked;
+        log("attacked: " + a.describe() + "; HD " + std::to_string(d->hd) + ", MRMS " + std::to_string(d->mrms));
+        if (!lost.empty()) log_error(lost);
+      };
+    });
+  }
+
+  void check(int version) {
+    if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to check");
+    const Mesh mesh = *versions_[version].mesh;
+    const Settings s = settings_;
+    runner_.start("extract", [this, mesh, s, version](Progress& p) -> JobRunner::Commit {
+      auto c = std::make_shared<Checked>(check_mesh(mesh, s, p));
+      return [this, c, version] {
+        versions_[version].check = *c;
+        versions_[version].fields["authentication"] = c->invalid;
+        ++versions_[version].generation;
+        log(std::string("extracted from the ") + kVersionNames[version] + " mesh: " +
+            std::to_string(c->extraction.fragile.invalid_vertices) + " invalid vertices");
+      };
+    });
+  }
+
+  void save(int version, const std::string& path) {
+    try {
+      if (!versions_[version].mesh) throw Error("nothing to save");
+      if (loaded_ && same_file(path, loaded_->path)) throw Error(path + ": refusing to overwrite the input file");
+      WriteOptions wo;
+      wo.precision = settings_.params.wm.precision;
+      write_mesh(*versions_[version].mesh, path, wo);
+      log(std::string("saved the ") + kVersionNames[version] + " mesh to " + path);
+    } catch (const std::exception& e) {
+      log_error(e.what());
+    }
+  }
+
+  void screenshot(const std::string& path, int w, int h) {
+    try {
+      Slot& s = slots_[0];
+      const engine::Image img = s.renderer->render_offscreen(camera_, style_for(s), w, h, transparent_);
+      engine::write_png(img, path);
+      log("screenshot " + path);
+    } catch (const std::exception& e) {
+      log_error(e.what());
+    }
+  }
+
+  void handle_status(const JobRunner::Status& st) {
+    using K = JobRunner::Status::Kind;
+    if (st.kind == K::kFailed) log_error(st.job + ": " + st.message);
+    if (st.kind == K::kCancelled) log(st.message + "; the displayed meshes are unchanged");
+  }
+
+  void log(const std::string& m) {
+    messages_.push_back({m, false});
+    events_.push_back(m);
+  }
+  void log_error(const std::string& m) {
+    messages_.push_back({m, true});
+    events_.push_back("error: " + m);
+    error_popup_ = m;
+  }
+
+  // ---------------------------------------------------------------- scene
+  engine::RenderStyle style_for(const Slot& s) const {
+    engine::RenderStyle st;
+    st.flat = flat_;
+    st.wireframe = wireframe_;
+    st.background = {0.16f, 0.17f, 0.20f, 1.0f};
+    st.scalars = !s.map.empty() && s.map != "none";
+    st.colormap = s.map == "authentication" ? engine::Colormap::kAuthentication : colormap_;
+    st.range = range_used_;
+    if (s.map == "authentication") st.range = {0, 1};
+    st.colorbar = colorbar_;
+    st.colorbar_title = map_title(s.map);
+    return st;
+  }
+
+  void sync_slot(Slot& s, int version) {
+    Version& v = versions_[version];
+    if (!v.mesh) return;
+    if (s.version != version || s.generation != v.generation) {
+      upload_mesh(*s.renderer, *v.mesh);
+      s.version = version;
+      s.generation = v.generation;
+      s.map.clear();
+      s.field_generation = -1;
+    }
+    const std::string want = v.fields.count(map_) ? map_ : "none";
+    if (s.map != want || s.field_generation != v.generation || range_dirty_) {
+      if (want == "none") s.renderer->clear_scalars();
+      else if (s.map != want || s.field_generation != v.generation) s.renderer->set_scalars(v.fields[want]);
+      s.map = want;
+      s.field_generation = v.generation;
+      if (want != "none" && want != "authentication") range_used_ = range_.resolve(v.fields[want]);
+    }
+  }
+
+  void draw_scene(int w, int h) {
+    const int n = side_by_side_ ? 2 : 1;
+    const int versions[2] = {left_version_, right_version_};
+    for (int i = 0; i < n; ++i) sync_slot(slots_[i], versions[i]);
+    range_dirty_ = false;
+    if (fit_pending_ && slots_[0].renderer->has_mesh()) {
+      const auto lo = slots_[0].renderer->bbox_min(), hi = slots_[0].renderer->bbox_max();
+      camera_.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]});
+      fit_pending_ = false;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, w, h);
+    glClearColor(0.16f, 0.17f, 0.20f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    const int x0 = panel_width_, vw = std::max(1, (w - x0) / n);
+    for (int i = 0; i < n; ++i) {
+      Slot& s = slots_[i];
+      if (s.version < 0 || !versions_[s.version].mesh) continue;
+      const engine::RenderStyle st = style_for(s);
+      s.renderer->draw(camera_, st, x0 + i * vw, 0, vw, h);
+      if (st.scalars && st.colorbar) {
+        const engine::Image& bar = s.renderer->colorbar_image(st, h);
+        s.renderer->draw_overlay(bar, x0 + (i + 1) * vw - bar.width - 10, (h - bar.height) / 2, w, h);
+      }
+    }
+    viewport_[0] = x0, viewport_[1] = 0, viewport_[2] = vw * n, viewport_[3] = h;
+  }
+
+  void handle_mouse() {
+    ImGuiIO& io = ImGui::GetIO();
+    if (io.WantCaptureMouse) return;
+    const ImVec2 m = io.MousePos;
+    const int n = side_by_side_ ? 2 : 1;
+    const float vw = static_cast<float>(viewport_[2]) / n;
+    if (vw <= 0 || m.x < viewport_[0]) return;
+    const float lx = std::fmod(m.x - viewport_[0], vw);
+    const glm::vec2 ndc(lx / vw * 2 - 1, 1 - m.y / viewport_[3] * 2);
+    if (ImGui::IsMouseClicked(0) && (picking_ || io.KeyShift)) {
+      pick(ndc, vw / viewport_[3]);
+      return;
+    }
+    if (ImGui::IsMouseDragging(0)) {
+      const ImVec2 d = io.MouseDelta;
+      const glm::vec2 prev(ndc.x - d.x / vw * 2, ndc.y + d.y / viewport_[3] * 2);
+      camera_.rotate(prev, ndc);
+    }
+    if (ImGui::IsMouseDragging(1) || ImGui::IsMouseDragging(2))
+      camera_.pan({io.MouseDelta.x / vw * 2, -io.MouseDelta.y / viewport_[3] * 2}, vw / viewport_[3]);
+    if (io.MouseWheel != 0) camera_.zoom(std::pow(1.1f, io.MouseWheel));
+  }
+
+  void pick(const glm::vec2& ndc, float aspect) {
+    const int version = left_version_;
+    if (!versions_[version].mesh) return;
+    const Mesh& mesh = *versions_[version].mesh;
+    const glm::mat4 inv = glm::inverse(camera_.projection(aspect) * camera_.view());
+    glm::vec4 a = inv * glm::vec4(ndc, -1, 1), b = inv * glm::vec4(ndc, 1, 1);
+    a /= a.w, b /= b.w;
+    const Vec3 o{a.x, a.y, a.z}, d = normalized(Vec3{b.x - a.x, b.y - a.y, b.z - a.z});
+    double best = INFINITY;
+    int face = -1;
+    for (int f = 0; f < mesh.num_faces(); ++f) {
+      const Tri& t = mesh.faces[f];
+      const double s = ray_triangle(o, d, mesh.points[t[0]], mesh.points[t[1]], mesh.points[t[2]]);
+      if (s > 0 && s < best) best = s, face = f;
+    }
+    if (face < 0) return;
+    const Vec3 hit = o + d * best;
+    int v = mesh.faces[face][0];
+    for (int k : mesh.faces[face])
+      if (norm2(mesh.points[k] - hit) < norm2(mesh.points[v] - hit)) v = k;
+    attack_.region.center = v;
+    attack_.region.vertices.clear();
+    if (!(attack_.region.radius > 0)) attack_.region.radius = 0.1 * bounding_box(mesh.points).diagonal();
+    picking_ = false;
+    log("local attack centre: vertex " + std::to_string(v));
+  }
+
+  // ---------------------------------------------------------------- UI
+  void draw_ui() {
+    handle_mouse();
+    ImGui::SetNextWindowPos(ImVec2(0, 0));
+    ImGui::SetNextWindowSize(ImVec2(static_cast<float>(panel_width_), ImGui::GetIO().DisplaySize.y));
+    ImGui::Begin("hwm", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+    draw_file_section();
+    draw_job_section();
+    if (ImGui::CollapsingHeader("Info", ImGuiTreeNodeFlags_DefaultOpen)) draw_info();
+    if (ImGui::CollapsingHeader("Watermark", ImGuiTreeNodeFlags_DefaultOpen)) draw_watermark();
+    if (ImGui::CollapsingHeader("Attack")) draw_attack();
+    if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) draw_view();
+    if (ImGui::CollapsingHeader("Results", ImGuiTreeNodeFlags_DefaultOpen)) draw_results();
+    if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) draw_messages();
+    ImGui::End();
+    if (auto p = browser_.draw()) {
+      if (browser_save_ >= 0) save(browser_save_, *p);
+      else open(*p);
+    }
+    if (!error_popup_.empty()) {
+      ImGui::OpenPopup("Error");
+      if (ImGui::BeginPopupModal("Error", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        ImGui::PushTextWrapPos(520);
+        ImGui::TextUnformatted(error_popup_.c_str());
+        ImGui::PopTextWrapPos();
+        if (ImGui::Button("OK") || script_active()) {
+          error_popup_.clear();
+          ImGui::CloseCurrentPopup();
+        }
+        ImGui::EndPopup();
+      }
+    }
+  }
+
+  void draw_file_section() {
+    if (ImGui::Button("Open...")) {
+      browser_save_ = -1;
+      browser_.open(FileBrowser::Mode::kOpen, "Open mesh", loaded_ ? fs::path(loaded_->path).parent_path().string() : "");
+    }
+    ImGui::SameLine();
+    if (ImGui::BeginCombo("##recent", "Recent files")) {
+      for (const std::string& f : recent_.list())
+        if (ImGui::Selectable(f.c_str())) open(f);
+      ImGui::EndCombo();
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Save...")) ImGui::OpenPopup("save_version");
+    if (ImGui::BeginPopup("save_version")) {
+      for (int v = 0; v < 3; ++v)
+        if (versions_[v].mesh && ImGui::Selectable(kVersionNames[v])) {
+          browser_save_ = v;
+          browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[v] + " mesh");
+        }
+      ImGui::EndPopup();
+    }
+    ImGui::TextDisabled("drop a mesh file on the window to open it");
+  }
+
+  void draw_job_section() {
+    if (runner_.busy()) {
+      ImGui::Text("%s", runner_.name().c_str());
+      ImGui::ProgressBar(static_cast<float>(runner_.progress()), ImVec2(-80, 0));
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel")) runner_.cancel();
+    } else {
+      ImGui::TextDisabled("idle - frame %.1f ms", frame_ms_);
+    }
+    ImGui::Separator();
+  }
+
+  void draw_info() {
+    if (!loaded_) return ImGui::TextDisabled("no mesh");
+    const MeshStats& s = loaded_->stats;
+    ImGui::TextWrapped("%s", loaded_->path.c_str());
+    ImGui::Text("V %d  F %d  E %d  genus %d  boundary loops %d", s.vertices, s.faces, s.edges, s.genus, s.boundary_loops);
+    if (!loaded_->semiregular) {
+      ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "not semiregular");
+      ImGui::TextWrapped("%s", s.reason.c_str());
+      ImGui::TextWrapped("Remesh it first: hwm remesh IN OUT --base-vertices N --levels J");
+      return;
+    }
+    if (ImGui::BeginTable("levels", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
+      for (const char* h : {"level", "V", "F", "E", "mean edge"}) ImGui::TableSetupColumn(h);
+      ImGui::TableHeadersRow();
+      for (const LevelStats& l : s.per_level) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn(), ImGui::Text("%d", l.level);
+        ImGui::TableNextColumn(), ImGui::Text("%d", l.vertices);
+        ImGui::TableNextColumn(), ImGui::Text("%d", l.faces);
+        ImGui::TableNextColumn(), ImGui::Text("%d", l.edges);
+        ImGui::TableNextColumn(), ImGui::Text("%.4g", l.mean_edge_length);
+      }
+      ImGui::EndTable();
+    }
+    const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
+    ImGui::Text("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
+    if (c.hc_bits >= 0) ImGui::Text("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
+    else ImGui::TextWrapped("high-capacity: %s", c.hc_problem.c_str());
+  }
+
+  void draw_watermark() {
+    WatermarkParams& w = settings_.params.wm;
+    static char key[256] = "";
+    if (!key_init_) {
+      std::snprintf(key, sizeof key, "%s", settings_.key.c_str());
+      key_init_ = true;
+    }
+    if (ImGui::InputText("key", key, sizeof key, ImGuiInputTextFlags_Password)) settings_.key = key;
+    tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
+    input_int("max levels", &w.max_levels, "Analysis depth J (-1: all levels); the robust mark lives at level J");
+    input_int("precision", &w.precision, "Significant digits of the saved file (0: exact); points are chosen on that grid");
+    ImGui::Separator();
+    ImGui::Checkbox("robust", &settings_.robust);
+    char hex[129];
+    std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
+    if (ImGui::InputText("payload (hex)", hex, sizeof hex)) settings_.robust_hex = hex;
+    tooltip("The R-bit robust payload w_1..w_R (Section IV-A), hex");
+    input_double("epsilon_rob", &w.robust.epsilon, "epsilon_rob: Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)", 1);
+    input_double("alpha_rob", &w.robust.alpha, "alpha_rob: compensation factor of the scalar Costa quantisation, eq. (2)", 0.05);
+    input_int("edge cap", &w.robust.max_edges, "Use only this many of the longest coarsest edges (0: all; the paper used 64 on Feline)");
+    ImGui::Separator();
+    ImGui::Checkbox("high-capacity", &settings_.high_capacity);
+    char text[1024];
+    std::snprintf(text, sizeof text, "%s", settings_.hc_text.c_str());
+    if (ImGui::InputTextMultiline("text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
+    tooltip("The high-capacity payload (Section V), framed with its length and a checksum");
+    input_int("level H", &w.hc.level, "H, 1 < H < J (-1: J - 1), the level of the high-capacity mark (Algorithm 2)");
+    input_int("G", &w.hc.group, "G: edges per group; floor(log2 G!) bits per group, eq. (3)");
+    input_double("epsilon_hc", &w.hc.epsilon, "epsilon_hc: p = l_av / epsilon_hc, the residue modulus (Section V-A)", 5);
+    ImGui::Separator();
+    ImGui::Checkbox("fragile", &settings_.fragile);
+    input_int("M", &w.fragile.symbols, "M: the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)");
+    input_double("Delta_theta", &w.fragile.delta_theta, "Delta_theta (degrees): quantisation step of the angle theta, eq. (4); minimum by eq. (8)", 1);
+    input_double("Delta_r", &w.fragile.delta_r, "Delta_r: quantisation step of the norm ratio r = |c| / |e|, eq. (6); minimum by eq. (9)", 0.0005);
+    input_double("alpha_theta", &w.fragile.alpha_theta, "alpha_theta: compensation of the symbol-preserving angle quantisation, eq. (5)", 0.01);
+    input_double("alpha_r", &w.fragile.alpha_r, "alpha_r: compensation of the constrained ratio quantisation (Section VI-A)", 0.01);
+    input_double("tolerance", &w.fragile.tolerance, "When > 0, Delta_theta and Delta_r follow from this tolerated distortion by eqs. (8) and (9)", 0.0001);
+    ImGui::Separator();
+    const bool ready = loaded_ && loaded_->semiregular && !runner_.busy();
+    ImGui::BeginDisabled(!ready);
+    if (ImGui::Button("Embed")) embed();
+    ImGui::SameLine();
+    if (ImGui::Button("Extract / verify")) check(left_version_);
+    tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
+    ImGui::EndDisabled();
+  }
+
+  void draw_attack() {
+    AttackOptions& a = attack_;
+    int seed = static_cast<int>(a.seed);
+    if (ImGui::InputInt("seed", &seed)) a.seed = static_cast<std::uint64_t>(std::max(seed, 0));
+    ImGui::Checkbox("reorder", &a.reorder);
+    ImGui::SameLine();
+    ImGui::Checkbox("similarity", &a.similarity);
+    input_double("noise", &a.noise, "Uniform noise amplitude, fraction of the mean vertex-to-centre distance (0.0025 = 0.25%)", 0.0005);
+    int kind = a.noise_kind == NoiseKind::kGaussian;
+    if (ImGui::Combo("noise kind", &kind, "uniform\0gaussian\0")) a.noise_kind = kind ? NoiseKind::kGaussian : NoiseKind::kUniform;
+    input_int("smooth", &a.smooth, "Laplacian smoothing iterations (uniform weights, simultaneous update)");
+    input_double("lambda", &a.lambda, "Laplacian smoothing factor lambda (the paper: 0.10)", 0.01);
+    input_int("quantize", &a.quantize, "Quantisation bits (0: none)");
+    int qm = a.quantize_mode == QuantizeMode::kBBox;
+    if (ImGui::Combo("quantize mode", &qm, "center\0bbox\0")) a.quantize_mode = qm ? QuantizeMode::kBBox : QuantizeMode::kCenter;
+    input_int("precision##attack", &a.precision, "Round every coordinate to N significant digits (0: none)");
+    ImGui::Separator();
+    input_double("local noise", &a.local_noise, "Noise inside the region only (Fig. 12(b))", 0.0005);
+    input_double("local pull", &a.local_pull, "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
+    input_double("local rotate", &a.local_rotate, "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
+    input_int("centre vertex", &a.region.center, "The region's centre; shift+click on the mesh or press Pick");
+    ImGui::SameLine();
+    if (ImGui::Button(picking_ ? "click..." : "Pick")) picking_ = !picking_;
+    input_double("radius", &a.region.radius, "Region radius in mesh units", 0.01);
+    ImGui::Separator();
+    input_double("crop", &a.crop, "Remove this fraction of the bounding box along its longest axis", 0.05);
+    input_double("simplify", &a.simplify, "Quadric simplification to this vertex ratio", 0.05);
+    int sub = a.subdivide == "midpoint" ? 1 : (a.subdivide == "loop" ? 2 : 0);
+    if (ImGui::Combo("subdivide", &sub, "none\0midpoint\0loop\0")) a.subdivide = sub == 1 ? "midpoint" : (sub == 2 ? "loop" : "");
+    ImGui::BeginDisabled(runner_.busy() || !versions_[kOriginal].mesh || !a.any());
+    if (ImGui::Button("Apply attack")) attack();
+    ImGui::EndDisabled();
+    tooltip("Attacks the watermarked mesh (or the original when nothing is embedded), then extracts and verifies");
+  }
+
+  void draw_view() {
+    ImGui::Combo("left", &left_version_, kVersionNames, 3);
+    ImGui::Checkbox("side by side", &side_by_side_);
+    if (side_by_side_) ImGui::Combo("right", &right_version_, kVersionNames, 3);
+    int mi = 0;
+    for (int i = 0; i < 7; ++i)
+      if (map_ == kMaps[i]) mi = i;
+    if (ImGui::Combo("map", &mi, kMaps, 7)) map_ = kMaps[mi];
+    tooltip("Per-vertex displacement of each mark and of all three (Fig. 9), the fragile authentication map (Fig. 12), or the distance of an attacked mesh");
+    int cm = static_cast<int>(colormap_);
+    if (ImGui::Combo("colormap", &cm, "viridis\0plasma\0coolwarm\0")) colormap_ = static_cast<engine::Colormap>(cm);
+    int rm = static_cast<int>(range_.mode);
+    if (ImGui::Combo("range", &rm, "auto\0fixed\0symmetric\0")) {
+      range_.mode = static_cast<engine::ScalarRange::Mode>(rm);
+      range_dirty_ = true;
+    }
+    if (range_.mode == engine::ScalarRange::Mode::kFixed) {
+      if (ImGui::InputFloat("min", &range_.lo, 0, 0, "%.4g")) range_dirty_ = true;
+      if (ImGui::InputFloat("max", &range_.hi, 0, 0, "%.4g")) range_dirty_ = true;
+    }
+    ImGui::Checkbox("flat", &flat_);
+    ImGui::SameLine();
+    ImGui::Checkbox("wireframe", &wireframe_);
+    ImGui::SameLine();
+    ImGui::Checkbox("colour bar", &colorbar_);
+    if (ImGui::Button("Fit")) fit_pending_ = true;
+    ImGui::SameLine();
+    if (ImGui::Button("Save camera")) {
+      try {
+        write_file_atomically("camera.json", camera_.to_json().dump(2) + "\n");
+        log("camera saved to camera.json");
+      } catch (const std::exception& e) {
+        log_error(e.what());
+      }
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Load camera")) {
+      try {
+        camera_.from_json(json::parse(read_file("camera.json")));
+        log("camera restored from camera.json");
+      } catch (const std::exception& e) {
+        log_error(std::string("camera.json: ") + e.what());
+      }
+    }
+    ImGui::InputInt2("shot size", shot_size_);
+    ImGui::Checkbox("transparent", &transparent_);
+    ImGui::SameLine();
+    if (ImGui::Button("Screenshot")) {
+      const std::string p = "hwm_screenshot_" + std::to_string(++shots_) + ".png";
+      screenshot(p, std::clamp(shot_size_[0], 16, 8192), std::clamp(shot_size_[1], 16, 8192));
+    }
+  }
+
+  void draw_check(const Version& v) {
+    if (!v.check) return ImGui::TextDisabled("not extracted yet");
+    const Extraction& x = v.check->extraction;
+    if (x.robust) {
+      const Bits expected = settings_.robust ? bits_from_hex(settings_.robust_hex) : Bits{};
+      const std::string got = bits_to_hex(x.robust->bits), want = settings_.robust ? settings_.robust_hex : "";
+      ImGui::Text("robust: ");
+      for (size_t i = 0; i < got.size(); ++i) {
+        ImGui::SameLine(0, 0);
+        const bool ok = i < want.size() && std::tolower(want[i]) == got[i];
+        ImGui::TextColored(ok ? ImVec4(0.5f, 1, 0.5f, 1) : ImVec4(1, 0.35f, 0.35f, 1), "%c", got[i]);
+      }
+      if (x.robust->correlation) ImGui::Text("  correlation %.3f, BER %.3f", *x.robust->correlation, *x.robust->ber);
+    } else {
+      ImGui::TextWrapped("robust: %s", x.robust_error.c_str());
+    }
+    if (x.high_capacity) {
+      const auto& p = x.high_capacity->payload;
+      if (p.intact) ImGui::TextWrapped("high-capacity: intact, \"%s\"", std::string(p.bytes.begin(), p.bytes.end()).c_str());
+      else ImGui::TextWrapped("high-capacity: not intact (%s)", p.problem.c_str());
+    } else {
+      ImGui::TextWrapped("high-capacity: %s", x.hc_error.c_str());
+    }
+    ImGui::Text("fragile: %d valid, %d invalid vertices", x.fragile.valid_vertices, x.fragile.invalid_vertices);
+    if (!v.region.empty()) {
+      const Localisation l = localisation(v.region, v.check->invalid);
+      ImGui::Text("  region %d vertices: TPR %.3f, FPR %.4f", l.region, l.tpr, l.fpr);
+    }
+  }
+
+  void draw_results() {
+    if (report_) {
+      ImGui::Text("embedding: %.1f ms, max displacement %.3g, mean %.3g", embed_ms_, report_->total_displacement.max,
+                  report_->total_displacement.mean);
+    }
+    for (int v = 1; v < 3; ++v) {
+      if (!versions_[v].mesh) continue;
+      ImGui::Separator();
+      ImGui::TextUnformatted(v == 1 ? "watermarked" : versions_[v].description.c_str());
+      draw_check(versions_[v]);
+      if (v == 2 && attack_distance_)
+        ImGui::Text("attack: HD %.3g, MRMS %.3g (x1e-3 of the diagonal: %.3g / %.3g)", attack_distance_->hd, attack_distance_->mrms,
+                    1e3 * attack_distance_->hd / attack_distance_->bbox_diagonal,
+                    1e3 * attack_distance_->mrms / attack_distance_->bbox_diagonal);
+    }
+  }
+
+  void draw_messages() {
+    ImGui::BeginChild("messages", ImVec2(0, 120), true);
+    for (const auto& [m, err] : messages_) {
+      if (err) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", m.c_str());
+      else ImGui::TextWrapped("%s", m.c_str());
+    }
+    if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY()) ImGui::SetScrollHereY(1.0f);
+    ImGui::EndChild();
+  }
+
+  // ---------------------------------------------------------------- script mode
+  void load_script(const std::string& path) {
+    try {
+      script_ = json::parse(read_file(path));
+      if (!script_.is_array()) throw std::runtime_error("a script is a JSON array of actions");
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path + ": " + e.what());
+    }
+  }
+  bool script_active() const { return script_.is_array() && script_pos_ < script_.size(); }
+
+  void run_script(int w, int h) {
+    if (!script_.is_array()) return;
+    if (script_pos_ >= script_.size()) return;
+    if (wait_frames_ > 0) {
+      --wait_frames_;
+      return;
+    }
+    const json& a = script_[script_pos_];
+    const std::string act = a.value("action", "");
+    if (runner_.busy() && act != "cancel" && act != "frames" && act != "expect_busy") return;  // wait for the job
+    ++script_pos_;
+    try {
+      if (act == "open") open(a.at("file").get<std::string>());
+      else if (act == "embed") embed();
+      else if (act == "extract") check(left_version_);
+      else if (act == "attack") {
+        attack_ = cli::attack_from_json(a.at("attack"), "script");
+        attack();
+      } else if (act == "params") cli::params_from_json(a.at("params"), settings_.params, "script");
+      else if (act == "view") {
+        if (a.contains("left")) left_version_ = version_index(a["left"]);
+        if (a.contains("right")) right_version_ = version_index(a["right"]), side_by_side_ = true;
+        if (a.contains("side_by_side")) side_by_side_ = a["side_by_side"].get<bool>();
+        if (a.contains("map")) map_ = a["map"].get<std::string>();
+        if (a.contains("wireframe")) wireframe_ = a["wireframe"].get<bool>();
+        if (a.contains("flat")) flat_ = a["flat"].get<bool>();
+        if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
+        if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
+      } else if (act == "frames") wait_frames_ = a.value("count", 1);
+      else if (act == "cancel") runner_.cancel();
+      else if (act == "expect_busy") {
+        if (!runner_.busy()) throw std::runtime_error("expected a running job");
+      } else if (act == "screenshot") {
+        // The window as the user sees it (UI included), read from the back buffer of this frame.
+        std::vector<std::uint8_t> rows(4 * static_cast<size_t>(w) * h);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glReadBuffer(GL_BACK);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+        engine::Image img(w, h);
+        for (int y = 0; y < h; ++y) std::copy_n(&rows[4 * static_cast<size_t>(h - 1 - y) * w], 4 * static_cast<size_t>(w), img.at(0, y));
+        for (size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = 255;
+        engine::write_png(img, a.at("file").get<std::string>());
+        log("screenshot " + a["file"].get<std::string>());
+      } else if (act == "render") {
+        screenshot(a.at("file").get<std::string>(), a.value("width", 800), a.value("height", 600));
+      } else if (act == "save") {
+        save(version_index(a.at("version")), a.at("file").get<std::string>());
+      } else if (act == "quit") quit_ = true;
+      else throw std::runtime_error("unknown script action \"" + act + "\"");
+    } catch (const std::exception& e) {
+      log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
+      script_failed_ = true;
+    }
+  }
+
+  static int version_index(const json& v) {
+    const std::string s = v.get<std::string>();
+    for (int i = 0; i < 3; ++i)
+      if (s == kVersionNames[i]) return i;
+    throw std::runtime_error("unknown version \"" + s + "\"");
+  }
+
+  void write_script_report() {
+    if (options_.script_report.empty()) return;
+    json r = {{"frames", frames_},
+              {"frames_while_busy", frames_busy_},
+              {"max_frame_ms_while_busy", max_busy_frame_ms_},
+              {"events", events_},
+              {"failed", script_failed_}};
+    for (int v = 0; v < 3; ++v)
+      if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
+    write_file_atomically(options_.script_report, r.dump(2) + "\n");
+  }
+
+  ViewerOptions options_;
+  engine::Window window_;
+  JobRunner runner_;
+  Settings settings_;
+  AttackOptions attack_;
+  std::shared_ptr<LoadedMesh> loaded_;
+  Version versions_[3];
+  Slot slots_[2];
+  std::optional<EmbedReport> report_;
+  std::optional<MeshDistance> attack_distance_;
+  double embed_ms_ = 0;
+  engine::Camera camera_;
+  int generation_ = 0;
+  int left_version_ = kOriginal, right_version_ = kOriginal;
+  bool side_by_side_ = false, flat_ = false, wireframe_ = false, colorbar_ = true, transparent_ = false;
+  bool fit_pending_ = false, picking_ = false, key_init_ = false, quit_ = false, show_remesh_hint_ = false;
+  bool range_dirty_ = false;
+  std::string map_ = "none";
+  engine::Colormap colormap_ = engine::Colormap::kViridis;
+  engine::ScalarRange range_;
+  std::array<float, 2> range_used_{0, 1};
+  int panel_width_ = 430;
+  int viewport_[4] = {0, 0, 1, 1};
+  int shot_size_[2] = {1920, 1080};
+  int shots_ = 0;
+  FileBrowser browser_;
+  int browser_save_ = -1;
+  RecentFiles recent_;
+  std::vector<std::pair<std::string, bool>> messages_;
+  std::vector<std::string> events_;
+  std::string error_popup_;
+  json script_;
+  size_t script_pos_ = 0;
+  int wait_frames_ = 0;
+  bool script_failed_ = false;
+  long long frames_ = 0, frames_busy_ = 0;
+  double max_busy_frame_ms_ = 0, frame_ms_ = 16;
+};
+
+}  // namespace
+
+int run_viewer(const ViewerOptions& options) {
+  Viewer v(options);
+  return v.run();
+}
+
+}  // namespace hwm::app

@@ -1,0 +1,61 @@
+// The viewer under Xvfb, driven by a scripted action list (tests/gui/embed_heatmap.json): it embeds,
+// shows the heatmap, runs a long attack while frames keep coming, shows the authentication map, cancels
+// a job. The screenshots must show the mesh with heatmap colours and the red tampered region.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "engine/image.h"
+#include "test_meshes.h"
+
+namespace hwm {
+namespace {
+
+struct Counts {
+  int viridis = 0, red = 0, light = 0;
+};
+
+Counts count(const engine::Image& img, int x0) {
+  Counts c;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = x0; x < img.width; ++x) {
+      const std::uint8_t* p = img.at(x, y);
+      const int r = p[0], g = p[1], b = p[2];
+      if (b > r + 30 && g > 20 && r < 90) ++c.viridis;             // the dark blue-green half of viridis
+      if (r > 150 && g < 70 && b < 70) ++c.red;
+      if (r > 180 && g > 180 && b > 180) ++c.light;
+    }
+  return c;
+}
+
+TEST(Gui, ScriptedEmbedHeatmapAttackAndCancelUnderXvfb) {
+  const std::string dir = test::temp_dir("gui");
+  const std::string report = dir + "/report.json";
+  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
+                          "/app/hwm --script " + HWM_SOURCE_DIR + "/tests/gui/embed_heatmap.json --script-report " + report +
+                          " > gui.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
+  std::ifstream f(report);
+  const nlohmann::json r = nlohmann::json::parse(f);
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  // The frame loop kept running while the long smoothing job ran.
+  EXPECT_GE(r["frames_while_busy"].get<int>(), 5);
+  bool cancelled = false;
+  for (const auto& e : r["events"]) cancelled |= e.get<std::string>().find("cancelled") != std::string::npos;
+  EXPECT_TRUE(cancelled);
+  EXPECT_EQ(r["checks"]["watermarked"]["robust"]["ber"].get<double>(), 0.0);
+
+  const Counts heat = count(engine::read_png(dir + "/heatmap_window.png"), 450);
+  EXPECT_GT(heat.viridis, 20000) << "the heatmap colours fill the mesh";
+  const Counts auth = count(engine::read_png(dir + "/authentication_window.png"), 450);
+  EXPECT_GT(auth.light, 20000) << "the valid part is white";
+  EXPECT_GT(auth.red, 500) << "the tampered ear is red";
+  // After the cancel the attacked mesh shown is still the locally attacked one.
+  const Counts after = count(engine::read_png(dir + "/after_cancel_window.png"), 450);
+  EXPECT_GT(after.red, 500);
+}
+
+}  // namespace
+}  // namespace hwm

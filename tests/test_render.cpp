@@ -1,0 +1,139 @@
+// Rendering through OSMesa at a fixed size, against golden PNGs: a heatmap with its colour bar, and the
+// authentication map after a local attack (Fig. 12). Also the renderer's buffer and range contracts.
+#include <gtest/gtest.h>
+
+#include "engine/colorbar.h"
+#include "engine/colormap.h"
+#include "engine/osmesa_context.h"
+#include "engine/renderer.h"
+#include "render/scene.h"
+#include "render_support.h"
+#include "session/session.h"
+#include "test_meshes.h"
+
+namespace hwm {
+namespace {
+
+class Render : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    gl_ = new engine::OsmesaContext();
+    renderer_ = new engine::MeshRenderer();
+    app::Settings s;
+    s.params.wm.max_levels = 4;
+    const Mesh m = read_mesh(std::string(HWM_SOURCE_DIR) + "/assets/bunny_semiregular.off");
+    embedded_ = new app::Embedded(app::embed_mesh(m, s));
+    AttackOptions a;
+    a.local_noise = 0.002;
+    a.region.center = 4165;
+    a.region.radius = 0.15;
+    a.seed = 2;
+    attacked_ = new AttackResult(apply_attacks(embedded_->mesh, a));
+    checked_ = new app::Checked(app::check_mesh(attacked_->mesh, s));
+  }
+  static void TearDownTestSuite() {
+    delete checked_;
+    delete attacked_;
+    delete embedded_;
+    delete renderer_;
+    delete gl_;
+  }
+  static engine::Camera camera() {
+    app::RenderSpec spec;
+    spec.yaw = 30;
+    return app::spec_camera(*renderer_, spec);
+  }
+  static engine::OsmesaContext* gl_;
+  static engine::MeshRenderer* renderer_;
+  static app::Embedded* embedded_;
+  static AttackResult* attacked_;
+  static app::Checked* checked_;
+};
+engine::OsmesaContext* Render::gl_ = nullptr;
+engine::MeshRenderer* Render::renderer_ = nullptr;
+app::Embedded* Render::embedded_ = nullptr;
+AttackResult* Render::attacked_ = nullptr;
+app::Checked* Render::checked_ = nullptr;
+
+TEST_F(Render, HeatmapWithColourBarMatchesGolden) {
+  app::upload_mesh(*renderer_, embedded_->mesh);
+  const std::vector<float> field = app::to_floats(embedded_->report.total_field);
+  renderer_->set_scalars(field);
+  engine::RenderStyle st;
+  st.scalars = true;
+  st.colorbar = true;
+  st.colorbar_title = "displacement";
+  st.range = engine::ScalarRange{}.resolve(field);
+  test::expect_matches_golden(renderer_->render_offscreen(camera(), st, 480, 320), "heatmap_colorbar");
+}
+
+TEST_F(Render, AuthenticationMapAfterLocalAttackMatchesGolden) {
+  ASSERT_GT(checked_->extraction.fragile.invalid_vertices, 0);
+  app::upload_mesh(*renderer_, attacked_->mesh);
+  renderer_->set_scalars(checked_->invalid);
+  engine::RenderStyle st;
+  st.scalars = true;
+  st.colorbar = true;
+  st.colorbar_title = "authentication";
+  st.colormap = engine::Colormap::kAuthentication;
+  st.range = {0, 1};
+  const engine::Image img = renderer_->render_offscreen(camera(), st, 480, 320);
+  int red = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t* p = img.at(x, y);
+      red += p[0] > 120 && p[1] < 60 && p[2] < 60;
+    }
+  EXPECT_GT(red, 100) << "the tampered ear should show red";
+  test::expect_matches_golden(img, "authentication_local");
+}
+
+TEST_F(Render, ScalarChangeReuploadsOnlyTheScalarBuffer) {
+  app::upload_mesh(*renderer_, embedded_->mesh);
+  const int meshes = renderer_->mesh_uploads(), scalars = renderer_->scalar_uploads();
+  renderer_->set_scalars(app::to_floats(embedded_->report.robust_field));
+  renderer_->set_scalars(app::to_floats(embedded_->report.fragile_field));
+  EXPECT_EQ(renderer_->mesh_uploads(), meshes);
+  EXPECT_EQ(renderer_->scalar_uploads(), scalars + 2);
+  EXPECT_THROW(renderer_->set_scalars(std::vector<float>(3, 0.0f)), std::invalid_argument);
+}
+
+TEST_F(Render, TransparentBackgroundAndAnySize) {
+  app::upload_mesh(*renderer_, embedded_->mesh);
+  renderer_->clear_scalars();
+  const engine::Image img = renderer_->render_offscreen(camera(), engine::RenderStyle{}, 333, 111, true);
+  EXPECT_EQ(img.width, 333);
+  EXPECT_EQ(img.height, 111);
+  EXPECT_EQ(img.at(0, 0)[3], 0);                 // background corner
+  EXPECT_EQ(img.at(333 / 2, 111 / 2)[3], 255);   // the mesh in the middle
+}
+
+TEST(Colormap, RangesAndTicks) {
+  engine::ScalarRange r;
+  EXPECT_EQ(r.resolve({-1, 3}), (std::array<float, 2>{-1, 3}));
+  r.mode = engine::ScalarRange::Mode::kSymmetric;
+  EXPECT_EQ(r.resolve({-1, 3}), (std::array<float, 2>{-3, 3}));
+  r.mode = engine::ScalarRange::Mode::kFixed;
+  r.lo = 0, r.hi = 0.5f;
+  EXPECT_EQ(r.resolve({-1, 3}), (std::array<float, 2>{0, 0.5f}));
+  const std::vector<double> t = engine::nice_ticks(0, 0.0027);
+  ASSERT_GE(t.size(), 3u);
+  EXPECT_DOUBLE_EQ(t.front(), 0);
+  EXPECT_LE(t.back(), 0.0027);
+  EXPECT_EQ(engine::colormap_color(engine::Colormap::kAuthentication, 0), (engine::Rgb{255, 255, 255}));
+  EXPECT_EQ(engine::colormap_color(engine::Colormap::kViridis, 0), (engine::Rgb{68, 1, 84}));
+}
+
+TEST(Camera, SavesAndRestoresAsJson) {
+  engine::Camera c;
+  c.fit({0, 0, 0}, {1, 2, 3});
+  c.orbit(30, -10);
+  c.zoom(1.5f);
+  engine::Camera d;
+  d.from_json(c.to_json());
+  EXPECT_EQ(d.to_json(), c.to_json());
+  EXPECT_THROW(d.from_json(nlohmann::json{{"distance", -1}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hwm
