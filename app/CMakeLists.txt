@@ -18,6 +18,8 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 add_library(hwm_gui STATIC
   render/scene.cpp
   batch/batch.cpp
+  batch/eval_report.cpp
+  batch/eval_command.cpp
   viewer/viewer.cpp
   viewer/file_browser.cpp
 )

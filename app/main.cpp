@@ -25,6 +25,7 @@ const char* kUsage =
     "  verify IN --key K [--map OUT.ply]             fragile authentication map\n"
     "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
     "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style)\n"
+    "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
     "See docs/cli.md for every option.\n";
 
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
     if (cmd == "verify") return cmd_verify(argc, argv);
     if (cmd == "attack") return cmd_attack(argc, argv);
     if (cmd == "metrics") return cmd_metrics(argc, argv);
+    if (cmd == "eval") return cmd_eval(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const hwm::Error& e) {

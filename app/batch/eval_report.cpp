@@ -1,0 +1,164 @@
+#include "batch/eval_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.h"
+#include "engine/image.h"
+#include "io/atomic_file.h"
+
+namespace hwm::app {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+std::string fmt(double x, const char* f = "%.3f") {
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+void line(engine::Image& img, double x0, double y0, double x1, double y1, const std::uint8_t c[4]) {
+  const int n = static_cast<int>(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
+  for (int i = 0; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    const int x = static_cast<int>(std::lround(x0 + (x1 - x0) * t)), y = static_cast<int>(std::lround(y0 + (y1 - y0) * t));
+    img.fill_rect(x, y, x + 2, y + 2, c);
+  }
+}
+
+// P_fn against P_fp on log-log axes from 1e-8 to 1 (as Fig. 11), one curve per attack.
+engine::Image roc_plot(const std::vector<RocCurve>& curves) {
+  const int W = 900, H = 700, L = 90, R = 250, T = 50, B = 70;
+  engine::Image img(W, H, 0xffffffffu);
+  const std::uint8_t ink[4] = {20, 20, 20, 255}, grid[4] = {220, 220, 220, 255};
+  auto px = [&](double p) { return L + (std::log10(std::max(p, 1e-8)) + 8) / 8 * (W - L - R); };
+  auto py = [&](double p) { return H - B - (std::log10(std::max(p, 1e-8)) + 8) / 8 * (H - T - B); };
+  for (int e = -8; e <= 0; ++e) {
+    line(img, px(std::pow(10, e)), T, px(std::pow(10, e)), H - B, grid);
+    line(img, L, py(std::pow(10, e)), W - R, py(std::pow(10, e)), grid);
+    const std::string lab = "1e" + std::to_string(e);
+    engine::draw_text(img, static_cast<int>(px(std::pow(10, e))) - 14, H - B + 10, lab, ink, 2);
+    engine::draw_text(img, 10, static_cast<int>(py(std::pow(10, e))) - 7, lab, ink, 2);
+  }
+  line(img, L, H - B, W - R, H - B, ink);
+  line(img, L, T, L, H - B, ink);
+  engine::draw_text(img, W / 2 - 120, H - 30, "false positive probability", ink, 2);
+  engine::draw_text(img, L, 15, "ROC, false negative against false positive", ink, 2);
+  const std::uint8_t colors[][4] = {{31, 119, 180, 255}, {255, 127, 14, 255}, {44, 160, 44, 255}, {214, 39, 40, 255},
+                                    {148, 103, 189, 255}, {140, 86, 75, 255}, {227, 119, 194, 255}, {127, 127, 127, 255}};
+  for (size_t c = 0; c < curves.size(); ++c) {
+    const std::uint8_t* col = colors[c % 8];
+    for (size_t i = 1; i < curves[c].points.size(); ++i) {
+      const auto& a = curves[c].points[i - 1];
+      const auto& b = curves[c].points[i];
+      if (a[1] < 1e-8 && b[1] < 1e-8) continue;
+      if (a[2] < 1e-8 && b[2] < 1e-8) continue;
+      line(img, px(a[1]), py(a[2]), px(b[1]), py(b[2]), col);
+    }
+    const int ly = T + 20 + static_cast<int>(c) * 26;
+    img.fill_rect(W - R + 15, ly, W - R + 35, ly + 14, col);
+    engine::draw_text(img, W - R + 42, ly, curves[c].attack + "  EER " + fmt(curves[c].eer, "%.1e"), ink, 2);
+  }
+  return img;
+}
+
+}  // namespace
+
+void eval_options_from_json(const json& j, EvalOptions& o, const std::string& where) {
+  if (!j.is_object()) throw ParameterError(where + ": \"eval\" must be an object");
+  for (const auto& [k, v] : j.items())
+    if (k != "roc" && k != "roc_runs" && k != "benchmark" && k != "threads")
+      throw ParameterError(where + ": unknown eval option \"" + k + "\"");
+  o.roc = j.value("roc", o.roc);
+  o.roc_runs = j.value("roc_runs", o.roc_runs);
+  o.threads = j.value("threads", o.threads);
+  if (j.contains("benchmark")) o.grid = default_grid(j["benchmark"].get<bool>());
+  if (o.roc_runs < 2 && o.roc) throw ParameterError(where + ": roc_runs must be at least 2");
+}
+
+json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::string& mesh_name, const std::string& dir) {
+  fs::create_directories(dir);
+  json j;
+  j["mesh"] = mesh_name;
+  j["vertices"] = r.vertices;
+  j["levels"] = r.levels;
+  j["embed_ms"] = r.embed_ms;
+  j["extract_ms"] = r.extract_ms;
+  j["watermark"] = {{"mrms_1e3", r.mrms}, {"hd_1e3", r.hd}, {"msdm", nullptr}, {"correlation", r.correlation},
+                    {"hc_intact", r.hc_intact}, {"fragile_invalid_vertices", r.fragile_invalid}};
+  j["params"] = {{"epsilon_rob", o.params.robust.epsilon}, {"alpha_rob", o.params.robust.alpha},
+                 {"G", o.params.hc.group}, {"epsilon_hc", o.params.hc.epsilon}, {"M", o.params.fragile.symbols},
+                 {"delta_theta", o.params.fragile.delta_theta}, {"delta_r", o.params.fragile.delta_r},
+                 {"max_levels", o.params.max_levels}};
+  std::ostringstream csv;
+  csv << "family,level,attack,runs,mrms_1e3,hd_1e3,msdm,correlation,ber,hc_intact,fragile_invalid_fraction,structure_lost\n";
+  json rows = json::array();
+  for (const EvalRow& row : r.rows) {
+    csv << '"' << row.family << "\",\"" << row.label << "\",\"" << row.description << "\"," << row.runs << ','
+        << fmt(row.mrms, "%.6g") << ',' << fmt(row.hd, "%.6g") << ",," << fmt(row.correlation, "%.6g") << ','
+        << fmt(row.ber, "%.6g") << ',' << row.hc_intact << ',' << fmt(row.fragile_invalid, "%.6g") << ','
+        << (row.structure_lost ? 1 : 0) << "\n";
+    rows.push_back({{"family", row.family}, {"level", row.label}, {"attack", row.description}, {"runs", row.runs},
+                    {"mrms_1e3", row.mrms}, {"hd_1e3", row.hd}, {"msdm", nullptr}, {"correlation", row.correlation},
+                    {"ber", row.ber}, {"hc_intact", row.hc_intact}, {"fragile_invalid_fraction", row.fragile_invalid},
+                    {"structure_lost", row.structure_lost}});
+  }
+  j["attacks"] = rows;
+  write_file_atomically(dir + "/results.csv", csv.str());
+
+  std::ostringstream md;
+  md << "# Evaluation of " << mesh_name << "\n\n";
+  md << "MRMS and HD in 1e-3 of the unit-sphere mesh (the input is normalised first, as in Section VII-A); Metro "
+        "default sampling. Correlation: normalised correlation of the robust payload (Section VII-B), averaged over "
+        "the seeds. Parameters: epsilon_rob " << o.params.robust.epsilon << ", alpha_rob " << o.params.robust.alpha
+     << ", G " << o.params.hc.group << ", epsilon_hc " << o.params.hc.epsilon << ", M " << o.params.fragile.symbols
+     << ".\n\n";
+  md << "## Watermarking (Table III)\n\n| Model | V | J | MRMS | HD | Correlation | HC intact | Fragile invalid | "
+        "Embedding (ms) | Extraction (ms) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| " << mesh_name << " | " << r.vertices << " | " << r.levels << " | " << fmt(r.mrms) << " | " << fmt(r.hd)
+     << " | " << fmt(r.correlation, "%.2f") << " | " << (r.hc_intact ? "yes" : "no") << " | " << r.fragile_invalid
+     << " | " << fmt(r.embed_ms, "%.1f") << " | " << fmt(r.extract_ms, "%.1f") << " |\n";
+  std::string family;
+  for (const EvalRow& row : r.rows) {
+    if (row.family != family) {
+      family = row.family;
+      const char* table = family == "noise" ? " (Table IV)" : family == "smoothing" ? " (Table V)"
+                          : family == "quantization" ? " (Table VI)" : "";
+      md << "\n## " << family << table << "\n\n| Attack | MRMS | HD | Correlation | BER | HC intact | Fragile invalid |\n"
+         << "|---|---|---|---|---|---|---|\n";
+    }
+    md << "| " << row.label << (row.runs > 1 ? " (" + std::to_string(row.runs) + " seeds)" : "") << " | "
+       << fmt(row.mrms) << " | " << fmt(row.hd) << " | " << fmt(row.correlation, "%.2f") << " | " << fmt(row.ber, "%.3f")
+       << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | " << fmt(row.fragile_invalid * 100, "%.1f") << "% |\n";
+  }
+  if (!r.roc.empty()) {
+    md << "\n## ROC (Section VII-C, Fig. 11)\n\n" << o.roc_runs
+       << " random payloads and keys; right key and payload against a wrong key and payload; Gaussian fits.\n\n"
+          "| Attack | mean right | sd right | mean wrong | sd wrong | EER | threshold |\n|---|---|---|---|---|---|---|\n";
+    for (const RocCurve& c : r.roc)
+      md << "| " << c.attack << " | " << fmt(c.mean_right) << " | " << fmt(c.sd_right) << " | " << fmt(c.mean_wrong)
+         << " | " << fmt(c.sd_wrong) << " | " << fmt(c.eer, "%.2e") << " | " << fmt(c.eer_threshold) << " |\n";
+    std::ostringstream roc;
+    roc << "attack,threshold,p_fp,p_fn\n";
+    json rj = json::array();
+    for (const RocCurve& c : r.roc) {
+      for (const auto& p : c.points) roc << '"' << c.attack << "\"," << fmt(p[0], "%.4f") << ',' << fmt(p[1], "%.6e") << ',' << fmt(p[2], "%.6e") << "\n";
+      rj.push_back({{"attack", c.attack}, {"mean_right", c.mean_right}, {"sd_right", c.sd_right},
+                    {"mean_wrong", c.mean_wrong}, {"sd_wrong", c.sd_wrong}, {"eer", c.eer},
+                    {"eer_threshold", c.eer_threshold}, {"right", c.right}, {"wrong", c.wrong}});
+    }
+    write_file_atomically(dir + "/roc.csv", roc.str());
+    engine::write_png(roc_plot(r.roc), dir + "/roc.png");
+    j["roc"] = rj;
+  }
+  write_file_atomically(dir + "/results.md", md.str());
+  write_file_atomically(dir + "/results.json", j.dump(2) + "\n");
+  return j;
+}
+
+}  // namespace hwm::app

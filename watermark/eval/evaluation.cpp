@@ -1,0 +1,272 @@
+#include "eval/evaluation.h"
+
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+#include "core/error.h"
+#include "core/mesh_stats.h"
+#include "keys/keys.h"
+#include "metrics/hausdorff.h"
+
+namespace hwm {
+
+namespace {
+
+GridLevel level(const std::string& family, const std::string& label, AttackOptions a, int seeds = 1) {
+  return {family, label, a, seeds};
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+AnalysisOptions analysis(const WatermarkParams& p) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  return ao;
+}
+
+Bits random_bits(std::uint64_t seed, int n) {
+  KeyedStream s(seed_key(seed), 7);
+  Bits b(n);
+  for (auto& x : b) x = static_cast<std::uint8_t>(s.bit());
+  return b;
+}
+
+// Gaussian tail probabilities of Section VII-C.
+double p_fp(double t, double m, double sd) { return 0.5 * std::erfc((t - m) / (sd * std::sqrt(2.0))); }
+double p_fn(double t, double m, double sd) { return 0.5 * std::erfc((m - t) / (sd * std::sqrt(2.0))); }
+
+void fit(const std::vector<double>& v, double& mean, double& sd) {
+  mean = 0;
+  for (double x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  double s = 0;
+  for (double x : v) s += (x - mean) * (x - mean);
+  sd = std::max(std::sqrt(s / std::max<double>(1, static_cast<double>(v.size()) - 1)), 1e-6);
+}
+
+}  // namespace
+
+std::vector<GridLevel> default_grid(bool benchmark) {
+  std::vector<GridLevel> g;
+  AttackOptions a;
+  a.reorder = true;
+  g.push_back(level("content preserving", "vertex reordering", a));
+  a = {};
+  a.similarity = true;
+  a.reorder = true;
+  g.push_back(level("content preserving", "similarity + reordering", a));
+  std::vector<double> noise = {0.0005, 0.0025, 0.005};
+  if (benchmark) noise = {0.0005, 0.001, 0.0025, 0.003, 0.005};
+  for (double n : noise) {
+    a = {};
+    a.noise = n;
+    char b[32];
+    std::snprintf(b, sizeof b, "%g%%", n * 100);
+    g.push_back(level("noise", b, a, 5));
+  }
+  std::vector<int> smooth = {10, 30, 50};
+  if (benchmark) smooth = {5, 10, 30, 50};
+  for (int s : smooth) {
+    a = {};
+    a.smooth = s;
+    g.push_back(level("smoothing", std::to_string(s) + " iterations", a));
+  }
+  for (int q : {9, 8, 7}) {
+    a = {};
+    a.quantize = q;
+    g.push_back(level("quantization", std::to_string(q) + " bits", a));
+  }
+  if (benchmark)
+    for (int q : {11, 10, 9, 8, 7}) {
+      a = {};
+      a.quantize = q;
+      a.quantize_mode = QuantizeMode::kBBox;
+      g.push_back(level("quantization (bbox)", std::to_string(q) + " bits", a));
+    }
+  return g;
+}
+
+EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress) {
+  Mesh mesh = input;
+  normalize_to_unit_sphere(mesh);
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  const Keys keys = Keys::from_passphrase(o.key);
+  EvalResult res;
+  res.vertices = mesh.num_vertices();
+
+  // Embedding (timed) and extraction without attack.
+  auto t0 = std::chrono::steady_clock::now();
+  Hierarchy h = analyze_semiregular(mesh, "the mesh", 1, analysis(o.params));
+  EmbedRequest req;
+  req.robust = o.robust;
+  if (!o.hc_text.empty()) req.high_capacity = std::vector<std::uint8_t>(o.hc_text.begin(), o.hc_text.end());
+  req.fragile = true;
+  res.report = embed_watermarks(h, req, keys, o.params);
+  res.embed_ms = ms_since(t0);
+  res.levels = res.report.levels;
+  Mesh marked = mesh;
+  marked.points = h.levels[0].points;
+  t0 = std::chrono::steady_clock::now();
+  const Extraction x0 = extract_watermarks(analyze(marked, analysis(o.params)), keys, o.params,
+                                           static_cast<int>(o.robust.size()), o.robust);
+  res.extract_ms = ms_since(t0);
+  res.correlation = x0.robust && x0.robust->correlation ? *x0.robust->correlation : 0;
+  res.hc_intact = x0.high_capacity && x0.high_capacity->payload.intact;
+  res.fragile_invalid = x0.fragile.invalid_vertices;
+  DistanceOptions dopt;
+  dopt.vertex_fields = false;
+  dopt.threads = 1;  // parallelism is across grid items
+  const MeshDistance d0 = mesh_distance(mesh, marked, dopt);
+  res.mrms = d0.mrms * 1e3;
+  res.hd = d0.hd * 1e3;
+
+  // The grid: one task per (level, seed).
+  struct Task {
+    int level, seed;
+  };
+  std::vector<Task> tasks;
+  for (int l = 0; l < static_cast<int>(o.grid.size()); ++l)
+    for (int s = 1; s <= o.grid[l].seeds; ++s) tasks.push_back({l, s});
+  struct Outcome {
+    double mrms = 0, hd = 0, corr = 0, ber = 1, invalid = 1;
+    bool hc = false, lost = false;
+  };
+  std::vector<Outcome> out(tasks.size());
+  const int total = static_cast<int>(tasks.size()) + (o.roc ? o.roc_runs : 0);
+  std::mutex mu;
+  int done = 0;
+  auto step = [&](const std::string& what) {
+    std::lock_guard lock(mu);
+    ++done;
+    progress.update(static_cast<double>(done) / total);
+    if (o.on_step) o.on_step(done, total, what);
+  };
+  tbb::parallel_for(size_t{0}, tasks.size(), [&](size_t i) {
+    if (progress.stop_requested()) return;
+    const GridLevel& g = o.grid[tasks[i].level];
+    AttackOptions a = g.attack;
+    a.seed = static_cast<std::uint64_t>(tasks[i].seed);
+    const AttackResult r = apply_attacks(marked, a);
+    Outcome& oc = out[i];
+    const MeshDistance d = mesh_distance(marked, r.mesh, dopt);
+    oc.mrms = d.mrms * 1e3;
+    oc.hd = d.hd * 1e3;
+    const Hierarchy ha = analyze(r.mesh, analysis(o.params));
+    if (ha.num_levels() < 1) {
+      oc.lost = true;
+      oc.corr = 0;
+    } else {
+      const Extraction x = extract_watermarks(ha, keys, o.params, static_cast<int>(o.robust.size()), o.robust);
+      if (x.robust && x.robust->correlation) oc.corr = *x.robust->correlation, oc.ber = *x.robust->ber;
+      oc.hc = x.high_capacity && x.high_capacity->payload.intact;
+      oc.invalid = static_cast<double>(x.fragile.invalid_vertices) / std::max(1, r.mesh.num_vertices());
+    }
+    step(g.family + " " + g.label);
+  });
+  progress.check();
+  for (int l = 0; l < static_cast<int>(o.grid.size()); ++l) {
+    EvalRow row;
+    row.family = o.grid[l].family;
+    row.label = o.grid[l].label;
+    row.description = o.grid[l].attack.describe();
+    for (size_t i = 0; i < tasks.size(); ++i) {
+      if (tasks[i].level != l) continue;
+      const Outcome& oc = out[i];
+      ++row.runs;
+      row.mrms += oc.mrms, row.hd += oc.hd, row.correlation += oc.corr, row.ber += oc.ber;
+      row.hc_intact += oc.hc, row.fragile_invalid += oc.invalid;
+      row.structure_lost |= oc.lost;
+    }
+    const double n = std::max(1, row.runs);
+    row.mrms /= n, row.hd /= n, row.correlation /= n, row.ber /= n, row.hc_intact /= n, row.fragile_invalid /= n;
+    res.rows.push_back(row);
+  }
+
+  // ROC (Section VII-C): per run a random payload and key, embedded alone; each attack then decoded with the
+  // right key and payload and with a wrong key and another random payload.
+  if (o.roc && o.roc_runs > 0) {
+    std::vector<GridLevel> attacks = o.roc_attacks;
+    if (attacks.empty())
+      for (double n : {0.0005, 0.0015, 0.0025, 0.005}) {
+        AttackOptions a;
+        a.noise = n;
+        char b[32];
+        std::snprintf(b, sizeof b, "noise %g%%", n * 100);
+        attacks.push_back(level("noise", b, a));
+      }
+    if (o.roc_attacks.empty())
+      for (int s : {10, 30, 50}) {
+        AttackOptions a;
+        a.smooth = s;
+        attacks.push_back(level("smoothing", "smoothing " + std::to_string(s), a));
+      }
+    const int nr = o.roc_runs, na = static_cast<int>(attacks.size());
+    std::vector<double> right(static_cast<size_t>(nr) * na), wrong(right.size());
+    tbb::parallel_for(0, nr, [&](int i) {
+      if (progress.stop_requested()) return;
+      const Keys k = Keys::from_passphrase("roc key " + std::to_string(i));
+      const Keys wk = Keys::from_passphrase("roc wrong key " + std::to_string(i));
+      const Bits payload = random_bits(1000 + i, static_cast<int>(o.robust.size()));
+      const Bits other = random_bits(500000 + i, static_cast<int>(o.robust.size()));
+      Hierarchy hi = analyze_semiregular(mesh, "the mesh", 1, analysis(o.params));
+      EmbedRequest rq;
+      rq.robust = payload;
+      embed_watermarks(hi, rq, k, o.params);
+      Mesh m = mesh;
+      m.points = hi.levels[0].points;
+      for (int a = 0; a < na; ++a) {
+        AttackOptions at = attacks[a].attack;
+        at.seed = static_cast<std::uint64_t>(i + 1);
+        const Hierarchy ha = analyze(apply_attacks(m, at).mesh, analysis(o.params));
+        double cr = 0, cw = 0;
+        if (ha.num_levels() >= 1) {
+          try {
+            cr = *extract_robust(ha, static_cast<int>(payload.size()), k, o.params.robust, payload).correlation;
+            cw = *extract_robust(ha, static_cast<int>(payload.size()), wk, o.params.robust, other).correlation;
+          } catch (const Error&) {
+          }
+        }
+        right[static_cast<size_t>(i) * na + a] = cr;
+        wrong[static_cast<size_t>(i) * na + a] = cw;
+      }
+      step("ROC run " + std::to_string(i + 1));
+    });
+    progress.check();
+    for (int a = 0; a < na; ++a) {
+      RocCurve c;
+      c.attack = attacks[a].label;
+      for (int i = 0; i < nr; ++i) {
+        c.right.push_back(right[static_cast<size_t>(i) * na + a]);
+        c.wrong.push_back(wrong[static_cast<size_t>(i) * na + a]);
+      }
+      fit(c.right, c.mean_right, c.sd_right);
+      fit(c.wrong, c.mean_wrong, c.sd_wrong);
+      for (int t = 0; t <= 400; ++t) {
+        const double th = -1 + t * 0.005;
+        c.points.push_back({th, p_fp(th, c.mean_wrong, c.sd_wrong), p_fn(th, c.mean_right, c.sd_right)});
+      }
+      // EER: the threshold where both Gaussian tails are equal, by bisection between the two means.
+      double lo = std::min(c.mean_wrong, c.mean_right), hi2 = std::max(c.mean_wrong, c.mean_right);
+      for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi2);
+        const double diff = p_fp(mid, c.mean_wrong, c.sd_wrong) - p_fn(mid, c.mean_right, c.sd_right);
+        if ((diff > 0) == (c.mean_right >= c.mean_wrong)) lo = mid;
+        else hi2 = mid;
+      }
+      c.eer_threshold = 0.5 * (lo + hi2);
+      c.eer = p_fp(c.eer_threshold, c.mean_wrong, c.sd_wrong);
+      res.roc.push_back(c);
+    }
+  }
+  return res;
+}
+
+}  // namespace hwm

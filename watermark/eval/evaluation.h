@@ -1,0 +1,75 @@
+// The evaluation harness of Section VII: embed once, run an attack grid (the paper's Tables IV-VI plus the
+// levels of the 3D mesh watermarking benchmark, Wang et al. SMI 2010), extract after each attack, measure the
+// distortion, and the ROC analysis of Section VII-C (random payloads and keys, right against wrong key,
+// Gaussian fits, equal error rate). Grid items and ROC runs are spread over every core with oneTBB; each
+// result lands in its own slot, so the numbers do not depend on the thread count.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "attacks/attacks.h"
+#include "core/progress.h"
+#include "schemes/hierarchical.h"
+
+namespace hwm {
+
+struct GridLevel {
+  std::string family;  // "noise", "smoothing", "quantization", "quantization (bbox)", ...
+  std::string label;   // "0.25%", "30 iterations", "8 bits"
+  AttackOptions attack;
+  int seeds = 1;       // the attack is run with seeds 1..seeds and averaged (five for noise, as the paper)
+};
+// The paper's grid (noise 0.05 / 0.25 / 0.5 %, smoothing 10 / 30 / 50 at lambda 0.1, centre quantisation
+// 9 / 8 / 7 bits) and, with `benchmark`, the SMI 2010 benchmark's levels (noise 0.1 / 0.3 %, smoothing 5,
+// bbox quantisation 11 / 10 / 9 / 8 / 7 bits), plus vertex reordering and a similarity transform.
+std::vector<GridLevel> default_grid(bool benchmark = true);
+
+struct EvalOptions {
+  WatermarkParams params;
+  std::string key = "hwm eval key";
+  Bits robust = bits_from_hex("c0ffee0123456789");
+  std::string hc_text = "hwm evaluation payload";
+  std::vector<GridLevel> grid = default_grid();
+  bool roc = true;
+  int roc_runs = 100;
+  std::vector<GridLevel> roc_attacks;  // empty: noise 0.05 / 0.15 / 0.25 / 0.5 % and smoothing 10 / 30 / 50
+  int threads = 0;                     // 0: every core
+  std::function<void(int done, int total, const std::string& what)> on_step;  // called from worker threads, serialised
+};
+
+struct EvalRow {
+  std::string family, label, description;
+  int runs = 0;
+  double mrms = 0, hd = 0;          // 1e-3 of the unit-sphere mesh (the input is normalised first)
+  double correlation = 0, ber = 0;  // robust mark, averaged over the seeds
+  double hc_intact = 0;             // fraction of runs whose high-capacity payload came back intact
+  double fragile_invalid = 0;       // fraction of vertices the fragile mark flags
+  bool structure_lost = false;
+};
+
+struct RocCurve {
+  std::string attack;
+  double mean_right = 0, sd_right = 0, mean_wrong = 0, sd_wrong = 0;
+  double eer = 0, eer_threshold = 0;
+  std::vector<double> right, wrong;  // correlations, per run
+  std::vector<std::array<double, 3>> points;  // threshold, P_fp, P_fn
+};
+
+struct EvalResult {
+  int vertices = 0, levels = 0;
+  double embed_ms = 0, extract_ms = 0;
+  double mrms = 0, hd = 0;  // of the watermark, 1e-3 of the unit sphere
+  double correlation = 0;   // without attack
+  bool hc_intact = false;
+  int fragile_invalid = 0;
+  EmbedReport report;
+  std::vector<EvalRow> rows;
+  std::vector<RocCurve> roc;
+};
+
+// Throws like embed_watermarks; `mesh` need not be normalised.
+EvalResult evaluate(const Mesh& mesh, const EvalOptions& o, Progress& progress = null_progress());
+
+}  // namespace hwm
