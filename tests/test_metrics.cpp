@@ -6,10 +6,12 @@
 
 #include "attacks/attacks.h"
 #include "attacks/subdivision.h"
+#include "core/error.h"
 #include "core/mesh_stats.h"
 #include "keys/keys.h"
 #include "metrics/closest_point.h"
 #include "metrics/hausdorff.h"
+#include "metrics/msdm.h"
 #include "test_meshes.h"
 
 namespace hwm {
@@ -123,6 +125,28 @@ TEST(Hausdorff, DistanceGrowsWithNoise) {
     EXPECT_GT(d.mrms, prev);
     prev = d.mrms;
   }
+}
+
+TEST(Msdm, ZeroForIdenticalInUnitRangeAndGrowingWithNoiseOnEverySharedSemiregularMesh) {
+  for (const test::MeshCase& c : test::semiregular_cases()) {
+    Mesh a = read_mesh(test::shared(c.file));
+    normalize_to_unit_sphere(a);
+    EXPECT_EQ(msdm(a, a).msdm, 0.0) << c.file;
+    double prev = 0;
+    for (double amp : {0.0005, 0.0025, 0.005}) {
+      AttackOptions o;
+      o.noise = amp;
+      const double m = msdm(a, apply_attacks(a, o).mesh).msdm;
+      EXPECT_GT(m, prev) << c.file << " noise " << amp;
+      EXPECT_LE(m, 1.0) << c.file;
+      prev = m;
+    }
+  }
+}
+
+TEST(Msdm, RefusesMeshesWithDifferentConnectivity) {
+  const Mesh a = sphere(0);
+  EXPECT_THROW(msdm(a, sphere(1)), ParameterError);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ add_library(hwm_watermark STATIC
   attacks/connectivity.cpp
   metrics/closest_point.cpp
   metrics/hausdorff.cpp
+  metrics/msdm.cpp
   eval/evaluation.cpp
   keys/keys.cpp
   schemes/payload.cpp

@@ -89,7 +89,7 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
   j["levels"] = r.levels;
   j["embed_ms"] = r.embed_ms;
   j["extract_ms"] = r.extract_ms;
-  j["watermark"] = {{"mrms_1e3", r.mrms}, {"hd_1e3", r.hd}, {"msdm", nullptr}, {"correlation", r.correlation},
+  j["watermark"] = {{"mrms_1e3", r.mrms}, {"hd_1e3", r.hd}, {"msdm", r.msdm}, {"correlation", r.correlation},
                     {"hc_intact", r.hc_intact}, {"fragile_invalid_vertices", r.fragile_invalid}};
   j["params"] = {{"epsilon_rob", o.params.robust.epsilon}, {"alpha_rob", o.params.robust.alpha},
                  {"G", o.params.hc.group}, {"epsilon_hc", o.params.hc.epsilon}, {"M", o.params.fragile.symbols},
@@ -100,11 +100,12 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
   json rows = json::array();
   for (const EvalRow& row : r.rows) {
     csv << '"' << row.family << "\",\"" << row.label << "\",\"" << row.description << "\"," << row.runs << ','
-        << fmt(row.mrms, "%.6g") << ',' << fmt(row.hd, "%.6g") << ",," << fmt(row.correlation, "%.6g") << ','
+        << fmt(row.mrms, "%.6g") << ',' << fmt(row.hd, "%.6g") << ',' << (row.msdm >= 0 ? fmt(row.msdm, "%.6g") : "") << ','
+        << fmt(row.correlation, "%.6g") << ','
         << fmt(row.ber, "%.6g") << ',' << row.hc_intact << ',' << fmt(row.fragile_invalid, "%.6g") << ','
         << (row.structure_lost ? 1 : 0) << "\n";
     rows.push_back({{"family", row.family}, {"level", row.label}, {"attack", row.description}, {"runs", row.runs},
-                    {"mrms_1e3", row.mrms}, {"hd_1e3", row.hd}, {"msdm", nullptr}, {"correlation", row.correlation},
+                    {"mrms_1e3", row.mrms}, {"hd_1e3", row.hd}, {"msdm", row.msdm >= 0 ? json(row.msdm) : json(nullptr)}, {"correlation", row.correlation},
                     {"ber", row.ber}, {"hc_intact", row.hc_intact}, {"fragile_invalid_fraction", row.fragile_invalid},
                     {"structure_lost", row.structure_lost}});
   }
@@ -118,10 +119,10 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
         "the seeds. Parameters: epsilon_rob " << o.params.robust.epsilon << ", alpha_rob " << o.params.robust.alpha
      << ", G " << o.params.hc.group << ", epsilon_hc " << o.params.hc.epsilon << ", M " << o.params.fragile.symbols
      << ".\n\n";
-  md << "## Watermarking (Table III)\n\n| Model | V | J | MRMS | HD | Correlation | HC intact | Fragile invalid | "
-        "Embedding (ms) | Extraction (ms) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "## Watermarking (Table III)\n\n| Model | V | J | MRMS | HD | MSDM | Correlation | HC intact | Fragile invalid | "
+        "Embedding (ms) | Extraction (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   md << "| " << mesh_name << " | " << r.vertices << " | " << r.levels << " | " << fmt(r.mrms) << " | " << fmt(r.hd)
-     << " | " << fmt(r.correlation, "%.2f") << " | " << (r.hc_intact ? "yes" : "no") << " | " << r.fragile_invalid
+     << " | " << fmt(r.msdm, "%.3f") << " | " << fmt(r.correlation, "%.2f") << " | " << (r.hc_intact ? "yes" : "no") << " | " << r.fragile_invalid
      << " | " << fmt(r.embed_ms, "%.1f") << " | " << fmt(r.extract_ms, "%.1f") << " |\n";
   std::string family;
   for (const EvalRow& row : r.rows) {
@@ -129,11 +130,12 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
       family = row.family;
       const char* table = family == "noise" ? " (Table IV)" : family == "smoothing" ? " (Table V)"
                           : family == "quantization" ? " (Table VI)" : "";
-      md << "\n## " << family << table << "\n\n| Attack | MRMS | HD | Correlation | BER | HC intact | Fragile invalid |\n"
-         << "|---|---|---|---|---|---|---|\n";
+      md << "\n## " << family << table << "\n\n| Attack | MRMS | HD | MSDM | Correlation | BER | HC intact | Fragile invalid |\n"
+         << "|---|---|---|---|---|---|---|---|\n";
     }
     md << "| " << row.label << (row.runs > 1 ? " (" + std::to_string(row.runs) + " seeds)" : "") << " | "
-       << fmt(row.mrms) << " | " << fmt(row.hd) << " | " << fmt(row.correlation, "%.2f") << " | " << fmt(row.ber, "%.3f")
+       << fmt(row.mrms) << " | " << fmt(row.hd) << " | " << (row.msdm >= 0 ? fmt(row.msdm) : std::string("-")) << " | "
+       << fmt(row.correlation, "%.2f") << " | " << fmt(row.ber, "%.3f")
        << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | " << fmt(row.fragile_invalid * 100, "%.1f") << "% |\n";
   }
   if (!r.roc.empty()) {

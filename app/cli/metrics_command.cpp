@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "metrics/hausdorff.h"
+#include "metrics/msdm.h"
 
 namespace hwm::cli {
 
@@ -59,6 +60,7 @@ int cmd_metrics(int argc, char** argv) {
                       {"bbox_diagonal", d.bbox_diagonal},
                       {"same_connectivity", same_connectivity(a, b)},
                       {"time_ms", ms}};
+  if (same_connectivity(a, b)) j["msdm"] = msdm(a, b).msdm;
   if (as_json) {
     print(j.dump(2) + "\n");
     return 0;
@@ -69,6 +71,7 @@ int cmd_metrics(int argc, char** argv) {
     << "  B->A max " << d.ba.max << " mean " << d.ba.mean << " rms " << d.ba.rms << "\n"
     << "  HD " << d.hd << " (" << d.hd / d.bbox_diagonal << " of the diagonal), MRMS " << d.mrms << " ("
     << d.mrms / d.bbox_diagonal << "), bbox diagonal " << d.bbox_diagonal << "\n";
+  if (j.contains("msdm")) s << "  MSDM " << j["msdm"].get<double>() << "\n";
   print(s.str());
   return 0;
 }

@@ -12,6 +12,7 @@
 #include "core/mesh_stats.h"
 #include "keys/keys.h"
 #include "metrics/hausdorff.h"
+#include "metrics/msdm.h"
 
 namespace hwm {
 
@@ -127,6 +128,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   const MeshDistance d0 = mesh_distance(mesh, marked, dopt);
   res.mrms = d0.mrms * 1e3;
   res.hd = d0.hd * 1e3;
+  res.msdm = msdm(mesh, marked).msdm;
 
   // The grid: one task per (level, seed).
   struct Task {
@@ -136,7 +138,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   for (int l = 0; l < static_cast<int>(o.grid.size()); ++l)
     for (int s = 1; s <= o.grid[l].seeds; ++s) tasks.push_back({l, s});
   struct Outcome {
-    double mrms = 0, hd = 0, corr = 0, ber = 1, invalid = 1;
+    double mrms = 0, hd = 0, msdm = -1, corr = 0, ber = 1, invalid = 1;
     bool hc = false, lost = false;
   };
   std::vector<Outcome> out(tasks.size());
@@ -159,6 +161,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
     const MeshDistance d = mesh_distance(marked, r.mesh, dopt);
     oc.mrms = d.mrms * 1e3;
     oc.hd = d.hd * 1e3;
+    if (!r.connectivity_changed && r.mesh.faces == marked.faces) oc.msdm = msdm(marked, r.mesh).msdm;
     const Hierarchy ha = analyze(r.mesh, analysis(o.params));
     if (ha.num_levels() < 1) {
       oc.lost = true;
@@ -182,10 +185,12 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       const Outcome& oc = out[i];
       ++row.runs;
       row.mrms += oc.mrms, row.hd += oc.hd, row.correlation += oc.corr, row.ber += oc.ber;
+      row.msdm = oc.msdm < 0 ? -1 : (row.runs == 1 ? 0 : row.msdm) + oc.msdm;
       row.hc_intact += oc.hc, row.fragile_invalid += oc.invalid;
       row.structure_lost |= oc.lost;
     }
     const double n = std::max(1, row.runs);
+    if (row.msdm >= 0) row.msdm /= n;
     row.mrms /= n, row.hd /= n, row.correlation /= n, row.ber /= n, row.hc_intact /= n, row.fragile_invalid /= n;
     res.rows.push_back(row);
   }

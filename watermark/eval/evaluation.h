@@ -43,6 +43,7 @@ struct EvalRow {
   std::string family, label, description;
   int runs = 0;
   double mrms = 0, hd = 0;          // 1e-3 of the unit-sphere mesh (the input is normalised first)
+  double msdm = -1;                 // -1 when the attack changed the connectivity
   double correlation = 0, ber = 0;  // robust mark, averaged over the seeds
   double hc_intact = 0;             // fraction of runs whose high-capacity payload came back intact
   double fragile_invalid = 0;       // fraction of vertices the fragile mark flags
@@ -61,6 +62,7 @@ struct EvalResult {
   int vertices = 0, levels = 0;
   double embed_ms = 0, extract_ms = 0;
   double mrms = 0, hd = 0;  // of the watermark, 1e-3 of the unit sphere
+  double msdm = 0;
   double correlation = 0;   // without attack
   bool hc_intact = false;
   int fragile_invalid = 0;
