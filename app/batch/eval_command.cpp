@@ -23,6 +23,8 @@ int cmd_eval(int argc, char** argv) {
   o.roc = !args.flag("no-roc");
   o.roc_runs = args.integer("roc-runs", o.roc_runs);
   o.threads = args.integer("threads", 0);
+  o.samples = static_cast<long long>(args.number("samples", 0));
+  if (o.samples < 0) throw ParameterError("--samples must not be negative");
   o.grid = default_grid(!args.flag("no-benchmark") && !args.flag("paper"));
   const std::string out = args.get_or("out", "");
   const bool quiet = args.flag("quiet");

@@ -125,6 +125,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   DistanceOptions dopt;
   dopt.vertex_fields = false;
   dopt.threads = 1;  // parallelism is across grid items
+  dopt.samples = o.samples;
   const MeshDistance d0 = mesh_distance(mesh, marked, dopt);
   res.mrms = d0.mrms * 1e3;
   res.hd = d0.hd * 1e3;

@@ -36,6 +36,7 @@ struct EvalOptions {
   int roc_runs = 100;
   std::vector<GridLevel> roc_attacks;  // empty: noise 0.05 / 0.15 / 0.25 / 0.5 % and smoothing 10 / 30 / 50
   int threads = 0;                     // 0: every core
+  long long samples = 0;               // Metro samples per direction (0: Metro's default 10 x F)
   std::function<void(int done, int total, const std::string& what)> on_step;  // called from worker threads, serialised
 };
 

@@ -1,0 +1,60 @@
+# hwm attack / metrics / eval / --batch (sourced by run_cli_tests.sh)
+B="$M/semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"
+"$HWM" embed "$B" "$T/marked.off" --key k --robust c0ffee0123456789 --fragile --max-levels 4 > /dev/null
+check "embed for the attack tests" test $? -eq 0
+"$HWM" attack "$T/marked.off" "$T/n1.off" --noise 0.0025 --seed 4 > /dev/null
+"$HWM" attack "$T/marked.off" "$T/n2.off" --noise 0.0025 --seed 4 > /dev/null
+check "attack: same seed, same bytes" cmp -s "$T/n1.off" "$T/n2.off"
+"$HWM" attack "$T/marked.off" "$T/n3.off" --noise 0.0025 --seed 5 > /dev/null
+check "attack: another seed, other bytes" bash -c "! cmp -s '$T/n1.off' '$T/n3.off'"
+"$HWM" attack "$T/marked.off" "$T/l.off" --local-pull 0.02 --center 4165 --radius 0.1 --region-out "$T/region.txt" --json > "$T/attack.json"
+check "attack --json region count" test "$(json "$T/attack.json" "['region_vertices']")" -gt 10
+check "attack --region-out lists the region" test "$(wc -l < "$T/region.txt")" -gt 10
+"$HWM" attack "$T/marked.off" "$T/x.off" > /dev/null 2> "$T/err.txt"
+check "attack without an attack exits non-zero" test $? -ne 0
+"$HWM" attack "$T/marked.off" "$T/x.off" --local-noise 0.01 --center 99999999 --radius 0.1 > /dev/null 2> "$T/err.txt"
+check "attack with a bad centre names it" grep -q -- "--center 99999999 is out of range" "$T/err.txt"
+"$HWM" attack "$T/marked.off" "$T/marked.off" --noise 0.001 > /dev/null 2> "$T/err.txt"
+check "attack refuses to overwrite its input" grep -q "refusing to overwrite" "$T/err.txt"
+"$HWM" attack "$T/marked.off" "$T/crop.off" --crop 0.2 > /dev/null
+"$HWM" extract "$T/crop.off" --key k --max-levels 4 > /dev/null 2> "$T/err.txt"
+check "extract after a crop exits non-zero" test $? -ne 0
+check "extract after a crop says the structure is lost" grep -q "lost its semiregular structure" "$T/err.txt"
+"$HWM" verify "$T/l.off" --key k --max-levels 4 --json > "$T/verify.json"
+check "verify flags the pulled region" test "$(json "$T/verify.json" "['fragile']['invalid_vertices']")" -gt 10
+
+"$HWM" metrics "$B" "$T/n1.off" --json > "$T/metrics.json"
+for f in hd mrms rms_ab rms_ba mean_ab mean_ba bbox_diagonal msdm; do
+  check "metrics --json has $f" python3 -c "import json; d=json.load(open('$T/metrics.json')); assert '$f' in d and d['$f'] >= 0"
+done
+"$HWM" metrics "$B" "$T/crop.off" --json > "$T/metrics_crop.json"
+check "metrics without shared connectivity has no msdm" python3 -c "import json; assert 'msdm' not in json.load(open('$T/metrics_crop.json'))"
+"$HWM" metrics "$B" "$T/n1.off" --sampling dense > /dev/null 2> "$T/err.txt"
+check "metrics rejects an unknown sampling" grep -q "metro or area" "$T/err.txt"
+
+"$HWM" eval "$B" --key k --max-levels 4 --out "$T/eval" --roc-runs 4 --no-benchmark --quiet > /dev/null
+check "eval exits 0" test $? -eq 0
+for f in results.csv results.json results.md roc.csv roc.png; do check "eval writes $f" test -s "$T/eval/$f"; done
+check "eval table has the noise rows" grep -q "0.25% (5 seeds)" "$T/eval/results.md"
+check "eval: no attack keeps correlation 1" test "$(json "$T/eval/results.json" "['watermark']['correlation']")" = 1.0
+
+cat > "$T/job.json" <<JOB
+{"input": "$(realpath "$B")", "key": "k", "params": {"max_levels": 4},
+ "embed": {"robust": "c0ffee0123456789", "fragile": true},
+ "attacks": [{"name": "local", "local-noise": 0.002, "center": 4165, "radius": 0.15}],
+ "renders": [{"file": "heat.png", "version": "watermarked", "map": "total", "width": 200, "height": 150},
+             {"file": "auth.png", "version": "local", "map": "authentication", "width": 200, "height": 150}]}
+JOB
+env -u DISPLAY "$HWM" --batch "$T/job.json" --out "$T/batch" --quiet
+check "batch exits 0 without DISPLAY" test $? -eq 0
+check "batch writes non-empty PNGs" test -s "$T/batch/heat.png" -a -s "$T/batch/auth.png"
+check "batch summary localisation" python3 -c "import json; d=json.load(open('$T/batch/summary.json')); assert d['attacks'][0]['localisation']['tpr'] > 0.9"
+for job in "$(dirname "$0")"/../../examples/*.json; do
+  env -u DISPLAY "$HWM" --batch "$job" --out "$T/example_$(basename "$job" .json)" --quiet
+  check "example $(basename "$job") runs headless" test $? -eq 0
+  check "example $(basename "$job") writes PNGs" bash -c "ls '$T'/example_$(basename "$job" .json)/*.png > /dev/null && ! find '$T'/example_$(basename "$job" .json) -name '*.png' -empty | grep -q ."
+done
+echo '{"input": "nope.off", "bogus": 1}' > "$T/bad.json"
+env -u DISPLAY "$HWM" --batch "$T/bad.json" --out "$T/bad" > /dev/null 2> "$T/err.txt"
+check "batch with an unknown field exits non-zero" test $? -ne 0
+check "batch error names the field" grep -q 'unknown job field "bogus"' "$T/err.txt"

@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#include "eval/evaluation.h"
+#include "test_meshes.h"
+
+namespace hwm {
+namespace {
+
+EvalOptions small_options(int threads) {
+  EvalOptions o;
+  o.params.max_levels = 4;
+  o.threads = threads;
+  o.grid = default_grid(false);
+  for (GridLevel& g : o.grid) g.seeds = std::min(g.seeds, 2);
+  o.roc_runs = 4;
+  o.samples = 20000;
+  return o;
+}
+
+TEST(Evaluation, SameNumbersWhateverTheThreadCount) {
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
+  const EvalResult a = evaluate(m, small_options(1)), b = evaluate(m, small_options(2));
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (size_t i = 0; i < a.rows.size(); ++i) {
+    EXPECT_EQ(a.rows[i].correlation, b.rows[i].correlation) << a.rows[i].label;
+    EXPECT_EQ(a.rows[i].mrms, b.rows[i].mrms) << a.rows[i].label;
+    EXPECT_EQ(a.rows[i].msdm, b.rows[i].msdm) << a.rows[i].label;
+  }
+  ASSERT_EQ(a.roc.size(), b.roc.size());
+  for (size_t i = 0; i < a.roc.size(); ++i) EXPECT_EQ(a.roc[i].right, b.roc[i].right);
+}
+
+TEST(Evaluation, ThePaperGridBehavesAsTheTablesSay) {
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
+  const EvalResult r = evaluate(m, small_options(0));
+  EXPECT_EQ(r.correlation, 1.0);
+  EXPECT_TRUE(r.hc_intact);
+  EXPECT_EQ(r.fragile_invalid, 0);
+  EXPECT_GT(r.mrms, 0);
+  // Content-preserving attacks keep everything; noise and smoothing lower the correlation with their strength.
+  EXPECT_EQ(r.rows[0].correlation, 1.0);
+  EXPECT_EQ(r.rows[1].correlation, 1.0);
+  EXPECT_EQ(r.rows[1].fragile_invalid, 0.0);
+  EXPECT_GT(r.rows[2].correlation, r.rows[4].correlation);  // noise 0.05% > 0.5%
+  EXPECT_GT(r.rows[5].correlation, r.rows[7].correlation);  // smoothing 10 > 50
+  EXPECT_LT(r.rows[2].mrms, r.rows[4].mrms);
+  // The right key separates from the wrong one under weak noise.
+  ASSERT_FALSE(r.roc.empty());
+  EXPECT_GT(r.roc[0].mean_right, r.roc[0].mean_wrong + 0.5);
+  EXPECT_LT(r.roc[0].eer, 1e-3);
+}
+
+}  // namespace
+}  // namespace hwm
