@@ -15,3 +15,11 @@ if(HWM_BENCH_CGAL)
   target_compile_definitions(hwm_bench_cgal PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")
   target_link_libraries(hwm_bench_cgal PRIVATE hwm_watermark benchmark::benchmark CGAL::CGAL)
 endif()
+
+# Rendering benchmark (needs the app's engine bridge).
+if(HWM_BUILD_APP)
+  add_executable(hwm_bench_render bench_main.cpp bench_render.cpp)
+  target_include_directories(hwm_bench_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(hwm_bench_render PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")
+  target_link_libraries(hwm_bench_render PRIVATE hwm_gui benchmark::benchmark)
+endif()

@@ -21,6 +21,7 @@ add_library(hwm_watermark STATIC
   schemes/payload.cpp
   schemes/edge_order.cpp
   schemes/robust.cpp
+  schemes/robust_coding.cpp
   schemes/high_capacity.cpp
   schemes/fragile.cpp
   schemes/hierarchical.cpp
@@ -28,4 +29,4 @@ add_library(hwm_watermark STATIC
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE OpenMeshCore OpenMeshTools TBB::tbb PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)

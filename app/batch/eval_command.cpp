@@ -10,7 +10,7 @@
 namespace hwm::cli {
 
 int cmd_eval(int argc, char** argv) {
-  Args args(argc, argv, 2, {"no-roc", "no-benchmark", "quiet", "triangulate", "paper"});
+  Args args(argc, argv, 2, {"no-roc", "no-benchmark", "quiet", "triangulate", "paper", "soft-decoding", "hard-decoding", "no-compare"});
   if (args.positionals().size() != 1)
     throw ParameterError("usage: hwm eval MESH --key K --out DIR [--roc-runs N] [--no-roc] [--no-benchmark] [--threads N] [parameters]");
   const std::string in = args.positionals()[0];
@@ -25,7 +25,13 @@ int cmd_eval(int argc, char** argv) {
   o.threads = args.integer("threads", 0);
   o.samples = static_cast<long long>(args.number("samples", 0));
   if (o.samples < 0) throw ParameterError("--samples must not be negative");
-  o.grid = default_grid(!args.flag("no-benchmark") && !args.flag("paper"));
+  const bool paper = args.flag("paper");
+  o.grid = default_grid(!args.flag("no-benchmark") && !paper);
+  if (paper) o.params.robust = paper_robust_mode(o.params.robust);
+  // Unless it is the paper's, the robust mode runs side by side with the paper's scheme.
+  if (!is_paper_mode(o.params.robust) && !args.flag("no-compare")) {
+    o.compare = paper_robust_mode(o.params.robust);
+  }
   const std::string out = args.get_or("out", "");
   const bool quiet = args.flag("quiet");
   const Mesh mesh = load_input(args, in);

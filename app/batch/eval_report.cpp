@@ -67,6 +67,8 @@ engine::Image roc_plot(const std::vector<RocCurve>& curves) {
   return img;
 }
 
+json cmp_or_null(double x) { return std::isnan(x) ? json(nullptr) : json(x); }
+
 }  // namespace
 
 void eval_options_from_json(const json& j, EvalOptions& o, const std::string& where) {
@@ -91,6 +93,8 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
   j["extract_ms"] = r.extract_ms;
   j["watermark"] = {{"mrms_1e3", r.mrms}, {"hd_1e3", r.hd}, {"msdm", r.msdm}, {"correlation", r.correlation},
                     {"hc_intact", r.hc_intact}, {"fragile_invalid_vertices", r.fragile_invalid}};
+  j["robust_mode"] = robust_mode_name(o.params.robust);
+  if (o.compare) j["compare_mode"] = robust_mode_name(*o.compare);
   j["params"] = {{"epsilon_rob", o.params.robust.epsilon}, {"alpha_rob", o.params.robust.alpha},
                  {"G", o.params.hc.group}, {"epsilon_hc", o.params.hc.epsilon}, {"M", o.params.fragile.symbols},
                  {"delta_theta", o.params.fragile.delta_theta}, {"delta_r", o.params.fragile.delta_r},
@@ -106,7 +110,9 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
         << (row.structure_lost ? 1 : 0) << "\n";
     rows.push_back({{"family", row.family}, {"level", row.label}, {"attack", row.description}, {"runs", row.runs},
                     {"mrms_1e3", row.mrms}, {"hd_1e3", row.hd}, {"msdm", row.msdm >= 0 ? json(row.msdm) : json(nullptr)}, {"correlation", row.correlation},
-                    {"ber", row.ber}, {"hc_intact", row.hc_intact}, {"fragile_invalid_fraction", row.fragile_invalid},
+                    {"ber", row.ber}, {"hc_intact", row.hc_intact},
+                    {"compare_correlation", cmp_or_null(row.compare_correlation)},
+                    {"paper_correlation", cmp_or_null(row.paper_correlation)}, {"fragile_invalid_fraction", row.fragile_invalid},
                     {"structure_lost", row.structure_lost}});
   }
   j["attacks"] = rows;
@@ -125,17 +131,27 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
      << " | " << fmt(r.msdm, "%.3f") << " | " << fmt(r.correlation, "%.2f") << " | " << (r.hc_intact ? "yes" : "no") << " | " << r.fragile_invalid
      << " | " << fmt(r.embed_ms, "%.1f") << " | " << fmt(r.extract_ms, "%.1f") << " |\n";
   std::string family;
+  const bool cmp = o.compare.has_value();
+  md << "\nRobust mode: **" << robust_mode_name(o.params.robust) << "**";
+  if (cmp)
+    md << "; compared with **" << robust_mode_name(*o.compare) << "** (its own embedding: MRMS " << fmt(r.compare_mrms)
+       << ", correlation without attack " << fmt(r.compare_correlation, "%.2f") << ")";
+  md << ". Paper: the Rabbit's correlation in Tables IV-VI where the level is the paper's.\n";
   for (const EvalRow& row : r.rows) {
     if (row.family != family) {
       family = row.family;
       const char* table = family == "noise" ? " (Table IV)" : family == "smoothing" ? " (Table V)"
                           : family == "quantization" ? " (Table VI)" : "";
-      md << "\n## " << family << table << "\n\n| Attack | MRMS | HD | MSDM | Correlation | BER | HC intact | Fragile invalid |\n"
-         << "|---|---|---|---|---|---|---|---|\n";
+      md << "\n## " << family << table << "\n\n| Attack | MRMS | HD | MSDM | Correlation |"
+         << (cmp ? " Correlation (compared) |" : "") << " Paper (Rabbit) | BER | HC intact | Fragile invalid |\n"
+         << "|---|---|---|---|---|" << (cmp ? "---|" : "") << "---|---|---|---|\n";
     }
     md << "| " << row.label << (row.runs > 1 ? " (" + std::to_string(row.runs) + " seeds)" : "") << " | "
        << fmt(row.mrms) << " | " << fmt(row.hd) << " | " << (row.msdm >= 0 ? fmt(row.msdm) : std::string("-")) << " | "
-       << fmt(row.correlation, "%.2f") << " | " << fmt(row.ber, "%.3f")
+       << fmt(row.correlation, "%.2f") << " | "
+       << (cmp ? fmt(row.compare_correlation, "%.2f") + " | " : std::string())
+       << (std::isnan(row.paper_correlation) ? std::string("-") : fmt(row.paper_correlation, "%.2f")) << " | "
+       << fmt(row.ber, "%.3f")
        << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | " << fmt(row.fragile_invalid * 100, "%.1f") << "% |\n";
   }
   if (!r.roc.empty()) {

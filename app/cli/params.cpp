@@ -15,13 +15,40 @@ nlohmann::json params_to_json(const CliParams& p) {
           {"M", w.fragile.symbols},               {"delta_theta", w.fragile.delta_theta},
           {"delta_r", w.fragile.delta_r},         {"alpha_theta", w.fragile.alpha_theta},
           {"alpha_r", w.fragile.alpha_r},         {"fragile_tolerance", w.fragile.tolerance},
-          {"max_levels", w.max_levels},           {"precision", w.precision}};
+          {"max_levels", w.max_levels},           {"precision", w.precision},
+          {"sync", sync_name(w.robust.sync)},     {"ecc", ecc_name(w.robust.ecc)},
+          {"soft", w.robust.soft},                {"seed_candidates", w.robust.seed_candidates}};
 }
+
+namespace {
+RobustOptions::Sync parse_sync(const std::string& v, const std::string& where) {
+  if (v == "length") return RobustOptions::Sync::kLength;
+  if (v == "topology") return RobustOptions::Sync::kTopology;
+  throw ParameterError(where + ": sync takes length or topology, not '" + v + "'");
+}
+RobustOptions::Ecc parse_ecc(const std::string& v, const std::string& where) {
+  if (v == "none") return RobustOptions::Ecc::kNone;
+  if (v == "check") return RobustOptions::Ecc::kCheck;
+  if (v == "conv" || v == "viterbi") return RobustOptions::Ecc::kConv;
+  throw ParameterError(where + ": ecc takes none, check or conv, not '" + v + "'");
+}
+}  // namespace
 
 void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source) {
   if (!j.is_object()) throw ParameterError(source + ": parameters must be a JSON object");
   WatermarkParams& w = p.wm;
   for (const auto& [k, v] : j.items()) {
+    if (k == "sync" || k == "ecc") {
+      if (!v.is_string()) throw ParameterError(source + ": parameter '" + k + "' must be a string");
+      if (k == "sync") w.robust.sync = parse_sync(v.get<std::string>(), source);
+      else w.robust.ecc = parse_ecc(v.get<std::string>(), source);
+      continue;
+    }
+    if (k == "soft") {
+      if (!v.is_boolean()) throw ParameterError(source + ": parameter 'soft' must be true or false");
+      w.robust.soft = v.get<bool>();
+      continue;
+    }
     if (!v.is_number()) throw ParameterError(source + ": parameter '" + k + "' must be a number");
     const double x = v.get<double>();
     if (k == "epsilon_rob") w.robust.epsilon = x;
@@ -39,6 +66,7 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
     else if (k == "alpha_r") w.fragile.alpha_r = x;
     else if (k == "fragile_tolerance") w.fragile.tolerance = x;
     else if (k == "max_levels") w.max_levels = static_cast<int>(x);
+    else if (k == "seed_candidates") w.robust.seed_candidates = static_cast<int>(x);
     else if (k == "precision") w.precision = static_cast<int>(x);
     else throw ParameterError(source + ": unknown parameter '" + k + "' (see docs/parameters.md)");
   }
@@ -73,6 +101,13 @@ CliParams parse_params(Args& args) {
   w.fragile.alpha_r = args.number("alpha-r", w.fragile.alpha_r);
   w.fragile.tolerance = args.number("fragile-tolerance", w.fragile.tolerance);
   w.max_levels = args.integer("max-levels", w.max_levels);
+  if (auto v = args.get("sync")) w.robust.sync = parse_sync(*v, "--sync");
+  if (auto v = args.get("ecc")) w.robust.ecc = parse_ecc(*v, "--ecc");
+  if (args.flag("soft-decoding")) w.robust.soft = true;
+  if (args.flag("hard-decoding")) w.robust.soft = false;
+  if (args.flag("paper")) w.robust = paper_robust_mode(w.robust);
+  w.robust.seed_candidates = args.integer("seed-candidates", w.robust.seed_candidates);
+  if (w.robust.seed_candidates < 1) throw ParameterError("--seed-candidates must be at least 1");
   w.precision = args.integer("precision", w.precision);
   if (w.precision < 0 || w.precision > 17) throw ParameterError("--precision must be between 1 and 17");
   return p;

@@ -42,7 +42,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 int cmd_embed(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary"});
+  Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper"});
   if (args.positionals().size() != 2)
     throw ParameterError("usage: hwm embed IN OUT --key K [--robust HEX | --robust-text S] [--hc-text S | --hc-file F] [--fragile]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
@@ -158,7 +158,10 @@ nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
                    {"margins", r.margins},
                    {"confidence", r.soft},
                    {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
-                   {"ber", r.ber ? json(*r.ber) : json(nullptr)}};
+                   {"ber", r.ber ? json(*r.ber) : json(nullptr)},
+                   {"score", r.score},
+                   {"intact", r.checked ? json(r.intact) : json(nullptr)}};
+    if (r.seed_candidate >= 0) j["robust"]["seed_candidate"] = r.seed_candidate;
   } else {
     j["robust"] = {{"error", x.robust_error}, {"correlation", nullptr}, {"ber", nullptr}};
   }
@@ -182,7 +185,7 @@ nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
 }
 
 int cmd_extract(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "triangulate"});
+  Args args(argc, argv, 2, {"json", "triangulate", "soft-decoding", "hard-decoding", "paper"});
   if (args.positionals().size() != 1) throw ParameterError("usage: hwm extract IN --key K [--expect-robust HEX] [--json]");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
@@ -231,7 +234,7 @@ int cmd_extract(int argc, char** argv) {
 }
 
 int cmd_verify(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "triangulate", "binary"});
+  Args args(argc, argv, 2, {"json", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper"});
   if (args.positionals().size() != 1) throw ParameterError("usage: hwm verify IN --key K [--map OUT.ply] [--json]");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");

@@ -154,6 +154,7 @@ class Viewer {
         max_busy_frame_ms_ = std::max(max_busy_frame_ms_, ms);
       }
       frame_ms_ = 0.9 * frame_ms_ + 0.1 * ms;
+      if (frames_ > 5 && !runner_.busy()) idle_ms_.push_back(ms);
     }
     write_script_report();
     return script_failed_ ? 1 : 0;
@@ -801,6 +802,12 @@ class Viewer {
     }
   }
 
+  static double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  }
+
   static int version_index(const json& v) {
     const std::string s = v.get<std::string>();
     for (int i = 0; i < 3; ++i)
@@ -813,6 +820,8 @@ class Viewer {
     json r = {{"frames", frames_},
               {"frames_while_busy", frames_busy_},
               {"max_frame_ms_while_busy", max_busy_frame_ms_},
+              {"idle_frame_ms_median", median(idle_ms_)},
+              {"gl", engine::gl_description()},
               {"events", events_},
               {"failed", script_failed_}};
     for (int v = 0; v < 3; ++v)
@@ -857,6 +866,7 @@ class Viewer {
   bool script_failed_ = false;
   long long frames_ = 0, frames_busy_ = 0;
   double max_busy_frame_ms_ = 0, frame_ms_ = 16;
+  std::vector<double> idle_ms_;
 };
 
 }  // namespace

@@ -18,8 +18,17 @@ namespace hwm {
 
 namespace {
 
-GridLevel level(const std::string& family, const std::string& label, AttackOptions a, int seeds = 1) {
-  return {family, label, a, seeds};
+GridLevel level(const std::string& family, const std::string& label, AttackOptions a, int seeds = 1,
+                double paper = NAN) {
+  return {family, label, a, seeds, paper};
+}
+
+// The paper's Rabbit (Tables IV, V, VI).
+double paper_rabbit(const std::string& family, double x) {
+  if (family == "noise") return x == 0.0005 ? 0.92 : x == 0.0025 ? 0.59 : x == 0.005 ? 0.31 : NAN;
+  if (family == "smoothing") return x == 10 ? 0.90 : x == 30 ? 0.71 : x == 50 ? 0.45 : NAN;
+  if (family == "quantization") return x == 9 ? 0.84 : x == 8 ? 0.59 : x == 7 ? 0.05 : NAN;
+  return NAN;
 }
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -70,19 +79,19 @@ std::vector<GridLevel> default_grid(bool benchmark) {
     a.noise = n;
     char b[32];
     std::snprintf(b, sizeof b, "%g%%", n * 100);
-    g.push_back(level("noise", b, a, 5));
+    g.push_back(level("noise", b, a, 5, paper_rabbit("noise", n)));
   }
   std::vector<int> smooth = {10, 30, 50};
   if (benchmark) smooth = {5, 10, 30, 50};
   for (int s : smooth) {
     a = {};
     a.smooth = s;
-    g.push_back(level("smoothing", std::to_string(s) + " iterations", a));
+    g.push_back(level("smoothing", std::to_string(s) + " iterations", a, 1, paper_rabbit("smoothing", s)));
   }
   for (int q : {9, 8, 7}) {
     a = {};
     a.quantize = q;
-    g.push_back(level("quantization", std::to_string(q) + " bits", a));
+    g.push_back(level("quantization", std::to_string(q) + " bits", a, 1, paper_rabbit("quantization", q)));
   }
   if (benchmark)
     for (int q : {11, 10, 9, 8, 7}) {
@@ -122,6 +131,19 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   res.correlation = x0.robust && x0.robust->correlation ? *x0.robust->correlation : 0;
   res.hc_intact = x0.high_capacity && x0.high_capacity->payload.intact;
   res.fragile_invalid = x0.fragile.invalid_vertices;
+  // The compared robust configuration: its own embedding of the same payloads.
+  WatermarkParams cparams = o.params;
+  Mesh cmarked;
+  if (o.compare) {
+    cparams.robust = *o.compare;
+    Hierarchy hc = analyze_semiregular(mesh, "the mesh", 1, analysis(cparams));
+    embed_watermarks(hc, req, keys, cparams);
+    cmarked = mesh;
+    cmarked.points = hc.levels[0].points;
+    const Extraction xc = extract_watermarks(analyze(cmarked, analysis(cparams)), keys, cparams,
+                                             static_cast<int>(o.robust.size()), o.robust);
+    res.compare_correlation = xc.robust && xc.robust->correlation ? *xc.robust->correlation : 0;
+  }
   DistanceOptions dopt;
   dopt.vertex_fields = false;
   dopt.threads = 1;  // parallelism is across grid items
@@ -130,6 +152,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   res.mrms = d0.mrms * 1e3;
   res.hd = d0.hd * 1e3;
   res.msdm = msdm(mesh, marked).msdm;
+  if (o.compare) res.compare_mrms = mesh_distance(mesh, cmarked, dopt).mrms * 1e3;
 
   // The grid: one task per (level, seed).
   struct Task {
@@ -139,7 +162,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   for (int l = 0; l < static_cast<int>(o.grid.size()); ++l)
     for (int s = 1; s <= o.grid[l].seeds; ++s) tasks.push_back({l, s});
   struct Outcome {
-    double mrms = 0, hd = 0, msdm = -1, corr = 0, ber = 1, invalid = 1;
+    double mrms = 0, hd = 0, msdm = -1, corr = 0, ber = 1, invalid = 1, ccorr = 0, cber = 1;
     bool hc = false, lost = false;
   };
   std::vector<Outcome> out(tasks.size());
@@ -173,6 +196,16 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       oc.hc = x.high_capacity && x.high_capacity->payload.intact;
       oc.invalid = static_cast<double>(x.fragile.invalid_vertices) / std::max(1, r.mesh.num_vertices());
     }
+    if (o.compare) {
+      const Hierarchy hb = analyze(apply_attacks(cmarked, a).mesh, analysis(cparams));
+      if (hb.num_levels() >= 1) {
+        try {
+          const RobustExtraction xr = extract_robust(hb, static_cast<int>(o.robust.size()), keys, cparams.robust, o.robust);
+          oc.ccorr = *xr.correlation, oc.cber = *xr.ber;
+        } catch (const Error&) {
+        }
+      }
+    }
     step(g.family + " " + g.label);
   });
   progress.check();
@@ -181,6 +214,8 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
     row.family = o.grid[l].family;
     row.label = o.grid[l].label;
     row.description = o.grid[l].attack.describe();
+    row.paper_correlation = o.grid[l].paper_correlation;
+    double cc = 0, cb = 0;
     for (size_t i = 0; i < tasks.size(); ++i) {
       if (tasks[i].level != l) continue;
       const Outcome& oc = out[i];
@@ -188,10 +223,12 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       row.mrms += oc.mrms, row.hd += oc.hd, row.correlation += oc.corr, row.ber += oc.ber;
       row.msdm = oc.msdm < 0 ? -1 : (row.runs == 1 ? 0 : row.msdm) + oc.msdm;
       row.hc_intact += oc.hc, row.fragile_invalid += oc.invalid;
+      cc += oc.ccorr, cb += oc.cber;
       row.structure_lost |= oc.lost;
     }
     const double n = std::max(1, row.runs);
     if (row.msdm >= 0) row.msdm /= n;
+    if (o.compare) row.compare_correlation = cc / n, row.compare_ber = cb / n;
     row.mrms /= n, row.hd /= n, row.correlation /= n, row.ber /= n, row.hc_intact /= n, row.fragile_invalid /= n;
     res.rows.push_back(row);
   }

@@ -5,7 +5,9 @@
 // result lands in its own slot, so the numbers do not depend on the thread count.
 #pragma once
 
+#include <cmath>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@ struct GridLevel {
   std::string label;   // "0.25%", "30 iterations", "8 bits"
   AttackOptions attack;
   int seeds = 1;       // the attack is run with seeds 1..seeds and averaged (five for noise, as the paper)
+  double paper_correlation = NAN;  // the paper's Rabbit (Tables IV-VI), where the level is in the paper
 };
 // The paper's grid (noise 0.05 / 0.25 / 0.5 %, smoothing 10 / 30 / 50 at lambda 0.1, centre quantisation
 // 9 / 8 / 7 bits) and, with `benchmark`, the SMI 2010 benchmark's levels (noise 0.1 / 0.3 %, smoothing 5,
@@ -32,6 +35,9 @@ struct EvalOptions {
   Bits robust = bits_from_hex("c0ffee0123456789");
   std::string hc_text = "hwm evaluation payload";
   std::vector<GridLevel> grid = default_grid();
+  // A second robust configuration run on the same grid side by side (its own embedding, same payload, key
+  // and other parameters): by default the paper's length sync with a majority vote.
+  std::optional<RobustOptions> compare;
   bool roc = true;
   int roc_runs = 100;
   std::vector<GridLevel> roc_attacks;  // empty: noise 0.05 / 0.15 / 0.25 / 0.5 % and smoothing 10 / 30 / 50
@@ -46,6 +52,8 @@ struct EvalRow {
   double mrms = 0, hd = 0;          // 1e-3 of the unit-sphere mesh (the input is normalised first)
   double msdm = -1;                 // -1 when the attack changed the connectivity
   double correlation = 0, ber = 0;  // robust mark, averaged over the seeds
+  double compare_correlation = NAN, compare_ber = NAN;  // the compared configuration
+  double paper_correlation = NAN;
   double hc_intact = 0;             // fraction of runs whose high-capacity payload came back intact
   double fragile_invalid = 0;       // fraction of vertices the fragile mark flags
   bool structure_lost = false;
@@ -65,6 +73,7 @@ struct EvalResult {
   double mrms = 0, hd = 0;  // of the watermark, 1e-3 of the unit sphere
   double msdm = 0;
   double correlation = 0;   // without attack
+  double compare_mrms = NAN, compare_correlation = NAN;
   bool hc_intact = false;
   int fragile_invalid = 0;
   EmbedReport report;

@@ -38,6 +38,82 @@ std::vector<int> edges_by_length(const Hierarchy& h, int level) {
   return order;
 }
 
+std::vector<int> edges_by_traversal(const Hierarchy& h, int level, int seed, bool reversed) {
+  const Level& l = h.levels[level];
+  const DetailLevel& d = h.details[level];
+  const int ne = static_cast<int>(d.edges.size()), nf = static_cast<int>(l.faces.size());
+  // face_edge[f][i]: the edge between corners i and i + 1 of face f.
+  std::vector<std::array<int, 3>> face_edge(nf, {-1, -1, -1});
+  for (int e = 0; e < ne; ++e)
+    for (int f : d.edge_faces[e]) {
+      if (f < 0) continue;
+      const Tri& t = l.faces[f];
+      for (int i = 0; i < 3; ++i) {
+        const int a = t[i], b = t[(i + 1) % 3];
+        if ((a == d.edges[e][0] && b == d.edges[e][1]) || (a == d.edges[e][1] && b == d.edges[e][0])) face_edge[f][i] = e;
+      }
+    }
+  std::vector<int> order;
+  order.reserve(ne);
+  std::vector<std::uint8_t> ranked(ne, 0), visited(nf, 0);
+  // Entry: the face in which the seed runs from `from` to `to` (on a boundary edge, its only face).
+  int from = d.edges[seed][0], to = d.edges[seed][1];
+  if (reversed) std::swap(from, to);
+  int f0 = -1, k0 = 0;
+  for (int pass = 0; pass < 2 && f0 < 0; ++pass)
+    for (int f : d.edge_faces[seed]) {
+      if (f < 0 || f0 >= 0) continue;
+      const Tri& t = l.faces[f];
+      for (int i = 0; i < 3; ++i)
+        if (t[i] == from && t[(i + 1) % 3] == to) f0 = f, k0 = i;
+      if (pass == 1 && f0 < 0)  // boundary edge oriented the other way: enter its face anyway
+        for (int i = 0; i < 3; ++i)
+          if (face_edge[f][i] == seed) f0 = f, k0 = i;
+    }
+  std::vector<std::pair<int, int>> queue{{f0, k0}};
+  visited[f0] = 1;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const auto [f, k] = queue[q];
+    for (int i = 0; i < 3; ++i) {
+      const int e = face_edge[f][(k + i) % 3];
+      if (e >= 0 && !ranked[e]) ranked[e] = 1, order.push_back(e);
+    }
+    for (int i = 0; i < 3; ++i) {
+      const int c = (k + i) % 3;
+      const int e = face_edge[f][c];
+      if (e < 0) continue;
+      const int g = d.edge_faces[e][0] == f ? d.edge_faces[e][1] : d.edge_faces[e][0];
+      if (g < 0 || visited[g]) continue;
+      visited[g] = 1;
+      // Enter g through the shared edge, walked in g's orientation (the reverse of f's).
+      const int a = l.faces[f][(c + 1) % 3], b = l.faces[f][c];
+      int kg = 0;
+      for (int j = 0; j < 3; ++j)
+        if (l.faces[g][j] == a && l.faces[g][(j + 1) % 3] == b) kg = j;
+      queue.push_back({g, kg});
+    }
+  }
+  if (static_cast<int>(order.size()) < ne)
+    for (int e : edges_by_length(h, level))
+      if (!ranked[e]) order.push_back(e);
+  return order;
+}
+
+bool canonical_seed_reversed(const Hierarchy& h, int level, int seed) {
+  const Level& l = h.levels[level];
+  const DetailLevel& d = h.details[level];
+  const int a = d.edges[seed][0], b = d.edges[seed][1];
+  double la = 0, lb = 0;
+  for (const auto& e : d.edges) {
+    const double len = norm(l.points[e[1]] - l.points[e[0]]);
+    if (e[0] == a || e[1] == a) la += len;
+    if (e[0] == b || e[1] == b) lb += len;
+  }
+  if (la != lb) return lb > la;
+  const Vec3 pa = l.points[a], pb = l.points[b];
+  return std::tie(pb.x, pb.y, pb.z) > std::tie(pa.x, pa.y, pa.z);
+}
+
 Vec3 canonical_direction(const Hierarchy& h, int level, int e) {
   const Level& l = h.levels[level];
   const DetailLevel& d = h.details[level];

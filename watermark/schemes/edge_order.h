@@ -14,6 +14,16 @@ namespace hwm {
 // element indices.
 std::vector<int> edges_by_length(const Hierarchy& h, int level);
 
+// Edges of level j in the order of a breadth-first traversal of its faces that starts in the face on the
+// left of the seed half-edge (edge `seed`, from its first endpoint to its second, or the other way round when
+// `reversed`), visits each face's edges from the entry half-edge in the face orientation, and the neighbours
+// across them in that order (issue "topology sync"). Noise, smoothing, quantisation and similarity
+// transforms cannot change it; element order does not enter. Edges of other components follow by length.
+std::vector<int> edges_by_traversal(const Hierarchy& h, int level, int seed, bool reversed);
+// The geometric orientation of a seed edge used at embedding: from the endpoint whose incident edges are
+// longer in total (ties: lexicographically larger point) to the other; returns whether that is reversed.
+bool canonical_seed_reversed(const Hierarchy& h, int level, int seed);
+
 // Unit vector for a WCV of edge e of level j when its own direction is undefined: the mean normal of the
 // incident faces projected off the edge, or any unit vector perpendicular to the edge.
 Vec3 canonical_direction(const Hierarchy& h, int level, int e);

@@ -85,12 +85,14 @@ double normalized_correlation(const Bits& a, const Bits& b) {
   return sab / std::sqrt(saa * sbb);
 }
 
-namespace {
-std::uint32_t checksum(const std::vector<std::uint8_t>& data, const Key32& key) {
+std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32& key) {
   unsigned char out[4];
   crypto_generichash(out, sizeof out, data.data(), data.size(), key.data(), key.size());
   return (static_cast<std::uint32_t>(out[0]) << 24) | (out[1] << 16) | (out[2] << 8) | out[3];
 }
+
+namespace {
+std::uint32_t checksum(const std::vector<std::uint8_t>& data, const Key32& key) { return keyed_checksum(data, key); }
 void push_u32(std::vector<std::uint8_t>& v, std::uint32_t x) {
   for (int i = 3; i >= 0; --i) v.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
 }

@@ -25,6 +25,9 @@ Bits bits_from_text(const std::string& text);
 double normalized_correlation(const Bits& extracted, const Bits& expected);
 double bit_error_rate(const Bits& extracted, const Bits& expected);
 
+// BLAKE2b-32 of `data` keyed by `key`, big-endian (the high-capacity frame and the robust code's check).
+std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32& key);
+
 // [32-bit length][bytes][32-bit keyed BLAKE2b checksum of length and bytes].
 Bits frame_payload(const std::vector<std::uint8_t>& bytes, const Key32& key);
 constexpr int kFrameOverheadBits = 64;

@@ -5,10 +5,35 @@
 #include "core/error.h"
 #include "core/mesh_stats.h"
 #include "schemes/edge_order.h"
+#include "schemes/robust_coding.h"
 
 namespace hwm {
 
-RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o) {
+const char* sync_name(RobustOptions::Sync s) { return s == RobustOptions::Sync::kLength ? "length" : "topology"; }
+
+const char* ecc_name(RobustOptions::Ecc e) {
+  return e == RobustOptions::Ecc::kNone ? "none" : e == RobustOptions::Ecc::kCheck ? "check" : "conv";
+}
+
+RobustOptions paper_robust_mode(RobustOptions o) {
+  o.sync = RobustOptions::Sync::kLength;
+  o.ecc = RobustOptions::Ecc::kNone;
+  o.soft = false;
+  return o;
+}
+
+std::string robust_mode_name(const RobustOptions& o) {
+  std::string s = std::string(sync_name(o.sync)) + " sync, ";
+  s += o.ecc == RobustOptions::Ecc::kConv    ? "convolutional code"
+       : o.ecc == RobustOptions::Ecc::kCheck ? "keyed check, soft decoding"
+       : o.soft                              ? "soft decoding"
+                                             : "majority vote";
+  if (is_paper_mode(o)) s += " (paper)";
+  return s;
+}
+
+RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate,
+                       int direction) {
   if (h.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
   if (!(o.epsilon > 0)) throw ParameterError("epsilon_rob must be positive");
   if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_rob must be in (0, 1]");
@@ -25,15 +50,39 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.edges = static_cast<int>(d.edges.size());
   int usable = p.edges;
   if (o.max_edges > 0 && o.max_edges < usable) usable = o.max_edges;
-  if (usable < bits)
-    throw ParameterError("robust payload of " + std::to_string(bits) + " bits does not fit: the coarsest level (" +
-                         std::to_string(p.level) + ") has " + std::to_string(usable) + " usable edges" +
-                         " (try a smaller payload or --max-levels to stop the analysis at a finer level)");
-  p.repetitions = usable / bits;
-  p.used = p.repetitions * bits;
+  p.ecc = o.ecc;
+  p.symbols = o.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
+              : o.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
+                                                    : bits;
+  p.check_key = keys.get(KeyId::kRob);
+  if (usable < p.symbols)
+    throw ParameterError("robust payload of " + std::to_string(bits) + " bits" +
+                         (o.ecc != RobustOptions::Ecc::kNone ? " (" + std::to_string(p.symbols) + " coded bits)" : std::string()) +
+                         " does not fit: the coarsest level (" + std::to_string(p.level) + ") has " +
+                         std::to_string(usable) + " usable edges" +
+                         " (try a smaller payload, --ecc none, or --max-levels to stop the analysis at a finer level)");
+  p.repetitions = usable / p.symbols;
+  // The paper's scheme uses whole groups of R edges; with the code every usable edge carries a coded bit.
+  p.used = o.ecc != RobustOptions::Ecc::kNone ? usable : p.repetitions * bits;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
   p.order = edges_by_length(h, p.level);
+  if (o.sync == RobustOptions::Sync::kTopology) {
+    if (seed_candidate < 0 || seed_candidate >= p.edges) throw ParameterError("no such seed candidate");
+    p.seed = p.order[seed_candidate];
+    p.seed_reversed = direction < 0 ? canonical_seed_reversed(h, p.level, p.seed) : direction == 1;
+    p.order = edges_by_traversal(h, p.level, p.seed, p.seed_reversed);
+    if (usable < p.edges) {
+      // With an edge cap, the longest edges are used, listed in traversal order.
+      std::vector<int> by_length = edges_by_length(h, p.level);
+      std::vector<std::uint8_t> keep(p.edges, 0);
+      for (int i = 0; i < usable; ++i) keep[by_length[i]] = 1;
+      std::vector<int> kept;
+      for (int e : p.order)
+        if (keep[e]) kept.push_back(e);
+      p.order = kept;
+    }
+  }
   KeyedStream s(keys.get(KeyId::kRob));
   p.quantizer.resize(p.used);
   for (int i = 0; i < p.used; ++i)
@@ -50,8 +99,11 @@ namespace {
 
 class RobustMarker : public LevelMarker {
  public:
-  RobustMarker(RobustPlan plan, Bits payload, double alpha)
-      : plan_(std::move(plan)), payload_(std::move(payload)), alpha_(alpha), rank_(plan_.edges, -1) {
+  RobustMarker(RobustPlan plan, const Bits& payload, double alpha)
+      : plan_(std::move(plan)), alpha_(alpha), rank_(plan_.edges, -1) {
+    code_ = plan_.ecc == RobustOptions::Ecc::kConv    ? encode_robust(payload, plan_.check_key)
+            : plan_.ecc == RobustOptions::Ecc::kCheck ? append_robust_check(payload, plan_.check_key)
+                                                      : payload;
     for (int i = 0; i < plan_.used; ++i) rank_[plan_.order[i]] = i;
   }
   int level() const override { return plan_.level; }
@@ -71,11 +123,11 @@ class RobustMarker : public LevelMarker {
     const int i = rank_[e];
     return plan_.quantizer[i].symbol_of(norm(wcv_for(h, level(), e, p))) == symbol(i);
   }
-  int symbol(int i) const { return payload_[i % plan_.bits] ^ plan_.scramble[i]; }
+  int symbol(int i) const { return code_[i % plan_.symbols] ^ plan_.scramble[i]; }
 
  private:
   RobustPlan plan_;
-  Bits payload_;
+  Bits code_;  // the payload, or its coded bits
   double alpha_;
   std::vector<int> rank_;
 };
@@ -86,38 +138,103 @@ std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& pay
   return std::make_unique<RobustMarker>(std::move(plan), payload, alpha);
 }
 
-RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
-                                const std::optional<Bits>& expected) {
-  const RobustPlan p = plan_robust(h, bits, keys, o);
+namespace {
+
+// Decodes one plan (one synchronisation hypothesis).
+RobustExtraction decode_plan(const Hierarchy& h, const RobustPlan& p, const RobustOptions& o) {
   RobustExtraction r;
   r.repetitions = p.repetitions;
   r.edges_used = p.used;
   r.delta = p.delta;
-  std::vector<int> ones(bits, 0);
-  std::vector<double> soft(bits, 0.0);
+  const int n = p.symbols;
+  const int bits = p.bits;
+  std::vector<int> ones(n, 0), count(n, 0);
+  std::vector<double> soft(n, 0.0);
   const DetailLevel& d = h.details[p.level];
   for (int i = 0; i < p.used; ++i) {
-    const double n = norm(d.wcv[p.order[i]]);
+    const double norm_c = norm(d.wcv[p.order[i]]);
     const ScalarCosta& q = p.quantizer[i];
-    const int sym = q.symbol_of(n) ^ p.scramble[i];
-    ones[i % bits] += sym;
-    // Signed confidence: distance to the decision boundary, positive when the vote is for 1.
-    soft[i % bits] += (sym ? 1.0 : -1.0) * std::max(0.0, q.margin(n)) / (p.delta / 4);
+    const int sym = q.symbol_of(norm_c) ^ p.scramble[i];
+    ones[i % n] += sym;
+    ++count[i % n];
+    // Signed confidence: distance to the decision boundary, positive when the edge votes for 1.
+    soft[i % n] += (sym ? 1.0 : -1.0) * std::max(0.0, q.margin(norm_c)) / (p.delta / 4);
   }
   r.bits.resize(bits);
   r.margins.resize(bits);
   r.soft.resize(bits);
+  if (p.ecc == RobustOptions::Ecc::kCheck) {
+    Bits message(n);
+    for (int j = 0; j < n; ++j) message[j] = soft[j] > 0 ? 1 : 0;
+    r.bits.assign(message.begin(), message.begin() + bits);
+    r.checked = true;
+    r.intact = append_robust_check(r.bits, p.check_key) == message;
+    double score = 0;
+    for (int b = 0; b < bits; ++b) {
+      r.soft[b] = soft[b] / std::max(1, count[b]);
+      r.margins[b] = static_cast<double>(std::abs(2 * ones[b] - count[b])) / std::max(1, count[b]);
+    }
+    for (int j = 0; j < n; ++j) score += std::abs(soft[j]) / std::max(1, count[j]);
+    r.score = score / n;
+    return r;
+  }
+  if (p.ecc == RobustOptions::Ecc::kConv) {
+    const RobustDecoded dec = decode_robust(soft, bits, p.check_key);
+    r.bits = dec.payload;
+    r.checked = true;
+    r.intact = dec.intact;
+    r.score = dec.score;
+    // Per payload bit: the agreement of the two coded bits it enters first with the re-encoded codeword.
+    const Bits code = encode_robust(r.bits, p.check_key);
+    for (int b = 0; b < bits; ++b) {
+      double agree = 0, total = 0;
+      for (int k : {2 * b, 2 * b + 1}) {
+        agree += (code[k] ? 1.0 : -1.0) * soft[k];
+        total += std::abs(soft[k]);
+      }
+      r.soft[b] = total > 0 ? agree / total : 0;
+      r.margins[b] = std::abs(r.soft[b]);
+    }
+    return r;
+  }
+  double score = 0;
   for (int b = 0; b < bits; ++b) {
-    const int zeros = p.repetitions - ones[b];
-    // Majority vote; a tied vote goes to the side with the larger summed confidence.
-    r.bits[b] = ones[b] > zeros || (ones[b] == zeros && soft[b] > 0) ? 1 : 0;
-    r.margins[b] = static_cast<double>(std::abs(ones[b] - zeros)) / p.repetitions;
-    r.soft[b] = soft[b] / p.repetitions;
+    const int zeros = count[b] - ones[b];
+    if (o.soft) r.bits[b] = soft[b] > 0 ? 1 : 0;
+    else  // the paper: majority vote; a tied vote goes to the side with the larger summed confidence
+      r.bits[b] = ones[b] > zeros || (ones[b] == zeros && soft[b] > 0) ? 1 : 0;
+    r.margins[b] = static_cast<double>(std::abs(ones[b] - zeros)) / std::max(1, count[b]);
+    r.soft[b] = soft[b] / std::max(1, count[b]);
+    score += std::abs(r.soft[b]);
+  }
+  r.score = score / bits;
+  return r;
+}
+
+}  // namespace
+
+RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
+                                const std::optional<Bits>& expected) {
+  if (expected && static_cast<int>(expected->size()) != bits)
+    throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
+                         std::to_string(bits));
+  RobustExtraction r;
+  if (o.sync == RobustOptions::Sync::kLength) {
+    r = decode_plan(h, plan_robust(h, bits, keys, o), o);
+  } else {
+    // Try the longest edges in both directions; keep the first whose check passes, else the best score.
+    const int candidates = std::max(1, std::min(o.seed_candidates, static_cast<int>(h.details[h.num_levels()].edges.size())));
+    bool have = false;
+    for (int c = 0; c < candidates && !(have && r.intact); ++c)
+      for (int dir = 0; dir < 2; ++dir) {
+        const RobustPlan plan = plan_robust(h, bits, keys, o, c, dir);
+        RobustExtraction x = decode_plan(h, plan, o);
+        x.seed_candidate = c;
+        if (!have || (x.intact && !r.intact) || (x.intact == r.intact && x.score > r.score)) r = std::move(x), have = true;
+        if (r.intact) break;
+      }
   }
   if (expected) {
-    if (static_cast<int>(expected->size()) != bits)
-      throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
-                           std::to_string(bits));
     r.correlation = normalized_correlation(r.bits, *expected);
     r.ber = bit_error_rate(r.bits, *expected);
   }

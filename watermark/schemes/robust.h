@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "keys/keys.h"
 #include "schemes/marker.h"
@@ -19,7 +20,28 @@ struct RobustOptions {
   double epsilon = 19;  // epsilon_rob: Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)
   double alpha = 0.5;   // alpha_rob, eq. (2); 0.5 gives perfect security
   int max_edges = 0;    // use at most this many of the longest edges (0: all; the paper used 64 on Feline)
+  // Beyond the paper (docs/robust_sync.md). kLength is the paper's synchronisation (edges by descending
+  // length); kTopology orders the edges by a traversal of the coarse mesh from a seed edge, trying the
+  // `seed_candidates` longest edges in both directions at extraction.
+  enum class Sync { kLength, kTopology };
+  Sync sync = Sync::kTopology;  // the default since the evaluation (docs/robust_sync.md); kLength is the paper's
+  // kCheck: payload + 24-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
+  // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
+  enum class Ecc { kNone, kCheck, kConv };
+  Ecc ecc = Ecc::kNone;
+  bool soft = true;        // combine repetitions by signed distances instead of the paper's majority vote
+  int seed_candidates = 4;
 };
+
+const char* sync_name(RobustOptions::Sync s);
+// "length sync, majority vote (paper)", "topology sync, soft decoding", "topology sync, convolutional code".
+std::string robust_mode_name(const RobustOptions& o);
+inline bool is_paper_mode(const RobustOptions& o) {
+  return o.sync == RobustOptions::Sync::kLength && o.ecc == RobustOptions::Ecc::kNone && !o.soft;
+}
+const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv
+// The paper's scheme: length sync, no code, majority vote.
+RobustOptions paper_robust_mode(RobustOptions o);
 
 struct RobustPlan {
   int level = 0;
@@ -28,13 +50,21 @@ struct RobustPlan {
   int used = 0;         // edges carrying the mark: repetitions * R
   int repetitions = 0;
   double l_av = 0, delta = 0;
-  std::vector<int> order;          // edges by descending length
+  std::vector<int> order;          // edges in synchronisation order (descending length, or the traversal)
   std::vector<ScalarCosta> quantizer;  // per rank
   std::vector<std::uint8_t> scramble;  // per rank: keyed bit XORed with the payload bit
+  int symbols = 0;       // distinct embedded symbols: R, or the coded length with ecc (rank i carries i mod symbols)
+  RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
+  int seed = -1;         // topology sync: seed edge and direction
+  bool seed_reversed = false;
+  Key32 check_key{};     // K_rob, for the code's keyed check
 };
 
-// Throws ParameterError when R bits do not fit (N_J < R) or the parameters are out of range.
-RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o);
+// Throws ParameterError when R bits (or the coded bits) do not fit or the parameters are out of range.
+// `seed_candidate` (topology sync): which of the longest edges seeds the traversal; `direction` -1 for the
+// embedding's canonical direction, 0 or 1 to force one.
+RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate = 0,
+                       int direction = -1);
 
 // The marker for a plan made by plan_robust with payload.size() bits.
 std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& payload, double alpha);
@@ -46,6 +76,10 @@ struct RobustExtraction {
   int repetitions = 0, edges_used = 0;
   double delta = 0;
   std::optional<double> correlation, ber;  // with an expected payload
+  bool checked = false;  // ecc: the payload carries a keyed check
+  bool intact = false;   // ecc: the check matches
+  double score = 0;      // detection score in [-1, 1] (soft agreement; for the ROC analysis)
+  int seed_candidate = -1;
 };
 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,

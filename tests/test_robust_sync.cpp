@@ -1,0 +1,157 @@
+// Beyond the paper (docs/robust_sync.md): topology synchronisation, soft decoding and the keyed check /
+// convolutional code of the robust payload.
+#include <gtest/gtest.h>
+
+#include "attacks/attacks.h"
+#include "core/mesh_stats.h"
+#include "schemes/edge_order.h"
+#include "schemes/hierarchical.h"
+#include "schemes/robust_coding.h"
+#include "test_meshes.h"
+
+namespace hwm {
+namespace {
+
+const Bits kPayload = bits_from_hex("c0ffee0123456789");
+
+Mesh bunny() {
+  Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
+  normalize_to_unit_sphere(m);
+  return m;
+}
+
+struct Mode {
+  const char* name;
+  RobustOptions::Sync sync;
+  RobustOptions::Ecc ecc;
+  bool soft;
+};
+const Mode kModes[] = {{"paper", RobustOptions::Sync::kLength, RobustOptions::Ecc::kNone, false},
+                       {"topology-soft", RobustOptions::Sync::kTopology, RobustOptions::Ecc::kNone, true},
+                       {"topology-check", RobustOptions::Sync::kTopology, RobustOptions::Ecc::kCheck, true},
+                       {"topology-conv", RobustOptions::Sync::kTopology, RobustOptions::Ecc::kConv, true}};
+
+WatermarkParams params(const Mode& m) {
+  WatermarkParams p;
+  p.max_levels = 4;
+  p.robust.sync = m.sync;
+  p.robust.ecc = m.ecc;
+  p.robust.soft = m.soft;
+  return p;
+}
+
+Mesh embed(const Mesh& m, const WatermarkParams& p, const Keys& k, const Bits& payload = kPayload) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  Hierarchy h = analyze(m, ao);
+  EmbedRequest r;
+  r.robust = payload;
+  embed_watermarks(h, r, k, p);
+  Mesh out = m;
+  out.points = h.levels[0].points;
+  return out;
+}
+
+RobustExtraction extract(const Mesh& m, const WatermarkParams& p, const Keys& k, const Bits& expected = kPayload) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  return extract_robust(analyze(m, ao), static_cast<int>(expected.size()), k, p.robust, expected);
+}
+
+TEST(RobustSync, EveryModeIsExactAfterReorderingAndSimilarity) {
+  const Mesh m = bunny();
+  const Keys k = Keys::from_passphrase("sync key");
+  for (const Mode& mode : kModes) {
+    const WatermarkParams p = params(mode);
+    const Mesh marked = embed(m, p, k);
+    for (int seed = 1; seed <= 3; ++seed) {
+      AttackOptions a;
+      a.reorder = a.similarity = true;
+      a.seed = seed;
+      const RobustExtraction x = extract(apply_attacks(marked, a).mesh, p, k);
+      EXPECT_EQ(*x.ber, 0.0) << mode.name << " seed " << seed;
+      if (mode.ecc != RobustOptions::Ecc::kNone) {
+        EXPECT_TRUE(x.intact) << mode.name;
+      }
+    }
+  }
+}
+
+TEST(RobustSync, TraversalOrderIgnoresElementOrder) {
+  const Mesh m = bunny();
+  AnalysisOptions ao;
+  ao.max_levels = 4;
+  const Hierarchy a = analyze(m, ao), b = analyze(test::shuffled(m, 9), ao);
+  const std::vector<int> la = edges_by_length(a, 4), lb = edges_by_length(b, 4);
+  const std::vector<int> ta = edges_by_traversal(a, 4, la[0], canonical_seed_reversed(a, 4, la[0]));
+  const std::vector<int> tb = edges_by_traversal(b, 4, lb[0], canonical_seed_reversed(b, 4, lb[0]));
+  ASSERT_EQ(ta.size(), tb.size());
+  for (size_t i = 0; i < ta.size(); ++i) {
+    const auto& ea = a.details[4].edges[ta[i]];
+    const auto& eb = b.details[4].edges[tb[i]];
+    const Vec3 ma = midpoint(a.levels[4].points[ea[0]], a.levels[4].points[ea[1]]);
+    const Vec3 mb = midpoint(b.levels[4].points[eb[0]], b.levels[4].points[eb[1]]);
+    ASSERT_EQ(ma, mb) << "rank " << i;
+  }
+}
+
+TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
+  const Mesh m = bunny();
+  const Keys k = Keys::from_passphrase("right key");
+  for (const Mode& mode : kModes) {
+    if (mode.ecc == RobustOptions::Ecc::kNone) continue;
+    const WatermarkParams p = params(mode);
+    AnalysisOptions ao;
+    ao.max_levels = 4;
+    const Hierarchy h = analyze(embed(m, p, k), ao);
+    int intact = 0;
+    for (int i = 0; i < 1000; ++i) {
+      const Keys wrong = Keys::from_passphrase("wrong key " + std::to_string(i));
+      intact += extract_robust(h, 64, wrong, p.robust).intact;
+    }
+    EXPECT_EQ(intact, 0) << mode.name;
+    EXPECT_TRUE(extract_robust(h, 64, k, p.robust).intact) << mode.name;
+  }
+}
+
+TEST(RobustSync, TopologySyncSurvivesNoiseThatBreaksTheLengthSort) {
+  const Mesh m = bunny();
+  double corr[2] = {0, 0};
+  int n = 0;
+  for (int key = 0; key < 3; ++key) {
+    const Keys k = Keys::from_passphrase("noise key " + std::to_string(key));
+    for (int mi = 0; mi < 2; ++mi) {
+      const WatermarkParams p = params(kModes[mi]);
+      const Mesh marked = embed(m, p, k);
+      for (int seed = 1; seed <= 2; ++seed) {
+        AttackOptions a;
+        a.noise = 0.0025;
+        a.seed = seed;
+        corr[mi] += *extract(apply_attacks(marked, a).mesh, p, k).correlation;
+        n += mi == 0;
+      }
+    }
+  }
+  corr[0] /= n, corr[1] /= n;
+  EXPECT_GT(corr[1], 0.85) << "topology sync, soft decoding";
+  EXPECT_GT(corr[1], corr[0] + 0.2) << "paper " << corr[0] << ", topology " << corr[1];
+}
+
+TEST(RobustCoding, ConvolutionalCodeCorrectsErrorsAndDetectsGarbage) {
+  Key32 key{};
+  key[0] = 7;
+  const Bits code = encode_robust(kPayload, key);
+  ASSERT_EQ(static_cast<int>(code.size()), robust_coded_bits(64));
+  std::vector<double> soft(code.size());
+  for (size_t i = 0; i < code.size(); ++i) soft[i] = code[i] ? 1.0 : -1.0;
+  for (size_t i = 0; i < soft.size(); i += 9) soft[i] = -soft[i];  // 11% of the coded bits flipped
+  const RobustDecoded d = decode_robust(soft, 64, key);
+  EXPECT_TRUE(d.intact);
+  EXPECT_EQ(d.payload, kPayload);
+  KeyedStream s(seed_key(3));
+  for (double& x : soft) x = s.uniform(-1, 1);
+  EXPECT_FALSE(decode_robust(soft, 64, key).intact);
+}
+
+}  // namespace
+}  // namespace hwm

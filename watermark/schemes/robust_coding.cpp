@@ -1,0 +1,80 @@
+#include "schemes/robust_coding.h"
+
+extern "C" {
+#include <fec.h>
+}
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "core/error.h"
+
+namespace hwm {
+
+namespace {
+
+constexpr int kPolyA = V27POLYA, kPolyB = V27POLYB, kTail = 6;
+
+int parity(unsigned x) { return __builtin_parity(x); }
+
+Bits with_check(const Bits& payload, const Key32& key) {
+  Bits padded = payload;
+  while (padded.size() % 8) padded.push_back(0);
+  const std::uint32_t c = keyed_checksum(bytes_from_bits(padded), key);
+  Bits m = payload;
+  for (int i = 31; i >= 32 - kRobustCheckBits; --i) m.push_back(static_cast<std::uint8_t>((c >> i) & 1));
+  return m;
+}
+
+Bits convolve(const Bits& message) {
+  Bits out;
+  unsigned state = 0;
+  for (size_t i = 0; i < message.size() + kTail; ++i) {
+    const unsigned bit = i < message.size() ? message[i] : 0;
+    state = (state << 1) | bit;
+    out.push_back(static_cast<std::uint8_t>(parity(state & kPolyA)));
+    out.push_back(static_cast<std::uint8_t>(parity(state & kPolyB)));
+  }
+  return out;
+}
+
+}  // namespace
+
+Bits append_robust_check(const Bits& payload, const Key32& key) { return with_check(payload, key); }
+
+int robust_coded_bits(int payload_bits) { return 2 * (payload_bits + kRobustCheckBits + kTail); }
+
+Bits encode_robust(const Bits& payload, const Key32& key) { return convolve(with_check(payload, key)); }
+
+RobustDecoded decode_robust(const std::vector<double>& soft, int payload_bits, const Key32& key) {
+  const int nbits = payload_bits + kRobustCheckBits;
+  if (static_cast<int>(soft.size()) != 2 * (nbits + kTail)) throw Error("robust decoder: wrong number of coded bits");
+  double scale = 0;
+  for (double s : soft) scale = std::max(scale, std::abs(s));
+  if (scale <= 0) scale = 1;
+  std::vector<unsigned char> sym(soft.size());
+  for (size_t i = 0; i < soft.size(); ++i)  // 0 = certain 0, 255 = certain 1, 128 = no information
+    sym[i] = static_cast<unsigned char>(std::clamp(std::lround(127.5 + 127.5 * soft[i] / scale), 0L, 255L));
+  std::unique_ptr<void, void (*)(void*)> vp(create_viterbi27_port(nbits), delete_viterbi27_port);
+  if (!vp) throw Error("robust decoder: libfec could not allocate the Viterbi decoder");
+  init_viterbi27_port(vp.get(), 0);
+  update_viterbi27_blk_port(vp.get(), sym.data(), nbits + kTail);
+  std::vector<unsigned char> data((nbits + 7) / 8, 0);
+  chainback_viterbi27_port(vp.get(), data.data(), static_cast<unsigned>(nbits), 0);
+  Bits message(nbits);
+  for (int i = 0; i < nbits; ++i) message[i] = (data[i / 8] >> (7 - i % 8)) & 1;
+  RobustDecoded r;
+  r.payload.assign(message.begin(), message.begin() + payload_bits);
+  r.intact = with_check(r.payload, key) == message;
+  const Bits code = convolve(message);
+  double agree = 0, total = 0;
+  for (size_t i = 0; i < soft.size(); ++i) {
+    agree += (code[i] ? 1 : -1) * soft[i];
+    total += std::abs(soft[i]);
+  }
+  r.score = total > 0 ? agree / total : 0;
+  return r;
+}
+
+}  // namespace hwm
