@@ -7,6 +7,7 @@ add_library(hwm_cli STATIC
   cli/attack_params.cpp
   cli/attack_command.cpp
   cli/metrics_command.cpp
+  cli/remesh_command.cpp
   session/session.cpp
   viewer/job_runner.cpp
 )

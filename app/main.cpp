@@ -26,6 +26,7 @@ const char* kUsage =
     "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
     "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style)\n"
     "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
+    "  remesh IN OUT --base-vertices N --levels J     semiregular remeshing of any manifold mesh\n"
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
     "See docs/cli.md for every option.\n";
 
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
     if (cmd == "attack") return cmd_attack(argc, argv);
     if (cmd == "metrics") return cmd_metrics(argc, argv);
     if (cmd == "eval") return cmd_eval(argc, argv);
+    if (cmd == "remesh") return cmd_remesh(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const hwm::Error& e) {

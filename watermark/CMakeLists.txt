@@ -17,6 +17,7 @@ add_library(hwm_watermark STATIC
   metrics/hausdorff.cpp
   metrics/msdm.cpp
   eval/evaluation.cpp
+  remesh/remesher.cpp
   keys/keys.cpp
   schemes/payload.cpp
   schemes/edge_order.cpp

@@ -8,12 +8,14 @@
 #include <map>
 #include <memory>
 
+#include "batch/eval_report.h"
 #include "cli/attack_params.h"
 #include "core/error.h"
 #include "engine/osmesa_context.h"
 #include "engine/renderer.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
+#include "remesh/remesher.h"
 #include "render/scene.h"
 #include "session/session.h"
 
@@ -44,7 +46,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   if (!job.is_object()) throw ParameterError(job_path + ": a job must be a JSON object");
   static const std::set<std::string> known = {"input", "output_dir", "key", "params", "embed", "attacks", "renders",
-                                              "metrics", "save_watermarked", "description"};
+                                              "metrics", "save_watermarked", "description", "remesh", "eval"};
   for (const auto& [k, v] : job.items())
     if (!known.count(k)) throw ParameterError(job_path + ": unknown job field \"" + k + "\"");
   const fs::path job_dir = fs::absolute(job_path).parent_path();
@@ -73,7 +75,30 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   summary["input"] = input.string();
   const auto t0 = std::chrono::steady_clock::now();
   log(quiet, "loading " + input.string());
-  const LoadedMesh loaded = load_mesh_file(input.string(), s.params.wm);
+  LoadedMesh loaded = load_mesh_file(input.string(), s.params.wm);
+  if (job.contains("remesh")) {
+    const json& rj = job["remesh"];
+    RemeshOptions ro;
+    try {
+      ro.base_vertices = rj.value("base_vertices", ro.base_vertices);
+      ro.levels = rj.value("levels", ro.levels);
+      ro.iterations = rj.value("iterations", ro.iterations);
+    } catch (const json::exception& e) {
+      throw ParameterError(job_path + ": remesh: " + e.what());
+    }
+    Mesh in = loaded.mesh;
+    if (rj.value("normalize", true)) normalize_to_unit_sphere(in);
+    log(quiet, "remeshing to " + std::to_string(ro.base_vertices) + " base vertices and J = " + std::to_string(ro.levels));
+    RemeshReport rr;
+    const Mesh out = remesh(in, ro, &rr);
+    const Hierarchy h = analyze(out);
+    loaded.mesh = out;
+    loaded.stats = mesh_stats(out, h);
+    loaded.semiregular = h.num_levels() >= 1;
+    summary["remesh"] = {{"base_vertices", rr.base_vertices}, {"levels", h.num_levels()}, {"vertices", rr.vertices},
+                         {"hd_relative", rr.hd_relative}, {"rms_relative", rr.rms_relative}, {"flipped", rr.flipped},
+                         {"min_angle_deg", rr.min_angle_deg}, {"time_ms", rr.ms}};
+  }
   summary["vertices"] = loaded.mesh.num_vertices();
   summary["levels"] = loaded.stats.levels;
   summary["semiregular"] = loaded.semiregular;
@@ -140,6 +165,21 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     attacks.push_back(entry);
   }
   summary["attacks"] = attacks;
+
+  if (job.contains("eval")) {  // the evaluation harness as a job kind: tables and ROC into output_dir/eval
+    EvalOptions eo;
+    eo.params = s.params.wm;
+    eo.key = s.key;
+    if (s.robust) eo.robust = bits_from_hex(s.robust_hex);
+    eo.hc_text = s.high_capacity ? s.hc_text : "";
+    eval_options_from_json(job["eval"], eo, job_path + ": eval");
+    if (!is_paper_mode(eo.params.robust)) eo.compare = paper_robust_mode(eo.params.robust);
+    log(quiet, "evaluating (attack grid and ROC)");
+    const EvalResult er = evaluate(loaded.mesh, eo);
+    const fs::path dir = out_dir / "eval";
+    write_eval_report(er, eo, input.filename().string(), dir.string());
+    summary["eval"] = {{"dir", dir.string()}, {"embed_ms", er.embed_ms}, {"mrms_1e3", er.mrms}, {"rows", er.rows.size()}};
+  }
 
   json renders = json::array();
   if (job.contains("renders") && !job["renders"].empty()) {

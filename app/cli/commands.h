@@ -20,6 +20,7 @@ int cmd_extract(int argc, char** argv);
 int cmd_verify(int argc, char** argv);
 int cmd_attack(int argc, char** argv);
 int cmd_metrics(int argc, char** argv);
+int cmd_remesh(int argc, char** argv);
 int cmd_eval(int argc, char** argv);  // in app/batch (writes the ROC plot through engine/)
 bool same_connectivity(const Mesh& a, const Mesh& b);
 

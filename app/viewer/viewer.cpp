@@ -24,6 +24,7 @@
 #include "engine/window.h"
 #include "io/atomic_file.h"
 #include "io/mesh_io.h"
+#include "remesh/remesher.h"
 #include "render/scene.h"
 #include "session/session.h"
 #include "viewer/file_browser.h"
@@ -522,7 +523,7 @@ class Viewer {
     if (!loaded_->semiregular) {
       ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "not semiregular");
       ImGui::TextWrapped("%s", s.reason.c_str());
-      ImGui::TextWrapped("Remesh it first: hwm remesh IN OUT --base-vertices N --levels J");
+      draw_remesh();
       return;
     }
     if (ImGui::BeginTable("levels", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
@@ -542,6 +543,57 @@ class Viewer {
     ImGui::Text("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
     if (c.hc_bits >= 0) ImGui::Text("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
     else ImGui::TextWrapped("high-capacity: %s", c.hc_problem.c_str());
+  }
+
+  // Offered when the loaded mesh is not semiregular (issue "remesher"): the result replaces the original.
+  void draw_remesh() {
+    ImGui::Separator();
+    ImGui::TextUnformatted("Remesh into a semiregular mesh");
+    input_int("base vertices", &remesh_.base_vertices, "Vertices of the base mesh after quadric simplification");
+    input_int("levels J", &remesh_.levels, "1-to-4 refinements over the base; the robust mark lives at level J");
+    input_int("iterations", &remesh_.iterations, "Fitting iterations per level");
+    ImGui::Checkbox("normalize first", &remesh_normalize_);
+    ImGui::BeginDisabled(runner_.busy());
+    if (ImGui::Button("Remesh")) remesh_job();
+    ImGui::EndDisabled();
+  }
+
+  void remesh_job() {
+    if (!loaded_) return;
+    const Mesh input = loaded_->mesh;
+    const RemeshOptions o = remesh_;
+    const bool normalize = remesh_normalize_;
+    const std::string path = loaded_->path;
+    const WatermarkParams params = settings_.params.wm;
+    runner_.start("remesh", [this, input, o, normalize, path, params](Progress& p) -> JobRunner::Commit {
+      Mesh in = input;
+      if (normalize) normalize_to_unit_sphere(in);
+      auto report = std::make_shared<RemeshReport>();
+      auto out = std::make_shared<Mesh>(remesh(in, o, report.get(), p));
+      auto loaded = std::make_shared<LoadedMesh>();
+      loaded->path = path + " (remeshed)";
+      loaded->mesh = *out;
+      auto h = std::make_shared<Hierarchy>(analyze(*out));
+      loaded->stats = mesh_stats(*out, *h);
+      loaded->semiregular = h->num_levels() >= 1;
+      loaded->capacities = capacities(*h, params);
+      loaded->hierarchy = h;
+      return [this, loaded, report] {
+        loaded_ = loaded;
+        for (Version& v : versions_) v = Version{};
+        versions_[kOriginal].mesh = loaded->mesh;
+        versions_[kOriginal].generation = ++generation_;
+        left_version_ = right_version_ = kOriginal;
+        map_ = "none";
+        fit_pending_ = true;
+        char b[256];
+        std::snprintf(b, sizeof b, "remeshed: %d base vertices, J = %d, %d vertices; HD %.3g%%, RMS %.3g%% of the diagonal, %d flipped",
+                      report->base_vertices, loaded->stats.levels, report->vertices, report->hd_relative * 100,
+                      report->rms_relative * 100, report->flipped);
+        log(b);
+        choose_levels();
+      };
+    });
   }
 
   void draw_watermark() {
@@ -834,6 +886,8 @@ class Viewer {
   JobRunner runner_;
   Settings settings_;
   AttackOptions attack_;
+  RemeshOptions remesh_;
+  bool remesh_normalize_ = true;
   std::shared_ptr<LoadedMesh> loaded_;
   Version versions_[3];
   Slot slots_[2];

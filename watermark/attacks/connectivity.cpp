@@ -2,6 +2,8 @@
 // decimater. The marks are not expected to survive them; extraction must say the structure is gone.
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
+#include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
 #include <algorithm>
@@ -68,10 +70,21 @@ Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
     if (!om.add_face(vh[t[0]], vh[t[1]], vh[t[2]]).is_valid())
       throw MeshError("the mesh is not a manifold triangle mesh, it cannot be simplified");
   progress.check();
+  om.request_face_normals();
+  om.update_face_normals();
   OpenMesh::Decimater::DecimaterT<OMesh> dec(om);
   OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
   dec.add(quadric);
   dec.module(quadric).unset_max_err();
+  // No collapse may flip a face normal by more than 60 degrees or create a needle (aspect ratio above 10):
+  // the remesher refines the result, and slivers in the base become slivers in every level.
+  OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle flipping;
+  dec.add(flipping);
+  dec.module(flipping).set_max_normal_deviation(60.0);
+  OpenMesh::Decimater::ModAspectRatioT<OMesh>::Handle aspect;
+  dec.add(aspect);
+  dec.module(aspect).set_aspect_ratio(10.0);
+  dec.module(aspect).set_binary(true);
   if (!dec.initialize()) throw Error("the OpenMesh decimater failed to initialise");
   dec.decimate_to(static_cast<size_t>(std::max(4, target_vertices)));
   om.garbage_collection();

@@ -125,7 +125,14 @@ ClosestHit TriangleBvh::closest_from(const Vec3& p, int hint_face) const {
   return search(p, best, true);
 }
 
-ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found) const {
+ClosestHit TriangleBvh::closest_facing(const Vec3& p, const Vec3& normal) const {
+  ClosestHit best;
+  best.distance2 = INFINITY;
+  if (nodes_.empty()) return best;
+  return search(p, best, false, &normal);
+}
+
+ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found, const Vec3* facing) const {
   int stack[128];
   int top = 0;
   stack[top++] = 0;
@@ -135,6 +142,7 @@ ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found) const
     if (box_distance2(nd.lo, nd.hi, p) > best.distance2) continue;
     if (nd.count > 0) {
       for (int t = nd.first; t < nd.first + nd.count; ++t) {
+        if (facing && dot(cross(tri_[3 * t + 1] - tri_[3 * t], tri_[3 * t + 2] - tri_[3 * t]), *facing) <= 0) continue;
         const Vec3 q = closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]);
         const double d2 = norm2(q - p);
         // Equal distances keep the lower input face, so the reported face is order independent.

@@ -28,6 +28,9 @@ class TriangleBvh {
   // Starts from the exact distance to `hint_face` (for example the previous sample's answer), which prunes
   // far more than a distance bound; the answer is the same as closest(p).
   ClosestHit closest_from(const Vec3& p, int hint_face) const;
+  // The closest point among the triangles whose normal makes an acute angle with `normal` (the remesher's
+  // projection, which must not snap to the far side of a thin part); face -1 when no triangle faces that way.
+  ClosestHit closest_facing(const Vec3& p, const Vec3& normal) const;
   int num_triangles() const { return static_cast<int>(face_.size()); }
 
  private:
@@ -41,7 +44,7 @@ class TriangleBvh {
   std::vector<Vec3> tri_;  // three points per triangle, in leaf order
   std::vector<int> face_;  // the input face of each leaf-order triangle
   std::vector<int> slot_;  // the leaf-order slot of each input face
-  ClosestHit search(const Vec3& p, ClosestHit best, bool found) const;
+  ClosestHit search(const Vec3& p, ClosestHit best, bool found, const Vec3* facing = nullptr) const;
 };
 
 }  // namespace hwm

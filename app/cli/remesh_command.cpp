@@ -1,0 +1,66 @@
+// hwm remesh IN OUT --base-vertices N --levels J [--json]: semiregular remeshing (watermark/remesh).
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/mesh_stats.h"
+#include "io/atomic_file.h"
+#include "remesh/remesher.h"
+
+namespace hwm::cli {
+
+int cmd_remesh(int argc, char** argv) {
+  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize"});
+  if (args.positionals().size() != 2)
+    throw ParameterError("usage: hwm remesh IN OUT --base-vertices N --levels J [--normalize] [--json]");
+  const std::string in = args.positionals()[0], out = args.positionals()[1];
+  const bool as_json = args.flag("json");
+  RemeshOptions o;
+  o.base_vertices = args.integer("base-vertices", o.base_vertices);
+  o.levels = args.integer("levels", o.levels);
+  o.iterations = args.integer("iterations", o.iterations);
+  o.coverage = args.number("coverage", o.coverage);
+  o.relaxation = args.number("relaxation", o.relaxation);
+  const bool normalize = args.flag("normalize");
+  const WriteOptions wo = write_options(args);
+  Mesh mesh = load_input(args, in);
+  args.finish();
+  if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
+  if (normalize) normalize_to_unit_sphere(mesh);
+  RemeshReport r;
+  Mesh result;
+  try {
+    result = remesh(mesh, o, &r);
+  } catch (const MeshError& e) {
+    throw MeshError(in + ": " + e.what());
+  } catch (const ParameterError& e) {
+    throw ParameterError(in + ": " + e.what());
+  }
+  write_mesh(result, out, wo);
+  const Hierarchy h = analyze(result);
+  nlohmann::json j = {{"input", in},          {"output", out},
+                      {"base_vertices", r.base_vertices}, {"levels", r.levels},
+                      {"analysed_levels", h.num_levels()}, {"vertices", r.vertices},
+                      {"faces", r.faces},        {"hd", r.hd},
+                      {"rms", r.rms},            {"hd_relative", r.hd_relative},
+                      {"rms_relative", r.rms_relative}, {"min_angle_deg", r.min_angle_deg},
+                      {"mean_min_angle_deg", r.mean_min_angle_deg}, {"max_aspect", r.max_aspect},
+                      {"mean_aspect", r.mean_aspect}, {"flipped", r.flipped},
+                      {"time_ms", r.ms}};
+  if (as_json) {
+    print(j.dump(2) + "\n");
+    return 0;
+  }
+  std::ostringstream s;
+  s << "remeshed " << in << " -> " << out << ": " << r.base_vertices << " base vertices, J = " << h.num_levels() << ", "
+    << r.vertices << " vertices (" << r.ms << " ms)\n"
+    << "  HD " << r.hd_relative * 100 << "% and RMS " << r.rms_relative * 100 << "% of the bounding-box diagonal\n"
+    << "  min angle " << r.min_angle_deg << " deg (mean of minima " << r.mean_min_angle_deg << "), aspect max "
+    << r.max_aspect << " mean " << r.mean_aspect << ", flipped triangles " << r.flipped << "\n";
+  print(s.str());
+  return 0;
+}
+
+}  // namespace hwm::cli
