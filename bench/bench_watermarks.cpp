@@ -22,11 +22,6 @@ hwm::WatermarkParams params_for(int extra) {
   return p;
 }
 
-hwm::AnalysisOptions analysis_for(const hwm::WatermarkParams& p) {
-  hwm::AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
-  return ao;
-}
 
 // Arg: Loop subdivisions of the 16k bunny analysed to J = 4 + extra (16k, 65k, 262k, 1M vertices).
 void BM_EmbedAll(benchmark::State& state) {
@@ -36,7 +31,7 @@ void BM_EmbedAll(benchmark::State& state) {
   const hwm::Keys k = hwm::Keys::from_passphrase("bench");
   const hwm::EmbedRequest req = request();
   for (auto _ : state) {
-    hwm::Hierarchy h = hwm::analyze(m, analysis_for(p));
+    hwm::Hierarchy h = hwm::analyze(m, hwm::analysis_options(p));
     benchmark::DoNotOptimize(hwm::embed_watermarks(h, req, k, p).total_displacement.max);
   }
   state.counters["vertices"] = m.num_vertices();
@@ -48,7 +43,7 @@ void BM_ExtractAll(benchmark::State& state) {
   const hwm::Mesh& m = hwm::bench::bunny(extra);
   const hwm::WatermarkParams p = params_for(extra);
   const hwm::Keys k = hwm::Keys::from_passphrase("bench");
-  const hwm::AnalysisOptions ao = analysis_for(p);
+  const hwm::AnalysisOptions ao = hwm::analysis_options(p);
   hwm::Hierarchy h = hwm::analyze(m, ao);
   hwm::embed_watermarks(h, request(), k, p);
   hwm::Mesh marked = m;

@@ -41,8 +41,7 @@ WatermarkParams params(const Mode& m) {
 }
 
 Mesh embed(const Mesh& m, const WatermarkParams& p, const Keys& k, const Bits& payload = kPayload) {
-  AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
+  const AnalysisOptions ao = analysis_options(p);
   Hierarchy h = analyze(m, ao);
   EmbedRequest r;
   r.robust = payload;
@@ -53,8 +52,7 @@ Mesh embed(const Mesh& m, const WatermarkParams& p, const Keys& k, const Bits& p
 }
 
 RobustExtraction extract(const Mesh& m, const WatermarkParams& p, const Keys& k, const Bits& expected = kPayload) {
-  AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
+  const AnalysisOptions ao = analysis_options(p);
   return extract_robust(analyze(m, ao), static_cast<int>(expected.size()), k, p.robust, expected);
 }
 

@@ -35,8 +35,7 @@ struct Marked {
 };
 
 Marked embed(const Mesh& m, const WatermarkParams& p, const Keys& k, bool robust = true, bool hc = true, bool fragile = true) {
-  AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
+  const AnalysisOptions ao = analysis_options(p);
   Hierarchy h = analyze(m, ao);
   EmbedRequest req;
   if (robust) req.robust = kRobust;
@@ -54,8 +53,7 @@ struct Extracted {
 };
 
 Extracted extract(const Mesh& m, const WatermarkParams& p, const Keys& k) {
-  AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
+  const AnalysisOptions ao = analysis_options(p);
   const Hierarchy h = analyze(m, ao);
   EXPECT_GE(h.num_levels(), 3);
   return {extract_robust(h, static_cast<int>(kRobust.size()), k, p.robust, kRobust), extract_high_capacity(h, k, p.hc),

@@ -5,6 +5,7 @@ add_library(hwm_watermark STATIC
   core/mesh_stats.cpp
   io/atomic_file.cpp
   io/mesh_io.cpp
+  io/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
   attacks/subdivision.cpp
   attacks/attacks.cpp

@@ -11,6 +11,7 @@
 #include "batch/eval_report.h"
 #include "cli/attack_params.h"
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "engine/osmesa_context.h"
 #include "engine/renderer.h"
 #include "io/atomic_file.h"
@@ -227,7 +228,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     }
   }
   summary["renders"] = renders;
-  summary["time_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  summary["time_ms"] = ms_since(t0);
   const fs::path summary_path = out_dir / "summary.json";
   write_file_atomically(summary_path.string(), summary.dump(2) + "\n");
   log(quiet, "summary in " + summary_path.string());

@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "metrics/hausdorff.h"
 #include "metrics/msdm.h"
 
@@ -41,7 +42,7 @@ int cmd_metrics(int argc, char** argv) {
   o.vertex_fields = false;
   const auto t0 = std::chrono::steady_clock::now();
   const MeshDistance d = mesh_distance(a, b, o);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms = ms_since(t0);
   nlohmann::json j = {{"a", pa},
                       {"b", pb},
                       {"sampling", sampling},

@@ -10,6 +10,7 @@
 #include "cli/commands.h"
 #include "cli/params.h"
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "io/atomic_file.h"
 #include "schemes/hierarchical.h"
 
@@ -19,11 +20,6 @@ namespace {
 
 using json = nlohmann::json;
 
-AnalysisOptions analysis_options(const CliParams& p) {
-  AnalysisOptions ao;
-  ao.max_levels = p.wm.max_levels;
-  return ao;
-}
 
 json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
 
@@ -35,9 +31,6 @@ bool printable(const std::vector<std::uint8_t>& bytes) {
 
 std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 
@@ -76,7 +69,7 @@ int cmd_embed(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   const Mesh mesh = read_mesh(in, ro);
-  Hierarchy h = analyze_semiregular(mesh, in, 1, analysis_options(p));
+  Hierarchy h = analyze_semiregular(mesh, in, 1, analysis_options(p.wm));
   const Capacities cap = capacities(h, p.wm);
   const EmbedReport r = embed_watermarks(h, req, keys, p.wm);
   const double embed_ms = ms_since(t0);
@@ -201,7 +194,7 @@ int cmd_extract(int argc, char** argv) {
   args.finish();
   const auto t0 = std::chrono::steady_clock::now();
   const Mesh mesh = read_mesh(in, ro);
-  const Hierarchy h = analyze(mesh, analysis_options(p));
+  const Hierarchy h = analyze(mesh, analysis_options(p.wm));
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
                               h.stop_reason + ")");
@@ -247,7 +240,7 @@ int cmd_verify(int argc, char** argv) {
   wo.binary = args.flag("binary");
   args.finish();
   const Mesh mesh = read_mesh(in, ro);
-  const Hierarchy h = analyze(mesh, analysis_options(p));
+  const Hierarchy h = analyze(mesh, analysis_options(p.wm));
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, it cannot be authenticated (" +
                               h.stop_reason + ")");

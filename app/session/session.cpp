@@ -3,21 +3,12 @@
 #include <chrono>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "cli/commands.h"
 #include "io/mesh_io.h"
 
 namespace hwm::app {
 
-namespace {
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-AnalysisOptions analysis_options(const WatermarkParams& p) {
-  AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
-  return ao;
-}
-}  // namespace
 
 EmbedRequest Settings::request() const {
   EmbedRequest r;

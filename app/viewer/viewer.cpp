@@ -20,6 +20,7 @@
 
 #include "cli/attack_params.h"
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "engine/renderer.h"
 #include "engine/window.h"
 #include "io/atomic_file.h"
@@ -149,7 +150,7 @@ class Viewer {
       run_script(w, h);  // after drawing, so screenshots see this frame
       window_.swap();
       ++frames_;
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms = ms_since(t0);
       if (runner_.busy()) {
         ++frames_busy_;
         max_busy_frame_ms_ = std::max(max_busy_frame_ms_, ms);

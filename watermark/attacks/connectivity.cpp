@@ -1,6 +1,5 @@
 // Connectivity attacks (Section IV-D): cropping and quadric-error simplification through OpenMesh's
 // decimater. The marks are not expected to survive them; extraction must say the structure is gone.
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
@@ -10,16 +9,12 @@
 
 #include "attacks/attacks.h"
 #include "core/error.h"
+#include "io/openmesh_bridge.h"
 
 namespace hwm {
 
 namespace {
 
-struct Traits : OpenMesh::DefaultTraits {
-  typedef OpenMesh::Vec3d Point;
-  typedef OpenMesh::Vec3d Normal;
-};
-using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
 // Keeps the faces in `keep`, drops the vertices no kept face uses, and composes `source`.
 void keep_faces(Mesh& mesh, const std::vector<std::uint8_t>& keep, std::vector<int>* source) {
@@ -61,14 +56,7 @@ void crop(Mesh& mesh, double fraction, std::vector<int>* source) {
 }
 
 Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
-  OMesh om;
-  om.reserve(mesh.points.size(), mesh.points.size() * 3, mesh.faces.size());
-  std::vector<OMesh::VertexHandle> vh;
-  vh.reserve(mesh.points.size());
-  for (const Vec3& p : mesh.points) vh.push_back(om.add_vertex(OMesh::Point(p.x, p.y, p.z)));
-  for (const Tri& t : mesh.faces)
-    if (!om.add_face(vh[t[0]], vh[t[1]], vh[t[2]]).is_valid())
-      throw MeshError("the mesh is not a manifold triangle mesh, it cannot be simplified");
+  OMesh om = to_openmesh(mesh);
   progress.check();
   om.request_face_normals();
   om.update_face_normals();
@@ -90,17 +78,7 @@ Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
   om.garbage_collection();
   progress.check();
   Mesh out;
-  out.points.reserve(om.n_vertices());
-  for (auto v : om.vertices()) {
-    const auto& p = om.point(v);
-    out.points.push_back({p[0], p[1], p[2]});
-  }
-  for (auto f : om.faces()) {
-    Tri t;
-    int k = 0;
-    for (auto v : om.fv_range(f)) t[k++] = v.idx();
-    out.faces.push_back(t);
-  }
+  from_openmesh(om, out);
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "core/mesh_stats.h"
 #include "keys/keys.h"
 #include "metrics/hausdorff.h"
@@ -31,15 +32,6 @@ double paper_rabbit(const std::string& family, double x) {
   return NAN;
 }
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-AnalysisOptions analysis(const WatermarkParams& p) {
-  AnalysisOptions ao;
-  ao.max_levels = p.max_levels;
-  return ao;
-}
 
 Bits random_bits(std::uint64_t seed, int n) {
   KeyedStream s(seed_key(seed), 7);
@@ -114,7 +106,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
 
   // Embedding (timed) and extraction without attack.
   auto t0 = std::chrono::steady_clock::now();
-  Hierarchy h = analyze_semiregular(mesh, "the mesh", 1, analysis(o.params));
+  Hierarchy h = analyze_semiregular(mesh, "the mesh", 1, analysis_options(o.params));
   EmbedRequest req;
   req.robust = o.robust;
   if (!o.hc_text.empty()) req.high_capacity = std::vector<std::uint8_t>(o.hc_text.begin(), o.hc_text.end());
@@ -125,7 +117,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   Mesh marked = mesh;
   marked.points = h.levels[0].points;
   t0 = std::chrono::steady_clock::now();
-  const Extraction x0 = extract_watermarks(analyze(marked, analysis(o.params)), keys, o.params,
+  const Extraction x0 = extract_watermarks(analyze(marked, analysis_options(o.params)), keys, o.params,
                                            static_cast<int>(o.robust.size()), o.robust);
   res.extract_ms = ms_since(t0);
   res.correlation = x0.robust && x0.robust->correlation ? *x0.robust->correlation : 0;
@@ -136,11 +128,11 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   Mesh cmarked;
   if (o.compare) {
     cparams.robust = *o.compare;
-    Hierarchy hc = analyze_semiregular(mesh, "the mesh", 1, analysis(cparams));
+    Hierarchy hc = analyze_semiregular(mesh, "the mesh", 1, analysis_options(cparams));
     embed_watermarks(hc, req, keys, cparams);
     cmarked = mesh;
     cmarked.points = hc.levels[0].points;
-    const Extraction xc = extract_watermarks(analyze(cmarked, analysis(cparams)), keys, cparams,
+    const Extraction xc = extract_watermarks(analyze(cmarked, analysis_options(cparams)), keys, cparams,
                                              static_cast<int>(o.robust.size()), o.robust);
     res.compare_correlation = xc.robust && xc.robust->correlation ? *xc.robust->correlation : 0;
   }
@@ -186,7 +178,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
     oc.mrms = d.mrms * 1e3;
     oc.hd = d.hd * 1e3;
     if (!r.connectivity_changed && r.mesh.faces == marked.faces) oc.msdm = msdm(marked, r.mesh).msdm;
-    const Hierarchy ha = analyze(r.mesh, analysis(o.params));
+    const Hierarchy ha = analyze(r.mesh, analysis_options(o.params));
     if (ha.num_levels() < 1) {
       oc.lost = true;
       oc.corr = 0;
@@ -197,7 +189,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       oc.invalid = static_cast<double>(x.fragile.invalid_vertices) / std::max(1, r.mesh.num_vertices());
     }
     if (o.compare) {
-      const Hierarchy hb = analyze(apply_attacks(cmarked, a).mesh, analysis(cparams));
+      const Hierarchy hb = analyze(apply_attacks(cmarked, a).mesh, analysis_options(cparams));
       if (hb.num_levels() >= 1) {
         try {
           const RobustExtraction xr = extract_robust(hb, static_cast<int>(o.robust.size()), keys, cparams.robust, o.robust);
@@ -259,7 +251,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       const Keys wk = Keys::from_passphrase("roc wrong key " + std::to_string(i));
       const Bits payload = random_bits(1000 + i, static_cast<int>(o.robust.size()));
       const Bits other = random_bits(500000 + i, static_cast<int>(o.robust.size()));
-      Hierarchy hi = analyze_semiregular(mesh, "the mesh", 1, analysis(o.params));
+      Hierarchy hi = analyze_semiregular(mesh, "the mesh", 1, analysis_options(o.params));
       EmbedRequest rq;
       rq.robust = payload;
       embed_watermarks(hi, rq, k, o.params);
@@ -268,7 +260,7 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       for (int a = 0; a < na; ++a) {
         AttackOptions at = attacks[a].attack;
         at.seed = static_cast<std::uint64_t>(i + 1);
-        const Hierarchy ha = analyze(apply_attacks(m, at).mesh, analysis(o.params));
+        const Hierarchy ha = analyze(apply_attacks(m, at).mesh, analysis_options(o.params));
         double cr = 0, cw = 0;
         if (ha.num_levels() >= 1) {
           try {

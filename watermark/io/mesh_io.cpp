@@ -1,7 +1,8 @@
 #include "io/mesh_io.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include "io/openmesh_bridge.h"
 
 #include <algorithm>
 #include <bit>
@@ -377,30 +378,12 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
 }
 
 Mesh read_stl_openmesh(const std::string& path) {
-  struct Traits : OpenMesh::DefaultTraits {
-    typedef OpenMesh::Vec3d Point;
-    typedef OpenMesh::Vec3d Normal;
-  };
-  using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
   OMesh om;
   OpenMesh::IO::Options o;
   if (!OpenMesh::IO::read_mesh(om, path, o)) fail(path, "cannot read STL file (malformed or truncated)");
   Mesh m;
-  m.points.reserve(om.n_vertices());
-  for (auto v : om.vertices()) {
-    const auto& p = om.point(v);
-    m.points.push_back({p[0], p[1], p[2]});
-  }
-  for (auto f : om.faces()) {
-    Tri t;
-    int k = 0;
-    for (auto v : om.fv_range(f)) {
-      if (k < 3) t[k] = v.idx();
-      ++k;
-    }
-    if (k != 3) fail(path, "STL facet with " + std::to_string(k) + " vertices");
-    m.faces.push_back(t);
-  }
+  int k = 0;
+  if (!from_openmesh(om, m, &k)) fail(path, "STL facet with " + std::to_string(k) + " vertices");
   return m;
 }
 

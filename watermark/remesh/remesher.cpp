@@ -10,6 +10,7 @@
 #include "attacks/attacks.h"
 #include "attacks/subdivision.h"
 #include "core/error.h"
+#include "core/stopwatch.h"
 #include "core/topology.h"
 #include "keys/keys.h"
 #include "metrics/closest_point.h"
@@ -228,7 +229,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     report->vertices = cur.num_vertices();
     report->faces = cur.num_faces();
     remesh_quality(cur, input, *report);
-    report->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    report->ms = ms_since(t0);
   }
   progress.update(1.0);
   return cur;

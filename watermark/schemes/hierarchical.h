@@ -24,6 +24,13 @@ struct WatermarkParams {
   int precision = 0;    // significant digits of the output file (0: exact doubles)
 };
 
+// The analysis depth the parameters ask for (max_levels), for analyze().
+inline AnalysisOptions analysis_options(const WatermarkParams& p) {
+  AnalysisOptions ao;
+  ao.max_levels = p.max_levels;
+  return ao;
+}
+
 struct EmbedRequest {
   std::optional<Bits> robust;
   std::optional<std::vector<std::uint8_t>> high_capacity;
