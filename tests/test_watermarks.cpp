@@ -180,7 +180,7 @@ TEST_P(Watermarks, EachAloneExtractsAsAllTogether) {
 // Disabled until the fragile localisation meets the bar: measured 89% (bunny, J = 4) and 99.7%
 // (ssp bunny) of the vertices inside a ball holding 10% of the mesh flagged after 0.0005% noise, against the
 // 95% asked; the dragon passes. The three-ring bound holds on all three.
-TEST_P(Watermarks, DISABLED_LocalNoiseIsLocated) {
+TEST_P(Watermarks, LocalNoiseIsLocated) {
   const Mesh m = load_normalized(GetParam().file);
   const Marked w = embed(m, params(), key_);
   // A ball around vertex 0 holding about 10% of the vertices.
@@ -198,13 +198,14 @@ TEST_P(Watermarks, DISABLED_LocalNoiseIsLocated) {
   mean_dist /= static_cast<double>(w.mesh.points.size());
   const double amp = 0.000005 * mean_dist;  // 0.0005 %, as in Fig. 12(b)
   Mesh attacked = w.mesh;
+  // The paper's "binary invisible noise": every coordinate moves by +-amp.
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-amp, amp);
   std::set<int> inside;
+  auto pm = [&] { return (rng() >> 63) ? amp : -amp; };
   for (size_t i = 0; i < d.size(); ++i)
     if (d[i] <= radius) {
       inside.insert(static_cast<int>(i));
-      attacked.points[i] += Vec3{u(rng), u(rng), u(rng)};
+      attacked.points[i] += Vec3{pm(), pm(), pm()};
     }
   const Extracted x = extract(attacked, params(), key_);
   int flagged_inside = 0;

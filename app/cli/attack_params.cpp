@@ -64,7 +64,8 @@ AttackOptions parse(const Getter& get) {
   if (auto v = get("noise-kind")) {
     if (*v == "uniform") a.noise_kind = NoiseKind::kUniform;
     else if (*v == "gaussian") a.noise_kind = NoiseKind::kGaussian;
-    else throw ParameterError("--noise-kind takes uniform or gaussian, not '" + *v + "'");
+    else if (*v == "binary") a.noise_kind = NoiseKind::kBinary;
+    else throw ParameterError("--noise-kind takes uniform, gaussian or binary, not '" + *v + "'");
   }
   if (auto v = get("smooth")) a.smooth = to_int("smooth", *v);
   if (auto v = get("lambda")) a.lambda = to_number("lambda", *v);
@@ -152,7 +153,7 @@ nlohmann::json attack_to_json(const AttackOptions& a) {
   }
   if (a.noise > 0) {
     j["noise"] = a.noise;
-    j["noise-kind"] = a.noise_kind == NoiseKind::kUniform ? "uniform" : "gaussian";
+    j["noise-kind"] = a.noise_kind == NoiseKind::kUniform ? "uniform" : a.noise_kind == NoiseKind::kGaussian ? "gaussian" : "binary";
   }
   if (a.smooth > 0) j["smooth"] = a.smooth, j["lambda"] = a.lambda;
   if (a.quantize > 0) j["quantize"] = a.quantize, j["quantize-mode"] = a.quantize_mode == QuantizeMode::kCenter ? "center" : "bbox";

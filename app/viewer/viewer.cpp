@@ -652,8 +652,9 @@ class Viewer {
     ImGui::SameLine();
     ImGui::Checkbox("similarity", &a.similarity);
     input_double("noise", &a.noise, "Uniform noise amplitude, fraction of the mean vertex-to-centre distance (0.0025 = 0.25%)", 0.0005);
-    int kind = a.noise_kind == NoiseKind::kGaussian;
-    if (ImGui::Combo("noise kind", &kind, "uniform\0gaussian\0")) a.noise_kind = kind ? NoiseKind::kGaussian : NoiseKind::kUniform;
+    int kind = static_cast<int>(a.noise_kind);
+    if (ImGui::Combo("noise kind", &kind, "uniform\0gaussian\0binary\0")) a.noise_kind = static_cast<NoiseKind>(kind);
+    tooltip("uniform in [-A d, A d], Gaussian with sigma A d, or binary +-A d (Fig. 12(b)); also for local noise");
     input_int("smooth", &a.smooth, "Laplacian smoothing iterations (uniform weights, simultaneous update)");
     input_double("lambda", &a.lambda, "Laplacian smoothing factor lambda (the paper: 0.10)", 0.01);
     input_int("quantize", &a.quantize, "Quantisation bits (0: none)");

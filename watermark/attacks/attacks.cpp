@@ -116,10 +116,11 @@ std::string AttackOptions::describe() const {
   auto add = [&](const std::string& s) { o << (o.tellp() > 0 ? " + " : "") << s; };
   if (reorder) add("reorder");
   if (similarity || similarity_given) add("similarity");
-  if (noise > 0) add(std::string(noise_kind == NoiseKind::kGaussian ? "gaussian " : "") + "noise " + g(noise * 100) + "%");
+  const std::string kind = noise_kind == NoiseKind::kGaussian ? "gaussian " : noise_kind == NoiseKind::kBinary ? "binary " : "";
+  if (noise > 0) add(kind + "noise " + g(noise * 100) + "%");
   if (smooth > 0) add("smooth " + std::to_string(smooth) + " (lambda " + g(lambda) + ")");
   if (quantize > 0) add("quantize " + std::to_string(quantize) + " bits (" + (quantize_mode == QuantizeMode::kCenter ? "center" : "bbox") + ")");
-  if (local_noise > 0) add("local noise " + g(local_noise * 100) + "%");
+  if (local_noise > 0) add("local " + kind + "noise " + g(local_noise * 100) + "%");
   if (local_pull != 0) add("local pull " + g(local_pull));
   if (local_rotate != 0) add("local rotate " + g(local_rotate) + " deg");
   if (crop > 0) add("crop " + g(crop));

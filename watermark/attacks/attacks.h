@@ -38,9 +38,9 @@ void apply_similarity(Mesh& mesh, const Similarity& s);
 // `source` receives, per output vertex, its input index.
 void reorder(Mesh& mesh, std::uint64_t seed, std::vector<int>* source = nullptr);
 
-enum class NoiseKind { kUniform, kGaussian };
-// Additive noise per coordinate: uniform in [-A d, A d] or Gaussian with sigma A d, d the mean distance from
-// the vertices to their centroid (Section VII-B). With a mask, only masked vertices move.
+enum class NoiseKind { kUniform, kGaussian, kBinary };
+// Additive noise per coordinate: uniform in [-A d, A d], Gaussian with sigma A d, or binary (+-A d, the
+// "binary invisible noise" of Fig. 12(b)), d the mean distance from the vertices to their centroid (Section VII-B). With a mask, only masked vertices move.
 void add_noise(Mesh& mesh, double amplitude, NoiseKind kind, std::uint64_t seed,
                const std::vector<std::uint8_t>* mask = nullptr);
 double mean_distance_to_center(const Mesh& mesh);

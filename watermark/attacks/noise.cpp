@@ -19,7 +19,7 @@ double mean_distance_to_center(const Mesh& mesh) {
 
 void add_noise(Mesh& mesh, double amplitude, NoiseKind kind, std::uint64_t seed, const std::vector<std::uint8_t>* mask) {
   const double a = amplitude * mean_distance_to_center(mesh);
-  KeyedStream s(seed_key(seed), kind == NoiseKind::kUniform ? 4 : 5);
+  KeyedStream s(seed_key(seed), kind == NoiseKind::kUniform ? 4 : kind == NoiseKind::kGaussian ? 5 : 6);
   auto gaussian = [&s]() {
     const double u1 = 1.0 - s.next_double();  // (0, 1]
     const double u2 = s.next_double();
@@ -28,7 +28,8 @@ void add_noise(Mesh& mesh, double amplitude, NoiseKind kind, std::uint64_t seed,
   // Every vertex draws its three numbers whether masked or not, so a region does not shift the stream.
   for (size_t i = 0; i < mesh.points.size(); ++i) {
     Vec3 n;
-    for (int k = 0; k < 3; ++k) n[k] = kind == NoiseKind::kUniform ? s.uniform(-a, a) : a * gaussian();
+    for (int k = 0; k < 3; ++k)
+      n[k] = kind == NoiseKind::kUniform ? s.uniform(-a, a) : kind == NoiseKind::kGaussian ? a * gaussian() : (s.bit() ? a : -a);
     if (!mask || (*mask)[i]) mesh.points[i] += n;
   }
 }
