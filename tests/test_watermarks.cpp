@@ -251,6 +251,26 @@ TEST(Watermarks, AmbiguousCoarsestLevelIsRefusedForTheRobustMark) {
   EXPECT_THROW(embed_watermarks(h, req, Keys::from_passphrase("k"), {}), ParameterError);
 }
 
+TEST(Watermarks, MarksThatWouldChangeTheChosenDecompositionAreRefused) {
+  // With the paper's length sync, the torus knot's level-3 decomposition (no extraordinary vertex: chosen
+  // from WCV energies) flips after embedding; the embedder must say so instead of writing an unreadable mark.
+  const Mesh m = load_normalized("semiregular/wtt_sorted_torusknot-3.off");
+  AnalysisOptions ao;
+  ao.max_levels = 3;
+  Hierarchy h = analyze(m, ao);
+  WatermarkParams p;
+  p.max_levels = 3;
+  p.robust = paper_robust_mode(p.robust);
+  EmbedRequest req;
+  req.robust = kRobust;
+  try {
+    embed_watermarks(h, req, Keys::from_passphrase("k"), p);
+    FAIL() << "expected a refusal";
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("--max-levels 2"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Watermarks, PayloadTooLargeIsAClearError) {
   const Mesh m = load_normalized("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off");
   Hierarchy h = analyze(m);  // J = 6: 12 edges at the coarsest level

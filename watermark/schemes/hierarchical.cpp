@@ -134,6 +134,31 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   rep.total_field.resize(original.size());
   for (size_t i = 0; i < original.size(); ++i) rep.total_field[i] = norm(h.levels[0].points[i] - original[i]);
   rep.total_displacement = summarize(rep.total_field);
+  // Without an extraordinary vertex (all valences regular, as on a torus knot) each level's decomposition is
+  // chosen from the WCV energies, which the marks change. Check that the marked mesh decomposes as the
+  // original did; otherwise an extractor would read another structure and silently get wrong bits.
+  bool pinned = true;
+  for (int j = 1; j <= J; ++j) pinned = pinned && !std::isfinite(h.choice_gap[j]);
+  if (!pinned) {
+    Mesh marked;
+    marked.points = h.levels[0].points;
+    marked.faces = h.levels[0].faces;
+    AnalysisOptions ao;
+    ao.max_levels = J;
+    const Hierarchy again = analyze(marked, ao);
+    auto sorted_points = [](std::vector<Vec3> p) {
+      std::sort(p.begin(), p.end(), [](const Vec3& a, const Vec3& b) {
+        return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+      });
+      return p;
+    };
+    for (int j = 1; j <= J; ++j)
+      if (again.num_levels() < j || sorted_points(again.levels[j].points) != sorted_points(h.levels[j].points))
+        throw ParameterError("the marks change which decomposition the analysis picks at level " + std::to_string(j) +
+                             " (the mesh has no extraordinary vertex, so its structure is chosen from the WCVs): an "
+                             "extractor would not find them; use --max-levels " + std::to_string(j - 1) +
+                             " or weaker marks (a larger epsilon_rob)");
+  }
   return rep;
 }
 
