@@ -66,6 +66,9 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
       const int b = list[k].to, h = list[k].h;
       for (int q = k + 1; q < end; ++q)
         if (list[q].to == b) return {TopologyIssue::kDuplicateDirectedEdge, h / 3, a, b};
+      // Found from the other side already: each edge's two half-edges are paired once, halving the scans of
+      // b's (randomly placed) list.
+      if (opp_[h] >= 0) continue;
       int found = -1;
       for (int q = offset[b]; q < offset[b + 1]; ++q) {
         if (list[q].to != a) continue;
@@ -73,6 +76,10 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
         found = list[q].h;
       }
       opp_[h] = found;
+      if (found >= 0) {
+        if (opp_[found] >= 0) return {TopologyIssue::kNonManifoldEdge, h / 3, a, b};
+        opp_[found] = h;
+      }
     }
   }
   out_.assign(nv, -1);
