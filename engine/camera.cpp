@@ -53,7 +53,10 @@ glm::mat4 Camera::view() const {
 
 glm::mat4 Camera::projection(float aspect) const {
   const float n = std::max(distance - 2.0f * radius, distance * 0.01f), f = distance + 2.0f * radius;
-  return glm::perspective(glm::radians(fov_deg), aspect, n, f);
+  // fov_deg spans the narrower side, so a framed mesh fits in tall (side-by-side) viewports too.
+  float fovy = glm::radians(fov_deg);
+  if (aspect < 1) fovy = 2.0f * std::atan(std::tan(fovy * 0.5f) / aspect);
+  return glm::perspective(fovy, aspect, n, f);
 }
 
 glm::vec3 Camera::eye() const { return target + glm::mat3_cast(glm::conjugate(rotation)) * glm::vec3(0, 0, distance); }

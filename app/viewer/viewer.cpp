@@ -389,7 +389,7 @@ class Viewer {
       const engine::RenderStyle st = style_for(s);
       s.renderer->draw(camera_, st, x0 + i * vw, 0, vw, h);
       if (st.scalars && st.colorbar) {
-        const engine::Image& bar = s.renderer->colorbar_image(st, h);
+        const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, vw) / 2);
         s.renderer->draw_overlay(bar, x0 + (i + 1) * vw - bar.width - 10, (h - bar.height) / 2, w, h);
       }
     }
@@ -650,7 +650,23 @@ class Viewer {
     if (ImGui::InputInt("seed", &seed)) a.seed = static_cast<std::uint64_t>(std::max(seed, 0));
     ImGui::Checkbox("reorder", &a.reorder);
     ImGui::SameLine();
-    ImGui::Checkbox("similarity", &a.similarity);
+    ImGui::Checkbox("random similarity", &a.similarity);
+    tooltip("A random rotation (uniform on SO(3)), translation up to one bounding-box diagonal and scale in [0.5, 2]");
+    bool given = a.similarity_given.has_value();
+    ImGui::SameLine();
+    if (ImGui::Checkbox("given", &given)) {
+      if (given) a.similarity_given = Similarity{};
+      else a.similarity_given.reset();
+    }
+    tooltip("A given similarity: rotation axis and angle, translation, uniform scale");
+    if (a.similarity_given) {
+      Similarity& g = *a.similarity_given;
+      double axis[3] = {g.axis.x, g.axis.y, g.axis.z}, tr[3] = {g.translation.x, g.translation.y, g.translation.z};
+      if (ImGui::InputScalarN("axis", ImGuiDataType_Double, axis, 3)) g.axis = {axis[0], axis[1], axis[2]};
+      input_double("angle (deg)", &g.angle_deg, "Rotation angle about the axis, degrees", 5);
+      if (ImGui::InputScalarN("translate", ImGuiDataType_Double, tr, 3)) g.translation = {tr[0], tr[1], tr[2]};
+      input_double("scale", &g.scale, "Uniform scale factor (> 0)", 0.1);
+    }
     input_double("noise", &a.noise, "Uniform noise amplitude, fraction of the mean vertex-to-centre distance (0.0025 = 0.25%)", 0.0005);
     int kind = static_cast<int>(a.noise_kind);
     if (ImGui::Combo("noise kind", &kind, "uniform\0gaussian\0binary\0")) a.noise_kind = static_cast<NoiseKind>(kind);
