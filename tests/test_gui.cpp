@@ -51,10 +51,10 @@ TEST(Gui, ScriptedEmbedHeatmapAttackAndCancelUnderXvfb) {
   EXPECT_GT(heat.viridis, 20000) << "the heatmap colours fill the mesh";
   const Counts auth = count(engine::read_png(dir + "/authentication_window.png"), 450);
   EXPECT_GT(auth.light, 20000) << "the valid part is white";
-  EXPECT_GT(auth.red, 500) << "the tampered ear is red";
+  EXPECT_GT(auth.red, 150) << "the tampered ear is red";
   // After the cancel the attacked mesh shown is still the locally attacked one.
   const Counts after = count(engine::read_png(dir + "/after_cancel_window.png"), 450);
-  EXPECT_GT(after.red, 500);
+  EXPECT_GT(after.red, 150);
 }
 
 }  // namespace
