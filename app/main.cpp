@@ -30,6 +30,36 @@ const char* kUsage =
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
     "See docs/cli.md for every option.\n";
 
+// `hwm COMMAND --help`: the command's synopsis (docs/cli.md has every option).
+const char* command_help(const std::string& cmd) {
+  if (cmd == "info") return "hwm info FILE [--json] [--max-levels N] [--triangulate]\n";
+  if (cmd == "normalize") return "hwm normalize IN OUT [--precision N] [--binary] [--triangulate]\n";
+  if (cmd == "embed")
+    return "hwm embed IN OUT --key K | --key-file F [--robust HEX | --robust-text S] [--hc-text S | --hc-file F]\n"
+           "          [--fragile] [--precision N] [--params FILE.json] [--save-params FILE.json] [--json]\n"
+           "          [--sync length|topology] [--ecc none|check|conv] [--soft-decoding | --hard-decoding] [--paper]\n"
+           "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--hc-level H] [--G G] [--epsilon-hc E]\n"
+           "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
+           "          [--max-levels J] [--binary]\n";
+  if (cmd == "extract")
+    return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n";
+  if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--json]\n";
+  if (cmd == "attack")
+    return "hwm attack IN OUT [--reorder] [--similarity | --rotate-axis X,Y,Z --rotate-deg D --translate X,Y,Z --scale S]\n"
+           "          [--noise A [--noise-kind uniform|gaussian|binary]] [--smooth N [--lambda L]]\n"
+           "          [--quantize B [--quantize-mode center|bbox]] [--precision N]\n"
+           "          [--local-noise A | --local-pull D | --local-rotate DEG] --center VERTEX --radius R [--vertices I,J,...]\n"
+           "          [--crop F] [--simplify RATIO] [--subdivide midpoint|loop] [--seed S] [--region-out FILE] [--json]\n";
+  if (cmd == "metrics") return "hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--json]\n";
+  if (cmd == "eval")
+    return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"
+           "          [--paper] [--no-compare] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";
+  if (cmd == "remesh")
+    return "hwm remesh IN OUT --base-vertices N --levels J [--iterations N] [--coverage W] [--relaxation W]\n"
+           "          [--normalize] [--precision N] [--json]\n";
+  return nullptr;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,6 +71,12 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const std::string cmd = argc >= 2 ? argv[1] : "";
+  if (argc >= 3 && command_help(cmd))
+    for (int i = 2; i < argc; ++i)
+      if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+        std::fputs(command_help(cmd), stdout);
+        return 0;
+      }
   try {
     using namespace hwm::cli;
     if (cmd == "--batch") {
