@@ -135,6 +135,32 @@ TEST(RobustSync, TopologySyncSurvivesNoiseThatBreaksTheLengthSort) {
   EXPECT_GT(corr[1], corr[0] + 0.2) << "paper " << corr[0] << ", topology " << corr[1];
 }
 
+TEST(RobustSync, TheDefaultCodesThePayloadWhereTheEdgesAllowAndReportsItIntact) {
+  // The dragon's coarsest level has 1500 edges: room for eight repetitions of the 188 coded bits.
+  Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
+  normalize_to_unit_sphere(m);
+  WatermarkParams p;  // defaults: topology sync, soft decoding, automatic code
+  const Keys k = Keys::from_passphrase("auto key");
+  const Mesh marked = embed(m, p, k);
+  for (int seed = 1; seed <= 3; ++seed) {
+    AttackOptions a;
+    a.noise = 0.0025;
+    a.reorder = true;
+    a.seed = seed;
+    const RobustExtraction x = extract(apply_attacks(marked, a).mesh, p, k);
+    EXPECT_TRUE(x.checked);
+    EXPECT_TRUE(x.intact) << "seed " << seed;
+    EXPECT_EQ(*x.correlation, 1.0);
+  }
+  // The bunny at J = 4 has 192 edges: no room, so no code and no intact report.
+  const Mesh b = bunny();
+  WatermarkParams pb;
+  pb.max_levels = 4;
+  const RobustExtraction xb = extract(embed(b, pb, k), pb, k);
+  EXPECT_FALSE(xb.checked);
+  EXPECT_EQ(*xb.correlation, 1.0);
+}
+
 TEST(RobustCoding, ConvolutionalCodeCorrectsErrorsAndDetectsGarbage) {
   Key32 key{};
   key[0] = 7;

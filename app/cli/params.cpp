@@ -30,7 +30,8 @@ RobustOptions::Ecc parse_ecc(const std::string& v, const std::string& where) {
   if (v == "none") return RobustOptions::Ecc::kNone;
   if (v == "check") return RobustOptions::Ecc::kCheck;
   if (v == "conv" || v == "viterbi") return RobustOptions::Ecc::kConv;
-  throw ParameterError(where + ": ecc takes none, check or conv, not '" + v + "'");
+  if (v == "auto") return RobustOptions::Ecc::kAuto;
+  throw ParameterError(where + ": ecc takes auto, none, check or conv, not '" + v + "'");
 }
 }  // namespace
 

@@ -142,7 +142,16 @@ ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found, const
     if (box_distance2(nd.lo, nd.hi, p) > best.distance2) continue;
     if (nd.count > 0) {
       for (int t = nd.first; t < nd.first + nd.count; ++t) {
-        if (facing && dot(cross(tri_[3 * t + 1] - tri_[3 * t], tri_[3 * t + 2] - tri_[3 * t]), *facing) <= 0) continue;
+        const Vec3 &a = tri_[3 * t], &b = tri_[3 * t + 1], &c = tri_[3 * t + 2];
+        // The triangle's own box first: most triangles of a visited leaf are farther than the best so far.
+        double lb = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]}), v = p[k];
+          const double e = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+          lb += e * e;
+        }
+        if (lb > best.distance2) continue;
+        if (facing && dot(cross(b - a, c - a), *facing) <= 0) continue;
         const Vec3 q = closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]);
         const double d2 = norm2(q - p);
         // Equal distances keep the lower input face, so the reported face is order independent.

@@ -12,7 +12,18 @@ namespace hwm {
 const char* sync_name(RobustOptions::Sync s) { return s == RobustOptions::Sync::kLength ? "length" : "topology"; }
 
 const char* ecc_name(RobustOptions::Ecc e) {
-  return e == RobustOptions::Ecc::kNone ? "none" : e == RobustOptions::Ecc::kCheck ? "check" : "conv";
+  switch (e) {
+    case RobustOptions::Ecc::kNone: return "none";
+    case RobustOptions::Ecc::kCheck: return "check";
+    case RobustOptions::Ecc::kConv: return "conv";
+    case RobustOptions::Ecc::kAuto: return "auto";
+  }
+  return "?";
+}
+
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int usable, int bits) {
+  if (e != RobustOptions::Ecc::kAuto) return e;
+  return usable >= 2 * robust_coded_bits(bits) ? RobustOptions::Ecc::kConv : RobustOptions::Ecc::kNone;
 }
 
 RobustOptions paper_robust_mode(RobustOptions o) {
@@ -24,7 +35,8 @@ RobustOptions paper_robust_mode(RobustOptions o) {
 
 std::string robust_mode_name(const RobustOptions& o) {
   std::string s = std::string(sync_name(o.sync)) + " sync, ";
-  s += o.ecc == RobustOptions::Ecc::kConv    ? "convolutional code"
+  s += o.ecc == RobustOptions::Ecc::kAuto    ? "soft decoding, convolutional code when the edges allow"
+       : o.ecc == RobustOptions::Ecc::kConv  ? "convolutional code"
        : o.ecc == RobustOptions::Ecc::kCheck ? "keyed check, soft decoding"
        : o.soft                              ? "soft decoding"
                                              : "majority vote";
@@ -50,20 +62,20 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.edges = static_cast<int>(d.edges.size());
   int usable = p.edges;
   if (o.max_edges > 0 && o.max_edges < usable) usable = o.max_edges;
-  p.ecc = o.ecc;
-  p.symbols = o.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
-              : o.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
+  p.ecc = resolve_ecc(o.ecc, usable, bits);
+  p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
+              : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
                                                     : bits;
   p.check_key = keys.get(KeyId::kRob);
   if (usable < p.symbols)
     throw ParameterError("robust payload of " + std::to_string(bits) + " bits" +
-                         (o.ecc != RobustOptions::Ecc::kNone ? " (" + std::to_string(p.symbols) + " coded bits)" : std::string()) +
+                         (p.ecc != RobustOptions::Ecc::kNone ? " (" + std::to_string(p.symbols) + " coded bits)" : std::string()) +
                          " does not fit: the coarsest level (" + std::to_string(p.level) + ") has " +
                          std::to_string(usable) + " usable edges" +
                          " (try a smaller payload, --ecc none, or --max-levels to stop the analysis at a finer level)");
   p.repetitions = usable / p.symbols;
   // The paper's scheme uses whole groups of R edges; with the code every usable edge carries a coded bit.
-  p.used = o.ecc != RobustOptions::Ecc::kNone ? usable : p.repetitions * bits;
+  p.used = p.ecc != RobustOptions::Ecc::kNone ? usable : p.repetitions * bits;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
   p.order = edges_by_length(h, p.level);

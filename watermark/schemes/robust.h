@@ -27,8 +27,10 @@ struct RobustOptions {
   Sync sync = Sync::kTopology;  // the default since the evaluation (docs/robust_sync.md); kLength is the paper's
   // kCheck: payload + 24-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
   // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
-  enum class Ecc { kNone, kCheck, kConv };
-  Ecc ecc = Ecc::kNone;
+  // kAuto (the default) takes kConv when the usable edges hold at least two repetitions of the coded bits
+  // (376 edges for R = 64) and kNone otherwise; extraction makes the same choice from the same mesh.
+  enum class Ecc { kNone, kCheck, kConv, kAuto };
+  Ecc ecc = Ecc::kAuto;
   bool soft = true;        // combine repetitions by signed distances instead of the paper's majority vote
   int seed_candidates = 4;
 };
@@ -39,7 +41,9 @@ std::string robust_mode_name(const RobustOptions& o);
 inline bool is_paper_mode(const RobustOptions& o) {
   return o.sync == RobustOptions::Sync::kLength && o.ecc == RobustOptions::Ecc::kNone && !o.soft;
 }
-const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv
+const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv, auto
+// The code kAuto resolves to for `usable` edges and R = `bits`.
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int usable, int bits);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);
 
