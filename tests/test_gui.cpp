@@ -57,5 +57,31 @@ TEST(Gui, ScriptedEmbedHeatmapAttackAndCancelUnderXvfb) {
   EXPECT_GT(after.red, 150);
 }
 
+TEST(Gui, AnIrregularMeshIsOfferedTheRemeshPanelAndThenCarriesTheMarks) {
+  const std::string dir = test::temp_dir("gui_remesh");
+  std::string script = nlohmann::json::parse(std::ifstream(std::string(HWM_SOURCE_DIR) + "/tests/gui/remesh_irregular.json")).dump();
+  const std::string asset = std::string(HWM_SOURCE_DIR) + "/assets/bunny_irregular.obj";
+  script.replace(script.find("ASSET"), 5, asset);
+  std::ofstream(dir + "/script.json") << script;
+  const std::string report = dir + "/report.json";
+  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
+                          "/app/hwm --script script.json --script-report " + report + " > gui.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
+  std::ifstream f(report);
+  const nlohmann::json r = nlohmann::json::parse(f);
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  bool said_not_semiregular = false, remeshed = false;
+  for (const auto& e : r["events"]) {
+    said_not_semiregular |= e.get<std::string>().find("not semiregular") != std::string::npos;
+    remeshed |= e.get<std::string>().find("remeshed:") != std::string::npos;
+  }
+  EXPECT_TRUE(said_not_semiregular) << r.dump(2);
+  EXPECT_TRUE(remeshed) << r.dump(2);
+  EXPECT_TRUE(r["loaded"]["semiregular"].get<bool>());
+  EXPECT_EQ(r["loaded"]["levels"].get<int>(), 3);
+  EXPECT_EQ(r["checks"]["watermarked"]["robust"]["ber"].get<double>(), 0.0);
+  EXPECT_TRUE(r["checks"]["watermarked"]["high_capacity"]["intact"].get<bool>());
+}
+
 }  // namespace
 }  // namespace hwm

@@ -192,6 +192,8 @@ class Viewer {
   // robust payload (the bundled bunny has 12 edges at J = 6 but 192 at level 4).
   void choose_levels() {
     WatermarkParams& w = settings_.params.wm;
+    if (levels_auto_) w.max_levels = -1;  // chosen for the previous mesh: choose again
+    levels_auto_ = false;
     if (!loaded_ || !loaded_->semiregular || w.max_levels >= 0 || !settings_.robust) return;
     const int bits = static_cast<int>(4 * settings_.robust_hex.size());
     const auto& lv = loaded_->stats.per_level;
@@ -199,6 +201,7 @@ class Viewer {
       if (lv[j].edges >= bits) {
         if (j < static_cast<int>(lv.size()) - 1) {
           w.max_levels = j;
+          levels_auto_ = true;
           log("max levels set to " + std::to_string(j) + ": level " + std::to_string(j) + " is the coarsest with at least " +
               std::to_string(bits) + " edges for the robust payload");
         }
@@ -606,7 +609,8 @@ class Viewer {
     }
     if (ImGui::InputText("key", key, sizeof key, ImGuiInputTextFlags_Password)) settings_.key = key;
     tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
-    input_int("max levels", &w.max_levels, "Analysis depth J (-1: all levels); the robust mark lives at level J");
+    if (input_int("max levels", &w.max_levels, "Analysis depth J (-1: all levels); the robust mark lives at level J"))
+      levels_auto_ = false;
     input_int("precision", &w.precision, "Significant digits of the saved file (0: exact); points are chosen on that grid");
     ImGui::Separator();
     ImGui::Checkbox("robust", &settings_.robust);
@@ -835,8 +839,13 @@ class Viewer {
       else if (act == "attack") {
         attack_ = cli::attack_from_json(a.at("attack"), "script");
         attack();
-      } else if (act == "params") cli::params_from_json(a.at("params"), settings_.params, "script");
-      else if (act == "view") {
+      } else if (act == "params") {
+        cli::params_from_json(a.at("params"), settings_.params, "script");
+      } else if (act == "remesh") {
+        remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices);
+        remesh_.levels = a.value("levels", remesh_.levels);
+        remesh_job();
+      } else if (act == "view") {
         if (a.contains("left")) left_version_ = version_index(a["left"]);
         if (a.contains("right")) right_version_ = version_index(a["right"]), side_by_side_ = true;
         if (a.contains("side_by_side")) side_by_side_ = a["side_by_side"].get<bool>();
@@ -896,6 +905,8 @@ class Viewer {
               {"failed", script_failed_}};
     for (int v = 0; v < 3; ++v)
       if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
+    if (loaded_) r["loaded"] = {{"path", loaded_->path}, {"semiregular", loaded_->semiregular}, {"levels", loaded_->stats.levels},
+                                {"vertices", loaded_->mesh.num_vertices()}};
     write_file_atomically(options_.script_report, r.dump(2) + "\n");
   }
 
@@ -918,6 +929,7 @@ class Viewer {
   bool side_by_side_ = false, flat_ = false, wireframe_ = false, colorbar_ = true, transparent_ = false;
   bool fit_pending_ = false, picking_ = false, key_init_ = false, quit_ = false, show_remesh_hint_ = false;
   bool range_dirty_ = false;
+  bool levels_auto_ = false;  // max levels was chosen by choose_levels(), not by the user
   std::string map_ = "none";
   engine::Colormap colormap_ = engine::Colormap::kViridis;
   engine::ScalarRange range_;
