@@ -87,16 +87,10 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     } catch (const json::exception& e) {
       throw ParameterError(job_path + ": remesh: " + e.what());
     }
-    Mesh in = loaded.mesh;
-    if (rj.value("normalize", true)) normalize_to_unit_sphere(in);
     log(quiet, "remeshing to " + std::to_string(ro.base_vertices) + " base vertices and J = " + std::to_string(ro.levels));
     RemeshReport rr;
-    const Mesh out = remesh(in, ro, &rr);
-    const Hierarchy h = analyze(out);
-    loaded.mesh = out;
-    loaded.stats = mesh_stats(out, h);
-    loaded.semiregular = h.num_levels() >= 1;
-    summary["remesh"] = {{"base_vertices", rr.base_vertices}, {"levels", h.num_levels()}, {"vertices", rr.vertices},
+    loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params.wm, rr);
+    summary["remesh"] = {{"base_vertices", rr.base_vertices}, {"levels", loaded.stats.levels}, {"vertices", rr.vertices},
                          {"hd_relative", rr.hd_relative}, {"rms_relative", rr.rms_relative}, {"flipped", rr.flipped},
                          {"min_angle_deg", rr.min_angle_deg}, {"time_ms", rr.ms}};
   }
@@ -114,10 +108,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     const Embedded em = embed_mesh(loaded.mesh, s);
     Version& w = versions["watermarked"];
     w.mesh = em.mesh;
-    w.fields["robust"] = to_floats(em.report.robust_field);
-    w.fields["high_capacity"] = to_floats(em.report.hc_field);
-    w.fields["fragile"] = to_floats(em.report.fragile_field);
-    w.fields["total"] = to_floats(em.report.total_field);
+    w.fields = displacement_maps(em.report);
     versions["original"].fields = w.fields;
     summary["embed"] = embed_json(em.report, em.ms);
     if (job.contains("save_watermarked")) {

@@ -15,8 +15,6 @@ void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh) {
   r.set_mesh(pos, idx);
 }
 
-std::vector<float> to_floats(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
-
 std::string map_title(const std::string& map) {
   if (map == "robust") return "robust displacement";
   if (map == "high_capacity") return "high-capacity displacement";

@@ -14,7 +14,6 @@
 namespace hwm::app {
 
 void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh);
-std::vector<float> to_floats(const std::vector<double>& v);
 
 // A render request: which scalar map, colormap and range, shading, size and camera.
 struct RenderSpec {

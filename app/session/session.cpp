@@ -20,18 +20,40 @@ EmbedRequest Settings::request() const {
 
 Keys Settings::keys() const { return Keys::from_passphrase(key); }
 
-LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress) {
+LoadedMesh describe_mesh(Mesh mesh, const std::string& path, const WatermarkParams& params) {
   LoadedMesh l;
   l.path = path;
-  l.mesh = read_mesh(path);
-  progress.update(0.5);
+  l.mesh = std::move(mesh);
   auto h = std::make_shared<Hierarchy>(analyze(l.mesh, analysis_options(params)));
   l.stats = mesh_stats(l.mesh, *h);
   l.semiregular = h->num_levels() >= 1;
   l.capacities = capacities(*h, params);
   l.hierarchy = std::move(h);
+  return l;
+}
+
+LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress) {
+  Mesh m = read_mesh(path);
+  progress.update(0.5);
+  LoadedMesh l = describe_mesh(std::move(m), path, params);
   progress.update(1.0);
   return l;
+}
+
+LoadedMesh remesh_mesh(const Mesh& input, const std::string& path, const RemeshOptions& o, bool normalize,
+                       const WatermarkParams& params, RemeshReport& report, Progress& progress) {
+  Mesh in = input;
+  if (normalize) normalize_to_unit_sphere(in);
+  return describe_mesh(remesh(in, o, &report, progress), path, params);
+}
+
+std::vector<float> to_floats(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }
+
+std::map<std::string, std::vector<float>> displacement_maps(const EmbedReport& r) {
+  return {{"robust", to_floats(r.robust_field)},
+          {"high_capacity", to_floats(r.hc_field)},
+          {"fragile", to_floats(r.fragile_field)},
+          {"total", to_floats(r.total_field)}};
 }
 
 Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress) {

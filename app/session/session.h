@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 #include "cli/params.h"
 #include "core/mesh_stats.h"
 #include "metrics/hausdorff.h"
+#include "remesh/remesher.h"
 #include "schemes/hierarchical.h"
 
 namespace hwm::app {
@@ -41,6 +43,15 @@ struct LoadedMesh {
 };
 // Reads and analyses; a mesh that is not semiregular loads (stats.reason says why) but cannot be marked.
 LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress = null_progress());
+// Analyses a mesh already in memory (after a remesh) as load_mesh_file does.
+LoadedMesh describe_mesh(Mesh mesh, const std::string& path, const WatermarkParams& params);
+// The remesh panel and the batch "remesh" field: optionally normalised, remeshed, then described.
+LoadedMesh remesh_mesh(const Mesh& input, const std::string& path, const RemeshOptions& o, bool normalize,
+                       const WatermarkParams& params, RemeshReport& report, Progress& progress = null_progress());
+
+std::vector<float> to_floats(const std::vector<double>& v);
+// The per-vertex displacement maps of an embedding for the renderers: robust, high_capacity, fragile, total (Fig. 9).
+std::map<std::string, std::vector<float>> displacement_maps(const EmbedReport& r);
 
 struct Embedded {
   Mesh mesh;

@@ -165,7 +165,7 @@ class Viewer {
  private:
   // ---------------------------------------------------------------- jobs
   void open(const std::string& path) {
-    const WatermarkParams params = settings_.params.wm;
+    const WatermarkParams params = params_for_next_mesh();
     const bool started = runner_.start("load " + path, [this, path, params](Progress& p) -> JobRunner::Commit {
       auto loaded = std::make_shared<LoadedMesh>(load_mesh_file(path, params, p));
       return [this, loaded] {
@@ -186,6 +186,14 @@ class Viewer {
       };
     });
     if (!started) log_error("a job is running; wait or cancel it before opening " + path);
+  }
+
+  // The parameters a newly loaded or remeshed mesh is analysed with: a depth chosen automatically for the
+  // previous mesh does not limit the next one.
+  WatermarkParams params_for_next_mesh() const {
+    WatermarkParams p = settings_.params.wm;
+    if (levels_auto_) p.max_levels = -1;
+    return p;
   }
 
   // With "max levels" on auto (-1), stops the analysis at the coarsest level that still has room for the
@@ -220,10 +228,7 @@ class Viewer {
         Version& w = versions_[kWatermarked];
         w = Version{};
         w.mesh = e->mesh;
-        w.fields["robust"] = to_floats(e->report.robust_field);
-        w.fields["high_capacity"] = to_floats(e->report.hc_field);
-        w.fields["fragile"] = to_floats(e->report.fragile_field);
-        w.fields["total"] = to_floats(e->report.total_field);
+        w.fields = displacement_maps(e->report);
         w.fields["authentication"] = c->invalid;
         w.check = *c;
         w.description = "watermarked";
@@ -568,20 +573,10 @@ class Viewer {
     const RemeshOptions o = remesh_;
     const bool normalize = remesh_normalize_;
     const std::string path = loaded_->path;
-    const WatermarkParams params = settings_.params.wm;
+    const WatermarkParams params = params_for_next_mesh();
     runner_.start("remesh", [this, input, o, normalize, path, params](Progress& p) -> JobRunner::Commit {
-      Mesh in = input;
-      if (normalize) normalize_to_unit_sphere(in);
       auto report = std::make_shared<RemeshReport>();
-      auto out = std::make_shared<Mesh>(remesh(in, o, report.get(), p));
-      auto loaded = std::make_shared<LoadedMesh>();
-      loaded->path = path + " (remeshed)";
-      loaded->mesh = *out;
-      auto h = std::make_shared<Hierarchy>(analyze(*out));
-      loaded->stats = mesh_stats(*out, *h);
-      loaded->semiregular = h->num_levels() >= 1;
-      loaded->capacities = capacities(*h, params);
-      loaded->hierarchy = h;
+      auto loaded = std::make_shared<LoadedMesh>(remesh_mesh(input, path + " (remeshed)", o, normalize, params, *report, p));
       return [this, loaded, report] {
         loaded_ = loaded;
         for (Version& v : versions_) v = Version{};
