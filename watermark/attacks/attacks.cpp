@@ -150,7 +150,6 @@ AttackResult apply_attacks(const Mesh& input, const AttackOptions& o, Progress& 
   // The region is chosen on the input, so that --center names a vertex of the file the user looked at.
   std::vector<std::uint8_t> mask;
   if (local) mask = region_mask(input, o.region);
-  Region input_region = o.region;
 
   if (o.reorder) reorder(r.mesh, o.seed, &r.source);
   if (o.similarity_given) apply_similarity(r.mesh, *o.similarity_given);
@@ -166,10 +165,10 @@ AttackResult apply_attacks(const Mesh& input, const AttackOptions& o, Progress& 
     Region reg;
     for (size_t i = 0; i < cur.size(); ++i)
       if (cur[i]) reg.vertices.push_back(static_cast<int>(i));
-    if (input_region.center >= 0)
+    if (o.region.center >= 0)
       for (size_t i = 0; i < cur.size(); ++i)
-        if (r.source[i] == input_region.center) reg.center = static_cast<int>(i);
-    reg.radius = input_region.radius;
+        if (r.source[i] == o.region.center) reg.center = static_cast<int>(i);
+    reg.radius = o.region.radius;
     if (reg.center < 0 && !reg.vertices.empty()) reg.center = reg.vertices.front();
     if (o.local_noise > 0) add_noise(r.mesh, o.local_noise, o.noise_kind, o.seed ^ 0x6c6f63616cULL, &cur);
     if (o.local_pull != 0) local_pull(r.mesh, reg, o.local_pull);

@@ -207,19 +207,21 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
     row.label = o.grid[l].label;
     row.description = o.grid[l].attack.describe();
     row.paper_correlation = o.grid[l].paper_correlation;
-    double cc = 0, cb = 0;
+    double cc = 0, cb = 0, msdm_sum = 0;
+    bool msdm_every_run = true;  // MSDM needs shared connectivity: -1 for the row unless every run has it
     for (size_t i = 0; i < tasks.size(); ++i) {
       if (tasks[i].level != l) continue;
       const Outcome& oc = out[i];
       ++row.runs;
       row.mrms += oc.mrms, row.hd += oc.hd, row.correlation += oc.corr, row.ber += oc.ber;
-      row.msdm = oc.msdm < 0 ? -1 : (row.runs == 1 ? 0 : row.msdm) + oc.msdm;
+      msdm_sum += oc.msdm;
+      msdm_every_run = msdm_every_run && oc.msdm >= 0;
       row.hc_intact += oc.hc, row.fragile_invalid += oc.invalid;
       cc += oc.ccorr, cb += oc.cber;
       row.structure_lost |= oc.lost;
     }
     const double n = std::max(1, row.runs);
-    if (row.msdm >= 0) row.msdm /= n;
+    row.msdm = msdm_every_run ? msdm_sum / n : -1;
     if (o.compare) row.compare_correlation = cc / n, row.compare_ber = cb / n;
     row.mrms /= n, row.hd /= n, row.correlation /= n, row.ber /= n, row.hc_intact /= n, row.fragile_invalid /= n;
     res.rows.push_back(row);
