@@ -60,8 +60,9 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.bits = bits;
   const DetailLevel& d = h.details[p.level];
   p.edges = static_cast<int>(d.edges.size());
-  int usable = p.edges;
-  if (o.max_edges > 0 && o.max_edges < usable) usable = o.max_edges;
+  p.usable = p.edges;
+  if (o.max_edges > 0 && o.max_edges < p.usable) p.usable = o.max_edges;
+  const int usable = p.usable;
   p.ecc = resolve_ecc(o.ecc, usable, bits);
   p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
               : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
@@ -78,23 +79,9 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.used = p.ecc != RobustOptions::Ecc::kNone ? usable : p.repetitions * bits;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
-  p.order = edges_by_length(h, p.level);
-  if (o.sync == RobustOptions::Sync::kTopology) {
-    if (seed_candidate < 0 || seed_candidate >= p.edges) throw ParameterError("no such seed candidate");
-    p.seed = p.order[seed_candidate];
-    p.seed_reversed = direction < 0 ? canonical_seed_reversed(h, p.level, p.seed) : direction == 1;
-    p.order = edges_by_traversal(h, p.level, p.seed, p.seed_reversed);
-    if (usable < p.edges) {
-      // With an edge cap, the longest edges are used, listed in traversal order.
-      std::vector<int> by_length = edges_by_length(h, p.level);
-      std::vector<std::uint8_t> keep(p.edges, 0);
-      for (int i = 0; i < usable; ++i) keep[by_length[i]] = 1;
-      std::vector<int> kept;
-      for (int e : p.order)
-        if (keep[e]) kept.push_back(e);
-      p.order = kept;
-    }
-  }
+  p.length_order = edges_by_length(h, p.level);
+  p.order = p.length_order;
+  if (o.sync == RobustOptions::Sync::kTopology) set_traversal_order(p, h, seed_candidate, direction);
   KeyedStream s(keys.get(KeyId::kRob));
   p.quantizer.resize(p.used);
   for (int i = 0; i < p.used; ++i)
@@ -148,6 +135,22 @@ class RobustMarker : public LevelMarker {
 
 std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& payload, double alpha) {
   return std::make_unique<RobustMarker>(std::move(plan), payload, alpha);
+}
+
+void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction) {
+  if (seed_candidate < 0 || seed_candidate >= p.edges) throw ParameterError("no such seed candidate");
+  p.seed = p.length_order[seed_candidate];
+  p.seed_reversed = direction < 0 ? canonical_seed_reversed(h, p.level, p.seed) : direction == 1;
+  p.order = edges_by_traversal(h, p.level, p.seed, p.seed_reversed);
+  if (p.usable < p.edges) {
+    // With an edge cap, the longest edges are used, listed in traversal order.
+    std::vector<std::uint8_t> keep(p.edges, 0);
+    for (int i = 0; i < p.usable; ++i) keep[p.length_order[i]] = 1;
+    std::vector<int> kept;
+    for (int e : p.order)
+      if (keep[e]) kept.push_back(e);
+    p.order = std::move(kept);
+  }
 }
 
 namespace {
@@ -236,10 +239,12 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
   } else {
     // Try the longest edges in both directions; keep the first whose check passes, else the best score.
     const int candidates = std::max(1, std::min(o.seed_candidates, static_cast<int>(h.details[h.num_levels()].edges.size())));
+    // One plan (edge sort, dithers, scrambling); each hypothesis only changes the order.
+    RobustPlan plan = plan_robust(h, bits, keys, o, 0, 0);
     bool have = false;
     for (int c = 0; c < candidates && !(have && r.intact); ++c)
       for (int dir = 0; dir < 2; ++dir) {
-        const RobustPlan plan = plan_robust(h, bits, keys, o, c, dir);
+        set_traversal_order(plan, h, c, dir);
         RobustExtraction x = decode_plan(h, plan, o);
         x.seed_candidate = c;
         if (!have || (x.intact && !r.intact) || (x.intact == r.intact && x.score > r.score)) r = std::move(x), have = true;

@@ -61,6 +61,8 @@ struct RobustPlan {
   RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
   int seed = -1;         // topology sync: seed edge and direction
   bool seed_reversed = false;
+  int usable = 0;                   // edges that may carry the mark (the cap applied)
+  std::vector<int> length_order;    // edges by descending length (the paper's order; seed candidates)
   Key32 check_key{};     // K_rob, for the code's keyed check
 };
 
@@ -69,6 +71,9 @@ struct RobustPlan {
 // embedding's canonical direction, 0 or 1 to force one.
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate = 0,
                        int direction = -1);
+// Topology sync: orders the plan's edges by the traversal from the `seed_candidate`-th longest edge (direction
+// as for plan_robust); the dithers and scrambling stay, since they belong to ranks, not to edges.
+void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction);
 
 // The marker for a plan made by plan_robust with payload.size() bits.
 std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& payload, double alpha);
