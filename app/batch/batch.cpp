@@ -113,6 +113,8 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     summary["embed"] = embed_json(em.report, em.ms);
     if (job.contains("save_watermarked")) {
       const fs::path p = out_dir / job["save_watermarked"].get<std::string>();
+      if (same_file(p.string(), input.string()))
+        throw Error(job_path + ": save_watermarked " + p.string() + " is the input mesh; refusing to overwrite it");
       WriteOptions wo;
       wo.precision = s.params.wm.precision;
       write_mesh(em.mesh, p.string(), wo);

@@ -58,3 +58,8 @@ echo '{"input": "nope.off", "bogus": 1}' > "$T/bad.json"
 env -u DISPLAY "$HWM" --batch "$T/bad.json" --out "$T/bad" > /dev/null 2> "$T/err.txt"
 check "batch with an unknown field exits non-zero" test $? -ne 0
 check "batch error names the field" grep -q 'unknown job field "bogus"' "$T/err.txt"
+cp "$B" "$T/in.off"
+echo "{\"input\": \"$T/in.off\", \"key\": \"k\", \"params\": {\"max_levels\": 4}, \"embed\": {\"fragile\": true}, \"save_watermarked\": \"in.off\"}" > "$T/over.json"
+env -u DISPLAY "$HWM" --batch "$T/over.json" --out "$T" --quiet 2> "$T/err.txt"
+check "batch refuses to save over its input" grep -q "refusing to overwrite" "$T/err.txt"
+check "batch left the input intact" cmp -s "$B" "$T/in.off"
