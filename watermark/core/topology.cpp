@@ -37,8 +37,9 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
       return {TopologyIssue::kDegenerateFace, f, faces[f][0], -1};
     if (faces[f][1] == faces[f][2]) return {TopologyIssue::kDegenerateFace, f, faces[f][1], -1};
   }
-  // Outgoing half-edges grouped by origin (CSR) with their targets stored alongside, so that finding an
-  // opposite scans a short contiguous list.
+  // The corners of each vertex grouped by vertex (CSR), each with the vertices after and before it in its
+  // face. Both half-edges of an edge (a, b) meet at a: the outgoing a -> b of one corner and the incoming
+  // b -> a of another, so every opposite is found inside a's own short contiguous list.
   std::vector<int> offset(nv + 1, 0);
   for (const Tri& t : faces) {
     ++offset[t[0] + 1];
@@ -46,17 +47,17 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
     ++offset[t[2] + 1];
   }
   std::partial_sum(offset.begin(), offset.end(), offset.begin());
-  struct Out {
-    int h, to;
+  struct Corner {
+    int h, to, from;  // h: the outgoing half-edge (from this vertex to `to`); `from` -> this vertex is prev(h)
   };
-  std::vector<Out> list(nh);
+  std::vector<Corner> list(nh);
   {
     std::vector<int> fill(offset.begin(), offset.end() - 1);
     for (int f = 0; f < nf; ++f) {
       const Tri& t = faces[f];
-      list[fill[t[0]]++] = {3 * f, t[1]};
-      list[fill[t[1]]++] = {3 * f + 1, t[2]};
-      list[fill[t[2]]++] = {3 * f + 2, t[0]};
+      list[fill[t[0]]++] = {3 * f, t[1], t[2]};
+      list[fill[t[1]]++] = {3 * f + 1, t[2], t[0]};
+      list[fill[t[2]]++] = {3 * f + 2, t[0], t[1]};
     }
   }
   opp_.assign(nh, -1);
@@ -64,22 +65,18 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
     const int begin = offset[a], end = offset[a + 1];
     for (int k = begin; k < end; ++k) {
       const int b = list[k].to, h = list[k].h;
-      for (int q = k + 1; q < end; ++q)
-        if (list[q].to == b) return {TopologyIssue::kDuplicateDirectedEdge, h / 3, a, b};
-      // Found from the other side already: each edge's two half-edges are paired once, halving the scans of
-      // b's (randomly placed) list.
-      if (opp_[h] >= 0) continue;
-      int found = -1;
-      for (int q = offset[b]; q < offset[b + 1]; ++q) {
-        if (list[q].to != a) continue;
-        if (found >= 0) return {TopologyIssue::kNonManifoldEdge, h / 3, a, b};
-        found = list[q].h;
+      for (int q = begin; q < k; ++q) {
+        if (list[q].to != b) continue;
+        // Two a -> b half-edges: more than two faces on the edge, or two faces oriented inconsistently.
+        int faces_on_edge = 0;
+        for (int r = begin; r < end; ++r) faces_on_edge += (list[r].to == b) + (list[r].from == b);
+        return {faces_on_edge > 2 ? TopologyIssue::kNonManifoldEdge : TopologyIssue::kDuplicateDirectedEdge,
+                list[q].h / 3, a, b};
       }
-      opp_[h] = found;
-      if (found >= 0) {
-        if (opp_[found] >= 0) return {TopologyIssue::kNonManifoldEdge, h / 3, a, b};
-        opp_[found] = h;
-      }
+      // A second incoming b -> a would be a duplicate directed edge at b, reported when b is scanned.
+      int q = begin;
+      while (q < end && list[q].from != b) ++q;
+      opp_[h] = q < end ? prev(list[q].h) : -1;
     }
   }
   out_.assign(nv, -1);

@@ -35,6 +35,9 @@ class Topology {
   bool is_boundary_vertex(int v) const { return out_[v] >= 0 && opp_[out_[v]] < 0; }
   int num_vertices() const { return static_cast<int>(out_.size()); }
   int num_halfedges() const { return static_cast<int>(opp_.size()); }
+  // Moves the opposite half-edge table out (indexed by half-edge, -1 on the boundary); the topology is
+  // unusable afterwards.
+  std::vector<int> take_opposites() { return std::move(opp_); }
 
   // Appends v's neighbours in fan order (for a boundary vertex, from one boundary neighbour to the other);
   // returns whether v is on the boundary.

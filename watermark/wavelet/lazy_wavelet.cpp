@@ -4,7 +4,6 @@
 #include <cstring>
 #include <cmath>
 #include <numeric>
-#include <optional>
 
 #include "core/error.h"
 #include "core/topology.h"
@@ -31,15 +30,13 @@ Vec3 add_residual(const Vec3& w, const Vec3& r) {
 
 enum Label : signed char { kUnknown = 0, kEven = 1, kOdd = 2 };
 
-// Vertex valence that an odd vertex of a 1-to-4 split must have.
-bool regular(const Topology::Rings& r, int v) {
-  const int n = r.offset[v + 1] - r.offset[v];
-  return r.boundary[v] ? n == 4 : n == 6;
-}
+// Role of a fine face in a 1-to-4 split: a corner, with the split triangle's (even) vertex at local
+// index 0, 1 or 2, or the middle triangle of three odd vertices.
+constexpr signed char kUntyped = -1, kMiddle = 3;
 
-struct Seed {
-  int vertex = -1;
-  int axis = -1;  // -1: the vertex is even; k: odd, with ring[k] and ring[k+3] (or both boundary ends) even
+struct Hypothesis {
+  int face = -1;
+  signed char type = kUntyped;
 };
 
 struct Attempt {
@@ -48,57 +45,67 @@ struct Attempt {
   double energy = 0;  // sum of squared WCV norms, for the canonical choice
 };
 
+// One decomposition step. The fine level comes with its opposite half-edges (half-edge 3 f + i runs from
+// faces[f][i] to faces[f][(i + 1) % 3]; -1 on the boundary); the step returns the coarse level's in turn,
+// so that only the input's connectivity is ever built from scratch. Faces are typed by propagation across
+// edges (a middle triangle is surrounded by corners, a corner's side edges lead to corners at the same even
+// vertex and its third edge to a middle triangle), which needs no vertex rings.
 class Decomposer {
  public:
-  Decomposer(const Level& fine, int level) : fine_(fine), level_(level) {}
+  Decomposer(const Level& fine, const std::vector<int>& opp, int level) : fine_(fine), opp_(opp), level_(level) {}
 
-  // Returns the coarse level and the details, or nothing with reason_ set.
-  bool run(Level& coarse, DetailLevel& detail, Progress& progress) {
+  // Fills the coarse level, the details and the coarse opposite half-edges, or returns false with reason() set.
+  bool run(Level& coarse, DetailLevel& detail, std::vector<int>& coarse_opp, Progress& progress) {
     const int nv = static_cast<int>(fine_.points.size());
     const int nf = static_cast<int>(fine_.faces.size());
-    const TopologyIssue issue = topo_.build(fine_.faces, nv, false);
-    if (issue.kind != TopologyIssue::kNone) return failure(issue.describe());
-    rings_ = topo_.rings();
-    progress.check();
+    const auto& faces = fine_.faces;
+    face_count_.assign(nv, 0);
+    boundary_.assign(nv, 0);
+    for (int f = 0; f < nf; ++f) {
+      const Tri& t = faces[f];
+      for (int i = 0; i < 3; ++i) {
+        ++face_count_[t[i]];
+        if (opp_[3 * f + i] < 0) boundary_[t[i]] = boundary_[t[(i + 1) % 3]] = 1;
+      }
+    }
+    type_.assign(nf, kUntyped);
     label_.assign(nv, kUnknown);
     ea_.assign(nv, -1);
     eb_.assign(nv, -1);
-    component_.assign(nv, -1);
-    // Connected components (by vertex), each labelled on its own.
-    std::vector<std::vector<int>> comp_vertices;
-    for (int s = 0; s < nv; ++s) {
-      if (component_[s] >= 0) continue;
-      const int c = static_cast<int>(comp_vertices.size());
-      comp_vertices.emplace_back();
-      auto& list = comp_vertices.back();
-      component_[s] = c;
-      list.push_back(s);
-      for (size_t i = 0; i < list.size(); ++i) {
-        const int v = list[i];
-        for (int k = rings_.offset[v]; k < rings_.offset[v + 1]; ++k) {
-          const int w = rings_.vertex[k];
-          if (component_[w] < 0) {
-            component_[w] = c;
-            list.push_back(w);
-          }
-        }
-      }
-    }
-    const int nc = static_cast<int>(comp_vertices.size());
-    comp_face_offset_.assign(nc + 1, 0);
-    for (int f = 0; f < nf; ++f) ++comp_face_offset_[component_[fine_.faces[f][0]] + 1];
-    std::partial_sum(comp_face_offset_.begin(), comp_face_offset_.end(), comp_face_offset_.begin());
-    comp_faces_.resize(nf);
-    {
-      std::vector<int> fill(comp_face_offset_.begin(), comp_face_offset_.end() - 1);
-      for (int f = 0; f < nf; ++f) comp_faces_[fill[component_[fine_.faces[f][0]]]++] = f;
-    }
-
-    for (size_t c = 0; c < comp_vertices.size(); ++c) {
-      if (!label_component(comp_vertices[c], static_cast<int>(c))) return false;
+    // The extraordinary vertex of smallest index pins its component, which the typing search then covers
+    // without a separate component search (the common case: one component with extraordinary vertices).
+    int pin = 0;
+    while (pin < nv && regular(pin)) ++pin;
+    if (pin < nv) {
+      int f = 0;
+      while (f < nf && faces[f][0] != pin && faces[f][1] != pin && faces[f][2] != pin) ++f;
+      if (f == nf) return failure("vertex " + std::to_string(pin) + " is in no face");
+      const signed char corner = static_cast<signed char>(faces[f][0] == pin ? 0 : faces[f][1] == pin ? 1 : 2);
+      const Attempt a = attempt({f, corner}, false);
+      if (!a.ok) return failure(a.reason);
       progress.check();
     }
-    build_coarse(coarse, detail);
+    // Remaining components, each found first (its faces are needed to pin it or to try four labellings).
+    std::vector<unsigned char> reached(nf, 0);
+    std::vector<int> comp;
+    for (int f0 = 0; f0 < nf; ++f0) {
+      if (reached[f0] || type_[f0] != kUntyped) continue;
+      comp.clear();
+      comp.push_back(f0);
+      reached[f0] = 1;
+      for (size_t i = 0; i < comp.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+          const int o = opp_[3 * comp[i] + k];
+          if (o >= 0 && !reached[o / 3]) {
+            reached[o / 3] = 1;
+            comp.push_back(o / 3);
+          }
+        }
+      std::sort(comp.begin(), comp.end());
+      if (!label_component(comp)) return false;
+      progress.check();
+    }
+    build_coarse(coarse, detail, coarse_opp);
     return reason_.empty();
   }
 
@@ -110,183 +117,182 @@ class Decomposer {
     return false;
   }
 
-  bool label_component(const std::vector<int>& verts, int comp) {
+  // Valence that an odd vertex of a 1-to-4 split must have: 6, or 4 on the boundary (3 faces).
+  bool regular(int v) const { return face_count_[v] == (boundary_[v] ? 3 : 6); }
+  int valence(int v) const { return face_count_[v] + (boundary_[v] ? 1 : 0); }
+
+  // The even vertex of the corner across half-edge 3 f + i of middle triangle f.
+  int corner_even(int f, int i) const {
+    const int o = opp_[3 * f + i];
+    return fine_.faces[o / 3][(o % 3 + 2) % 3];
+  }
+
+  std::string role(int f, signed char type) const {
+    if (type == kMiddle) return "the middle triangle";
+    return "the corner at vertex " + std::to_string(fine_.faces[f][type]);
+  }
+
+  bool label_component(const std::vector<int>& comp) {
     // An extraordinary vertex must be even: it pins the decomposition. Without one, every valid
-    // decomposition gives the first vertex one of four roles; all are tried and the canonical one kept.
-    std::vector<Seed> seeds;
-    for (int v : verts) {
-      if (!regular(rings_, v)) {
-        if (seeds.empty() || v < seeds[0].vertex) seeds = {Seed{v, -1}};
+    // decomposition makes the component's first face the middle triangle or one of three corners: all four
+    // are tried and the canonical one kept.
+    int pin = -1;
+    Hypothesis pinned;
+    for (int f : comp)
+      for (int i = 0; i < 3; ++i) {
+        const int v = fine_.faces[f][i];
+        if (!regular(v) && (pin < 0 || v < pin)) {
+          pin = v;
+          pinned = {f, static_cast<signed char>(i)};
+        }
       }
+    std::vector<Hypothesis> hyps;
+    if (pin >= 0) {
+      hyps.push_back(pinned);
+    } else {
+      for (int t : {3, 0, 1, 2}) hyps.push_back({comp[0], static_cast<signed char>(t)});
     }
-    if (seeds.empty()) {
-      const int p = *std::min_element(verts.begin(), verts.end());
-      seeds.push_back({p, -1});
-      const int axes = rings_.boundary[p] ? 1 : 3;
-      for (int k = 0; k < axes; ++k) seeds.push_back({p, k});
+    if (hyps.size() == 1) {
+      const Attempt a = attempt(hyps[0], false);
+      return a.ok || failure(a.reason);
     }
-    std::optional<int> best;
+    int best = -1;
     double best_energy = 0;
     std::vector<Vec3> best_evens;
-    std::vector<signed char> best_label;
-    std::vector<int> best_ea, best_eb;
     std::string first_reason;
     double second_gap = INFINITY;
-    for (size_t s = 0; s < seeds.size(); ++s) {
-      for (int v : verts) {
-        label_[v] = kUnknown;
-        ea_[v] = eb_[v] = -1;
-      }
-      const Attempt a = attempt(seeds[s], verts, comp, seeds.size() > 1);
+    auto less = [](const Vec3& x, const Vec3& y) { return std::tie(x.x, x.y, x.z) < std::tie(y.x, y.y, y.z); };
+    for (size_t s = 0; s < hyps.size(); ++s) {
+      reset(comp);
+      const Attempt a = attempt(hyps[s], true);
       if (!a.ok) {
         if (first_reason.empty()) first_reason = a.reason;
         continue;
       }
-      if (seeds.size() == 1) return true;
       std::vector<Vec3> evens;
-      for (int v : verts)
+      for (int v : verts_)
         if (label_[v] == kEven) evens.push_back(fine_.points[v]);
-      auto less = [](const Vec3& x, const Vec3& y) {
-        return std::tie(x.x, x.y, x.z) < std::tie(y.x, y.y, y.z);
-      };
       std::sort(evens.begin(), evens.end(), less);
-      bool better = !best.has_value();
+      bool better = best < 0;
       if (!better) {
         const double tol = 1e-9 * std::max(best_energy, a.energy);
         if (a.energy < best_energy - tol) better = true;
         else if (std::abs(a.energy - best_energy) <= tol)
           better = std::lexicographical_compare(evens.begin(), evens.end(), best_evens.begin(), best_evens.end(), less);
-      }
-      if (best) {
         const double hi = std::max(best_energy, a.energy), lo = std::min(best_energy, a.energy);
-        const double gap = hi > 0 ? (hi - lo) / hi : 0;
-        if (better) second_gap = std::min(second_gap, gap);
-        else second_gap = std::min(second_gap, gap);
+        second_gap = std::min(second_gap, hi > 0 ? (hi - lo) / hi : 0);
       }
       if (better) {
         best = static_cast<int>(s);
         best_energy = a.energy;
         best_evens = std::move(evens);
-        best_label.clear();
-        best_ea.clear();
-        best_eb.clear();
-        for (int v : verts) {
-          best_label.push_back(label_[v]);
-          best_ea.push_back(ea_[v]);
-          best_eb.push_back(eb_[v]);
-        }
       }
     }
-    if (!best) return failure(first_reason);
+    if (best < 0) return failure(first_reason);
     choice_gap_ = std::min(choice_gap_, second_gap);
-    for (size_t i = 0; i < verts.size(); ++i) {
-      label_[verts[i]] = best_label[i];
-      ea_[verts[i]] = best_ea[i];
-      eb_[verts[i]] = best_eb[i];
+    if (best != static_cast<int>(hyps.size()) - 1) {
+      reset(comp);
+      attempt(hyps[best], false);
     }
     return true;
   }
 
-  // Position of `a` in v's ring, or -1.
-  int ring_index(int v, int a) const {
-    for (int k = rings_.offset[v]; k < rings_.offset[v + 1]; ++k)
-      if (rings_.vertex[k] == a) return k - rings_.offset[v];
-    return -1;
-  }
-  int ring_at(int v, int i) const { return rings_.vertex[rings_.offset[v] + i]; }
-
-  // The even vertex across odd vertex m from even neighbour a, or -1 when m cannot be odd.
-  int across(int m, int a, std::string& why) const {
-    if (!regular(rings_, m)) {
-      why = std::string(rings_.boundary[m] ? "boundary vertex " : "vertex ") + std::to_string(m) + " has valence " +
-            std::to_string(rings_.offset[m + 1] - rings_.offset[m]) + "; as the odd neighbour of even vertex " +
-            std::to_string(a) + " it would need valence " + (rings_.boundary[m] ? "4" : "6");
-      return -1;
+  void reset(const std::vector<int>& comp) {
+    for (int f : comp) {
+      type_[f] = kUntyped;
+      for (int v : fine_.faces[f]) {
+        label_[v] = kUnknown;
+        ea_[v] = eb_[v] = -1;
+      }
     }
-    const int i = ring_index(m, a);
-    if (rings_.boundary[m]) {
-      if (i == 0) return ring_at(m, 3);
-      if (i == 3) return ring_at(m, 0);
-      why = "boundary vertex " + std::to_string(m) + " is odd but its even neighbour " + std::to_string(a) +
-            " is not on the boundary";
-      return -1;
-    }
-    return ring_at(m, (i + 3) % 6);
   }
 
-  Attempt attempt(const Seed& seed, const std::vector<int>& verts, int comp, bool want_energy) {
+  // Types the faces of seed.face's component by propagation from the seed's role, then labels the vertices
+  // and finds each odd vertex's coarse edge. queue_ ends as the component's faces in index order.
+  Attempt attempt(const Hypothesis& seed, bool want_energy) {
     Attempt res;
-    std::vector<int> queue;
-    queue.reserve(verts.size() / 3 + 4);
-    if (seed.axis < 0) {
-      label_[seed.vertex] = kEven;
-      queue.push_back(seed.vertex);
-    } else {
-      const int p = seed.vertex;
-      const int x = ring_at(p, seed.axis);
-      const int y = rings_.boundary[p] ? ring_at(p, 3) : ring_at(p, seed.axis + 3);
-      label_[p] = kOdd;
-      ea_[p] = x;
-      eb_[p] = y;
-      label_[x] = label_[y] = kEven;
-      queue.push_back(x);
-      queue.push_back(y);
-    }
-    std::string why;
     auto fail = [&](std::string w) {
-      res.ok = false;
       res.reason = std::move(w);
       return res;
     };
-    for (size_t qi = 0; qi < queue.size(); ++qi) {
-      const int a = queue[qi];
-      for (int k = rings_.offset[a]; k < rings_.offset[a + 1]; ++k) {
-        const int m = rings_.vertex[k];
-        if (label_[m] == kEven)
-          return fail("vertices " + std::to_string(a) + " and " + std::to_string(m) +
-                      " are adjacent but both would be even (no 1-to-4 split pattern)");
-        if (label_[m] == kOdd) {
-          if (ea_[m] != a && eb_[m] != a)
-            return fail("vertex " + std::to_string(m) + " would be odd with more than two even neighbours (" +
-                        std::to_string(ea_[m]) + ", " + std::to_string(eb_[m]) + ", " + std::to_string(a) + ")");
-          continue;
+    const auto& faces = fine_.faces;
+    queue_.clear();
+    type_[seed.face] = seed.type;
+    queue_.push_back(seed.face);
+    for (size_t qi = 0; qi < queue_.size(); ++qi) {
+      const int g = queue_[qi];
+      const signed char ty = type_[g];
+      for (int i = 0; i < 3; ++i) {
+        const int o = opp_[3 * g + i];
+        signed char want;
+        if (ty == kMiddle || i == (ty + 1) % 3) {
+          if (o < 0)
+            return fail("face " + std::to_string(g) + " would be " + role(g, ty) + " of a split triangle but its edge (" +
+                        std::to_string(faces[g][i]) + ", " + std::to_string(faces[g][(i + 1) % 3]) +
+                        ") lies on the boundary");
+          want = ty == kMiddle ? static_cast<signed char>((o % 3 + 2) % 3) : kMiddle;
+        } else {
+          if (o < 0) continue;
+          // A side edge of a corner: across it lies the corner at the same even vertex.
+          want = static_cast<signed char>(i == ty ? (o % 3 + 1) % 3 : o % 3);
         }
-        const int b = across(m, a, why);
-        if (b < 0) return fail(why);
-        if (label_[b] == kOdd)
-          return fail("vertex " + std::to_string(b) + " would have to be both odd and even");
-        label_[m] = kOdd;
-        ea_[m] = a;
-        eb_[m] = b;
-        if (label_[b] == kUnknown) {
-          label_[b] = kEven;
-          queue.push_back(b);
+        const int n = o / 3;
+        if (type_[n] == kUntyped) {
+          type_[n] = want;
+          queue_.push_back(n);
+        } else if (type_[n] != want) {
+          return fail("face " + std::to_string(n) + " would be both " + role(n, type_[n]) + " and " + role(n, want) +
+                      " of a 1-to-4 split (no subdivision connectivity around face " + std::to_string(g) + ")");
         }
       }
     }
-    // Every vertex of a connected component is reached; check the faces form the split pattern.
-    for (int k = comp_face_offset_[comp]; k < comp_face_offset_[comp + 1]; ++k) {
-      const int f = comp_faces_[k];
-      const Tri& t = fine_.faces[f];
-      const int evens = (label_[t[0]] == kEven) + (label_[t[1]] == kEven) + (label_[t[2]] == kEven);
-      if (evens > 1) return fail("face " + std::to_string(f) + " has two even vertices");
-      if (evens == 1) {
-        int r = 0;
-        while (label_[t[r]] != kEven) ++r;
-        const int e = t[r], m1 = t[(r + 1) % 3], m2 = t[(r + 2) % 3];
-        const bool on1 = ea_[m1] == e || eb_[m1] == e, on2 = ea_[m2] == e || eb_[m2] == e;
-        if (!on1 || !on2)
-          return fail("face " + std::to_string(f) + " is not a corner of a split triangle at vertex " +
-                      std::to_string(e));
-      } else {
-        for (int i = 0; i < 3; ++i)
-          if (common(t[i], t[(i + 1) % 3]) < 0)
-            return fail("face " + std::to_string(f) + " is not the middle triangle of a split triangle");
+    // Later passes read the faces in index order (far fewer cache misses than the search order).
+    if (queue_.size() == fine_.faces.size()) std::iota(queue_.begin(), queue_.end(), 0);
+    else std::sort(queue_.begin(), queue_.end());
+    const std::vector<int>& comp = queue_;
+    // Vertex roles: a corner's split vertex is even, every other vertex odd.
+    verts_.clear();
+    for (int f : comp) {
+      const signed char ty = type_[f];
+      for (int i = 0; i < 3; ++i) {
+        const int v = faces[f][i];
+        const Label want = ty == i ? kEven : kOdd;
+        if (label_[v] == kUnknown) {
+          label_[v] = want;
+          verts_.push_back(v);
+        } else if (label_[v] != want) {
+          const int e = want == kEven ? v : faces[f][ty == kMiddle ? 0 : ty];
+          if (want == kOdd && !regular(v))
+            return fail(std::string(boundary_[v] ? "boundary vertex " : "vertex ") + std::to_string(v) +
+                        " has valence " + std::to_string(valence(v)) + "; as the odd neighbour of even vertex " +
+                        std::to_string(e) + " it would need valence " + (boundary_[v] ? "4" : "6"));
+          return fail("vertex " + std::to_string(v) + " would have to be both odd and even");
+        }
+      }
+    }
+    // The coarse edge of each odd vertex: the even vertices of the corners on either side of it in a
+    // middle triangle (the same pair from both middle triangles of an interior odd vertex).
+    for (int f : comp) {
+      if (type_[f] != kMiddle) continue;
+      const int x[3] = {corner_even(f, 0), corner_even(f, 1), corner_even(f, 2)};
+      for (int i = 0; i < 3; ++i) {
+        const int m = faces[f][i], a = x[(i + 2) % 3], b = x[i];
+        if (a == b)
+          return fail("vertex " + std::to_string(m) + " would split a coarse edge from vertex " + std::to_string(a) +
+                      " to itself");
+        if (ea_[m] < 0) {
+          ea_[m] = a;
+          eb_[m] = b;
+        } else if (!((ea_[m] == a && eb_[m] == b) || (ea_[m] == b && eb_[m] == a))) {
+          return fail("vertex " + std::to_string(m) + " would be odd with more than two even neighbours (" +
+                      std::to_string(ea_[m]) + ", " + std::to_string(eb_[m]) + ", " +
+                      std::to_string(ea_[m] == a || eb_[m] == a ? b : a) + ")");
+        }
       }
     }
     res.ok = true;
     if (!want_energy) return res;
-    for (int v : verts) {
+    for (int v : verts_) {
       if (label_[v] != kOdd) continue;
       const Vec3 c = fine_.points[v] - midpoint(fine_.points[ea_[v]], fine_.points[eb_[v]]);
       res.energy += norm2(c);
@@ -294,17 +300,13 @@ class Decomposer {
     return res;
   }
 
-  // The even vertex shared by the coarse edges of odd vertices x and y (-1 if none or ambiguous).
-  int common(int x, int y) const {
-    const int xa = ea_[x], xb = eb_[x], ya = ea_[y], yb = eb_[y];
-    const bool a = xa == ya || xa == yb, b = xb == ya || xb == yb;
-    if (a == b) return -1;
-    return a ? xa : xb;
-  }
-
-  void build_coarse(Level& coarse, DetailLevel& d) {
+  void build_coarse(Level& coarse, DetailLevel& d, std::vector<int>& coarse_opp) {
     const int nv = static_cast<int>(fine_.points.size());
     std::vector<int> coarse_index(nv, -1);
+    const auto evens = std::count(label_.begin(), label_.end(), kEven);
+    d.even.reserve(evens);
+    d.edges.reserve(nv - evens);
+    d.odd.reserve(nv - evens);
     for (int v = 0; v < nv; ++v) {
       if (label_[v] != kEven) continue;
       coarse_index[v] = static_cast<int>(d.even.size());
@@ -313,7 +315,7 @@ class Decomposer {
     const int nc = static_cast<int>(d.even.size());
     coarse.points.resize(nc);
     for (int i = 0; i < nc; ++i) coarse.points[i] = fine_.points[d.even[i]];
-    std::vector<int> edge_of(nv, -1);
+    std::vector<int>& edge_of = coarse_index;  // odd vertex -> its coarse edge (even entries keep their index)
     for (int v = 0; v < nv; ++v) {
       if (label_[v] != kOdd) continue;
       int a = coarse_index[ea_[v]], b = coarse_index[eb_[v]];
@@ -343,32 +345,53 @@ class Decomposer {
     d.edge_faces.assign(ne, {-1, -1});
     const int nf = static_cast<int>(fine_.faces.size());
     coarse.faces.reserve(nf / 4);
+    coarse_opp.assign(nf / 4 * 3 + 3, -1);
+    std::vector<int> first_half(ne, -1);
     for (int f = 0; f < nf; ++f) {
+      if (type_[f] != kMiddle) continue;
       const Tri& t = fine_.faces[f];
-      if (label_[t[0]] != kOdd || label_[t[1]] != kOdd || label_[t[2]] != kOdd) continue;
       const int cf = static_cast<int>(coarse.faces.size());
-      // Middle triangle (mAB, mBC, mCA) of coarse triangle (A, B, C), same orientation.
-      coarse.faces.push_back({coarse_index[common(t[2], t[0])], coarse_index[common(t[0], t[1])],
-                              coarse_index[common(t[1], t[2])]});
+      if (cf * 4 >= nf) break;  // more middle triangles than a 1-to-4 split has: reported below
+      // Middle triangle (mAB, mBC, mCA) of coarse triangle (A, B, C), same orientation; coarse half-edge
+      // 3 cf + i runs along the edge that t[i] splits.
+      const int x0 = coarse_index[corner_even(f, 0)], x1 = coarse_index[corner_even(f, 1)],
+                x2 = coarse_index[corner_even(f, 2)];
+      coarse.faces.push_back({x2, x0, x1});
       for (int i = 0; i < 3; ++i) {
-        auto& ef = d.edge_faces[edge_of[t[i]]];
-        if (ef[0] < 0) ef[0] = cf;
-        else if (ef[1] < 0) ef[1] = cf;
-        else {
+        const int e = edge_of[t[i]];
+        auto& ef = d.edge_faces[e];
+        const int h = 3 * cf + i;
+        if (ef[0] < 0) {
+          ef[0] = cf;
+          first_half[e] = h;
+        } else if (ef[1] < 0) {
+          ef[1] = cf;
+          const int g = first_half[e];
+          const Tri& p = coarse.faces[g / 3];
+          const Tri& q = coarse.faces.back();
+          if (p[g % 3] != q[(i + 1) % 3] || p[(g % 3 + 1) % 3] != q[i]) {
+            failure("the middle triangles on either side of vertex " + std::to_string(t[i]) +
+                    " have opposite orientations");
+            return;
+          }
+          coarse_opp[g] = h;
+          coarse_opp[h] = g;
+        } else {
           failure("coarse edge split by vertex " + std::to_string(t[i]) + " would have more than two faces");
           return;
         }
       }
     }
-    if (static_cast<int>(coarse.faces.size()) * 4 != nf) {
-      failure(std::to_string(nf) + " faces but " + std::to_string(coarse.faces.size()) +
+    coarse_opp.resize(3 * coarse.faces.size());
+    if (static_cast<int>(coarse.faces.size()) * 4 != nf ||
+        std::count(type_.begin(), type_.end(), kMiddle) != static_cast<std::ptrdiff_t>(coarse.faces.size())) {
+      failure(std::to_string(nf) + " faces but " + std::to_string(std::count(type_.begin(), type_.end(), kMiddle)) +
               " middle triangles: not every face belongs to a 1-to-4 split");
       return;
     }
     for (int e = 0; e < ne; ++e) {
       const int m = d.odd[e];
-      const bool boundary = rings_.boundary[m];
-      if ((d.edge_faces[e][1] >= 0) == boundary) {
+      if ((d.edge_faces[e][1] >= 0) == static_cast<bool>(boundary_[m])) {
         failure("vertex " + std::to_string(m) + " lies in the wrong number of middle triangles");
         return;
       }
@@ -423,12 +446,13 @@ class Decomposer {
 
  private:
   const Level& fine_;
+  const std::vector<int>& opp_;
   int level_;
-  Topology topo_;
-  Topology::Rings rings_;
-  std::vector<signed char> label_;
-  std::vector<int> ea_, eb_, component_;
-  std::vector<int> comp_faces_, comp_face_offset_;
+  std::vector<int> face_count_;
+  std::vector<unsigned char> boundary_;
+  std::vector<signed char> type_, label_;
+  std::vector<int> ea_, eb_;
+  std::vector<int> queue_, verts_;
   std::string reason_;
 };
 
@@ -439,11 +463,23 @@ Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& pr
   h.levels.push_back({mesh.points, mesh.faces});
   h.details.emplace_back();
   h.choice_gap.push_back(INFINITY);
+  std::vector<int> opp;
+  {
+    Topology topo;
+    const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), false);
+    if (issue.kind != TopologyIssue::kNone) {
+      h.stop_reason = "level 1: " + issue.describe();
+      return h;
+    }
+    opp = topo.take_opposites();
+  }
+  progress.check();
   while (options.max_levels < 0 || h.num_levels() < options.max_levels) {
     Level coarse;
     DetailLevel detail;
-    Decomposer dec(h.levels.back(), h.num_levels());
-    if (!dec.run(coarse, detail, progress)) {
+    std::vector<int> coarse_opp;
+    Decomposer dec(h.levels.back(), opp, h.num_levels());
+    if (!dec.run(coarse, detail, coarse_opp, progress)) {
       h.stop_reason = dec.reason();
       break;
     }
@@ -451,6 +487,7 @@ Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& pr
     h.choice_gap.push_back(dec.choice_gap_);
     h.levels.push_back(std::move(coarse));
     h.details.push_back(std::move(detail));
+    opp = std::move(coarse_opp);
   }
   if (h.stop_reason.empty()) h.stop_reason = "stopped at the requested maximum of " + std::to_string(options.max_levels) + " levels";
   return h;
