@@ -38,43 +38,66 @@ std::array<double, 3> symmetric_eigenvalues(const Mat3& a) {
   return e;
 }
 
-// Length of the part of segment [p, q] inside the ball (c, r), p inside.
-double clipped_length(const Vec3& c, double r, const Vec3& p, const Vec3& q) {
-  const Vec3 d = q - p;
-  const double len = norm(d);
-  if (norm2(q - c) <= r * r) return len;
-  // |p + t d - c|^2 = r^2, the root in [0, 1].
-  const Vec3 m = p - c;
-  const double A = norm2(d), B = 2 * dot(m, d), C = norm2(m) - r * r;
-  const double disc = std::max(B * B - 4 * A * C, 0.0);
-  const double t = (-B + std::sqrt(disc)) / (2 * A);
-  return std::clamp(t, 0.0, 1.0) * len;
-}
+// Outgoing half-edges per vertex (CSR), for the neighbourhood walks.
+struct Walker {
+  const Mesh& mesh;
+  Topology topo;
+  std::vector<int> first, hes;
+  std::vector<int> mark, stack;
 
-// The vertices of the connected part of the ball (points[v], r), found by a breadth-first walk from v.
-void ball(const Topology::Rings& rings, const std::vector<Vec3>& points, int v, double r, std::vector<int>& out,
-          std::vector<int>& mark, int stamp) {
-  out.clear();
-  out.push_back(v);
-  mark[v] = stamp;
-  const Vec3 c = points[v];
-  for (size_t i = 0; i < out.size(); ++i) {
-    const int u = out[i];
-    for (int k = rings.offset[u]; k < rings.offset[u + 1]; ++k) {
-      const int w = rings.vertex[k];
-      if (mark[w] == stamp || norm2(points[w] - c) > r * r) continue;
-      mark[w] = stamp;
-      out.push_back(w);
+  explicit Walker(const Mesh& m) : mesh(m) {
+    topo.build(m.faces, m.num_vertices(), false);
+    const int nh = 3 * m.num_faces();
+    first.assign(m.points.size() + 1, 0);
+    hes.resize(nh);
+    for (int h = 0; h < nh; ++h) ++first[topo.from(h) + 1];
+    for (size_t v = 0; v < m.points.size(); ++v) first[v + 1] += first[v];
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (int h = 0; h < nh; ++h) hes[fill[topo.from(h)]++] = h;
+    mark.assign(m.points.size(), -1);
+  }
+
+  // The neighbourhood of v within radius r as MEPP walks it (its curvature and MSDM components): from v,
+  // every outgoing edge; from a vertex reached, the edges that lead away from v (dot(V, P - O) > 0). An edge
+  // that leaves the sphere is clipped at it and ends the walk there; one that stays inside reaches its end
+  // vertex, walked in turn. edge(h, clipped vector V, clipped?, kept fraction) is called for each edge.
+  template <class F>
+  void walk(int v, double r, F&& edge) {
+    const auto& p = mesh.points;
+    const Vec3 o = p[v];
+    stack.clear();
+    stack.push_back(v);
+    mark[v] = v;
+    for (size_t i = 0; i < stack.size(); ++i) {
+      const int u = stack[i];
+      for (int k = first[u]; k < first[u + 1]; ++k) {
+        const int h = hes[k], w = topo.to(h);
+        Vec3 d = p[w] - p[u];
+        if (u != v && !(dot(d, p[u] - o) > 0)) continue;
+        const double full = norm(d);
+        bool clipped = false;
+        if (norm2(p[w] - o) > r * r) {
+          // |p_u + t d - o| = r, the root in [0, 1].
+          const Vec3 m = p[u] - o;
+          const double a = norm2(d), b = 2 * dot(m, d), c = norm2(m) - r * r;
+          const double t = std::clamp((-b + std::sqrt(std::max(b * b - 4 * a * c, 0.0))) / (2 * a), 0.0, 1.0);
+          d = d * t;
+          clipped = true;
+        } else if (mark[w] != v) {
+          mark[w] = v;
+          stack.push_back(w);
+        }
+        edge(h, d, clipped, full > 0 ? norm(d) / full : 0.0);
+      }
     }
   }
-}
+  // Vertices reached by the last walk (the centre first).
+  const std::vector<int>& reached() const { return stack; }
+};
 
-}  // namespace
-
-std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius) {
-  Topology topo;
-  topo.build(mesh.faces, mesh.num_vertices(), false);
-  const Topology::Rings rings = topo.rings();
+std::vector<double> curvature_with(Walker& wk, double radius) {
+  const Mesh& mesh = wk.mesh;
+  const Topology& topo = wk.topo;
   const int nf = mesh.num_faces();
   std::vector<Vec3> fn(nf);
   for (int f = 0; f < nf; ++f) {
@@ -88,49 +111,32 @@ std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius) {
     if (o < 0) continue;
     const Vec3 n1 = fn[Topology::face_of(h)], n2 = fn[Topology::face_of(o)];
     const Vec3 e = normalized(mesh.points[topo.to(h)] - mesh.points[topo.from(h)]);
-    const double s = dot(cross(n1, n2), e), c = dot(n1, n2);
-    beta[h] = std::atan2(s, c);
+    beta[h] = std::atan2(dot(cross(n1, n2), e), dot(n1, n2));
   }
-  // Outgoing half-edges per vertex (every half-edge h leaves from(h)).
-  std::vector<int> first(mesh.points.size() + 1, 0), hes(3 * static_cast<size_t>(nf));
-  for (int h = 0; h < 3 * nf; ++h) ++first[topo.from(h) + 1];
-  for (size_t v = 0; v < mesh.points.size(); ++v) first[v + 1] += first[v];
-  std::vector<int> fill(first.begin(), first.end() - 1);
-  for (int h = 0; h < 3 * nf; ++h) hes[fill[topo.from(h)]++] = h;
-
   std::vector<double> curv(mesh.points.size(), 0.0);
-  std::vector<int> nb, mark(mesh.points.size(), -1);
   for (int v = 0; v < mesh.num_vertices(); ++v) {
-    ball(rings, mesh.points, v, radius, nb, mark, v);
     Mat3 t{};
-    const Vec3 c = mesh.points[v];
-    for (int u : nb) {
-      for (int k = first[u]; k < first[u + 1]; ++k) {
-        const int h = hes[k];
-        const int w = topo.to(h);
-        const int o = topo.opp(h);
-        // Each edge once: from the endpoint inside; when both are inside, from the half-edge with h < opp.
-        if (mark[w] == v && o >= 0 && o < h) continue;
-        if (o < 0 && mark[w] == v) {
-          // boundary edge inside the ball: beta is 0, nothing to add
-          continue;
-        }
-        const Vec3 p = mesh.points[u], q = mesh.points[w];
-        const double len = mark[w] == v ? norm(q - p) : clipped_length(c, radius, p, q);
-        const double b = o >= 0 ? beta[h] : 0.0;
-        if (len <= 0 || b == 0) continue;
-        const Vec3 e = normalized(q - p);
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) t[i][j] += b * len * e[i] * e[j];
-      }
-    }
+    wk.walk(v, radius, [&](int h, const Vec3& d, bool, double) {
+      const double len = norm(d), b = beta[h];
+      if (len <= 0 || b == 0) return;
+      const Vec3 e = d / len;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) t[i][j] += b * len * e[i] * e[j];
+    });
     // The eigenvalue of smallest magnitude belongs to the normal; the other two are the principal curvatures
-    // (up to the ball-area normalisation, a constant that MSDM's ratios cancel).
+    // (up to the area normalisation, a constant that MSDM's ratios cancel).
     std::array<double, 3> ev = symmetric_eigenvalues(t);
     std::sort(ev.begin(), ev.end(), [](double x, double y) { return std::abs(x) < std::abs(y); });
     curv[v] = (std::abs(ev[1]) + std::abs(ev[2])) / 2;
   }
   return curv;
+}
+
+}  // namespace
+
+std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius) {
+  Walker wk(mesh);
+  return curvature_with(wk, radius);
 }
 
 MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
@@ -144,33 +150,46 @@ MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
   const BoundingBox bb = bounding_box(a.points);
   const Vec3 ext = bb.max - bb.min;
   const double side = std::max({ext.x, ext.y, ext.z});
-  const std::vector<double> ka = normal_cycle_curvature(a, o.curvature_radius * side);
-  const std::vector<double> kb = normal_cycle_curvature(b, o.curvature_radius * side);
-  Topology topo;
-  topo.build(a.faces, a.num_vertices(), false);
-  const Topology::Rings rings = topo.rings();
+  Walker wa(a), wb(b);
+  const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side);
+  const std::vector<double> kb = curvature_with(wb, o.curvature_radius * side);
   const double h = o.window * side, sigma = o.sigma * side;
   MsdmResult r;
   r.local.resize(a.points.size());
-  std::vector<int> nb, mark(a.points.size(), -1);
   double sum = 0;
+  // Window samples: the vertices the walk reaches and the points where it leaves the sphere, there with
+  // the curvatures interpolated along the edge (MEPP's MSDM).
+  std::vector<double> x, y, d2;
   for (int v = 0; v < a.num_vertices(); ++v) {
-    ball(rings, a.points, v, h, nb, mark, v);
+    x.clear();
+    y.clear();
+    d2.clear();
+    wa.walk(v, h, [&](int he, const Vec3& d, bool clipped, double t) {
+      if (!clipped) return;
+      const int u = wa.topo.from(he), w = wa.topo.to(he);
+      x.push_back(ka[u] * (1 - t) + ka[w] * t);
+      y.push_back(kb[u] * (1 - t) + kb[w] * t);
+      d2.push_back(norm2(a.points[u] + d - a.points[v]));
+    });
+    for (int u : wa.reached()) {
+      x.push_back(ka[u]);
+      y.push_back(kb[u]);
+      d2.push_back(norm2(a.points[u] - a.points[v]));
+    }
     double sw = 0, mx = 0, my = 0;
     bool same = true;  // identical curvatures: exactly 0, not the rounding residue of S
-    std::vector<double> w(nb.size());
-    for (size_t i = 0; i < nb.size(); ++i) {
-      same = same && ka[nb[i]] == kb[nb[i]];
-      const double d2 = norm2(a.points[nb[i]] - a.points[v]);
-      w[i] = std::exp(-d2 / (2 * sigma * sigma));
+    std::vector<double> w(x.size());
+    for (size_t i = 0; i < x.size(); ++i) {
+      same = same && x[i] == y[i];
+      w[i] = std::exp(-d2[i] / (2 * sigma * sigma));
       sw += w[i];
-      mx += w[i] * ka[nb[i]];
-      my += w[i] * kb[nb[i]];
+      mx += w[i] * x[i];
+      my += w[i] * y[i];
     }
     mx /= sw, my /= sw;
     double vx = 0, vy = 0, cxy = 0;
-    for (size_t i = 0; i < nb.size(); ++i) {
-      const double dx = ka[nb[i]] - mx, dy = kb[nb[i]] - my;
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double dx = x[i] - mx, dy = y[i] - my;
       vx += w[i] * dx * dx;
       vy += w[i] * dy * dy;
       cxy += w[i] * dx * dy;
