@@ -24,7 +24,7 @@ const char* kUsage =
     "  extract IN --key K [...]                      extract the robust and high-capacity marks\n"
     "  verify IN --key K [--map OUT.ply]             fragile authentication map\n"
     "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
-    "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style)\n"
+    "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style), MSDM, MSDM2\n"
     "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
     "  remesh IN OUT --base-vertices N --levels J     semiregular remeshing of any manifold mesh\n"
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
@@ -50,7 +50,7 @@ const char* command_help(const std::string& cmd) {
            "          [--quantize B [--quantize-mode center|bbox]] [--precision N]\n"
            "          [--local-noise A | --local-pull D | --local-rotate DEG] --center VERTEX --radius R [--vertices I,J,...]\n"
            "          [--crop F] [--simplify RATIO] [--subdivide midpoint|loop] [--seed S] [--region-out FILE] [--json]\n";
-  if (cmd == "metrics") return "hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--json]\n";
+  if (cmd == "metrics") return "hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--json]\n";
   if (cmd == "eval")
     return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"
            "          [--paper] [--no-compare] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <fstream>
 
 #include "attacks/attacks.h"
@@ -141,6 +143,79 @@ TEST(Msdm, ZeroForIdenticalInUnitRangeAndGrowingWithNoiseOnEverySharedSemiregula
       EXPECT_LE(m, 1.0) << c.file;
       prev = m;
     }
+  }
+}
+
+// Against MEPP's MSDM component on the reference pairs: every value within the band measured when the
+// MEPP-style neighbourhood walk was written (1.06 to 1.76 times MEPP's, docs/metrics.md; the 3% target is
+// not reached).
+TEST(Msdm, FollowsMeppOnTheReferencePairs) {
+  std::ifstream f(test::shared("reference/reference_values.json"));
+  const nlohmann::json ref = nlohmann::json::parse(f);
+  for (const auto& [name, values] : ref.items()) {
+    const size_t vs = name.find(" vs ");
+    const Mesh a = read_mesh(test::shared("reference/" + name.substr(0, vs)));
+    const Mesh b = read_mesh(test::shared("reference/" + name.substr(vs + 4)));
+    const double ratio = msdm(a, b).msdm / values["msdm_mepp"].get<double>();
+    EXPECT_GT(ratio, 1.0) << name;
+    EXPECT_LT(ratio, 1.8) << name;
+  }
+}
+
+TEST(Msdm2, ZeroForIdenticalInUnitRangeAndGrowingWithNoise) {
+  for (const std::string name : {"elephant", "dragon"}) {
+    const Mesh a = read_mesh(test::shared("reference/" + name + ".off"));
+    const Msdm2Result same = msdm2(a, a);
+    EXPECT_EQ(same.msdm2, 0.0) << name;
+    double prev = 0;
+    for (const std::string amp : {"0.0005", "0.0025", "0.005"}) {
+      const Msdm2Result r = msdm2(a, read_mesh(test::shared("reference/" + name + "_noise" + amp + ".off")));
+      EXPECT_GT(r.msdm2, prev) << name << " noise " << amp;
+      EXPECT_LE(r.original_to_degraded, 1.0);
+      EXPECT_LE(r.degraded_to_original, 1.0);
+      EXPECT_DOUBLE_EQ(r.msdm2, (r.original_to_degraded + r.degraded_to_original) / 2);
+      EXPECT_EQ(r.local_degraded.size(), a.points.size());
+      prev = r.msdm2;
+    }
+  }
+}
+
+// MSDM2 needs no shared connectivity: a Loop-subdivided copy (same surface, other vertices) is far closer
+// to the original than a noisy copy with the original's connectivity.
+TEST(Msdm2, ComparesMeshesWithDifferentConnectivity) {
+  const Mesh a = read_mesh(test::shared("reference/elephant.off"));
+  const Mesh fine = subdivide(a, SubdivisionScheme::kMidpoint, 1);
+  const Msdm2Result r = msdm2(a, fine);
+  EXPECT_EQ(r.local_degraded.size(), fine.points.size());
+  EXPECT_EQ(r.local_original.size(), a.points.size());
+  const double noisy = msdm2(a, read_mesh(test::shared("reference/elephant_noise0.0025.off"))).msdm2;
+  EXPECT_LT(r.msdm2, noisy);
+}
+
+// Against MEPP2's filter on the reference pairs: the same order within each mesh, every value within the
+// band measured when this was written (1.07 to 2.30 times MEPP2's, docs/metrics.md; the 3% target is not
+// reached).
+TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
+  std::ifstream f(test::shared("reference/reference_values.json"));
+  const nlohmann::json ref = nlohmann::json::parse(f);
+  std::map<std::string, std::vector<std::pair<double, double>>> by_mesh;  // (MEPP2, ours)
+  for (const auto& [name, values] : ref.items()) {
+    const size_t vs = name.find(" vs ");
+    const Mesh a = read_mesh(test::shared("reference/" + name.substr(0, vs)));
+    const Mesh b = read_mesh(test::shared("reference/" + name.substr(vs + 4)));
+    const Msdm2Result r = msdm2(a, b);
+    const double m_od = values["msdm2_mepp2_original_to_degraded"].get<double>();
+    const double m_do = values["msdm2_mepp2_degraded_to_original"].get<double>();
+    EXPECT_GT(r.original_to_degraded / m_od, 1.0) << name;
+    EXPECT_LT(r.original_to_degraded / m_od, 2.4) << name;
+    EXPECT_GT(r.degraded_to_original / m_do, 1.0) << name;
+    EXPECT_LT(r.degraded_to_original / m_do, 2.4) << name;
+    by_mesh[name.substr(0, vs)].emplace_back((m_od + m_do) / 2, r.msdm2);
+  }
+  for (auto& [mesh, v] : by_mesh) {
+    ASSERT_EQ(v.size(), 4u) << mesh;
+    std::sort(v.begin(), v.end());
+    for (size_t i = 1; i < v.size(); ++i) EXPECT_LT(v[i - 1].second, v[i].second) << mesh;
   }
 }
 

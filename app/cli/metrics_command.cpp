@@ -21,11 +21,12 @@ namespace {
 bool same_connectivity(const Mesh& a, const Mesh& b) { return a.points.size() == b.points.size() && a.faces == b.faces; }
 
 int cmd_metrics(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "triangulate"});
+  Args args(argc, argv, 2, {"json", "triangulate", "no-msdm2"});
   if (args.positionals().size() != 2)
-    throw ParameterError("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--json]");
+    throw ParameterError("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--json]");
   const std::string pa = args.positionals()[0], pb = args.positionals()[1];
   const bool as_json = args.flag("json");
+  const bool want_msdm2 = !args.flag("no-msdm2");
   DistanceOptions o;
   const std::string sampling = args.get_or("sampling", "metro");
   if (sampling == "metro") o.sampling = SamplingMode::kMetro;
@@ -62,6 +63,13 @@ int cmd_metrics(int argc, char** argv) {
                       {"same_connectivity", same_connectivity(a, b)},
                       {"time_ms", ms}};
   if (same_connectivity(a, b)) j["msdm"] = msdm(a, b).msdm;
+  if (want_msdm2) {
+    // A is the original, B the degraded mesh; MSDM2 needs no shared connectivity.
+    const Msdm2Result m2 = msdm2(a, b);
+    j["msdm2"] = m2.msdm2;
+    j["msdm2_original_to_degraded"] = m2.original_to_degraded;
+    j["msdm2_degraded_to_original"] = m2.degraded_to_original;
+  }
   if (as_json) {
     print(j.dump(2) + "\n");
     return 0;
@@ -73,6 +81,9 @@ int cmd_metrics(int argc, char** argv) {
     << "  HD " << d.hd << " (" << d.hd / d.bbox_diagonal << " of the diagonal), MRMS " << d.mrms << " ("
     << d.mrms / d.bbox_diagonal << "), bbox diagonal " << d.bbox_diagonal << "\n";
   if (j.contains("msdm")) s << "  MSDM " << j["msdm"].get<double>() << "\n";
+  if (j.contains("msdm2"))
+    s << "  MSDM2 " << j["msdm2"].get<double>() << " (original to degraded " << j["msdm2_original_to_degraded"].get<double>()
+      << ", degraded to original " << j["msdm2_degraded_to_original"].get<double>() << ")\n";
   print(s.str());
   return 0;
 }

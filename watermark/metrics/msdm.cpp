@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/topology.h"
+#include "metrics/closest_point.h"
 
 namespace hwm {
 
@@ -139,71 +140,159 @@ std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius) {
   return curvature_with(wk, radius);
 }
 
-MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
-  if (a_in.points.size() != b_in.points.size() || a_in.faces != b_in.faces)
-    throw ParameterError("MSDM needs two meshes with the same connectivity");
-  Mesh a = a_in, b = b_in;
-  if (o.float_coordinates) {
-    for (Vec3& p : a.points) p = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
-    for (Vec3& p : b.points) p = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
-  }
-  const BoundingBox bb = bounding_box(a.points);
+namespace {
+
+Mesh as_read_by_mepp(const Mesh& m, bool float_coordinates) {
+  Mesh r = m;
+  if (float_coordinates)
+    for (Vec3& p : r.points) p = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
+  return r;
+}
+
+double largest_side(const Mesh& m) {
+  const BoundingBox bb = bounding_box(m.points);
   const Vec3 ext = bb.max - bb.min;
-  const double side = std::max({ext.x, ext.y, ext.z});
-  Walker wa(a), wb(b);
-  const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side);
-  const std::vector<double> kb = curvature_with(wb, o.curvature_radius * side);
-  const double h = o.window * side, sigma = o.sigma * side;
-  MsdmResult r;
-  r.local.resize(a.points.size());
-  double sum = 0;
-  // Window samples: the vertices the walk reaches and the points where it leaves the sphere, there with
-  // the curvatures interpolated along the edge (MEPP's MSDM).
-  std::vector<double> x, y, d2;
-  for (int v = 0; v < a.num_vertices(); ++v) {
-    x.clear();
-    y.clear();
-    d2.clear();
-    wa.walk(v, h, [&](int he, const Vec3& d, bool clipped, double t) {
+  return std::max({ext.x, ext.y, ext.z});
+}
+
+// Local distortion at vertex v of the walker's mesh between curvature fields kx (of that mesh) and ky (the
+// other mesh's, per vertex of this one): Gaussian-weighted statistics over the window walked to radius h,
+// its samples the vertices reached and the points where it leaves the sphere, there with the curvatures
+// interpolated along the edge (MEPP's MSDM and MSDM2). Returns (w_l L^e + w_c C^e + w_s S^e)^(1/e).
+class LocalWindow {
+ public:
+  LocalWindow(Walker& wk, const std::vector<double>& kx, const std::vector<double>& ky, double h, double sigma,
+              const MsdmOptions& o)
+      : wk_(wk), kx_(kx), ky_(ky), h_(h), sigma_(sigma), o_(o) {}
+
+  double at(int v) {
+    const auto& p = wk_.mesh.points;
+    x_.clear();
+    y_.clear();
+    d2_.clear();
+    wk_.walk(v, h_, [&](int he, const Vec3& d, bool clipped, double t) {
       if (!clipped) return;
-      const int u = wa.topo.from(he), w = wa.topo.to(he);
-      x.push_back(ka[u] * (1 - t) + ka[w] * t);
-      y.push_back(kb[u] * (1 - t) + kb[w] * t);
-      d2.push_back(norm2(a.points[u] + d - a.points[v]));
+      const int u = wk_.topo.from(he), w = wk_.topo.to(he);
+      x_.push_back(kx_[u] * (1 - t) + kx_[w] * t);
+      y_.push_back(ky_[u] * (1 - t) + ky_[w] * t);
+      d2_.push_back(norm2(p[u] + d - p[v]));
     });
-    for (int u : wa.reached()) {
-      x.push_back(ka[u]);
-      y.push_back(kb[u]);
-      d2.push_back(norm2(a.points[u] - a.points[v]));
+    for (int u : wk_.reached()) {
+      x_.push_back(kx_[u]);
+      y_.push_back(ky_[u]);
+      d2_.push_back(norm2(p[u] - p[v]));
     }
     double sw = 0, mx = 0, my = 0;
     bool same = true;  // identical curvatures: exactly 0, not the rounding residue of S
-    std::vector<double> w(x.size());
-    for (size_t i = 0; i < x.size(); ++i) {
-      same = same && x[i] == y[i];
-      w[i] = std::exp(-d2[i] / (2 * sigma * sigma));
-      sw += w[i];
-      mx += w[i] * x[i];
-      my += w[i] * y[i];
+    w_.resize(x_.size());
+    for (size_t i = 0; i < x_.size(); ++i) {
+      same = same && x_[i] == y_[i];
+      w_[i] = std::exp(-d2_[i] / (2 * sigma_ * sigma_));
+      sw += w_[i];
+      mx += w_[i] * x_[i];
+      my += w_[i] * y_[i];
     }
+    if (same) return 0.0;
     mx /= sw, my /= sw;
     double vx = 0, vy = 0, cxy = 0;
-    for (size_t i = 0; i < x.size(); ++i) {
-      const double dx = x[i] - mx, dy = y[i] - my;
-      vx += w[i] * dx * dx;
-      vy += w[i] * dy * dy;
-      cxy += w[i] * dx * dy;
+    for (size_t i = 0; i < x_.size(); ++i) {
+      const double dx = x_[i] - mx, dy = y_[i] - my;
+      vx += w_[i] * dx * dx;
+      vy += w_[i] * dy * dy;
+      cxy += w_[i] * dx * dy;
     }
     const double sx = std::sqrt(vx / sw), sy = std::sqrt(vy / sw), sxy = cxy / sw;
     const double L = std::max(mx, my) > 0 ? std::abs(mx - my) / std::max(mx, my) : 0;
     const double C = std::max(sx, sy) > 0 ? std::abs(sx - sy) / std::max(sx, sy) : 0;
     const double S = sx * sy > 0 ? std::abs(sx * sy - sxy) / (sx * sy) : 0;
-    const double e = o.exponent;
-    const double local = same ? 0.0 : std::pow(o.weight_l * std::pow(L, e) + o.weight_c * std::pow(C, e) + o.weight_s * std::pow(S, e), 1 / e);
-    r.local[v] = local;
-    sum += std::pow(local, e);
+    const double e = o_.exponent;
+    return std::pow(o_.weight_l * std::pow(L, e) + o_.weight_c * std::pow(C, e) + o_.weight_s * std::pow(S, e), 1 / e);
   }
-  r.msdm = std::pow(sum / std::max(1, a.num_vertices()), 1 / o.exponent);
+
+ private:
+  Walker& wk_;
+  const std::vector<double>&kx_, &ky_;
+  double h_, sigma_;
+  const MsdmOptions& o_;
+  std::vector<double> x_, y_, d2_, w_;
+};
+
+double minkowski(const std::vector<double>& local, double e) {
+  double sum = 0;
+  for (double l : local) sum += std::pow(l, e);
+  return std::pow(sum / std::max<size_t>(1, local.size()), 1 / e);
+}
+
+// One direction of MSDM2: windows on `test`, `ref`'s curvature matched to each test vertex through its
+// closest point on ref (barycentric interpolation of the face's vertex curvatures); local values averaged
+// over the scales, then the Minkowski mean over test's vertices.
+double msdm2_one_way(const Mesh& ref, const Mesh& test, double side, const Msdm2Options& o,
+                     std::vector<double>* local_out) {
+  Walker wr(ref), wt(test);
+  const TriangleBvh bvh(ref);
+  std::vector<int> face(test.points.size());
+  std::vector<std::array<double, 3>> bary(test.points.size());
+  int hint = 0;
+  for (size_t v = 0; v < test.points.size(); ++v) {
+    const ClosestHit hit = bvh.closest_from(test.points[v], hint);
+    hint = hit.face;
+    face[v] = hit.face;
+    const Tri& t = ref.faces[hit.face];
+    bary[v] = barycentric(hit.point, ref.points[t[0]], ref.points[t[1]], ref.points[t[2]]);
+  }
+  std::vector<double> local(test.points.size(), 0.0);
+  for (int s = 0; s < o.scales; ++s) {
+    const double rc = (o.curvature_radius + s * o.radius_step) * side;
+    const std::vector<double> kr = curvature_with(wr, rc), kt = curvature_with(wt, rc);
+    std::vector<double> matched(test.points.size());
+    for (size_t v = 0; v < test.points.size(); ++v) {
+      const Tri& t = ref.faces[face[v]];
+      matched[v] = bary[v][0] * kr[t[0]] + bary[v][1] * kr[t[1]] + bary[v][2] * kr[t[2]];
+    }
+    LocalWindow win(wt, kt, matched, o.window_factor * rc, o.sigma_factor * o.window_factor * rc, o.msdm);
+    for (int v = 0; v < test.num_vertices(); ++v) local[v] += win.at(v) / o.scales;
+  }
+  const double value = minkowski(local, o.msdm.exponent);
+  if (local_out) *local_out = std::move(local);
+  return value;
+}
+
+}  // namespace
+
+std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
+  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
+  const double den = d00 * d11 - d01 * d01;
+  if (!(den > 0)) return {1.0, 0.0, 0.0};
+  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+  return {1 - v - w, v, w};
+}
+
+MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
+  if (a_in.points.size() != b_in.points.size() || a_in.faces != b_in.faces)
+    throw ParameterError("MSDM needs two meshes with the same connectivity");
+  const Mesh a = as_read_by_mepp(a_in, o.float_coordinates), b = as_read_by_mepp(b_in, o.float_coordinates);
+  const double side = largest_side(a);
+  Walker wa(a), wb(b);
+  const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side);
+  const std::vector<double> kb = curvature_with(wb, o.curvature_radius * side);
+  LocalWindow win(wa, ka, kb, o.window * side, o.sigma * side, o);
+  MsdmResult r;
+  r.local.resize(a.points.size());
+  for (int v = 0; v < a.num_vertices(); ++v) r.local[v] = win.at(v);
+  r.msdm = minkowski(r.local, o.exponent);
+  return r;
+}
+
+Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2Options& o) {
+  if (original_in.faces.empty() || degraded_in.faces.empty()) throw ParameterError("MSDM2 needs two non-empty meshes");
+  const Mesh a = as_read_by_mepp(original_in, o.msdm.float_coordinates);
+  const Mesh b = as_read_by_mepp(degraded_in, o.msdm.float_coordinates);
+  const double side = largest_side(a);
+  Msdm2Result r;
+  r.original_to_degraded = msdm2_one_way(a, b, side, o, &r.local_degraded);
+  r.degraded_to_original = msdm2_one_way(b, a, side, o, &r.local_original);
+  r.msdm2 = (r.original_to_degraded + r.degraded_to_original) / 2;
   return r;
 }
 

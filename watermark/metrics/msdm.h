@@ -6,6 +6,7 @@
 // Minkowski mean with exponent 3. Definitions and measured agreement with MEPP in docs/metrics.md.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "core/mesh.h"
@@ -31,5 +32,30 @@ std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius);
 
 // Throws ParameterError when A and B do not share connectivity.
 MsdmResult msdm(const Mesh& a, const Mesh& b, const MsdmOptions& o = {});
+
+// MSDM2 (Lavoue 2011): multiscale, and no shared connectivity needed. Per direction, the windows lie on one
+// mesh and the other's curvature is matched to each of its vertices through the closest point
+// (barycentric interpolation); scale s uses curvature radius (curvature_radius + s radius_step) x the
+// largest side of the original's bounding box and a window window_factor times larger. See docs/metrics.md.
+struct Msdm2Options {
+  int scales = 3;
+  double curvature_radius = 0.002;
+  double radius_step = 0.001;
+  double window_factor = 5;   // window radius / curvature radius
+  double sigma_factor = 0.5;  // Gaussian sigma / window radius
+  MsdmOptions msdm;           // weights, exponent, float coordinates
+};
+
+struct Msdm2Result {
+  double msdm2 = 0;  // mean of the two directions
+  double original_to_degraded = 0;  // windows on the degraded mesh, the original's curvature matched to it
+  double degraded_to_original = 0;  // windows on the original
+  std::vector<double> local_degraded, local_original;
+};
+
+Msdm2Result msdm2(const Mesh& original, const Mesh& degraded, const Msdm2Options& o = {});
+
+// Barycentric coordinates of p (on or near triangle a, b, c).
+std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 }  // namespace hwm
