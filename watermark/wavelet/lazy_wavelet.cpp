@@ -261,11 +261,10 @@ class Decomposer {
           label_[v] = want;
           verts_.push_back(v);
         } else if (label_[v] != want) {
-          const int e = want == kEven ? v : faces[f][ty == kMiddle ? 0 : ty];
           if (want == kOdd && !regular(v))
             return fail(std::string(boundary_[v] ? "boundary vertex " : "vertex ") + std::to_string(v) +
-                        " has valence " + std::to_string(valence(v)) + "; as the odd neighbour of even vertex " +
-                        std::to_string(e) + " it would need valence " + (boundary_[v] ? "4" : "6"));
+                        " has valence " + std::to_string(valence(v)) + "; as an odd vertex of " + role(f, ty) +
+                        " " + std::to_string(f) + " it would need valence " + (boundary_[v] ? "4" : "6"));
           return fail("vertex " + std::to_string(v) + " would have to be both odd and even");
         }
       }
@@ -383,9 +382,9 @@ class Decomposer {
       }
     }
     coarse_opp.resize(3 * coarse.faces.size());
-    if (static_cast<int>(coarse.faces.size()) * 4 != nf ||
-        std::count(type_.begin(), type_.end(), kMiddle) != static_cast<std::ptrdiff_t>(coarse.faces.size())) {
-      failure(std::to_string(nf) + " faces but " + std::to_string(std::count(type_.begin(), type_.end(), kMiddle)) +
+    const auto middles = std::count(type_.begin(), type_.end(), kMiddle);
+    if (static_cast<int>(coarse.faces.size()) * 4 != nf || middles != static_cast<std::ptrdiff_t>(coarse.faces.size())) {
+      failure(std::to_string(nf) + " faces but " + std::to_string(middles) +
               " middle triangles: not every face belongs to a 1-to-4 split");
       return;
     }
