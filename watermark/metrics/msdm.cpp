@@ -223,12 +223,21 @@ double minkowski(const std::vector<double>& local, double e) {
   return std::pow(sum / std::max<size_t>(1, local.size()), 1 / e);
 }
 
-// One direction of MSDM2: windows on `test`, `ref`'s curvature matched to each test vertex through its
-// closest point on ref (barycentric interpolation of the face's vertex curvatures); local values averaged
-// over the scales, then the Minkowski mean over test's vertices.
-double msdm2_one_way(const Mesh& ref, const Mesh& test, double side, const Msdm2Options& o,
-                     std::vector<double>* local_out) {
-  Walker wr(ref), wt(test);
+// The curvature radius of each MSDM2 scale.
+std::vector<double> msdm2_radii(double side, const Msdm2Options& o) {
+  std::vector<double> r(o.scales);
+  for (int s = 0; s < o.scales; ++s) r[s] = (o.curvature_radius + s * o.radius_step) * side;
+  return r;
+}
+
+// One direction of MSDM2: windows on `test` (walked by wt), `ref`'s curvature matched to each test vertex
+// through its closest point on ref (barycentric interpolation of the face's vertex curvatures); local values
+// averaged over the scales, then the Minkowski mean over test's vertices. kref / ktest: per scale, each
+// mesh's curvature (computed once for both directions).
+double msdm2_one_way(const Mesh& ref, const std::vector<std::vector<double>>& kref, Walker& wt,
+                     const std::vector<std::vector<double>>& ktest, const std::vector<double>& radii,
+                     const Msdm2Options& o, std::vector<double>& local) {
+  const Mesh& test = wt.mesh;
   const TriangleBvh bvh(ref);
   std::vector<int> face(test.points.size());
   std::vector<std::array<double, 3>> bary(test.points.size());
@@ -240,21 +249,19 @@ double msdm2_one_way(const Mesh& ref, const Mesh& test, double side, const Msdm2
     const Tri& t = ref.faces[hit.face];
     bary[v] = barycentric(hit.point, ref.points[t[0]], ref.points[t[1]], ref.points[t[2]]);
   }
-  std::vector<double> local(test.points.size(), 0.0);
+  local.assign(test.points.size(), 0.0);
+  std::vector<double> matched(test.points.size());
   for (int s = 0; s < o.scales; ++s) {
-    const double rc = (o.curvature_radius + s * o.radius_step) * side;
-    const std::vector<double> kr = curvature_with(wr, rc), kt = curvature_with(wt, rc);
-    std::vector<double> matched(test.points.size());
+    const std::vector<double>& kr = kref[s];
     for (size_t v = 0; v < test.points.size(); ++v) {
       const Tri& t = ref.faces[face[v]];
       matched[v] = bary[v][0] * kr[t[0]] + bary[v][1] * kr[t[1]] + bary[v][2] * kr[t[2]];
     }
-    LocalWindow win(wt, kt, matched, o.window_factor * rc, o.sigma_factor * o.window_factor * rc, o.msdm);
+    const double rc = radii[s];
+    LocalWindow win(wt, ktest[s], matched, o.window_factor * rc, o.sigma_factor * o.window_factor * rc, o.msdm);
     for (int v = 0; v < test.num_vertices(); ++v) local[v] += win.at(v) / o.scales;
   }
-  const double value = minkowski(local, o.msdm.exponent);
-  if (local_out) *local_out = std::move(local);
-  return value;
+  return minkowski(local, o.msdm.exponent);
 }
 
 }  // namespace
@@ -288,10 +295,16 @@ Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2O
   if (original_in.faces.empty() || degraded_in.faces.empty()) throw ParameterError("MSDM2 needs two non-empty meshes");
   const Mesh a = as_read_by_mepp(original_in, o.msdm.float_coordinates);
   const Mesh b = as_read_by_mepp(degraded_in, o.msdm.float_coordinates);
-  const double side = largest_side(a);
+  const std::vector<double> radii = msdm2_radii(largest_side(a), o);
+  Walker wa(a), wb(b);
+  std::vector<std::vector<double>> ka, kb;
+  for (double rc : radii) {
+    ka.push_back(curvature_with(wa, rc));
+    kb.push_back(curvature_with(wb, rc));
+  }
   Msdm2Result r;
-  r.original_to_degraded = msdm2_one_way(a, b, side, o, &r.local_degraded);
-  r.degraded_to_original = msdm2_one_way(b, a, side, o, &r.local_original);
+  r.original_to_degraded = msdm2_one_way(a, ka, wb, kb, radii, o, r.local_degraded);
+  r.degraded_to_original = msdm2_one_way(b, kb, wa, ka, radii, o, r.local_original);
   r.msdm2 = (r.original_to_degraded + r.degraded_to_original) / 2;
   return r;
 }
