@@ -31,18 +31,23 @@ std::string gl_description() {
 
 namespace {
 
+// Throws with the info log when shader or program `obj` failed to compile or link (`status`).
+template <class GetIv, class GetLog>
+void check_status(unsigned obj, GLenum status, GetIv get_iv, GetLog get_log, const std::string& what) {
+  int ok = 0;
+  get_iv(obj, status, &ok);
+  if (ok) return;
+  char log[2048];
+  get_log(obj, sizeof log, nullptr, log);
+  throw std::runtime_error(what + ": " + log);
+}
+
 unsigned compile(GLenum type, const char* name) {
   const unsigned sh = glCreateShader(type);
   const char* src = shader_source(name);
   glShaderSource(sh, 1, &src, nullptr);
   glCompileShader(sh);
-  int ok = 0;
-  glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(sh, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("shader ") + name + ": " + log);
-  }
+  check_status(sh, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, std::string("shader ") + name);
   return sh;
 }
 
@@ -54,13 +59,7 @@ unsigned link(const char* vs, const char* fs) {
   glLinkProgram(p);
   glDeleteShader(v);
   glDeleteShader(f);
-  int ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetProgramInfoLog(p, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("shader program ") + vs + " + " + fs + ": " + log);
-  }
+  check_status(p, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, std::string("shader program ") + vs + " + " + fs);
   return p;
 }
 
