@@ -44,6 +44,73 @@ TEST(ClosestPoint, MatchesBruteForce) {
   }
 }
 
+// The grid answers exactly as the hierarchy does (same distance, face and point, bit for bit), whatever
+// the hint: the previous answer, a random face or the true face; near the surface and far from it; on
+// a curved mesh with noise, on a flat one, and with degenerate triangles.
+TEST(ClosestPoint, GridAnswersAsTheHierarchyWhateverTheHint) {
+  Mesh noisy = sphere(2);
+  AttackOptions ao;
+  ao.noise = 0.01;
+  noisy = apply_attacks(noisy, ao).mesh;
+  Mesh flat;  // a 30 x 30 grid in z = 0
+  for (int y = 0; y <= 30; ++y)
+    for (int x = 0; x <= 30; ++x) flat.points.push_back({x / 30.0, y / 30.0, 0});
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 30; ++x) {
+      const int v = y * 31 + x;
+      flat.faces.push_back({v, v + 1, v + 32});
+      flat.faces.push_back({v, v + 32, v + 31});
+    }
+  Mesh degenerate = noisy;
+  degenerate.points.push_back(degenerate.points[0]);
+  degenerate.points.push_back(degenerate.points[1]);
+  const int n = degenerate.num_vertices();
+  degenerate.faces.push_back({n - 2, n - 1, n - 1});  // a segment
+  degenerate.faces.push_back({0, n - 2, 0});          // a point
+  for (const Mesh* m : {&noisy, &flat, &degenerate}) {
+    const TriangleBvh plain(*m);
+    TriangleBvh grid(*m);
+    grid.build_grid();
+    ASSERT_TRUE(grid.has_grid());
+    KeyedStream s(seed_key(12));
+    int prev = -1;
+    for (int i = 0; i < 4000; ++i) {
+      const double spread = i % 4 == 3 ? 2.0 : 0.05;  // mostly near the surface, sometimes far
+      const Vec3& base = m->points[s.below(static_cast<uint64_t>(m->num_vertices()))];
+      const Vec3 p = base + Vec3{s.uniform(-spread, spread), s.uniform(-spread, spread), s.uniform(-spread, spread)};
+      const ClosestHit want = plain.closest(p);
+      for (int hint : {prev, static_cast<int>(s.below(static_cast<uint64_t>(m->num_faces()))), want.face}) {
+        const ClosestHit got = grid.closest_from(p, hint);
+        ASSERT_EQ(got.distance2, want.distance2);
+        ASSERT_EQ(got.face, want.face);
+        ASSERT_EQ(got.point.x, want.point.x);
+        ASSERT_EQ(got.point.y, want.point.y);
+        ASSERT_EQ(got.point.z, want.point.z);
+      }
+      prev = want.face;
+    }
+  }
+}
+
+// Metro's distances are measured face by face without storing the samples; the sample set is the one
+// surface_samples lists, so the count, the maximum and the mean agree with measuring that list.
+TEST(Hausdorff, StreamedMetroSamplesMatchTheListedSamples) {
+  const Mesh a = read_mesh(test::shared("reference/elephant.off"));
+  const Mesh b = read_mesh(test::shared("reference/elephant_noise0.0025.off"));
+  DistanceOptions o;
+  o.vertex_fields = true;
+  const MeshDistance d = mesh_distance(a, b, o);
+  const std::vector<Vec3> samples = surface_samples(a, SamplingMode::kMetro, 10LL * std::max(a.num_faces(), b.num_faces()));
+  const std::vector<double> dist = distances_to_surface(samples, TriangleBvh(b));
+  EXPECT_EQ(d.ab.samples, static_cast<long long>(samples.size()));
+  double mx = 0, sum = 0;
+  for (double x : dist) mx = std::max(mx, x), sum += x;
+  EXPECT_EQ(d.ab.max, mx);
+  EXPECT_NEAR(d.ab.mean, sum / static_cast<double>(dist.size()), 1e-12 * d.ab.mean);
+  ASSERT_EQ(d.field_a.size(), static_cast<size_t>(a.num_vertices()));
+  for (int v = 0; v < a.num_vertices(); ++v) ASSERT_EQ(d.field_a[v], dist[v]);  // the vertices come first
+}
+
 TEST(Hausdorff, ExactOnASphereScaledByOnePercent) {
   const Mesh a = sphere(1);
   Mesh b = a;

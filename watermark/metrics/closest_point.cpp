@@ -94,6 +94,10 @@ void TriangleBvh::build(int node, int begin, int end, std::vector<Vec3>& centroi
 
 namespace {
 
+constexpr auto kNoSkip = [](int) { return false; };
+constexpr double kGridCellScale = 0.7;        // cell side over the mean edge length
+constexpr long long kGridCellsPerQuery = 27; // beyond this many cells the hierarchy is faster
+
 inline double box_distance2(const double* lo, const double* hi, const Vec3& p) {
   double d = 0;
   for (int k = 0; k < 3; ++k) {
@@ -110,7 +114,7 @@ ClosestHit TriangleBvh::closest(const Vec3& p, double bound2) const {
   ClosestHit best;
   best.distance2 = bound2;
   if (nodes_.empty()) return best;
-  best = search(p, best, false);
+  best = search(p, best, false, kNoSkip);
   if (best.face < 0 && std::isfinite(bound2)) return closest(p, INFINITY);  // the bound was too small
   return best;
 }
@@ -122,17 +126,210 @@ ClosestHit TriangleBvh::closest_from(const Vec3& p, int hint_face) const {
   best.point = closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]);
   best.distance2 = norm2(best.point - p);
   best.face = hint_face;
-  return search(p, best, true);
+  if (cell_start_.empty() || !std::isfinite(best.distance2)) return search(p, best, true, kNoSkip);
+  // The cell of p first: it usually holds the answer, which narrows the cells left to read when the hint
+  // was far (the previous sample at the other end of an edge).
+  double g[3];
+  long long own[3] = {-1, -1, -1};
+  bool inside = true;
+  for (int k = 0; k < 3; ++k) {
+    g[k] = (p[k] - grid_origin_[k]) * inv_cell_;
+    inside = inside && g[k] >= 0 && g[k] < static_cast<double>(dims_[k]);
+  }
+  if (inside) {
+    for (int k = 0; k < 3; ++k) own[k] = static_cast<long long>(g[k]);
+    scan_cell(own[0], own[1], own[2], p, t, best);
+  }
+  // Every triangle within the current distance crosses a cell of the box [p - r, p + r] (widened by a
+  // hair, so that rounding cannot drop a cell whose boundary the answer lies on).
+  const double r = std::sqrt(best.distance2) * inv_cell_ * (1 + 1e-12) + 1e-9;
+  long long lo[3], hi[3], cells = 1;
+  for (int k = 0; k < 3; ++k) {
+    const double top = static_cast<double>(dims_[k] - 1);
+    lo[k] = static_cast<long long>(std::clamp(std::floor(g[k] - r), 0.0, top));
+    hi[k] = static_cast<long long>(std::clamp(std::floor(g[k] + r), 0.0, top));
+    cells *= hi[k] - lo[k] + 1;
+  }
+  if (cells > kGridCellsPerQuery) return search(p, best, true, kNoSkip);
+  for (long long z = lo[2]; z <= hi[2]; ++z)
+    for (long long y = lo[1]; y <= hi[1]; ++y)
+      for (long long x = lo[0]; x <= hi[0]; ++x)
+        if (!inside || x != own[0] || y != own[1] || z != own[2]) scan_cell(x, y, z, p, t, best);
+  return best;
+}
+
+// Fine cell (x, y, z) lives in block (x, y, z) / kBlock of the coarse grid, at local index
+// x % kBlock + kBlock (y % kBlock) + kBlock^2 (z % kBlock); only blocks the surface reaches are stored.
+constexpr int kBlockBits = 3, kBlock = 1 << kBlockBits, kBlockCells = kBlock * kBlock * kBlock;
+
+inline long long TriangleBvh::fine_cell(long long x, long long y, long long z) const {
+  const long long bx = x >> kBlockBits, by = y >> kBlockBits, bz = z >> kBlockBits;
+  const int block = block_of_[bx + block_dims_[0] * (by + block_dims_[1] * bz)];
+  if (block < 0) return -1;
+  return static_cast<long long>(block) * kBlockCells + ((x & (kBlock - 1)) | (y & (kBlock - 1)) << kBlockBits | (z & (kBlock - 1)) << (2 * kBlockBits));
+}
+
+void TriangleBvh::scan_cell(long long x, long long y, long long z, const Vec3& p, int skip, ClosestHit& best) const {
+  const long long c = fine_cell(x, y, z);
+  if (c < 0) return;
+  bool found = true;
+  const Vec3 q = p - grid_origin_;
+  const double slack = 1e-6 * (frame_scale_ + std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z));
+  for (unsigned i = cell_start_[c], end = cell_start_[c + 1]; i < end; ++i) {
+    const int t = cell_tri_[i];
+    if (t == skip) continue;
+    // A lower bound from the triangle's plane and edge lines: the height above the plane, and how far the
+    // projection falls outside the nearest edge line (coordinates from the grid origin). The frames are
+    // floats; `slack` covers their rounding, so a triangle is never dropped that the exact computation
+    // would rank first.
+    const float* f = &frame_[16 * static_cast<size_t>(t)];
+    const double h = std::fabs(f[0] * q.x + f[1] * q.y + f[2] * q.z - f[3]) - slack;
+    const double w0 = f[7] - (f[4] * q.x + f[5] * q.y + f[6] * q.z);
+    const double w1 = f[11] - (f[8] * q.x + f[9] * q.y + f[10] * q.z);
+    const double w2 = f[15] - (f[12] * q.x + f[13] * q.y + f[14] * q.z);
+    const double w = std::max({w0, w1, w2}) - slack;
+    const double bh = h > 0 ? h : 0.0, bw = w > 0 ? w : 0.0;
+    if (bh * bh + bw * bw > best.distance2) continue;
+    take(t, p, closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]), best, found);
+  }
+}
+
+void TriangleBvh::build_grid() {
+  const int n = num_triangles();
+  if (n == 0 || has_grid()) return;
+  double edges = 0;
+  for (int t = 0; t < n; ++t)
+    edges += norm(tri_[3 * t + 1] - tri_[3 * t]) + norm(tri_[3 * t + 2] - tri_[3 * t + 1]) + norm(tri_[3 * t] - tri_[3 * t + 2]);
+  const Node& root = nodes_[0];
+  double ext[3];
+  for (int k = 0; k < 3; ++k) ext[k] = root.hi[k] - root.lo[k];
+  const double largest = std::max({ext[0], ext[1], ext[2]});
+  double cell = kGridCellScale * edges / (3.0 * n);
+  if (!std::isfinite(largest) || !std::isfinite(cell)) return;
+  // Bounded so that the coarse grid stays within a few cells per triangle whatever the shape.
+  cell = std::max({cell, largest / 65536, 1e-300});
+  auto coarse_cells = [&](double s) {
+    double c = 1;
+    for (int k = 0; k < 3; ++k) c *= std::floor(ext[k] / (s * kBlock)) + 1;
+    return c;
+  };
+  while (coarse_cells(cell) > 4.0 * n + 64) cell *= 1.25;
+  inv_cell_ = 1 / cell;
+  grid_origin_ = {root.lo[0], root.lo[1], root.lo[2]};
+  for (int k = 0; k < 3; ++k) {
+    dims_[k] = static_cast<long long>(std::floor(ext[k] * inv_cell_)) + 1;
+    block_dims_[k] = (dims_[k] + kBlock - 1) >> kBlockBits;
+  }
+  frame_.assign(16 * static_cast<size_t>(n), 0.0f);
+  frame_scale_ = ext[0] + ext[1] + ext[2];
+  block_of_.assign(static_cast<size_t>(block_dims_[0] * block_dims_[1] * block_dims_[2]), -1);
+  // Three passes over the triangles (in leaf order, so spatially coherent): the first numbers the blocks
+  // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
+  // the third files them, in slot order within a cell.
+  int blocks = 0;
+  for (int t = 0; t < n; ++t) {
+    long long lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      const double a = tri_[3 * t][k] - grid_origin_[k], b = tri_[3 * t + 1][k] - grid_origin_[k], c = tri_[3 * t + 2][k] - grid_origin_[k];
+      lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a, b, c}) * inv_cell_)), 0LL, dims_[k] - 1) >> kBlockBits;
+      hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a, b, c}) * inv_cell_)), 0LL, dims_[k] - 1) >> kBlockBits;
+    }
+    for (long long z = lo[2]; z <= hi[2]; ++z)
+      for (long long y = lo[1]; y <= hi[1]; ++y)
+        for (long long x = lo[0]; x <= hi[0]; ++x) {
+          int& block = block_of_[x + block_dims_[0] * (y + block_dims_[1] * z)];
+          if (block < 0) block = blocks++;
+        }
+  }
+  std::vector<unsigned> start(static_cast<size_t>(blocks) * kBlockCells + 1, 0);
+  std::vector<int> tris;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+      tris.resize(start.back());
+    }
+    std::vector<unsigned> fill;
+    if (pass == 1) fill.assign(start.begin(), start.end() - 1);
+    for (int t = 0; t < n; ++t) {
+      const Vec3 a = tri_[3 * t] - grid_origin_, b = tri_[3 * t + 1] - grid_origin_, c = tri_[3 * t + 2] - grid_origin_;
+      long long lo[3], hi[3];
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
+        hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
+      }
+      const Vec3 nrm = cross(b - a, c - a);
+      const double area2 = norm(nrm);
+      if (pass == 0 && area2 > 0) {  // a degenerate triangle keeps the zero frame: bound 0, computed exactly
+        float* f = &frame_[16 * static_cast<size_t>(t)];
+        const Vec3 un = nrm / area2;
+        f[0] = static_cast<float>(un.x), f[1] = static_cast<float>(un.y), f[2] = static_cast<float>(un.z);
+        f[3] = static_cast<float>(dot(un, a));
+        const Vec3* v[3] = {&a, &b, &c};
+        for (int i = 0; i < 3; ++i) {
+          const Vec3 e = *v[(i + 1) % 3] - *v[i];
+          const double len = norm(e);
+          if (!(len > 0)) continue;
+          const Vec3 m = cross(un, e) / len;  // in the plane, pointing into the triangle
+          f[4 + 4 * i] = static_cast<float>(m.x), f[5 + 4 * i] = static_cast<float>(m.y), f[6 + 4 * i] = static_cast<float>(m.z);
+          f[7 + 4 * i] = static_cast<float>(dot(m, *v[i]));
+        }
+      }
+      // Only the cells the triangle's plane crosses (with a wide margin against rounding).
+      const double reach = 0.5 * cell * (std::fabs(nrm.x) + std::fabs(nrm.y) + std::fabs(nrm.z)) * (1 + 1e-6);
+      for (long long z = lo[2]; z <= hi[2]; ++z)
+        for (long long y = lo[1]; y <= hi[1]; ++y)
+          for (long long x = lo[0]; x <= hi[0]; ++x) {
+            const Vec3 centre{(x + 0.5) * cell, (y + 0.5) * cell, (z + 0.5) * cell};
+            if (!(std::fabs(dot(nrm, centre - a)) <= reach)) continue;
+            if (pass == 0) {
+              ++start[fine_cell(x, y, z) + 1];
+            } else {
+              tris[fill[fine_cell(x, y, z)]++] = t;
+            }
+          }
+    }
+  }
+  cell_start_ = std::move(start);
+  cell_tri_ = std::move(tris);
 }
 
 ClosestHit TriangleBvh::closest_facing(const Vec3& p, const Vec3& normal) const {
   ClosestHit best;
   best.distance2 = INFINITY;
   if (nodes_.empty()) return best;
-  return search(p, best, false, &normal);
+  return search(p, best, false, [&](int t) {
+    const Vec3 &a = tri_[3 * t], &b = tri_[3 * t + 1], &c = tri_[3 * t + 2];
+    return dot(cross(b - a, c - a), normal) <= 0;
+  });
 }
 
-ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found, const Vec3* facing) const {
+template <class Skip>
+inline void TriangleBvh::consider(int t, const Vec3& p, ClosestHit& best, bool& found, const Skip& skip) const {
+  const Vec3 &a = tri_[3 * t], &b = tri_[3 * t + 1], &c = tri_[3 * t + 2];
+  // The triangle's own box first: most triangles of a visited leaf are farther than the best so far.
+  double lb = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]}), v = p[k];
+    const double e = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    lb += e * e;
+  }
+  if (lb > best.distance2 || skip(t)) return;
+  take(t, p, closest_on_triangle(p, a, b, c), best, found);
+}
+
+inline void TriangleBvh::take(int t, const Vec3& p, const Vec3& q, ClosestHit& best, bool& found) const {
+  const double d2 = norm2(q - p);
+  // Equal distances keep the lower input face, so the reported face is order independent.
+  if (d2 < best.distance2 || (d2 == best.distance2 && (!found || face_[t] < best.face))) {
+    best.distance2 = d2;
+    best.point = q;
+    best.face = face_[t];
+    found = true;
+  }
+}
+
+template <class Skip>
+ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found, const Skip& skip) const {
   int stack[128];
   int top = 0;
   stack[top++] = 0;
@@ -141,27 +338,7 @@ ClosestHit TriangleBvh::search(const Vec3& p, ClosestHit best, bool found, const
     const Node& nd = nodes_[ni];
     if (box_distance2(nd.lo, nd.hi, p) > best.distance2) continue;
     if (nd.count > 0) {
-      for (int t = nd.first; t < nd.first + nd.count; ++t) {
-        const Vec3 &a = tri_[3 * t], &b = tri_[3 * t + 1], &c = tri_[3 * t + 2];
-        // The triangle's own box first: most triangles of a visited leaf are farther than the best so far.
-        double lb = 0;
-        for (int k = 0; k < 3; ++k) {
-          const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]}), v = p[k];
-          const double e = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
-          lb += e * e;
-        }
-        if (lb > best.distance2) continue;
-        if (facing && dot(cross(b - a, c - a), *facing) <= 0) continue;
-        const Vec3 q = closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]);
-        const double d2 = norm2(q - p);
-        // Equal distances keep the lower input face, so the reported face is order independent.
-        if (d2 < best.distance2 || (d2 == best.distance2 && (!found || face_[t] < best.face))) {
-          best.distance2 = d2;
-          best.point = q;
-          best.face = face_[t];
-          found = true;
-        }
-      }
+      for (int t = nd.first; t < nd.first + nd.count; ++t) consider(t, p, best, found, skip);
       continue;
     }
     const int l = ni + 1, r = nd.first;

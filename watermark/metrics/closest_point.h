@@ -1,5 +1,6 @@
 // Closest points on a triangle mesh through a bounding-volume hierarchy (median split, 4 triangles per
-// leaf, nearer child first, pruning by the best distance so far). A query may pass an upper bound (for
+// leaf, nearer child first, pruning by the best distance so far), optionally with a uniform grid for runs
+// of nearby queries (see build_grid). A query may pass an upper bound (for
 // example the previous sample's distance plus the step between the samples), which only prunes: the
 // answer is the exact minimum whatever the bound, so results do not depend on the visiting order or on
 // how samples are split across threads. Used by the Metro-style distances and by the remesher.
@@ -32,6 +33,13 @@ class TriangleBvh {
   // projection, which must not snap to the far side of a thin part); face -1 when no triangle faces that way.
   ClosestHit closest_facing(const Vec3& p, const Vec3& normal) const;
   int num_triangles() const { return static_cast<int>(face_.size()); }
+  // Adds a uniform grid for runs of nearby queries, the structure Metro itself searches: cubic cells about
+  // 0.7 mean edge lengths wide, each listing the triangles whose plane crosses it, stored in 8x8x8 blocks
+  // of which only those the surface reaches exist. closest_from
+  // then reads only the cells within the hint's distance of p and falls back to the hierarchy when that
+  // distance spans more than a few cells. The answers are the same, bit for bit, with or without it.
+  void build_grid();
+  bool has_grid() const { return !cell_start_.empty(); }
 
  private:
   struct Node {
@@ -44,7 +52,24 @@ class TriangleBvh {
   std::vector<Vec3> tri_;  // three points per triangle, in leaf order
   std::vector<int> face_;  // the input face of each leaf-order triangle
   std::vector<int> slot_;  // the leaf-order slot of each input face
-  ClosestHit search(const Vec3& p, ClosestHit best, bool found, const Vec3* facing = nullptr) const;
+  template <class Skip>  // Skip(slot) true: the triangle is left out
+  ClosestHit search(const Vec3& p, ClosestHit best, bool found, const Skip& skip) const;
+  template <class Skip>
+  void consider(int t, const Vec3& p, ClosestHit& best, bool& found, const Skip& skip) const;
+  void take(int t, const Vec3& p, const Vec3& q, ClosestHit& best, bool& found) const;
+  void scan_cell(long long x, long long y, long long z, const Vec3& p, int skip, ClosestHit& best) const;
+  long long fine_cell(long long x, long long y, long long z) const;  // -1: in a block the surface misses
+  std::vector<int> block_of_;          // coarse grid of 8^3-cell blocks: the stored block, or -1
+  long long block_dims_[3] = {0, 0, 0};
+  std::vector<unsigned> cell_start_;   // per fine cell of the stored blocks: its range in cell_tri_
+  std::vector<int> cell_tri_;  // leaf-order triangle slots
+  // Per slot, from the grid origin: unit normal and offset, then the three inward edge normals in the
+  // plane with their offsets (floats: one cache line per triangle).
+  std::vector<float> frame_;
+  double frame_scale_ = 0;
+  Vec3 grid_origin_;
+  double inv_cell_ = 0;
+  long long dims_[3] = {0, 0, 0};
 };
 
 }  // namespace hwm

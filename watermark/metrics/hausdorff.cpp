@@ -23,46 +23,104 @@ double total_area(const Mesh& m) {
 
 // Metro 4.07 (vcglib apps/metro/sampling.h, default flags VERTEX | EDGE | FACE | SIMILAR): the remaining
 // target after each stage sets the density of the next, with fractional samples carried from element to
-// element in file order.
-void metro_samples(const Mesh& m, long long target, std::vector<Vec3>& out) {
+// element in file order. The plan records, face by face, the vertices and edges the face is first to use
+// (the order of Metro's vertex and edge stages follows vertex and first-use order), how many samples each
+// edge gets and how many each face asks for; sampling or measuring then runs face by face from it.
+struct MetroPlan {
+  std::vector<int> vertex_order;     // face corners in first-use order, then vertices of no face
+  std::vector<int> face_vertex_end;  // face f owns vertex_order[face_vertex_end[f - 1] .. face_vertex_end[f])
+  struct Edge {
+    int a, b, n;  // n - 1 samples strictly inside the edge
+  };
+  std::vector<Edge> edges;         // with at least one sample, owned by faces in order
+  std::vector<int> face_edge_end;  // as face_vertex_end
+  std::vector<int> face_request;   // face samples asked of each face (similar-triangle grid, see below)
+};
+
+MetroPlan metro_plan(const Mesh& m, long long target) {
+  MetroPlan plan;
+  const int nf = m.num_faces(), nv = m.num_vertices();
+  std::vector<char> used(nv, 0);
+  plan.face_vertex_end.resize(nf);
+  for (int f = 0; f < nf; ++f) {
+    for (int v : m.faces[f])
+      if (!used[v]) used[v] = 1, plan.vertex_order.push_back(v);
+    plan.face_vertex_end[f] = static_cast<int>(plan.vertex_order.size());
+  }
+  for (int v = 0; v < nv; ++v)
+    if (!used[v]) plan.vertex_order.push_back(v);
+  plan.face_edge_end.assign(nf, 0);
+  plan.face_request.assign(nf, 0);
   const double area = total_area(m);
-  for (const Vec3& p : m.points) out.push_back(p);
   long long remaining = target;
-  if (remaining <= static_cast<long long>(out.size()) || !(area > 0)) return;
-  remaining -= static_cast<long long>(out.size());
+  if (remaining <= nv || !(area > 0)) return plan;
+  remaining -= nv;
   double per_area = static_cast<double>(remaining) / area;
   const double per_length = std::sqrt(per_area);
   double decimal = 0;
-  for (const auto& e : unique_edges(m.faces, m.num_vertices())) {
-    const Vec3 v0 = m.points[e[0]], v1 = m.points[e[1]];
-    decimal += norm(v1 - v0) * per_length;
-    const int n = static_cast<int>(decimal);
-    for (int i = 1; i < n; ++i) {
-      const double t = static_cast<double>(i) / n;
-      out.push_back(v0 * t + v1 * (1 - t));
+  long long edge_samples = 0;
+  std::vector<std::vector<int>> seen(nv);  // unique_edges' first-use order
+  for (int f = 0; f < nf; ++f) {
+    const Tri& t = m.faces[f];
+    for (int i = 0; i < 3; ++i) {
+      int lo = t[i], hi = t[(i + 1) % 3];
+      if (lo > hi) std::swap(lo, hi);
+      auto& s = seen[lo];
+      if (std::find(s.begin(), s.end(), hi) != s.end()) continue;
+      s.push_back(hi);
+      const Vec3 v0 = m.points[lo], v1 = m.points[hi];
+      decimal += norm(v1 - v0) * per_length;
+      const int n = static_cast<int>(decimal);
+      if (n >= 2) plan.edges.push_back({lo, hi, n}), edge_samples += n - 1;
+      decimal -= n;
     }
-    decimal -= n;
+    plan.face_edge_end[f] = static_cast<int>(plan.edges.size());
   }
-  remaining -= static_cast<long long>(out.size());  // Metro subtracts the running total, vertices included
-  if (remaining <= 0) return;
+  remaining -= nv + edge_samples;  // Metro subtracts the running total, vertices included
+  if (remaining <= 0) return plan;
   per_area = static_cast<double>(remaining) / area;
   decimal = 0;
-  for (const Tri& t : m.faces) {
+  for (int f = 0; f < nf; ++f) {
+    const Tri& t = m.faces[f];
     const Vec3 v0 = m.points[t[0]], v1 = m.points[t[1]], v2 = m.points[t[2]];
     decimal += 0.5 * norm(cross(v1 - v0, v2 - v0)) * per_area;
-    int n = static_cast<int>(decimal);
-    const int requested = n;
-    if (n > 0) {
-      const int k = static_cast<int>((std::sqrt(1.0 + 8.0 * n) + 5.0) / 2.0);  // samples per edge
-      const Vec3 d1 = (v1 - v0) / static_cast<double>(k - 1), d2 = (v2 - v0) / static_cast<double>(k - 1);
-      n = 0;
-      for (int i = 1; i < k - 1; ++i)
-        for (int j = 1; j < k - 1 - i; ++j, ++n) out.push_back(v0 + d1 * static_cast<double>(i) + d2 * static_cast<double>(j));
-    }
+    const int n = static_cast<int>(decimal);
+    plan.face_request[f] = n;
     // The carry drops what was asked, not what the similar-triangle grid placed (as Metro's counter does),
     // so faces get slightly fewer samples than the target: measured closest to Metro 4.07's output.
-    decimal -= requested;
+    decimal -= n;
   }
+  return plan;
+}
+
+// Calls emit(point) for the samples Metro places inside edge e and on face f (the vertices are separate).
+template <class Emit>
+void metro_edge_samples(const Mesh& m, const MetroPlan::Edge& e, Emit&& emit) {
+  const Vec3 v0 = m.points[e.a], v1 = m.points[e.b];
+  for (int i = 1; i < e.n; ++i) {
+    const double t = static_cast<double>(i) / e.n;
+    emit(v0 * t + v1 * (1 - t));
+  }
+}
+
+template <class Emit>
+void metro_face_samples(const Mesh& m, int f, int request, Emit&& emit) {
+  if (request <= 0) return;
+  const Tri& t = m.faces[f];
+  const Vec3 v0 = m.points[t[0]], v1 = m.points[t[1]], v2 = m.points[t[2]];
+  const int k = static_cast<int>((std::sqrt(1.0 + 8.0 * request) + 5.0) / 2.0);  // samples per edge
+  const Vec3 d1 = (v1 - v0) / static_cast<double>(k - 1), d2 = (v2 - v0) / static_cast<double>(k - 1);
+  for (int i = 1; i < k - 1; ++i)
+    for (int j = 1; j < k - 1 - i; ++j) emit(v0 + d1 * static_cast<double>(i) + d2 * static_cast<double>(j));
+}
+
+// Metro's sample set in Metro's order: every vertex, then the edges, then the faces.
+void metro_samples(const Mesh& m, long long target, std::vector<Vec3>& out) {
+  const MetroPlan plan = metro_plan(m, target);
+  for (const Vec3& p : m.points) out.push_back(p);
+  auto emit = [&](const Vec3& p) { out.push_back(p); };
+  for (const MetroPlan::Edge& e : plan.edges) metro_edge_samples(m, e, emit);
+  for (int f = 0; f < m.num_faces(); ++f) metro_face_samples(m, f, plan.face_request[f], emit);
 }
 
 // Stratified area sampling: each face gets its share (fractions carried over), placed uniformly at random.
@@ -88,20 +146,88 @@ void area_samples(const Mesh& m, long long target, std::vector<Vec3>& out) {
   }
 }
 
-OneSidedDistance summarize(const std::vector<double>& d) {
-  OneSidedDistance r;
-  r.samples = static_cast<long long>(d.size());
-  double sum = 0, sum2 = 0;
-  for (double x : d) {
-    r.max = std::max(r.max, x);
+// Running max, sum and sum of squares of a block of distances; blocks are combined in a fixed order, so
+// the totals do not depend on how blocks are spread over threads.
+struct Accumulator {
+  double max = 0, sum = 0, sum2 = 0;
+  long long count = 0;
+  void add(double x) {
+    max = std::max(max, x);
     sum += x;
     sum2 += x * x;
+    ++count;
   }
-  if (!d.empty()) {
-    r.mean = sum / static_cast<double>(d.size());
-    r.rms = std::sqrt(sum2 / static_cast<double>(d.size()));
+  void merge(const Accumulator& o) {
+    max = std::max(max, o.max);
+    sum += o.sum;
+    sum2 += o.sum2;
+    count += o.count;
   }
-  return r;
+  OneSidedDistance result() const {
+    OneSidedDistance r;
+    r.samples = count;
+    r.max = max;
+    if (count > 0) {
+      r.mean = sum / static_cast<double>(count);
+      r.rms = std::sqrt(sum2 / static_cast<double>(count));
+    }
+    return r;
+  }
+};
+
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+}
+
+// Metro's samples of `from` measured against `to`, face by face, without storing the samples: each face's
+// new vertices, then its new edges, then its own samples, so consecutive queries are neighbours on the
+// surface and each answer is a tight hint for the next. Vertices of no face come last. `field`, when not
+// null, receives the distance of every vertex.
+OneSidedDistance metro_distance(const Mesh& from, long long target, const TriangleBvh& to, int threads,
+                                std::vector<double>* field) {
+  const MetroPlan plan = metro_plan(from, target);
+  const int nf = from.num_faces();
+  if (field) field->assign(from.num_vertices(), 0.0);
+  constexpr int kFacesPerBlock = 512;
+  const int blocks = (nf + kFacesPerBlock - 1) / kFacesPerBlock + 1;  // the last one: vertices of no face
+  std::vector<Accumulator> acc(blocks);
+  const auto limit = limit_threads(threads);
+  tbb::parallel_for(0, blocks, [&](int bi) {
+    Accumulator& a = acc[bi];
+    int hint = -1;
+    auto measure = [&](const Vec3& p) {
+      const ClosestHit h = to.closest_from(p, hint);
+      hint = h.face;
+      const double d = std::sqrt(h.distance2);
+      a.add(d);
+      return d;
+    };
+    auto vertex = [&](int v) {
+      const double d = measure(from.points[v]);
+      if (field) (*field)[v] = d;
+    };
+    if (bi == blocks - 1) {
+      const int begin = nf > 0 ? plan.face_vertex_end[nf - 1] : 0;
+      for (int i = begin; i < static_cast<int>(plan.vertex_order.size()); ++i) vertex(plan.vertex_order[i]);
+      return;
+    }
+    const int f0 = bi * kFacesPerBlock, f1 = std::min(nf, f0 + kFacesPerBlock);
+    for (int f = f0; f < f1; ++f) {
+      for (int i = f > 0 ? plan.face_vertex_end[f - 1] : 0; i < plan.face_vertex_end[f]; ++i) vertex(plan.vertex_order[i]);
+      for (int i = f > 0 ? plan.face_edge_end[f - 1] : 0; i < plan.face_edge_end[f]; ++i) metro_edge_samples(from, plan.edges[i], measure);
+      metro_face_samples(from, f, plan.face_request[f], measure);
+    }
+  });
+  Accumulator total;
+  for (const Accumulator& x : acc) total.merge(x);
+  return total.result();
+}
+
+OneSidedDistance summarize(const std::vector<double>& d) {
+  Accumulator a;
+  for (double x : d) a.add(x);
+  return a.result();
 }
 
 }  // namespace
@@ -116,8 +242,7 @@ std::vector<Vec3> surface_samples(const Mesh& from, SamplingMode mode, long long
 
 std::vector<double> distances_to_surface(const std::vector<Vec3>& points, const TriangleBvh& surface, int threads) {
   std::vector<double> d(points.size());
-  std::unique_ptr<tbb::global_control> limit;
-  if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+  const auto limit = limit_threads(threads);
   constexpr size_t kChunk = 2048;
   const size_t chunks = (points.size() + kChunk - 1) / kChunk;
   tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
@@ -138,24 +263,25 @@ MeshDistance mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& 
   if (n <= 0) n = o.sampling == SamplingMode::kMetro ? 10LL * std::max(a.num_faces(), b.num_faces()) : 2000000;
   MeshDistance r;
   r.bbox_diagonal = bounding_box(a.points).diagonal();
-  const TriangleBvh ta(a), tb(b);
+  TriangleBvh ta(a), tb(b);
+  ta.build_grid();
+  tb.build_grid();
   progress.update(0.05);
-  const std::vector<double> dab = distances_to_surface(surface_samples(a, o.sampling, n), tb, o.threads);
-  progress.update(0.5);
-  const std::vector<double> dba = distances_to_surface(surface_samples(b, o.sampling, n), ta, o.threads);
-  r.ab = summarize(dab);
-  r.ba = summarize(dba);
-  r.hd = std::max(r.ab.max, r.ba.max);
-  r.mrms = std::max(r.ab.rms, r.ba.rms);
-  if (o.vertex_fields) {
-    if (o.sampling == SamplingMode::kMetro) {  // Metro's samples start with the vertices
-      r.field_a.assign(dab.begin(), dab.begin() + a.num_vertices());
-      r.field_b.assign(dba.begin(), dba.begin() + b.num_vertices());
-    } else {
+  if (o.sampling == SamplingMode::kMetro) {  // Metro's samples start with the vertices
+    r.ab = metro_distance(a, n, tb, o.threads, o.vertex_fields ? &r.field_a : nullptr);
+    progress.update(0.5);
+    r.ba = metro_distance(b, n, ta, o.threads, o.vertex_fields ? &r.field_b : nullptr);
+  } else {
+    r.ab = summarize(distances_to_surface(surface_samples(a, o.sampling, n), tb, o.threads));
+    progress.update(0.5);
+    r.ba = summarize(distances_to_surface(surface_samples(b, o.sampling, n), ta, o.threads));
+    if (o.vertex_fields) {
       r.field_a = distances_to_surface(a.points, tb, o.threads);
       r.field_b = distances_to_surface(b.points, ta, o.threads);
     }
   }
+  r.hd = std::max(r.ab.max, r.ba.max);
+  r.mrms = std::max(r.ab.rms, r.ba.rms);
   progress.update(1.0);
   return r;
 }
