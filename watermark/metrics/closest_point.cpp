@@ -226,17 +226,20 @@ void TriangleBvh::build_grid() {
   // Three passes over the triangles (in leaf order, so spatially coherent): the first numbers the blocks
   // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
   // the third files them, in slot order within a cell.
+  // The fine cells of triangle t's box, for a, b, c its corners from the grid origin.
+  auto cell_box = [&](const Vec3& a, const Vec3& b, const Vec3& c, long long* lo, long long* hi) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
+      hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
+    }
+  };
   int blocks = 0;
   for (int t = 0; t < n; ++t) {
     long long lo[3], hi[3];
-    for (int k = 0; k < 3; ++k) {
-      const double a = tri_[3 * t][k] - grid_origin_[k], b = tri_[3 * t + 1][k] - grid_origin_[k], c = tri_[3 * t + 2][k] - grid_origin_[k];
-      lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a, b, c}) * inv_cell_)), 0LL, dims_[k] - 1) >> kBlockBits;
-      hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a, b, c}) * inv_cell_)), 0LL, dims_[k] - 1) >> kBlockBits;
-    }
-    for (long long z = lo[2]; z <= hi[2]; ++z)
-      for (long long y = lo[1]; y <= hi[1]; ++y)
-        for (long long x = lo[0]; x <= hi[0]; ++x) {
+    cell_box(tri_[3 * t] - grid_origin_, tri_[3 * t + 1] - grid_origin_, tri_[3 * t + 2] - grid_origin_, lo, hi);
+    for (long long z = lo[2] >> kBlockBits; z <= hi[2] >> kBlockBits; ++z)
+      for (long long y = lo[1] >> kBlockBits; y <= hi[1] >> kBlockBits; ++y)
+        for (long long x = lo[0] >> kBlockBits; x <= hi[0] >> kBlockBits; ++x) {
           int& block = block_of_[x + block_dims_[0] * (y + block_dims_[1] * z)];
           if (block < 0) block = blocks++;
         }
@@ -253,10 +256,7 @@ void TriangleBvh::build_grid() {
     for (int t = 0; t < n; ++t) {
       const Vec3 a = tri_[3 * t] - grid_origin_, b = tri_[3 * t + 1] - grid_origin_, c = tri_[3 * t + 2] - grid_origin_;
       long long lo[3], hi[3];
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
-        hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
-      }
+      cell_box(a, b, c, lo, hi);
       const Vec3 nrm = cross(b - a, c - a);
       const double area2 = norm(nrm);
       if (pass == 0 && area2 > 0) {  // a degenerate triangle keeps the zero frame: bound 0, computed exactly
