@@ -6,6 +6,7 @@
 // how samples are split across threads. Used by the Metro-style distances and by the remesher.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "core/mesh.h"
@@ -20,6 +21,8 @@ struct ClosestHit {
 
 // Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
 Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+// Barycentric coordinates of p (on or near triangle a, b, c); a degenerate triangle gives its centroid's.
+std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 class TriangleBvh {
  public:

@@ -266,15 +266,6 @@ double msdm2_one_way(const Mesh& ref, const std::vector<std::vector<double>>& kr
 
 }  // namespace
 
-std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 v0 = b - a, v1 = c - a, v2 = p - a;
-  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
-  const double den = d00 * d11 - d01 * d01;
-  if (!(den > 0)) return {1.0, 0.0, 0.0};
-  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1 - v - w, v, w};
-}
-
 MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
   if (a_in.points.size() != b_in.points.size() || a_in.faces != b_in.faces)
     throw ParameterError("MSDM needs two meshes with the same connectivity");

@@ -6,7 +6,6 @@
 // Minkowski mean with exponent 3. Definitions and measured agreement with MEPP in docs/metrics.md.
 #pragma once
 
-#include <array>
 #include <vector>
 
 #include "core/mesh.h"
@@ -54,8 +53,5 @@ struct Msdm2Result {
 };
 
 Msdm2Result msdm2(const Mesh& original, const Mesh& degraded, const Msdm2Options& o = {});
-
-// Barycentric coordinates of p (on or near triangle a, b, c).
-std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 }  // namespace hwm
