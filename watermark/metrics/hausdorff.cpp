@@ -59,17 +59,17 @@ MetroPlan metro_plan(const Mesh& m, long long target) {
   const double per_length = std::sqrt(per_area);
   double decimal = 0;
   long long edge_samples = 0;
-  std::vector<std::vector<int>> seen(nv);  // unique_edges' first-use order
+  // unique_edges lists each face's new edges, in corner order, when it reaches the face: walking the faces
+  // again in order, the next listed edge is always one of the current face's.
+  const std::vector<std::array<int, 2>> edges = unique_edges(m.faces, nv);
+  size_t next = 0;
   for (int f = 0; f < nf; ++f) {
     const Tri& t = m.faces[f];
-    for (int i = 0; i < 3; ++i) {
-      int lo = t[i], hi = t[(i + 1) % 3];
-      if (lo > hi) std::swap(lo, hi);
-      auto& s = seen[lo];
-      if (std::find(s.begin(), s.end(), hi) != s.end()) continue;
-      s.push_back(hi);
-      const Vec3 v0 = m.points[lo], v1 = m.points[hi];
-      decimal += norm(v1 - v0) * per_length;
+    for (int i = 0; i < 3 && next < edges.size(); ++i) {
+      const int lo = std::min(t[i], t[(i + 1) % 3]), hi = std::max(t[i], t[(i + 1) % 3]);
+      if (edges[next][0] != lo || edges[next][1] != hi) continue;
+      ++next;
+      decimal += norm(m.points[hi] - m.points[lo]) * per_length;
       const int n = static_cast<int>(decimal);
       if (n >= 2) plan.edges.push_back({lo, hi, n}), edge_samples += n - 1;
       decimal -= n;
@@ -121,29 +121,6 @@ void metro_samples(const Mesh& m, long long target, std::vector<Vec3>& out) {
   auto emit = [&](const Vec3& p) { out.push_back(p); };
   for (const MetroPlan::Edge& e : plan.edges) metro_edge_samples(m, e, emit);
   for (int f = 0; f < m.num_faces(); ++f) metro_face_samples(m, f, plan.face_request[f], emit);
-}
-
-// Stratified area sampling: each face gets its share (fractions carried over), placed uniformly at random.
-void area_samples(const Mesh& m, long long target, std::vector<Vec3>& out) {
-  const double area = total_area(m);
-  if (!(area > 0)) {
-    out = m.points;
-    return;
-  }
-  KeyedStream s(seed_key(0x6d6574726fULL), 1);
-  const double per_area = static_cast<double>(target) / area;
-  double decimal = 0;
-  for (const Tri& t : m.faces) {
-    const Vec3 v0 = m.points[t[0]], v1 = m.points[t[1]], v2 = m.points[t[2]];
-    decimal += 0.5 * norm(cross(v1 - v0, v2 - v0)) * per_area;
-    const int n = static_cast<int>(decimal);
-    for (int i = 0; i < n; ++i) {
-      double u = s.next_double(), v = s.next_double();
-      if (u + v > 1) u = 1 - u, v = 1 - v;
-      out.push_back(v0 + (v1 - v0) * u + (v2 - v0) * v);
-    }
-    decimal -= n;
-  }
 }
 
 // Running max, sum and sum of squares of a block of distances; blocks are combined in a fixed order, so
@@ -232,11 +209,39 @@ OneSidedDistance summarize(const std::vector<double>& d) {
 
 }  // namespace
 
+std::vector<Vec3> area_samples(const Mesh& m, long long samples, std::uint64_t seed, std::vector<Vec3>* normals) {
+  const double area = total_area(m);
+  if (!(area > 0)) {
+    if (normals) normals->assign(m.points.size(), Vec3{});
+    return m.points;
+  }
+  std::vector<Vec3> out;
+  out.reserve(static_cast<size_t>(std::max<long long>(samples, 0)) + m.faces.size());
+  if (normals) normals->clear();
+  KeyedStream s(seed_key(seed), 1);
+  const double per_area = static_cast<double>(samples) / area;
+  double decimal = 0;
+  for (const Tri& t : m.faces) {
+    const Vec3 v0 = m.points[t[0]], v1 = m.points[t[1]], v2 = m.points[t[2]];
+    const Vec3 n = cross(v1 - v0, v2 - v0);
+    decimal += 0.5 * norm(n) * per_area;
+    const int k = static_cast<int>(decimal);
+    for (int i = 0; i < k; ++i) {
+      double u = s.next_double(), v = s.next_double();
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      out.push_back(v0 + (v1 - v0) * u + (v2 - v0) * v);
+      if (normals) normals->push_back(normalized(n));
+    }
+    decimal -= k;
+  }
+  return out;
+}
+
 std::vector<Vec3> surface_samples(const Mesh& from, SamplingMode mode, long long samples) {
+  if (mode == SamplingMode::kArea) return area_samples(from, samples, kAreaSamplingSeed);
   std::vector<Vec3> out;
   out.reserve(static_cast<size_t>(std::max<long long>(samples, from.num_vertices())) + from.points.size());
-  if (mode == SamplingMode::kMetro) metro_samples(from, samples, out);
-  else area_samples(from, samples, out);
+  metro_samples(from, samples, out);
   return out;
 }
 
@@ -267,7 +272,7 @@ MeshDistance mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& 
   ta.build_grid();
   tb.build_grid();
   progress.update(0.05);
-  if (o.sampling == SamplingMode::kMetro) {  // Metro's samples start with the vertices
+  if (o.sampling == SamplingMode::kMetro) {  // the vertices are samples: their distances are the fields
     r.ab = metro_distance(a, n, tb, o.threads, o.vertex_fields ? &r.field_a : nullptr);
     progress.update(0.5);
     r.ba = metro_distance(b, n, ta, o.threads, o.vertex_fields ? &r.field_b : nullptr);

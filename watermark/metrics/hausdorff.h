@@ -5,6 +5,7 @@
 // docs/metrics.md gives the definitions.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/mesh.h"
@@ -35,6 +36,13 @@ struct MeshDistance {
 
 // The sample points of `from` (exposed for tests and the benchmark).
 std::vector<Vec3> surface_samples(const Mesh& from, SamplingMode mode, long long samples);
+
+// Stratified area samples: each face gets its share of `samples` by area (fractions carried from face to
+// face), placed uniformly in the face from the ChaCha20 stream seed_key(seed), stream 1. `normals`, when not
+// null, receives each sample's unit face normal. A mesh without area gives its vertices (zero normals).
+// Area sampling of the distances uses kAreaSamplingSeed; the remesher its own seed.
+constexpr std::uint64_t kAreaSamplingSeed = 0x6d6574726fULL;
+std::vector<Vec3> area_samples(const Mesh& m, long long samples, std::uint64_t seed, std::vector<Vec3>* normals = nullptr);
 
 MeshDistance mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& o = {},
                            Progress& progress = null_progress());

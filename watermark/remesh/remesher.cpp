@@ -12,7 +12,6 @@
 #include "core/error.h"
 #include "core/stopwatch.h"
 #include "core/topology.h"
-#include "keys/keys.h"
 #include "metrics/closest_point.h"
 #include "metrics/hausdorff.h"
 
@@ -172,28 +171,10 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
   const TriangleBvh input_bvh(input);
   // Coverage samples: uniform by area (stratified per face, fractions carried, a fixed ChaCha20 stream), so
   // that the pull towards uncovered input does not depend on how the input was tessellated.
-  std::vector<Vec3> samples, sample_normals;
-  {
-    double area = 0;
-    for (const Tri& t : input.faces) area += 0.5 * norm(face_normal(input, t));
-    const long long final_vertices = static_cast<long long>(base) << (2 * o.levels);
-    const double per_area = static_cast<double>(std::max<long long>(4 * final_vertices, 100000)) / area;
-    KeyedStream s(seed_key(0x72656d657368ULL), 1);
-    double carry = 0;
-    for (const Tri& t : input.faces) {
-      const Vec3 a = input.points[t[0]], b = input.points[t[1]], c = input.points[t[2]];
-      const Vec3 n = face_normal(input, t);
-      carry += 0.5 * norm(n) * per_area;
-      const int k = static_cast<int>(carry);
-      carry -= k;
-      for (int i = 0; i < k; ++i) {
-        double u = s.next_double(), v = s.next_double();
-        if (u + v > 1) u = 1 - u, v = 1 - v;
-        samples.push_back(a + (b - a) * u + (c - a) * v);
-        sample_normals.push_back(normalized(n));
-      }
-    }
-  }
+  std::vector<Vec3> sample_normals;
+  const long long final_vertices = static_cast<long long>(base) << (2 * o.levels);
+  const std::vector<Vec3> samples =
+      area_samples(input, std::max<long long>(4 * final_vertices, 100000), 0x72656d657368ULL, &sample_normals);
   for (int level = 0; level <= o.levels; ++level) {
     if (level > 0) cur = subdivide(cur, SubdivisionScheme::kMidpoint);
     Topology t;
@@ -202,8 +183,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     // Coarse levels move far (they must grow into the parts the base cut off): more iterations and a stronger
     // pull towards uncovered input; fine levels mostly settle on the surface.
     const int iters = level <= 1 ? 2 * o.iterations : o.iterations;
-    const RemeshOptions& lo = o;
-    for (int it = 0; it < iters; ++it) fit_iteration(cur, rings, input_bvh, samples, sample_normals, lo, false);
+    for (int it = 0; it < iters; ++it) fit_iteration(cur, rings, input_bvh, samples, sample_normals, o, false);
     progress.update(0.1 + 0.85 * (level + 1) / (o.levels + 1));
   }
   // Last, every vertex onto the input surface (fold-over guarded).
