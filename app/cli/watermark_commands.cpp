@@ -20,7 +20,6 @@ namespace {
 
 using json = nlohmann::json;
 
-
 json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
 
 bool printable(const std::vector<std::uint8_t>& bytes) {
@@ -30,7 +29,6 @@ bool printable(const std::vector<std::uint8_t>& bytes) {
 }
 
 std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
-
 
 }  // namespace
 

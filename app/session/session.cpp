@@ -9,7 +9,6 @@
 
 namespace hwm::app {
 
-
 EmbedRequest Settings::request() const {
   EmbedRequest r;
   if (robust) r.robust = bits_from_hex(robust_hex);

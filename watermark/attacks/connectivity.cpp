@@ -15,7 +15,6 @@ namespace hwm {
 
 namespace {
 
-
 // Keeps the faces in `keep`, drops the vertices no kept face uses, and composes `source`.
 void keep_faces(Mesh& mesh, const std::vector<std::uint8_t>& keep, std::vector<int>* source) {
   std::vector<int> index(mesh.points.size(), -1);

@@ -232,16 +232,16 @@ void TriangleBvh::build_grid() {
   frame_.assign(16 * static_cast<size_t>(n), 0.0f);
   frame_scale_ = ext[0] + ext[1] + ext[2];
   block_of_.assign(static_cast<size_t>(block_dims_[0] * block_dims_[1] * block_dims_[2]), -1);
-  // Three passes over the triangles (in leaf order, so spatially coherent): the first numbers the blocks
-  // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
-  // the third files them, in slot order within a cell.
-  // The fine cells of triangle t's box, for a, b, c its corners from the grid origin.
+  // The fine cells of a triangle's box, for a, b, c its corners from the grid origin.
   auto cell_box = [&](const Vec3& a, const Vec3& b, const Vec3& c, long long* lo, long long* hi) {
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
       hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
     }
   };
+  // Three passes over the triangles (in leaf order, so spatially coherent): the first numbers the blocks
+  // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
+  // the third files them, in slot order within a cell.
   int blocks = 0;
   for (int t = 0; t < n; ++t) {
     long long lo[3], hi[3];
@@ -316,13 +316,9 @@ template <class Skip>
 inline void TriangleBvh::consider(int t, const Vec3& p, ClosestHit& best, bool& found, const Skip& skip) const {
   const Vec3 &a = tri_[3 * t], &b = tri_[3 * t + 1], &c = tri_[3 * t + 2];
   // The triangle's own box first: most triangles of a visited leaf are farther than the best so far.
-  double lb = 0;
-  for (int k = 0; k < 3; ++k) {
-    const double lo = std::min({a[k], b[k], c[k]}), hi = std::max({a[k], b[k], c[k]}), v = p[k];
-    const double e = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
-    lb += e * e;
-  }
-  if (lb > best.distance2 || skip(t)) return;
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) lo[k] = std::min({a[k], b[k], c[k]}), hi[k] = std::max({a[k], b[k], c[k]});
+  if (box_distance2(lo, hi, p) > best.distance2 || skip(t)) return;
   take(t, p, closest_on_triangle(p, a, b, c), best, found);
 }
 

@@ -1,9 +1,9 @@
 // Closest points on a triangle mesh through a bounding-volume hierarchy (median split, 4 triangles per
 // leaf, nearer child first, pruning by the best distance so far), optionally with a uniform grid for runs
-// of nearby queries (see build_grid). A query may pass an upper bound (for
-// example the previous sample's distance plus the step between the samples), which only prunes: the
-// answer is the exact minimum whatever the bound, so results do not depend on the visiting order or on
-// how samples are split across threads. Used by the Metro-style distances and by the remesher.
+// of nearby queries (see build_grid). A query may pass an upper bound (for example the previous sample's
+// distance plus the step between the samples), which only prunes: the answer is the exact minimum whatever
+// the bound, so results do not depend on the visiting order or on how samples are split across threads.
+// Used by the Metro-style distances, MSDM2 and the remesher.
 #pragma once
 
 #include <array>
@@ -38,9 +38,9 @@ class TriangleBvh {
   int num_triangles() const { return static_cast<int>(face_.size()); }
   // Adds a uniform grid for runs of nearby queries, the structure Metro itself searches: cubic cells about
   // 0.7 mean edge lengths wide, each listing the triangles whose plane crosses it, stored in 8x8x8 blocks
-  // of which only those the surface reaches exist. closest_from
-  // then reads only the cells within the hint's distance of p and falls back to the hierarchy when that
-  // distance spans more than a few cells. The answers are the same, bit for bit, with or without it.
+  // of which only those the surface reaches exist. closest_from then reads only the cells within the
+  // hint's distance of p and falls back to the hierarchy when that distance spans more than 27 cells. The
+  // answers are the same, bit for bit, with or without it.
   void build_grid();
   bool has_grid() const { return !cell_start_.empty(); }
 

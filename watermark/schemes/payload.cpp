@@ -92,7 +92,6 @@ std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32&
 }
 
 namespace {
-std::uint32_t checksum(const std::vector<std::uint8_t>& data, const Key32& key) { return keyed_checksum(data, key); }
 void push_u32(std::vector<std::uint8_t>& v, std::uint32_t x) {
   for (int i = 3; i >= 0; --i) v.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
 }
@@ -102,7 +101,7 @@ Bits frame_payload(const std::vector<std::uint8_t>& bytes, const Key32& key) {
   std::vector<std::uint8_t> framed;
   push_u32(framed, static_cast<std::uint32_t>(bytes.size()));
   framed.insert(framed.end(), bytes.begin(), bytes.end());
-  push_u32(framed, checksum(framed, key));
+  push_u32(framed, keyed_checksum(framed, key));
   return bits_from_bytes(framed);
 }
 
@@ -121,7 +120,7 @@ Unframed unframe_payload(const Bits& bits, const Key32& key) {
   std::vector<std::uint8_t> framed(all.begin(), all.begin() + 4 + n);
   const std::uint32_t stored = (static_cast<std::uint32_t>(all[4 + n]) << 24) | (all[5 + n] << 16) |
                                (all[6 + n] << 8) | all[7 + n];
-  if (checksum(framed, key) != stored) {
+  if (keyed_checksum(framed, key) != stored) {
     u.problem = "checksum mismatch";
     return u;
   }

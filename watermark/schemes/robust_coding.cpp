@@ -18,15 +18,6 @@ constexpr int kPolyA = V27POLYA, kPolyB = V27POLYB, kTail = 6;
 
 int parity(unsigned x) { return __builtin_parity(x); }
 
-Bits with_check(const Bits& payload, const Key32& key) {
-  Bits padded = payload;
-  while (padded.size() % 8) padded.push_back(0);
-  const std::uint32_t c = keyed_checksum(bytes_from_bits(padded), key);
-  Bits m = payload;
-  for (int i = 31; i >= 32 - kRobustCheckBits; --i) m.push_back(static_cast<std::uint8_t>((c >> i) & 1));
-  return m;
-}
-
 Bits convolve(const Bits& message) {
   Bits out;
   unsigned state = 0;
@@ -41,11 +32,18 @@ Bits convolve(const Bits& message) {
 
 }  // namespace
 
-Bits append_robust_check(const Bits& payload, const Key32& key) { return with_check(payload, key); }
+Bits append_robust_check(const Bits& payload, const Key32& key) {
+  Bits padded = payload;
+  while (padded.size() % 8) padded.push_back(0);
+  const std::uint32_t c = keyed_checksum(bytes_from_bits(padded), key);
+  Bits m = payload;
+  for (int i = 31; i >= 32 - kRobustCheckBits; --i) m.push_back(static_cast<std::uint8_t>((c >> i) & 1));
+  return m;
+}
 
 int robust_coded_bits(int payload_bits) { return 2 * (payload_bits + kRobustCheckBits + kTail); }
 
-Bits encode_robust(const Bits& payload, const Key32& key) { return convolve(with_check(payload, key)); }
+Bits encode_robust(const Bits& payload, const Key32& key) { return convolve(append_robust_check(payload, key)); }
 
 RobustDecoded decode_robust(const std::vector<double>& soft, int payload_bits, const Key32& key) {
   const int nbits = payload_bits + kRobustCheckBits;
@@ -66,7 +64,7 @@ RobustDecoded decode_robust(const std::vector<double>& soft, int payload_bits, c
   for (int i = 0; i < nbits; ++i) message[i] = (data[i / 8] >> (7 - i % 8)) & 1;
   RobustDecoded r;
   r.payload.assign(message.begin(), message.begin() + payload_bits);
-  r.intact = with_check(r.payload, key) == message;
+  r.intact = append_robust_check(r.payload, key) == message;
   const Bits code = convolve(message);
   double agree = 0, total = 0;
   for (size_t i = 0; i < soft.size(); ++i) {
