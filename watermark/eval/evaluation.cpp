@@ -33,6 +33,22 @@ double paper_rabbit(const std::string& family, double x) {
 }
 
 
+// `mesh` with the requested marks embedded under `params` (its report into `report` when given).
+Mesh embed_copy(const Mesh& mesh, const EmbedRequest& req, const Keys& keys, const WatermarkParams& params,
+                EmbedReport* report) {
+  Hierarchy h = analyze_semiregular(mesh, "the mesh", 1, analysis_options(params));
+  EmbedReport r = embed_watermarks(h, req, keys, params);
+  if (report) *report = std::move(r);
+  Mesh marked = mesh;
+  marked.points = h.levels[0].points;
+  return marked;
+}
+
+Extraction extract_unattacked(const Mesh& marked, const Keys& keys, const WatermarkParams& params, const Bits& robust) {
+  return extract_watermarks(analyze(marked, analysis_options(params)), keys, params, static_cast<int>(robust.size()),
+                            robust);
+}
+
 Bits random_bits(std::uint64_t seed, int n) {
   KeyedStream s(seed_key(seed), 7);
   Bits b(n);
@@ -105,20 +121,16 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   res.vertices = mesh.num_vertices();
 
   // Embedding (timed) and extraction without attack.
-  auto t0 = std::chrono::steady_clock::now();
-  Hierarchy h = analyze_semiregular(mesh, "the mesh", 1, analysis_options(o.params));
   EmbedRequest req;
   req.robust = o.robust;
   if (!o.hc_text.empty()) req.high_capacity = std::vector<std::uint8_t>(o.hc_text.begin(), o.hc_text.end());
   req.fragile = true;
-  res.report = embed_watermarks(h, req, keys, o.params);
+  auto t0 = std::chrono::steady_clock::now();
+  const Mesh marked = embed_copy(mesh, req, keys, o.params, &res.report);
   res.embed_ms = ms_since(t0);
   res.levels = res.report.levels;
-  Mesh marked = mesh;
-  marked.points = h.levels[0].points;
   t0 = std::chrono::steady_clock::now();
-  const Extraction x0 = extract_watermarks(analyze(marked, analysis_options(o.params)), keys, o.params,
-                                           static_cast<int>(o.robust.size()), o.robust);
+  const Extraction x0 = extract_unattacked(marked, keys, o.params, o.robust);
   res.extract_ms = ms_since(t0);
   res.correlation = x0.robust && x0.robust->correlation ? *x0.robust->correlation : 0;
   res.hc_intact = x0.high_capacity && x0.high_capacity->payload.intact;
@@ -128,12 +140,8 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
   Mesh cmarked;
   if (o.compare) {
     cparams.robust = *o.compare;
-    Hierarchy hc = analyze_semiregular(mesh, "the mesh", 1, analysis_options(cparams));
-    embed_watermarks(hc, req, keys, cparams);
-    cmarked = mesh;
-    cmarked.points = hc.levels[0].points;
-    const Extraction xc = extract_watermarks(analyze(cmarked, analysis_options(cparams)), keys, cparams,
-                                             static_cast<int>(o.robust.size()), o.robust);
+    cmarked = embed_copy(mesh, req, keys, cparams, nullptr);
+    const Extraction xc = extract_unattacked(cmarked, keys, cparams, o.robust);
     res.compare_correlation = xc.robust && xc.robust->correlation ? *xc.robust->correlation : 0;
   }
   DistanceOptions dopt;
