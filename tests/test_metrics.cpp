@@ -69,8 +69,7 @@ TEST(ClosestPoint, GridAnswersAsTheHierarchyWhateverTheHint) {
   degenerate.faces.push_back({0, n - 2, 0});          // a point
   for (const Mesh* m : {&noisy, &flat, &degenerate}) {
     const TriangleBvh plain(*m);
-    TriangleBvh grid(*m);
-    grid.build_grid();
+    const TriangleBvh grid(*m, SpatialIndex::kGrid);
     ASSERT_TRUE(grid.has_grid());
     KeyedStream s(seed_key(12));
     int prev = -1;
@@ -79,7 +78,7 @@ TEST(ClosestPoint, GridAnswersAsTheHierarchyWhateverTheHint) {
       const Vec3& base = m->points[s.below(static_cast<uint64_t>(m->num_vertices()))];
       const Vec3 p = base + Vec3{s.uniform(-spread, spread), s.uniform(-spread, spread), s.uniform(-spread, spread)};
       const ClosestHit want = plain.closest(p);
-      for (int hint : {prev, static_cast<int>(s.below(static_cast<uint64_t>(m->num_faces()))), want.face}) {
+      for (int hint : {prev, static_cast<int>(s.below(static_cast<uint64_t>(m->num_faces()))), want.face, -1}) {
         const ClosestHit got = grid.closest_from(p, hint);
         ASSERT_EQ(got.distance2, want.distance2);
         ASSERT_EQ(got.face, want.face);
@@ -88,8 +87,45 @@ TEST(ClosestPoint, GridAnswersAsTheHierarchyWhateverTheHint) {
         ASSERT_EQ(got.point.z, want.point.z);
       }
       prev = want.face;
+      if (i % 16 == 0) {  // the queries the grid hands to the hierarchy
+        const ClosestHit c = grid.closest(p);
+        ASSERT_EQ(c.distance2, want.distance2);
+        ASSERT_EQ(c.face, want.face);
+        const Vec3 normal = p - base;
+        const ClosestHit fw = plain.closest_facing(p, normal), fg = grid.closest_facing(p, normal);
+        ASSERT_EQ(fg.distance2, fw.distance2);
+        ASSERT_EQ(fg.face, fw.face);
+      }
     }
   }
+}
+
+// Queries near the surface are answered by the grid alone, without a hint; the hierarchy is built on the
+// first query that needs it, and the faces are stored in a coherent order.
+TEST(ClosestPoint, GridBuildsTheHierarchyOnlyWhenAQueryNeedsIt) {
+  const Mesh m = sphere(3);
+  const TriangleBvh plain(m), grid(m, SpatialIndex::kGrid);
+  ASSERT_TRUE(grid.has_grid());
+  EXPECT_FALSE(grid.hierarchy_built());
+  std::vector<int> seen(m.num_faces(), 0);
+  for (int f : grid.faces_in_order()) ++seen[f];
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), m.num_faces());
+  double step = 0, mean_edge = 0;
+  for (int i = 0; i < m.num_faces(); ++i) {
+    const Tri& t = m.faces[grid.faces_in_order()[i]];
+    mean_edge += norm(m.points[t[1]] - m.points[t[0]]) / m.num_faces();
+    if (i > 0) step += norm(m.points[t[0]] - m.points[m.faces[grid.faces_in_order()[i - 1]][0]]) / (m.num_faces() - 1);
+  }
+  EXPECT_LT(step, 3 * mean_edge);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Vec3 p = m.points[v] * 1.001;
+    const ClosestHit got = grid.closest_from(p, -1), want = plain.closest(p);
+    ASSERT_EQ(got.distance2, want.distance2);
+    ASSERT_EQ(got.face, want.face);
+  }
+  EXPECT_FALSE(grid.hierarchy_built());
+  EXPECT_EQ(grid.closest_from({0, 0, 0}, 0).distance2, plain.closest({0, 0, 0}).distance2);  // far: 27+ cells
+  EXPECT_TRUE(grid.hierarchy_built());
 }
 
 // Metro's distances are measured face by face without storing the samples; the sample set is the one

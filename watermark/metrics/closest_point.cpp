@@ -34,25 +34,106 @@ std::array<double, 3> barycentric(const Vec3& p, const Vec3& a, const Vec3& b, c
   return {1 - v - w, v, w};
 }
 
-TriangleBvh::TriangleBvh(const Mesh& mesh) {
+namespace {
+
+// The faces in Morton order of their centroids (10 bits per axis over the bounding box; a stable radix
+// sort, so equal codes keep file order). Files often list faces far from their predecessors (the shared
+// bunny's consecutive faces are 35 edge lengths apart on average); in this order neighbours are stored
+// together, and Metro's samples visited in it are neighbours too, each answer a tight hint for the next.
+std::vector<int> morton_face_order(const Mesh& m) {
+  const int nf = m.num_faces();
+  const BoundingBox box = bounding_box(m.points);
+  const Vec3 ext = box.max - box.min;
+  auto spread = [](std::uint32_t v) {  // 10 bits to every third of 30
+    v = (v | v << 16) & 0x030000ffu;
+    v = (v | v << 8) & 0x0300f00fu;
+    v = (v | v << 4) & 0x030c30c3u;
+    return (v | v << 2) & 0x09249249u;
+  };
+  std::vector<std::uint32_t> code(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Tri& t = m.faces[f];
+    const Vec3 c = (m.points[t[0]] + m.points[t[1]] + m.points[t[2]]) / 3.0;
+    std::uint32_t q[3];
+    for (int k = 0; k < 3; ++k) {
+      const double u = ext[k] > 0 ? (c[k] - box.min[k]) / ext[k] * 1024.0 : 0.0;
+      q[k] = static_cast<std::uint32_t>(std::clamp(u, 0.0, 1023.0));
+    }
+    code[f] = spread(q[0]) | spread(q[1]) << 1 | spread(q[2]) << 2;
+  }
+  std::vector<int> order(nf), next(nf);
+  for (int f = 0; f < nf; ++f) order[f] = f;
+  constexpr int kBits = 15;
+  for (int shift = 0; shift < 30; shift += kBits) {
+    std::vector<int> count((1 << kBits) + 1, 0);
+    for (int f : order) ++count[((code[f] >> shift) & ((1u << kBits) - 1)) + 1];
+    for (int i = 1; i <= (1 << kBits); ++i) count[i] += count[i - 1];
+    for (int f : order) next[count[(code[f] >> shift) & ((1u << kBits) - 1)]++] = f;
+    order.swap(next);
+  }
+  return order;
+}
+
+}  // namespace
+
+TriangleBvh::TriangleBvh(const Mesh& mesh, SpatialIndex index) {
   const int n = mesh.num_faces();
+  std::vector<int> face(n);
+  if (index == SpatialIndex::kGrid) {
+    face = morton_face_order(mesh);
+  } else {
+    for (int f = 0; f < n; ++f) face[f] = f;
+  }
+  std::vector<Vec3> tri(3 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) tri[3 * i + k] = mesh.points[mesh.faces[face[i]][k]];
+  if (index == SpatialIndex::kHierarchy) {
+    build_hierarchy(std::move(tri), std::move(face));
+    return;
+  }
+  tri_ = std::move(tri);
+  face_ = std::move(face);
+  slot_.resize(n);
+  for (int i = 0; i < n; ++i) slot_[face_[i]] = i;
+  build_grid();
+  if (!has_grid()) build_hierarchy(std::move(tri_), std::move(face_));  // no grid fits: the hierarchy alone
+}
+
+TriangleBvh::TriangleBvh(std::vector<Vec3> tri, std::vector<int> face) { build_hierarchy(std::move(tri), std::move(face)); }
+
+TriangleBvh::~TriangleBvh() = default;
+
+const TriangleBvh& TriangleBvh::tree() const {
+  if (!nodes_.empty() || !has_grid()) return *this;
+  std::call_once(hierarchy_once_, [&] { hierarchy_.reset(new TriangleBvh(tri_, face_)); });
+  return *hierarchy_;
+}
+
+// `tri` lists three points per triangle, `face` the input face of each; both end up in leaf order.
+void TriangleBvh::build_hierarchy(std::vector<Vec3> tri, std::vector<int> face) {
+  const int n = static_cast<int>(face.size());
   std::vector<Vec3> centroid(n);
   std::vector<int> order(n);
-  for (int f = 0; f < n; ++f) {
-    const Tri& t = mesh.faces[f];
-    centroid[f] = (mesh.points[t[0]] + mesh.points[t[1]] + mesh.points[t[2]]) / 3.0;
-    order[f] = f;
+  for (int i = 0; i < n; ++i) {
+    centroid[i] = (tri[3 * i] + tri[3 * i + 1] + tri[3 * i + 2]) / 3.0;
+    order[i] = i;
   }
+  nodes_.clear();
   nodes_.reserve(2 * (n / 4 + 1));
+  tri_.clear();
+  face_.clear();
+  slot_.clear();
   if (n == 0) return;
   nodes_.push_back({});
   build(0, 0, n, centroid, order);
   tri_.resize(3 * static_cast<size_t>(n));
-  face_ = order;
+  face_.resize(n);
   slot_.resize(n);
-  for (int i = 0; i < n; ++i) slot_[order[i]] = i;
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) tri_[3 * i + k] = mesh.points[mesh.faces[order[i]][k]];
+  for (int i = 0; i < n; ++i) {
+    face_[i] = face[order[i]];
+    slot_[face_[i]] = i;
+    for (int k = 0; k < 3; ++k) tri_[3 * i + k] = tri[3 * static_cast<size_t>(order[i]) + k];
+  }
   // Leaf boxes from the triangles themselves, inner boxes as unions (children come after their parent).
   for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
     Node& nd = nodes_[i];
@@ -86,7 +167,7 @@ void TriangleBvh::build(int node, int begin, int end, std::vector<Vec3>& centroi
   const Vec3 ext = hi - lo;
   const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
   const int mid = begin + (end - begin) / 2;
-  // Ties broken by face index, so the tree does not depend on the standard library's nth_element.
+  // Ties broken by list index, so the tree does not depend on the standard library's nth_element.
   std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
     const double ca = centroid[a][axis], cb = centroid[b][axis];
     return ca < cb || (ca == cb && a < b);
@@ -120,6 +201,7 @@ inline double box_distance2(const double* lo, const double* hi, const Vec3& p) {
 }  // namespace
 
 ClosestHit TriangleBvh::closest(const Vec3& p, double bound2) const {
+  if (nodes_.empty() && has_grid()) return tree().closest(p, bound2);
   ClosestHit best;
   best.distance2 = bound2;
   if (nodes_.empty()) return best;
@@ -129,41 +211,56 @@ ClosestHit TriangleBvh::closest(const Vec3& p, double bound2) const {
 }
 
 ClosestHit TriangleBvh::closest_from(const Vec3& p, int hint_face) const {
-  if (hint_face < 0 || hint_face >= num_triangles()) return closest(p);
-  const int t = slot_[hint_face];
+  const bool hinted = hint_face >= 0 && hint_face < num_triangles();
+  if (!has_grid() && !hinted) return closest(p);
   ClosestHit best;
-  best.point = closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]);
-  best.distance2 = norm2(best.point - p);
-  best.face = hint_face;
-  if (cell_start_.empty() || !std::isfinite(best.distance2)) return search(p, best, true, kNoSkip);
-  // The cell of p first: it usually holds the answer, which narrows the cells left to read when the hint
-  // was far (the previous sample at the other end of an edge).
+  best.distance2 = INFINITY;
+  const int t = hinted ? slot_[hint_face] : -1;
+  if (hinted) {
+    best.point = closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]);
+    best.distance2 = norm2(best.point - p);
+    best.face = hint_face;
+    if (!has_grid() || !std::isfinite(best.distance2)) return tree().search(p, best, true, kNoSkip);
+  }
+  // The cell of p first (the nearest cell of the grid for a point off it): it usually holds the answer,
+  // which narrows the cells left to read when the hint was far (the previous sample at the other end of an
+  // edge) or missing.
   double g[3];
-  long long own[3] = {-1, -1, -1};
-  bool inside = true;
+  long long own[3];
   for (int k = 0; k < 3; ++k) {
     g[k] = (p[k] - grid_origin_[k]) * inv_cell_;
-    inside = inside && g[k] >= 0 && g[k] < static_cast<double>(dims_[k]);
+    if (!std::isfinite(g[k])) return tree().closest(p);
+    own[k] = static_cast<long long>(std::clamp(std::floor(g[k]), 0.0, static_cast<double>(dims_[k] - 1)));
   }
-  if (inside) {
-    for (int k = 0; k < 3; ++k) own[k] = static_cast<long long>(g[k]);
-    scan_cell(own[0], own[1], own[2], p, t, best);
-  }
+  scan_cell(own[0], own[1], own[2], p, t, best);
   // Every triangle within the current distance crosses a cell of the box [p - r, p + r] (widened by a
   // hair, so that rounding cannot drop a cell whose boundary the answer lies on).
-  const double r = std::sqrt(best.distance2) * inv_cell_ * (1 + 1e-12) + 1e-9;
-  long long lo[3], hi[3], cells = 1;
-  for (int k = 0; k < 3; ++k) {
-    const double top = static_cast<double>(dims_[k] - 1);
-    lo[k] = static_cast<long long>(std::clamp(std::floor(g[k] - r), 0.0, top));
-    hi[k] = static_cast<long long>(std::clamp(std::floor(g[k] + r), 0.0, top));
-    cells *= hi[k] - lo[k] + 1;
+  long long lo[3], hi[3];
+  auto box_cells = [&] {
+    const double r = std::sqrt(best.distance2) * inv_cell_ * (1 + 1e-12) + 1e-9;
+    long long cells = 1;
+    for (int k = 0; k < 3; ++k) {
+      const double top = static_cast<double>(dims_[k] - 1);
+      lo[k] = static_cast<long long>(std::clamp(std::floor(g[k] - r), 0.0, top));
+      hi[k] = static_cast<long long>(std::clamp(std::floor(g[k] + r), 0.0, top));
+      cells *= hi[k] - lo[k] + 1;
+    }
+    return cells;
+  };
+  // No hint, or one too far for the box to be small: the neighbouring cells first (p's cell alone may
+  // hold only the corner of a far triangle), which usually bring the distance down to p's own.
+  if (!hinted || box_cells() > kGridCellsPerQuery) {
+    for (long long z = std::max(own[2] - 1, 0LL); z <= std::min(own[2] + 1, dims_[2] - 1); ++z)
+      for (long long y = std::max(own[1] - 1, 0LL); y <= std::min(own[1] + 1, dims_[1] - 1); ++y)
+        for (long long x = std::max(own[0] - 1, 0LL); x <= std::min(own[0] + 1, dims_[0] - 1); ++x)
+          if (x != own[0] || y != own[1] || z != own[2]) scan_cell(x, y, z, p, t, best);
+    if (!(best.distance2 < INFINITY)) return tree().closest(p);
   }
-  if (cells > kGridCellsPerQuery) return search(p, best, true, kNoSkip);
+  if (box_cells() > kGridCellsPerQuery) return tree().search(p, best, true, kNoSkip);
   for (long long z = lo[2]; z <= hi[2]; ++z)
     for (long long y = lo[1]; y <= hi[1]; ++y)
       for (long long x = lo[0]; x <= hi[0]; ++x)
-        if (!inside || x != own[0] || y != own[1] || z != own[2]) scan_cell(x, y, z, p, t, best);
+        if (x != own[0] || y != own[1] || z != own[2]) scan_cell(x, y, z, p, t, best);
   return best;
 }
 
@@ -209,9 +306,11 @@ void TriangleBvh::build_grid() {
   double edges = 0;
   for (int t = 0; t < n; ++t)
     edges += norm(tri_[3 * t + 1] - tri_[3 * t]) + norm(tri_[3 * t + 2] - tri_[3 * t + 1]) + norm(tri_[3 * t] - tri_[3 * t + 2]);
-  const Node& root = nodes_[0];
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (const Vec3& v : tri_)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
   double ext[3];
-  for (int k = 0; k < 3; ++k) ext[k] = root.hi[k] - root.lo[k];
+  for (int k = 0; k < 3; ++k) ext[k] = hi[k] - lo[k];
   const double largest = std::max({ext[0], ext[1], ext[2]});
   double cell = kGridCellScale * edges / (3.0 * n);
   if (!std::isfinite(largest) || !std::isfinite(cell)) return;
@@ -224,7 +323,7 @@ void TriangleBvh::build_grid() {
   };
   while (coarse_cells(cell) > 4.0 * n + 64) cell *= 1.25;
   inv_cell_ = 1 / cell;
-  grid_origin_ = {root.lo[0], root.lo[1], root.lo[2]};
+  grid_origin_ = lo;
   for (int k = 0; k < 3; ++k) {
     dims_[k] = static_cast<long long>(std::floor(ext[k] * inv_cell_)) + 1;
     block_dims_[k] = (dims_[k] + kBlock - 1) >> kBlockBits;
@@ -239,7 +338,7 @@ void TriangleBvh::build_grid() {
       hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
     }
   };
-  // Three passes over the triangles (in leaf order, so spatially coherent): the first numbers the blocks
+  // Three passes over the triangles (in Morton order, so spatially coherent): the first numbers the blocks
   // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
   // the third files them, in slot order within a cell.
   int blocks = 0;
@@ -303,6 +402,7 @@ void TriangleBvh::build_grid() {
 }
 
 ClosestHit TriangleBvh::closest_facing(const Vec3& p, const Vec3& normal) const {
+  if (nodes_.empty() && has_grid()) return tree().closest_facing(p, normal);
   ClosestHit best;
   best.distance2 = INFINITY;
   if (nodes_.empty()) return best;

@@ -157,12 +157,13 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads) {
   return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 }
 
-// Metro's samples of `from` measured against `to`, face by face, without storing the samples: each face's
-// new vertices, then its new edges, then its own samples, so consecutive queries are neighbours on the
-// surface and each answer is a tight hint for the next. Vertices of no face come last. `field`, when not
+// Metro's samples of `from` measured against `to`, face by face in the coherent order `visit`, without storing the
+// samples: each face's own vertices (those it is first to use in file order), then its own edges, then its
+// face samples, so consecutive queries are neighbours on the surface and each answer is a tight hint for
+// the next. Vertices of no face come last. `field`, when not
 // null, receives the distance of every vertex.
-OneSidedDistance metro_distance(const Mesh& from, long long target, const TriangleBvh& to, int threads,
-                                std::vector<double>* field) {
+OneSidedDistance metro_distance(const Mesh& from, const std::vector<int>& visit, long long target, const TriangleBvh& to,
+                                int threads, std::vector<double>* field) {
   const MetroPlan plan = metro_plan(from, target);
   const int nf = from.num_faces();
   if (field) field->assign(from.num_vertices(), 0.0);
@@ -190,7 +191,8 @@ OneSidedDistance metro_distance(const Mesh& from, long long target, const Triang
       return;
     }
     const int f0 = bi * kFacesPerBlock, f1 = std::min(nf, f0 + kFacesPerBlock);
-    for (int f = f0; f < f1; ++f) {
+    for (int j = f0; j < f1; ++j) {
+      const int f = visit[j];
       for (int i = f > 0 ? plan.face_vertex_end[f - 1] : 0; i < plan.face_vertex_end[f]; ++i) vertex(plan.vertex_order[i]);
       for (int i = f > 0 ? plan.face_edge_end[f - 1] : 0; i < plan.face_edge_end[f]; ++i) metro_edge_samples(from, plan.edges[i], measure);
       metro_face_samples(from, f, plan.face_request[f], measure);
@@ -268,14 +270,12 @@ MeshDistance mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& 
   if (n <= 0) n = o.sampling == SamplingMode::kMetro ? 10LL * std::max(a.num_faces(), b.num_faces()) : 2000000;
   MeshDistance r;
   r.bbox_diagonal = bounding_box(a.points).diagonal();
-  TriangleBvh ta(a), tb(b);
-  ta.build_grid();
-  tb.build_grid();
+  const TriangleBvh ta(a, SpatialIndex::kGrid), tb(b, SpatialIndex::kGrid);
   progress.update(0.05);
   if (o.sampling == SamplingMode::kMetro) {  // the vertices are samples: their distances are the fields
-    r.ab = metro_distance(a, n, tb, o.threads, o.vertex_fields ? &r.field_a : nullptr);
+    r.ab = metro_distance(a, ta.faces_in_order(), n, tb, o.threads, o.vertex_fields ? &r.field_a : nullptr);
     progress.update(0.5);
-    r.ba = metro_distance(b, n, ta, o.threads, o.vertex_fields ? &r.field_b : nullptr);
+    r.ba = metro_distance(b, tb.faces_in_order(), n, ta, o.threads, o.vertex_fields ? &r.field_b : nullptr);
   } else {
     r.ab = summarize(distances_to_surface(surface_samples(a, o.sampling, n), tb, o.threads));
     progress.update(0.5);
