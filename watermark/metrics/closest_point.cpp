@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace hwm {
 
@@ -185,6 +186,7 @@ void TriangleBvh::build(int node, int begin, int end, std::vector<Vec3>& centroi
 namespace {
 
 constexpr auto kNoSkip = [](int) { return false; };
+typedef float F4 __attribute__((vector_size(16)));  // GCC and Clang vector extension: SSE2 or NEON
 constexpr double kGridCellScale = 0.7;        // cell side over the mean edge length
 constexpr long long kGridCellsPerQuery = 27; // beyond this many cells the hierarchy is faster
 
@@ -281,19 +283,24 @@ void TriangleBvh::scan_cell(long long x, long long y, long long z, const Vec3& p
   bool found = true;
   const Vec3 q = p - grid_origin_;
   const double slack = 1e-6 * (frame_scale_ + std::fabs(q.x) + std::fabs(q.y) + std::fabs(q.z));
+  const F4 qx = F4{1, 1, 1, 1} * static_cast<float>(q.x), qy = F4{1, 1, 1, 1} * static_cast<float>(q.y),
+           qz = F4{1, 1, 1, 1} * static_cast<float>(q.z);
   for (unsigned i = cell_start_[c], end = cell_start_[c + 1]; i < end; ++i) {
     const int t = cell_tri_[i];
     if (t == skip) continue;
     // A lower bound from the triangle's plane and edge lines: the height above the plane, and how far the
-    // projection falls outside the nearest edge line (coordinates from the grid origin). The frames are
-    // floats; `slack` covers their rounding, so a triangle is never dropped that the exact computation
-    // would rank first.
+    // projection falls outside the nearest edge line (coordinates from the grid origin), four dot products
+    // in one float vector. The frames and this arithmetic are floats; `slack` covers their rounding, so a
+    // triangle is never dropped that the exact computation would rank first.
+    F4 cx, cy, cz, cd;
     const float* f = &frame_[16 * static_cast<size_t>(t)];
-    const double h = std::fabs(f[0] * q.x + f[1] * q.y + f[2] * q.z - f[3]) - slack;
-    const double w0 = f[7] - (f[4] * q.x + f[5] * q.y + f[6] * q.z);
-    const double w1 = f[11] - (f[8] * q.x + f[9] * q.y + f[10] * q.z);
-    const double w2 = f[15] - (f[12] * q.x + f[13] * q.y + f[14] * q.z);
-    const double w = std::max({w0, w1, w2}) - slack;
+    std::memcpy(&cx, f, sizeof cx);
+    std::memcpy(&cy, f + 4, sizeof cy);
+    std::memcpy(&cz, f + 8, sizeof cz);
+    std::memcpy(&cd, f + 12, sizeof cd);
+    const F4 r = cx * qx + cy * qy + cz * qz - cd;
+    const double h = std::fabs(r[0]) - slack;
+    const double w = std::max({r[1], r[2], r[3]}) - slack;
     const double bh = h > 0 ? h : 0.0, bw = w > 0 ? w : 0.0;
     if (bh * bh + bw * bw > best.distance2) continue;
     take(t, p, closest_on_triangle(p, tri_[3 * t], tri_[3 * t + 1], tri_[3 * t + 2]), best, found);
@@ -368,18 +375,20 @@ void TriangleBvh::build_grid() {
       const Vec3 nrm = cross(b - a, c - a);
       const double area2 = norm(nrm);
       if (pass == 0 && area2 > 0) {  // a degenerate triangle keeps the zero frame: bound 0, computed exactly
+        // Column by column (x, y, z, offset) over the rows: the plane, then the three edge lines negated,
+        // so that row . (q, -1) is the height for the first and the outside distance for the others.
         float* f = &frame_[16 * static_cast<size_t>(t)];
         const Vec3 un = nrm / area2;
-        f[0] = static_cast<float>(un.x), f[1] = static_cast<float>(un.y), f[2] = static_cast<float>(un.z);
-        f[3] = static_cast<float>(dot(un, a));
+        f[0] = static_cast<float>(un.x), f[4] = static_cast<float>(un.y), f[8] = static_cast<float>(un.z);
+        f[12] = static_cast<float>(dot(un, a));
         const Vec3* v[3] = {&a, &b, &c};
         for (int i = 0; i < 3; ++i) {
           const Vec3 e = *v[(i + 1) % 3] - *v[i];
           const double len = norm(e);
           if (!(len > 0)) continue;
           const Vec3 m = cross(un, e) / len;  // in the plane, pointing into the triangle
-          f[4 + 4 * i] = static_cast<float>(m.x), f[5 + 4 * i] = static_cast<float>(m.y), f[6 + 4 * i] = static_cast<float>(m.z);
-          f[7 + 4 * i] = static_cast<float>(dot(m, *v[i]));
+          f[1 + i] = static_cast<float>(-m.x), f[5 + i] = static_cast<float>(-m.y), f[9 + i] = static_cast<float>(-m.z);
+          f[13 + i] = static_cast<float>(-dot(m, *v[i]));
         }
       }
       // Only the cells the triangle's plane crosses (with a wide margin against rounding).

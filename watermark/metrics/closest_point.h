@@ -82,8 +82,9 @@ class TriangleBvh {
   long long block_dims_[3] = {0, 0, 0};
   std::vector<unsigned> cell_start_;   // per fine cell of the stored blocks: its range in cell_tri_
   std::vector<int> cell_tri_;  // leaf-order triangle slots
-  // Per slot, from the grid origin: unit normal and offset, then the three inward edge normals in the
-  // plane with their offsets (floats: one cache line per triangle).
+  // Per slot, from the grid origin, as four float columns (x, y, z, offset) of four rows: the unit normal
+  // and its offset, then the three inward edge normals in the plane with their offsets, negated (one
+  // cache line per triangle).
   std::vector<float> frame_;
   double frame_scale_ = 0;
   Vec3 grid_origin_;

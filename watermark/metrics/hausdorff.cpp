@@ -28,29 +28,34 @@ double total_area(const Mesh& m) {
 // edge gets and how many each face asks for; sampling or measuring then runs face by face from it.
 struct MetroPlan {
   std::vector<int> vertex_order;     // face corners in first-use order, then vertices of no face
-  std::vector<int> face_vertex_end;  // face f owns vertex_order[face_vertex_end[f - 1] .. face_vertex_end[f])
   struct Edge {
     int a, b, n;  // n - 1 samples strictly inside the edge
   };
   std::vector<Edge> edges;         // with at least one sample, owned by faces in order
-  std::vector<int> face_edge_end;  // as face_vertex_end
-  std::vector<int> face_request;   // face samples asked of each face (similar-triangle grid, see below)
+  // Per face, together (the faces are measured out of file order, one cache line each): it owns
+  // vertex_order[vertex_begin .. vertex_end) and edges[edge_begin .. edge_end), and asks for `request`
+  // face samples (similar-triangle grid, see below).
+  struct Face {
+    int vertex_begin = 0, vertex_end = 0, edge_begin = 0, edge_end = 0, request = 0;
+  };
+  std::vector<Face> face;
+  int faceless_begin = 0;  // vertex_order[faceless_begin ..): the vertices of no face
 };
 
 MetroPlan metro_plan(const Mesh& m, long long target) {
   MetroPlan plan;
   const int nf = m.num_faces(), nv = m.num_vertices();
   std::vector<char> used(nv, 0);
-  plan.face_vertex_end.resize(nf);
+  plan.face.resize(nf);
   for (int f = 0; f < nf; ++f) {
+    plan.face[f].vertex_begin = static_cast<int>(plan.vertex_order.size());
     for (int v : m.faces[f])
       if (!used[v]) used[v] = 1, plan.vertex_order.push_back(v);
-    plan.face_vertex_end[f] = static_cast<int>(plan.vertex_order.size());
+    plan.face[f].vertex_end = static_cast<int>(plan.vertex_order.size());
   }
+  plan.faceless_begin = static_cast<int>(plan.vertex_order.size());
   for (int v = 0; v < nv; ++v)
     if (!used[v]) plan.vertex_order.push_back(v);
-  plan.face_edge_end.assign(nf, 0);
-  plan.face_request.assign(nf, 0);
   const double area = total_area(m);
   long long remaining = target;
   if (remaining <= nv || !(area > 0)) return plan;
@@ -65,6 +70,7 @@ MetroPlan metro_plan(const Mesh& m, long long target) {
   size_t next = 0;
   for (int f = 0; f < nf; ++f) {
     const Tri& t = m.faces[f];
+    plan.face[f].edge_begin = static_cast<int>(plan.edges.size());
     for (int i = 0; i < 3 && next < edges.size(); ++i) {
       const int lo = std::min(t[i], t[(i + 1) % 3]), hi = std::max(t[i], t[(i + 1) % 3]);
       if (edges[next][0] != lo || edges[next][1] != hi) continue;
@@ -74,7 +80,7 @@ MetroPlan metro_plan(const Mesh& m, long long target) {
       if (n >= 2) plan.edges.push_back({lo, hi, n}), edge_samples += n - 1;
       decimal -= n;
     }
-    plan.face_edge_end[f] = static_cast<int>(plan.edges.size());
+    plan.face[f].edge_end = static_cast<int>(plan.edges.size());
   }
   remaining -= nv + edge_samples;  // Metro subtracts the running total, vertices included
   if (remaining <= 0) return plan;
@@ -85,7 +91,7 @@ MetroPlan metro_plan(const Mesh& m, long long target) {
     const Vec3 v0 = m.points[t[0]], v1 = m.points[t[1]], v2 = m.points[t[2]];
     decimal += 0.5 * norm(cross(v1 - v0, v2 - v0)) * per_area;
     const int n = static_cast<int>(decimal);
-    plan.face_request[f] = n;
+    plan.face[f].request = n;
     // The carry drops what was asked, not what the similar-triangle grid placed (as Metro's counter does),
     // so faces get slightly fewer samples than the target: measured closest to Metro 4.07's output.
     decimal -= n;
@@ -120,7 +126,7 @@ void metro_samples(const Mesh& m, long long target, std::vector<Vec3>& out) {
   for (const Vec3& p : m.points) out.push_back(p);
   auto emit = [&](const Vec3& p) { out.push_back(p); };
   for (const MetroPlan::Edge& e : plan.edges) metro_edge_samples(m, e, emit);
-  for (int f = 0; f < m.num_faces(); ++f) metro_face_samples(m, f, plan.face_request[f], emit);
+  for (int f = 0; f < m.num_faces(); ++f) metro_face_samples(m, f, plan.face[f].request, emit);
 }
 
 // Running max, sum and sum of squares of a block of distances; blocks are combined in a fixed order, so
@@ -167,7 +173,7 @@ OneSidedDistance metro_distance(const Mesh& from, const std::vector<int>& visit,
   const MetroPlan plan = metro_plan(from, target);
   const int nf = from.num_faces();
   if (field) field->assign(from.num_vertices(), 0.0);
-  constexpr int kFacesPerBlock = 512;
+  constexpr int kFacesPerBlock = 512, kAhead = 8;
   const int blocks = (nf + kFacesPerBlock - 1) / kFacesPerBlock + 1;  // the last one: vertices of no face
   std::vector<Accumulator> acc(blocks);
   const auto limit = limit_threads(threads);
@@ -186,16 +192,28 @@ OneSidedDistance metro_distance(const Mesh& from, const std::vector<int>& visit,
       if (field) (*field)[v] = d;
     };
     if (bi == blocks - 1) {
-      const int begin = nf > 0 ? plan.face_vertex_end[nf - 1] : 0;
-      for (int i = begin; i < static_cast<int>(plan.vertex_order.size()); ++i) vertex(plan.vertex_order[i]);
+      for (int i = plan.faceless_begin; i < static_cast<int>(plan.vertex_order.size()); ++i) vertex(plan.vertex_order[i]);
       return;
     }
     const int f0 = bi * kFacesPerBlock, f1 = std::min(nf, f0 + kFacesPerBlock);
     for (int j = f0; j < f1; ++j) {
+      // The faces come out of file order: their plan entries, corners and points are fetched ahead.
+      if (j + kAhead < f1) {
+        const int g = visit[j + kAhead];
+        __builtin_prefetch(&plan.face[g]);
+        __builtin_prefetch(&from.faces[g]);
+      }
+      if (j + kAhead / 2 < f1) {
+        const int g = visit[j + kAhead / 2];
+        for (int v : from.faces[g]) __builtin_prefetch(&from.points[v]);
+        __builtin_prefetch(plan.vertex_order.data() + plan.face[g].vertex_begin);
+        __builtin_prefetch(plan.edges.data() + plan.face[g].edge_begin);
+      }
       const int f = visit[j];
-      for (int i = f > 0 ? plan.face_vertex_end[f - 1] : 0; i < plan.face_vertex_end[f]; ++i) vertex(plan.vertex_order[i]);
-      for (int i = f > 0 ? plan.face_edge_end[f - 1] : 0; i < plan.face_edge_end[f]; ++i) metro_edge_samples(from, plan.edges[i], measure);
-      metro_face_samples(from, f, plan.face_request[f], measure);
+      const MetroPlan::Face& fp = plan.face[f];
+      for (int i = fp.vertex_begin; i < fp.vertex_end; ++i) vertex(plan.vertex_order[i]);
+      for (int i = fp.edge_begin; i < fp.edge_end; ++i) metro_edge_samples(from, plan.edges[i], measure);
+      metro_face_samples(from, f, fp.request, measure);
     }
   });
   Accumulator total;
