@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/mesh_stats.h"
+#include "attacks/subdivision.h"
 #include "core/topology.h"
 #include "schemes/hierarchical.h"
 #include "schemes/scalar_costa.h"
@@ -290,6 +291,30 @@ TEST(Watermarks, PayloadTooLargeIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("does not fit"), std::string::npos) << e.what();
   }
   EXPECT_THROW(embed_watermarks(h4, EmbedRequest{}, k, {}), ParameterError);
+}
+
+// Flat parts have WCVs of norm 0, where the nearest non-negative codeword with the wanted symbol can lie more
+// than Delta/2 away: eq. (2) alone would stop in the other symbol's cell. A midpoint-subdivided mesh is all
+// flat parts (every WCV is zero); the robust mark must still read back exactly, in both modes.
+TEST(Watermarks, RobustMarkOnZeroNormsReadsBack) {
+  const Mesh base = load_normalized("semiregular/neuralsubdiv_cartoon_elephant_001_subd0.obj");
+  const Mesh m = subdivide(base, SubdivisionScheme::kMidpoint, 2);
+  for (bool paper : {true, false}) {
+    WatermarkParams p;
+    if (paper) p.robust = paper_robust_mode(p.robust);
+    Hierarchy h = analyze(m);
+    ASSERT_EQ(h.num_levels(), 2);
+    for (const Vec3& c : h.details[2].wcv) ASSERT_LT(norm(c), 1e-12);
+    EmbedRequest req;
+    req.robust = kRobust;
+    const Keys k = Keys::from_passphrase("flat");
+    embed_watermarks(h, req, k, p);
+    Mesh marked = m;
+    marked.points = h.levels[0].points;
+    const Extraction x = extract_watermarks(analyze(marked), k, p, 64, kRobust);
+    ASSERT_TRUE(x.robust.has_value()) << x.robust_error;
+    EXPECT_EQ(*x.robust->ber, 0.0) << (paper ? "paper mode" : "default mode");
+  }
 }
 
 TEST(Keys, StreamIsSpecifiedBitForBit) {
