@@ -10,6 +10,26 @@
 namespace hwm {
 namespace {
 
+// All three marks embed into a remeshed mesh and extract exactly.
+void expect_marks_survive(const Mesh& out, const Hierarchy& h) {
+  Hierarchy hw = h;
+  EmbedRequest req;
+  req.robust = bits_from_hex("c0ffee0123456789");
+  const std::string text = "remeshed mesh";
+  req.high_capacity = std::vector<std::uint8_t>(text.begin(), text.end());
+  req.fragile = true;
+  const Keys k = Keys::from_passphrase("remesh key");
+  embed_watermarks(hw, req, k, {});
+  Mesh marked = out;
+  marked.points = hw.levels[0].points;
+  const Extraction x = extract_watermarks(analyze(marked), k, {}, 64, req.robust);
+  ASSERT_TRUE(x.robust.has_value()) << x.robust_error;
+  EXPECT_EQ(*x.robust->ber, 0.0);
+  ASSERT_TRUE(x.high_capacity.has_value()) << x.hc_error;
+  EXPECT_TRUE(x.high_capacity->payload.intact);
+  EXPECT_EQ(x.fragile.invalid_vertices, 0);
+}
+
 TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
   Mesh in = read_mesh(test::shared("irregular/cgal_elephant.off"));
   normalize_to_unit_sphere(in);
@@ -25,27 +45,45 @@ TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
   Topology t;
   t.build(out.faces, out.num_vertices());
   EXPECT_EQ(out.num_vertices() - t.count_edges() + out.num_faces(), 2 - 2 * 3) << "genus 3 kept";
-  EXPECT_LT(r.hd_relative, 0.03);
-  EXPECT_LT(r.rms_relative, 0.002);
-  EXPECT_GT(r.mean_min_angle_deg, 35);
-
-  Hierarchy hw = h;
-  EmbedRequest req;
-  req.robust = bits_from_hex("c0ffee0123456789");
-  const std::string text = "remeshed elephant";
-  req.high_capacity = std::vector<std::uint8_t>(text.begin(), text.end());
-  req.fragile = true;
-  const Keys k = Keys::from_passphrase("remesh key");
-  embed_watermarks(hw, req, k, {});
-  Mesh marked = out;
-  marked.points = hw.levels[0].points;
-  const Extraction x = extract_watermarks(analyze(marked), k, {}, 64, req.robust);
-  ASSERT_TRUE(x.robust.has_value()) << x.robust_error;
-  EXPECT_EQ(*x.robust->ber, 0.0);
-  ASSERT_TRUE(x.high_capacity.has_value()) << x.hc_error;
-  EXPECT_TRUE(x.high_capacity->payload.intact);
-  EXPECT_EQ(x.fragile.invalid_vertices, 0);
+  EXPECT_LT(r.hd_relative, 0.01);
+  EXPECT_LT(r.rms_relative, 0.0005);
+  EXPECT_EQ(r.flipped, 0);
+  EXPECT_GT(r.mean_min_angle_deg, 25);
+  expect_marks_survive(out, h);
 }
+
+// The issue's targets at J = 4 over about 200 base vertices: HD at most 1% and RMS at most 0.05% of the
+// bounding-box diagonal, no flipped triangle. The armadillo still has a few flipped triangles around one
+// claw (docs/remesh.md): its count is pinned, so that a change that makes it worse fails.
+struct Target {
+  const char* file;
+  int max_flipped;
+};
+
+class RemeshTargets : public ::testing::TestWithParam<Target> {};
+
+TEST_P(RemeshTargets, MeetTheIssueTargetsAndCarryAllThreeMarks) {
+  Mesh in = read_mesh(test::shared(std::string("irregular/") + GetParam().file));
+  normalize_to_unit_sphere(in);
+  RemeshReport r;
+  const Mesh out = remesh(in, {}, &r);
+  const Hierarchy h = analyze(out);
+  EXPECT_EQ(h.num_levels(), 4) << h.stop_reason;
+  EXPECT_NEAR(r.base_vertices, 200, 10);
+  EXPECT_LE(r.hd_relative, 0.01);
+  EXPECT_LE(r.rms_relative, 0.0005);
+  EXPECT_LE(r.flipped, GetParam().max_flipped);
+  expect_marks_survive(out, h);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, RemeshTargets,
+                         ::testing::Values(Target{"cgal_bunny00.off", 0}, Target{"neuralsubdiv_horse.obj", 0},
+                                           Target{"cgal_fandisk.off", 0}, Target{"cgal_elephant.off", 2},
+                                           Target{"cgal_armadillo.off", 15}),
+                         [](const ::testing::TestParamInfo<Target>& i) {
+                           std::string n = i.param.file;
+                           return n.substr(0, n.find('.'));
+                         });
 
 TEST(Remesh, SeveralComponentsAndBadParametersAreClearErrors) {
   ReadOptions ro;

@@ -18,6 +18,7 @@ add_library(hwm_watermark STATIC
   metrics/hausdorff.cpp
   metrics/msdm.cpp
   eval/evaluation.cpp
+  remesh/maps.cpp
   remesh/remesher.cpp
   keys/keys.cpp
   schemes/payload.cpp

@@ -84,6 +84,8 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
       ro.base_vertices = rj.value("base_vertices", ro.base_vertices);
       ro.levels = rj.value("levels", ro.levels);
       ro.iterations = rj.value("iterations", ro.iterations);
+      ro.passes = rj.value("passes", ro.passes);
+      ro.coverage_rounds = rj.value("coverage_rounds", ro.coverage_rounds);
     } catch (const json::exception& e) {
       throw ParameterError(job_path + ": remesh: " + e.what());
     }

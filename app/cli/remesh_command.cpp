@@ -20,6 +20,8 @@ int cmd_remesh(int argc, char** argv) {
   RemeshOptions o;
   o.base_vertices = args.integer("base-vertices", o.base_vertices);
   o.levels = args.integer("levels", o.levels);
+  o.passes = args.integer("passes", o.passes);
+  o.coverage_rounds = args.integer("coverage-rounds", o.coverage_rounds);
   o.iterations = args.integer("iterations", o.iterations);
   o.coverage = args.number("coverage", o.coverage);
   o.relaxation = args.number("relaxation", o.relaxation);

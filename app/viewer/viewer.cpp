@@ -560,7 +560,8 @@ class Viewer {
     ImGui::TextUnformatted("Remesh into a semiregular mesh");
     input_int("base vertices", &remesh_.base_vertices, "Vertices of the base mesh after quadric simplification");
     input_int("levels J", &remesh_.levels, "1-to-4 refinements over the base; the robust mark lives at level J");
-    input_int("iterations", &remesh_.iterations, "Fitting iterations per level");
+    input_int("passes", &remesh_.passes, "Coverage and untangling passes after the mapping from the base");
+    input_int("untangling rounds", &remesh_.iterations, "At most this many untangling rounds per pass");
     ImGui::Checkbox("normalize first", &remesh_normalize_);
     ImGui::BeginDisabled(runner_.busy());
     if (ImGui::Button("Remesh")) remesh_job();

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <cstdlib>
+#include <unordered_map>
 
 #include "attacks/attacks.h"
 #include "attacks/subdivision.h"
@@ -14,6 +16,7 @@
 #include "core/topology.h"
 #include "metrics/closest_point.h"
 #include "metrics/hausdorff.h"
+#include "remesh/maps.h"
 
 namespace hwm {
 
@@ -23,37 +26,141 @@ Vec3 face_normal(const Mesh& m, const Tri& t) {
   return cross(m.points[t[1]] - m.points[t[0]], m.points[t[2]] - m.points[t[0]]);
 }
 
-std::vector<Vec3> vertex_normals(const Mesh& m) {
-  std::vector<Vec3> n(m.points.size());
-  for (const Tri& t : m.faces) {
-    const Vec3 fn = face_normal(m, t);
-    for (int v : t) n[v] += fn;
-  }
-  for (Vec3& x : n) x = normalized(x);
-  return n;
+std::uint64_t sorted_key(Tri t) {
+  std::sort(t.begin(), t.end());
+  return static_cast<std::uint64_t>(t[0]) << 42 | static_cast<std::uint64_t>(t[1]) << 21 | static_cast<std::uint64_t>(t[2]);
 }
 
-// One fitting iteration: two-sided target, tangential relaxation, fold-over guard.
-void fit_iteration(Mesh& m, const Topology::Rings& rings, const TriangleBvh& input_bvh, const std::vector<Vec3>& samples,
-                   const std::vector<Vec3>& sample_normals, const RemeshOptions& o, bool project_only) {
+// Where each remesh vertex lies on the input: a face and its barycentric weights.
+struct OnInput {
+  int face = -1;
+  std::array<double, 3> w{1, 0, 0};
+};
+
+// Moves remesh vertices over the input surface: a vertex goes to the closest point of its target among the
+// input faces within a few face rings of where it lies, a walk on the surface that cannot jump across a
+// thin part the way a closest-point projection can.
+class SurfaceMover {
+ public:
+  SurfaceMover(Mesh& m, std::vector<OnInput>& where, const Mesh& input, const TriangleBvh& index)
+      : m_(m), where_(where), input_(input), index_(index) {
+    Topology t;
+    t.build(m.faces, m.num_vertices(), false);
+    rings_ = t.rings();
+    across_.assign(input.faces.size(), {-1, -1, -1});
+    std::unordered_map<std::uint64_t, std::pair<int, int>> edge;  // (face, corner) of the first side
+    for (int f = 0; f < input.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = input.faces[f][k], b = input.faces[f][(k + 1) % 3];
+        const std::uint64_t key = static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b));
+        const auto [it, fresh] = edge.try_emplace(key, f, k);
+        if (!fresh) across_[f][k] = it->second.first, across_[it->second.first][it->second.second] = f;
+      }
+    normal_.resize(input.faces.size());
+    for (int f = 0; f < input.num_faces(); ++f) normal_[f] = normalized(face_normal(input, input.faces[f]));
+    seen_.assign(input.faces.size(), -1);
+  }
+  const Topology::Rings& rings() const { return rings_; }
+  const Vec3& input_normal(int v) const { return normal_[where_[v].face]; }
+  // A triangle whose normal opposes the input's under its corners.
+  // A triangle turned over: its normal opposes the input's under its corners, or the normal of the input
+  // face nearest to its centroid (the report's test, which also catches a triangle spanning a thin crest).
+  bool folded(int f) const {
+    const Tri& t = m_.faces[f];
+    const Vec3 ref = normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face];
+    const Vec3 n = face_normal(m_, t);
+    if (!(dot(n, ref) > 0)) return true;
+    const ClosestHit h = index_.closest_from((m_.points[t[0]] + m_.points[t[1]] + m_.points[t[2]]) / 3.0, where_[t[0]].face);
+    return !(dot(n, normal_[h.face]) > 0);
+  }
+  // The mean of v's neighbours, moved `step` of the way and kept in the input's tangent plane under v.
+  Vec3 relaxed(int v, double step) const {
+    const int b = rings_.offset[v], e = rings_.offset[v + 1];
+    Vec3 c;
+    for (int k = b; k < e; ++k) c += m_.points[rings_.vertex[k]];
+    Vec3 d = (c / static_cast<double>(std::max(1, e - b)) - m_.points[v]) * step;
+    const Vec3& n = input_normal(v);
+    d -= n * dot(d, n);
+    return m_.points[v] + d;
+  }
+  void move(int v, const Vec3& target) {
+    constexpr int kDepth = 4;  // face rings searched around the vertex's face
+    double best = INFINITY;
+    const int start = where_[v].face;
+    frontier_.assign(1, start);
+    seen_[start] = v;
+    for (int depth = 0; depth <= kDepth && !frontier_.empty(); ++depth) {
+      next_.clear();
+      for (int f : frontier_) {
+        const Tri& it = input_.faces[f];
+        const Vec3 &a = input_.points[it[0]], &b = input_.points[it[1]], &c = input_.points[it[2]];
+        const Vec3 q = closest_on_triangle(target, a, b, c);
+        const double d2 = norm2(q - target);
+        if (d2 < best) best = d2, m_.points[v] = q, where_[v] = {f, barycentric(q, a, b, c)};
+        if (depth < kDepth)
+          for (int g : across_[f])
+            if (g >= 0 && seen_[g] != v) seen_[g] = v, next_.push_back(g);
+      }
+      frontier_.swap(next_);
+    }
+  }
+  double mean_edge(int v) const {
+    const int b = rings_.offset[v], e = rings_.offset[v + 1];
+    double s = 0;
+    for (int k = b; k < e; ++k) s += norm(m_.points[rings_.vertex[k]] - m_.points[v]);
+    return s / std::max(1, e - b);
+  }
+
+ private:
+  Mesh& m_;
+  std::vector<OnInput>& where_;
+  const Mesh& input_;
+  const TriangleBvh& index_;
+  Topology::Rings rings_;
+  std::vector<std::array<int, 3>> across_;
+  std::vector<Vec3> normal_;
+  std::vector<int> seen_, frontier_, next_;
+};
+
+// Coverage: where the map from the base compresses a protrusion, no remesh vertex may land on it. Each input
+// sample is owned by the closest remesh triangle that faces its normal; a sample within kCovered edge
+// lengths of it is covered and pulls nothing (so creases and well-sampled parts stay as the map put them);
+// every vertex moves towards the centroid of the uncovered samples it owns (by `weight`, at most half its
+// mean edge length per round).
+constexpr double kCovered = 0.15;
+
+void cover(SurfaceMover& mover, Mesh& m, const std::vector<Vec3>& samples, const std::vector<Vec3>& normals, int rounds,
+           double weight) {
   const int nv = m.num_vertices();
-  std::vector<Vec3> closest(nv);
-  const std::vector<Vec3> normals = vertex_normals(m);
-  tbb::parallel_for(0, nv, [&](int v) {
-    const ClosestHit h = input_bvh.closest_facing(m.points[v], normals[v]);
-    closest[v] = h.face >= 0 ? h.point : input_bvh.closest(m.points[v]).point;
-  });
-  std::vector<Vec3> acc(nv);
-  std::vector<double> wsum(nv, 0.0);
-  if (!project_only && o.coverage > 0) {
-    // Reverse direction: each input sample pulls the corners of its closest remesh triangle.
-    const TriangleBvh remesh_bvh(m);
+  for (int round = 0; round < rounds; ++round) {
+    const TriangleBvh index(m, SpatialIndex::kGrid);
+    auto mean_edge = [&](const Tri& t) {
+      return (norm(m.points[t[1]] - m.points[t[0]]) + norm(m.points[t[2]] - m.points[t[1]]) + norm(m.points[t[0]] - m.points[t[2]])) / 3;
+    };
+    // First the plain closest point (the grid, each answer the hint for the next sample): a sample that
+    // close to the remesh is covered. Only the others look for the closest triangle facing their normal.
     std::vector<ClosestHit> hits(samples.size());
-    tbb::parallel_for(size_t{0}, samples.size(), [&](size_t i) {
-      hits[i] = remesh_bvh.closest_facing(samples[i], sample_normals[i]);
-      if (hits[i].face < 0) hits[i] = remesh_bvh.closest(samples[i]);
+    constexpr size_t kChunk = 2048;
+    tbb::parallel_for(size_t{0}, (samples.size() + kChunk - 1) / kChunk, [&](size_t c) {
+      int hint = -1;
+      for (size_t i = c * kChunk; i < std::min(samples.size(), (c + 1) * kChunk); ++i) {
+        const ClosestHit near = index.closest_from(samples[i], hint);
+        hint = near.face;
+        const double e = kCovered * mean_edge(m.faces[near.face]);
+        if (near.distance2 < e * e) {
+          hits[i].face = -1;
+          continue;
+        }
+        hits[i] = index.closest_facing(samples[i], normals[i]);
+        if (hits[i].face < 0) hits[i] = near;
+        const double ef = kCovered * mean_edge(m.faces[hits[i].face]);
+        if (hits[i].distance2 < ef * ef) hits[i].face = -1;
+      }
     });
+    std::vector<Vec3> acc(nv);
+    std::vector<double> wsum(nv, 0.0);
     for (size_t i = 0; i < samples.size(); ++i) {
+      if (hits[i].face < 0) continue;  // covered
       const Tri& t = m.faces[hits[i].face];
       const auto w = barycentric(hits[i].point, m.points[t[0]], m.points[t[1]], m.points[t[2]]);
       for (int k = 0; k < 3; ++k) {
@@ -62,50 +169,40 @@ void fit_iteration(Mesh& m, const Topology::Rings& rings, const TriangleBvh& inp
         wsum[t[k]] += wk;
       }
     }
-  }
-  std::vector<Vec3> target(nv);
-  for (int v = 0; v < nv; ++v) {
-    target[v] = closest[v];
-    if (!(wsum[v] > 0)) continue;
-    // The pull towards the owned samples moves at most half the local edge length per iteration, so that a
-    // vertex cannot jump across a gap and span a bridge.
-    double edge = 0;
-    const int b = rings.offset[v], e = rings.offset[v + 1];
-    for (int k = b; k < e; ++k) edge += norm(m.points[rings.vertex[k]] - m.points[v]);
-    edge /= std::max(1, e - b);
-    Vec3 pull = (acc[v] / wsum[v] - closest[v]) * o.coverage;
-    const double len = norm(pull);
-    if (len > 0.5 * edge) pull = pull * (0.5 * edge / len);
-    target[v] = closest[v] + pull;
-  }
-  // Tangential relaxation at the targets (normal component removed), so triangles stay well shaped.
-  Mesh moved = m;
-  moved.points = target;
-  if (!project_only && o.relaxation > 0) {
-    const std::vector<Vec3> n = vertex_normals(moved);
     for (int v = 0; v < nv; ++v) {
-      const int b = rings.offset[v], e = rings.offset[v + 1];
-      if (b == e || rings.boundary[v]) continue;
-      Vec3 c;
-      for (int k = b; k < e; ++k) c += target[rings.vertex[k]];
-      Vec3 d = c / static_cast<double>(e - b) - target[v];
-      d -= n[v] * dot(d, n[v]);
-      moved.points[v] = target[v] + d * o.relaxation;
+      if (!(wsum[v] > 0)) continue;
+      Vec3 pull = (acc[v] / wsum[v] - m.points[v]) * weight;
+      const double len = norm(pull), cap = 0.5 * mover.mean_edge(v);
+      if (len > cap) pull = pull * (cap / len);
+      mover.move(v, m.points[v] + pull);
     }
   }
-  // Fold-over guard: a vertex whose move turns one of its faces over stays where it was (a few rounds).
-  std::vector<Vec3> before(m.faces.size());
-  for (size_t f = 0; f < m.faces.size(); ++f) before[f] = face_normal(m, m.faces[f]);
-  for (int round = 0; round < 4; ++round) {
-    bool any = false;
-    for (size_t f = 0; f < m.faces.size(); ++f) {
-      if (dot(face_normal(moved, m.faces[f]), before[f]) > 0) continue;
-      for (int v : m.faces[f])
-        if (!(moved.points[v] == m.points[v])) moved.points[v] = m.points[v], any = true;
+}
+
+// Local relaxation where the map folds: where it stretches strongly, three neighbouring vertices can land
+// on the input in the wrong turning order. Each round moves the vertices of the folded triangles and of
+// their one-rings to their neighbours' mean along the surface. Returns the folded triangles left.
+int untangle(SurfaceMover& mover, Mesh& m, int rounds, double step) {
+  const int nv = m.num_vertices();
+  const Topology::Rings& rings = mover.rings();
+  std::vector<std::uint8_t> active(nv, 0);
+  int left = 0;
+  for (int round = 0; round <= rounds; ++round) {
+    std::fill(active.begin(), active.end(), 0);
+    left = 0;
+    for (int f = 0; f < m.num_faces(); ++f) {
+      if (!mover.folded(f)) continue;
+      ++left;
+      for (int v : m.faces[f]) {
+        active[v] = 1;
+        for (int k = rings.offset[v]; k < rings.offset[v + 1]; ++k) active[rings.vertex[k]] = 1;
+      }
     }
-    if (!any) break;
+    if (left == 0 || round == rounds) break;
+    for (int v = 0; v < nv; ++v)
+      if (active[v] && !rings.boundary[v]) mover.move(v, mover.relaxed(v, step));
   }
-  m.points = std::move(moved.points);
+  return left;
 }
 
 // Faces whose normal opposes the normal of the input face nearest to their centroid.
@@ -155,6 +252,10 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
   const auto t0 = std::chrono::steady_clock::now();
   if (o.levels < 1 || o.levels > 8) throw ParameterError("--levels must be between 1 and 8");
   if (o.base_vertices < 4) throw ParameterError("--base-vertices must be at least 4");
+  if (o.passes < 0 || o.coverage_rounds < 0 || o.iterations < 0)
+    throw ParameterError("--passes, --coverage-rounds and --iterations must not be negative");
+  if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
+    throw ParameterError("--coverage and --relaxation must be in [0, 1]");
   Topology topo;
   const TopologyIssue issue = topo.build(input.faces, input.num_vertices());
   if (issue.kind != TopologyIssue::kNone) throw MeshError("not a manifold triangle mesh: " + issue.describe());
@@ -165,32 +266,51 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
   if (o.base_vertices >= input.num_vertices())
     throw ParameterError("--base-vertices " + std::to_string(o.base_vertices) + " is not below the input's " +
                          std::to_string(input.num_vertices()) + " vertices");
-  Mesh cur = decimate_to(input, o.base_vertices, progress);
-  const int base = cur.num_vertices();
-  progress.update(0.1);
-  const TriangleBvh input_bvh(input);
-  // Coverage samples: uniform by area (stratified per face, fractions carried, a fixed ChaCha20 stream), so
-  // that the pull towards uncovered input does not depend on how the input was tessellated.
-  std::vector<Vec3> sample_normals;
-  const long long final_vertices = static_cast<long long>(base) << (2 * o.levels);
-  const std::vector<Vec3> samples =
-      area_samples(input, std::max<long long>(4 * final_vertices, 100000), 0x72656d657368ULL, &sample_normals);
-  for (int level = 0; level <= o.levels; ++level) {
-    if (level > 0) cur = subdivide(cur, SubdivisionScheme::kMidpoint);
-    Topology t;
-    t.build(cur.faces, cur.num_vertices(), false);
-    const Topology::Rings rings = t.rings();
-    // Coarse levels move far (they must grow into the parts the base cut off): more iterations and a stronger
-    // pull towards uncovered input; fine levels mostly settle on the surface.
-    const int iters = level <= 1 ? 2 * o.iterations : o.iterations;
-    for (int it = 0; it < iters; ++it) fit_iteration(cur, rings, input_bvh, samples, sample_normals, o, false);
-    progress.update(0.1 + 0.85 * (level + 1) / (o.levels + 1));
-  }
-  // Last, every vertex onto the input surface (fold-over guarded).
+  const BaseParametrization domain(input, o.base_vertices, progress);
+  const int base = domain.base().num_vertices();
+  progress.update(0.3);
+  // J levels of 1-to-4 refinement of the base; subdivide() lists the 4^J faces of base face f at
+  // f 4^J .. (f + 1) 4^J - 1, so each vertex's weights in its base face come from its refined position.
+  Mesh cur = subdivide(domain.base(), SubdivisionScheme::kMidpoint, o.levels);
+  std::vector<SurfacePoint> on_input;
   {
-    Topology t;
-    t.build(cur.faces, cur.num_vertices(), false);
-    fit_iteration(cur, t.rings(), input_bvh, samples, sample_normals, o, true);
+    std::vector<SurfacePoint> on_base(cur.num_vertices());
+    std::vector<std::uint8_t> done(cur.num_vertices(), 0);
+    for (int f = 0; f < cur.num_faces(); ++f) {
+      const Tri& bt = domain.base().faces[f >> (2 * o.levels)];
+      const Mesh& b = domain.base();
+      for (int v : cur.faces[f]) {
+        if (done[v]) continue;
+        done[v] = 1;
+        on_base[v] = {bt, barycentric(cur.points[v], b.points[bt[0]], b.points[bt[1]], b.points[bt[2]])};
+      }
+    }
+    cur.points = domain.to_input(on_base, &on_input);
+  }
+  progress.update(0.5);
+  {
+    std::unordered_map<std::uint64_t, int> face_of;
+    for (int f = 0; f < input.num_faces(); ++f) face_of[sorted_key(input.faces[f])] = f;
+    std::vector<OnInput> where(cur.num_vertices());
+    for (int v = 0; v < cur.num_vertices(); ++v) {
+      const SurfacePoint& p = on_input[v];
+      const int f = face_of.at(sorted_key({p.tri[0], p.tri[1], p.tri[2]}));
+      where[v] = {f, barycentric(cur.points[v], input.points[input.faces[f][0]], input.points[input.faces[f][1]],
+                                 input.points[input.faces[f][2]])};
+    }
+    const TriangleBvh input_index(input, SpatialIndex::kGrid);
+    SurfaceMover mover(cur, where, input, input_index);
+    for (int pass = 0; pass < o.passes; ++pass) {
+      if (o.coverage > 0 && o.coverage_rounds > 0) {
+        std::vector<Vec3> sample_normals;
+        const std::vector<Vec3> samples =
+            area_samples(input, 4LL * cur.num_vertices(), 0x72656d657368ULL + pass, &sample_normals);
+        cover(mover, cur, samples, sample_normals, o.coverage_rounds, o.coverage);
+      }
+      untangle(mover, cur, o.iterations, o.relaxation);
+      progress.update(0.5 + 0.45 * (pass + 1) / o.passes);
+      progress.check();
+    }
   }
   if (report) {
     *report = RemeshReport{};

@@ -1,9 +1,8 @@
 // Semiregular remeshing of a manifold triangle mesh (issue "remesher"): quadric simplification to a base
-// mesh (OpenMesh decimater, topology kept), then J levels of 1-to-4 midpoint refinement; after each level
-// every vertex is optimised against the input surface by a two-sided fit: it moves towards its closest point on
-// the input and towards the centroid of the input samples whose closest remesh point it owns (so thin parts
-// that the base cut off are grown back), with tangential relaxation for well-shaped triangles and a fold-over
-// guard. The result passes the semiregular analysis with exactly J levels. Details in docs/remesh.md.
+// mesh that keeps a MAPS-style map back onto the input (remesh/maps.h), J levels of 1-to-4 midpoint
+// refinement of the base, every vertex placed on the input through the map, then a few passes of coverage
+// (vertices pulled onto input parts no vertex reached) and local untangling (folded triangles relaxed along
+// the surface). The result passes the semiregular analysis with exactly J levels. Details in docs/remesh.md.
 #pragma once
 
 #include "core/mesh.h"
@@ -13,10 +12,12 @@ namespace hwm {
 
 struct RemeshOptions {
   int base_vertices = 200;
-  int levels = 4;          // J
-  int iterations = 10;     // fitting iterations per level (twice as many on the base)
-  double coverage = 0.5;   // weight of the input-sample centroid against the closest point
-  double relaxation = 0.5; // tangential Laplacian step
+  int levels = 4;           // J
+  int passes = 3;           // coverage then untangling, after the mapping
+  int coverage_rounds = 8;  // coverage moves per pass
+  int iterations = 40;      // untangling rounds per pass (at most; they stop when nothing is folded)
+  double coverage = 0.5;    // step towards the centroid of the uncovered input samples a vertex owns
+  double relaxation = 0.5;  // untangling step towards the mean of the neighbours, along the surface
 };
 
 struct RemeshReport {
