@@ -55,8 +55,8 @@ const char* command_help(const std::string& cmd) {
     return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"
            "          [--paper] [--no-compare] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";
   if (cmd == "remesh")
-    return "hwm remesh IN OUT --base-vertices N --levels J [--passes N] [--coverage-rounds N] [--iterations N]\n"
-           "          [--coverage W] [--relaxation W] [--normalize] [--precision N] [--json]\n";
+    return "hwm remesh IN OUT --base-vertices N --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N] [--iterations N]\n"
+           "          [--repair-rounds N] [--coverage W] [--relaxation W] [--normalize] [--precision N] [--json]\n";
   return nullptr;
 }
 

@@ -53,17 +53,11 @@ TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
 }
 
 // The issue's targets at J = 4 over about 200 base vertices: HD at most 1% and RMS at most 0.05% of the
-// bounding-box diagonal, no flipped triangle. The armadillo still has a few flipped triangles around one
-// claw (docs/remesh.md): its count is pinned, so that a change that makes it worse fails.
-struct Target {
-  const char* file;
-  int max_flipped;
-};
-
-class RemeshTargets : public ::testing::TestWithParam<Target> {};
+// bounding-box diagonal, no flipped triangle, and no sliver either (a degenerate triangle would hide a fold).
+class RemeshTargets : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RemeshTargets, MeetTheIssueTargetsAndCarryAllThreeMarks) {
-  Mesh in = read_mesh(test::shared(std::string("irregular/") + GetParam().file));
+  Mesh in = read_mesh(test::shared(std::string("irregular/") + GetParam()));
   normalize_to_unit_sphere(in);
   RemeshReport r;
   const Mesh out = remesh(in, {}, &r);
@@ -72,16 +66,16 @@ TEST_P(RemeshTargets, MeetTheIssueTargetsAndCarryAllThreeMarks) {
   EXPECT_NEAR(r.base_vertices, 200, 10);
   EXPECT_LE(r.hd_relative, 0.01);
   EXPECT_LE(r.rms_relative, 0.0005);
-  EXPECT_LE(r.flipped, GetParam().max_flipped);
+  EXPECT_EQ(r.flipped, 0);
+  EXPECT_GT(r.min_angle_deg, 0.02);
   expect_marks_survive(out, h);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, RemeshTargets,
-                         ::testing::Values(Target{"cgal_bunny00.off", 0}, Target{"neuralsubdiv_horse.obj", 0},
-                                           Target{"cgal_fandisk.off", 0}, Target{"cgal_elephant.off", 2},
-                                           Target{"cgal_armadillo.off", 15}),
-                         [](const ::testing::TestParamInfo<Target>& i) {
-                           std::string n = i.param.file;
+                         ::testing::Values("cgal_bunny00.off", "neuralsubdiv_horse.obj", "cgal_fandisk.off",
+                                           "cgal_elephant.off", "cgal_armadillo.off"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           std::string n = i.param;
                            return n.substr(0, n.find('.'));
                          });
 

@@ -85,7 +85,9 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
       ro.levels = rj.value("levels", ro.levels);
       ro.iterations = rj.value("iterations", ro.iterations);
       ro.passes = rj.value("passes", ro.passes);
+      ro.relax_rounds = rj.value("relax_rounds", ro.relax_rounds);
       ro.coverage_rounds = rj.value("coverage_rounds", ro.coverage_rounds);
+      ro.repair_rounds = rj.value("repair_rounds", ro.repair_rounds);
     } catch (const json::exception& e) {
       throw ParameterError(job_path + ": remesh: " + e.what());
     }

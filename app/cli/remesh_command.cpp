@@ -21,8 +21,10 @@ int cmd_remesh(int argc, char** argv) {
   o.base_vertices = args.integer("base-vertices", o.base_vertices);
   o.levels = args.integer("levels", o.levels);
   o.passes = args.integer("passes", o.passes);
+  o.relax_rounds = args.integer("relax-rounds", o.relax_rounds);
   o.coverage_rounds = args.integer("coverage-rounds", o.coverage_rounds);
   o.iterations = args.integer("iterations", o.iterations);
+  o.repair_rounds = args.integer("repair-rounds", o.repair_rounds);
   o.coverage = args.number("coverage", o.coverage);
   o.relaxation = args.number("relaxation", o.relaxation);
   const bool normalize = args.flag("normalize");

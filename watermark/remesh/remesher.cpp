@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <cstdlib>
 #include <unordered_map>
 
@@ -40,6 +41,9 @@ struct OnInput {
 // Moves remesh vertices over the input surface: a vertex goes to the closest point of its target among the
 // input faces within a few face rings of where it lies, a walk on the surface that cannot jump across a
 // thin part the way a closest-point projection can.
+constexpr double kSliver = 1e-3;
+constexpr double kFeatureCos = 0.7071;
+
 class SurfaceMover {
  public:
   SurfaceMover(Mesh& m, std::vector<OnInput>& where, const Mesh& input, const TriangleBvh& index)
@@ -65,13 +69,18 @@ class SurfaceMover {
   // A triangle whose normal opposes the input's under its corners.
   // A triangle turned over: its normal opposes the input's under its corners, or the normal of the input
   // face nearest to its centroid (the report's test, which also catches a triangle spanning a thin crest).
-  bool folded(int f) const {
+  bool folded(int f) const { return !(agreement(f) > 0); }
+  // The smaller cosine between the triangle's normal and those two references; -1 for a sliver (height
+  // under kSliver of the longest edge), whose normal says nothing.
+  double agreement(int f) const {
     const Tri& t = m_.faces[f];
-    const Vec3 ref = normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face];
-    const Vec3 n = face_normal(m_, t);
-    if (!(dot(n, ref) > 0)) return true;
+    const Vec3 &a = m_.points[t[0]], &b = m_.points[t[1]], &c = m_.points[t[2]];
+    const double longest2 = std::max({norm2(b - a), norm2(c - b), norm2(a - c)});
+    if (!(norm(cross(b - a, c - a)) > kSliver * longest2)) return -1;
+    const Vec3 ref = normalized(normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face]);
+    const Vec3 n = normalized(face_normal(m_, t));
     const ClosestHit h = index_.closest_from((m_.points[t[0]] + m_.points[t[1]] + m_.points[t[2]]) / 3.0, where_[t[0]].face);
-    return !(dot(n, normal_[h.face]) > 0);
+    return std::min(dot(n, ref), dot(n, normal_[h.face]));
   }
   // The mean of v's neighbours, moved `step` of the way and kept in the input's tangent plane under v.
   Vec3 relaxed(int v, double step) const {
@@ -104,6 +113,17 @@ class SurfaceMover {
       frontier_.swap(next_);
     }
   }
+  // A vertex on a crease or a tip: the input normals under it and under a neighbour differ by more than
+  // 45 degrees. Relaxation leaves it where the map put it, on the feature.
+  bool on_feature(int v) const {
+    const Vec3& n = input_normal(v);
+    for (int k = rings_.offset[v]; k < rings_.offset[v + 1]; ++k)
+      if (dot(n, input_normal(rings_.vertex[k])) < kFeatureCos) return true;
+    return false;
+  }
+  // A vertex's position and place on the input, to try a move and take it back.
+  std::pair<Vec3, OnInput> state(int v) const { return {m_.points[v], where_[v]}; }
+  void restore(int v, const std::pair<Vec3, OnInput>& s) { m_.points[v] = s.first, where_[v] = s.second; }
   double mean_edge(int v) const {
     const int b = rings_.offset[v], e = rings_.offset[v + 1];
     double s = 0;
@@ -121,6 +141,70 @@ class SurfaceMover {
   std::vector<Vec3> normal_;
   std::vector<int> seen_, frontier_, next_;
 };
+
+// Greedy repair of the folds that relaxation leaves: each vertex of a folded triangle tries a few moves
+// along the surface (towards its neighbours' mean by a quarter, a half and all the way, and half way to
+// each neighbour) and keeps the one that leaves the fewest folded triangles around it, if that is fewer
+// than now. Returns the folded triangles left.
+int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
+  const int nv = m.num_vertices();
+  std::vector<int> offset(nv + 1, 0), faces;
+  for (const Tri& t : m.faces)
+    for (int v : t) ++offset[v + 1];
+  for (int v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+  faces.resize(offset[nv]);
+  {
+    std::vector<int> fill(offset.begin(), offset.end() - 1);
+    for (int f = 0; f < m.num_faces(); ++f)
+      for (int v : m.faces[f]) faces[fill[v]++] = f;
+  }
+  // Folded triangles around v first, then how far the worst of them is turned.
+  auto folded_around = [&](int v) {
+    double n = 0, worst = 1;
+    for (int k = offset[v]; k < offset[v + 1]; ++k) {
+      const double a = mover.agreement(faces[k]);
+      if (!(a > 0)) n += 1;
+      worst = std::min(worst, std::isfinite(a) ? a : -1.0);
+    }
+    return 4 * n + (1 - worst);
+  };
+  const Topology::Rings& rings = mover.rings();
+  int left = 0;
+  for (int round = 0; round <= rounds; ++round) {
+    std::vector<int> todo;
+    std::vector<std::uint8_t> queued(nv, 0);
+    left = 0;
+    for (int f = 0; f < m.num_faces(); ++f) {
+      if (!mover.folded(f)) continue;
+      ++left;
+      for (int v : m.faces[f])
+        if (!queued[v]) queued[v] = 1, todo.push_back(v);
+    }
+    if (left == 0 || round == rounds) break;
+    for (int v : todo) {
+      if (rings.boundary[v]) continue;
+      const auto start = mover.state(v);
+      double best = folded_around(v);
+      std::optional<std::pair<Vec3, OnInput>> chosen;
+      std::vector<Vec3> targets;
+      for (double t : {0.25, 0.5, 1.0}) targets.push_back(mover.relaxed(v, t));
+      for (int k = rings.offset[v]; k < rings.offset[v + 1]; ++k)
+        for (double t : {0.25, 0.5, 0.9}) {
+          Vec3 d = (m.points[rings.vertex[k]] - start.first) * t;
+          const Vec3& n = mover.input_normal(v);
+          targets.push_back(start.first + d - n * dot(d, n));
+        }
+      for (const Vec3& target : targets) {
+        mover.move(v, target);
+        const double c = folded_around(v);
+        if (c < best) best = c, chosen = mover.state(v);
+        mover.restore(v, start);
+      }
+      if (chosen) mover.restore(v, *chosen);
+    }
+  }
+  return left;
+}
 
 // Coverage: where the map from the base compresses a protrusion, no remesh vertex may land on it. Each input
 // sample is owned by the closest remesh triangle that faces its normal; a sample within kCovered edge
@@ -252,8 +336,8 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
   const auto t0 = std::chrono::steady_clock::now();
   if (o.levels < 1 || o.levels > 8) throw ParameterError("--levels must be between 1 and 8");
   if (o.base_vertices < 4) throw ParameterError("--base-vertices must be at least 4");
-  if (o.passes < 0 || o.coverage_rounds < 0 || o.iterations < 0)
-    throw ParameterError("--passes, --coverage-rounds and --iterations must not be negative");
+  if (o.passes < 0 || o.relax_rounds < 0 || o.coverage_rounds < 0 || o.iterations < 0 || o.repair_rounds < 0)
+    throw ParameterError("--passes, --relax-rounds, --coverage-rounds, --iterations and --repair-rounds must not be negative");
   if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
     throw ParameterError("--coverage and --relaxation must be in [0, 1]");
   Topology topo;
@@ -301,6 +385,13 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     const TriangleBvh input_index(input, SpatialIndex::kGrid);
     SurfaceMover mover(cur, where, input, input_index);
     for (int pass = 0; pass < o.passes; ++pass) {
+      // Relaxation of every vertex off the features, for evenly spread vertices (the map leaves them as
+      // uneven as its stretch; the WCVs of an uneven mesh are mostly tangential, and an attacker's smoothing
+      // moves exactly those). Coverage, untangling and repair then undo what it cost at tips and creases;
+      // the last pass only does those.
+      for (int r = 0; pass + 1 < o.passes && r < o.relax_rounds; ++r)
+        for (int v = 0; v < cur.num_vertices(); ++v)
+          if (!mover.rings().boundary[v] && !mover.on_feature(v)) mover.move(v, mover.relaxed(v, o.relaxation));
       if (o.coverage > 0 && o.coverage_rounds > 0) {
         std::vector<Vec3> sample_normals;
         const std::vector<Vec3> samples =
@@ -308,9 +399,11 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
         cover(mover, cur, samples, sample_normals, o.coverage_rounds, o.coverage);
       }
       untangle(mover, cur, o.iterations, o.relaxation);
+      repair_folds(mover, cur, o.repair_rounds);
       progress.update(0.5 + 0.45 * (pass + 1) / o.passes);
       progress.check();
     }
+
   }
   if (report) {
     *report = RemeshReport{};

@@ -1,8 +1,8 @@
 // Semiregular remeshing of a manifold triangle mesh (issue "remesher"): quadric simplification to a base
 // mesh that keeps a MAPS-style map back onto the input (remesh/maps.h), J levels of 1-to-4 midpoint
-// refinement of the base, every vertex placed on the input through the map, then a few passes of coverage
-// (vertices pulled onto input parts no vertex reached) and local untangling (folded triangles relaxed along
-// the surface). The result passes the semiregular analysis with exactly J levels. Details in docs/remesh.md.
+// refinement of the base, every vertex placed on the input through the map, then a few passes of
+// relaxation along the surface, coverage (vertices pulled onto input parts no vertex reached), local
+// untangling (folded triangles relaxed) and a greedy repair of the folds left. The result passes the semiregular analysis with exactly J levels. Details in docs/remesh.md.
 #pragma once
 
 #include "core/mesh.h"
@@ -13,9 +13,11 @@ namespace hwm {
 struct RemeshOptions {
   int base_vertices = 200;
   int levels = 4;           // J
-  int passes = 3;           // coverage then untangling, after the mapping
+  int passes = 3;           // relaxation, coverage, untangling and repair, after the mapping
+  int relax_rounds = 25;    // tangential relaxation of every vertex off the features, per pass
   int coverage_rounds = 8;  // coverage moves per pass
   int iterations = 40;      // untangling rounds per pass (at most; they stop when nothing is folded)
+  int repair_rounds = 20;   // then greedy fold repair rounds per pass (at most)
   double coverage = 0.5;    // step towards the centroid of the uncovered input samples a vertex owns
   double relaxation = 0.5;  // untangling step towards the mean of the neighbours, along the surface
 };
