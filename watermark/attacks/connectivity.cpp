@@ -1,6 +1,5 @@
 // Connectivity attacks (Section IV-D): cropping and quadric-error simplification through OpenMesh's
 // decimater. The marks are not expected to survive them; extraction must say the structure is gone.
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
@@ -8,6 +7,7 @@
 #include <algorithm>
 
 #include "attacks/attacks.h"
+#include "attacks/decimation.h"
 #include "core/error.h"
 #include "io/openmesh_bridge.h"
 
@@ -54,12 +54,7 @@ void crop(Mesh& mesh, double fraction, std::vector<int>* source) {
   keep_faces(mesh, keep, source);
 }
 
-Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
-  OMesh om = to_openmesh(mesh);
-  progress.check();
-  om.request_face_normals();
-  om.update_face_normals();
-  OpenMesh::Decimater::DecimaterT<OMesh> dec(om);
+void add_guarded_quadric(OMeshDecimater& dec) {
   OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
   dec.add(quadric);
   dec.module(quadric).unset_max_err();
@@ -72,6 +67,15 @@ Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
   dec.add(aspect);
   dec.module(aspect).set_aspect_ratio(10.0);
   dec.module(aspect).set_binary(true);
+}
+
+Mesh decimate_to(const Mesh& mesh, int target_vertices, Progress& progress) {
+  OMesh om = to_openmesh(mesh);
+  progress.check();
+  om.request_face_normals();
+  om.update_face_normals();
+  OMeshDecimater dec(om);
+  add_guarded_quadric(dec);
   if (!dec.initialize()) throw Error("the OpenMesh decimater failed to initialise");
   dec.decimate_to(static_cast<size_t>(std::max(4, target_vertices)));
   om.garbage_collection();

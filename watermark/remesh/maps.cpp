@@ -1,15 +1,11 @@
 #include "remesh/maps.h"
 
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
-#include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
-#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <unordered_map>
 
+#include "attacks/decimation.h"
 #include "core/error.h"
 #include "io/openmesh_bridge.h"
 
@@ -122,19 +118,8 @@ BaseParametrization::BaseParametrization(const Mesh& input, int target, Progress
   progress.check();
   om.request_face_normals();
   om.update_face_normals();
-  OpenMesh::Decimater::DecimaterT<OMesh> dec(om);
-  OpenMesh::Decimater::ModQuadricT<OMesh>::Handle quadric;
-  dec.add(quadric);
-  dec.module(quadric).unset_max_err();
-  // No collapse may flip a face normal by more than 60 degrees or create a needle (aspect ratio above 10):
-  // the remesher refines the result, and slivers in the base become slivers in every level.
-  OpenMesh::Decimater::ModNormalFlippingT<OMesh>::Handle flipping;
-  dec.add(flipping);
-  dec.module(flipping).set_max_normal_deviation(60.0);
-  OpenMesh::Decimater::ModAspectRatioT<OMesh>::Handle aspect;
-  dec.add(aspect);
-  dec.module(aspect).set_aspect_ratio(10.0);
-  dec.module(aspect).set_binary(true);
+  OMeshDecimater dec(om);
+  add_guarded_quadric(dec);
   ModRecordT<OMesh>::Handle recorder;
   dec.add(recorder);
   dec.module(recorder).out = &collapses_;
