@@ -15,8 +15,8 @@ namespace {
 
 using Collapse = BaseParametrization::Collapse;
 
-// Records each collapse, with the flattened one-ring of the removed vertex, before OpenMesh performs it.
-// Binary and always legal: it never changes which collapses happen.
+// Records each collapse, with the flattened one-ring of the removed vertex, before OpenMesh performs it. A
+// binary module: it also refuses the collapses whose flattened ring would fold (below).
 template <class MeshT>
 class ModRecordT : public OpenMesh::Decimater::ModBaseT<MeshT> {
  public:
@@ -92,13 +92,6 @@ class ModRecordT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
 };
 
-std::uint64_t face_key(int a, int b, int c) {
-  if (a > b) std::swap(a, b);
-  if (b > c) std::swap(b, c);
-  if (a > b) std::swap(a, b);
-  return static_cast<std::uint64_t>(a) << 42 | static_cast<std::uint64_t>(b) << 21 | static_cast<std::uint64_t>(c);
-}
-
 // Barycentric weights of q in the 2D triangle (a, b, c); a degenerate triangle gives -infinity weights.
 std::array<double, 3> weights_2d(const std::array<double, 2>& q, const std::array<double, 2>& a,
                                  const std::array<double, 2>& b, const std::array<double, 2>& c) {
@@ -110,6 +103,13 @@ std::array<double, 3> weights_2d(const std::array<double, 2>& q, const std::arra
 }
 
 }  // namespace
+
+std::uint64_t triangle_key(int a, int b, int c) {
+  if (a > b) std::swap(a, b);
+  if (b > c) std::swap(b, c);
+  if (a > b) std::swap(a, b);
+  return static_cast<std::uint64_t>(a) << 42 | static_cast<std::uint64_t>(b) << 21 | static_cast<std::uint64_t>(c);
+}
 
 BaseParametrization::BaseParametrization(const Mesh& input, int target, Progress& progress)
     : input_points_(input.points) {
@@ -151,7 +151,7 @@ std::vector<Vec3> BaseParametrization::to_input(const std::vector<SurfacePoint>&
   std::unordered_map<std::uint64_t, std::vector<int>> in_face;
   for (size_t i = 0; i < pts.size(); ++i) {
     for (int& v : pts[i].tri) v = source_.at(v);
-    in_face[face_key(pts[i].tri[0], pts[i].tri[1], pts[i].tri[2])].push_back(static_cast<int>(i));
+    in_face[triangle_key(pts[i].tri[0], pts[i].tri[1], pts[i].tri[2])].push_back(static_cast<int>(i));
   }
   // Undo the collapses, last first: the points on each face the collapse made move to the faces it removed.
   for (auto c = collapses_.rbegin(); c != collapses_.rend(); ++c) {
@@ -166,7 +166,7 @@ std::vector<Vec3> BaseParametrization::to_input(const std::vector<SurfacePoint>&
     for (int i = 0; i < wedges; ++i) {
       const int a = c->ring[i], b = c->ring[(i + 1) % k];
       if (a == c->kept || b == c->kept) continue;
-      const auto it = in_face.find(face_key(c->kept, a, b));
+      const auto it = in_face.find(triangle_key(c->kept, a, b));
       if (it == in_face.end()) continue;
       const std::vector<int> moving = std::move(it->second);
       in_face.erase(it);
@@ -190,7 +190,7 @@ std::vector<Vec3> BaseParametrization::to_input(const std::vector<SurfacePoint>&
         p.tri = {c->removed, c->ring[best], c->ring[(best + 1) % k]};
         for (double& x : best_w) x /= sum;
         p.w = best_w;
-        in_face[face_key(p.tri[0], p.tri[1], p.tri[2])].push_back(pi);
+        in_face[triangle_key(p.tri[0], p.tri[1], p.tri[2])].push_back(pi);
       }
     }
   }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/mesh.h"
@@ -20,6 +21,9 @@ struct SurfacePoint {
   std::array<int, 3> tri;
   std::array<double, 3> w;
 };
+
+// The same key for a triangle whatever the order of its vertices (indices below 2^21).
+std::uint64_t triangle_key(int a, int b, int c);
 
 class BaseParametrization {
  public:

@@ -7,10 +7,8 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
-#include <cstdlib>
 #include <unordered_map>
 
-#include "attacks/attacks.h"
 #include "attacks/subdivision.h"
 #include "core/error.h"
 #include "core/stopwatch.h"
@@ -25,11 +23,6 @@ namespace {
 
 Vec3 face_normal(const Mesh& m, const Tri& t) {
   return cross(m.points[t[1]] - m.points[t[0]], m.points[t[2]] - m.points[t[0]]);
-}
-
-std::uint64_t sorted_key(Tri t) {
-  std::sort(t.begin(), t.end());
-  return static_cast<std::uint64_t>(t[0]) << 42 | static_cast<std::uint64_t>(t[1]) << 21 | static_cast<std::uint64_t>(t[2]);
 }
 
 // Where each remesh vertex lies on the input: a face and its barycentric weights.
@@ -374,11 +367,11 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
   progress.update(0.5);
   {
     std::unordered_map<std::uint64_t, int> face_of;
-    for (int f = 0; f < input.num_faces(); ++f) face_of[sorted_key(input.faces[f])] = f;
+    for (int f = 0; f < input.num_faces(); ++f) face_of[triangle_key(input.faces[f][0], input.faces[f][1], input.faces[f][2])] = f;
     std::vector<OnInput> where(cur.num_vertices());
     for (int v = 0; v < cur.num_vertices(); ++v) {
       const SurfacePoint& p = on_input[v];
-      const int f = face_of.at(sorted_key({p.tri[0], p.tri[1], p.tri[2]}));
+      const int f = face_of.at(triangle_key(p.tri[0], p.tri[1], p.tri[2]));
       where[v] = {f, barycentric(cur.points[v], input.points[input.faces[f][0]], input.points[input.faces[f][1]],
                                  input.points[input.faces[f][2]])};
     }
