@@ -79,6 +79,23 @@ INSTANTIATE_TEST_SUITE_P(Shared, RemeshTargets,
                            return n.substr(0, n.find('.'));
                          });
 
+// An open mesh: the map flattens boundary vertices' rings onto a half turn; the boundary loop is kept.
+TEST(Remesh, OpenMeshKeepsItsBoundary) {
+  Mesh in = read_mesh(test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj"));
+  normalize_to_unit_sphere(in);
+  RemeshOptions o;
+  o.levels = 3;
+  RemeshReport r;
+  const Mesh out = remesh(in, o, &r);
+  EXPECT_EQ(analyze(out).num_levels(), 3);
+  Topology t;
+  t.build(out.faces, out.num_vertices());
+  EXPECT_EQ(t.count_boundary_loops(), 1);
+  EXPECT_LE(r.hd_relative, 0.01);
+  EXPECT_LE(r.rms_relative, 0.0005);
+  EXPECT_EQ(r.flipped, 0);
+}
+
 TEST(Remesh, SeveralComponentsAndBadParametersAreClearErrors) {
   ReadOptions ro;
   ro.triangulate = true;
