@@ -30,13 +30,18 @@ void expect_marks_survive(const Mesh& out, const Hierarchy& h) {
   EXPECT_EQ(x.fragile.invalid_vertices, 0);
 }
 
-TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
-  Mesh in = read_mesh(test::shared("irregular/cgal_elephant.off"));
+// A shared mesh, normalised into the unit sphere, remeshed with the default options at J = `levels`.
+Mesh remeshed(const std::string& rel, int levels, RemeshReport& r) {
+  Mesh in = read_mesh(test::shared(rel));
   normalize_to_unit_sphere(in);
   RemeshOptions o;
-  o.levels = 3;
+  o.levels = levels;
+  return remesh(in, o, &r);
+}
+
+TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
   RemeshReport r;
-  const Mesh out = remesh(in, o, &r);
+  const Mesh out = remeshed("irregular/cgal_elephant.off", 3, r);
   validate_mesh(out, "remeshed");
   const Hierarchy h = analyze(out);
   EXPECT_EQ(h.num_levels(), 3) << h.stop_reason;
@@ -57,10 +62,8 @@ TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
 class RemeshTargets : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RemeshTargets, MeetTheIssueTargetsAndCarryAllThreeMarks) {
-  Mesh in = read_mesh(test::shared(std::string("irregular/") + GetParam()));
-  normalize_to_unit_sphere(in);
   RemeshReport r;
-  const Mesh out = remesh(in, {}, &r);
+  const Mesh out = remeshed(std::string("irregular/") + GetParam(), 4, r);
   const Hierarchy h = analyze(out);
   EXPECT_EQ(h.num_levels(), 4) << h.stop_reason;
   EXPECT_NEAR(r.base_vertices, 200, 10);
@@ -81,12 +84,8 @@ INSTANTIATE_TEST_SUITE_P(Shared, RemeshTargets,
 
 // An open mesh: the map flattens boundary vertices' rings onto a half turn; the boundary loop is kept.
 TEST(Remesh, OpenMeshKeepsItsBoundary) {
-  Mesh in = read_mesh(test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj"));
-  normalize_to_unit_sphere(in);
-  RemeshOptions o;
-  o.levels = 3;
   RemeshReport r;
-  const Mesh out = remesh(in, o, &r);
+  const Mesh out = remeshed("semiregular/ssp_bunny_random_subdiv_s3.obj", 3, r);
   EXPECT_EQ(analyze(out).num_levels(), 3);
   Topology t;
   t.build(out.faces, out.num_vertices());
