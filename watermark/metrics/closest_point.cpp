@@ -313,11 +313,9 @@ void TriangleBvh::build_grid() {
   double edges = 0;
   for (int t = 0; t < n; ++t)
     edges += norm(tri_[3 * t + 1] - tri_[3 * t]) + norm(tri_[3 * t + 2] - tri_[3 * t + 1]) + norm(tri_[3 * t] - tri_[3 * t + 2]);
-  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-  for (const Vec3& v : tri_)
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
+  const BoundingBox box = bounding_box(tri_);
   double ext[3];
-  for (int k = 0; k < 3; ++k) ext[k] = hi[k] - lo[k];
+  for (int k = 0; k < 3; ++k) ext[k] = box.max[k] - box.min[k];
   const double largest = std::max({ext[0], ext[1], ext[2]});
   double cell = kGridCellScale * edges / (3.0 * n);
   if (!std::isfinite(largest) || !std::isfinite(cell)) return;
@@ -330,7 +328,7 @@ void TriangleBvh::build_grid() {
   };
   while (coarse_cells(cell) > 4.0 * n + 64) cell *= 1.25;
   inv_cell_ = 1 / cell;
-  grid_origin_ = lo;
+  grid_origin_ = box.min;
   for (int k = 0; k < 3; ++k) {
     dims_[k] = static_cast<long long>(std::floor(ext[k] * inv_cell_)) + 1;
     block_dims_[k] = (dims_[k] + kBlock - 1) >> kBlockBits;

@@ -68,9 +68,10 @@ class TriangleBvh {
   void build_grid();
   const TriangleBvh& tree() const;  // the hierarchy: this one, or with kGrid one built on first use
   std::vector<Node> nodes_;
-  std::vector<Vec3> tri_;  // three points per triangle, in leaf order
-  std::vector<int> face_;  // the input face of each leaf-order triangle
-  std::vector<int> slot_;  // the leaf-order slot of each input face
+  // Triangles by slot: leaf order of the hierarchy, or Morton order with kGrid.
+  std::vector<Vec3> tri_;  // three points per slot
+  std::vector<int> face_;  // the input face of each slot
+  std::vector<int> slot_;  // the slot of each input face
   template <class Skip>  // Skip(slot) true: the triangle is left out
   ClosestHit search(const Vec3& p, ClosestHit best, bool found, const Skip& skip) const;
   template <class Skip>
@@ -81,7 +82,7 @@ class TriangleBvh {
   std::vector<int> block_of_;          // coarse grid of 8^3-cell blocks: the stored block, or -1
   long long block_dims_[3] = {0, 0, 0};
   std::vector<unsigned> cell_start_;   // per fine cell of the stored blocks: its range in cell_tri_
-  std::vector<int> cell_tri_;  // leaf-order triangle slots
+  std::vector<int> cell_tri_;  // triangle slots
   // Per slot, from the grid origin, as four float columns (x, y, z, offset) of four rows: the unit normal
   // and its offset, then the three inward edge normals in the plane with their offsets, negated (one
   // cache line per triangle).

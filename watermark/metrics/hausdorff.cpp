@@ -163,11 +163,11 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads) {
   return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 }
 
-// Metro's samples of `from` measured against `to`, face by face in the coherent order `visit`, without storing the
-// samples: each face's own vertices (those it is first to use in file order), then its own edges, then its
-// face samples, so consecutive queries are neighbours on the surface and each answer is a tight hint for
-// the next. Vertices of no face come last. `field`, when not
-// null, receives the distance of every vertex.
+// Metro's samples of `from` measured against `to`, face by face in the coherent order `visit`, without
+// storing the samples: each face's own vertices (those it is first to use in file order), then its own
+// edges, then its face samples, so consecutive queries are neighbours on the surface and each answer is a
+// tight hint for the next. Vertices of no face come last. `field`, when not null, receives the distance of
+// every vertex.
 OneSidedDistance metro_distance(const Mesh& from, const std::vector<int>& visit, long long target, const TriangleBvh& to,
                                 int threads, std::vector<double>* field) {
   const MetroPlan plan = metro_plan(from, target);
