@@ -31,27 +31,26 @@ struct OnInput {
   std::array<double, 3> w{1, 0, 0};
 };
 
+constexpr double kSliver = 1e-3;       // a triangle's height over its longest edge below this: a sliver
+constexpr double kFeatureCos = 0.7071;  // neighbouring input normals further apart than 45 degrees: a feature
+
 // Moves remesh vertices over the input surface: a vertex goes to the closest point of its target among the
 // input faces within a few face rings of where it lies, a walk on the surface that cannot jump across a
-// thin part the way a closest-point projection can.
-constexpr double kSliver = 1e-3;
-constexpr double kFeatureCos = 0.7071;
-
+// thin part the way a closest-point projection can. `input_topology` is the input's (its opposite
+// half-edges give the faces across each edge).
 class SurfaceMover {
  public:
-  SurfaceMover(Mesh& m, std::vector<OnInput>& where, const Mesh& input, const TriangleBvh& index)
+  SurfaceMover(Mesh& m, std::vector<OnInput>& where, const Mesh& input, const Topology& input_topology,
+               const TriangleBvh& index)
       : m_(m), where_(where), input_(input), index_(index) {
     Topology t;
     t.build(m.faces, m.num_vertices(), false);
     rings_ = t.rings();
     across_.assign(input.faces.size(), {-1, -1, -1});
-    std::unordered_map<std::uint64_t, std::pair<int, int>> edge;  // (face, corner) of the first side
     for (int f = 0; f < input.num_faces(); ++f)
       for (int k = 0; k < 3; ++k) {
-        const int a = input.faces[f][k], b = input.faces[f][(k + 1) % 3];
-        const std::uint64_t key = static_cast<std::uint64_t>(std::min(a, b)) << 32 | static_cast<std::uint32_t>(std::max(a, b));
-        const auto [it, fresh] = edge.try_emplace(key, f, k);
-        if (!fresh) across_[f][k] = it->second.first, across_[it->second.first][it->second.second] = f;
+        const int h = input_topology.opp(3 * f + k);
+        if (h >= 0) across_[f][k] = Topology::face_of(h);
       }
     normal_.resize(input.faces.size());
     for (int f = 0; f < input.num_faces(); ++f) normal_[f] = normalized(face_normal(input, input.faces[f]));
@@ -59,7 +58,6 @@ class SurfaceMover {
   }
   const Topology::Rings& rings() const { return rings_; }
   const Vec3& input_normal(int v) const { return normal_[where_[v].face]; }
-  // A triangle whose normal opposes the input's under its corners.
   // A triangle turned over: its normal opposes the input's under its corners, or the normal of the input
   // face nearest to its centroid (the report's test, which also catches a triangle spanning a thin crest).
   bool folded(int f) const { return !(agreement(f) > 0); }
@@ -376,7 +374,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
                                  input.points[input.faces[f][2]])};
     }
     const TriangleBvh input_index(input, SpatialIndex::kGrid);
-    SurfaceMover mover(cur, where, input, input_index);
+    SurfaceMover mover(cur, where, input, topo, input_index);
     for (int pass = 0; pass < o.passes; ++pass) {
       // Relaxation of every vertex off the features, for evenly spread vertices (the map leaves them as
       // uneven as its stretch; the WCVs of an uneven mesh are mostly tangential, and an attacker's smoothing
@@ -396,7 +394,6 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
       progress.update(0.5 + 0.45 * (pass + 1) / o.passes);
       progress.check();
     }
-
   }
   if (report) {
     *report = RemeshReport{};
