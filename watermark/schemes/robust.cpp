@@ -112,12 +112,7 @@ class RobustMarker : public LevelMarker {
       const int e = plan_.order[i];
       const Vec3 c = h.details[level()].wcv[e];
       const double n = norm(c);
-      const double u = plan_.quantizer[i].nearest_with_symbol(n, symbol(i));
-      // eq. (2). Codewords are non-negative, so next to a zero norm (a flat part, where the WCV vanishes)
-      // the nearest codeword with the symbol can lie more than Delta/2 away; there eq. (2) would stop in
-      // the other symbol's cell, so the move stops Delta/2 short of u at most, as it does everywhere else.
-      const double half = plan_.delta / 2;
-      const double n_hat = std::fabs(u - n) <= half ? n + alpha_ * (u - n) : u + (1 - alpha_) * (n < u ? -half : half);
+      const double n_hat = plan_.quantizer[i].embed_towards(n, symbol(i), alpha_);  // eq. (2)
       const Vec3 dir = n > 0 ? c / n : canonical_direction(h, level(), e);
       set(h, e, dir * n_hat);
     }

@@ -53,6 +53,15 @@ struct ScalarCosta {
       if (c >= a && c <= b && std::abs(codeword(c) - x) < std::abs(best - x)) best = codeword(c);
     return best;
   }
+  // Eq. (2): x moved `alpha` of the way to u, the nearest valid codeword carrying symbol l. Where the
+  // codebook's ends leave u more than step / 2 from x (next to lo = 0: the zero norm of a flat part), the
+  // move stops step / 2 short of u at most, as it does everywhere inside, so the result still reads as l
+  // for alpha >= 1/2. NaN if no codeword carries l.
+  double embed_towards(double x, int l, double alpha) const {
+    const double u = nearest_with_symbol(x, l);
+    const double half = step / 2;
+    return std::abs(u - x) <= half ? x + alpha * (u - x) : u + (1 - alpha) * (x < u ? -half : half);
+  }
   // Signed distance of x to the nearest decision boundary of its cell (positive inside).
   double margin(double x) const {
     const long long k = nearest_index(x);
