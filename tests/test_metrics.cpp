@@ -249,9 +249,27 @@ TEST(Msdm, ZeroForIdenticalInUnitRangeAndGrowingWithNoiseOnEverySharedSemiregula
   }
 }
 
-// Against MEPP's MSDM component on the reference pairs: every value within the band measured when the
-// MEPP-style neighbourhood walk was written (1.06 to 1.76 times MEPP's, docs/metrics.md; the 3% target is
-// not reached).
+// The normal-cycle curvature is a curvature (1 / length): on a sphere of radius R it is c / R whatever R,
+// c a little below 1 because MEPP's walk skips the edges that cross the ball sideways (measured 0.78).
+TEST(Msdm, NormalCycleCurvatureScalesAsTheInverseRadiusOnASphere) {
+  std::vector<double> c;
+  for (double radius : {0.5, 2.0}) {
+    Mesh m = sphere(2);
+    for (Vec3& p : m.points) p = p * radius;
+    const std::vector<double> k = normal_cycle_curvature(m, 0.1 * radius);
+    double mean = 0;
+    for (double x : k) mean += x / k.size();
+    c.push_back(mean * radius);
+  }
+  EXPECT_NEAR(c[0], c[1], 1e-9);
+  EXPECT_GT(c[0], 0.7);
+  EXPECT_LT(c[0], 1.0);
+}
+
+// Against MEPP's MSDM component on the reference pairs (docs/metrics.md): the dragon's noise pairs within
+// 1%, every pair within the band measured when the stabiliser K was added (0.80 to 1.07 times MEPP's; the
+// 3% target is not reached on the elephant's weakest noise and on the dragon's smoothing). Without K every
+// value was 1.06 to 1.76 times MEPP's.
 TEST(Msdm, FollowsMeppOnTheReferencePairs) {
   std::ifstream f(test::shared("reference/reference_values.json"));
   const nlohmann::json ref = nlohmann::json::parse(f);
@@ -260,8 +278,9 @@ TEST(Msdm, FollowsMeppOnTheReferencePairs) {
     const Mesh a = read_mesh(test::shared("reference/" + name.substr(0, vs)));
     const Mesh b = read_mesh(test::shared("reference/" + name.substr(vs + 4)));
     const double ratio = msdm(a, b).msdm / values["msdm_mepp"].get<double>();
-    EXPECT_GT(ratio, 1.0) << name;
-    EXPECT_LT(ratio, 1.8) << name;
+    if (name.find("dragon_noise") != std::string::npos) EXPECT_NEAR(ratio, 1.0, 0.01) << name;
+    EXPECT_GT(ratio, 0.78) << name;
+    EXPECT_LT(ratio, 1.09) << name;
   }
 }
 
@@ -296,8 +315,8 @@ TEST(Msdm2, ComparesMeshesWithDifferentConnectivity) {
 }
 
 // Against MEPP2's filter on the reference pairs: the same order within each mesh, every value within the
-// band measured when this was written (1.07 to 2.30 times MEPP2's, docs/metrics.md; the 3% target is not
-// reached).
+// band measured when the stabiliser K was added (1.04 to 1.47 times MEPP2's, docs/metrics.md; the 3% target
+// is not reached; without K: 1.07 to 2.30).
 TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
   std::ifstream f(test::shared("reference/reference_values.json"));
   const nlohmann::json ref = nlohmann::json::parse(f);
@@ -310,9 +329,9 @@ TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
     const double m_od = values["msdm2_mepp2_original_to_degraded"].get<double>();
     const double m_do = values["msdm2_mepp2_degraded_to_original"].get<double>();
     EXPECT_GT(r.original_to_degraded / m_od, 1.0) << name;
-    EXPECT_LT(r.original_to_degraded / m_od, 2.4) << name;
+    EXPECT_LT(r.original_to_degraded / m_od, 1.5) << name;
     EXPECT_GT(r.degraded_to_original / m_do, 1.0) << name;
-    EXPECT_LT(r.degraded_to_original / m_do, 2.4) << name;
+    EXPECT_LT(r.degraded_to_original / m_do, 1.5) << name;
     by_mesh[name.substr(0, vs)].emplace_back((m_od + m_do) / 2, r.msdm2);
   }
   for (auto& [mesh, v] : by_mesh) {

@@ -13,17 +13,12 @@
 
 namespace hwm::cli {
 
-namespace {
-
-
-}  // namespace
-
 bool same_connectivity(const Mesh& a, const Mesh& b) { return a.points.size() == b.points.size() && a.faces == b.faces; }
 
 int cmd_metrics(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "no-msdm2"});
   if (args.positionals().size() != 2)
-    throw ParameterError("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--json]");
+    throw ParameterError("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]");
   const std::string pa = args.positionals()[0], pb = args.positionals()[1];
   const bool as_json = args.flag("json");
   const bool want_msdm2 = !args.flag("no-msdm2");
@@ -37,6 +32,9 @@ int cmd_metrics(int argc, char** argv) {
   o.samples = static_cast<long long>(samples);
   o.threads = args.integer("threads", 0);
   if (o.threads < 0) throw ParameterError("--threads must not be negative");
+  Msdm2Options mo;
+  mo.msdm.stabiliser = args.number("msdm-stabiliser", mo.msdm.stabiliser);
+  if (!(mo.msdm.stabiliser >= 0)) throw ParameterError("--msdm-stabiliser must be a non-negative number");
   const Mesh a = load_input(args, pa);
   const Mesh b = load_input(args, pb);
   args.finish();
@@ -62,10 +60,10 @@ int cmd_metrics(int argc, char** argv) {
                       {"bbox_diagonal", d.bbox_diagonal},
                       {"same_connectivity", same_connectivity(a, b)},
                       {"time_ms", ms}};
-  if (same_connectivity(a, b)) j["msdm"] = msdm(a, b).msdm;
+  if (same_connectivity(a, b)) j["msdm"] = msdm(a, b, mo.msdm).msdm;
   if (want_msdm2) {
     // A is the original, B the degraded mesh; MSDM2 needs no shared connectivity.
-    const Msdm2Result m2 = msdm2(a, b);
+    const Msdm2Result m2 = msdm2(a, b, mo);
     j["msdm2"] = m2.msdm2;
     j["msdm2_original_to_degraded"] = m2.original_to_degraded;
     j["msdm2_degraded_to_original"] = m2.degraded_to_original;

@@ -115,6 +115,7 @@ std::vector<double> curvature_with(Walker& wk, double radius) {
     beta[h] = std::atan2(dot(cross(n1, n2), e), dot(n1, n2));
   }
   std::vector<double> curv(mesh.points.size(), 0.0);
+  const double ball_area = M_PI * radius * radius;
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     Mat3 t{};
     wk.walk(v, radius, [&](int h, const Vec3& d, bool, double) {
@@ -124,11 +125,11 @@ std::vector<double> curvature_with(Walker& wk, double radius) {
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) t[i][j] += b * len * e[i] * e[j];
     });
-    // The eigenvalue of smallest magnitude belongs to the normal; the other two are the principal curvatures
-    // (up to the area normalisation, a constant that MSDM's ratios cancel).
+    // The eigenvalue of smallest magnitude belongs to the normal; the other two, divided by the ball's area
+    // pi r^2, are the principal curvatures.
     std::array<double, 3> ev = symmetric_eigenvalues(t);
     std::sort(ev.begin(), ev.end(), [](double x, double y) { return std::abs(x) < std::abs(y); });
-    curv[v] = (std::abs(ev[1]) + std::abs(ev[2])) / 2;
+    curv[v] = (std::abs(ev[1]) + std::abs(ev[2])) / 2 / ball_area;
   }
   return curv;
 }
@@ -147,6 +148,14 @@ Mesh as_read_by_mepp(const Mesh& m, bool float_coordinates) {
   if (float_coordinates)
     for (Vec3& p : r.points) p = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
   return r;
+}
+
+// Curvature times the largest bounding-box side L, so that the stabiliser K means the same whatever the
+// mesh's size (K = 1 on this scale is what reproduces MEPP's values, docs/metrics.md).
+std::vector<double> dimensionless_curvature(Walker& wk, double radius, double side) {
+  std::vector<double> k = curvature_with(wk, radius);
+  for (double& x : k) x *= side;
+  return k;
 }
 
 double largest_side(const Mesh& m) {
@@ -202,9 +211,10 @@ class LocalWindow {
       cxy += w_[i] * dx * dy;
     }
     const double sx = std::sqrt(vx / sw), sy = std::sqrt(vy / sw), sxy = cxy / sw;
-    const double L = std::max(mx, my) > 0 ? std::abs(mx - my) / std::max(mx, my) : 0;
-    const double C = std::max(sx, sy) > 0 ? std::abs(sx - sy) / std::max(sx, sy) : 0;
-    const double S = sx * sy > 0 ? std::abs(sx * sy - sxy) / (sx * sy) : 0;
+    const double k = o_.stabiliser;
+    const double L = std::max(mx, my) + k > 0 ? std::abs(mx - my) / (std::max(mx, my) + k) : 0;
+    const double C = std::max(sx, sy) + k > 0 ? std::abs(sx - sy) / (std::max(sx, sy) + k) : 0;
+    const double S = sx * sy + k > 0 ? std::abs(sx * sy - sxy) / (sx * sy + k) : 0;
     const double e = o_.exponent;
     return std::pow(o_.weight_l * std::pow(L, e) + o_.weight_c * std::pow(C, e) + o_.weight_s * std::pow(S, e), 1 / e);
   }
@@ -272,8 +282,8 @@ MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
   const Mesh a = as_read_by_mepp(a_in, o.float_coordinates), b = as_read_by_mepp(b_in, o.float_coordinates);
   const double side = largest_side(a);
   Walker wa(a), wb(b);
-  const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side);
-  const std::vector<double> kb = curvature_with(wb, o.curvature_radius * side);
+  const std::vector<double> ka = dimensionless_curvature(wa, o.curvature_radius * side, side);
+  const std::vector<double> kb = dimensionless_curvature(wb, o.curvature_radius * side, side);
   LocalWindow win(wa, ka, kb, o.window * side, o.sigma * side, o);
   MsdmResult r;
   r.local.resize(a.points.size());
@@ -286,12 +296,13 @@ Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2O
   if (original_in.faces.empty() || degraded_in.faces.empty()) throw ParameterError("MSDM2 needs two non-empty meshes");
   const Mesh a = as_read_by_mepp(original_in, o.msdm.float_coordinates);
   const Mesh b = as_read_by_mepp(degraded_in, o.msdm.float_coordinates);
-  const std::vector<double> radii = msdm2_radii(largest_side(a), o);
+  const double side = largest_side(a);
+  const std::vector<double> radii = msdm2_radii(side, o);
   Walker wa(a), wb(b);
   std::vector<std::vector<double>> ka, kb;
   for (double rc : radii) {
-    ka.push_back(curvature_with(wa, rc));
-    kb.push_back(curvature_with(wb, rc));
+    ka.push_back(dimensionless_curvature(wa, rc, side));
+    kb.push_back(dimensionless_curvature(wb, rc, side));
   }
   Msdm2Result r;
   r.original_to_degraded = msdm2_one_way(a, ka, wb, kb, radii, o, r.local_degraded);

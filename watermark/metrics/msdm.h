@@ -18,6 +18,9 @@ struct MsdmOptions {
   double sigma = 0.008;
   double weight_l = 0.4, weight_c = 0.4, weight_s = 0.2;
   double exponent = 3;
+  // K added to the denominators of L, C and S (Lavoue 2011), over curvatures made dimensionless (times the
+  // largest bounding-box side); 1 reproduces MEPP's values best. 0 gives the 2006 paper's bare ratios.
+  double stabiliser = 1;
   bool float_coordinates = true;    // read coordinates as float first, as MEPP does
 };
 
@@ -26,7 +29,8 @@ struct MsdmResult {
   std::vector<double> local;  // per vertex of A
 };
 
-// Per-vertex curvature (|kappa_1| + |kappa_2|) / 2 from the normal-cycle tensor on a ball of `radius`.
+// Per-vertex curvature (|kappa_1| + |kappa_2|) / 2 from the normal-cycle tensor on a ball of `radius`,
+// divided by the ball's area pi radius^2 (in 1 / length: about 1 / R on a sphere of radius R).
 std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius);
 
 // Throws ParameterError when A and B do not share connectivity.
