@@ -278,7 +278,9 @@ TEST(Msdm, FollowsMeppOnTheReferencePairs) {
     const Mesh a = read_mesh(test::shared("reference/" + name.substr(0, vs)));
     const Mesh b = read_mesh(test::shared("reference/" + name.substr(vs + 4)));
     const double ratio = msdm(a, b).msdm / values["msdm_mepp"].get<double>();
-    if (name.find("dragon_noise") != std::string::npos) EXPECT_NEAR(ratio, 1.0, 0.01) << name;
+    if (name.find("dragon_noise") != std::string::npos) {
+      EXPECT_NEAR(ratio, 1.0, 0.01) << name;
+    }
     EXPECT_GT(ratio, 0.78) << name;
     EXPECT_LT(ratio, 1.09) << name;
   }

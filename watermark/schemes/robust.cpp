@@ -62,7 +62,9 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.edges = static_cast<int>(d.edges.size());
   p.usable = p.edges;
   if (o.max_edges > 0 && o.max_edges < p.usable) p.usable = o.max_edges;
-  const int usable = p.usable;
+  // Every mode marks the paper's number of edges, whole groups of R (Algorithm 1), so that the modes spend
+  // the same embedding distortion; with a code those edges carry the coded bits cyclically.
+  const int usable = p.usable / bits * bits;
   p.ecc = resolve_ecc(o.ecc, usable, bits);
   p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
               : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
@@ -72,11 +74,11 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
     throw ParameterError("robust payload of " + std::to_string(bits) + " bits" +
                          (p.ecc != RobustOptions::Ecc::kNone ? " (" + std::to_string(p.symbols) + " coded bits)" : std::string()) +
                          " does not fit: the coarsest level (" + std::to_string(p.level) + ") has " +
-                         std::to_string(usable) + " usable edges" +
+                         std::to_string(p.usable) + " usable edges" +
+                         (usable != p.usable ? ", " + std::to_string(usable) + " in whole groups of " + std::to_string(bits) : std::string()) +
                          " (try a smaller payload, --ecc none, or --max-levels to stop the analysis at a finer level)");
   p.repetitions = usable / p.symbols;
-  // The paper's scheme uses whole groups of R edges; with the code every usable edge carries a coded bit.
-  p.used = p.ecc != RobustOptions::Ecc::kNone ? usable : p.repetitions * bits;
+  p.used = usable;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
   p.length_order = edges_by_length(h, p.level);

@@ -27,8 +27,10 @@ struct RobustOptions {
   Sync sync = Sync::kTopology;  // the default since the evaluation (docs/robust_sync.md); kLength is the paper's
   // kCheck: payload + 24-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
   // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
-  // kAuto (the default) takes kConv when the usable edges hold at least two repetitions of the coded bits
-  // (376 edges for R = 64) and kNone otherwise; extraction makes the same choice from the same mesh.
+  // kAuto (the default) takes kConv when the marked edges hold at least two repetitions of the coded bits
+  // (376 edges for R = 64) and kNone otherwise; extraction makes the same choice from the same mesh. Every
+  // mode marks the paper's number of edges, the usable edges in whole groups of R, so that all spend the
+  // same embedding distortion.
   enum class Ecc { kNone, kCheck, kConv, kAuto };
   Ecc ecc = Ecc::kAuto;
   bool soft = true;        // combine repetitions by signed distances instead of the paper's majority vote
@@ -51,7 +53,7 @@ struct RobustPlan {
   int level = 0;
   int bits = 0;         // R
   int edges = 0;        // N_J
-  int used = 0;         // edges carrying the mark: repetitions * R
+  int used = 0;         // edges carrying the mark: the usable ones in whole groups of R
   int repetitions = 0;
   double l_av = 0, delta = 0;
   std::vector<int> order;          // edges in synchronisation order (descending length, or the traversal)
