@@ -28,9 +28,9 @@ struct RobustOptions {
   // kCheck: payload + 24-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
   // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
   // kAuto (the default) takes kConv when the marked edges hold at least two repetitions of the coded bits
-  // (376 edges for R = 64) and kNone otherwise; extraction makes the same choice from the same mesh. Every
-  // mode marks the paper's number of edges, the usable edges in whole groups of R, so that all spend the
-  // same embedding distortion.
+  // (376 marked edges, so 384 usable ones for R = 64) and kNone otherwise; extraction makes the same choice
+  // from the same mesh. Every mode marks the paper's number of edges, the usable ones in whole groups of R,
+  // so that all spend the same embedding distortion.
   enum class Ecc { kNone, kCheck, kConv, kAuto };
   Ecc ecc = Ecc::kAuto;
   bool soft = true;        // combine repetitions by signed distances instead of the paper's majority vote
