@@ -2,8 +2,9 @@
 // for two meshes that share connectivity (the MSDM column of the paper's Tables III-VI). Per-vertex
 // curvature from the normal-cycle tensor (Cohen-Steiner and Morvan 2003) on a ball of radius
 // 0.005 x the largest bounding-box side; per-vertex Gaussian-weighted curvature statistics on a window of
-// radius 0.015 (sigma 0.008) of that side; local MSDM = (0.4 L^3 + 0.4 C^3 + 0.2 S^3)^(1/3); global = the
-// Minkowski mean with exponent 3. Definitions and measured agreement with MEPP in docs/metrics.md.
+// radius 0.015 (sigma 0.008) of that side; local MSDM = (0.4 L^3 + 0.4 C^3 + 0.2 S^3)^(1/3), the three terms
+// with the stabiliser K of Lavoue 2011 in their denominators; global = the Minkowski mean with exponent 3.
+// Definitions and measured agreement with MEPP in docs/metrics.md.
 #pragma once
 
 #include <vector>
