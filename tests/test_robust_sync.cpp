@@ -161,6 +161,29 @@ TEST(RobustSync, TheDefaultCodesThePayloadWhereTheEdgesAllowAndReportsItIntact) 
   EXPECT_EQ(*xb.correlation, 1.0);
 }
 
+// Every mode marks the paper's number of edges, the usable ones in whole groups of R, so that the modes are
+// compared at the same embedding distortion; the automatic code is chosen on that count.
+TEST(RobustSync, EveryModeMarksThePaperNumberOfEdges) {
+  Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
+  normalize_to_unit_sphere(m);
+  const Hierarchy h = analyze(m);
+  const Keys k = Keys::from_passphrase("edge count key");
+  ASSERT_EQ(h.details[h.num_levels()].edges.size(), 1500u);
+  for (const Mode& mode : kModes) {
+    const RobustPlan plan = plan_robust(h, 64, k, params(mode).robust);
+    EXPECT_EQ(plan.used, 1472) << mode.name;  // 23 groups of 64
+  }
+  RobustOptions o;  // automatic code: two repetitions of the 188 coded bits need 376 marked edges
+  o.max_edges = 383;
+  const RobustPlan below = plan_robust(h, 64, k, o);
+  EXPECT_EQ(below.used, 320);
+  EXPECT_EQ(below.ecc, RobustOptions::Ecc::kNone);
+  o.max_edges = 384;
+  const RobustPlan at = plan_robust(h, 64, k, o);
+  EXPECT_EQ(at.used, 384);
+  EXPECT_EQ(at.ecc, RobustOptions::Ecc::kConv);
+}
+
 TEST(RobustCoding, ConvolutionalCodeCorrectsErrorsAndDetectsGarbage) {
   Key32 key{};
   key[0] = 7;
