@@ -261,12 +261,9 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       const Keys wk = Keys::from_passphrase("roc wrong key " + std::to_string(i));
       const Bits payload = random_bits(1000 + i, static_cast<int>(o.robust.size()));
       const Bits other = random_bits(500000 + i, static_cast<int>(o.robust.size()));
-      Hierarchy hi = analyze_semiregular(mesh, "the mesh", 1, analysis_options(o.params));
       EmbedRequest rq;
       rq.robust = payload;
-      embed_watermarks(hi, rq, k, o.params);
-      Mesh m = mesh;
-      m.points = hi.levels[0].points;
+      const Mesh m = embed_copy(mesh, rq, k, o.params, nullptr);
       for (int a = 0; a < na; ++a) {
         AttackOptions at = attacks[a].attack;
         at.seed = static_cast<std::uint64_t>(i + 1);
