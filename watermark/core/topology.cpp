@@ -139,6 +139,18 @@ Topology::Rings Topology::rings() const {
   return r;
 }
 
+Topology::Outgoing Topology::outgoing() const {
+  Outgoing o;
+  const int nv = num_vertices(), nh = num_halfedges();
+  o.offset.assign(nv + 1, 0);
+  o.halfedge.resize(nh);
+  for (int h = 0; h < nh; ++h) ++o.offset[from(h) + 1];
+  std::partial_sum(o.offset.begin(), o.offset.end(), o.offset.begin());
+  std::vector<int> fill(o.offset.begin(), o.offset.end() - 1);
+  for (int h = 0; h < nh; ++h) o.halfedge[fill[from(h)]++] = h;
+  return o;
+}
+
 int Topology::count_boundary_loops() const {
   std::vector<unsigned char> seen(opp_.size(), 0);
   int loops = 0;

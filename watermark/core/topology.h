@@ -51,6 +51,14 @@ class Topology {
   };
   Rings rings() const;
 
+  // Outgoing half-edges of all vertices in CSR form, in half-edge order (so a vertex's incident faces,
+  // face_of of its half-edges, come in face order).
+  struct Outgoing {
+    std::vector<int> offset;  // size V + 1
+    std::vector<int> halfedge;
+  };
+  Outgoing outgoing() const;
+
   int count_boundary_loops() const;
   int count_components() const;
   int count_edges() const;

@@ -43,18 +43,12 @@ std::array<double, 3> symmetric_eigenvalues(const Mat3& a) {
 struct Walker {
   const Mesh& mesh;
   Topology topo;
-  std::vector<int> first, hes;
+  Topology::Outgoing out;
   std::vector<int> mark, stack;
 
   explicit Walker(const Mesh& m) : mesh(m) {
     topo.build(m.faces, m.num_vertices(), false);
-    const int nh = 3 * m.num_faces();
-    first.assign(m.points.size() + 1, 0);
-    hes.resize(nh);
-    for (int h = 0; h < nh; ++h) ++first[topo.from(h) + 1];
-    for (size_t v = 0; v < m.points.size(); ++v) first[v + 1] += first[v];
-    std::vector<int> fill(first.begin(), first.end() - 1);
-    for (int h = 0; h < nh; ++h) hes[fill[topo.from(h)]++] = h;
+    out = topo.outgoing();
     mark.assign(m.points.size(), -1);
   }
 
@@ -71,8 +65,8 @@ struct Walker {
     mark[v] = v;
     for (size_t i = 0; i < stack.size(); ++i) {
       const int u = stack[i];
-      for (int k = first[u]; k < first[u + 1]; ++k) {
-        const int h = hes[k], w = topo.to(h);
+      for (int k = out.offset[u]; k < out.offset[u + 1]; ++k) {
+        const int h = out.halfedge[k], w = topo.to(h);
         Vec3 d = p[w] - p[u];
         if (u != v && !(dot(d, p[u] - o) > 0)) continue;
         const double full = norm(d);

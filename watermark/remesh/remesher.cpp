@@ -46,6 +46,7 @@ class SurfaceMover {
     Topology t;
     t.build(m.faces, m.num_vertices(), false);
     rings_ = t.rings();
+    outgoing_ = t.outgoing();
     across_.assign(input.faces.size(), {-1, -1, -1});
     for (int f = 0; f < input.num_faces(); ++f)
       for (int k = 0; k < 3; ++k) {
@@ -57,6 +58,8 @@ class SurfaceMover {
     seen_.assign(input.faces.size(), -1);
   }
   const Topology::Rings& rings() const { return rings_; }
+  // The remesh's outgoing half-edges per vertex: their faces are the vertex's incident triangles.
+  const Topology::Outgoing& outgoing() const { return outgoing_; }
   const Vec3& input_normal(int v) const { return normal_[where_[v].face]; }
   // A triangle turned over: its normal opposes the input's under its corners, or the normal of the input
   // face nearest to its centroid (the report's test, which also catches a triangle spanning a thin crest).
@@ -128,6 +131,7 @@ class SurfaceMover {
   const Mesh& input_;
   const TriangleBvh& index_;
   Topology::Rings rings_;
+  Topology::Outgoing outgoing_;
   std::vector<std::array<int, 3>> across_;
   std::vector<Vec3> normal_;
   std::vector<int> seen_, frontier_, next_;
@@ -139,21 +143,12 @@ class SurfaceMover {
 // than now. Returns the folded triangles left.
 int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
   const int nv = m.num_vertices();
-  std::vector<int> offset(nv + 1, 0), faces;
-  for (const Tri& t : m.faces)
-    for (int v : t) ++offset[v + 1];
-  for (int v = 0; v < nv; ++v) offset[v + 1] += offset[v];
-  faces.resize(offset[nv]);
-  {
-    std::vector<int> fill(offset.begin(), offset.end() - 1);
-    for (int f = 0; f < m.num_faces(); ++f)
-      for (int v : m.faces[f]) faces[fill[v]++] = f;
-  }
+  const Topology::Outgoing& around = mover.outgoing();
   // Folded triangles around v first, then how far the worst of them is turned.
   auto folded_around = [&](int v) {
     double n = 0, worst = 1;
-    for (int k = offset[v]; k < offset[v + 1]; ++k) {
-      const double a = mover.agreement(faces[k]);
+    for (int k = around.offset[v]; k < around.offset[v + 1]; ++k) {
+      const double a = mover.agreement(Topology::face_of(around.halfedge[k]));
       if (!(a > 0)) n += 1;
       worst = std::min(worst, std::isfinite(a) ? a : -1.0);
     }
