@@ -90,7 +90,8 @@ struct Walker {
   const std::vector<int>& reached() const { return stack; }
 };
 
-std::vector<double> curvature_with(Walker& wk, double radius) {
+// Per-vertex curvature, times `scale`.
+std::vector<double> curvature_with(Walker& wk, double radius, double scale = 1) {
   const Mesh& mesh = wk.mesh;
   const Topology& topo = wk.topo;
   const int nf = mesh.num_faces();
@@ -123,7 +124,7 @@ std::vector<double> curvature_with(Walker& wk, double radius) {
     // pi r^2, are the principal curvatures.
     std::array<double, 3> ev = symmetric_eigenvalues(t);
     std::sort(ev.begin(), ev.end(), [](double x, double y) { return std::abs(x) < std::abs(y); });
-    curv[v] = (std::abs(ev[1]) + std::abs(ev[2])) / 2 / ball_area;
+    curv[v] = (std::abs(ev[1]) + std::abs(ev[2])) / 2 / ball_area * scale;
   }
   return curv;
 }
@@ -142,14 +143,6 @@ Mesh as_read_by_mepp(const Mesh& m, bool float_coordinates) {
   if (float_coordinates)
     for (Vec3& p : r.points) p = {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)};
   return r;
-}
-
-// Curvature times the largest bounding-box side L, so that the stabiliser K means the same whatever the
-// mesh's size (K = 1 on this scale is what reproduces MEPP's values, docs/metrics.md).
-std::vector<double> dimensionless_curvature(Walker& wk, double radius, double side) {
-  std::vector<double> k = curvature_with(wk, radius);
-  for (double& x : k) x *= side;
-  return k;
 }
 
 double largest_side(const Mesh& m) {
@@ -276,8 +269,10 @@ MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
   const Mesh a = as_read_by_mepp(a_in, o.float_coordinates), b = as_read_by_mepp(b_in, o.float_coordinates);
   const double side = largest_side(a);
   Walker wa(a), wb(b);
-  const std::vector<double> ka = dimensionless_curvature(wa, o.curvature_radius * side, side);
-  const std::vector<double> kb = dimensionless_curvature(wb, o.curvature_radius * side, side);
+  // Curvatures times L, without unit, so that the stabiliser K means the same whatever the mesh's size (K = 1
+  // on this scale is what reproduces MEPP's values, docs/metrics.md); the same for MSDM2.
+  const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side, side);
+  const std::vector<double> kb = curvature_with(wb, o.curvature_radius * side, side);
   LocalWindow win(wa, ka, kb, o.window * side, o.sigma * side, o);
   MsdmResult r;
   r.local.resize(a.points.size());
@@ -295,8 +290,8 @@ Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2O
   Walker wa(a), wb(b);
   std::vector<std::vector<double>> ka, kb;
   for (double rc : radii) {
-    ka.push_back(dimensionless_curvature(wa, rc, side));
-    kb.push_back(dimensionless_curvature(wb, rc, side));
+    ka.push_back(curvature_with(wa, rc, side));
+    kb.push_back(curvature_with(wb, rc, side));
   }
   Msdm2Result r;
   r.original_to_degraded = msdm2_one_way(a, ka, wb, kb, radii, o, r.local_degraded);
