@@ -21,9 +21,9 @@ const char* ecc_name(RobustOptions::Ecc e) {
   return "?";
 }
 
-RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int usable, int bits) {
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits) {
   if (e != RobustOptions::Ecc::kAuto) return e;
-  return usable >= 2 * robust_coded_bits(bits) ? RobustOptions::Ecc::kConv : RobustOptions::Ecc::kNone;
+  return marked >= 2 * robust_coded_bits(bits) ? RobustOptions::Ecc::kConv : RobustOptions::Ecc::kNone;
 }
 
 RobustOptions paper_robust_mode(RobustOptions o) {
@@ -64,21 +64,20 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   if (o.max_edges > 0 && o.max_edges < p.usable) p.usable = o.max_edges;
   // Every mode marks the paper's number of edges, whole groups of R (Algorithm 1), so that the modes spend
   // the same embedding distortion; with a code those edges carry the coded bits cyclically.
-  const int usable = p.usable / bits * bits;
-  p.ecc = resolve_ecc(o.ecc, usable, bits);
+  p.used = p.usable / bits * bits;
+  p.ecc = resolve_ecc(o.ecc, p.used, bits);
   p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
               : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
                                                     : bits;
   p.check_key = keys.get(KeyId::kRob);
-  if (usable < p.symbols)
+  if (p.used < p.symbols)
     throw ParameterError("robust payload of " + std::to_string(bits) + " bits" +
                          (p.ecc != RobustOptions::Ecc::kNone ? " (" + std::to_string(p.symbols) + " coded bits)" : std::string()) +
                          " does not fit: the coarsest level (" + std::to_string(p.level) + ") has " +
                          std::to_string(p.usable) + " usable edges" +
-                         (usable != p.usable ? ", " + std::to_string(usable) + " in whole groups of " + std::to_string(bits) : std::string()) +
+                         (p.used != p.usable ? ", " + std::to_string(p.used) + " in whole groups of " + std::to_string(bits) : std::string()) +
                          " (try a smaller payload, --ecc none, or --max-levels to stop the analysis at a finer level)");
-  p.repetitions = usable / p.symbols;
-  p.used = usable;
+  p.repetitions = p.used / p.symbols;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
   p.length_order = edges_by_length(h, p.level);

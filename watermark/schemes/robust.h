@@ -44,8 +44,8 @@ inline bool is_paper_mode(const RobustOptions& o) {
   return o.sync == RobustOptions::Sync::kLength && o.ecc == RobustOptions::Ecc::kNone && !o.soft;
 }
 const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv, auto
-// The code kAuto resolves to for `usable` edges and R = `bits`.
-RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int usable, int bits);
+// The code kAuto resolves to for `marked` edges and R = `bits`.
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);
 
