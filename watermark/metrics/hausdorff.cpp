@@ -246,11 +246,12 @@ std::vector<Vec3> area_samples(const Mesh& m, long long samples, std::uint64_t s
     const Vec3 n = cross(v1 - v0, v2 - v0);
     decimal += 0.5 * norm(n) * per_area;
     const int k = static_cast<int>(decimal);
+    const Vec3 unit = k > 0 && normals ? normalized(n) : Vec3{};
     for (int i = 0; i < k; ++i) {
       double u = s.next_double(), v = s.next_double();
       if (u + v > 1) u = 1 - u, v = 1 - v;
       out.push_back(v0 + (v1 - v0) * u + (v2 - v0) * v);
-      if (normals) normals->push_back(normalized(n));
+      if (normals) normals->push_back(unit);
     }
     decimal -= k;
   }
