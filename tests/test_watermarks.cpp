@@ -299,18 +299,14 @@ TEST(Watermarks, PayloadTooLargeIsAClearError) {
 TEST(Watermarks, RobustMarkOnZeroNormsReadsBack) {
   const Mesh base = load_normalized("semiregular/neuralsubdiv_cartoon_elephant_001_subd0.obj");
   const Mesh m = subdivide(base, SubdivisionScheme::kMidpoint, 2);
+  const Hierarchy h = analyze(m);
+  ASSERT_EQ(h.num_levels(), 2);
+  for (const Vec3& c : h.details[2].wcv) ASSERT_LT(norm(c), 1e-12);
+  const Keys k = Keys::from_passphrase("flat");
   for (bool paper : {true, false}) {
     WatermarkParams p;
     if (paper) p.robust = paper_robust_mode(p.robust);
-    Hierarchy h = analyze(m);
-    ASSERT_EQ(h.num_levels(), 2);
-    for (const Vec3& c : h.details[2].wcv) ASSERT_LT(norm(c), 1e-12);
-    EmbedRequest req;
-    req.robust = kRobust;
-    const Keys k = Keys::from_passphrase("flat");
-    embed_watermarks(h, req, k, p);
-    Mesh marked = m;
-    marked.points = h.levels[0].points;
+    const Mesh marked = embed(m, p, k, true, false, false).mesh;
     const Extraction x = extract_watermarks(analyze(marked), k, p, 64, kRobust);
     ASSERT_TRUE(x.robust.has_value()) << x.robust_error;
     EXPECT_EQ(*x.robust->ber, 0.0) << (paper ? "paper mode" : "default mode");
