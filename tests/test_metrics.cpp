@@ -316,9 +316,10 @@ TEST(Msdm2, ComparesMeshesWithDifferentConnectivity) {
   EXPECT_LT(r.msdm2, noisy);
 }
 
-// Against MEPP2's filter on the reference pairs: the same order within each mesh, every value within the
-// band measured when the stabiliser K was added (1.04 to 1.47 times MEPP2's, docs/metrics.md; the 3% target
-// is not reached; without K: 1.07 to 2.30).
+// Against MEPP2's filter on the reference pairs (docs/metrics.md). With the linear local combination of
+// Lavoue 2011 the original-to-degraded direction agrees to 0.3% on the six noise pairs, and `msdm2` (the mean
+// of the two directions) to within 2%; on the two smoothing pairs the mean is 0.91 and 1.035 times MEPP2's.
+// The 2006 cube combination was 1.04 to 1.47 times MEPP2's.
 TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
   std::ifstream f(test::shared("reference/reference_values.json"));
   const nlohmann::json ref = nlohmann::json::parse(f);
@@ -330,10 +331,14 @@ TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
     const Msdm2Result r = msdm2(a, b);
     const double m_od = values["msdm2_mepp2_original_to_degraded"].get<double>();
     const double m_do = values["msdm2_mepp2_degraded_to_original"].get<double>();
-    EXPECT_GT(r.original_to_degraded / m_od, 1.0) << name;
-    EXPECT_LT(r.original_to_degraded / m_od, 1.5) << name;
-    EXPECT_GT(r.degraded_to_original / m_do, 1.0) << name;
-    EXPECT_LT(r.degraded_to_original / m_do, 1.5) << name;
+    const double mean_ratio = r.msdm2 / ((m_od + m_do) / 2);
+    if (name.find("noise") != std::string::npos) {
+      EXPECT_NEAR(r.original_to_degraded / m_od, 1.0, 0.01) << name;
+      EXPECT_NEAR(r.degraded_to_original / m_do, 1.0, 0.04) << name;
+      EXPECT_NEAR(mean_ratio, 1.0, 0.03) << name;
+    } else {
+      EXPECT_NEAR(mean_ratio, 1.0, 0.10) << name;
+    }
     by_mesh[name.substr(0, vs)].emplace_back((m_od + m_do) / 2, r.msdm2);
   }
   for (auto& [mesh, v] : by_mesh) {
@@ -341,6 +346,18 @@ TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
     std::sort(v.begin(), v.end());
     for (size_t i = 1; i < v.size(); ++i) EXPECT_LT(v[i - 1].second, v[i].second) << mesh;
   }
+}
+
+// The 2006 cube combination, still selectable, gives larger local values than the linear one (a power mean
+// of exponent 3 is at least the arithmetic mean), so MSDM2 with it is larger on a noisy pair.
+TEST(Msdm2, CubeCombinationIsAtLeastTheLinearOne) {
+  const Mesh a = read_mesh(test::shared("reference/elephant.off"));
+  const Mesh b = read_mesh(test::shared("reference/elephant_noise0.0025.off"));
+  Msdm2Options cube;
+  cube.combination_exponent = 3;
+  const Msdm2Result lin = msdm2(a, b), cub = msdm2(a, b, cube);
+  EXPECT_GT(cub.original_to_degraded, lin.original_to_degraded * 1.1);
+  EXPECT_GT(cub.degraded_to_original, lin.degraded_to_original * 1.1);
 }
 
 TEST(Msdm, RefusesMeshesWithDifferentConnectivity) {

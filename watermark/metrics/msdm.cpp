@@ -154,7 +154,8 @@ double largest_side(const Mesh& m) {
 // Local distortion at vertex v of the walker's mesh between curvature fields kx (of that mesh) and ky (the
 // other mesh's, per vertex of this one): Gaussian-weighted statistics over the window walked to radius h,
 // its samples the vertices reached and the points where it leaves the sphere, there with the curvatures
-// interpolated along the edge (MEPP's MSDM and MSDM2). Returns (w_l L^e + w_c C^e + w_s S^e)^(1/e).
+// interpolated along the edge (MEPP's MSDM and MSDM2). Returns (w_l L^a + w_c C^a + w_s S^a)^(1/a),
+// a = o.combination_exponent.
 class LocalWindow {
  public:
   LocalWindow(Walker& wk, const std::vector<double>& kx, const std::vector<double>& ky, double h, double sigma,
@@ -202,15 +203,16 @@ class LocalWindow {
     const double L = std::max(mx, my) + k > 0 ? std::abs(mx - my) / (std::max(mx, my) + k) : 0;
     const double C = std::max(sx, sy) + k > 0 ? std::abs(sx - sy) / (std::max(sx, sy) + k) : 0;
     const double S = sx * sy + k > 0 ? std::abs(sx * sy - sxy) / (sx * sy + k) : 0;
-    const double e = o_.exponent;
-    return std::pow(o_.weight_l * std::pow(L, e) + o_.weight_c * std::pow(C, e) + o_.weight_s * std::pow(S, e), 1 / e);
+    const double a = o_.combination_exponent;
+    if (a == 1) return o_.weight_l * L + o_.weight_c * C + o_.weight_s * S;
+    return std::pow(o_.weight_l * std::pow(L, a) + o_.weight_c * std::pow(C, a) + o_.weight_s * std::pow(S, a), 1 / a);
   }
 
  private:
   Walker& wk_;
   const std::vector<double>&kx_, &ky_;
   double h_, sigma_;
-  const MsdmOptions& o_;
+  const MsdmOptions o_;
   std::vector<double> x_, y_, d2_, w_;
 };
 
@@ -255,7 +257,9 @@ double msdm2_one_way(const Mesh& ref, const std::vector<std::vector<double>>& kr
       matched[v] = bary[v][0] * kr[t[0]] + bary[v][1] * kr[t[1]] + bary[v][2] * kr[t[2]];
     }
     const double rc = radii[s];
-    LocalWindow win(wt, ktest[s], matched, o.window_factor * rc, o.sigma_factor * o.window_factor * rc, o.msdm);
+    MsdmOptions combine = o.msdm;
+    combine.combination_exponent = o.combination_exponent;
+    LocalWindow win(wt, ktest[s], matched, o.window_factor * rc, o.sigma_factor * o.window_factor * rc, combine);
     for (int v = 0; v < test.num_vertices(); ++v) local[v] += win.at(v) / o.scales;
   }
   return minkowski(local, o.msdm.exponent);

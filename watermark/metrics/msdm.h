@@ -18,6 +18,9 @@ struct MsdmOptions {
   double window = 0.015;
   double sigma = 0.008;
   double weight_l = 0.4, weight_c = 0.4, weight_s = 0.2;
+  // Local value (w_l L^a + w_c C^a + w_s S^a)^(1/a) with a = combination_exponent (3 in the 2006 paper);
+  // global value the Minkowski mean of the local values with `exponent`.
+  double combination_exponent = 3;
   double exponent = 3;
   // K added to the denominators of L, C and S (Lavoue 2011), over curvatures made dimensionless (times the
   // largest bounding-box side); 1 reproduces MEPP's values best. 0 gives the 2006 paper's bare ratios.
@@ -47,7 +50,11 @@ struct Msdm2Options {
   double radius_step = 0.001;
   double window_factor = 5;   // window radius / curvature radius
   double sigma_factor = 0.5;  // Gaussian sigma / window radius
-  MsdmOptions msdm;           // weights, exponent, float coordinates
+  // The local value per scale is linear in L, C and S (Lavoue 2011: (L + C + 0.5 S) / 2.5, i.e. the
+  // weights 0.4 / 0.4 / 0.2 with exponent 1); it replaces msdm.combination_exponent. MEPP2's values need it
+  // (docs/metrics.md): the 2006 cube combination is 1.04 to 1.47 times them.
+  double combination_exponent = 1;
+  MsdmOptions msdm;           // weights, pooling exponent, stabiliser, float coordinates
 };
 
 struct Msdm2Result {
