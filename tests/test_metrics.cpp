@@ -318,7 +318,7 @@ TEST(Msdm2, ComparesMeshesWithDifferentConnectivity) {
 
 // Against MEPP2's filter on the reference pairs (docs/metrics.md). With the linear local combination of
 // Lavoue 2011 the original-to-degraded direction agrees to 0.3% on the six noise pairs, and `msdm2` (the mean
-// of the two directions) to within 2%; on the two smoothing pairs the mean is 0.91 and 1.035 times MEPP2's.
+// of the two directions) to within 2%; on the two smoothing pairs the mean is 0.912 and 1.033 times MEPP2's.
 // The 2006 cube combination was 1.04 to 1.47 times MEPP2's.
 TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
   std::ifstream f(test::shared("reference/reference_values.json"));
