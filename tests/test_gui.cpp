@@ -52,6 +52,16 @@ TEST(Gui, ScriptedEmbedHeatmapAttackAndCancelUnderXvfb) {
   const Counts auth = count(engine::read_png(dir + "/authentication_window.png"), 450);
   EXPECT_GT(auth.light, 20000) << "the valid part is white";
   EXPECT_GT(auth.red, 150) << "the tampered ear is red";
+  // MSDM / MSDM2 (on by default) after embedding and after the local attack, and the local MSDM map.
+  const auto& dw = r["distortion"]["watermarked"];
+  EXPECT_GT(dw["mrms"].get<double>(), 0);
+  EXPECT_GT(dw["msdm"].get<double>(), 0);
+  EXPECT_LT(dw["msdm"].get<double>(), 1);
+  EXPECT_GT(dw["msdm2"].get<double>(), 0);
+  EXPECT_LT(dw["msdm2"].get<double>(), 1);
+  EXPECT_GT(r["distortion"]["attacked"]["msdm"].get<double>(), 0);
+  const Counts msdm_map = count(engine::read_png(dir + "/msdm_window.png"), 450);
+  EXPECT_GT(msdm_map.viridis, 20000) << "the local MSDM colours fill the mesh";
   // After the cancel the attacked mesh shown is still the locally attacked one.
   const Counts after = count(engine::read_png(dir + "/after_cancel_window.png"), 450);
   EXPECT_GT(after.red, 150);

@@ -47,7 +47,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   if (!job.is_object()) throw ParameterError(job_path + ": a job must be a JSON object");
   static const std::set<std::string> known = {"input", "output_dir", "key", "params", "embed", "attacks", "renders",
-                                              "metrics", "save_watermarked", "description", "remesh", "eval"};
+                                              "metrics", "msdm", "save_watermarked", "description", "remesh", "eval"};
   for (const auto& [k, v] : job.items())
     if (!known.count(k)) throw ParameterError(job_path + ": unknown job field \"" + k + "\"");
   const fs::path job_dir = fs::absolute(job_path).parent_path();
@@ -103,6 +103,12 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   summary["semiregular"] = loaded.semiregular;
   if (!loaded.semiregular) summary["reason"] = loaded.stats.reason;
 
+  bool perceptual = false;  // "msdm": MSDM and MSDM2 in every metrics object, and the "msdm" map
+  try {
+    perceptual = job.value("msdm", false);
+  } catch (const json::exception&) {
+    throw ParameterError(job_path + ": \"msdm\" must be true or false");
+  }
   std::map<std::string, Version> versions;
   versions["original"].mesh = loaded.mesh;
   const bool embed = s.robust || s.high_capacity || s.fragile;
@@ -127,7 +133,11 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     const Checked c = check_mesh(em.mesh, s);
     w.fields["authentication"] = c.invalid;
     summary["watermarked"] = c.json;
-    if (job.value("metrics", true)) summary["watermarked"]["metrics"] = distance_json(mesh_distance(loaded.mesh, em.mesh));
+    if (job.value("metrics", true)) {
+      const Distortion d = measure_distortion(loaded.mesh, em.mesh, perceptual);
+      summary["watermarked"]["metrics"] = distortion_json(d);
+      if (!d.msdm_local.empty()) w.fields["msdm"] = d.msdm_local;
+    }
   }
   const Mesh& reference = versions.count("watermarked") ? versions["watermarked"].mesh : loaded.mesh;
 
@@ -143,9 +153,10 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     Version& v = versions[name];
     v.mesh = r.mesh;
     if (job.value("metrics", true)) {
-      const MeshDistance d = mesh_distance(reference, r.mesh);
-      entry["metrics"] = distance_json(d);
-      v.fields["distance"] = to_floats(d.field_b);
+      const Distortion d = measure_distortion(reference, r.mesh, perceptual);
+      entry["metrics"] = distortion_json(d);
+      v.fields["distance"] = to_floats(d.distance.field_b);
+      if (!d.msdm_local.empty()) v.fields["msdm"] = d.msdm_local;
     }
     if (embed) {
       try {
@@ -204,7 +215,8 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
       if (spec.map != "none") {
         auto f = it->second.fields.find(spec.map);
         if (f == it->second.fields.end())
-          throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"");
+          throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"" +
+                               (spec.map == "msdm" ? std::string(" (it needs \"msdm\": true in the job)") : std::string()));
         renderer.set_scalars(f->second);
         spec.style.range = spec.map == "authentication" ? std::array<float, 2>{0, 1} : spec.range.resolve(f->second);
       } else {

@@ -22,6 +22,7 @@ std::string map_title(const std::string& map) {
   if (map == "total") return "displacement, all marks";
   if (map == "authentication") return "authentication";
   if (map == "distance") return "distance to watermarked";
+  if (map == "msdm") return "local MSDM";
   return map;
 }
 
@@ -36,7 +37,7 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
     s.file = j.at("file").get<std::string>();
     s.version = j.value("version", s.version);
     s.map = j.value("map", s.map);
-    static const std::set<std::string> maps = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance"};
+    static const std::set<std::string> maps = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance", "msdm"};
     if (!maps.count(s.map)) throw std::invalid_argument("unknown map \"" + s.map + "\"");
     s.style.colormap = engine::colormap_from_name(j.value("colormap", s.map == "authentication" ? "authentication" : "viridis"));
     if (s.map == "authentication") s.style.colormap = engine::Colormap::kAuthentication;

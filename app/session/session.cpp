@@ -6,6 +6,7 @@
 #include "core/stopwatch.h"
 #include "cli/commands.h"
 #include "io/mesh_io.h"
+#include "metrics/msdm.h"
 
 namespace hwm::app {
 
@@ -114,6 +115,35 @@ nlohmann::json distance_json(const MeshDistance& d) {
           {"mrms_relative", d.mrms / d.bbox_diagonal}, {"rms_ab", d.ab.rms}, {"rms_ba", d.ba.rms},
           {"mean_ab", d.ab.mean}, {"mean_ba", d.ba.mean}, {"max_ab", d.ab.max}, {"max_ba", d.ba.max},
           {"bbox_diagonal", d.bbox_diagonal}};
+}
+
+Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perceptual, Progress& progress) {
+  Distortion d;
+  d.distance = mesh_distance(reference, mesh, {}, progress);
+  d.perceptual = perceptual;
+  if (!perceptual) return d;
+  if (reference.points.size() == mesh.points.size() && reference.faces == mesh.faces) {
+    const MsdmResult m = msdm(reference, mesh);
+    d.msdm = m.msdm;
+    d.msdm_local = to_floats(m.local);
+  }
+  progress.update(0.9);
+  const Msdm2Result m2 = msdm2(reference, mesh);
+  d.msdm2 = m2.msdm2;
+  d.msdm2_original_to_degraded = m2.original_to_degraded;
+  d.msdm2_degraded_to_original = m2.degraded_to_original;
+  return d;
+}
+
+nlohmann::json distortion_json(const Distortion& d) {
+  nlohmann::json j = distance_json(d.distance);
+  if (d.msdm) j["msdm"] = *d.msdm;
+  if (d.perceptual) {
+    j["msdm2"] = d.msdm2;
+    j["msdm2_original_to_degraded"] = d.msdm2_original_to_degraded;
+    j["msdm2_degraded_to_original"] = d.msdm2_degraded_to_original;
+  }
+  return j;
 }
 
 nlohmann::json embed_json(const EmbedReport& r, double ms) {

@@ -77,6 +77,21 @@ struct Localisation {
 Localisation localisation(const std::vector<std::uint8_t>& region, const std::vector<float>& invalid);
 
 nlohmann::json distance_json(const MeshDistance& d);
+
+// The distortion of `mesh` against `reference`: Metro-style HD / MRMS and, with `perceptual`, MSDM (when the
+// two share connectivity; its local values give the "msdm" map) and MSDM2 (any connectivity; `reference` is
+// the original). The viewer's embed and attack jobs and a batch job's "msdm" option.
+struct Distortion {
+  MeshDistance distance;
+  bool perceptual = false;
+  std::optional<double> msdm;
+  std::vector<float> msdm_local;  // per vertex of `mesh` (empty without msdm)
+  double msdm2 = 0, msdm2_original_to_degraded = 0, msdm2_degraded_to_original = 0;
+};
+Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perceptual,
+                              Progress& progress = null_progress());
+// distance_json plus msdm (when measured) and msdm2 with its two directions.
+nlohmann::json distortion_json(const Distortion& d);
 nlohmann::json embed_json(const EmbedReport& r, double ms);
 
 }  // namespace hwm::app

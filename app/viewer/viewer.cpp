@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -50,7 +51,8 @@ namespace {
 
 enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2 };
 const char* kVersionNames[] = {"original", "watermarked", "attacked"};
-const char* kMaps[] = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance"};
+const char* kMaps[] = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance", "msdm"};
+constexpr int kMapCount = sizeof(kMaps) / sizeof(kMaps[0]);
 
 struct Version {
   std::optional<Mesh> mesh;
@@ -221,27 +223,33 @@ class Viewer {
     if (!loaded_ || !loaded_->semiregular) return log_error("load a semiregular mesh first");
     const Settings s = settings_;
     const Mesh original = loaded_->mesh;
-    runner_.start("embed", [this, s, original](Progress& p) -> JobRunner::Commit {
+    const bool perceptual = perceptual_;
+    runner_.start("embed", [this, s, original, perceptual](Progress& p) -> JobRunner::Commit {
       auto e = std::make_shared<Embedded>(embed_mesh(original, s, p));
       auto c = std::make_shared<Checked>(check_mesh(e->mesh, s, p));
-      return [this, e, c] {
+      auto d = std::make_shared<Distortion>(measure_distortion(original, e->mesh, perceptual, p));
+      return [this, e, c, d] {
         Version& w = versions_[kWatermarked];
         w = Version{};
         w.mesh = e->mesh;
         w.fields = displacement_maps(e->report);
         w.fields["authentication"] = c->invalid;
+        if (!d->msdm_local.empty()) w.fields["msdm"] = d->msdm_local;
         w.check = *c;
         w.description = "watermarked";
         w.generation = ++generation_;
         versions_[kOriginal].fields = w.fields;
         versions_[kOriginal].fields.erase("authentication");
+        versions_[kOriginal].fields.erase("msdm");
         versions_[kAttacked] = Version{};
+        attack_distortion_.reset();
+        embed_distortion_ = *d;
         report_ = e->report;
         embed_ms_ = e->ms;
         left_version_ = kWatermarked;
         if (map_ == "none") map_ = "total";
         log("embedded in " + std::to_string(static_cast<int>(e->ms)) + " ms; max displacement " +
-            std::to_string(e->report.total_displacement.max));
+            std::to_string(e->report.total_displacement.max) + "; " + distortion_text(*d));
       };
     });
   }
@@ -253,9 +261,10 @@ class Viewer {
     const AttackOptions a = attack_;
     const Settings s = settings_;
     const bool marked = versions_[kWatermarked].mesh.has_value();
-    runner_.start("attack", [this, mesh, a, s, marked](Progress& p) -> JobRunner::Commit {
+    const bool perceptual = perceptual_;
+    runner_.start("attack", [this, mesh, a, s, marked, perceptual](Progress& p) -> JobRunner::Commit {
       auto r = std::make_shared<AttackResult>(apply_attacks(mesh, a, p));
-      auto d = std::make_shared<MeshDistance>(mesh_distance(mesh, r->mesh, {}, p));
+      auto d = std::make_shared<Distortion>(measure_distortion(mesh, r->mesh, perceptual, p));
       std::shared_ptr<Checked> c;
       std::string lost;
       if (marked) {
@@ -270,16 +279,17 @@ class Viewer {
         v = Version{};
         v.mesh = r->mesh;
         v.region = r->region;
-        v.fields["distance"] = to_floats(d->field_b);
+        v.fields["distance"] = to_floats(d->distance.field_b);
+        if (!d->msdm_local.empty()) v.fields["msdm"] = d->msdm_local;
         if (c) {
           v.fields["authentication"] = c->invalid;
           v.check = *c;
         }
         v.description = a.describe();
         v.generation = ++generation_;
-        attack_distance_ = *d;
+        attack_distortion_ = *d;
         left_version_ = kAttacked;
-        log("attacked: " + a.describe() + "; HD " + std::to_string(d->hd) + ", MRMS " + std::to_string(d->mrms));
+        log("attacked: " + a.describe() + "; " + distortion_text(*d));
         if (!lost.empty()) log_error(lost);
       };
     });
@@ -642,6 +652,8 @@ class Viewer {
     if (ImGui::Button("Extract / verify")) check(left_version_);
     tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
     ImGui::EndDisabled();
+    ImGui::Checkbox("MSDM / MSDM2", &perceptual_);
+    tooltip("After embedding and after each attack, also measure the perceptual distortion: MSDM when the connectivity is shared (its local values are the \"msdm\" map) and MSDM2 (docs/metrics.md). HD and MRMS are always measured");
   }
 
   void draw_attack() {
@@ -701,10 +713,10 @@ class Viewer {
     ImGui::Checkbox("side by side", &side_by_side_);
     if (side_by_side_) ImGui::Combo("right", &right_version_, kVersionNames, 3);
     int mi = 0;
-    for (int i = 0; i < 7; ++i)
+    for (int i = 0; i < kMapCount; ++i)
       if (map_ == kMaps[i]) mi = i;
-    if (ImGui::Combo("map", &mi, kMaps, 7)) map_ = kMaps[mi];
-    tooltip("Per-vertex displacement of each mark and of all three (Fig. 9), the fragile authentication map (Fig. 12), or the distance of an attacked mesh");
+    if (ImGui::Combo("map", &mi, kMaps, kMapCount)) map_ = kMaps[mi];
+    tooltip("Per-vertex displacement of each mark and of all three (Fig. 9), the fragile authentication map (Fig. 12), the distance of an attacked mesh, or the local MSDM (with MSDM / MSDM2 on)");
     int cm = static_cast<int>(colormap_);
     if (ImGui::Combo("colormap", &cm, "viridis\0plasma\0coolwarm\0")) colormap_ = static_cast<engine::Colormap>(cm);
     int rm = static_cast<int>(range_.mode);
@@ -779,20 +791,30 @@ class Viewer {
     }
   }
 
+  // "HD .., MRMS .. (x1e-3 of the diagonal: .. / ..), MSDM .., MSDM2 ..".
+  static std::string distortion_text(const Distortion& d) {
+    char buf[256];
+    const MeshDistance& m = d.distance;
+    std::snprintf(buf, sizeof buf, "HD %.3g, MRMS %.3g (x1e-3 of the diagonal: %.3g / %.3g)", m.hd, m.mrms,
+                  1e3 * m.hd / m.bbox_diagonal, 1e3 * m.mrms / m.bbox_diagonal);
+    std::string t = buf;
+    if (d.msdm) std::snprintf(buf, sizeof buf, ", MSDM %.3f", *d.msdm), t += buf;
+    if (d.perceptual) std::snprintf(buf, sizeof buf, ", MSDM2 %.3f", d.msdm2), t += buf;
+    return t;
+  }
+
   void draw_results() {
     if (report_) {
       ImGui::Text("embedding: %.1f ms, max displacement %.3g, mean %.3g", embed_ms_, report_->total_displacement.max,
                   report_->total_displacement.mean);
+      if (embed_distortion_) ImGui::TextWrapped("against the original: %s", distortion_text(*embed_distortion_).c_str());
     }
     for (int v = 1; v < 3; ++v) {
       if (!versions_[v].mesh) continue;
       ImGui::Separator();
       ImGui::TextUnformatted(v == 1 ? "watermarked" : versions_[v].description.c_str());
       draw_check(versions_[v]);
-      if (v == 2 && attack_distance_)
-        ImGui::Text("attack: HD %.3g, MRMS %.3g (x1e-3 of the diagonal: %.3g / %.3g)", attack_distance_->hd, attack_distance_->mrms,
-                    1e3 * attack_distance_->hd / attack_distance_->bbox_diagonal,
-                    1e3 * attack_distance_->mrms / attack_distance_->bbox_diagonal);
+      if (v == 2 && attack_distortion_) ImGui::TextWrapped("attack: %s", distortion_text(*attack_distortion_).c_str());
     }
   }
 
@@ -852,6 +874,7 @@ class Viewer {
         if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
       } else if (act == "frames") wait_frames_ = a.value("count", 1);
       else if (act == "cancel") runner_.cancel();
+      else if (act == "msdm") perceptual_ = a.value("on", true);
       else if (act == "expect_busy") {
         if (!runner_.busy()) throw std::runtime_error("expected a running job");
       } else if (act == "screenshot") {
@@ -901,6 +924,8 @@ class Viewer {
               {"failed", script_failed_}};
     for (int v = 0; v < 3; ++v)
       if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
+    if (embed_distortion_) r["distortion"]["watermarked"] = distortion_json(*embed_distortion_);
+    if (attack_distortion_) r["distortion"]["attacked"] = distortion_json(*attack_distortion_);
     if (loaded_) r["loaded"] = {{"path", loaded_->path}, {"semiregular", loaded_->semiregular}, {"levels", loaded_->stats.levels},
                                 {"vertices", loaded_->mesh.num_vertices()}};
     write_file_atomically(options_.script_report, r.dump(2) + "\n");
@@ -917,7 +942,8 @@ class Viewer {
   Version versions_[3];
   Slot slots_[2];
   std::optional<EmbedReport> report_;
-  std::optional<MeshDistance> attack_distance_;
+  std::optional<Distortion> embed_distortion_, attack_distortion_;
+  bool perceptual_ = true;  // MSDM / MSDM2 after embedding and attacks
   double embed_ms_ = 0;
   engine::Camera camera_;
   int generation_ = 0;

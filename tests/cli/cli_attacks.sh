@@ -49,6 +49,22 @@ env -u DISPLAY "$HWM" --batch "$T/job.json" --out "$T/batch" --quiet
 check "batch exits 0 without DISPLAY" test $? -eq 0
 check "batch writes non-empty PNGs" test -s "$T/batch/heat.png" -a -s "$T/batch/auth.png"
 check "batch summary localisation" python3 -c "import json; d=json.load(open('$T/batch/summary.json')); assert d['attacks'][0]['localisation']['tpr'] > 0.9"
+cat > "$T/job_msdm.json" <<JOB
+{"input": "$(realpath "$B")", "key": "k", "params": {"max_levels": 4}, "msdm": true,
+ "embed": {"robust": "c0ffee0123456789", "fragile": true},
+ "attacks": [{"name": "noisy", "noise": 0.0025, "seed": 3}],
+ "renders": [{"file": "msdm.png", "version": "noisy", "map": "msdm", "width": 200, "height": 150}]}
+JOB
+env -u DISPLAY "$HWM" --batch "$T/job_msdm.json" --out "$T/batch_msdm" --quiet
+check "batch with msdm exits 0" test $? -eq 0
+check "batch msdm: MSDM and MSDM2 of the watermarked mesh in (0, 1)" python3 -c "import json; m=json.load(open('$T/batch_msdm/summary.json'))['watermarked']['metrics']; assert 0 < m['msdm'] < 1 and 0 < m['msdm2'] < 1, m"
+check "batch msdm: the noisy copy is further than the watermarked one" python3 -c "import json; d=json.load(open('$T/batch_msdm/summary.json')); assert d['attacks'][0]['metrics']['msdm'] > d['watermarked']['metrics']['msdm']"
+check "batch msdm: renders the local MSDM map" test -s "$T/batch_msdm/msdm.png"
+check "batch without msdm reports none" python3 -c "import json; assert 'msdm' not in json.load(open('$T/batch/summary.json'))['watermarked']['metrics']"
+sed 's/"msdm": true,//' "$T/job_msdm.json" > "$T/job_nomsdm.json"
+env -u DISPLAY "$HWM" --batch "$T/job_nomsdm.json" --out "$T/batch_nomsdm" --quiet 2> "$T/err.txt"
+check "batch msdm map without msdm exits non-zero" test $? -ne 0
+check "batch msdm map error says what to set" grep -q 'needs "msdm": true' "$T/err.txt"
 for job in "$(dirname "$0")"/../../examples/*.json; do
   env -u DISPLAY "$HWM" --batch "$job" --out "$T/example_$(basename "$job" .json)" --quiet
   check "example $(basename "$job") runs headless" test $? -eq 0
