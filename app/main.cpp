@@ -38,6 +38,7 @@ const char* command_help(const std::string& cmd) {
     return "hwm embed IN OUT --key K | --key-file F [--robust HEX | --robust-text S] [--hc-text S | --hc-file F]\n"
            "          [--fragile] [--precision N] [--params FILE.json] [--save-params FILE.json] [--json]\n"
            "          [--sync length|topology] [--ecc none|check|conv] [--soft-decoding | --hard-decoding] [--paper]\n"
+           "          [--robust-primitive norm|smoothed] [--robust-rings N]\n"
            "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--hc-level H] [--G G] [--epsilon-hc E]\n"
            "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
            "          [--max-levels J] [--binary]\n";

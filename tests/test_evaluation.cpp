@@ -14,6 +14,7 @@ EvalOptions small_options(int threads) {
   for (GridLevel& g : o.grid) g.seeds = std::min(g.seeds, 2);
   o.roc_runs = 4;
   o.samples = 20000;
+  o.compare = paper_robust_mode(o.params.robust);
   return o;
 }
 
@@ -37,12 +38,18 @@ TEST(Evaluation, ThePaperGridBehavesAsTheTablesSay) {
   EXPECT_TRUE(r.hc_intact);
   EXPECT_EQ(r.fragile_invalid, 0);
   EXPECT_GT(r.mrms, 0);
-  // Content-preserving attacks keep everything; noise and smoothing lower the correlation with their strength.
+  // Content-preserving attacks keep everything; noise and smoothing lower the correlation with their strength
+  // (strictly for the paper's scheme, which the harness compares with; the default may stay at 1), and the
+  // default is at least as good as the paper's scheme on every row where the latter is above chance.
   EXPECT_EQ(r.rows[0].correlation, 1.0);
   EXPECT_EQ(r.rows[1].correlation, 1.0);
   EXPECT_EQ(r.rows[1].fragile_invalid, 0.0);
-  EXPECT_GT(r.rows[2].correlation, r.rows[4].correlation);  // noise 0.05% > 0.5%
-  EXPECT_GT(r.rows[5].correlation, r.rows[7].correlation);  // smoothing 10 > 50
+  EXPECT_GT(r.rows[2].compare_correlation, r.rows[4].compare_correlation);  // noise 0.05% > 0.5%
+  EXPECT_GT(r.rows[5].compare_correlation, r.rows[7].compare_correlation);  // smoothing 10 > 50
+  EXPECT_GE(r.rows[2].correlation, r.rows[4].correlation);
+  EXPECT_GE(r.rows[5].correlation, r.rows[7].correlation);
+  for (const EvalRow& row : r.rows)
+    if (!row.structure_lost && row.compare_correlation > 0.3) EXPECT_GE(row.correlation, row.compare_correlation) << row.label;
   EXPECT_LT(r.rows[2].mrms, r.rows[4].mrms);
   // The right key separates from the wrong one under weak noise.
   ASSERT_FALSE(r.roc.empty());

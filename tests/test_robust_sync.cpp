@@ -6,7 +6,10 @@
 #include "core/mesh_stats.h"
 #include "schemes/edge_order.h"
 #include "schemes/hierarchical.h"
+#include "metrics/hausdorff.h"
 #include "schemes/robust_coding.h"
+#include "schemes/robust_primitive.h"
+#include "attacks/subdivision.h"
 #include "test_meshes.h"
 
 namespace hwm {
@@ -37,6 +40,7 @@ WatermarkParams params(const Mode& m) {
   p.robust.sync = m.sync;
   p.robust.ecc = m.ecc;
   p.robust.soft = m.soft;
+  if (!m.soft) p.robust = paper_robust_mode(p.robust);
   return p;
 }
 
@@ -133,6 +137,73 @@ TEST(RobustSync, TopologySyncSurvivesNoiseThatBreaksTheLengthSort) {
   corr[0] /= n, corr[1] /= n;
   EXPECT_GT(corr[1], 0.85) << "topology sync, soft decoding";
   EXPECT_GT(corr[1], corr[0] + 0.2) << "paper " << corr[0] << ", topology " << corr[1];
+}
+
+// The smoothed primitive's balls and gains come from connectivity alone: the same after reordering the
+// vertices and faces (the gains are exact dyadic sums), each gain in (0, 1), and the primitive scales with
+// the mesh.
+TEST(SmoothedPrimitive, GainsDependOnConnectivityOnlyAndTheValueScalesWithTheMesh) {
+  const Mesh m = bunny();
+  AnalysisOptions ao;
+  ao.max_levels = 4;
+  const Hierarchy h = analyze(m, ao);
+  ASSERT_EQ(auto_smoothing_rings(4), 3);
+  const SmoothedPrimitive sp(h, 3);
+  const int n = static_cast<int>(h.details[4].edges.size());
+  std::vector<double> gains(n);
+  for (int e = 0; e < n; ++e) {
+    gains[e] = sp.gain(e);
+    EXPECT_GT(gains[e], 0.3);
+    EXPECT_LT(gains[e], 1.0);
+  }
+  AttackOptions a;
+  a.reorder = true;
+  a.seed = 5;
+  const Hierarchy hr = analyze(apply_attacks(m, a).mesh, ao);
+  const SmoothedPrimitive spr(hr, 3);
+  EXPECT_EQ(spr.mean_gain(), sp.mean_gain());
+  std::vector<double> gr(n);
+  for (int e = 0; e < n; ++e) gr[e] = spr.gain(e);
+  std::sort(gains.begin(), gains.end());
+  std::sort(gr.begin(), gr.end());
+  EXPECT_EQ(gr, gains);
+  Mesh big = m;
+  for (Vec3& p : big.points) p = p * 2.5;
+  const Hierarchy hb = analyze(big, ao);
+  const SmoothedPrimitive spb(hb, 3);
+  for (int e = 0; e < n; e += 17)
+    EXPECT_NEAR(spb.value(hb.levels[0].points, e), 2.5 * sp.value(h.levels[0].points, e), 1e-12);
+}
+
+// At J = 5 (the shared bunny Loop-subdivided once: 65k vertices, 192 coarsest edges), 0.5% noise and 7-bit
+// quantisation leave the payload exact with the smoothed primitive (the default) and not with the paper's
+// norm, at no more embedding distortion (the docs' evaluation: 1.00 / 1.00 against 0.83 / 0.84).
+TEST(RobustSync, TheSmoothedPrimitiveSurvivesWhatTheNormDoesNotAtTheSameDistortion) {
+  Mesh m = subdivide(bunny(), SubdivisionScheme::kLoop, 1);
+  normalize_to_unit_sphere(m);
+  const Keys k = Keys::from_passphrase("hwm eval key");
+  WatermarkParams smoothed;
+  smoothed.max_levels = 5;
+  ASSERT_EQ(smoothed.robust.primitive, RobustOptions::Primitive::kSmoothed);
+  WatermarkParams plain = smoothed;
+  plain.robust.primitive = RobustOptions::Primitive::kNorm;
+  const Mesh ms = embed(m, smoothed, k), mn = embed(m, plain, k);
+  DistanceOptions dop;
+  dop.vertex_fields = false;
+  EXPECT_LE(mesh_distance(m, ms, dop).mrms, 1.02 * mesh_distance(m, mn, dop).mrms);
+  EXPECT_EQ(*extract(ms, smoothed, k).ber, 0.0);
+  double cs = 0, cn = 0;
+  for (int attack = 0; attack < 2; ++attack)
+    for (int seed = 1; seed <= 2; ++seed) {
+      AttackOptions a;
+      a.seed = seed;
+      if (attack == 0) a.noise = 0.005;
+      else a.quantize = 7;
+      cs += *extract(apply_attacks(ms, a).mesh, smoothed, k).correlation / 4;
+      cn += *extract(apply_attacks(mn, a).mesh, plain, k).correlation / 4;
+    }
+  EXPECT_GE(cs, 0.98);
+  EXPECT_LT(cn, 0.95);
 }
 
 TEST(RobustSync, TheDefaultCodesThePayloadWhereTheEdgesAllowAndReportsItIntact) {

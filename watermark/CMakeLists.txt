@@ -25,6 +25,7 @@ add_library(hwm_watermark STATIC
   schemes/edge_order.cpp
   schemes/robust.cpp
   schemes/robust_coding.cpp
+  schemes/robust_primitive.cpp
   schemes/high_capacity.cpp
   schemes/fragile.cpp
   schemes/hierarchical.cpp

@@ -17,7 +17,8 @@ nlohmann::json params_to_json(const CliParams& p) {
           {"alpha_r", w.fragile.alpha_r},         {"fragile_tolerance", w.fragile.tolerance},
           {"max_levels", w.max_levels},           {"precision", w.precision},
           {"sync", sync_name(w.robust.sync)},     {"ecc", ecc_name(w.robust.ecc)},
-          {"soft", w.robust.soft},                {"seed_candidates", w.robust.seed_candidates}};
+          {"soft", w.robust.soft},                {"seed_candidates", w.robust.seed_candidates},
+          {"primitive", primitive_name(w.robust.primitive)}, {"rings", w.robust.rings}};
 }
 
 namespace {
@@ -33,16 +34,22 @@ RobustOptions::Ecc parse_ecc(const std::string& v, const std::string& where) {
   if (v == "auto") return RobustOptions::Ecc::kAuto;
   throw ParameterError(where + ": ecc takes auto, none, check or conv, not '" + v + "'");
 }
+RobustOptions::Primitive parse_primitive(const std::string& v, const std::string& where) {
+  if (v == "norm") return RobustOptions::Primitive::kNorm;
+  if (v == "smoothed") return RobustOptions::Primitive::kSmoothed;
+  throw ParameterError(where + ": primitive takes norm or smoothed, not '" + v + "'");
+}
 }  // namespace
 
 void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source) {
   if (!j.is_object()) throw ParameterError(source + ": parameters must be a JSON object");
   WatermarkParams& w = p.wm;
   for (const auto& [k, v] : j.items()) {
-    if (k == "sync" || k == "ecc") {
+    if (k == "sync" || k == "ecc" || k == "primitive") {
       if (!v.is_string()) throw ParameterError(source + ": parameter '" + k + "' must be a string");
       if (k == "sync") w.robust.sync = parse_sync(v.get<std::string>(), source);
-      else w.robust.ecc = parse_ecc(v.get<std::string>(), source);
+      else if (k == "ecc") w.robust.ecc = parse_ecc(v.get<std::string>(), source);
+      else w.robust.primitive = parse_primitive(v.get<std::string>(), source);
       continue;
     }
     if (k == "soft") {
@@ -68,6 +75,7 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
     else if (k == "fragile_tolerance") w.fragile.tolerance = x;
     else if (k == "max_levels") w.max_levels = static_cast<int>(x);
     else if (k == "seed_candidates") w.robust.seed_candidates = static_cast<int>(x);
+    else if (k == "rings") w.robust.rings = static_cast<int>(x);
     else if (k == "precision") w.precision = static_cast<int>(x);
     else throw ParameterError(source + ": unknown parameter '" + k + "' (see docs/parameters.md)");
   }
@@ -104,6 +112,9 @@ CliParams parse_params(Args& args) {
   w.max_levels = args.integer("max-levels", w.max_levels);
   if (auto v = args.get("sync")) w.robust.sync = parse_sync(*v, "--sync");
   if (auto v = args.get("ecc")) w.robust.ecc = parse_ecc(*v, "--ecc");
+  if (auto v = args.get("robust-primitive")) w.robust.primitive = parse_primitive(*v, "--robust-primitive");
+  w.robust.rings = args.integer("robust-rings", w.robust.rings);
+  if (w.robust.rings < -1) throw ParameterError("--robust-rings must be -1 (automatic) or at least 0");
   if (args.flag("soft-decoding")) w.robust.soft = true;
   if (args.flag("hard-decoding")) w.robust.soft = false;
   if (args.flag("paper")) w.robust = paper_robust_mode(w.robust);

@@ -627,6 +627,16 @@ class Viewer {
     input_double("epsilon_rob", &w.robust.epsilon, "epsilon_rob: Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)", 1);
     input_double("alpha_rob", &w.robust.alpha, "alpha_rob: compensation factor of the scalar Costa quantisation, eq. (2)", 0.05);
     input_int("edge cap", &w.robust.max_edges, "Use only this many of the longest coarsest edges (0: all; the paper used 64 on Feline)");
+    {
+      bool paper = is_paper_mode(w.robust);
+      if (ImGui::Checkbox("paper's scheme", &paper)) w.robust = paper ? paper_robust_mode(w.robust) : RobustOptions{w.robust.epsilon, w.robust.alpha, w.robust.max_edges};
+      tooltip("The paper's robust scheme (length sort, majority vote, the WCV norm), or ours: topology sync, soft decoding, convolutional code where it fits, smoothed primitive (docs/robust_sync.md)");
+      int prim = static_cast<int>(w.robust.primitive);
+      if (ImGui::Combo("primitive", &prim, "norm\0smoothed\0")) w.robust.primitive = static_cast<RobustOptions::Primitive>(prim);
+      tooltip("What the robust mark quantises: the norm of each coarsest WCV (the paper), or the norm of the WCV between means of the dense vertices within some rings (robust to noise, quantisation and smoothing)");
+      if (w.robust.primitive == RobustOptions::Primitive::kSmoothed)
+        input_int("rings", &w.robust.rings, "Rings of the means (-1: 3/8 of 2^(J-1) for J >= 4, else 0: the norm)");
+    }
     ImGui::Separator();
     ImGui::Checkbox("high-capacity", &settings_.high_capacity);
     char text[1024];

@@ -30,8 +30,11 @@ RobustOptions paper_robust_mode(RobustOptions o) {
   o.sync = RobustOptions::Sync::kLength;
   o.ecc = RobustOptions::Ecc::kNone;
   o.soft = false;
+  o.primitive = RobustOptions::Primitive::kNorm;
   return o;
 }
+
+const char* primitive_name(RobustOptions::Primitive p) { return p == RobustOptions::Primitive::kSmoothed ? "smoothed" : "norm"; }
 
 std::string robust_mode_name(const RobustOptions& o) {
   std::string s = std::string(sync_name(o.sync)) + " sync, ";
@@ -40,6 +43,7 @@ std::string robust_mode_name(const RobustOptions& o) {
        : o.ecc == RobustOptions::Ecc::kCheck ? "keyed check, soft decoding"
        : o.soft                              ? "soft decoding"
                                              : "majority vote";
+  if (o.primitive == RobustOptions::Primitive::kSmoothed) s += ", smoothed primitive";
   if (is_paper_mode(o)) s += " (paper)";
   return s;
 }
@@ -80,6 +84,14 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.repetitions = p.used / p.symbols;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
+  if (o.rings < -1) throw ParameterError("rings must be -1 (automatic) or at least 0");
+  if (o.primitive == RobustOptions::Primitive::kSmoothed) {
+    const int rings = o.rings >= 0 ? o.rings : auto_smoothing_rings(h.num_levels());
+    if (rings > 0) {
+      p.smooth = std::make_shared<const SmoothedPrimitive>(h, rings);
+      p.delta *= p.smooth->mean_gain();
+    }
+  }
   p.length_order = edges_by_length(h, p.level);
   p.order = p.length_order;
   if (o.sync == RobustOptions::Sync::kTopology) set_traversal_order(p, h, seed_candidate, direction);
@@ -109,6 +121,7 @@ class RobustMarker : public LevelMarker {
   int level() const override { return plan_.level; }
   bool marked(int e) const override { return rank_[e] >= 0; }
   void embed(Hierarchy& h) override {
+    if (plan_.smooth) return embed_smoothed(h);
     for (int i = 0; i < plan_.used; ++i) {
       const int e = plan_.order[i];
       const Vec3 c = h.details[level()].wcv[e];
@@ -119,12 +132,45 @@ class RobustMarker : public LevelMarker {
     }
   }
   bool keeps(const Hierarchy& h, int e, const Vec3& p) const override {
+    // The smoothed primitive is a mean over many dense points; rounding one coordinate moves it by far
+    // less than the quantiser's margin, and the dense points are not final yet at this level.
+    if (plan_.smooth) return true;
     const int i = rank_[e];
     return plan_.quantizer[i].symbol_of(norm(wcv_for(h, level(), e, p))) == symbol(i);
   }
   int symbol(int i) const { return code_[i % plan_.symbols] ^ plan_.scramble[i]; }
 
  private:
+  // Eq. (2) on |cbar|: each marked WCV moves along cbar; the moves are found together by Jacobi steps on a
+  // synthesised copy, since a move also shifts the balls of the neighbouring edges.
+  void embed_smoothed(Hierarchy& h) {
+    const SmoothedPrimitive& sp = *plan_.smooth;
+    const int L = level();
+    Hierarchy work = h;
+    work.synthesize(L, 0);
+    const int n = plan_.used;
+    std::vector<Vec3> c0(n), dir(n);
+    std::vector<double> target(n), move(n, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const int e = plan_.order[i];
+      c0[i] = h.details[L].wcv[e];
+      const Vec3 v = sp.vector(work.levels[0].points, e);
+      const double x = norm(v);
+      target[i] = plan_.quantizer[i].embed_towards(x, symbol(i), alpha_);
+      dir[i] = x > 0 ? v / x : canonical_direction(h, L, e);
+    }
+    for (int it = 0; it < kSmoothedIterations; ++it) {
+      for (int i = 0; i < n; ++i) work.set_wcv(L, plan_.order[i], c0[i] + dir[i] * move[i]);
+      work.synthesize(L, 0);
+      for (int i = 0; i < n; ++i) {
+        const int e = plan_.order[i];
+        move[i] += (target[i] - sp.value(work.levels[0].points, e)) / std::max(sp.gain(e), 0.1);
+      }
+    }
+    for (int i = 0; i < n; ++i) set(h, plan_.order[i], c0[i] + dir[i] * move[i]);
+  }
+  static constexpr int kSmoothedIterations = 8;
+
   RobustPlan plan_;
   Bits code_;  // the payload, or its coded bits
   double alpha_;
@@ -167,7 +213,7 @@ RobustExtraction decode_plan(const Hierarchy& h, const RobustPlan& p, const Robu
   std::vector<double> soft(n, 0.0);
   const DetailLevel& d = h.details[p.level];
   for (int i = 0; i < p.used; ++i) {
-    const double norm_c = norm(d.wcv[p.order[i]]);
+    const double norm_c = p.smooth ? p.smooth->value(h.levels[0].points, p.order[i]) : norm(d.wcv[p.order[i]]);
     const ScalarCosta& q = p.quantizer[i];
     const int sym = q.symbol_of(norm_c) ^ p.scramble[i];
     ones[i % n] += sym;

@@ -12,6 +12,7 @@
 #include "keys/keys.h"
 #include "schemes/marker.h"
 #include "schemes/payload.h"
+#include "schemes/robust_primitive.h"
 #include "schemes/scalar_costa.h"
 
 namespace hwm {
@@ -35,14 +36,23 @@ struct RobustOptions {
   Ecc ecc = Ecc::kAuto;
   bool soft = true;        // combine repetitions by signed distances instead of the paper's majority vote
   int seed_candidates = 4;
+  // kNorm: the paper's primitive, |c|. kSmoothed (the default since the evaluation, docs/robust_sync.md):
+  // |cbar|, c with its three points replaced by the means of the dense vertices within `rings` rings
+  // (schemes/robust_primitive.h; -1: auto_smoothing_rings(J), which is 0, so |c|, below J = 4); Delta_rob is
+  // then scaled by the mean gain so that the moves of the WCVs, and so the distortion, stay those of |c|.
+  enum class Primitive { kNorm, kSmoothed };
+  Primitive primitive = Primitive::kSmoothed;
+  int rings = -1;
 };
 
 const char* sync_name(RobustOptions::Sync s);
 // "length sync, majority vote (paper)", "topology sync, soft decoding", "topology sync, convolutional code".
 std::string robust_mode_name(const RobustOptions& o);
 inline bool is_paper_mode(const RobustOptions& o) {
-  return o.sync == RobustOptions::Sync::kLength && o.ecc == RobustOptions::Ecc::kNone && !o.soft;
+  return o.sync == RobustOptions::Sync::kLength && o.ecc == RobustOptions::Ecc::kNone && !o.soft &&
+         o.primitive == RobustOptions::Primitive::kNorm;
 }
+const char* primitive_name(RobustOptions::Primitive p);  // norm, smoothed
 const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv, auto
 // The code kAuto resolves to for `marked` edges and R = `bits`.
 RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits);
@@ -66,6 +76,7 @@ struct RobustPlan {
   int usable = 0;                   // edges that may carry the mark (the cap applied)
   std::vector<int> length_order;    // edges by descending length (the paper's order; seed candidates)
   Key32 check_key{};     // K_rob, for the code's keyed check
+  std::shared_ptr<const SmoothedPrimitive> smooth;  // the smoothed primitive, when used (rings > 0)
 };
 
 // Throws ParameterError when R bits (or the coded bits) do not fit or the parameters are out of range.

@@ -1,0 +1,134 @@
+#include "schemes/robust_primitive.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/topology.h"
+
+namespace hwm {
+
+int auto_smoothing_rings(int levels) { return levels >= 4 ? (3 << (levels - 1)) / 8 : 0; }
+
+namespace {
+
+// Index in level 0 of vertex i of level j (the lazy wavelet keeps every coarse vertex as an even one).
+int dense_index(const Hierarchy& h, int j, int i) {
+  for (int k = j; k >= 1; --k) i = h.details[k].even[i];
+  return i;
+}
+
+// Sparse values over one level's vertices, reset by the touched list.
+struct Sparse {
+  std::vector<double> value;
+  std::vector<int> touched;
+  void add(int v, double x) {
+    if (value[v] == 0) touched.push_back(v);
+    value[v] += x;
+  }
+  void clear() {
+    for (int v : touched) value[v] = 0;
+    touched.clear();
+  }
+};
+
+}  // namespace
+
+SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rings) {
+  const int J = h.num_levels();
+  if (J < 1) throw NotSemiregularError("the smoothed robust primitive needs at least one subdivision level");
+  if (rings < 1) throw ParameterError("the smoothed robust primitive needs at least one ring");
+  const DetailLevel& d = h.details[J];
+  const int n = static_cast<int>(d.edges.size());
+  const int v0 = static_cast<int>(h.levels[0].points.size());
+
+  // Keys: the dense vertices of the odd points and ends, each with its ball of `rings` rings.
+  std::vector<int> key_of(v0, -1), key_vertex;
+  auto key = [&](int dense) {
+    if (key_of[dense] < 0) key_of[dense] = static_cast<int>(key_vertex.size()), key_vertex.push_back(dense);
+    return key_of[dense];
+  };
+  keys_.resize(n);
+  for (int e = 0; e < n; ++e)
+    keys_[e] = {key(dense_index(h, J - 1, d.odd[e])), key(dense_index(h, J, d.edges[e][0])),
+                key(dense_index(h, J, d.edges[e][1]))};
+  Topology topo;
+  topo.build(h.levels[0].faces, v0, false);
+  const Topology::Rings nb = topo.rings();
+  std::vector<int> stamp(v0, -1);
+  ball_offset_.assign(1, 0);
+  for (size_t k = 0; k < key_vertex.size(); ++k) {
+    const size_t begin = ball_vertex_.size();
+    ball_vertex_.push_back(key_vertex[k]);
+    stamp[key_vertex[k]] = static_cast<int>(k);
+    size_t front = begin;
+    for (int r = 0; r < rings; ++r) {
+      const size_t end = ball_vertex_.size();
+      for (size_t i = front; i < end; ++i) {
+        const int u = ball_vertex_[i];
+        for (int q = nb.offset[u]; q < nb.offset[u + 1]; ++q) {
+          const int w = nb.vertex[q];
+          if (stamp[w] != static_cast<int>(k)) stamp[w] = static_cast<int>(k), ball_vertex_.push_back(w);
+        }
+      }
+      front = end;
+    }
+    ball_offset_.push_back(static_cast<int>(ball_vertex_.size()));
+  }
+
+  // Gains from the hat function of each odd vertex: 1 at the odd vertex of level J - 1, then each finer
+  // level's odd vertices take the mean of their edge's ends (the midpoint prediction), down to level 0.
+  std::vector<std::vector<int>> inc_offset(J), inc_edge(J);  // per level j < J: incident edges of details[j]
+  for (int j = 1; j < J; ++j) {
+    const DetailLevel& dj = h.details[j];
+    const int nv = static_cast<int>(h.levels[j].points.size());
+    inc_offset[j].assign(nv + 1, 0);
+    for (const auto& ed : dj.edges) ++inc_offset[j][ed[0] + 1], ++inc_offset[j][ed[1] + 1];
+    for (int v = 0; v < nv; ++v) inc_offset[j][v + 1] += inc_offset[j][v];
+    inc_edge[j].resize(inc_offset[j][nv]);
+    std::vector<int> fill(inc_offset[j].begin(), inc_offset[j].end() - 1);
+    for (int f = 0; f < static_cast<int>(dj.edges.size()); ++f)
+      for (int s : dj.edges[f]) inc_edge[j][fill[s]++] = f;
+  }
+  std::vector<Sparse> hat(J);
+  for (int j = 0; j < J; ++j) hat[j].value.assign(h.levels[j].points.size(), 0.0);
+  gain_.resize(n);
+  for (int e = 0; e < n; ++e) {
+    hat[J - 1].add(d.odd[e], 1.0);
+    for (int j = J - 1; j >= 1; --j) {
+      const DetailLevel& dj = h.details[j];
+      for (int u : hat[j].touched) {
+        const double x = hat[j].value[u];
+        hat[j - 1].add(dj.even[u], x);
+        for (int q = inc_offset[j][u]; q < inc_offset[j][u + 1]; ++q) hat[j - 1].add(dj.odd[inc_edge[j][q]], x / 2);
+      }
+      hat[j].clear();
+    }
+    double m[3];
+    for (int s = 0; s < 3; ++s) {
+      const int k = keys_[e][s];
+      double sum = 0;
+      for (int q = ball_offset_[k]; q < ball_offset_[k + 1]; ++q) sum += hat[0].value[ball_vertex_[q]];
+      m[s] = sum / (ball_offset_[k + 1] - ball_offset_[k]);
+    }
+    hat[0].clear();
+    gain_[e] = m[0] - (m[1] + m[2]) / 2;
+  }
+  std::vector<double> sorted = gain_;
+  std::sort(sorted.begin(), sorted.end());
+  double sum = 0;
+  for (double g : sorted) sum += g;
+  mean_gain_ = n > 0 ? sum / n : 1;
+}
+
+Vec3 SmoothedPrimitive::mean(const std::vector<Vec3>& dense, int key) const {
+  Vec3 s;
+  for (int q = ball_offset_[key]; q < ball_offset_[key + 1]; ++q) s += dense[ball_vertex_[q]];
+  return s / static_cast<double>(ball_offset_[key + 1] - ball_offset_[key]);
+}
+
+Vec3 SmoothedPrimitive::vector(const std::vector<Vec3>& dense, int edge) const {
+  const auto& k = keys_[edge];
+  return mean(dense, k[0]) - midpoint(mean(dense, k[1]), mean(dense, k[2]));
+}
+
+}  // namespace hwm

@@ -1,0 +1,45 @@
+// The smoothed robust primitive (beyond the paper, docs/robust_sync.md). The paper quantises the norm of
+// each coarsest WCV, c = v_odd - (v_a + v_b) / 2, read from three single vertices of the dense mesh. Here the
+// three points are replaced by the means of the dense mesh's vertices within `rings` rings of each:
+//   cbar = mean(ball(odd)) - (mean(ball(a)) + mean(ball(b))) / 2,
+// and |cbar| is quantised. Noise, coordinate quantisation and the fine-scale part of smoothing average out
+// over the balls, while the mark's own displacement (the lazy wavelet's hat function, spread over 2^(J-1)
+// dense edges around the odd vertex) mostly does not: moving c by t along cbar moves |cbar| by gain * t.
+// The balls and gains depend on connectivity only.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "wavelet/lazy_wavelet.h"
+
+namespace hwm {
+
+// Rings used when the option asks for the automatic choice: 3/8 of the 2^(J-1) dense edges from an odd
+// vertex of the coarsest level to its ends, for J >= 4; none (the paper's primitive) below, where the balls
+// would reach the ends' hat functions and lose more mark than attack.
+int auto_smoothing_rings(int levels);
+
+class SmoothedPrimitive {
+ public:
+  // For the edges of the coarsest level of `h` (J >= 1), balls of `rings` >= 1 rings on level 0.
+  SmoothedPrimitive(const Hierarchy& h, int rings);
+  int rings() const { return rings_; }
+  Vec3 vector(const std::vector<Vec3>& dense, int edge) const;
+  double value(const std::vector<Vec3>& dense, int edge) const { return norm(vector(dense, edge)); }
+  // d|cbar| / dt for the WCV moved by t along cbar, from the hat function alone (crosstalk from the
+  // neighbouring edges' moves left out); exact dyadic sums, so independent of element order.
+  double gain(int edge) const { return gain_[edge]; }
+  // Mean gain over all edges, summed in sorted order (so independent of element order).
+  double mean_gain() const { return mean_gain_; }
+
+ private:
+  Vec3 mean(const std::vector<Vec3>& dense, int key) const;
+  int rings_ = 0;
+  std::vector<int> ball_offset_, ball_vertex_;  // per key (a dense vertex used by some edge), CSR
+  std::vector<std::array<int, 3>> keys_;        // per edge: keys of the odd vertex and of the two ends
+  std::vector<double> gain_;
+  double mean_gain_ = 1;
+};
+
+}  // namespace hwm
