@@ -191,7 +191,10 @@ TEST(RobustSync, TheSmoothedPrimitiveSurvivesWhatTheNormDoesNotAtTheSameDistorti
   DistanceOptions dop;
   dop.vertex_fields = false;
   EXPECT_LE(mesh_distance(m, ms, dop).mrms, 1.02 * mesh_distance(m, mn, dop).mrms);
-  EXPECT_EQ(*extract(ms, smoothed, k).ber, 0.0);
+  const RobustExtraction clean = extract(ms, smoothed, k);
+  EXPECT_EQ(*clean.ber, 0.0);
+  EXPECT_TRUE(clean.checked) << "192 edges at J = 5: one copy of the code";
+  EXPECT_TRUE(clean.intact);
   double cs = 0, cn = 0;
   for (int attack = 0; attack < 2; ++attack)
     for (int seed = 1; seed <= 2; ++seed) {
@@ -199,7 +202,9 @@ TEST(RobustSync, TheSmoothedPrimitiveSurvivesWhatTheNormDoesNotAtTheSameDistorti
       a.seed = seed;
       if (attack == 0) a.noise = 0.005;
       else a.quantize = 7;
-      cs += *extract(apply_attacks(ms, a).mesh, smoothed, k).correlation / 4;
+      const RobustExtraction x = extract(apply_attacks(ms, a).mesh, smoothed, k);
+      cs += *x.correlation / 4;
+      EXPECT_EQ(x.intact, *x.correlation == 1.0);
       cn += *extract(apply_attacks(mn, a).mesh, plain, k).correlation / 4;
     }
   EXPECT_GE(cs, 0.98);
@@ -223,10 +228,12 @@ TEST(RobustSync, TheDefaultCodesThePayloadWhereTheEdgesAllowAndReportsItIntact) 
     EXPECT_TRUE(x.intact) << "seed " << seed;
     EXPECT_EQ(*x.correlation, 1.0);
   }
-  // The bunny at J = 4 has 192 edges: no room, so no code and no intact report.
+  // The bunny at J = 4 has 192 edges; capped to 150 (128 marked) there is no room for the 188 coded bits, so
+  // no code and no intact report.
   const Mesh b = bunny();
   WatermarkParams pb;
   pb.max_levels = 4;
+  pb.robust.max_edges = 150;
   const RobustExtraction xb = extract(embed(b, pb, k), pb, k);
   EXPECT_FALSE(xb.checked);
   EXPECT_EQ(*xb.correlation, 1.0);
@@ -253,6 +260,10 @@ TEST(RobustSync, EveryModeMarksThePaperNumberOfEdges) {
   const RobustPlan at = plan_robust(h, 64, k, o);
   EXPECT_EQ(at.used, 384);
   EXPECT_EQ(at.ecc, RobustOptions::Ecc::kConv);
+  // One copy (192 usable edges) where the smoothed primitive averages over 6 rings or more (J >= 5).
+  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 6), RobustOptions::Ecc::kConv);
+  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 3), RobustOptions::Ecc::kNone);
+  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 128, 64, 6), RobustOptions::Ecc::kNone);
 }
 
 TEST(RobustCoding, ConvolutionalCodeCorrectsErrorsAndDetectsGarbage) {

@@ -21,9 +21,11 @@ const char* ecc_name(RobustOptions::Ecc e) {
   return "?";
 }
 
-RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits) {
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings) {
   if (e != RobustOptions::Ecc::kAuto) return e;
-  return marked >= 2 * robust_coded_bits(bits) ? RobustOptions::Ecc::kConv : RobustOptions::Ecc::kNone;
+  const int coded = robust_coded_bits(bits);
+  const bool fits = marked >= 2 * coded || (marked >= coded && rings >= kOneCopyRings);
+  return fits ? RobustOptions::Ecc::kConv : RobustOptions::Ecc::kNone;
 }
 
 RobustOptions paper_robust_mode(RobustOptions o) {
@@ -69,7 +71,11 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   // Every mode marks the paper's number of edges, whole groups of R (Algorithm 1), so that the modes spend
   // the same embedding distortion; with a code those edges carry the coded bits cyclically.
   p.used = p.usable / bits * bits;
-  p.ecc = resolve_ecc(o.ecc, p.used, bits);
+  if (o.rings < -1) throw ParameterError("rings must be -1 (automatic) or at least 0");
+  const int rings = o.primitive != RobustOptions::Primitive::kSmoothed ? 0
+                    : o.rings >= 0                                   ? o.rings
+                                                                     : auto_smoothing_rings(h.num_levels());
+  p.ecc = resolve_ecc(o.ecc, p.used, bits, rings);
   p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
               : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
                                                     : bits;
@@ -84,13 +90,9 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.repetitions = p.used / p.symbols;
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
-  if (o.rings < -1) throw ParameterError("rings must be -1 (automatic) or at least 0");
-  if (o.primitive == RobustOptions::Primitive::kSmoothed) {
-    const int rings = o.rings >= 0 ? o.rings : auto_smoothing_rings(h.num_levels());
-    if (rings > 0) {
-      p.smooth = std::make_shared<const SmoothedPrimitive>(h, rings);
-      p.delta *= p.smooth->mean_gain();
-    }
+  if (rings > 0) {
+    p.smooth = std::make_shared<const SmoothedPrimitive>(h, rings);
+    p.delta *= p.smooth->mean_gain();
   }
   p.length_order = edges_by_length(h, p.level);
   p.order = p.length_order;

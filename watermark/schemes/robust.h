@@ -28,8 +28,9 @@ struct RobustOptions {
   Sync sync = Sync::kTopology;  // the default since the evaluation (docs/robust_sync.md); kLength is the paper's
   // kCheck: payload + 24-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
   // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
-  // kAuto (the default) takes kConv when the marked edges hold at least two repetitions of the coded bits
-  // (376 marked edges, so 384 usable ones for R = 64) and kNone otherwise; extraction makes the same choice
+  // kAuto (the default) takes kConv when the marked edges hold two repetitions of the coded bits (376 marked
+  // edges, so 384 usable ones for R = 64), or one (192 usable edges) where the smoothed primitive averages
+  // over at least kOneCopyRings rings (J >= 5), and kNone otherwise; extraction makes the same choice
   // from the same mesh. Every mode marks the paper's number of edges, the usable ones in whole groups of R,
   // so that all spend the same embedding distortion.
   enum class Ecc { kNone, kCheck, kConv, kAuto };
@@ -54,8 +55,10 @@ inline bool is_paper_mode(const RobustOptions& o) {
 }
 const char* primitive_name(RobustOptions::Primitive p);  // norm, smoothed
 const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv, auto
-// The code kAuto resolves to for `marked` edges and R = `bits`.
-RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits);
+// The code kAuto resolves to for `marked` edges, R = `bits` and a smoothed primitive of `rings` rings (0: the
+// norm). One copy of the code suffices where the smoothed primitive leaves few raw errors (docs/robust_sync.md).
+constexpr int kOneCopyRings = 6;
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);
 
