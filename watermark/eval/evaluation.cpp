@@ -60,13 +60,16 @@ Bits random_bits(std::uint64_t seed, int n) {
 double p_fp(double t, double m, double sd) { return 0.5 * std::erfc((t - m) / (sd * std::sqrt(2.0))); }
 double p_fn(double t, double m, double sd) { return 0.5 * std::erfc((m - t) / (sd * std::sqrt(2.0))); }
 
-void fit(const std::vector<double>& v, double& mean, double& sd) {
+// Gaussian fit of a population of correlations; the standard deviation is at least `floor`, the spread of
+// the correlation's own resolution, so that a population with no spread (every run exact) still gets a
+// finite, conservative tail instead of a step.
+void fit(const std::vector<double>& v, double& mean, double& sd, double floor) {
   mean = 0;
   for (double x : v) mean += x;
   mean /= static_cast<double>(v.size());
   double s = 0;
   for (double x : v) s += (x - mean) * (x - mean);
-  sd = std::max(std::sqrt(s / std::max<double>(1, static_cast<double>(v.size()) - 1)), 1e-6);
+  sd = std::max(std::sqrt(s / std::max<double>(1, static_cast<double>(v.size()) - 1)), floor);
 }
 
 }  // namespace
@@ -289,8 +292,10 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
         c.right.push_back(right[static_cast<size_t>(i) * na + a]);
         c.wrong.push_back(wrong[static_cast<size_t>(i) * na + a]);
       }
-      fit(c.right, c.mean_right, c.sd_right);
-      fit(c.wrong, c.mean_wrong, c.sd_wrong);
+      // The correlation of R bits moves in steps of 2 / R: its rounding spread is (2 / R) / sqrt(12).
+      const double resolution = 2.0 / static_cast<double>(std::max<size_t>(1, o.robust.size())) / std::sqrt(12.0);
+      fit(c.right, c.mean_right, c.sd_right, resolution);
+      fit(c.wrong, c.mean_wrong, c.sd_wrong, resolution);
       for (int t = 0; t <= 400; ++t) {
         const double th = -1 + t * 0.005;
         c.points.push_back({th, p_fp(th, c.mean_wrong, c.sd_wrong), p_fn(th, c.mean_right, c.sd_right)});
