@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "eval/evaluation.h"
 #include "test_meshes.h"
 
@@ -55,6 +57,12 @@ TEST(Evaluation, ThePaperGridBehavesAsTheTablesSay) {
   ASSERT_FALSE(r.roc.empty());
   EXPECT_GT(r.roc[0].mean_right, r.roc[0].mean_wrong + 0.5);
   EXPECT_LT(r.roc[0].eer, 1e-3);
+  // The fits never have less spread than the correlation's resolution for R = 64, so the EER stays finite.
+  for (const RocCurve& c : r.roc) {
+    EXPECT_GE(c.sd_right, 2.0 / 64 / std::sqrt(12.0) - 1e-15) << c.attack;
+    EXPECT_GE(c.sd_wrong, 2.0 / 64 / std::sqrt(12.0) - 1e-15) << c.attack;
+    EXPECT_GT(c.eer, 0) << c.attack;
+  }
 }
 
 }  // namespace
