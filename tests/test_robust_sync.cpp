@@ -171,8 +171,8 @@ TEST(SmoothedPrimitive, GainsDependOnConnectivityOnlyAndTheValueScalesWithTheMes
   for (Vec3& p : big.points) p = p * 2.5;
   const Hierarchy hb = analyze(big, ao);
   const SmoothedPrimitive spb(hb, 3);
-  for (int e = 0; e < n; e += 17)
-    EXPECT_NEAR(spb.value(hb.levels[0].points, e), 2.5 * sp.value(h.levels[0].points, e), 1e-12);
+  const std::vector<Vec3> v = sp.vectors(h.levels[0].points), vb = spb.vectors(hb.levels[0].points);
+  for (int e = 0; e < n; e += 17) EXPECT_NEAR(norm(vb[e]), 2.5 * norm(v[e]), 1e-12);
 }
 
 // At J = 5 (the shared bunny Loop-subdivided once: 65k vertices, 192 coarsest edges), 0.5% noise and 7-bit

@@ -153,10 +153,11 @@ class RobustMarker : public LevelMarker {
     const int n = plan_.used;
     std::vector<Vec3> c0(n), dir(n);
     std::vector<double> target(n), move(n, 0.0);
+    const std::vector<Vec3> start = sp.vectors(work.levels[0].points);
     for (int i = 0; i < n; ++i) {
       const int e = plan_.order[i];
       c0[i] = h.details[L].wcv[e];
-      const Vec3 v = sp.vector(work.levels[0].points, e);
+      const Vec3 v = start[e];
       const double x = norm(v);
       target[i] = plan_.quantizer[i].embed_towards(x, symbol(i), alpha_);
       dir[i] = x > 0 ? v / x : canonical_direction(h, L, e);
@@ -164,9 +165,10 @@ class RobustMarker : public LevelMarker {
     for (int it = 0; it < kSmoothedIterations; ++it) {
       for (int i = 0; i < n; ++i) work.set_wcv(L, plan_.order[i], c0[i] + dir[i] * move[i]);
       work.synthesize(L, 0);
+      const std::vector<Vec3> now = sp.vectors(work.levels[0].points);
       for (int i = 0; i < n; ++i) {
         const int e = plan_.order[i];
-        move[i] += (target[i] - sp.value(work.levels[0].points, e)) / std::max(sp.gain(e), 0.1);
+        move[i] += (target[i] - norm(now[e])) / std::max(sp.gain(e), 0.1);
       }
     }
     for (int i = 0; i < n; ++i) set(h, plan_.order[i], c0[i] + dir[i] * move[i]);
@@ -203,8 +205,19 @@ void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, 
 
 namespace {
 
-// Decodes one plan (one synchronisation hypothesis).
-RobustExtraction decode_plan(const Hierarchy& h, const RobustPlan& p, const RobustOptions& o) {
+// What the quantiser reads per coarsest edge: |c|, or |cbar| with the smoothed primitive. The same for every
+// synchronisation hypothesis, which only reorders the edges.
+std::vector<double> primitive_values(const Hierarchy& h, const RobustPlan& p) {
+  std::vector<double> v;
+  if (p.smooth)
+    for (const Vec3& c : p.smooth->vectors(h.levels[0].points)) v.push_back(norm(c));
+  else
+    for (const Vec3& c : h.details[p.level].wcv) v.push_back(norm(c));
+  return v;
+}
+
+// Decodes one plan (one synchronisation hypothesis) from the edges' primitive values.
+RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan& p, const RobustOptions& o) {
   RobustExtraction r;
   r.repetitions = p.repetitions;
   r.edges_used = p.used;
@@ -213,9 +226,8 @@ RobustExtraction decode_plan(const Hierarchy& h, const RobustPlan& p, const Robu
   const int bits = p.bits;
   std::vector<int> ones(n, 0), count(n, 0);
   std::vector<double> soft(n, 0.0);
-  const DetailLevel& d = h.details[p.level];
   for (int i = 0; i < p.used; ++i) {
-    const double norm_c = p.smooth ? p.smooth->value(h.levels[0].points, p.order[i]) : norm(d.wcv[p.order[i]]);
+    const double norm_c = value[p.order[i]];
     const ScalarCosta& q = p.quantizer[i];
     const int sym = q.symbol_of(norm_c) ^ p.scramble[i];
     ones[i % n] += sym;
@@ -283,17 +295,19 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
                          std::to_string(bits));
   RobustExtraction r;
   if (o.sync == RobustOptions::Sync::kLength) {
-    r = decode_plan(h, plan_robust(h, bits, keys, o), o);
+    const RobustPlan plan = plan_robust(h, bits, keys, o);
+    r = decode_plan(primitive_values(h, plan), plan, o);
   } else {
     // Try the longest edges in both directions; keep the first whose check passes, else the best score.
     const int candidates = std::max(1, std::min(o.seed_candidates, static_cast<int>(h.details[h.num_levels()].edges.size())));
     // One plan (edge sort, dithers, scrambling); each hypothesis only changes the order.
     RobustPlan plan = plan_robust(h, bits, keys, o, 0, 0);
+    const std::vector<double> value = primitive_values(h, plan);
     bool have = false;
     for (int c = 0; c < candidates && !(have && r.intact); ++c)
       for (int dir = 0; dir < 2; ++dir) {
         set_traversal_order(plan, h, c, dir);
-        RobustExtraction x = decode_plan(h, plan, o);
+        RobustExtraction x = decode_plan(value, plan, o);
         x.seed_candidate = c;
         if (!have || (x.intact && !r.intact) || (x.intact == r.intact && x.score > r.score)) r = std::move(x), have = true;
         if (r.intact) break;

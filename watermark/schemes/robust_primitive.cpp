@@ -120,15 +120,17 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   mean_gain_ = n > 0 ? sum / n : 1;
 }
 
-Vec3 SmoothedPrimitive::mean(const std::vector<Vec3>& dense, int key) const {
-  Vec3 s;
-  for (int q = ball_offset_[key]; q < ball_offset_[key + 1]; ++q) s += dense[ball_vertex_[q]];
-  return s / static_cast<double>(ball_offset_[key + 1] - ball_offset_[key]);
-}
-
-Vec3 SmoothedPrimitive::vector(const std::vector<Vec3>& dense, int edge) const {
-  const auto& k = keys_[edge];
-  return mean(dense, k[0]) - midpoint(mean(dense, k[1]), mean(dense, k[2]));
+std::vector<Vec3> SmoothedPrimitive::vectors(const std::vector<Vec3>& dense) const {
+  const int nk = static_cast<int>(ball_offset_.size()) - 1;
+  std::vector<Vec3> mean(nk);
+  for (int key = 0; key < nk; ++key) {
+    Vec3 s;
+    for (int q = ball_offset_[key]; q < ball_offset_[key + 1]; ++q) s += dense[ball_vertex_[q]];
+    mean[key] = s / static_cast<double>(ball_offset_[key + 1] - ball_offset_[key]);
+  }
+  std::vector<Vec3> out(keys_.size());
+  for (size_t e = 0; e < keys_.size(); ++e) out[e] = mean[keys_[e][0]] - midpoint(mean[keys_[e][1]], mean[keys_[e][2]]);
+  return out;
 }
 
 }  // namespace hwm

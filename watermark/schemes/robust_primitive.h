@@ -25,8 +25,8 @@ class SmoothedPrimitive {
   // For the edges of the coarsest level of `h` (J >= 1), balls of `rings` >= 1 rings on level 0.
   SmoothedPrimitive(const Hierarchy& h, int rings);
   int rings() const { return rings_; }
-  Vec3 vector(const std::vector<Vec3>& dense, int edge) const;
-  double value(const std::vector<Vec3>& dense, int edge) const { return norm(vector(dense, edge)); }
+  // cbar of every edge from the dense points (each ball's mean computed once, though balls are shared).
+  std::vector<Vec3> vectors(const std::vector<Vec3>& dense) const;
   // d|cbar| / dt for the WCV moved by t along cbar, from the hat function alone (crosstalk from the
   // neighbouring edges' moves left out); exact dyadic sums, so independent of element order.
   double gain(int edge) const { return gain_[edge]; }
@@ -34,7 +34,6 @@ class SmoothedPrimitive {
   double mean_gain() const { return mean_gain_; }
 
  private:
-  Vec3 mean(const std::vector<Vec3>& dense, int key) const;
   int rings_ = 0;
   std::vector<int> ball_offset_, ball_vertex_;  // per key (a dense vertex used by some edge), CSR
   std::vector<std::array<int, 3>> keys_;        // per edge: keys of the odd vertex and of the two ends
