@@ -204,7 +204,6 @@ class LocalWindow {
     const double C = std::max(sx, sy) + k > 0 ? std::abs(sx - sy) / (std::max(sx, sy) + k) : 0;
     const double S = sx * sy + k > 0 ? std::abs(sx * sy - sxy) / (sx * sy + k) : 0;
     const double a = o_.combination_exponent;
-    if (a == 1) return o_.weight_l * L + o_.weight_c * C + o_.weight_s * S;
     return std::pow(o_.weight_l * std::pow(L, a) + o_.weight_c * std::pow(C, a) + o_.weight_s * std::pow(S, a), 1 / a);
   }
 
