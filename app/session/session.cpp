@@ -122,7 +122,7 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
   d.distance = mesh_distance(reference, mesh, {}, progress);
   d.perceptual = perceptual;
   if (!perceptual) return d;
-  if (reference.points.size() == mesh.points.size() && reference.faces == mesh.faces) {
+  if (cli::same_connectivity(reference, mesh)) {
     const MsdmResult m = msdm(reference, mesh);
     d.msdm = m.msdm;
     d.msdm_local = to_floats(m.local);
