@@ -629,7 +629,17 @@ class Viewer {
     input_int("edge cap", &w.robust.max_edges, "Use only this many of the longest coarsest edges (0: all; the paper used 64 on Feline)");
     {
       bool paper = is_paper_mode(w.robust);
-      if (ImGui::Checkbox("paper's scheme", &paper)) w.robust = paper ? paper_robust_mode(w.robust) : RobustOptions{w.robust.epsilon, w.robust.alpha, w.robust.max_edges};
+      if (ImGui::Checkbox("paper's scheme", &paper)) {
+        if (paper) {
+          w.robust = paper_robust_mode(w.robust);
+        } else {  // the defaults beyond the paper, keeping the quantiser's parameters and the edge cap
+          RobustOptions ours;
+          ours.epsilon = w.robust.epsilon;
+          ours.alpha = w.robust.alpha;
+          ours.max_edges = w.robust.max_edges;
+          w.robust = ours;
+        }
+      }
       tooltip("The paper's robust scheme (length sort, majority vote, the WCV norm), or ours: topology sync, soft decoding, convolutional code where it fits, smoothed primitive (docs/robust_sync.md)");
       int prim = static_cast<int>(w.robust.primitive);
       if (ImGui::Combo("primitive", &prim, "norm\0smoothed\0")) w.robust.primitive = static_cast<RobustOptions::Primitive>(prim);
