@@ -285,6 +285,8 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
       step("ROC run " + std::to_string(i + 1));
     });
     progress.check();
+    // The correlation of R bits moves in steps of 2 / R: its rounding spread is (2 / R) / sqrt(12).
+    const double resolution = 2.0 / static_cast<double>(std::max<size_t>(1, o.robust.size())) / std::sqrt(12.0);
     for (int a = 0; a < na; ++a) {
       RocCurve c;
       c.attack = attacks[a].label;
@@ -292,8 +294,6 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
         c.right.push_back(right[static_cast<size_t>(i) * na + a]);
         c.wrong.push_back(wrong[static_cast<size_t>(i) * na + a]);
       }
-      // The correlation of R bits moves in steps of 2 / R: its rounding spread is (2 / R) / sqrt(12).
-      const double resolution = 2.0 / static_cast<double>(std::max<size_t>(1, o.robust.size())) / std::sqrt(12.0);
       fit(c.right, c.mean_right, c.sd_right, resolution);
       fit(c.wrong, c.mean_wrong, c.sd_wrong, resolution);
       for (int t = 0; t <= 400; ++t) {
