@@ -1,5 +1,6 @@
 #include "render/scene.h"
 
+#include <iterator>
 #include <set>
 #include <stdexcept>
 
@@ -37,7 +38,7 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
     s.file = j.at("file").get<std::string>();
     s.version = j.value("version", s.version);
     s.map = j.value("map", s.map);
-    static const std::set<std::string> maps = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance", "msdm"};
+    static const std::set<std::string> maps(std::begin(kMapNames), std::end(kMapNames));
     if (!maps.count(s.map)) throw std::invalid_argument("unknown map \"" + s.map + "\"");
     s.style.colormap = engine::colormap_from_name(j.value("colormap", s.map == "authentication" ? "authentication" : "viridis"));
     if (s.map == "authentication") s.style.colormap = engine::Colormap::kAuthentication;

@@ -19,7 +19,7 @@ void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh);
 struct RenderSpec {
   std::string file;
   std::string version = "watermarked";
-  std::string map = "none";  // none, robust, high_capacity, fragile, total, authentication, distance
+  std::string map = "none";  // one of kMapNames
   engine::RenderStyle style;
   engine::ScalarRange range;
   int width = 800, height = 600;
@@ -31,6 +31,10 @@ struct RenderSpec {
 RenderSpec render_spec_from_json(const nlohmann::json& j);
 // Frames the renderer's mesh, then applies spec.camera or yaw / pitch / zoom.
 engine::Camera spec_camera(const engine::MeshRenderer& r, const RenderSpec& spec);
+// The per-vertex maps a view can show (the viewer's map list, a render's "map").
+inline constexpr const char* kMapNames[] = {"none",  "robust",         "high_capacity", "fragile",
+                                            "total", "authentication", "distance",      "msdm"};
+inline constexpr int kMapCount = sizeof(kMapNames) / sizeof(kMapNames[0]);
 std::string map_title(const std::string& map);
 
 }  // namespace hwm::app

@@ -51,8 +51,6 @@ namespace {
 
 enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2 };
 const char* kVersionNames[] = {"original", "watermarked", "attacked"};
-const char* kMaps[] = {"none", "robust", "high_capacity", "fragile", "total", "authentication", "distance", "msdm"};
-constexpr int kMapCount = sizeof(kMaps) / sizeof(kMaps[0]);
 
 struct Version {
   std::optional<Mesh> mesh;
@@ -734,8 +732,8 @@ class Viewer {
     if (side_by_side_) ImGui::Combo("right", &right_version_, kVersionNames, 3);
     int mi = 0;
     for (int i = 0; i < kMapCount; ++i)
-      if (map_ == kMaps[i]) mi = i;
-    if (ImGui::Combo("map", &mi, kMaps, kMapCount)) map_ = kMaps[mi];
+      if (map_ == kMapNames[i]) mi = i;
+    if (ImGui::Combo("map", &mi, kMapNames, kMapCount)) map_ = kMapNames[mi];
     tooltip("Per-vertex displacement of each mark and of all three (Fig. 9), the fragile authentication map (Fig. 12), the distance of an attacked mesh, or the local MSDM (with MSDM / MSDM2 on)");
     int cm = static_cast<int>(colormap_);
     if (ImGui::Combo("colormap", &cm, "viridis\0plasma\0coolwarm\0")) colormap_ = static_cast<engine::Colormap>(cm);
