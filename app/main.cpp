@@ -43,7 +43,8 @@ const char* command_help(const std::string& cmd) {
            "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
            "          [--max-levels J] [--binary]\n";
   if (cmd == "extract")
-    return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n";
+    return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n"
+           "          [--unsmooth N] [--unsmooth-lambda L]\n";
   if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--json]\n";
   if (cmd == "attack")
     return "hwm attack IN OUT [--reorder] [--similarity | --rotate-axis X,Y,Z --rotate-deg D --translate X,Y,Z --scale S]\n"

@@ -131,6 +131,30 @@ TEST(Attacks, SmoothingLowersMeanCurvatureMagnitude) {
   }
 }
 
+TEST(Attacks, SmoothingInverseUndoesSmoothingStepByStep) {
+  const Mesh m = bunny();
+  AttackOptions a;
+  a.smooth = 30;
+  Mesh s = apply_attacks(m, a).mesh;
+  const SmoothingInverse inverse(s.faces, s.num_vertices(), 0.1);
+  std::vector<Vec3> p = s.points;
+  double before = 0, after = 0;
+  for (size_t i = 0; i < p.size(); ++i) before = std::max(before, norm(p[i] - m.points[i]));
+  for (int i = 0; i < 30; ++i) inverse.undo_step(p);
+  for (size_t i = 0; i < p.size(); ++i) after = std::max(after, norm(p[i] - m.points[i]));
+  EXPECT_GT(before, 1e-3);
+  EXPECT_LT(after, 1e-7);
+  // One step undone and redone gives the input back.
+  std::vector<Vec3> q = s.points;
+  inverse.undo_step(q);
+  Mesh redo = s;
+  redo.points = q;
+  laplacian_smooth(redo, 1, 0.1);
+  for (size_t i = 0; i < q.size(); ++i) ASSERT_LT(norm(redo.points[i] - s.points[i]), 1e-9);
+  EXPECT_THROW(SmoothingInverse(s.faces, s.num_vertices(), 0.5), ParameterError);
+  EXPECT_THROW(SmoothingInverse(s.faces, s.num_vertices(), 0), ParameterError);
+}
+
 TEST(Attacks, CenterQuantizationLeavesAtMostTwoToTheBDistances) {
   const Mesh m = bunny();
   Vec3 c;

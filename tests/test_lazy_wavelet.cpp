@@ -88,6 +88,23 @@ TEST(Wavelet, MaxLevelsStopsEarly) {
   EXPECT_EQ(h.levels[4].points.size(), 66u);
 }
 
+TEST(Wavelet, ReanalysisOfOtherPointsMatchesAFreshAnalysis) {
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
+  Mesh moved = m;
+  for (size_t i = 0; i < moved.points.size(); ++i) moved.points[i] = moved.points[i] * 1.5 + Vec3{0.001 * (i % 7), 0, 0};
+  Hierarchy h = analyze(m);
+  h.reanalyze(moved.points);
+  const Hierarchy fresh = analyze(moved);
+  ASSERT_EQ(h.num_levels(), fresh.num_levels());
+  for (int j = 1; j <= h.num_levels(); ++j) {
+    EXPECT_EQ(h.levels[j].points, fresh.levels[j].points) << j;
+    EXPECT_EQ(h.details[j].wcv, fresh.details[j].wcv) << j;
+  }
+  h.synthesize(h.num_levels(), 0);
+  for (size_t i = 0; i < moved.points.size(); ++i) ASSERT_LT(norm(h.levels[0].points[i] - moved.points[i]), 1e-12);
+  EXPECT_THROW(h.reanalyze(std::vector<Vec3>(3)), ParameterError);
+}
+
 TEST(Wavelet, IrregularMeshesAreNotSemiregular) {
   for (const std::string f : {"irregular/cgal_armadillo.off", "irregular/cgal_bunny00.off", "irregular/cgal_elephant.off",
                               "irregular/cgal_fandisk.off", "irregular/neuralsubdiv_horse.obj", "irregular/npm_bunny.obj",

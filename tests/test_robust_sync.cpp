@@ -102,10 +102,13 @@ TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
   const Keys k = Keys::from_passphrase("right key");
   for (const Mode& mode : kModes) {
     if (mode.ecc == RobustOptions::Ecc::kNone) continue;
-    const WatermarkParams p = params(mode);
+    WatermarkParams p = params(mode);
     AnalysisOptions ao;
     ao.max_levels = 4;
     const Hierarchy h = analyze(embed(m, p, k), ao);
+    // The geometry as it is (8 synchronisation hypotheses per try); the smoothing hypotheses, 50 more
+    // geometries per try, are covered below on a smoothed copy.
+    p.robust.unsmooth = 0;
     int intact = 0;
     for (int i = 0; i < 1000; ++i) {
       const Keys wrong = Keys::from_passphrase("wrong key " + std::to_string(i));
@@ -114,6 +117,53 @@ TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
     EXPECT_EQ(intact, 0) << mode.name;
     EXPECT_TRUE(extract_robust(h, 64, k, p.robust).intact) << mode.name;
   }
+}
+
+TEST(RobustSync, UndoingSmoothingRecoversThePayloadOnAShallowMesh) {
+  // The elephant has J = 2: its coarsest WCVs span four dense edges, and 30 smoothing iterations leave
+  // nothing of them (the paper's scheme and ours without the hypotheses read chance).
+  Mesh m = read_mesh(test::shared("semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj"));
+  normalize_to_unit_sphere(m);
+  WatermarkParams p;
+  p.robust.alpha = 0.7;
+  const Keys k = Keys::from_passphrase("unsmoothing key");
+  const Mesh marked = embed(m, p, k);
+  AttackOptions a;
+  a.smooth = 30;
+  const Mesh smoothed = apply_attacks(marked, a).mesh;
+  const RobustExtraction r = extract(smoothed, p, k);
+  EXPECT_TRUE(r.intact);
+  EXPECT_EQ(*r.correlation, 1.0);
+  EXPECT_GT(r.smoothing_undone, 0);
+  EXPECT_LE(r.smoothing_undone, 30);
+  EXPECT_EQ(extract(marked, p, k).smoothing_undone, 0);  // nothing undone where nothing is needed
+  WatermarkParams off = p;
+  off.robust.unsmooth = 0;
+  const RobustExtraction r0 = extract(smoothed, off, k);
+  EXPECT_FALSE(r0.intact);
+  EXPECT_LT(*r0.correlation, 0.5);
+  // Similarity transforms and reordering commute with the uniform Laplacian: the same recovery.
+  AttackOptions moved;
+  moved.similarity = true;
+  moved.reorder = true;
+  moved.seed = 5;
+  EXPECT_TRUE(extract(apply_attacks(smoothed, moved).mesh, p, k).intact);
+  // A wrong key tries every hypothesis and never verifies.
+  const Hierarchy h = analyze(smoothed, analysis_options(p));
+  for (int i = 0; i < 30; ++i) {
+    const RobustExtraction w = extract_robust(h, 64, Keys::from_passphrase("wrong " + std::to_string(i)), p.robust);
+    EXPECT_FALSE(w.intact) << i;
+    EXPECT_EQ(w.smoothing_undone, 0);
+  }
+}
+
+TEST(RobustSync, ThePaperModeUndoesNothing) {
+  RobustOptions o;
+  EXPECT_GT(o.unsmooth, 0);
+  EXPECT_FALSE(is_paper_mode(o));
+  const RobustOptions paper = paper_robust_mode(o);
+  EXPECT_EQ(paper.unsmooth, 0);
+  EXPECT_TRUE(is_paper_mode(paper));
 }
 
 TEST(RobustSync, TopologySyncSurvivesNoiseThatBreaksTheLengthSort) {
@@ -260,9 +310,11 @@ TEST(RobustSync, EveryModeMarksThePaperNumberOfEdges) {
   const RobustPlan at = plan_robust(h, 64, k, o);
   EXPECT_EQ(at.used, 384);
   EXPECT_EQ(at.ecc, RobustOptions::Ecc::kConv);
-  // One copy (192 usable edges) where the smoothed primitive averages over 6 rings or more (J >= 5).
+  // One copy (192 usable edges) where the smoothed primitive averages over 3 rings or more (J >= 4).
   EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 6), RobustOptions::Ecc::kConv);
-  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 3), RobustOptions::Ecc::kNone);
+  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 3), RobustOptions::Ecc::kConv);
+  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 2), RobustOptions::Ecc::kNone);
+  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 0), RobustOptions::Ecc::kNone);
   EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 128, 64, 6), RobustOptions::Ecc::kNone);
 }
 

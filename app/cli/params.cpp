@@ -18,7 +18,8 @@ nlohmann::json params_to_json(const CliParams& p) {
           {"max_levels", w.max_levels},           {"precision", w.precision},
           {"sync", sync_name(w.robust.sync)},     {"ecc", ecc_name(w.robust.ecc)},
           {"soft", w.robust.soft},                {"seed_candidates", w.robust.seed_candidates},
-          {"primitive", primitive_name(w.robust.primitive)}, {"rings", w.robust.rings}};
+          {"primitive", primitive_name(w.robust.primitive)}, {"rings", w.robust.rings},
+          {"unsmooth", w.robust.unsmooth},        {"unsmooth_lambda", w.robust.unsmooth_lambda}};
 }
 
 namespace {
@@ -76,6 +77,8 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
     else if (k == "max_levels") w.max_levels = static_cast<int>(x);
     else if (k == "seed_candidates") w.robust.seed_candidates = static_cast<int>(x);
     else if (k == "rings") w.robust.rings = static_cast<int>(x);
+    else if (k == "unsmooth") w.robust.unsmooth = static_cast<int>(x);
+    else if (k == "unsmooth_lambda") w.robust.unsmooth_lambda = x;
     else if (k == "precision") w.precision = static_cast<int>(x);
     else throw ParameterError(source + ": unknown parameter '" + k + "' (see docs/parameters.md)");
   }
@@ -118,6 +121,11 @@ CliParams parse_params(Args& args) {
   if (args.flag("soft-decoding")) w.robust.soft = true;
   if (args.flag("hard-decoding")) w.robust.soft = false;
   if (args.flag("paper")) w.robust = paper_robust_mode(w.robust);
+  w.robust.unsmooth = args.integer("unsmooth", w.robust.unsmooth);
+  if (w.robust.unsmooth < 0) throw ParameterError("--unsmooth must be 0 (off) or a number of iterations");
+  w.robust.unsmooth_lambda = args.number("unsmooth-lambda", w.robust.unsmooth_lambda);
+  if (!(w.robust.unsmooth_lambda > 0 && w.robust.unsmooth_lambda < 0.5))
+    throw ParameterError("--unsmooth-lambda must be between 0 and 0.5 (exclusive)");
   w.robust.seed_candidates = args.integer("seed-candidates", w.robust.seed_candidates);
   if (w.robust.seed_candidates < 1) throw ParameterError("--seed-candidates must be at least 1");
   w.precision = args.integer("precision", w.precision);

@@ -153,6 +153,7 @@ nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
                    {"score", r.score},
                    {"intact", r.checked ? json(r.intact) : json(nullptr)}};
     if (r.seed_candidate >= 0) j["robust"]["seed_candidate"] = r.seed_candidate;
+    j["robust"]["smoothing_undone"] = r.smoothing_undone;
   } else {
     j["robust"] = {{"error", x.robust_error}, {"correlation", nullptr}, {"ber", nullptr}};
   }
@@ -211,6 +212,10 @@ int cmd_extract(int argc, char** argv) {
   else {
     o << "  robust: " << j["robust"]["bits"].get<std::string>();
     if (expected) o << "  correlation " << j["robust"]["correlation"].get<double>() << ", BER " << j["robust"]["ber"].get<double>();
+    const json& intact = j["robust"]["intact"];
+    if (!intact.is_null()) o << (intact.get<bool>() ? "  intact" : "  not intact");
+    if (x.robust->smoothing_undone > 0)
+      o << " (after undoing " << x.robust->smoothing_undone << " smoothing iterations)";
     o << "\n";
   }
   const json& hc = j["high_capacity"];

@@ -644,6 +644,10 @@ class Viewer {
       tooltip("What the robust mark quantises: the norm of each coarsest WCV (the paper), or the norm of the WCV between means of the dense vertices within some rings (robust to noise, quantisation and smoothing)");
       if (w.robust.primitive == RobustOptions::Primitive::kSmoothed)
         input_int("rings", &w.robust.rings, "Rings of the means (-1: 3/8 of 2^(J-1) for J >= 4, else 0: the norm)");
+      input_int("undo smoothing", &w.robust.unsmooth,
+                "Extraction: when the coded payload does not verify, also try the mesh with up to this many Laplacian "
+                "smoothing iterations (lambda 0.1) undone (0: off)");
+      w.robust.unsmooth = std::max(0, w.robust.unsmooth);
     }
     ImGui::Separator();
     ImGui::Checkbox("high-capacity", &settings_.high_capacity);
@@ -792,6 +796,9 @@ class Viewer {
         ImGui::TextColored(ok ? ImVec4(0.5f, 1, 0.5f, 1) : ImVec4(1, 0.35f, 0.35f, 1), "%c", got[i]);
       }
       if (x.robust->correlation) ImGui::Text("  correlation %.3f, BER %.3f", *x.robust->correlation, *x.robust->ber);
+      if (x.robust->checked)
+        ImGui::Text(x.robust->smoothing_undone > 0 ? "  %s, after undoing %d smoothing iterations" : "  %s",
+                    x.robust->intact ? "intact" : "not intact", x.robust->smoothing_undone);
     } else {
       ImGui::TextWrapped("robust: %s", x.robust_error.c_str());
     }

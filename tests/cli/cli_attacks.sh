@@ -16,6 +16,16 @@ check "attack without an attack exits non-zero" test $? -ne 0
 check "attack with a bad centre names it" grep -q -- "--center 99999999 is out of range" "$T/err.txt"
 "$HWM" attack "$T/marked.off" "$T/marked.off" --noise 0.001 > /dev/null 2> "$T/err.txt"
 check "attack refuses to overwrite its input" grep -q "refusing to overwrite" "$T/err.txt"
+"$HWM" attack "$T/marked.off" "$T/s30.off" --smooth 30 > /dev/null
+"$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 --json > "$T/s30.json"
+check "extract after 30 smoothing iterations: intact" test "$(json "$T/s30.json" "['robust']['intact']")" = True
+check "extract after 30 smoothing iterations: smoothing undone" test "$(json "$T/s30.json" "['robust']['smoothing_undone']")" -gt 0
+"$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 > "$T/s30.txt"
+check "extract text says what was undone" grep -q "intact (after undoing [0-9]* smoothing iterations)" "$T/s30.txt"
+"$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 --unsmooth 0 --json > "$T/s30off.json"
+check "extract --unsmooth 0 after smoothing: not intact" test "$(json "$T/s30off.json" "['robust']['intact']")" = False
+"$HWM" extract "$T/s30.off" --key k --max-levels 4 --unsmooth-lambda 0.7 > /dev/null 2> "$T/err.txt"
+check "extract --unsmooth-lambda out of range is an error" grep -q -- "--unsmooth-lambda must be between 0 and 0.5" "$T/err.txt"
 "$HWM" attack "$T/marked.off" "$T/crop.off" --crop 0.2 > /dev/null
 "$HWM" extract "$T/crop.off" --key k --max-levels 4 > /dev/null 2> "$T/err.txt"
 check "extract after a crop exits non-zero" test $? -ne 0

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "attacks/attacks.h"
 #include "core/mesh_stats.h"
 #include "schemes/edge_order.h"
 #include "schemes/robust_coding.h"
@@ -33,6 +34,7 @@ RobustOptions paper_robust_mode(RobustOptions o) {
   o.ecc = RobustOptions::Ecc::kNone;
   o.soft = false;
   o.primitive = RobustOptions::Primitive::kNorm;
+  o.unsmooth = 0;
   return o;
 }
 
@@ -51,7 +53,7 @@ std::string robust_mode_name(const RobustOptions& o) {
 }
 
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate,
-                       int direction) {
+                       int direction, std::shared_ptr<const SmoothedPrimitive> smooth) {
   if (h.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
   if (!(o.epsilon > 0)) throw ParameterError("epsilon_rob must be positive");
   if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_rob must be in (0, 1]");
@@ -91,7 +93,8 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   p.l_av = mean_edge_length(h.levels[p.level].points, d.edges);
   p.delta = p.l_av / o.epsilon;
   if (rings > 0) {
-    p.smooth = std::make_shared<const SmoothedPrimitive>(h, rings);
+    // The balls and gains depend on connectivity only, so a caller may pass those of the same hierarchy.
+    p.smooth = smooth && smooth->rings() == rings ? std::move(smooth) : std::make_shared<const SmoothedPrimitive>(h, rings);
     p.delta *= p.smooth->mean_gain();
   }
   p.length_order = edges_by_length(h, p.level);
@@ -286,22 +289,20 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
   return r;
 }
 
-}  // namespace
-
-RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
-                                const std::optional<Bits>& expected) {
-  if (expected && static_cast<int>(expected->size()) != bits)
-    throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
-                         std::to_string(bits));
+// One geometry: every synchronisation hypothesis. `smooth`: the smoothed primitive's balls, when known.
+RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
+                                  std::shared_ptr<const SmoothedPrimitive>* smooth) {
   RobustExtraction r;
   if (o.sync == RobustOptions::Sync::kLength) {
-    const RobustPlan plan = plan_robust(h, bits, keys, o);
+    const RobustPlan plan = plan_robust(h, bits, keys, o, 0, -1, *smooth);
+    *smooth = plan.smooth;
     r = decode_plan(primitive_values(h, plan), plan, o);
   } else {
     // Try the longest edges in both directions; keep the first whose check passes, else the best score.
     const int candidates = std::max(1, std::min(o.seed_candidates, static_cast<int>(h.details[h.num_levels()].edges.size())));
     // One plan (edge sort, dithers, scrambling); each hypothesis only changes the order.
-    RobustPlan plan = plan_robust(h, bits, keys, o, 0, 0);
+    RobustPlan plan = plan_robust(h, bits, keys, o, 0, 0, *smooth);
+    *smooth = plan.smooth;
     const std::vector<double> value = primitive_values(h, plan);
     bool have = false;
     for (int c = 0; c < candidates && !(have && r.intact); ++c)
@@ -312,6 +313,35 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
         if (!have || (x.intact && !r.intact) || (x.intact == r.intact && x.score > r.score)) r = std::move(x), have = true;
         if (r.intact) break;
       }
+  }
+  return r;
+}
+
+}  // namespace
+
+RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
+                                const std::optional<Bits>& expected) {
+  if (expected && static_cast<int>(expected->size()) != bits)
+    throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
+                         std::to_string(bits));
+  if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
+  std::shared_ptr<const SmoothedPrimitive> smooth;
+  RobustExtraction r = extract_geometry(h, bits, keys, o, &smooth);
+  if (r.checked && !r.intact && o.unsmooth > 0) {
+    // Smoothing hypotheses: undo one more iteration at a time; only a payload that verifies is taken.
+    const SmoothingInverse inverse(h.levels[0].faces, static_cast<int>(h.levels[0].points.size()), o.unsmooth_lambda);
+    Hierarchy work = h;
+    std::vector<Vec3> points = h.levels[0].points;
+    for (int n = 1; n <= o.unsmooth; ++n) {
+      inverse.undo_step(points);
+      work.reanalyze(points);
+      RobustExtraction x = extract_geometry(work, bits, keys, o, &smooth);
+      if (x.intact) {
+        x.smoothing_undone = n;
+        r = std::move(x);
+        break;
+      }
+    }
   }
   if (expected) {
     r.correlation = normalized_correlation(r.bits, *expected);

@@ -44,6 +44,12 @@ struct RobustOptions {
   enum class Primitive { kNorm, kSmoothed };
   Primitive primitive = Primitive::kSmoothed;
   int rings = -1;
+  // Extraction only: when the payload carries a check (ecc check or conv) and does not verify, also try the
+  // mesh with 1, 2, ... `unsmooth` iterations of Laplacian smoothing (uniform weights, `unsmooth_lambda`)
+  // undone, keeping the first whose payload verifies (RobustExtraction::smoothing_undone). 0: off (the
+  // paper's scheme). Nothing changes at embedding. docs/robust_sync.md.
+  int unsmooth = 50;
+  double unsmooth_lambda = 0.10;
 };
 
 const char* sync_name(RobustOptions::Sync s);
@@ -51,13 +57,13 @@ const char* sync_name(RobustOptions::Sync s);
 std::string robust_mode_name(const RobustOptions& o);
 inline bool is_paper_mode(const RobustOptions& o) {
   return o.sync == RobustOptions::Sync::kLength && o.ecc == RobustOptions::Ecc::kNone && !o.soft &&
-         o.primitive == RobustOptions::Primitive::kNorm;
+         o.primitive == RobustOptions::Primitive::kNorm && o.unsmooth == 0;
 }
 const char* primitive_name(RobustOptions::Primitive p);  // norm, smoothed
 const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv, auto
 // The code kAuto resolves to for `marked` edges, R = `bits` and a smoothed primitive of `rings` rings (0: the
 // norm). One copy of the code suffices where the smoothed primitive leaves few raw errors (docs/robust_sync.md).
-constexpr int kOneCopyRings = 6;
+constexpr int kOneCopyRings = 3;
 RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);
@@ -86,7 +92,7 @@ struct RobustPlan {
 // `seed_candidate` (topology sync): which of the longest edges seeds the traversal; `direction` -1 for the
 // embedding's canonical direction, 0 or 1 to force one.
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate = 0,
-                       int direction = -1);
+                       int direction = -1, std::shared_ptr<const SmoothedPrimitive> smooth = nullptr);
 // Topology sync: orders the plan's edges by the traversal from the `seed_candidate`-th longest edge (direction
 // as for plan_robust); the dithers and scrambling stay, since they belong to ranks, not to edges.
 void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction);
@@ -105,6 +111,7 @@ struct RobustExtraction {
   bool intact = false;   // ecc: the check matches
   double score = 0;      // detection score in [-1, 1] (soft agreement; for the ROC analysis)
   int seed_candidate = -1;
+  int smoothing_undone = 0;  // smoothing iterations undone before the payload verified (RobustOptions::unsmooth)
 };
 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,

@@ -528,4 +528,21 @@ Mesh Hierarchy::mesh(int level) const {
   return m;
 }
 
+void Hierarchy::reanalyze(std::vector<Vec3> points) {
+  if (points.size() != levels[0].points.size())
+    throw ParameterError("reanalysis needs " + std::to_string(levels[0].points.size()) + " points, got " +
+                         std::to_string(points.size()));
+  levels[0].points = std::move(points);
+  for (int j = 1; j <= num_levels(); ++j) {
+    DetailLevel& d = details[j];
+    const std::vector<Vec3>& fine = levels[j - 1].points;
+    std::vector<Vec3>& coarse = levels[j].points;
+    for (size_t k = 0; k < d.even.size(); ++k) coarse[k] = fine[d.even[k]];
+    for (size_t e = 0; e < d.edges.size(); ++e) {
+      d.wcv[e] = fine[d.odd[e]] - midpoint(coarse[d.edges[e][0]], coarse[d.edges[e][1]]);
+      d.residual[e] = Vec3{};
+    }
+  }
+}
+
 }  // namespace hwm

@@ -61,6 +61,10 @@ class Hierarchy {
   void synthesize(int from, int to = 0);
   // Synthesises a single step, level j -> level j - 1.
   void synthesize_step(int j);
+  // The same decomposition applied to other points of the input's connectivity (an attacked copy, say):
+  // level 0 becomes `points`, every coarser level takes its even vertices' points and every WCV is
+  // recomputed as v_odd - midpoint (residuals cleared). Throws ParameterError on a size mismatch.
+  void reanalyze(std::vector<Vec3> points);
 
   Mesh mesh(int level) const;
 };
