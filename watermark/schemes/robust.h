@@ -30,7 +30,7 @@ struct RobustOptions {
   // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
   // kAuto (the default) takes kConv when the marked edges hold two repetitions of the coded bits (376 marked
   // edges, so 384 usable ones for R = 64), or one (192 usable edges) where the smoothed primitive averages
-  // over at least kOneCopyRings rings (J >= 5), and kNone otherwise; extraction makes the same choice
+  // over at least kOneCopyRings rings (J >= 4), and kNone otherwise; extraction makes the same choice
   // from the same mesh. Every mode marks the paper's number of edges, the usable ones in whole groups of R,
   // so that all spend the same embedding distortion.
   enum class Ecc { kNone, kCheck, kConv, kAuto };
