@@ -17,6 +17,9 @@ EvalOptions small_options(int threads) {
   o.roc_runs = 4;
   o.samples = 20000;
   o.compare = paper_robust_mode(o.params.robust);
+  // Fewer smoothing hypotheses than the default 50: every wrong-key ROC run tries them all, and these tests
+  // are about the grid and its threads (the hypotheses have their own tests).
+  o.params.robust.unsmooth = 10;
   return o;
 }
 
