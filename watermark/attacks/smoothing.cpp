@@ -12,22 +12,33 @@
 
 namespace hwm {
 
-void laplacian_smooth(Mesh& mesh, int iterations, double lambda, Progress& progress) {
+namespace {
+
+// The uniform rings of the faces' connectivity (CSR), which both the smoothing and its inverse walk.
+Topology::Rings rings_of(const std::vector<Tri>& faces, int vertices) {
   Topology topo;
-  topo.build(mesh.faces, mesh.num_vertices(), false);
-  const Topology::Rings rings = topo.rings();
+  topo.build(faces, vertices, false);
+  return topo.rings();
+}
+
+// Mean of v's ring neighbours in `p`; p[v] itself for a vertex without neighbours (which then never moves).
+Vec3 ring_mean(const std::vector<Vec3>& p, const std::vector<int>& offset, const std::vector<int>& neighbour, int v) {
+  const int b = offset[v], e = offset[v + 1];
+  if (b == e) return p[v];
+  Vec3 sum;
+  for (int k = b; k < e; ++k) sum += p[neighbour[k]];
+  return sum / static_cast<double>(e - b);
+}
+
+}  // namespace
+
+void laplacian_smooth(Mesh& mesh, int iterations, double lambda, Progress& progress) {
+  const Topology::Rings rings = rings_of(mesh.faces, mesh.num_vertices());
   std::vector<Vec3> next(mesh.points.size());
   for (int it = 0; it < iterations; ++it) {
     for (int v = 0; v < mesh.num_vertices(); ++v) {
-      const int b = rings.offset[v], e = rings.offset[v + 1];
-      if (b == e) {
-        next[v] = mesh.points[v];
-        continue;
-      }
-      Vec3 sum;
-      for (int k = b; k < e; ++k) sum += mesh.points[rings.vertex[k]];
       const Vec3 p = mesh.points[v];
-      next[v] = p + (sum / static_cast<double>(e - b) - p) * lambda;
+      next[v] = p + (ring_mean(mesh.points, rings.offset, rings.vertex, v) - p) * lambda;
     }
     mesh.points.swap(next);
     progress.update(0.1 + 0.4 * (it + 1) / iterations);
@@ -36,9 +47,7 @@ void laplacian_smooth(Mesh& mesh, int iterations, double lambda, Progress& progr
 
 SmoothingInverse::SmoothingInverse(const std::vector<Tri>& faces, int vertices, double lambda) : lambda_(lambda) {
   if (!(lambda > 0 && lambda < 0.5)) throw ParameterError("undoing smoothing needs 0 < lambda < 0.5");
-  Topology topo;
-  topo.build(faces, vertices, false);
-  Topology::Rings rings = topo.rings();
+  Topology::Rings rings = rings_of(faces, vertices);
   offset_ = std::move(rings.offset);
   neighbour_ = std::move(rings.vertex);
 }
@@ -55,14 +64,7 @@ void SmoothingInverse::undo_step(std::vector<Vec3>& points) const {
         tbb::blocked_range<int>(0, n, 4096), 0.0,
         [&](const tbb::blocked_range<int>& r, double m) {
           for (int v = r.begin(); v < r.end(); ++v) {
-            const int b = offset_[v], e = offset_[v + 1];
-            if (b == e) {
-              next[v] = p[v];
-              continue;
-            }
-            Vec3 sum;
-            for (int k = b; k < e; ++k) sum += points[neighbour_[k]];
-            next[v] = p[v] + (points[v] - sum / static_cast<double>(e - b)) * lambda_;
+            next[v] = p[v] + (points[v] - ring_mean(points, offset_, neighbour_, v)) * lambda_;
             const Vec3 d = next[v] - points[v];
             m = std::max({m, std::abs(d.x), std::abs(d.y), std::abs(d.z)});
           }
