@@ -41,11 +41,12 @@ const char* command_help(const std::string& cmd) {
            "          [--robust-primitive norm|smoothed] [--robust-rings N]\n"
            "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--hc-level H] [--G G] [--epsilon-hc E]\n"
            "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
+           "          [--storage default|exact|float32|digits:N|decimals:N]\n"
            "          [--max-levels J] [--binary]\n";
   if (cmd == "extract")
     return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n"
            "          [--unsmooth N] [--unsmooth-lambda L]\n";
-  if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--json]\n";
+  if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--fragile-tolerance D] [--storage S] [--paper] [--json]\n";
   if (cmd == "attack")
     return "hwm attack IN OUT [--reorder] [--similarity | --rotate-axis X,Y,Z --rotate-deg D --translate X,Y,Z --scale S]\n"
            "          [--noise A [--noise-kind uniform|gaussian|binary]] [--smooth N [--lambda L]]\n"

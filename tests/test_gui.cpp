@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 
@@ -91,6 +93,40 @@ TEST(Gui, AnIrregularMeshIsOfferedTheRemeshPanelAndThenCarriesTheMarks) {
   EXPECT_EQ(r["loaded"]["levels"].get<int>(), 3);
   EXPECT_EQ(r["checks"]["watermarked"]["robust"]["ber"].get<double>(), 0.0);
   EXPECT_TRUE(r["checks"]["watermarked"]["high_capacity"]["intact"].get<bool>());
+}
+
+}  // namespace
+}  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Issue 25 through the viewer: a tolerance set in the parameters, embed, the watermarked mesh verifies whole.
+TEST(Gui, FragileToleranceVerifiesTheUntouchedOutput) {
+  const std::string dir = test::temp_dir("gui_fragile");
+  std::string script = nlohmann::json::parse(std::ifstream(std::string(HWM_SOURCE_DIR) + "/tests/gui/fragile_tolerance.json")).dump();
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
+  Vec3 lo = m.points[0], hi = m.points[0];
+  for (const Vec3& p : m.points) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  char tol[32];
+  std::snprintf(tol, sizeof tol, "%.17g", 1e-5 * norm(hi - lo));
+  script.replace(script.find("\"MESH\""), 6, "\"" + test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off") + "\"");
+  script.replace(script.find("\"TOL\""), 5, tol);
+  std::ofstream(dir + "/script.json") << script;
+  const std::string report = dir + "/report.json";
+  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
+                          "/app/hwm --script script.json --script-report " + report + " > gui.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
+  std::ifstream f(report);
+  const nlohmann::json r = nlohmann::json::parse(f);
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  const auto& frag = r["checks"]["watermarked"]["fragile"];
+  EXPECT_EQ(frag["invalid_vertices"].get<int>(), 0) << frag.dump(2);
+  EXPECT_GT(frag["steps"]["rho"].get<double>(), 0);
+  EXPECT_EQ(frag["storage"].get<std::string>(), "tolerance");
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ Extracted extract(const Mesh& m, const WatermarkParams& p, const Keys& k) {
   const Hierarchy h = analyze(m, ao);
   EXPECT_GE(h.num_levels(), 3);
   return {extract_robust(h, static_cast<int>(kRobust.size()), k, p.robust, kRobust), extract_high_capacity(h, k, p.hc),
-          verify_fragile(h, k, p.fragile)};
+          verify_fragile(h, k, p.fragile, p.precision)};
 }
 
 void expect_all_exact(const Extracted& x, double min_valid_fraction) {
@@ -140,12 +140,16 @@ TEST_P(Watermarks, SixDigitStorageThenReordering) {
   EXPECT_EQ(x.fragile.invalid_vertices, 0);
 }
 
-TEST_P(Watermarks, PlainSixDigitRoundingWithoutGridBreaksTheFragileMark) {
-  // Control for the test above: the same defaults, embedded at full precision then rounded to 6 digits.
+TEST_P(Watermarks, PlainSixDigitRoundingBreaksOnlyThePapersFragileMark) {
+  // Control for the test above: embedded at full precision then rounded to 6 digits. The paper's scheme
+  // (no tolerance) breaks; the default carries the storage tolerance and verifies (docs/fragile.md).
   const Mesh m = load_normalized(GetParam().file);
+  WatermarkParams paper = params();
+  paper.fragile.paper = true;
+  const Marked wp = embed(m, paper, key_, false, false, true);
+  EXPECT_GT(extract(through_file(wp.mesh, 6, "plain6p"), paper, key_).fragile.invalid_edges, 0);
   const Marked w = embed(m, params(), key_, false, false, true);
-  const Extracted x = extract(through_file(w.mesh, 6, "plain6"), params(), key_);
-  EXPECT_GT(x.fragile.invalid_edges, 0);
+  EXPECT_EQ(extract(through_file(w.mesh, 6, "plain6"), params(), key_).fragile.invalid_vertices, 0);
 }
 
 TEST_P(Watermarks, WrongKeysFail) {
@@ -178,11 +182,19 @@ TEST_P(Watermarks, EachAloneExtractsAsAllTogether) {
   EXPECT_GT(r.fragile.invalid_edges, 0);
 }
 
-// Disabled until the fragile localisation meets the issue's bar: measured 89% (bunny, J = 4) and 99.7%
-// (ssp bunny) of the vertices inside a ball holding 10% of the mesh flagged after 0.0005% noise, against the
-// 95% asked; the dragon passes. The three-ring bound holds on all three.
-TEST_P(Watermarks, LocalNoiseIsLocated) {
-  const Mesh m = load_normalized(GetParam().file);
+// Local "binary invisible noise" in a ball holding 10% of the vertices: 95% of the ball flagged and nothing
+// beyond three rings. The default mark (storage tolerance) at 1e-5 of the mean centroid distance (issue 19);
+// the paper's scheme at its own 0.0005% (Fig. 12(b)).
+class LocalNoise : public testing::TestWithParam<std::tuple<Case, bool>> {};
+
+TEST_P(LocalNoise, IsLocated) {
+  const auto& [mesh_case, paper] = GetParam();
+  const Keys key_ = Keys::from_passphrase("local noise");
+  WatermarkParams p;
+  p.max_levels = mesh_case.max_levels;
+  p.fragile.paper = paper;
+  const auto params = [&] { return p; };
+  const Mesh m = load_normalized(mesh_case.file);
   const Marked w = embed(m, params(), key_);
   // A ball around vertex 0 holding about 10% of the vertices.
   const Vec3 c = w.mesh.points[0];
@@ -197,7 +209,7 @@ TEST_P(Watermarks, LocalNoiseIsLocated) {
   double mean_dist = 0;
   for (const Vec3& p : w.mesh.points) mean_dist += norm(p - centre);
   mean_dist /= static_cast<double>(w.mesh.points.size());
-  const double amp = 0.000005 * mean_dist;  // 0.0005 %, as in Fig. 12(b)
+  const double amp = (paper ? 0.000005 : 0.00001) * mean_dist;  // 0.0005 %, as in Fig. 12(b); 1e-5 (issue 19)
   Mesh attacked = w.mesh;
   // The paper's "binary invisible noise": every coordinate moves by +-amp.
   std::mt19937_64 rng(7);
@@ -231,6 +243,18 @@ TEST_P(Watermarks, LocalNoiseIsLocated) {
       EXPECT_LE(dist[i], 3) << "vertex " << i << " flagged " << dist[i] << " rings out";
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(Shared, LocalNoise,
+                         testing::Combine(testing::Values(Case{"semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", 4},
+                                                          Case{"semiregular/wtt_dragon_500_2000_8000_32000.off", -1},
+                                                          Case{"semiregular/ssp_bunny_random_subdiv_s3.obj", -1}),
+                                          testing::Bool()),
+                         [](const auto& i) {
+                           std::string n = std::filesystem::path(std::get<0>(i.param).file).stem().string().substr(0, 14);
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n + (std::get<1>(i.param) ? "_paper" : "_default");
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Shared, Watermarks,
                          testing::Values(Case{"semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", 4},

@@ -1,5 +1,6 @@
 #include "cli/params.h"
 
+#include <cmath>
 #include <fstream>
 
 #include "core/error.h"
@@ -19,7 +20,42 @@ nlohmann::json params_to_json(const CliParams& p) {
           {"sync", sync_name(w.robust.sync)},     {"ecc", ecc_name(w.robust.ecc)},
           {"soft", w.robust.soft},                {"seed_candidates", w.robust.seed_candidates},
           {"primitive", primitive_name(w.robust.primitive)}, {"rings", w.robust.rings},
-          {"unsmooth", w.robust.unsmooth},        {"unsmooth_lambda", w.robust.unsmooth_lambda}};
+          {"unsmooth", w.robust.unsmooth},        {"unsmooth_lambda", w.robust.unsmooth_lambda},
+          {"fragile_storage", storage_name(w.fragile.storage)}, {"fragile_paper", w.fragile.paper}};
+}
+
+nlohmann::json fragile_steps_to_json(const FragileSteps& s) {
+  return {{"delta_theta", s.delta_theta}, {"delta_r", s.delta_r}, {"lattice_step", s.lattice_step},
+          {"ratio_bin", s.ratio_bin}, {"rho", s.rho},
+          {"tolerance", s.tolerance}, {"coordinate_error", s.coordinate_error}, {"storage", s.storage}};
+}
+
+FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) throw ParameterError(source + ": fragile_steps must be an object");
+  FragileSteps s;
+  for (const auto& [k, v] : j.items()) {
+    if (k == "storage") {
+      if (!v.is_string()) throw ParameterError(source + ": fragile_steps.storage must be a string");
+      s.storage = v.get<std::string>();
+      continue;
+    }
+    if (!v.is_number()) throw ParameterError(source + ": fragile_steps." + k + " must be a number");
+    const double x = v.get<double>();
+    if (k == "delta_theta") s.delta_theta = x;
+    else if (k == "delta_r") s.delta_r = x;
+    else if (k == "ratio_bin") s.ratio_bin = x;
+    else if (k == "lattice_step") s.lattice_step = x;
+    else if (k == "rho") s.rho = x;
+    else if (k == "tolerance") s.tolerance = x;
+    else if (k == "coordinate_error") s.coordinate_error = x;
+    else throw ParameterError(source + ": unknown key fragile_steps." + k);
+  }
+  const bool ok = s.rho > 0 ? s.lattice_step > 0 && std::isfinite(s.lattice_step)
+                             : s.rho == 0 && s.delta_theta > 0 && s.delta_r > 0 && std::isfinite(s.delta_r);
+  if (!ok || !(s.ratio_bin > 0) || !std::isfinite(s.ratio_bin) || !std::isfinite(s.rho))
+    throw ParameterError(source + ": fragile_steps needs rho >= 0, a positive ratio_bin, and a positive lattice_step "
+                                  "(rho > 0) or positive delta_theta and delta_r (rho = 0)");
+  return s;
 }
 
 namespace {
@@ -51,6 +87,20 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
       if (k == "sync") w.robust.sync = parse_sync(v.get<std::string>(), source);
       else if (k == "ecc") w.robust.ecc = parse_ecc(v.get<std::string>(), source);
       else w.robust.primitive = parse_primitive(v.get<std::string>(), source);
+      continue;
+    }
+    if (k == "fragile_storage") {
+      if (!v.is_string()) throw ParameterError(source + ": parameter 'fragile_storage' must be a string");
+      w.fragile.storage = parse_storage(v.get<std::string>(), source + ": fragile_storage");
+      continue;
+    }
+    if (k == "fragile_steps") {
+      w.fragile.steps = fragile_steps_from_json(v, source);
+      continue;
+    }
+    if (k == "fragile_paper") {
+      if (!v.is_boolean()) throw ParameterError(source + ": parameter 'fragile_paper' must be true or false");
+      w.fragile.paper = v.get<bool>();
       continue;
     }
     if (k == "soft") {
@@ -112,6 +162,9 @@ CliParams parse_params(Args& args) {
   w.fragile.alpha_theta = args.number("alpha-theta", w.fragile.alpha_theta);
   w.fragile.alpha_r = args.number("alpha-r", w.fragile.alpha_r);
   w.fragile.tolerance = args.number("fragile-tolerance", w.fragile.tolerance);
+  if (!(w.fragile.tolerance >= 0) || !std::isfinite(w.fragile.tolerance))
+    throw ParameterError("--fragile-tolerance must be 0 (from --storage) or a positive distance in mesh units");
+  if (auto v = args.get("storage")) w.fragile.storage = parse_storage(*v, "--storage");
   w.max_levels = args.integer("max-levels", w.max_levels);
   if (auto v = args.get("sync")) w.robust.sync = parse_sync(*v, "--sync");
   if (auto v = args.get("ecc")) w.robust.ecc = parse_ecc(*v, "--ecc");
@@ -120,7 +173,10 @@ CliParams parse_params(Args& args) {
   if (w.robust.rings < -1) throw ParameterError("--robust-rings must be -1 (automatic) or at least 0");
   if (args.flag("soft-decoding")) w.robust.soft = true;
   if (args.flag("hard-decoding")) w.robust.soft = false;
-  if (args.flag("paper")) w.robust = paper_robust_mode(w.robust);
+  if (args.flag("paper")) {
+    w.robust = paper_robust_mode(w.robust);
+    w.fragile.paper = true;
+  }
   w.robust.unsmooth = args.integer("unsmooth", w.robust.unsmooth);
   if (w.robust.unsmooth < 0) throw ParameterError("--unsmooth must be 0 (off) or a number of iterations");
   w.robust.unsmooth_lambda = args.number("unsmooth-lambda", w.robust.unsmooth_lambda);

@@ -20,5 +20,9 @@ CliParams parse_params(Args& args);
 Keys parse_key(Args& args);
 nlohmann::json params_to_json(const CliParams& p);
 void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source);
+// The fragile steps an embedding used, saved beside the parameters ("fragile_steps") so that verification
+// quantises with exactly them.
+nlohmann::json fragile_steps_to_json(const FragileSteps& s);
+FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string& source);
 
 }  // namespace hwm::cli

@@ -28,6 +28,15 @@ bool printable(const std::vector<std::uint8_t>& bytes) {
   return true;
 }
 
+std::string tolerance_text(const FragileSteps& s) {
+  std::ostringstream o;
+  if (!s.tolerant()) o << "none (" << s.storage << " storage, the paper's steps)";
+  else
+    o << "vertex moves up to " << s.tolerance << " (" << s.storage << ", " << s.coordinate_error
+      << " per coordinate), rho " << s.rho << ", lattice step " << s.lattice_step << ", gr ranges " << s.ratio_bin;
+  return o.str();
+}
+
 std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
 }  // namespace
@@ -76,7 +85,9 @@ int cmd_embed(int argc, char** argv) {
   write_mesh(result, out, wo);
   if (save_params) {
     if (req.robust) p.robust_bits = static_cast<int>(req.robust->size());
-    write_file_atomically(*save_params, params_to_json(p).dump(2) + "\n");
+    json saved = params_to_json(p);
+    if (req.fragile) saved["fragile_steps"] = fragile_steps_to_json(r.fragile_steps);
+    write_file_atomically(*save_params, saved.dump(2) + "\n");
   }
 
   json j;
@@ -97,8 +108,12 @@ int cmd_embed(int argc, char** argv) {
                           {"used_bits", r.hc_used_bits}, {"groups_used", r.hc_groups_used},
                           {"displacement", displacement_json(r.hc_displacement)}};
   if (req.fragile)
-    j["fragile"] = {{"edges", r.fragile_edges}, {"delta_theta", r.fragile_steps.delta_theta},
-                    {"delta_r", r.fragile_steps.delta_r}, {"displacement", displacement_json(r.fragile_displacement)}};
+    j["fragile"] = {{"edges", r.fragile_edges},
+                    {"unguaranteed_edges", r.fragile_unguaranteed},
+                    {"delta_theta", r.fragile_steps.delta_theta},
+                    {"delta_r", r.fragile_steps.delta_r},
+                    {"steps", fragile_steps_to_json(r.fragile_steps)},
+                    {"displacement", displacement_json(r.fragile_displacement)}};
   j["displacement"] = displacement_json(r.total_displacement);
   j["precision"] = p.wm.precision;
   j["unrepresentable_points"] = r.unrepresentable;
@@ -119,10 +134,15 @@ int cmd_embed(int argc, char** argv) {
     o << "  high-capacity: level " << r.hc_level << ", " << r.hc_used_bits << " of " << r.hc_capacity_bits
       << " bits (" << r.hc_groups_used << " groups of " << r.hc_group << "), displacement max "
       << r.hc_displacement.max << " mean " << r.hc_displacement.mean << "\n";
-  if (req.fragile)
-    o << "  fragile: " << r.fragile_edges << " edges, Delta_theta " << r.fragile_steps.delta_theta << " deg, Delta_r "
-      << r.fragile_steps.delta_r << ", displacement max " << r.fragile_displacement.max << " mean "
-      << r.fragile_displacement.mean << "\n";
+  if (req.fragile) {
+    o << "  fragile: " << r.fragile_edges << " edges, ";
+    if (!r.fragile_steps.tolerant())
+      o << "Delta_theta " << r.fragile_steps.delta_theta << " deg, Delta_r " << r.fragile_steps.delta_r << ", ";
+    o << "displacement max " << r.fragile_displacement.max << " mean " << r.fragile_displacement.mean << "\n"
+      << "  fragile tolerance: " << tolerance_text(r.fragile_steps) << "\n";
+    if (r.fragile_unguaranteed)
+      o << "  warning: " << r.fragile_unguaranteed << " fragile edges cannot keep the whole tolerance\n";
+  }
   o << "  all marks: displacement max " << r.total_displacement.max << " mean " << r.total_displacement.mean << "\n";
   if (r.unrepresentable) o << "  warning: " << r.unrepresentable << " points could not keep their mark at this precision\n";
   print(o.str());
@@ -133,7 +153,13 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
   json j = {{"valid_edges", v.valid_edges},
             {"invalid_edges", v.invalid_edges},
             {"valid_vertices", v.valid_vertices},
-            {"invalid_vertices", v.invalid_vertices}};
+            {"invalid_vertices", v.invalid_vertices},
+            {"steps", fragile_steps_to_json(v.steps)},
+            {"steps_source", v.steps_source},
+            {"step_candidates", v.candidates},
+            {"scale", v.scale},
+            {"tolerance", v.steps.tolerance},
+            {"storage", v.steps.storage}};
   if (with_ids) j["invalid_vertex_ids"] = v.invalid_vertex_ids;
   return j;
 }
@@ -247,7 +273,7 @@ int cmd_verify(int argc, char** argv) {
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, it cannot be authenticated (" +
                               h.stop_reason + ")");
-  const FragileVerification v = verify_fragile(h, keys, p.wm.fragile);
+  const FragileVerification v = verify_fragile(h, keys, p.wm.fragile, p.wm.precision);
   if (map) {
     if (same_file(*map, in)) throw Error(*map + ": refusing to overwrite the input file");
     Mesh colored = mesh;
@@ -265,6 +291,11 @@ int cmd_verify(int argc, char** argv) {
   std::ostringstream o;
   o << in << ": " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices (" << v.invalid_edges
     << " of " << v.valid_edges + v.invalid_edges << " level-1 edges invalid)\n";
+  o << "  made for: " << tolerance_text(v.steps) << "; steps "
+    << (v.steps_source == "parameters" ? "from the parameters"
+        : v.steps_source == "derived"  ? "derived from this mesh (" + std::to_string(v.candidates) + " candidates tried; --params is exact)"
+                                       : "of the " + v.steps_source + " scheme")
+    << "\n";
   if (map) o << "  authentication map written to " << *map << "\n";
   print(o.str());
   return 0;

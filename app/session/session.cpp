@@ -155,7 +155,8 @@ nlohmann::json embed_json(const EmbedReport& r, double ms) {
           {"high_capacity", {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
                              {"used_bits", r.hc_used_bits}, {"displacement", disp(r.hc_displacement)}}},
           {"fragile", {{"edges", r.fragile_edges}, {"delta_theta", r.fragile_steps.delta_theta},
-                       {"delta_r", r.fragile_steps.delta_r}, {"displacement", disp(r.fragile_displacement)}}},
+                       {"delta_r", r.fragile_steps.delta_r}, {"steps", cli::fragile_steps_to_json(r.fragile_steps)},
+                       {"unguaranteed_edges", r.fragile_unguaranteed}, {"displacement", disp(r.fragile_displacement)}}},
           {"displacement", disp(r.total_displacement)},
           {"unrepresentable_points", r.unrepresentable}};
 }

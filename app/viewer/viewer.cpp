@@ -661,11 +661,27 @@ class Viewer {
     ImGui::Separator();
     ImGui::Checkbox("fragile", &settings_.fragile);
     input_int("M", &w.fragile.symbols, "M: the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)");
-    input_double("Delta_theta", &w.fragile.delta_theta, "Delta_theta (degrees): quantisation step of the angle theta, eq. (4); minimum by eq. (8)", 1);
-    input_double("Delta_r", &w.fragile.delta_r, "Delta_r: quantisation step of the norm ratio r = |c| / |e|, eq. (6); minimum by eq. (9)", 0.0005);
+    {
+      static const char* kStorages[] = {"default", "exact", "float32", "digits:7", "digits:6", "decimals:6"};
+      const std::string current = storage_name(w.fragile.storage);
+      int sel = 0;
+      for (int i = 0; i < 6; ++i)
+        if (current == kStorages[i]) sel = i;
+      if (ImGui::Combo("storage", &sel, kStorages, 6)) w.fragile.storage = parse_storage(kStorages[sel], "storage");
+      tooltip("The storage the fragile mark must survive untouched (docs/fragile.md): default covers float32, 7 "
+              "significant digits and 6 decimals of a mesh in the unit sphere; exact tolerates nothing (the paper's steps)");
+      ImGui::Checkbox("paper's fragile scheme", &w.fragile.paper);
+      tooltip("The paper's theta / r quantisation with Delta_theta and Delta_r as given and nothing tolerated");
+    }
+    const bool paper_fragile = w.fragile.paper || (w.fragile.storage.kind == StorageSpec::Kind::kExact && w.fragile.tolerance <= 0);
+    ImGui::BeginDisabled(!paper_fragile);
+    input_double("Delta_theta", &w.fragile.delta_theta, "Delta_theta (degrees): quantisation step of the angle theta, eq. (4); minimum by eq. (8) (the paper's scheme)", 1);
+    input_double("Delta_r", &w.fragile.delta_r, "Delta_r: quantisation step of the norm ratio r = |c| / |e|, eq. (6); minimum by eq. (9) (the paper's scheme)", 0.0005);
     input_double("alpha_theta", &w.fragile.alpha_theta, "alpha_theta: compensation of the symbol-preserving angle quantisation, eq. (5)", 0.01);
     input_double("alpha_r", &w.fragile.alpha_r, "alpha_r: compensation of the constrained ratio quantisation (Section VI-A)", 0.01);
-    input_double("tolerance", &w.fragile.tolerance, "When > 0, Delta_theta and Delta_r follow from this tolerated distortion by eqs. (8) and (9)", 0.0001);
+    ImGui::EndDisabled();
+    input_double("tolerance", &w.fragile.tolerance, "Dis (mesh units): when > 0 the mark survives any move of every vertex up to this distance, in place of the storage's error (docs/fragile.md)", 0.0001);
+    w.fragile.tolerance = std::max(0.0, w.fragile.tolerance);
     ImGui::Separator();
     const bool ready = loaded_ && loaded_->semiregular && !runner_.busy();
     ImGui::BeginDisabled(!ready);

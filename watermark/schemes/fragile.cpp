@@ -1,6 +1,9 @@
 #include "schemes/fragile.h"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -14,17 +17,27 @@ namespace hwm {
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-// Lookup tables on gr_k: value ranges of width 1/512 (gr is about 0.58 on equilateral triangles), folded
-// onto 1024 entries and scrambled by K_t_theta / K_t_r.
-constexpr double kRatioBin = 1.0 / 512.0;
+// Lookup tables on gr_k: value ranges of width 1/512 in the paper's scheme (gr is about 0.58 on equilateral
+// triangles), wider with a tolerance; folded onto 1024 entries and scrambled by K_t_theta / K_t_r.
+constexpr double kPaperRatioBin = 1.0 / 512.0;
+constexpr double kTolerantRatioBin = 1.0 / 64.0;
 constexpr int kTableSize = 1024;
+// Tolerant scheme (docs/fragile.md): the safety factor on every bound, and the frame turn the cells leave room
+// for (in units of Dis): |c| turn <= kTurnBudget.
+constexpr double kSafety = 1.25;
+constexpr double kTurnBudget = 3;
+// Default storage error per coordinate, in units of the RMS distance S of the level-1 points to their centroid:
+// 6 decimals for S >= 0.42, float32 and 7 significant digits for coordinates up to 2.4 S.
+constexpr double kDefaultStorage = 1.2e-6;
 
 struct Tables {
   std::vector<int> map_theta, map_r_inverse;  // l -> symbol for theta; symbol -> l for r
-  std::vector<int> map_r;                     // l -> symbol for r
+  std::vector<int> map_r;                     // l -> symbol for r (and for a lattice cell's residue)
   std::vector<int> scramble_theta, scramble_r;
   std::vector<double> dither_theta, dither_r;
-  ScalarCosta theta, r;  // templates (dither set per edge)
+  std::vector<int> expected;                       // tolerant: per table entry, the symbol its edges carry
+  std::vector<std::array<double, 3>> dither_cell;  // tolerant: per table entry, the lattice's dither (in cells)
+  ScalarCosta theta, r;                            // templates (dither set per edge)
 };
 
 Tables make_tables(const Keys& keys, int M, const FragileSteps& s) {
@@ -35,6 +48,15 @@ Tables make_tables(const Keys& keys, int M, const FragileSteps& s) {
   for (int l = 0; l < M; ++l) t.map_r_inverse[t.map_r[l]] = l;
   t.scramble_theta = keyed_permutation(keys.get(KeyId::kTTheta), kTableSize);
   t.scramble_r = keyed_permutation(keys.get(KeyId::kTR), kTableSize);
+  if (s.tolerant()) {
+    KeyedStream se(keys.get(KeyId::kM1), 1), sd(keys.get(KeyId::kTheta), 1);  // streams 1 (docs/keys.md)
+    t.expected.resize(kTableSize);
+    for (int& f : t.expected) f = static_cast<int>(se.below(static_cast<std::uint64_t>(M)));
+    t.dither_cell.resize(kTableSize);
+    for (auto& d : t.dither_cell)
+      for (double& x : d) x = sd.uniform(-0.5, 0.5);
+    return t;
+  }
   KeyedStream st(keys.get(KeyId::kTheta)), sr(keys.get(KeyId::kR));
   t.dither_theta.resize(kTableSize);
   t.dither_r.resize(kTableSize);
@@ -61,10 +83,18 @@ double geometric_ratio(const Hierarchy& h, int e) {
   return sum > 0 ? norm(b - a) / sum : 0;
 }
 
-int table_index(const std::vector<int>& scramble, double gr) {
-  const double bin = std::floor(gr / kRatioBin);
-  const long long b = bin < 0 ? 0 : (bin > 1e15 ? 0 : static_cast<long long>(bin));
-  return scramble[static_cast<size_t>(b % kTableSize)];
+long long ratio_range(double gr, double bin_width) {
+  const double bin = std::floor(gr / bin_width);
+  return bin < 0 ? 0 : (bin > 1e15 ? 0 : static_cast<long long>(bin));
+}
+int table_entry(const std::vector<int>& scramble, long long range) {
+  return scramble[static_cast<size_t>(range % kTableSize)];
+}
+// How far moves of up to Dis can take gr (tolerant scheme): |e| changes by 2 Dis, the midline sum by 4 Dis,
+// that is 4 gr Dis / |e| of |e|; q = Dis / |e|.
+double ratio_slack(double gr, double q) {
+  const double den = 1 - 4 * q * gr;
+  return den > 0 ? kSafety * gr * q * (2 + 4 * gr) / den : INFINITY;
 }
 
 struct EdgeFrame {
@@ -73,6 +103,7 @@ struct EdgeFrame {
   double len = 0, norm_c = 0, theta = 0, ratio = 0;
 };
 
+// The paper's primitives of edge e for WCV c: theta (degrees, acute) and r = |c| / |e|.
 EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
   const Level& l = h.levels[1];
   const DetailLevel& d = h.details[1];
@@ -94,10 +125,184 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
   return f;
 }
 
+// Tolerant scheme: the local length of each edge, the mean edge length of the level-1 faces around both
+// ends of e_k; their median is the lattice's unit (a size the mark does not change and crops barely move).
+std::vector<double> local_lengths(const Hierarchy& h) {
+  const Level& l = h.levels[1];
+  const DetailLevel& d = h.details[1];
+  const size_t ne = d.edges.size();
+  std::vector<double> out(ne);
+  std::vector<double> perimeter(l.faces.size());
+  std::vector<std::vector<int>> star(l.points.size());
+  for (size_t f = 0; f < l.faces.size(); ++f) {
+    const Tri& t = l.faces[f];
+    perimeter[f] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
+                   norm(l.points[t[0]] - l.points[t[2]]);
+    for (int k = 0; k < 3; ++k) star[t[k]].push_back(static_cast<int>(f));
+  }
+  std::vector<int> faces;
+  for (size_t e = 0; e < ne; ++e) {
+    faces = star[d.edges[e][0]];
+    faces.insert(faces.end(), star[d.edges[e][1]].begin(), star[d.edges[e][1]].end());
+    std::sort(faces.begin(), faces.end());
+    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+    double sum = 0;
+    for (int f : faces) sum += perimeter[f];
+    out[e] = faces.empty() ? 0 : sum / (3.0 * static_cast<double>(faces.size()));
+  }
+  return out;
+}
+
+// Tolerant scheme: an orthonormal frame of edge k from level-1 points and the faces' winding only (the mark
+// moves neither, reordering and similarities keep both): t along e as the larger incident face winds it, n
+// the incident faces' area-weighted normal made perpendicular to t, b = n x t. `turn` bounds the frame's
+// rotation when every point moves by Dis = 1; `tie` and `tie_slack` (per unit Dis) tell how close the two
+// faces' areas are, where storage could make the other face the larger and flip t and b.
+struct LocalFrame {
+  Vec3 t, b, n;
+  double edge = 0, turn = INFINITY, tie = INFINITY, tie_slack = 0;
+};
+LocalFrame local_frame(const Hierarchy& h, int e) {
+  const Level& l = h.levels[1];
+  const DetailLevel& d = h.details[1];
+  const int va = d.edges[e][0], vb = d.edges[e][1];
+  LocalFrame fr;
+  const Vec3 ev = l.points[vb] - l.points[va];
+  fr.edge = norm(ev);
+  Vec3 normal{};
+  double area[2] = {-1, -1}, perimeter[2] = {0, 0};
+  int forward[2] = {0, 0};  // +1 when face i winds a -> b
+  for (int i = 0; i < 2; ++i) {
+    const int f = d.edge_faces[e][i];
+    if (f < 0) continue;
+    const Tri& t = l.faces[f];
+    const Vec3 nf = cross(l.points[t[1]] - l.points[t[0]], l.points[t[2]] - l.points[t[0]]);
+    normal += nf;
+    area[i] = norm(nf) / 2;
+    perimeter[i] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
+                   norm(l.points[t[0]] - l.points[t[2]]);
+    for (int k = 0; k < 3; ++k)
+      if (t[k] == va) forward[i] = t[(k + 1) % 3] == vb ? 1 : -1;
+  }
+  const int ref = area[0] >= area[1] ? 0 : 1;
+  if (!(fr.edge > 0) || area[ref] <= 0 || forward[ref] == 0) return fr;
+  fr.t = ev / fr.edge * static_cast<double>(forward[ref]);
+  const Vec3 perp = normal - fr.t * dot(normal, fr.t);
+  const double pn = norm(perp);
+  if (!(pn > 0)) return fr;
+  fr.n = perp / pn;
+  fr.b = cross(fr.n, fr.t);
+  if (area[0] >= 0 && area[1] >= 0) {
+    fr.tie = std::abs(area[0] - area[1]);
+    fr.tie_slack = perimeter[0] + perimeter[1];
+  }
+  // Per unit of Dis (small angles: asin x <= 1.01 x for x <= 0.1): t turns by 2 / |e|; the summed normal
+  // (each face's cross product changes by at most 2 Dis times its perimeter) by 2 (P1 + P2) / |perp|, plus
+  // what t's turn does to its projection, 2 / |e| |N| / |perp|.
+  fr.turn = 1.01 * (2 / fr.edge * (1 + norm(normal) / pn) + 2 * (perimeter[0] + perimeter[1]) / pn);
+  return fr;
+}
+
+// The lattice residue pattern: codeword (i, j, k) carries residue (i + a j + b k) mod M, with a and b chosen
+// so that the codewords of one residue are spread as evenly as the integer lattice allows (the longest
+// shortest vector among 1 <= a, b <= 16).
+struct Pattern {
+  long long a = 1, b = 1;
+};
+Pattern residue_pattern(int M) {
+  Pattern best;
+  double best_len = -1;
+  const long long lim = std::min<long long>(16, M - 1);
+  for (long long a = 1; a <= lim; ++a)
+    for (long long b = a; b <= lim; ++b) {
+      double shortest = INFINITY;
+      for (long long j = -4; j <= 4; ++j)
+        for (long long k = -4; k <= 4; ++k) {
+          // i = -(a j + b k) mod M, taken in (-M/2, M/2]
+          long long i = -((a * j + b * k) % M);
+          i = ((i % M) + M) % M;
+          if (i > M / 2) i -= M;
+          if (i == 0 && j == 0 && k == 0) {
+            shortest = std::min(shortest, static_cast<double>(M));
+            continue;
+          }
+          shortest = std::min(shortest, std::sqrt(static_cast<double>(i * i + j * j + k * k)));
+        }
+      if (shortest > best_len) {
+        best_len = shortest;
+        best = {a, b};
+      }
+    }
+  return best;
+}
+int residue(const Pattern& p, int M, long long i, long long j, long long k) {
+  const long long r = (i + p.a * j + p.b * k) % M;
+  return static_cast<int>(r < 0 ? r + M : r);
+}
+
+// Coordinates of c in the local frame.
+std::array<double, 3> local_coordinates(const LocalFrame& f, const Vec3& c) {
+  return {dot(c, f.t), dot(c, f.b), dot(c, f.n)};
+}
+
+struct Reading {
+  bool valid = false;
+  int symbol = -1;
+};
+
+// The paper's scheme: theta's symbol must equal r's, both with the dithers of value range `range`.
+Reading read_paper(const Tables& t, double theta, double ratio, long long range) {
+  ScalarCosta qt = t.theta, qr = t.r;
+  qt.dither = t.dither_theta[table_entry(t.scramble_theta, range)];
+  qr.dither = t.dither_r[table_entry(t.scramble_r, range)];
+  const int st = t.map_theta[qt.symbol_of(theta)], sr = t.map_r[qr.symbol_of(ratio)];
+  return {st == sr, sr};
+}
+
+// The tolerant scheme: the symbol of the lattice cell holding v (in cells) must be the one expected in `range`.
+Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<double, 3>& v, long long range) {
+  const int entry = table_entry(t.scramble_theta, range);
+  long long idx[3];
+  for (int c = 0; c < 3; ++c) {
+    const double q = std::floor(v[c] - t.dither_cell[entry][c] + 0.5);
+    if (!(std::abs(q) < 1e15)) return {};
+    idx[c] = static_cast<long long>(q);
+  }
+  const int sym = t.map_r[residue(p, M, idx[0], idx[1], idx[2])];
+  return {sym == t.expected[entry], sym};
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Sizes of level 1 that the mark does not change: the median local length (the lattice's unit), the RMS
+// distance of the points to their centroid (the default storage error's scale), the largest coordinate.
+struct LevelOneScale {
+  double unit = 0, rms = 0, max_abs = 0;
+};
+LevelOneScale level_one_scale(const Hierarchy& h, const std::vector<double>& lengths) {
+  LevelOneScale s;
+  const Level& l = h.levels[1];
+  s.unit = median(lengths);
+  Vec3 c{};
+  for (const Vec3& p : l.points) {
+    c += p;
+    s.max_abs = std::max({s.max_abs, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  }
+  c = c / static_cast<double>(std::max<size_t>(1, l.points.size()));
+  double sum = 0;
+  for (const Vec3& p : l.points) sum += norm2(p - c);
+  s.rms = std::sqrt(sum / static_cast<double>(std::max<size_t>(1, l.points.size())));
+  return s;
+}
+
 class FragileMarker : public LevelMarker {
  public:
-  FragileMarker(const Hierarchy& h, const Keys& keys, const FragileOptions& o)
-      : steps_(fragile_steps(h, o)), tables_(make_tables(keys, o.symbols, steps_)), o_(o) {
+  FragileMarker(const Hierarchy& h, const Keys& keys, const FragileOptions& o, const FragileSteps& s)
+      : steps_(s), tables_(make_tables(keys, o.symbols, steps_)), pattern_(residue_pattern(o.symbols)), o_(o) {
     const int ne = static_cast<int>(h.details[1].edges.size());
     symbol_.assign(ne, -1);
   }
@@ -106,97 +311,381 @@ class FragileMarker : public LevelMarker {
   void embed(Hierarchy& h) override {
     const int ne = static_cast<int>(h.details[1].edges.size());
     gr_.resize(ne);
+    range_.resize(ne);
+    if (steps_.tolerant()) {
+      cell_ = steps_.lattice_step * level_one_scale(h, local_lengths(h)).unit;
+      frames_.resize(ne);
+    }
     for (int e = 0; e < ne; ++e) {
       gr_[e] = geometric_ratio(h, e);
-      const Vec3 c = h.details[1].wcv[e];
-      const EdgeFrame f = frame(h, e, c);
-      ScalarCosta qt = tables_.theta;
-      qt.dither = tables_.dither_theta[table_index(tables_.scramble_theta, gr_[e])];
-      const long long k = qt.nearest_index(f.theta);
-      const int s = tables_.map_theta[k % o_.symbols];  // symbol kept by the theta quantisation
-      symbol_[e] = s;
-      const double theta_hat = f.theta + o_.alpha_theta * (qt.codeword(k) - f.theta);  // eq. (5)
-      ScalarCosta qr = tables_.r;
-      qr.dither = tables_.dither_r[table_index(tables_.scramble_r, gr_[e])];
-      double u = qr.nearest_with_symbol(f.ratio, tables_.map_r_inverse[s]);  // eq. (6)
-      if (!std::isfinite(u)) u = f.ratio;
-      const double r_hat = f.ratio + o_.alpha_r * (u - f.ratio);
-      const double t = theta_hat / kDeg;
-      // Rotation in the plane of c and e to theta_hat, then the norm that gives r_hat.
-      const Vec3 dir = f.e_dir * std::cos(t) + f.n_dir * std::sin(t);
-      set(h, e, dir * (r_hat * f.len));
+      range_[e] = ratio_range(gr_[e], steps_.ratio_bin);
+      if (steps_.tolerant()) embed_lattice(h, e);
+      else embed_paper(h, e);
     }
   }
-  // The embedded symbol must come back from both theta and r.
+  // The embedded symbol must come back, valid, from the point as the file will hold it.
   bool keeps(const Hierarchy& h, int e, const Vec3& p) const override {
-    const auto [st, sr] = symbols(h, e, wcv_for(h, 1, e, p), gr_[e]);
-    return st == symbol_[e] && sr == symbol_[e];
+    const Vec3 c = wcv_for(h, 1, e, p);
+    Reading r;
+    if (steps_.tolerant()) {
+      if (!std::isfinite(frames_[e].turn)) return true;  // nothing was embedded there
+      auto v = local_coordinates(frames_[e], c);
+      for (double& x : v) x /= cell_;
+      r = read_lattice(tables_, pattern_, o_.symbols, v, range_[e]);
+    } else {
+      const EdgeFrame f = frame(h, e, c);
+      r = read_paper(tables_, f.theta, f.ratio, range_[e]);
+    }
+    return r.valid && r.symbol == symbol_[e];
   }
-
-  bool edge_symbols_agree(const Hierarchy& h, int e, const Vec3& c, double gr) const {
-    const auto [st, sr] = symbols(h, e, c, gr);
-    return st == sr;
-  }
-  // (symbol read from theta, symbol read from r) for WCV c of edge e.
-  std::pair<int, int> symbols(const Hierarchy& h, int e, const Vec3& c, double gr) const {
-    const EdgeFrame f = frame(h, e, c);
-    ScalarCosta qt = tables_.theta, qr = tables_.r;
-    qt.dither = tables_.dither_theta[table_index(tables_.scramble_theta, gr)];
-    qr.dither = tables_.dither_r[table_index(tables_.scramble_r, gr)];
-    return {tables_.map_theta[qt.symbol_of(f.theta)], tables_.map_r[qr.symbol_of(f.ratio)]};
-  }
-  const FragileSteps& steps() const { return steps_; }
+  int unguaranteed() const { return unguaranteed_; }
 
  private:
+  // Eqs. (4) to (6): theta to its nearest codeword (symbol s), r to the nearest codeword carrying s.
+  void embed_paper(Hierarchy& h, int e) {
+    const int M = o_.symbols;
+    const Vec3 c = h.details[1].wcv[e];
+    const EdgeFrame f = frame(h, e, c);
+    ScalarCosta qt = tables_.theta, qr = tables_.r;
+    qt.dither = tables_.dither_theta[table_entry(tables_.scramble_theta, range_[e])];
+    qr.dither = tables_.dither_r[table_entry(tables_.scramble_r, range_[e])];
+    const long long k = qt.nearest_index(f.theta);
+    const int s = tables_.map_theta[k % M];
+    const double theta_hat = f.theta + o_.alpha_theta * (qt.codeword(k) - f.theta);  // eq. (5)
+    double u = qr.nearest_with_symbol(f.ratio, tables_.map_r_inverse[s]);            // eq. (6)
+    if (!std::isfinite(u)) u = f.ratio;
+    const double r_hat = f.ratio + o_.alpha_r * (u - f.ratio);
+    const double t = theta_hat / kDeg;
+    const Vec3 dir = f.e_dir * std::cos(t) + f.n_dir * std::sin(t);  // rotation in the plane of c and e
+    symbol_[e] = s;
+    set(h, e, dir * (r_hat * f.len));
+  }
+  // Tolerant scheme: c moves onto the nearest lattice codeword whose cell carries the expected symbol and
+  // whose margin (half a cell, 2 + kTurnBudget times Dis with the safety factor) covers the change of c
+  // (2 Dis) and the frame's turn (|c| turn Dis).
+  void embed_lattice(Hierarchy& h, int e) {
+    const int M = o_.symbols;
+    const Vec3 c = h.details[1].wcv[e];
+    frames_[e] = local_frame(h, e);
+    const LocalFrame& fr = frames_[e];
+    const int entry = table_entry(tables_.scramble_theta, range_[e]);
+    const int want = tables_.map_r_inverse[tables_.expected[entry]];
+    symbol_[e] = tables_.expected[entry];
+    if (!std::isfinite(fr.turn) || !(cell_ > 0)) {  // a degenerate frame: the edge is read as invalid
+      ++unguaranteed_;
+      return;
+    }
+    std::array<double, 3> v = local_coordinates(fr, c);
+    for (double& x : v) x /= cell_;
+    const auto& dith = tables_.dither_cell[entry];
+    long long base[3];
+    for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));
+    double best = INFINITY, best_any = INFINITY;
+    std::array<double, 3> pick{}, pick_any{};
+    for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best)); radius *= 2) {
+      for (long long di = -radius; di <= radius; ++di)
+        for (long long dj = -radius; dj <= radius; ++dj)
+          for (long long dk = -radius; dk <= radius; ++dk) {
+            const long long i = base[0] + di, j = base[1] + dj, k = base[2] + dk;
+            if (residue(pattern_, M, i, j, k) != want) continue;
+            const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
+            const double d2 = (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
+            if (d2 < best_any) {
+              best_any = d2;
+              pick_any = u;
+            }
+            const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_;
+            if (cn * fr.turn <= kTurnBudget && d2 < best) {
+              best = d2;
+              pick = u;
+            }
+          }
+      if (radius > 1024) break;
+    }
+    if (!std::isfinite(best)) {
+      ++unguaranteed_;
+      pick = pick_any;
+    }
+    set(h, e, (fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_);
+  }
+
   FragileSteps steps_;
   Tables tables_;
+  Pattern pattern_;
   FragileOptions o_;
   std::vector<int> symbol_;
   std::vector<double> gr_;
+  std::vector<long long> range_;
+  std::vector<LocalFrame> frames_;
+  double cell_ = 0;
+  int unguaranteed_ = 0;
 };
 
-}  // namespace
-
-FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o) {
-  if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
+void check_options(const FragileOptions& o) {
   if (o.symbols < 2 || o.symbols > 4096) throw ParameterError("M must be between 2 and 4096");
   if (!(o.alpha_theta > 0 && o.alpha_theta <= 1) || !(o.alpha_r > 0 && o.alpha_r <= 1))
     throw ParameterError("alpha_theta and alpha_r must be in (0, 1]");
-  FragileSteps s{o.delta_theta, o.delta_r};
-  if (o.tolerance > 0) {
-    const DetailLevel& d = h.details[1];
-    std::vector<double> cn(d.wcv.size());
-    double min_len = INFINITY;
-    for (size_t e = 0; e < d.wcv.size(); ++e) {
-      cn[e] = norm(d.wcv[e]);
-      min_len = std::min(min_len, norm(h.levels[1].points[d.edges[e][1]] - h.levels[1].points[d.edges[e][0]]));
-    }
-    std::nth_element(cn.begin(), cn.begin() + cn.size() / 2, cn.end());
-    const double median_c = cn[cn.size() / 2];
-    if (!(median_c > 0)) throw ParameterError("cannot derive Delta_theta: the level-1 WCVs are zero");
-    s.delta_theta = o.tolerance * 2 * o.symbols / (o.alpha_theta * median_c) * kDeg;  // eq. (8), radians -> degrees
-    s.delta_r = o.tolerance * 2 * o.symbols / (o.alpha_r * min_len);                    // eq. (9) with the factor M
+  if (!(o.tolerance >= 0) || !std::isfinite(o.tolerance))
+    throw ParameterError("the fragile tolerance must be 0 (from the storage) or a positive distance");
+}
+
+void check_steps(const FragileSteps& s, int M) {
+  if (s.tolerant()) {
+    if (!(s.lattice_step > 0) || !std::isfinite(s.lattice_step)) throw ParameterError("the lattice step must be positive");
+  } else {
+    if (!(s.delta_theta > 0 && s.delta_theta <= 90 * M)) throw ParameterError("Delta_theta out of range");
+    if (!(s.delta_r > 0) || !std::isfinite(s.delta_r)) throw ParameterError("Delta_r must be positive");
   }
-  if (!(s.delta_theta > 0 && s.delta_theta <= 90 * o.symbols)) throw ParameterError("Delta_theta out of range");
-  if (!(s.delta_r > 0)) throw ParameterError("Delta_r must be positive");
+  if (!(s.ratio_bin > 0) || !std::isfinite(s.ratio_bin)) throw ParameterError("the gr value range must be positive");
+  if (!(s.rho >= 0) || !std::isfinite(s.rho)) throw ParameterError("rho must be 0 or positive");
+}
+
+FragileSteps paper_steps(const FragileOptions& o) {
+  FragileSteps s;
+  s.delta_theta = o.delta_theta;
+  s.delta_r = o.delta_r;
+  s.ratio_bin = kPaperRatioBin;
+  s.storage = o.paper ? "paper" : "exact";
   return s;
 }
 
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o) {
-  return std::make_unique<FragileMarker>(h, keys, o);
+// The tolerant steps for Dis over the unit length.
+FragileSteps lattice_steps(double rho) {
+  if (!(rho > 0 && rho < 0.05))
+    throw ParameterError("the fragile tolerance is " + std::to_string(rho) +
+                         " of the median level-1 edge length; at most 0.05 can be kept (a smaller "
+                         "--fragile-tolerance or --storage, or a coarser mesh)");
+  FragileSteps s;
+  s.rho = rho;
+  s.lattice_step = 2 * kSafety * (2 + kTurnBudget) * rho;
+  // gr ranges of a fixed width, so that a verifier re-deriving another tolerance still reads the same ranges;
+  // at the default tolerance about 1 edge in 50 lies near a range boundary (read in both).
+  s.ratio_bin = kTolerantRatioBin;
+  return s;
 }
 
-FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o) {
-  FragileVerification v;
-  const FragileMarker m(h, keys, o);
-  v.steps = m.steps();
+// One edge as the verifier sees it: coordinates in the frame (mesh units), the frame's tie, gr and |e|.
+struct EdgeView {
+  std::array<double, 3> v{};
+  bool usable = false, near_tie_possible = false;
+  double tie = 0, tie_slack = 0, gr = 0, length = 0, theta = 0, ratio = 0;
+};
+
+// Valid edges under tolerant steps `s` with the cell `cell` (mesh units); `limit` skips edges more than that
+// many cells of `limit_cell` from the origin (the coarse passes of the scale search use a fixed subset);
+// `valid` receives the per-edge result.
+int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& s, double cell, double dis,
+                  const std::vector<EdgeView>& edges, double limit, double limit_cell, std::vector<std::uint8_t>* valid) {
+  int count = 0;
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const EdgeView& ev = edges[e];
+    bool ok = false;
+    if (ev.usable) {
+      if ((std::abs(ev.v[0]) + std::abs(ev.v[1]) + std::abs(ev.v[2])) / limit_cell > limit) continue;
+      const std::array<double, 3> c = {ev.v[0] / cell, ev.v[1] / cell, ev.v[2] / cell};
+      // gr's own range first, then every range its slack reaches (at most 16 on either side).
+      const long long range = ratio_range(ev.gr, s.ratio_bin);
+      const double slack = ratio_slack(ev.gr, ev.length > 0 ? dis / ev.length : INFINITY);
+      const long long lo = std::max(range - 16, ratio_range(ev.gr - slack, s.ratio_bin));
+      const long long hi = std::min(range + 16, ratio_range(ev.gr + slack, s.ratio_bin));
+      const std::array<double, 3> flipped = {-c[0], -c[1], c[2]};
+      const bool near_tie = ev.tie <= kSafety * dis * ev.tie_slack;
+      auto reads = [&](long long r) {
+        return read_lattice(t, p, M, c, r).valid || (near_tie && read_lattice(t, p, M, flipped, r).valid);
+      };
+      ok = reads(range);
+      for (long long r = lo; r <= hi && !ok; ++r)
+        if (r != range) ok = reads(r);
+    }
+    if (valid) (*valid)[e] = ok;
+    count += ok;
+  }
+  return count;
+}
+
+}  // namespace
+
+StorageSpec parse_storage(const std::string& text, const std::string& where) {
+  StorageSpec s;
+  auto number = [&](const std::string& v, int lo, int hi) {
+    int n = -1;
+    const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+    if (ec != std::errc() || p != v.data() + v.size() || n < lo || n > hi)
+      throw ParameterError(where + ": '" + text + "' needs a whole number from " + std::to_string(lo) + " to " +
+                           std::to_string(hi));
+    return n;
+  };
+  if (text == "default") s.kind = StorageSpec::Kind::kDefault;
+  else if (text == "exact") s.kind = StorageSpec::Kind::kExact;
+  else if (text == "float32") s.kind = StorageSpec::Kind::kFloat32;
+  else if (text.rfind("digits:", 0) == 0) {
+    s.kind = StorageSpec::Kind::kDigits;
+    s.n = number(text.substr(7), 1, 17);
+  } else if (text.rfind("decimals:", 0) == 0) {
+    s.kind = StorageSpec::Kind::kDecimals;
+    s.n = number(text.substr(9), 0, 17);
+  } else
+    throw ParameterError(where + ": storage takes default, exact, float32, digits:N or decimals:N, not '" + text + "'");
+  return s;
+}
+
+std::string storage_name(const StorageSpec& s) {
+  switch (s.kind) {
+    case StorageSpec::Kind::kDefault: return "default";
+    case StorageSpec::Kind::kExact: return "exact";
+    case StorageSpec::Kind::kFloat32: return "float32";
+    case StorageSpec::Kind::kDigits: return "digits:" + std::to_string(s.n);
+    case StorageSpec::Kind::kDecimals: return "decimals:" + std::to_string(s.n);
+  }
+  return "default";
+}
+
+double storage_coordinate_error(const StorageSpec& s, double max_abs_coordinate, double rms_size) {
+  const double x = max_abs_coordinate + 2 * rms_size;  // after a translation by up to 2 S
+  switch (s.kind) {
+    case StorageSpec::Kind::kExact: return 0;
+    case StorageSpec::Kind::kFloat32: return x * 0x1.0p-24;
+    case StorageSpec::Kind::kDigits: return x * 0.5 * std::pow(10.0, 1 - s.n);
+    case StorageSpec::Kind::kDecimals: return 0.5 * std::pow(10.0, -s.n);
+    case StorageSpec::Kind::kDefault: return kDefaultStorage * rms_size;
+  }
+  return 0;
+}
+
+FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision) {
+  if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
+  check_options(o);
+  if (o.steps) {
+    check_steps(*o.steps, o.symbols);
+    return *o.steps;
+  }
+  if (o.paper) return paper_steps(o);
+  const LevelOneScale sc = level_one_scale(h, local_lengths(h));
+  double coord = o.tolerance > 0 ? o.tolerance / std::sqrt(3.0) : storage_coordinate_error(o.storage, sc.max_abs, sc.rms);
+  if (precision > 0 && sc.max_abs > 0)  // the output's own rounding comes on top
+    coord += 0.5 * std::pow(10.0, std::floor(std::log10(sc.max_abs)) + 1 - precision);
+  const double dis = coord * std::sqrt(3.0);
+  if (!(dis > 0)) return paper_steps(o);
+  if (!(sc.unit > 0)) throw NotSemiregularError("level-1 faces of zero size: no tolerance can be derived");
+  FragileSteps s = lattice_steps(dis / sc.unit);
+  s.tolerance = dis;
+  s.coordinate_error = coord;
+  s.storage = o.tolerance > 0 ? "tolerance" : storage_name(o.storage);
+  check_steps(s, o.symbols);
+  return s;
+}
+
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                                 int precision) {
+  return std::make_unique<FragileMarker>(h, keys, o, fragile_steps(h, o, precision));
+}
+
+int fragile_unguaranteed_edges(const LevelMarker& marker) {
+  const auto* m = dynamic_cast<const FragileMarker*>(&marker);
+  return m ? m->unguaranteed() : 0;
+}
+
+FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o, int precision) {
+  if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
+  check_options(o);
   const DetailLevel& d = h.details[1];
   const int ne = static_cast<int>(d.edges.size());
-  v.edge_valid.resize(ne);
+  const int M = o.symbols;
+  const FragileSteps chosen = fragile_steps(h, o, precision);
+  FragileVerification v;
+  v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
+  // Per-edge quantities that no step changes.
+  std::vector<EdgeView> edges(ne);
+  const std::vector<double> lengths = local_lengths(h);
+  const LevelOneScale sc = level_one_scale(h, lengths);
   for (int e = 0; e < ne; ++e) {
-    v.edge_valid[e] = m.edge_symbols_agree(h, e, d.wcv[e], geometric_ratio(h, e));
-    (v.edge_valid[e] ? v.valid_edges : v.invalid_edges)++;
+    EdgeView& ev = edges[e];
+    ev.gr = geometric_ratio(h, e);
+    const EdgeFrame f = frame(h, e, d.wcv[e]);
+    ev.length = f.len;
+    ev.theta = f.theta;
+    ev.ratio = f.ratio;
+    const LocalFrame fr = local_frame(h, e);
+    ev.usable = std::isfinite(fr.turn);
+    if (ev.usable) ev.v = local_coordinates(fr, d.wcv[e]);
+    ev.tie = fr.tie;
+    ev.tie_slack = fr.tie_slack;
   }
+  std::vector<std::uint8_t> valid(ne);
+  auto count_paper = [&](const FragileSteps& s, std::vector<std::uint8_t>* out) {
+    const Tables t = make_tables(keys, M, s);
+    int count = 0;
+    for (int e = 0; e < ne; ++e) {
+      const bool ok = read_paper(t, edges[e].theta, edges[e].ratio, ratio_range(edges[e].gr, s.ratio_bin)).valid;
+      if (out) (*out)[e] = ok;
+      count += ok;
+    }
+    return count;
+  };
+  if (!chosen.tolerant()) {
+    count_paper(chosen, &valid);
+    v.steps = chosen;
+  } else {
+    // The cell in this mesh's units: the lattice step times this mesh's unit length. A crop or an edit that
+    // moves the median length changes it a little, and so does re-deriving a tolerance other than the
+    // embedder's: when more than 2% of the edges fail, the scale is searched coarse to fine from 0.5 to 2
+    // (edges near the origin first, whose cells tolerate more scale error). A scale is kept only if it reads
+    // clearly more edges (1% of them, at least 10), so that the search cannot re-roll a local edit's cells
+    // into validity.
+    const Tables t = make_tables(keys, M, chosen);
+    const Pattern p = residue_pattern(M);
+    const double cell0 = chosen.lattice_step * sc.unit;
+    const double dis = chosen.rho * sc.unit;
+    double scale = 1;
+    int best = count_lattice(t, p, M, chosen, cell0, dis, edges, INFINITY, cell0, nullptr);
+    v.candidates = 1;
+    const int margin = std::max(10, ne / 100);
+    if (best < ne - std::max(1, ne / 50)) {
+      double lo = 0.5, hi = 2.0, step = 0.02, scale_hint = 1;
+      for (const double limit : {8.0, 64.0, static_cast<double>(INFINITY)}) {
+        // The subset's count has a plateau around the true scale (its cells tolerate the error): take the
+        // middle of the plateau, not its first point.
+        int stage_best = -1;
+        std::vector<double> plateau;
+        for (int k = 0; lo + k * step <= hi + 1e-12; ++k) {
+          const double f = lo + k * step;
+          const int c = count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, limit, cell0 * scale_hint, nullptr);
+          ++v.candidates;
+          if (c > stage_best) {
+            stage_best = c;
+            plateau.clear();
+          }
+          if (c == stage_best) plateau.push_back(f);
+        }
+        const double stage_scale = plateau[plateau.size() / 2];
+        lo = stage_scale - 1.5 * step;
+        hi = stage_scale + 1.5 * step;
+        step /= 8;
+        const int full = count_lattice(t, p, M, chosen, cell0 * stage_scale, dis * stage_scale, edges, INFINITY, cell0, nullptr);
+        scale_hint = stage_scale;
+        if (full > best + margin) {
+          best = full;
+          scale = stage_scale;
+        }
+      }
+    }
+    count_lattice(t, p, M, chosen, cell0 * scale, dis * scale, edges, INFINITY, cell0, &valid);
+    v.steps = chosen;
+    v.scale = scale;
+    // Without saved parameters a mark made with the paper's steps (--paper, --storage exact) reads too.
+    if (!o.steps && best < 0.9 * ne) {
+      std::vector<std::uint8_t> paper_valid(ne);
+      const FragileSteps ps = paper_steps(o);
+      ++v.candidates;
+      if (count_paper(ps, &paper_valid) > best) {
+        valid = paper_valid;
+        v.steps = ps;
+        v.scale = 1;
+      }
+    }
+  }
+  v.edge_valid = valid;
+  for (int e = 0; e < ne; ++e) (v.edge_valid[e] ? v.valid_edges : v.invalid_edges)++;
   // Even vertices: invalid if any incident level-1 edge is; odd vertices: if either even neighbour is.
   std::vector<std::uint8_t> coarse_valid(h.levels[1].points.size(), 1);
   for (int e = 0; e < ne; ++e)

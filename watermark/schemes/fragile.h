@@ -4,9 +4,16 @@
 // quantised on the constrained codebook of the same symbol (eq. (6)). Dithers come from keyed lookup
 // tables indexed by the local ratio gr_k (Fig. 5) with keyed scrambling of the value ranges; symbol
 // mappings are keyed. Verification marks edges, then even vertices, then odd vertices (Section VI-B).
+// Beyond the paper (docs/fragile.md): a storage tolerance that is part of the mark. From the tolerated vertex
+// distortion Dis (the storage's error; the role of eqs. (8), (9)), each WCV is quantised in a frame of its
+// edge (built from level-1 points and face winding, which the mark does not move) on a 3-D lattice of cells
+// 12.5 Dis wide whose cells carry keyed symbols; the symbol expected of an edge is keyed by its gr value
+// range. gr close to a range boundary and frames close to an orientation tie are read both ways.
 #pragma once
 
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "keys/keys.h"
@@ -14,24 +21,57 @@
 
 namespace hwm {
 
-struct FragileOptions {
-  int symbols = 32;              // M
-  double delta_theta = 60;       // Delta_theta in degrees
-  double delta_r = 0.004;        // Delta_r
-  double alpha_theta = 0.80;     // alpha_theta, eq. (5)
-  double alpha_r = 0.99;         // alpha_r
-  // When > 0: derive Delta_theta and Delta_r from this tolerated vertex distortion (in mesh units) by eqs. (8)
-  // and (9) (eq. (9) read with the factor M, see docs/parameters.md).
-  double tolerance = 0;
+// The storage the fragile mark is made to survive: an upper bound on the error per coordinate.
+struct StorageSpec {
+  enum class Kind { kDefault, kExact, kFloat32, kDigits, kDecimals };
+  Kind kind = Kind::kDefault;
+  int n = 0;  // significant digits (kDigits) or decimals (kDecimals)
 };
+// "default", "exact", "float32", "digits:N" (1..17), "decimals:N" (0..17); ParameterError naming `where`.
+StorageSpec parse_storage(const std::string& text, const std::string& where);
+std::string storage_name(const StorageSpec& s);
+// The largest change of a coordinate that writing a mesh in that format makes, for coordinates up to
+// max_abs_coordinate + 2 rms_size (the allowance for a translation before the file is stored); rms_size is
+// the RMS distance of the points to their centroid. kDefault is 1.2e-6 rms_size whatever the pose: 6 decimals
+// when rms_size >= 0.42 (a mesh in the unit sphere has about 0.5), float32 and 7 significant digits for
+// coordinates up to 2.4 rms_size in the worst case (docs/fragile.md has what is measured beyond).
+double storage_coordinate_error(const StorageSpec& s, double max_abs_coordinate, double rms_size);
 
 // The steps actually used (after eqs. (8), (9) when a tolerance is given).
 struct FragileSteps {
-  double delta_theta = 0, delta_r = 0;
+  double delta_theta = 0, delta_r = 0;  // degrees; ratio (the paper's scheme)
+  double lattice_step = 0;  // tolerant scheme: the lattice's cell, in units of the median local level-1 length
+  double ratio_bin = 1.0 / 512;  // width of the gr value ranges of the dither tables
+  double rho = 0;                // Dis / the median local level-1 length; 0: the paper's scheme
+  double tolerance = 0;                 // Dis at embedding (mesh units), informative
+  double coordinate_error = 0;          // per-coordinate storage error behind Dis, informative
+  std::string storage;                  // what Dis was made for ("exact", "default", "tolerance", ...), informative
+  bool tolerant() const { return rho > 0; }
 };
-FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o);
 
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o);
+struct FragileOptions {
+  int symbols = 32;              // M
+  double delta_theta = 60;       // Delta_theta in degrees (the paper's scheme)
+  double delta_r = 0.004;        // Delta_r (the paper's scheme)
+  double alpha_theta = 0.80;     // alpha_theta, eq. (5)
+  double alpha_r = 0.99;         // alpha_r
+  // Dis (mesh units): the vertex distortion the mark must survive; when > 0 it replaces the storage bound.
+  double tolerance = 0;
+  StorageSpec storage;  // when tolerance is 0: Dis = sqrt(3) x the storage's error per coordinate
+  bool paper = false;   // the paper's scheme: delta_theta and delta_r as given, nothing tolerated
+  // Steps saved at embedding (--save-params): used exactly, nothing derived from the mesh.
+  std::optional<FragileSteps> steps;
+};
+
+// The steps for `h`: the saved ones, the paper's, or derived from the tolerance. `precision` (significant
+// digits of the output, 0 exact) adds its rounding to Dis at embedding.
+FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision = 0);
+
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                                 int precision = 0);
+
+// Edges of a fragile marker whose codeword could not keep the whole tolerance (0 on every shared mesh).
+int fragile_unguaranteed_edges(const LevelMarker& marker);
 
 struct FragileVerification {
   std::vector<std::uint8_t> edge_valid;    // per level-1 edge
@@ -39,7 +79,16 @@ struct FragileVerification {
   int valid_edges = 0, invalid_edges = 0, valid_vertices = 0, invalid_vertices = 0;
   std::vector<int> invalid_vertex_ids;
   FragileSteps steps;
+  // Where the steps came from: "parameters" (saved steps), "paper", "exact", or "derived" (from this mesh).
+  std::string steps_source;
+  // Tolerant scheme: the cell is the step times this mesh's unit length times `scale`, 1 unless some edge
+  // failed and a scale search from 0.5 to 2 (over `candidates` scales) found one that reads more edges (crops,
+  // edits, or a tolerance re-derived other than the embedder's).
+  double scale = 1;
+  int candidates = 1;
 };
-FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o);
+// `precision`: the significant digits the embedding wrote (WatermarkParams::precision), part of the derived
+// tolerance when no saved steps are given.
+FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o, int precision = 0);
 
 }  // namespace hwm

@@ -61,7 +61,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   std::unique_ptr<LevelMarker> robust, hc, fragile;
   int hc_level = -1;
   if (req.high_capacity) hc_level = resolve_hc_level(h, params.hc);
-  if (req.fragile) rep.fragile_steps = fragile_steps(h, params.fragile);  // validates before any work
+  if (req.fragile) fragile_steps(h, params.fragile, digits);  // validates before any work
   for (int j = J; j >= 1; --j) {
     progress.update(static_cast<double>(J - j) / J);
     LevelMarker* marker = nullptr;
@@ -85,11 +85,14 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
       marker = hc.get();
     }
     if (j == 1 && req.fragile) {
-      fragile = make_fragile_marker(h, keys, params.fragile);
+      // Level 1's points are final now: the steps derive from them as a verifier will.
+      rep.fragile_steps = fragile_steps(h, params.fragile, digits);
+      fragile = make_fragile_marker(h, keys, params.fragile, digits);
       marker = fragile.get();
       rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
     }
     if (marker) marker->embed(h);
+    if (marker && marker == fragile.get()) rep.fragile_unguaranteed = fragile_unguaranteed_edges(*marker);
     h.synthesize_step(j);
     // The points of level j - 1 are now final: check (and with a precision, choose on the grid) each odd
     // point so that its mark reads back exactly from what will be written.
@@ -177,7 +180,7 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   } catch (const Error& e) {
     x.hc_error = e.what();
   }
-  x.fragile = verify_fragile(h, keys, params.fragile);
+  x.fragile = verify_fragile(h, keys, params.fragile, params.precision);
   return x;
 }
 

@@ -54,6 +54,7 @@ struct EmbedReport {
   // Fragile
   int fragile_edges = 0;
   FragileSteps fragile_steps;
+  int fragile_unguaranteed = 0;  // edges whose codeword could not keep the whole tolerance
   Displacement fragile_displacement;
   Displacement total_displacement;
   // Odd points for which no representable point kept the mark (0 in every test).
