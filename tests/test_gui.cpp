@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 
 #include "engine/image.h"
 #include "test_meshes.h"
@@ -104,7 +105,8 @@ namespace {
 // Issue 25 through the viewer: a tolerance set in the parameters, embed, the watermarked mesh verifies whole.
 TEST(Gui, FragileToleranceVerifiesTheUntouchedOutput) {
   const std::string dir = test::temp_dir("gui_fragile");
-  std::string script = nlohmann::json::parse(std::ifstream(std::string(HWM_SOURCE_DIR) + "/tests/gui/fragile_tolerance.json")).dump();
+  std::ifstream in(std::string(HWM_SOURCE_DIR) + "/tests/gui/fragile_tolerance.json");
+  std::string script((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
   Vec3 lo = m.points[0], hi = m.points[0];
   for (const Vec3& p : m.points) {
