@@ -5,13 +5,17 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <numbers>
 #include <random>
+#include <set>
+#include <utility>
 
 #include "core/mesh_stats.h"
+#include "attacks/attacks.h"
 #include "core/topology.h"
 #include "io/mesh_io.h"
 #include "schemes/hierarchical.h"
@@ -287,6 +291,159 @@ TEST_P(FragileTolerance, SingleVertexMovesAreFlagged) {
   EXPECT_GE(odd_flagged, 0.95 * odd_trials);
   // Issue 19 asks 95%; the small open fixtures (a few hundred vertices, many boundary edges) get 85%.
   EXPECT_GE(flagged, (m.num_vertices() > 2000 ? 0.95 : 0.85) * trials) << flagged << " of " << trials;
+}
+
+
+// Ring distance of every vertex from a set of seed vertices on `m`'s connectivity (-1: unreached).
+std::vector<int> ring_distance(const Mesh& m, const std::vector<int>& seeds) {
+  Topology topo;
+  topo.build(m.faces, m.num_vertices(), false);
+  std::vector<int> dist(m.num_vertices(), -1), queue, ring;
+  for (int v : seeds)
+    if (dist[v] < 0) {
+      dist[v] = 0;
+      queue.push_back(v);
+    }
+  for (size_t q = 0; q < queue.size(); ++q) {
+    ring.clear();
+    topo.ring(queue[q], ring);
+    for (int n : ring)
+      if (dist[n] < 0) {
+        dist[n] = dist[queue[q]] + 1;
+        queue.push_back(n);
+      }
+  }
+  return dist;
+}
+
+// Boundary vertices of `m` that are not on the boundary of `before` (seen through `source`): the cut.
+std::vector<int> new_boundary(const Mesh& m, const Mesh& before, const std::vector<int>& source) {
+  Topology a, b;
+  a.build(m.faces, m.num_vertices(), false);
+  b.build(before.faces, before.num_vertices(), false);
+  std::vector<int> out;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (a.is_boundary_vertex(v) && !b.is_boundary_vertex(source[v])) out.push_back(v);
+  return out;
+}
+
+struct EditCheck {
+  int untouched = 0, untouched_valid = 0, edited = 0, edited_caught = 0, far_flagged = 0;
+};
+// Untouched: more than `near` rings from every edited vertex; edited vertices must be invalid or lost;
+// nothing flagged beyond `far` rings.
+EditCheck check_edit(const FragileVerification& v, const std::vector<int>& dist, int near, int far) {
+  EditCheck c;
+  for (size_t i = 0; i < dist.size(); ++i) {
+    const bool flagged = !v.vertex_valid[i];
+    if (dist[i] == 0) {
+      ++c.edited;
+      c.edited_caught += flagged;
+    } else if (dist[i] < 0 || dist[i] > near) {
+      ++c.untouched;
+      c.untouched_valid += !flagged;
+    }
+    if (flagged && (dist[i] < 0 || dist[i] > far)) {
+      ++c.far_flagged;
+      if (std::getenv("HWM_DEBUG_FAR") && c.far_flagged < 5)
+        std::cout << "far vertex " << i << " at " << dist[i] << " rings, lost " << (v.vertex_lost.empty() ? 0 : v.vertex_lost[i]) << " scale " << v.scale << "\n";
+    }
+  }
+  return c;
+}
+
+// Issue 19: cropping, deleted faces and a re-triangulated patch: the intact part authenticates, the edit is
+// invalid or structure lost, and the boundary between them stays within a few rings.
+TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
+  const Mesh m = load();
+  if (m.num_vertices() < 4000) GTEST_SKIP() << "too small for a 2% patch away from everything";
+  const WatermarkParams p = params();
+  const Marked w = embed(m, p, true);
+  WatermarkParams vp = p;
+  vp.fragile.steps = w.report.fragile_steps;
+  auto report = [](const std::string& what, const FragileVerification& v, const EditCheck& c) {
+    std::cout << what << ": " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid, "
+              << v.structure_lost_vertices << " structure lost; untouched valid " << c.untouched_valid << " of "
+              << c.untouched << ", edited caught " << c.edited_caught << " of " << c.edited << ", flagged far "
+              << c.far_flagged << "\n";
+  };
+  for (double fraction : {0.1, 0.5}) {
+    SCOPED_TRACE("crop " + std::to_string(fraction));
+    Mesh cut = w.mesh;
+    std::vector<int> source;
+    crop(cut, fraction, &source);
+    const FragileVerification v = authenticate_fragile(cut, "cropped", key(), vp);
+    EXPECT_TRUE(v.partial);
+    const std::vector<int> dist = ring_distance(cut, new_boundary(cut, w.mesh, source));
+    const EditCheck c = check_edit(v, dist, 6, 12);
+    report("crop " + std::to_string(fraction), v, c);
+    EXPECT_GE(c.untouched_valid, 0.99 * c.untouched);
+    EXPECT_EQ(c.far_flagged, 0);
+  }
+  {
+    SCOPED_TRACE("20 deleted faces");
+    Mesh cut = w.mesh;
+    std::vector<std::uint8_t> keep(cut.faces.size(), 1);
+    std::mt19937_64 rng(9);
+    std::vector<int> seeds;
+    for (int k = 0; k < 20; ++k) {
+      const size_t f = rng() % cut.faces.size();
+      keep[f] = 0;
+      for (int x : cut.faces[f]) seeds.push_back(x);
+    }
+    std::vector<Tri> faces;
+    for (size_t f = 0; f < cut.faces.size(); ++f)
+      if (keep[f]) faces.push_back(cut.faces[f]);
+    cut.faces = faces;
+    const FragileVerification v = authenticate_fragile(cut, "holes", key(), vp);
+    const EditCheck c = check_edit(v, ring_distance(cut, seeds), 6, 12);
+    report("20 deleted faces", v, c);
+    EXPECT_GE(c.untouched_valid, 0.99 * c.untouched);
+    EXPECT_EQ(c.edited_caught, c.edited);
+    EXPECT_EQ(c.far_flagged, 0);
+  }
+  {
+    SCOPED_TRACE("re-triangulated patch");
+    // Edge flips (same points, other connectivity) in a ball of about 2% of the faces around vertex 0.
+    Mesh cut = w.mesh;
+    const std::vector<int> around = ring_distance(cut, {0});
+    Topology topo;
+    topo.build(cut.faces, cut.num_vertices(), false);
+    std::vector<std::uint8_t> used(cut.faces.size(), 0);
+    std::vector<int> seeds;
+    size_t in_ball = 0;
+    int radius = 1;
+    for (; in_ball < cut.faces.size() / 50; ++radius) {
+      in_ball = 0;
+      for (const Tri& t : cut.faces) in_ball += around[t[0]] >= 0 && around[t[0]] <= radius;
+    }
+    std::set<std::pair<int, int>> edges;
+    for (const Tri& t : cut.faces)
+      for (int k = 0; k < 3; ++k) edges.insert(std::minmax(t[k], t[(k + 1) % 3]));
+    for (size_t f = 0; f < cut.faces.size(); ++f) {
+      if (used[f] || around[cut.faces[f][0]] < 0 || around[cut.faces[f][0]] > radius) continue;
+      const int o = topo.opp(3 * static_cast<int>(f));
+      if (o < 0 || used[o / 3]) continue;
+      const Tri t = cut.faces[f];
+      const int g = o / 3;
+      const int d = cut.faces[g][(o % 3 + 2) % 3];
+      if (edges.count(std::minmax(t[2], d))) continue;  // the flipped edge exists already
+      edges.erase(std::minmax(t[0], t[1]));
+      edges.insert(std::minmax(t[2], d));
+      // (t0, t1, t2) and (t1, t0, d) become (t2, t0, d) and (d, t1, t2).
+      cut.faces[f] = {t[2], t[0], d};
+      cut.faces[g] = {d, t[1], t[2]};
+      used[f] = used[g] = 1;
+      for (int x : {t[0], t[1], t[2], d}) seeds.push_back(x);
+    }
+    const FragileVerification v = authenticate_fragile(cut, "flipped", key(), vp);
+    EXPECT_TRUE(v.partial);
+    const EditCheck c = check_edit(v, ring_distance(cut, seeds), 6, 12);
+    report("re-triangulated patch", v, c);
+    EXPECT_GE(c.untouched_valid, 0.99 * c.untouched);
+    EXPECT_EQ(c.edited_caught, c.edited);
+    EXPECT_EQ(c.far_flagged, 0);
+  }
 }
 
 // The paper's scheme stays reachable: --paper (and --storage exact) use Delta_theta 60 and Delta_r 0.004.

@@ -7,6 +7,7 @@ add_library(hwm_watermark STATIC
   io/mesh_io.cpp
   io/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
+  wavelet/partial_analysis.cpp
   attacks/subdivision.cpp
   attacks/attacks.cpp
   attacks/noise.cpp

@@ -154,6 +154,8 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
             {"invalid_edges", v.invalid_edges},
             {"valid_vertices", v.valid_vertices},
             {"invalid_vertices", v.invalid_vertices},
+            {"structure_lost_vertices", v.structure_lost_vertices},
+            {"partial", v.partial},
             {"steps", fragile_steps_to_json(v.steps)},
             {"steps_source", v.steps_source},
             {"step_candidates", v.candidates},
@@ -269,17 +271,15 @@ int cmd_verify(int argc, char** argv) {
   wo.binary = args.flag("binary");
   args.finish();
   const Mesh mesh = read_mesh(in, ro);
-  const Hierarchy h = analyze(mesh, analysis_options(p.wm));
-  if (h.num_levels() < 1)
-    throw NotSemiregularError(in + ": the mesh lost its semiregular structure, it cannot be authenticated (" +
-                              h.stop_reason + ")");
-  const FragileVerification v = verify_fragile(h, keys, p.wm.fragile, p.wm.precision);
+  const FragileVerification v = authenticate_fragile(mesh, in, keys, p.wm);
   if (map) {
     if (same_file(*map, in)) throw Error(*map + ": refusing to overwrite the input file");
     Mesh colored = mesh;
     colored.colors.resize(mesh.points.size());
-    for (size_t i = 0; i < mesh.points.size(); ++i)  // valid white, invalid red (Fig. 12)
-      colored.colors[i] = v.vertex_valid[i] ? std::array<std::uint8_t, 3>{255, 255, 255} : std::array<std::uint8_t, 3>{255, 0, 0};
+    for (size_t i = 0; i < mesh.points.size(); ++i)  // valid white, invalid red (Fig. 12), structure lost blue
+      colored.colors[i] = !v.vertex_lost.empty() && v.vertex_lost[i] ? std::array<std::uint8_t, 3>{60, 90, 220}
+                          : v.vertex_valid[i]                        ? std::array<std::uint8_t, 3>{255, 255, 255}
+                                                                     : std::array<std::uint8_t, 3>{255, 0, 0};
     write_mesh(colored, *map, wo);
   }
   if (as_json) {
@@ -289,8 +289,12 @@ int cmd_verify(int argc, char** argv) {
     return 0;
   }
   std::ostringstream o;
-  o << in << ": " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices (" << v.invalid_edges
-    << " of " << v.valid_edges + v.invalid_edges << " level-1 edges invalid)\n";
+  o << in << ": " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid";
+  if (v.partial) o << ", " << v.structure_lost_vertices << " structure lost";
+  o << " vertices (" << v.invalid_edges << " of " << v.valid_edges + v.invalid_edges << " level-1 edges invalid)\n";
+  if (v.partial)
+    o << "  the mesh is not semiregular everywhere: the intact 1-to-4 groups were authenticated, the rest has lost "
+         "its structure (it was edited, cut or re-triangulated)\n";
   o << "  made for: " << tolerance_text(v.steps) << "; steps "
     << (v.steps_source == "parameters" ? "from the parameters"
         : v.steps_source == "derived"  ? "derived from this mesh (" + std::to_string(v.candidates) + " candidates tried; --params is exact)"

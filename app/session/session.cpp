@@ -83,7 +83,15 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   const Hierarchy h = analyze(mesh, analysis_options(s.params.wm));
   progress.update(0.5);
   Checked c;
-  c.extraction = extract_watermarks(h, keys, s.params.wm, bits, expected);
+  if (h.num_levels() >= 1) {
+    c.extraction = extract_watermarks(h, keys, s.params.wm, bits, expected);
+  } else {
+    // Not semiregular everywhere (cut, edited): the robust and high-capacity marks need the whole structure;
+    // the fragile mark authenticates the intact part and reports the rest as structure lost.
+    c.extraction.levels = 0;
+    c.extraction.robust_error = c.extraction.hc_error = "the mesh lost its semiregular structure (" + h.stop_reason + ")";
+    c.extraction.fragile = authenticate_fragile(mesh, "the mesh", keys, s.params.wm);
+  }
   c.json = cli::extraction_to_json(c.extraction, bits);
   c.invalid.resize(mesh.points.size());
   for (size_t i = 0; i < c.invalid.size(); ++i) c.invalid[i] = c.extraction.fragile.vertex_valid[i] ? 0.0f : 1.0f;

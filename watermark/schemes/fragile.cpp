@@ -630,8 +630,8 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     // moves the median length changes it a little, and so does re-deriving a tolerance other than the
     // embedder's: when more than 2% of the edges fail, the scale is searched coarse to fine from 0.5 to 2
     // (edges near the origin first, whose cells tolerate more scale error). A scale is kept only if it reads
-    // clearly more edges (1% of them, at least 10), so that the search cannot re-roll a local edit's cells
-    // into validity.
+    // clearly more edges (1% of them, at least 10; 0.05%, at least 4, in the fine-only search), so that it cannot
+    // re-roll a local edit's cells into validity.
     const Tables t = make_tables(keys, M, chosen);
     const Pattern p = residue_pattern(M);
     const double cell0 = chosen.lattice_step * sc.unit;
@@ -639,17 +639,27 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     double scale = 1;
     int best = count_lattice(t, p, M, chosen, cell0, dis, edges, INFINITY, cell0, nullptr);
     v.candidates = 1;
-    const int margin = std::max(10, ne / 100);
-    if (best < ne - std::max(1, ne / 50)) {
-      double lo = 0.5, hi = 2.0, step = 0.02, scale_hint = 1;
-      for (const double limit : {8.0, 64.0, static_cast<double>(INFINITY)}) {
+    // A few failing edges (a local edit that also moved the median a little) get only the fine stage around
+    // 1, with a smaller margin.
+    const bool wide = best < ne - std::max(1, ne / 50);
+    const int margin = wide ? std::max(10, ne / 100) : std::max(4, ne / 2000);
+    if (best < ne) {
+      // Stages: (edges within this many cells of the origin, half-width of the window, step).
+      struct Stage {
+        double limit, half, step;
+      };
+      const Stage stages[] = {{8, 0, 0.01}, {64, 0.04, 0.001}, {INFINITY, 0.006, 5e-5}};
+      double centre = 1;
+      for (const Stage& st : stages) {
+        if (!wide && st.limit < INFINITY) continue;
+        const double lo = st.half > 0 ? centre - st.half : 0.5, hi = st.half > 0 ? centre + st.half : 2.0;
         // The subset's count has a plateau around the true scale (its cells tolerate the error): take the
         // middle of the plateau, not its first point.
         int stage_best = -1;
         std::vector<double> plateau;
-        for (int k = 0; lo + k * step <= hi + 1e-12; ++k) {
-          const double f = lo + k * step;
-          const int c = count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, limit, cell0 * scale_hint, nullptr);
+        for (int k = 0; lo + k * st.step <= hi + 1e-12; ++k) {
+          const double f = lo + k * st.step;
+          const int c = count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
           ++v.candidates;
           if (c > stage_best) {
             stage_best = c;
@@ -657,16 +667,12 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
           }
           if (c == stage_best) plateau.push_back(f);
         }
-        const double stage_scale = plateau[plateau.size() / 2];
-        lo = stage_scale - 1.5 * step;
-        hi = stage_scale + 1.5 * step;
-        step /= 8;
-        const int full = count_lattice(t, p, M, chosen, cell0 * stage_scale, dis * stage_scale, edges, INFINITY, cell0, nullptr);
-        scale_hint = stage_scale;
-        if (full > best + margin) {
-          best = full;
-          scale = stage_scale;
-        }
+        centre = plateau[plateau.size() / 2];
+      }
+      const int full = count_lattice(t, p, M, chosen, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
+      if (full > best + margin) {
+        best = full;
+        scale = centre;
       }
     }
     count_lattice(t, p, M, chosen, cell0 * scale, dis * scale, edges, INFINITY, cell0, &valid);

@@ -78,6 +78,11 @@ struct FragileVerification {
   std::vector<std::uint8_t> vertex_valid;  // per vertex of the input, in file order
   int valid_edges = 0, invalid_edges = 0, valid_vertices = 0, invalid_vertices = 0;
   std::vector<int> invalid_vertex_ids;
+  // Partial analysis (authenticate_fragile on a mesh that is not semiregular everywhere): vertices in no intact
+  // 1-to-4 group are "structure lost", neither valid nor invalid (vertex_valid is 0 there).
+  bool partial = false;
+  int structure_lost_vertices = 0;
+  std::vector<std::uint8_t> vertex_lost;
   FragileSteps steps;
   // Where the steps came from: "parameters" (saved steps), "paper", "exact", or "derived" (from this mesh).
   std::string steps_source;

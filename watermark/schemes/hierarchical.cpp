@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "schemes/precision_grid.h"
+#include "wavelet/partial_analysis.h"
 
 namespace hwm {
 
@@ -182,6 +183,36 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   }
   x.fragile = verify_fragile(h, keys, params.fragile, params.precision);
   return x;
+}
+
+FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
+                                         const WatermarkParams& params) {
+  AnalysisOptions ao;
+  ao.max_levels = 1;  // the fragile mark lives at level 1: nothing coarser needs to be intact
+  const Hierarchy h = analyze(mesh, ao);
+  if (h.num_levels() >= 1) return verify_fragile(h, keys, params.fragile, params.precision);
+  const PartialAnalysis pa = analyze_partial(mesh);
+  if (pa.hierarchy.num_levels() < 1)
+    throw NotSemiregularError(name + ": the mesh lost its semiregular structure everywhere (" + h.stop_reason +
+                              "; no intact 1-to-4 group), it cannot be authenticated");
+  FragileVerification v = verify_fragile(pa.hierarchy, keys, params.fragile, params.precision);
+  v.partial = true;
+  v.vertex_lost.assign(mesh.points.size(), 0);
+  v.valid_vertices = v.invalid_vertices = 0;
+  v.invalid_vertex_ids.clear();
+  for (size_t i = 0; i < mesh.points.size(); ++i) {
+    if (!pa.covered[i]) {
+      v.vertex_lost[i] = 1;
+      v.vertex_valid[i] = 0;
+      ++v.structure_lost_vertices;
+    } else if (v.vertex_valid[i]) {
+      ++v.valid_vertices;
+    } else {
+      ++v.invalid_vertices;
+      v.invalid_vertex_ids.push_back(static_cast<int>(i));
+    }
+  }
+  return v;
 }
 
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {

@@ -81,6 +81,13 @@ struct Extraction {
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
                               const std::optional<Bits>& expected = std::nullopt);
 
+// Authentication of any manifold triangle mesh (issue 19): the fragile verification on the full analysis
+// when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose
+// uncovered vertices are "structure lost". Throws NotSemiregularError naming `name` when no 1-to-4 group is
+// intact: such a mesh is never reported as authentic.
+FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
+                                         const WatermarkParams& params);
+
 // Capacities at the current parameters (for reports and the viewer's info panel); -1 where not applicable.
 struct Capacities {
   int robust_edges = -1;
