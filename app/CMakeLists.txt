@@ -12,6 +12,8 @@ add_library(hwm_cli STATIC
   viewer/job_runner.cpp
 )
 target_include_directories(hwm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The authentication map's class values only (engine/colormap.h is header-only here; hwm_cli stays GL-free).
+target_include_directories(hwm_cli PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(hwm_cli PUBLIC hwm_watermark nlohmann_json::nlohmann_json)
 
 # The GL side of the app: batch renders and the viewer (engine + ImGui).

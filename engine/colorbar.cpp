@@ -28,13 +28,14 @@ Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, 
   const int pad = 6 * scale, bar_w = 10 * scale, text_h = 8 * scale;
   const int title_scale = std::max(1, scale - 1);
   if (is_categorical(map)) {
-    const char* labels[2] = {"valid", "invalid"};
-    const int w = pad * 2 + std::max(bar_w + 6 * scale + text_width(labels[1], scale), text_width(title, title_scale));
-    Image img(w, pad * 2 + text_h * 4, 0);
+    const char* labels[3] = {"valid", "invalid", "structure lost"};
+    const float at[3] = {0.0f, kAuthInvalid / kAuthRange[1], 1.0f};
+    const int w = pad * 2 + std::max(bar_w + 6 * scale + text_width(labels[2], scale), text_width(title, title_scale));
+    Image img(w, pad * 2 + text_h * 6, 0);
     img.fill_rect(0, 0, img.width, img.height, halo);
     draw_text(img, pad, pad, title, ink, title_scale);
-    for (int i = 0; i < 2; ++i) {
-      const Rgb c = colormap_color(map, i == 0 ? 0.0f : 1.0f);
+    for (int i = 0; i < 3; ++i) {
+      const Rgb c = colormap_color(map, at[i]);
       const int y = pad + text_h * (i + 1) + 4 * scale * i + 2 * scale;
       const std::uint8_t border[4] = {60, 60, 60, 255}, fill[4] = {c[0], c[1], c[2], 255};
       img.fill_rect(pad - 1, y - 1, pad + bar_w + 1, y + text_h + 1, border);

@@ -54,7 +54,8 @@ Rgb colormap_color(Colormap c, float t) {
     case Colormap::kViridis: return lerp_table(kViridis, t);
     case Colormap::kPlasma: return lerp_table(kPlasma, t);
     case Colormap::kCoolWarm: return lerp_table(kCoolWarm, t);
-    case Colormap::kAuthentication: return t < 0.5f ? Rgb{255, 255, 255} : Rgb{230, 20, 20};
+    case Colormap::kAuthentication:
+      return t < 1.0f / 3 ? Rgb{255, 255, 255} : (t < 5.0f / 6 ? Rgb{230, 20, 20} : Rgb{60, 90, 220});
   }
   return {0, 0, 0};
 }

@@ -1,5 +1,6 @@
 // Colormaps for per-vertex scalars (viridis, plasma, a diverging cool-warm) and the categorical
-// authentication map of Fig. 12 (valid white, invalid red), with auto, fixed and symmetric ranges.
+// authentication map of Fig. 12 (valid white, invalid red, structure lost blue), with auto, fixed and
+// symmetric ranges.
 #pragma once
 
 #include <array>
@@ -15,7 +16,12 @@ const char* colormap_name(Colormap c);
 bool is_categorical(Colormap c);
 
 using Rgb = std::array<std::uint8_t, 3>;
-// t in [0, 1]; for the authentication map t < 0.5 is valid (white) and t >= 0.5 invalid (red).
+// The authentication map's per-vertex values and the range to draw them with. Invalid sits between valid and
+// structure lost so that across a valid-invalid face the colour changes half-way, as for two classes.
+inline constexpr float kAuthValid = 0, kAuthInvalid = 1, kAuthLost = 1.5f;
+inline constexpr std::array<float, 2> kAuthRange = {0, 1.5f};
+// t in [0, 1]; for the authentication map (over kAuthRange) t < 1/3 is valid (white), t < 5/6 invalid (red),
+// and above structure lost (blue).
 Rgb colormap_color(Colormap c, float t);
 // 256 texels for the colormap texture.
 std::vector<std::uint8_t> colormap_texels(Colormap c);

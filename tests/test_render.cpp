@@ -76,7 +76,7 @@ TEST_F(Render, AuthenticationMapAfterLocalAttackMatchesGolden) {
   st.colorbar = true;
   st.colorbar_title = "authentication";
   st.colormap = engine::Colormap::kAuthentication;
-  st.range = {0, 1};
+  st.range = engine::kAuthRange;
   const engine::Image img = renderer_->render_offscreen(camera(), st, 480, 320);
   int red = 0;
   for (int y = 0; y < img.height; ++y)

@@ -218,7 +218,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
           throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"" +
                                (spec.map == "msdm" ? std::string(" (it needs \"msdm\": true in the job)") : std::string()));
         renderer.set_scalars(f->second);
-        spec.style.range = spec.map == "authentication" ? std::array<float, 2>{0, 1} : spec.range.resolve(f->second);
+        spec.style.range = spec.map == "authentication" ? engine::kAuthRange : spec.range.resolve(f->second);
       } else {
         renderer.clear_scalars();
       }

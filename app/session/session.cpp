@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "core/error.h"
+#include "engine/colormap.h"
 #include "core/stopwatch.h"
 #include "cli/commands.h"
 #include "io/mesh_io.h"
@@ -94,7 +95,11 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   }
   c.json = cli::extraction_to_json(c.extraction, bits);
   c.invalid.resize(mesh.points.size());
-  for (size_t i = 0; i < c.invalid.size(); ++i) c.invalid[i] = c.extraction.fragile.vertex_valid[i] ? 0.0f : 1.0f;
+  const FragileVerification& fv = c.extraction.fragile;
+  for (size_t i = 0; i < c.invalid.size(); ++i)
+    c.invalid[i] = !fv.vertex_lost.empty() && fv.vertex_lost[i] ? engine::kAuthLost
+                   : fv.vertex_valid[i]                          ? engine::kAuthValid
+                                                                 : engine::kAuthInvalid;
   c.ms = ms_since(t0);
   c.json["time_ms"] = c.ms;
   progress.update(1.0);

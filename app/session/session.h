@@ -63,7 +63,9 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress 
 struct Checked {
   Extraction extraction;
   nlohmann::json json;          // as `hwm extract --json`
-  std::vector<float> invalid;   // per vertex: 1 where the fragile mark fails (Fig. 12), 0 elsewhere
+  // Per vertex, for the authentication map (Fig. 12): engine::kAuthValid, kAuthInvalid, or kAuthLost where the
+  // 1-to-4 structure is gone (partial analysis).
+  std::vector<float> invalid;
   double ms = 0;
 };
 // Extracts all three marks; throws NotSemiregularError when the structure is gone.

@@ -358,7 +358,7 @@ class Viewer {
     st.scalars = !s.map.empty() && s.map != "none";
     st.colormap = s.map == "authentication" ? engine::Colormap::kAuthentication : colormap_;
     st.range = range_used_;
-    if (s.map == "authentication") st.range = {0, 1};
+    if (s.map == "authentication") st.range = engine::kAuthRange;
     st.colorbar = colorbar_;
     st.colorbar_title = map_title(s.map);
     return st;
@@ -825,7 +825,10 @@ class Viewer {
     } else {
       ImGui::TextWrapped("high-capacity: %s", x.hc_error.c_str());
     }
-    ImGui::Text("fragile: %d valid, %d invalid vertices", x.fragile.valid_vertices, x.fragile.invalid_vertices);
+    if (x.fragile.partial)
+      ImGui::TextWrapped("fragile: %d valid, %d invalid, %d structure lost vertices (not semiregular everywhere: the intact part was authenticated)", x.fragile.valid_vertices, x.fragile.invalid_vertices, x.fragile.structure_lost_vertices);
+    else
+      ImGui::Text("fragile: %d valid, %d invalid vertices", x.fragile.valid_vertices, x.fragile.invalid_vertices);
     if (!v.region.empty()) {
       const Localisation l = localisation(v.region, v.check->invalid);
       ImGui::Text("  region %d vertices: TPR %.3f, FPR %.4f", l.region, l.tpr, l.fpr);
