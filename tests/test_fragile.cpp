@@ -232,6 +232,14 @@ TEST_P(FragileTolerance, DefaultSurvivesOtherToolsStorage) {
     SCOPED_TRACE(what);
     EXPECT_EQ(verify(mesh, p, w.report).invalid_vertices, 0);
     EXPECT_EQ(verify(mesh, p, w.report, true).invalid_vertices, 0);
+    // Still sensitive after this storage: one odd vertex moved by 1e-5 of the diagonal is flagged.
+    {
+      const Hierarchy base = analyze(mesh, analysis_options(p));
+      Mesh a = mesh;
+      const int v = base.details[1].odd[base.details[1].odd.size() / 3];
+      a.points[v] += Vec3{0.6, -0.48, 0.64} * (1e-5 * bbox_diagonal(mesh));
+      EXPECT_FALSE(verify(a, p, w.report).vertex_valid[v]);
+    }
     if (w.report.hc_used_bits > 0) {
       const Hierarchy h = analyze(mesh, analysis_options(p));
       const HighCapacityExtraction hc = extract_high_capacity(h, key(), p.hc);
@@ -444,6 +452,40 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
     EXPECT_EQ(c.edited_caught, c.edited);
     EXPECT_EQ(c.far_flagged, 0);
   }
+}
+
+
+// Issue 19: a foreign part merged in is never valid, the rest stays valid; another mesh, a wrong key and a
+// mesh whose whole structure is lost are never reported authentic.
+TEST(FragileToleranceSingle, ForeignPartsOtherMeshesAndLostStructureAreNeverAuthentic) {
+  Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
+  normalize_to_unit_sphere(m);
+  WatermarkParams p;
+  const Marked w = embed(m, p, true);
+  WatermarkParams vp = p;
+  vp.fragile.steps = w.report.fragile_steps;
+  // A foreign semiregular part (the elephant, moved beside the dragon) merged into the same file.
+  Mesh foreign = read_mesh(test::shared("semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj"));
+  normalize_to_unit_sphere(foreign);
+  Mesh merged = w.mesh;
+  const int offset = merged.num_vertices();
+  for (const Vec3& q : foreign.points) merged.points.push_back(q * 0.5 + Vec3{3, 0, 0});
+  for (const Tri& t : foreign.faces) merged.faces.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  const FragileVerification v = authenticate_fragile(merged, "merged", key(), vp);
+  int dragon_valid = 0, foreign_valid = 0;
+  for (int i = 0; i < merged.num_vertices(); ++i) (i < offset ? dragon_valid : foreign_valid) += v.vertex_valid[i];
+  EXPECT_EQ(dragon_valid, offset) << "scale " << v.scale << ", " << v.valid_edges << " valid edges of " << v.valid_edges + v.invalid_edges << ", candidates " << v.candidates << ", partial " << v.partial;
+  EXPECT_LE(foreign_valid, 0.01 * foreign.num_vertices()) << "the foreign part reads as authentic";
+  // Another mesh with the same key and steps; the watermarked mesh with another key.
+  Mesh other = read_mesh(test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj"));
+  normalize_to_unit_sphere(other);
+  const FragileVerification vo = authenticate_fragile(other, "other", key(), vp);
+  EXPECT_LE(vo.valid_vertices, 0.01 * other.num_vertices());
+  const FragileVerification vk = authenticate_fragile(w.mesh, "wrong key", Keys::from_passphrase("not the key"), p);
+  EXPECT_LE(vk.valid_vertices, 0.01 * m.num_vertices());
+  // An irregular mesh (no intact 1-to-4 group) is refused, never authentic.
+  const Mesh irregular = read_mesh(test::shared("irregular/cgal_elephant.off"));
+  EXPECT_THROW(authenticate_fragile(irregular, "irregular", key(), vp), NotSemiregularError);
 }
 
 // The paper's scheme stays reachable: --paper (and --storage exact) use Delta_theta 60 and Delta_r 0.004.

@@ -653,21 +653,26 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
       for (const Stage& st : stages) {
         if (!wide && st.limit < INFINITY) continue;
         const double lo = st.half > 0 ? centre - st.half : 0.5, hi = st.half > 0 ? centre + st.half : 2.0;
-        // The subset's count has a plateau around the true scale (its cells tolerate the error): take the
-        // middle of the plateau, not its first point.
+        // The subset's count has a plateau around the true scale (its cells tolerate the error), noisy at the
+        // top: the coarse stages take the middle of the scales within 10% of the best count, the last the best.
+        std::vector<std::pair<double, int>> counts;
         int stage_best = -1;
-        std::vector<double> plateau;
         for (int k = 0; lo + k * st.step <= hi + 1e-12; ++k) {
           const double f = lo + k * st.step;
           const int c = count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
           ++v.candidates;
+          counts.emplace_back(f, c);
           if (c > stage_best) {
             stage_best = c;
-            plateau.clear();
+            if (st.limit == INFINITY) centre = f;
           }
-          if (c == stage_best) plateau.push_back(f);
         }
-        centre = plateau[plateau.size() / 2];
+        if (st.limit < INFINITY) {
+          std::vector<double> plateau;
+          for (const auto& [f, c] : counts)
+            if (c >= 0.9 * stage_best) plateau.push_back(f);
+          centre = plateau[plateau.size() / 2];
+        }
       }
       const int full = count_lattice(t, p, M, chosen, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
       if (full > best + margin) {
