@@ -14,8 +14,8 @@
 #include <set>
 #include <utility>
 
-#include "core/mesh_stats.h"
 #include "attacks/attacks.h"
+#include "core/mesh_stats.h"
 #include "core/topology.h"
 #include "io/mesh_io.h"
 #include "schemes/hierarchical.h"
@@ -301,7 +301,6 @@ TEST_P(FragileTolerance, SingleVertexMovesAreFlagged) {
   EXPECT_GE(flagged, (m.num_vertices() > 2000 ? 0.95 : 0.85) * trials) << flagged << " of " << trials;
 }
 
-
 // Ring distance of every vertex from a set of seed vertices on `m`'s connectivity (-1: unreached).
 std::vector<int> ring_distance(const Mesh& m, const std::vector<int>& seeds) {
   Topology topo;
@@ -354,7 +353,8 @@ EditCheck check_edit(const FragileVerification& v, const std::vector<int>& dist,
     if (flagged && (dist[i] < 0 || dist[i] > far)) {
       ++c.far_flagged;
       if (std::getenv("HWM_DEBUG_FAR") && c.far_flagged < 5)
-        std::cout << "far vertex " << i << " at " << dist[i] << " rings, lost " << (v.vertex_lost.empty() ? 0 : v.vertex_lost[i]) << " scale " << v.scale << "\n";
+        std::cout << "far vertex " << i << " at " << dist[i] << " rings, lost "
+                  << (v.vertex_lost.empty() ? 0 : v.vertex_lost[i]) << " scale " << v.scale << "\n";
     }
   }
   return c;
@@ -371,9 +371,9 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
   vp.fragile.steps = w.report.fragile_steps;
   auto report = [](const std::string& what, const FragileVerification& v, const EditCheck& c) {
     std::cout << what << ": " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid, "
-              << v.structure_lost_vertices << " structure lost; untouched valid " << c.untouched_valid << " of "
-              << c.untouched << ", edited caught " << c.edited_caught << " of " << c.edited << ", flagged far "
-              << c.far_flagged << "\n";
+              << v.structure_lost_vertices << " structure lost; untouched valid " << c.untouched_valid
+              << " of " << c.untouched << ", edited caught " << c.edited_caught << " of " << c.edited
+              << ", flagged far " << c.far_flagged << "\n";
   };
   for (double fraction : {0.1, 0.5}) {
     SCOPED_TRACE("crop " + std::to_string(fraction));
@@ -454,7 +454,6 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
   }
 }
 
-
 // Issue 19: a foreign part merged in is never valid, the rest stays valid; another mesh, a wrong key and a
 // mesh whose whole structure is lost are never reported authentic.
 TEST(FragileToleranceSingle, ForeignPartsOtherMeshesAndLostStructureAreNeverAuthentic) {
@@ -473,15 +472,19 @@ TEST(FragileToleranceSingle, ForeignPartsOtherMeshesAndLostStructureAreNeverAuth
   for (const Tri& t : foreign.faces) merged.faces.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   const FragileVerification v = authenticate_fragile(merged, "merged", key(), vp);
   int dragon_valid = 0, foreign_valid = 0;
-  for (int i = 0; i < merged.num_vertices(); ++i) (i < offset ? dragon_valid : foreign_valid) += v.vertex_valid[i];
-  EXPECT_EQ(dragon_valid, offset) << "scale " << v.scale << ", " << v.valid_edges << " valid edges of " << v.valid_edges + v.invalid_edges << ", candidates " << v.candidates << ", partial " << v.partial;
+  for (int i = 0; i < merged.num_vertices(); ++i)
+    (i < offset ? dragon_valid : foreign_valid) += v.vertex_valid[i];
+  EXPECT_EQ(dragon_valid, offset) << "scale " << v.scale << ", " << v.valid_edges << " valid edges of "
+                                  << v.valid_edges + v.invalid_edges << ", candidates " << v.candidates
+                                  << ", partial " << v.partial;
   EXPECT_LE(foreign_valid, 0.01 * foreign.num_vertices()) << "the foreign part reads as authentic";
   // Another mesh with the same key and steps; the watermarked mesh with another key.
   Mesh other = read_mesh(test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj"));
   normalize_to_unit_sphere(other);
   const FragileVerification vo = authenticate_fragile(other, "other", key(), vp);
   EXPECT_LE(vo.valid_vertices, 0.01 * other.num_vertices());
-  const FragileVerification vk = authenticate_fragile(w.mesh, "wrong key", Keys::from_passphrase("not the key"), p);
+  const FragileVerification vk =
+      authenticate_fragile(w.mesh, "wrong key", Keys::from_passphrase("not the key"), p);
   EXPECT_LE(vk.valid_vertices, 0.01 * m.num_vertices());
   // An irregular mesh (no intact 1-to-4 group) is refused, never authentic.
   const Mesh irregular = read_mesh(test::shared("irregular/cgal_elephant.off"));

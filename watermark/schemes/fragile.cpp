@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <utility>
 
@@ -22,12 +22,12 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr double kPaperRatioBin = 1.0 / 512.0;
 constexpr double kTolerantRatioBin = 1.0 / 64.0;
 constexpr int kTableSize = 1024;
-// Tolerant scheme (docs/fragile.md): the safety factor on every bound, and the frame turn the cells leave room
-// for (in units of Dis): |c| turn <= kTurnBudget.
+// Tolerant scheme (docs/fragile.md): the safety factor on every bound, and the frame turn the cells leave
+// room for (in units of Dis): |c| turn <= kTurnBudget.
 constexpr double kSafety = 1.25;
 constexpr double kTurnBudget = 3;
-// Default storage error per coordinate, in units of the RMS distance S of the level-1 points to their centroid:
-// 6 decimals for S >= 0.42, float32 and 7 significant digits for coordinates up to 2.4 S.
+// Default storage error per coordinate, in units of the RMS distance S of the level-1 points to their
+// centroid: 6 decimals for S >= 0.42, float32 and 7 significant digits for coordinates up to 2.4 S.
 constexpr double kDefaultStorage = 1.2e-6;
 
 struct Tables {
@@ -35,9 +35,10 @@ struct Tables {
   std::vector<int> map_r;                     // l -> symbol for r (and for a lattice cell's residue)
   std::vector<int> scramble_theta, scramble_r;
   std::vector<double> dither_theta, dither_r;
-  std::vector<int> expected;                       // tolerant: per table entry, the symbol its edges carry
-  std::vector<std::array<double, 3>> dither_cell;  // tolerant: per table entry, the lattice's dither (in cells)
-  ScalarCosta theta, r;                            // templates (dither set per edge)
+  std::vector<int> expected;  // tolerant: per table entry, the symbol its edges carry
+  std::vector<std::array<double, 3>>
+      dither_cell;       // tolerant: per table entry, the lattice's dither (in cells)
+  ScalarCosta theta, r;  // templates (dither set per edge)
 };
 
 Tables make_tables(const Keys& keys, int M, const FragileSteps& s) {
@@ -259,8 +260,10 @@ Reading read_paper(const Tables& t, double theta, double ratio, long long range)
   return {st == sr, sr};
 }
 
-// The tolerant scheme: the symbol of the lattice cell holding v (in cells) must be the one expected in `range`.
-Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<double, 3>& v, long long range) {
+// The tolerant scheme: the symbol of the lattice cell holding v (in cells) must be the one expected in
+// `range`.
+Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<double, 3>& v,
+                     long long range) {
   const int entry = table_entry(t.scramble_theta, range);
   long long idx[3];
   for (int c = 0; c < 3; ++c) {
@@ -302,7 +305,10 @@ LevelOneScale level_one_scale(const Hierarchy& h, const std::vector<double>& len
 class FragileMarker : public LevelMarker {
  public:
   FragileMarker(const Hierarchy& h, const Keys& keys, const FragileOptions& o, const FragileSteps& s)
-      : steps_(s), tables_(make_tables(keys, o.symbols, steps_)), pattern_(residue_pattern(o.symbols)), o_(o) {
+      : steps_(s),
+        tables_(make_tables(keys, o.symbols, steps_)),
+        pattern_(residue_pattern(o.symbols)),
+        o_(o) {
     const int ne = static_cast<int>(h.details[1].edges.size());
     symbol_.assign(ne, -1);
   }
@@ -319,8 +325,10 @@ class FragileMarker : public LevelMarker {
     for (int e = 0; e < ne; ++e) {
       gr_[e] = geometric_ratio(h, e);
       range_[e] = ratio_range(gr_[e], steps_.ratio_bin);
-      if (steps_.tolerant()) embed_lattice(h, e);
-      else embed_paper(h, e);
+      if (steps_.tolerant())
+        embed_lattice(h, e);
+      else
+        embed_paper(h, e);
     }
   }
   // The embedded symbol must come back, valid, from the point as the file will hold it.
@@ -382,14 +390,16 @@ class FragileMarker : public LevelMarker {
     for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));
     double best = INFINITY, best_any = INFINITY;
     std::array<double, 3> pick{}, pick_any{};
-    for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best)); radius *= 2) {
+    for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
+         radius *= 2) {
       for (long long di = -radius; di <= radius; ++di)
         for (long long dj = -radius; dj <= radius; ++dj)
           for (long long dk = -radius; dk <= radius; ++dk) {
             const long long i = base[0] + di, j = base[1] + dj, k = base[2] + dk;
             if (residue(pattern_, M, i, j, k) != want) continue;
             const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
-            const double d2 = (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
+            const double d2 =
+                (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
             if (d2 < best_any) {
               best_any = d2;
               pick_any = u;
@@ -431,12 +441,14 @@ void check_options(const FragileOptions& o) {
 
 void check_steps(const FragileSteps& s, int M) {
   if (s.tolerant()) {
-    if (!(s.lattice_step > 0) || !std::isfinite(s.lattice_step)) throw ParameterError("the lattice step must be positive");
+    if (!(s.lattice_step > 0) || !std::isfinite(s.lattice_step))
+      throw ParameterError("the lattice step must be positive");
   } else {
     if (!(s.delta_theta > 0 && s.delta_theta <= 90 * M)) throw ParameterError("Delta_theta out of range");
     if (!(s.delta_r > 0) || !std::isfinite(s.delta_r)) throw ParameterError("Delta_r must be positive");
   }
-  if (!(s.ratio_bin > 0) || !std::isfinite(s.ratio_bin)) throw ParameterError("the gr value range must be positive");
+  if (!(s.ratio_bin > 0) || !std::isfinite(s.ratio_bin))
+    throw ParameterError("the gr value range must be positive");
   if (!(s.rho >= 0) || !std::isfinite(s.rho)) throw ParameterError("rho must be 0 or positive");
 }
 
@@ -475,7 +487,8 @@ struct EdgeView {
 // many cells of `limit_cell` from the origin (the coarse passes of the scale search use a fixed subset);
 // `valid` receives the per-edge result.
 int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& s, double cell, double dis,
-                  const std::vector<EdgeView>& edges, double limit, double limit_cell, std::vector<std::uint8_t>* valid) {
+                  const std::vector<EdgeView>& edges, double limit, double limit_cell,
+                  std::vector<std::uint8_t>* valid) {
   int count = 0;
   for (size_t e = 0; e < edges.size(); ++e) {
     const EdgeView& ev = edges[e];
@@ -511,13 +524,16 @@ StorageSpec parse_storage(const std::string& text, const std::string& where) {
     int n = -1;
     const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
     if (ec != std::errc() || p != v.data() + v.size() || n < lo || n > hi)
-      throw ParameterError(where + ": '" + text + "' needs a whole number from " + std::to_string(lo) + " to " +
-                           std::to_string(hi));
+      throw ParameterError(where + ": '" + text + "' needs a whole number from " + std::to_string(lo) +
+                           " to " + std::to_string(hi));
     return n;
   };
-  if (text == "default") s.kind = StorageSpec::Kind::kDefault;
-  else if (text == "exact") s.kind = StorageSpec::Kind::kExact;
-  else if (text == "float32") s.kind = StorageSpec::Kind::kFloat32;
+  if (text == "default")
+    s.kind = StorageSpec::Kind::kDefault;
+  else if (text == "exact")
+    s.kind = StorageSpec::Kind::kExact;
+  else if (text == "float32")
+    s.kind = StorageSpec::Kind::kFloat32;
   else if (text.rfind("digits:", 0) == 0) {
     s.kind = StorageSpec::Kind::kDigits;
     s.n = number(text.substr(7), 1, 17);
@@ -525,17 +541,23 @@ StorageSpec parse_storage(const std::string& text, const std::string& where) {
     s.kind = StorageSpec::Kind::kDecimals;
     s.n = number(text.substr(9), 0, 17);
   } else
-    throw ParameterError(where + ": storage takes default, exact, float32, digits:N or decimals:N, not '" + text + "'");
+    throw ParameterError(where + ": storage takes default, exact, float32, digits:N or decimals:N, not '" +
+                         text + "'");
   return s;
 }
 
 std::string storage_name(const StorageSpec& s) {
   switch (s.kind) {
-    case StorageSpec::Kind::kDefault: return "default";
-    case StorageSpec::Kind::kExact: return "exact";
-    case StorageSpec::Kind::kFloat32: return "float32";
-    case StorageSpec::Kind::kDigits: return "digits:" + std::to_string(s.n);
-    case StorageSpec::Kind::kDecimals: return "decimals:" + std::to_string(s.n);
+    case StorageSpec::Kind::kDefault:
+      return "default";
+    case StorageSpec::Kind::kExact:
+      return "exact";
+    case StorageSpec::Kind::kFloat32:
+      return "float32";
+    case StorageSpec::Kind::kDigits:
+      return "digits:" + std::to_string(s.n);
+    case StorageSpec::Kind::kDecimals:
+      return "decimals:" + std::to_string(s.n);
   }
   return "default";
 }
@@ -543,11 +565,16 @@ std::string storage_name(const StorageSpec& s) {
 double storage_coordinate_error(const StorageSpec& s, double max_abs_coordinate, double rms_size) {
   const double x = max_abs_coordinate + 2 * rms_size;  // after a translation by up to 2 S
   switch (s.kind) {
-    case StorageSpec::Kind::kExact: return 0;
-    case StorageSpec::Kind::kFloat32: return x * 0x1.0p-24;
-    case StorageSpec::Kind::kDigits: return x * 0.5 * std::pow(10.0, 1 - s.n);
-    case StorageSpec::Kind::kDecimals: return 0.5 * std::pow(10.0, -s.n);
-    case StorageSpec::Kind::kDefault: return kDefaultStorage * rms_size;
+    case StorageSpec::Kind::kExact:
+      return 0;
+    case StorageSpec::Kind::kFloat32:
+      return x * 0x1.0p-24;
+    case StorageSpec::Kind::kDigits:
+      return x * 0.5 * std::pow(10.0, 1 - s.n);
+    case StorageSpec::Kind::kDecimals:
+      return 0.5 * std::pow(10.0, -s.n);
+    case StorageSpec::Kind::kDefault:
+      return kDefaultStorage * rms_size;
   }
   return 0;
 }
@@ -561,7 +588,8 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
   }
   if (o.paper) return paper_steps(o);
   const LevelOneScale sc = level_one_scale(h, local_lengths(h));
-  double coord = o.tolerance > 0 ? o.tolerance / std::sqrt(3.0) : storage_coordinate_error(o.storage, sc.max_abs, sc.rms);
+  double coord = o.tolerance > 0 ? o.tolerance / std::sqrt(3.0)
+                                 : storage_coordinate_error(o.storage, sc.max_abs, sc.rms);
   if (precision > 0 && sc.max_abs > 0)  // the output's own rounding comes on top
     coord += 0.5 * std::pow(10.0, std::floor(std::log10(sc.max_abs)) + 1 - precision);
   const double dis = coord * std::sqrt(3.0);
@@ -575,8 +603,8 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
   return s;
 }
 
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 int precision) {
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
+                                                 const FragileOptions& o, int precision) {
   return std::make_unique<FragileMarker>(h, keys, o, fragile_steps(h, o, precision));
 }
 
@@ -585,7 +613,8 @@ int fragile_unguaranteed_edges(const LevelMarker& marker) {
   return m ? m->unguaranteed() : 0;
 }
 
-FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o, int precision) {
+FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                   int precision) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
   const DetailLevel& d = h.details[1];
@@ -616,7 +645,8 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     const Tables t = make_tables(keys, M, s);
     int count = 0;
     for (int e = 0; e < ne; ++e) {
-      const bool ok = read_paper(t, edges[e].theta, edges[e].ratio, ratio_range(edges[e].gr, s.ratio_bin)).valid;
+      const bool ok =
+          read_paper(t, edges[e].theta, edges[e].ratio, ratio_range(edges[e].gr, s.ratio_bin)).valid;
       if (out) (*out)[e] = ok;
       count += ok;
     }
@@ -630,8 +660,8 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     // moves the median length changes it a little, and so does re-deriving a tolerance other than the
     // embedder's: when more than 2% of the edges fail, the scale is searched coarse to fine from 0.5 to 2
     // (edges near the origin first, whose cells tolerate more scale error). A scale is kept only if it reads
-    // clearly more edges (1% of them, at least 10; 0.05%, at least 4, in the fine-only search), so that it cannot
-    // re-roll a local edit's cells into validity.
+    // clearly more edges (1% of them, at least 10; 0.05%, at least 4, in the fine-only search), so that it
+    // cannot re-roll a local edit's cells into validity.
     const Tables t = make_tables(keys, M, chosen);
     const Pattern p = residue_pattern(M);
     const double cell0 = chosen.lattice_step * sc.unit;
@@ -654,12 +684,14 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
         if (!wide && st.limit < INFINITY) continue;
         const double lo = st.half > 0 ? centre - st.half : 0.5, hi = st.half > 0 ? centre + st.half : 2.0;
         // The subset's count has a plateau around the true scale (its cells tolerate the error), noisy at the
-        // top: the coarse stages take the middle of the scales within 10% of the best count, the last the best.
+        // top: the coarse stages take the middle of the scales within 10% of the best count, the last the
+        // best.
         std::vector<std::pair<double, int>> counts;
         int stage_best = -1;
         for (int k = 0; lo + k * st.step <= hi + 1e-12; ++k) {
           const double f = lo + k * st.step;
-          const int c = count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
+          const int c =
+              count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
           ++v.candidates;
           counts.emplace_back(f, c);
           if (c > stage_best) {
@@ -674,7 +706,8 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
           centre = plateau[plateau.size() / 2];
         }
       }
-      const int full = count_lattice(t, p, M, chosen, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
+      const int full =
+          count_lattice(t, p, M, chosen, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
       if (full > best + margin) {
         best = full;
         scale = centre;
@@ -703,9 +736,11 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     if (!v.edge_valid[e]) coarse_valid[d.edges[e][0]] = coarse_valid[d.edges[e][1]] = 0;
   v.vertex_valid.assign(h.levels[0].points.size(), 1);
   for (size_t i = 0; i < d.even.size(); ++i) v.vertex_valid[d.even[i]] = coarse_valid[i];
-  for (int e = 0; e < ne; ++e) v.vertex_valid[d.odd[e]] = coarse_valid[d.edges[e][0]] && coarse_valid[d.edges[e][1]];
+  for (int e = 0; e < ne; ++e)
+    v.vertex_valid[d.odd[e]] = coarse_valid[d.edges[e][0]] && coarse_valid[d.edges[e][1]];
   for (size_t i = 0; i < v.vertex_valid.size(); ++i) {
-    if (v.vertex_valid[i]) ++v.valid_vertices;
+    if (v.vertex_valid[i])
+      ++v.valid_vertices;
     else {
       ++v.invalid_vertices;
       v.invalid_vertex_ids.push_back(static_cast<int>(i));

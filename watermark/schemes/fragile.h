@@ -40,21 +40,22 @@ double storage_coordinate_error(const StorageSpec& s, double max_abs_coordinate,
 // The steps actually used (after eqs. (8), (9) when a tolerance is given).
 struct FragileSteps {
   double delta_theta = 0, delta_r = 0;  // degrees; ratio (the paper's scheme)
-  double lattice_step = 0;  // tolerant scheme: the lattice's cell, in units of the median local level-1 length
+  double lattice_step =
+      0;  // tolerant scheme: the lattice's cell, in units of the median local level-1 length
   double ratio_bin = 1.0 / 512;  // width of the gr value ranges of the dither tables
   double rho = 0;                // Dis / the median local level-1 length; 0: the paper's scheme
-  double tolerance = 0;                 // Dis at embedding (mesh units), informative
-  double coordinate_error = 0;          // per-coordinate storage error behind Dis, informative
-  std::string storage;                  // what Dis was made for ("exact", "default", "tolerance", ...), informative
+  double tolerance = 0;          // Dis at embedding (mesh units), informative
+  double coordinate_error = 0;   // per-coordinate storage error behind Dis, informative
+  std::string storage;           // what Dis was made for ("exact", "default", "tolerance", ...), informative
   bool tolerant() const { return rho > 0; }
 };
 
 struct FragileOptions {
-  int symbols = 32;              // M
-  double delta_theta = 60;       // Delta_theta in degrees (the paper's scheme)
-  double delta_r = 0.004;        // Delta_r (the paper's scheme)
-  double alpha_theta = 0.80;     // alpha_theta, eq. (5)
-  double alpha_r = 0.99;         // alpha_r
+  int symbols = 32;           // M
+  double delta_theta = 60;    // Delta_theta in degrees (the paper's scheme)
+  double delta_r = 0.004;     // Delta_r (the paper's scheme)
+  double alpha_theta = 0.80;  // alpha_theta, eq. (5)
+  double alpha_r = 0.99;      // alpha_r
   // Dis (mesh units): the vertex distortion the mark must survive; when > 0 it replaces the storage bound.
   double tolerance = 0;
   StorageSpec storage;  // when tolerance is 0: Dis = sqrt(3) x the storage's error per coordinate
@@ -67,8 +68,8 @@ struct FragileOptions {
 // digits of the output, 0 exact) adds its rounding to Dis at embedding.
 FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision = 0);
 
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 int precision = 0);
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
+                                                 const FragileOptions& o, int precision = 0);
 
 // Edges of a fragile marker whose codeword could not keep the whole tolerance (0 on every shared mesh).
 int fragile_unguaranteed_edges(const LevelMarker& marker);
@@ -78,8 +79,8 @@ struct FragileVerification {
   std::vector<std::uint8_t> vertex_valid;  // per vertex of the input, in file order
   int valid_edges = 0, invalid_edges = 0, valid_vertices = 0, invalid_vertices = 0;
   std::vector<int> invalid_vertex_ids;
-  // Partial analysis (authenticate_fragile on a mesh that is not semiregular everywhere): vertices in no intact
-  // 1-to-4 group are "structure lost", neither valid nor invalid (vertex_valid is 0 there).
+  // Partial analysis (authenticate_fragile on a mesh that is not semiregular everywhere): vertices in no
+  // intact 1-to-4 group are "structure lost", neither valid nor invalid (vertex_valid is 0 there).
   bool partial = false;
   int structure_lost_vertices = 0;
   std::vector<std::uint8_t> vertex_lost;
@@ -87,13 +88,14 @@ struct FragileVerification {
   // Where the steps came from: "parameters" (saved steps), "paper", "exact", or "derived" (from this mesh).
   std::string steps_source;
   // Tolerant scheme: the cell is the step times this mesh's unit length times `scale`, 1 unless some edge
-  // failed and a scale search from 0.5 to 2 (over `candidates` scales) found one that reads more edges (crops,
-  // edits, or a tolerance re-derived other than the embedder's).
+  // failed and a scale search from 0.5 to 2 (over `candidates` scales) found one that reads more edges
+  // (crops, edits, or a tolerance re-derived other than the embedder's).
   double scale = 1;
   int candidates = 1;
 };
 // `precision`: the significant digits the embedding wrote (WatermarkParams::precision), part of the derived
 // tolerance when no saved steps are given.
-FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o, int precision = 0);
+FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                   int precision = 0);
 
 }  // namespace hwm

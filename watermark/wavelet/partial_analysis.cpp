@@ -76,8 +76,8 @@ class Grower {
     // of its middle triangles.
     for (int i = 0; i < 3; ++i) {
       const int m = g.odd[i], a = g.even[(i + 2) % 3], b = g.even[i];
-      if (edge_of_odd_a_[m] >= 0 &&
-          !((edge_of_odd_a_[m] == a && edge_of_odd_b_[m] == b) || (edge_of_odd_a_[m] == b && edge_of_odd_b_[m] == a)))
+      if (edge_of_odd_a_[m] >= 0 && !((edge_of_odd_a_[m] == a && edge_of_odd_b_[m] == b) ||
+                                      (edge_of_odd_a_[m] == b && edge_of_odd_b_[m] == a)))
         return false;
     }
     return true;
@@ -108,8 +108,10 @@ class Grower {
         if (boundary_[g.odd[i]]) continue;
         Group n;
         bool extraordinary = false;
-        if (candidate(opposite_in_fan(g.middle, g.odd[i]), n, &extraordinary)) accept(n);
-        else rejections += extraordinary;
+        if (candidate(opposite_in_fan(g.middle, g.odd[i]), n, &extraordinary))
+          accept(n);
+        else
+          rejections += extraordinary;
       }
     }
     const size_t size = groups_.size() - first;
@@ -125,12 +127,12 @@ class Grower {
     }
   }
 
-  // Seeds: each extraordinary vertex not yet labelled, smallest index first, as the even corner of each of its
-  // faces in turn (the middle triangle across the corner's far edge). An edit makes vertices extraordinary
-  // too (a cut leaves odd vertices on a new boundary, a flip changes four valences), and a seed that is really
-  // odd would label a whole region shifted: a seed must be interior with only regular interior neighbours, as
-  // every even vertex of an intact 1-to-4 split is. Open meshes whose extraordinary vertices all lie on the
-  // boundary then get a second pass without that condition.
+  // Seeds: each extraordinary vertex not yet labelled, smallest index first, as the even corner of each of
+  // its faces in turn (the middle triangle across the corner's far edge). An edit makes vertices
+  // extraordinary too (a cut leaves odd vertices on a new boundary, a flip changes four valences), and a seed
+  // that is really odd would label a whole region shifted: a seed must be interior with only regular interior
+  // neighbours, as every even vertex of an intact 1-to-4 split is. Open meshes whose extraordinary vertices
+  // all lie on the boundary then get a second pass without that condition.
   void run(int min_cluster) {
     const int nv = m_.num_vertices();
     std::vector<std::vector<int>> faces_of(nv);

@@ -24,7 +24,8 @@ struct PartialAnalysis {
 // Groups reached from a seed count only in clusters of at least `min_cluster` groups (a few stray matches in
 // an edited region are not structure), and only when the growth met an extraordinary vertex where it needed
 // an odd one at most max(8, 2% of the groups) times (a seed that an edit made extraordinary labels its region
-// shifted, and then meets every true even extraordinary vertex that way). Throws NotSemiregularError when the connectivity is not a manifold.
+// shifted, and then meets every true even extraordinary vertex that way). Throws NotSemiregularError when the
+// connectivity is not a manifold.
 PartialAnalysis analyze_partial(const Mesh& mesh, int min_cluster = 8);
 
 }  // namespace hwm
