@@ -146,26 +146,12 @@ Mesh through_stl(const Mesh& m, const std::string& name) {
 
 // Random rotation, uniform scale in [0.5, 2], translation up to one bounding radius, then a reordering.
 Mesh similarity(const Mesh& m, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Vec3 axis;
-  do axis = {u(rng), u(rng), u(rng)};
-  while (norm(axis) < 0.1 || norm(axis) > 1);
-  axis = normalized(axis);
-  const double angle = std::numbers::pi * u(rng), scale = std::pow(2.0, u(rng));
   Vec3 c{};
   for (const Vec3& p : m.points) c += p;
   c = c / static_cast<double>(m.points.size());
   double radius = 0;
   for (const Vec3& p : m.points) radius = std::max(radius, norm(p - c));
-  const Vec3 t = Vec3{u(rng), u(rng), u(rng)} * (radius / std::sqrt(3.0));
-  Mesh out = m;
-  const double co = std::cos(angle), si = std::sin(angle);
-  for (Vec3& p : out.points) {
-    const Vec3 r = p * co + cross(axis, p) * si + axis * (dot(axis, p) * (1 - co));
-    p = r * scale + t * scale;
-  }
-  return test::shuffled(out, seed);
+  return test::shuffled(test::random_similarity(m, seed, 2.0, radius), seed);
 }
 
 struct Case {
@@ -301,28 +287,6 @@ TEST_P(FragileTolerance, SingleVertexMovesAreFlagged) {
   EXPECT_GE(flagged, (m.num_vertices() > 2000 ? 0.95 : 0.85) * trials) << flagged << " of " << trials;
 }
 
-// Ring distance of every vertex from a set of seed vertices on `m`'s connectivity (-1: unreached).
-std::vector<int> ring_distance(const Mesh& m, const std::vector<int>& seeds) {
-  Topology topo;
-  topo.build(m.faces, m.num_vertices(), false);
-  std::vector<int> dist(m.num_vertices(), -1), queue, ring;
-  for (int v : seeds)
-    if (dist[v] < 0) {
-      dist[v] = 0;
-      queue.push_back(v);
-    }
-  for (size_t q = 0; q < queue.size(); ++q) {
-    ring.clear();
-    topo.ring(queue[q], ring);
-    for (int n : ring)
-      if (dist[n] < 0) {
-        dist[n] = dist[queue[q]] + 1;
-        queue.push_back(n);
-      }
-  }
-  return dist;
-}
-
 // Boundary vertices of `m` that are not on the boundary of `before` (seen through `source`): the cut.
 std::vector<int> new_boundary(const Mesh& m, const Mesh& before, const std::vector<int>& source) {
   Topology a, b;
@@ -382,7 +346,7 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
     crop(cut, fraction, &source);
     const FragileVerification v = authenticate_fragile(cut, "cropped", key(), vp);
     EXPECT_TRUE(v.partial);
-    const std::vector<int> dist = ring_distance(cut, new_boundary(cut, w.mesh, source));
+    const std::vector<int> dist = test::ring_distance(cut, new_boundary(cut, w.mesh, source));
     const EditCheck c = check_edit(v, dist, 6, 12);
     report("crop " + std::to_string(fraction), v, c);
     EXPECT_GE(c.untouched_valid, 0.99 * c.untouched);
@@ -404,7 +368,7 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
       if (keep[f]) faces.push_back(cut.faces[f]);
     cut.faces = faces;
     const FragileVerification v = authenticate_fragile(cut, "holes", key(), vp);
-    const EditCheck c = check_edit(v, ring_distance(cut, seeds), 6, 12);
+    const EditCheck c = check_edit(v, test::ring_distance(cut, seeds), 6, 12);
     report("20 deleted faces", v, c);
     EXPECT_GE(c.untouched_valid, 0.99 * c.untouched);
     EXPECT_EQ(c.edited_caught, c.edited);
@@ -414,7 +378,7 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
     SCOPED_TRACE("re-triangulated patch");
     // Edge flips (same points, other connectivity) in a ball of about 2% of the faces around vertex 0.
     Mesh cut = w.mesh;
-    const std::vector<int> around = ring_distance(cut, {0});
+    const std::vector<int> around = test::ring_distance(cut, {0});
     Topology topo;
     topo.build(cut.faces, cut.num_vertices(), false);
     std::vector<std::uint8_t> used(cut.faces.size(), 0);
@@ -446,7 +410,7 @@ TEST_P(FragileTolerance, ConnectivityEditsAreLocated) {
     }
     const FragileVerification v = authenticate_fragile(cut, "flipped", key(), vp);
     EXPECT_TRUE(v.partial);
-    const EditCheck c = check_edit(v, ring_distance(cut, seeds), 6, 12);
+    const EditCheck c = check_edit(v, test::ring_distance(cut, seeds), 6, 12);
     report("re-triangulated patch", v, c);
     EXPECT_GE(c.untouched_valid, 0.99 * c.untouched);
     EXPECT_EQ(c.edited_caught, c.edited);

@@ -33,6 +33,18 @@ Counts count(const engine::Image& img, int x0) {
   return c;
 }
 
+// Writes `script` to DIR/script.json, runs the viewer on it under Xvfb and returns its report (null when the
+// viewer failed; its output is in DIR/gui.log).
+nlohmann::json run_script(const std::string& dir, const std::string& script) {
+  std::ofstream(dir + "/script.json") << script;
+  const std::string report = dir + "/report.json";
+  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
+                          "/app/hwm --script script.json --script-report " + report + " > gui.log 2>&1";
+  if (std::system(cmd.c_str()) != 0) return nullptr;
+  std::ifstream f(report);
+  return nlohmann::json::parse(f);
+}
+
 TEST(Gui, ScriptedEmbedHeatmapAttackAndCancelUnderXvfb) {
   const std::string dir = test::temp_dir("gui");
   const std::string report = dir + "/report.json";
@@ -75,13 +87,8 @@ TEST(Gui, AnIrregularMeshIsOfferedTheRemeshPanelAndThenCarriesTheMarks) {
   std::string script = nlohmann::json::parse(std::ifstream(std::string(HWM_SOURCE_DIR) + "/tests/gui/remesh_irregular.json")).dump();
   const std::string asset = std::string(HWM_SOURCE_DIR) + "/assets/bunny_irregular.obj";
   script.replace(script.find("ASSET"), 5, asset);
-  std::ofstream(dir + "/script.json") << script;
-  const std::string report = dir + "/report.json";
-  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
-                          "/app/hwm --script script.json --script-report " + report + " > gui.log 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
-  std::ifstream f(report);
-  const nlohmann::json r = nlohmann::json::parse(f);
+  const nlohmann::json r = run_script(dir, script);
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
   EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
   bool said_not_semiregular = false, remeshed = false;
   for (const auto& e : r["events"]) {
@@ -117,13 +124,8 @@ TEST(Gui, FragileToleranceVerifiesTheUntouchedOutput) {
   std::snprintf(tol, sizeof tol, "%.17g", 1e-5 * norm(hi - lo));
   script.replace(script.find("\"MESH\""), 6, "\"" + test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off") + "\"");
   script.replace(script.find("\"TOL\""), 5, tol);
-  std::ofstream(dir + "/script.json") << script;
-  const std::string report = dir + "/report.json";
-  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
-                          "/app/hwm --script script.json --script-report " + report + " > gui.log 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
-  std::ifstream f(report);
-  const nlohmann::json r = nlohmann::json::parse(f);
+  const nlohmann::json r = run_script(dir, script);
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
   EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
   const auto& frag = r["checks"]["watermarked"]["fragile"];
   EXPECT_EQ(frag["invalid_vertices"].get<int>(), 0) << frag.dump(2);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <numeric>
 #include <random>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/topology.h"
 #include "io/mesh_io.h"
 
 namespace hwm::test {
@@ -66,6 +68,49 @@ inline Mesh shuffled(const Mesh& m, unsigned seed, std::vector<int>* new_of_old 
   }
   if (new_of_old) *new_of_old = perm;
   return out;
+}
+
+// A random rotation (axis and angle), a uniform scale of scale_base^u for u in [-1, 1], then a translation of
+// up to `translation` (each coordinate within translation / sqrt(3)).
+inline Mesh random_similarity(const Mesh& m, unsigned seed, double scale_base, double translation) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Vec3 axis;
+  do axis = {u(rng), u(rng), u(rng)};
+  while (norm(axis) < 0.1 || norm(axis) > 1);
+  axis = normalized(axis);
+  const double angle = 3.14159265358979323846 * u(rng);
+  const double scale = std::pow(scale_base, u(rng));
+  const Vec3 t = Vec3{u(rng), u(rng), u(rng)} * translation / std::sqrt(3.0);
+  Mesh out = m;
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (Vec3& p : out.points) {
+    const Vec3 r = p * c + cross(axis, p) * s + axis * (dot(axis, p) * (1 - c));  // Rodrigues
+    p = r * scale + t;
+  }
+  return out;
+}
+
+// Ring distance of every vertex from a set of seed vertices on `m`'s connectivity (-1: unreached).
+inline std::vector<int> ring_distance(const Mesh& m, const std::vector<int>& seeds) {
+  Topology topo;
+  topo.build(m.faces, m.num_vertices(), false);
+  std::vector<int> dist(m.num_vertices(), -1), queue, ring;
+  for (int v : seeds)
+    if (dist[v] < 0) {
+      dist[v] = 0;
+      queue.push_back(v);
+    }
+  for (size_t q = 0; q < queue.size(); ++q) {
+    ring.clear();
+    topo.ring(queue[q], ring);
+    for (int n : ring)
+      if (dist[n] < 0) {
+        dist[n] = dist[queue[q]] + 1;
+        queue.push_back(n);
+      }
+  }
+  return dist;
 }
 
 inline std::string temp_dir(const std::string& name) {

@@ -71,24 +71,7 @@ void expect_all_exact(const Extracted& x, double min_valid_fraction) {
 }
 
 // Random rotation, translation up to 5 bounding radii, uniform scale in [0.1, 10].
-Mesh similarity(const Mesh& m, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Vec3 axis;
-  do axis = {u(rng), u(rng), u(rng)};
-  while (norm(axis) < 0.1 || norm(axis) > 1);
-  axis = normalized(axis);
-  const double angle = std::numbers::pi * u(rng);
-  const double scale = std::pow(10.0, u(rng));
-  const Vec3 t = Vec3{u(rng), u(rng), u(rng)} * 5.0 / std::sqrt(3.0);
-  Mesh out = m;
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (Vec3& p : out.points) {
-    const Vec3 r = p * c + cross(axis, p) * s + axis * (dot(axis, p) * (1 - c));  // Rodrigues
-    p = r * scale + t;
-  }
-  return out;
-}
+Mesh similarity(const Mesh& m, unsigned seed) { return test::random_similarity(m, seed, 10.0, 5.0); }
 
 Mesh through_file(const Mesh& m, int precision, const std::string& name) {
   const std::string path = test::temp_dir("wm") + "/" + name + ".off";
@@ -225,19 +208,7 @@ TEST_P(LocalNoise, IsLocated) {
   for (int v : inside) flagged_inside += !x.fragile.vertex_valid[v];
   EXPECT_GE(flagged_inside, 0.95 * inside.size());
   // Ring distance from the ball on the dense mesh.
-  Topology topo;
-  topo.build(attacked.faces, attacked.num_vertices());
-  std::vector<int> dist(attacked.points.size(), -1), queue(inside.begin(), inside.end()), ring;
-  for (int v : inside) dist[v] = 0;
-  for (size_t q = 0; q < queue.size(); ++q) {
-    ring.clear();
-    topo.ring(queue[q], ring);
-    for (int n : ring)
-      if (dist[n] < 0) {
-        dist[n] = dist[queue[q]] + 1;
-        queue.push_back(n);
-      }
-  }
+  const std::vector<int> dist = test::ring_distance(attacked, std::vector<int>(inside.begin(), inside.end()));
   for (size_t i = 0; i < dist.size(); ++i)
     if (!x.fragile.vertex_valid[i]) {
       EXPECT_LE(dist[i], 3) << "vertex " << i << " flagged " << dist[i] << " rings out";
