@@ -176,12 +176,11 @@ class FragileTolerance : public testing::TestWithParam<Case> {
 // Issue 25: with --fragile-tolerance at 1e-6, 1e-5 and 1e-4 of the diagonal the untouched output verifies,
 // through the saved steps and through steps derived from the mesh; 0.4 of the tolerance in a random
 // direction at every vertex still verifies; 10 times the tolerance is flagged.
-TEST_P(FragileTolerance, ExplicitToleranceVerifiesAndStillDetects) {
-  const Mesh m = load();
+void check_explicit_tolerance(const Mesh& m, const WatermarkParams& base) {
   const double diag = bbox_diagonal(m);
   for (double rel : {1e-6, 1e-5, 1e-4}) {
     SCOPED_TRACE("tolerance " + std::to_string(rel) + " of the diagonal");
-    WatermarkParams p = params();
+    WatermarkParams p = base;
     p.fragile.tolerance = rel * diag;
     const Marked w = embed(m, p);
     EXPECT_TRUE(w.report.fragile_steps.tolerant());
@@ -195,6 +194,22 @@ TEST_P(FragileTolerance, ExplicitToleranceVerifiesAndStillDetects) {
   }
 }
 
+TEST_P(FragileTolerance, ExplicitToleranceVerifiesAndStillDetects) { check_explicit_tolerance(load(), params()); }
+
+// The same on the shared meshes the other tests leave out (no extraordinary vertex, or tiny).
+class FragileToleranceOthers : public FragileTolerance {};
+TEST_P(FragileToleranceOthers, ExplicitToleranceVerifiesAndStillDetects) { check_explicit_tolerance(load(), params()); }
+INSTANTIATE_TEST_SUITE_P(Shared, FragileToleranceOthers,
+                         testing::Values(Case{"semiregular/wtt_sorted_torusknot-3.off", -1},
+                                         Case{"semiregular/fixtures/wtt_tetra_4_10_34_130.off", -1},
+                                         Case{"semiregular/fixtures/wtt_torus_12_48_192.off", -1}),
+                         [](const auto& i) {
+                           std::string n = std::filesystem::path(i.param.file).stem().string().substr(0, 14);
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
 // Issue 19: the default mark survives what other tools write, alone and after a similarity + reordering
 // stored at the same precision; the high-capacity text stays intact.
 TEST_P(FragileTolerance, DefaultSurvivesOtherToolsStorage) {
@@ -205,6 +220,7 @@ TEST_P(FragileTolerance, DefaultSurvivesOtherToolsStorage) {
   // Edges whose WCV is long against the frame's worst-case turn keep a smaller margin (docs/fragile.md).
   EXPECT_LE(w.report.fragile_unguaranteed, 0.02 * w.report.fragile_edges);
   const Mesh sim = similarity(w.mesh, 11);
+  const Mesh rigid = test::shuffled(test::random_similarity(w.mesh, 12, 1.0, 1.0), 12);
   const std::vector<std::pair<std::string, Mesh>> files = {
       {"7 significant digits", stored(w.mesh, seven_digits)},
       {"6 decimals", stored(w.mesh, six_decimals)},
@@ -213,6 +229,10 @@ TEST_P(FragileTolerance, DefaultSurvivesOtherToolsStorage) {
       {"binary STL", through_stl(w.mesh, "stl")},
       {"similarity, 7 digits", stored(sim, seven_digits)},
       {"similarity, float32 PLY", through_float_ply(sim, "sim_ply")},
+      {"similarity, binary STL", through_stl(sim, "sim_stl")},
+      // 6 decimals is an absolute error: covered while the mesh keeps its size (S >= 0.42), so after a rigid
+      // motion; after a similarity that shrinks the mesh it is not (docs/fragile.md, where it fails).
+      {"rigid motion, 6 decimals", stored(rigid, six_decimals)},
   };
   for (const auto& [what, mesh] : files) {
     SCOPED_TRACE(what);
@@ -270,7 +290,11 @@ TEST_P(FragileTolerance, SingleVertexMovesAreFlagged) {
     const int v = static_cast<int>(rng() % static_cast<std::uint64_t>(w.mesh.num_vertices()));
     Mesh a = w.mesh;
     a.points[v] += normalized(Vec3{n(rng), n(rng), n(rng)}) * (1e-5 * diag);
-    const FragileVerification x = verify(a, p, w.report);
+    Hierarchy moved_h = base;  // same connectivity: read the moved points on the same decomposition
+    moved_h.reanalyze(a.points);
+    FragileOptions fo = p.fragile;
+    fo.steps = w.report.fragile_steps;
+    const FragileVerification x = verify_fragile(moved_h, key(), fo);
     ring.clear();
     topo.ring(v, ring);
     bool hit = !x.vertex_valid[v];
