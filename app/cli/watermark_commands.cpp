@@ -80,6 +80,13 @@ int cmd_embed(int argc, char** argv) {
   const Capacities cap = capacities(h, p.wm);
   const EmbedReport r = embed_watermarks(h, req, keys, p.wm);
   const double embed_ms = ms_since(t0);
+  // A point that no representable position lets keep its mark would read as tampering in the file itself:
+  // refuse before writing anything, and say what would work.
+  if (r.unrepresentable > 0 && p.wm.precision > 0)
+    throw Error(out + ": " + std::to_string(r.unrepresentable) + " points cannot keep their mark at --precision " +
+                std::to_string(p.wm.precision) + "; nothing written: use --precision " +
+                std::to_string(p.wm.precision + 1) + " or more, or --storage digits:" + std::to_string(p.wm.precision) +
+                " (the fragile mark then tolerates the rounding)");
   Mesh result = mesh;
   result.points = h.levels[0].points;
   write_mesh(result, out, wo);
