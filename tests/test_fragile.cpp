@@ -203,12 +203,7 @@ INSTANTIATE_TEST_SUITE_P(Shared, FragileToleranceOthers,
                          testing::Values(Case{"semiregular/wtt_sorted_torusknot-3.off", -1},
                                          Case{"semiregular/fixtures/wtt_tetra_4_10_34_130.off", -1},
                                          Case{"semiregular/fixtures/wtt_torus_12_48_192.off", -1}),
-                         [](const auto& i) {
-                           std::string n = std::filesystem::path(i.param.file).stem().string().substr(0, 14);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+                         [](const auto& i) { return test::case_name(i.param.file); });
 
 // Issue 19: the default mark survives what other tools write, alone and after a similarity + reordering
 // stored at the same precision; the high-capacity text stays intact.
@@ -516,12 +511,7 @@ INSTANTIATE_TEST_SUITE_P(Shared, FragileTolerance,
                                          Case{"semiregular/fixtures/wtt_ico_12_42_162_642.off", -1},
                                          Case{"semiregular/fixtures/wtt_hat_13_37_121.off", -1},
                                          Case{"semiregular/fixtures/wtt_strip_64_192_640.off", -1}),
-                         [](const auto& i) {
-                           std::string n = std::filesystem::path(i.param.file).stem().string().substr(0, 14);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+                         [](const auto& i) { return test::case_name(i.param.file); });
 
 }  // namespace
 }  // namespace hwm

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <numeric>
@@ -111,6 +112,14 @@ inline std::vector<int> ring_distance(const Mesh& m, const std::vector<int>& see
       }
   }
   return dist;
+}
+
+// A test name from a mesh path: the first 14 characters of its stem, non-alphanumerics as '_'.
+inline std::string case_name(const std::string& path) {
+  std::string n = std::filesystem::path(path).stem().string().substr(0, 14);
+  for (char& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return n;
 }
 
 inline std::string temp_dir(const std::string& name) {

@@ -221,22 +221,14 @@ INSTANTIATE_TEST_SUITE_P(Shared, LocalNoise,
                                                           Case{"semiregular/ssp_bunny_random_subdiv_s3.obj", -1}),
                                           testing::Bool()),
                          [](const auto& i) {
-                           std::string n = std::filesystem::path(std::get<0>(i.param).file).stem().string().substr(0, 14);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n + (std::get<1>(i.param) ? "_paper" : "_default");
+                           return test::case_name(std::get<0>(i.param).file) + (std::get<1>(i.param) ? "_paper" : "_default");
                          });
 
 INSTANTIATE_TEST_SUITE_P(Shared, Watermarks,
                          testing::Values(Case{"semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", 4},
                                          Case{"semiregular/wtt_dragon_500_2000_8000_32000.off", -1},
                                          Case{"semiregular/ssp_bunny_random_subdiv_s3.obj", -1}),
-                         [](const auto& i) {
-                           std::string n = std::filesystem::path(i.param.file).stem().string().substr(0, 14);
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
-                         });
+                         [](const auto& i) { return test::case_name(i.param.file); });
 
 TEST(Watermarks, AmbiguousCoarsestLevelIsRefusedForTheRobustMark) {
   const Mesh m = load_normalized("semiregular/wtt_sorted_torusknot-3.off");

@@ -579,15 +579,14 @@ double storage_coordinate_error(const StorageSpec& s, double max_abs_coordinate,
   return 0;
 }
 
-FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision) {
-  if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
-  check_options(o);
+namespace {
+// fragile_steps for level-1 sizes already measured.
+FragileSteps steps_for(const LevelOneScale& sc, const FragileOptions& o, int precision) {
   if (o.steps) {
     check_steps(*o.steps, o.symbols);
     return *o.steps;
   }
   if (o.paper) return paper_steps(o);
-  const LevelOneScale sc = level_one_scale(h, local_lengths(h));
   double coord = o.tolerance > 0 ? o.tolerance / std::sqrt(3.0)
                                  : storage_coordinate_error(o.storage, sc.max_abs, sc.rms);
   if (precision > 0 && sc.max_abs > 0)  // the output's own rounding comes on top
@@ -601,6 +600,15 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
   s.storage = o.tolerance > 0 ? "tolerance" : storage_name(o.storage);
   check_steps(s, o.symbols);
   return s;
+}
+
+}  // namespace
+
+FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision) {
+  if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
+  check_options(o);
+  if (o.steps || o.paper) return steps_for(LevelOneScale{}, o, precision);
+  return steps_for(level_one_scale(h, local_lengths(h)), o, precision);
 }
 
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
@@ -620,13 +628,13 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   const DetailLevel& d = h.details[1];
   const int ne = static_cast<int>(d.edges.size());
   const int M = o.symbols;
-  const FragileSteps chosen = fragile_steps(h, o, precision);
-  FragileVerification v;
-  v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
-  // Per-edge quantities that no step changes.
-  std::vector<EdgeView> edges(ne);
+  // Per-edge quantities that no step changes, and the level-1 sizes the steps derive from (measured once).
   const std::vector<double> lengths = local_lengths(h);
   const LevelOneScale sc = level_one_scale(h, lengths);
+  const FragileSteps chosen = steps_for(sc, o, precision);
+  FragileVerification v;
+  v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
+  std::vector<EdgeView> edges(ne);
   for (int e = 0; e < ne; ++e) {
     EdgeView& ev = edges[e];
     ev.gr = geometric_ratio(h, e);
