@@ -77,7 +77,7 @@ TEST_P(WaveletOnMesh, HierarchyIndependentOfElementOrder) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Shared, WaveletOnMesh, testing::ValuesIn(test::semiregular_cases()), test::case_name);
+INSTANTIATE_TEST_SUITE_P(Shared, WaveletOnMesh, testing::ValuesIn(test::semiregular_cases()), test::mesh_case_name);
 
 TEST(Wavelet, MaxLevelsStopsEarly) {
   const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));

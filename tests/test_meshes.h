@@ -45,13 +45,6 @@ inline std::vector<MeshCase> semiregular_cases() {
           {"semiregular/fixtures/wtt_strip_64_192_640.off", 2}};
 }
 
-inline std::string case_name(const testing::TestParamInfo<MeshCase>& info) {
-  std::string n = std::filesystem::path(info.param.file).stem().string();
-  for (char& c : n)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-}
-
 // Randomly permutes vertices, faces and each face's starting corner (orientation kept).
 inline Mesh shuffled(const Mesh& m, unsigned seed, std::vector<int>* new_of_old = nullptr) {
   std::mt19937 rng(seed);
@@ -114,12 +107,17 @@ inline std::vector<int> ring_distance(const Mesh& m, const std::vector<int>& see
   return dist;
 }
 
-// A test name from a mesh path: the first 14 characters of its stem, non-alphanumerics as '_'.
-inline std::string case_name(const std::string& path) {
-  std::string n = std::filesystem::path(path).stem().string().substr(0, 14);
+// A test name from a mesh path: the first max_len characters of its stem, non-alphanumerics as '_'.
+inline std::string case_name(const std::string& path, std::size_t max_len = 14) {
+  std::string n = std::filesystem::path(path).stem().string().substr(0, max_len);
   for (char& ch : n)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   return n;
+}
+
+// The same for a parameterised mesh case, from the whole stem.
+inline std::string mesh_case_name(const testing::TestParamInfo<MeshCase>& info) {
+  return case_name(info.param.file, std::string::npos);
 }
 
 inline std::string temp_dir(const std::string& name) {
