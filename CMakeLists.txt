@@ -33,6 +33,8 @@ find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(TBB REQUIRED)
+# Registration and ray casting for the informed extraction (watermark/informed/registration.cpp only).
+find_package(Open3D REQUIRED)
 
 add_subdirectory(watermark)
 if(HWM_BUILD_APP)

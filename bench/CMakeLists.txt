@@ -23,3 +23,10 @@ if(HWM_BUILD_APP)
   target_compile_definitions(hwm_bench_render PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")
   target_link_libraries(hwm_bench_render PRIVATE hwm_gui benchmark::benchmark)
 endif()
+
+# Informed extraction against other tools' attacks (Open3D, CGAL, OpenMesh; docs/informed.md). Not a test:
+# it prints the acceptance table. Needs CGAL (minutes to compile), so it follows HWM_BENCH_CGAL.
+if(HWM_BENCH_CGAL)
+  add_executable(hwm_informed_stress informed_stress.cpp)
+  target_link_libraries(hwm_informed_stress PRIVATE hwm_watermark Open3D::Open3D OpenMeshCore OpenMeshTools CGAL::CGAL)
+endif()

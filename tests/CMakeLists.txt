@@ -27,6 +27,7 @@ hwm_add_test(test_metrics)
 hwm_add_test(test_evaluation)
 hwm_add_test(test_robust_sync)
 hwm_add_test(test_remesh)
+hwm_add_test(test_informed)
 
 if(HWM_BUILD_APP)
   add_test(NAME cli_tests COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:hwm> ${HWM_SHARED_DIR})

@@ -8,6 +8,7 @@ add_library(hwm_watermark STATIC
   io/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
   wavelet/partial_analysis.cpp
+  wavelet/hat_fit.cpp
   attacks/subdivision.cpp
   attacks/attacks.cpp
   attacks/noise.cpp
@@ -30,8 +31,10 @@ add_library(hwm_watermark STATIC
   schemes/high_capacity.cpp
   schemes/fragile.cpp
   schemes/hierarchical.cpp
+  informed/informed.cpp
+  informed/registration.cpp
 )
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE Open3D::Open3D OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)

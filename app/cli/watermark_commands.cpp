@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/stopwatch.h"
 #include "io/atomic_file.h"
+#include "informed/informed.h"
 #include "schemes/hierarchical.h"
 
 namespace hwm::cli {
@@ -173,22 +174,29 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
   return j;
 }
 
+json robust_json(const RobustExtraction& r, int robust_bits) {
+  json j = {{"bits", bits_to_hex(r.bits)},
+            {"payload_bits", robust_bits},
+            {"repetitions", r.repetitions},
+            {"margins", r.margins},
+            {"confidence", r.soft},
+            {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
+            {"ber", r.ber ? json(*r.ber) : json(nullptr)},
+            {"score", r.score},
+            {"intact", r.checked ? json(r.intact) : json(nullptr)},
+            {"hypotheses", r.hypotheses},
+            {"erased_edges", r.erased_edges},
+            {"bits_read", r.bits_read}};
+  if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
+  j["smoothing_undone"] = r.smoothing_undone;
+  return j;
+}
+
 nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
   json j;
   j["levels"] = x.levels;
   if (x.robust) {
-    const RobustExtraction& r = *x.robust;
-    j["robust"] = {{"bits", bits_to_hex(r.bits)},
-                   {"payload_bits", robust_bits},
-                   {"repetitions", r.repetitions},
-                   {"margins", r.margins},
-                   {"confidence", r.soft},
-                   {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
-                   {"ber", r.ber ? json(*r.ber) : json(nullptr)},
-                   {"score", r.score},
-                   {"intact", r.checked ? json(r.intact) : json(nullptr)}};
-    if (r.seed_candidate >= 0) j["robust"]["seed_candidate"] = r.seed_candidate;
-    j["robust"]["smoothing_undone"] = r.smoothing_undone;
+    j["robust"] = robust_json(*x.robust, robust_bits);
   } else {
     j["robust"] = {{"error", x.robust_error}, {"correlation", nullptr}, {"ber", nullptr}};
   }
@@ -211,9 +219,78 @@ nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
   return j;
 }
 
+json registration_json(const InformedExtraction& x) {
+  const Registration& r = x.registration;
+  json j = {{"scale", r.transform.scale},
+            {"rotation", r.transform.rotation},
+            {"translation", {r.transform.translation.x, r.transform.translation.y, r.transform.translation.z}},
+            {"rms_residual", r.rms_residual},
+            {"overlap", r.overlap},
+            {"scale_correction", r.scale_correction},
+            {"candidates", r.candidates},
+            {"matched", x.matched}};
+  if (x.matched) {
+    j["resampled"] = x.resampling.by_ray + x.resampling.by_closest;
+    j["resampled_by_ray"] = x.resampling.by_ray;
+    j["resampled_by_closest_point"] = x.resampling.by_closest;
+    j["erased"] = x.resampling.erased_count;
+  } else {
+    j["mismatch"] = x.mismatch;
+  }
+  return j;
+}
+
+// hwm extract SUSPECT --reference REF: the informed route (docs/informed.md).
+int extract_with_reference(const std::string& in, const std::string& ref, const CliParams& p, const Keys& keys,
+                           const std::optional<Bits>& expected, const ReadOptions& ro, bool as_json) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ReadOptions soup = ro;
+  soup.validate = false;  // the suspect may be non-manifold (vertex clustering), so only a soup is asked of it
+  Mesh suspect = read_mesh(in, soup);
+  validate_soup(suspect, in);
+  const Mesh reference = read_mesh(ref, ro);
+  const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p.wm));
+  const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected);
+  json j;
+  j["input"] = in;
+  j["reference"] = ref;
+  j["levels"] = x.levels;
+  j["registration"] = registration_json(x);
+  if (x.robust) j["robust"] = robust_json(*x.robust, p.robust_bits);
+  else j["robust"] = {{"error", x.matched ? x.robust_error : x.mismatch}, {"correlation", nullptr}, {"ber", nullptr}};
+  j["time_ms"] = ms_since(t0);
+  j["registration"]["time_ms"] = x.registration_ms;
+  if (x.matched) j["registration"]["resampling_ms"] = x.resampling_ms, j["robust"]["time_ms"] = x.detection_ms;
+  if (as_json) print(j.dump(2) + "\n");
+  if (!x.matched) {
+    if (!as_json) std::fprintf(stderr, "hwm extract: %s: %s\n", in.c_str(), x.mismatch.c_str());
+    return 1;
+  }
+  if (as_json) return 0;
+  const Registration& r = x.registration;
+  std::ostringstream o;
+  o << in << " against " << ref << " (J = " << x.levels << ")\n";
+  o << "  registration: scale " << r.transform.scale << ", RMS residual " << r.rms_residual * 100
+    << "% of the diagonal, overlap " << r.overlap * 100 << "%\n";
+  o << "  resampled " << x.resampling.by_ray + x.resampling.by_closest << " of " << reference.num_vertices()
+    << " reference vertices, " << x.resampling.erased_count << " erased\n";
+  if (!x.robust) o << "  robust: " << x.robust_error << "\n";
+  else {
+    const RobustExtraction& rb = *x.robust;
+    o << "  robust: " << bits_to_hex(rb.bits);
+    if (expected && rb.correlation) o << "  correlation " << *rb.correlation << ", BER " << *rb.ber;
+    if (rb.checked) o << (rb.intact ? "  intact" : "  not intact");
+    if (rb.smoothing_undone > 0) o << " (after undoing " << rb.smoothing_undone << " smoothing iterations)";
+    o << "\n  " << rb.erased_edges << " of " << rb.edges_used << " marked edges erased, " << rb.bits_read << " of "
+      << p.robust_bits << " payload bits read\n";
+  }
+  print(o.str());
+  return 0;
+}
+
 int cmd_extract(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "soft-decoding", "hard-decoding", "paper"});
-  if (args.positionals().size() != 1) throw ParameterError("usage: hwm extract IN --key K [--expect-robust HEX] [--json]");
+  if (args.positionals().size() != 1) throw ParameterError("usage: hwm extract IN --key K [--reference REF] [--expect-robust HEX] [--json]");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);
@@ -225,7 +302,9 @@ int cmd_extract(int argc, char** argv) {
   }
   ReadOptions ro;
   ro.triangulate = args.flag("triangulate");
+  const auto reference = args.get("reference");
   args.finish();
+  if (reference) return extract_with_reference(in, *reference, p, keys, expected, ro, as_json);
   const auto t0 = std::chrono::steady_clock::now();
   const Mesh mesh = read_mesh(in, ro);
   const Hierarchy h = analyze(mesh, analysis_options(p.wm));

@@ -21,14 +21,18 @@ BoundingBox bounding_box(const std::vector<Vec3>& points) {
 }
 
 void validate_mesh(const Mesh& mesh, const std::string& name) {
+  validate_soup(mesh, name);
+  Topology topo;
+  const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), true);
+  if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
+}
+
+void validate_soup(const Mesh& mesh, const std::string& name) {
   if (mesh.points.empty()) throw MeshError(name + ": empty mesh (no vertices)");
   if (mesh.faces.empty()) throw MeshError(name + ": no faces");
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!is_finite(mesh.points[v]))
       throw MeshError(name + ": vertex " + std::to_string(v) + " has a NaN or infinite coordinate");
-  Topology topo;
-  const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), true);
-  if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
 }
 
 }  // namespace hwm

@@ -36,5 +36,8 @@ BoundingBox bounding_box(const std::vector<Vec3>& points);
 // direction (non-manifold or inconsistently oriented), a vertex whose faces form more than one fan
 // (non-manifold vertex), an isolated vertex.
 void validate_mesh(const Mesh& mesh, const std::string& name);
+// The part of validate_mesh that a triangle soup must pass too (the suspect of an informed extraction may be
+// non-manifold): vertices and faces present, every coordinate finite.
+void validate_soup(const Mesh& mesh, const std::string& name);
 
 }  // namespace hwm

@@ -1,5 +1,6 @@
 #include "schemes/robust.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -7,6 +8,7 @@
 #include "core/mesh_stats.h"
 #include "schemes/edge_order.h"
 #include "schemes/robust_coding.h"
+#include "wavelet/hat_fit.h"
 
 namespace hwm {
 
@@ -220,8 +222,11 @@ std::vector<double> primitive_values(const Hierarchy& h, const RobustPlan& p) {
 }
 
 // Decodes one plan (one synchronisation hypothesis) from the edges' primitive values.
-RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan& p, const RobustOptions& o) {
+// `erased` (per edge, optional): edges that read nothing (informed extraction).
+RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan& p, const RobustOptions& o,
+                             const std::vector<std::uint8_t>* erased = nullptr) {
   RobustExtraction r;
+  r.hypotheses = 1;
   r.repetitions = p.repetitions;
   r.edges_used = p.used;
   r.delta = p.delta;
@@ -230,6 +235,10 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
   std::vector<int> ones(n, 0), count(n, 0);
   std::vector<double> soft(n, 0.0);
   for (int i = 0; i < p.used; ++i) {
+    if (erased && (*erased)[p.order[i]]) {
+      ++r.erased_edges;
+      continue;
+    }
     const double norm_c = value[p.order[i]];
     const ScalarCosta& q = p.quantizer[i];
     const int sym = q.symbol_of(norm_c) ^ p.scramble[i];
@@ -241,6 +250,9 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
   r.bits.resize(bits);
   r.margins.resize(bits);
   r.soft.resize(bits);
+  r.bits_read = bits;
+  if (p.ecc != RobustOptions::Ecc::kConv)  // the Viterbi decoder fills every payload bit from its neighbours
+    r.bits_read = static_cast<int>(std::count_if(count.begin(), count.begin() + bits, [](int c) { return c > 0; }));
   if (p.ecc == RobustOptions::Ecc::kCheck) {
     Bits message(n);
     for (int j = 0; j < n; ++j) message[j] = soft[j] > 0 ? 1 : 0;
@@ -305,11 +317,13 @@ RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys
     *smooth = plan.smooth;
     const std::vector<double> value = primitive_values(h, plan);
     bool have = false;
+    int tried = 0;
     for (int c = 0; c < candidates && !(have && r.intact); ++c)
       for (int dir = 0; dir < 2; ++dir) {
         set_traversal_order(plan, h, c, dir);
         RobustExtraction x = decode_plan(value, plan, o);
         x.seed_candidate = c;
+        x.hypotheses = ++tried;
         if (!have || (x.intact && !r.intact) || (x.intact == r.intact && x.score > r.score)) r = std::move(x), have = true;
         if (r.intact) break;
       }
@@ -327,6 +341,7 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
   if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
   std::shared_ptr<const SmoothedPrimitive> smooth;
   RobustExtraction r = extract_geometry(h, bits, keys, o, &smooth);
+  int hypotheses = r.hypotheses;
   if (r.checked && !r.intact && o.unsmooth > 0) {
     // Smoothing hypotheses: undo one more iteration at a time; only a payload that verifies is taken.
     const SmoothingInverse inverse(h.levels[0].faces, static_cast<int>(h.levels[0].points.size()), o.unsmooth_lambda);
@@ -336,6 +351,7 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
       inverse.undo_step(points);
       work.reanalyze(points);
       RobustExtraction x = extract_geometry(work, bits, keys, o, &smooth);
+      hypotheses += x.hypotheses;
       if (x.intact) {
         x.smoothing_undone = n;
         r = std::move(x);
@@ -343,9 +359,88 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
       }
     }
   }
+  r.hypotheses = hypotheses;
   if (expected) {
     r.correlation = normalized_correlation(r.bits, *expected);
     r.ber = bit_error_rate(r.bits, *expected);
+  }
+  return r;
+}
+
+namespace {
+
+// Correlation and BER over the payload bits some edge read (all of them when none is erased).
+void compare_read_bits(RobustExtraction& r, const Bits& expected, const std::vector<int>& count) {
+  Bits got, want;
+  for (size_t b = 0; b < expected.size(); ++b)
+    if (count.empty() || count[b] > 0) got.push_back(r.bits[b]), want.push_back(expected[b]);
+  if (got.empty()) return;
+  r.correlation = normalized_correlation(got, want);
+  r.ber = bit_error_rate(got, want);
+}
+
+}  // namespace
+
+RobustExtraction extract_robust_informed(const Hierarchy& reference, const std::vector<Vec3>& points,
+                                         const std::vector<std::uint8_t>& erased, int bits, const Keys& keys,
+                                         const RobustOptions& o, const std::optional<Bits>& expected) {
+  if (expected && static_cast<int>(expected->size()) != bits)
+    throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
+                         std::to_string(bits));
+  if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
+  if (points.size() != reference.levels[0].points.size() || erased.size() != points.size())
+    throw ParameterError("the resampled points do not match the reference's vertices");
+  // The embedding's own plan: seed candidate 0 in its canonical direction, on the reference's coarsest level.
+  const RobustPlan plan = plan_robust(reference, bits, keys, o, 0, -1);
+  // The marker moves each coarsest WCV along its primitive's direction (cbar, or c); the moves are fitted to the
+  // suspect's offsets along the reference's normals (wavelet/hat_fit.h) and read on the reference moved by them.
+  const int L = plan.level;
+  std::vector<Vec3> direction(plan.edges);
+  const std::vector<Vec3> primitive = plan.smooth ? plan.smooth->vectors(reference.levels[0].points) : reference.details[L].wcv;
+  for (int e = 0; e < plan.edges; ++e) {
+    const double n = norm(primitive[e]);
+    direction[e] = n > 0 ? primitive[e] / n : canonical_direction(reference, L, e);
+  }
+  const std::vector<Vec3> normal = dense_normals(reference);
+  std::vector<double> offset(points.size());
+  std::vector<std::uint8_t> observed(points.size());
+  for (size_t v = 0; v < points.size(); ++v) {
+    observed[v] = !erased[v];
+    offset[v] = observed[v] ? dot(normal[v], points[v] - reference.levels[0].points[v]) : 0.0;
+  }
+  const HatFit fit = fit_coarsest_moves(reference, direction, offset, observed);
+  const std::vector<std::uint8_t>& lost = fit.erased;
+  Hierarchy work = reference;
+  work.reanalyze(fit.points);
+  RobustExtraction r = decode_plan(primitive_values(work, plan), plan, o, &lost);
+  r.seed_candidate = o.sync == RobustOptions::Sync::kTopology ? 0 : -1;
+  int hypotheses = 1;
+  if (r.checked && !r.intact && o.unsmooth > 0) {
+    const SmoothingInverse inverse(reference.levels[0].faces, static_cast<int>(points.size()), o.unsmooth_lambda);
+    std::vector<Vec3> p = fit.points;
+    for (int n = 1; n <= o.unsmooth; ++n) {
+      inverse.undo_step(p);
+      work.reanalyze(p);
+      RobustExtraction x = decode_plan(primitive_values(work, plan), plan, o, &lost);
+      ++hypotheses;
+      if (x.intact) {
+        x.smoothing_undone = n;
+        x.seed_candidate = r.seed_candidate;
+        r = std::move(x);
+        break;
+      }
+    }
+  }
+  r.hypotheses = hypotheses;
+  if (expected) {
+    // Per payload bit, how many edges read it (the code spreads every bit, so all count as read).
+    std::vector<int> count;
+    if (plan.ecc != RobustOptions::Ecc::kConv) {
+      count.assign(bits, 0);
+      for (int i = 0; i < plan.used; ++i)
+        if (!lost[plan.order[i]] && i % plan.symbols < bits) ++count[i % plan.symbols];
+    }
+    compare_read_bits(r, *expected, count);
   }
   return r;
 }

@@ -112,9 +112,28 @@ struct RobustExtraction {
   double score = 0;      // detection score in [-1, 1] (soft agreement; for the ROC analysis)
   int seed_candidate = -1;
   int smoothing_undone = 0;  // smoothing iterations undone before the payload verified (RobustOptions::unsmooth)
+  // Informed extraction (extract_robust_informed): marked edges whose primitive touches an erased vertex, and
+  // the payload bits that at least one edge read (all of them for the blind path and with the code).
+  int erased_edges = 0;
+  int bits_read = 0;
+  int hypotheses = 0;  // geometries x synchronisation hypotheses decoded (for the false-positive bound)
 };
 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
                                 const std::optional<Bits>& expected = std::nullopt);
+
+// Informed extraction (docs/informed.md): `reference` is the owner's semiregular mesh (the original or its
+// watermarked copy, analysed as at embedding), `points` the suspect's surface resampled at its vertices, and
+// `erased` flags the vertices where the suspect has no surface. The plan (synchronisation, dithers, Delta)
+// comes from the reference, whose coarsest level no mark moves, so the embedding's own order is used and no
+// synchronisation hypothesis is tried. Only the offsets of `points` along the reference's vertex normals are
+// used: the move of every coarsest WCV along its primitive's direction is fitted to them (wavelet/hat_fit.h)
+// and the mark is read on the reference moved by the fitted moves. An edge whose hat is not observed on half
+// its weight is an erasure: it contributes nothing to the vote or to the soft decoder. The smoothing
+// hypotheses apply as blind, to the fitted points.
+RobustExtraction extract_robust_informed(const Hierarchy& reference, const std::vector<Vec3>& points,
+                                         const std::vector<std::uint8_t>& erased, int bits, const Keys& keys,
+                                         const RobustOptions& o, const std::optional<Bits>& expected = std::nullopt);
+
 
 }  // namespace hwm

@@ -115,7 +115,7 @@ class Grower {
       }
     }
     const size_t size = groups_.size() - first;
-    if (size < static_cast<size_t>(min_cluster) || rejections > std::max<size_t>(8, size / 50)) {
+    if (size < static_cast<size_t>(min_cluster) || static_cast<size_t>(rejections) > std::max<size_t>(8, size / 50)) {
       for (size_t q = first; q < groups_.size(); ++q) {
         face_used_[groups_[q].middle] = 0;
         for (int c : groups_[q].corner) face_used_[c] = 0;

@@ -1,0 +1,49 @@
+// Informed extraction of the robust mark (issue 18, docs/informed.md): the owner keeps the semiregular
+// reference (the original or its watermarked copy: same connectivity, same decomposition, same coarsest
+// level), so a suspect of any connectivity, pose and scale, possibly decimated, remeshed, subdivided, cropped
+// or non-manifold, is aligned to it (informed/registration.h), its surface is resampled at the reference's
+// vertices, and the robust detector reads the mark on the reference's connectivity with the embedding's own
+// synchronisation, vertices without suspect surface being erasures. A suspect that does not lie on the
+// reference's surface after alignment is refused with a message and no payload.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "informed/registration.h"
+#include "schemes/hierarchical.h"
+
+namespace hwm {
+
+struct InformedOptions {
+  RegistrationOptions registration;
+  // The suspect matches the reference when, after alignment, the RMS distance of its vertices to the reference
+  // surface is at most `max_residual` of the diagonal and at least `min_overlap` of them lie on it.
+  double max_residual = 0.01;
+  double min_overlap = 0.5;
+  // Resampling bound along the normals, fraction of the diagonal (registration.h: resample_at_reference).
+  double bound = 0.01;
+};
+
+struct InformedExtraction {
+  Registration registration;
+  Resampling resampling;
+  bool matched = false;
+  std::string mismatch;  // why the suspect was refused (empty when matched)
+  std::optional<RobustExtraction> robust;  // only when matched
+  std::string robust_error;
+  int levels = 0;  // the reference's J
+  double registration_ms = 0, resampling_ms = 0, detection_ms = 0;
+};
+
+// `reference_h` is the reference analysed with the parameters' depth. Throws MeshError for a suspect without
+// triangles; a mismatch is reported, not thrown.
+InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, const Hierarchy& reference_h,
+                                    const Keys& keys, const WatermarkParams& params, int robust_bits,
+                                    const std::optional<Bits>& expected = std::nullopt,
+                                    const InformedOptions& options = {}, Progress& progress = null_progress());
+
+// "the suspect does not match the reference: RMS residual 4.1% of the diagonal after alignment".
+std::string mismatch_message(const Registration& r, const InformedOptions& o);
+
+}  // namespace hwm

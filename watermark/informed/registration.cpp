@@ -1,0 +1,337 @@
+// The one file that includes Open3D (its headers are heavy): registration and ray casting for the informed
+// extraction. See registration.h for the method.
+#include "informed/registration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <functional>
+#include <map>
+#include <memory>
+
+#include <open3d/geometry/KDTreeSearchParam.h>
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/pipelines/registration/CorrespondenceChecker.h>
+#include <open3d/pipelines/registration/Feature.h>
+#include <open3d/pipelines/registration/Registration.h>
+#include <open3d/pipelines/registration/RobustKernel.h>
+#include <open3d/pipelines/registration/TransformationEstimation.h>
+#include <open3d/utility/Logging.h>
+#include <open3d/utility/Random.h>
+
+#include <open3d/t/geometry/RaycastingScene.h>
+
+#include "core/error.h"
+
+namespace hwm {
+
+namespace o3 = open3d;
+namespace reg = open3d::pipelines::registration;
+
+Vec3 Similarity3::apply(const Vec3& p) const {
+  const auto& r = rotation;
+  return Vec3{r[0] * p.x + r[1] * p.y + r[2] * p.z, r[3] * p.x + r[4] * p.y + r[5] * p.z,
+              r[6] * p.x + r[7] * p.y + r[8] * p.z} *
+             scale +
+         translation;
+}
+
+namespace {
+
+// Area-weighted centroid and RMS radius of the surface (exact integrals over the triangles), so that neither
+// depends on how densely the surface is sampled.
+struct Moments {
+  Vec3 centroid;
+  double radius = 0, area = 0;
+};
+
+Moments surface_moments(const Mesh& m, const std::string& what) {
+  Moments r;
+  Vec3 weighted;
+  for (const Tri& f : m.faces) {
+    const Vec3 a = m.points[f[0]], b = m.points[f[1]], c = m.points[f[2]];
+    const double A = 0.5 * norm(cross(b - a, c - a));
+    r.area += A;
+    weighted += (a + b + c) * (A / 3);
+  }
+  if (!(r.area > 0)) throw MeshError(what + ": no triangle with area, nothing to register");
+  r.centroid = weighted / r.area;
+  double second = 0;
+  for (const Tri& f : m.faces) {
+    const Vec3 a = m.points[f[0]], b = m.points[f[1]], c = m.points[f[2]];
+    const double A = 0.5 * norm(cross(b - a, c - a));
+    const Vec3 g = (a + b + c) / 3.0;
+    // \int |x - m|^2 dA over a triangle: A |g - m|^2 + A/12 (|a - g|^2 + |b - g|^2 + |c - g|^2).
+    second += A * (dot(g - r.centroid, g - r.centroid) +
+                   (dot(a - g, a - g) + dot(b - g, b - g) + dot(c - g, c - g)) / 12);
+  }
+  r.radius = std::sqrt(second / r.area);
+  return r;
+}
+
+std::vector<Vec3> vertex_normals(const Mesh& m) {
+  std::vector<Vec3> n(m.points.size());
+  for (const Tri& f : m.faces) {
+    const Vec3 fn = cross(m.points[f[1]] - m.points[f[0]], m.points[f[2]] - m.points[f[0]]);  // 2 x area
+    for (int v : f) n[v] += fn;
+  }
+  for (Vec3& v : n) {
+    const double l = norm(v);
+    v = l > 0 ? v / l : Vec3{0, 0, 1};
+  }
+  return n;
+}
+
+Eigen::Vector3d ev(const Vec3& p) { return {p.x, p.y, p.z}; }
+
+// Vertices and face centroids, mapped by `f`: samples of the surface for the point-based stages.
+template <class F>
+std::shared_ptr<o3::geometry::PointCloud> surface_samples(const Mesh& m, F&& f) {
+  auto pc = std::make_shared<o3::geometry::PointCloud>();
+  pc->points_.reserve(m.points.size() + m.faces.size());
+  for (const Vec3& p : m.points) pc->points_.push_back(ev(f(p)));
+  for (const Tri& t : m.faces) pc->points_.push_back(ev(f((m.points[t[0]] + m.points[t[1]] + m.points[t[2]]) / 3.0)));
+  return pc;
+}
+
+// A scene of `m`'s triangles, coordinates relative to `origin` in float (Embree's precision).
+struct Scene {
+  o3::t::geometry::RaycastingScene scene;
+  Vec3 origin;
+  Scene(const Mesh& m, const Vec3& o, const std::function<Vec3(const Vec3&)>& map = nullptr) : origin(o) {
+    const int64_t nv = m.num_vertices(), nf = m.num_faces();
+    o3::core::Tensor v({nv, 3}, o3::core::Float32), t({nf, 3}, o3::core::UInt32);
+    float* vp = v.GetDataPtr<float>();
+    for (int64_t i = 0; i < nv; ++i) {
+      const Vec3 p = (map ? map(m.points[i]) : m.points[i]) - origin;
+      vp[3 * i] = static_cast<float>(p.x), vp[3 * i + 1] = static_cast<float>(p.y), vp[3 * i + 2] = static_cast<float>(p.z);
+    }
+    uint32_t* tp = t.GetDataPtr<uint32_t>();
+    for (int64_t i = 0; i < nf; ++i)
+      for (int k = 0; k < 3; ++k) tp[3 * i + k] = static_cast<uint32_t>(m.faces[i][k]);
+    scene.AddTriangles(v, t);
+  }
+  o3::core::Tensor queries(const std::vector<Vec3>& pts) const {
+    o3::core::Tensor q({static_cast<int64_t>(pts.size()), 3}, o3::core::Float32);
+    float* p = q.GetDataPtr<float>();
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const Vec3 d = pts[i] - origin;
+      p[3 * i] = static_cast<float>(d.x), p[3 * i + 1] = static_cast<float>(d.y), p[3 * i + 2] = static_cast<float>(d.z);
+    }
+    return q;
+  }
+  std::vector<double> distances(const std::vector<Vec3>& pts) {
+    if (pts.empty()) return {};
+    const o3::core::Tensor d = scene.ComputeDistance(queries(pts));
+    const float* dp = d.GetDataPtr<float>();
+    return std::vector<double>(dp, dp + pts.size());
+  }
+};
+
+Similarity3 from_matrix(const Eigen::Matrix4d& m) {
+  Similarity3 s;
+  const Eigen::Matrix3d a = m.block<3, 3>(0, 0);
+  s.scale = std::cbrt(a.determinant());
+  if (!(s.scale > 0)) s.scale = a.col(0).norm();
+  const Eigen::Matrix3d r = a / s.scale;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s.rotation[3 * i + j] = r(i, j);
+  s.translation = Vec3{m(0, 3), m(1, 3), m(2, 3)};
+  return s;
+}
+
+struct Quiet {  // Open3D prints progress and warnings on stdout by default; the CLI's output is its own
+  Quiet() { o3::utility::SetVerbosityLevel(o3::utility::VerbosityLevel::Error); }
+};
+
+}  // namespace
+
+Registration register_to_reference(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
+                                   Progress& progress) {
+  static const Quiet quiet;
+  const Moments ms = surface_moments(suspect, "the suspect"), mr = surface_moments(reference, "the reference");
+  Registration out;
+  out.diagonal = bounding_box(reference.points).diagonal();
+  const double diag = out.diagonal;
+  const double v = o.voxel * diag;
+
+  // The reference: downsampled samples with FPFH for the global stage, its vertices with normals for ICP, and
+  // a ray-casting scene for the residuals.
+  auto ref_samples = surface_samples(reference, [](const Vec3& p) { return p; });
+  // Normals of the samples from the mesh (vertex normals, face normals), averaged by the voxel grid.
+  const std::vector<Vec3> ref_vn = vertex_normals(reference);
+  for (const Vec3& n : ref_vn) ref_samples->normals_.push_back(ev(n));
+  for (const Tri& f : reference.faces) {
+    const Vec3 n = cross(reference.points[f[1]] - reference.points[f[0]], reference.points[f[2]] - reference.points[f[0]]);
+    const double l = norm(n);
+    ref_samples->normals_.push_back(ev(l > 0 ? n / l : Vec3{0, 0, 1}));
+  }
+  auto ref_down = ref_samples->VoxelDownSample(v);
+  ref_down->NormalizeNormals();
+  auto ref_fpfh = reg::ComputeFPFHFeature(*ref_down, o3::geometry::KDTreeSearchParamHybrid(5 * v, 100));
+  auto ref_fine = ref_samples->VoxelDownSample(v / 4);
+  ref_fine->NormalizeNormals();
+  Scene ref_scene(reference, mr.centroid);
+  progress.update(0.1);
+
+  // Global stage per scale correction: the suspect scaled about its centroid into the reference's frame,
+  // FPFH matched by RANSAC (rigid, the scale being fixed by the correction).
+  struct Candidate {
+    double correction = 1;
+    Eigen::Matrix4d normalise, global;
+    std::shared_ptr<o3::geometry::PointCloud> samples;
+    double fitness = 0;
+    bool refined = false;
+  };
+  auto global_stage = [&](double correction) {
+    Candidate c;
+    c.correction = correction;
+    const double k = mr.radius / ms.radius * correction;
+    c.normalise = Eigen::Matrix4d::Identity();
+    c.normalise.block<3, 3>(0, 0) *= k;
+    c.normalise.block<3, 1>(0, 3) = ev(mr.centroid) - k * ev(ms.centroid);
+    c.samples = surface_samples(suspect, [&](const Vec3& p) { return (p - ms.centroid) * k + mr.centroid; });
+    auto down = c.samples->VoxelDownSample(v);
+    down->EstimateNormals(o3::geometry::KDTreeSearchParamHybrid(2 * v, 30));
+    auto fpfh = reg::ComputeFPFHFeature(*down, o3::geometry::KDTreeSearchParamHybrid(5 * v, 100));
+    o3::utility::random::Seed(o.seed);
+    const reg::CorrespondenceCheckerBasedOnEdgeLength by_length(0.9);
+    const reg::CorrespondenceCheckerBasedOnDistance by_distance(1.5 * v);
+    const reg::RegistrationResult g = reg::RegistrationRANSACBasedOnFeatureMatching(
+        *down, *ref_down, *fpfh, *ref_fpfh, true, 1.5 * v, reg::TransformationEstimationPointToPoint(false), 3,
+        {by_length, by_distance}, reg::RANSACConvergenceCriteria(o.ransac_iterations, 0.999));
+    c.global = g.transformation_;
+    c.fitness = g.fitness_;
+    ++out.candidates;
+    return c;
+  };
+  // Fine stage: point to point with the scale on denser samples, then point to plane with a robust kernel;
+  // the candidate is judged by the aligned suspect's vertices against the reference surface.
+  double best_score = -1;
+  auto refine = [&](Candidate& c) {
+    c.refined = true;
+    auto fine = c.samples->VoxelDownSample(v / 4);
+    Eigen::Matrix4d t = c.global;
+    t = reg::RegistrationICP(*fine, *ref_fine, 2 * v, t, reg::TransformationEstimationPointToPoint(true),
+                             reg::ICPConvergenceCriteria(1e-6, 1e-6, 30))
+            .transformation_;
+    t = reg::RegistrationICP(*fine, *ref_fine, v / 2, t, reg::TransformationEstimationPointToPoint(true),
+                             reg::ICPConvergenceCriteria(1e-7, 1e-7, 30))
+            .transformation_;
+    t = reg::RegistrationICP(*fine, *ref_fine, v / 2, t,
+                             reg::TransformationEstimationPointToPlane(std::make_shared<reg::TukeyLoss>(v / 4)),
+                             reg::ICPConvergenceCriteria(1e-8, 1e-8, 30))
+            .transformation_;
+    const Similarity3 s = from_matrix(t * c.normalise);
+    std::vector<Vec3> moved(suspect.points.size());
+    for (size_t i = 0; i < moved.size(); ++i) moved[i] = s.apply(suspect.points[i]);
+    const std::vector<double> d = ref_scene.distances(moved);
+    double sum2 = 0;
+    int inliers = 0;
+    for (double x : d) {
+      sum2 += x * x;
+      inliers += x <= o.inlier_distance * diag;
+    }
+    const double overlap = d.empty() ? 0 : static_cast<double>(inliers) / d.size();
+    const double rms = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag;
+    const double score = overlap - rms;  // overlap first; the residual breaks near-ties
+    if (score > best_score) {
+      best_score = score;
+      out.transform = s;
+      out.overlap = overlap;
+      out.rms_residual = rms;
+      out.scale_correction = c.correction;
+    }
+    return overlap >= o.good_overlap;
+  };
+  // A candidate whose global stage already puts most of the suspect's samples on the reference is refined at
+  // once; otherwise every correction's global stage runs, and the two best are refined.
+  constexpr double kConvincing = 0.6;
+  std::vector<Candidate> tried;
+  for (double correction : o.scale_corrections) {
+    progress.check();
+    tried.push_back(global_stage(correction));
+    progress.update(0.1 + 0.8 * tried.size() / o.scale_corrections.size());
+    if (tried.back().fitness >= kConvincing && refine(tried.back())) return out;
+  }
+  std::stable_sort(tried.begin(), tried.end(), [](const Candidate& a, const Candidate& b) { return a.fitness > b.fitness; });
+  int refined = 0;
+  for (Candidate& c : tried) {
+    if (c.refined) continue;
+    progress.check();
+    if (refine(c) || ++refined == 2) break;
+  }
+  return out;
+}
+
+Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
+  static const Quiet quiet;
+  const int n = reference.num_vertices();
+  Resampling r;
+  r.points = reference.points;
+  r.erased.assign(n, 1);
+  r.distance.assign(n, std::numeric_limits<double>::quiet_NaN());
+  const Vec3 origin = bounding_box(reference.points).center();
+  Scene sus(aligned_suspect, origin);
+  const std::vector<Vec3> normal = vertex_normals(reference);
+
+  // Two rays per vertex, along the normal and against it.
+  o3::core::Tensor rays({2 * static_cast<int64_t>(n), 6}, o3::core::Float32);
+  float* rp = rays.GetDataPtr<float>();
+  for (int i = 0; i < n; ++i)
+    for (int s = 0; s < 2; ++s) {
+      const Vec3 p = reference.points[i] - origin, d = normal[i] * (s ? -1.0 : 1.0);
+      float* q = rp + 6 * (2 * i + s);
+      q[0] = static_cast<float>(p.x), q[1] = static_cast<float>(p.y), q[2] = static_cast<float>(p.z);
+      q[3] = static_cast<float>(d.x), q[4] = static_cast<float>(d.y), q[5] = static_cast<float>(d.z);
+    }
+  const auto hits = sus.scene.CastRays(rays);
+  const float* th = hits.at("t_hit").GetDataPtr<float>();
+  std::vector<int> missed;
+  for (int i = 0; i < n; ++i) {
+    const double up = th[2 * i], down = th[2 * i + 1];
+    const double t = std::min(up, down);
+    if (std::isfinite(t) && t <= bound) {
+      const double sign = up <= down ? 1.0 : -1.0;
+      r.points[i] = reference.points[i] + normal[i] * (sign * t);
+      r.distance[i] = t;
+      r.erased[i] = 0;
+      ++r.by_ray;
+    } else {
+      missed.push_back(i);
+    }
+  }
+  if (!missed.empty()) {
+    // The closest point, unless it lies on the suspect's boundary (the surface ends there: cropped or a hole).
+    std::map<std::pair<int, int>, int> edge_use;
+    for (const Tri& f : aligned_suspect.faces)
+      for (int k = 0; k < 3; ++k) ++edge_use[std::minmax(f[k], f[(k + 1) % 3])];
+    auto boundary = [&](int a, int b) { return edge_use[std::minmax(a, b)] == 1; };
+    std::vector<Vec3> q(missed.size());
+    for (size_t k = 0; k < missed.size(); ++k) q[k] = reference.points[missed[k]];
+    const auto cp = sus.scene.ComputeClosestPoints(sus.queries(q));
+    const float* pts = cp.at("points").GetDataPtr<float>();
+    const uint32_t* prim = cp.at("primitive_ids").GetDataPtr<uint32_t>();
+    const float* uv = cp.at("primitive_uvs").GetDataPtr<float>();
+    constexpr double kOnEdge = 1e-5;
+    for (size_t k = 0; k < missed.size(); ++k) {
+      const int i = missed[k];
+      const Vec3 c = Vec3{pts[3 * k], pts[3 * k + 1], pts[3 * k + 2]} + origin;
+      const double dist = norm(c - reference.points[i]);
+      if (!(dist <= bound / 4) || prim[k] >= aligned_suspect.faces.size()) continue;
+      const Tri& f = aligned_suspect.faces[prim[k]];
+      const double u = uv[2 * k], w = uv[2 * k + 1], b0 = 1 - u - w;  // p = b0 v0 + u v1 + w v2
+      const bool on_boundary = (b0 < kOnEdge && boundary(f[1], f[2])) || (u < kOnEdge && boundary(f[0], f[2])) ||
+                               (w < kOnEdge && boundary(f[0], f[1]));
+      if (on_boundary) continue;
+      r.points[i] = c;
+      r.distance[i] = dist;
+      r.erased[i] = 0;
+      ++r.by_closest;
+    }
+  }
+  r.erased_count = static_cast<int>(std::count(r.erased.begin(), r.erased.end(), 1));
+  return r;
+}
+
+}  // namespace hwm

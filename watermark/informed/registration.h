@@ -1,0 +1,70 @@
+// Alignment of a suspect mesh to the owner's reference and resampling of its surface at the reference's
+// vertices, for the informed extraction (docs/informed.md). Both run on Open3D (its FPFH features, RANSAC
+// global registration, ICP and Embree ray casting), whose headers stay inside registration.cpp.
+//
+// Registration, with no manual help: both meshes are put in a frame of their own (area-weighted centroid and
+// RMS radius, so that the scale estimate does not depend on how densely either is sampled); FPFH features of
+// voxel-downsampled surface samples are matched by RANSAC for each of a few scale corrections (cropping makes
+// the suspect's radius smaller than the shape's); each candidate is refined by ICP, point to point with the
+// scale, then point to plane with a Tukey kernel, and the candidate that puts most of the suspect on the
+// reference surface wins. Open3D's random stream is seeded, so a run repeats itself on the same build.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/progress.h"
+
+namespace hwm {
+
+// x_reference = scale * rotation * x_suspect + translation.
+struct Similarity3 {
+  double scale = 1;
+  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
+  Vec3 translation{};
+  Vec3 apply(const Vec3& p) const;
+};
+
+struct RegistrationOptions {
+  // Scale corrections tried on top of the radius ratio, in order; the search stops at the first candidate
+  // that puts at least `good_overlap` of the suspect on the reference.
+  std::vector<double> scale_corrections{1.0, 0.85, 0.72, 0.6, 0.5, 1.18};
+  double good_overlap = 0.9;
+  // Voxel size of the global stage, as a fraction of the reference's bounding-box diagonal.
+  double voxel = 1.0 / 50;
+  // A suspect point counts as on the reference surface within this distance (fraction of the diagonal).
+  double inlier_distance = 0.005;
+  int ransac_iterations = 100000;
+  int seed = 1;
+};
+
+struct Registration {
+  Similarity3 transform;       // suspect -> reference
+  double rms_residual = 0;     // RMS distance of the aligned suspect's vertices to the reference surface / diagonal
+  double overlap = 0;          // fraction of the suspect's vertices within inlier_distance of the reference
+  double scale_correction = 1;  // the winning correction
+  int candidates = 0;          // scale corrections tried
+  double diagonal = 0;         // the reference's bounding-box diagonal (the unit of the residuals)
+};
+
+// Throws MeshError when either mesh has no triangle with area.
+Registration register_to_reference(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o = {},
+                                   Progress& progress = null_progress());
+
+struct Resampling {
+  std::vector<Vec3> points;           // per reference vertex: the suspect surface there (the reference point when erased)
+  std::vector<std::uint8_t> erased;   // 1: no suspect surface near this vertex (cropped away, a hole)
+  std::vector<double> distance;       // how far the reference vertex moved to reach the suspect surface (NaN when erased)
+  int by_ray = 0, by_closest = 0, erased_count = 0;
+};
+
+// For each vertex of `reference`, the nearest intersection of the line along its (area-weighted) vertex normal
+// with `aligned_suspect` within `bound` either way; else the closest suspect point when it lies within bound / 4
+// and not on the suspect's boundary; else erased. `aligned_suspect` is in the reference's frame and may be
+// non-manifold.
+Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound);
+
+}  // namespace hwm
