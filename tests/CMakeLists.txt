@@ -30,8 +30,14 @@ hwm_add_test(test_remesh)
 hwm_add_test(test_informed)
 
 if(HWM_BUILD_APP)
-  add_test(NAME cli_tests COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:hwm> ${HWM_SHARED_DIR})
-  set_tests_properties(cli_tests PROPERTIES TIMEOUT 900)
+  # One ctest test per script, so that ctest -j spreads them over the cores.
+  file(GLOB cli_scripts ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_*.sh)
+  foreach(script ${cli_scripts})
+    get_filename_component(stem ${script} NAME_WE)
+    string(REGEX REPLACE "^cli_" "" part ${stem})
+    add_test(NAME cli_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:hwm> ${HWM_SHARED_DIR} ${part})
+    set_tests_properties(cli_${part} PROPERTIES TIMEOUT 900)
+  endforeach()
 endif()
 
 if(HWM_BUILD_APP)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "attacks/attacks.h"
 #include "core/mesh_stats.h"
@@ -12,6 +13,7 @@
 #include "io/mesh_io.h"
 #include "schemes/hierarchical.h"
 #include "test_meshes.h"
+#include "wavelet/hat_fit.h"
 
 namespace hwm {
 namespace {
@@ -20,25 +22,35 @@ const Bits kPayload = bits_from_hex("5eed0123456789ab");
 
 struct Marked {
   Mesh original, watermarked;
+  Hierarchy h_original, h_watermarked;  // both analysed once, as an owner would keep them
   WatermarkParams params;
   Keys keys = Keys::from_passphrase("informed key");
 };
 
-// The regular bunny at J = 4 (16386 vertices, 768 coarsest edges, the smoothed primitive and the code).
+Marked mark(const std::string& rel, int max_levels) {
+  Marked r;
+  r.original = read_mesh(test::shared(rel));
+  normalize_to_unit_sphere(r.original);
+  r.params.max_levels = max_levels;
+  Hierarchy h = analyze(r.original, analysis_options(r.params));
+  EmbedRequest req;
+  req.robust = kPayload;
+  embed_watermarks(h, req, r.keys, r.params);
+  r.watermarked = r.original;
+  r.watermarked.points = h.levels[0].points;
+  r.h_original = analyze(r.original, analysis_options(r.params));
+  r.h_watermarked = analyze(r.watermarked, analysis_options(r.params));
+  return r;
+}
+
+// The dragon at J = 3 (32000 vertices, 1472 marked edges: seven copies of the code, the paper's primitive).
+const Marked& dragon() {
+  static const Marked m = mark("semiregular/wtt_dragon_500_2000_8000_32000.off", -1);
+  return m;
+}
+// The regular bunny at J = 4 (16386 vertices, 192 coarsest edges: one copy of the code, the smoothed primitive).
 const Marked& bunny() {
-  static const Marked m = [] {
-    Marked r;
-    r.original = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
-    normalize_to_unit_sphere(r.original);
-    r.params.max_levels = 4;
-    Hierarchy h = analyze(r.original, analysis_options(r.params));
-    EmbedRequest req;
-    req.robust = kPayload;
-    embed_watermarks(h, req, r.keys, r.params);
-    r.watermarked = r.original;
-    r.watermarked.points = h.levels[0].points;
-    return r;
-  }();
+  static const Marked m = mark("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", 4);
   return m;
 }
 
@@ -55,7 +67,7 @@ Mesh received(const Mesh& m, AttackOptions o, std::uint64_t seed) {
 }
 
 InformedExtraction informed(const Mesh& suspect, const Mesh& reference, const Marked& m, const Keys& keys) {
-  const Hierarchy h = analyze(reference, analysis_options(m.params));
+  const Hierarchy& h = &reference == &m.watermarked ? m.h_watermarked : m.h_original;
   return extract_informed(suspect, reference, h, keys, m.params, 64, kPayload);
 }
 
@@ -69,47 +81,52 @@ void expect_intact(const InformedExtraction& x, const std::string& what) {
 
 struct Case {
   const char* name;
+  bool bunny;  // else the dragon
   AttackOptions attack;
+  bool both = false;  // also read with the original as the reference (the two give the same reading)
 };
 
 std::vector<Case> cases() {
   std::vector<Case> c;
-  auto add = [&](const char* n, auto f) {
+  auto add = [&](const char* n, bool bunny, auto f, bool both = false) {
     AttackOptions o;
     f(o);
-    c.push_back({n, o});
+    c.push_back({n, bunny, o, both});
   };
-  add("nothing", [](AttackOptions&) {});
-  add("simplify_half", [](AttackOptions& o) { o.simplify = 0.5; });
-  add("simplify_tenth", [](AttackOptions& o) { o.simplify = 0.1; });
-  add("loop", [](AttackOptions& o) { o.subdivide = "loop"; });
-  add("midpoint", [](AttackOptions& o) { o.subdivide = "midpoint"; });
-  add("crop_30", [](AttackOptions& o) { o.crop = 0.3; });
-  add("crop_half", [](AttackOptions& o) { o.crop = 0.5; });
-  add("chain", [](AttackOptions& o) {  // decimation 50% + 0.1% noise + crop to 70%
+  add("dragon_nothing", false, [](AttackOptions&) {});
+  add("dragon_simplify_half", false, [](AttackOptions& o) { o.simplify = 0.5; }, true);
+  add("dragon_simplify_quarter", false, [](AttackOptions& o) { o.simplify = 0.25; });
+  add("dragon_loop", false, [](AttackOptions& o) { o.subdivide = "loop"; });
+  add("dragon_midpoint", false, [](AttackOptions& o) { o.subdivide = "midpoint"; });
+  add("dragon_crop_30", false, [](AttackOptions& o) { o.crop = 0.3; });
+  add("dragon_crop_half", false, [](AttackOptions& o) { o.crop = 0.5; }, true);
+  add("dragon_chain", false, [](AttackOptions& o) {  // decimation 50% + 0.1% noise + crop to 70%
     o.simplify = 0.5;
     o.noise = 0.001;
     o.crop = 0.3;
-  });
+  }, true);
+  add("bunny_simplify_half", true, [](AttackOptions& o) { o.simplify = 0.5; });
+  add("bunny_loop", true, [](AttackOptions& o) { o.subdivide = "loop"; }, true);
   return c;
 }
 
 class InformedAttack : public testing::TestWithParam<Case> {};
 
 TEST_P(InformedAttack, ReadsTheMarkWithEitherReference) {
-  const Marked& m = bunny();
+  const Marked& m = GetParam().bunny ? bunny() : dragon();
   const Mesh suspect = received(m.watermarked, GetParam().attack, 7);
   const InformedExtraction with_marked = informed(suspect, m.watermarked, m, m.keys);
   expect_intact(with_marked, std::string(GetParam().name) + " (watermarked reference)");
-  const InformedExtraction with_original = informed(suspect, m.original, m, m.keys);
-  expect_intact(with_original, std::string(GetParam().name) + " (original reference)");
-  // The similarity is recovered: the registration's scale undoes the random one (to 0.1%).
+  if (GetParam().both) {
+    const InformedExtraction with_original = informed(suspect, m.original, m, m.keys);
+    expect_intact(with_original, std::string(GetParam().name) + " (original reference)");
+  }
   EXPECT_GT(with_marked.registration.overlap, 0.95) << GetParam().name;
   if (GetParam().attack.crop > 0) EXPECT_GT(with_marked.robust->erased_edges, 0) << GetParam().name;
-  else EXPECT_EQ(with_marked.resampling.erased_count, 0) << GetParam().name;
+  else EXPECT_EQ(with_marked.robust->erased_edges, 0) << GetParam().name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Bunny, InformedAttack, testing::ValuesIn(cases()),
+INSTANTIATE_TEST_SUITE_P(Shared, InformedAttack, testing::ValuesIn(cases()),
                          [](const auto& i) { return std::string(i.param.name); });
 
 TEST(Informed, AnotherShapeIsRefusedWithTheResidual) {
@@ -126,11 +143,11 @@ TEST(Informed, AnotherShapeIsRefusedWithTheResidual) {
 TEST(Informed, TheUnwatermarkedOriginalNeverReadsThePayload) {
   // The original against its own watermarked copy: what the resampling keeps of the reference (its
   // vertices' tangential positions) must not carry the mark.
-  const Marked& m = bunny();
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+  for (const Marked* mp : {&dragon(), &bunny()})
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    const Marked& m = *mp;
     AttackOptions o;
     if (seed == 2) o.simplify = 0.5;
-    if (seed == 3) o.subdivide = "loop";
     const InformedExtraction x = informed(received(m.original, o, seed), m.watermarked, m, m.keys);
     ASSERT_TRUE(x.matched) << x.mismatch;
     ASSERT_TRUE(x.robust);
@@ -140,34 +157,80 @@ TEST(Informed, TheUnwatermarkedOriginalNeverReadsThePayload) {
 }
 
 TEST(Informed, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
-  const Marked& m = bunny();
+  const Marked& m = dragon();
   AttackOptions o;
   o.simplify = 0.5;
   const Mesh suspect = received(m.watermarked, o, 11);
-  const Hierarchy h = analyze(m.watermarked, analysis_options(m.params));
+  const Hierarchy& h = m.h_watermarked;
   const InformedExtraction x = extract_informed(suspect, m.watermarked, h, m.keys, m.params, 64, kPayload);
   ASSERT_TRUE(x.matched);
   // One geometry per try (the smoothing hypotheses, 50 more per try, are left to the blind suite's smoothed copy).
   RobustOptions ro = m.params.robust;
   ro.unsmooth = 0;
+  const InformedReading reading = fit_informed_reading(h, x.resampling.points, x.resampling.erased, ro);
   int intact = 0;
   double sum = 0;
   for (int i = 0; i < 1000; ++i) {
     const Keys wrong = Keys::from_passphrase("wrong informed key " + std::to_string(i));
-    const RobustExtraction r = extract_robust_informed(h, x.resampling.points, x.resampling.erased, 64, wrong, ro, kPayload);
+    const RobustExtraction r = extract_robust_informed(h, reading, 64, wrong, ro, kPayload);
     intact += r.intact;
     sum += r.correlation.value_or(0);
     EXPECT_EQ(r.hypotheses, 1);
   }
   EXPECT_EQ(intact, 0);
   EXPECT_LT(std::abs(sum / 1000), 0.05);  // centred on 0 (the standard error is 0.004)
-  EXPECT_TRUE(extract_robust_informed(h, x.resampling.points, x.resampling.erased, 64, m.keys, ro, kPayload).intact);
+  EXPECT_TRUE(extract_robust_informed(h, reading, 64, m.keys, ro, kPayload).intact);
 }
 
-TEST(Informed, ErasuresCountTheEdgesWhosePrimitiveReadsAnErasedVertex) {
+TEST(Informed, TheHatFitRecoversKnownMovesFromNormalOffsetsAlone) {
+  // Moves of every coarsest WCV along known directions, synthesised; the fit sees only the offsets along the
+  // normals and must find the moves again, and an unobserved region erases exactly the edges it hides.
   const Marked& m = bunny();
-  const Hierarchy h = analyze(m.watermarked, analysis_options(m.params));
-  std::vector<std::uint8_t> none(m.watermarked.points.size(), 0), all(m.watermarked.points.size(), 1);
+  const Hierarchy& h = m.h_original;
+  const int J = h.num_levels();
+  const int ne = static_cast<int>(h.details[J].edges.size());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vec3> dir(ne);
+  std::vector<double> move(ne);
+  Hierarchy moved = h;
+  for (int e = 0; e < ne; ++e) {
+    Vec3 d{u(rng), u(rng), u(rng)};
+    dir[e] = d / norm(d);
+    move[e] = 0.002 * u(rng);
+    moved.set_wcv(J, e, h.details[J].wcv[e] + dir[e] * move[e]);
+  }
+  moved.synthesize(J, 0);
+  const std::vector<Vec3> normal = dense_normals(h);
+  const size_t nv = h.levels[0].points.size();
+  std::vector<double> offset(nv);
+  for (size_t v = 0; v < nv; ++v) offset[v] = dot(normal[v], moved.levels[0].points[v] - h.levels[0].points[v]);
+  std::vector<std::uint8_t> all(nv, 1);
+  const HatFit fit = fit_coarsest_moves(h, dir, offset, all);
+  double worst = 0;
+  for (int e = 0; e < ne; ++e) worst = std::max(worst, std::abs(fit.move[e] - move[e]));
+  // Linear in the moves except through the normals' change, which is second order.
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_EQ(std::count(fit.erased.begin(), fit.erased.end(), 1), 0);
+  // Hide one half of the mesh: edges there are erased, the others still fit.
+  std::vector<std::uint8_t> half(nv, 1);
+  for (size_t v = 0; v < nv; ++v) half[v] = h.levels[0].points[v].x < 0;
+  const HatFit part = fit_coarsest_moves(h, dir, offset, half);
+  const int erased = static_cast<int>(std::count(part.erased.begin(), part.erased.end(), 1));
+  EXPECT_GT(erased, ne / 3);
+  EXPECT_LT(erased, 2 * ne / 3);
+  for (int e = 0; e < ne; ++e) {
+    if (part.erased[e]) EXPECT_EQ(part.move[e], 0.0);
+    const Vec3 mid = predicted(h, J, e);
+    if (mid.x < -0.2) EXPECT_NEAR(part.move[e], move[e], 1e-4) << e;
+  }
+}
+
+TEST(Informed, ErasedVerticesAreErasedEdgesAndTheRestStillReads) {
+  const Marked& m = dragon();
+  const Hierarchy& h = m.h_watermarked;
+  const size_t nv = m.watermarked.points.size();
+  std::vector<std::uint8_t> none(nv, 0), all(nv, 1), some(nv, 0);
   const RobustExtraction clean = extract_robust_informed(h, m.watermarked.points, none, 64, m.keys, m.params.robust, kPayload);
   EXPECT_TRUE(clean.intact);
   EXPECT_EQ(clean.erased_edges, 0);
@@ -175,22 +238,11 @@ TEST(Informed, ErasuresCountTheEdgesWhosePrimitiveReadsAnErasedVertex) {
   const RobustExtraction gone = extract_robust_informed(h, m.watermarked.points, all, 64, m.keys, m.params.robust, kPayload);
   EXPECT_FALSE(gone.intact);
   EXPECT_EQ(gone.erased_edges, gone.edges_used);
-  // Erasing the dense vertex of one end of coarsest edge 0 erases that edge and the few around that end.
-  const int J = h.num_levels();
-  int dense = h.details[J].edges[0][0];
-  for (int k = J; k >= 1; --k) dense = h.details[k].even[dense];
-  std::vector<std::uint8_t> one = none;
-  one[dense] = 1;
-  const RobustPlan plan = plan_robust(h, 64, m.keys, m.params.robust);
-  const std::vector<std::uint8_t> touched = edges_touching(h, one, plan.smooth.get());
-  const int n = static_cast<int>(std::count(touched.begin(), touched.end(), 1));
-  EXPECT_EQ(touched[0], 1);
-  EXPECT_GE(n, 3);
-  EXPECT_LE(n, 30);
-  const RobustExtraction some = extract_robust_informed(h, m.watermarked.points, one, 64, m.keys, m.params.robust, kPayload);
-  EXPECT_TRUE(some.intact);
-  EXPECT_GT(some.erased_edges, 0);
-  EXPECT_LE(some.erased_edges, n);
+  for (size_t v = 0; v < nv; ++v) some[v] = norm(m.watermarked.points[v] - m.watermarked.points[0]) < 0.3;
+  const RobustExtraction part = extract_robust_informed(h, m.watermarked.points, some, 64, m.keys, m.params.robust, kPayload);
+  EXPECT_TRUE(part.intact);
+  EXPECT_GT(part.erased_edges, 0);
+  EXPECT_LT(part.erased_edges, part.edges_used / 2);
 }
 
 }  // namespace

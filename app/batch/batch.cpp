@@ -47,7 +47,8 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   if (!job.is_object()) throw ParameterError(job_path + ": a job must be a JSON object");
   static const std::set<std::string> known = {"input", "output_dir", "key", "params", "embed", "attacks", "renders",
-                                              "metrics", "msdm", "save_watermarked", "description", "remesh", "eval"};
+                                              "metrics", "msdm", "save_watermarked", "description", "remesh", "eval",
+                                              "reference"};
   for (const auto& [k, v] : job.items())
     if (!known.count(k)) throw ParameterError(job_path + ": unknown job field \"" + k + "\"");
   const fs::path job_dir = fs::absolute(job_path).parent_path();
@@ -75,8 +76,30 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   summary["job"] = job_path;
   summary["input"] = input.string();
   const auto t0 = std::chrono::steady_clock::now();
+  // "reference": the owner's semiregular mesh for the informed extraction (docs/informed.md). A job that embeds
+  // nothing then reads its input as a suspect of any connectivity against it.
+  const bool embed = s.robust || s.high_capacity || s.fragile;
+  std::optional<Mesh> reference_file;
+  if (job.contains("reference")) {
+    if (!job["reference"].is_string()) throw ParameterError(job_path + ": \"reference\" must be a mesh file name");
+    fs::path rp = job["reference"].get<std::string>();
+    if (rp.is_relative()) rp = job_dir / rp;
+    log(quiet, "loading the reference " + rp.string());
+    reference_file = read_mesh(rp.string());
+    summary["reference"] = rp.string();
+  }
   log(quiet, "loading " + input.string());
-  LoadedMesh loaded = load_mesh_file(input.string(), s.params.wm);
+  LoadedMesh loaded;
+  if (reference_file && !embed) {
+    ReadOptions soup;
+    soup.validate = false;  // a suspect may be non-manifold
+    loaded.path = input.string();
+    loaded.mesh = read_mesh(input.string(), soup);
+    validate_soup(loaded.mesh, input.string());
+    loaded.stats.reason = "read as a suspect for the informed extraction";
+  } else {
+    loaded = load_mesh_file(input.string(), s.params.wm);
+  }
   if (job.contains("remesh")) {
     const json& rj = job["remesh"];
     RemeshOptions ro;
@@ -111,7 +134,10 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   std::map<std::string, Version> versions;
   versions["original"].mesh = loaded.mesh;
-  const bool embed = s.robust || s.high_capacity || s.fragile;
+  if (reference_file && !embed) {
+    log(quiet, "informed extraction against the reference");
+    summary["informed"] = check_informed(loaded.mesh, *reference_file, s).json;
+  }
   if (embed) {
     if (!loaded.semiregular) throw NotSemiregularError(input.string() + ": not semiregular: " + loaded.stats.reason);
     log(quiet, "embedding");
@@ -170,6 +196,12 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
       } catch (const NotSemiregularError& e) {
         entry["extraction"] = {{"error", e.what()}};
       }
+    }
+    // An attack that changed the connectivity is also read informed: against the job's reference, else against
+    // the watermarked mesh the job made.
+    if (r.connectivity_changed && (reference_file || embed) && s.robust) {
+      log(quiet, "informed extraction of " + name);
+      entry["informed"] = check_informed(r.mesh, reference_file ? *reference_file : reference, s).json;
     }
     attacks.push_back(entry);
   }

@@ -9,6 +9,7 @@
 #include "cli/args.h"
 #include "core/mesh.h"
 #include "io/mesh_io.h"
+#include "informed/informed.h"
 #include "schemes/hierarchical.h"
 
 namespace hwm::cli {
@@ -34,6 +35,8 @@ void save_output(const Mesh& mesh, const std::string& out, const std::string& in
 // shared by --batch.
 nlohmann::json extraction_to_json(const Extraction& x, int robust_bits);
 nlohmann::json fragile_json(const FragileVerification& v, bool with_ids);
+// The JSON of `hwm extract SUSPECT --reference REF` (registration, robust), shared by --batch and the viewer.
+nlohmann::json informed_to_json(const InformedExtraction& x, int robust_bits);
 
 // Prints `text` to stdout, and with --json the JSON instead.
 void print(const std::string& text);

@@ -174,7 +174,7 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
   return j;
 }
 
-json robust_json(const RobustExtraction& r, int robust_bits) {
+static json robust_json(const RobustExtraction& r, int robust_bits) {
   json j = {{"bits", bits_to_hex(r.bits)},
             {"payload_bits", robust_bits},
             {"repetitions", r.repetitions},
@@ -189,6 +189,36 @@ json robust_json(const RobustExtraction& r, int robust_bits) {
             {"bits_read", r.bits_read}};
   if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
   j["smoothing_undone"] = r.smoothing_undone;
+  return j;
+}
+
+json informed_to_json(const InformedExtraction& x, int robust_bits) {
+  const Registration& r = x.registration;
+  json g = {{"scale", r.transform.scale},
+            {"rotation", r.transform.rotation},
+            {"translation", {r.transform.translation.x, r.transform.translation.y, r.transform.translation.z}},
+            {"rms_residual", r.rms_residual},
+            {"overlap", r.overlap},
+            {"scale_correction", r.scale_correction},
+            {"candidates", r.candidates},
+            {"matched", x.matched},
+            {"time_ms", x.registration_ms}};
+  if (x.matched) {
+    g["resampled"] = x.resampling.by_ray + x.resampling.by_closest;
+    g["resampled_by_ray"] = x.resampling.by_ray;
+    g["resampled_by_closest_point"] = x.resampling.by_closest;
+    g["erased"] = x.resampling.erased_count;
+    g["resampling_ms"] = x.resampling_ms;
+  } else {
+    g["mismatch"] = x.mismatch;
+  }
+  json j = {{"levels", x.levels}, {"registration", g}};
+  if (x.robust) {
+    j["robust"] = robust_json(*x.robust, robust_bits);
+    j["robust"]["time_ms"] = x.detection_ms;
+  } else {
+    j["robust"] = {{"error", x.matched ? x.robust_error : x.mismatch}, {"correlation", nullptr}, {"ber", nullptr}};
+  }
   return j;
 }
 
@@ -219,27 +249,6 @@ nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
   return j;
 }
 
-json registration_json(const InformedExtraction& x) {
-  const Registration& r = x.registration;
-  json j = {{"scale", r.transform.scale},
-            {"rotation", r.transform.rotation},
-            {"translation", {r.transform.translation.x, r.transform.translation.y, r.transform.translation.z}},
-            {"rms_residual", r.rms_residual},
-            {"overlap", r.overlap},
-            {"scale_correction", r.scale_correction},
-            {"candidates", r.candidates},
-            {"matched", x.matched}};
-  if (x.matched) {
-    j["resampled"] = x.resampling.by_ray + x.resampling.by_closest;
-    j["resampled_by_ray"] = x.resampling.by_ray;
-    j["resampled_by_closest_point"] = x.resampling.by_closest;
-    j["erased"] = x.resampling.erased_count;
-  } else {
-    j["mismatch"] = x.mismatch;
-  }
-  return j;
-}
-
 // hwm extract SUSPECT --reference REF: the informed route (docs/informed.md).
 int extract_with_reference(const std::string& in, const std::string& ref, const CliParams& p, const Keys& keys,
                            const std::optional<Bits>& expected, const ReadOptions& ro, bool as_json) {
@@ -251,16 +260,10 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   const Mesh reference = read_mesh(ref, ro);
   const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p.wm));
   const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected);
-  json j;
+  json j = informed_to_json(x, p.robust_bits);
   j["input"] = in;
   j["reference"] = ref;
-  j["levels"] = x.levels;
-  j["registration"] = registration_json(x);
-  if (x.robust) j["robust"] = robust_json(*x.robust, p.robust_bits);
-  else j["robust"] = {{"error", x.matched ? x.robust_error : x.mismatch}, {"correlation", nullptr}, {"ber", nullptr}};
   j["time_ms"] = ms_since(t0);
-  j["registration"]["time_ms"] = x.registration_ms;
-  if (x.matched) j["registration"]["resampling_ms"] = x.resampling_ms, j["robust"]["time_ms"] = x.detection_ms;
   if (as_json) print(j.dump(2) + "\n");
   if (!x.matched) {
     if (!as_json) std::fprintf(stderr, "hwm extract: %s: %s\n", in.c_str(), x.mismatch.c_str());

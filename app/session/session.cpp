@@ -106,6 +106,36 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   return c;
 }
 
+InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const Settings& s, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Keys keys = s.keys();
+  std::optional<Bits> expected;
+  int bits = s.params.robust_bits;
+  if (s.robust) {
+    expected = bits_from_hex(s.robust_hex);
+    bits = static_cast<int>(expected->size());
+  }
+  validate_soup(suspect, "the suspect");
+  const Hierarchy h = analyze_semiregular(reference, "the reference", 1, analysis_options(s.params.wm));
+  InformedCheck c;
+  c.extraction = extract_informed(suspect, reference, h, keys, s.params.wm, bits, expected, {}, progress);
+  c.json = cli::informed_to_json(c.extraction, bits);
+  if (c.extraction.matched) {
+    c.aligned = suspect;
+    for (Vec3& p : c.aligned.points) p = c.extraction.registration.transform.apply(p);
+    const Resampling& r = c.extraction.resampling;
+    c.distance.resize(r.erased.size());
+    c.erased.resize(r.erased.size());
+    for (size_t i = 0; i < r.erased.size(); ++i) {
+      c.erased[i] = r.erased[i];
+      c.distance[i] = r.erased[i] ? 0.0f : static_cast<float>(r.distance[i]);
+    }
+  }
+  c.ms = ms_since(t0);
+  c.json["time_ms"] = c.ms;
+  return c;
+}
+
 Localisation localisation(const std::vector<std::uint8_t>& region, const std::vector<float>& invalid) {
   Localisation l;
   int outside = 0;

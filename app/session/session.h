@@ -14,6 +14,7 @@
 #include "attacks/attacks.h"
 #include "cli/params.h"
 #include "core/mesh_stats.h"
+#include "informed/informed.h"
 #include "metrics/hausdorff.h"
 #include "remesh/remesher.h"
 #include "schemes/hierarchical.h"
@@ -70,6 +71,20 @@ struct Checked {
 };
 // Extracts all three marks; throws NotSemiregularError when the structure is gone.
 Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress = null_progress());
+
+// Informed extraction of the robust mark (docs/informed.md): `suspect` of any connectivity against the owner's
+// semiregular `reference`. A suspect that does not match is reported in the JSON (registration.matched false).
+struct InformedCheck {
+  InformedExtraction extraction;
+  nlohmann::json json;           // as `hwm extract SUSPECT --reference REF --json`
+  Mesh aligned;                  // the suspect moved onto the reference (empty when it did not match)
+  std::vector<float> distance;   // per reference vertex: distance to the suspect surface (0 where erased)
+  std::vector<float> erased;     // per reference vertex: 1 where the suspect has no surface
+  double ms = 0;
+};
+// Throws NotSemiregularError naming the reference when it has no level.
+InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const Settings& s,
+                             Progress& progress = null_progress());
 
 // Fragile localisation against an attacked region: true positives are region vertices flagged invalid.
 struct Localisation {

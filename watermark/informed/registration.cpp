@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <memory>
@@ -22,6 +24,7 @@
 #include <open3d/t/geometry/RaycastingScene.h>
 
 #include "core/error.h"
+#include "core/stopwatch.h"
 
 namespace hwm {
 
@@ -157,6 +160,11 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
 
   // The reference: downsampled samples with FPFH for the global stage, its vertices with normals for ICP, and
   // a ray-casting scene for the residuals.
+  Clock::time_point t0 = Clock::now();
+  auto trace = [&](const char* what) {
+    if (std::getenv("HWM_TRACE_REGISTRATION")) std::fprintf(stderr, "registration: %s %.1f ms\n", what, ms_since(t0));
+    t0 = Clock::now();
+  };
   auto ref_samples = surface_samples(reference, [](const Vec3& p) { return p; });
   // Normals of the samples from the mesh (vertex normals, face normals), averaged by the voxel grid.
   const std::vector<Vec3> ref_vn = vertex_normals(reference);
@@ -172,6 +180,7 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
   auto ref_fine = ref_samples->VoxelDownSample(v / 4);
   ref_fine->NormalizeNormals();
   Scene ref_scene(reference, mr.centroid);
+  trace("reference samples, features, scene");
   progress.update(0.1);
 
   // Global stage per scale correction: the suspect scaled about its centroid into the reference's frame,
@@ -202,6 +211,7 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
         {by_length, by_distance}, reg::RANSACConvergenceCriteria(o.ransac_iterations, 0.999));
     c.global = g.transformation_;
     c.fitness = g.fitness_;
+    trace("global stage");
     ++out.candidates;
     return c;
   };
@@ -234,6 +244,7 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
     }
     const double overlap = d.empty() ? 0 : static_cast<double>(inliers) / d.size();
     const double rms = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag;
+    trace("fine stage and residuals");
     const double score = overlap - rms;  // overlap first; the residual breaks near-ties
     if (score > best_score) {
       best_score = score;
@@ -287,14 +298,33 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
     }
   const auto hits = sus.scene.CastRays(rays);
   const float* th = hits.at("t_hit").GetDataPtr<float>();
+  const uint32_t* hit_prim = hits.at("primitive_ids").GetDataPtr<uint32_t>();
+  const float* hit_uv = hits.at("primitive_uvs").GetDataPtr<float>();
+  // A flat triangle cuts the chord under a curved surface: a suspect of long edges (vertex clustering,
+  // remeshing) lies inside the reference by a sagitta that would read as a mark. The hit is lifted onto the
+  // Phong tessellation of the suspect (Boubekeur and Alexa 2008) with shape factor 1/2, which is exact to second
+  // order on a sphere: q + 1/2 sum_k w_k ((p_k - q) . n_k) n_k, n_k the suspect's vertex normals.
+  const std::vector<Vec3> sus_normal = vertex_normals(aligned_suspect);
+  auto lifted = [&](const Vec3& q, uint32_t prim, double u, double w) {
+    if (prim >= aligned_suspect.faces.size()) return q;
+    const Tri& f = aligned_suspect.faces[prim];
+    const double b[3] = {1 - u - w, u, w};
+    Vec3 lift;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& nk = sus_normal[f[k]];
+      lift += nk * (b[k] * dot(aligned_suspect.points[f[k]] - q, nk));
+    }
+    return q + lift * 0.5;
+  };
   std::vector<int> missed;
   for (int i = 0; i < n; ++i) {
     const double up = th[2 * i], down = th[2 * i + 1];
     const double t = std::min(up, down);
     if (std::isfinite(t) && t <= bound) {
+      const int ray = up <= down ? 2 * i : 2 * i + 1;
       const double sign = up <= down ? 1.0 : -1.0;
-      r.points[i] = reference.points[i] + normal[i] * (sign * t);
-      r.distance[i] = t;
+      r.points[i] = lifted(reference.points[i] + normal[i] * (sign * t), hit_prim[ray], hit_uv[2 * ray], hit_uv[2 * ray + 1]);
+      r.distance[i] = norm(r.points[i] - reference.points[i]);
       r.erased[i] = 0;
       ++r.by_ray;
     } else {
@@ -324,8 +354,8 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
       const bool on_boundary = (b0 < kOnEdge && boundary(f[1], f[2])) || (u < kOnEdge && boundary(f[0], f[2])) ||
                                (w < kOnEdge && boundary(f[0], f[1]));
       if (on_boundary) continue;
-      r.points[i] = c;
-      r.distance[i] = dist;
+      r.points[i] = lifted(c, prim[k], u, w);
+      r.distance[i] = norm(r.points[i] - reference.points[i]);
       r.erased[i] = 0;
       ++r.by_closest;
     }

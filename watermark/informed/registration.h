@@ -37,7 +37,7 @@ struct RegistrationOptions {
   double voxel = 1.0 / 50;
   // A suspect point counts as on the reference surface within this distance (fraction of the diagonal).
   double inlier_distance = 0.005;
-  int ransac_iterations = 100000;
+  int ransac_iterations = 30000;
   int seed = 1;
 };
 

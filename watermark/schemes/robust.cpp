@@ -54,6 +54,16 @@ std::string robust_mode_name(const RobustOptions& o) {
   return s;
 }
 
+namespace {
+// Rings of the smoothed primitive the options ask for on `h` (0: the norm).
+int primitive_rings(const Hierarchy& h, const RobustOptions& o) {
+  if (o.rings < -1) throw ParameterError("rings must be -1 (automatic) or at least 0");
+  return o.primitive != RobustOptions::Primitive::kSmoothed ? 0
+         : o.rings >= 0                                   ? o.rings
+                                                          : auto_smoothing_rings(h.num_levels());
+}
+}  // namespace
+
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate,
                        int direction, std::shared_ptr<const SmoothedPrimitive> smooth) {
   if (h.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
@@ -75,10 +85,7 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   // Every mode marks the paper's number of edges, whole groups of R (Algorithm 1), so that the modes spend
   // the same embedding distortion; with a code those edges carry the coded bits cyclically.
   p.used = p.usable / bits * bits;
-  if (o.rings < -1) throw ParameterError("rings must be -1 (automatic) or at least 0");
-  const int rings = o.primitive != RobustOptions::Primitive::kSmoothed ? 0
-                    : o.rings >= 0                                   ? o.rings
-                                                                     : auto_smoothing_rings(h.num_levels());
+  const int rings = primitive_rings(h, o);
   p.ecc = resolve_ecc(o.ecc, p.used, bits, rings);
   p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
               : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
@@ -381,25 +388,22 @@ void compare_read_bits(RobustExtraction& r, const Bits& expected, const std::vec
 
 }  // namespace
 
-RobustExtraction extract_robust_informed(const Hierarchy& reference, const std::vector<Vec3>& points,
-                                         const std::vector<std::uint8_t>& erased, int bits, const Keys& keys,
-                                         const RobustOptions& o, const std::optional<Bits>& expected) {
-  if (expected && static_cast<int>(expected->size()) != bits)
-    throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
-                         std::to_string(bits));
-  if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
+InformedReading fit_informed_reading(const Hierarchy& reference, const std::vector<Vec3>& points,
+                                     const std::vector<std::uint8_t>& erased, const RobustOptions& o) {
+  if (reference.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
   if (points.size() != reference.levels[0].points.size() || erased.size() != points.size())
     throw ParameterError("the resampled points do not match the reference's vertices");
-  // The embedding's own plan: seed candidate 0 in its canonical direction, on the reference's coarsest level.
-  const RobustPlan plan = plan_robust(reference, bits, keys, o, 0, -1);
-  // The marker moves each coarsest WCV along its primitive's direction (cbar, or c); the moves are fitted to the
-  // suspect's offsets along the reference's normals (wavelet/hat_fit.h) and read on the reference moved by them.
-  const int L = plan.level;
-  std::vector<Vec3> direction(plan.edges);
-  const std::vector<Vec3> primitive = plan.smooth ? plan.smooth->vectors(reference.levels[0].points) : reference.details[L].wcv;
-  for (int e = 0; e < plan.edges; ++e) {
+  InformedReading reading;
+  const int L = reference.num_levels();
+  const int rings = primitive_rings(reference, o);
+  if (rings > 0) reading.smooth = std::make_shared<const SmoothedPrimitive>(reference, rings);
+  // The marker moves each coarsest WCV along its primitive's direction (cbar, or c): those directions, from the
+  // reference, are the same with or without the mark, since the mark moves along them.
+  const std::vector<Vec3> primitive = reading.smooth ? reading.smooth->vectors(reference.levels[0].points) : reference.details[L].wcv;
+  std::vector<Vec3> direction(primitive.size());
+  for (size_t e = 0; e < primitive.size(); ++e) {
     const double n = norm(primitive[e]);
-    direction[e] = n > 0 ? primitive[e] / n : canonical_direction(reference, L, e);
+    direction[e] = n > 0 ? primitive[e] / n : canonical_direction(reference, L, static_cast<int>(e));
   }
   const std::vector<Vec3> normal = dense_normals(reference);
   std::vector<double> offset(points.size());
@@ -408,16 +412,43 @@ RobustExtraction extract_robust_informed(const Hierarchy& reference, const std::
     observed[v] = !erased[v];
     offset[v] = observed[v] ? dot(normal[v], points[v] - reference.levels[0].points[v]) : 0.0;
   }
-  const HatFit fit = fit_coarsest_moves(reference, direction, offset, observed);
-  const std::vector<std::uint8_t>& lost = fit.erased;
+  HatFit fit = fit_coarsest_moves(reference, direction, offset, observed);
+  reading.points = std::move(fit.points);
+  reading.erased_edges = std::move(fit.erased);
+  reading.residual_rms = fit.residual_rms;
   Hierarchy work = reference;
-  work.reanalyze(fit.points);
-  RobustExtraction r = decode_plan(primitive_values(work, plan), plan, o, &lost);
+  work.reanalyze(reading.points);
+  RobustPlan shape;  // primitive_values reads only the level and the smoothed primitive
+  shape.level = L;
+  shape.smooth = reading.smooth;
+  reading.values = primitive_values(work, shape);
+  return reading;
+}
+
+RobustExtraction extract_robust_informed(const Hierarchy& reference, const std::vector<Vec3>& points,
+                                         const std::vector<std::uint8_t>& erased, int bits, const Keys& keys,
+                                         const RobustOptions& o, const std::optional<Bits>& expected) {
+  return extract_robust_informed(reference, fit_informed_reading(reference, points, erased, o), bits, keys, o, expected);
+}
+
+RobustExtraction extract_robust_informed(const Hierarchy& reference, const InformedReading& reading, int bits,
+                                         const Keys& keys, const RobustOptions& o, const std::optional<Bits>& expected) {
+  if (expected && static_cast<int>(expected->size()) != bits)
+    throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
+                         std::to_string(bits));
+  if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
+  if (reading.points.size() != reference.levels[0].points.size())
+    throw ParameterError("the informed reading does not belong to this reference");
+  // The embedding's own plan: seed candidate 0 in its canonical direction, on the reference's coarsest level.
+  const RobustPlan plan = plan_robust(reference, bits, keys, o, 0, -1, reading.smooth);
+  const std::vector<std::uint8_t>& lost = reading.erased_edges;
+  RobustExtraction r = decode_plan(reading.values, plan, o, &lost);
   r.seed_candidate = o.sync == RobustOptions::Sync::kTopology ? 0 : -1;
   int hypotheses = 1;
   if (r.checked && !r.intact && o.unsmooth > 0) {
-    const SmoothingInverse inverse(reference.levels[0].faces, static_cast<int>(points.size()), o.unsmooth_lambda);
-    std::vector<Vec3> p = fit.points;
+    const SmoothingInverse inverse(reference.levels[0].faces, static_cast<int>(reading.points.size()), o.unsmooth_lambda);
+    Hierarchy work = reference;
+    std::vector<Vec3> p = reading.points;
     for (int n = 1; n <= o.unsmooth; ++n) {
       inverse.undo_step(p);
       work.reanalyze(p);

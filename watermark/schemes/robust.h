@@ -134,6 +134,19 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
 RobustExtraction extract_robust_informed(const Hierarchy& reference, const std::vector<Vec3>& points,
                                          const std::vector<std::uint8_t>& erased, int bits, const Keys& keys,
                                          const RobustOptions& o, const std::optional<Bits>& expected = std::nullopt);
+// The same in two steps: the fit depends on no key, so many keys can be tried on one reading.
+struct InformedReading {
+  std::vector<Vec3> points;                 // the reference's dense points moved by the fitted moves
+  std::vector<std::uint8_t> erased_edges;   // per coarsest edge
+  double residual_rms = 0;                  // normal offsets the fitted moves do not explain
+  std::shared_ptr<const SmoothedPrimitive> smooth;
+  std::vector<double> values;               // the primitive per coarsest edge, read on `points`
+};
+InformedReading fit_informed_reading(const Hierarchy& reference, const std::vector<Vec3>& points,
+                                     const std::vector<std::uint8_t>& erased, const RobustOptions& o);
+RobustExtraction extract_robust_informed(const Hierarchy& reference, const InformedReading& reading, int bits,
+                                         const Keys& keys, const RobustOptions& o,
+                                         const std::optional<Bits>& expected = std::nullopt);
 
 
 }  // namespace hwm

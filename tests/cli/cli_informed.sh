@@ -1,0 +1,41 @@
+# Informed extraction through the command line (sourced by run_cli_tests.sh): issue 18.
+D="$M/semiregular/wtt_dragon_500_2000_8000_32000.off"
+"$HWM" embed "$D" "$T/iw.off" --key inf --robust 0123456789abcdef > /dev/null
+"$HWM" attack "$T/iw.off" "$T/is.off" --simplify 0.5 --crop 0.2 --reorder --similarity --precision 7 > /dev/null
+"$HWM" extract "$T/is.off" --key inf --expect-robust 0123456789abcdef --json > "$T/ib.json" 2> "$T/ib.err"
+check "blind extraction of a decimated mesh still fails with the structure message" \
+  grep -q "lost its semiregular structure" "$T/ib.err"
+"$HWM" extract "$T/is.off" --key inf --reference "$T/iw.off" --expect-robust 0123456789abcdef --json > "$T/ix.json"
+check "extract --reference: exit 0" test $? -eq 0
+check "extract --reference: payload intact, correlation 1" python3 -c "import json; r=json.load(open('$T/ix.json'))['robust']; assert r['intact'] and r['correlation'] == 1 and r['erased_edges'] > 0 and r['hypotheses'] >= 1, r"
+check "extract --reference: the registration is reported" python3 -c "
+import json; g=json.load(open('$T/ix.json'))['registration']
+assert g['matched'] and g['rms_residual'] < 0.002 and g['overlap'] > 0.95 and g['erased'] > 0 and g['resampled'] > 0, g
+assert len(g['rotation']) == 9 and len(g['translation']) == 3 and 0.4 < g['scale'] < 2.1, g"
+"$HWM" extract "$T/is.off" --key inf --reference "$D" --expect-robust 0123456789abcdef > "$T/ix.txt"
+check "extract --reference with the original: intact, in words" grep -q "intact" "$T/ix.txt"
+"$HWM" extract "$T/is.off" --key wrong --reference "$T/iw.off" --json > "$T/iwk.json"
+check "extract --reference with a wrong key: not intact" python3 -c "import json; r=json.load(open('$T/iwk.json'))['robust']; assert r['intact'] is False, r"
+# Another shape is refused: exit 1, the residual in the message, no payload.
+"$HWM" extract "$M/semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj" --key inf --reference "$T/iw.off" > "$T/im.txt" 2> "$T/im.err"
+check "another shape: exit 1" test $? -eq 1
+check "another shape: the suspect does not match the reference" grep -q "the suspect does not match the reference" "$T/im.err"
+check "another shape: no payload printed" test ! -s "$T/im.txt"
+"$HWM" extract "$T/is.off" --key inf --reference "$T/missing.off" 2> "$T/imiss.err"
+check "a missing reference is named" grep -q "missing.off" "$T/imiss.err"
+"$HWM" extract "$T/is.off" --key inf --reference "$M/irregular/npm_bunny.obj" 2> "$T/iirr.err"
+check "an irregular reference is refused, named" grep -q "npm_bunny.obj" "$T/iirr.err"
+# --batch: a job that names a reference reads its input as a suspect; a job that embeds reads its
+# connectivity attacks informed against its own watermarked mesh.
+cat > "$T/ijob.json" <<JOB
+{"input": "$T/is.off", "reference": "$T/iw.off", "key": "inf", "embed": {}, "renders": []}
+JOB
+env -u DISPLAY "$HWM" --batch "$T/ijob.json" --out "$T/ibatch" --quiet
+check "batch with a reference exits 0" test $? -eq 0
+check "batch: the suspect read against the reference is intact" python3 -c "import json; d=json.load(open('$T/ibatch/summary.json')); assert d['informed']['registration']['matched'] and d['informed']['robust']['intact'], d.get('informed')"
+cat > "$T/ijob2.json" <<JOB
+{"input": "$D", "key": "inf", "embed": {"robust": "0123456789abcdef"}, "metrics": false, "renders": [],
+ "attacks": [{"name": "half", "simplify": 0.5, "similarity": true, "reorder": true}]}
+JOB
+env -u DISPLAY "$HWM" --batch "$T/ijob2.json" --out "$T/ibatch2" --quiet
+check "batch: a decimated attack is read informed, correlation 1" python3 -c "import json; a=json.load(open('$T/ibatch2/summary.json'))['attacks'][0]; assert a['informed']['robust']['correlation'] == 1 and a['informed']['robust']['intact'], a.get('informed')"
