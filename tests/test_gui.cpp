@@ -135,3 +135,33 @@ TEST(Gui, FragileToleranceVerifiesTheUntouchedOutput) {
 
 }  // namespace
 }  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Issue 18 through the viewer: embed, decimate, read the decimated mesh against the watermarked one in memory;
+// the reference and the aligned suspect are shown side by side with the distance map.
+TEST(Gui, ExtractWithReferenceReadsADecimatedMesh) {
+  const std::string dir = test::temp_dir("gui_informed");
+  const std::string mesh = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
+  const std::string script = R"([
+    {"action": "open", "file": ")" + mesh + R"("},
+    {"action": "embed"},
+    {"action": "attack", "attack": {"simplify": 0.5, "similarity": true, "reorder": true}},
+    {"action": "extract_reference", "version": "attacked"},
+    {"action": "frames", "count": 3},
+    {"action": "screenshot", "file": "informed.png"},
+    {"action": "quit"}
+  ])";
+  const nlohmann::json r = run_script(dir, script);
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  ASSERT_TRUE(r.contains("informed")) << r.dump(2);
+  EXPECT_TRUE(r["informed"]["registration"]["matched"].get<bool>());
+  EXPECT_TRUE(r["informed"]["robust"]["intact"].get<bool>()) << r["informed"].dump(2);
+  EXPECT_EQ(r["informed"]["robust"]["correlation"].get<double>(), 1.0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/informed.png"));
+}
+
+}  // namespace
+}  // namespace hwm

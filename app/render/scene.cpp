@@ -24,6 +24,8 @@ std::string map_title(const std::string& map) {
   if (map == "authentication") return "authentication";
   if (map == "distance") return "distance to watermarked";
   if (map == "msdm") return "local MSDM";
+  if (map == "informed_distance") return "distance to the suspect surface";
+  if (map == "erased") return "erased (no suspect surface)";
   return map;
 }
 

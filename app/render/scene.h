@@ -33,7 +33,8 @@ RenderSpec render_spec_from_json(const nlohmann::json& j);
 engine::Camera spec_camera(const engine::MeshRenderer& r, const RenderSpec& spec);
 // The per-vertex maps a view can show (the viewer's map list, a render's "map").
 inline constexpr const char* kMapNames[] = {"none",  "robust",         "high_capacity", "fragile",
-                                            "total", "authentication", "distance",      "msdm"};
+                                            "total", "authentication", "distance",      "msdm",
+                                            "informed_distance", "erased"};
 inline constexpr int kMapCount = sizeof(kMapNames) / sizeof(kMapNames[0]);
 std::string map_title(const std::string& map);
 

@@ -49,8 +49,11 @@ std::string default_mesh_path() {
 
 namespace {
 
-enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2 };
-const char* kVersionNames[] = {"original", "watermarked", "attacked"};
+enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2, kReference = 3, kAligned = 4 };
+// kReference and kAligned hold an informed extraction's reference (with its distance and erased maps) and the
+// suspect moved onto it (docs/informed.md).
+const char* kVersionNames[] = {"original", "watermarked", "attacked", "reference", "aligned suspect"};
+constexpr int kVersionCount = 5;
 
 struct Version {
   std::optional<Mesh> mesh;
@@ -79,6 +82,15 @@ void tooltip(const char* text) {
 
 bool input_double(const char* label, double* v, const char* help, double step = 0, const char* fmt = "%.6g") {
   const bool changed = ImGui::InputDouble(label, v, step, step * 10, fmt);
+  tooltip(help);
+  return changed;
+}
+
+bool input_text(const char* label, std::string* v, const char* help) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf, "%s", v->c_str());
+  const bool changed = ImGui::InputText(label, buf, sizeof buf);
+  if (changed) *v = buf;
   tooltip(help);
   return changed;
 }
@@ -171,6 +183,7 @@ class Viewer {
       return [this, loaded] {
         loaded_ = loaded;
         for (Version& v : versions_) v = Version{};
+        informed_.reset();
         versions_[kOriginal].mesh = loaded->mesh;
         versions_[kOriginal].description = fs::path(loaded->path).filename().string();
         ++versions_[kOriginal].generation;
@@ -307,6 +320,63 @@ class Viewer {
             std::to_string(c->extraction.fragile.invalid_vertices) + " invalid vertices");
       };
     });
+  }
+
+  // Informed extraction of the mesh shown on the left against the reference file, or against the watermarked
+  // mesh when no file is named; the reference and the aligned suspect become the last two versions.
+  void check_informed_job(int version) {
+    if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to read");
+    if (reference_path_.empty() && !versions_[kWatermarked].mesh)
+      return log_error("name a reference file (the owner's semiregular mesh) or embed first");
+    const Mesh suspect = *versions_[version].mesh;
+    const std::optional<Mesh> in_memory = versions_[kWatermarked].mesh;
+    const std::string path = reference_path_;
+    const Settings s = settings_;
+    runner_.start("extract with reference", [this, suspect, in_memory, path, s](Progress& p) -> JobRunner::Commit {
+      auto reference = std::make_shared<Mesh>(path.empty() ? *in_memory : read_mesh(path));
+      auto c = std::make_shared<InformedCheck>(check_informed(suspect, *reference, s, p));
+      return [this, c, reference, path] {
+        informed_ = *c;
+        const InformedExtraction& x = c->extraction;
+        if (!x.matched) return log_error(x.mismatch);
+        Version& r = versions_[kReference];
+        r = Version{};
+        r.mesh = *reference;
+        r.fields["informed_distance"] = c->distance;
+        r.fields["erased"] = c->erased;
+        r.description = path.empty() ? "watermarked (reference)" : fs::path(path).filename().string();
+        r.generation = ++generation_;
+        Version& a = versions_[kAligned];
+        a = Version{};
+        a.mesh = c->aligned;
+        a.description = "suspect aligned to the reference";
+        a.generation = ++generation_;
+        left_version_ = kReference;
+        right_version_ = kAligned;
+        side_by_side_ = true;
+        map_ = "informed_distance";
+        log("informed extraction: " + (x.robust ? std::string(x.robust->intact ? "intact" : "not intact") : x.robust_error) +
+            ", RMS residual " + std::to_string(100 * x.registration.rms_residual) + "% of the diagonal, " +
+            std::to_string(x.resampling.erased_count) + " vertices erased");
+      };
+    });
+  }
+
+  void draw_informed() {
+    if (!informed_) return;
+    const InformedExtraction& x = informed_->extraction;
+    ImGui::Separator();
+    ImGui::TextUnformatted("informed extraction (with the reference)");
+    const Registration& g = x.registration;
+    ImGui::Text("  registration: scale %.4g, RMS residual %.3g%% of the diagonal, overlap %.1f%%", g.transform.scale,
+                100 * g.rms_residual, 100 * g.overlap);
+    if (!x.matched) return ImGui::TextColored(ImVec4(1, 0.35f, 0.35f, 1), "  %s", x.mismatch.c_str());
+    ImGui::Text("  %d reference vertices resampled, %d erased", x.resampling.by_ray + x.resampling.by_closest,
+                x.resampling.erased_count);
+    if (!x.robust) return ImGui::TextWrapped("  robust: %s", x.robust_error.c_str());
+    ImGui::Text("  robust: %s%s", bits_to_hex(x.robust->bits).c_str(), x.robust->intact ? "  intact" : "  not intact");
+    if (x.robust->correlation) ImGui::Text("  correlation %.3f, BER %.3f", *x.robust->correlation, *x.robust->ber);
+    ImGui::Text("  %d of %d marked edges erased", x.robust->erased_edges, x.robust->edges_used);
   }
 
   void save(int version, const std::string& path) {
@@ -510,7 +580,7 @@ class Viewer {
     ImGui::SameLine();
     if (ImGui::Button("Save...")) ImGui::OpenPopup("save_version");
     if (ImGui::BeginPopup("save_version")) {
-      for (int v = 0; v < 3; ++v)
+      for (int v = 0; v < kVersionCount; ++v)
         if (versions_[v].mesh && ImGui::Selectable(kVersionNames[v])) {
           browser_save_ = v;
           browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[v] + " mesh");
@@ -589,6 +659,7 @@ class Viewer {
       return [this, loaded, report] {
         loaded_ = loaded;
         for (Version& v : versions_) v = Version{};
+        informed_.reset();
         versions_[kOriginal].mesh = loaded->mesh;
         versions_[kOriginal].generation = ++generation_;
         left_version_ = right_version_ = kOriginal;
@@ -690,6 +761,11 @@ class Viewer {
     if (ImGui::Button("Extract / verify")) check(left_version_);
     tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
     ImGui::EndDisabled();
+    input_text("reference", &reference_path_, "The owner's semiregular mesh (the watermarked or the original file) for the informed extraction; empty: the watermarked mesh in memory (docs/informed.md)");
+    ImGui::BeginDisabled(runner_.busy() || !versions_[left_version_].mesh);
+    if (ImGui::Button("Extract with reference")) check_informed_job(left_version_);
+    tooltip("Aligns the mesh shown on the left (any connectivity: decimated, remeshed, cut) to the reference, resamples it and reads the robust mark; shows the reference with the distance and erased maps beside the aligned suspect");
+    ImGui::EndDisabled();
     ImGui::Checkbox("MSDM / MSDM2", &perceptual_);
     tooltip("After embedding and after each attack, also measure the perceptual distortion: MSDM when the connectivity is shared (its local values are the \"msdm\" map) and MSDM2 (docs/metrics.md). HD and MRMS are always measured");
   }
@@ -747,9 +823,9 @@ class Viewer {
   }
 
   void draw_view() {
-    ImGui::Combo("left", &left_version_, kVersionNames, 3);
+    ImGui::Combo("left", &left_version_, kVersionNames, kVersionCount);
     ImGui::Checkbox("side by side", &side_by_side_);
-    if (side_by_side_) ImGui::Combo("right", &right_version_, kVersionNames, 3);
+    if (side_by_side_) ImGui::Combo("right", &right_version_, kVersionNames, kVersionCount);
     int mi = 0;
     for (int i = 0; i < kMapCount; ++i)
       if (map_ == kMapNames[i]) mi = i;
@@ -860,6 +936,7 @@ class Viewer {
       draw_check(versions_[v]);
       if (v == 2 && attack_distortion_) ImGui::TextWrapped("attack: %s", distortion_text(*attack_distortion_).c_str());
     }
+    draw_informed();
   }
 
   void draw_messages() {
@@ -898,6 +975,10 @@ class Viewer {
       if (act == "open") open(a.at("file").get<std::string>());
       else if (act == "embed") embed();
       else if (act == "extract") check(left_version_);
+      else if (act == "extract_reference") {
+        reference_path_ = a.value("reference", std::string());
+        check_informed_job(a.contains("version") ? version_index(a["version"]) : left_version_);
+      }
       else if (act == "attack") {
         attack_ = cli::attack_from_json(a.at("attack"), "script");
         attack();
@@ -952,7 +1033,7 @@ class Viewer {
 
   static int version_index(const json& v) {
     const std::string s = v.get<std::string>();
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < kVersionCount; ++i)
       if (s == kVersionNames[i]) return i;
     throw std::runtime_error("unknown version \"" + s + "\"");
   }
@@ -966,8 +1047,9 @@ class Viewer {
               {"gl", engine::gl_description()},
               {"events", events_},
               {"failed", script_failed_}};
-    for (int v = 0; v < 3; ++v)
+    for (int v = 0; v < kVersionCount; ++v)
       if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
+    if (informed_) r["informed"] = informed_->json;
     if (embed_distortion_) r["distortion"]["watermarked"] = distortion_json(*embed_distortion_);
     if (attack_distortion_) r["distortion"]["attacked"] = distortion_json(*attack_distortion_);
     if (loaded_) r["loaded"] = {{"path", loaded_->path}, {"semiregular", loaded_->semiregular}, {"levels", loaded_->stats.levels},
@@ -983,7 +1065,9 @@ class Viewer {
   RemeshOptions remesh_;
   bool remesh_normalize_ = true;
   std::shared_ptr<LoadedMesh> loaded_;
-  Version versions_[3];
+  Version versions_[kVersionCount];
+  std::optional<InformedCheck> informed_;
+  std::string reference_path_;
   Slot slots_[2];
   std::optional<EmbedReport> report_;
   std::optional<Distortion> embed_distortion_, attack_distortion_;
