@@ -20,6 +20,7 @@ EvalOptions small_options(int threads) {
   // Fewer smoothing hypotheses than the default 50: every wrong-key ROC run tries them all, and these tests
   // are about the grid and its threads (the hypotheses have their own tests).
   o.params.robust.unsmooth = 10;
+  o.connectivity.clear();  // the informed rows have their own test below
   return o;
 }
 
@@ -66,6 +67,30 @@ TEST(Evaluation, ThePaperGridBehavesAsTheTablesSay) {
     EXPECT_GE(c.sd_wrong, 2.0 / 64 / std::sqrt(12.0) - 1e-15) << c.attack;
     EXPECT_GT(c.eer, 0) << c.attack;
   }
+}
+
+TEST(Evaluation, ConnectivityAttacksAreReadInformedWhereTheBlindRouteLosesTheStructure) {
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
+  EvalOptions o;
+  o.grid.clear();
+  o.roc = false;
+  o.samples = 20000;
+  o.compare = paper_robust_mode(o.params.robust);
+  o.connectivity.clear();
+  for (const GridLevel& g : connectivity_grid())
+    if (g.label == "simplify 50%" || g.label == "crop 30%") o.connectivity.push_back(g);
+  ASSERT_EQ(o.connectivity.size(), 2u);
+  const EvalResult r = evaluate(m, o);
+  ASSERT_EQ(r.connectivity.size(), 2u);
+  for (const ConnectivityRow& c : r.connectivity) {
+    EXPECT_TRUE(c.structure_lost) << c.label;
+    EXPECT_EQ(c.informed_correlation, 1.0) << c.label;
+    EXPECT_TRUE(c.informed_intact) << c.label;
+    EXPECT_EQ(c.blind_correlation, 0.0) << c.label;
+    EXPECT_EQ(c.compare_blind_correlation, 0.0) << c.label;
+  }
+  EXPECT_EQ(r.connectivity[0].erased_edges, 0);
+  EXPECT_GT(r.connectivity[1].erased_edges, 0);
 }
 
 }  // namespace

@@ -10,9 +10,9 @@
 namespace hwm::cli {
 
 int cmd_eval(int argc, char** argv) {
-  Args args(argc, argv, 2, {"no-roc", "no-benchmark", "quiet", "triangulate", "paper", "soft-decoding", "hard-decoding", "no-compare"});
+  Args args(argc, argv, 2, {"no-roc", "no-benchmark", "quiet", "triangulate", "paper", "soft-decoding", "hard-decoding", "no-compare", "no-informed"});
   if (args.positionals().size() != 1)
-    throw ParameterError("usage: hwm eval MESH --key K --out DIR [--roc-runs N] [--no-roc] [--no-benchmark] [--threads N] [parameters]");
+    throw ParameterError("usage: hwm eval MESH --key K --out DIR [--roc-runs N] [--no-roc] [--no-benchmark] [--no-informed] [--threads N] [parameters]");
   const std::string in = args.positionals()[0];
   CliParams p = parse_params(args);
   EvalOptions o;
@@ -21,6 +21,7 @@ int cmd_eval(int argc, char** argv) {
   if (auto r = args.get("robust")) o.robust = bits_from_hex(*r);
   o.hc_text = args.get_or("hc-text", o.hc_text);
   o.roc = !args.flag("no-roc");
+  if (args.flag("no-informed")) o.connectivity.clear();
   o.roc_runs = args.integer("roc-runs", o.roc_runs);
   o.threads = args.integer("threads", 0);
   o.samples = static_cast<long long>(args.number("samples", 0));

@@ -74,12 +74,13 @@ json cmp_or_null(double x) { return std::isnan(x) ? json(nullptr) : json(x); }
 void eval_options_from_json(const json& j, EvalOptions& o, const std::string& where) {
   if (!j.is_object()) throw ParameterError(where + ": \"eval\" must be an object");
   for (const auto& [k, v] : j.items())
-    if (k != "roc" && k != "roc_runs" && k != "benchmark" && k != "threads")
+    if (k != "roc" && k != "roc_runs" && k != "benchmark" && k != "threads" && k != "informed")
       throw ParameterError(where + ": unknown eval option \"" + k + "\"");
   o.roc = j.value("roc", o.roc);
   o.roc_runs = j.value("roc_runs", o.roc_runs);
   o.threads = j.value("threads", o.threads);
   if (j.contains("benchmark")) o.grid = default_grid(j["benchmark"].get<bool>());
+  if (!j.value("informed", true)) o.connectivity.clear();
   if (o.roc_runs < 2 && o.roc) throw ParameterError(where + ": roc_runs must be at least 2");
 }
 
@@ -153,6 +154,27 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
        << (std::isnan(row.paper_correlation) ? std::string("-") : fmt(row.paper_correlation, "%.2f")) << " | "
        << fmt(row.ber, "%.3f")
        << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | " << fmt(row.fragile_invalid * 100, "%.1f") << "% |\n";
+  }
+  if (!r.connectivity.empty()) {
+    md << "\n## Connectivity attacks, informed extraction (docs/informed.md)\n\nThe watermarked mesh is the reference; "
+          "the blind columns read the attacked mesh alone, which these attacks leave without its semiregular structure.\n\n"
+          "| Attack | V | Correlation (informed) | Intact | Erased edges | RMS residual | Time (ms) | Correlation (blind) |"
+       << (cmp ? " Correlation (compared, blind) |" : "") << "\n|---|---|---|---|---|---|---|---|" << (cmp ? "---|" : "") << "\n";
+    json cj = json::array();
+    for (const ConnectivityRow& c : r.connectivity) {
+      md << "| " << c.label << " | " << c.vertices << " | " << fmt(c.informed_correlation, "%.2f") << " | "
+         << (c.informed_intact ? "yes" : "no") << " | " << c.erased_edges << " of " << c.marked_edges << " | "
+         << fmt(c.rms_residual, "%.2e") << " | " << fmt(c.ms, "%.0f") << " | "
+         << (c.structure_lost ? std::string("lost") : fmt(c.blind_correlation, "%.2f")) << " |"
+         << (cmp ? " " + (c.structure_lost ? std::string("lost") : fmt(c.compare_blind_correlation, "%.2f")) + " |" : std::string()) << "\n";
+      cj.push_back({{"attack", c.label}, {"description", c.description}, {"vertices", c.vertices},
+                    {"informed_correlation", c.informed_correlation}, {"informed_intact", c.informed_intact},
+                    {"erased_edges", c.erased_edges}, {"marked_edges", c.marked_edges},
+                    {"rms_residual", c.rms_residual}, {"time_ms", c.ms}, {"structure_lost", c.structure_lost},
+                    {"blind_correlation", c.structure_lost ? json(nullptr) : json(c.blind_correlation)},
+                    {"compare_blind_correlation", cmp_or_null(c.compare_blind_correlation)}});
+    }
+    j["connectivity"] = cj;
   }
   if (!r.roc.empty()) {
     md << "\n## ROC (Section VII-C, Fig. 11)\n\n" << o.roc_runs

@@ -1,5 +1,7 @@
 #include "eval/evaluation.h"
 
+#include "informed/informed.h"
+
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/parallel_for.h>
 
@@ -73,6 +75,31 @@ void fit(const std::vector<double>& v, double& mean, double& sd, double floor) {
 }
 
 }  // namespace
+
+std::vector<GridLevel> connectivity_grid() {
+  std::vector<GridLevel> g;
+  auto add = [&](const std::string& label, auto f) {
+    GridLevel l;
+    l.family = "connectivity";
+    l.label = label;
+    f(l.attack);
+    g.push_back(l);
+  };
+  for (double r : {0.5, 0.25, 0.1})
+    add("simplify " + std::to_string(static_cast<int>(r * 100)) + "%", [r](AttackOptions& a) { a.simplify = r; });
+  add("subdivide midpoint", [](AttackOptions& a) { a.subdivide = "midpoint"; });
+  add("subdivide loop", [](AttackOptions& a) { a.subdivide = "loop"; });
+  for (double c : {0.1, 0.3, 0.5})
+    add("crop " + std::to_string(static_cast<int>(c * 100)) + "%", [c](AttackOptions& a) { a.crop = c; });
+  add("simplify 50% + similarity + reordering, 7 digits", [](AttackOptions& a) {
+    a.simplify = 0.5, a.similarity = a.reorder = true, a.precision = 7;
+  });
+  add("loop + similarity + reordering", [](AttackOptions& a) { a.subdivide = "loop", a.similarity = a.reorder = true; });
+  add("simplify 50% + noise 0.1% + crop 30% + similarity + reordering, 7 digits", [](AttackOptions& a) {
+    a.simplify = 0.5, a.noise = 0.001, a.crop = 0.3, a.similarity = a.reorder = true, a.precision = 7;
+  });
+  return g;
+}
 
 std::vector<GridLevel> default_grid(bool benchmark) {
   std::vector<GridLevel> g;
@@ -236,6 +263,52 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
     if (o.compare) row.compare_correlation = cc / n, row.compare_ber = cb / n;
     row.mrms /= n, row.hd /= n, row.correlation /= n, row.ber /= n, row.hc_intact /= n, row.fragile_invalid /= n;
     res.rows.push_back(row);
+  }
+
+  // Connectivity attacks, read informed with the watermarked mesh as the reference. Sequential: the
+  // registration runs Open3D's own threads.
+  if (!o.connectivity.empty()) {
+    const Hierarchy href = analyze(marked, analysis_options(o.params));
+    for (const GridLevel& g : o.connectivity) {
+      progress.check();
+      AttackOptions a = g.attack;
+      a.seed = 1;
+      const AttackResult r = apply_attacks(marked, a);
+      ConnectivityRow row;
+      row.label = g.label;
+      row.description = a.describe();
+      row.vertices = r.mesh.num_vertices();
+      const auto t0 = Clock::now();
+      const InformedExtraction x = extract_informed(r.mesh, marked, href, keys, o.params, static_cast<int>(o.robust.size()), o.robust);
+      row.ms = ms_since(t0);
+      row.rms_residual = x.registration.rms_residual;
+      if (x.robust) {
+        row.informed_correlation = x.robust->correlation.value_or(0);
+        row.informed_intact = x.robust->intact;
+        row.erased_edges = x.robust->erased_edges;
+        row.marked_edges = x.robust->edges_used;
+      }
+      const Hierarchy ha = analyze(r.mesh, analysis_options(o.params));
+      row.structure_lost = ha.num_levels() < 1;
+      if (!row.structure_lost) {
+        try {
+          row.blind_correlation = *extract_robust(ha, static_cast<int>(o.robust.size()), keys, o.params.robust, o.robust).correlation;
+        } catch (const Error&) {
+        }
+      }
+      if (o.compare) {
+        row.compare_blind_correlation = 0;
+        const Hierarchy hb = analyze(apply_attacks(cmarked, a).mesh, analysis_options(cparams));
+        if (hb.num_levels() >= 1) {
+          try {
+            row.compare_blind_correlation = *extract_robust(hb, static_cast<int>(o.robust.size()), keys, cparams.robust, o.robust).correlation;
+          } catch (const Error&) {
+          }
+        }
+      }
+      res.connectivity.push_back(row);
+      if (o.on_step) o.on_step(done, total, "informed " + g.label);
+    }
   }
 
   // ROC (Section VII-C): per run a random payload and key, embedded alone; each attack then decoded with the

@@ -29,12 +29,18 @@ struct GridLevel {
 // bbox quantisation 11 / 10 / 9 / 8 / 7 bits), plus vertex reordering and a similarity transform.
 std::vector<GridLevel> default_grid(bool benchmark = true);
 
+// Connectivity attacks read by the informed extraction with the watermarked mesh as the reference
+// (docs/informed.md): simplify 0.5 / 0.25 / 0.1, subdivide midpoint / loop, crop 0.1 / 0.3 / 0.5, and chains
+// with a similarity, reordering and noise.
+std::vector<GridLevel> connectivity_grid();
+
 struct EvalOptions {
   WatermarkParams params;
   std::string key = "hwm eval key";
   Bits robust = bits_from_hex("c0ffee0123456789");
   std::string hc_text = "hwm evaluation payload";
   std::vector<GridLevel> grid = default_grid();
+  std::vector<GridLevel> connectivity = connectivity_grid();  // empty: no informed rows
   // A second robust configuration run on the same grid side by side (its own embedding, same payload, key
   // and other parameters): by default the paper's length sync with a majority vote.
   std::optional<RobustOptions> compare;
@@ -59,6 +65,20 @@ struct EvalRow {
   bool structure_lost = false;
 };
 
+// One connectivity attack: the informed reading beside the blind one (which the structure loss defeats).
+struct ConnectivityRow {
+  std::string label, description;
+  int vertices = 0;                  // of the attacked mesh
+  double informed_correlation = 0;   // with the watermarked mesh as the reference
+  bool informed_intact = false;
+  int erased_edges = 0, marked_edges = 0;
+  double rms_residual = 0;           // of the registration, fraction of the diagonal
+  double ms = 0;                     // the informed extraction, registration included
+  double blind_correlation = 0;      // the blind route of this configuration (0 when the structure is lost)
+  double compare_blind_correlation = NAN;  // the compared (paper) configuration, blind
+  bool structure_lost = false;
+};
+
 struct RocCurve {
   std::string attack;
   double mean_right = 0, sd_right = 0, mean_wrong = 0, sd_wrong = 0;
@@ -78,6 +98,7 @@ struct EvalResult {
   int fragile_invalid = 0;
   EmbedReport report;
   std::vector<EvalRow> rows;
+  std::vector<ConnectivityRow> connectivity;
   std::vector<RocCurve> roc;
 };
 
