@@ -84,6 +84,7 @@ struct Case {
   bool bunny;  // else the dragon
   AttackOptions attack;
   bool both = false;  // also read with the original as the reference (the two give the same reading)
+  friend void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 };
 
 std::vector<Case> cases() {
