@@ -21,7 +21,7 @@ const char* kUsage =
     "  info FILE [--json] [--max-levels N]          mesh and multiresolution statistics\n"
     "  normalize IN OUT [--precision N]             centre and scale into the unit sphere\n"
     "  embed IN OUT --key K [...]                    embed robust / high-capacity / fragile marks\n"
-    "  extract IN --key K [...]                      extract the robust and high-capacity marks\n"
+    "  extract IN --key K [--reference REF] [...]    extract the marks (with REF: informed, any connectivity)\n"
     "  verify IN --key K [--map OUT.ply]             fragile authentication map\n"
     "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
     "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style), MSDM, MSDM2\n"
@@ -45,7 +45,9 @@ const char* command_help(const std::string& cmd) {
            "          [--max-levels J] [--binary]\n";
   if (cmd == "extract")
     return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n"
-           "          [--unsmooth N] [--unsmooth-lambda L]\n";
+           "          [--unsmooth N] [--unsmooth-lambda L]\n"
+           "hwm extract SUSPECT --key K --reference REF [...]   informed: SUSPECT of any connectivity, REF the owner's\n"
+           "          semiregular mesh (watermarked or original); docs/informed.md\n";
   if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--fragile-tolerance D] [--storage S] [--paper] [--json]\n";
   if (cmd == "attack")
     return "hwm attack IN OUT [--reorder] [--similarity | --rotate-axis X,Y,Z --rotate-deg D --translate X,Y,Z --scale S]\n"
@@ -56,7 +58,7 @@ const char* command_help(const std::string& cmd) {
   if (cmd == "metrics") return "hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]\n";
   if (cmd == "eval")
     return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"
-           "          [--paper] [--no-compare] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";
+           "          [--paper] [--no-compare] [--no-informed] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";
   if (cmd == "remesh")
     return "hwm remesh IN OUT --base-vertices N --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N] [--iterations N]\n"
            "          [--repair-rounds N] [--coverage W] [--relaxation W] [--normalize] [--precision N] [--json]\n";

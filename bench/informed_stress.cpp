@@ -5,6 +5,10 @@
 //
 //   hwm_informed_stress KEY MESH... [--original]   (prints a Markdown table; --original: the reference is the
 //                                                  unwatermarked mesh instead of the watermarked one)
+//   hwm_informed_stress --false-claims N MESH [--max-levels J]
+//       N keys: each embeds into MESH, then reads the unwatermarked MESH against that watermarked copy with the
+//       right key (the original registered to its own watermarked copy); prints how many read intact and the
+//       mean and spread of the correlations.
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
@@ -14,6 +18,8 @@
 #include <open3d/geometry/TriangleMesh.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -125,7 +131,39 @@ Mesh as_received(const Mesh& m, unsigned seed) {
 
 }  // namespace
 
+int false_claims(int tries, const std::string& path, int max_levels) {
+  const Mesh m = read_mesh(path);
+  const Bits payload = bits_from_hex("c0ffee0123456789");
+  WatermarkParams p;
+  p.max_levels = max_levels;
+  const Hierarchy h0 = analyze(m, analysis_options(p));
+  int intact = 0;
+  double sum = 0, sum2 = 0, worst = 0;
+  for (int k = 0; k < tries; ++k) {
+    const Keys keys = Keys::from_passphrase("false claim " + std::to_string(k));
+    Hierarchy h = h0;
+    EmbedRequest req;
+    req.robust = payload;
+    embed_watermarks(h, req, keys, p);
+    Mesh w = m;
+    w.points = h.levels[0].points;
+    // The original is already in the reference's pose: resampling alone (the registration would find the
+    // identity), then the informed reading with the right key.
+    const Hierarchy hw = analyze(w, analysis_options(p));
+    const Resampling r = resample_at_reference(m, w, 0.01 * bounding_box(w.points).diagonal());
+    const RobustExtraction x = extract_robust_informed(hw, r.points, r.erased, 64, keys, p.robust, payload);
+    intact += x.intact;
+    const double c = x.correlation.value_or(0);
+    sum += c, sum2 += c * c, worst = std::max(worst, c);
+  }
+  const double mean = sum / tries, sd = std::sqrt(std::max(0.0, sum2 / tries - mean * mean));
+  std::printf("%s: %d tries, %d intact, correlation mean %.4f, sd %.4f, max %.3f\n", path.c_str(), tries, intact, mean, sd, worst);
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc >= 4 && std::string(argv[1]) == "--false-claims")
+    return false_claims(std::atoi(argv[2]), argv[3], argc >= 6 && std::string(argv[4]) == "--max-levels" ? std::atoi(argv[5]) : -1);
   if (argc < 3) {
     std::fprintf(stderr, "usage: hwm_informed_stress KEY MESH... [--original]\n");
     return 2;

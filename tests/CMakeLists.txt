@@ -36,7 +36,8 @@ if(HWM_BUILD_APP)
     get_filename_component(stem ${script} NAME_WE)
     string(REGEX REPLACE "^cli_" "" part ${stem})
     add_test(NAME cli_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli_tests.sh $<TARGET_FILE:hwm> ${HWM_SHARED_DIR} ${part})
-    set_tests_properties(cli_${part} PROPERTIES TIMEOUT 900)
+    # COST: a fresh build has no timing data, so the long scripts are started first.
+    set_tests_properties(cli_${part} PROPERTIES TIMEOUT 900 COST 200)
   endforeach()
 endif()
 

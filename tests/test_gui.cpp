@@ -145,6 +145,7 @@ TEST(Gui, ExtractWithReferenceReadsADecimatedMesh) {
   const std::string dir = test::temp_dir("gui_informed");
   const std::string mesh = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
   const std::string script = R"([
+    {"action": "msdm", "on": false},
     {"action": "open", "file": ")" + mesh + R"("},
     {"action": "embed"},
     {"action": "attack", "attack": {"simplify": 0.5, "similarity": true, "reorder": true}},

@@ -157,6 +157,41 @@ TEST(Informed, TheUnwatermarkedOriginalNeverReadsThePayload) {
   }
 }
 
+TEST(Informed, TheOriginalAgainstItsWatermarkedCopyNeverReadsIntactOver1000Keys) {
+  // 1000 embeddings, each with its own key, into a small mesh (the icosphere fixture at J = 1: 480 coarsest
+  // edges, two copies of the code); the unwatermarked original is read against each watermarked copy with
+  // that copy's own key. It is already in the reference's pose, so only the resampling and the reading run.
+  Mesh m = read_mesh(test::shared("semiregular/fixtures/wtt_ico_12_42_162_642.off"));
+  normalize_to_unit_sphere(m);
+  WatermarkParams p;
+  p.max_levels = 1;
+  p.robust.unsmooth = 0;  // one geometry per try, as for the wrong keys
+  const Hierarchy h0 = analyze(m, analysis_options(p));
+  int intact = 0, genuine = 0;
+  double sum = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const Keys keys = Keys::from_passphrase("owner " + std::to_string(k));
+    Hierarchy h = h0;
+    EmbedRequest req;
+    req.robust = kPayload;
+    embed_watermarks(h, req, keys, p);
+    Mesh w = m;
+    w.points = h.levels[0].points;
+    const Hierarchy hw = analyze(w, analysis_options(p));
+    const Resampling r = resample_at_reference(m, w, 0.01 * bounding_box(w.points).diagonal());
+    const RobustExtraction x = extract_robust_informed(hw, r.points, r.erased, 64, keys, p.robust, kPayload);
+    intact += x.intact;
+    sum += x.correlation.value_or(0);
+    if (k < 20) {  // and the watermarked copy itself, read the same way, is intact
+      const Resampling self = resample_at_reference(w, w, 0.01 * bounding_box(w.points).diagonal());
+      genuine += extract_robust_informed(hw, self.points, self.erased, 64, keys, p.robust, kPayload).intact;
+    }
+  }
+  EXPECT_EQ(intact, 0);
+  EXPECT_LT(std::abs(sum / 1000), 0.05);
+  EXPECT_EQ(genuine, 20);
+}
+
 TEST(Informed, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
   const Marked& m = dragon();
   AttackOptions o;
@@ -202,7 +237,7 @@ TEST(Informed, TheHatFitRecoversKnownMovesFromNormalOffsetsAlone) {
     moved.set_wcv(J, e, h.details[J].wcv[e] + dir[e] * move[e]);
   }
   moved.synthesize(J, 0);
-  const std::vector<Vec3> normal = dense_normals(h);
+  const std::vector<Vec3> normal = vertex_normals(h.levels[0].points, h.levels[0].faces);
   const size_t nv = h.levels[0].points.size();
   std::vector<double> offset(nv);
   for (size_t v = 0; v < nv; ++v) offset[v] = dot(normal[v], moved.levels[0].points[v] - h.levels[0].points[v]);

@@ -20,6 +20,19 @@ BoundingBox bounding_box(const std::vector<Vec3>& points) {
   return b;
 }
 
+std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vector<Tri>& faces) {
+  std::vector<Vec3> n(points.size());
+  for (const Tri& f : faces) {
+    const Vec3 fn = cross(points[f[1]] - points[f[0]], points[f[2]] - points[f[0]]);  // twice the area
+    for (int v : f) n[v] += fn;
+  }
+  for (Vec3& v : n) {
+    const double len = norm(v);
+    v = len > 0 ? v / len : Vec3{};
+  }
+  return n;
+}
+
 void validate_mesh(const Mesh& mesh, const std::string& name) {
   validate_soup(mesh, name);
   Topology topo;

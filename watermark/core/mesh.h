@@ -31,6 +31,9 @@ struct BoundingBox {
 
 BoundingBox bounding_box(const std::vector<Vec3>& points);
 
+// Area-weighted unit vertex normals (the zero vector where the incident faces have no area).
+std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vector<Tri>& faces);
+
 // Throws MeshError naming `name` and the first problem: empty mesh, non-finite coordinates, face index out
 // of range, degenerate face (repeated vertex), an edge with more than two faces or used twice in the same
 // direction (non-manifold or inconsistently oriented), a vertex whose faces form more than one fan

@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <map>
 #include <memory>
@@ -24,7 +22,6 @@
 #include <open3d/t/geometry/RaycastingScene.h>
 
 #include "core/error.h"
-#include "core/stopwatch.h"
 
 namespace hwm {
 
@@ -70,19 +67,6 @@ Moments surface_moments(const Mesh& m, const std::string& what) {
   }
   r.radius = std::sqrt(second / r.area);
   return r;
-}
-
-std::vector<Vec3> vertex_normals(const Mesh& m) {
-  std::vector<Vec3> n(m.points.size());
-  for (const Tri& f : m.faces) {
-    const Vec3 fn = cross(m.points[f[1]] - m.points[f[0]], m.points[f[2]] - m.points[f[0]]);  // 2 x area
-    for (int v : f) n[v] += fn;
-  }
-  for (Vec3& v : n) {
-    const double l = norm(v);
-    v = l > 0 ? v / l : Vec3{0, 0, 1};
-  }
-  return n;
 }
 
 Eigen::Vector3d ev(const Vec3& p) { return {p.x, p.y, p.z}; }
@@ -160,19 +144,14 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
 
   // The reference: downsampled samples with FPFH for the global stage, its vertices with normals for ICP, and
   // a ray-casting scene for the residuals.
-  Clock::time_point t0 = Clock::now();
-  auto trace = [&](const char* what) {
-    if (std::getenv("HWM_TRACE_REGISTRATION")) std::fprintf(stderr, "registration: %s %.1f ms\n", what, ms_since(t0));
-    t0 = Clock::now();
-  };
   auto ref_samples = surface_samples(reference, [](const Vec3& p) { return p; });
   // Normals of the samples from the mesh (vertex normals, face normals), averaged by the voxel grid.
-  const std::vector<Vec3> ref_vn = vertex_normals(reference);
+  const std::vector<Vec3> ref_vn = vertex_normals(reference.points, reference.faces);
   for (const Vec3& n : ref_vn) ref_samples->normals_.push_back(ev(n));
   for (const Tri& f : reference.faces) {
     const Vec3 n = cross(reference.points[f[1]] - reference.points[f[0]], reference.points[f[2]] - reference.points[f[0]]);
     const double l = norm(n);
-    ref_samples->normals_.push_back(ev(l > 0 ? n / l : Vec3{0, 0, 1}));
+    ref_samples->normals_.push_back(ev(l > 0 ? n / l : Vec3{}));
   }
   auto ref_down = ref_samples->VoxelDownSample(v);
   ref_down->NormalizeNormals();
@@ -180,7 +159,6 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
   auto ref_fine = ref_samples->VoxelDownSample(v / 4);
   ref_fine->NormalizeNormals();
   Scene ref_scene(reference, mr.centroid);
-  trace("reference samples, features, scene");
   progress.update(0.1);
 
   // Global stage per scale correction: the suspect scaled about its centroid into the reference's frame,
@@ -211,7 +189,6 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
         {by_length, by_distance}, reg::RANSACConvergenceCriteria(o.ransac_iterations, 0.999));
     c.global = g.transformation_;
     c.fitness = g.fitness_;
-    trace("global stage");
     ++out.candidates;
     return c;
   };
@@ -244,7 +221,6 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
     }
     const double overlap = d.empty() ? 0 : static_cast<double>(inliers) / d.size();
     const double rms = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag;
-    trace("fine stage and residuals");
     const double score = overlap - rms;  // overlap first; the residual breaks near-ties
     if (score > best_score) {
       best_score = score;
@@ -284,7 +260,7 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
   r.distance.assign(n, std::numeric_limits<double>::quiet_NaN());
   const Vec3 origin = bounding_box(reference.points).center();
   Scene sus(aligned_suspect, origin);
-  const std::vector<Vec3> normal = vertex_normals(reference);
+  const std::vector<Vec3> normal = vertex_normals(reference.points, reference.faces);
 
   // Two rays per vertex, along the normal and against it.
   o3::core::Tensor rays({2 * static_cast<int64_t>(n), 6}, o3::core::Float32);
@@ -304,7 +280,7 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
   // remeshing) lies inside the reference by a sagitta that would read as a mark. The hit is lifted onto the
   // Phong tessellation of the suspect (Boubekeur and Alexa 2008) with shape factor 1/2, which is exact to second
   // order on a sphere: q + 1/2 sum_k w_k ((p_k - q) . n_k) n_k, n_k the suspect's vertex normals.
-  const std::vector<Vec3> sus_normal = vertex_normals(aligned_suspect);
+  const std::vector<Vec3> sus_normal = vertex_normals(aligned_suspect.points, aligned_suspect.faces);
   auto lifted = [&](const Vec3& q, uint32_t prim, double u, double w) {
     if (prim >= aligned_suspect.faces.size()) return q;
     const Tri& f = aligned_suspect.faces[prim];

@@ -4,10 +4,11 @@
 //
 // Registration, with no manual help: both meshes are put in a frame of their own (area-weighted centroid and
 // RMS radius, so that the scale estimate does not depend on how densely either is sampled); FPFH features of
-// voxel-downsampled surface samples are matched by RANSAC for each of a few scale corrections (cropping makes
-// the suspect's radius smaller than the shape's); each candidate is refined by ICP, point to point with the
-// scale, then point to plane with a Tukey kernel, and the candidate that puts most of the suspect on the
+// voxel-downsampled surface samples are matched by RANSAC for a few scale corrections (cropping makes the
+// suspect's radius smaller than the shape's); the promising candidates are refined by ICP, point to point
+// with the scale, then point to plane with a Tukey kernel, and the one that puts most of the suspect on the
 // reference surface wins. Open3D's random stream is seeded, so a run repeats itself on the same build.
+// Resampled hits are lifted onto the suspect's Phong tessellation (resample_at_reference).
 #pragma once
 
 #include <array>
@@ -29,8 +30,10 @@ struct Similarity3 {
 };
 
 struct RegistrationOptions {
-  // Scale corrections tried on top of the radius ratio, in order; the search stops at the first candidate
-  // that puts at least `good_overlap` of the suspect on the reference.
+  // Scale corrections tried on top of the radius ratio, in order. A correction whose global stage matches
+  // at least 60% of the suspect's samples is refined at once, and the search stops when the refined
+  // alignment puts at least `good_overlap` of the suspect's vertices on the reference; otherwise every
+  // correction's global stage runs and the two best are refined.
   std::vector<double> scale_corrections{1.0, 0.85, 0.72, 0.6, 0.5, 1.18};
   double good_overlap = 0.9;
   // Voxel size of the global stage, as a fraction of the reference's bounding-box diagonal.
@@ -63,8 +66,9 @@ struct Resampling {
 
 // For each vertex of `reference`, the nearest intersection of the line along its (area-weighted) vertex normal
 // with `aligned_suspect` within `bound` either way; else the closest suspect point when it lies within bound / 4
-// and not on the suspect's boundary; else erased. `aligned_suspect` is in the reference's frame and may be
-// non-manifold.
+// and not on the suspect's boundary; else erased. Each point found is lifted onto the Phong tessellation of
+// the suspect (shape factor 1/2), so that long flat triangles do not read as a move. `aligned_suspect` is in
+// the reference's frame and may be non-manifold.
 Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound);
 
 }  // namespace hwm

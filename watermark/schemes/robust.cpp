@@ -405,7 +405,7 @@ InformedReading fit_informed_reading(const Hierarchy& reference, const std::vect
     const double n = norm(primitive[e]);
     direction[e] = n > 0 ? primitive[e] / n : canonical_direction(reference, L, static_cast<int>(e));
   }
-  const std::vector<Vec3> normal = dense_normals(reference);
+  const std::vector<Vec3> normal = vertex_normals(reference.levels[0].points, reference.levels[0].faces);
   std::vector<double> offset(points.size());
   std::vector<std::uint8_t> observed(points.size());
   for (size_t v = 0; v < points.size(); ++v) {

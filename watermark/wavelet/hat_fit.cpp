@@ -49,20 +49,6 @@ std::vector<Weights> hat_weights(const Hierarchy& h) {
 
 }  // namespace
 
-std::vector<Vec3> dense_normals(const Hierarchy& h) {
-  const Level& l = h.levels[0];
-  std::vector<Vec3> n(l.points.size());
-  for (const Tri& f : l.faces) {
-    const Vec3 fn = cross(l.points[f[1]] - l.points[f[0]], l.points[f[2]] - l.points[f[0]]);
-    for (int v : f) n[v] += fn;
-  }
-  for (Vec3& v : n) {
-    const double len = norm(v);
-    v = len > 0 ? v / len : Vec3{};
-  }
-  return n;
-}
-
 HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction, const std::vector<double>& offset,
                           const std::vector<std::uint8_t>& observed, double min_observed) {
   const int J = h.num_levels();
@@ -72,7 +58,7 @@ HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction
   if (static_cast<int>(direction.size()) != ne || offset.size() != nv || observed.size() != nv)
     throw ParameterError("fit_coarsest_moves: sizes do not match the hierarchy");
   const std::vector<Weights> hat = hat_weights(h);
-  const std::vector<Vec3> normal = dense_normals(h);
+  const std::vector<Vec3> normal = vertex_normals(h.levels[0].points, h.levels[0].faces);
 
   // Normal equations, accumulated per vertex; full[e]: the weight the edge would have with every vertex seen.
   std::vector<double> full(ne, 0.0), seen(ne, 0.0), rhs(ne, 0.0);

@@ -29,7 +29,4 @@ struct HatFit {
 HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction, const std::vector<double>& offset,
                           const std::vector<std::uint8_t>& observed, double min_observed = 0.5);
 
-// Area-weighted unit vertex normals of the dense mesh (level 0).
-std::vector<Vec3> dense_normals(const Hierarchy& h);
-
 }  // namespace hwm
