@@ -72,15 +72,22 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
   return e;
 }
 
+namespace {
+// The robust payload the settings expect (when the robust mark is on) and its length in bits.
+std::optional<Bits> expected_payload(const Settings& s, int& bits) {
+  bits = s.params.robust_bits;
+  if (!s.robust) return std::nullopt;
+  Bits e = bits_from_hex(s.robust_hex);
+  bits = static_cast<int>(e.size());
+  return e;
+}
+}  // namespace
+
 Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const Keys keys = s.keys();
-  std::optional<Bits> expected;
-  int bits = s.params.robust_bits;
-  if (s.robust) {
-    expected = bits_from_hex(s.robust_hex);
-    bits = static_cast<int>(expected->size());
-  }
+  int bits = 0;
+  const std::optional<Bits> expected = expected_payload(s, bits);
   const Hierarchy h = analyze(mesh, analysis_options(s.params.wm));
   progress.update(0.5);
   Checked c;
@@ -109,12 +116,8 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
 InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const Settings& s, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const Keys keys = s.keys();
-  std::optional<Bits> expected;
-  int bits = s.params.robust_bits;
-  if (s.robust) {
-    expected = bits_from_hex(s.robust_hex);
-    bits = static_cast<int>(expected->size());
-  }
+  int bits = 0;
+  const std::optional<Bits> expected = expected_payload(s, bits);
   validate_soup(suspect, "the suspect");
   const Hierarchy h = analyze_semiregular(reference, "the reference", 1, analysis_options(s.params.wm));
   InformedCheck c;
