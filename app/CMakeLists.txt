@@ -30,4 +30,5 @@ target_include_directories(hwm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_gui PUBLIC hwm_cli hwm_engine PRIVATE PkgConfig::IMGUI)
 
 add_executable(hwm main.cpp)
+target_compile_definitions(hwm PRIVATE HWM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hwm PRIVATE hwm_gui)

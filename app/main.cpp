@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
+  if (argc >= 2 && !std::strcmp(argv[1], "--version")) {
+    std::printf("hwm %s\n", HWM_VERSION);
+    return 0;
+  }
   // Keep freed large blocks in the heap (as the benchmarks do) so repeated work avoids page faults.
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);

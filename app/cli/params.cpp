@@ -151,9 +151,11 @@ CliParams parse_params(Args& args) {
   w.robust.epsilon = args.number("epsilon-rob", w.robust.epsilon);
   w.robust.alpha = args.number("alpha-rob", w.robust.alpha);
   w.robust.max_edges = args.integer("robust-max-edges", w.robust.max_edges);
+  if (w.robust.max_edges < 0) throw ParameterError("--robust-max-edges must be 0 (all edges) or a positive number of edges");
   p.robust_bits = args.integer("robust-bits", p.robust_bits);
   w.hc.level = args.integer("hc-level", w.hc.level);
   w.hc.group = args.integer("G", w.hc.group);
+  if (w.hc.group < 2 || w.hc.group > 100000) throw ParameterError("--G must be between 2 and 100000");
   w.hc.epsilon = args.number("epsilon-hc", w.hc.epsilon);
   w.hc.alpha = args.number("alpha-hc", w.hc.alpha);
   w.fragile.symbols = args.integer("M", w.fragile.symbols);

@@ -49,3 +49,12 @@ cp "$T/dn.off" "$T/same.off"
 "$HWM" normalize "$T/same.off" "$T/same.off" > /dev/null 2> "$T/err.txt"
 check "normalize refuses to overwrite its input" test $? -ne 0
 check "input left intact" cmp -s "$T/dn.off" "$T/same.off"
+# Issue 20 (in part): --version, and G out of range is a named error, not a crash.
+"$HWM" --version > "$T/ver.txt"
+check "--version exits 0 and names the version" grep -qE "^hwm [0-9]+\.[0-9]+\.[0-9]+$" "$T/ver.txt"
+"$HWM" embed "$M/semiregular/wtt_dragon_500_2000_8000_32000.off" "$T/g0.off" --key k --hc-text hi --G 0 2> "$T/g0.err"
+check "--G 0: exit 1, named" bash -c "test $? -eq 1 && grep -q -- '--G must be between 2 and 100000' '$T/g0.err' && test ! -e '$T/g0.off'"
+"$HWM" embed "$M/semiregular/wtt_dragon_500_2000_8000_32000.off" "$T/g0.off" --key k --hc-text hi --G -3 2> "$T/g3.err"
+check "--G -3: exit 1, named" bash -c "test $? -eq 1 && grep -q -- '--G must be between' '$T/g3.err'"
+"$HWM" embed "$M/semiregular/wtt_dragon_500_2000_8000_32000.off" "$T/g0.off" --key k --robust-max-edges -1 2> "$T/me.err"
+check "--robust-max-edges -1: exit 1, named" bash -c "test $? -eq 1 && grep -q -- '--robust-max-edges' '$T/me.err'"

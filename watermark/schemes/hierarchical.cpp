@@ -224,6 +224,7 @@ Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {
   if (params.robust.max_edges > 0) c.robust_edges = std::min(c.robust_edges, params.robust.max_edges);
   c.fragile_edges = static_cast<int>(h.details[1].edges.size());
   try {
+    check_high_capacity_options(params.hc);  // before G divides anything
     c.hc_level = resolve_hc_level(h, params.hc, J);
     const int groups = static_cast<int>(h.details[c.hc_level].edges.size()) / params.hc.group;
     c.hc_bits = static_cast<long long>(groups) * permutation_bits(params.hc.group);

@@ -83,6 +83,12 @@ int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o, int level
   return H;
 }
 
+void check_high_capacity_options(const HighCapacityOptions& o) {
+  if (o.group < 2 || o.group > 100000) throw ParameterError("G must be between 2 and 100000");
+  if (!(o.epsilon > 0)) throw ParameterError("epsilon_hc must be positive");
+  if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_hc must be in (0, 1]");
+}
+
 HighCapacityPlan plan_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {
   if (o.group < 2 || o.group > 100000) throw ParameterError("G must be between 2 and 100000");
   if (!(o.epsilon > 0)) throw ParameterError("epsilon_hc must be positive");

@@ -34,6 +34,8 @@ struct HighCapacityPlan {
 // `levels` >= 0 reads the hierarchy as if the analysis stopped there (the viewer's capacities). Throws ParameterError.
 int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o, int levels = -1);
 HighCapacityPlan plan_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o);
+// Throws ParameterError unless 2 <= G <= 100000, epsilon_hc > 0 and alpha_hc in (0, 1].
+void check_high_capacity_options(const HighCapacityOptions& o);
 // floor(log2 G!) exactly.
 int permutation_bits(int group);
 
