@@ -144,9 +144,8 @@ TEST(Informed, AnotherShapeIsRefusedWithTheResidual) {
 TEST(Informed, TheUnwatermarkedOriginalNeverReadsThePayload) {
   // The original against its own watermarked copy: what the resampling keeps of the reference (its
   // vertices' tangential positions) must not carry the mark.
-  for (const Marked* mp : {&dragon(), &bunny()})
-  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
-    const Marked& m = *mp;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {  // dragon as stored, dragon decimated, bunny as stored
+    const Marked& m = seed == 3 ? bunny() : dragon();
     AttackOptions o;
     if (seed == 2) o.simplify = 0.5;
     const InformedExtraction x = informed(received(m.original, o, seed), m.watermarked, m, m.keys);

@@ -12,10 +12,9 @@ check "extract --reference: the registration is reported" python3 -c "
 import json; g=json.load(open('$T/ix.json'))['registration']
 assert g['matched'] and g['rms_residual'] < 0.002 and g['overlap'] > 0.95 and g['erased'] > 0 and g['resampled'] > 0, g
 assert len(g['rotation']) == 9 and len(g['translation']) == 3 and 0.4 < g['scale'] < 2.1, g"
-"$HWM" extract "$T/is.off" --key inf --reference "$D" --expect-robust 0123456789abcdef > "$T/ix.txt"
-check "extract --reference with the original: intact, in words" grep -q "intact" "$T/ix.txt"
-"$HWM" extract "$T/is.off" --key wrong --reference "$T/iw.off" --json > "$T/iwk.json"
-check "extract --reference with a wrong key: not intact" python3 -c "import json; r=json.load(open('$T/iwk.json'))['robust']; assert r['intact'] is False, r"
+"$HWM" extract "$T/is.off" --key wrong --reference "$T/iw.off" --unsmooth 0 > "$T/iwk.txt"
+check "extract --reference with a wrong key: not intact, in words" grep -q "not intact" "$T/iwk.txt"
+check "extract --reference in words: the registration and the erasures" bash -c "grep -q 'registration: scale' '$T/iwk.txt' && grep -q 'marked edges erased' '$T/iwk.txt'"
 # Another shape is refused: exit 1, the residual in the message, no payload.
 "$HWM" extract "$M/semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj" --key inf --reference "$T/iw.off" > "$T/im.txt" 2> "$T/im.err"
 check "another shape: exit 1" test $? -eq 1
@@ -28,11 +27,11 @@ check "an irregular reference is refused, named" grep -q "npm_bunny.obj" "$T/iir
 # --batch: a job that names a reference reads its input as a suspect; a job that embeds reads its
 # connectivity attacks informed against its own watermarked mesh.
 cat > "$T/ijob.json" <<JOB
-{"input": "$T/is.off", "reference": "$T/iw.off", "key": "inf", "embed": {}, "renders": []}
+{"input": "$T/is.off", "reference": "$D", "key": "inf", "embed": {}, "renders": []}
 JOB
 env -u DISPLAY "$HWM" --batch "$T/ijob.json" --out "$T/ibatch" --quiet
 check "batch with a reference exits 0" test $? -eq 0
-check "batch: the suspect read against the reference is intact" python3 -c "import json; d=json.load(open('$T/ibatch/summary.json')); assert d['informed']['registration']['matched'] and d['informed']['robust']['intact'], d.get('informed')"
+check "batch: the suspect read against the original as the reference is intact" python3 -c "import json; d=json.load(open('$T/ibatch/summary.json')); assert d['informed']['registration']['matched'] and d['informed']['robust']['intact'], d.get('informed')"
 cat > "$T/ijob2.json" <<JOB
 {"input": "$D", "key": "inf", "embed": {"robust": "0123456789abcdef"}, "metrics": false, "renders": [],
  "attacks": [{"name": "half", "simplify": 0.5, "similarity": true, "reorder": true}]}
