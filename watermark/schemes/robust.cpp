@@ -258,8 +258,10 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
   r.margins.resize(bits);
   r.soft.resize(bits);
   r.bits_read = bits;
-  if (p.ecc != RobustOptions::Ecc::kConv)  // the Viterbi decoder fills every payload bit from its neighbours
-    r.bits_read = static_cast<int>(std::count_if(count.begin(), count.begin() + bits, [](int c) { return c > 0; }));
+  if (p.ecc != RobustOptions::Ecc::kConv && r.erased_edges > 0) {  // the Viterbi decoder fills every payload bit
+    for (int b = 0; b < bits; ++b) r.bit_read.push_back(count[b] > 0);
+    r.bits_read = static_cast<int>(std::count(r.bit_read.begin(), r.bit_read.end(), 1));
+  }
   if (p.ecc == RobustOptions::Ecc::kCheck) {
     Bits message(n);
     for (int j = 0; j < n; ++j) message[j] = soft[j] > 0 ? 1 : 0;
@@ -377,10 +379,10 @@ RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, 
 namespace {
 
 // Correlation and BER over the payload bits some edge read (all of them when none is erased).
-void compare_read_bits(RobustExtraction& r, const Bits& expected, const std::vector<int>& count) {
+void compare_read_bits(RobustExtraction& r, const Bits& expected) {
   Bits got, want;
   for (size_t b = 0; b < expected.size(); ++b)
-    if (count.empty() || count[b] > 0) got.push_back(r.bits[b]), want.push_back(expected[b]);
+    if (r.bit_read.empty() || r.bit_read[b]) got.push_back(r.bits[b]), want.push_back(expected[b]);
   if (got.empty()) return;
   r.correlation = normalized_correlation(got, want);
   r.ber = bit_error_rate(got, want);
@@ -464,14 +466,7 @@ RobustExtraction extract_robust_informed(const Hierarchy& reference, const Infor
   }
   r.hypotheses = hypotheses;
   if (expected) {
-    // Per payload bit, how many edges read it (the code spreads every bit, so all count as read).
-    std::vector<int> count;
-    if (plan.ecc != RobustOptions::Ecc::kConv) {
-      count.assign(bits, 0);
-      for (int i = 0; i < plan.used; ++i)
-        if (!lost[plan.order[i]] && i % plan.symbols < bits) ++count[i % plan.symbols];
-    }
-    compare_read_bits(r, *expected, count);
+    compare_read_bits(r, *expected);
   }
   return r;
 }

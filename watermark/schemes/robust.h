@@ -116,6 +116,7 @@ struct RobustExtraction {
   // the payload bits that at least one edge read (all of them for the blind path and with the code).
   int erased_edges = 0;
   int bits_read = 0;
+  std::vector<std::uint8_t> bit_read;  // per payload bit, 1 when some edge read it (empty: all, as with the code)
   int hypotheses = 0;  // geometries x synchronisation hypotheses decoded (for the false-positive bound)
 };
 
