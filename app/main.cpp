@@ -2,6 +2,7 @@
 // --batch JOB.json it runs a batch job; otherwise it opens the viewer.
 #include <malloc.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -77,6 +78,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   // Keep freed large blocks in the heap (as the benchmarks do) so repeated work avoids page faults.
+  // A write beyond `ulimit -f` fails with EFBIG (the atomic writer then removes its temporary file and
+  // reports it) instead of killing the process with SIGXFSZ half-way through.
+  std::signal(SIGXFSZ, SIG_IGN);
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const std::string cmd = argc >= 2 ? argv[1] : "";
@@ -119,6 +123,17 @@ int main(int argc, char** argv) {
     if (cmd == "remesh") return cmd_remesh(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
+  } catch (const hwm::NotSemiregularError& e) {
+    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
+    std::fprintf(stderr, "hwm %s: hint: `hwm remesh IN OUT --base-vertices 200 --levels 4` makes a semiregular mesh "
+                         "of any manifold triangle mesh (docs/remesh.md)\n", cmd.c_str());
+    return 1;
+  } catch (const hwm::MeshError& e) {
+    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
+    if (cmd != "info")
+      std::fprintf(stderr, "hwm %s: hint: `hwm info FILE` describes everything the file holds and what would "
+                           "make it usable\n", cmd.c_str());
+    return 1;
   } catch (const hwm::Error& e) {
     std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
     return 1;

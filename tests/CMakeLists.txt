@@ -19,6 +19,7 @@ function(hwm_add_test name)
 endfunction()
 
 hwm_add_test(test_mesh_io)
+target_link_libraries(test_mesh_io PRIVATE ZLIB::ZLIB)
 hwm_add_test(test_lazy_wavelet)
 hwm_add_test(test_watermarks)
 hwm_add_test(test_fragile)

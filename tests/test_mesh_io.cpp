@@ -6,7 +6,10 @@
 #include <cstring>
 #include <fstream>
 
+#include <zlib.h>
+
 #include "core/error.h"
+#include "core/mesh_diagnosis.h"
 #include "io/atomic_file.h"
 #include "test_meshes.h"
 
@@ -109,16 +112,137 @@ TEST(MeshIO, BinaryPlyBigEndianAndFloat) {
   expect_error(write_text(dir, "trunc.ply", s.substr(0, s.size() - 5)), "truncated");
 }
 
-TEST(MeshIO, StlThroughOpenMesh) {
+std::string binary_stl(const std::vector<std::array<float, 9>>& facets, const std::string& header = "binary") {
+  std::string s(80, ' ');
+  s.replace(0, header.size(), header);
+  const std::uint32_t n = static_cast<std::uint32_t>(facets.size());
+  s.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& f : facets) {
+    const float normal[3] = {0, 0, 1};
+    s.append(reinterpret_cast<const char*>(normal), 12);
+    s.append(reinterpret_cast<const char*>(f.data()), 36);
+    s.append(2, '\0');
+  }
+  return s;
+}
+
+TEST(MeshIO, StlAsciiAndBinaryWithMergedCorners) {
   const std::string dir = test::temp_dir("stl");
   const std::string stl =
       "solid t\n"
       "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
-      "facet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\n"
+      "FACET NORMAL 0 0 1\nOUTER LOOP\nVERTEX 1 0 0\nVERTEX 1 1 0\nVERTEX 0 1 0\nENDLOOP\nENDFACET\n"
+      "facet normal 0 0 1\nouter loop\nvertex -0 0 0\nvertex 1 0 0\nvertex 1 0 0\nendloop\nendfacet\n"
       "endsolid t\n";
-  const Mesh m = read_mesh(write_text(dir, "sq.stl", stl));
+  ReadReport report;
+  ReadOptions ro;
+  ro.report = &report;
+  const Mesh m = read_mesh(write_text(dir, "sq.stl", stl), ro);
   EXPECT_EQ(m.num_faces(), 2);
-  EXPECT_EQ(m.num_vertices(), 4);  // shared corners merged
+  EXPECT_EQ(m.num_vertices(), 4);  // shared corners merged, -0 with 0
+  EXPECT_EQ(report.format, "STL ascii");
+  EXPECT_EQ(report.stl_facets, 3);
+  EXPECT_EQ(report.collapsed_facets, 1);  // two corners at one point: no area, dropped
+  // Binary, with a header that starts with "solid" as SolidWorks writes it: the size decides.
+  const std::string bin = binary_stl({{0, 0, 0, 1, 0, 0, 0, 1, 0}, {1, 0, 0, 1, 1, 0, 0, 1, 0}}, "solid by a CAD tool");
+  ReadReport rb;
+  ro.report = &rb;
+  const Mesh b = read_mesh(write_text(dir, "sq_bin.stl", bin), ro);
+  EXPECT_EQ(rb.format, "STL binary");
+  EXPECT_EQ(b.faces, m.faces);
+  EXPECT_EQ(b.points, m.points);
+  expect_error(write_text(dir, "cut.stl", bin.substr(0, bin.size() - 7)), "facet");
+  expect_error(write_text(dir, "open.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"), "endfacet");
+  expect_error(write_text(dir, "word.stl", "solid x\nfacet normal 0 0 1\nbanana\n"), "unexpected 'banana'");
+}
+
+TEST(MeshIO, Utf16TextIsRead) {
+  const std::string dir = test::temp_dir("utf16");
+  const std::string text = "# a triangle\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  std::string be = "\xfe\xff", le = "\xff\xfe";
+  for (char c : text) {
+    be += '\0', be += c;
+    le += c, le += '\0';
+  }
+  EXPECT_EQ(read_mesh(write_text(dir, "be.obj", be)).num_faces(), 1);
+  ReadReport r;
+  ReadOptions ro;
+  ro.report = &r;
+  EXPECT_EQ(read_mesh(write_text(dir, "le.obj", le), ro).points[1].x, 1.0);
+  EXPECT_TRUE(r.utf16);
+}
+
+// Forged counts are refused before anything is allocated, with the file's name (issue "hostile input").
+TEST(MeshIO, BoundedReading) {
+  const std::string dir = test::temp_dir("bounded");
+  expect_error(write_text(dir, "huge.off", "OFF\n2000000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+               "truncated or forged header");
+  expect_error(write_text(dir, "huge.ply",
+                          "ply\nformat binary_little_endian 1.0\nelement vertex 2000000000\nproperty double x\n"
+                          "property double y\nproperty double z\nend_header\n" + std::string(48, '\0')),
+               "truncated or forged header");
+  expect_error(write_text(dir, "huge_faces.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1999999999\nproperty list uchar int vertex_indices\n"
+                          "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+               "truncated or forged header");
+  expect_error(write_text(dir, "past.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                          "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+               "out of range");
+  expect_error(write_text(dir, "hugeidx.off", "OFF\n9999999999 1 0\n"), "more than hwm can index");
+  ReadOptions small;
+  small.max_vertices = 2;
+  const std::string tri = write_text(dir, "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  expect_error(tri, "--max-vertices", small);
+  expect_error(write_text(dir, "tri.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "--max-vertices", small);
+  expect_error(write_text(dir, "tri.stl", binary_stl({{0, 0, 0, 1, 0, 0, 0, 1, 0}})), "--max-vertices", small);
+  // A gzip bomb: a valid header, then 200 MB of spaces, which inflate far beyond 32 times the file.
+  const std::string bomb = dir + "/bomb.off.gz";
+  {
+    gzFile f = gzopen(bomb.c_str(), "wb9");
+    gzputs(f, "OFF\n3 1 0\n");
+    const std::string spaces(1 << 20, ' ');
+    for (int i = 0; i < 200; ++i) gzwrite(f, spaces.data(), static_cast<unsigned>(spaces.size()));
+    gzclose(f);
+  }
+  expect_error(bomb, "gzip bomb");
+}
+
+TEST(MeshIO, DiagnosisCountsEveryProblem) {
+  Mesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {5, 5, 5}, {1, 1, 1}, {2, 2, 2}};
+  // Three faces on edge (0, 1), a degenerate face, a repeated face, vertex 5 isolated.
+  m.faces = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {6, 7, 7}, {2, 0, 1}};
+  const MeshDiagnosis d = diagnose_mesh(m);
+  EXPECT_EQ(d.vertices, 8);
+  EXPECT_EQ(d.non_manifold_edges, 1);
+  ASSERT_FALSE(d.non_manifold_edge_examples.empty());
+  EXPECT_EQ(d.non_manifold_edge_examples[0], (std::array<int, 2>{0, 1}));
+  EXPECT_EQ(d.degenerate_faces, 1);
+  EXPECT_EQ(d.duplicate_faces, 1);
+  EXPECT_EQ(d.isolated_vertices, 1);  // 5 (6 and 7 are in the degenerate face)
+  // The repeated face also makes its other two edges run twice the same way, and vertex 0 has two fans.
+  EXPECT_EQ(d.inconsistent_edges, 2);
+  EXPECT_EQ(d.problems().size(), 6u);
+  // A bow tie: two fans at vertex 0; a flipped face on a clean strip.
+  Mesh bow;
+  bow.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+  bow.faces = {{0, 1, 2}, {0, 3, 4}};
+  EXPECT_EQ(diagnose_mesh(bow).non_manifold_vertices, 1);
+  EXPECT_EQ(diagnose_mesh(bow).components, 1);
+  EXPECT_EQ(diagnose_mesh(bow).boundary_loops, 1);  // the boundary edges form one graph through vertex 0
+  Mesh strip;
+  strip.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  strip.faces = {{0, 1, 2}, {1, 2, 3}};
+  const MeshDiagnosis s = diagnose_mesh(strip);
+  EXPECT_EQ(s.inconsistent_edges, 1);
+  EXPECT_EQ(s.boundary_edges, 4);
+  EXPECT_TRUE(diagnose_mesh(read_mesh(test::shared("semiregular/fixtures/wtt_ico_12_42_162_642.off"))).problems().empty());
+  Mesh cloud;
+  cloud.points = {{0, 0, 0}, {1, 1, 1}};
+  EXPECT_EQ(diagnose_mesh(cloud).problems().front().rfind("no faces", 0), 0u);
 }
 
 TEST(MeshIO, ClearErrors) {

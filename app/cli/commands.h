@@ -25,7 +25,9 @@ int cmd_remesh(int argc, char** argv);
 int cmd_eval(int argc, char** argv);  // in app/batch (writes the ROC plot through engine/)
 bool same_connectivity(const Mesh& a, const Mesh& b);
 
-// Reads a mesh honouring --triangulate.
+// --triangulate and --max-vertices (a positive count; kDefaultMaxVertices when absent).
+ReadOptions read_options(Args& args);
+// Reads a mesh honouring read_options.
 Mesh load_input(Args& args, const std::string& path);
 // --precision and --binary.
 WriteOptions write_options(Args& args);

@@ -1,21 +1,30 @@
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/mesh_diagnosis.h"
 #include "core/mesh_stats.h"
 #include "io/atomic_file.h"
 #include "wavelet/lazy_wavelet.h"
 
 namespace hwm::cli {
 
-Mesh load_input(Args& args, const std::string& path) {
+ReadOptions read_options(Args& args) {
   ReadOptions ro;
   ro.triangulate = args.flag("triangulate");
-  return read_mesh(path, ro);
+  const double limit = args.number("max-vertices", static_cast<double>(kDefaultMaxVertices));
+  if (limit < 1 || limit > 2147483647.0 || limit != std::floor(limit))
+    throw ParameterError("--max-vertices must be an integer between 1 and 2147483647");
+  ro.max_vertices = static_cast<long long>(limit);
+  return ro;
 }
+
+Mesh load_input(Args& args, const std::string& path) { return read_mesh(path, read_options(args)); }
 
 WriteOptions write_options(Args& args) {
   WriteOptions wo;
@@ -32,20 +41,121 @@ void save_output(const Mesh& mesh, const std::string& out, const std::string& in
 
 void print(const std::string& text) { std::fwrite(text.data(), 1, text.size(), stdout); }
 
-static nlohmann::json stats_json(const std::string& path, const MeshStats& s) {
+namespace {
+
+// What `hwm info` learns of a file: what the reader saw, every problem of the triangles, and, when the
+// triangles form a valid mesh, the multiresolution analysis.
+struct FileDescription {
+  ReadReport report;
+  MeshDiagnosis diagnosis;
+  BoundingBox bbox;
+  long long polygons = 0;        // faces with more than 3 sides in the file
+  std::string invalid;           // validate_mesh's verdict on the (triangulated) faces, empty when valid
+  bool usable = false;           // what embed takes as it is
+  bool usable_with_triangulate = false;
+  std::optional<MeshStats> stats;  // the analysis, when the triangles are valid
+  std::vector<std::string> suggestions;
+};
+
+FileDescription describe_file(const std::string& path, const Mesh& mesh, const ReadReport& report,
+                              const AnalysisOptions& ao) {
+  FileDescription d;
+  d.report = report;
+  d.diagnosis = diagnose_mesh(mesh);
+  if (!mesh.points.empty()) d.bbox = bounding_box(mesh.points);
+  for (const auto& [sides, count] : report.face_sides)
+    if (sides > 3) d.polygons += count;
+  try {
+    validate_mesh(mesh, path);
+  } catch (const MeshError& e) {
+    d.invalid = e.what();
+    if (d.invalid.rfind(path + ": ", 0) == 0) d.invalid = d.invalid.substr(path.size() + 2);
+  }
+  const bool complete = report.short_faces == 0;
+  d.usable = d.invalid.empty() && complete && d.polygons == 0;
+  d.usable_with_triangulate = d.invalid.empty() && complete && d.polygons > 0;
+  if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao));
+
+  auto& s = d.suggestions;
+  if (d.diagnosis.faces == 0) {
+    s.push_back("no surface to mark: hwm marks triangle meshes; reconstruct a surface from the points first "
+                "(for example MeshLab's screened Poisson reconstruction)");
+    return d;
+  }
+  if (report.short_faces > 0)
+    s.push_back(report.short_faces == 1 ? "1 face has fewer than 3 vertices: remove it (every command but info refuses the file)"
+                : std::to_string(report.short_faces) +
+                " faces have fewer than 3 vertices: remove them (every command but info refuses the file)");
+  if (d.polygons > 0)
+    s.push_back("--triangulate fan-triangulates the " +
+                (d.polygons == 1 ? std::string("polygon") : std::to_string(d.polygons) + " polygons") +
+                " (every command takes it)" +
+                (d.invalid.empty() ? std::string() : ", but the triangles are still not a valid mesh"));
+  if (!d.invalid.empty())
+    s.push_back("repair the surface in a mesh editor first (MeshLab's Cleaning and Repairing filters: remove "
+                "duplicate faces and unreferenced vertices, repair non-manifold edges and vertices), then "
+                "`hwm remesh` it");
+  else if (d.stats && !d.stats->semiregular)
+    s.push_back(std::string("`hwm remesh IN OUT --base-vertices 200 --levels 4") +
+                (d.polygons > 0 ? " --triangulate" : "") + "` makes a semiregular mesh that can be marked");
+  else if (d.stats && d.stats->semiregular)
+    s.push_back(std::string("ready to mark: `hwm embed IN OUT --key K ...`") +
+                (d.polygons > 0 ? " with --triangulate" : ""));
+  return d;
+}
+
+nlohmann::json bbox_json(const BoundingBox& b) {
+  return {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}, {"diagonal", b.diagonal()}};
+}
+
+nlohmann::json description_json(const std::string& path, const FileDescription& d) {
+  const MeshDiagnosis& g = d.diagnosis;
   nlohmann::json j;
   j["file"] = path;
-  j["vertices"] = s.vertices;
-  j["faces"] = s.faces;
-  j["edges"] = s.edges;
-  j["boundary_loops"] = s.boundary_loops;
-  j["components"] = s.components;
+  j["format"] = d.report.format;
+  j["vertices"] = g.vertices;
+  j["faces"] = g.faces;  // triangles after fan triangulation
+  j["edges"] = g.edges;
+  nlohmann::json sides = nlohmann::json::object();
+  for (const auto& [n, count] : d.report.face_sides) sides[std::to_string(n)] = count;
+  j["face_sides"] = sides;
+  j["polygons"] = d.polygons;
+  j["short_faces"] = d.report.short_faces;
+  j["ignored_elements"] = d.report.ignored_elements;
+  if (d.report.stl_facets > 0) {
+    j["stl_facets"] = d.report.stl_facets;
+    j["collapsed_facets"] = d.report.collapsed_facets;
+  }
+  j["utf16"] = d.report.utf16;
+  j["components"] = g.components;
+  j["boundary_loops"] = g.boundary_loops;
+  j["boundary_edges"] = g.boundary_edges;
+  j["isolated_vertices"] = g.isolated_vertices;
+  j["non_finite_vertices"] = g.non_finite_vertices;
+  j["degenerate_faces"] = g.degenerate_faces;
+  j["duplicate_faces"] = g.duplicate_faces;
+  j["non_manifold_edges"] = g.non_manifold_edges;
+  j["inconsistent_edges"] = g.inconsistent_edges;
+  j["non_manifold_vertices"] = g.non_manifold_vertices;
+  j["examples"] = {{"isolated_vertices", g.isolated_examples},
+                   {"non_manifold_vertices", g.non_manifold_vertex_examples},
+                   {"degenerate_faces", g.degenerate_face_examples},
+                   {"non_manifold_edges", g.non_manifold_edge_examples},
+                   {"inconsistent_edges", g.inconsistent_edge_examples}};
+  j["bbox"] = bbox_json(d.bbox);
+  j["usable"] = d.usable;
+  j["usable_with_triangulate"] = d.usable_with_triangulate;
+  j["problems"] = g.problems();
+  if (!d.invalid.empty()) j["invalid"] = d.invalid;
+  j["suggestions"] = d.suggestions;
+  j["semiregular"] = d.stats && d.stats->semiregular;
+  j["levels"] = d.stats ? d.stats->levels : 0;
+  if (!d.stats) {
+    j["reason"] = "not a valid triangle mesh: " + d.invalid;
+    return j;
+  }
+  const MeshStats& s = *d.stats;
   j["genus"] = s.genus;
-  j["bbox"] = {{"min", {s.bbox.min.x, s.bbox.min.y, s.bbox.min.z}},
-               {"max", {s.bbox.max.x, s.bbox.max.y, s.bbox.max.z}},
-               {"diagonal", s.bbox.diagonal()}};
-  j["semiregular"] = s.semiregular;
-  j["levels"] = s.levels;
   if (!s.semiregular) j["reason"] = s.reason;
   else j["stop_reason"] = s.reason;
   j["per_level"] = nlohmann::json::array();
@@ -58,6 +168,63 @@ static nlohmann::json stats_json(const std::string& path, const MeshStats& s) {
   return j;
 }
 
+std::string description_text(const std::string& path, const FileDescription& d) {
+  const MeshDiagnosis& g = d.diagnosis;
+  std::ostringstream o;
+  o << path << " (" << d.report.format << (d.report.utf16 ? ", UTF-16 text" : "") << ")\n";
+  o << "  vertices " << g.vertices << ", faces " << g.faces;
+  if (d.polygons > 0) o << " (triangles after fan triangulation)";
+  o << ", edges " << g.edges << "\n";
+  if (d.report.face_sides.size() > 1 || d.polygons > 0) {
+    o << "  faces in the file by sides:";
+    for (const auto& [n, count] : d.report.face_sides) o << " " << n << ":" << count;
+    o << "\n";
+  }
+  if (d.report.stl_facets > 0)
+    o << "  STL facets " << d.report.stl_facets << ", corners merged by exact position"
+      << (d.report.collapsed_facets ? ", " + std::to_string(d.report.collapsed_facets) +
+                                          " facets with two corners at one point dropped" : std::string())
+      << "\n";
+  if (d.report.ignored_elements > 0)
+    o << "  " << d.report.ignored_elements << " polyline or point elements (ignored)\n";
+  o << "  components " << g.components << ", boundary loops " << g.boundary_loops;
+  if (d.stats) o << ", genus " << d.stats->genus;
+  o << "\n";
+  o << "  bounding box [" << d.bbox.min.x << ", " << d.bbox.min.y << ", " << d.bbox.min.z << "] - [" << d.bbox.max.x
+    << ", " << d.bbox.max.y << ", " << d.bbox.max.z << "], diagonal " << d.bbox.diagonal() << "\n";
+  const std::vector<std::string> problems = g.problems();
+  if (!problems.empty()) {
+    o << "  problems:\n";
+    for (const std::string& p : problems) o << "    - " << p << "\n";
+  }
+  if (d.usable) o << "  a valid triangle mesh\n";
+  else if (d.usable_with_triangulate) o << "  a valid triangle mesh once triangulated (--triangulate)\n";
+  else o << "  not usable as it is: " << (d.invalid.empty() ? "it holds faces with fewer than 3 vertices" : d.invalid) << "\n";
+  if (d.stats) {
+    const MeshStats& s = *d.stats;
+    if (!s.semiregular) {
+      o << "  not semiregular: " << s.reason << "\n";
+    } else {
+      o << "  semiregular, J = " << s.levels << " levels (" << s.reason << ")\n";
+      o << "  level  vertices     faces     edges  mean edge length\n";
+      for (const LevelStats& l : s.per_level) {
+        char line[128];
+        std::snprintf(line, sizeof line, "  %5d %9d %9d %9d  %.6g\n", l.level, l.vertices, l.faces, l.edges,
+                      l.mean_edge_length);
+        o << line;
+      }
+      o << "  base mesh valences:";
+      for (const auto& [valence, count] : s.base_valence_histogram) o << " " << valence << ":" << count;
+      o << "\n";
+    }
+  }
+  for (const std::string& s : d.suggestions) o << "  next: " << s << "\n";
+  return o.str();
+}
+
+}  // namespace
+
+// `hwm info` describes every file it can parse and exits 0; only a file it cannot parse is an error.
 int cmd_info(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate"});
   if (args.positionals().size() != 1) throw ParameterError("usage: hwm info FILE [--json] [--max-levels N]");
@@ -65,35 +232,16 @@ int cmd_info(int argc, char** argv) {
   const bool json = args.flag("json");
   AnalysisOptions ao;
   ao.max_levels = args.integer("max-levels", -1);
-  const Mesh mesh = load_input(args, path);
+  ReadOptions ro = read_options(args);
   args.finish();
-  const Hierarchy h = analyze(mesh, ao);
-  const MeshStats s = mesh_stats(mesh, h);
-  if (json) {
-    print(stats_json(path, s).dump(2) + "\n");
-    return 0;
-  }
-  std::ostringstream o;
-  o << path << "\n  vertices " << s.vertices << ", faces " << s.faces << ", edges " << s.edges
-    << "\n  components " << s.components << ", boundary loops " << s.boundary_loops << ", genus " << s.genus
-    << "\n  bounding box [" << s.bbox.min.x << ", " << s.bbox.min.y << ", " << s.bbox.min.z << "] - ["
-    << s.bbox.max.x << ", " << s.bbox.max.y << ", " << s.bbox.max.z << "], diagonal " << s.bbox.diagonal() << "\n";
-  if (!s.semiregular) {
-    o << "  not semiregular: " << s.reason << "\n";
-  } else {
-    o << "  semiregular, J = " << s.levels << " levels (" << s.reason << ")\n";
-    o << "  level  vertices     faces     edges  mean edge length\n";
-    for (const LevelStats& l : s.per_level) {
-      char line[128];
-      std::snprintf(line, sizeof line, "  %5d %9d %9d %9d  %.6g\n", l.level, l.vertices, l.faces, l.edges,
-                    l.mean_edge_length);
-      o << line;
-    }
-    o << "  base mesh valences:";
-    for (const auto& [valence, count] : s.base_valence_histogram) o << " " << valence << ":" << count;
-    o << "\n";
-  }
-  print(o.str());
+  ReadReport report;
+  ro.triangulate = true;  // polygons are described, and counted, whether or not --triangulate is given
+  ro.validate = false;
+  ro.lenient = true;
+  ro.report = &report;
+  const Mesh mesh = read_mesh(path, ro);
+  const FileDescription d = describe_file(path, mesh, report, ao);
+  print(json ? description_json(path, d).dump(2) + "\n" : description_text(path, d));
   return 0;
 }
 

@@ -65,8 +65,7 @@ int cmd_embed(int argc, char** argv) {
   }
   req.fragile = args.flag("fragile");
   const auto save_params = args.get("save-params");
-  ReadOptions ro;
-  ro.triangulate = args.flag("triangulate");
+  const ReadOptions ro = read_options(args);
   WriteOptions wo;
   wo.binary = args.flag("binary");
   wo.precision = p.wm.precision;
@@ -303,8 +302,7 @@ int cmd_extract(int argc, char** argv) {
     expected = bits_from_hex(*e);
     if (!args.has("robust-bits")) p.robust_bits = static_cast<int>(expected->size());
   }
-  ReadOptions ro;
-  ro.triangulate = args.flag("triangulate");
+  const ReadOptions ro = read_options(args);
   const auto reference = args.get("reference");
   args.finish();
   if (reference) return extract_with_reference(in, *reference, p, keys, expected, ro, as_json);
@@ -354,8 +352,7 @@ int cmd_verify(int argc, char** argv) {
   CliParams p = parse_params(args);
   const Keys keys = parse_key(args);
   const auto map = args.get("map");
-  ReadOptions ro;
-  ro.triangulate = args.flag("triangulate");
+  const ReadOptions ro = read_options(args);
   WriteOptions wo;
   wo.binary = args.flag("binary");
   args.finish();

@@ -10,7 +10,11 @@ namespace hwm {
 // Writes `content` to `path` atomically; throws Error naming the path on failure.
 void write_file_atomically(const std::string& path, std::string_view content);
 
-// Reads a whole file (decompressing .gz files); throws MeshError naming the path on failure.
+// A .gz file may inflate to at most kGzipMaxRatio times its size plus kGzipAllowanceBytes.
+inline constexpr unsigned long long kGzipMaxRatio = 32;
+inline constexpr unsigned long long kGzipAllowanceBytes = 16ULL << 20;
+
+// Reads a whole file (decompressing .gz files, bounded as above); throws MeshError naming the path on failure.
 std::string read_file(const std::string& path);
 
 // True when both paths name the same existing file (used to refuse overwriting an input).

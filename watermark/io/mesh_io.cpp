@@ -1,14 +1,11 @@
 #include "io/mesh_io.h"
 
-#include <OpenMesh/Core/IO/MeshIO.hh>
-
-#include "io/openmesh_bridge.h"
-
 #include <algorithm>
 #include <bit>
 #include <charconv>
 #include <cstring>
 #include <filesystem>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -96,11 +93,33 @@ long long parse_int(std::string_view s, const std::string& path, int line) {
 
 void add_polygon(Mesh& m, const std::vector<int>& poly, const ReadOptions& opt, const std::string& path,
                  int line) {
-  if (poly.size() < 3) fail(path, "line " + std::to_string(line) + ": a face needs at least 3 vertices");
+  if (opt.report) ++opt.report->face_sides[static_cast<int>(poly.size())];
+  if (poly.size() < 3) {
+    if (opt.lenient) {
+      if (opt.report) ++opt.report->short_faces;
+      return;
+    }
+    fail(path, "line " + std::to_string(line) + ": a face needs at least 3 vertices");
+  }
   if (poly.size() > 3 && !opt.triangulate)
     fail(path, "line " + std::to_string(line) + ": face with " + std::to_string(poly.size()) +
                    " sides; hwm needs triangles (use --triangulate to fan-triangulate polygons)");
   for (size_t i = 1; i + 1 < poly.size(); ++i) m.faces.push_back({poly[0], poly[i], poly[i + 1]});
+}
+
+void check_vertex_limit(long long nv, const ReadOptions& opt, const std::string& path) {
+  if (nv > opt.max_vertices)
+    fail(path, std::to_string(nv) + " vertices is over the limit of " + std::to_string(opt.max_vertices) +
+                   " (raise it with --max-vertices if the file is genuine)");
+}
+
+// A header's counts must fit in the bytes that follow it: `needed` is the least number of bytes the
+// announced entries take, so a forged count is refused before anything is allocated.
+void check_counts_fit(long double needed, size_t available, const std::string& what, const std::string& path) {
+  if (needed > static_cast<long double>(available) + 1)
+    fail(path, "the header announces " + what + ", which needs at least " +
+                   std::to_string(static_cast<unsigned long long>(std::min<long double>(needed, 1e19L))) +
+                   " bytes, but only " + std::to_string(available) + " follow it (truncated or forged header)");
 }
 
 Mesh read_off(std::string_view data, const std::string& path, const ReadOptions& opt) {
@@ -127,7 +146,15 @@ Mesh read_off(std::string_view data, const std::string& path, const ReadOptions&
   if (counts.size() < 2) fail(path, "line " + std::to_string(lines.number()) + ": expected vertex and face counts");
   const long long nv = parse_int(counts[0], path, lines.number());
   const long long nf = parse_int(counts[1], path, lines.number());
-  if (nv < 0 || nf < 0 || nv > (1LL << 31) - 1 || nf > (1LL << 31) - 1) fail(path, "bad vertex or face count");
+  if (nv < 0 || nf < 0) fail(path, "line " + std::to_string(lines.number()) + ": negative vertex or face count");
+  if (nv > (1LL << 31) - 1 || nf > (1LL << 31) - 1)
+    fail(path, "the header announces " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                   " faces, more than hwm can index (2147483647)");
+  if (opt.report) opt.report->format = "OFF";
+  // "0 0 0" and "0" are the shortest vertex and face lines.
+  check_counts_fit(6.0L * nv + 2.0L * nf, data.size() - std::min(data.size(), lines.position()),
+                   std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces", path);
+  check_vertex_limit(nv, opt, path);
   Mesh m;
   m.points.reserve(nv);
   for (long long i = 0; i < nv; ++i) {
@@ -184,6 +211,8 @@ Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions&
     if (tok.empty()) continue;
     if (tok[0] == "v") {
       any_vertex_line = true;
+      if (static_cast<long long>(m.points.size()) >= opt.max_vertices)
+        check_vertex_limit(static_cast<long long>(m.points.size()) + 1, opt, path);
       if (tok.size() < 4) fail(path, "line " + std::to_string(lines.number()) + ": a vertex needs 3 coordinates");
       m.points.push_back({parse_double(tok[1], path, lines.number()), parse_double(tok[2], path, lines.number()),
                           parse_double(tok[3], path, lines.number())});
@@ -202,8 +231,11 @@ Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions&
         poly.push_back(static_cast<int>(idx - 1));
       }
       add_polygon(m, poly, opt, path, lines.number());
+    } else if ((tok[0] == "l" || tok[0] == "p") && opt.report) {
+      ++opt.report->ignored_elements;
     }
   }
+  if (opt.report) opt.report->format = "OBJ";
   if (!any_vertex_line && m.faces.empty()) fail(path, "not an OBJ mesh (no 'v' or 'f' lines)");
   return m;
 }
@@ -303,6 +335,23 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
   for (const PlyElement& e : elements)
     if (e.name == "vertex") nv_total = e.count;
   if (nv_total < 0) fail(path, "PLY file has no vertex element");
+  if (opt.report) opt.report->format = format == "ascii" ? "PLY ascii" : format == "binary_little_endian"
+                                                              ? "PLY binary little-endian" : "PLY binary big-endian";
+  {
+    // Every entry takes at least its scalars' bytes (binary) or two characters per property (ASCII).
+    long double needed = 0;
+    std::string what;
+    for (const PlyElement& e : elements) {
+      if (e.count < 0) fail(path, "element '" + e.name + "' has a negative count");
+      long double entry = 0;
+      for (const PlyProperty& p : e.props)
+        entry += format == "ascii" ? 2 : ply_type_size(p.count_type.empty() ? p.type : p.count_type);
+      needed += entry * e.count;
+      what += (what.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name + " entries";
+    }
+    check_counts_fit(needed, data.size() - std::min(data.size(), lines.position()), what, path);
+    check_vertex_limit(nv_total, opt, path);
+  }
   std::vector<int> poly;
   const bool ascii = format == "ascii";
   BinaryCursor cur(data, lines.position(), format == "binary_big_endian", path);
@@ -353,8 +402,9 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
             const double idx = read_value(p.type);
             if (k == iface) {
               if (idx < 0 || idx >= static_cast<double>(nv_total))
-                fail(path, "face " + std::to_string(i) + " references vertex " + std::to_string(idx) +
-                               ", out of range");
+                fail(path, "face " + std::to_string(i) + " references vertex " +
+                               std::to_string(static_cast<long long>(idx)) + ", out of range (" +
+                               std::to_string(nv_total) + " vertices)");
               poly.push_back(static_cast<int>(idx));
             }
           }
@@ -377,14 +427,151 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
   return m;
 }
 
-Mesh read_stl_openmesh(const std::string& path) {
-  OMesh om;
-  OpenMesh::IO::Options o;
-  if (!OpenMesh::IO::read_mesh(om, path, o)) fail(path, "cannot read STL file (malformed or truncated)");
+// ---- STL ----
+// Facet corners become shared vertices by exact position (the first occurrence gives the index, -0 equals
+// 0); a facet with two corners at one position has no area and is dropped (counted in the report).
+class CornerMerger {
+ public:
+  int index(Mesh& m, const Vec3& p) {
+    auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x == 0 ? 0.0 : x); };
+    const Key k{bits(p.x), bits(p.y), bits(p.z)};
+    const auto [it, added] = map_.try_emplace(k, m.num_vertices());
+    if (added) m.points.push_back(p);
+    return it->second;
+  }
+
+ private:
+  using Key = std::array<std::uint64_t, 3>;
+  struct Hash {
+    size_t operator()(const Key& k) const {
+      std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+      for (std::uint64_t v : k) h = (h ^ v) * 0xff51afd7ed558ccdULL, h ^= h >> 32;
+      return static_cast<size_t>(h);
+    }
+  };
+  std::unordered_map<Key, int, Hash> map_;
+};
+
+void add_facet(Mesh& m, CornerMerger& merger, const std::vector<Vec3>& corners, const ReadOptions& opt,
+               const std::string& path, int line) {
+  std::vector<int> poly;
+  for (const Vec3& c : corners) poly.push_back(merger.index(m, c));
+  if (opt.report) ++opt.report->stl_facets;
+  std::vector<int> sorted = poly;
+  std::sort(sorted.begin(), sorted.end());
+  if (poly.size() >= 3 && std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+    if (opt.report) ++opt.report->collapsed_facets;
+    return;
+  }
+  add_polygon(m, poly, opt, path, line);
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return std::tolower(x) == std::tolower(y); });
+}
+
+bool starts_with_solid(std::string_view data) {
+  size_t i = 0;
+  while (i < data.size() && std::isspace(static_cast<unsigned char>(data[i]))) ++i;
+  return data.size() - i >= 5 && iequals(data.substr(i, 5), "solid");
+}
+
+Mesh read_stl_binary(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  std::uint32_t n = 0;
+  std::memcpy(&n, data.data() + 80, 4);
+  check_vertex_limit(3LL * n, opt, path);
+  if (opt.report) opt.report->format = "STL binary";
   Mesh m;
-  int k = 0;
-  if (!from_openmesh(om, m, &k)) fail(path, "STL facet with " + std::to_string(k) + " vertices");
+  CornerMerger merger;
+  std::vector<Vec3> corners(3);
+  for (std::uint32_t f = 0; f < n; ++f) {
+    const char* rec = data.data() + 84 + 50ULL * f;
+    for (int c = 0; c < 3; ++c) {
+      float xyz[3];
+      std::memcpy(xyz, rec + 12 + 12 * c, 12);
+      corners[c] = {xyz[0], xyz[1], xyz[2]};
+    }
+    add_facet(m, merger, corners, opt, path, static_cast<int>(f));
+  }
   return m;
+}
+
+Mesh read_stl_ascii(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  if (opt.report) opt.report->format = "STL ascii";
+  Lines lines(data);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  Mesh m;
+  CornerMerger merger;
+  std::vector<Vec3> corners;
+  bool in_facet = false;
+  auto where = [&]() { return "line " + std::to_string(lines.number()) + ": "; };
+  while (lines.next(line)) {
+    split(line, tok);
+    if (tok.empty()) continue;
+    const std::string_view k = tok[0];
+    if (iequals(k, "solid") || iequals(k, "endsolid") || iequals(k, "outer") || iequals(k, "endloop")) continue;
+    if (iequals(k, "facet")) {
+      if (in_facet) fail(path, where() + "'facet' inside a facet (missing 'endfacet')");
+      in_facet = true;
+      corners.clear();
+    } else if (iequals(k, "vertex")) {
+      if (!in_facet) fail(path, where() + "'vertex' outside a facet");
+      if (tok.size() < 4) fail(path, where() + "a vertex needs 3 coordinates");
+      if (static_cast<long long>(m.points.size()) >= opt.max_vertices)
+        check_vertex_limit(static_cast<long long>(m.points.size()) + 1, opt, path);
+      corners.push_back({parse_double(tok[1], path, lines.number()), parse_double(tok[2], path, lines.number()),
+                         parse_double(tok[3], path, lines.number())});
+    } else if (iequals(k, "endfacet")) {
+      if (!in_facet) fail(path, where() + "'endfacet' without 'facet'");
+      add_facet(m, merger, corners, opt, path, lines.number());
+      in_facet = false;
+    } else {
+      fail(path, where() + "unexpected '" + std::string(k.substr(0, 40)) + "' in an ASCII STL file");
+    }
+  }
+  if (in_facet) fail(path, "truncated: the last facet has no 'endfacet'");
+  return m;
+}
+
+// Binary when the size matches the facet count of the 84-byte header exactly (binary files may start with
+// "solid" too), ASCII when the text starts with "solid", else binary if the announced facets fit.
+Mesh read_stl(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  // ASCII STL never holds a NUL byte; binary files whose 80-byte header starts with "solid" usually do.
+  const bool solid = starts_with_solid(data) && data.substr(0, 1024).find('\0') == std::string_view::npos;
+  if (data.size() >= 84) {
+    std::uint32_t n = 0;
+    std::memcpy(&n, data.data() + 80, 4);
+    const unsigned long long need = 84ULL + 50ULL * n;
+    if (need == data.size() || (!solid && need <= data.size())) return read_stl_binary(data, path, opt);
+    if (!solid)
+      fail(path, "not an STL file: no 'solid' header, and the binary header announces " + std::to_string(n) +
+                     " facets (" + std::to_string(need) + " bytes) in a file of " + std::to_string(data.size()));
+  } else if (!solid) {
+    fail(path, "not an STL file (too short for a binary STL, and no 'solid' header)");
+  }
+  return read_stl_ascii(data, path, opt);
+}
+
+// Text with a UTF-16 byte-order mark, as some Windows exporters write it, becomes the same text in 8 bits
+// (characters outside ASCII, which only comments and names can hold, become '?').
+std::string decode_utf16(std::string_view data) {
+  const bool big = static_cast<unsigned char>(data[0]) == 0xfe;
+  std::string out;
+  out.reserve(data.size() / 2);
+  for (size_t i = 2; i + 1 < data.size(); i += 2) {
+    const unsigned hi = static_cast<unsigned char>(data[big ? i : i + 1]);
+    const unsigned lo = static_cast<unsigned char>(data[big ? i + 1 : i]);
+    const unsigned c = hi << 8 | lo;
+    out += c < 128 ? static_cast<char>(c) : '?';
+  }
+  return out;
+}
+
+bool has_utf16_bom(std::string_view d) {
+  return d.size() >= 2 && ((static_cast<unsigned char>(d[0]) == 0xfe && static_cast<unsigned char>(d[1]) == 0xff) ||
+                           (static_cast<unsigned char>(d[0]) == 0xff && static_cast<unsigned char>(d[1]) == 0xfe));
 }
 
 void append_double(std::string& out, double v, int precision) {
@@ -424,24 +611,41 @@ Vec3 round_to_digits(const Vec3& v, int digits) {
   return {round_to_digits(v.x, digits), round_to_digits(v.y, digits), round_to_digits(v.z, digits)};
 }
 
-Mesh read_mesh(const std::string& path, const ReadOptions& options) {
+Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOptions& options) {
   const std::string ext = lower_extension(path);
+  if (data.empty()) fail(path, "empty file");
   Mesh m;
-  if (ext == ".stl") {
-    if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
-      fail(path, "compressed STL is not supported; decompress it first");
-    if (!std::filesystem::exists(path)) fail(path, "no such file");
-    m = read_stl_openmesh(path);
-  } else {
-    const std::string data = read_file(path);
-    if (data.empty()) fail(path, "empty file");
+  try {
+    std::string decoded;
+    if (ext != ".stl" && has_utf16_bom(data)) {
+      decoded = decode_utf16(data);
+      data = decoded;
+      if (options.report) options.report->utf16 = true;
+    }
     if (ext == ".off") m = read_off(data, path, options);
     else if (ext == ".obj") m = read_obj(data, path, options);
     else if (ext == ".ply") m = read_ply(data, path, options);
-    else fail(path, "unknown mesh format '" + ext + "' (hwm reads .obj, .off, .ply, .stl, and their .gz)");
+    else if (ext == ".stl") m = read_stl(data, path, options);
+    else fail(path, "unknown mesh format '" + ext + "' (hwm reads .obj, .off, .ply, .stl, and .gz of the first three)");
+  } catch (const std::bad_alloc&) {
+    fail(path, "not enough memory to read this file");
+  } catch (const std::length_error&) {
+    fail(path, "not enough memory to read this file");
   }
   if (options.validate) validate_mesh(m, path);
   return m;
+}
+
+Mesh read_mesh(const std::string& path, const ReadOptions& options) {
+  if (lower_extension(path) == ".stl" && path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
+    fail(path, "compressed STL is not supported; decompress it first");
+  std::string data;
+  try {
+    data = read_file(path);
+  } catch (const std::bad_alloc&) {
+    fail(path, "not enough memory to read this file");
+  }
+  return parse_mesh(data, path, options);
 }
 
 std::string format_mesh(const Mesh& m, const std::string& extension, const WriteOptions& opt) {

@@ -1,23 +1,48 @@
-// Mesh files: OBJ, OFF and PLY (ASCII and binary) read by strict parsers of our own, STL through OpenMesh,
-// .gz compressed variants of any of them. OpenMesh 9's importers pass coordinates through float and
-// silently drop non-manifold faces, which breaks the bit-exact round trip and the "clear error" rule, hence
-// the own parsers for the formats that carry exact coordinates. Writing is atomic and keeps every coordinate
-// exactly (shortest round-trip decimal) unless a number of significant digits is given.
+// Mesh files: OBJ, OFF, PLY (ASCII and binary) and STL (ASCII and binary) read by strict parsers of our
+// own, .gz compressed variants of the first three. Library importers (OpenMesh 9's among them) pass
+// coordinates through float, silently drop non-manifold faces and print to the terminal, which breaks the
+// bit-exact round trip and the "clear error" rule; hence the own parsers. Reading is bounded: every count in
+// a header is checked against the bytes that follow and against ReadOptions::max_vertices before anything
+// is allocated, a .gz file may not inflate beyond a fixed ratio of its size, and running out of memory is
+// reported with the file name. Writing is atomic and keeps every coordinate exactly (shortest round-trip
+// decimal) unless a number of significant digits is given.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include "core/mesh.h"
 
 namespace hwm {
 
+// The default of ReadOptions::max_vertices (and of the CLI's --max-vertices): 50 million vertices, about
+// 1.2 GB of coordinates, far above any mesh hwm is used on and far below what a forged header asks for.
+inline constexpr long long kDefaultMaxVertices = 50'000'000;
+
+// What the file held besides the triangles it yields, for `hwm info` (filled when ReadOptions::report is set).
+struct ReadReport {
+  std::string format;                   // "OFF", "OBJ", "PLY ascii", "PLY binary little-endian", "STL binary", ...
+  std::map<int, long long> face_sides;  // number of sides -> faces of that size in the file (before triangulation)
+  long long short_faces = 0;            // faces with fewer than 3 vertices (skipped when lenient)
+  long long ignored_elements = 0;       // OBJ polylines ('l') and point elements ('p'), which hwm ignores
+  long long stl_facets = 0;             // STL: facets in the file (their corners are merged by exact position)
+  long long collapsed_facets = 0;       // STL: facets with two corners at the same position, dropped
+  bool utf16 = false;                   // the text was UTF-16 (with a byte-order mark) and was read as such
+};
+
 struct ReadOptions {
   bool triangulate = false;  // fan-triangulate polygons instead of refusing them
   bool validate = true;      // run validate_mesh (manifold, finite, no isolated vertex)
+  bool lenient = false;      // skip faces with fewer than 3 vertices (counted in the report) instead of failing
+  long long max_vertices = kDefaultMaxVertices;  // a file announcing or holding more is refused before allocating
+  ReadReport* report = nullptr;
 };
 
 // Throws MeshError naming the file and the problem.
 Mesh read_mesh(const std::string& path, const ReadOptions& options = {});
+// The same from bytes already in memory; `name` is the file name used for the format and in messages
+// (a trailing .gz is ignored: `data` must be the uncompressed content). Used by the fuzz targets.
+Mesh parse_mesh(std::string_view data, const std::string& name, const ReadOptions& options = {});
 
 struct WriteOptions {
   int precision = 0;     // significant digits per coordinate; 0 = exact (shortest round-trip form)

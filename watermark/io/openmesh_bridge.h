@@ -1,5 +1,5 @@
-// The double-precision OpenMesh triangle mesh used where OpenMesh does the work (STL reading, the
-// decimater), and the conversions to and from hwm::Mesh. Private to watermark/: only .cpp files include it,
+// The double-precision OpenMesh triangle mesh used where OpenMesh does the work (the decimater, the
+// remesher's maps), and the conversions to and from hwm::Mesh. Private to watermark/: only .cpp files include it,
 // so OpenMesh's headers stay out of every other translation unit.
 #pragma once
 
@@ -19,7 +19,9 @@ using OMesh = OpenMesh::TriMesh_ArrayKernelT<OpenMeshTraits>;
 
 // Vertices and faces in OpenMesh's order; returns false (and `bad_face` its size) on a face that is not a triangle.
 bool from_openmesh(const OMesh& om, Mesh& out, int* bad_face = nullptr);
-// Throws MeshError when OpenMesh refuses a face (non-manifold input).
+// Throws MeshError when OpenMesh refuses a face (non-manifold input). Silences OpenMesh's own output streams
+// first (quiet_openmesh), so nothing of OpenMesh reaches the terminal.
 OMesh to_openmesh(const Mesh& m);
+void quiet_openmesh();
 
 }  // namespace hwm
