@@ -29,4 +29,6 @@ add_library(hwm_engine STATIC
 target_include_directories(hwm_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(hwm_engine
   PUBLIC hwm_glad glm::glm nlohmann_json::nlohmann_json PkgConfig::GLFW3
-  PRIVATE hwm_shaders PkgConfig::OSMESA PkgConfig::STB)
+  PRIVATE hwm_shaders PkgConfig::STB ${CMAKE_DL_LIBS})
+# OSMesa is loaded at run time (osmesa_context.cpp): only its header is needed here.
+target_include_directories(hwm_engine PRIVATE ${OSMESA_INCLUDE_DIRS})

@@ -1,5 +1,6 @@
 // Headless OpenGL 3.3 core context through OSMesa (Mesa's llvmpipe on the CPU): no X server, no GLFW.
-// Used by --batch and the golden-image tests; rendering goes to framebuffer objects of any size.
+// Used by --batch and the golden-image tests; rendering goes to framebuffer objects of any size. libOSMesa
+// is loaded with dlopen on the first context, so processes that never render do not pay for Mesa and LLVM.
 #pragma once
 
 #include <string>

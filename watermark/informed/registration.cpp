@@ -1,6 +1,8 @@
 // The one file that includes Open3D (its headers are heavy): registration and ray casting for the informed
-// extraction. See registration.h for the method.
+// extraction. See registration.h for the method. Built as the run-time module libhwm_registration.so
+// (registration_module.h), so that only the informed extraction loads Open3D.
 #include "informed/registration.h"
+#include "informed/registration_module.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,14 +29,6 @@ namespace hwm {
 
 namespace o3 = open3d;
 namespace reg = open3d::pipelines::registration;
-
-Vec3 Similarity3::apply(const Vec3& p) const {
-  const auto& r = rotation;
-  return Vec3{r[0] * p.x + r[1] * p.y + r[2] * p.z, r[3] * p.x + r[4] * p.y + r[5] * p.z,
-              r[6] * p.x + r[7] * p.y + r[8] * p.z} *
-             scale +
-         translation;
-}
 
 namespace {
 
@@ -133,7 +127,7 @@ struct Quiet {  // Open3D prints progress and warnings on stdout by default; the
 
 }  // namespace
 
-Registration register_to_reference(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
+Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
                                    Progress& progress) {
   static const Quiet quiet;
   const Moments ms = surface_moments(suspect, "the suspect"), mr = surface_moments(reference, "the reference");
@@ -251,7 +245,7 @@ Registration register_to_reference(const Mesh& suspect, const Mesh& reference, c
   return out;
 }
 
-Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
+Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
   static const Quiet quiet;
   const int n = reference.num_vertices();
   Resampling r;
@@ -340,4 +334,14 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
   return r;
 }
 
+const RegistrationModule* registration_module() {
+  static const RegistrationModule m{kRegistrationModuleAbi, &register_to_reference_open3d,
+                                    &resample_at_reference_open3d};
+  return &m;
+}
+
 }  // namespace hwm
+
+extern "C" __attribute__((visibility("default"))) const hwm::RegistrationModule* hwm_registration_module() {
+  return hwm::registration_module();
+}

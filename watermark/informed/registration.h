@@ -1,6 +1,7 @@
 // Alignment of a suspect mesh to the owner's reference and resampling of its surface at the reference's
 // vertices, for the informed extraction (docs/informed.md). Both run on Open3D (its FPFH features, RANSAC
-// global registration, ICP and Embree ray casting), whose headers stay inside registration.cpp.
+// global registration, ICP and Embree ray casting), whose headers stay inside registration.cpp, which is
+// built as a run-time module loaded on the first call (registration_module.h).
 //
 // Registration, with no manual help: both meshes are put in a frame of their own (area-weighted centroid and
 // RMS radius, so that the scale estimate does not depend on how densely either is sampled); FPFH features of
@@ -26,7 +27,11 @@ struct Similarity3 {
   double scale = 1;
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
   Vec3 translation{};
-  Vec3 apply(const Vec3& p) const;
+  Vec3 apply(const Vec3& p) const {
+    const auto& r = rotation;
+    return Vec3{r[0] * p.x + r[1] * p.y + r[2] * p.z, r[3] * p.x + r[4] * p.y + r[5] * p.z,
+                r[6] * p.x + r[7] * p.y + r[8] * p.z} * scale + translation;
+  }
 };
 
 struct RegistrationOptions {
