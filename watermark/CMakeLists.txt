@@ -33,9 +33,23 @@ add_library(hwm_watermark STATIC
   schemes/fragile.cpp
   schemes/hierarchical.cpp
   informed/informed.cpp
-  informed/registration.cpp
+  informed/registration_loader.cpp
 )
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE Open3D::Open3D OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE ${CMAKE_DL_LIBS} Eigen3::Eigen OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+
+# libhwm_registration.so: the Open3D code of the informed extraction, loaded at run time by
+# informed/registration_loader.cpp (informed/registration_module.h), so that no other command pays for
+# loading Open3D. It carries its own copy of the two core files it calls.
+if(NOT HWM_FUZZ)  # the fuzz targets never reach the registration
+  set(HWM_MODULE_DIR ${CMAKE_BINARY_DIR}/lib)
+  add_library(hwm_registration MODULE informed/registration.cpp core/mesh.cpp core/topology.cpp)
+  target_include_directories(hwm_registration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hwm_registration PRIVATE Open3D::Open3D)
+  set_target_properties(hwm_registration PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${HWM_MODULE_DIR}
+                        CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_compile_definitions(hwm_watermark PRIVATE HWM_MODULE_DIR="${HWM_MODULE_DIR}")
+  add_dependencies(hwm_watermark hwm_registration)
+endif()
