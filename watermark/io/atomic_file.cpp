@@ -5,9 +5,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <algorithm>
+#include <memory>
 #include <random>
 #include <system_error>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
 
 #include "core/error.h"
 
@@ -15,24 +20,49 @@ namespace hwm {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// Removes the temporary files that killed writers of `target` left in `dir` (".NAME.tmp.PID.N" whose PID no
+// longer runs), so that a write after a crash leaves the folder as clean as one that never failed.
+void remove_stale_temporaries(const fs::path& dir, const std::string& target_name) {
+  const std::string prefix = "." + target_name + ".tmp.";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still running (or not ours)
+    std::error_code rm;
+    fs::remove(it->path(), rm);
+  }
+}
+
+}  // namespace
+
 void write_file_atomically(const std::string& path, std::string_view content) {
   const fs::path target(path);
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   if (!fs::is_directory(dir)) throw Error(path + ": cannot write: folder " + dir.string() + " does not exist");
+  remove_stale_temporaries(dir, target.filename().string());
   // The temporary name only needs to be unique, not secret or reproducible.
   const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
                               std::to_string(reinterpret_cast<std::uintptr_t>(&content) & 0xffff));
   {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw Error(path + ": cannot write: " + std::generic_category().message(errno));
+    errno = 0;
     const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-    const bool flushed = std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-    std::fclose(f);
-    if (!ok || !flushed) {
+    const bool flushed = ok && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+    const int err = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!ok || !flushed || !closed) {
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw Error(path + ": write failed (disk full?)");
+      throw Error(path + ": write failed: " +
+                  (err ? std::generic_category().message(err) : std::string("disk full?")) +
+                  " (nothing was written; an earlier file of that name is unchanged)");
     }
   }
   std::error_code ec;
@@ -43,46 +73,10 @@ void write_file_atomically(const std::string& path, std::string_view content) {
   }
 }
 
-std::string read_file(const std::string& path) {
+namespace {
+
+std::string read_plain(const std::string& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw MeshError(path + ": no such file");
-  if (fs::is_directory(path, ec)) throw MeshError(path + ": is a folder, not a mesh file");
-  const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
-  if (gz) {
-    // A gzip bomb is stopped by the ratio: mesh text compresses 3 to 10 times, a bomb a thousand times.
-    const unsigned long long compressed = fs::file_size(path, ec);
-    const unsigned long long limit = kGzipAllowanceBytes + kGzipMaxRatio * compressed;
-    gzFile f = gzopen(path.c_str(), "rb");
-    if (!f) throw MeshError(path + ": cannot open");
-    // The gzip trailer's ISIZE (the inflated size modulo 2^32) sizes the buffer once, so it never doubles.
-    unsigned long long isize = 0;
-    if (std::FILE* raw = std::fopen(path.c_str(), "rb")) {
-      unsigned char t[4] = {0, 0, 0, 0};
-      if (compressed >= 18 && std::fseek(raw, -4, SEEK_END) == 0 && std::fread(t, 1, 4, raw) == 4)
-        isize = t[0] | t[1] << 8 | t[2] << 16 | static_cast<unsigned long long>(t[3]) << 24;
-      std::fclose(raw);
-    }
-    std::string out;
-    out.reserve(static_cast<size_t>(std::min<unsigned long long>(limit, std::max(isize, 4 * compressed)) + 1));
-    char buf[1 << 16];
-    int n;
-    while ((n = gzread(f, buf, sizeof buf)) > 0) {
-      if (out.size() + n > limit) {
-        gzclose(f);
-        throw MeshError(path + ": inflates to more than " + std::to_string(limit) + " bytes (" +
-                        std::to_string(kGzipMaxRatio) + " times its compressed size plus " +
-                        std::to_string(kGzipAllowanceBytes >> 20) +
-                        " MiB): refused as a likely gzip bomb; decompress it yourself if it is genuine");
-      }
-      out.append(buf, n);
-    }
-    int err = 0;
-    const char* msg = gzerror(f, &err);
-    gzclose(f);
-    if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
-      throw MeshError(path + ": corrupt or truncated gzip data (" + std::string(msg ? msg : "?") + ")");
-    return out;
-  }
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw MeshError(path + ": cannot open for reading: " + std::generic_category().message(errno));
   std::string out;
@@ -94,6 +88,62 @@ std::string read_file(const std::string& path) {
   const bool failed = std::ferror(f);
   std::fclose(f);
   if (failed) throw MeshError(path + ": read error: " + std::generic_category().message(errno));
+  return out;
+}
+
+}  // namespace
+
+std::string read_file(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw MeshError(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw MeshError(path + ": is a folder, not a mesh file");
+  const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+  std::string raw = read_plain(path);
+  return gz ? inflate_gzip(raw, path) : raw;
+}
+
+std::string inflate_gzip(std::string_view compressed, const std::string& name) {
+  // A gzip bomb is stopped by the ratio: mesh text compresses 3 to 10 times, a bomb a thousand times.
+  const unsigned long long limit = kGzipAllowanceBytes + kGzipMaxRatio * compressed.size();
+  // The trailer's ISIZE (the inflated size modulo 2^32) sizes the buffer once, so that it never doubles.
+  unsigned long long isize = 0;
+  if (compressed.size() >= 18) {
+    const auto* t = reinterpret_cast<const unsigned char*>(compressed.data() + compressed.size() - 4);
+    isize = t[0] | t[1] << 8 | t[2] << 16 | static_cast<unsigned long long>(t[3]) << 24;
+  }
+  std::string out;
+  out.reserve(static_cast<size_t>(std::min<unsigned long long>(limit, std::max<unsigned long long>(isize, 4 * compressed.size())) + 1));
+  z_stream z{};
+  if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw MeshError(name + ": cannot start gzip decompression");
+  const std::unique_ptr<z_stream, int (*)(z_stream*)> guard(&z, inflateEnd);
+  if (compressed.size() > 0xffffffffULL) throw MeshError(name + ": compressed file over 4 GiB; decompress it first");
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(compressed.data()));
+  z.avail_in = static_cast<uInt>(compressed.size());
+  char buf[1 << 16];
+  while (true) {
+    z.next_out = reinterpret_cast<Bytef*>(buf);
+    z.avail_out = sizeof buf;
+    const int rc = inflate(&z, Z_NO_FLUSH);
+    const size_t n = sizeof buf - z.avail_out;
+    if (out.size() + n > limit)
+      throw MeshError(name + ": inflates to more than " + std::to_string(limit) + " bytes (" +
+                      std::to_string(kGzipMaxRatio) + " times its compressed size plus " +
+                      std::to_string(kGzipAllowanceBytes >> 20) +
+                      " MiB): refused as a likely gzip bomb; decompress it yourself if it is genuine");
+    out.append(buf, n);
+    if (rc == Z_OK) continue;
+    if (rc == Z_STREAM_END) {
+      if (z.avail_in == 0) break;
+      // Zero padding after the last member (tape and some archivers add it) is ignored, as gzip does.
+      const std::string_view rest(reinterpret_cast<const char*>(z.next_in), z.avail_in);
+      if (rest.find_first_not_of('\0') == std::string_view::npos) break;
+      // Concatenated gzip members (as `cat a.gz b.gz` makes them) are read one after the other.
+      if (inflateReset(&z) != Z_OK) throw MeshError(name + ": corrupt gzip data");
+      continue;
+    }
+    if (rc == Z_BUF_ERROR && z.avail_in == 0) throw MeshError(name + ": truncated gzip data");
+    throw MeshError(name + ": corrupt gzip data (" + std::string(z.msg ? z.msg : "inflate error " + std::to_string(rc)) + ")");
+  }
   return out;
 }
 

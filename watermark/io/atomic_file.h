@@ -16,6 +16,9 @@ inline constexpr unsigned long long kGzipAllowanceBytes = 16ULL << 20;
 
 // Reads a whole file (decompressing .gz files, bounded as above); throws MeshError naming the path on failure.
 std::string read_file(const std::string& path);
+// Inflates gzip data held in memory (concatenated members one after the other), bounded as above; `name`
+// names it in the errors. read_file uses it for .gz files.
+std::string inflate_gzip(std::string_view compressed, const std::string& name);
 
 // True when both paths name the same existing file (used to refuse overwriting an input).
 bool same_file(const std::string& a, const std::string& b);
