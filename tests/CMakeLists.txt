@@ -29,6 +29,8 @@ hwm_add_test(test_evaluation)
 hwm_add_test(test_robust_sync)
 hwm_add_test(test_remesh)
 hwm_add_test(test_informed)
+# The fuzz targets' seeds and regression files, replayed without libFuzzer (tests/fuzz, docs/reliability.md).
+add_subdirectory(fuzz)
 
 if(HWM_BUILD_APP)
   # One ctest test per script, so that ctest -j spreads them over the cores.

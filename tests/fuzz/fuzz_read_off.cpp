@@ -1,0 +1,7 @@
+// libFuzzer target: the OFF reader (docs/reliability.md).
+#include "fuzz_common.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  hwm::fuzz::read_both_ways(hwm::fuzz::as_view(data, size), "fuzz.off");
+  return 0;
+}
