@@ -1,11 +1,14 @@
 // Two-sided Hausdorff distance and MRMS at Metro's default density (10 x F samples each way) on a
 // 65k-vertex pair: the Loop-subdivided bunny and a 0.25% noisy copy (issue: metrics). Reported per
-// sample, on one thread and on every core.
+// sample, on one thread and on every core. MSDM and MSDM2 on the 32k-vertex dragon and its smoothed copy
+// (issue: MSDM equal to MEPP's; target: both within 2 s).
 #include <benchmark/benchmark.h>
 
 #include "attacks/attacks.h"
 #include "bench_meshes.h"
+#include "io/mesh_io.h"
 #include "metrics/hausdorff.h"
+#include "metrics/msdm.h"
 
 namespace {
 
@@ -38,5 +41,23 @@ void BM_HausdorffMetroDefault(benchmark::State& state) {
   state.counters["vertices"] = a.num_vertices();
 }
 BENCHMARK(BM_HausdorffMetroDefault)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+const hwm::Mesh& dragon(bool smoothed) {
+  static const hwm::Mesh a = hwm::read_mesh(std::string(HWM_SHARED_DIR) + "/meshes/reference/dragon.off");
+  static const hwm::Mesh b = hwm::read_mesh(std::string(HWM_SHARED_DIR) + "/meshes/reference/dragon_smooth10.off");
+  return smoothed ? b : a;
+}
+
+void BM_MsdmDragon(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(hwm::msdm(dragon(false), dragon(true)).msdm);
+  state.counters["vertices"] = dragon(false).num_vertices();
+}
+BENCHMARK(BM_MsdmDragon)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Msdm2Dragon(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(hwm::msdm2(dragon(false), dragon(true)).msdm2);
+  state.counters["vertices"] = dragon(false).num_vertices();
+}
+BENCHMARK(BM_Msdm2Dragon)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

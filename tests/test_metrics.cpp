@@ -266,11 +266,11 @@ TEST(Msdm, NormalCycleCurvatureScalesAsTheInverseRadiusOnASphere) {
   EXPECT_LT(c[0], 1.0);
 }
 
-// Against MEPP's MSDM component on the reference pairs (docs/metrics.md): the dragon's noise pairs within
-// 1%, every pair within the band measured when the stabiliser K was added (0.80 to 1.07 times MEPP's; the
-// 3% target is not reached on the elephant's weakest noise and on the dragon's smoothing). Without K every
-// value was 1.06 to 1.76 times MEPP's.
-TEST(Msdm, FollowsMeppOnTheReferencePairs) {
+// Against MEPP's MSDM component on the reference pairs (docs/metrics.md): MEPP's walk (a stack, the
+// circulation order of a CGAL Polyhedron built from the file), one window per mesh, the covariance's windowed
+// pairing and the asin dihedral angle give every pair within 3e-5 of MEPP (pinned at 0.5%; before, with one
+// window read at A's positions and atan2, 0.80 to 1.07).
+TEST(Msdm, EqualsMeppOnTheReferencePairs) {
   std::ifstream f(test::shared("reference/reference_values.json"));
   const nlohmann::json ref = nlohmann::json::parse(f);
   for (const auto& [name, values] : ref.items()) {
@@ -278,12 +278,42 @@ TEST(Msdm, FollowsMeppOnTheReferencePairs) {
     const Mesh a = read_mesh(test::shared("reference/" + name.substr(0, vs)));
     const Mesh b = read_mesh(test::shared("reference/" + name.substr(vs + 4)));
     const double ratio = msdm(a, b).msdm / values["msdm_mepp"].get<double>();
-    if (name.find("dragon_noise") != std::string::npos) {
-      EXPECT_NEAR(ratio, 1.0, 0.01) << name;
-    }
-    EXPECT_GT(ratio, 0.78) << name;
-    EXPECT_LT(ratio, 1.09) << name;
+    EXPECT_NEAR(ratio, 1.0, 0.005) << name;
+    EXPECT_NEAR(ratio, 1.0, 1e-4) << name << " (measured within 3e-5)";
   }
+}
+
+// MEPP's value depends on the file's face order (the walk's circulation starts at each vertex's last face):
+// the same pair with its faces listed in another order gives a slightly different MSDM, and the same order
+// gives the same value bit for bit.
+TEST(Msdm, DependsOnTheFaceOrderAsMeppDoes) {
+  const Mesh a = read_mesh(test::shared("reference/elephant.off"));
+  const Mesh b = read_mesh(test::shared("reference/elephant_smooth10.off"));
+  const double base = msdm(a, b).msdm;
+  EXPECT_EQ(msdm(a, b).msdm, base);
+  Mesh ra = a, rb = b;
+  std::reverse(ra.faces.begin(), ra.faces.end());
+  std::reverse(rb.faces.begin(), rb.faces.end());
+  const double reordered = msdm(ra, rb).msdm;
+  EXPECT_NE(reordered, base);
+  EXPECT_NEAR(reordered / base, 1.0, 0.05);
+}
+
+// Open meshes: the walks stop at the boundary (they only follow edges that exist), and every local value
+// stays finite; boundary vertices circulate through the border as a CGAL Polyhedron does.
+TEST(Msdm, OpenMeshesWalkToTheBoundary) {
+  Mesh a = read_mesh(test::shared("semiregular/fixtures/wtt_hat_13_37_121.off"));
+  normalize_to_unit_sphere(a);
+  AttackOptions o;
+  o.noise = 0.002;
+  const Mesh b = apply_attacks(a, o).mesh;
+  const MsdmResult r = msdm(a, b);
+  EXPECT_GT(r.msdm, 0.0);
+  EXPECT_LE(r.msdm, 1.0);
+  for (double l : r.local) EXPECT_TRUE(std::isfinite(l));
+  const Msdm2Result r2 = msdm2(a, b);
+  EXPECT_GT(r2.msdm2, 0.0);
+  EXPECT_TRUE(std::isfinite(r2.msdm2));
 }
 
 TEST(Msdm2, ZeroForIdenticalInUnitRangeAndGrowingWithNoise) {
@@ -316,14 +346,12 @@ TEST(Msdm2, ComparesMeshesWithDifferentConnectivity) {
   EXPECT_LT(r.msdm2, noisy);
 }
 
-// Against MEPP2's filter on the reference pairs (docs/metrics.md). With the linear local combination of
-// Lavoue 2011 the original-to-degraded direction agrees to 0.3% on the six noise pairs, and `msdm2` (the mean
-// of the two directions) to within 2%; on the two smoothing pairs the mean is 0.912 and 1.033 times MEPP2's.
-// The 2006 cube combination was 1.04 to 1.47 times MEPP2's.
-TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
+// Against MEPP2's filter on the reference pairs (docs/metrics.md): the side of the windowed mesh, double
+// coordinates, Heron-weighted matched curvatures, matched positions and weights and the asin dihedral angle
+// give both directions of every pair within 0.2% of MEPP2 (pinned at 0.5%).
+TEST(Msdm2, EqualsMepp2OnTheReferencePairs) {
   std::ifstream f(test::shared("reference/reference_values.json"));
   const nlohmann::json ref = nlohmann::json::parse(f);
-  std::map<std::string, std::vector<std::pair<double, double>>> by_mesh;  // (MEPP2, ours)
   for (const auto& [name, values] : ref.items()) {
     const size_t vs = name.find(" vs ");
     const Mesh a = read_mesh(test::shared("reference/" + name.substr(0, vs)));
@@ -331,20 +359,9 @@ TEST(Msdm2, FollowsMepp2OnTheReferencePairs) {
     const Msdm2Result r = msdm2(a, b);
     const double m_od = values["msdm2_mepp2_original_to_degraded"].get<double>();
     const double m_do = values["msdm2_mepp2_degraded_to_original"].get<double>();
-    const double mean_ratio = r.msdm2 / ((m_od + m_do) / 2);
-    if (name.find("noise") != std::string::npos) {
-      EXPECT_NEAR(r.original_to_degraded / m_od, 1.0, 0.01) << name;
-      EXPECT_NEAR(r.degraded_to_original / m_do, 1.0, 0.04) << name;
-      EXPECT_NEAR(mean_ratio, 1.0, 0.03) << name;
-    } else {
-      EXPECT_NEAR(mean_ratio, 1.0, 0.10) << name;
-    }
-    by_mesh[name.substr(0, vs)].emplace_back((m_od + m_do) / 2, r.msdm2);
-  }
-  for (auto& [mesh, v] : by_mesh) {
-    ASSERT_EQ(v.size(), 4u) << mesh;
-    std::sort(v.begin(), v.end());
-    for (size_t i = 1; i < v.size(); ++i) EXPECT_LT(v[i - 1].second, v[i].second) << mesh;
+    EXPECT_NEAR(r.original_to_degraded / m_od, 1.0, 0.005) << name;
+    EXPECT_NEAR(r.degraded_to_original / m_do, 1.0, 0.005) << name;
+    EXPECT_NEAR(r.msdm2 / ((m_od + m_do) / 2), 1.0, 0.005) << name;
   }
 }
 

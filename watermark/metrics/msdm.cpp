@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 
 #include "core/error.h"
 #include "core/topology.h"
@@ -90,6 +92,97 @@ struct Walker {
   const std::vector<int>& reached() const { return stack; }
 };
 
+// Each vertex's neighbours in the order MEPP meets them: a CGAL Polyhedron built by its incremental builder
+// from the file circulates a vertex's incoming half-edges from the one of the last face (in file order) that
+// contains it, stepping h -> opposite(next(h)), through the border where there is one. In this project's
+// half-edges: start at prev(h_last) (into v), then from a half-edge y into v go to opp(next(y)), or, when
+// next(y) has no opposite, to the border half-edge opposite next(y), whose successor is the half-edge into v
+// on v's other boundary edge. The neighbour of an incoming half-edge is where it comes from.
+struct MeppRings {
+  std::vector<int> offset, vertex;
+
+  MeppRings(const Mesh& m, const Topology& topo) {
+    const int nv = m.num_vertices(), nf = m.num_faces();
+    std::vector<int> last(nv, -1), boundary_in(nv, -1);
+    for (int f = 0; f < nf; ++f)
+      for (int i = 0; i < 3; ++i) last[m.faces[f][i]] = 3 * f + i;  // outgoing half-edge of v in its last face
+    for (int h = 0; h < 3 * nf; ++h)
+      if (topo.opp(h) < 0) boundary_in[topo.to(h)] = h;
+    offset.assign(nv + 1, 0);
+    vertex.reserve(6 * static_cast<size_t>(nv));
+    for (int v = 0; v < nv; ++v) {
+      offset[v] = static_cast<int>(vertex.size());
+      if (last[v] < 0) continue;
+      // A slot is an incoming half-edge of CGAL: ours (border = false, h into v) or a border one (border =
+      // true, h ours leaving v with no opposite).
+      const int start = Topology::prev(last[v]);
+      int h = start;
+      bool border = false;
+      for (int guard = 0; guard <= 3 * nf; ++guard) {
+        if (!border) {
+          vertex.push_back(topo.from(h));
+          const int g = Topology::next(h);
+          if (topo.opp(g) >= 0) h = topo.opp(g);
+          else h = g, border = true;
+        } else {
+          vertex.push_back(topo.to(h));
+          h = boundary_in[v];
+          border = false;
+          if (h < 0) break;  // not a manifold boundary vertex
+        }
+        if (!border && h == start) break;
+      }
+    }
+    offset[nv] = static_cast<int>(vertex.size());
+  }
+};
+
+// One sample of MEPP's MSDM window: where it lies and the curvature there.
+struct WindowSample {
+  Vec3 point;
+  double value;
+};
+
+// MEPP's MSDM window at v, radius r: a stack (last in, first out) from v; every edge of the centre, from a
+// vertex reached only the edges that lead away from v; one sample per walked edge at its end, or where it
+// leaves the sphere (curvature interpolated along the edge); the centre itself is no sample, and a vertex
+// reached by several edges is sampled once per edge (only pushing is de-duplicated). A clipping fraction of 0
+// becomes 0.01, and a zero-length edge or a negative fraction counts as clipped without shortening, as in MEPP.
+// `mark` holds, per vertex, the stamp of the last walk that pushed it; `stamp` must differ from walk to walk.
+void mepp_window(const Mesh& m, const MeppRings& rings, const std::vector<double>& k, int v, double r, int stamp,
+                 std::vector<int>& mark, std::vector<int>& stack, std::vector<WindowSample>& out) {
+  const auto& p = m.points;
+  const Vec3 o = p[v];
+  out.clear();
+  stack.clear();
+  stack.push_back(v);
+  mark[v] = stamp;
+  while (!stack.empty()) {
+    const int u = stack.back();
+    stack.pop_back();
+    for (int q = rings.offset[u]; q < rings.offset[u + 1]; ++q) {
+      const int w = rings.vertex[q];
+      const Vec3 d = p[w] - p[u];
+      if (u != v && !(dot(d, p[u] - o) > 0)) continue;
+      if (norm2(p[w] - o) > r * r) {
+        const Vec3 mo = p[u] - o;
+        const double a = norm2(d), b = 2 * dot(mo, d), c = norm2(mo) - r * r;
+        double t = a > 0 ? (-b + std::sqrt(std::max(b * b - 4 * a * c, 0.0))) / (2 * a) : -1;
+        if (t == 0) t = 0.01;
+        if (!(t > 0) || a == 0) t = 1;
+        t = std::min(t, 1.0);
+        out.push_back({p[u] + d * t, k[u] * (1 - t) + k[w] * t});
+      } else {
+        out.push_back({p[w], k[w]});
+        if (mark[w] != stamp) {
+          mark[w] = stamp;
+          stack.push_back(w);
+        }
+      }
+    }
+  }
+}
+
 // Per-vertex curvature, times `scale`.
 std::vector<double> curvature_with(Walker& wk, double radius, double scale = 1) {
   const Mesh& mesh = wk.mesh;
@@ -107,7 +200,8 @@ std::vector<double> curvature_with(Walker& wk, double radius, double scale = 1) 
     if (o < 0) continue;
     const Vec3 n1 = fn[Topology::face_of(h)], n2 = fn[Topology::face_of(o)];
     const Vec3 e = normalized(mesh.points[topo.to(h)] - mesh.points[topo.from(h)]);
-    beta[h] = std::atan2(dot(cross(n1, n2), e), dot(n1, n2));
+    // MEPP and MEPP2 take asin of the clamped (n1 x n2) . e, not the full angle from atan2.
+    beta[h] = std::asin(std::clamp(dot(cross(n1, n2), e), -1.0, 1.0));
   }
   std::vector<double> curv(mesh.points.size(), 0.0);
   const double ball_area = M_PI * radius * radius;
@@ -151,70 +245,6 @@ double largest_side(const Mesh& m) {
   return std::max({ext.x, ext.y, ext.z});
 }
 
-// Local distortion at vertex v of the walker's mesh between curvature fields kx (of that mesh) and ky (the
-// other mesh's, per vertex of this one): Gaussian-weighted statistics over the window walked to radius h,
-// its samples the vertices reached and the points where it leaves the sphere, there with the curvatures
-// interpolated along the edge (MEPP's MSDM and MSDM2). Returns (w_l L^a + w_c C^a + w_s S^a)^(1/a),
-// a = o.combination_exponent.
-class LocalWindow {
- public:
-  LocalWindow(Walker& wk, const std::vector<double>& kx, const std::vector<double>& ky, double h, double sigma,
-              const MsdmOptions& o)
-      : wk_(wk), kx_(kx), ky_(ky), h_(h), sigma_(sigma), o_(o) {}
-
-  double at(int v) {
-    const auto& p = wk_.mesh.points;
-    x_.clear();
-    y_.clear();
-    d2_.clear();
-    wk_.walk(v, h_, [&](int he, const Vec3& d, bool clipped, double t) {
-      if (!clipped) return;
-      const int u = wk_.topo.from(he), w = wk_.topo.to(he);
-      x_.push_back(kx_[u] * (1 - t) + kx_[w] * t);
-      y_.push_back(ky_[u] * (1 - t) + ky_[w] * t);
-      d2_.push_back(norm2(p[u] + d - p[v]));
-    });
-    for (int u : wk_.reached()) {
-      x_.push_back(kx_[u]);
-      y_.push_back(ky_[u]);
-      d2_.push_back(norm2(p[u] - p[v]));
-    }
-    double sw = 0, mx = 0, my = 0;
-    bool same = true;  // identical curvatures: exactly 0, not the rounding residue of S
-    w_.resize(x_.size());
-    for (size_t i = 0; i < x_.size(); ++i) {
-      same = same && x_[i] == y_[i];
-      w_[i] = std::exp(-d2_[i] / (2 * sigma_ * sigma_));
-      sw += w_[i];
-      mx += w_[i] * x_[i];
-      my += w_[i] * y_[i];
-    }
-    if (same) return 0.0;
-    mx /= sw, my /= sw;
-    double vx = 0, vy = 0, cxy = 0;
-    for (size_t i = 0; i < x_.size(); ++i) {
-      const double dx = x_[i] - mx, dy = y_[i] - my;
-      vx += w_[i] * dx * dx;
-      vy += w_[i] * dy * dy;
-      cxy += w_[i] * dx * dy;
-    }
-    const double sx = std::sqrt(vx / sw), sy = std::sqrt(vy / sw), sxy = cxy / sw;
-    const double k = o_.stabiliser;
-    const double L = std::max(mx, my) + k > 0 ? std::abs(mx - my) / (std::max(mx, my) + k) : 0;
-    const double C = std::max(sx, sy) + k > 0 ? std::abs(sx - sy) / (std::max(sx, sy) + k) : 0;
-    const double S = sx * sy + k > 0 ? std::abs(sx * sy - sxy) / (sx * sy + k) : 0;
-    const double a = o_.combination_exponent;
-    return std::pow(o_.weight_l * std::pow(L, a) + o_.weight_c * std::pow(C, a) + o_.weight_s * std::pow(S, a), 1 / a);
-  }
-
- private:
-  Walker& wk_;
-  const std::vector<double>&kx_, &ky_;
-  double h_, sigma_;
-  const MsdmOptions o_;
-  std::vector<double> x_, y_, d2_, w_;
-};
-
 double minkowski(const std::vector<double>& local, double e) {
   double sum = 0;
   for (double l : local) sum += std::pow(l, e);
@@ -228,40 +258,163 @@ std::vector<double> msdm2_radii(double side, const Msdm2Options& o) {
   return r;
 }
 
-// One direction of MSDM2: windows on `test` (walked by wt), `ref`'s curvature matched to each test vertex
-// through its closest point on ref (barycentric interpolation of the face's vertex curvatures); local values
-// averaged over the scales, then the Minkowski mean over test's vertices. kref / ktest: per scale, each
-// mesh's curvature (computed once for both directions).
-double msdm2_one_way(const Mesh& ref, const std::vector<std::vector<double>>& kref, Walker& wt,
-                     const std::vector<std::vector<double>>& ktest, const std::vector<double>& radii,
-                     const Msdm2Options& o, std::vector<double>& local) {
+// Heron's area of the triangle (a, b, c), from its side lengths as MEPP2 computes it.
+double heron(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double x = norm(b - a), y = norm(c - b), z = norm(a - c);
+  const double s = (x + y + z) / 2;
+  return std::sqrt(std::max(0.0, s * (s - x) * (s - y) * (s - z)));
+}
+
+// One direction of MSDM2, as MEPP2's msdm2 filter computes it: windows on `test` (walked by wt), the
+// curvatures of both meshes at radii and factor from the largest side of test's bounding box; ref's
+// curvature matched to each test vertex through the closest face of ref, its three vertex curvatures
+// weighted by the Heron areas of the triangles the (unprojected) test vertex forms with the opposite edges.
+// Windowed samples weigh by their distance to the centre; each sample's matched twin lies at the closest
+// point of a reached vertex, or the same fraction along the segment between the closest points of a clipped
+// edge's ends, and weighs by its distance to the centre's closest point; the matched mean and deviation use
+// those weights, the covariance sum(w_matched dx dy) / sum(w_windowed). Local values are averaged over the
+// scales, then pooled over test's vertices.
+double msdm2_one_way(Walker& wr, Walker& wt, const Msdm2Options& o, std::vector<double>& local) {
+  const Mesh& ref = wr.mesh;
   const Mesh& test = wt.mesh;
+  const double side = largest_side(test);
+  const std::vector<double> radii = msdm2_radii(side, o);
   const TriangleBvh bvh(ref);
-  std::vector<int> face(test.points.size());
-  std::vector<std::array<double, 3>> bary(test.points.size());
+  const size_t nv = test.points.size();
+  std::vector<int> face(nv);
+  std::vector<Vec3> closest(nv);
+  std::vector<std::array<double, 3>> heron_w(nv);
   int hint = 0;
-  for (size_t v = 0; v < test.points.size(); ++v) {
+  for (size_t v = 0; v < nv; ++v) {
     const ClosestHit hit = bvh.closest_from(test.points[v], hint);
     hint = hit.face;
     face[v] = hit.face;
+    closest[v] = hit.point;
     const Tri& t = ref.faces[hit.face];
-    bary[v] = barycentric(hit.point, ref.points[t[0]], ref.points[t[1]], ref.points[t[2]]);
+    const Vec3& q = test.points[v];
+    std::array<double, 3> w{heron(q, ref.points[t[1]], ref.points[t[2]]), heron(q, ref.points[t[2]], ref.points[t[0]]),
+                            heron(q, ref.points[t[0]], ref.points[t[1]])};
+    const double sum = w[0] + w[1] + w[2];
+    if (sum > 0) w = {w[0] / sum, w[1] / sum, w[2] / sum};
+    else w = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+    heron_w[v] = w;
   }
-  local.assign(test.points.size(), 0.0);
-  std::vector<double> matched(test.points.size());
+  local.assign(nv, 0.0);
+  std::vector<double> matched(nv);
+  MsdmOptions combine = o.msdm;
+  combine.combination_exponent = o.combination_exponent;
+  struct Sample {
+    double x, y, wx, wy;
+  };
+  std::vector<Sample> samples;
   for (int s = 0; s < o.scales; ++s) {
-    const std::vector<double>& kr = kref[s];
-    for (size_t v = 0; v < test.points.size(); ++v) {
-      const Tri& t = ref.faces[face[v]];
-      matched[v] = bary[v][0] * kr[t[0]] + bary[v][1] * kr[t[1]] + bary[v][2] * kr[t[2]];
-    }
     const double rc = radii[s];
-    MsdmOptions combine = o.msdm;
-    combine.combination_exponent = o.combination_exponent;
-    LocalWindow win(wt, ktest[s], matched, o.window_factor * rc, o.sigma_factor * o.window_factor * rc, combine);
-    for (int v = 0; v < test.num_vertices(); ++v) local[v] += win.at(v) / o.scales;
+    const std::vector<double> kr = curvature_with(wr, rc, side), kt = curvature_with(wt, rc, side);
+    for (size_t v = 0; v < nv; ++v) {
+      const Tri& t = ref.faces[face[v]];
+      matched[v] = heron_w[v][0] * kr[t[0]] + heron_w[v][1] * kr[t[1]] + heron_w[v][2] * kr[t[2]];
+    }
+    const double h = o.window_factor * rc, sigma = o.sigma_factor * h, inv = 1 / (2 * sigma * sigma);
+    const auto& p = test.points;
+    for (int v = 0; v < test.num_vertices(); ++v) {
+      samples.clear();
+      wt.walk(v, h, [&](int he, const Vec3& d, bool clipped, double t) {
+        if (!clipped) return;
+        const int u = wt.topo.from(he), w = wt.topo.to(he);
+        const Vec3 m = closest[u] + (closest[w] - closest[u]) * t;
+        samples.push_back({kt[u] * (1 - t) + kt[w] * t, matched[u] * (1 - t) + matched[w] * t,
+                           std::exp(-norm2(p[u] + d - p[v]) * inv), std::exp(-norm2(m - closest[v]) * inv)});
+      });
+      for (int u : wt.reached())
+        samples.push_back({kt[u], matched[u], std::exp(-norm2(p[u] - p[v]) * inv),
+                           std::exp(-norm2(closest[u] - closest[v]) * inv)});
+      double swx = 0, swy = 0, mx = 0, my = 0;
+      bool same = true;
+      for (const Sample& q : samples) {
+        same = same && q.x == q.y;
+        swx += q.wx, swy += q.wy;
+        mx += q.wx * q.x, my += q.wy * q.y;
+      }
+      if (same) continue;  // identical curvatures: exactly 0
+      mx /= swx, my /= swy;
+      double vx = 0, vy = 0, cxy = 0;
+      for (const Sample& q : samples) {
+        vx += q.wx * (q.x - mx) * (q.x - mx);
+        vy += q.wy * (q.y - my) * (q.y - my);
+        cxy += q.wy * (q.x - mx) * (q.y - my);
+      }
+      const double sx = std::sqrt(vx / swx), sy = std::sqrt(vy / swy), sxy = cxy / swx;
+      const double k = combine.stabiliser;
+      const double L = std::max(mx, my) + k > 0 ? std::abs(mx - my) / (std::max(mx, my) + k) : 0;
+      const double C = std::max(sx, sy) + k > 0 ? std::abs(sx - sy) / (std::max(sx, sy) + k) : 0;
+      const double S = sx * sy + k > 0 ? std::abs(sx * sy - sxy) / (sx * sy + k) : 0;
+      const double e = combine.combination_exponent;
+      local[v] += std::pow(combine.weight_l * std::pow(L, e) + combine.weight_c * std::pow(C, e) +
+                           combine.weight_s * std::pow(S, e), 1 / e) / o.scales;
+    }
   }
   return minkowski(local, o.msdm.exponent);
+}
+
+}  // namespace
+
+namespace {
+
+// MEPP's local MSDM at v from the two windows (A's samples and B's, each on its own mesh with its own
+// curvature): Gaussian-weighted mean and deviation per mesh over its own samples (distances to its own
+// centre); the covariance pairs each sample i of one mesh with the nearest sample of the other among
+// indices i - 2n .. i + 2n, n the difference of the counts, weighs by the distance to the degraded mesh's
+// centre, and is the mean of the two halves (A into B, B into A).
+double mepp_local(const std::vector<WindowSample>& sa, const std::vector<WindowSample>& sb, const Vec3& ca,
+                  const Vec3& cb, double sigma, const MsdmOptions& o) {
+  if (sa.empty() || sb.empty()) return 0;
+  const double inv = 1 / (2 * sigma * sigma);
+  auto stats = [&](const std::vector<WindowSample>& s, const Vec3& c, double& mean, double& dev) {
+    double sw = 0, m = 0;
+    for (const WindowSample& x : s) {
+      const double w = static_cast<float>(std::exp(-norm2(x.point - c) * inv));
+      sw += w;
+      m += w * x.value;
+    }
+    mean = m / sw;
+    double v = 0;
+    for (const WindowSample& x : s) {
+      const double w = static_cast<float>(std::exp(-norm2(x.point - c) * inv));
+      v += w * (x.value - mean) * (x.value - mean);
+    }
+    dev = std::sqrt(v / sw);
+  };
+  double ma, da, mb, db;
+  stats(sa, ca, ma, da);
+  stats(sb, cb, mb, db);
+  bool same = sa.size() == sb.size();
+  for (size_t i = 0; same && i < sa.size(); ++i) same = sa[i].value == sb[i].value;
+  if (same) return 0.0;  // identical curvatures: exactly 0, not the rounding residue of S
+  const long n = std::labs(static_cast<long>(sa.size()) - static_cast<long>(sb.size()));
+  auto half = [&](const std::vector<WindowSample>& s, double ms, const std::vector<WindowSample>& t, double mt) {
+    double sw = 0, c = 0;
+    const long nt = static_cast<long>(t.size());
+    for (long i = 0; i < static_cast<long>(s.size()); ++i) {
+      const long lo = std::max(0L, i - 2 * n), hi = std::min(nt - 1, i + 2 * n);
+      long best = std::min(std::max(lo, 0L), nt - 1);
+      double bd = std::numeric_limits<double>::infinity();
+      for (long j = lo; j <= hi; ++j) {
+        const double dd = norm2(t[j].point - s[i].point);
+        if (dd < bd) bd = dd, best = j;
+      }
+      const double w = static_cast<float>(std::exp(-norm2(s[i].point - cb) * inv));
+      sw += w;
+      c += w * (s[i].value - ms) * (t[best].value - mt);
+    }
+    return sw > 0 ? c / sw : 0.0;
+  };
+  const double cov = (half(sa, ma, sb, mb) + half(sb, mb, sa, ma)) / 2;
+  const double k = o.stabiliser;
+  const double L = std::max(ma, mb) + k > 0 ? std::abs(ma - mb) / (std::max(ma, mb) + k) : 0;
+  const double C = std::max(da, db) + k > 0 ? std::abs(da - db) / (std::max(da, db) + k) : 0;
+  const double S = da * db + k > 0 ? std::abs(da * db - cov) / (da * db + k) : 0;
+  const double e = o.combination_exponent;
+  return std::pow(o.weight_l * std::pow(L, e) + o.weight_c * std::pow(C, e) + o.weight_s * std::pow(S, e), 1 / e);
 }
 
 }  // namespace
@@ -273,32 +426,33 @@ MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
   const double side = largest_side(a);
   Walker wa(a), wb(b);
   // Curvatures times L, without unit, so that the stabiliser K means the same whatever the mesh's size (K = 1
-  // on this scale is what reproduces MEPP's values, docs/metrics.md); the same for MSDM2.
+  // on this scale is MEPP's); the same for MSDM2.
   const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side, side);
   const std::vector<double> kb = curvature_with(wb, o.curvature_radius * side, side);
-  LocalWindow win(wa, ka, kb, o.window * side, o.sigma * side, o);
+  // Both meshes share the connectivity, so the same circulation order serves both walks.
+  const MeppRings rings(a, wa.topo);
   MsdmResult r;
   r.local.resize(a.points.size());
-  for (int v = 0; v < a.num_vertices(); ++v) r.local[v] = win.at(v);
+  std::vector<int> mark(a.points.size(), -1), stack;
+  std::vector<WindowSample> sa, sb;
+  const double h = o.window * side, sigma = o.sigma * side;
+  for (int v = 0; v < a.num_vertices(); ++v) {
+    mepp_window(a, rings, ka, v, h, 2 * v, mark, stack, sa);
+    mepp_window(b, rings, kb, v, h, 2 * v + 1, mark, stack, sb);
+    r.local[v] = mepp_local(sa, sb, a.points[v], b.points[v], sigma, o);
+  }
   r.msdm = minkowski(r.local, o.exponent);
   return r;
 }
 
 Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2Options& o) {
   if (original_in.faces.empty() || degraded_in.faces.empty()) throw ParameterError("MSDM2 needs two non-empty meshes");
-  const Mesh a = as_read_by_mepp(original_in, o.msdm.float_coordinates);
-  const Mesh b = as_read_by_mepp(degraded_in, o.msdm.float_coordinates);
-  const double side = largest_side(a);
-  const std::vector<double> radii = msdm2_radii(side, o);
+  const Mesh a = as_read_by_mepp(original_in, o.float_coordinates);
+  const Mesh b = as_read_by_mepp(degraded_in, o.float_coordinates);
   Walker wa(a), wb(b);
-  std::vector<std::vector<double>> ka, kb;
-  for (double rc : radii) {
-    ka.push_back(curvature_with(wa, rc, side));
-    kb.push_back(curvature_with(wb, rc, side));
-  }
   Msdm2Result r;
-  r.original_to_degraded = msdm2_one_way(a, ka, wb, kb, radii, o, r.local_degraded);
-  r.degraded_to_original = msdm2_one_way(b, kb, wa, ka, radii, o, r.local_original);
+  r.original_to_degraded = msdm2_one_way(wa, wb, o, r.local_degraded);
+  r.degraded_to_original = msdm2_one_way(wb, wa, o, r.local_original);
   r.msdm2 = (r.original_to_degraded + r.degraded_to_original) / 2;
   return r;
 }

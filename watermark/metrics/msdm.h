@@ -1,10 +1,12 @@
 // MSDM, the mesh structural distortion measure (Lavoue, Drelie Gelasca, Dupont, Baskurt, Ebrahimi, SPIE 2006),
 // for two meshes that share connectivity (the MSDM column of the paper's Tables III-VI). Per-vertex
 // curvature from the normal-cycle tensor (Cohen-Steiner and Morvan 2003) on a ball of radius
-// 0.005 x the largest bounding-box side; per-vertex Gaussian-weighted curvature statistics on a window of
-// radius 0.015 (sigma 0.008) of that side; local MSDM = (0.4 L^3 + 0.4 C^3 + 0.2 S^3)^(1/3), the three terms
-// with the stabiliser K of Lavoue 2011 in their denominators; global = the Minkowski mean with exponent 3.
-// Definitions and measured agreement with MEPP in docs/metrics.md.
+// 0.005 x the largest bounding-box side (asin dihedral angles); per-vertex Gaussian-weighted curvature
+// statistics on a window of radius 0.015 (sigma 0.008) of that side walked on each mesh as MEPP walks it (a
+// stack, CGAL's circulation order, one sample per walked edge), the covariance pairing each sample with the
+// nearest of the other mesh's within a band of indices; local MSDM = (0.4 L^3 + 0.4 C^3 + 0.2 S^3)^(1/3), the
+// three terms with the stabiliser K in their denominators; global = the Minkowski mean with exponent 3. MSDM2
+// as MEPP2's filter computes it. Both equal MEPP's and MEPP2's values on the reference pairs (docs/metrics.md).
 #pragma once
 
 #include <vector>
@@ -23,7 +25,7 @@ struct MsdmOptions {
   double combination_exponent = 3;
   double exponent = 3;
   // K added to the denominators of L, C and S (Lavoue 2011), over curvatures made dimensionless (times the
-  // largest bounding-box side); 1 reproduces MEPP's values best. 0 gives the 2006 paper's bare ratios.
+  // largest bounding-box side); 1 is MEPP's K. 0 gives the 2006 paper's bare ratios.
   double stabiliser = 1;
   bool float_coordinates = true;    // read coordinates as float first, as MEPP does
 };
@@ -40,10 +42,11 @@ std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius);
 // Throws ParameterError when A and B do not share connectivity.
 MsdmResult msdm(const Mesh& a, const Mesh& b, const MsdmOptions& o = {});
 
-// MSDM2 (Lavoue 2011): multiscale, and no shared connectivity needed. Per direction, the windows lie on one
-// mesh and the other's curvature is matched to each of its vertices through the closest point
-// (barycentric interpolation); scale s uses curvature radius (curvature_radius + s radius_step) x the
-// largest side of the original's bounding box and a window window_factor times larger. See docs/metrics.md.
+// MSDM2 (Lavoue 2011) as MEPP2 computes it: multiscale, and no shared connectivity needed. Per direction, the
+// windows lie on one mesh and the other's curvature is matched to each of its vertices through the closest
+// face (Heron-area weights of the unprojected vertex); scale s uses curvature radius (curvature_radius +
+// s radius_step) x the largest side of the windowed mesh's bounding box and a window window_factor times
+// larger. See docs/metrics.md.
 struct Msdm2Options {
   int scales = 3;
   double curvature_radius = 0.002;
@@ -54,7 +57,8 @@ struct Msdm2Options {
   // weights 0.4 / 0.4 / 0.2 with exponent 1); it replaces msdm.combination_exponent. MEPP2's values need it
   // (docs/metrics.md): the 2006 cube combination is 1.04 to 1.47 times them.
   double combination_exponent = 1;
-  MsdmOptions msdm;           // weights, pooling exponent, stabiliser, float coordinates
+  MsdmOptions msdm;           // weights, pooling exponent, stabiliser (its float_coordinates is MSDM's alone)
+  bool float_coordinates = false;  // MEPP2 reads coordinates as double
 };
 
 struct Msdm2Result {
