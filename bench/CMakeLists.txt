@@ -1,10 +1,10 @@
 find_package(benchmark REQUIRED)
 get_filename_component(HWM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" ABSOLUTE)
 # Google Benchmark suites, separate from the tests: `./build/bench/hwm_bench --benchmark_filter=...`.
-add_executable(hwm_bench bench_main.cpp bench_wavelet.cpp bench_watermarks.cpp bench_metrics.cpp bench_remesh.cpp bench_informed.cpp)
+add_executable(hwm_bench bench_main.cpp bench_wavelet.cpp bench_watermarks.cpp bench_metrics.cpp bench_remesh.cpp bench_informed.cpp bench_io.cpp)
 target_include_directories(hwm_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hwm_bench PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")
-target_link_libraries(hwm_bench PRIVATE hwm_watermark benchmark::benchmark)
+target_link_libraries(hwm_bench PRIVATE hwm_watermark benchmark::benchmark OpenMeshCore)
 
 # CGAL comparison (benchmark-only dependency, libcgal-dev): off by default, it takes minutes to compile.
 option(HWM_BENCH_CGAL "Build the CGAL Hausdorff comparison benchmark" OFF)
