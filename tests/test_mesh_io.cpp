@@ -192,6 +192,16 @@ TEST(MeshIO, BoundedReading) {
                           "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
                "out of range");
   expect_error(write_text(dir, "hugeidx.off", "OFF\n9999999999 1 0\n"), "more than hwm can index");
+  expect_error(write_text(dir, "nanidx.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar float vertex_indices\n"
+                          "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 nan\n"),
+               "not an integer");
+  // A forged count of entries without properties (found by fuzzing: 20 s to read 426 bytes).
+  expect_error(write_text(dir, "empty_entries.ply",
+                          "ply\nformat ascii 1.0\nelement junk 419569208\nelement vertex 3\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n0 0 0\n"),
+               "truncated or forged header");
   ReadOptions small;
   small.max_vertices = 2;
   const std::string tri = write_text(dir, "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
@@ -256,6 +266,7 @@ TEST(MeshIO, ClearErrors) {
   expect_error(write_text(dir, "truncf.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "truncated");
   expect_error(write_text(dir, "nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"), "NaN");
   expect_error(write_text(dir, "inf.obj", "v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n"), "infinite");
+  expect_error(write_text(dir, "huge.obj", "v 0 0 0\nv 1e200 0 0\nv 0 1 0\nf 1 2 3\n"), "beyond 1e150");
   expect_error(write_text(dir, "bad.obj", "v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n"), "not a number");
   expect_error(write_text(dir, "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"), "out of range");
   expect_error(write_text(dir, "iso.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 5\nf 1 2 3\n"), "isolated");

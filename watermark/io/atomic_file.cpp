@@ -93,18 +93,21 @@ std::string read_plain(const std::string& path) {
 
 }  // namespace
 
-std::string read_file(const std::string& path) {
+std::string read_file(const std::string& path, const InflateBound& bound) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw MeshError(path + ": no such file");
   if (fs::is_directory(path, ec)) throw MeshError(path + ": is a folder, not a mesh file");
   const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
   std::string raw = read_plain(path);
-  return gz ? inflate_gzip(raw, path) : raw;
+  return gz ? inflate_gzip(raw, path, bound) : raw;
 }
 
-std::string inflate_gzip(std::string_view compressed, const std::string& name) {
+std::string inflate_gzip(std::string_view compressed, const std::string& name, const InflateBound& bound) {
   // A gzip bomb is stopped by the ratio: mesh text compresses 3 to 10 times, a bomb a thousand times.
-  const unsigned long long limit = kGzipAllowanceBytes + kGzipMaxRatio * compressed.size();
+  unsigned long long limit = kGzipAllowanceBytes + kGzipMaxRatio * compressed.size();
+  bool bounded = !bound;
+  std::string why = std::to_string(kGzipMaxRatio) + " times its compressed size plus " +
+                    std::to_string(kGzipAllowanceBytes >> 20) + " MiB";
   // The trailer's ISIZE (the inflated size modulo 2^32) sizes the buffer once, so that it never doubles.
   unsigned long long isize = 0;
   if (compressed.size() >= 18) {
@@ -125,11 +128,16 @@ std::string inflate_gzip(std::string_view compressed, const std::string& name) {
     z.avail_out = sizeof buf;
     const int rc = inflate(&z, Z_NO_FLUSH);
     const size_t n = sizeof buf - z.avail_out;
+    if (!bounded && (out.size() + n >= (1u << 16) || rc == Z_STREAM_END)) {
+      bounded = true;
+      std::string prefix = out;
+      prefix.append(buf, n);
+      const unsigned long long b = bound(prefix);
+      if (b > 0 && b < limit) limit = b, why = "what its header's counts can take";
+    }
     if (out.size() + n > limit)
-      throw MeshError(name + ": inflates to more than " + std::to_string(limit) + " bytes (" +
-                      std::to_string(kGzipMaxRatio) + " times its compressed size plus " +
-                      std::to_string(kGzipAllowanceBytes >> 20) +
-                      " MiB): refused as a likely gzip bomb; decompress it yourself if it is genuine");
+      throw MeshError(name + ": inflates to more than " + std::to_string(limit) + " bytes (" + why +
+                      "): refused as a likely gzip bomb; decompress it yourself if it is genuine");
     out.append(buf, n);
     if (rc == Z_OK) continue;
     if (rc == Z_STREAM_END) {

@@ -65,6 +65,9 @@ void split(std::string_view line, std::vector<std::string_view>& tokens) {
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) { throw MeshError(path + ": " + what); }
 
+// A colour channel in 0..255 from a file's value (NaN, found by fuzzing, becomes 0 instead of an undefined cast).
+std::uint8_t to_channel(double x) { return std::isfinite(x) ? static_cast<std::uint8_t>(std::clamp(x, 0.0, 255.0)) : 0; }
+
 double parse_double(std::string_view s, const std::string& path, int line) {
   double v = 0;
   const char* b = s.data();
@@ -168,8 +171,7 @@ Mesh read_off(std::string_view data, const std::string& path, const ReadOptions&
       std::array<std::uint8_t, 3> c{};
       for (int k = 0; k < 3; ++k) {
         const double x = parse_double(tok[3 + k], path, lines.number());
-        c[k] = static_cast<std::uint8_t>(std::clamp(x <= 1.0 && tok[3 + k].find('.') != std::string_view::npos
-                                                        ? x * 255.0 + 0.5 : x, 0.0, 255.0));
+        c[k] = to_channel(x <= 1.0 && tok[3 + k].find('.') != std::string_view::npos ? x * 255.0 + 0.5 : x);
       }
       m.colors.push_back(c);
     }
@@ -346,6 +348,9 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
       long double entry = 0;
       for (const PlyProperty& p : e.props)
         entry += format == "ascii" ? 2 : ply_type_size(p.count_type.empty() ? p.type : p.count_type);
+      // An ASCII entry is a line even without properties (a forged count of such entries took 20 s to read;
+      // found by fuzzing); a binary entry without properties holds nothing and is skipped.
+      if (format == "ascii") entry = std::max<long double>(entry, 2);
       needed += entry * e.count;
       what += (what.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name + " entries";
     }
@@ -371,6 +376,7 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) fail(path, "PLY vertex element lacks x, y or z");
     const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
+    if (!ascii && e.props.empty()) continue;  // nothing stored
     for (long long i = 0; i < e.count; ++i) {
       values.clear();
       poly.clear();
@@ -396,15 +402,16 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
           values.push_back(read_value(p.type));
         } else {
           const double n = read_value(p.count_type);
-          if (n < 0 || n > 1e6) fail(path, "bad list length in element " + e.name);
+          if (!(n >= 0 && n <= 1e6) || n != std::floor(n)) fail(path, "bad list length in element " + e.name);
           values.push_back(0);
           for (int q = 0; q < static_cast<int>(n); ++q) {
             const double idx = read_value(p.type);
             if (k == iface) {
-              if (idx < 0 || idx >= static_cast<double>(nv_total))
+              if (!(idx >= 0 && idx < static_cast<double>(nv_total)) || idx != std::floor(idx))
                 fail(path, "face " + std::to_string(i) + " references vertex " +
-                               std::to_string(static_cast<long long>(idx)) + ", out of range (" +
-                               std::to_string(nv_total) + " vertices)");
+                               (std::isfinite(idx) && std::abs(idx) < 1e18 ? std::to_string(static_cast<long long>(idx))
+                                                                          : std::string("NaN or infinity")) +
+                               ", out of range or not an integer (" + std::to_string(nv_total) + " vertices)");
               poly.push_back(static_cast<int>(idx));
             }
           }
@@ -414,9 +421,7 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
         m.points.push_back({values[ix], values[iy], values[iz]});
         if (colors) {
           const bool is_float = e.props[ir].type.find("float") == 0 || e.props[ir].type == "double";
-          auto c8 = [&](double v) {
-            return static_cast<std::uint8_t>(std::clamp(is_float ? v * 255.0 + 0.5 : v, 0.0, 255.0));
-          };
+          auto c8 = [&](double v) { return to_channel(is_float ? v * 255.0 + 0.5 : v); };
           m.colors.push_back({c8(values[ir]), c8(values[ig]), c8(values[ib])});
         }
       } else if (is_face && iface >= 0) {
@@ -636,12 +641,49 @@ Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOption
   return m;
 }
 
+// The most bytes a genuine OFF or PLY file with the counts of its header can hold: 1 MiB of header and
+// comments plus 256 bytes per announced element (a vertex line with colours takes about 100), or 0 when the
+// prefix holds no readable header (the reader then says why). Bounds a .gz file long before the ratio does.
+static unsigned long long header_bound(std::string_view prefix, const std::string& ext) {
+  Lines lines(prefix);
+  std::string_view line;
+  std::vector<std::string_view> tok;
+  long double total = 0;
+  if (ext == ".off") {
+    std::vector<std::string_view> all;
+    while (all.size() < 3 && lines.next(line)) {
+      split(line, tok);
+      all.insert(all.end(), tok.begin(), tok.end());
+    }
+    long long nv = 0, nf = 0;
+    if (all.size() < 3 || std::from_chars(all[1].data(), all[1].data() + all[1].size(), nv).ec != std::errc() ||
+        std::from_chars(all[2].data(), all[2].data() + all[2].size(), nf).ec != std::errc() || nv < 0 || nf < 0)
+      return 0;
+    total = static_cast<long double>(nv) + nf;
+  } else if (ext == ".ply") {
+    while (lines.next(line)) {
+      split(line, tok);
+      if (tok.size() >= 3 && tok[0] == "element") {
+        long long n = 0;
+        if (std::from_chars(tok[2].data(), tok[2].data() + tok[2].size(), n).ec != std::errc() || n < 0) return 0;
+        total += n;
+      }
+      if (!tok.empty() && tok[0] == "end_header") break;
+    }
+  } else {
+    return 0;
+  }
+  const long double b = (1 << 20) + 256.0L * total;
+  return b > 1e18L ? 0 : static_cast<unsigned long long>(b);
+}
+
 Mesh read_mesh(const std::string& path, const ReadOptions& options) {
   if (lower_extension(path) == ".stl" && path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
     fail(path, "compressed STL is not supported; decompress it first");
   std::string data;
   try {
-    data = read_file(path);
+    const std::string ext = lower_extension(path);
+    data = read_file(path, [&](std::string_view prefix) { return header_bound(prefix, ext); });
   } catch (const std::bad_alloc&) {
     fail(path, "not enough memory to read this file");
   }
