@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 
 #include "core/error.h"
 
@@ -110,6 +111,11 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
     }
     if (!v.is_number()) throw ParameterError(source + ": parameter '" + k + "' must be a number");
     const double x = v.get<double>();
+    // Integer parameters: a whole number an int can hold (a cast of 5.6e41 is undefined; found by fuzzing).
+    static const std::set<std::string> integers{"robust_max_edges", "robust_bits", "hc_level", "G", "M", "max_levels",
+                                                "seed_candidates", "rings", "unsmooth", "precision"};
+    if (integers.count(k) && !(x == std::floor(x) && x >= -2147483648.0 && x <= 2147483647.0))
+      throw ParameterError(source + ": parameter '" + k + "' must be an integer, not " + v.dump());
     if (k == "epsilon_rob") w.robust.epsilon = x;
     else if (k == "alpha_rob") w.robust.alpha = x;
     else if (k == "robust_max_edges") w.robust.max_edges = static_cast<int>(x);

@@ -1,5 +1,6 @@
 #include "core/mesh.h"
 
+#include <cmath>
 #include <limits>
 
 #include "core/error.h"
@@ -43,9 +44,14 @@ void validate_mesh(const Mesh& mesh, const std::string& name) {
 void validate_soup(const Mesh& mesh, const std::string& name) {
   if (mesh.points.empty()) throw MeshError(name + ": empty mesh (no vertices)");
   if (mesh.faces.empty()) throw MeshError(name + ": no faces");
-  for (int v = 0; v < mesh.num_vertices(); ++v)
-    if (!is_finite(mesh.points[v]))
-      throw MeshError(name + ": vertex " + std::to_string(v) + " has a NaN or infinite coordinate");
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const Vec3& p = mesh.points[v];
+    if (!is_finite(p)) throw MeshError(name + ": vertex " + std::to_string(v) + " has a NaN or infinite coordinate");
+    // Squared lengths of larger coordinates overflow to infinity (found by fuzzing: NaN quantisation steps).
+    if (std::abs(p.x) > kMaxCoordinate || std::abs(p.y) > kMaxCoordinate || std::abs(p.z) > kMaxCoordinate)
+      throw MeshError(name + ": vertex " + std::to_string(v) + " has a coordinate beyond 1e150 in magnitude, which " +
+                      "hwm cannot measure (its squares overflow); rescale the mesh");
+  }
 }
 
 }  // namespace hwm

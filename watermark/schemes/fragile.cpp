@@ -86,7 +86,7 @@ double geometric_ratio(const Hierarchy& h, int e) {
 
 long long ratio_range(double gr, double bin_width) {
   const double bin = std::floor(gr / bin_width);
-  return bin < 0 ? 0 : (bin > 1e15 ? 0 : static_cast<long long>(bin));
+  return bin >= 0 && bin <= 1e15 ? static_cast<long long>(bin) : 0;  // NaN too (found by fuzzing)
 }
 int table_entry(const std::vector<int>& scramble, long long range) {
   return scramble[static_cast<size_t>(range % kTableSize)];
@@ -385,6 +385,10 @@ class FragileMarker : public LevelMarker {
     }
     std::array<double, 3> v = local_coordinates(fr, c);
     for (double& x : v) x /= cell_;
+    if (!(std::abs(v[0]) < 1e15 && std::abs(v[1]) < 1e15 && std::abs(v[2]) < 1e15)) {  // absurd scale: no lattice cell
+      ++unguaranteed_;
+      return;
+    }
     const auto& dith = tables_.dither_cell[entry];
     long long base[3];
     for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));

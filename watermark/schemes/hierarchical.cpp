@@ -187,6 +187,7 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
 
 FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
                                          const WatermarkParams& params) {
+  validate_soup(mesh, name);  // NaN, infinite or huge coordinates are a named error, not a reading
   AnalysisOptions ao;
   ao.max_levels = 1;  // the fragile mark lives at level 1: nothing coarser needs to be intact
   const Hierarchy h = analyze(mesh, ao);

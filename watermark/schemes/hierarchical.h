@@ -84,7 +84,7 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
 // Authentication of any manifold triangle mesh (issue 19): the fragile verification on the full analysis
 // when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose
 // uncovered vertices are "structure lost". Throws NotSemiregularError naming `name` when no 1-to-4 group is
-// intact: such a mesh is never reported as authentic.
+// intact: such a mesh is never reported as authentic; MeshError for NaN, infinite or huge coordinates.
 FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
                                          const WatermarkParams& params);
 

@@ -18,31 +18,37 @@ struct ScalarCosta {
   double cell() const { return step / symbols; }
   double codeword(long long k) const { return static_cast<double>(k) * cell() + dither; }
   long long first_valid() const {
-    long long k = static_cast<long long>(std::ceil((lo - dither) / cell()));
-    if (k < 0) k = 0;
+    const double q = std::ceil((lo - dither) / cell());
+    long long k = q > 0 && q < 1e18 ? static_cast<long long>(q) : 0;  // NaN or negative: the first codeword
     while (codeword(k) < lo) ++k;
     return k;
   }
   long long last_valid() const {
-    if (!std::isfinite(hi)) return std::numeric_limits<long long>::max() / 4;
-    long long k = static_cast<long long>(std::floor((hi - dither) / cell()));
+    const double q = std::floor((hi - dither) / cell());
+    if (!std::isfinite(hi) || !(q < 1e18)) return std::numeric_limits<long long>::max() / 4;
+    long long k = q > 0 ? static_cast<long long>(q) : 0;
     while (k > 0 && codeword(k) > hi) --k;
     return k;
   }
   // Index of the nearest valid codeword (ties go to the larger index).
+  // Clamped in floating point before the conversion, so that a NaN or huge x (a corrupted mesh; found by
+  // fuzzing) reads as an end codeword instead of an undefined cast.
   long long nearest_index(double x) const {
-    long long k = static_cast<long long>(std::floor((x - dither) / cell() + 0.5));
+    const double q = std::floor((x - dither) / cell() + 0.5);
     const long long a = first_valid(), b = last_valid();
-    if (k < a) k = a;
-    if (k > b) k = b;
-    return k;
+    if (!(q > static_cast<double>(a))) return a;
+    if (!(q < static_cast<double>(b))) return b;
+    return static_cast<long long>(q);
   }
   int symbol_of(double x) const { return static_cast<int>(nearest_index(x) % symbols); }
   // Nearest valid codeword carrying symbol l (eq. (6)'s constrained codebook); NaN if none.
   double nearest_with_symbol(double x, int l) const {
     const double base = dither + l * cell();
-    long long z = static_cast<long long>(std::floor((x - base) / step + 0.5));
     const long long a = first_valid(), b = last_valid();
+    // Clamped before the conversion (a NaN or huge x must not be an undefined cast).
+    const double zd = std::floor((x - base) / step + 0.5);
+    const double zlo = static_cast<double>(a / symbols - 1), zhi = static_cast<double>(b / symbols + 1);
+    const long long z = !(zd > zlo) ? a / symbols - 1 : !(zd < zhi) ? b / symbols + 1 : static_cast<long long>(zd);
     long long k = z * symbols + l;
     while (k < a) k += symbols;
     while (k > b) k -= symbols;
