@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -14,6 +15,7 @@
 #include "io/atomic_file.h"
 #include "informed/informed.h"
 #include "schemes/hierarchical.h"
+#include "schemes/robust_coding.h"
 
 namespace hwm::cli {
 
@@ -188,6 +190,9 @@ static json robust_json(const RobustExtraction& r, int robust_bits) {
             {"bits_read", r.bits_read}};
   if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
   j["smoothing_undone"] = r.smoothing_undone;
+  // The chance that this reading would report an intact payload with a wrong key or on an unmarked mesh: each
+  // hypothesis decoded is one try of the 24-bit keyed check (union bound), docs/robust_sync.md.
+  if (r.checked) j["false_positive_bound"] = r.hypotheses * std::ldexp(1.0, -kRobustCheckBits);
   return j;
 }
 

@@ -20,6 +20,7 @@ check "attack refuses to overwrite its input" grep -q "refusing to overwrite" "$
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 --json > "$T/s30.json"
 check "extract after 30 smoothing iterations: intact" test "$(json "$T/s30.json" "['robust']['intact']")" = True
 check "extract after 30 smoothing iterations: smoothing undone" test "$(json "$T/s30.json" "['robust']['smoothing_undone']")" -gt 0
+check "extract reports its false-positive bound: hypotheses x 2^-24" python3 -c "import json; r=json.load(open('$T/s30.json'))['robust']; assert r['hypotheses'] > 1 and abs(r['false_positive_bound'] - r['hypotheses'] * 2**-24) < 1e-15, r['false_positive_bound']"
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 > "$T/s30.txt"
 check "extract text says what was undone" grep -q "intact (after undoing [0-9]* smoothing iterations)" "$T/s30.txt"
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 --unsmooth 0 --json > "$T/s30off.json"
