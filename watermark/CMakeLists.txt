@@ -3,6 +3,7 @@ add_library(hwm_watermark STATIC
   core/mesh.cpp
   core/topology.cpp
   core/mesh_stats.cpp
+  wavelet/level_stats.cpp
   core/mesh_diagnosis.cpp
   io/atomic_file.cpp
   io/mesh_io.cpp

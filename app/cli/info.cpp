@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/mesh_diagnosis.h"
 #include "core/mesh_stats.h"
+#include "wavelet/level_stats.h"
 #include "io/atomic_file.h"
 #include "wavelet/lazy_wavelet.h"
 

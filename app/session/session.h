@@ -14,6 +14,7 @@
 #include "attacks/attacks.h"
 #include "cli/params.h"
 #include "core/mesh_stats.h"
+#include "wavelet/level_stats.h"
 #include "informed/informed.h"
 #include "metrics/hausdorff.h"
 #include "remesh/remesher.h"

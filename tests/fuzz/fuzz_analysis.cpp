@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "core/mesh_diagnosis.h"
-#include "core/mesh_stats.h"
+#include "wavelet/level_stats.h"
 #include "fuzz_common.h"
 #include "wavelet/lazy_wavelet.h"
 

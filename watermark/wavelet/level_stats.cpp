@@ -1,0 +1,47 @@
+#include "wavelet/level_stats.h"
+
+#include "core/mesh_stats.h"
+#include "core/topology.h"
+
+namespace hwm {
+
+MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& h) {
+  MeshStats s;
+  s.vertices = mesh.num_vertices();
+  s.faces = mesh.num_faces();
+  Topology topo;
+  topo.build(mesh.faces, s.vertices, false);
+  s.edges = topo.count_edges();
+  s.boundary_loops = topo.count_boundary_loops();
+  s.components = topo.count_components();
+  const int chi = s.vertices - s.edges + s.faces;
+  s.genus = (2 * s.components - s.boundary_loops - chi) / 2;
+  s.bbox = bounding_box(mesh.points);
+  s.levels = h.num_levels();
+  s.semiregular = s.levels > 0;
+  s.reason = h.stop_reason;
+  for (int j = 0; j <= s.levels; ++j) {
+    LevelStats ls;
+    ls.level = j;
+    ls.vertices = static_cast<int>(h.levels[j].points.size());
+    ls.faces = static_cast<int>(h.levels[j].faces.size());
+    // Edges of level j >= 1 are exactly the WCV supports stored in details[j].
+    const std::vector<std::array<int, 2>> level_edges =
+        j >= 1 ? h.details[j].edges : unique_edges(h.levels[0].faces, s.vertices);
+    ls.edges = static_cast<int>(level_edges.size());
+    ls.mean_edge_length = mean_edge_length(h.levels[j].points, level_edges);
+    s.per_level.push_back(ls);
+  }
+  const Level& base = h.levels[s.levels];
+  Topology bt;
+  bt.build(base.faces, static_cast<int>(base.points.size()), false);
+  std::vector<int> ring;
+  for (int v = 0; v < static_cast<int>(base.points.size()); ++v) {
+    ring.clear();
+    bt.ring(v, ring);
+    ++s.base_valence_histogram[static_cast<int>(ring.size())];
+  }
+  return s;
+}
+
+}  // namespace hwm

@@ -1,0 +1,32 @@
+// Whole-mesh statistics with the per-level summary of the lazy-wavelet hierarchy, for `hwm info` and the
+// viewer's info panel: counts, topology (boundary loops, components, genus), bounding box, levels J and the
+// base mesh's valences. Beside the wavelet, so that core/ stays free of it.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "wavelet/lazy_wavelet.h"
+
+namespace hwm {
+
+struct LevelStats {
+  int level = 0, vertices = 0, faces = 0, edges = 0;
+  double mean_edge_length = 0;
+};
+
+struct MeshStats {
+  int vertices = 0, faces = 0, edges = 0, boundary_loops = 0, components = 0, genus = 0;
+  BoundingBox bbox;
+  bool semiregular = false;
+  int levels = 0;              // J
+  std::string reason;          // why the analysis stopped (or why the mesh is not semiregular)
+  std::vector<LevelStats> per_level;  // level 0 .. J
+  std::map<int, int> base_valence_histogram;
+};
+
+MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& hierarchy);
+
+}  // namespace hwm
