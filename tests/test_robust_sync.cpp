@@ -119,6 +119,41 @@ TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
   }
 }
 
+// hwm fp-trial's reading: extract_robust_keys shares the smoothing hypotheses' geometries between keys and
+// must read each key exactly as extract_robust does, counting every hypothesis it decodes.
+TEST(RobustSync, ManyKeysAreReadEachAsAloneWithEveryHypothesisCounted) {
+  const Mesh m = bunny();
+  WatermarkParams p;
+  p.max_levels = 4;
+  const Keys right = Keys::from_passphrase("right key");
+  AnalysisOptions ao;
+  ao.max_levels = 4;
+  Mesh marked = embed(m, p, right);
+  marked = apply_attacks(marked, [] {
+             AttackOptions a;
+             a.smooth = 3;
+             return a;
+           }()).mesh;
+  const Hierarchy h = analyze(marked, ao);
+  p.robust.unsmooth = 6;
+  std::vector<Keys> keys = {Keys::from_passphrase("wrong 0"), right, Keys::from_passphrase("wrong 1")};
+  const std::vector<RobustExtraction> many = extract_robust_keys(h, 64, keys, p.robust);
+  ASSERT_EQ(many.size(), keys.size());
+  for (size_t k = 0; k < keys.size(); ++k) {
+    const RobustExtraction one = extract_robust(h, 64, keys[k], p.robust);
+    EXPECT_EQ(many[k].bits, one.bits) << k;
+    EXPECT_EQ(many[k].intact, one.intact) << k;
+    EXPECT_EQ(many[k].hypotheses, one.hypotheses) << k;
+    EXPECT_EQ(many[k].smoothing_undone, one.smoothing_undone) << k;
+    EXPECT_EQ(many[k].score, one.score) << k;
+  }
+  EXPECT_TRUE(many[1].intact);
+  // A wrong key decodes every hypothesis: (1 + 6 undone) geometries x 4 seeds x 2 directions.
+  EXPECT_FALSE(many[0].intact);
+  EXPECT_EQ(many[0].hypotheses, 7 * 8);
+  EXPECT_LE(robust_false_positive_bound(many[0].hypotheses), 56 * std::ldexp(1.0, -40) * 1.0000001);
+}
+
 TEST(RobustSync, UndoingSmoothingRecoversThePayloadOnAShallowMesh) {
   // The elephant has J = 2: its coarsest WCVs span four dense edges, and 30 smoothing iterations leave
   // nothing of them (the paper's scheme and ours without the hypotheses read chance).
@@ -301,21 +336,43 @@ TEST(RobustSync, EveryModeMarksThePaperNumberOfEdges) {
     const RobustPlan plan = plan_robust(h, 64, k, params(mode).robust);
     EXPECT_EQ(plan.used, 1472) << mode.name;  // 23 groups of 64
   }
-  RobustOptions o;  // automatic code: two repetitions of the 188 coded bits need 376 marked edges
-  o.max_edges = 383;
+  RobustOptions o;  // automatic code: two copies of the 220 coded bits need 440 marked edges, of the 165
+  o.max_edges = 383;  // punctured ones 330
   const RobustPlan below = plan_robust(h, 64, k, o);
   EXPECT_EQ(below.used, 320);
   EXPECT_EQ(below.ecc, RobustOptions::Ecc::kNone);
   o.max_edges = 384;
+  const RobustPlan punctured = plan_robust(h, 64, k, o);
+  EXPECT_EQ(punctured.used, 384);
+  EXPECT_EQ(punctured.ecc, RobustOptions::Ecc::kConv);
+  EXPECT_TRUE(punctured.punctured);
+  EXPECT_EQ(punctured.symbols, 165);
+  o.max_edges = 448;
   const RobustPlan at = plan_robust(h, 64, k, o);
-  EXPECT_EQ(at.used, 384);
+  EXPECT_EQ(at.used, 448);
   EXPECT_EQ(at.ecc, RobustOptions::Ecc::kConv);
-  // One copy (192 usable edges) where the smoothed primitive averages over 3 rings or more (J >= 4).
-  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 6), RobustOptions::Ecc::kConv);
-  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 3), RobustOptions::Ecc::kConv);
-  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 2), RobustOptions::Ecc::kNone);
-  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 192, 64, 0), RobustOptions::Ecc::kNone);
-  EXPECT_EQ(resolve_ecc(RobustOptions::Ecc::kAuto, 128, 64, 6), RobustOptions::Ecc::kNone);
+  EXPECT_FALSE(at.punctured);
+  EXPECT_EQ(at.symbols, 220);
+  // One copy where the smoothed primitive averages over 3 rings or more (J >= 4): the rate 1/2 code from 220
+  // marked edges, the punctured one from 165 (the 192 edges of the paper-scale meshes and the 16k bunny).
+  using E = RobustOptions::Ecc;
+  EXPECT_EQ(resolve_ecc(E::kAuto, 220, 64, 3), E::kConv);
+  EXPECT_FALSE(choose_robust_code(E::kAuto, 220, 64, 3).punctured);
+  EXPECT_EQ(resolve_ecc(E::kAuto, 192, 64, 6), E::kConv);
+  EXPECT_TRUE(choose_robust_code(E::kAuto, 192, 64, 6).punctured);
+  EXPECT_EQ(resolve_ecc(E::kAuto, 192, 64, 3), E::kConv);
+  EXPECT_EQ(resolve_ecc(E::kAuto, 192, 64, 2), E::kNone);
+  EXPECT_EQ(resolve_ecc(E::kAuto, 192, 64, 0), E::kNone);
+  EXPECT_EQ(resolve_ecc(E::kAuto, 164, 64, 6), E::kNone);
+  EXPECT_EQ(resolve_ecc(E::kAuto, 165, 64, 6), E::kConv);
+  // An explicit conv is punctured only where rate 1/2 does not fit.
+  EXPECT_FALSE(choose_robust_code(E::kConv, 220, 64, 0).punctured);
+  EXPECT_TRUE(choose_robust_code(E::kConv, 219, 64, 0).punctured);
+  EXPECT_EQ(robust_coded_bits(64), 220);
+  EXPECT_EQ(robust_coded_bits(64, true), 165);
+  EXPECT_EQ(robust_coded_bits(32, true), 117);  // 156 at rate 1/2
+  // The bound every accepted setting keeps: (1 + 60 undone) x 8 seeds x 2 directions + 61 informed.
+  EXPECT_LE(robust_false_positive_bound(61 * 16 + 61), 1e-9);
 }
 
 TEST(RobustCoding, ConvolutionalCodeCorrectsErrorsAndDetectsGarbage) {
@@ -332,6 +389,29 @@ TEST(RobustCoding, ConvolutionalCodeCorrectsErrorsAndDetectsGarbage) {
   KeyedStream s(seed_key(3));
   for (double& x : soft) x = s.uniform(-1, 1);
   EXPECT_FALSE(decode_robust(soft, 64, key).intact);
+}
+
+TEST(RobustCoding, PuncturedCodeCorrectsErrorsAndDetectsGarbage) {
+  Key32 key{};
+  key[0] = 9;
+  const Bits full = encode_robust(kPayload, key);
+  const Bits code = encode_robust(kPayload, key, true);
+  ASSERT_EQ(static_cast<int>(code.size()), robust_coded_bits(64, true));
+  // The punctured code is the rate 1/2 code without every fourth bit.
+  for (size_t i = 0, k = 0; i < full.size(); ++i)
+    if (i % 4 != 3) {
+      EXPECT_EQ(code[k++], full[i]) << i;
+    }
+  std::vector<double> soft(code.size());
+  for (size_t i = 0; i < code.size(); ++i) soft[i] = code[i] ? 1.0 : -1.0;
+  for (size_t i = 0; i < soft.size(); i += 20) soft[i] = -soft[i];  // 5% of the sent bits flipped
+  const RobustDecoded d = decode_robust(soft, 64, key, true);
+  EXPECT_TRUE(d.intact);
+  EXPECT_EQ(d.payload, kPayload);
+  EXPECT_THROW(decode_robust(soft, 64, key, false), Error);  // the wrong length for rate 1/2
+  KeyedStream s(seed_key(4));
+  for (double& x : soft) x = s.uniform(-1, 1);
+  EXPECT_FALSE(decode_robust(soft, 64, key, true).intact);
 }
 
 }  // namespace

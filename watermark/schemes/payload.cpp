@@ -91,6 +91,14 @@ std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32&
   return (static_cast<std::uint32_t>(out[0]) << 24) | (out[1] << 16) | (out[2] << 8) | out[3];
 }
 
+std::uint64_t keyed_checksum64(const std::vector<std::uint8_t>& data, const Key32& key) {
+  unsigned char out[8];
+  crypto_generichash(out, sizeof out, data.data(), data.size(), key.data(), key.size());
+  std::uint64_t c = 0;
+  for (unsigned char b : out) c = (c << 8) | b;
+  return c;
+}
+
 namespace {
 void push_u32(std::vector<std::uint8_t>& v, std::uint32_t x) {
   for (int i = 3; i >= 0; --i) v.push_back(static_cast<std::uint8_t>(x >> (8 * i)));

@@ -27,6 +27,8 @@ double bit_error_rate(const Bits& extracted, const Bits& expected);
 
 // BLAKE2b-32 of `data` keyed by `key`, big-endian (the high-capacity frame and the robust code's check).
 std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32& key);
+// The same with an 8-byte BLAKE2b output (the robust payload's 40-bit check takes its top bits).
+std::uint64_t keyed_checksum64(const std::vector<std::uint8_t>& data, const Key32& key);
 
 // [32-bit length][bytes][32-bit keyed BLAKE2b checksum of length and bytes].
 Bits frame_payload(const std::vector<std::uint8_t>& bytes, const Key32& key);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
 #include "attacks/attacks.h"
 #include "core/mesh_stats.h"
@@ -24,12 +26,21 @@ const char* ecc_name(RobustOptions::Ecc e) {
   return "?";
 }
 
-RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings) {
-  if (e != RobustOptions::Ecc::kAuto) return e;
-  const int coded = robust_coded_bits(bits);
-  const bool fits = marked >= 2 * coded || (marked >= coded && rings >= kOneCopyRings);
-  return fits ? RobustOptions::Ecc::kConv : RobustOptions::Ecc::kNone;
+RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings) {
+  const int full = robust_coded_bits(bits, false), punctured = robust_coded_bits(bits, true);
+  const bool one_copy = rings >= kOneCopyRings;
+  if (e == RobustOptions::Ecc::kConv) return {e, marked < full};
+  if (e != RobustOptions::Ecc::kAuto) return {e, false};
+  if (marked >= 2 * full || (one_copy && marked >= full)) return {RobustOptions::Ecc::kConv, false};
+  if (marked >= 2 * punctured || (one_copy && marked >= punctured)) return {RobustOptions::Ecc::kConv, true};
+  return {RobustOptions::Ecc::kNone, false};
 }
+
+RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings) {
+  return choose_robust_code(e, marked, bits, rings).ecc;
+}
+
+double robust_false_positive_bound(int hypotheses) { return hypotheses * std::ldexp(1.0, -kRobustCheckBits); }
 
 RobustOptions paper_robust_mode(RobustOptions o) {
   o.sync = RobustOptions::Sync::kLength;
@@ -86,8 +97,10 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   // the same embedding distortion; with a code those edges carry the coded bits cyclically.
   p.used = p.usable / bits * bits;
   const int rings = primitive_rings(h, o);
-  p.ecc = resolve_ecc(o.ecc, p.used, bits, rings);
-  p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits)
+  const RobustCode code = choose_robust_code(o.ecc, p.used, bits, rings);
+  p.ecc = code.ecc;
+  p.punctured = code.punctured;
+  p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits, p.punctured)
               : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
                                                     : bits;
   p.check_key = keys.get(KeyId::kRob);
@@ -127,7 +140,7 @@ class RobustMarker : public LevelMarker {
  public:
   RobustMarker(RobustPlan plan, const Bits& payload, double alpha)
       : plan_(std::move(plan)), alpha_(alpha), rank_(plan_.edges, -1) {
-    code_ = plan_.ecc == RobustOptions::Ecc::kConv    ? encode_robust(payload, plan_.check_key)
+    code_ = plan_.ecc == RobustOptions::Ecc::kConv    ? encode_robust(payload, plan_.check_key, plan_.punctured)
             : plan_.ecc == RobustOptions::Ecc::kCheck ? append_robust_check(payload, plan_.check_key)
                                                       : payload;
     for (int i = 0; i < plan_.used; ++i) rank_[plan_.order[i]] = i;
@@ -278,18 +291,21 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
     return r;
   }
   if (p.ecc == RobustOptions::Ecc::kConv) {
-    const RobustDecoded dec = decode_robust(soft, bits, p.check_key);
+    const RobustDecoded dec = decode_robust(soft, bits, p.check_key, p.punctured);
     r.bits = dec.payload;
     r.checked = true;
     r.intact = dec.intact;
+    r.punctured = p.punctured;
     r.score = dec.score;
-    // Per payload bit: the agreement of the two coded bits it enters first with the re-encoded codeword.
-    const Bits code = encode_robust(r.bits, p.check_key);
+    // Per payload bit: the agreement of the two coded bits it enters first with the re-encoded codeword
+    // (at the rate 1/2 positions; a bit the puncturing did not send counts nothing).
+    const Bits code = encode_robust(r.bits, p.check_key, false);
+    const std::vector<double> full = depuncture_robust(soft, bits, p.punctured);
     for (int b = 0; b < bits; ++b) {
       double agree = 0, total = 0;
       for (int k : {2 * b, 2 * b + 1}) {
-        agree += (code[k] ? 1.0 : -1.0) * soft[k];
-        total += std::abs(soft[k]);
+        agree += (code[k] ? 1.0 : -1.0) * full[k];
+        total += std::abs(full[k]);
       }
       r.soft[b] = total > 0 ? agree / total : 0;
       r.margins[b] = std::abs(r.soft[b]);
@@ -332,43 +348,65 @@ RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys
         set_traversal_order(plan, h, c, dir);
         RobustExtraction x = decode_plan(value, plan, o);
         x.seed_candidate = c;
-        x.hypotheses = ++tried;
+        ++tried;
         if (!have || (x.intact && !r.intact) || (x.intact == r.intact && x.score > r.score)) r = std::move(x), have = true;
         if (r.intact) break;
       }
+    r.hypotheses = tried;  // every hypothesis decoded counts for the false-positive bound, not only the one kept
   }
   return r;
 }
 
 }  // namespace
 
+std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, const std::vector<Keys>& keys,
+                                                  const RobustOptions& o) {
+  if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
+  std::vector<RobustExtraction> out(keys.size());
+  if (keys.empty()) return out;
+  std::shared_ptr<const SmoothedPrimitive> smooth;  // connectivity only: the same for every key and geometry
+  out[0] = extract_geometry(h, bits, keys[0], o, &smooth);
+  tbb::parallel_for(size_t{1}, keys.size(), [&](size_t k) {
+    std::shared_ptr<const SmoothedPrimitive> s = smooth;
+    out[k] = extract_geometry(h, bits, keys[k], o, &s);
+  });
+  std::vector<size_t> pending;
+  for (size_t k = 0; k < keys.size(); ++k)
+    if (out[k].checked && !out[k].intact && o.unsmooth > 0) pending.push_back(k);
+  if (pending.empty()) return out;
+  // Smoothing hypotheses: undo one more iteration at a time; only a payload that verifies is taken. The
+  // geometries depend on the mesh alone, so each is computed once for all the keys still pending.
+  const SmoothingInverse inverse(h.levels[0].faces, static_cast<int>(h.levels[0].points.size()), o.unsmooth_lambda);
+  Hierarchy work = h;
+  std::vector<Vec3> points = h.levels[0].points;
+  for (int n = 1; n <= o.unsmooth && !pending.empty(); ++n) {
+    inverse.undo_step(points);
+    work.reanalyze(points);
+    tbb::parallel_for(size_t{0}, pending.size(), [&](size_t i) {
+      const size_t k = pending[i];
+      std::shared_ptr<const SmoothedPrimitive> s = smooth;
+      RobustExtraction x = extract_geometry(work, bits, keys[k], o, &s);
+      const int hypotheses = out[k].hypotheses + x.hypotheses;
+      if (x.intact) {
+        x.smoothing_undone = n;
+        out[k] = std::move(x);
+      }
+      out[k].hypotheses = hypotheses;
+    });
+    std::vector<size_t> still;
+    for (size_t k : pending)
+      if (!out[k].intact) still.push_back(k);
+    pending = std::move(still);
+  }
+  return out;
+}
+
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
                                 const std::optional<Bits>& expected) {
   if (expected && static_cast<int>(expected->size()) != bits)
     throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
                          std::to_string(bits));
-  if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
-  std::shared_ptr<const SmoothedPrimitive> smooth;
-  RobustExtraction r = extract_geometry(h, bits, keys, o, &smooth);
-  int hypotheses = r.hypotheses;
-  if (r.checked && !r.intact && o.unsmooth > 0) {
-    // Smoothing hypotheses: undo one more iteration at a time; only a payload that verifies is taken.
-    const SmoothingInverse inverse(h.levels[0].faces, static_cast<int>(h.levels[0].points.size()), o.unsmooth_lambda);
-    Hierarchy work = h;
-    std::vector<Vec3> points = h.levels[0].points;
-    for (int n = 1; n <= o.unsmooth; ++n) {
-      inverse.undo_step(points);
-      work.reanalyze(points);
-      RobustExtraction x = extract_geometry(work, bits, keys, o, &smooth);
-      hypotheses += x.hypotheses;
-      if (x.intact) {
-        x.smoothing_undone = n;
-        r = std::move(x);
-        break;
-      }
-    }
-  }
-  r.hypotheses = hypotheses;
+  RobustExtraction r = std::move(extract_robust_keys(h, bits, {keys}, o)[0]);
   if (expected) {
     r.correlation = normalized_correlation(r.bits, *expected);
     r.ber = bit_error_rate(r.bits, *expected);

@@ -26,11 +26,11 @@ struct RobustOptions {
   // `seed_candidates` longest edges in both directions at extraction.
   enum class Sync { kLength, kTopology };
   Sync sync = Sync::kTopology;  // the default since the evaluation (docs/robust_sync.md); kLength is the paper's
-  // kCheck: payload + 24-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
-  // rate 1/2 convolutional code and a soft-decision Viterbi decoder. Both report whether the payload is intact.
-  // kAuto (the default) takes kConv when the marked edges hold two repetitions of the coded bits (376 marked
-  // edges, so 384 usable ones for R = 64), or one (192 usable edges) where the smoothed primitive averages
-  // over at least kOneCopyRings rings (J >= 4), and kNone otherwise; extraction makes the same choice
+  // kCheck: payload + 40-bit keyed check, repeated, soft-decoded; kConv: the same message through the K = 7
+  // rate 1/2 convolutional code (punctured to rate 2/3 where it does not fit) and a soft-decision Viterbi
+  // decoder. Both report whether the payload is intact. kAuto (the default) takes kConv when the marked edges
+  // hold two copies of the coded bits, or one where the smoothed primitive averages over at least
+  // kOneCopyRings rings (J >= 4), and kNone otherwise (choose_robust_code); extraction makes the same choice
   // from the same mesh. Every mode marks the paper's number of edges, the usable ones in whole groups of R,
   // so that all spend the same embedding distortion.
   enum class Ecc { kNone, kCheck, kConv, kAuto };
@@ -64,6 +64,15 @@ const char* ecc_name(RobustOptions::Ecc e);  // none, check, conv, auto
 // The code kAuto resolves to for `marked` edges, R = `bits` and a smoothed primitive of `rings` rings (0: the
 // norm). One copy of the code suffices where the smoothed primitive leaves few raw errors (docs/robust_sync.md).
 constexpr int kOneCopyRings = 3;
+// The code a plan uses: kAuto resolved, and whether the convolutional code is punctured to rate 2/3.
+// kAuto takes the rate 1/2 code where the marked edges hold two copies of it (440 for R = 64), or one copy
+// (220) with the smoothed primitive over kOneCopyRings rings or more; else the punctured code under the same
+// two rules (330, 165); else kNone. An explicit kConv is punctured only where the rate 1/2 code does not fit.
+struct RobustCode {
+  RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
+  bool punctured = false;
+};
+RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);
@@ -80,6 +89,7 @@ struct RobustPlan {
   std::vector<std::uint8_t> scramble;  // per rank: keyed bit XORed with the payload bit
   int symbols = 0;       // distinct embedded symbols: R, or the coded length with ecc (rank i carries i mod symbols)
   RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
+  bool punctured = false;  // kConv at rate 2/3 (choose_robust_code)
   int seed = -1;         // topology sync: seed edge and direction
   bool seed_reversed = false;
   int usable = 0;                   // edges that may carry the mark (the cap applied)
@@ -96,6 +106,11 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
 // Topology sync: orders the plan's edges by the traversal from the `seed_candidate`-th longest edge (direction
 // as for plan_robust); the dithers and scrambling stay, since they belong to ranks, not to edges.
 void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction);
+
+// The chance that an extraction which decoded `hypotheses` hypotheses reports an intact payload with a wrong
+// key or on an unmarked mesh: each hypothesis is one try of the 40-bit keyed check, so the union bound is
+// hypotheses x 2^-40 (docs/robust_sync.md). At most 1e-9 for every setting the parameter table accepts.
+double robust_false_positive_bound(int hypotheses);
 
 // The marker for a plan made by plan_robust with payload.size() bits.
 std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& payload, double alpha);
@@ -118,8 +133,14 @@ struct RobustExtraction {
   int bits_read = 0;
   std::vector<std::uint8_t> bit_read;  // per payload bit, 1 when some edge read it (empty: all, as with the code)
   int hypotheses = 0;  // geometries x synchronisation hypotheses decoded (for the false-positive bound)
+  bool punctured = false;  // the code was read at rate 2/3
 };
 
+// Blind extraction with each of `keys` (a false-positive trial, hwm fp-trial): the same reading as
+// extract_robust with that key, every hypothesis included, with the geometries of the smoothing hypotheses
+// computed once for all the keys.
+std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, const std::vector<Keys>& keys,
+                                                  const RobustOptions& o);
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
                                 const std::optional<Bits>& expected = std::nullopt);
 

@@ -30,24 +30,51 @@ Bits convolve(const Bits& message) {
   return out;
 }
 
+// Rate 2/3 puncturing: of the coded bits A0 B0 A1 B1 of every two message bits, B1 is not sent.
+bool sent(size_t i) { return i % 4 != 3; }
+
+Bits puncture(const Bits& full) {
+  Bits out;
+  for (size_t i = 0; i < full.size(); ++i)
+    if (sent(i)) out.push_back(full[i]);
+  return out;
+}
+
 }  // namespace
 
 Bits append_robust_check(const Bits& payload, const Key32& key) {
   Bits padded = payload;
   while (padded.size() % 8) padded.push_back(0);
-  const std::uint32_t c = keyed_checksum(bytes_from_bits(padded), key);
+  const std::uint64_t c = keyed_checksum64(bytes_from_bits(padded), key);
   Bits m = payload;
-  for (int i = 31; i >= 32 - kRobustCheckBits; --i) m.push_back(static_cast<std::uint8_t>((c >> i) & 1));
+  for (int i = 63; i >= 64 - kRobustCheckBits; --i) m.push_back(static_cast<std::uint8_t>((c >> i) & 1));
   return m;
 }
 
-int robust_coded_bits(int payload_bits) { return 2 * (payload_bits + kRobustCheckBits + kTail); }
+int robust_coded_bits(int payload_bits, bool punctured) {
+  const int full = 2 * (payload_bits + kRobustCheckBits + kTail);
+  return punctured ? (3 * full + 3) / 4 : full;  // full is even: positions 4k + 3 are dropped
+}
 
-Bits encode_robust(const Bits& payload, const Key32& key) { return convolve(append_robust_check(payload, key)); }
+Bits encode_robust(const Bits& payload, const Key32& key, bool punctured) {
+  const Bits full = convolve(append_robust_check(payload, key));
+  return punctured ? puncture(full) : full;
+}
 
-RobustDecoded decode_robust(const std::vector<double>& soft, int payload_bits, const Key32& key) {
+std::vector<double> depuncture_robust(const std::vector<double>& soft, int payload_bits, bool punctured) {
+  if (static_cast<int>(soft.size()) != robust_coded_bits(payload_bits, punctured))
+    throw Error("robust decoder: wrong number of coded bits");
+  if (!punctured) return soft;
+  std::vector<double> full(robust_coded_bits(payload_bits, false), 0.0);
+  size_t k = 0;
+  for (size_t i = 0; i < full.size(); ++i)
+    if (sent(i)) full[i] = soft[k++];
+  return full;
+}
+
+RobustDecoded decode_robust(const std::vector<double>& received, int payload_bits, const Key32& key, bool punctured) {
   const int nbits = payload_bits + kRobustCheckBits;
-  if (static_cast<int>(soft.size()) != 2 * (nbits + kTail)) throw Error("robust decoder: wrong number of coded bits");
+  const std::vector<double> soft = depuncture_robust(received, payload_bits, punctured);
   double scale = 0;
   for (double s : soft) scale = std::max(scale, std::abs(s));
   if (scale <= 0) scale = 1;
