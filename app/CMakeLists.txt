@@ -8,6 +8,8 @@ add_library(hwm_cli STATIC
   cli/attack_command.cpp
   cli/metrics_command.cpp
   cli/remesh_command.cpp
+  cli/fp_trial_command.cpp
+  cli/params_command.cpp
   session/session.cpp
   viewer/job_runner.cpp
 )
@@ -24,6 +26,8 @@ add_library(hwm_gui STATIC
   batch/eval_report.cpp
   batch/eval_command.cpp
   viewer/viewer.cpp
+  viewer/param_fields.cpp
+  viewer/script.cpp
   viewer/file_browser.cpp
 )
 target_include_directories(hwm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

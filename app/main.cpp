@@ -28,6 +28,8 @@ const char* kUsage =
     "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style), MSDM, MSDM2\n"
     "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
     "  remesh IN OUT --base-vertices N --levels J     semiregular remeshing of any manifold mesh\n"
+    "  params [--markdown | --json]                 every parameter: option, key, range, default, meaning\n"
+    "  fp-trial MESH --trials N                     wrong-key extractions: the robust detector's false positives\n"
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
     "See docs/cli.md for every option.\n";
 
@@ -63,6 +65,11 @@ const char* command_help(const std::string& cmd) {
   if (cmd == "remesh")
     return "hwm remesh IN OUT --base-vertices N --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N] [--iterations N]\n"
            "          [--repair-rounds N] [--coverage W] [--relaxation W] [--normalize] [--precision N] [--json]\n";
+  if (cmd == "params") return "hwm params [--markdown | --json]   the parameter table (docs/parameters.md)\n";
+  if (cmd == "fp-trial")
+    return "hwm fp-trial MESH [--trials N] [--first K] [--robust-bits R] [--params FILE.json] [robust options] [--json]\n"
+           "          blind robust extraction with N keys that did not mark MESH (\"hwm fp-trial K\" ...), every\n"
+           "          hypothesis on; exit 1 when any reports an intact payload (docs/robust_sync.md)\n";
   return nullptr;
 }
 
@@ -94,7 +101,7 @@ int main(int argc, char** argv) {
     using namespace hwm::cli;
     if (cmd == "--batch") {
       Args args(argc, argv, 2, {"quiet"});
-      if (args.positionals().size() != 1) throw hwm::ParameterError("usage: hwm --batch JOB.json [--out DIR] [--quiet]");
+      if (args.positionals().size() != 1) throw hwm::InvalidParameter("usage: hwm --batch JOB.json [--out DIR] [--quiet]");
       const std::string out = args.get_or("out", "");
       const bool quiet = args.flag("quiet");
       args.finish();
@@ -121,7 +128,14 @@ int main(int argc, char** argv) {
     if (cmd == "metrics") return cmd_metrics(argc, argv);
     if (cmd == "eval") return cmd_eval(argc, argv);
     if (cmd == "remesh") return cmd_remesh(argc, argv);
+    if (cmd == "fp-trial") return cmd_fp_trial(argc, argv);
+    if (cmd == "params") return cmd_params(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+    return 2;
+  } catch (const hwm::InvalidParameter& e) {
+    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
+    std::fprintf(stderr, "hwm %s: hint: `hwm %s --help` lists the options, `hwm params` every parameter's range "
+                         "(docs/parameters.md)\n", cmd.c_str(), cmd.empty() ? "" : cmd.c_str());
     return 2;
   } catch (const hwm::NotSemiregularError& e) {
     std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());

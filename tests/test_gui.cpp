@@ -166,3 +166,55 @@ TEST(Gui, ExtractWithReferenceReadsADecimatedMesh) {
 
 }  // namespace
 }  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Issue 22's bugs 2, 3, 7 and 9 through the viewer: a second mesh is drawn (it used to keep the first one's
+// buffers), the local attack's centre does not carry over to it, "fixed" range starts from the range shown,
+// and Save does not replace an existing file unless told to.
+TEST(Gui, SecondMeshIsShownAndItsStateStartsClean) {
+  const std::string dir = test::temp_dir("gui_second_mesh");
+  const std::string a = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
+  const std::string b = test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj");
+  std::ofstream(dir + "/kept.off") << "precious\n";
+  const nlohmann::json script = nlohmann::json::array({
+      {{"action", "open"}, {"file", a}},
+      {{"action", "attack"}, {"attack", {{"local-noise", 0.002}, {"center", 3000}, {"radius", 0.1}, {"seed", 1}}}},
+      {{"action", "embed"}},
+      {{"action", "view"}, {"left", "watermarked"}, {"map", "total"}},
+      {{"action", "frames"}, {"count", 3}},
+      {{"action", "view"}, {"range", "fixed"}},
+      {{"action", "frames"}, {"count", 2}},
+      {{"action", "save"}, {"version", "watermarked"}, {"file", dir + "/kept.off"}},
+      {{"action", "save"}, {"version", "watermarked"}, {"file", dir + "/replaced.off"}},
+      {{"action", "save"}, {"version", "original"}, {"file", dir + "/replaced.off"}, {"overwrite", true}},
+      {{"action", "open"}, {"file", b}},
+      {{"action", "frames"}, {"count", 3}},
+      {{"action", "quit"}}});
+  const nlohmann::json r = run_script(dir, script.dump(1));
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  const int vb = read_mesh(b).num_vertices();
+  EXPECT_EQ(r["shown"]["left_version"].get<std::string>(), "original");
+  EXPECT_EQ(r["shown"]["left_uploaded_vertices"].get<int>(), vb);  // bug 2: B is what is drawn
+  EXPECT_EQ(r["loaded"]["vertices"].get<int>(), vb);
+  EXPECT_EQ(r["attack_region"]["center"].get<int>(), -1);  // bug 3: A's vertex 3000 means nothing on B
+  // Bug 7: "fixed" took the range shown, not 0..1.
+  const auto& range = r["range"];
+  EXPECT_EQ(range["lo"].get<double>(), range["used"][0].get<double>());
+  EXPECT_EQ(range["hi"].get<double>(), range["used"][1].get<double>());
+  EXPECT_FALSE(range["lo"].get<double>() == 0 && range["hi"].get<double>() == 1) << range.dump();
+  // Bug 9: the existing file is kept and the script says why; with "overwrite" the file is replaced.
+  std::ifstream kept(dir + "/kept.off");
+  std::string first;
+  std::getline(kept, first);
+  EXPECT_EQ(first, "precious");
+  std::string events;
+  for (const auto& e : r["events"]) events += e.get<std::string>() + "\n";
+  EXPECT_NE(events.find(dir + "/kept.off exists"), std::string::npos) << events;
+  EXPECT_EQ(read_mesh(dir + "/replaced.off").num_vertices(), read_mesh(a).num_vertices());
+  EXPECT_NE(events.find("error: " + dir + "/kept.off exists"), std::string::npos) << events;  // in the log, in red
+}
+
+}  // namespace
+}  // namespace hwm

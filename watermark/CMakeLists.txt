@@ -33,6 +33,7 @@ add_library(hwm_watermark STATIC
   schemes/high_capacity.cpp
   schemes/fragile.cpp
   schemes/hierarchical.cpp
+  schemes/parameters.cpp
   informed/informed.cpp
   informed/registration_loader.cpp
 )

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -36,41 +37,158 @@ void log(bool quiet, const std::string& s) {
   if (!quiet) std::fprintf(stderr, "hwm batch: %s\n", s.c_str());
 }
 
+// A whole number of the remesh object (a cast of 1e300 to int is undefined).
+int remesh_int(const json& rj, const char* name, int fallback, const std::string& where) {
+  if (!rj.contains(name)) return fallback;
+  const json& v = rj[name];
+  const double x = v.is_number() ? v.get<double>() : std::nan("");
+  if (!(x == std::floor(x) && x >= -2147483648.0 && x <= 2147483647.0))
+    throw InvalidParameter(where + ": remesh." + name + " must be an integer, not " + v.dump());
+  return static_cast<int>(x);
+}
+
+RemeshOptions remesh_options_from_json(const json& rj, const std::string& where) {
+  if (!rj.is_object()) throw InvalidParameter(where + ": \"remesh\" must be an object");
+  static const std::set<std::string> known = {"base_vertices", "levels", "iterations", "passes", "relax_rounds",
+                                              "coverage_rounds", "repair_rounds", "normalize"};
+  for (const auto& [k, v] : rj.items())
+    if (!known.count(k)) throw InvalidParameter(where + ": unknown remesh field \"" + k + "\"");
+  if (rj.contains("normalize") && !rj["normalize"].is_boolean())
+    throw InvalidParameter(where + ": remesh.normalize must be true or false");
+  RemeshOptions ro;
+  ro.base_vertices = remesh_int(rj, "base_vertices", ro.base_vertices, where);
+  ro.levels = remesh_int(rj, "levels", ro.levels, where);
+  ro.iterations = remesh_int(rj, "iterations", ro.iterations, where);
+  ro.passes = remesh_int(rj, "passes", ro.passes, where);
+  ro.relax_rounds = remesh_int(rj, "relax_rounds", ro.relax_rounds, where);
+  ro.coverage_rounds = remesh_int(rj, "coverage_rounds", ro.coverage_rounds, where);
+  ro.repair_rounds = remesh_int(rj, "repair_rounds", ro.repair_rounds, where);
+  try {
+    check_remesh_options(ro);
+  } catch (const ParameterError& e) {
+    throw InvalidParameter(where + ": remesh: " + e.what());
+  }
+  return ro;
+}
+
+// The job's watermark settings: "key", "params" and "embed".
+Settings settings_from_json(const json& job, const std::string& job_path) {
+  Settings s;
+  if (job.contains("params")) cli::params_from_json(job["params"], s.params, job_path);
+  if (job.contains("key")) {
+    if (!job["key"].is_string()) throw InvalidParameter(job_path + ": \"key\" must be a string");
+    s.key = job["key"].get<std::string>();
+  }
+  const json e = job.value("embed", json::object());
+  if (!e.is_object()) throw InvalidParameter(job_path + ": \"embed\" must be an object");
+  for (const auto& [k, v] : e.items())
+    if (k != "robust" && k != "hc_text" && k != "fragile") throw InvalidParameter(job_path + ": unknown embed field \"" + k + "\"");
+  s.robust = e.contains("robust");
+  if (s.robust) {
+    if (!e["robust"].is_string()) throw InvalidParameter(job_path + ": embed.robust must be a hex string");
+    s.robust_hex = e["robust"].get<std::string>();
+    try {
+      const Bits b = bits_from_hex(s.robust_hex);
+      set_parameter(s.params, *find_parameter("robust_bits"), static_cast<double>(b.size()), job_path + ": embed.robust",
+                    "the payload's length");
+    } catch (const ParameterError& ex) {
+      throw InvalidParameter(job_path + ": embed.robust: " + ex.what());
+    }
+  }
+  s.high_capacity = e.contains("hc_text");
+  if (s.high_capacity) {
+    if (!e["hc_text"].is_string()) throw InvalidParameter(job_path + ": embed.hc_text must be a string");
+    s.hc_text = e["hc_text"].get<std::string>();
+  }
+  if (e.contains("fragile") && !e["fragile"].is_boolean()) throw InvalidParameter(job_path + ": embed.fragile must be true or false");
+  s.fragile = e.value("fragile", false);
+  return s;
+}
+
 }  // namespace
+
+void check_batch_job(const json& job, const std::string& job_path) {
+  if (!job.is_object()) throw InvalidParameter(job_path + ": a job must be a JSON object");
+  static const std::set<std::string> known = {"input", "output_dir", "key", "params", "embed", "attacks", "renders",
+                                              "metrics", "msdm", "save_watermarked", "description", "remesh", "eval",
+                                              "reference"};
+  for (const auto& [k, v] : job.items())
+    if (!known.count(k)) throw InvalidParameter(job_path + ": unknown job field \"" + k + "\"");
+  if (!job.contains("input")) throw InvalidParameter(job_path + ": the job needs an \"input\" mesh");
+  for (const char* f : {"input", "output_dir", "save_watermarked", "reference", "description"})
+    if (job.contains(f) && !job[f].is_string()) throw InvalidParameter(job_path + ": \"" + f + "\" must be a string");
+  for (const char* f : {"metrics", "msdm"})
+    if (job.contains(f) && !job[f].is_boolean()) throw InvalidParameter(job_path + ": \"" + f + "\" must be true or false");
+  const Settings s = settings_from_json(job, job_path);
+  if (job.contains("remesh")) remesh_options_from_json(job["remesh"], job_path);
+  std::set<std::string> versions = {"original"};
+  if (s.robust || s.high_capacity || s.fragile) versions.insert("watermarked");
+  if (job.contains("attacks")) {
+    if (!job["attacks"].is_array()) throw InvalidParameter(job_path + ": \"attacks\" must be an array");
+    int index = 0;
+    for (const json& a : job["attacks"]) {
+      const std::string where = job_path + ": attacks[" + std::to_string(index++) + "]";
+      try {
+        cli::attack_from_json(a, where);
+      } catch (const InvalidParameter&) {
+        throw;
+      } catch (const ParameterError& e) {
+        throw InvalidParameter(e.what());
+      }
+      if (a.contains("name") && !a["name"].is_string()) throw InvalidParameter(where + ": \"name\" must be a string");
+      versions.insert(a.value("name", "attack" + std::to_string(index)));
+    }
+  }
+  if (job.contains("eval")) {
+    EvalOptions eo;
+    eo.params = s.params.wm;
+    try {
+      eval_options_from_json(job["eval"], eo, job_path + ": eval");
+    } catch (const InvalidParameter&) {
+      throw;
+    } catch (const ParameterError& e) {
+      throw InvalidParameter(e.what());
+    }
+  }
+  if (job.contains("renders")) {
+    if (!job["renders"].is_array()) throw InvalidParameter(job_path + ": \"renders\" must be an array");
+    int index = 0;
+    for (const json& rj : job["renders"]) {
+      const std::string where = job_path + ": renders[" + std::to_string(index++) + "]";
+      RenderSpec spec;
+      try {
+        spec = render_spec_from_json(rj);
+      } catch (const std::invalid_argument& e) {
+        throw InvalidParameter(where + ": " + e.what());
+      } catch (const json::exception& e) {
+        throw InvalidParameter(where + ": " + e.what());
+      }
+      if (!versions.count(spec.version))
+        throw InvalidParameter(where + ": no version \"" + spec.version + "\" (original, watermarked or an attack name)");
+    }
+  }
+}
 
 int run_batch(const std::string& job_path, const std::string& out_override, bool quiet) {
   json job;
   try {
     job = json::parse(read_file(job_path));
   } catch (const json::exception& e) {
-    throw ParameterError(job_path + ": not a valid JSON job (" + e.what() + ")");
+    throw InvalidParameter(job_path + ": not a valid JSON job (" + e.what() + ")");
   }
-  if (!job.is_object()) throw ParameterError(job_path + ": a job must be a JSON object");
-  static const std::set<std::string> known = {"input", "output_dir", "key", "params", "embed", "attacks", "renders",
-                                              "metrics", "msdm", "save_watermarked", "description", "remesh", "eval",
-                                              "reference"};
-  for (const auto& [k, v] : job.items())
-    if (!known.count(k)) throw ParameterError(job_path + ": unknown job field \"" + k + "\"");
+  // Everything that can be checked without the mesh is checked before anything is read or written.
+  try {
+    check_batch_job(job, job_path);
+  } catch (const json::exception& e) {
+    throw InvalidParameter(job_path + ": " + e.what());
+  }
   const fs::path job_dir = fs::absolute(job_path).parent_path();
-  if (!job.contains("input")) throw ParameterError(job_path + ": the job needs an \"input\" mesh");
   fs::path input = job["input"].get<std::string>();
   if (input.is_relative()) input = job_dir / input;
   const fs::path out_dir = out_override.empty() ? fs::path(job.value("output_dir", "out/batch")) : fs::path(out_override);
   fs::create_directories(out_dir);
 
-  Settings s;
-  try {
-    if (job.contains("params")) cli::params_from_json(job["params"], s.params, job_path);
-    s.key = job.value("key", s.key);
-    const json e = job.value("embed", json::object());
-    s.robust = e.contains("robust");
-    if (s.robust) s.robust_hex = e["robust"].get<std::string>();
-    s.high_capacity = e.contains("hc_text");
-    if (s.high_capacity) s.hc_text = e["hc_text"].get<std::string>();
-    s.fragile = e.value("fragile", false);
-  } catch (const json::exception& ex) {
-    throw ParameterError(job_path + ": " + ex.what());
-  }
+  const Settings s = settings_from_json(job, job_path);
 
   json summary;
   summary["job"] = job_path;
@@ -102,18 +220,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   if (job.contains("remesh")) {
     const json& rj = job["remesh"];
-    RemeshOptions ro;
-    try {
-      ro.base_vertices = rj.value("base_vertices", ro.base_vertices);
-      ro.levels = rj.value("levels", ro.levels);
-      ro.iterations = rj.value("iterations", ro.iterations);
-      ro.passes = rj.value("passes", ro.passes);
-      ro.relax_rounds = rj.value("relax_rounds", ro.relax_rounds);
-      ro.coverage_rounds = rj.value("coverage_rounds", ro.coverage_rounds);
-      ro.repair_rounds = rj.value("repair_rounds", ro.repair_rounds);
-    } catch (const json::exception& e) {
-      throw ParameterError(job_path + ": remesh: " + e.what());
-    }
+    const RemeshOptions ro = remesh_options_from_json(rj, job_path);
     log(quiet, "remeshing to " + std::to_string(ro.base_vertices) + " base vertices and J = " + std::to_string(ro.levels));
     RemeshReport rr;
     loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params.wm, rr);

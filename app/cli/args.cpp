@@ -19,7 +19,7 @@ Args::Args(int argc, char** argv, int first, const std::set<std::string>& flags)
       } else if (flags.count(name)) {
         value = "1";
       } else {
-        if (i + 1 >= argc) throw ParameterError("option --" + name + " needs a value");
+        if (i + 1 >= argc) throw InvalidParameter("option --" + name + " needs a value");
         value = argv[++i];
       }
       values_[name] = value;
@@ -51,7 +51,7 @@ double Args::number(const std::string& name, double fallback) {
   double x = 0;
   const auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
   if (ec != std::errc() || p != v->data() + v->size() || !std::isfinite(x))
-    throw ParameterError("option --" + name + ": '" + *v + "' is not a finite number");
+    throw InvalidParameter("option --" + name + ": '" + *v + "' is not a finite number");
   return x;
 }
 
@@ -61,13 +61,13 @@ int Args::integer(const std::string& name, int fallback) {
   int x = 0;
   const auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
   if (ec != std::errc() || p != v->data() + v->size())
-    throw ParameterError("option --" + name + ": '" + *v + "' is not an integer");
+    throw InvalidParameter("option --" + name + ": '" + *v + "' is not an integer");
   return x;
 }
 
 void Args::finish() const {
   for (const auto& [k, v] : values_)
-    if (!used_.count(k)) throw ParameterError("unknown option --" + k + " (see hwm --help)");
+    if (!used_.count(k)) throw InvalidParameter("unknown option --" + k + " (see hwm --help)");
 }
 
 }  // namespace hwm::cli

@@ -15,7 +15,7 @@ int cmd_attack(int argc, char** argv) {
   flags.insert({"json", "triangulate", "binary"});
   Args args(argc, argv, 2, flags);
   if (args.positionals().size() != 2)
-    throw ParameterError("usage: hwm attack IN OUT [--reorder] [--similarity] [--noise A] [--smooth N [--lambda L]] "
+    throw InvalidParameter("usage: hwm attack IN OUT [--reorder] [--similarity] [--noise A] [--smooth N [--lambda L]] "
                          "[--quantize B [--quantize-mode center|bbox]] [--precision N] [--local-noise A | --local-pull D "
                          "| --local-rotate DEG --center VERTEX --radius R] [--crop F] [--simplify RATIO] "
                          "[--subdivide midpoint|loop] [--seed S]");
@@ -28,7 +28,7 @@ int cmd_attack(int argc, char** argv) {
   wo.precision = a.precision;
   const Mesh mesh = load_input(args, in);
   args.finish();
-  if (!a.any()) throw ParameterError("no attack given (see hwm attack --help or docs/cli.md)");
+  if (!a.any()) throw InvalidParameter("no attack given (see hwm attack --help or docs/cli.md)");
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   AttackResult r;
   try {

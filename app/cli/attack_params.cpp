@@ -17,13 +17,13 @@ double to_number(const std::string& name, const std::string& v) {
   double x = 0;
   const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
   if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x))
-    throw ParameterError("--" + name + ": '" + v + "' is not a finite number");
+    throw InvalidParameter("--" + name + ": '" + v + "' is not a finite number");
   return x;
 }
 
 int to_int(const std::string& name, const std::string& v) {
   const double x = to_number(name, v);
-  if (x != std::floor(x) || std::abs(x) > 1e9) throw ParameterError("--" + name + ": '" + v + "' is not an integer");
+  if (x != std::floor(x) || std::abs(x) > 1e9) throw InvalidParameter("--" + name + ": '" + v + "' is not an integer");
   return static_cast<int>(x);
 }
 
@@ -36,7 +36,7 @@ Vec3 to_vec3(const std::string& name, const std::string& v) {
     if (k == 3) break;
     r[k++] = to_number(name, part);
   }
-  if (k != 3 || std::getline(ss, part, ',')) throw ParameterError("--" + name + ": '" + v + "' is not X,Y,Z");
+  if (k != 3 || std::getline(ss, part, ',')) throw InvalidParameter("--" + name + ": '" + v + "' is not X,Y,Z");
   return r;
 }
 
@@ -46,7 +46,7 @@ AttackOptions parse(const Getter& get) {
   AttackOptions a;
   if (auto v = get("seed")) {
     const double s = to_number("seed", *v);
-    if (s < 0 || s != std::floor(s)) throw ParameterError("--seed takes a non-negative integer");
+    if (s < 0 || s != std::floor(s)) throw InvalidParameter("--seed takes a non-negative integer");
     a.seed = static_cast<std::uint64_t>(s);
   }
   if (auto v = get("reorder")) a.reorder = to_bool(*v);
@@ -65,7 +65,7 @@ AttackOptions parse(const Getter& get) {
     if (*v == "uniform") a.noise_kind = NoiseKind::kUniform;
     else if (*v == "gaussian") a.noise_kind = NoiseKind::kGaussian;
     else if (*v == "binary") a.noise_kind = NoiseKind::kBinary;
-    else throw ParameterError("--noise-kind takes uniform, gaussian or binary, not '" + *v + "'");
+    else throw InvalidParameter("--noise-kind takes uniform, gaussian or binary, not '" + *v + "'");
   }
   if (auto v = get("smooth")) a.smooth = to_int("smooth", *v);
   if (auto v = get("lambda")) a.lambda = to_number("lambda", *v);
@@ -73,7 +73,7 @@ AttackOptions parse(const Getter& get) {
   if (auto v = get("quantize-mode")) {
     if (*v == "center") a.quantize_mode = QuantizeMode::kCenter;
     else if (*v == "bbox") a.quantize_mode = QuantizeMode::kBBox;
-    else throw ParameterError("--quantize-mode takes center or bbox, not '" + *v + "'");
+    else throw InvalidParameter("--quantize-mode takes center or bbox, not '" + *v + "'");
   }
   if (auto v = get("precision")) a.precision = to_int("precision", *v);
   if (auto v = get("local-noise")) a.local_noise = to_number("local-noise", *v);
@@ -103,19 +103,19 @@ AttackOptions parse_attack(Args& args) {
     std::istringstream in(list);
     std::string tok;
     while (in >> tok) a.region.vertices.push_back(to_int("vertices", tok));
-    if (a.region.vertices.empty()) throw ParameterError("--vertices takes a comma-separated list of vertex indices");
+    if (a.region.vertices.empty()) throw InvalidParameter("--vertices takes a comma-separated list of vertex indices");
   }
   return a;
 }
 
 AttackOptions attack_from_json(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) throw ParameterError(where + ": an attack must be a JSON object");
+  if (!j.is_object()) throw InvalidParameter(where + ": an attack must be a JSON object");
   static const std::set<std::string> known = {"seed", "reorder", "similarity", "rotate-axis", "rotate-deg", "translate",
                                               "scale", "noise", "noise-kind", "smooth", "lambda", "quantize",
                                               "quantize-mode", "precision", "local-noise", "local-pull", "local-rotate",
                                               "center", "radius", "crop", "simplify", "subdivide", "vertices", "name", "description"};
   for (const auto& [k, v] : j.items())
-    if (!known.count(k)) throw ParameterError(where + ": unknown attack option \"" + k + "\"");
+    if (!known.count(k)) throw InvalidParameter(where + ": unknown attack option \"" + k + "\"");
   try {
     AttackOptions a = parse([&](const std::string& n) -> std::optional<std::string> {
       if (!j.contains(n)) return std::nullopt;
@@ -130,12 +130,17 @@ AttackOptions attack_from_json(const nlohmann::json& j, const std::string& where
       return v.dump();
     });
     if (j.contains("vertices"))
-      for (const auto& v : j["vertices"]) a.region.vertices.push_back(v.get<int>());
+      for (const auto& v : j["vertices"]) {
+        const double x = v.is_number() ? v.get<double>() : -1;  // a cast of 1e300 to int is undefined
+        if (!(x >= 0 && x <= 2147483647.0 && x == std::floor(x)))
+          throw InvalidParameter("vertices: " + v.dump() + " is not a vertex index");
+        a.region.vertices.push_back(static_cast<int>(x));
+      }
     return a;
   } catch (const nlohmann::json::exception& e) {
-    throw ParameterError(where + ": " + e.what());
+    throw InvalidParameter(where + ": " + e.what());
   } catch (const ParameterError& e) {
-    throw ParameterError(where + ": " + e.what());
+    throw InvalidParameter(where + ": " + e.what());
   }
 }
 

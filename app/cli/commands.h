@@ -22,7 +22,9 @@ int cmd_verify(int argc, char** argv);
 int cmd_attack(int argc, char** argv);
 int cmd_metrics(int argc, char** argv);
 int cmd_remesh(int argc, char** argv);
-int cmd_eval(int argc, char** argv);  // in app/batch (writes the ROC plot through engine/)
+int cmd_eval(int argc, char** argv);
+int cmd_fp_trial(int argc, char** argv);
+int cmd_params(int argc, char** argv);    // the parameter table (docs/parameters.md)  // the robust detector's false positives, measured  // in app/batch (writes the ROC plot through engine/)
 bool same_connectivity(const Mesh& a, const Mesh& b);
 
 // --triangulate and --max-vertices (a positive count; kDefaultMaxVertices when absent).

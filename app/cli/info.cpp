@@ -20,7 +20,7 @@ ReadOptions read_options(Args& args) {
   ro.triangulate = args.flag("triangulate");
   const double limit = args.number("max-vertices", static_cast<double>(kDefaultMaxVertices));
   if (limit < 1 || limit > 2147483647.0 || limit != std::floor(limit))
-    throw ParameterError("--max-vertices must be an integer between 1 and 2147483647");
+    throw InvalidParameter("--max-vertices must be an integer between 1 and 2147483647");
   ro.max_vertices = static_cast<long long>(limit);
   return ro;
 }
@@ -31,7 +31,7 @@ WriteOptions write_options(Args& args) {
   WriteOptions wo;
   wo.precision = args.integer("precision", 0);
   wo.binary = args.flag("binary");
-  if (wo.precision < 0 || wo.precision > 17) throw ParameterError("--precision must be between 1 and 17");
+  if (wo.precision < 0 || wo.precision > 17) throw InvalidParameter("--precision must be between 1 and 17");
   return wo;
 }
 
@@ -228,7 +228,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
 // `hwm info` describes every file it can parse and exits 0; only a file it cannot parse is an error.
 int cmd_info(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate"});
-  if (args.positionals().size() != 1) throw ParameterError("usage: hwm info FILE [--json] [--max-levels N]");
+  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm info FILE [--json] [--max-levels N]");
   const std::string path = args.positionals()[0];
   const bool json = args.flag("json");
   AnalysisOptions ao;
@@ -248,7 +248,7 @@ int cmd_info(int argc, char** argv) {
 
 int cmd_normalize(int argc, char** argv) {
   Args args(argc, argv, 2, {"triangulate", "binary"});
-  if (args.positionals().size() != 2) throw ParameterError("usage: hwm normalize IN OUT [--precision N]");
+  if (args.positionals().size() != 2) throw InvalidParameter("usage: hwm normalize IN OUT [--precision N]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   ReadOptions ro;
   ro.triangulate = args.flag("triangulate");

@@ -18,7 +18,7 @@ bool same_connectivity(const Mesh& a, const Mesh& b) { return a.points.size() ==
 int cmd_metrics(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "no-msdm2"});
   if (args.positionals().size() != 2)
-    throw ParameterError("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]");
+    throw InvalidParameter("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]");
   const std::string pa = args.positionals()[0], pb = args.positionals()[1];
   const bool as_json = args.flag("json");
   const bool want_msdm2 = !args.flag("no-msdm2");
@@ -26,15 +26,15 @@ int cmd_metrics(int argc, char** argv) {
   const std::string sampling = args.get_or("sampling", "metro");
   if (sampling == "metro") o.sampling = SamplingMode::kMetro;
   else if (sampling == "area") o.sampling = SamplingMode::kArea;
-  else throw ParameterError("--sampling takes metro or area, not '" + sampling + "'");
+  else throw InvalidParameter("--sampling takes metro or area, not '" + sampling + "'");
   const double samples = args.number("samples", 0);
-  if (samples < 0 || samples > 1e10) throw ParameterError("--samples must be between 1 and 1e10");
+  if (samples < 0 || samples > 1e10) throw InvalidParameter("--samples must be between 1 and 1e10");
   o.samples = static_cast<long long>(samples);
   o.threads = args.integer("threads", 0);
-  if (o.threads < 0) throw ParameterError("--threads must not be negative");
+  if (o.threads < 0) throw InvalidParameter("--threads must not be negative");
   Msdm2Options mo;
   mo.msdm.stabiliser = args.number("msdm-stabiliser", mo.msdm.stabiliser);
-  if (!(mo.msdm.stabiliser >= 0)) throw ParameterError("--msdm-stabiliser must be a non-negative number");
+  if (!(mo.msdm.stabiliser >= 0)) throw InvalidParameter("--msdm-stabiliser must be a non-negative number");
   const Mesh a = load_input(args, pa);
   const Mesh b = load_input(args, pb);
   args.finish();

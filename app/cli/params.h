@@ -1,5 +1,6 @@
 // Watermark parameters from the command line and from --params FILE.json (no secrets in it), and the
-// key from --key or --key-file. Names follow the paper (docs/parameters.md).
+// key from --key or --key-file, all read and range-checked through the library's parameter table
+// (schemes/parameters.h, docs/parameters.md).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -7,13 +8,11 @@
 #include "cli/args.h"
 #include "keys/keys.h"
 #include "schemes/hierarchical.h"
+#include "schemes/parameters.h"
 
 namespace hwm::cli {
 
-struct CliParams {
-  WatermarkParams wm;
-  int robust_bits = 64;  // R, for extraction
-};
+using CliParams = ParameterSet;  // the watermark parameters and R, for extraction
 
 // Reads --params first, then lets individual options override it.
 CliParams parse_params(Args& args);

@@ -14,7 +14,7 @@ namespace hwm::cli {
 int cmd_remesh(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize"});
   if (args.positionals().size() != 2)
-    throw ParameterError("usage: hwm remesh IN OUT --base-vertices N --levels J [--normalize] [--json]");
+    throw InvalidParameter("usage: hwm remesh IN OUT --base-vertices N --levels J [--normalize] [--json]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
   RemeshOptions o;

@@ -47,18 +47,18 @@ std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(
 int cmd_embed(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper"});
   if (args.positionals().size() != 2)
-    throw ParameterError("usage: hwm embed IN OUT --key K [--robust HEX | --robust-text S] [--hc-text S | --hc-file F] [--fragile]");
+    throw InvalidParameter("usage: hwm embed IN OUT --key K [--robust HEX | --robust-text S] [--hc-text S | --hc-file F] [--fragile]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);
   const Keys keys = parse_key(args);
   EmbedRequest req;
   const auto rhex = args.get("robust"), rtext = args.get("robust-text");
-  if (rhex && rtext) throw ParameterError("give either --robust or --robust-text, not both");
+  if (rhex && rtext) throw InvalidParameter("give either --robust or --robust-text, not both");
   if (rhex) req.robust = bits_from_hex(*rhex);
   if (rtext) req.robust = bits_from_text(*rtext);
   const auto htext = args.get("hc-text"), hfile = args.get("hc-file");
-  if (htext && hfile) throw ParameterError("give either --hc-text or --hc-file, not both");
+  if (htext && hfile) throw InvalidParameter("give either --hc-text or --hc-file, not both");
   if (htext) req.high_capacity = std::vector<std::uint8_t>(htext->begin(), htext->end());
   if (hfile) {
     std::ifstream f(*hfile, std::ios::binary);
@@ -191,8 +191,12 @@ static json robust_json(const RobustExtraction& r, int robust_bits) {
   if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
   j["smoothing_undone"] = r.smoothing_undone;
   // The chance that this reading would report an intact payload with a wrong key or on an unmarked mesh: each
-  // hypothesis decoded is one try of the 24-bit keyed check (union bound), docs/robust_sync.md.
-  if (r.checked) j["false_positive_bound"] = r.hypotheses * std::ldexp(1.0, -kRobustCheckBits);
+  // hypothesis decoded is one try of the 40-bit keyed check (union bound), docs/robust_sync.md.
+  if (r.checked) {
+    j["false_positive_bound"] = robust_false_positive_bound(r.hypotheses);
+    j["check_bits"] = kRobustCheckBits;
+    j["punctured"] = r.punctured;
+  }
   return j;
 }
 
@@ -297,7 +301,7 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
 
 int cmd_extract(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "soft-decoding", "hard-decoding", "paper"});
-  if (args.positionals().size() != 1) throw ParameterError("usage: hwm extract IN --key K [--reference REF] [--expect-robust HEX] [--json]");
+  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm extract IN --key K [--reference REF] [--expect-robust HEX] [--json]");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);
@@ -351,7 +355,7 @@ int cmd_extract(int argc, char** argv) {
 
 int cmd_verify(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper"});
-  if (args.positionals().size() != 1) throw ParameterError("usage: hwm verify IN --key K [--map OUT.ply] [--json]");
+  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm verify IN --key K [--map OUT.ply] [--json]");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);

@@ -30,6 +30,8 @@
 #include "render/scene.h"
 #include "session/session.h"
 #include "viewer/file_browser.h"
+#include "viewer/param_fields.h"
+#include "viewer/script.h"
 #include "viewer/job_runner.h"
 
 namespace hwm::app {
@@ -52,8 +54,6 @@ namespace {
 enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2, kReference = 3, kAligned = 4 };
 // kReference and kAligned hold an informed extraction's reference (with its distance and erased maps) and the
 // suspect moved onto it (docs/informed.md).
-const char* kVersionNames[] = {"original", "watermarked", "attacked", "reference", "aligned suspect"};
-constexpr int kVersionCount = 5;
 
 struct Version {
   std::optional<Mesh> mesh;
@@ -69,6 +69,7 @@ struct Slot {  // one viewport's renderer and what it holds
   int version = -1, generation = -1;
   std::string map;
   int field_generation = -1;
+  int uploaded_vertices = 0;  // of the mesh in the renderer's buffers (the script report's "shown")
 };
 
 std::deque<std::string> g_dropped;
@@ -186,7 +187,12 @@ class Viewer {
         informed_.reset();
         versions_[kOriginal].mesh = loaded->mesh;
         versions_[kOriginal].description = fs::path(loaded->path).filename().string();
-        ++versions_[kOriginal].generation;
+        // A fresh number from the viewer's counter: the reset above put every version's back to 0, so a
+        // per-version increment gave the new mesh the previous one's number and it was never uploaded.
+        versions_[kOriginal].generation = ++generation_;
+        // The local attack's region belongs to the previous mesh (its vertex ids mean nothing here).
+        attack_.region = Region{};
+        fields_.reset();
         left_version_ = kOriginal;
         right_version_ = kOriginal;
         map_ = "none";
@@ -379,10 +385,27 @@ class Viewer {
     ImGui::Text("  %d of %d marked edges erased", x.robust->erased_edges, x.robust->edges_used);
   }
 
-  void save(int version, const std::string& path) {
+  // `overwrite`: the user confirmed (or the script said so); otherwise an existing file is not replaced.
+  // "fixed" starts from the range shown now (it started at 0..1, which turned most maps one colour).
+  void set_range_mode(engine::ScalarRange::Mode mode) {
+    if (mode == engine::ScalarRange::Mode::kFixed && range_.mode != mode) {
+      range_.lo = range_used_[0];
+      range_.hi = range_used_[1];
+    }
+    range_.mode = mode;
+    range_dirty_ = true;
+  }
+
+  void save(int version, const std::string& path, bool overwrite) {
     try {
       if (!versions_[version].mesh) throw Error("nothing to save");
       if (loaded_ && same_file(path, loaded_->path)) throw Error(path + ": refusing to overwrite the input file");
+      if (!overwrite && fs::exists(path)) {
+        if (script_active()) throw Error(path + " exists; the script's save needs \"overwrite\": true to replace it");
+        overwrite_version_ = version;
+        overwrite_path_ = path;
+        return;
+      }
       WriteOptions wo;
       wo.precision = settings_.params.wm.precision;
       write_mesh(*versions_[version].mesh, path, wo);
@@ -439,6 +462,7 @@ class Viewer {
     if (!v.mesh) return;
     if (s.version != version || s.generation != v.generation) {
       upload_mesh(*s.renderer, *v.mesh);
+      s.uploaded_vertices = v.mesh->num_vertices();
       s.version = version;
       s.generation = v.generation;
       s.map.clear();
@@ -548,8 +572,26 @@ class Viewer {
     if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) draw_messages();
     ImGui::End();
     if (auto p = browser_.draw()) {
-      if (browser_save_ >= 0) save(browser_save_, *p);
+      if (browser_save_ >= 0) save(browser_save_, *p, false);
       else open(*p);
+    }
+    if (!overwrite_path_.empty()) {  // Save onto an existing file asks first
+      ImGui::OpenPopup("Overwrite?");
+      if (ImGui::BeginPopupModal("Overwrite?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+        ImGui::Text("%s already exists.", overwrite_path_.c_str());
+        if (ImGui::Button("Overwrite")) {
+          save(overwrite_version_, overwrite_path_, true);
+          overwrite_path_.clear();
+          ImGui::CloseCurrentPopup();
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Cancel") || script_active()) {
+          log("not saved: " + overwrite_path_ + " exists");
+          overwrite_path_.clear();
+          ImGui::CloseCurrentPopup();
+        }
+        ImGui::EndPopup();
+      }
     }
     if (!error_popup_.empty()) {
       ImGui::OpenPopup("Error");
@@ -626,6 +668,9 @@ class Viewer {
       }
       ImGui::EndTable();
     }
+    if (!fields_.errors().empty()) {  // the settings hold the last accepted values; say which field is refused
+      ImGui::TextWrapped("capacity: computed with the last accepted values (%s)", fields_.errors().begin()->second.c_str());
+    }
     const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
     ImGui::Text("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
     if (c.hc_bits >= 0) ImGui::Text("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
@@ -684,18 +729,17 @@ class Viewer {
     }
     if (ImGui::InputText("key", key, sizeof key, ImGuiInputTextFlags_Password)) settings_.key = key;
     tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
-    if (input_int("max levels", &w.max_levels, "Analysis depth J (-1: all levels); the robust mark lives at level J"))
-      levels_auto_ = false;
-    input_int("precision", &w.precision, "Significant digits of the saved file (0: exact); points are chosen on that grid");
+    if (fields_.field("max_levels", settings_.params)) levels_auto_ = false;
+    fields_.field("precision", settings_.params);
     ImGui::Separator();
     ImGui::Checkbox("robust", &settings_.robust);
     char hex[129];
     std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
     if (ImGui::InputText("payload (hex)", hex, sizeof hex)) settings_.robust_hex = hex;
     tooltip("The R-bit robust payload w_1..w_R (Section IV-A), hex");
-    input_double("epsilon_rob", &w.robust.epsilon, "epsilon_rob: Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)", 1);
-    input_double("alpha_rob", &w.robust.alpha, "alpha_rob: compensation factor of the scalar Costa quantisation, eq. (2)", 0.05);
-    input_int("edge cap", &w.robust.max_edges, "Use only this many of the longest coarsest edges (0: all; the paper used 64 on Feline)");
+    fields_.field("epsilon_rob", settings_.params, 1);
+    fields_.field("alpha_rob", settings_.params, 0.05);
+    fields_.field("robust_max_edges", settings_.params);
     {
       bool paper = is_paper_mode(w.robust);
       if (ImGui::Checkbox("paper's scheme", &paper)) {
@@ -714,11 +758,8 @@ class Viewer {
       if (ImGui::Combo("primitive", &prim, "norm\0smoothed\0")) w.robust.primitive = static_cast<RobustOptions::Primitive>(prim);
       tooltip("What the robust mark quantises: the norm of each coarsest WCV (the paper), or the norm of the WCV between means of the dense vertices within some rings (robust to noise, quantisation and smoothing)");
       if (w.robust.primitive == RobustOptions::Primitive::kSmoothed)
-        input_int("rings", &w.robust.rings, "Rings of the means (-1: 3/8 of 2^(J-1) for J >= 4, else 0: the norm)");
-      input_int("undo smoothing", &w.robust.unsmooth,
-                "Extraction: when the coded payload does not verify, also try the mesh with up to this many Laplacian "
-                "smoothing iterations (lambda 0.1) undone (0: off)");
-      w.robust.unsmooth = std::max(0, w.robust.unsmooth);
+        fields_.field("rings", settings_.params);
+      fields_.field("unsmooth", settings_.params);
     }
     ImGui::Separator();
     ImGui::Checkbox("high-capacity", &settings_.high_capacity);
@@ -726,12 +767,12 @@ class Viewer {
     std::snprintf(text, sizeof text, "%s", settings_.hc_text.c_str());
     if (ImGui::InputTextMultiline("text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
     tooltip("The high-capacity payload (Section V), framed with its length and a checksum");
-    input_int("level H", &w.hc.level, "H, 1 < H < J (-1: J - 1), the level of the high-capacity mark (Algorithm 2)");
-    input_int("G", &w.hc.group, "G: edges per group; floor(log2 G!) bits per group, eq. (3)");
-    input_double("epsilon_hc", &w.hc.epsilon, "epsilon_hc: p = l_av / epsilon_hc, the residue modulus (Section V-A)", 5);
+    fields_.field("hc_level", settings_.params);
+    fields_.field("G", settings_.params);
+    fields_.field("epsilon_hc", settings_.params, 5);
     ImGui::Separator();
     ImGui::Checkbox("fragile", &settings_.fragile);
-    input_int("M", &w.fragile.symbols, "M: the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)");
+    fields_.field("M", settings_.params);
     {
       static const char* kStorages[] = {"default", "exact", "float32", "digits:7", "digits:6", "decimals:6"};
       const std::string current = storage_name(w.fragile.storage);
@@ -746,13 +787,12 @@ class Viewer {
     }
     const bool paper_fragile = w.fragile.paper || (w.fragile.storage.kind == StorageSpec::Kind::kExact && w.fragile.tolerance <= 0);
     ImGui::BeginDisabled(!paper_fragile);
-    input_double("Delta_theta", &w.fragile.delta_theta, "Delta_theta (degrees): quantisation step of the angle theta, eq. (4); minimum by eq. (8) (the paper's scheme)", 1);
-    input_double("Delta_r", &w.fragile.delta_r, "Delta_r: quantisation step of the norm ratio r = |c| / |e|, eq. (6); minimum by eq. (9) (the paper's scheme)", 0.0005);
-    input_double("alpha_theta", &w.fragile.alpha_theta, "alpha_theta: compensation of the symbol-preserving angle quantisation, eq. (5)", 0.01);
-    input_double("alpha_r", &w.fragile.alpha_r, "alpha_r: compensation of the constrained ratio quantisation (Section VI-A)", 0.01);
+    fields_.field("delta_theta", settings_.params, 1);
+    fields_.field("delta_r", settings_.params, 0.0005);
+    fields_.field("alpha_theta", settings_.params, 0.01);
+    fields_.field("alpha_r", settings_.params, 0.01);
     ImGui::EndDisabled();
-    input_double("tolerance", &w.fragile.tolerance, "Dis (mesh units): when > 0 the mark survives any move of every vertex up to this distance, in place of the storage's error (docs/fragile.md)", 0.0001);
-    w.fragile.tolerance = std::max(0.0, w.fragile.tolerance);
+    fields_.field("fragile_tolerance", settings_.params, 0.0001);
     ImGui::Separator();
     const bool ready = loaded_ && loaded_->semiregular && !runner_.busy();
     ImGui::BeginDisabled(!ready);
@@ -835,8 +875,7 @@ class Viewer {
     if (ImGui::Combo("colormap", &cm, "viridis\0plasma\0coolwarm\0")) colormap_ = static_cast<engine::Colormap>(cm);
     int rm = static_cast<int>(range_.mode);
     if (ImGui::Combo("range", &rm, "auto\0fixed\0symmetric\0")) {
-      range_.mode = static_cast<engine::ScalarRange::Mode>(rm);
-      range_dirty_ = true;
+      set_range_mode(static_cast<engine::ScalarRange::Mode>(rm));
     }
     if (range_.mode == engine::ScalarRange::Mode::kFixed) {
       if (ImGui::InputFloat("min", &range_.lo, 0, 0, "%.4g")) range_dirty_ = true;
@@ -950,14 +989,7 @@ class Viewer {
   }
 
   // ---------------------------------------------------------------- script mode
-  void load_script(const std::string& path) {
-    try {
-      script_ = json::parse(read_file(path));
-      if (!script_.is_array()) throw std::runtime_error("a script is a JSON array of actions");
-    } catch (const std::exception& e) {
-      throw std::runtime_error(path + ": " + e.what());
-    }
-  }
+  void load_script(const std::string& path) { script_ = read_viewer_script(path); }
   bool script_active() const { return script_.is_array() && script_pos_ < script_.size(); }
 
   void run_script(int w, int h) {
@@ -982,8 +1014,18 @@ class Viewer {
       else if (act == "attack") {
         attack_ = cli::attack_from_json(a.at("attack"), "script");
         attack();
-      } else if (act == "params") {
-        cli::params_from_json(a.at("params"), settings_.params, "script");
+      } else if (act == "params") {  // all or nothing: a refused value leaves the settings as they were
+        ParameterSet next = settings_.params;
+        cli::params_from_json(a.at("params"), next, "script");
+        settings_.params = next;
+        fields_.reset();
+      } else if (act == "type") {  // a value typed into a parameter's field, as a user would
+        const std::string text = a.at("value").is_string() ? a["value"].get<std::string>() : a["value"].dump();
+        const std::string problem = fields_.type(a.at("field").get<std::string>(), text, settings_.params);
+        if (!problem.empty()) {  // shown beside the field, as when typed; no popup
+          messages_.push_back({problem, true});
+          events_.push_back("field refused: " + problem);
+        }
       } else if (act == "remesh") {
         remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices);
         remesh_.levels = a.value("levels", remesh_.levels);
@@ -997,6 +1039,11 @@ class Viewer {
         if (a.contains("flat")) flat_ = a["flat"].get<bool>();
         if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
         if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
+        if (a.contains("range")) {
+          const std::string m = a["range"].get<std::string>();
+          set_range_mode(m == "fixed" ? engine::ScalarRange::Mode::kFixed
+                         : m == "symmetric" ? engine::ScalarRange::Mode::kSymmetric : engine::ScalarRange::Mode::kAuto);
+        }
       } else if (act == "frames") wait_frames_ = a.value("count", 1);
       else if (act == "cancel") runner_.cancel();
       else if (act == "msdm") perceptual_ = a.value("on", true);
@@ -1016,7 +1063,7 @@ class Viewer {
       } else if (act == "render") {
         screenshot(a.at("file").get<std::string>(), a.value("width", 800), a.value("height", 600));
       } else if (act == "save") {
-        save(version_index(a.at("version")), a.at("file").get<std::string>());
+        save(version_index(a.at("version")), a.at("file").get<std::string>(), a.value("overwrite", false));
       } else if (act == "quit") quit_ = true;
       else throw std::runtime_error("unknown script action \"" + act + "\"");
     } catch (const std::exception& e) {
@@ -1046,7 +1093,13 @@ class Viewer {
               {"idle_frame_ms_median", median(idle_ms_)},
               {"gl", engine::gl_description()},
               {"events", events_},
-              {"failed", script_failed_}};
+              {"failed", script_failed_},
+              {"field_errors", fields_.errors()},
+              {"shown", {{"left_version", kVersionNames[left_version_]}, {"left_uploaded_vertices", slots_[0].uploaded_vertices}}},
+              {"range", {{"mode", static_cast<int>(range_.mode)}, {"lo", range_.lo}, {"hi", range_.hi},
+                         {"used", {range_used_[0], range_used_[1]}}}},
+              {"attack_region", {{"center", attack_.region.center}, {"radius", attack_.region.radius}}},
+              {"params", cli::params_to_json(settings_.params)}};
     for (int v = 0; v < kVersionCount; ++v)
       if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
     if (informed_) r["informed"] = informed_->json;
@@ -1061,6 +1114,7 @@ class Viewer {
   engine::Window window_;
   JobRunner runner_;
   Settings settings_;
+  ParamFields fields_;  // the parameter fields: drafts the library refused, with its messages
   AttackOptions attack_;
   RemeshOptions remesh_;
   bool remesh_normalize_ = true;
@@ -1090,6 +1144,8 @@ class Viewer {
   int shots_ = 0;
   FileBrowser browser_;
   int browser_save_ = -1;
+  std::string overwrite_path_;  // a Save onto this existing file waits for the user's answer
+  int overwrite_version_ = 0;
   RecentFiles recent_;
   std::vector<std::pair<std::string, bool>> messages_;
   std::vector<std::string> events_;
@@ -1106,6 +1162,7 @@ class Viewer {
 }  // namespace
 
 int run_viewer(const ViewerOptions& options) {
+  if (!options.script.empty()) read_viewer_script(options.script);  // refused before any window opens
   Viewer v(options);
   return v.run();
 }

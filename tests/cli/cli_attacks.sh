@@ -20,13 +20,13 @@ check "attack refuses to overwrite its input" grep -q "refusing to overwrite" "$
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 --json > "$T/s30.json"
 check "extract after 30 smoothing iterations: intact" test "$(json "$T/s30.json" "['robust']['intact']")" = True
 check "extract after 30 smoothing iterations: smoothing undone" test "$(json "$T/s30.json" "['robust']['smoothing_undone']")" -gt 0
-check "extract reports its false-positive bound: hypotheses x 2^-24" python3 -c "import json; r=json.load(open('$T/s30.json'))['robust']; assert r['hypotheses'] > 1 and abs(r['false_positive_bound'] - r['hypotheses'] * 2**-24) < 1e-15, r['false_positive_bound']"
+check "extract reports its false-positive bound: hypotheses x 2^-40, below 1e-9" python3 -c "import json; r=json.load(open('$T/s30.json'))['robust']; assert r['hypotheses'] > 1 and r['check_bits'] == 40 and abs(r['false_positive_bound'] - r['hypotheses'] * 2**-40) < 1e-20 and r['false_positive_bound'] < 1e-9, r"
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 > "$T/s30.txt"
 check "extract text says what was undone" grep -q "intact (after undoing [0-9]* smoothing iterations)" "$T/s30.txt"
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --expect-robust c0ffee0123456789 --unsmooth 0 --json > "$T/s30off.json"
 check "extract --unsmooth 0 after smoothing: not intact" test "$(json "$T/s30off.json" "['robust']['intact']")" = False
 "$HWM" extract "$T/s30.off" --key k --max-levels 4 --unsmooth-lambda 0.7 > /dev/null 2> "$T/err.txt"
-check "extract --unsmooth-lambda out of range is an error" grep -q -- "--unsmooth-lambda must be between 0 and 0.5" "$T/err.txt"
+check "extract --unsmooth-lambda out of range is an error" grep -q -- "--unsmooth-lambda must be a number in (0, 0.5), not 0.7" "$T/err.txt"
 "$HWM" attack "$T/marked.off" "$T/crop.off" --crop 0.2 > /dev/null
 "$HWM" extract "$T/crop.off" --key k --max-levels 4 > /dev/null 2> "$T/err.txt"
 check "extract after a crop exits non-zero" test $? -ne 0

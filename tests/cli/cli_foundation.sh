@@ -58,8 +58,22 @@ check "input left intact" cmp -s "$T/dn.off" "$T/same.off"
 "$HWM" --version > "$T/ver.txt"
 check "--version exits 0 and names the version" grep -qE "^hwm [0-9]+\.[0-9]+\.[0-9]+$" "$T/ver.txt"
 "$HWM" embed "$M/semiregular/wtt_dragon_500_2000_8000_32000.off" "$T/g0.off" --key k --hc-text hi --G 0 2> "$T/g0.err"
-check "--G 0: exit 1, named" bash -c "test $? -eq 1 && grep -q -- '--G must be between 2 and 100000' '$T/g0.err' && test ! -e '$T/g0.off'"
+check "--G 0: exit 2, named with its range" bash -c "test $? -eq 2 && grep -q -- '--G must be an integer from 2 to 100000, not 0' '$T/g0.err' && test ! -e '$T/g0.off'"
 "$HWM" embed "$M/semiregular/wtt_dragon_500_2000_8000_32000.off" "$T/g0.off" --key k --hc-text hi --G -3 2> "$T/g3.err"
-check "--G -3: exit 1, named" bash -c "test $? -eq 1 && grep -q -- '--G must be between' '$T/g3.err'"
+check "--G -3: exit 2, named" bash -c "test $? -eq 2 && grep -q -- '--G must be an integer from 2 to 100000, not -3' '$T/g3.err'"
 "$HWM" embed "$M/semiregular/wtt_dragon_500_2000_8000_32000.off" "$T/g0.off" --key k --robust-max-edges -1 2> "$T/me.err"
-check "--robust-max-edges -1: exit 1, named" bash -c "test $? -eq 1 && grep -q -- '--robust-max-edges' '$T/me.err'"
+check "--robust-max-edges -1: exit 2, named" bash -c "test $? -eq 2 && grep -q -- '--robust-max-edges must be 0 (all edges) or' '$T/me.err'"
+# The robust detector's false positives (issue 20): 100 wrong keys, every hypothesis decoded, none intact, and
+# the bound per reading at most 1e-9; a mark without a check has nothing to trial.
+"$HWM" fp-trial "$M/semiregular/ssp_bunny_random_subdiv_s3.obj" --trials 30 --json > "$T/fp.json"
+check "fp-trial: exit 0, 30 wrong keys, none intact" test $? -eq 0 -a "$(json "$T/fp.json" "['intact']")" = 0 -a "$(json "$T/fp.json" "['trials']")" = 30
+check "fp-trial: every hypothesis decoded, bound <= 1e-9" python3 -c "
+import json; d=json.load(open('$T/fp.json'))
+assert d['hypotheses_max'] == 408 and d['check_bits'] == 40 and d['false_positive_bound_max'] <= 1e-9, d"
+"$HWM" fp-trial "$M/semiregular/ssp_bunny_random_subdiv_s3.obj" --trials 10 --ecc none 2> "$T/fpn.err"
+check "fp-trial without a check: exit 2, says why" bash -c "test $? -eq 2 && grep -q 'carries no keyed check' '$T/fpn.err'"
+"$HWM" params --json > "$T/params.json"
+check "params --json lists every parameter with its range" python3 -c "
+import json; d={p['key']: p for p in json.load(open('$T/params.json'))['parameters']}
+assert d['G']['min'] == 2 and d['G']['max'] == 100000 and d['G']['default'] == '40' and d['G']['option'] == '--G', d['G']
+assert len(d) >= 25"

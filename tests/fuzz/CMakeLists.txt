@@ -4,6 +4,10 @@
 #   test per target, so that every finding stays fixed.
 set(HWM_FUZZ_TARGETS fuzz_read_off fuzz_read_obj fuzz_read_ply fuzz_read_stl fuzz_read_gz fuzz_analysis
                      fuzz_extract fuzz_params)
+# The batch job and GUI script checks live in the app's libraries (hwm_gui).
+if(TARGET hwm_gui)
+  list(APPEND HWM_FUZZ_TARGETS fuzz_batch fuzz_script)
+endif()
 set(HWM_FUZZ_FIXTURE ${HWM_SHARED_DIR}/meshes/semiregular/fixtures/wtt_ico_12_42_162_642.off)
 set(HWM_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -19,6 +23,9 @@ function(hwm_fuzz_setup exe)
   target_include_directories(${exe} PRIVATE ${HWM_FUZZ_DIR} ${CMAKE_SOURCE_DIR}/app)
   target_compile_definitions(${exe} PRIVATE HWM_FUZZ_FIXTURE="${HWM_FUZZ_FIXTURE}")
   target_link_libraries(${exe} PRIVATE hwm_watermark nlohmann_json::nlohmann_json)
+  if(${exe} MATCHES "fuzz_batch|fuzz_script")
+    target_link_libraries(${exe} PRIVATE hwm_gui)
+  endif()
 endfunction()
 
 foreach(target ${HWM_FUZZ_TARGETS})

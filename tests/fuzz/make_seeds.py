@@ -79,3 +79,32 @@ params = {"epsilon_rob": 0.001, "alpha_rob": 0.5, "robust_max_edges": 0, "robust
 put('fuzz_params', 'defaults.json', json.dumps(params, indent=1))
 put('fuzz_params', 'bad_values.json', json.dumps({"G": 0, "M": -3, "epsilon_rob": "x", "delta_theta": 1e308, "sync": 5}))
 put('fuzz_params', 'empty.json', "{}")
+
+# Batch jobs (docs/batch.md) and GUI scripts (docs/viewer.md).
+demo_job = {"input": "../assets/bunny_semiregular.off", "output_dir": "out/demo", "key": "hwm demo key",
+            "params": {"max_levels": 4, "precision": 6, "epsilon_rob": 19, "G": 40, "M": 32},
+            "embed": {"robust": "c0ffee0123456789", "hc_text": "hwm demo", "fragile": True},
+            "save_watermarked": "bunny_watermarked.off", "metrics": True, "msdm": False,
+            "attacks": [{"name": "noise", "noise": 0.0025, "seed": 1},
+                        {"name": "local", "local-noise": 0.002, "center": 4165, "radius": 0.15, "seed": 2},
+                        {"name": "cut", "crop": 0.2}, {"name": "smooth", "smooth": 30, "lambda": 0.1}],
+            "renders": [{"file": "a.png", "version": "watermarked", "map": "total", "yaw": 30, "range": [0, 1]},
+                        {"file": "b.png", "version": "local", "map": "authentication", "colormap": "plasma",
+                         "width": 64, "height": 48, "camera": None}]}
+put('fuzz_batch', 'demo.json', json.dumps(demo_job, indent=1))
+put('fuzz_batch', 'remesh_eval.json', json.dumps({"input": "x.obj", "remesh": {"base_vertices": 200, "levels": 4, "normalize": True},
+                                                  "eval": {"roc": False, "roc_runs": 3, "benchmark": False, "threads": 1},
+                                                  "reference": "r.off", "description": "d"}))
+put('fuzz_batch', 'bad.json', json.dumps({"input": 3, "params": {"G": 0}, "embed": {"robust": "zz"}, "attacks": {}}))
+script = [{"action": "open", "file": "m.off"}, {"action": "type", "field": "G", "value": "0"},
+          {"action": "params", "params": {"G": 10, "sync": "length"}}, {"action": "embed"},
+          {"action": "frames", "count": 3}, {"action": "attack", "attack": {"noise": 0.001, "seed": 2}},
+          {"action": "view", "left": "watermarked", "right": "attacked", "map": "authentication", "wireframe": True,
+           "colormap": "viridis", "yaw": 10, "pitch": -5},
+          {"action": "extract"}, {"action": "extract_reference", "reference": "r.off", "version": "attacked"},
+          {"action": "remesh", "base_vertices": 100, "levels": 3}, {"action": "msdm", "on": True},
+          {"action": "screenshot", "file": "s.png"}, {"action": "render", "file": "r.png", "width": 32, "height": 32},
+          {"action": "save", "version": "watermarked", "file": "w.off"}, {"action": "expect_busy"},
+          {"action": "cancel"}, {"action": "quit"}]
+put('fuzz_script', 'every_action.json', json.dumps(script, indent=1))
+put('fuzz_script', 'bad.json', json.dumps([{"action": "type", "field": "nope"}, {"action": "frames", "count": -1}, 3]))

@@ -29,6 +29,13 @@ class ParameterError : public Error {
   using Error::Error;
 };
 
+// A value refused by the parameter table (schemes/parameters.h), or an unknown or malformed option: the
+// caller's mistake, found before any work. The command line exits with 2 for it (docs/cli.md).
+class InvalidParameter : public ParameterError {
+ public:
+  using ParameterError::ParameterError;
+};
+
 // Long work stopped through Progress's stop token.
 class Cancelled : public Error {
  public:

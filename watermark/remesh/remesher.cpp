@@ -318,14 +318,18 @@ void remesh_quality(const Mesh& m, const Mesh& reference, RemeshReport& r) {
   r.hd = d.hd, r.rms = d.mrms, r.hd_relative = d.hd / diag, r.rms_relative = d.mrms / diag;
 }
 
+void check_remesh_options(const RemeshOptions& o) {
+  if (o.levels < 1 || o.levels > 8) throw InvalidParameter("--levels must be between 1 and 8");
+  if (o.base_vertices < 4) throw InvalidParameter("--base-vertices must be at least 4");
+  if (o.passes < 0 || o.relax_rounds < 0 || o.coverage_rounds < 0 || o.iterations < 0 || o.repair_rounds < 0)
+    throw InvalidParameter("--passes, --relax-rounds, --coverage-rounds, --iterations and --repair-rounds must not be negative");
+  if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
+    throw InvalidParameter("--coverage and --relaxation must be in [0, 1]");
+}
+
 Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (o.levels < 1 || o.levels > 8) throw ParameterError("--levels must be between 1 and 8");
-  if (o.base_vertices < 4) throw ParameterError("--base-vertices must be at least 4");
-  if (o.passes < 0 || o.relax_rounds < 0 || o.coverage_rounds < 0 || o.iterations < 0 || o.repair_rounds < 0)
-    throw ParameterError("--passes, --relax-rounds, --coverage-rounds, --iterations and --repair-rounds must not be negative");
-  if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
-    throw ParameterError("--coverage and --relaxation must be in [0, 1]");
+  check_remesh_options(o);
   Topology topo;
   const TopologyIssue issue = topo.build(input.faces, input.num_vertices());
   if (issue.kind != TopologyIssue::kNone) throw MeshError("not a manifold triangle mesh: " + issue.describe());

@@ -22,6 +22,9 @@ struct RemeshOptions {
   double relaxation = 0.5;  // untangling step towards the mean of the neighbours, along the surface
 };
 
+// Throws InvalidParameter naming the option out of range (the levels, the base size, negative rounds).
+void check_remesh_options(const RemeshOptions& o);
+
 struct RemeshReport {
   int base_vertices = 0, levels = 0, vertices = 0, faces = 0;
   double hd = 0, rms = 0, hd_relative = 0, rms_relative = 0;  // two-sided, relative to the input's bbox diagonal

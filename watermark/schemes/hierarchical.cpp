@@ -1,5 +1,7 @@
 #include "schemes/hierarchical.h"
 
+#include "schemes/parameters.h"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -47,6 +49,7 @@ Displacement summarize(const std::vector<double>& f) {
 
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& keys, const WatermarkParams& params,
                              Progress& progress) {
+  validate_parameters(params);
   if (!req.robust && !req.high_capacity && !req.fragile)
     throw ParameterError("nothing to embed: ask for at least one of the robust, high-capacity and fragile marks");
   const int J = h.num_levels();
@@ -168,6 +171,10 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
 
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
                               const std::optional<Bits>& expected) {
+  ParameterSet checked;
+  checked.wm = params;
+  checked.robust_bits = robust_bits;
+  validate_parameters(checked);
   Extraction x;
   x.levels = h.num_levels();
   if (x.levels < 1) throw NotSemiregularError("the mesh lost its semiregular structure (" + h.stop_reason + ")");

@@ -1,0 +1,155 @@
+#include "viewer/script.h"
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "cli/attack_params.h"
+#include "cli/params.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "engine/colormap.h"
+#include "render/scene.h"
+
+namespace hwm::app {
+
+using nlohmann::json;
+
+namespace {
+
+struct Checker {
+  const json& a;
+  std::string where;
+
+  [[noreturn]] void fail(const std::string& problem) const { throw InvalidParameter(where + ": " + problem); }
+  void allow(std::initializer_list<const char*> fields) const {
+    for (const auto& [k, v] : a.items()) {
+      bool known = k == "action";
+      for (const char* f : fields) known = known || k == f;
+      if (!known) fail("unknown field \"" + k + "\"");
+    }
+  }
+  void string(const char* f, bool required) const {
+    if (!a.contains(f)) {
+      if (required) fail("needs \"" + std::string(f) + "\"");
+      return;
+    }
+    if (!a[f].is_string()) fail("\"" + std::string(f) + "\" must be a string");
+  }
+  void boolean(const char* f) const {
+    if (a.contains(f) && !a[f].is_boolean()) fail("\"" + std::string(f) + "\" must be true or false");
+  }
+  void number(const char* f) const {
+    if (a.contains(f) && !(a[f].is_number() && std::isfinite(a[f].get<double>()))) fail("\"" + std::string(f) + "\" must be a finite number");
+  }
+  void integer(const char* f, double lo, double hi) const {
+    if (!a.contains(f)) return;
+    const double x = a[f].is_number() ? a[f].get<double>() : std::nan("");
+    if (!(x == std::floor(x) && x >= lo && x <= hi))
+      fail("\"" + std::string(f) + "\" must be an integer from " + std::to_string(static_cast<long long>(lo)) + " to " +
+           std::to_string(static_cast<long long>(hi)));
+  }
+  void version(const char* f) const {
+    if (!a.contains(f)) return;
+    string(f, true);
+    const std::string v = a[f].get<std::string>();
+    for (const char* n : kVersionNames)
+      if (v == n) return;
+    fail("unknown version \"" + v + "\" (original, watermarked, attacked, reference or aligned suspect)");
+  }
+};
+
+}  // namespace
+
+void check_viewer_script(const json& script, const std::string& where) {
+  if (!script.is_array()) throw InvalidParameter(where + ": a script must be a JSON array of actions");
+  for (size_t i = 0; i < script.size(); ++i) {
+    const json& a = script[i];
+    const std::string at = where + ": action " + std::to_string(i);
+    if (!a.is_object() || !a.contains("action") || !a["action"].is_string())
+      throw InvalidParameter(at + ": an action is an object with an \"action\" name");
+    const std::string act = a["action"].get<std::string>();
+    const Checker c{a, at + " (" + act + ")"};
+    if (act == "open") {
+      c.allow({"file"}), c.string("file", true);
+    } else if (act == "embed" || act == "extract" || act == "cancel" || act == "expect_busy" || act == "quit") {
+      c.allow({});
+    } else if (act == "extract_reference") {
+      c.allow({"reference", "version"}), c.string("reference", false), c.version("version");
+    } else if (act == "attack") {
+      c.allow({"attack"});
+      if (!a.contains("attack")) c.fail("needs \"attack\"");
+      try {
+        cli::attack_from_json(a["attack"], c.where);
+      } catch (const InvalidParameter&) {
+        throw;
+      } catch (const ParameterError& e) {
+        throw InvalidParameter(e.what());
+      } catch (const json::exception& e) {
+        c.fail(e.what());
+      }
+    } else if (act == "params") {
+      c.allow({"params"});
+      if (!a.contains("params")) c.fail("needs \"params\"");
+      ParameterSet p;
+      cli::params_from_json(a["params"], p, c.where);  // the viewer runs it the same way, all or nothing
+    } else if (act == "type") {
+      c.allow({"field", "value"}), c.string("field", true);
+      if (!find_parameter(a["field"].get<std::string>())) c.fail("no parameter field \"" + a["field"].get<std::string>() + "\"");
+      if (!a.contains("value") || !(a["value"].is_string() || a["value"].is_number() || a["value"].is_boolean()))
+        c.fail("\"value\" must be what is typed: a string or a number");
+    } else if (act == "remesh") {
+      c.allow({"base_vertices", "levels"}), c.integer("base_vertices", 4, 1e8), c.integer("levels", 1, 8);
+    } else if (act == "view") {
+      c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range"});
+      if (a.contains("range")) {
+        c.string("range", true);
+        const std::string r = a["range"].get<std::string>();
+        if (r != "auto" && r != "fixed" && r != "symmetric") c.fail("\"range\" takes auto, fixed or symmetric");
+      }
+      c.version("left"), c.version("right"), c.boolean("side_by_side"), c.boolean("wireframe"), c.boolean("flat");
+      c.number("yaw"), c.number("pitch");
+      if (a.contains("map")) {
+        c.string("map", true);
+        bool known = false;
+        for (const char* m : kMapNames) known = known || a["map"].get<std::string>() == m;
+        if (!known) c.fail("unknown map \"" + a["map"].get<std::string>() + "\"");
+      }
+      if (a.contains("colormap")) {
+        c.string("colormap", true);
+        try {
+          engine::colormap_from_name(a["colormap"].get<std::string>());
+        } catch (const std::invalid_argument& e) {
+          c.fail(e.what());
+        }
+      }
+    } else if (act == "frames") {
+      c.allow({"count"}), c.integer("count", 0, 1000000);
+    } else if (act == "msdm") {
+      c.allow({"on"}), c.boolean("on");
+    } else if (act == "screenshot") {
+      c.allow({"file"}), c.string("file", true);
+    } else if (act == "render") {
+      c.allow({"file", "width", "height"}), c.string("file", true), c.integer("width", 1, 16384), c.integer("height", 1, 16384);
+    } else if (act == "save") {
+      c.allow({"version", "file", "overwrite"}), c.string("file", true), c.boolean("overwrite");
+      if (!a.contains("version")) c.fail("needs \"version\"");
+      c.version("version");
+    } else {
+      throw InvalidParameter(at + ": unknown action \"" + act + "\"");
+    }
+  }
+}
+
+json read_viewer_script(const std::string& path) {
+  json script;
+  try {
+    script = json::parse(read_file(path));
+  } catch (const json::exception& e) {
+    throw InvalidParameter(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  check_viewer_script(script, path);
+  return script;
+}
+
+}  // namespace hwm::app

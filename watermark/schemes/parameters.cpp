@@ -1,0 +1,325 @@
+#include "schemes/parameters.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace hwm {
+
+namespace {
+
+using Type = ParamSpec::Type;
+
+std::string number_text(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// Accessors of a numeric member of ParameterSet.
+#define HWM_NUM(field)                                                      \
+  [](const ParameterSet& s) { return static_cast<double>(s.field); },       \
+      [](ParameterSet& s, double v) { s.field = static_cast<decltype(s.field)>(v); }
+#define HWM_BOOL(field)                                                     \
+  [](const ParameterSet& s) { return s.field ? 1.0 : 0.0; }, [](ParameterSet& s, double v) { s.field = v != 0; }
+
+ParamSpec real(std::string key, std::string flag, std::string symbol, std::string label, double lo, bool lo_open,
+               double hi, bool hi_open, std::string unit, std::string help,
+               std::function<double(const ParameterSet&)> get, std::function<void(ParameterSet&, double)> set) {
+  ParamSpec p;
+  p.key = std::move(key), p.flag = std::move(flag), p.symbol = std::move(symbol), p.label = std::move(label);
+  p.type = Type::kReal, p.lo = lo, p.lo_open = lo_open, p.hi = hi, p.hi_open = hi_open;
+  p.unit = std::move(unit), p.help = std::move(help), p.get = std::move(get), p.set = std::move(set);
+  return p;
+}
+
+ParamSpec integer(std::string key, std::string flag, std::string symbol, std::string label, int lo, int hi,
+                  std::optional<double> special, std::string special_meaning, std::string help,
+                  std::function<double(const ParameterSet&)> get, std::function<void(ParameterSet&, double)> set) {
+  ParamSpec p = real(std::move(key), std::move(flag), std::move(symbol), std::move(label), lo, false, hi, false, "",
+                     std::move(help), std::move(get), std::move(set));
+  p.type = Type::kInt;
+  p.special = special;
+  p.special_meaning = std::move(special_meaning);
+  return p;
+}
+
+ParamSpec boolean(std::string key, std::string flag, std::string label, std::string help,
+                  std::function<double(const ParameterSet&)> get, std::function<void(ParameterSet&, double)> set) {
+  ParamSpec p = real(std::move(key), std::move(flag), "-", std::move(label), 0, false, 1, false, "", std::move(help),
+                     std::move(get), std::move(set));
+  p.type = Type::kBool;
+  return p;
+}
+
+ParamSpec choice(std::string key, std::string flag, std::string label, std::vector<std::string> choices,
+                 std::string help, std::function<std::string(const ParameterSet&)> get,
+                 std::function<void(ParameterSet&, const std::string&, const std::string&)> set) {
+  ParamSpec p;
+  p.key = std::move(key), p.flag = std::move(flag), p.symbol = "-", p.label = std::move(label);
+  p.type = Type::kChoice, p.choices = std::move(choices), p.help = std::move(help);
+  p.get_text = std::move(get), p.set_text = std::move(set);
+  return p;
+}
+
+std::string choice_list(const ParamSpec& p) {
+  std::string list;
+  for (size_t i = 0; i < p.choices.size(); ++i) list += (i ? (i + 1 == p.choices.size() ? " or " : ", ") : "") + p.choices[i];
+  return list;
+}
+
+// The setters of choices throw this; set_parameter_text puts the place and the name in front.
+struct BadChoice {};
+[[noreturn]] void refuse_choice(const ParamSpec&, const std::string&, const std::string&) { throw BadChoice{}; }
+
+std::vector<ParamSpec> make_table() {
+  using E = RobustOptions::Ecc;
+  std::vector<ParamSpec> t;
+  // Robust mark (Section IV).
+  t.push_back(real("epsilon_rob", "epsilon-rob", "epsilon_rob", "epsilon_rob", 0, true, 1e6, false, "",
+                   "Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)", HWM_NUM(wm.robust.epsilon)));
+  t.push_back(real("alpha_rob", "alpha-rob", "alpha_rob", "alpha_rob", 0, true, 1, false, "",
+                   "compensation factor of the scalar Costa quantisation, eq. (2); 0.5 gives perfect security",
+                   HWM_NUM(wm.robust.alpha)));
+  t.push_back(integer("robust_max_edges", "robust-max-edges", "-", "edge cap", 1, 100000000, 0, "all edges",
+                      "use only this many of the longest coarsest edges (the paper used 64 on Feline)",
+                      HWM_NUM(wm.robust.max_edges)));
+  t.push_back(integer("robust_bits", "robust-bits", "R", "payload bits", 1, 512, std::nullopt, "",
+                      "the robust payload's length read by extraction (embedding takes the payload's own length)",
+                      HWM_NUM(robust_bits)));
+  t.push_back(choice("sync", "sync", "sync", {"length", "topology"},
+                     "robust synchronisation: edges by descending length (the paper) or by a traversal of the coarse "
+                     "mesh from a seed edge (docs/robust_sync.md)",
+                     [](const ParameterSet& s) { return std::string(sync_name(s.wm.robust.sync)); },
+                     [](ParameterSet& s, const std::string& v, const std::string& where) {
+                       if (v == "length") s.wm.robust.sync = RobustOptions::Sync::kLength;
+                       else if (v == "topology") s.wm.robust.sync = RobustOptions::Sync::kTopology;
+                       else refuse_choice(*find_parameter("sync"), v, where);
+                     }));
+  t.push_back(choice("ecc", "ecc", "code", {"auto", "none", "check", "conv"},
+                     "the robust payload's 40-bit keyed check and convolutional code (auto: the code where its copies "
+                     "fit, punctured to rate 2/3 where rate 1/2 does not; docs/robust_sync.md)",
+                     [](const ParameterSet& s) { return std::string(ecc_name(s.wm.robust.ecc)); },
+                     [](ParameterSet& s, const std::string& v, const std::string& where) {
+                       if (v == "none") s.wm.robust.ecc = E::kNone;
+                       else if (v == "check") s.wm.robust.ecc = E::kCheck;
+                       else if (v == "conv" || v == "viterbi") s.wm.robust.ecc = E::kConv;
+                       else if (v == "auto") s.wm.robust.ecc = E::kAuto;
+                       else refuse_choice(*find_parameter("ecc"), v, where);
+                     }));
+  t.push_back(boolean("soft", "soft-decoding", "soft decoding",
+                      "combine the repetitions by signed distances to the decision boundary (true) or by the paper's "
+                      "majority vote (false, --hard-decoding)",
+                      HWM_BOOL(wm.robust.soft)));
+  t.push_back(integer("seed_candidates", "seed-candidates", "-", "seed candidates", 1, 8, std::nullopt, "",
+                      "topology sync: the longest edges tried as seeds at extraction, both directions each",
+                      HWM_NUM(wm.robust.seed_candidates)));
+  t.push_back(choice("primitive", "robust-primitive", "primitive", {"norm", "smoothed"},
+                     "what the robust mark quantises: the WCV norm (the paper) or the norm of the WCV between ring "
+                     "means of the dense mesh (docs/robust_sync.md)",
+                     [](const ParameterSet& s) { return std::string(primitive_name(s.wm.robust.primitive)); },
+                     [](ParameterSet& s, const std::string& v, const std::string& where) {
+                       if (v == "norm") s.wm.robust.primitive = RobustOptions::Primitive::kNorm;
+                       else if (v == "smoothed") s.wm.robust.primitive = RobustOptions::Primitive::kSmoothed;
+                       else refuse_choice(*find_parameter("primitive"), v, where);
+                     }));
+  t.push_back(integer("rings", "robust-rings", "-", "rings", 0, 64, -1,
+                      "automatic: 3/8 of 2^(J-1) for J >= 4, else 0",
+                      "smoothed primitive: rings of the means (0: the norm)", HWM_NUM(wm.robust.rings)));
+  t.push_back(integer("unsmooth", "unsmooth", "-", "undo smoothing", 1, 60, 0, "off",
+                      "extraction: when a coded payload does not verify, retry with 1 .. N Laplacian smoothing "
+                      "iterations undone (at most 60, so that the false-positive bound stays below 1e-9)",
+                      HWM_NUM(wm.robust.unsmooth)));
+  t.push_back(real("unsmooth_lambda", "unsmooth-lambda", "-", "undo lambda", 0, true, 0.5, true, "",
+                   "the lambda of the undone smoothing iterations", HWM_NUM(wm.robust.unsmooth_lambda)));
+  // High-capacity mark (Section V).
+  t.push_back(integer("hc_level", "hc-level", "H", "level H", 2, 30, -1, "J - 1",
+                      "the level of the high-capacity mark, 1 < H < J (Algorithm 2)", HWM_NUM(wm.hc.level)));
+  t.push_back(integer("G", "G", "G", "G", 2, 100000, std::nullopt, "",
+                      "edges per group: floor(log2 G!) bits per group, eq. (3)", HWM_NUM(wm.hc.group)));
+  t.push_back(real("epsilon_hc", "epsilon-hc", "epsilon_hc", "epsilon_hc", 0, true, 1e6, false, "",
+                   "p = l_av / epsilon_hc, the residue modulus (Section V-A)", HWM_NUM(wm.hc.epsilon)));
+  t.push_back(real("alpha_hc", "alpha-hc", "-", "alpha_hc", 0, true, 1, false, "",
+                   "compensation of the residue (Algorithm 2 step 9); below 1 the slots shrink", HWM_NUM(wm.hc.alpha)));
+  // Fragile mark (Section VI).
+  t.push_back(integer("M", "M", "M", "M", 2, 4096, std::nullopt, "",
+                      "the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)",
+                      HWM_NUM(wm.fragile.symbols)));
+  t.push_back(real("delta_theta", "delta-theta", "Delta_theta", "Delta_theta", 0, true, 90.0 * 4096, false, "degrees",
+                   "quantisation step of the angle theta, eq. (4), at most 90 M (the paper's scheme)",
+                   HWM_NUM(wm.fragile.delta_theta)));
+  t.push_back(real("delta_r", "delta-r", "Delta_r", "Delta_r", 0, true, 1e6, false, "",
+                   "quantisation step of the norm ratio r = |c| / |e|, eq. (6) (the paper's scheme)",
+                   HWM_NUM(wm.fragile.delta_r)));
+  t.push_back(real("alpha_theta", "alpha-theta", "alpha_theta", "alpha_theta", 0, true, 1, false, "",
+                   "compensation of the symbol-preserving angle quantisation, eq. (5)", HWM_NUM(wm.fragile.alpha_theta)));
+  t.push_back(real("alpha_r", "alpha-r", "alpha_r", "alpha_r", 0, true, 1, false, "",
+                   "compensation of the constrained ratio quantisation (Section VI-A)", HWM_NUM(wm.fragile.alpha_r)));
+  {
+    ParamSpec p = real("fragile_tolerance", "fragile-tolerance", "Dis", "tolerance", 0, true, 1e12, false, "mesh units",
+                       "the vertex move the fragile mark must survive; replaces the storage's bound (docs/fragile.md)",
+                       HWM_NUM(wm.fragile.tolerance));
+    p.special = 0;
+    p.special_meaning = "from the storage";
+    t.push_back(p);
+  }
+  t.push_back(choice("fragile_storage", "storage", "storage", {"default", "exact", "float32", "digits:N", "decimals:N"},
+                     "what the fragile mark must survive untouched: default (float32, 7 significant digits, 6 decimals "
+                     "in the unit sphere), exact (nothing: the paper's steps), float32, digits:N, decimals:N",
+                     [](const ParameterSet& s) { return storage_name(s.wm.fragile.storage); },
+                     [](ParameterSet& s, const std::string& v, const std::string& where) {
+                       try {
+                         s.wm.fragile.storage = parse_storage(v, where);
+                       } catch (const ParameterError& e) {
+                         if (v.rfind("digits:", 0) == 0 || v.rfind("decimals:", 0) == 0) throw InvalidParameter(e.what());
+                         throw BadChoice{};  // "NAME takes default, exact, ..., not 'v'"
+                       }
+                     }));
+  t.push_back(boolean("fragile_paper", "", "paper's fragile scheme",
+                      "the paper's theta / r quantisation with Delta_theta and Delta_r as given and nothing tolerated "
+                      "(the command line's --paper)",
+                      HWM_BOOL(wm.fragile.paper)));
+  // The framework.
+  t.push_back(integer("max_levels", "max-levels", "J", "max levels", 1, 30, -1, "all levels",
+                      "analysis depth; the robust mark lives at level J", HWM_NUM(wm.max_levels)));
+  t.push_back(integer("precision", "precision", "-", "precision", 1, 17, 0, "exact",
+                      "significant digits of the output file; the points are chosen on that grid",
+                      HWM_NUM(wm.precision)));
+  return t;
+}
+
+#undef HWM_NUM
+#undef HWM_BOOL
+
+std::string display_name(const ParamSpec& p, const std::string& name) { return name.empty() ? p.key : name; }
+
+}  // namespace
+
+const std::vector<ParamSpec>& parameter_table() {
+  static const std::vector<ParamSpec> table = make_table();
+  return table;
+}
+
+const ParamSpec* find_parameter(const std::string& key) {
+  for (const ParamSpec& p : parameter_table())
+    if (p.key == key) return &p;
+  return nullptr;
+}
+
+const ParamSpec* find_parameter_flag(const std::string& flag) {
+  for (const ParamSpec& p : parameter_table())
+    if (!p.flag.empty() && p.flag == flag) return &p;
+  return nullptr;
+}
+
+std::string parameter_range(const ParamSpec& p) {
+  switch (p.type) {
+    case Type::kBool: return "true or false";
+    case Type::kChoice: return choice_list(p);
+    case Type::kInt: {
+      std::string s = "an integer from " + number_text(p.lo) + " to " + number_text(p.hi);
+      if (p.special) s = number_text(*p.special) + " (" + p.special_meaning + ") or " + s;
+      return s;
+    }
+    case Type::kReal: {
+      std::string s = std::string("a number in ") + (p.lo_open ? "(" : "[") + number_text(p.lo) + ", " +
+                      number_text(p.hi) + (p.hi_open ? ")" : "]");
+      if (p.special) s = number_text(*p.special) + " (" + p.special_meaning + ") or " + s;
+      return s;
+    }
+  }
+  return "";
+}
+
+std::string parameter_default(const ParamSpec& p) { return parameter_text(ParameterSet{}, p); }
+
+std::string parameter_text(const ParameterSet& s, const ParamSpec& p) {
+  if (p.type == Type::kChoice) return p.get_text(s);
+  if (p.type == Type::kBool) return p.get(s) != 0 ? "true" : "false";
+  return number_text(p.get(s));
+}
+
+std::string check_parameter(const ParamSpec& p, double v, const std::string& name) {
+  if (p.type == Type::kChoice) return "";
+  if (p.special && v == *p.special) return "";
+  bool ok = std::isfinite(v);
+  if (ok && (p.type == Type::kInt || p.type == Type::kBool)) ok = v == std::floor(v);
+  if (ok) ok = (p.lo_open ? v > p.lo : v >= p.lo) && (p.hi_open ? v < p.hi : v <= p.hi);
+  if (ok) return "";
+  return display_name(p, name) + " must be " + parameter_range(p) + ", not " + number_text(v);
+}
+
+void set_parameter(ParameterSet& s, const ParamSpec& p, double v, const std::string& where, const std::string& name) {
+  const std::string prefix = where.empty() ? "" : where + ": ";
+  if (p.type == Type::kChoice) throw InvalidParameter(prefix + display_name(p, name) + " takes " + parameter_range(p));
+  const std::string problem = check_parameter(p, v, name);
+  if (!problem.empty()) throw InvalidParameter(prefix + problem);
+  p.set(s, v);
+}
+
+void set_parameter_text(ParameterSet& s, const ParamSpec& p, const std::string& text, const std::string& where,
+                        const std::string& name) {
+  const std::string prefix = where.empty() ? "" : where + ": ";
+  const std::string n = display_name(p, name);
+  if (p.type == Type::kChoice) {
+    try {
+      return p.set_text(s, text, prefix + n);
+    } catch (const BadChoice&) {
+      throw InvalidParameter(prefix + n + " takes " + choice_list(p) + ", not '" + text + "'");
+    }
+  }
+  if (p.type == Type::kBool) {
+    if (text == "true" || text == "1") return p.set(s, 1);
+    if (text == "false" || text == "0") return p.set(s, 0);
+    throw InvalidParameter(prefix + n + " must be true or false, not '" + text + "'");
+  }
+  double v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+    throw InvalidParameter(prefix + n + " must be " + parameter_range(p) + ", not '" + text + "'");
+  set_parameter(s, p, v, where, name);
+}
+
+std::vector<std::pair<std::string, std::string>> parameter_problems(const ParameterSet& s) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const ParamSpec& p : parameter_table()) {
+    if (p.type == Type::kChoice) continue;  // an enum or a parsed storage cannot hold a value out of range
+    const std::string problem = check_parameter(p, p.get(s));
+    if (!problem.empty()) out.emplace_back(p.key, problem);
+  }
+  return out;
+}
+
+void validate_parameters(const ParameterSet& s, const std::string& where) {
+  const auto problems = parameter_problems(s);
+  if (!problems.empty()) throw InvalidParameter(where.empty() ? problems[0].second : where + ": " + problems[0].second);
+}
+
+void validate_parameters(const WatermarkParams& wm, const std::string& where) {
+  ParameterSet s;
+  s.wm = wm;
+  validate_parameters(s, where);
+}
+
+static std::string escaped(const std::string& s) {  // a | inside a Markdown table cell
+  std::string o;
+  for (char c : s) o += c == '|' ? std::string("\\|") : std::string(1, c);
+  return o;
+}
+
+std::string parameters_markdown() {
+  std::ostringstream o;
+  o << "| option | JSON (`--params`, batch `params`, GUI script) | paper | range | default | unit | meaning |\n"
+    << "|---|---|---|---|---|---|---|\n";
+  for (const ParamSpec& p : parameter_table()) {
+    std::string flag = p.flag.empty() ? "-" : "`--" + p.flag + "`";
+    if (p.key == "soft") flag = "`--soft-decoding`, `--hard-decoding`";
+    if (p.key == "fragile_paper") flag = "`--paper` (fragile part)";
+    o << "| " << flag << " | `" << p.key << "` | " << p.symbol << " | " << parameter_range(p) << " | "
+      << parameter_default(p) << " | " << (p.unit.empty() ? "-" : p.unit) << " | " << escaped(p.help) << " |\n";
+  }
+  return o.str();
+}
+
+}  // namespace hwm
