@@ -218,3 +218,58 @@ TEST(Gui, SecondMeshIsShownAndItsStateStartsClean) {
 
 }  // namespace
 }  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Issue 22's workflow: the GUI and the CLI share one parameters file (Save, Reset, Load round-trip), and the
+// copied CLI command, run, extracts the GUI's payload.
+TEST(Gui, ParamsRoundTripAndTheCopiedCommandExtractsTheGuiPayload) {
+  const std::string dir = test::temp_dir("gui_params");
+  const std::string mesh = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
+  const nlohmann::json script = nlohmann::json::array({
+      {{"action", "open"}, {"file", mesh}},
+      {{"action", "params"}, {"params", {{"G", 12}, {"epsilon_rob", 15.5}, {"M", 16}, {"sync", "length"}}}},
+      {{"action", "save_params"}, {"file", dir + "/p.json"}},
+      {{"action", "reset_params"}},
+      {{"action", "save_params"}, {"file", dir + "/reset.json"}},
+      {{"action", "load_params"}, {"file", dir + "/p.json"}},
+      {{"action", "embed"}},
+      {{"action", "frames"}, {"count", 2}},
+      {{"action", "save"}, {"version", "watermarked"}, {"file", dir + "/w.off"}},
+      {{"action", "copy_command"}},
+      {{"action", "quit"}}});
+  const nlohmann::json r = run_script(dir, script.dump(1));
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(r["failed"].get<bool>()) << r["events"].dump(1);
+  std::ifstream pf(dir + "/p.json"), rf(dir + "/reset.json");
+  const nlohmann::json saved = nlohmann::json::parse(pf), reset = nlohmann::json::parse(rf);
+  EXPECT_EQ(saved["G"].get<int>(), 12);
+  EXPECT_EQ(saved["epsilon_rob"].get<double>(), 15.5);
+  EXPECT_EQ(saved["sync"].get<std::string>(), "length");
+  EXPECT_FALSE(saved.contains("key"));  // no secret in it
+  EXPECT_EQ(reset["G"].get<int>(), 40);  // Reset: the defaults
+  EXPECT_EQ(reset["sync"].get<std::string>(), "topology");
+  EXPECT_EQ(r["params"]["G"].get<int>(), 12);  // Load: the saved ones again
+  EXPECT_EQ(r["params"]["M"].get<int>(), 16);
+  // The copied extract command, run as a user would paste it, reads the GUI's payload.
+  const std::string extract = r["copied_commands"]["extract"].get<std::string>();
+  ASSERT_EQ(extract.rfind("hwm extract ", 0), 0u) << extract;
+  EXPECT_NE(extract.find("--G 12"), std::string::npos) << extract;
+  EXPECT_NE(extract.find("--max-levels"), std::string::npos) << extract;  // the J the viewer chose
+  const std::string cmd = std::string(HWM_BINARY_DIR) + "/app/" + extract + " --json > " + dir + "/x.json";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream xf(dir + "/x.json");
+  const nlohmann::json x = nlohmann::json::parse(xf);
+  EXPECT_EQ(x["robust"]["bits"].get<std::string>(), "c0ffee0123456789");
+  EXPECT_TRUE(x["robust"]["intact"].get<bool>());
+  EXPECT_EQ(x["high_capacity"]["text"].get<std::string>(), "hwm: hierarchical watermarking of semiregular meshes");
+  EXPECT_EQ(x["fragile"]["invalid_vertices"].get<int>(), 0);
+  // And the embed command names the same parameters.
+  const std::string embed = r["copied_commands"]["embed"].get<std::string>();
+  EXPECT_NE(embed.find("--epsilon-rob 15.5"), std::string::npos) << embed;
+  EXPECT_NE(embed.find("--sync length"), std::string::npos) << embed;
+}
+
+}  // namespace
+}  // namespace hwm

@@ -72,7 +72,8 @@ void check_viewer_script(const json& script, const std::string& where) {
     const Checker c{a, at + " (" + act + ")"};
     if (act == "open") {
       c.allow({"file"}), c.string("file", true);
-    } else if (act == "embed" || act == "extract" || act == "cancel" || act == "expect_busy" || act == "quit") {
+    } else if (act == "embed" || act == "extract" || act == "cancel" || act == "expect_busy" || act == "quit" ||
+               act == "reset_params" || act == "copy_command") {
       c.allow({});
     } else if (act == "extract_reference") {
       c.allow({"reference", "version"}), c.string("reference", false), c.version("version");
@@ -127,6 +128,8 @@ void check_viewer_script(const json& script, const std::string& where) {
       c.allow({"count"}), c.integer("count", 0, 1000000);
     } else if (act == "msdm") {
       c.allow({"on"}), c.boolean("on");
+    } else if (act == "save_params" || act == "load_params") {
+      c.allow({"file"}), c.string("file", true);
     } else if (act == "screenshot") {
       c.allow({"file"}), c.string("file", true);
     } else if (act == "render") {

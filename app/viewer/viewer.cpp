@@ -386,6 +386,91 @@ class Viewer {
   }
 
   // `overwrite`: the user confirmed (or the script said so); otherwise an existing file is not replaced.
+  // ---------------------------------------------------------------- parameters (shared with the CLI)
+  void save_params(const std::string& path) {
+    try {
+      json j = cli::params_to_json(settings_.params);
+      if (report_) j["fragile_steps"] = cli::fragile_steps_to_json(report_->fragile_steps);
+      write_file_atomically(path, j.dump(2) + "\n");
+      log("saved the parameters to " + path + " (no key)");
+    } catch (const std::exception& e) {
+      log_error(e.what());
+    }
+  }
+
+  void load_params(const std::string& path) {
+    try {
+      ParameterSet next;  // a file holds a whole set: what it does not name is the default
+      json j;
+      try {
+        j = json::parse(read_file(path));
+      } catch (const json::exception& e) {
+        throw InvalidParameter(path + ": not valid JSON (" + std::string(e.what()) + ")");
+      }
+      cli::params_from_json(j, next, path);
+      settings_.params = next;
+      fields_.reset();
+      levels_auto_ = next.wm.max_levels < 0;
+      if (levels_auto_) choose_levels();
+      log("loaded the parameters of " + path);
+    } catch (const std::exception& e) {
+      log_error(e.what());
+    }
+  }
+
+  void reset_params() {
+    settings_.params = ParameterSet{};
+    fields_.reset();
+    levels_auto_ = true;
+    choose_levels();
+    log("parameters reset to their defaults");
+  }
+
+  // Shell-quoted for a POSIX shell.
+  static std::string quoted(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  }
+
+  // The options that differ from the defaults, from the parameter table, and the J in force.
+  std::string cli_parameter_options() const {
+    std::string o;
+    const ParameterSet defaults;
+    for (const ParamSpec& p : parameter_table()) {
+      if (p.flag.empty() || parameter_text(settings_.params, p) == parameter_text(defaults, p)) continue;
+      if (p.type == ParamSpec::Type::kBool) {
+        if (p.key == "soft") o += settings_.params.wm.robust.soft ? " --soft-decoding" : " --hard-decoding";
+        continue;
+      }
+      o += " --" + p.flag + " " + parameter_text(settings_.params, p);
+    }
+    // The J in force, always: the robust mark's level must be the one the embedding used.
+    if (settings_.params.wm.max_levels < 0 && loaded_ && loaded_->semiregular)
+      o += " --max-levels " + std::to_string(loaded_->stats.levels);
+    return o;
+  }
+
+  std::pair<std::string, std::string> cli_commands() const {
+    const std::string in = loaded_ ? loaded_->path : "IN.off";
+    const std::string out = last_watermarked_file_.empty() ? "WATERMARKED.off" : last_watermarked_file_;
+    std::string embed = "hwm embed " + quoted(in) + " " + quoted(out) + " --key " + quoted(settings_.key);
+    if (settings_.robust) embed += " --robust " + settings_.robust_hex;
+    if (settings_.high_capacity) embed += " --hc-text " + quoted(settings_.hc_text);
+    if (settings_.fragile) embed += " --fragile";
+    const std::string options = cli_parameter_options();
+    std::string extract = "hwm extract " + quoted(out) + " --key " + quoted(settings_.key);
+    if (settings_.robust) extract += " --robust-bits " + std::to_string(4 * settings_.robust_hex.size());
+    return {embed + options, extract + options};
+  }
+
+  void copy_cli_commands() {
+    const auto [embed, extract] = cli_commands();
+    ImGui::SetClipboardText((embed + "\n" + extract + "\n").c_str());
+    copied_commands_ = {{"embed", embed}, {"extract", extract}};
+    log("copied to the clipboard:\n" + embed + "\n" + extract);
+  }
+
   // "fixed" starts from the range shown now (it started at 0..1, which turned most maps one colour).
   void set_range_mode(engine::ScalarRange::Mode mode) {
     if (mode == engine::ScalarRange::Mode::kFixed && range_.mode != mode) {
@@ -409,6 +494,7 @@ class Viewer {
       WriteOptions wo;
       wo.precision = settings_.params.wm.precision;
       write_mesh(*versions_[version].mesh, path, wo);
+      if (version == kWatermarked) last_watermarked_file_ = path;
       log(std::string("saved the ") + kVersionNames[version] + " mesh to " + path);
     } catch (const std::exception& e) {
       log_error(e.what());
@@ -572,7 +658,9 @@ class Viewer {
     if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) draw_messages();
     ImGui::End();
     if (auto p = browser_.draw()) {
-      if (browser_save_ >= 0) save(browser_save_, *p, false);
+      if (browser_save_ == kBrowseSaveParams) save_params(*p);
+      else if (browser_save_ == kBrowseLoadParams) load_params(*p);
+      else if (browser_save_ >= 0) save(browser_save_, *p, false);
       else open(*p);
     }
     if (!overwrite_path_.empty()) {  // Save onto an existing file asks first
@@ -672,6 +760,9 @@ class Viewer {
       ImGui::TextWrapped("capacity: computed with the last accepted values (%s)", fields_.errors().begin()->second.c_str());
     }
     const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
+    const int J = settings_.params.wm.max_levels > 0 ? std::min(settings_.params.wm.max_levels, s.levels) : s.levels;
+    ImGui::Text("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
+                levels_auto_ ? "chosen automatically" : "as set", J);
     ImGui::Text("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
     if (c.hc_bits >= 0) ImGui::Text("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
     else ImGui::TextWrapped("high-capacity: %s", c.hc_problem.c_str());
@@ -727,8 +818,25 @@ class Viewer {
       std::snprintf(key, sizeof key, "%s", settings_.key.c_str());
       key_init_ = true;
     }
-    if (ImGui::InputText("key", key, sizeof key, ImGuiInputTextFlags_Password)) settings_.key = key;
+    if (ImGui::Button("Save params...")) {
+      browser_save_ = kBrowseSaveParams;
+      browser_.open(FileBrowser::Mode::kSave, "Save the parameters (no key): hwm embed / extract --params FILE");
+    }
+    tooltip("Writes the parameters as hwm embed --save-params does (JSON, no key), for --params on the command line");
+    ImGui::SameLine();
+    if (ImGui::Button("Load params...")) {
+      browser_save_ = kBrowseLoadParams;
+      browser_.open(FileBrowser::Mode::kOpen, "Load parameters (--params FILE.json)");
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) reset_params();
+    tooltip("Every parameter back to its default (docs/parameters.md); max levels back to automatic");
+    if (ImGui::Button("Copy CLI command")) copy_cli_commands();
+    tooltip("Copies the hwm embed and hwm extract commands for the current settings, key included, to the clipboard");
+    if (ImGui::InputText("key", key, sizeof key, show_key_ ? 0 : ImGuiInputTextFlags_Password)) settings_.key = key;
     tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
+    ImGui::SameLine();
+    ImGui::Checkbox("show##key", &show_key_);
     if (fields_.field("max_levels", settings_.params)) levels_auto_ = false;
     fields_.field("precision", settings_.params);
     ImGui::Separator();
@@ -1064,7 +1172,11 @@ class Viewer {
         screenshot(a.at("file").get<std::string>(), a.value("width", 800), a.value("height", 600));
       } else if (act == "save") {
         save(version_index(a.at("version")), a.at("file").get<std::string>(), a.value("overwrite", false));
-      } else if (act == "quit") quit_ = true;
+      } else if (act == "save_params") save_params(a.at("file").get<std::string>());
+      else if (act == "load_params") load_params(a.at("file").get<std::string>());
+      else if (act == "reset_params") reset_params();
+      else if (act == "copy_command") copy_cli_commands();
+      else if (act == "quit") quit_ = true;
       else throw std::runtime_error("unknown script action \"" + act + "\"");
     } catch (const std::exception& e) {
       log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
@@ -1095,6 +1207,7 @@ class Viewer {
               {"events", events_},
               {"failed", script_failed_},
               {"field_errors", fields_.errors()},
+              {"copied_commands", copied_commands_},
               {"shown", {{"left_version", kVersionNames[left_version_]}, {"left_uploaded_vertices", slots_[0].uploaded_vertices}}},
               {"range", {{"mode", static_cast<int>(range_.mode)}, {"lo", range_.lo}, {"hi", range_.hi},
                          {"used", {range_used_[0], range_used_[1]}}}},
@@ -1143,7 +1256,11 @@ class Viewer {
   int shot_size_[2] = {1920, 1080};
   int shots_ = 0;
   FileBrowser browser_;
-  int browser_save_ = -1;
+  int browser_save_ = -1;  // -1 open a mesh, 0.. save that version, or one of these:
+  static constexpr int kBrowseSaveParams = 100, kBrowseLoadParams = 101;
+  bool show_key_ = false;
+  json copied_commands_ = nullptr;  // what "Copy CLI command" put on the clipboard last (the script report)
+  std::string last_watermarked_file_;  // the last file the watermarked mesh was saved to (for the CLI command)
   std::string overwrite_path_;  // a Save onto this existing file waits for the user's answer
   int overwrite_version_ = 0;
   RecentFiles recent_;

@@ -11,10 +11,12 @@ namespace {
 
 using Type = ParamSpec::Type;
 
+// Shortest text that reads back as the same double (19, 0.004, 1e+06), so a copied command is exact.
 std::string number_text(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
   char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
 }
 
 // Accessors of a numeric member of ParameterSet.
