@@ -238,6 +238,12 @@ TEST(Gui, ParamsRoundTripAndTheCopiedCommandExtractsTheGuiPayload) {
       {{"action", "frames"}, {"count", 2}},
       {{"action", "save"}, {"version", "watermarked"}, {"file", dir + "/w.off"}},
       {{"action", "copy_command"}},
+      {{"action", "view"}, {"left", "watermarked"}},
+      {{"action", "key"}, {"key", "space"}},  // shortcuts (docs/viewer.md): back to the original
+      {{"action", "key"}, {"key", "5"}},      // the authentication map
+      {{"action", "key"}, {"key", "w"}},
+      {{"action", "key"}, {"key", "f1"}},
+      {{"action", "frames"}, {"count", 2}},
       {{"action", "quit"}}});
   const nlohmann::json r = run_script(dir, script.dump(1));
   ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
@@ -269,6 +275,10 @@ TEST(Gui, ParamsRoundTripAndTheCopiedCommandExtractsTheGuiPayload) {
   const std::string embed = r["copied_commands"]["embed"].get<std::string>();
   EXPECT_NE(embed.find("--epsilon-rob 15.5"), std::string::npos) << embed;
   EXPECT_NE(embed.find("--sync length"), std::string::npos) << embed;
+  EXPECT_EQ(r["shown"]["left_version"].get<std::string>(), "original");
+  EXPECT_EQ(r["view"]["map"].get<std::string>(), "authentication");
+  EXPECT_TRUE(r["view"]["wireframe"].get<bool>());
+  EXPECT_TRUE(r["view"]["help_open"].get<bool>());
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "batch/eval_report.h"
 #include "cli/attack_params.h"
+#include "cli/json_values.h"
 #include "core/error.h"
 #include "core/stopwatch.h"
 #include "engine/osmesa_context.h"
@@ -37,14 +38,13 @@ void log(bool quiet, const std::string& s) {
   if (!quiet) std::fprintf(stderr, "hwm batch: %s\n", s.c_str());
 }
 
-// A whole number of the remesh object (a cast of 1e300 to int is undefined).
+// A whole number of the remesh object (cli/json_values.h: a cast of 1e300 to int is undefined).
 int remesh_int(const json& rj, const char* name, int fallback, const std::string& where) {
-  if (!rj.contains(name)) return fallback;
-  const json& v = rj[name];
-  const double x = v.is_number() ? v.get<double>() : std::nan("");
-  if (!(x == std::floor(x) && x >= -2147483648.0 && x <= 2147483647.0))
-    throw InvalidParameter(where + ": remesh." + name + " must be an integer, not " + v.dump());
-  return static_cast<int>(x);
+  try {
+    return cli::json_int(rj, name, fallback, -1000000000, 1000000000);
+  } catch (const std::invalid_argument& e) {
+    throw InvalidParameter(where + ": remesh." + e.what());
+  }
 }
 
 RemeshOptions remesh_options_from_json(const json& rj, const std::string& where) {

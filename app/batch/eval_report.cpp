@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "cli/json_values.h"
 #include "core/error.h"
 #include "engine/image.h"
 #include "io/atomic_file.h"
@@ -76,9 +77,13 @@ void eval_options_from_json(const json& j, EvalOptions& o, const std::string& wh
   for (const auto& [k, v] : j.items())
     if (k != "roc" && k != "roc_runs" && k != "benchmark" && k != "threads" && k != "informed")
       throw ParameterError(where + ": unknown eval option \"" + k + "\"");
-  o.roc = j.value("roc", o.roc);
-  o.roc_runs = j.value("roc_runs", o.roc_runs);
-  o.threads = j.value("threads", o.threads);
+  try {
+    o.roc = j.value("roc", o.roc);
+    o.roc_runs = cli::json_int(j, "roc_runs", o.roc_runs, 0, 1000000);
+    o.threads = cli::json_int(j, "threads", o.threads, 0, 4096);
+  } catch (const std::invalid_argument& e) {
+    throw InvalidParameter(where + ": " + e.what());
+  }
   if (j.contains("benchmark")) o.grid = default_grid(j["benchmark"].get<bool>());
   if (!j.value("informed", true)) o.connectivity.clear();
   if (o.roc_runs < 2 && o.roc) throw ParameterError(where + ": roc_runs must be at least 2");

@@ -46,7 +46,9 @@ AttackOptions parse(const Getter& get) {
   AttackOptions a;
   if (auto v = get("seed")) {
     const double s = to_number("seed", *v);
-    if (s < 0 || s != std::floor(s)) throw InvalidParameter("--seed takes a non-negative integer");
+    // Below 2^53: every such integer is exact in the double it was read as (and a cast of 1e300 is undefined).
+    if (s < 0 || s != std::floor(s) || s >= 9007199254740992.0)
+      throw InvalidParameter("--seed takes a non-negative integer below 2^53, not " + *v);
     a.seed = static_cast<std::uint64_t>(s);
   }
   if (auto v = get("reorder")) a.reorder = to_bool(*v);

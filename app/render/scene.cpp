@@ -1,5 +1,7 @@
 #include "render/scene.h"
 
+#include "cli/json_values.h"
+
 #include <iterator>
 #include <set>
 #include <stdexcept>
@@ -50,22 +52,22 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
       else if (r.is_string() && r == "symmetric") s.range.mode = engine::ScalarRange::Mode::kSymmetric;
       else if (r.is_array() && r.size() == 2) {
         s.range.mode = engine::ScalarRange::Mode::kFixed;
-        s.range.lo = r[0].get<float>(), s.range.hi = r[1].get<float>();
+        s.range.lo = cli::json_float(r[0], "range[0]"), s.range.hi = cli::json_float(r[1], "range[1]");
       } else throw std::invalid_argument("range must be \"auto\", \"symmetric\" or [lo, hi]");
     }
     s.style.flat = j.value("flat", false);
     s.style.wireframe = j.value("wireframe", false);
     s.style.colorbar = j.value("colorbar", s.map != "none");
     s.transparent = j.value("transparent", false);
-    s.width = j.value("width", s.width);
-    s.height = j.value("height", s.height);
-    if (s.width < 16 || s.height < 16 || s.width > 8192 || s.height > 8192)
-      throw std::invalid_argument("width and height must be between 16 and 8192");
+    s.width = cli::json_int(j, "width", s.width, 16, 8192);
+    s.height = cli::json_int(j, "height", s.height, 16, 8192);
     if (j.contains("camera")) s.camera = j["camera"];
-    s.yaw = j.value("yaw", 0.0f), s.pitch = j.value("pitch", 0.0f), s.zoom = j.value("zoom", 1.0f);
+    s.yaw = cli::json_float(j, "yaw", 0.0f), s.pitch = cli::json_float(j, "pitch", 0.0f);
+    s.zoom = cli::json_float(j, "zoom", 1.0f);
+    if (!(s.zoom > 0)) throw std::invalid_argument("zoom must be positive");
     if (j.contains("background")) {
       const auto& b = j["background"];
-      for (int k = 0; k < 3; ++k) s.style.background[k] = b.at(k).get<float>();
+      for (int k = 0; k < 3; ++k) s.style.background[k] = cli::json_float(b.at(k), "background");
     }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(e.what());

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "cli/attack_params.h"
+#include "cli/json_values.h"
 #include "cli/params.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -39,8 +40,13 @@ struct Checker {
   void boolean(const char* f) const {
     if (a.contains(f) && !a[f].is_boolean()) fail("\"" + std::string(f) + "\" must be true or false");
   }
-  void number(const char* f) const {
-    if (a.contains(f) && !(a[f].is_number() && std::isfinite(a[f].get<double>()))) fail("\"" + std::string(f) + "\" must be a finite number");
+  void number(const char* f) const {  // read as a float by the viewer
+    if (!a.contains(f)) return;
+    try {
+      cli::json_float(a[f], f);
+    } catch (const std::invalid_argument& e) {
+      fail(e.what());
+    }
   }
   void integer(const char* f, double lo, double hi) const {
     if (!a.contains(f)) return;
@@ -128,6 +134,11 @@ void check_viewer_script(const json& script, const std::string& where) {
       c.allow({"count"}), c.integer("count", 0, 1000000);
     } else if (act == "msdm") {
       c.allow({"on"}), c.boolean("on");
+    } else if (act == "key") {
+      c.allow({"key"}), c.string("key", true);
+      static const std::set<std::string> keys = {"ctrl+o", "ctrl+s", "f", "home", "space", "w", "f1",
+                                                 "0", "1", "2", "3", "4", "5", "6", "7", "8", "9"};
+      if (!keys.count(a["key"].get<std::string>())) c.fail("unknown key \"" + a["key"].get<std::string>() + "\"");
     } else if (act == "save_params" || act == "load_params") {
       c.allow({"file"}), c.string("file", true);
     } else if (act == "screenshot") {

@@ -592,6 +592,96 @@ class Viewer {
     viewport_[0] = x0, viewport_[1] = 0, viewport_[2] = vw * n, viewport_[3] = h;
   }
 
+  // ---------------------------------------------------------------- keyboard (docs/viewer.md)
+  struct Shortcut {
+    const char* key;
+    const char* what;
+  };
+  static constexpr Shortcut kShortcuts[] = {
+      {"Ctrl+O", "open a mesh"},
+      {"Ctrl+S", "save the mesh shown on the left"},
+      {"F", "fit the camera to the mesh"},
+      {"Home", "reset the camera (front view) and fit"},
+      {"Space", "show the original or the watermarked mesh on the left"},
+      {"0-9", "map: 0 none, 1 robust, 2 high_capacity, 3 fragile, 4 total, 5 authentication, 6 distance, 7 msdm, "
+              "8 informed_distance, 9 erased"},
+      {"W", "wireframe on / off"},
+      {"F1", "this help"},
+  };
+
+  // None while a text field has the keyboard, so typing a value never triggers one.
+  void handle_keys() {
+    const ImGuiIO& io = ImGui::GetIO();
+    if (io.WantTextInput) return;
+    const bool ctrl = io.KeyCtrl;
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) shortcut("ctrl+o");
+    else if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) shortcut("ctrl+s");
+    else if (ctrl) return;
+    if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) shortcut("f");
+    if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) shortcut("home");
+    if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) shortcut("space");
+    if (ImGui::IsKeyPressed(GLFW_KEY_W, false)) shortcut("w");
+    if (ImGui::IsKeyPressed(GLFW_KEY_F1, false)) shortcut("f1");
+    for (int d = 0; d <= 9; ++d)
+      if (ImGui::IsKeyPressed(GLFW_KEY_0 + d, false) || ImGui::IsKeyPressed(GLFW_KEY_KP_0 + d, false))
+        shortcut(std::string(1, static_cast<char>('0' + d)));
+  }
+
+  void shortcut(const std::string& k) {
+    if (k == "ctrl+o") {
+      browser_save_ = -1;
+      browser_.open(FileBrowser::Mode::kOpen, "Open mesh", loaded_ ? fs::path(loaded_->path).parent_path().string() : "");
+    } else if (k == "ctrl+s") {
+      if (!versions_[left_version_].mesh) return log_error("nothing to save");
+      browser_save_ = left_version_;
+      browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[left_version_] + " mesh");
+    } else if (k == "f") {
+      fit_pending_ = true;
+    } else if (k == "home") {
+      camera_ = engine::Camera{};
+      fit_pending_ = true;
+    } else if (k == "space") {
+      if (left_version_ != kOriginal) left_version_ = kOriginal;
+      else if (versions_[kWatermarked].mesh) left_version_ = kWatermarked;
+    } else if (k == "w") {
+      wireframe_ = !wireframe_;
+    } else if (k == "f1") {
+      show_help_ = !show_help_;
+    } else if (k.size() == 1 && k[0] >= '0' && k[0] <= '9' && k[0] - '0' < kMapCount) {
+      map_ = kMapNames[k[0] - '0'];
+    } else {
+      throw InvalidParameter("unknown shortcut \"" + k + "\" (docs/viewer.md lists them)");
+    }
+  }
+
+  void draw_help() {
+    ImGui::SetNextWindowSize(ImVec2(560, 360), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowPos(ImVec2(static_cast<float>(panel_width_) + 20, 20), ImGuiCond_FirstUseEver);
+    if (!ImGui::Begin("Help (F1)", &show_help_)) return ImGui::End();
+    ImGui::TextUnformatted("Mouse");
+    for (const char* line : {"left drag: rotate (arcball); right or middle drag: pan; wheel: zoom",
+                             "shift+click on the mesh (or Pick in the Attack panel): the local attack's centre",
+                             "drop a mesh file on the window: open it"}) {
+      ImGui::Bullet();
+      ImGui::TextWrapped("%s", line);
+    }
+    ImGui::Separator();
+    ImGui::TextUnformatted("Keys (not while typing in a field)");
+    if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_SizingStretchProp)) {
+      ImGui::TableSetupColumn("key", ImGuiTableColumnFlags_WidthFixed, 70);
+      ImGui::TableSetupColumn("what", ImGuiTableColumnFlags_WidthStretch);
+      for (const Shortcut& s : kShortcuts) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn(), ImGui::TextUnformatted(s.key);
+        ImGui::TableNextColumn(), ImGui::TextWrapped("%s", s.what);
+      }
+      ImGui::EndTable();
+    }
+    ImGui::Separator();
+    ImGui::TextWrapped("Every parameter's meaning and range: its field's tooltip, docs/parameters.md; the viewer: docs/viewer.md");
+    ImGui::End();
+  }
+
   void handle_mouse() {
     ImGuiIO& io = ImGui::GetIO();
     if (io.WantCaptureMouse) return;
@@ -645,18 +735,23 @@ class Viewer {
   // ---------------------------------------------------------------- UI
   void draw_ui() {
     handle_mouse();
+    handle_keys();
     ImGui::SetNextWindowPos(ImVec2(0, 0));
     ImGui::SetNextWindowSize(ImVec2(static_cast<float>(panel_width_), ImGui::GetIO().DisplaySize.y));
-    ImGui::Begin("hwm", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+    ImGui::Begin("hwm", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                     ImGuiWindowFlags_NoScrollbar);
     draw_file_section();
-    draw_job_section();
+    draw_job_section();  // above the scrolling part: a running job and Cancel stay in sight (issue 22, bug 4)
+    ImGui::BeginChild("panels");
     if (ImGui::CollapsingHeader("Info", ImGuiTreeNodeFlags_DefaultOpen)) draw_info();
     if (ImGui::CollapsingHeader("Watermark", ImGuiTreeNodeFlags_DefaultOpen)) draw_watermark();
     if (ImGui::CollapsingHeader("Attack")) draw_attack();
     if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) draw_view();
     if (ImGui::CollapsingHeader("Results", ImGuiTreeNodeFlags_DefaultOpen)) draw_results();
     if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) draw_messages();
+    ImGui::EndChild();
     ImGui::End();
+    if (show_help_) draw_help();
     if (auto p = browser_.draw()) {
       if (browser_save_ == kBrowseSaveParams) save_params(*p);
       else if (browser_save_ == kBrowseLoadParams) load_params(*p);
@@ -717,6 +812,9 @@ class Viewer {
         }
       ImGui::EndPopup();
     }
+    if (ImGui::Button("Help (F1)")) show_help_ = !show_help_;
+    tooltip("Mouse and keyboard shortcuts");
+    ImGui::SameLine();
     ImGui::TextDisabled("drop a mesh file on the window to open it");
   }
 
@@ -762,7 +860,7 @@ class Viewer {
     const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
     const int J = settings_.params.wm.max_levels > 0 ? std::min(settings_.params.wm.max_levels, s.levels) : s.levels;
     ImGui::Text("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
-                levels_auto_ ? "chosen automatically" : "as set", J);
+                levels_auto_ ? "chosen for the robust payload" : settings_.params.wm.max_levels < 0 ? "all levels" : "as set", J);
     ImGui::Text("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
     if (c.hc_bits >= 0) ImGui::Text("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
     else ImGui::TextWrapped("high-capacity: %s", c.hc_problem.c_str());
@@ -1176,6 +1274,7 @@ class Viewer {
       else if (act == "load_params") load_params(a.at("file").get<std::string>());
       else if (act == "reset_params") reset_params();
       else if (act == "copy_command") copy_cli_commands();
+      else if (act == "key") shortcut(a.at("key").get<std::string>());
       else if (act == "quit") quit_ = true;
       else throw std::runtime_error("unknown script action \"" + act + "\"");
     } catch (const std::exception& e) {
@@ -1208,6 +1307,7 @@ class Viewer {
               {"failed", script_failed_},
               {"field_errors", fields_.errors()},
               {"copied_commands", copied_commands_},
+              {"view", {{"map", map_}, {"wireframe", wireframe_}, {"help_open", show_help_}}},
               {"shown", {{"left_version", kVersionNames[left_version_]}, {"left_uploaded_vertices", slots_[0].uploaded_vertices}}},
               {"range", {{"mode", static_cast<int>(range_.mode)}, {"lo", range_.lo}, {"hi", range_.hi},
                          {"used", {range_used_[0], range_used_[1]}}}},
@@ -1259,6 +1359,7 @@ class Viewer {
   int browser_save_ = -1;  // -1 open a mesh, 0.. save that version, or one of these:
   static constexpr int kBrowseSaveParams = 100, kBrowseLoadParams = 101;
   bool show_key_ = false;
+  bool show_help_ = false;
   json copied_commands_ = nullptr;  // what "Copy CLI command" put on the clipboard last (the script report)
   std::string last_watermarked_file_;  // the last file the watermarked mesh was saved to (for the CLI command)
   std::string overwrite_path_;  // a Save onto this existing file waits for the user's answer
