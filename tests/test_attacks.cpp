@@ -93,6 +93,29 @@ TEST(Attacks, SimilarityKeepsDistanceRatios) {
     EXPECT_NEAR(norm(r.points[i] - r.points[0]) / norm(m.points[i] - m.points[0]), s, 1e-9 * s);
 }
 
+// Issue 22: distances after "similarity + reordering" measured the pose (MRMS 604e-3 of the diagonal in
+// results.md). The attack knows its transform; undone, each vertex is back where it was.
+TEST(Attacks, TheKnownSimilarityIsUndoneForMeasuring) {
+  const Mesh m = bunny();
+  AttackOptions o;
+  o.similarity = true;
+  o.reorder = true;
+  o.seed = 5;
+  const AttackResult r = apply_attacks(m, o);
+  ASSERT_TRUE(r.similarity.has_value());
+  const Mesh back = aligned_to_input(r);
+  double worst = 0, moved = 0;
+  for (size_t i = 0; i < back.points.size(); ++i) {
+    worst = std::max(worst, norm(back.points[i] - m.points[r.source[i]]));
+    moved = std::max(moved, norm(r.mesh.points[i] - m.points[r.source[i]]));
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(moved, 1e-3);  // the attack did move it
+  AttackOptions noise;
+  noise.noise = 0.001;
+  EXPECT_FALSE(apply_attacks(m, noise).similarity.has_value());
+}
+
 TEST(Attacks, UniformNoiseStaysWithinAmplitude) {
   const Mesh m = bunny();
   const double d = mean_distance_to_center(m);

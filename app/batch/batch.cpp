@@ -71,6 +71,23 @@ RemeshOptions remesh_options_from_json(const json& rj, const std::string& where)
   return ro;
 }
 
+// Replaces every array of more than kSummaryListMax entries in `j` by {"count", "list"}: "list" is its JSON
+// pointer in `lists` (written to maps/lists.json), so the summary stays small (docs/batch.md).
+constexpr size_t kSummaryListMax = 64;
+void move_long_lists(json& j, const std::string& pointer, json& lists) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) move_long_lists(it.value(), pointer + "/" + it.key(), lists);
+  } else if (j.is_array()) {
+    if (j.size() > kSummaryListMax) {
+      const size_t n = j.size();
+      lists[pointer] = std::move(j);
+      j = {{"count", n}, {"list", pointer}};
+      return;
+    }
+    for (size_t i = 0; i < j.size(); ++i) move_long_lists(j[i], pointer + "/" + std::to_string(i), lists);
+  }
+}
+
 // The job's watermark settings: "key", "params" and "embed".
 Settings settings_from_json(const json& job, const std::string& job_path) {
   Settings s;
@@ -286,8 +303,10 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     Version& v = versions[name];
     v.mesh = r.mesh;
     if (job.value("metrics", true)) {
-      const Distortion d = measure_distortion(reference, r.mesh, perceptual);
+      // Measured in the input's pose: a random similarity's distances would measure the pose, not the attack.
+      const Distortion d = measure_distortion(reference, aligned_to_input(r), perceptual);
       entry["metrics"] = distortion_json(d);
+      if (r.similarity) entry["metrics"]["similarity_undone"] = true;
       v.fields["distance"] = to_floats(d.distance.field_b);
       if (!d.msdm_local.empty()) v.fields["msdm"] = d.msdm_local;
     }
@@ -377,6 +396,15 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   summary["renders"] = renders;
   summary["time_ms"] = ms_since(t0);
+  // Long lists (the ids of thousands of invalid vertices) go beside the summary, which keeps their count.
+  json lists = json::object();
+  move_long_lists(summary, "", lists);
+  if (!lists.empty()) {
+    const fs::path lists_path = out_dir / "maps" / "lists.json";
+    fs::create_directories(lists_path.parent_path());
+    write_file_atomically(lists_path.string(), lists.dump() + "\n");
+    summary["lists_file"] = "maps/lists.json";
+  }
   const fs::path summary_path = out_dir / "summary.json";
   write_file_atomically(summary_path.string(), summary.dump(2) + "\n");
   log(quiet, "summary in " + summary_path.string());

@@ -81,6 +81,13 @@ for job in "$(dirname "$0")"/../../examples/*.json; do
   check "example $(basename "$job") runs headless" test $? -eq 0
   check "example $(basename "$job") writes PNGs" bash -c "ls '$T'/example_$(basename "$job" .json)/*.png > /dev/null && ! find '$T'/example_$(basename "$job" .json) -name '*.png' -empty | grep -q ."
 done
+check "demo summary.json under 100 KB, the long lists beside it" python3 -c "
+import json, os
+d = '$T/example_demo'; size = os.path.getsize(d + '/summary.json'); s = json.load(open(d + '/summary.json'))
+assert size < 100000, size
+lists = json.load(open(d + '/' + s['lists_file']))
+ids = s['attacks'][1]['extraction']['fragile']['invalid_vertex_ids']
+assert ids['count'] == len(lists[ids['list']]) > 0, ids"
 echo '{"input": "nope.off", "bogus": 1}' > "$T/bad.json"
 env -u DISPLAY "$HWM" --batch "$T/bad.json" --out "$T/bad" > /dev/null 2> "$T/err.txt"
 check "batch with an unknown field exits non-zero" test $? -ne 0

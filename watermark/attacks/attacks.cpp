@@ -69,6 +69,20 @@ void apply_similarity(Mesh& mesh, const Similarity& sim) {
   for (Vec3& p : mesh.points) p = rotate(p, k, c, s) * sim.scale + sim.translation;
 }
 
+void undo_similarity(Mesh& mesh, const Similarity& sim) {
+  const Vec3 k = normalized(sim.axis);
+  if (norm2(k) == 0) throw ParameterError("the rotation axis must not be zero");
+  const double t = -sim.angle_deg * std::numbers::pi / 180;
+  const double c = std::cos(t), s = std::sin(t);
+  for (Vec3& p : mesh.points) p = rotate((p - sim.translation) / sim.scale, k, c, s);
+}
+
+Mesh aligned_to_input(const AttackResult& r) {
+  Mesh m = r.mesh;
+  if (r.similarity) undo_similarity(m, *r.similarity);
+  return m;
+}
+
 void reorder(Mesh& mesh, std::uint64_t seed, std::vector<int>* source) {
   const Key32 key = seed_key(seed);
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
@@ -152,8 +166,9 @@ AttackResult apply_attacks(const Mesh& input, const AttackOptions& o, Progress& 
   if (local) mask = region_mask(input, o.region);
 
   if (o.reorder) reorder(r.mesh, o.seed, &r.source);
-  if (o.similarity_given) apply_similarity(r.mesh, *o.similarity_given);
-  else if (o.similarity) apply_similarity(r.mesh, random_similarity(o.seed, bounding_box(r.mesh.points).diagonal()));
+  if (o.similarity_given) r.similarity = *o.similarity_given;
+  else if (o.similarity) r.similarity = random_similarity(o.seed, bounding_box(r.mesh.points).diagonal());
+  if (r.similarity) apply_similarity(r.mesh, *r.similarity);
   if (o.noise > 0) add_noise(r.mesh, o.noise, o.noise_kind, o.seed);
   progress.update(0.1);
   if (o.smooth > 0) laplacian_smooth(r.mesh, o.smooth, o.lambda, progress);

@@ -117,7 +117,15 @@ struct AttackResult {
   // Per output vertex: 1 when a local attack's region contains it.
   std::vector<std::uint8_t> region;
   bool connectivity_changed = false;
+  // The similarity the attack applied (random or given), so that distances can be measured after undoing it.
+  std::optional<Similarity> similarity;
 };
+
+// The mesh in the pose it had before `s`: p -> R^-1 ((p - t) / scale).
+void undo_similarity(Mesh& mesh, const Similarity& s);
+// The attacked mesh in the input's pose (its similarity undone, if any): what distances are measured on, since
+// a distance across a known pose change measures the pose, not the attack.
+Mesh aligned_to_input(const AttackResult& r);
 
 // Throws ParameterError for out-of-range parameters, naming the flag.
 AttackResult apply_attacks(const Mesh& mesh, const AttackOptions& o, Progress& progress = null_progress());

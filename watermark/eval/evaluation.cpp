@@ -212,10 +212,11 @@ EvalResult evaluate(const Mesh& input, const EvalOptions& o, Progress& progress)
     a.seed = static_cast<std::uint64_t>(tasks[i].seed);
     const AttackResult r = apply_attacks(marked, a);
     Outcome& oc = out[i];
-    const MeshDistance d = mesh_distance(marked, r.mesh, dopt);
+    const Mesh aligned = aligned_to_input(r);  // the similarity's pose undone: distances of the attack itself
+    const MeshDistance d = mesh_distance(marked, aligned, dopt);
     oc.mrms = d.mrms * 1e3;
     oc.hd = d.hd * 1e3;
-    if (!r.connectivity_changed && r.mesh.faces == marked.faces) oc.msdm = msdm(marked, r.mesh).msdm;
+    if (!r.connectivity_changed && r.mesh.faces == marked.faces) oc.msdm = msdm(marked, aligned).msdm;
     const Hierarchy ha = analyze(r.mesh, analysis_options(o.params));
     if (ha.num_levels() < 1) {
       oc.lost = true;
