@@ -1,11 +1,13 @@
 // Rendering through OSMesa at a fixed size, against golden PNGs: a heatmap with its colour bar, and the
 // authentication map after a local attack (Fig. 12). Also the renderer's buffer and range contracts.
 #include <gtest/gtest.h>
+#include <cmath>
 
 #include "engine/colorbar.h"
 #include "engine/colormap.h"
 #include "engine/osmesa_context.h"
 #include "engine/renderer.h"
+#include "batch/eval_report.h"
 #include "render/scene.h"
 #include "render_support.h"
 #include "session/session.h"
@@ -133,6 +135,52 @@ TEST(Camera, SavesAndRestoresAsJson) {
   d.from_json(c.to_json());
   EXPECT_EQ(d.to_json(), c.to_json());
   EXPECT_THROW(d.from_json(nlohmann::json{{"distance", -1}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Issue 22: roc.png showed no curve (every one lay below its 1e-8 floor), cut its legend and had no y label.
+// Two curves with EERs of 1e-12 and 1e-3 must both be drawn inside the plot, the legend must fit, and both
+// axes must carry their label.
+TEST(RocPlot, ShowsEveryCurveWithLabelledAxes) {
+  auto curve = [](const std::string& name, double eer) {
+    RocCurve c;
+    c.attack = name;
+    c.eer = eer;
+    // A straight line through (eer, eer) on log-log axes, from P_fp = 1 down to P_fn = 1.
+    const double le = std::log10(eer);
+    for (int i = 0; i <= 100; ++i) {
+      const double t = le * (2.0 * i / 100.0);  // log10 P_fp from 0 to 2 le
+      c.points.push_back({0.0, std::pow(10.0, t), std::pow(10.0, 2 * le - t)});
+    }
+    return c;
+  };
+  const std::vector<RocCurve> curves = {curve("smoothing 50 (a long attack name)", 1e-12), curve("noise 0.5%", 1e-3)};
+  const engine::Image img = app::roc_plot(curves);
+  auto count = [&](int r, int g, int b, int x0, int x1, int y0, int y1) {
+    int n = 0;
+    for (int y = std::max(0, y0); y < std::min(img.height, y1); ++y)
+      for (int x = std::max(0, x0); x < std::min(img.width, x1); ++x) {
+        const std::uint8_t* p = img.at(x, y);
+        n += std::abs(p[0] - r) < 8 && std::abs(p[1] - g) < 8 && std::abs(p[2] - b) < 8;
+      }
+    return n;
+  };
+  const int L = 90, T = 60, plot = 560;
+  // Both curves inside the plot area (the colours of the first two legend entries).
+  EXPECT_GT(count(31, 119, 180, L + 2, L + plot, T, T + plot - 2), 200);
+  EXPECT_GT(count(255, 127, 14, L + 2, L + plot, T, T + plot - 2), 200);
+  engine::write_png(img, testing::TempDir() + "roc_plot.png");
+  // The legend fits: its text ends before the right border, with nothing in the last 10 columns.
+  EXPECT_EQ(count(20, 20, 20, img.width - 10, img.width, 0, img.height), 0);
+  EXPECT_GT(count(20, 20, 20, L + plot + 40, img.width, T, T + 60), 50);
+  // Axis labels: ink under the x axis' tick labels, and above the plot for the y axis.
+  EXPECT_GT(count(20, 20, 20, L, L + plot, img.height - 35, img.height - 5), 100);
+  EXPECT_GT(count(20, 20, 20, 0, L + plot, T - 25, T - 5), 100);
 }
 
 }  // namespace

@@ -32,41 +32,63 @@ void line(engine::Image& img, double x0, double y0, double x1, double y1, const 
   }
 }
 
-// P_fn against P_fp on log-log axes from 1e-8 to 1 (as Fig. 11), one curve per attack.
+}  // namespace
+
+// P_fn against P_fp on log-log axes (as Fig. 11), one curve per attack. The axes reach from 1 down to two
+// decades below the smallest EER (at least 1e-8, as the paper's figure, at most 1e-30), so that every curve,
+// which crosses the diagonal at its EER, is drawn; the legend's column is as wide as its longest entry.
 engine::Image roc_plot(const std::vector<RocCurve>& curves) {
-  const int W = 900, H = 700, L = 90, R = 250, T = 50, B = 70;
+  double smallest = 1e-8;
+  for (const RocCurve& c : curves)
+    if (c.eer > 0) smallest = std::min(smallest, c.eer / 100);
+  const int lo = std::max(-30, static_cast<int>(std::floor(std::log10(smallest))));  // the lowest decade
+  const int step = (-lo + 9) / 10;                                                 // at most ~10 labels
+  std::vector<std::string> legend;
+  int legend_w = 0;
+  for (const RocCurve& c : curves) {
+    legend.push_back(c.attack + "  EER " + fmt(c.eer, "%.1e"));
+    legend_w = std::max(legend_w, engine::text_width(legend.back(), 2));
+  }
+  const int L = 90, T = 60, B = 70, plot = 560, R = legend_w + 60;
+  const int W = L + plot + R, H = T + plot + B;
   engine::Image img(W, H, 0xffffffffu);
   const std::uint8_t ink[4] = {20, 20, 20, 255}, grid[4] = {220, 220, 220, 255};
-  auto px = [&](double p) { return L + (std::log10(std::max(p, 1e-8)) + 8) / 8 * (W - L - R); };
-  auto py = [&](double p) { return H - B - (std::log10(std::max(p, 1e-8)) + 8) / 8 * (H - T - B); };
-  for (int e = -8; e <= 0; ++e) {
+  const double span = -lo;
+  auto px = [&](double p) { return L + (std::log10(std::max(p, std::pow(10.0, lo))) - lo) / span * plot; };
+  auto py = [&](double p) { return H - B - (std::log10(std::max(p, std::pow(10.0, lo))) - lo) / span * plot; };
+  for (int e = lo; e <= 0; e += step) {
     line(img, px(std::pow(10, e)), T, px(std::pow(10, e)), H - B, grid);
-    line(img, L, py(std::pow(10, e)), W - R, py(std::pow(10, e)), grid);
+    line(img, L, py(std::pow(10, e)), L + plot, py(std::pow(10, e)), grid);
     const std::string lab = "1e" + std::to_string(e);
-    engine::draw_text(img, static_cast<int>(px(std::pow(10, e))) - 14, H - B + 10, lab, ink, 2);
-    engine::draw_text(img, 10, static_cast<int>(py(std::pow(10, e))) - 7, lab, ink, 2);
+    engine::draw_text(img, static_cast<int>(px(std::pow(10, e))) - engine::text_width(lab, 2) / 2, H - B + 10, lab, ink, 2);
+    engine::draw_text(img, L - 12 - engine::text_width(lab, 2), static_cast<int>(py(std::pow(10, e))) - 7, lab, ink, 2);
   }
-  line(img, L, H - B, W - R, H - B, ink);
+  line(img, L, H - B, L + plot, H - B, ink);
   line(img, L, T, L, H - B, ink);
-  engine::draw_text(img, W / 2 - 120, H - 30, "false positive probability", ink, 2);
-  engine::draw_text(img, L, 15, "ROC, false negative against false positive", ink, 2);
+  const std::string xl = "false positive probability";
+  engine::draw_text(img, L + plot / 2 - engine::text_width(xl, 2) / 2, H - 30, xl, ink, 2);
+  engine::draw_text(img, 10, T - 22, "false negative probability", ink, 2);
+  engine::draw_text(img, 10, 8, "ROC (Fig. 11): Gaussian fits of the correlations, per attack", ink, 2);
   const std::uint8_t colors[][4] = {{31, 119, 180, 255}, {255, 127, 14, 255}, {44, 160, 44, 255}, {214, 39, 40, 255},
                                     {148, 103, 189, 255}, {140, 86, 75, 255}, {227, 119, 194, 255}, {127, 127, 127, 255}};
+  const double floor_p = std::pow(10.0, lo);
   for (size_t c = 0; c < curves.size(); ++c) {
     const std::uint8_t* col = colors[c % 8];
     for (size_t i = 1; i < curves[c].points.size(); ++i) {
       const auto& a = curves[c].points[i - 1];
       const auto& b = curves[c].points[i];
-      if (a[1] < 1e-8 && b[1] < 1e-8) continue;
-      if (a[2] < 1e-8 && b[2] < 1e-8) continue;
+      if (a[1] < floor_p && b[1] < floor_p) continue;
+      if (a[2] < floor_p && b[2] < floor_p) continue;
       line(img, px(a[1]), py(a[2]), px(b[1]), py(b[2]), col);
     }
-    const int ly = T + 20 + static_cast<int>(c) * 26;
-    img.fill_rect(W - R + 15, ly, W - R + 35, ly + 14, col);
-    engine::draw_text(img, W - R + 42, ly, curves[c].attack + "  EER " + fmt(curves[c].eer, "%.1e"), ink, 2);
+    const int ly = T + 10 + static_cast<int>(c) * 26;
+    img.fill_rect(L + plot + 15, ly, L + plot + 35, ly + 14, col);
+    engine::draw_text(img, L + plot + 42, ly, legend[c], ink, 2);
   }
   return img;
 }
+
+namespace {
 
 json cmp_or_null(double x) { return std::isnan(x) ? json(nullptr) : json(x); }
 
