@@ -71,6 +71,17 @@ RemeshOptions remesh_options_from_json(const json& rj, const std::string& where)
   return ro;
 }
 
+// A render of the job, its problems named by `where` ("JOB: renders[i]").
+RenderSpec render_spec_at(const json& rj, const std::string& where) {
+  try {
+    return render_spec_from_json(rj);
+  } catch (const std::invalid_argument& e) {
+    throw InvalidParameter(where + ": " + e.what());
+  } catch (const json::exception& e) {
+    throw InvalidParameter(where + ": " + e.what());
+  }
+}
+
 // Replaces every array of more than kSummaryListMax entries in `j` by {"count", "list"}: "list" is its JSON
 // pointer in `lists` (written to maps/lists.json), so the summary stays small (docs/batch.md).
 constexpr size_t kSummaryListMax = 64;
@@ -172,14 +183,7 @@ void check_batch_job(const json& job, const std::string& job_path) {
     int index = 0;
     for (const json& rj : job["renders"]) {
       const std::string where = job_path + ": renders[" + std::to_string(index++) + "]";
-      RenderSpec spec;
-      try {
-        spec = render_spec_from_json(rj);
-      } catch (const std::invalid_argument& e) {
-        throw InvalidParameter(where + ": " + e.what());
-      } catch (const json::exception& e) {
-        throw InvalidParameter(where + ": " + e.what());
-      }
+      const RenderSpec spec = render_spec_at(rj, where);
       if (!versions.count(spec.version))
         throw InvalidParameter(where + ": no version \"" + spec.version + "\" (original, watermarked or an attack name)");
     }
@@ -358,12 +362,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     index = 0;
     for (const json& rj : job["renders"]) {
       const std::string where = job_path + ": renders[" + std::to_string(index++) + "]";
-      RenderSpec spec;
-      try {
-        spec = render_spec_from_json(rj);
-      } catch (const std::invalid_argument& e) {
-        throw ParameterError(where + ": " + e.what());
-      }
+      RenderSpec spec = render_spec_at(rj, where);
       auto it = versions.find(spec.version);
       if (it == versions.end()) throw ParameterError(where + ": no version \"" + spec.version + "\" (original, watermarked or an attack name)");
       if (uploaded != spec.version) {
