@@ -175,8 +175,8 @@ namespace {
 // and Save does not replace an existing file unless told to.
 TEST(Gui, SecondMeshIsShownAndItsStateStartsClean) {
   const std::string dir = test::temp_dir("gui_second_mesh");
-  const std::string a = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
-  const std::string b = test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj");
+  const std::string a = test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj");
+  const std::string b = test::shared("semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj");
   std::ofstream(dir + "/kept.off") << "precious\n";
   const nlohmann::json script = nlohmann::json::array({
       {{"action", "open"}, {"file", a}},
@@ -226,7 +226,7 @@ namespace {
 // copied CLI command, run, extracts the GUI's payload.
 TEST(Gui, ParamsRoundTripAndTheCopiedCommandExtractsTheGuiPayload) {
   const std::string dir = test::temp_dir("gui_params");
-  const std::string mesh = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
+  const std::string mesh = test::shared("semiregular/ssp_bunny_random_subdiv_s3.obj");
   const nlohmann::json script = nlohmann::json::array({
       {{"action", "open"}, {"file", mesh}},
       {{"action", "params"}, {"params", {{"G", 12}, {"epsilon_rob", 15.5}, {"M", 16}, {"sync", "length"}}}},

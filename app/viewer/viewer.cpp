@@ -380,7 +380,7 @@ class Viewer {
     ImGui::Text("  %d reference vertices resampled, %d erased", x.resampling.by_ray + x.resampling.by_closest,
                 x.resampling.erased_count);
     if (!x.robust) return ImGui::TextWrapped("  robust: %s", x.robust_error.c_str());
-    ImGui::Text("  robust: %s%s", bits_to_hex(x.robust->bits).c_str(), x.robust->intact ? "  intact" : "  not intact");
+    ImGui::TextWrapped("  robust: %s%s", bits_to_hex(x.robust->bits).c_str(), x.robust->intact ? "  intact" : "  not intact");
     if (x.robust->correlation) ImGui::Text("  correlation %.3f, BER %.3f", *x.robust->correlation, *x.robust->ber);
     ImGui::Text("  %d of %d marked edges erased", x.robust->erased_edges, x.robust->edges_used);
   }
@@ -820,7 +820,7 @@ class Viewer {
 
   void draw_job_section() {
     if (runner_.busy()) {
-      ImGui::Text("%s", runner_.name().c_str());
+      ImGui::TextWrapped("%s", runner_.name().c_str());
       ImGui::ProgressBar(static_cast<float>(runner_.progress()), ImVec2(-80, 0));
       ImGui::SameLine();
       if (ImGui::Button("Cancel")) runner_.cancel();
@@ -859,10 +859,10 @@ class Viewer {
     }
     const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
     const int J = settings_.params.wm.max_levels > 0 ? std::min(settings_.params.wm.max_levels, s.levels) : s.levels;
-    ImGui::Text("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
+    ImGui::TextWrapped("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
                 levels_auto_ ? "chosen for the robust payload" : settings_.params.wm.max_levels < 0 ? "all levels" : "as set", J);
-    ImGui::Text("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
-    if (c.hc_bits >= 0) ImGui::Text("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
+    ImGui::TextWrapped("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
+    if (c.hc_bits >= 0) ImGui::TextWrapped("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
     else ImGui::TextWrapped("high-capacity: %s", c.hc_problem.c_str());
   }
 
@@ -1053,6 +1053,8 @@ class Viewer {
     input_double("local noise", &a.local_noise, "Noise inside the region only (Fig. 12(b))", 0.0005);
     input_double("local pull", &a.local_pull, "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
     input_double("local rotate", &a.local_rotate, "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
+    // Narrower than the other fields, so that the Pick button beside it stays inside the panel (issue 22, bug 8).
+    ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.45f);
     input_int("centre vertex", &a.region.center, "The region's centre; shift+click on the mesh or press Pick");
     ImGui::SameLine();
     if (ImGui::Button(picking_ ? "click..." : "Pick")) picking_ = !picking_;
@@ -1170,7 +1172,7 @@ class Viewer {
 
   void draw_results() {
     if (report_) {
-      ImGui::Text("embedding: %.1f ms, max displacement %.3g, mean %.3g", embed_ms_, report_->total_displacement.max,
+      ImGui::TextWrapped("embedding: %.1f ms, max displacement %.3g, mean %.3g", embed_ms_, report_->total_displacement.max,
                   report_->total_displacement.mean);
       if (embed_distortion_) ImGui::TextWrapped("against the original: %s", distortion_text(*embed_distortion_).c_str());
     }
