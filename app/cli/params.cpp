@@ -81,18 +81,28 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
   }
 }
 
+nlohmann::json saved_params_json(const CliParams& p, const FragileSteps* steps) {
+  nlohmann::json j = params_to_json(p);
+  if (steps) j["fragile_steps"] = fragile_steps_to_json(*steps);
+  return j;
+}
+
+void params_from_file(const std::string& path, CliParams& p) {
+  std::ifstream in(path);
+  if (!in) throw InvalidParameter(path + ": cannot read the parameter file");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidParameter(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  params_from_json(j, p, path);
+}
+
 CliParams parse_params(Args& args) {
   CliParams p;
   if (const auto file = args.get("params")) {
-    std::ifstream in(*file);
-    if (!in) throw InvalidParameter(*file + ": cannot read the parameter file");
-    nlohmann::json j;
-    try {
-      in >> j;
-    } catch (const nlohmann::json::exception& e) {
-      throw InvalidParameter(*file + ": not valid JSON (" + std::string(e.what()) + ")");
-    }
-    params_from_json(j, p, *file);
+    params_from_file(*file, p);
   }
   // Every option of the table that takes a value; --soft-decoding / --hard-decoding and --paper are switches.
   for (const ParamSpec& spec : parameter_table()) {

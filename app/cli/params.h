@@ -18,6 +18,11 @@ using CliParams = ParameterSet;  // the watermark parameters and R, for extracti
 CliParams parse_params(Args& args);
 Keys parse_key(Args& args);
 nlohmann::json params_to_json(const CliParams& p);
+// What --save-params and the viewer's "Save params" write: the parameters, and the fragile steps an
+// embedding used when given.
+nlohmann::json saved_params_json(const CliParams& p, const FragileSteps* steps);
+// Reads a parameters file (--params, the viewer's "Load params") into `p`; InvalidParameter names the file.
+void params_from_file(const std::string& path, CliParams& p);
 void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source);
 // The fragile steps an embedding used, saved beside the parameters ("fragile_steps") so that verification
 // quantises with exactly them.

@@ -94,9 +94,7 @@ int cmd_embed(int argc, char** argv) {
   write_mesh(result, out, wo);
   if (save_params) {
     if (req.robust) p.robust_bits = static_cast<int>(req.robust->size());
-    json saved = params_to_json(p);
-    if (req.fragile) saved["fragile_steps"] = fragile_steps_to_json(r.fragile_steps);
-    write_file_atomically(*save_params, saved.dump(2) + "\n");
+    write_file_atomically(*save_params, saved_params_json(p, req.fragile ? &r.fragile_steps : nullptr).dump(2) + "\n");
   }
 
   json j;

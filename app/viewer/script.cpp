@@ -48,12 +48,12 @@ struct Checker {
       fail(e.what());
     }
   }
-  void integer(const char* f, double lo, double hi) const {
-    if (!a.contains(f)) return;
-    const double x = a[f].is_number() ? a[f].get<double>() : std::nan("");
-    if (!(x == std::floor(x) && x >= lo && x <= hi))
-      fail("\"" + std::string(f) + "\" must be an integer from " + std::to_string(static_cast<long long>(lo)) + " to " +
-           std::to_string(static_cast<long long>(hi)));
+  void integer(const char* f, int lo, int hi) const {
+    try {
+      cli::json_int(a, f, 0, lo, hi);
+    } catch (const std::invalid_argument& e) {
+      fail(e.what());
+    }
   }
   void version(const char* f) const {
     if (!a.contains(f)) return;
@@ -106,7 +106,7 @@ void check_viewer_script(const json& script, const std::string& where) {
       if (!a.contains("value") || !(a["value"].is_string() || a["value"].is_number() || a["value"].is_boolean()))
         c.fail("\"value\" must be what is typed: a string or a number");
     } else if (act == "remesh") {
-      c.allow({"base_vertices", "levels"}), c.integer("base_vertices", 4, 1e8), c.integer("levels", 1, 8);
+      c.allow({"base_vertices", "levels"}), c.integer("base_vertices", 4, 100000000), c.integer("levels", 1, 8);
     } else if (act == "view") {
       c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range"});
       if (a.contains("range")) {

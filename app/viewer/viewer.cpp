@@ -389,8 +389,7 @@ class Viewer {
   // ---------------------------------------------------------------- parameters (shared with the CLI)
   void save_params(const std::string& path) {
     try {
-      json j = cli::params_to_json(settings_.params);
-      if (report_) j["fragile_steps"] = cli::fragile_steps_to_json(report_->fragile_steps);
+      const json j = cli::saved_params_json(settings_.params, report_ ? &report_->fragile_steps : nullptr);
       write_file_atomically(path, j.dump(2) + "\n");
       log("saved the parameters to " + path + " (no key)");
     } catch (const std::exception& e) {
@@ -401,13 +400,7 @@ class Viewer {
   void load_params(const std::string& path) {
     try {
       ParameterSet next;  // a file holds a whole set: what it does not name is the default
-      json j;
-      try {
-        j = json::parse(read_file(path));
-      } catch (const json::exception& e) {
-        throw InvalidParameter(path + ": not valid JSON (" + std::string(e.what()) + ")");
-      }
-      cli::params_from_json(j, next, path);
+      cli::params_from_file(path, next);
       settings_.params = next;
       fields_.reset();
       levels_auto_ = next.wm.max_levels < 0;
