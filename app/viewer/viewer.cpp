@@ -119,7 +119,9 @@ double ray_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, 
 
 class Viewer {
  public:
-  explicit Viewer(const ViewerOptions& o) : options_(o), window_(o.width, o.height, "hwm") {
+  // `script`: the --script actions, read and checked by run_viewer before any window opens (null: none).
+  Viewer(const ViewerOptions& o, json script)
+      : options_(o), window_(o.width, o.height, "hwm"), script_(std::move(script)) {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;
@@ -128,7 +130,6 @@ class Viewer {
     ImGui_ImplOpenGL3_Init("#version 330 core");
     glfwSetDropCallback(window_.handle(), on_drop);
     for (Slot& s : slots_) s.renderer = std::make_unique<engine::MeshRenderer>();
-    if (!o.script.empty()) load_script(o.script);
     open(o.file.empty() ? default_mesh_path() : o.file);
   }
 
@@ -1190,7 +1191,6 @@ class Viewer {
   }
 
   // ---------------------------------------------------------------- script mode
-  void load_script(const std::string& path) { script_ = read_viewer_script(path); }
   bool script_active() const { return script_.is_array() && script_pos_ < script_.size(); }
 
   void run_script(int w, int h) {
@@ -1375,8 +1375,8 @@ class Viewer {
 }  // namespace
 
 int run_viewer(const ViewerOptions& options) {
-  if (!options.script.empty()) read_viewer_script(options.script);  // refused before any window opens
-  Viewer v(options);
+  // Read and checked once, before any window opens, so that a script with a mistake is refused at once.
+  Viewer v(options, options.script.empty() ? json() : read_viewer_script(options.script));
   return v.run();
 }
 
