@@ -6,7 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <numeric>
 #include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "core/error.h"
 #include "schemes/edge_order.h"
@@ -131,26 +135,49 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
 std::vector<double> local_lengths(const Hierarchy& h) {
   const Level& l = h.levels[1];
   const DetailLevel& d = h.details[1];
-  const size_t ne = d.edges.size();
+  const size_t ne = d.edges.size(), nv = l.points.size();
   std::vector<double> out(ne);
   std::vector<double> perimeter(l.faces.size());
-  std::vector<std::vector<int>> star(l.points.size());
+  // Each vertex's faces in increasing order (compressed rows), so that the faces around an edge's two ends
+  // are a merge of two sorted lists, summed in increasing face order.
+  std::vector<int> first(nv + 1, 0), star(3 * l.faces.size());
   for (size_t f = 0; f < l.faces.size(); ++f) {
     const Tri& t = l.faces[f];
     perimeter[f] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
                    norm(l.points[t[0]] - l.points[t[2]]);
-    for (int k = 0; k < 3; ++k) star[t[k]].push_back(static_cast<int>(f));
+    for (int k = 0; k < 3; ++k) ++first[t[k] + 1];
   }
-  std::vector<int> faces;
-  for (size_t e = 0; e < ne; ++e) {
-    faces = star[d.edges[e][0]];
-    faces.insert(faces.end(), star[d.edges[e][1]].begin(), star[d.edges[e][1]].end());
-    std::sort(faces.begin(), faces.end());
-    faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  {
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (size_t f = 0; f < l.faces.size(); ++f)
+      for (int k = 0; k < 3; ++k) star[fill[l.faces[f][k]]++] = static_cast<int>(f);
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, ne, 4096), [&](const tbb::blocked_range<size_t>& range) {
+  for (size_t e = range.begin(); e < range.end(); ++e) {
+    const int a = d.edges[e][0], b = d.edges[e][1];
+    int i = first[a], j = first[b], count = 0;
+    const int ie = first[a + 1], je = first[b + 1];
     double sum = 0;
-    for (int f : faces) sum += perimeter[f];
-    out[e] = faces.empty() ? 0 : sum / (3.0 * static_cast<double>(faces.size()));
+    while (i < ie || j < je) {
+      int f;
+      if (j >= je || (i < ie && star[i] < star[j])) {
+        f = star[i++];
+      } else if (i >= ie || star[j] < star[i]) {
+        f = star[j++];
+      } else {
+        f = star[i++];
+        ++j;
+      }
+      // A face listed twice at one vertex (a degenerate triangle) counts once, as sort + unique did.
+      while (i < ie && star[i] == f) ++i;
+      while (j < je && star[j] == f) ++j;
+      sum += perimeter[f];
+      ++count;
+    }
+    out[e] = count == 0 ? 0 : sum / (3.0 * static_cast<double>(count));
   }
+  });
   return out;
 }
 
@@ -302,12 +329,34 @@ LevelOneScale level_one_scale(const Hierarchy& h, const std::vector<double>& len
   return s;
 }
 
+// The cells of a lattice row (i, j fixed, k = k0 + t) carrying a wanted residue: r(t) = r0 + s t mod M with
+// s = b mod M, solved as a congruence once per difference want - r0 (a table of M entries): with
+// g = gcd(s, M), t = t0 + n M / g where a solution exists. Successive rows (j + 1) step r0 by a mod M.
+struct RowSolver {
+  int M = 1, period = 1, step_j = 0;
+  std::vector<int> first_t;  // by (want - r0) mod M: the least t >= 0, or -1
+  RowSolver() = default;
+  RowSolver(const Pattern& p, int symbols) : M(symbols), first_t(symbols, -1) {
+    const int s = static_cast<int>(((p.b % M) + M) % M);
+    step_j = static_cast<int>(((p.a % M) + M) % M);
+    const int g = std::gcd(s, M);
+    period = M / g;
+    for (int t = 0; t < period; ++t) {
+      const int diff = static_cast<int>((static_cast<long long>(s) * t) % M);
+      if (first_t[diff] < 0) first_t[diff] = t;
+    }
+  }
+  int first(int r0, int want) const { return first_t[want >= r0 ? want - r0 : want - r0 + M]; }
+  int next_row(int r0) const { return r0 + step_j >= M ? r0 + step_j - M : r0 + step_j; }
+};
+
 class FragileMarker : public LevelMarker {
  public:
   FragileMarker(const Hierarchy& h, const Keys& keys, const FragileOptions& o, const FragileSteps& s)
       : steps_(s),
         tables_(make_tables(keys, o.symbols, steps_)),
         pattern_(residue_pattern(o.symbols)),
+        row_(pattern_, o.symbols),
         o_(o) {
     const int ne = static_cast<int>(h.details[1].edges.size());
     symbol_.assign(ne, -1);
@@ -322,13 +371,20 @@ class FragileMarker : public LevelMarker {
       cell_ = steps_.lattice_step * level_one_scale(h, local_lengths(h)).unit;
       frames_.resize(ne);
     }
+    // Each edge's new WCV depends on level-1 points and its own WCV only, so the edges are worked out in
+    // parallel and applied in edge order afterwards (the same result for any thread count).
+    std::vector<Target> target(ne);
+    const Hierarchy& ch = h;
+    tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& r) {
+      for (int e = r.begin(); e < r.end(); ++e) {
+        gr_[e] = geometric_ratio(ch, e);
+        range_[e] = ratio_range(gr_[e], steps_.ratio_bin);
+        target[e] = steps_.tolerant() ? embed_lattice(ch, e) : embed_paper(ch, e);
+      }
+    });
     for (int e = 0; e < ne; ++e) {
-      gr_[e] = geometric_ratio(h, e);
-      range_[e] = ratio_range(gr_[e], steps_.ratio_bin);
-      if (steps_.tolerant())
-        embed_lattice(h, e);
-      else
-        embed_paper(h, e);
+      unguaranteed_ += target[e].unguaranteed;
+      if (target[e].apply) set(h, e, target[e].wcv);
     }
   }
   // The embedded symbol must come back, valid, from the point as the file will hold it.
@@ -349,8 +405,14 @@ class FragileMarker : public LevelMarker {
   int unguaranteed() const { return unguaranteed_; }
 
  private:
+  // What embedding does to one edge: its new WCV (unless nothing could be embedded there) and whether the
+  // codeword's margin is not guaranteed.
+  struct Target {
+    Vec3 wcv{};
+    bool apply = false, unguaranteed = false;
+  };
   // Eqs. (4) to (6): theta to its nearest codeword (symbol s), r to the nearest codeword carrying s.
-  void embed_paper(Hierarchy& h, int e) {
+  Target embed_paper(const Hierarchy& h, int e) {
     const int M = o_.symbols;
     const Vec3 c = h.details[1].wcv[e];
     const EdgeFrame f = frame(h, e, c);
@@ -366,12 +428,12 @@ class FragileMarker : public LevelMarker {
     const double t = theta_hat / kDeg;
     const Vec3 dir = f.e_dir * std::cos(t) + f.n_dir * std::sin(t);  // rotation in the plane of c and e
     symbol_[e] = s;
-    set(h, e, dir * (r_hat * f.len));
+    return {dir * (r_hat * f.len), true, false};
   }
   // Tolerant scheme: c moves onto the nearest lattice codeword whose cell carries the expected symbol and
   // whose margin (half a cell, 2 + kTurnBudget times Dis with the safety factor) covers the change of c
   // (2 Dis) and the frame's turn (|c| turn Dis).
-  void embed_lattice(Hierarchy& h, int e) {
+  Target embed_lattice(const Hierarchy& h, int e) {
     const int M = o_.symbols;
     const Vec3 c = h.details[1].wcv[e];
     frames_[e] = local_frame(h, e);
@@ -379,28 +441,37 @@ class FragileMarker : public LevelMarker {
     const int entry = table_entry(tables_.scramble_theta, range_[e]);
     const int want = tables_.map_r_inverse[tables_.expected[entry]];
     symbol_[e] = tables_.expected[entry];
-    if (!std::isfinite(fr.turn) || !(cell_ > 0)) {  // a degenerate frame: the edge is read as invalid
-      ++unguaranteed_;
-      return;
-    }
+    if (!std::isfinite(fr.turn) || !(cell_ > 0))  // a degenerate frame: the edge is read as invalid
+      return {{}, false, true};
     std::array<double, 3> v = local_coordinates(fr, c);
     for (double& x : v) x /= cell_;
-    if (!(std::abs(v[0]) < 1e15 && std::abs(v[1]) < 1e15 && std::abs(v[2]) < 1e15)) {  // absurd scale: no lattice cell
-      ++unguaranteed_;
-      return;
-    }
+    if (!(std::abs(v[0]) < 1e15 && std::abs(v[1]) < 1e15 && std::abs(v[2]) < 1e15))  // absurd scale: no lattice cell
+      return {{}, false, true};
     const auto& dith = tables_.dither_cell[entry];
     long long base[3];
     for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));
     double best = INFINITY, best_any = INFINITY;
     std::array<double, 3> pick{}, pick_any{};
-    for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
-         radius *= 2) {
-      for (long long di = -radius; di <= radius; ++di)
-        for (long long dj = -radius; dj <= radius; ++dj)
-          for (long long dk = -radius; dk <= radius; ++dk) {
-            const long long i = base[0] + di, j = base[1] + dj, k = base[2] + dk;
-            if (residue(pattern_, M, i, j, k) != want) continue;
+    // The box of the given radius is scanned in a fixed order, and the first of equally near codewords
+    // wins: the nearest admissible one (its norm within the turn budget) and the nearest of any. Two
+    // prunings leave that choice as a full scan makes it. A row is skipped when its distance so far exceeds
+    // `bound`, the distance of an admissible codeword known beforehand, or reaches the best found so far
+    // (a sum of squares never falls below its partial sums, in floating point too). Along a row the residue
+    // steps by b mod M, so the cells carrying the wanted residue are found by solving the congruence.
+    auto scan = [&](long long radius, double bound) {
+      for (long long di = -radius; di <= radius; ++di) {
+        const long long i = base[0] + di;
+        const double dx = i + dith[0] - v[0], dx2 = dx * dx;
+        if (dx2 > bound || dx2 >= best) continue;
+        int r0 = residue(pattern_, M, i, base[1] - radius, base[2] - radius);
+        for (long long dj = -radius; dj <= radius; ++dj, r0 = row_.next_row(r0)) {
+          const long long j = base[1] + dj;
+          const double dy = j + dith[1] - v[1], dxy2 = dx2 + dy * dy;
+          if (dxy2 > bound || dxy2 >= best) continue;
+          const int t0 = row_.first(r0, want);
+          if (t0 < 0) continue;
+          for (long long t = t0; t <= 2 * radius; t += row_.period) {
+            const long long k = base[2] - radius + t;
             const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
             const double d2 =
                 (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
@@ -408,24 +479,36 @@ class FragileMarker : public LevelMarker {
               best_any = d2;
               pick_any = u;
             }
-            const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_;
-            if (cn * fr.turn <= kTurnBudget && d2 < best) {
-              best = d2;
-              pick = u;
+            if (d2 < best) {
+              const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_;
+              if (cn * fr.turn <= kTurnBudget) {
+                best = d2;
+                pick = u;
+              }
             }
           }
+        }
+      }
+    };
+    // The 3x3x3 box gives the bound (usually an admissible codeword within it); the boxes of radius 3, 6,
+    // 12, ... are then scanned until a codeword is found, as the search always did.
+    scan(1, INFINITY);
+    const double bound = best;
+    best = best_any = INFINITY;  // the larger boxes go on from the radius-3 scan's best
+    for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
+         radius *= 2) {
+      scan(radius, radius == 3 ? bound : INFINITY);
       if (radius > 1024) break;
     }
-    if (!std::isfinite(best)) {
-      ++unguaranteed_;
-      pick = pick_any;
-    }
-    set(h, e, (fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_);
+    const bool unguaranteed = !std::isfinite(best);
+    if (unguaranteed) pick = pick_any;
+    return {(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, unguaranteed};
   }
 
   FragileSteps steps_;
   Tables tables_;
   Pattern pattern_;
+  RowSolver row_;
   FragileOptions o_;
   std::vector<int> symbol_;
   std::vector<double> gr_;
