@@ -26,6 +26,16 @@ add_library(hwm_gui STATIC
   batch/eval_report.cpp
   batch/eval_command.cpp
   viewer/viewer.cpp
+  viewer/viewer_jobs.cpp
+  viewer/viewer_scene.cpp
+  viewer/viewer_keys.cpp
+  viewer/viewer_script.cpp
+  viewer/panel_info.cpp
+  viewer/panel_watermark.cpp
+  viewer/panel_attack.cpp
+  viewer/panel_view.cpp
+  viewer/panel_results.cpp
+  viewer/widgets.cpp
   viewer/param_fields.cpp
   viewer/script.cpp
   viewer/file_browser.cpp

@@ -1,0 +1,113 @@
+// The Watermark panel: key, payloads and every parameter of the three marks; Embed and Extract.
+#include "viewer/viewer_impl.h"
+
+namespace hwm::app {
+
+void Viewer::draw_watermark() {
+  WatermarkParams& w = settings_.params.wm;
+  static char key[256] = "";
+  if (!key_init_) {
+    std::snprintf(key, sizeof key, "%s", settings_.key.c_str());
+    key_init_ = true;
+  }
+  if (ImGui::Button("Save params...")) {
+    browser_save_ = kBrowseSaveParams;
+    browser_.open(FileBrowser::Mode::kSave, "Save the parameters (no key): hwm embed / extract --params FILE");
+  }
+  tooltip("Writes the parameters as hwm embed --save-params does (JSON, no key), for --params on the command line");
+  ImGui::SameLine();
+  if (ImGui::Button("Load params...")) {
+    browser_save_ = kBrowseLoadParams;
+    browser_.open(FileBrowser::Mode::kOpen, "Load parameters (--params FILE.json)");
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) reset_params();
+  tooltip("Every parameter back to its default (docs/parameters.md); max levels back to automatic");
+  if (ImGui::Button("Copy CLI command")) copy_cli_commands();
+  tooltip("Copies the hwm embed and hwm extract commands for the current settings, key included, to the clipboard");
+  if (ImGui::InputText("key", key, sizeof key, show_key_ ? 0 : ImGuiInputTextFlags_Password)) settings_.key = key;
+  tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
+  ImGui::SameLine();
+  ImGui::Checkbox("show##key", &show_key_);
+  if (fields_.field("max_levels", settings_.params)) levels_auto_ = false;
+  fields_.field("precision", settings_.params);
+  ImGui::Separator();
+  ImGui::Checkbox("robust", &settings_.robust);
+  char hex[129];
+  std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
+  if (ImGui::InputText("payload (hex)", hex, sizeof hex)) settings_.robust_hex = hex;
+  tooltip("The R-bit robust payload w_1..w_R (Section IV-A), hex");
+  fields_.field("epsilon_rob", settings_.params, 1);
+  fields_.field("alpha_rob", settings_.params, 0.05);
+  fields_.field("robust_max_edges", settings_.params);
+  {
+    bool paper = is_paper_mode(w.robust);
+    if (ImGui::Checkbox("paper's scheme", &paper)) {
+      if (paper) {
+        w.robust = paper_robust_mode(w.robust);
+      } else {  // the defaults beyond the paper, keeping the quantiser's parameters and the edge cap
+        RobustOptions ours;
+        ours.epsilon = w.robust.epsilon;
+        ours.alpha = w.robust.alpha;
+        ours.max_edges = w.robust.max_edges;
+        w.robust = ours;
+      }
+    }
+    tooltip("The paper's robust scheme (length sort, majority vote, the WCV norm), or ours: topology sync, soft decoding, convolutional code where it fits, smoothed primitive (docs/robust_sync.md)");
+    int prim = static_cast<int>(w.robust.primitive);
+    if (ImGui::Combo("primitive", &prim, "norm\0smoothed\0")) w.robust.primitive = static_cast<RobustOptions::Primitive>(prim);
+    tooltip("What the robust mark quantises: the norm of each coarsest WCV (the paper), or the norm of the WCV between means of the dense vertices within some rings (robust to noise, quantisation and smoothing)");
+    if (w.robust.primitive == RobustOptions::Primitive::kSmoothed)
+      fields_.field("rings", settings_.params);
+    fields_.field("unsmooth", settings_.params);
+  }
+  ImGui::Separator();
+  ImGui::Checkbox("high-capacity", &settings_.high_capacity);
+  char text[1024];
+  std::snprintf(text, sizeof text, "%s", settings_.hc_text.c_str());
+  if (ImGui::InputTextMultiline("text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
+  tooltip("The high-capacity payload (Section V), framed with its length and a checksum");
+  fields_.field("hc_level", settings_.params);
+  fields_.field("G", settings_.params);
+  fields_.field("epsilon_hc", settings_.params, 5);
+  ImGui::Separator();
+  ImGui::Checkbox("fragile", &settings_.fragile);
+  fields_.field("M", settings_.params);
+  {
+    static const char* kStorages[] = {"default", "exact", "float32", "digits:7", "digits:6", "decimals:6"};
+    const std::string current = storage_name(w.fragile.storage);
+    int sel = 0;
+    for (int i = 0; i < 6; ++i)
+      if (current == kStorages[i]) sel = i;
+    if (ImGui::Combo("storage", &sel, kStorages, 6)) w.fragile.storage = parse_storage(kStorages[sel], "storage");
+    tooltip("The storage the fragile mark must survive untouched (docs/fragile.md): default covers float32, 7 "
+            "significant digits and 6 decimals of a mesh in the unit sphere; exact tolerates nothing (the paper's steps)");
+    ImGui::Checkbox("paper's fragile scheme", &w.fragile.paper);
+    tooltip("The paper's theta / r quantisation with Delta_theta and Delta_r as given and nothing tolerated");
+  }
+  const bool paper_fragile = w.fragile.paper || (w.fragile.storage.kind == StorageSpec::Kind::kExact && w.fragile.tolerance <= 0);
+  ImGui::BeginDisabled(!paper_fragile);
+  fields_.field("delta_theta", settings_.params, 1);
+  fields_.field("delta_r", settings_.params, 0.0005);
+  fields_.field("alpha_theta", settings_.params, 0.01);
+  fields_.field("alpha_r", settings_.params, 0.01);
+  ImGui::EndDisabled();
+  fields_.field("fragile_tolerance", settings_.params, 0.0001);
+  ImGui::Separator();
+  const bool ready = loaded_ && loaded_->semiregular && !runner_.busy();
+  ImGui::BeginDisabled(!ready);
+  if (ImGui::Button("Embed")) embed();
+  ImGui::SameLine();
+  if (ImGui::Button("Extract / verify")) check(left_version_);
+  tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
+  ImGui::EndDisabled();
+  input_text("reference", &reference_path_, "The owner's semiregular mesh (the watermarked or the original file) for the informed extraction; empty: the watermarked mesh in memory (docs/informed.md)");
+  ImGui::BeginDisabled(runner_.busy() || !versions_[left_version_].mesh);
+  if (ImGui::Button("Extract with reference")) check_informed_job(left_version_);
+  tooltip("Aligns the mesh shown on the left (any connectivity: decimated, remeshed, cut) to the reference, resamples it and reads the robust mark; shows the reference with the distance and erased maps beside the aligned suspect");
+  ImGui::EndDisabled();
+  ImGui::Checkbox("MSDM / MSDM2", &perceptual_);
+  tooltip("After embedding and after each attack, also measure the perceptual distortion: MSDM when the connectivity is shared (its local values are the \"msdm\" map) and MSDM2 (docs/metrics.md). HD and MRMS are always measured");
+}
+
+}  // namespace hwm::app

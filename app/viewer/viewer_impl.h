@@ -1,0 +1,268 @@
+// The viewer's shared state: one Viewer object (the meshes it holds, the settings, the view, the jobs),
+// implemented one file per concern so that a change to one panel touches one file:
+//   viewer.cpp          window, frame loop, main panel layout, popups
+//   viewer_jobs.cpp     open / embed / attack / extract / informed / remesh jobs; saving; CLI commands
+//   viewer_scene.cpp    viewports, colour bars, labels, the picked-vertex marker, screenshots, mouse, picking
+//   viewer_keys.cpp     keyboard shortcuts and the help window
+//   panel_*.cpp         the Info, Watermark, Attack, View and Results / Messages panels
+//   viewer_script.cpp   script mode (--script) and its report
+// Internal to app/viewer (viewer.h is the public entry point).
+#pragma once
+
+#include <glad/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cli/attack_params.h"
+#include "core/error.h"
+#include "core/stopwatch.h"
+#include "engine/camera.h"
+#include "engine/renderer.h"
+#include "engine/window.h"
+#include "io/atomic_file.h"
+#include "io/mesh_io.h"
+#include "remesh/remesher.h"
+#include "render/scene.h"
+#include "session/session.h"
+#include "viewer/file_browser.h"
+#include "viewer/job_runner.h"
+#include "viewer/param_fields.h"
+#include "viewer/script.h"
+#include "viewer/viewer.h"
+#include "viewer/widgets.h"
+
+namespace hwm::app {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2, kReference = 3, kAligned = 4 };
+// kReference and kAligned hold an informed extraction's reference (with its distance and erased maps) and the
+// suspect moved onto it (docs/informed.md).
+
+struct Version {
+  std::optional<Mesh> mesh;
+  std::map<std::string, std::vector<float>> fields;
+  std::optional<Checked> check;
+  std::vector<std::uint8_t> region;
+  std::string description;
+  int generation = 0;  // bumped when the mesh changes, so renderers re-upload
+};
+
+struct Slot {  // one viewport's renderer and what it holds
+  std::unique_ptr<engine::MeshRenderer> renderer;
+  int version = -1, generation = -1;
+  std::string map;
+  int field_generation = -1;
+  int uploaded_vertices = 0;  // of the mesh in the renderer's buffers (the script report's "shown")
+};
+
+// Files dropped on the window (GLFW's callback), opened by the frame loop.
+extern std::deque<std::string> g_dropped;
+
+class Viewer {
+
+ public:
+  // `script`: the --script actions, read and checked by run_viewer before any window opens (null: none).
+  Viewer(const ViewerOptions& o, json script);
+
+  ~Viewer();
+
+  int run();
+
+ private:
+  // ---------------------------------------------------------------- jobs
+  void open(const std::string& path);
+
+  // The parameters a newly loaded or remeshed mesh is analysed with: a depth chosen automatically for the
+  // previous mesh does not limit the next one.
+  WatermarkParams params_for_next_mesh() const;
+
+  // With "max levels" on auto (-1), stops the analysis at the coarsest level that still has room for the
+  // robust payload (the bundled bunny has 12 edges at J = 6 but 192 at level 4).
+  void choose_levels();
+
+  void embed();
+
+  void attack();
+
+  void check(int version);
+
+  // Informed extraction of the mesh shown on the left against the reference file, or against the watermarked
+  // mesh when no file is named; the reference and the aligned suspect become the last two versions.
+  void check_informed_job(int version);
+
+  void draw_informed();
+
+  // `overwrite`: the user confirmed (or the script said so); otherwise an existing file is not replaced.
+  // ---------------------------------------------------------------- parameters (shared with the CLI)
+  void save_params(const std::string& path);
+
+  void load_params(const std::string& path);
+
+  void reset_params();
+
+  // Shell-quoted for a POSIX shell.
+  static std::string quoted(const std::string& s);
+
+  // The options that differ from the defaults, from the parameter table, and the J in force.
+  std::string cli_parameter_options() const;
+
+  std::pair<std::string, std::string> cli_commands() const;
+
+  void copy_cli_commands();
+
+  // "fixed" starts from the range shown now (it started at 0..1, which turned most maps one colour).
+  void set_range_mode(engine::ScalarRange::Mode mode);
+
+  void save(int version, const std::string& path, bool overwrite);
+
+  void screenshot(const std::string& path, int w, int h);
+
+  void handle_status(const JobRunner::Status& st);
+
+  void log(const std::string& m);
+  void log_error(const std::string& m);
+
+  // ---------------------------------------------------------------- scene
+  engine::RenderStyle style_for(const Slot& s) const;
+
+  void sync_slot(Slot& s, int version);
+
+  void draw_scene(int w, int h);
+
+  // ---------------------------------------------------------------- keyboard (docs/viewer.md)
+  struct Shortcut {
+    const char* key;
+    const char* what;
+  };
+  static constexpr Shortcut kShortcuts[] = {
+      {"Ctrl+O", "open a mesh"},
+      {"Ctrl+S", "save the mesh shown on the left"},
+      {"F", "fit the camera to the mesh"},
+      {"Home", "reset the camera (front view) and fit"},
+      {"Space", "show the original or the watermarked mesh on the left"},
+      {"0-9", "map: 0 none, 1 robust, 2 high_capacity, 3 fragile, 4 total, 5 authentication, 6 distance, 7 msdm, "
+              "8 informed_distance, 9 erased"},
+      {"W", "wireframe on / off"},
+      {"F1", "this help"},
+  };
+
+  // None while a text field has the keyboard, so typing a value never triggers one.
+  void handle_keys();
+
+  void shortcut(const std::string& k);
+
+  void draw_help();
+
+  void handle_mouse();
+
+  void pick(const glm::vec2& ndc, float aspect);
+
+  // ---------------------------------------------------------------- UI
+  void draw_ui();
+
+  void draw_file_section();
+
+  void draw_job_section();
+
+  void draw_info();
+
+  // Offered when the loaded mesh is not semiregular (issue "remesher"): the result replaces the original.
+  void draw_remesh();
+
+  void remesh_job();
+
+  void draw_watermark();
+
+  void draw_attack();
+
+  void draw_view();
+
+  void draw_check(const Version& v);
+
+  // "HD .., MRMS .. (x1e-3 of the diagonal: .. / ..), MSDM .., MSDM2 ..".
+  static std::string distortion_text(const Distortion& d);
+
+  void draw_results();
+
+  void draw_messages();
+
+  // ---------------------------------------------------------------- script mode
+  bool script_active() const;
+
+  void run_script(int w, int h);
+
+  static double median(std::vector<double> v);
+
+  static int version_index(const json& v);
+
+  void write_script_report();
+
+  ViewerOptions options_;
+  engine::Window window_;
+  JobRunner runner_;
+  Settings settings_;
+  ParamFields fields_;  // the parameter fields: drafts the library refused, with its messages
+  AttackOptions attack_;
+  RemeshOptions remesh_;
+  bool remesh_normalize_ = true;
+  std::shared_ptr<LoadedMesh> loaded_;
+  Version versions_[kVersionCount];
+  std::optional<InformedCheck> informed_;
+  std::string reference_path_;
+  Slot slots_[2];
+  std::optional<EmbedReport> report_;
+  std::optional<Distortion> embed_distortion_, attack_distortion_;
+  bool perceptual_ = true;  // MSDM / MSDM2 after embedding and attacks
+  double embed_ms_ = 0;
+  engine::Camera camera_;
+  int generation_ = 0;
+  int left_version_ = kOriginal, right_version_ = kOriginal;
+  bool side_by_side_ = false, flat_ = false, wireframe_ = false, colorbar_ = true, transparent_ = false;
+  bool fit_pending_ = false, picking_ = false, key_init_ = false, quit_ = false, show_remesh_hint_ = false;
+  bool range_dirty_ = false;
+  bool levels_auto_ = false;  // max levels was chosen by choose_levels(), not by the user
+  std::string map_ = "none";
+  engine::Colormap colormap_ = engine::Colormap::kViridis;
+  engine::ScalarRange range_;
+  std::array<float, 2> range_used_{0, 1};
+  int panel_width_ = 430;
+  int viewport_[4] = {0, 0, 1, 1};
+  int shot_size_[2] = {1920, 1080};
+  int shots_ = 0;
+  FileBrowser browser_;
+  int browser_save_ = -1;  // -1 open a mesh, 0.. save that version, or one of these:
+  static constexpr int kBrowseSaveParams = 100, kBrowseLoadParams = 101;
+  bool show_key_ = false;
+  bool show_help_ = false;
+  json copied_commands_ = nullptr;  // what "Copy CLI command" put on the clipboard last (the script report)
+  std::string last_watermarked_file_;  // the last file the watermarked mesh was saved to (for the CLI command)
+  std::string overwrite_path_;  // a Save onto this existing file waits for the user's answer
+  int overwrite_version_ = 0;
+  RecentFiles recent_;
+  std::vector<std::pair<std::string, bool>> messages_;
+  std::vector<std::string> events_;
+  std::string error_popup_;
+  json script_;
+  size_t script_pos_ = 0;
+  int wait_frames_ = 0;
+  bool script_failed_ = false;
+  long long frames_ = 0, frames_busy_ = 0;
+  double max_busy_frame_ms_ = 0, frame_ms_ = 16;
+  std::vector<double> idle_ms_;
+};
+
+}  // namespace hwm::app

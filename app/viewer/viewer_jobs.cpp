@@ -1,0 +1,316 @@
+// The viewer's work on the job thread (open, embed, attack, extract, informed extraction, remesh) and what
+// it saves: meshes, parameters files shared with the CLI, and the equivalent CLI commands.
+#include "viewer/viewer_impl.h"
+
+namespace hwm::app {
+
+void Viewer::open(const std::string& path) {
+  const WatermarkParams params = params_for_next_mesh();
+  const bool started = runner_.start("load " + path, [this, path, params](Progress& p) -> JobRunner::Commit {
+    auto loaded = std::make_shared<LoadedMesh>(load_mesh_file(path, params, p));
+    return [this, loaded] {
+      loaded_ = loaded;
+      for (Version& v : versions_) v = Version{};
+      informed_.reset();
+      versions_[kOriginal].mesh = loaded->mesh;
+      versions_[kOriginal].description = fs::path(loaded->path).filename().string();
+      // A fresh number from the viewer's counter: the reset above put every version's back to 0, so a
+      // per-version increment gave the new mesh the previous one's number and it was never uploaded.
+      versions_[kOriginal].generation = ++generation_;
+      // The local attack's region belongs to the previous mesh (its vertex ids mean nothing here).
+      attack_.region = Region{};
+      fields_.reset();
+      left_version_ = kOriginal;
+      right_version_ = kOriginal;
+      map_ = "none";
+      fit_pending_ = true;
+      recent_.add(loaded->path);
+      window_.set_title("hwm - " + loaded->path);
+      log("loaded " + loaded->path + (loaded->semiregular ? "" : " (not semiregular: " + loaded->stats.reason + ")"));
+      if (!loaded->semiregular) show_remesh_hint_ = true;
+      choose_levels();
+    };
+  });
+  if (!started) log_error("a job is running; wait or cancel it before opening " + path);
+}
+
+WatermarkParams Viewer::params_for_next_mesh() const {
+  WatermarkParams p = settings_.params.wm;
+  if (levels_auto_) p.max_levels = -1;
+  return p;
+}
+
+void Viewer::choose_levels() {
+  WatermarkParams& w = settings_.params.wm;
+  if (levels_auto_) w.max_levels = -1;  // chosen for the previous mesh: choose again
+  levels_auto_ = false;
+  if (!loaded_ || !loaded_->semiregular || w.max_levels >= 0 || !settings_.robust) return;
+  const int bits = static_cast<int>(4 * settings_.robust_hex.size());
+  const auto& lv = loaded_->stats.per_level;
+  for (int j = static_cast<int>(lv.size()) - 1; j >= 1; --j)
+    if (lv[j].edges >= bits) {
+      if (j < static_cast<int>(lv.size()) - 1) {
+        w.max_levels = j;
+        levels_auto_ = true;
+        log("max levels set to " + std::to_string(j) + ": level " + std::to_string(j) + " is the coarsest with at least " +
+            std::to_string(bits) + " edges for the robust payload");
+      }
+      return;
+    }
+}
+
+void Viewer::embed() {
+  if (!loaded_ || !loaded_->semiregular) return log_error("load a semiregular mesh first");
+  const Settings s = settings_;
+  const Mesh original = loaded_->mesh;
+  const bool perceptual = perceptual_;
+  runner_.start("embed", [this, s, original, perceptual](Progress& p) -> JobRunner::Commit {
+    auto e = std::make_shared<Embedded>(embed_mesh(original, s, p));
+    auto c = std::make_shared<Checked>(check_mesh(e->mesh, s, p));
+    auto d = std::make_shared<Distortion>(measure_distortion(original, e->mesh, perceptual, p));
+    return [this, e, c, d] {
+      Version& w = versions_[kWatermarked];
+      w = Version{};
+      w.mesh = e->mesh;
+      w.fields = displacement_maps(e->report);
+      w.fields["authentication"] = c->invalid;
+      if (!d->msdm_local.empty()) w.fields["msdm"] = d->msdm_local;
+      w.check = *c;
+      w.description = "watermarked";
+      w.generation = ++generation_;
+      versions_[kOriginal].fields = w.fields;
+      versions_[kOriginal].fields.erase("authentication");
+      versions_[kOriginal].fields.erase("msdm");
+      versions_[kAttacked] = Version{};
+      attack_distortion_.reset();
+      embed_distortion_ = *d;
+      report_ = e->report;
+      embed_ms_ = e->ms;
+      left_version_ = kWatermarked;
+      if (map_ == "none") map_ = "total";
+      log("embedded in " + std::to_string(static_cast<int>(e->ms)) + " ms; max displacement " +
+          std::to_string(e->report.total_displacement.max) + "; " + distortion_text(*d));
+    };
+  });
+}
+
+void Viewer::attack() {
+  const int src = versions_[kWatermarked].mesh ? kWatermarked : kOriginal;
+  if (!versions_[src].mesh) return log_error("load a mesh first");
+  const Mesh mesh = *versions_[src].mesh;
+  const AttackOptions a = attack_;
+  const Settings s = settings_;
+  const bool marked = versions_[kWatermarked].mesh.has_value();
+  const bool perceptual = perceptual_;
+  runner_.start("attack", [this, mesh, a, s, marked, perceptual](Progress& p) -> JobRunner::Commit {
+    auto r = std::make_shared<AttackResult>(apply_attacks(mesh, a, p));
+    auto d = std::make_shared<Distortion>(measure_distortion(mesh, r->mesh, perceptual, p));
+    std::shared_ptr<Checked> c;
+    std::string lost;
+    if (marked) {
+      try {
+        c = std::make_shared<Checked>(check_mesh(r->mesh, s, p));
+      } catch (const NotSemiregularError& e) {
+        lost = e.what();
+      }
+    }
+    return [this, r, d, c, a, lost] {
+      Version& v = versions_[kAttacked];
+      v = Version{};
+      v.mesh = r->mesh;
+      v.region = r->region;
+      v.fields["distance"] = to_floats(d->distance.field_b);
+      if (!d->msdm_local.empty()) v.fields["msdm"] = d->msdm_local;
+      if (c) {
+        v.fields["authentication"] = c->invalid;
+        v.check = *c;
+      }
+      v.description = a.describe();
+      v.generation = ++generation_;
+      attack_distortion_ = *d;
+      left_version_ = kAttacked;
+      log("attacked: " + a.describe() + "; " + distortion_text(*d));
+      if (!lost.empty()) log_error(lost);
+    };
+  });
+}
+
+void Viewer::check(int version) {
+  if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to check");
+  const Mesh mesh = *versions_[version].mesh;
+  const Settings s = settings_;
+  runner_.start("extract", [this, mesh, s, version](Progress& p) -> JobRunner::Commit {
+    auto c = std::make_shared<Checked>(check_mesh(mesh, s, p));
+    return [this, c, version] {
+      versions_[version].check = *c;
+      versions_[version].fields["authentication"] = c->invalid;
+      ++versions_[version].generation;
+      log(std::string("extracted from the ") + kVersionNames[version] + " mesh: " +
+          std::to_string(c->extraction.fragile.invalid_vertices) + " invalid vertices");
+    };
+  });
+}
+
+void Viewer::check_informed_job(int version) {
+  if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to read");
+  if (reference_path_.empty() && !versions_[kWatermarked].mesh)
+    return log_error("name a reference file (the owner's semiregular mesh) or embed first");
+  const Mesh suspect = *versions_[version].mesh;
+  const std::optional<Mesh> in_memory = versions_[kWatermarked].mesh;
+  const std::string path = reference_path_;
+  const Settings s = settings_;
+  runner_.start("extract with reference", [this, suspect, in_memory, path, s](Progress& p) -> JobRunner::Commit {
+    auto reference = std::make_shared<Mesh>(path.empty() ? *in_memory : read_mesh(path));
+    auto c = std::make_shared<InformedCheck>(check_informed(suspect, *reference, s, p));
+    return [this, c, reference, path] {
+      informed_ = *c;
+      const InformedExtraction& x = c->extraction;
+      if (!x.matched) return log_error(x.mismatch);
+      Version& r = versions_[kReference];
+      r = Version{};
+      r.mesh = *reference;
+      r.fields["informed_distance"] = c->distance;
+      r.fields["erased"] = c->erased;
+      r.description = path.empty() ? "watermarked (reference)" : fs::path(path).filename().string();
+      r.generation = ++generation_;
+      Version& a = versions_[kAligned];
+      a = Version{};
+      a.mesh = c->aligned;
+      a.description = "suspect aligned to the reference";
+      a.generation = ++generation_;
+      left_version_ = kReference;
+      right_version_ = kAligned;
+      side_by_side_ = true;
+      map_ = "informed_distance";
+      log("informed extraction: " + (x.robust ? std::string(x.robust->intact ? "intact" : "not intact") : x.robust_error) +
+          ", RMS residual " + std::to_string(100 * x.registration.rms_residual) + "% of the diagonal, " +
+          std::to_string(x.resampling.erased_count) + " vertices erased");
+    };
+  });
+}
+
+void Viewer::remesh_job() {
+  if (!loaded_) return;
+  const Mesh input = loaded_->mesh;
+  const RemeshOptions o = remesh_;
+  const bool normalize = remesh_normalize_;
+  const std::string path = loaded_->path;
+  const WatermarkParams params = params_for_next_mesh();
+  runner_.start("remesh", [this, input, o, normalize, path, params](Progress& p) -> JobRunner::Commit {
+    auto report = std::make_shared<RemeshReport>();
+    auto loaded = std::make_shared<LoadedMesh>(remesh_mesh(input, path + " (remeshed)", o, normalize, params, *report, p));
+    return [this, loaded, report] {
+      loaded_ = loaded;
+      for (Version& v : versions_) v = Version{};
+      informed_.reset();
+      versions_[kOriginal].mesh = loaded->mesh;
+      versions_[kOriginal].generation = ++generation_;
+      left_version_ = right_version_ = kOriginal;
+      map_ = "none";
+      fit_pending_ = true;
+      char b[256];
+      std::snprintf(b, sizeof b, "remeshed: %d base vertices, J = %d, %d vertices; HD %.3g%%, RMS %.3g%% of the diagonal, %d flipped",
+                    report->base_vertices, loaded->stats.levels, report->vertices, report->hd_relative * 100,
+                    report->rms_relative * 100, report->flipped);
+      log(b);
+      choose_levels();
+    };
+  });
+}
+
+void Viewer::save(int version, const std::string& path, bool overwrite) {
+  try {
+    if (!versions_[version].mesh) throw Error("nothing to save");
+    if (loaded_ && same_file(path, loaded_->path)) throw Error(path + ": refusing to overwrite the input file");
+    if (!overwrite && fs::exists(path)) {
+      if (script_active()) throw Error(path + " exists; the script's save needs \"overwrite\": true to replace it");
+      overwrite_version_ = version;
+      overwrite_path_ = path;
+      return;
+    }
+    WriteOptions wo;
+    wo.precision = settings_.params.wm.precision;
+    write_mesh(*versions_[version].mesh, path, wo);
+    if (version == kWatermarked) last_watermarked_file_ = path;
+    log(std::string("saved the ") + kVersionNames[version] + " mesh to " + path);
+  } catch (const std::exception& e) {
+    log_error(e.what());
+  }
+}
+
+void Viewer::save_params(const std::string& path) {
+  try {
+    const json j = cli::saved_params_json(settings_.params, report_ ? &report_->fragile_steps : nullptr);
+    write_file_atomically(path, j.dump(2) + "\n");
+    log("saved the parameters to " + path + " (no key)");
+  } catch (const std::exception& e) {
+    log_error(e.what());
+  }
+}
+
+void Viewer::load_params(const std::string& path) {
+  try {
+    ParameterSet next;  // a file holds a whole set: what it does not name is the default
+    cli::params_from_file(path, next);
+    settings_.params = next;
+    fields_.reset();
+    levels_auto_ = next.wm.max_levels < 0;
+    if (levels_auto_) choose_levels();
+    log("loaded the parameters of " + path);
+  } catch (const std::exception& e) {
+    log_error(e.what());
+  }
+}
+
+void Viewer::reset_params() {
+  settings_.params = ParameterSet{};
+  fields_.reset();
+  levels_auto_ = true;
+  choose_levels();
+  log("parameters reset to their defaults");
+}
+
+std::string Viewer::quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string Viewer::cli_parameter_options() const {
+  std::string o;
+  const ParameterSet defaults;
+  for (const ParamSpec& p : parameter_table()) {
+    if (p.flag.empty() || parameter_text(settings_.params, p) == parameter_text(defaults, p)) continue;
+    if (p.type == ParamSpec::Type::kBool) {
+      if (p.key == "soft") o += settings_.params.wm.robust.soft ? " --soft-decoding" : " --hard-decoding";
+      continue;
+    }
+    o += " --" + p.flag + " " + parameter_text(settings_.params, p);
+  }
+  // The J in force, always: the robust mark's level must be the one the embedding used.
+  if (settings_.params.wm.max_levels < 0 && loaded_ && loaded_->semiregular)
+    o += " --max-levels " + std::to_string(loaded_->stats.levels);
+  return o;
+}
+
+std::pair<std::string, std::string> Viewer::cli_commands() const {
+  const std::string in = loaded_ ? loaded_->path : "IN.off";
+  const std::string out = last_watermarked_file_.empty() ? "WATERMARKED.off" : last_watermarked_file_;
+  std::string embed = "hwm embed " + quoted(in) + " " + quoted(out) + " --key " + quoted(settings_.key);
+  if (settings_.robust) embed += " --robust " + settings_.robust_hex;
+  if (settings_.high_capacity) embed += " --hc-text " + quoted(settings_.hc_text);
+  if (settings_.fragile) embed += " --fragile";
+  const std::string options = cli_parameter_options();
+  std::string extract = "hwm extract " + quoted(out) + " --key " + quoted(settings_.key);
+  if (settings_.robust) extract += " --robust-bits " + std::to_string(4 * settings_.robust_hex.size());
+  return {embed + options, extract + options};
+}
+
+void Viewer::copy_cli_commands() {
+  const auto [embed, extract] = cli_commands();
+  ImGui::SetClipboardText((embed + "\n" + extract + "\n").c_str());
+  copied_commands_ = {{"embed", embed}, {"extract", extract}};
+  log("copied to the clipboard:\n" + embed + "\n" + extract);
+}
+
+}  // namespace hwm::app

@@ -1,0 +1,133 @@
+// Script mode (--script, docs/viewer.md): one action per frame once no job runs, and the report.
+#include "viewer/viewer_impl.h"
+
+namespace hwm::app {
+
+bool Viewer::script_active() const { return script_.is_array() && script_pos_ < script_.size(); }
+
+void Viewer::run_script(int w, int h) {
+  if (!script_.is_array()) return;
+  if (script_pos_ >= script_.size()) return;
+  if (wait_frames_ > 0) {
+    --wait_frames_;
+    return;
+  }
+  const json& a = script_[script_pos_];
+  const std::string act = a.value("action", "");
+  if (runner_.busy() && act != "cancel" && act != "frames" && act != "expect_busy") return;  // wait for the job
+  ++script_pos_;
+  try {
+    if (act == "open") open(a.at("file").get<std::string>());
+    else if (act == "embed") embed();
+    else if (act == "extract") check(left_version_);
+    else if (act == "extract_reference") {
+      reference_path_ = a.value("reference", std::string());
+      check_informed_job(a.contains("version") ? version_index(a["version"]) : left_version_);
+    }
+    else if (act == "attack") {
+      attack_ = cli::attack_from_json(a.at("attack"), "script");
+      attack();
+    } else if (act == "params") {  // all or nothing: a refused value leaves the settings as they were
+      ParameterSet next = settings_.params;
+      cli::params_from_json(a.at("params"), next, "script");
+      settings_.params = next;
+      fields_.reset();
+    } else if (act == "type") {  // a value typed into a parameter's field, as a user would
+      const std::string text = a.at("value").is_string() ? a["value"].get<std::string>() : a["value"].dump();
+      const std::string problem = fields_.type(a.at("field").get<std::string>(), text, settings_.params);
+      if (!problem.empty()) {  // shown beside the field, as when typed; no popup
+        messages_.push_back({problem, true});
+        events_.push_back("field refused: " + problem);
+      }
+    } else if (act == "remesh") {
+      remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices);
+      remesh_.levels = a.value("levels", remesh_.levels);
+      remesh_job();
+    } else if (act == "view") {
+      if (a.contains("left")) left_version_ = version_index(a["left"]);
+      if (a.contains("right")) right_version_ = version_index(a["right"]), side_by_side_ = true;
+      if (a.contains("side_by_side")) side_by_side_ = a["side_by_side"].get<bool>();
+      if (a.contains("map")) map_ = a["map"].get<std::string>();
+      if (a.contains("wireframe")) wireframe_ = a["wireframe"].get<bool>();
+      if (a.contains("flat")) flat_ = a["flat"].get<bool>();
+      if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
+      if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
+      if (a.contains("range")) {
+        const std::string m = a["range"].get<std::string>();
+        set_range_mode(m == "fixed" ? engine::ScalarRange::Mode::kFixed
+                       : m == "symmetric" ? engine::ScalarRange::Mode::kSymmetric : engine::ScalarRange::Mode::kAuto);
+      }
+    } else if (act == "frames") wait_frames_ = a.value("count", 1);
+    else if (act == "cancel") runner_.cancel();
+    else if (act == "msdm") perceptual_ = a.value("on", true);
+    else if (act == "expect_busy") {
+      if (!runner_.busy()) throw std::runtime_error("expected a running job");
+    } else if (act == "screenshot") {
+      // The window as the user sees it (UI included), read from the back buffer of this frame.
+      std::vector<std::uint8_t> rows(4 * static_cast<size_t>(w) * h);
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glReadBuffer(GL_BACK);
+      glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+      engine::Image img(w, h);
+      for (int y = 0; y < h; ++y) std::copy_n(&rows[4 * static_cast<size_t>(h - 1 - y) * w], 4 * static_cast<size_t>(w), img.at(0, y));
+      for (size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = 255;
+      engine::write_png(img, a.at("file").get<std::string>());
+      log("screenshot " + a["file"].get<std::string>());
+    } else if (act == "render") {
+      screenshot(a.at("file").get<std::string>(), a.value("width", 800), a.value("height", 600));
+    } else if (act == "save") {
+      save(version_index(a.at("version")), a.at("file").get<std::string>(), a.value("overwrite", false));
+    } else if (act == "save_params") save_params(a.at("file").get<std::string>());
+    else if (act == "load_params") load_params(a.at("file").get<std::string>());
+    else if (act == "reset_params") reset_params();
+    else if (act == "copy_command") copy_cli_commands();
+    else if (act == "key") shortcut(a.at("key").get<std::string>());
+    else if (act == "quit") quit_ = true;
+    else throw std::runtime_error("unknown script action \"" + act + "\"");
+  } catch (const std::exception& e) {
+    log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
+    script_failed_ = true;
+  }
+}
+
+double Viewer::median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+int Viewer::version_index(const json& v) {
+  const std::string s = v.get<std::string>();
+  for (int i = 0; i < kVersionCount; ++i)
+    if (s == kVersionNames[i]) return i;
+  throw std::runtime_error("unknown version \"" + s + "\"");
+}
+
+void Viewer::write_script_report() {
+  if (options_.script_report.empty()) return;
+  json r = {{"frames", frames_},
+            {"frames_while_busy", frames_busy_},
+            {"max_frame_ms_while_busy", max_busy_frame_ms_},
+            {"idle_frame_ms_median", median(idle_ms_)},
+            {"gl", engine::gl_description()},
+            {"events", events_},
+            {"failed", script_failed_},
+            {"field_errors", fields_.errors()},
+            {"copied_commands", copied_commands_},
+            {"view", {{"map", map_}, {"wireframe", wireframe_}, {"help_open", show_help_}}},
+            {"shown", {{"left_version", kVersionNames[left_version_]}, {"left_uploaded_vertices", slots_[0].uploaded_vertices}}},
+            {"range", {{"mode", static_cast<int>(range_.mode)}, {"lo", range_.lo}, {"hi", range_.hi},
+                       {"used", {range_used_[0], range_used_[1]}}}},
+            {"attack_region", {{"center", attack_.region.center}, {"radius", attack_.region.radius}}},
+            {"params", cli::params_to_json(settings_.params)}};
+  for (int v = 0; v < kVersionCount; ++v)
+    if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
+  if (informed_) r["informed"] = informed_->json;
+  if (embed_distortion_) r["distortion"]["watermarked"] = distortion_json(*embed_distortion_);
+  if (attack_distortion_) r["distortion"]["attacked"] = distortion_json(*attack_distortion_);
+  if (loaded_) r["loaded"] = {{"path", loaded_->path}, {"semiregular", loaded_->semiregular}, {"levels", loaded_->stats.levels},
+                              {"vertices", loaded_->mesh.num_vertices()}};
+  write_file_atomically(options_.script_report, r.dump(2) + "\n");
+}
+
+}  // namespace hwm::app
