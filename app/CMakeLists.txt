@@ -36,6 +36,8 @@ add_library(hwm_gui STATIC
   viewer/panel_view.cpp
   viewer/panel_results.cpp
   viewer/widgets.cpp
+  viewer/text_wrap.cpp
+  viewer/prefs.cpp
   viewer/param_fields.cpp
   viewer/script.cpp
   viewer/file_browser.cpp

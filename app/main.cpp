@@ -6,17 +6,19 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <tuple>
 
 #include "batch/batch.h"
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "core/error.h"
+#include "viewer/prefs.h"
 #include "viewer/viewer.h"
 
 namespace {
 
 const char* kUsage =
-    "usage: hwm [FILE] [--script ACTIONS.json [--script-report OUT.json]]   open the viewer\n"
+    "usage: hwm [FILE] [--size WxH] [--ui-scale S] [--script ACTIONS.json [--script-report OUT.json]]   open the viewer\n"
     "       hwm --batch JOB.json [--out DIR] [--quiet]   headless job through OSMesa (docs/batch.md)\n"
     "       hwm COMMAND ...\n"
     "  info FILE [--json] [--max-levels N]          mesh and multiresolution statistics\n"
@@ -91,6 +93,10 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const std::string cmd = argc >= 2 ? argv[1] : "";
+  // The name in messages: "hwm embed", or plain "hwm" for the viewer (whose first argument is a file or an option).
+  const bool viewer = cmd.empty() || cmd.rfind("--", 0) == 0 || cmd.find('.') != std::string::npos ||
+                      cmd.find('/') != std::string::npos;
+  auto who = [&] { return viewer && cmd != "--batch" ? std::string("hwm") : "hwm " + cmd; };
   if (argc >= 3 && command_help(cmd))
     for (int i = 2; i < argc; ++i)
       if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
@@ -114,8 +120,15 @@ int main(int argc, char** argv) {
       if (!args.positionals().empty()) vo.file = args.positionals()[0];
       vo.script = args.get_or("script", "");
       vo.script_report = args.get_or("script-report", "");
+      if (args.has("size")) std::tie(vo.width, vo.height) = hwm::app::parse_window_size(args.get_or("size", ""), "--size");
       vo.width = args.integer("width", vo.width);
       vo.height = args.integer("height", vo.height);
+      if (args.has("ui-scale")) {
+        const std::string text = args.get_or("ui-scale", "");
+        vo.ui_scale = static_cast<float>(args.number("ui-scale", 1));
+        if (!(vo.ui_scale >= 0.75f && vo.ui_scale <= 2.5f))
+          throw hwm::InvalidParameter("--ui-scale must be a number from 0.75 to 2.5, not " + text);
+      }
       args.finish();
       return hwm::app::run_viewer(vo);
     }
@@ -133,26 +146,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
     return 2;
   } catch (const hwm::InvalidParameter& e) {
-    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
-    std::fprintf(stderr, "hwm %s: hint: `hwm %s --help` lists the options, `hwm params` every parameter's range "
-                         "(docs/parameters.md)\n", cmd.c_str(), cmd.empty() ? "" : cmd.c_str());
+    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
+    std::fprintf(stderr, "%s: hint: `%s --help` lists the options, `hwm params` every parameter's range "
+                         "(docs/parameters.md)\n", who().c_str(), who().c_str());
     return 2;
   } catch (const hwm::NotSemiregularError& e) {
-    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
-    std::fprintf(stderr, "hwm %s: hint: `hwm remesh IN OUT --base-vertices 200 --levels 4` makes a semiregular mesh "
-                         "of any manifold triangle mesh (docs/remesh.md)\n", cmd.c_str());
+    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
+    std::fprintf(stderr, "%s: hint: `hwm remesh IN OUT --base-vertices 200 --levels 4` makes a semiregular mesh "
+                         "of any manifold triangle mesh (docs/remesh.md)\n", who().c_str());
     return 1;
   } catch (const hwm::MeshError& e) {
-    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
+    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
     if (cmd != "info")
-      std::fprintf(stderr, "hwm %s: hint: `hwm info FILE` describes everything the file holds and what would "
-                           "make it usable\n", cmd.c_str());
+      std::fprintf(stderr, "%s: hint: `hwm info FILE` describes everything the file holds and what would "
+                           "make it usable\n", who().c_str());
     return 1;
   } catch (const hwm::Error& e) {
-    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
+    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hwm %s: error: %s\n", cmd.c_str(), e.what());
+    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
     return 1;
   }
 }

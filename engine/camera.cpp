@@ -18,10 +18,19 @@ glm::vec3 arcball_point(glm::vec2 p) {
 
 }  // namespace
 
-void Camera::fit(const glm::vec3& lo, const glm::vec3& hi) {
+void Camera::fit(const glm::vec3& lo, const glm::vec3& hi, float aspect, float margin) {
   target = 0.5f * (lo + hi);
   radius = std::max(0.5f * glm::length(hi - lo), 1e-6f);
-  distance = radius / std::sin(glm::radians(fov_deg) * 0.5f) * 1.05f;
+  const float ty = std::tan(glm::radians(fov_deg) * 0.5f) * (1 - margin);
+  const float tx = ty * std::max(aspect, 1e-3f);
+  const glm::mat3 r = glm::mat3_cast(rotation);
+  float d = 0;
+  for (int i = 0; i < 8; ++i) {
+    const glm::vec3 corner((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
+    const glm::vec3 c = r * (corner - target);  // camera space, the eye on +z at `distance`
+    d = std::max({d, c.z + std::abs(c.x) / tx, c.z + std::abs(c.y) / ty});
+  }
+  distance = std::clamp(d, radius * 0.05f, radius * 100.0f);
 }
 
 void Camera::rotate(const glm::vec2& from, const glm::vec2& to) {

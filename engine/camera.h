@@ -10,8 +10,10 @@ namespace hwm::engine {
 
 class Camera {
  public:
-  // Frames the box [lo, hi] from the front (+z towards the viewer), keeping the current rotation.
-  void fit(const glm::vec3& lo, const glm::vec3& hi);
+  // Frames the box [lo, hi] as seen with the current rotation in a viewport of `aspect` (width / height):
+  // centred on the box, the distance the nearest that keeps all 8 corners inside the field of view with a
+  // margin of `margin` of the half-extent (so a mesh fills its viewport instead of its bounding sphere's).
+  void fit(const glm::vec3& lo, const glm::vec3& hi, float aspect = 1.0f, float margin = 0.06f);
   // Arcball rotation between two points in normalised device coordinates ([-1, 1]^2, y up).
   void rotate(const glm::vec2& from_ndc, const glm::vec2& to_ndc);
   // Rotation about the view axes (degrees), for scripted views.

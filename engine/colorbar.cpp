@@ -22,7 +22,8 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
   return t;
 }
 
-Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, int height, int scale) {
+Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, int height, int scale,
+                    const std::string& unit) {
   const std::uint8_t ink[4] = {20, 20, 20, 255};
   const std::uint8_t halo[4] = {255, 255, 255, 215};
   const int pad = 6 * scale, bar_w = 10 * scale, text_h = 8 * scale;
@@ -44,20 +45,29 @@ Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, 
     }
     return img;
   }
+  char end_lo[48], end_hi[48];
+  std::snprintf(end_hi, sizeof end_hi, "max %.4g", hi);
+  std::snprintf(end_lo, sizeof end_lo, "min %.4g", lo);
   const std::vector<double> ticks = nice_ticks(lo, hi);
   std::vector<std::string> labels;
-  int label_w = 0;
+  int label_w = std::max(text_width(end_lo, scale), text_width(end_hi, scale));
   for (double t : ticks) {
     char b[32];
     std::snprintf(b, sizeof b, "%.3g", t);
     labels.push_back(b);
     label_w = std::max(label_w, text_width(b, scale));
   }
-  const int w = std::max(pad * 2 + bar_w + 8 * scale + label_w, pad * 2 + text_width(title, title_scale));
+  const int head = unit.empty() ? pad * 2 + text_h : pad * 2 + text_h + text_h * 3 / 2;
+  const int w = std::max({pad * 2 + bar_w + 8 * scale + label_w, pad * 2 + text_width(title, title_scale),
+                          pad * 2 + text_width(unit, title_scale)});
   Image img(w, height, 0);
   img.fill_rect(0, 0, img.width, img.height, halo);
   draw_text(img, pad, pad, title, ink, title_scale);
-  const int top = pad * 2 + text_h, bottom = height - pad - text_h / 2;
+  if (!unit.empty()) {
+    const std::uint8_t grey[4] = {70, 70, 70, 255};
+    draw_text(img, pad, pad + text_h + text_h / 3, unit, grey, title_scale);
+  }
+  const int top = head + text_h, bottom = height - pad - text_h;
   const std::uint8_t border[4] = {60, 60, 60, 255};
   img.fill_rect(pad - 1, top - 1, pad + bar_w + 1, bottom + 1, border);
   for (int y = top; y < bottom; ++y) {
@@ -66,10 +76,14 @@ Image make_colorbar(Colormap map, float lo, float hi, const std::string& title, 
     const std::uint8_t px[4] = {c[0], c[1], c[2], 255};
     img.fill_rect(pad, y, pad + bar_w, y + 1, px);
   }
+  // The exact ends, above and below the bar; the ticks between them, where they leave room.
+  draw_text(img, pad, top - text_h - scale, end_hi, ink, scale);
+  draw_text(img, pad, bottom + 2 * scale, end_lo, ink, scale);
   for (size_t i = 0; i < ticks.size(); ++i) {
     const double f = hi > lo ? (ticks[i] - lo) / (hi - lo) : 0.5;
     const int y = bottom - 1 - static_cast<int>(std::lround(f * (bottom - top - 1)));
     img.fill_rect(pad + bar_w, y, pad + bar_w + 4 * scale, y + std::max(1, scale / 2), ink);
+    if (y - top < text_h || bottom - y < text_h) continue;  // the end labels say it
     draw_text(img, pad + bar_w + 6 * scale, y - 3 * scale, labels[i], ink, scale);
   }
   return img;

@@ -160,13 +160,14 @@ void MeshRenderer::upload_colormap(Colormap map) {
   colormap_loaded_ = static_cast<int>(map);
 }
 
-const Image& MeshRenderer::colorbar_image(const RenderStyle& s, int height) {
+const Image& MeshRenderer::colorbar_image(const RenderStyle& s, int height, int text_scale) {
   char key[256];
-  std::snprintf(key, sizeof key, "%d|%g|%g|%d|", static_cast<int>(s.colormap), s.range[0], s.range[1], height);
-  const std::string k = key + s.colorbar_title;
+  std::snprintf(key, sizeof key, "%d|%g|%g|%d|%d|", static_cast<int>(s.colormap), s.range[0], s.range[1], height, text_scale);
+  const std::string k = key + s.colorbar_title + "|" + s.colorbar_unit;
   if (k != colorbar_key_) {
-    const int scale = height >= 600 ? 3 : 2;
-    colorbar_ = make_colorbar(s.colormap, s.range[0], s.range[1], s.colorbar_title, std::max(height * 2 / 3, 120), scale);
+    const int scale = text_scale > 0 ? text_scale : height >= 900 ? 3 : 2;
+    colorbar_ = make_colorbar(s.colormap, s.range[0], s.range[1], s.colorbar_title, std::max(height * 2 / 3, 120), scale,
+                              s.colorbar_unit);
     colorbar_key_ = k;
   }
   return colorbar_;
@@ -192,6 +193,7 @@ void MeshRenderer::draw(const Camera& camera, const RenderStyle& s, int x, int y
   glUniform2f(glGetUniformLocation(program_, "u_range"), s.range[0], s.range[1]);
   glUniform3f(glGetUniformLocation(program_, "u_base_color"), s.base_color[0], s.base_color[1], s.base_color[2]);
   glUniform3f(glGetUniformLocation(program_, "u_line_color"), s.line_color[0], s.line_color[1], s.line_color[2]);
+  glUniform1f(glGetUniformLocation(program_, "u_line_weight"), s.line_weight);
   glUniform1i(glGetUniformLocation(program_, "u_line_pass"), 0);
   upload_colormap(s.colormap);
   glActiveTexture(GL_TEXTURE0);
@@ -243,6 +245,12 @@ void MeshRenderer::draw_overlay(const Image& img, int x, int y, int fb_w, int fb
   glBindVertexArray(0);
 }
 
+int MeshRenderer::offscreen_bar_strip(const RenderStyle& style, int w, int h) {
+  if (!style.colorbar || !style.scalars) return 0;
+  const int strip = colorbar_image(style, h).width + 16;
+  return strip < w / 2 ? strip : 0;
+}
+
 Image MeshRenderer::render_offscreen(const Camera& camera, const RenderStyle& style, int w, int h, bool transparent) {
   if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
     throw std::invalid_argument("render size " + std::to_string(w) + " x " + std::to_string(h) + " is out of range");
@@ -266,12 +274,11 @@ Image MeshRenderer::render_offscreen(const Camera& camera, const RenderStyle& st
     RenderStyle s = style;
     if (transparent) s.background[3] = 0;
     // The colour bar gets its own strip at the right, so it never hides the mesh.
-    const bool bar = style.colorbar && style.scalars;
-    const int bar_w = bar ? colorbar_image(style, h).width + 16 : 0;
+    const int strip = offscreen_bar_strip(style, w, h);
     glViewport(0, 0, w, h);
     glClearColor(s.background[0], s.background[1], s.background[2], s.background[3]);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    draw(camera, s, 0, 0, bar_w < w / 2 ? w - bar_w : w, h);
+    draw(camera, s, 0, 0, w - strip, h);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb[1]);
     glFramebufferRenderbuffer(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[2]);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fb[0]);

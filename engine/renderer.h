@@ -28,9 +28,11 @@ struct RenderStyle {
   std::array<float, 2> range{0, 1};
   std::array<float, 3> base_color{0.80f, 0.80f, 0.82f};
   std::array<float, 3> line_color{0.12f, 0.12f, 0.14f};
+  float line_weight = 0.55f;  // wireframe: how far from the surface's colour towards line_color (1: pure)
   std::array<float, 4> background{1, 1, 1, 1};
   bool colorbar = false;  // draw the colour bar (or the authentication legend) at the right
   std::string colorbar_title;
+  std::string colorbar_unit;  // under the title, e.g. "mesh units"
 };
 
 class MeshRenderer {
@@ -55,9 +57,12 @@ class MeshRenderer {
   void draw(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h);
   // Draws `image` with its top-left corner at (x, y) (pixels from the top left of a fb_w x fb_h target).
   void draw_overlay(const Image& image, int x, int y, int fb_w, int fb_h);
-  // The colour bar for `style` (cached: rebuilt only when its inputs change).
-  const Image& colorbar_image(const RenderStyle& style, int height);
+  // The colour bar for `style` (cached: rebuilt only when its inputs change); `text_scale` 0 picks 2, or 3
+  // from 900 pixels up.
+  const Image& colorbar_image(const RenderStyle& style, int height, int text_scale = 0);
 
+  // The strip render_offscreen keeps at the right of a w x h render for the colour bar (0 without one).
+  int offscreen_bar_strip(const RenderStyle& style, int w, int h);
   // Renders at w x h into an offscreen framebuffer (4x multisampled) and reads it back.
   Image render_offscreen(const Camera& camera, const RenderStyle& style, int w, int h, bool transparent = false);
 

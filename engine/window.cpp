@@ -42,6 +42,8 @@ Window::~Window() {
 bool Window::should_close() const { return glfwWindowShouldClose(window_); }
 void Window::swap() { glfwSwapBuffers(window_); }
 void Window::framebuffer_size(int& w, int& h) const { glfwGetFramebufferSize(window_, &w, &h); }
+
+void Window::window_size(int& w, int& h) const { glfwGetWindowSize(window_, &w, &h); }
 void Window::set_title(const std::string& title) { glfwSetWindowTitle(window_, title.c_str()); }
 
 }  // namespace hwm::engine

@@ -20,6 +20,7 @@ class Window {
   bool should_close() const;
   void swap();
   void framebuffer_size(int& w, int& h) const;
+  void window_size(int& w, int& h) const;  // in screen coordinates (what --size sets)
   void set_title(const std::string& title);
 
  private:

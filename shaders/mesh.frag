@@ -1,6 +1,8 @@
 #version 330 core
 // Headlight Blinn-Phong shading; smooth (interpolated normals) or flat (screen-space derivatives);
-// scalars mapped through a colormap texture over [u_range.x, u_range.y]; a flat colour for wireframe lines.
+// scalars mapped through a colormap texture over [u_range.x, u_range.y]; wireframe lines are the surface's
+// colour taken u_line_weight of the way to the line colour, so that a dense wireframe over a heatmap stays
+// readable (pure dark lines turned a distance map almost black).
 in vec3 v_view_position;
 in vec3 v_view_normal;
 in float v_scalar;
@@ -11,15 +13,12 @@ uniform int u_line_pass;
 uniform vec2 u_range;
 uniform vec3 u_base_color;
 uniform vec3 u_line_color;
+uniform float u_line_weight;
 uniform sampler2D u_colormap;
 
 out vec4 frag_color;
 
 void main() {
-  if (u_line_pass == 1) {
-    frag_color = vec4(u_line_color, 1.0);
-    return;
-  }
   vec3 n = u_flat == 1 ? normalize(cross(dFdx(v_view_position), dFdy(v_view_position))) : normalize(v_view_normal);
   vec3 view_dir = normalize(-v_view_position);
   if (dot(n, view_dir) < 0.0) n = -n;  // two-sided lighting for open meshes
@@ -33,5 +32,6 @@ void main() {
   vec3 h = view_dir;  // headlight: the half vector is the view direction
   float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.15;
   vec3 color = albedo * (0.25 + 0.75 * diffuse) + vec3(specular);
+  if (u_line_pass == 1) color = mix(color, u_line_color, u_line_weight);
   frag_color = vec4(color, 1.0);
 }

@@ -20,6 +20,7 @@
 #include "io/mesh_io.h"
 #include "schemes/hierarchical.h"
 #include "test_meshes.h"
+#include "wavelet/level_stats.h"
 
 namespace hwm {
 namespace {
@@ -515,6 +516,49 @@ INSTANTIATE_TEST_SUITE_P(Shared, FragileTolerance,
                                          Case{"semiregular/fixtures/wtt_hat_13_37_121.off", -1},
                                          Case{"semiregular/fixtures/wtt_strip_64_192_640.off", -1}),
                          [](const auto& i) { return test::case_name(i.param.file); });
+
+// The viewer's picking readout: a vertex moved alone is invalid because of the level-1 edges around it, which
+// explain_fragile_vertex names (as input vertex ids, each touching the vertex or its edge's ends); an untouched
+// far vertex is valid with every deciding edge reading; vertex_places puts each vertex at its level.
+TEST(FragileReadout, ExplainsWhyAVertexIsInvalidAndWhereItSits) {
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
+  WatermarkParams p;
+  p.max_levels = 4;
+  const Marked w = embed(m, p);
+  Mesh edited = w.mesh;
+  const int target = 5000;
+  edited.points[target] += Vec3{0.01, 0.01, 0.01};
+  const Hierarchy h = analyze(edited, analysis_options(p));
+  p.fragile.steps = w.report.fragile_steps;
+  const FragileVerification v = verify_fragile(h, key(), p.fragile);
+  ASSERT_FALSE(v.vertex_valid[target]);
+  const FragileVertexReason r = explain_fragile_vertex(h, v, target);
+  EXPECT_FALSE(r.valid);
+  ASSERT_FALSE(r.failing_edges.empty());
+  EXPECT_GE(r.deciding_edges, static_cast<int>(r.failing_edges.size()));
+  EXPECT_NE(r.text.find("invalid"), std::string::npos) << r.text;
+  int far = -1;
+  for (int i = 0; i < edited.num_vertices() && far < 0; ++i)
+    if (v.vertex_valid[i] && norm(edited.points[i] - edited.points[target]) > 0.5) far = i;
+  ASSERT_GE(far, 0);
+  const FragileVertexReason ok = explain_fragile_vertex(h, v, far);
+  EXPECT_TRUE(ok.valid);
+  EXPECT_TRUE(ok.failing_edges.empty());
+  EXPECT_GT(ok.deciding_edges, 0);
+  EXPECT_THROW(explain_fragile_vertex(h, v, edited.num_vertices()), ParameterError);
+  const std::vector<VertexPlace> places = vertex_places(h);
+  ASSERT_EQ(places.size(), static_cast<size_t>(edited.num_vertices()));
+  std::vector<int> per_level(h.num_levels() + 1, 0);
+  for (const VertexPlace& q : places) {
+    ++per_level[q.level];
+    if (q.level < h.num_levels()) EXPECT_EQ(q.wcv_level, q.level + 1);
+    else EXPECT_EQ(q.wcv_level, -1);
+  }
+  // Level j holds the vertices of level j less those of j + 1 (the 16k bunny at J = 4: 66 base vertices).
+  EXPECT_EQ(per_level[4], 66);
+  EXPECT_EQ(per_level[3], 258 - 66);
+  EXPECT_EQ(per_level[0], 16386 - 4098);
+}
 
 }  // namespace
 }  // namespace hwm

@@ -4,13 +4,19 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 
+#include "core/error.h"
 #include "engine/image.h"
+#include "viewer/prefs.h"
+#include "viewer/text_wrap.h"
 #include "test_meshes.h"
 
 namespace hwm {
@@ -35,11 +41,12 @@ Counts count(const engine::Image& img, int x0) {
 
 // Writes `script` to DIR/script.json, runs the viewer on it under Xvfb and returns its report (null when the
 // viewer failed; its output is in DIR/gui.log).
-nlohmann::json run_script(const std::string& dir, const std::string& script) {
+// Each test has its own configuration folder (the remembered window size, the recent files).
+nlohmann::json run_script(const std::string& dir, const std::string& script, const std::string& options = "") {
   std::ofstream(dir + "/script.json") << script;
   const std::string report = dir + "/report.json";
-  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
-                          "/app/hwm --script script.json --script-report " + report + " > gui.log 2>&1";
+  const std::string cmd = "cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
+                          "/app/hwm " + options + " --script script.json --script-report " + report + " > gui.log 2>&1";
   if (std::system(cmd.c_str()) != 0) return nullptr;
   std::ifstream f(report);
   return nlohmann::json::parse(f);
@@ -48,7 +55,7 @@ nlohmann::json run_script(const std::string& dir, const std::string& script) {
 TEST(Gui, ScriptedEmbedHeatmapAttackAndCancelUnderXvfb) {
   const std::string dir = test::temp_dir("gui");
   const std::string report = dir + "/report.json";
-  const std::string cmd = "cd " + dir + " && xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
+  const std::string cmd = "cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config xvfb-run -a -s '-screen 0 1600x1000x24' " + HWM_BINARY_DIR +
                           "/app/hwm --script " + HWM_SOURCE_DIR + "/tests/gui/embed_heatmap.json --script-report " + report +
                           " > gui.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
@@ -143,10 +150,9 @@ namespace {
 // the reference and the aligned suspect are shown side by side with the distance map.
 TEST(Gui, ExtractWithReferenceReadsADecimatedMesh) {
   const std::string dir = test::temp_dir("gui_informed");
-  const std::string mesh = test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off");
+  // The bundled 16k bunny (the 32k dragon took 80 s under the sanitizers; the informed tests cover it).
   const std::string script = R"([
     {"action": "msdm", "on": false},
-    {"action": "open", "file": ")" + mesh + R"("},
     {"action": "embed"},
     {"action": "attack", "attack": {"simplify": 0.5, "similarity": true, "reorder": true}},
     {"action": "extract_reference", "version": "attacked"},
@@ -279,6 +285,155 @@ TEST(Gui, ParamsRoundTripAndTheCopiedCommandExtractsTheGuiPayload) {
   EXPECT_EQ(r["view"]["map"].get<std::string>(), "authentication");
   EXPECT_TRUE(r["view"]["wireframe"].get<bool>());
   EXPECT_TRUE(r["view"]["help_open"].get<bool>());
+}
+
+}  // namespace
+}  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// The bounding box of the mesh's pixels (white or red on the authentication map) below the labels, as
+// fractions of the region [x0, x0 + w) x [0, h) of `img`: {left, top, right, bottom}.
+std::array<double, 4> mesh_box(const engine::Image& img, int x0, int w, int skip_top) {
+  int lo_x = w, lo_y = img.height, hi_x = -1, hi_y = -1;
+  for (int y = skip_top; y < img.height; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t* p = img.at(x0 + x, y);
+      const bool light = p[0] > 150 && p[1] > 150 && p[2] > 150 && std::abs(p[0] - p[2]) < 40;
+      const bool red = p[0] > 150 && p[1] < 70 && p[2] < 70;
+      if (!light && !red) continue;
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+    }
+  return {double(lo_x) / w, double(lo_y) / img.height, double(hi_x + 1) / w, double(hi_y + 1) / img.height};
+}
+
+bool overlaps(const nlohmann::json& a, const nlohmann::json& b) {
+  const int ax = a[0], ay = a[1], aw = a[2], ah = a[3], bx = b[0], by = b[1], bw = b[2], bh = b[3];
+  return ax < bx + bw && bx < ax + aw && ay < by + bh && by < ay + ah;
+}
+
+// Issue 22, bugs 5, 6 and 8 and the picking readout, at 1024 x 700 side by side: the colour bars have their
+// own strips (they used to cover the mesh), the screenshot is the 3D area as shown at twice its size with the
+// same framing (it used to be one part at another aspect ratio), nothing in the panels reaches past their
+// edge with a 512-bit payload typed and every panel open, and a picked vertex is reported with its level,
+// its map values and why the fragile mark calls it invalid, and marked on the mesh.
+TEST(Gui, ColourBarsPickingAndScreenshotsAsOnScreen) {
+  const std::string dir = test::temp_dir("gui_layout");
+  const std::string hex128(128, 'a');
+  const nlohmann::json r = run_script(dir, R"([
+    {"action": "msdm", "on": false},
+    {"action": "embed"},
+    {"action": "attack", "attack": {"local-pull": 0.03, "center": 3667, "radius": 0.15}},
+    {"action": "view", "map": "authentication", "side_by_side": true, "left": "watermarked", "right": "attacked"},
+    {"action": "frames", "count": 3},
+    {"action": "pick", "x": 790, "y": 350},
+    {"action": "pick", "vertex": 3667, "version": "attacked"},
+    {"action": "payload", "robust": ")" + hex128 + R"("},
+    {"action": "panels"},
+    {"action": "frames", "count": 3},
+    {"action": "screenshot", "file": "window.png"},
+    {"action": "shot", "file": "shot.png", "scale": 2},
+    {"action": "quit"}
+  ])", "--size 1024x700");
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  EXPECT_EQ(r["window"]["width"], 1024);
+  // Bug 5: both parts show their legend, each beside its mesh's viewport.
+  ASSERT_EQ(r["layout"].size(), 2u);
+  for (const auto& l : r["layout"]) {
+    ASSERT_FALSE(l["colorbar"].is_null()) << l.dump();
+    EXPECT_FALSE(overlaps(l["colorbar"], l["mesh"])) << l.dump();
+  }
+  EXPECT_EQ(r["layout"][1]["label"], "attacked: local pull 0.03");
+  // Bug 8: nothing clipped.
+  EXPECT_EQ(r["overflow_px"].get<double>(), 0.0);
+  // The readout: the click found a vertex of the attacked mesh; vertex 3667 (the pulled centre) is invalid,
+  // with the edges that fail, its level and its map values.
+  bool clicked = false;
+  for (const auto& e : r["events"]) clicked |= e.get<std::string>().rfind("picked vertex ", 0) == 0 &&
+                                               e.get<std::string>().find("of the attacked mesh") != std::string::npos;
+  EXPECT_TRUE(clicked) << r["events"].dump(2);
+  const auto& p = r["picked"];
+  ASSERT_TRUE(p.is_object()) << r.dump(2);
+  EXPECT_EQ(p["vertex"], 3667);
+  EXPECT_EQ(p["version"], "attacked");
+  EXPECT_GE(p["level"].get<int>(), 0);
+  EXPECT_EQ(p["values"]["authentication"].get<double>(), 1.0);
+  EXPECT_GT(p["values"]["distance"].get<double>(), 0.01);
+  EXPECT_FALSE(p["authentication"]["valid"].get<bool>());
+  EXPECT_GT(p["authentication"]["failing_edges"].get<int>(), 0);
+  EXPECT_NE(p["authentication"]["why"].get<std::string>().find("invalid"), std::string::npos);
+  // The ring of the picked vertex is drawn on the right part.
+  const engine::Image win = engine::read_png(dir + "/window.png");
+  int ring = 0;
+  for (int y = 0; y < win.height; ++y)
+    for (int x = 727; x < win.width; ++x) {
+      const std::uint8_t* q = win.at(x, y);
+      ring += q[0] > 230 && q[1] > 200 && q[1] < 245 && q[2] < 90;
+    }
+  EXPECT_GT(ring, 20) << "the picked vertex is marked";
+  // Bug 6: the shot is the whole 3D area at twice its size, with the framing of the screen in each part.
+  const engine::Image shot = engine::read_png(dir + "/shot.png");
+  const int area_x = r["layout"][0]["area"][0], part_w = r["layout"][0]["area"][2];
+  EXPECT_EQ(shot.width, 2 * 2 * part_w);
+  EXPECT_EQ(shot.height, 2 * 700);
+  for (int part = 0; part < 2; ++part) {
+    const auto on_screen = mesh_box(win, area_x + part * part_w, part_w, 40);
+    const auto in_shot = mesh_box(shot, part * 2 * part_w, 2 * part_w, 80);
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(on_screen[k], in_shot[k], 0.02) << "part " << part << " side " << k;
+  }
+}
+
+// --size and --ui-scale, remembered for the next session (in the configuration folder); a malformed size is
+// refused with exit 2; a view preset turns the camera (top: the world's +y towards the viewer).
+TEST(Gui, WindowSizeAndUiScaleAreRememberedAndPresetsTurnTheCamera) {
+  const std::string dir = test::temp_dir("gui_prefs");
+  const nlohmann::json first = run_script(dir, R"([{"action": "quit"}])", "--size 1100x760 --ui-scale 1.5");
+  ASSERT_TRUE(first.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_EQ(first["window"]["width"], 1100);
+  const nlohmann::json second = run_script(dir, R"([{"action": "view", "preset": "top"}, {"action": "frames", "count": 2},
+                                                    {"action": "quit"}])");
+  ASSERT_TRUE(second.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_EQ(second["window"]["width"], 1100);
+  EXPECT_EQ(second["window"]["height"], 760);
+  EXPECT_EQ(second["ui_scale"].get<double>(), 1.5);
+  EXPECT_EQ(second["panel_width"], 645);
+  const auto q = second["view"]["camera"]["rotation"];  // w, x, y, z
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  // The rotated +y axis: its z component 2 (y z + w x) must be 1.
+  EXPECT_NEAR(2 * (y * z + w * x), 1.0, 1e-4);
+  const std::string cmd = "cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config " + HWM_BINARY_DIR +
+                          "/app/hwm --size 1100 --script none.json > bad_size.log 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 2);
+  std::ifstream f(dir + "/bad_size.log");
+  const std::string log((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("--size must be WIDTHxHEIGHT"), std::string::npos) << log;
+}
+
+// The messages' wrapping breaks at spaces only: numbers and id lists stay whole (Dear ImGui's own wrap breaks
+// after '.' and ','); a token wider than the line alone is cut by characters.
+TEST(ViewerText, WrapsAtSpacesOnlyAndCutsOnlyWhatCannotFit) {
+  auto width = [](std::string_view s) { return static_cast<float>(s.size()); };  // one unit per character
+  const auto lines = app::wrap_words("HD 2.73e-3, MRMS 6.95e-4 (x1e-3 of the diagonal: 1.71 / 0.433)", 20, width);
+  for (const std::string& l : lines) EXPECT_LE(l.size(), 20u) << l;
+  std::string joined;
+  for (const std::string& l : lines) joined += (joined.empty() ? "" : " ") + l;
+  EXPECT_EQ(joined, "HD 2.73e-3, MRMS 6.95e-4 (x1e-3 of the diagonal: 1.71 / 0.433)");
+  for (const std::string& l : lines) {
+    EXPECT_NE(l.back(), '.') << "a number was split: " << l;
+    EXPECT_NE(l.front(), ' ');
+  }
+  const auto cut = app::wrap_words("/a/very/long/path/without/spaces.off", 10, width);
+  ASSERT_EQ(cut.size(), 4u);
+  EXPECT_EQ(cut[0], "/a/very/lo");
+  EXPECT_EQ(app::wrap_words("one\ntwo", 80, width).size(), 2u);
+  const auto indented = app::wrap_words("  level 1: the odd point of edge 2641", 16, width);  // indent kept
+  ASSERT_GE(indented.size(), 2u);
+  for (const std::string& l : indented) EXPECT_EQ(l.rfind("  ", 0), 0u) << l;
+  EXPECT_EQ(app::parse_window_size("1280x800", "--size"), std::make_pair(1280, 800));
+  EXPECT_THROW(app::parse_window_size("1280", "--size"), InvalidParameter);
+  EXPECT_THROW(app::parse_window_size("100x100", "--size"), InvalidParameter);
 }
 
 }  // namespace

@@ -243,7 +243,7 @@ TEST(ParameterTable, TheViewerSurvivesGZeroTyped) {
   script.push_back({{"action", "quit"}});
   std::ofstream(dir + "/script.json") << script.dump(1);
   std::string out;
-  const int rc = run("cd " + dir + " && xvfb-run -a -s '-screen 0 1280x800x24' " + hwm() +
+  const int rc = run("cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config xvfb-run -a -s '-screen 0 1280x800x24' " + hwm() +
                          " --script script.json --script-report report.json", &out);
   ASSERT_EQ(rc, 0) << out;  // alive to the end
   const json r = json::parse(slurp(dir + "/report.json"));

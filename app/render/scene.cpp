@@ -31,6 +31,15 @@ std::string map_title(const std::string& map) {
   return map;
 }
 
+std::string map_unit(const std::string& map) {
+  if (map == "robust" || map == "high_capacity" || map == "fragile" || map == "total" || map == "distance" ||
+      map == "informed_distance")
+    return "mesh units";
+  if (map == "msdm") return "0 (same) to 1";
+  if (map == "erased") return "1 erased, 0 kept";
+  return "";
+}
+
 RenderSpec render_spec_from_json(const nlohmann::json& j) {
   static const std::set<std::string> known = {"file", "version", "map", "colormap", "range", "flat", "wireframe",
                                               "colorbar", "transparent", "width", "height", "camera", "yaw",
@@ -74,18 +83,23 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
   }
   s.style.scalars = s.map != "none";
   s.style.colorbar_title = map_title(s.map);
+  s.style.colorbar_unit = map_unit(s.map);
   return s;
 }
 
-engine::Camera spec_camera(const engine::MeshRenderer& r, const RenderSpec& spec) {
+engine::Camera spec_camera(engine::MeshRenderer& r, const RenderSpec& spec) {
   engine::Camera c;
   const auto lo = r.bbox_min(), hi = r.bbox_max();
-  c.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]});
+  const float aspect = static_cast<float>(spec.width - r.offscreen_bar_strip(spec.style, spec.width, spec.height)) /
+                       static_cast<float>(std::max(1, spec.height));
+  c.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, aspect);
   if (!spec.camera.is_null()) {
     c.from_json(spec.camera);
     return c;
   }
+  // Turned first, then framed as it is seen (the mesh fills the part of the render left of the colour bar).
   c.orbit(spec.yaw, spec.pitch);
+  c.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, aspect);
   if (spec.zoom != 1) c.zoom(spec.zoom);
   return c;
 }

@@ -30,12 +30,15 @@ struct RenderSpec {
 // Throws std::invalid_argument naming the field.
 RenderSpec render_spec_from_json(const nlohmann::json& j);
 // Frames the renderer's mesh, then applies spec.camera or yaw / pitch / zoom.
-engine::Camera spec_camera(const engine::MeshRenderer& r, const RenderSpec& spec);
+engine::Camera spec_camera(engine::MeshRenderer& r, const RenderSpec& spec);
 // The per-vertex maps a view can show (the viewer's map list, a render's "map").
 inline constexpr const char* kMapNames[] = {"none",  "robust",         "high_capacity", "fragile",
                                             "total", "authentication", "distance",      "msdm",
                                             "informed_distance", "erased"};
 inline constexpr int kMapCount = sizeof(kMapNames) / sizeof(kMapNames[0]);
 std::string map_title(const std::string& map);
+// The unit of a map's values, for the colour bar: "mesh units" for displacements and distances, "0 to 1"
+// for MSDM, empty for categorical maps.
+std::string map_unit(const std::string& map);
 
 }  // namespace hwm::app

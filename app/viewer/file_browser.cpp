@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 
 #include "io/atomic_file.h"
@@ -21,14 +22,14 @@ bool is_mesh_file(const fs::path& p) {
   return false;
 }
 
-void FileBrowser::open(Mode mode, const std::string& title, const std::string& start_dir) {
+void FileBrowser::open(Mode mode, const std::string& title, const std::string& start_dir, const std::string& name) {
   mode_ = mode;
   title_ = title;
   std::error_code ec;
   dir_ = start_dir.empty() ? fs::current_path(ec) : fs::path(start_dir);
   if (!fs::is_directory(dir_, ec)) dir_ = dir_.parent_path();
   if (dir_.empty()) dir_ = ".";
-  name_[0] = 0;
+  std::snprintf(name_, sizeof name_, "%s", name.c_str());
   error_.clear();
   open_ = just_opened_ = true;
   refresh();

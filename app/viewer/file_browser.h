@@ -12,7 +12,8 @@ namespace hwm::app {
 class FileBrowser {
  public:
   enum class Mode { kOpen, kSave };
-  void open(Mode mode, const std::string& title, const std::string& start_dir = "");
+  // `name`: the file name the save field starts with.
+  void open(Mode mode, const std::string& title, const std::string& start_dir = "", const std::string& name = "");
   // Draws the modal when open; returns the chosen path once.
   std::optional<std::string> draw();
   bool is_open() const { return open_; }

@@ -6,11 +6,11 @@ namespace hwm::app {
 void Viewer::draw_info() {
   if (!loaded_) return ImGui::TextDisabled("no mesh");
   const MeshStats& s = loaded_->stats;
-  ImGui::TextWrapped("%s", loaded_->path.c_str());
+  wrappedf("%s", loaded_->path.c_str());
   ImGui::Text("V %d  F %d  E %d  genus %d  boundary loops %d", s.vertices, s.faces, s.edges, s.genus, s.boundary_loops);
   if (!loaded_->semiregular) {
     ImGui::TextColored(ImVec4(1, 0.5f, 0.3f, 1), "not semiregular");
-    ImGui::TextWrapped("%s", s.reason.c_str());
+    wrappedf("%s", s.reason.c_str());
     draw_remesh();
     return;
   }
@@ -28,15 +28,15 @@ void Viewer::draw_info() {
     ImGui::EndTable();
   }
   if (!fields_.errors().empty()) {  // the settings hold the last accepted values; say which field is refused
-    ImGui::TextWrapped("capacity: computed with the last accepted values (%s)", fields_.errors().begin()->second.c_str());
+    wrappedf("capacity: computed with the last accepted values (%s)", fields_.errors().begin()->second.c_str());
   }
   const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
   const int J = settings_.params.wm.max_levels > 0 ? std::min(settings_.params.wm.max_levels, s.levels) : s.levels;
-  ImGui::TextWrapped("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
+  wrappedf("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
               levels_auto_ ? "chosen for the robust payload" : settings_.params.wm.max_levels < 0 ? "all levels" : "as set", J);
-  ImGui::TextWrapped("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
-  if (c.hc_bits >= 0) ImGui::TextWrapped("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
-  else ImGui::TextWrapped("high-capacity: %s", c.hc_problem.c_str());
+  wrappedf("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
+  if (c.hc_bits >= 0) wrappedf("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
+  else wrappedf("high-capacity: %s", c.hc_problem.c_str());
 }
 
 void Viewer::draw_remesh() {

@@ -46,13 +46,29 @@ void Viewer::draw_view() {
       log_error(std::string("camera.json: ") + e.what());
     }
   }
-  ImGui::InputInt2("shot size", shot_size_);
+  ImGui::TextUnformatted("view");
+  for (const char* p : {"front", "back", "left", "right", "top", "bottom"}) {
+    ImGui::SameLine();
+    if (ImGui::SmallButton(p)) view_preset(p);
+  }
+  tooltip("Camera presets: the mesh seen from the front (+z towards you), back, left, right, top or bottom, fitted");
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.35f);
+  ImGui::SliderInt("scale##shot", &shot_scale_, 1, 4);
+  tooltip("The screenshot is the 3D area as shown (both parts side by side, colour bars, labels), this many times its size on screen");
+  ImGui::SameLine();
   ImGui::Checkbox("transparent", &transparent_);
   ImGui::SameLine();
-  if (ImGui::Button("Screenshot")) {
-    const std::string p = "hwm_screenshot_" + std::to_string(++shots_) + ".png";
-    screenshot(p, std::clamp(shot_size_[0], 16, 8192), std::clamp(shot_size_[1], 16, 8192));
+  if (ImGui::Button("Screenshot...")) {
+    browser_save_ = kBrowseScreenshot;
+    browser_.open(FileBrowser::Mode::kSave, "Save the screenshot (PNG)", shot_dir_,
+                  "hwm_screenshot_" + std::to_string(++shots_) + ".png");
   }
+  if (layout_.size() && layout_.front().area[2] > 0)
+    ImGui::TextDisabled("  %d x %d pixels", (layout_.back().area[0] + layout_.back().area[2] - layout_.front().area[0]) * shot_scale_,
+                        layout_.front().area[3] * shot_scale_);
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.35f);
+  if (ImGui::SliderFloat("UI scale", &ui_scale_, 0.75f, 2.5f, "%.2f")) ui_scale_dirty_ = true;
+  tooltip("Text and widget size (high-DPI screens); remembered with the window size. --ui-scale S on the command line");
 }
 
 }  // namespace hwm::app

@@ -37,6 +37,13 @@ void Viewer::draw_watermark() {
   std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
   if (ImGui::InputText("payload (hex)", hex, sizeof hex)) settings_.robust_hex = hex;
   tooltip("The R-bit robust payload w_1..w_R (Section IV-A), hex");
+  if (settings_.robust_hex.size() > 16) {  // the field scrolls sideways: the whole value, wrapped, below it
+    std::string grouped = std::to_string(4 * settings_.robust_hex.size()) + " bits:";
+    for (size_t i = 0; i < settings_.robust_hex.size(); i += 8) grouped += " " + settings_.robust_hex.substr(i, 8);
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    wrapped("  " + grouped);
+    ImGui::PopStyleColor();
+  }
   fields_.field("epsilon_rob", settings_.params, 1);
   fields_.field("alpha_rob", settings_.params, 0.05);
   fields_.field("robust_max_edges", settings_.params);
@@ -65,7 +72,7 @@ void Viewer::draw_watermark() {
   ImGui::Checkbox("high-capacity", &settings_.high_capacity);
   char text[1024];
   std::snprintf(text, sizeof text, "%s", settings_.hc_text.c_str());
-  if (ImGui::InputTextMultiline("text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
+  if (ImGui::InputTextMultiline("##hc_text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
   tooltip("The high-capacity payload (Section V), framed with its length and a checksum");
   fields_.field("hc_level", settings_.params);
   fields_.field("G", settings_.params);

@@ -1,4 +1,5 @@
 #include "viewer/param_fields.h"
+#include "viewer/widgets.h"
 
 #include <imgui.h>
 
@@ -49,7 +50,7 @@ bool ParamFields::field(const std::string& key, ParameterSet& s, double step) {
   const auto e = errors_.find(key);
   if (e != errors_.end()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
-    ImGui::TextWrapped("%s", e->second.c_str());
+    wrappedf("%s", e->second.c_str());
     ImGui::PopStyleColor();
   }
   return changed;

@@ -108,7 +108,13 @@ void check_viewer_script(const json& script, const std::string& where) {
     } else if (act == "remesh") {
       c.allow({"base_vertices", "levels"}), c.integer("base_vertices", 4, 100000000), c.integer("levels", 1, 8);
     } else if (act == "view") {
-      c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range"});
+      c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range", "preset"});
+      if (a.contains("preset")) {
+        c.string("preset", true);
+        static const std::set<std::string> presets = {"front", "back", "left", "right", "top", "bottom"};
+        if (!presets.count(a["preset"].get<std::string>()))
+          c.fail("unknown preset \"" + a["preset"].get<std::string>() + "\" (front, back, left, right, top, bottom)");
+      }
       if (a.contains("range")) {
         c.string("range", true);
         const std::string r = a["range"].get<std::string>();
@@ -141,6 +147,39 @@ void check_viewer_script(const json& script, const std::string& where) {
       if (!keys.count(a["key"].get<std::string>())) c.fail("unknown key \"" + a["key"].get<std::string>() + "\"");
     } else if (act == "save_params" || act == "load_params") {
       c.allow({"file"}), c.string("file", true);
+    } else if (act == "pick") {
+      c.allow({"x", "y", "vertex", "version", "centre"}), c.boolean("centre"), c.version("version");
+      if (a.contains("vertex")) {
+        c.integer("vertex", 0, 2147483647);
+        if (a.contains("x") || a.contains("y")) c.fail("takes a \"vertex\" or a pixel \"x\", \"y\", not both");
+      } else {
+        if (!a.contains("x") || !a.contains("y")) c.fail("needs a \"vertex\" or a pixel \"x\" and \"y\"");
+        c.number("x"), c.number("y");
+      }
+    } else if (act == "panels") {
+      c.allow({"only"});
+      if (a.contains("only")) {
+        static const std::set<std::string> names = {"Info", "Watermark", "Attack", "View", "Results", "Messages"};
+        if (!a["only"].is_array()) c.fail("\"only\" must be a list of panel names");
+        for (const auto& n : a["only"])
+          if (!n.is_string() || !names.count(n.get<std::string>()))
+            c.fail("\"only\" takes Info, Watermark, Attack, View, Results and Messages");
+      }
+    } else if (act == "payload") {
+      c.allow({"robust", "text"}), c.string("robust", false), c.string("text", false);
+      if (a.contains("robust")) {
+        const std::string hex = a["robust"].get<std::string>();
+        if (hex.empty() || hex.size() > 128 || hex.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)
+          c.fail("\"robust\" must be 1 to 128 hexadecimal digits");
+      }
+    } else if (act == "shot") {
+      c.allow({"file", "scale"}), c.string("file", true), c.integer("scale", 1, 8);
+    } else if (act == "ui_scale") {
+      c.allow({"scale"});
+      if (!a.contains("scale")) c.fail("needs \"scale\"");
+      c.number("scale");
+      const float s = cli::json_float(a["scale"], "scale");
+      if (!(s >= 0.75f && s <= 2.5f)) c.fail("\"scale\" must be from 0.75 to 2.5");
     } else if (act == "screenshot") {
       c.allow({"file"}), c.string("file", true);
     } else if (act == "render") {

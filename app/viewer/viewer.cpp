@@ -1,6 +1,7 @@
 // The viewer's window, frame loop and main panel layout (file and job lines, the collapsing panels, the
 // modal popups); the panels, jobs, scene and script mode live in the files named in viewer_impl.h.
 #include "viewer/viewer_impl.h"
+#include "viewer/prefs.h"
 
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
@@ -37,6 +38,8 @@ Viewer::Viewer(const ViewerOptions& o, json script)
   ImGui_ImplGlfw_InitForOpenGL(window_.handle(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   glfwSetDropCallback(window_.handle(), on_drop);
+  base_style_ = ImGui::GetStyle();
+  ui_scale_ = o.ui_scale;
   for (Slot& s : slots_) s.renderer = std::make_unique<engine::MeshRenderer>();
   open(o.file.empty() ? default_mesh_path() : o.file);
 }
@@ -60,6 +63,7 @@ int Viewer::run() {
       g_dropped.pop_front();
     }
     handle_status(runner_.poll());
+    if (ui_scale_dirty_) apply_ui_scale();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
@@ -81,7 +85,35 @@ int Viewer::run() {
     if (frames_ > 5 && !runner_.busy()) idle_ms_.push_back(ms);
   }
   write_script_report();
+  save_prefs();
   return script_failed_ ? 1 : 0;
+}
+
+// Text and widgets `ui_scale_` times their size (fonts through the global scale, so nothing is re-rasterised),
+// and the panel as wide in proportion.
+void Viewer::apply_ui_scale() {
+  ui_scale_ = std::clamp(ui_scale_, 0.75f, 2.5f);
+  ImGuiStyle& style = ImGui::GetStyle();
+  style = base_style_;
+  style.ScaleAllSizes(ui_scale_);
+  ImGui::GetIO().FontGlobalScale = ui_scale_;
+  panel_width_ = static_cast<int>(430 * ui_scale_);
+  ui_scale_dirty_ = false;
+}
+
+// The window size and UI scale of the last session, in $XDG_CONFIG_HOME/hwm/viewer.json (or
+// ~/.config/hwm/viewer.json), used when --size and --ui-scale are not given.
+void Viewer::save_prefs() {
+  const std::string path = viewer_prefs_path();
+  if (path.empty()) return;
+  int w = 0, h = 0;
+  window_.window_size(w, h);
+  try {
+    ViewerPrefs p{w, h, ui_scale_};
+    write_viewer_prefs(path, p);
+  } catch (const std::exception&) {
+    // an unwritable config folder costs the remembered size only
+  }
 }
 
 void Viewer::handle_status(const JobRunner::Status& st) {
@@ -110,15 +142,26 @@ void Viewer::draw_ui() {
                                    ImGuiWindowFlags_NoScrollbar);
   draw_file_section();
   draw_job_section();  // above the scrolling part: a running job and Cancel stay in sight (issue 22, bug 4)
+  overflow_px_ = 0;  // measured afresh each frame
   ImGui::BeginChild("panels");
-  if (ImGui::CollapsingHeader("Info", ImGuiTreeNodeFlags_DefaultOpen)) draw_info();
-  if (ImGui::CollapsingHeader("Watermark", ImGuiTreeNodeFlags_DefaultOpen)) draw_watermark();
-  if (ImGui::CollapsingHeader("Attack")) draw_attack();
-  if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) draw_view();
-  if (ImGui::CollapsingHeader("Results", ImGuiTreeNodeFlags_DefaultOpen)) draw_results();
-  if (ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen)) draw_messages();
+  // A script's "panels" action opens every panel (so that a test sees all of them), or only those it names.
+  auto header = [&](const char* name, bool open_by_default) {
+    if (open_all_panels_) ImGui::SetNextItemOpen(panels_only_.empty() || panels_only_.count(name) > 0);
+    return ImGui::CollapsingHeader(name, open_by_default ? ImGuiTreeNodeFlags_DefaultOpen : 0);
+  };
+  if (header("Info", true)) draw_info();
+  if (header("Watermark", true)) draw_watermark();
+  if (header("Attack", false)) draw_attack();
+  if (header("View", true)) draw_view();
+  if (header("Results", true)) draw_results();
+  if (header("Messages", true)) draw_messages();
+  open_all_panels_ = false;
+  panels_only_.clear();
+  overflow_px_ = std::max(overflow_px_, overflow_px());
   ImGui::EndChild();
+  overflow_px_ = std::max(overflow_px_, overflow_px());
   ImGui::End();
+  draw_overlays();
   if (show_help_) draw_help();
   if (auto p = browser_.draw()) {
     if (browser_save_ == kBrowseSaveParams) save_params(*p);
@@ -188,7 +231,7 @@ void Viewer::draw_file_section() {
 
 void Viewer::draw_job_section() {
   if (runner_.busy()) {
-    ImGui::TextWrapped("%s", runner_.name().c_str());
+    wrappedf("%s", runner_.name().c_str());
     ImGui::ProgressBar(static_cast<float>(runner_.progress()), ImVec2(-80, 0));
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) runner_.cancel();
@@ -198,9 +241,16 @@ void Viewer::draw_job_section() {
   ImGui::Separator();
 }
 
-int run_viewer(const ViewerOptions& options) {
+int run_viewer(const ViewerOptions& given) {
   // Read and checked once, before any window opens, so that a script with a mistake is refused at once.
-  Viewer v(options, options.script.empty() ? json() : read_viewer_script(options.script));
+  json script = given.script.empty() ? json() : read_viewer_script(given.script);
+  ViewerOptions options = given;
+  const std::string prefs_path = viewer_prefs_path();
+  const std::optional<ViewerPrefs> prefs = prefs_path.empty() ? std::nullopt : read_viewer_prefs(prefs_path);
+  const ViewerPrefs use = prefs.value_or(ViewerPrefs{});
+  if (options.width <= 0 || options.height <= 0) options.width = use.width, options.height = use.height;
+  if (!(options.ui_scale > 0)) options.ui_scale = use.ui_scale;
+  Viewer v(options, std::move(script));
   return v.run();
 }
 

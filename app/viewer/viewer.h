@@ -11,7 +11,8 @@ struct ViewerOptions {
   std::string file;           // mesh to open (default: the bundled asset)
   std::string script;         // JSON action list
   std::string script_report;  // where the script mode writes its frame and event report
-  int width = 1500, height = 950;
+  int width = 0, height = 0;  // --size WxH; 0: the last session's size (prefs.h), or 1500 x 950
+  float ui_scale = 0;         // --ui-scale S; 0: the last session's, or 1
 };
 
 // Throws std::runtime_error when no window can be opened (no display).

@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -132,6 +133,8 @@ class Viewer {
   void screenshot(const std::string& path, int w, int h);
 
   void handle_status(const JobRunner::Status& st);
+  void apply_ui_scale();
+  void save_prefs();
 
   void log(const std::string& m);
   void log_error(const std::string& m);
@@ -141,7 +144,31 @@ class Viewer {
 
   void sync_slot(Slot& s, int version);
 
+  // Per part of the 3D area (one, or two side by side), in window pixels from the top left: the part, the
+  // mesh's viewport within it, the colour bar's strip, the version shown and its label.
+  struct SlotLayout {
+    std::array<int, 4> area{}, mesh{}, bar{};
+    bool bar_shown = false;
+    int bar_text_scale = 2;
+    int version = -1;
+    std::string label;
+  };
+  void layout_slots(int w, int h);
   void draw_scene(int w, int h);
+  // Window pixel of `p` in part `l`, when in front of the camera and inside the viewport.
+  std::optional<std::array<float, 2>> project(const SlotLayout& l, const Vec3& p) const;
+  void draw_overlays();
+  engine::Image compose_shot(int scale);
+  // The Screenshot button: what the 3D area shows, `scale` times its on-screen size, to `path`.
+  void shot(const std::string& path, int scale);
+  const SlotLayout* slot_at(float x, float y) const;
+  bool pick_at(float x, float y, bool set_centre);
+  // Throws Error on a version not held or a vertex out of range.
+  void pick_vertex(int version, int vertex, bool set_centre);
+  json picked_json();
+  void draw_picked();
+  // front, back, left, right, top, bottom; throws InvalidParameter otherwise.
+  void view_preset(const std::string& name);
 
   // ---------------------------------------------------------------- keyboard (docs/viewer.md)
   struct Shortcut {
@@ -169,7 +196,6 @@ class Viewer {
 
   void handle_mouse();
 
-  void pick(const glm::vec2& ndc, float aspect);
 
   // ---------------------------------------------------------------- UI
   void draw_ui();
@@ -241,11 +267,26 @@ class Viewer {
   std::array<float, 2> range_used_{0, 1};
   int panel_width_ = 430;
   int viewport_[4] = {0, 0, 1, 1};
-  int shot_size_[2] = {1920, 1080};
+  int shot_scale_ = 2;
   int shots_ = 0;
+  std::vector<SlotLayout> layout_;  // of the last frame drawn
+  struct Picked {
+    int version = -1, vertex = -1;
+  } picked_;
+  std::vector<VertexPlace> places_;       // vertex_places of the loaded mesh, computed at the first pick
+  int places_generation_ = -1;
+  json picked_readout_ = nullptr;  // picked_json(), cached under picked_key_
+  std::string picked_key_;
+  float overflow_px_ = 0;
+  bool open_all_panels_ = false;
+  std::set<std::string> panels_only_;  // the "panels" action's `only`: open these, close the others  // how far the panel's widest item of this frame reaches past its edge
+  float ui_scale_ = 1;
+  bool ui_scale_dirty_ = true;
+  ImGuiStyle base_style_;
+  std::string shot_dir_;  // where the last screenshot went (the file browser starts there)  // of the original version they were computed for
   FileBrowser browser_;
   int browser_save_ = -1;  // -1 open a mesh, 0.. save that version, or one of these:
-  static constexpr int kBrowseSaveParams = 100, kBrowseLoadParams = 101;
+  static constexpr int kBrowseSaveParams = 100, kBrowseLoadParams = 101, kBrowseScreenshot = 102;
   bool show_key_ = false;
   bool show_help_ = false;
   json copied_commands_ = nullptr;  // what "Copy CLI command" put on the clipboard last (the script report)

@@ -56,7 +56,7 @@ void Viewer::draw_help() {
                            "shift+click on the mesh (or Pick in the Attack panel): the local attack's centre",
                            "drop a mesh file on the window: open it"}) {
     ImGui::Bullet();
-    ImGui::TextWrapped("%s", line);
+    wrappedf("%s", line);
   }
   ImGui::Separator();
   ImGui::TextUnformatted("Keys (not while typing in a field)");
@@ -66,12 +66,12 @@ void Viewer::draw_help() {
     for (const Shortcut& s : kShortcuts) {
       ImGui::TableNextRow();
       ImGui::TableNextColumn(), ImGui::TextUnformatted(s.key);
-      ImGui::TableNextColumn(), ImGui::TextWrapped("%s", s.what);
+      ImGui::TableNextColumn(), wrappedf("%s", s.what);
     }
     ImGui::EndTable();
   }
   ImGui::Separator();
-  ImGui::TextWrapped("Every parameter's meaning and range: its field's tooltip, docs/parameters.md; the viewer: docs/viewer.md");
+  wrappedf("Every parameter's meaning and range: its field's tooltip, docs/parameters.md; the viewer: docs/viewer.md");
   ImGui::End();
 }
 

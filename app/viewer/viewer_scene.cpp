@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "engine/colorbar.h"
+
 namespace hwm::app {
 
 namespace {
@@ -33,6 +35,7 @@ engine::RenderStyle Viewer::style_for(const Slot& s) const {
   if (s.map == "authentication") st.range = engine::kAuthRange;
   st.colorbar = colorbar_;
   st.colorbar_title = map_title(s.map);
+  st.colorbar_unit = map_unit(s.map);
   return st;
 }
 
@@ -57,32 +60,156 @@ void Viewer::sync_slot(Slot& s, int version) {
   }
 }
 
+// The 3D area right of the panel, one part per shown version; in each, the mesh's viewport and, when a map
+// is shown with its colour bar, a strip at the right for the bar (it never covers the mesh: issue 22, bug 5).
+void Viewer::layout_slots(int w, int h) {
+  const int n = side_by_side_ ? 2 : 1;
+  const int x0 = std::min(panel_width_, std::max(0, w - 64)), vw = std::max(1, (w - x0) / n);
+  layout_.assign(n, SlotLayout{});
+  for (int i = 0; i < n; ++i) {
+    SlotLayout& l = layout_[i];
+    const Slot& s = slots_[i];
+    l.area = {x0 + i * vw, 0, vw, h};
+    l.mesh = l.area;
+    l.version = s.version;
+    if (s.version < 0 || !versions_[s.version].mesh) continue;
+    const std::string& what = versions_[s.version].description;
+    l.label = !side_by_side_ ? "" : what.empty() || what == kVersionNames[s.version] ? kVersionNames[s.version]
+                                                                                      : std::string(kVersionNames[s.version]) + ": " + what;
+    const engine::RenderStyle st = style_for(s);
+    if (st.scalars && st.colorbar) {
+      // A narrow part (side by side on a small window) takes the bar with smaller text before going without.
+      for (int text_scale : {std::min(h, vw) / 2 >= 900 ? 3 : 2, 1}) {
+        const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, vw) / 2, text_scale);
+        const int strip = bar.width + 20;
+        if (strip >= vw / 2) continue;
+        l.mesh[2] = vw - strip;
+        l.bar = {l.area[0] + vw - bar.width - 10, (h - bar.height) / 2, bar.width, bar.height};
+        l.bar_shown = true;
+        l.bar_text_scale = text_scale;
+        break;
+      }
+    }
+  }
+}
+
 void Viewer::draw_scene(int w, int h) {
   const int n = side_by_side_ ? 2 : 1;
   const int versions[2] = {left_version_, right_version_};
   for (int i = 0; i < n; ++i) sync_slot(slots_[i], versions[i]);
   range_dirty_ = false;
+  layout_slots(w, h);
   if (fit_pending_ && slots_[0].renderer->has_mesh()) {
     const auto lo = slots_[0].renderer->bbox_min(), hi = slots_[0].renderer->bbox_max();
-    camera_.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]});
+    const auto& m = layout_.front().mesh;
+    camera_.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, static_cast<float>(m[2]) / std::max(1, m[3]));
     fit_pending_ = false;
   }
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glViewport(0, 0, w, h);
   glClearColor(0.16f, 0.17f, 0.20f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const int x0 = panel_width_, vw = std::max(1, (w - x0) / n);
   for (int i = 0; i < n; ++i) {
     Slot& s = slots_[i];
+    const SlotLayout& l = layout_[i];
     if (s.version < 0 || !versions_[s.version].mesh) continue;
     const engine::RenderStyle st = style_for(s);
-    s.renderer->draw(camera_, st, x0 + i * vw, 0, vw, h);
-    if (st.scalars && st.colorbar) {
-      const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, vw) / 2);
-      s.renderer->draw_overlay(bar, x0 + (i + 1) * vw - bar.width - 10, (h - bar.height) / 2, w, h);
+    s.renderer->draw(camera_, st, l.mesh[0], h - l.mesh[1] - l.mesh[3], l.mesh[2], l.mesh[3]);
+    if (l.bar_shown) {
+      const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, l.area[2]) / 2, l.bar_text_scale);
+      s.renderer->draw_overlay(bar, l.bar[0], l.bar[1], w, h);
     }
   }
-  viewport_[0] = x0, viewport_[1] = 0, viewport_[2] = vw * n, viewport_[3] = h;
+  viewport_[0] = layout_.front().area[0], viewport_[1] = 0, viewport_[2] = layout_.front().area[2] * n, viewport_[3] = h;
+}
+
+std::optional<std::array<float, 2>> Viewer::project(const SlotLayout& l, const Vec3& p) const {
+  const float aspect = static_cast<float>(l.mesh[2]) / std::max(1, l.mesh[3]);
+  const glm::vec4 c = camera_.projection(aspect) * camera_.view() * glm::vec4(p.x, p.y, p.z, 1);
+  if (!(c.w > 0)) return std::nullopt;
+  const float x = c.x / c.w, y = c.y / c.w;
+  if (std::abs(x) > 1 || std::abs(y) > 1) return std::nullopt;
+  return std::array<float, 2>{l.mesh[0] + (x + 1) / 2 * l.mesh[2], l.mesh[1] + (1 - y) / 2 * l.mesh[3]};
+}
+
+// Drawn by ImGui over the 3D view (so the window's screenshots show them): each part's label in side-by-side
+// mode, the picked vertex (a ring) and the local attack's centre (a cross) wherever their version is shown.
+void Viewer::draw_overlays() {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  for (const SlotLayout& l : layout_) {
+    if (!l.label.empty()) {
+      const ImVec2 at(static_cast<float>(l.area[0] + 12), 10);
+      dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + ImGui::CalcTextSize(l.label.c_str()).x + 4, at.y + ImGui::GetFontSize() + 2),
+                        IM_COL32(0, 0, 0, 150), 3);
+      dl->AddText(at, IM_COL32(235, 235, 240, 255), l.label.c_str());
+    }
+    if (l.version < 0 || !versions_[l.version].mesh) continue;
+    const Mesh& m = *versions_[l.version].mesh;
+    if (picked_.vertex >= 0 && picked_.version == l.version && picked_.vertex < m.num_vertices())
+      if (auto q = project(l, m.points[picked_.vertex])) {
+        dl->AddCircle(ImVec2((*q)[0], (*q)[1]), 8, IM_COL32(0, 0, 0, 255), 24, 4);
+        dl->AddCircle(ImVec2((*q)[0], (*q)[1]), 8, IM_COL32(255, 230, 40, 255), 24, 2);
+      }
+    const int c = attack_.region.center;
+    if (c >= 0 && c < m.num_vertices() && (l.version == kWatermarked || l.version == kOriginal || l.version == kAttacked))
+      if (auto q = project(l, m.points[c])) {
+        const float x = (*q)[0], y = (*q)[1];
+        for (auto [col, wd] : {std::pair{IM_COL32(0, 0, 0, 255), 4.0f}, std::pair{IM_COL32(60, 220, 255, 255), 2.0f}}) {
+          dl->AddLine(ImVec2(x - 9, y), ImVec2(x + 9, y), col, wd);
+          dl->AddLine(ImVec2(x, y - 9), ImVec2(x, y + 9), col, wd);
+        }
+      }
+  }
+}
+
+// What the 3D area shows, `scale` times its size on screen: the same parts, the same viewports (so the same
+// framing: issue 22, bug 6), the colour bars and labels, rendered offscreen.
+engine::Image Viewer::compose_shot(int scale) {
+  if (layout_.empty()) throw Error("nothing is shown yet");
+  const int total_w = (layout_.back().area[0] + layout_.back().area[2] - layout_.front().area[0]) * scale;
+  const int total_h = layout_.front().area[3] * scale;
+  if (total_w > 16384 || total_h > 16384) throw Error("a screenshot at scale " + std::to_string(scale) + " would be " +
+                                                      std::to_string(total_w) + " x " + std::to_string(total_h) + " pixels (at most 16384)");
+  const std::uint8_t bg[4] = {41, 43, 51, static_cast<std::uint8_t>(transparent_ ? 0 : 255)};
+  engine::Image img(total_w, total_h);
+  img.fill_rect(0, 0, total_w, total_h, bg);
+  const int ox = layout_.front().area[0];
+  for (size_t i = 0; i < layout_.size(); ++i) {
+    const SlotLayout& l = layout_[i];
+    Slot& s = slots_[i];
+    if (l.version < 0 || !versions_[l.version].mesh) continue;
+    engine::RenderStyle st = style_for(s);
+    st.colorbar = false;
+    const engine::Image mesh = s.renderer->render_offscreen(camera_, st, l.mesh[2] * scale, l.mesh[3] * scale, transparent_);
+    img.blend(mesh, (l.mesh[0] - ox) * scale, l.mesh[1] * scale);
+    if (l.bar_shown) {
+      const engine::Image bar = engine::make_colorbar(st.colormap, st.range[0], st.range[1], st.colorbar_title, l.bar[3] * scale,
+                                                      l.bar_text_scale * scale, map_unit(s.map));
+      img.blend(bar, (l.bar[0] - ox) * scale, (l.area[3] * scale - bar.height) / 2);
+    }
+    if (!l.label.empty()) {
+      const std::uint8_t ink[4] = {235, 235, 240, 255}, box[4] = {0, 0, 0, 150};
+      const int x = (l.area[0] - ox + 12) * scale, y = 10 * scale;
+      engine::Image tag(engine::text_width(l.label, 2 * scale) + 8 * scale, 18 * scale);
+      tag.fill_rect(0, 0, tag.width, tag.height, box);
+      engine::draw_text(tag, 4 * scale, 2 * scale, l.label, ink, 2 * scale);
+      img.blend(tag, x, y);
+    }
+  }
+  return img;
+}
+
+void Viewer::shot(const std::string& path, int scale) {
+  try {
+    const engine::Image img = compose_shot(std::clamp(scale, 1, 8));
+    engine::write_png(img, path);
+    std::error_code ec;
+    const fs::path full = fs::absolute(path, ec);
+    log("screenshot " + (ec ? path : full.lexically_normal().string()) + " (" + std::to_string(img.width) + " x " +
+        std::to_string(img.height) + ")");
+  } catch (const std::exception& e) {
+    log_error(e.what());
+  }
 }
 
 void Viewer::screenshot(const std::string& path, int w, int h) {
@@ -105,33 +232,44 @@ void Viewer::set_range_mode(engine::ScalarRange::Mode mode) {
   range_dirty_ = true;
 }
 
+// Left drag rotates, right or middle drag pans, the wheel zooms. A click without a drag on a mesh picks its
+// nearest vertex for the readout; with shift, or after Pick in the Attack panel, it also sets the local
+// attack's centre.
 void Viewer::handle_mouse() {
   ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureMouse) return;
   const ImVec2 m = io.MousePos;
-  const int n = side_by_side_ ? 2 : 1;
-  const float vw = static_cast<float>(viewport_[2]) / n;
-  if (vw <= 0 || m.x < viewport_[0]) return;
-  const float lx = std::fmod(m.x - viewport_[0], vw);
-  const glm::vec2 ndc(lx / vw * 2 - 1, 1 - m.y / viewport_[3] * 2);
-  if (ImGui::IsMouseClicked(0) && (picking_ || io.KeyShift)) {
-    pick(ndc, vw / viewport_[3]);
+  const SlotLayout* l = slot_at(m.x, m.y);
+  if (!l) return;
+  const float vw = static_cast<float>(l->mesh[2]), vh = static_cast<float>(l->mesh[3]);
+  const glm::vec2 ndc((m.x - l->mesh[0]) / vw * 2 - 1, 1 - (m.y - l->mesh[1]) / vh * 2);
+  if (ImGui::IsMouseReleased(0) && io.MouseDragMaxDistanceSqr[0] < 9) {
+    pick_at(m.x, m.y, picking_ || io.KeyShift);
     return;
   }
   if (ImGui::IsMouseDragging(0)) {
     const ImVec2 d = io.MouseDelta;
-    const glm::vec2 prev(ndc.x - d.x / vw * 2, ndc.y + d.y / viewport_[3] * 2);
+    const glm::vec2 prev(ndc.x - d.x / vw * 2, ndc.y + d.y / vh * 2);
     camera_.rotate(prev, ndc);
   }
   if (ImGui::IsMouseDragging(1) || ImGui::IsMouseDragging(2))
-    camera_.pan({io.MouseDelta.x / vw * 2, -io.MouseDelta.y / viewport_[3] * 2}, vw / viewport_[3]);
+    camera_.pan({io.MouseDelta.x / vw * 2, -io.MouseDelta.y / vh * 2}, vw / vh);
   if (io.MouseWheel != 0) camera_.zoom(std::pow(1.1f, io.MouseWheel));
 }
 
-void Viewer::pick(const glm::vec2& ndc, float aspect) {
-  const int version = left_version_;
-  if (!versions_[version].mesh) return;
-  const Mesh& mesh = *versions_[version].mesh;
+const Viewer::SlotLayout* Viewer::slot_at(float x, float y) const {
+  for (const SlotLayout& l : layout_)
+    if (x >= l.mesh[0] && x < l.mesh[0] + l.mesh[2] && y >= l.mesh[1] && y < l.mesh[1] + l.mesh[3]) return &l;
+  return nullptr;
+}
+
+// The ray through window pixel (x, y) of the part it falls in, against that part's mesh.
+bool Viewer::pick_at(float x, float y, bool set_centre) {
+  const SlotLayout* l = slot_at(x, y);
+  if (!l || l->version < 0 || !versions_[l->version].mesh) return false;
+  const Mesh& mesh = *versions_[l->version].mesh;
+  const glm::vec2 ndc((x - l->mesh[0]) / l->mesh[2] * 2 - 1, 1 - (y - l->mesh[1]) / l->mesh[3] * 2);
+  const float aspect = static_cast<float>(l->mesh[2]) / std::max(1, l->mesh[3]);
   const glm::mat4 inv = glm::inverse(camera_.projection(aspect) * camera_.view());
   glm::vec4 a = inv * glm::vec4(ndc, -1, 1), b = inv * glm::vec4(ndc, 1, 1);
   a /= a.w, b /= b.w;
@@ -143,16 +281,88 @@ void Viewer::pick(const glm::vec2& ndc, float aspect) {
     const double s = ray_triangle(o, d, mesh.points[t[0]], mesh.points[t[1]], mesh.points[t[2]]);
     if (s > 0 && s < best) best = s, face = f;
   }
-  if (face < 0) return;
+  if (face < 0) return false;
   const Vec3 hit = o + d * best;
   int v = mesh.faces[face][0];
   for (int k : mesh.faces[face])
     if (norm2(mesh.points[k] - hit) < norm2(mesh.points[v] - hit)) v = k;
-  attack_.region.center = v;
+  pick_vertex(l->version, v, set_centre);
+  return true;
+}
+
+void Viewer::pick_vertex(int version, int vertex, bool set_centre) {
+  if (!versions_[version].mesh) throw Error(std::string("no ") + kVersionNames[version] + " mesh to pick on");
+  const Mesh& mesh = *versions_[version].mesh;
+  if (vertex < 0 || vertex >= mesh.num_vertices())
+    throw Error("vertex " + std::to_string(vertex) + " is out of range (the mesh has " + std::to_string(mesh.num_vertices()) +
+                " vertices)");
+  picked_ = {version, vertex};
+  log("picked vertex " + std::to_string(vertex) + " of the " + kVersionNames[version] + " mesh");
+  if (!set_centre) return;
+  attack_.region.center = vertex;
   attack_.region.vertices.clear();
   if (!(attack_.region.radius > 0)) attack_.region.radius = 0.1 * bounding_box(mesh.points).diagonal();
   picking_ = false;
-  log("local attack centre: vertex " + std::to_string(v));
+  log("local attack centre: vertex " + std::to_string(vertex));
+}
+
+// The picked vertex's readout: id, position, level and the WCV that places it, every map's value there, and
+// on a verified version why the fragile mark calls it valid or invalid.
+json Viewer::picked_json() {
+  if (picked_.vertex < 0 || picked_.version < 0 || !versions_[picked_.version].mesh) return nullptr;
+  const Version& v = versions_[picked_.version];
+  if (picked_.vertex >= v.mesh->num_vertices()) return nullptr;
+  const Vec3 p = v.mesh->points[picked_.vertex];
+  json j = {{"version", kVersionNames[picked_.version]}, {"vertex", picked_.vertex}, {"position", {p.x, p.y, p.z}}};
+  for (const auto& [name, field] : v.fields)
+    if (picked_.vertex < static_cast<int>(field.size())) j["values"][name] = field[picked_.vertex];
+  // The level needs the hierarchy of this connectivity: the loaded mesh's, shared by the original, the
+  // watermarked and a geometrically attacked mesh.
+  const bool same_connectivity = loaded_ && loaded_->hierarchy && picked_.version <= kAttacked &&
+                                 v.mesh->num_vertices() == loaded_->mesh.num_vertices() && v.mesh->faces == loaded_->mesh.faces;
+  if (same_connectivity && loaded_->semiregular) {
+    if (places_generation_ != versions_[kOriginal].generation) {
+      places_ = vertex_places(*loaded_->hierarchy);
+      places_generation_ = versions_[kOriginal].generation;
+    }
+    const VertexPlace& vp = places_[picked_.vertex];
+    j["level"] = vp.level;
+    const int J = loaded_->hierarchy->num_levels();
+    std::string carries;
+    if (vp.wcv_level < 0) carries = "a base vertex (level " + std::to_string(J) + ")";
+    else {
+      carries = "the odd point of edge " + std::to_string(vp.wcv_edge) + " of level " + std::to_string(vp.wcv_level);
+      if (vp.wcv_level == J) carries += " (the robust mark's level)";
+      if (vp.wcv_level == 1) carries += " (the fragile mark's level)";
+      j["wcv"] = {{"level", vp.wcv_level}, {"edge", vp.wcv_edge}};
+    }
+    j["place"] = carries;
+  }
+  if (v.check && same_connectivity) {
+    try {
+      const FragileVerification& f = v.check->extraction.fragile;
+      const Hierarchy h = analyze(*v.mesh, analysis_options(settings_.params.wm));
+      const FragileVertexReason r = explain_fragile_vertex(h, f, picked_.vertex);
+      j["authentication"] = {{"valid", r.valid}, {"structure_lost", r.lost}, {"why", r.text},
+                             {"failing_edges", r.failing_edges.size()}, {"deciding_edges", r.deciding_edges}};
+    } catch (const std::exception& e) {
+      j["authentication"] = {{"why", e.what()}};
+    }
+  } else if (v.check && v.check->extraction.fragile.vertex_valid.size() == static_cast<size_t>(v.mesh->num_vertices())) {
+    const FragileVertexReason r = explain_fragile_vertex(Hierarchy{}, v.check->extraction.fragile, picked_.vertex);
+    j["authentication"] = {{"valid", r.valid}, {"structure_lost", r.lost}, {"why", r.text}};
+  }
+  return j;
+}
+
+void Viewer::view_preset(const std::string& name) {
+  static const std::map<std::string, std::pair<float, float>> presets = {
+      {"front", {0, 0}}, {"back", {180, 0}}, {"left", {90, 0}}, {"right", {-90, 0}}, {"top", {0, 90}}, {"bottom", {0, -90}}};
+  const auto it = presets.find(name);
+  if (it == presets.end()) throw InvalidParameter("unknown view preset \"" + name + "\" (front, back, left, right, top, bottom)");
+  camera_ = engine::Camera{};
+  camera_.orbit(it->second.first, it->second.second);
+  fit_pending_ = true;
 }
 
 }  // namespace hwm::app

@@ -51,6 +51,7 @@ void Viewer::run_script(int w, int h) {
       if (a.contains("wireframe")) wireframe_ = a["wireframe"].get<bool>();
       if (a.contains("flat")) flat_ = a["flat"].get<bool>();
       if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
+      if (a.contains("preset")) view_preset(a["preset"].get<std::string>());
       if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
       if (a.contains("range")) {
         const std::string m = a["range"].get<std::string>();
@@ -82,6 +83,26 @@ void Viewer::run_script(int w, int h) {
     else if (act == "reset_params") reset_params();
     else if (act == "copy_command") copy_cli_commands();
     else if (act == "key") shortcut(a.at("key").get<std::string>());
+    else if (act == "pick") {  // a click at window pixel (x, y), or a vertex id on a version
+      const bool centre = a.value("centre", false);
+      if (a.contains("vertex"))
+        pick_vertex(a.contains("version") ? version_index(a["version"]) : left_version_, a["vertex"].get<int>(), centre);
+      else if (!pick_at(a.at("x").get<float>(), a.at("y").get<float>(), centre))
+        throw std::runtime_error("no mesh under pixel (" + a["x"].dump() + ", " + a["y"].dump() + ")");
+    } else if (act == "shot") shot(a.at("file").get<std::string>(), a.value("scale", shot_scale_));
+    else if (act == "panels") {
+      open_all_panels_ = true;
+      if (a.contains("only"))
+        for (const auto& n : a["only"]) panels_only_.insert(n.get<std::string>());
+    }
+    else if (act == "payload") {  // as typed into the payload fields
+      if (a.contains("robust")) settings_.robust_hex = a["robust"].get<std::string>();
+      if (a.contains("text")) settings_.hc_text = a["text"].get<std::string>();
+    }
+    else if (act == "ui_scale") {
+      ui_scale_ = a.at("scale").get<float>();
+      ui_scale_dirty_ = true;
+    }
     else if (act == "quit") quit_ = true;
     else throw std::runtime_error("unknown script action \"" + act + "\"");
   } catch (const std::exception& e) {
@@ -114,12 +135,24 @@ void Viewer::write_script_report() {
             {"failed", script_failed_},
             {"field_errors", fields_.errors()},
             {"copied_commands", copied_commands_},
-            {"view", {{"map", map_}, {"wireframe", wireframe_}, {"help_open", show_help_}}},
+            {"view", {{"map", map_}, {"wireframe", wireframe_}, {"help_open", show_help_}, {"camera", camera_.to_json()}}},
             {"shown", {{"left_version", kVersionNames[left_version_]}, {"left_uploaded_vertices", slots_[0].uploaded_vertices}}},
             {"range", {{"mode", static_cast<int>(range_.mode)}, {"lo", range_.lo}, {"hi", range_.hi},
                        {"used", {range_used_[0], range_used_[1]}}}},
             {"attack_region", {{"center", attack_.region.center}, {"radius", attack_.region.radius}}},
-            {"params", cli::params_to_json(settings_.params)}};
+            {"params", cli::params_to_json(settings_.params)},
+            {"picked", picked_json()},
+            {"overflow_px", overflow_px_},
+            {"ui_scale", ui_scale_},
+            {"panel_width", panel_width_}};
+  {
+    int ww = 0, wh = 0;
+    window_.window_size(ww, wh);
+    r["window"] = {{"width", ww}, {"height", wh}};
+  }
+  for (const SlotLayout& l : layout_)
+    r["layout"].push_back({{"area", l.area}, {"mesh", l.mesh}, {"colorbar", l.bar_shown ? json(l.bar) : json(nullptr)},
+                           {"version", l.version >= 0 ? json(kVersionNames[l.version]) : json(nullptr)}, {"label", l.label}});
   for (int v = 0; v < kVersionCount; ++v)
     if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
   if (informed_) r["informed"] = informed_->json;

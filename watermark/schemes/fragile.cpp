@@ -844,4 +844,60 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   return v;
 }
 
+FragileVertexReason explain_fragile_vertex(const Hierarchy& h, const FragileVerification& v, int vertex) {
+  FragileVertexReason r;
+  if (vertex < 0 || vertex >= static_cast<int>(v.vertex_valid.size()))
+    throw ParameterError("vertex " + std::to_string(vertex) + " is out of range (" +
+                         std::to_string(v.vertex_valid.size()) + " vertices)");
+  r.valid = v.vertex_valid[vertex] != 0;
+  r.lost = v.partial && !v.vertex_lost.empty() && v.vertex_lost[vertex];
+  if (r.lost) {
+    r.text = "structure lost: the vertex is in no intact 1-to-4 group, so it could not be authenticated";
+    return r;
+  }
+  const bool usable = !v.partial && h.num_levels() >= 1 && h.details[1].edges.size() == v.edge_valid.size() &&
+                      h.levels[0].points.size() == v.vertex_valid.size();
+  if (!usable) {
+    r.text = r.valid ? "valid (partial analysis: the deciding edges are those of the intact part)"
+                     : "invalid (partial analysis: a level-1 edge of the intact part around it reads another symbol)";
+    return r;
+  }
+  const DetailLevel& d = h.details[1];
+  // The level-1 vertices whose incident edges decide: the vertex itself if even, both ends of its edge if odd.
+  std::vector<int> ends;
+  for (size_t c = 0; c < d.even.size(); ++c)
+    if (d.even[c] == vertex) ends.push_back(static_cast<int>(c));
+  int odd_edge = -1;
+  if (ends.empty())
+    for (size_t e = 0; e < d.odd.size(); ++e)
+      if (d.odd[e] == vertex) {
+        odd_edge = static_cast<int>(e);
+        ends = {d.edges[e][0], d.edges[e][1]};
+        break;
+      }
+  for (size_t e = 0; e < d.edges.size(); ++e) {
+    const bool touches = std::find(ends.begin(), ends.end(), d.edges[e][0]) != ends.end() ||
+                         std::find(ends.begin(), ends.end(), d.edges[e][1]) != ends.end();
+    if (!touches) continue;
+    ++r.deciding_edges;
+    if (!v.edge_valid[e]) r.failing_edges.push_back({d.even[d.edges[e][0]], d.even[d.edges[e][1]]});
+  }
+  auto edge_list = [&] {
+    std::string t;
+    for (size_t i = 0; i < r.failing_edges.size() && i < 6; ++i)
+      t += (i ? ", " : "") + std::to_string(r.failing_edges[i][0]) + "-" + std::to_string(r.failing_edges[i][1]);
+    if (r.failing_edges.size() > 6) t += ", ...";
+    return t;
+  };
+  const std::string where = odd_edge >= 0 ? "the level-1 edges at the ends (" + std::to_string(d.even[ends[0]]) + ", " +
+                                                std::to_string(d.even[ends[1]]) + ") of the edge whose odd point it is"
+                                          : "the level-1 edges around it";
+  if (r.failing_edges.empty())
+    r.text = "valid: all " + std::to_string(r.deciding_edges) + " of " + where + " read the symbol their key expects";
+  else
+    r.text = "invalid: " + std::to_string(r.failing_edges.size()) + " of the " + std::to_string(r.deciding_edges) + " " +
+             where.substr(4) + " read another symbol than their key expects (edges " + edge_list() + ")";
+  return r;
+}
+
 }  // namespace hwm

@@ -11,6 +11,7 @@
 // range. gr close to a range boundary and frames close to an orientation tie are read both ways.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -97,5 +98,16 @@ struct FragileVerification {
 // tolerance when no saved steps are given.
 FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                    int precision = 0);
+
+// Why verification calls input vertex `vertex` valid, invalid or structure lost (the viewer's picking
+// readout): the level-1 edges that decide it, as pairs of input vertex ids, and a sentence. `h` is the
+// hierarchy `v` was verified on; on a partial analysis (v.partial) only the vertex's verdict is known.
+struct FragileVertexReason {
+  bool valid = false, lost = false;
+  std::vector<std::array<int, 2>> failing_edges;  // level-1 edges read with another symbol than expected
+  int deciding_edges = 0;                         // the level-1 edges whose validity decides the vertex
+  std::string text;
+};
+FragileVertexReason explain_fragile_vertex(const Hierarchy& h, const FragileVerification& v, int vertex);
 
 }  // namespace hwm

@@ -44,4 +44,24 @@ MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& h) {
   return s;
 }
 
+std::vector<VertexPlace> vertex_places(const Hierarchy& h) {
+  std::vector<VertexPlace> out(h.levels.empty() ? 0 : h.levels[0].points.size());
+  std::vector<int> to_input(out.size());  // level j vertex -> input vertex, from j = 0 upwards
+  for (size_t i = 0; i < to_input.size(); ++i) to_input[i] = static_cast<int>(i);
+  for (int j = 1; j <= h.num_levels(); ++j) {
+    const DetailLevel& d = h.details[j];
+    for (size_t e = 0; e < d.odd.size(); ++e) {
+      VertexPlace& p = out[to_input[d.odd[e]]];
+      p.level = j - 1;
+      p.wcv_level = j;
+      p.wcv_edge = static_cast<int>(e);
+    }
+    std::vector<int> next(d.even.size());
+    for (size_t c = 0; c < d.even.size(); ++c) next[c] = to_input[d.even[c]];
+    to_input = std::move(next);
+  }
+  for (int v : to_input) out[v] = {h.num_levels(), -1, -1};
+  return out;
+}
+
 }  // namespace hwm

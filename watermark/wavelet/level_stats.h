@@ -29,4 +29,13 @@ struct MeshStats {
 
 MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& hierarchy);
 
+// Where an input vertex sits in the hierarchy: the coarsest level it belongs to (J: a base vertex), and for
+// every other vertex the WCV that places it, the one of edge `wcv_edge` of level `wcv_level` = level + 1
+// (its odd point). The viewer's picking readout.
+struct VertexPlace {
+  int level = 0;
+  int wcv_level = -1, wcv_edge = -1;  // -1 for base vertices
+};
+std::vector<VertexPlace> vertex_places(const Hierarchy& hierarchy);
+
 }  // namespace hwm
