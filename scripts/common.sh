@@ -18,9 +18,10 @@ hwm_install_packages() {
   fi
 }
 
-# hwm_build DIR BUILD_TYPE [extra cmake args...]
+# hwm_build DIR BUILD_TYPE [extra cmake args...]   (HWM_BUILD_TARGETS: build only these targets)
 hwm_build() {
   local dir="$1" type="$2"; shift 2
   cmake -S "$HWM_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE="$type" "$@" >/dev/null
-  cmake --build "$dir" -j"$(nproc)"
+  # shellcheck disable=SC2086  # a space-separated target list
+  cmake --build "$dir" -j"$(nproc)" ${HWM_BUILD_TARGETS:+--target $HWM_BUILD_TARGETS}
 }

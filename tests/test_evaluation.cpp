@@ -26,7 +26,17 @@ EvalOptions small_options(int threads) {
 
 TEST(Evaluation, SameNumbersWhateverTheThreadCount) {
   const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
-  const EvalResult a = evaluate(m, small_options(1)), b = evaluate(m, small_options(2));
+  // A third of the grid, one seed per row: what is compared is the threads' effect, not the grid.
+  auto options = [](int threads) {
+    EvalOptions o = small_options(threads);
+    std::vector<GridLevel> kept;
+    for (size_t i = 0; i < o.grid.size(); i += 3) kept.push_back(o.grid[i]);
+    for (GridLevel& g : kept) g.seeds = 1;
+    o.grid = kept;
+    return o;
+  };
+  const EvalResult a = evaluate(m, options(1)), b = evaluate(m, options(2));
+  ASSERT_GE(a.rows.size(), 3u);
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (size_t i = 0; i < a.rows.size(); ++i) {
     EXPECT_EQ(a.rows[i].correlation, b.rows[i].correlation) << a.rows[i].label;

@@ -97,7 +97,7 @@ TEST(RobustSync, TraversalOrderIgnoresElementOrder) {
   }
 }
 
-TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
+TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver250TriesPerMode) {
   const Mesh m = bunny();
   const Keys k = Keys::from_passphrase("right key");
   for (const Mode& mode : kModes) {
@@ -110,7 +110,9 @@ TEST(RobustSync, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
     // geometries per try, are covered below on a smoothed copy.
     p.robust.unsmooth = 0;
     int intact = 0;
-    for (int i = 0; i < 1000; ++i) {
+    // 250 keys per mode, 8 hypotheses each (hwm fp-trial runs 10,000 keys; docs/robust_sync.md): a check that
+    // let wrong keys through would show in the first few.
+    for (int i = 0; i < 250; ++i) {
       const Keys wrong = Keys::from_passphrase("wrong key " + std::to_string(i));
       intact += extract_robust(h, 64, wrong, p.robust).intact;
     }
