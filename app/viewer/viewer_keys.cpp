@@ -53,7 +53,8 @@ void Viewer::draw_help() {
   if (!ImGui::Begin("Help (F1)", &show_help_)) return ImGui::End();
   ImGui::TextUnformatted("Mouse");
   for (const char* line : {"left drag: rotate (arcball); right or middle drag: pan; wheel: zoom",
-                           "shift+click on the mesh (or Pick in the Attack panel): the local attack's centre",
+                           "click on a mesh: pick its nearest vertex (the Results panel reads it out: level, map values, why it is invalid)",
+                           "shift+click on the mesh (or Pick in the Attack panel, then click): also the local attack's centre",
                            "drop a mesh file on the window: open it"}) {
     ImGui::Bullet();
     wrappedf("%s", line);
