@@ -1,9 +1,13 @@
 // hwm: hierarchical watermarking of semiregular meshes. With a subcommand it runs headless; with
 // --batch JOB.json it runs a batch job; otherwise it opens the viewer.
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <cstdio>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <tuple>
@@ -75,6 +79,22 @@ const char* command_help(const std::string& cmd) {
   return nullptr;
 }
 
+// The heap grows in steps of 256 MiB of address space (no memory until touched), advised for transparent huge
+// pages: a command touches tens to hundreds of MB once, and on a virtual machine each 4 KiB page fault cost
+// more than the work on it (hwm normalize of a 6.5 MB OFF: 120 ms, 60 of them page faults). Where the
+// kernel gives no huge pages (THP off) this changes nothing; the sanitizers' allocators ignore it.
+void huge_page_heap() {
+  constexpr size_t kPad = 256u << 20;
+  mallopt(M_TOP_PAD, static_cast<int>(kPad));
+  void* probe = std::malloc(1u << 20);  // beyond what the heap holds: it grows by the pad now
+  char* top = static_cast<char*>(sbrk(0));
+  const uintptr_t page = 2u << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(probe) + page - 1) & ~(page - 1);
+  if (reinterpret_cast<uintptr_t>(top) > begin)
+    madvise(reinterpret_cast<void*>(begin), reinterpret_cast<uintptr_t>(top) - begin, MADV_HUGEPAGE);
+  std::free(probe);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,6 +112,7 @@ int main(int argc, char** argv) {
   std::signal(SIGXFSZ, SIG_IGN);
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  huge_page_heap();
   const std::string cmd = argc >= 2 ? argv[1] : "";
   // The name in messages: "hwm embed", or plain "hwm" for the viewer (whose first argument is a file or an option).
   const bool viewer = cmd.empty() || cmd.rfind("--", 0) == 0 || cmd.find('.') != std::string::npos ||

@@ -16,8 +16,11 @@ if(HWM_BENCH_CGAL)
   target_link_libraries(hwm_bench_cgal PRIVATE hwm_watermark benchmark::benchmark CGAL::CGAL)
 endif()
 
-# Rendering benchmark (needs the app's engine bridge).
+# Rendering benchmark (needs the app's engine bridge), and whole hwm processes.
 if(HWM_BUILD_APP)
+  target_sources(hwm_bench PRIVATE bench_process.cpp)
+  target_compile_definitions(hwm_bench PRIVATE HWM_EXE="$<TARGET_FILE:hwm>")
+  add_dependencies(hwm_bench hwm)
   add_executable(hwm_bench_render bench_main.cpp bench_render.cpp)
   target_include_directories(hwm_bench_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(hwm_bench_render PRIVATE HWM_SHARED_DIR="${HWM_SHARED_DIR}")

@@ -20,14 +20,7 @@ struct DoubleTraits : OpenMesh::DefaultTraits {
 };
 using OMesh = OpenMesh::TriMesh_ArrayKernelT<DoubleTraits>;
 
-const std::string& off_file() {
-  static const std::string path = [] {
-    const std::string p = (std::filesystem::temp_directory_path() / "hwm_bench_io_65k.off").string();
-    hwm::write_mesh(hwm::bench::bunny(1), p);
-    return p;
-  }();
-  return path;
-}
+const std::string& off_file() { return hwm::bench::bunny_file(1); }
 
 void BM_ReadOff_hwm(benchmark::State& state) {
   const std::string& p = off_file();

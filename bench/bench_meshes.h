@@ -1,7 +1,8 @@
 // Benchmark meshes: the shared semiregular bunny and midpoint subdivisions of it (about 16k, 65k, 260k
-// and 1M vertices), normalised to the unit sphere, cached per process.
+// and 1M vertices), normalised to the unit sphere, cached per process, and as files.
 #pragma once
 
+#include <filesystem>
 #include <map>
 #include <string>
 
@@ -29,6 +30,18 @@ inline const Mesh& bunny(int extra) {
   if (it == cache.end()) {
     const Mesh& base = shared_mesh("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off");
     it = cache.emplace(extra, subdivide(base, SubdivisionScheme::kLoop, extra)).first;
+  }
+  return it->second;
+}
+
+// bunny(extra) written once per process as an OFF in the temporary folder (shortest round-trip digits).
+inline const std::string& bunny_file(int extra) {
+  static std::map<int, std::string> cache;
+  auto it = cache.find(extra);
+  if (it == cache.end()) {
+    const std::string p = (std::filesystem::temp_directory_path() / ("hwm_bench_bunny_" + std::to_string(extra) + ".off")).string();
+    write_mesh(bunny(extra), p);
+    it = cache.emplace(extra, p).first;
   }
   return it->second;
 }

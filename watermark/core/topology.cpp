@@ -1,5 +1,8 @@
 #include "core/topology.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <numeric>
 
 namespace hwm {
@@ -61,24 +64,34 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
     }
   }
   opp_.assign(nh, -1);
-  for (int a = 0; a < nv; ++a) {
-    const int begin = offset[a], end = offset[a + 1];
-    for (int k = begin; k < end; ++k) {
-      const int b = list[k].to, h = list[k].h;
-      for (int q = begin; q < k; ++q) {
-        if (list[q].to != b) continue;
-        // Two a -> b half-edges: more than two faces on the edge, or two faces oriented inconsistently.
-        int faces_on_edge = 0;
-        for (int r = begin; r < end; ++r) faces_on_edge += (list[r].to == b) + (list[r].from == b);
-        return {faces_on_edge > 2 ? TopologyIssue::kNonManifoldEdge : TopologyIssue::kDuplicateDirectedEdge,
-                list[q].h / 3, a, b};
+  // Each vertex pairs the half-edges of its own list (distinct entries of opp_), so blocks of vertices run in
+  // parallel; the issue reported is the first in vertex order, as a sequential scan finds it.
+  const int blocks = (nv + 4095) / 4096;
+  std::vector<TopologyIssue> block_issue(blocks);
+  tbb::parallel_for(0, blocks, [&](int bi) {
+    const int a_end = std::min(nv, (bi + 1) * 4096);
+    for (int a = bi * 4096; a < a_end; ++a) {
+      const int begin = offset[a], end = offset[a + 1];
+      for (int k = begin; k < end; ++k) {
+        const int b = list[k].to, h = list[k].h;
+        for (int q = begin; q < k; ++q) {
+          if (list[q].to != b) continue;
+          // Two a -> b half-edges: more than two faces on the edge, or two faces oriented inconsistently.
+          int faces_on_edge = 0;
+          for (int r = begin; r < end; ++r) faces_on_edge += (list[r].to == b) + (list[r].from == b);
+          block_issue[bi] = {faces_on_edge > 2 ? TopologyIssue::kNonManifoldEdge : TopologyIssue::kDuplicateDirectedEdge,
+                             list[q].h / 3, a, b};
+          return;
+        }
+        // A second incoming b -> a would be a duplicate directed edge at b, reported when b is scanned.
+        int q = begin;
+        while (q < end && list[q].from != b) ++q;
+        opp_[h] = q < end ? prev(list[q].h) : -1;
       }
-      // A second incoming b -> a would be a duplicate directed edge at b, reported when b is scanned.
-      int q = begin;
-      while (q < end && list[q].from != b) ++q;
-      opp_[h] = q < end ? prev(list[q].h) : -1;
     }
-  }
+  });
+  for (const TopologyIssue& i : block_issue)
+    if (i.kind != TopologyIssue::kNone) return i;
   out_.assign(nv, -1);
   for (int v = 0; v < nv; ++v) {
     int boundary_count = 0;

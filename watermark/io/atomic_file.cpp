@@ -8,7 +8,9 @@
 #include <memory>
 #include <random>
 #include <system_error>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -75,19 +77,30 @@ void write_file_atomically(const std::string& path, std::string_view content) {
 
 namespace {
 
+// The whole file in one buffer, read straight into it (no intermediate copy): one read() call per chunk the
+// kernel hands back, until the end of the file (which may have grown since its size was taken).
 std::string read_plain(const std::string& path) {
-  std::error_code ec;
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw MeshError(path + ": cannot open for reading: " + std::generic_category().message(errno));
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw MeshError(path + ": cannot open for reading: " + std::generic_category().message(errno));
+  struct stat st {};
+  const size_t expected = ::fstat(fd, &st) == 0 && st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0;
   std::string out;
-  const auto size = fs::file_size(path, ec);
-  if (!ec) out.reserve(static_cast<size_t>(size));
-  char buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  const bool failed = std::ferror(f);
-  std::fclose(f);
-  if (failed) throw MeshError(path + ": read error: " + std::generic_category().message(errno));
+  out.resize(expected + 1);  // one byte more: the end of the file is seen without a second buffer
+  size_t used = 0;
+  while (true) {
+    if (used == out.size()) out.resize(out.size() * 2 + 4096);
+    const ssize_t n = ::read(fd, out.data() + used, out.size() - used);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      throw MeshError(path + ": read error: " + std::generic_category().message(err));
+    }
+    if (n == 0) break;
+    used += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  out.resize(used);
   return out;
 }
 
@@ -99,7 +112,8 @@ std::string read_file(const std::string& path, const InflateBound& bound) {
   if (fs::is_directory(path, ec)) throw MeshError(path + ": is a folder, not a mesh file");
   const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
   std::string raw = read_plain(path);
-  return gz ? inflate_gzip(raw, path, bound) : raw;
+  if (gz) return inflate_gzip(raw, path, bound);
+  return raw;  // moved, not copied (a conditional expression copied the whole file)
 }
 
 std::string inflate_gzip(std::string_view compressed, const std::string& name, const InflateBound& bound) {

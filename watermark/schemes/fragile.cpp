@@ -5,12 +5,14 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 #include <numeric>
 #include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
 #include "schemes/edge_order.h"
@@ -576,8 +578,10 @@ struct EdgeView {
 int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& s, double cell, double dis,
                   const std::vector<EdgeView>& edges, double limit, double limit_cell,
                   std::vector<std::uint8_t>* valid) {
-  int count = 0;
-  for (size_t e = 0; e < edges.size(); ++e) {
+  // Each edge reads on its own; the count is a sum of integers (the same for any thread count).
+  return tbb::parallel_reduce(tbb::blocked_range<size_t>(0, edges.size(), 2048), 0,
+                              [&](const tbb::blocked_range<size_t>& range, int count) {
+  for (size_t e = range.begin(); e < range.end(); ++e) {
     const EdgeView& ev = edges[e];
     bool ok = false;
     if (ev.usable) {
@@ -601,6 +605,7 @@ int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& 
     count += ok;
   }
   return count;
+  }, std::plus<int>());
 }
 
 }  // namespace
@@ -700,7 +705,12 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
 
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
                                                  const FragileOptions& o, int precision) {
-  return std::make_unique<FragileMarker>(h, keys, o, fragile_steps(h, o, precision));
+  return make_fragile_marker(h, keys, o, fragile_steps(h, o, precision));
+}
+
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                                 const FragileSteps& steps) {
+  return std::make_unique<FragileMarker>(h, keys, o, steps);
 }
 
 int fragile_unguaranteed_edges(const LevelMarker& marker) {
@@ -722,7 +732,8 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   FragileVerification v;
   v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
   std::vector<EdgeView> edges(ne);
-  for (int e = 0; e < ne; ++e) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& range) {
+  for (int e = range.begin(); e < range.end(); ++e) {
     EdgeView& ev = edges[e];
     ev.gr = geometric_ratio(h, e);
     const EdgeFrame f = frame(h, e, d.wcv[e]);
@@ -735,6 +746,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     ev.tie = fr.tie;
     ev.tie_slack = fr.tie_slack;
   }
+  });
   std::vector<std::uint8_t> valid(ne);
   auto count_paper = [&](const FragileSteps& s, std::vector<std::uint8_t>* out) {
     const Tables t = make_tables(keys, M, s);

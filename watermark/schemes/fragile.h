@@ -71,6 +71,9 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
 
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
                                                  const FragileOptions& o, int precision = 0);
+// With the steps fragile_steps(h, o, precision) already gave (embed_watermarks reports them too).
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                                 const FragileSteps& steps);
 
 // Edges of a fragile marker whose codeword could not keep the whole tolerance (0 on every shared mesh).
 int fragile_unguaranteed_edges(const LevelMarker& marker);

@@ -91,7 +91,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     if (j == 1 && req.fragile) {
       // Level 1's points are final now: the steps derive from them as a verifier will.
       rep.fragile_steps = fragile_steps(h, params.fragile, digits);
-      fragile = make_fragile_marker(h, keys, params.fragile, digits);
+      fragile = make_fragile_marker(h, keys, params.fragile, rep.fragile_steps);
       marker = fragile.get();
       rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
     }

@@ -53,7 +53,20 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
                 key(dense_index(h, J, d.edges[e][1]))};
   Topology topo;
   topo.build(h.levels[0].faces, v0, false);
-  const Topology::Rings nb = topo.rings();
+  // Only the balls' vertices need their one-rings: each is taken from the topology when first reached (in
+  // the fan order rings() gives, so the balls' order and the means' sums are unchanged).
+  std::vector<int> ring_offset(v0, -1), ring_size(v0, 0), ring_store;
+  std::vector<int> scratch;
+  auto ring_of = [&](int u) {
+    if (ring_offset[u] < 0) {
+      scratch.clear();
+      topo.ring(u, scratch);
+      ring_offset[u] = static_cast<int>(ring_store.size());
+      ring_size[u] = static_cast<int>(scratch.size());
+      ring_store.insert(ring_store.end(), scratch.begin(), scratch.end());
+    }
+    return std::pair<int, int>{ring_offset[u], ring_offset[u] + ring_size[u]};
+  };
   std::vector<int> stamp(v0, -1);
   ball_offset_.assign(1, 0);
   for (size_t k = 0; k < key_vertex.size(); ++k) {
@@ -65,8 +78,9 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
       const size_t end = ball_vertex_.size();
       for (size_t i = front; i < end; ++i) {
         const int u = ball_vertex_[i];
-        for (int q = nb.offset[u]; q < nb.offset[u + 1]; ++q) {
-          const int w = nb.vertex[q];
+        const auto [q0, q1] = ring_of(u);
+        for (int q = q0; q < q1; ++q) {
+          const int w = ring_store[q];
           if (stamp[w] != static_cast<int>(k)) stamp[w] = static_cast<int>(k), ball_vertex_.push_back(w);
         }
       }

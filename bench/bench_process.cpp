@@ -1,0 +1,115 @@
+// Whole hwm processes, as a user runs them (issue: speed): `hwm normalize`, `hwm info`, `hwm embed` (all
+// three marks), `hwm extract` and `hwm verify` on the 16k bunny Loop-subdivided 0, 1, 3 and 4 times (16k, 65k,
+// 1M and 4.2M vertices; OFF files of 1 to 440 MB), beside OpenMesh 9's own read + write of the 65k file in the
+// same run (BM_ReadWrite_OpenMesh in bench_io.cpp). Each iteration starts the process (posix_spawn of
+// /bin/sh -c), which reads, works, writes atomically and exits; the counters give its peak resident memory
+// (wait4's ru_maxrss), the bytes per vertex and the microseconds per vertex, to check that both grow
+// linearly. The paper's times for a 70k-vertex Rabbit: 26.3 s to embed, 8.33 s to extract (34.6 s in all).
+#include <benchmark/benchmark.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "bench_meshes.h"
+
+extern char** environ;
+
+namespace {
+
+struct Run {
+  double seconds = 0;
+  long peak_kb = 0;
+};
+
+Run run(const std::string& command) {
+  const std::string quiet = command + " > /dev/null 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", quiet.c_str(), nullptr};
+  const auto t0 = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0)
+    throw std::runtime_error("cannot start: " + command);
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("failed: " + command);
+  return {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), usage.ru_maxrss};
+}
+
+const std::string kEmbedOptions = " --key bench --robust c0ffee0123456789 --hc-text 'benchmark payload for the "
+                                  "high-capacity mark' --fragile";
+
+std::string levels(int extra) { return " --max-levels " + std::to_string(4 + extra); }
+
+const std::string& marked_file(int extra) {
+  static std::map<int, std::string> cache;
+  auto it = cache.find(extra);
+  if (it == cache.end()) {
+    const std::string p = hwm::bench::bunny_file(extra) + ".marked.off";
+    run(std::string(HWM_EXE) + " embed " + hwm::bench::bunny_file(extra) + " " + p + kEmbedOptions + levels(extra));
+    it = cache.emplace(extra, p).first;
+  }
+  return it->second;
+}
+
+// One process per iteration, timed by the benchmark's manual timer; the counters from the last one.
+void measure(benchmark::State& state, const std::string& command, int extra) {
+  Run last;
+  for (auto _ : state) {
+    last = run(command);
+    state.SetIterationTime(last.seconds);
+  }
+  const double v = hwm::bench::bunny(extra).num_vertices();
+  state.counters["vertices"] = v;
+  state.counters["peak_MB"] = last.peak_kb / 1024.0;
+  state.counters["bytes_per_vertex"] = last.peak_kb * 1024.0 / v;
+  state.counters["us_per_vertex"] = last.seconds * 1e6 / v;
+}
+
+void BM_Process_Normalize_hwm(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  const std::string& in = hwm::bench::bunny_file(extra);
+  measure(state, std::string(HWM_EXE) + " normalize " + in + " " + in + ".normalized.off", extra);
+  state.counters["MB"] = std::filesystem::file_size(in) / 1e6;
+}
+
+void BM_Process_Info_hwm(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  measure(state, std::string(HWM_EXE) + " info " + hwm::bench::bunny_file(extra), extra);
+}
+
+void BM_Process_Embed_hwm(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  const std::string& in = hwm::bench::bunny_file(extra);
+  measure(state, std::string(HWM_EXE) + " embed " + in + " " + in + ".embedded.off" + kEmbedOptions + levels(extra),
+          extra);
+}
+
+void BM_Process_Extract_hwm(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  measure(state, std::string(HWM_EXE) + " extract " + marked_file(extra) + " --key bench" + levels(extra), extra);
+}
+
+void BM_Process_Verify_hwm(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  measure(state, std::string(HWM_EXE) + " verify " + marked_file(extra) + " --key bench" + levels(extra), extra);
+}
+
+// 16k and 65k vertices as often as the benchmark likes; 1M twice and 4.2M once (seconds each).
+#define HWM_PROCESS_BENCHMARK(f)                                                                      \
+  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(0)->Arg(1);                        \
+  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(3)->Iterations(2);                 \
+  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(4)->Iterations(1)
+
+HWM_PROCESS_BENCHMARK(BM_Process_Normalize_hwm);
+HWM_PROCESS_BENCHMARK(BM_Process_Info_hwm);
+HWM_PROCESS_BENCHMARK(BM_Process_Embed_hwm);
+HWM_PROCESS_BENCHMARK(BM_Process_Extract_hwm);
+HWM_PROCESS_BENCHMARK(BM_Process_Verify_hwm);
+
+}  // namespace
