@@ -1,24 +1,20 @@
 // Whole hwm processes, as a user runs them (issue: speed): `hwm normalize`, `hwm info`, `hwm embed` (all
 // three marks), `hwm extract` and `hwm verify` on the 16k bunny Loop-subdivided 0, 1, 3 and 4 times (16k, 65k,
 // 1M and 4.2M vertices; OFF files of 1 to 440 MB), beside OpenMesh 9's own read + write of the 65k file in the
-// same run (BM_ReadWrite_OpenMesh in bench_io.cpp). Each iteration starts the process (posix_spawn of
-// /bin/sh -c), which reads, works, writes atomically and exits; the counters give its peak resident memory
-// (wait4's ru_maxrss), the bytes per vertex and the microseconds per vertex, to check that both grow
-// linearly. The paper's times for a 70k-vertex Rabbit: 26.3 s to embed, 8.33 s to extract (34.6 s in all).
+// same run (BM_ReadWrite_OpenMesh in bench_io.cpp). Each iteration starts the process (under GNU time),
+// which reads, works, writes atomically and exits; the counters give its peak resident memory, the bytes per
+// vertex and the microseconds per vertex, to check that both grow linearly. The paper's times for a 70k-vertex Rabbit: 26.3 s to embed, 8.33 s to extract (34.6 s in all).
 #include <benchmark/benchmark.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <stdexcept>
 #include <string>
 
 #include "bench_meshes.h"
-
-extern char** environ;
 
 namespace {
 
@@ -27,18 +23,18 @@ struct Run {
   long peak_kb = 0;
 };
 
+// The peak resident memory comes from GNU time's report on its own child: a child forked or spawned from
+// this process would start its high-water mark at this process's size (Linux keeps it across exec).
 Run run(const std::string& command) {
-  const std::string quiet = command + " > /dev/null 2>&1";
-  const char* argv[] = {"/bin/sh", "-c", quiet.c_str(), nullptr};
+  const std::string report = (std::filesystem::temp_directory_path() / "hwm_bench_process_rss.txt").string();
+  const std::string quiet = "/usr/bin/time -f %M -o " + report + " " + command + " > /dev/null 2>&1";
   const auto t0 = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0)
-    throw std::runtime_error("cannot start: " + command);
-  int status = 0;
-  rusage usage{};
-  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error("failed: " + command);
-  return {std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), usage.ru_maxrss};
+  if (std::system(quiet.c_str()) != 0) throw std::runtime_error("failed: " + command);
+  Run r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ifstream f(report);
+  f >> r.peak_kb;
+  return r;
 }
 
 const std::string kEmbedOptions = " --key bench --robust c0ffee0123456789 --hc-text 'benchmark payload for the "
