@@ -385,6 +385,30 @@ TEST(Gui, ColourBarsPickingAndScreenshotsAsOnScreen) {
   }
 }
 
+// Issue 22, bug 4: with every panel open and scrolled to the bottom (where Apply attack is), a running job's
+// progress bar and Cancel stay in sight (they sat at the top of the scrolling part).
+TEST(Gui, ARunningJobStaysInSightWithThePanelsScrolled) {
+  const std::string dir = test::temp_dir("gui_job_line");
+  const nlohmann::json r = run_script(dir, R"([
+    {"action": "msdm", "on": false},
+    {"action": "panels"},
+    {"action": "frames", "count": 2},
+    {"action": "scroll"},
+    {"action": "frames", "count": 2},
+    {"action": "attack", "attack": {"smooth": 3000, "lambda": 0.1}},
+    {"action": "expect_busy"},
+    {"action": "frames", "count": 6},
+    {"action": "cancel"},
+    {"action": "quit"}
+  ])", "--size 1024x700");
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  const auto& j = r["job_line"];
+  EXPECT_GT(j["panel_scroll"].get<double>(), 300) << "the panels were scrolled down";
+  EXPECT_GE(j["busy_frames"].get<int>(), 4);
+  EXPECT_EQ(j["cancel_visible"], j["busy_frames"]);
+}
+
 // --size and --ui-scale, remembered for the next session (in the configuration folder); a malformed size is
 // refused with exit 2; a view preset turns the camera (top: the world's +y towards the viewer).
 TEST(Gui, WindowSizeAndUiScaleAreRememberedAndPresetsTurnTheCamera) {

@@ -79,7 +79,7 @@ void check_viewer_script(const json& script, const std::string& where) {
     if (act == "open") {
       c.allow({"file"}), c.string("file", true);
     } else if (act == "embed" || act == "extract" || act == "cancel" || act == "expect_busy" || act == "quit" ||
-               act == "reset_params" || act == "copy_command") {
+               act == "reset_params" || act == "copy_command" || act == "scroll") {
       c.allow({});
     } else if (act == "extract_reference") {
       c.allow({"reference", "version"}), c.string("reference", false), c.version("version");

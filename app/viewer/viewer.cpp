@@ -157,6 +157,11 @@ void Viewer::draw_ui() {
   if (header("Messages", true)) draw_messages();
   open_all_panels_ = false;
   panels_only_.clear();
+  if (scroll_to_bottom_) {
+    ImGui::SetScrollY(ImGui::GetScrollMaxY());
+    scroll_to_bottom_ = false;
+  }
+  job_line_.panel_scroll = ImGui::GetScrollY();
   overflow_px_ = std::max(overflow_px_, overflow_px());
   ImGui::EndChild();
   overflow_px_ = std::max(overflow_px_, overflow_px());
@@ -235,6 +240,9 @@ void Viewer::draw_job_section() {
     ImGui::ProgressBar(static_cast<float>(runner_.progress()), ImVec2(-80, 0));
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) runner_.cancel();
+    // Counted for the script report: a running job's Cancel must stay in sight however the panels scroll.
+    ++job_line_.busy_frames;
+    if (ImGui::IsItemVisible()) ++job_line_.cancel_visible;
   } else {
     ImGui::TextDisabled("idle - frame %.1f ms", frame_ms_);
   }

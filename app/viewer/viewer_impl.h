@@ -279,6 +279,11 @@ class Viewer {
   std::string picked_key_;
   float overflow_px_ = 0;
   bool open_all_panels_ = false;
+  bool scroll_to_bottom_ = false;  // the script's "scroll" action
+  struct {
+    long long busy_frames = 0, cancel_visible = 0;
+    float panel_scroll = 0;
+  } job_line_;
   std::set<std::string> panels_only_;  // the "panels" action's `only`: open these, close the others  // how far the panel's widest item of this frame reaches past its edge
   float ui_scale_ = 1;
   bool ui_scale_dirty_ = true;

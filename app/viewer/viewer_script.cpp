@@ -99,6 +99,7 @@ void Viewer::run_script(int w, int h) {
       if (a.contains("robust")) settings_.robust_hex = a["robust"].get<std::string>();
       if (a.contains("text")) settings_.hc_text = a["text"].get<std::string>();
     }
+    else if (act == "scroll") scroll_to_bottom_ = true;
     else if (act == "ui_scale") {
       ui_scale_ = a.at("scale").get<float>();
       ui_scale_dirty_ = true;
@@ -143,6 +144,8 @@ void Viewer::write_script_report() {
             {"params", cli::params_to_json(settings_.params)},
             {"picked", picked_json()},
             {"overflow_px", overflow_px_},
+            {"job_line", {{"busy_frames", job_line_.busy_frames}, {"cancel_visible", job_line_.cancel_visible},
+                          {"panel_scroll", job_line_.panel_scroll}}},
             {"ui_scale", ui_scale_},
             {"panel_width", panel_width_}};
   {

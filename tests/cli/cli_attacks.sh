@@ -43,7 +43,8 @@ check "metrics without shared connectivity has no msdm" python3 -c "import json;
 "$HWM" metrics "$B" "$T/n1.off" --sampling dense > /dev/null 2> "$T/err.txt"
 check "metrics rejects an unknown sampling" grep -q "metro or area" "$T/err.txt"
 
-"$HWM" eval "$B" --key k --max-levels 4 --out "$T/eval" --roc-runs 4 --no-benchmark --no-informed --no-compare --quiet > /dev/null
+# 10 smoothing hypotheses instead of 50: this checks the command and its files (the grid has its own tests).
+"$HWM" eval "$B" --key k --max-levels 4 --unsmooth 10 --out "$T/eval" --roc-runs 4 --no-benchmark --no-informed --no-compare --quiet > /dev/null
 check "eval exits 0" test $? -eq 0
 for f in results.csv results.json results.md roc.csv roc.png; do check "eval writes $f" test -s "$T/eval/$f"; done
 check "eval table has the noise rows" grep -q "0.25% (5 seeds)" "$T/eval/results.md"
