@@ -1,6 +1,6 @@
 // The viewer under Xvfb, driven by a scripted action list (tests/gui/embed_heatmap.json): it embeds,
-// shows the heatmap, runs a long attack while frames keep coming, shows the authentication map, cancels
-// a job. The screenshots must show the mesh with heatmap colours and the red tampered region.
+// shows the heatmap, runs a long attack while frames keep coming (and cancels it), shows the authentication
+// map, cancels another job. The screenshots must show the mesh with heatmap colours and the red tampered region.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
