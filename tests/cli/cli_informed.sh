@@ -15,8 +15,9 @@ assert len(g['rotation']) == 9 and len(g['translation']) == 3 and 0.4 < g['scale
 "$HWM" extract "$T/is.off" --key wrong --reference "$T/iw.off" --unsmooth 0 > "$T/iwk.txt"
 check "extract --reference with a wrong key: not intact, in words" grep -q "not intact" "$T/iwk.txt"
 check "extract --reference in words: the registration and the erasures" bash -c "grep -q 'registration: scale' '$T/iwk.txt' && grep -q 'marked edges erased' '$T/iwk.txt'"
-# Another shape is refused: exit 1, the residual in the message, no payload.
-"$HWM" extract "$M/semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj" --key inf --reference "$T/iw.off" > "$T/im.txt" 2> "$T/im.err"
+# Another shape is refused: exit 1, the residual in the message, no payload. The 307-vertex elephant (RMS
+# residual 1.8% against the dragon; its 4,882-vertex subdivision reads 1.5% and took 24 s under the sanitizers).
+"$HWM" extract "$M/semiregular/neuralsubdiv_cartoon_elephant_001_subd0.obj" --key inf --reference "$T/iw.off" > "$T/im.txt" 2> "$T/im.err"
 check "another shape: exit 1" test $? -eq 1
 check "another shape: the suspect does not match the reference" grep -q "the suspect does not match the reference" "$T/im.err"
 check "another shape: no payload printed" test ! -s "$T/im.txt"
