@@ -703,11 +703,6 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
   return steps_for(level_one_scale(h, local_lengths(h)), o, precision);
 }
 
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
-                                                 const FragileOptions& o, int precision) {
-  return make_fragile_marker(h, keys, o, fragile_steps(h, o, precision));
-}
-
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                                  const FragileSteps& steps) {
   return std::make_unique<FragileMarker>(h, keys, o, steps);

@@ -69,9 +69,7 @@ struct FragileOptions {
 // digits of the output, 0 exact) adds its rounding to Dis at embedding.
 FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision = 0);
 
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys,
-                                                 const FragileOptions& o, int precision = 0);
-// With the steps fragile_steps(h, o, precision) already gave (embed_watermarks reports them too).
+// With the steps fragile_steps(h, o, precision) gave (embed_watermarks reports them too).
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                                  const FragileSteps& steps);
 
