@@ -164,13 +164,14 @@ const Image& MeshRenderer::colorbar_image(const RenderStyle& s, int height, int 
   char key[256];
   std::snprintf(key, sizeof key, "%d|%g|%g|%d|%d|", static_cast<int>(s.colormap), s.range[0], s.range[1], height, text_scale);
   const std::string k = key + s.colorbar_title + "|" + s.colorbar_unit;
-  if (k != colorbar_key_) {
+  auto it = colorbars_.find(k);
+  if (it == colorbars_.end()) {
+    if (colorbars_.size() >= 8) colorbars_.clear();  // a new range or map: the old bars are not drawn again
     const int scale = text_scale > 0 ? text_scale : height >= 900 ? 3 : 2;
-    colorbar_ = make_colorbar(s.colormap, s.range[0], s.range[1], s.colorbar_title, std::max(height * 2 / 3, 120), scale,
-                              s.colorbar_unit);
-    colorbar_key_ = k;
+    it = colorbars_.emplace(k, make_colorbar(s.colormap, s.range[0], s.range[1], s.colorbar_title,
+                                             std::max(height * 2 / 3, 120), scale, s.colorbar_unit)).first;
   }
-  return colorbar_;
+  return it->second;
 }
 
 void MeshRenderer::draw(const Camera& camera, const RenderStyle& s, int x, int y, int w, int h) {

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,8 +58,8 @@ class MeshRenderer {
   void draw(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h);
   // Draws `image` with its top-left corner at (x, y) (pixels from the top left of a fb_w x fb_h target).
   void draw_overlay(const Image& image, int x, int y, int fb_w, int fb_h);
-  // The colour bar for `style` (cached: rebuilt only when its inputs change); `text_scale` 0 picks 2, or 3
-  // from 900 pixels up.
+  // The colour bar for `style` (cached: rasterised once per set of inputs; the reference stays valid until
+  // the next call); `text_scale` 0 picks 2, or 3 from 900 pixels up.
   const Image& colorbar_image(const RenderStyle& style, int height, int text_scale = 0);
 
   // The strip render_offscreen keeps at the right of a w x h render for the colour bar (0 without one).
@@ -75,8 +76,9 @@ class MeshRenderer {
   int vertex_count_ = 0, index_count_ = 0;
   int mesh_uploads_ = 0, scalar_uploads_ = 0;
   std::array<float, 3> lo_{0, 0, 0}, hi_{1, 1, 1};
-  Image colorbar_;
-  std::string colorbar_key_;
+  // A few bars by their inputs: a narrow viewer part asks for two text scales every frame (to see which
+  // fits), and side-by-side parts for one bar each, without rasterising any of them again.
+  std::map<std::string, Image> colorbars_;
 };
 
 }  // namespace hwm::engine
