@@ -6,32 +6,41 @@ namespace hwm::app {
 
 namespace {
 
-// Breaks one paragraph (no '\n') into lines.
-// Leading spaces indent every line of the paragraph.
+// Breaks one paragraph (no '\n') into lines; leading spaces indent every line of the paragraph. Each word is
+// measured once and a line's width is the sum of its pieces (exact for fonts without kerning, as ImGui's;
+// where a measure rounds up, a line only breaks a word earlier), so a paragraph costs linear time: the
+// viewer wraps every message of its log every frame.
 void wrap_paragraph(std::string_view p, float max_width, const std::function<float(std::string_view)>& width_of,
                     std::vector<std::string>& out) {
   const size_t lead = std::min(p.find_first_not_of(' '), p.size());
   const std::string indent(p.substr(0, lead));
   p.remove_prefix(lead);
   max_width = std::max(max_width - width_of(indent), width_of("M"));
+  const float space_w = width_of(" ");
   std::string line;
+  float line_w = 0;
   size_t i = 0;
   auto flush = [&] {
     out.push_back(indent + line);
     line.clear();
+    line_w = 0;
   };
   while (i < p.size()) {
     const size_t space = p.find(' ', i);
     const std::string_view word = p.substr(i, space == std::string_view::npos ? std::string_view::npos : space - i);
     i = space == std::string_view::npos ? p.size() : space + 1;
-    const std::string candidate = line.empty() ? std::string(word) : line + " " + std::string(word);
-    if (width_of(candidate) <= max_width || (line.empty() && word.empty())) {
-      line = candidate;
+    const float word_w = width_of(word);
+    const float joined_w = line.empty() ? word_w : line_w + space_w + word_w;
+    if (joined_w <= max_width || (line.empty() && word.empty())) {
+      if (!line.empty()) line += ' ';
+      line += word;
+      line_w = joined_w;
       continue;
     }
     if (!line.empty()) flush();
-    if (width_of(word) <= max_width) {
+    if (word_w <= max_width) {
       line = std::string(word);
+      line_w = word_w;
       continue;
     }
     // A token wider than the line: as many characters per line as fit (at least one).
@@ -40,6 +49,7 @@ void wrap_paragraph(std::string_view p, float max_width, const std::function<flo
       size_t n = 1;
       while (k + n < word.size() && width_of(word.substr(k, n + 1)) <= max_width) ++n;
       line = std::string(word.substr(k, n));
+      line_w = width_of(line);
       k += n;
       if (k < word.size()) flush();
     }
