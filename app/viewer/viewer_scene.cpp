@@ -341,7 +341,11 @@ json Viewer::picked_json() {
   if (v.check && same_connectivity) {
     try {
       const FragileVerification& f = v.check->extraction.fragile;
-      const Hierarchy h = analyze(*v.mesh, analysis_options(settings_.params.wm));
+      // Only level 1 decides the fragile mark, and the first decomposition is the same however deep the
+      // analysis goes: one level is enough.
+      AnalysisOptions one_level;
+      one_level.max_levels = 1;
+      const Hierarchy h = analyze(*v.mesh, one_level);
       const FragileVertexReason r = explain_fragile_vertex(h, f, picked_.vertex);
       j["authentication"] = {{"valid", r.valid}, {"structure_lost", r.lost}, {"why", r.text},
                              {"failing_edges", r.failing_edges.size()}, {"deciding_edges", r.deciding_edges}};
