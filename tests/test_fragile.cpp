@@ -551,8 +551,11 @@ TEST(FragileReadout, ExplainsWhyAVertexIsInvalidAndWhereItSits) {
   std::vector<int> per_level(h.num_levels() + 1, 0);
   for (const VertexPlace& q : places) {
     ++per_level[q.level];
-    if (q.level < h.num_levels()) EXPECT_EQ(q.wcv_level, q.level + 1);
-    else EXPECT_EQ(q.wcv_level, -1);
+    if (q.level < h.num_levels()) {
+      EXPECT_EQ(q.wcv_level, q.level + 1);
+    } else {
+      EXPECT_EQ(q.wcv_level, -1);
+    }
   }
   // Level j holds the vertices of level j less those of j + 1 (the 16k bunny at J = 4: 66 base vertices).
   EXPECT_EQ(per_level[4], 66);
