@@ -34,6 +34,7 @@ const char* kUsage =
     "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style), MSDM, MSDM2\n"
     "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
     "  remesh IN OUT --base-vertices N --levels J     semiregular remeshing of any manifold mesh\n"
+    "  stress-shapes OUT_DIR [--only NAME,...]       write the remesher's stress catalogue (docs/remesh.md)\n"
     "  params [--markdown | --json]                 every parameter: option, key, range, default, meaning\n"
     "  fp-trial MESH --trials N                     wrong-key extractions: the robust detector's false positives\n"
     "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
@@ -71,6 +72,9 @@ const char* command_help(const std::string& cmd) {
   if (cmd == "remesh")
     return "hwm remesh IN OUT --base-vertices N --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N] [--iterations N]\n"
            "          [--repair-rounds N] [--coverage W] [--relaxation W] [--normalize] [--precision N] [--json]\n";
+  if (cmd == "stress-shapes")
+    return "hwm stress-shapes OUT_DIR [--only NAME,...] [--precision N] [--binary] [--json]   write the catalogue as OFF files\n"
+           "hwm stress-shapes --list [--json]   the shapes and what each stresses\n";
   if (cmd == "params") return "hwm params [--markdown | --json]   the parameter table (docs/parameters.md)\n";
   if (cmd == "fp-trial")
     return "hwm fp-trial MESH [--trials N] [--first K] [--robust-bits R] [--params FILE.json] [robust options] [--json]\n"
@@ -162,6 +166,7 @@ int main(int argc, char** argv) {
     if (cmd == "metrics") return cmd_metrics(argc, argv);
     if (cmd == "eval") return cmd_eval(argc, argv);
     if (cmd == "remesh") return cmd_remesh(argc, argv);
+    if (cmd == "stress-shapes") return cmd_stress_shapes(argc, argv);
     if (cmd == "fp-trial") return cmd_fp_trial(argc, argv);
     if (cmd == "params") return cmd_params(argc, argv);
     std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);

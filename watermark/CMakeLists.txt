@@ -24,6 +24,7 @@ add_library(hwm_watermark STATIC
   eval/evaluation.cpp
   remesh/maps.cpp
   remesh/remesher.cpp
+  remesh/stress_shapes.cpp
   keys/keys.cpp
   schemes/payload.cpp
   schemes/edge_order.cpp

@@ -22,6 +22,7 @@ int cmd_verify(int argc, char** argv);
 int cmd_attack(int argc, char** argv);
 int cmd_metrics(int argc, char** argv);
 int cmd_remesh(int argc, char** argv);
+int cmd_stress_shapes(int argc, char** argv);  // the remesher's stress catalogue (watermark/remesh/stress_shapes.h)
 int cmd_eval(int argc, char** argv);
 int cmd_fp_trial(int argc, char** argv);
 int cmd_params(int argc, char** argv);    // the parameter table (docs/parameters.md)  // the robust detector's false positives, measured  // in app/batch (writes the ROC plot through engine/)

@@ -1,6 +1,9 @@
-// hwm remesh IN OUT --base-vertices N --levels J [--json]: semiregular remeshing (watermark/remesh).
+// hwm remesh IN OUT --base-vertices N|auto --levels J [--json]: semiregular remeshing (watermark/remesh), and
+// hwm stress-shapes OUT_DIR [--only NAME,...]: the remesher's stress catalogue written as OFF files.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <filesystem>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -8,6 +11,7 @@
 #include "core/mesh_stats.h"
 #include "io/atomic_file.h"
 #include "remesh/remesher.h"
+#include "remesh/stress_shapes.h"
 
 namespace hwm::cli {
 
@@ -27,6 +31,8 @@ int cmd_remesh(int argc, char** argv) {
   o.repair_rounds = args.integer("repair-rounds", o.repair_rounds);
   o.coverage = args.number("coverage", o.coverage);
   o.relaxation = args.number("relaxation", o.relaxation);
+  o.min_angle_deg = args.number("min-angle", o.min_angle_deg);
+  o.angle_rounds = args.integer("angle-rounds", o.angle_rounds);
   const bool normalize = args.flag("normalize");
   const WriteOptions wo = write_options(args);
   Mesh mesh = load_input(args, in);
@@ -64,6 +70,48 @@ int cmd_remesh(int argc, char** argv) {
     << "  min angle " << r.min_angle_deg << " deg (mean of minima " << r.mean_min_angle_deg << "), aspect max "
     << r.max_aspect << " mean " << r.mean_aspect << ", flipped triangles " << r.flipped << "\n";
   print(s.str());
+  return 0;
+}
+
+int cmd_stress_shapes(int argc, char** argv) {
+  Args args(argc, argv, 2, {"json", "list", "binary"});
+  const bool list = args.flag("list"), as_json = args.flag("json");
+  const std::string only = args.get_or("only", "");
+  const WriteOptions wo = write_options(args);
+  args.finish();
+  std::vector<StressShape> chosen;
+  if (only.empty()) chosen = stress_shapes();
+  std::stringstream names(only);
+  for (std::string name; std::getline(names, name, ',');) {
+    const auto& all = stress_shapes();
+    const auto it = std::find_if(all.begin(), all.end(), [&](const StressShape& c) { return c.name == name; });
+    if (it == all.end()) make_stress_shape(name);  // throws, naming the known shapes
+    chosen.push_back(*it);
+  }
+  nlohmann::json j = nlohmann::json::array();
+  std::ostringstream s;
+  if (list) {
+    if (!args.positionals().empty()) throw InvalidParameter("usage: hwm stress-shapes --list | OUT_DIR [--only NAME,...]");
+    for (const StressShape& c : chosen) {
+      j.push_back({{"name", c.name}, {"kind", c.kind}, {"held_out", c.held_out}});
+      s << c.name << ": " << c.kind << "\n";
+    }
+  } else {
+    if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm stress-shapes OUT_DIR [--only NAME,...] [--list]");
+    const std::string dir = args.positionals()[0];
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error(dir + ": cannot create the folder: " + ec.message());
+    for (const StressShape& c : chosen) {
+      const Mesh m = make_stress_shape(c.name);
+      const std::string out = dir + "/" + c.name + ".off";
+      write_mesh(m, out, wo);
+      j.push_back({{"name", c.name}, {"kind", c.kind}, {"held_out", c.held_out}, {"file", out},
+                   {"vertices", m.num_vertices()}, {"faces", m.num_faces()}});
+      s << out << ": " << m.num_vertices() << " vertices, " << c.kind << "\n";
+    }
+  }
+  print(as_json ? j.dump(2) + "\n" : s.str());
   return 0;
 }
 

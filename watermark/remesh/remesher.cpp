@@ -56,7 +56,13 @@ class SurfaceMover {
     normal_.resize(input.faces.size());
     for (int f = 0; f < input.num_faces(); ++f) normal_[f] = normalized(face_normal(input, input.faces[f]));
     seen_.assign(input.faces.size(), -1);
+    classify_features(input_topology);
   }
+  // Where a vertex may go: anywhere on the surface, along the input's feature lines (a crease or, for a
+  // vertex on the remesh's boundary, the input's boundary), or nowhere (a corner of the feature lines).
+  enum class Kind : std::uint8_t { kFree, kCrease, kCorner };
+  Kind kind(int v) const { return kind_[v]; }
+  void set_kind(int v, Kind k) { kind_[v] = k; }
   const Topology::Rings& rings() const { return rings_; }
   // The remesh's outgoing half-edges per vertex: their faces are the vertex's incident triangles.
   const Topology::Outgoing& outgoing() const { return outgoing_; }
@@ -76,17 +82,66 @@ class SurfaceMover {
     const ClosestHit h = index_.closest_from((m_.points[t[0]] + m_.points[t[1]] + m_.points[t[2]]) / 3.0, where_[t[0]].face);
     return std::min(dot(n, ref), dot(n, normal_[h.face]));
   }
-  // The mean of v's neighbours, moved `step` of the way and kept in the input's tangent plane under v.
+  // The mean of v's neighbours, moved `step` of the way and kept in the input's tangent plane under v; for a
+  // vertex on a feature line, the mean of its neighbours on feature lines (it then slides along its line).
   Vec3 relaxed(int v, double step) const {
     const int b = rings_.offset[v], e = rings_.offset[v + 1];
     Vec3 c;
-    for (int k = b; k < e; ++k) c += m_.points[rings_.vertex[k]];
-    Vec3 d = (c / static_cast<double>(std::max(1, e - b)) - m_.points[v]) * step;
+    int n_used = 0;
+    for (int k = b; k < e; ++k)
+      if (kind_[v] == Kind::kFree || kind_[rings_.vertex[k]] != Kind::kFree) c += m_.points[rings_.vertex[k]], ++n_used;
+    if (kind_[v] == Kind::kCorner || n_used < (kind_[v] == Kind::kFree ? 1 : 2)) return m_.points[v];
+    Vec3 d = (c / static_cast<double>(n_used) - m_.points[v]) * step;
     const Vec3& n = input_normal(v);
     d -= n * dot(d, n);
     return m_.points[v] + d;
   }
+  // Moves v to the closest point of `target` among the input faces within a few face rings of where it lies
+  // (for a vertex on a feature line, among those faces' feature edges; a corner stays).
+  // A move is taken back when it would turn more of v's triangles against the input's normals under their
+  // corners, or, turning as many, leave the smallest angle around v below the floor (when it was above it;
+  // below, when smaller than it was): no step of the remesher creates a folded or degenerate triangle, and
+  // one that unfolds a triangle is taken even if the angles then need raising.
   void move(int v, const Vec3& target) {
+    if (kind_[v] == Kind::kCorner) return;
+    const auto before = state(v);
+    const StarQuality q0 = star_quality(v);
+    search(v, target);
+    const StarQuality q1 = star_quality(v);
+    if (q1.turned > q0.turned || (q1.turned == q0.turned && q1.min_sine < std::min(sin_floor_, q0.min_sine)))
+      restore(v, before);
+  }
+  // The smallest sine of a triangle's smallest angle around v, over those that face the input's normals
+  // under their corners, and how many do not.
+  struct StarQuality {
+    double min_sine = 1;
+    int turned = 0;
+  };
+  StarQuality star_quality(int v) const {
+    StarQuality q;
+    for (int k = outgoing_.offset[v]; k < outgoing_.offset[v + 1]; ++k) {
+      const Tri& t = m_.faces[Topology::face_of(outgoing_.halfedge[k])];
+      const Vec3 &a = m_.points[t[0]], &b = m_.points[t[1]], &c = m_.points[t[2]];
+      const Vec3 n = cross(b - a, c - a);
+      const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
+      const double shortest = std::min({l[0], l[1], l[2]});
+      const double others = l[0] * l[1] * l[2] / std::max(shortest, 1e-300);
+      const Vec3 ref = normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face];
+      const int f = Topology::face_of(outgoing_.halfedge[k]);
+      if (strict_ ? !(agreement(f) > 0) : !(dot(n, ref) > 0)) ++q.turned;  // a folded triangle's angles say nothing
+      else q.min_sine = std::min(q.min_sine, others > 0 ? norm(n) / others : 0.0);
+    }
+    return q;
+  }
+  void set_angle_floor(double degrees) { sin_floor_ = std::sin(degrees * std::numbers::pi / 180); }
+  // Strict: a triangle counts as turned by the full test of folded() (which also asks the input face nearest
+  // to its centroid, a search per triangle), for the few moves of the angle and fold repairs.
+  void set_strict(bool on) { strict_ = on; }
+
+ private:
+  void search(int v, const Vec3& target) {
+    const bool on_line = kind_[v] == Kind::kCrease;
+    const bool boundary = rings_.boundary[v];
     constexpr int kDepth = 4;  // face rings searched around the vertex's face
     double best = INFINITY;
     const int start = where_[v].face;
@@ -97,9 +152,26 @@ class SurfaceMover {
       for (int f : frontier_) {
         const Tri& it = input_.faces[f];
         const Vec3 &a = input_.points[it[0]], &b = input_.points[it[1]], &c = input_.points[it[2]];
-        const Vec3 q = closest_on_triangle(target, a, b, c);
-        const double d2 = norm2(q - target);
-        if (d2 < best) best = d2, m_.points[v] = q, where_[v] = {f, barycentric(q, a, b, c)};
+        if (!on_line) {
+          const Vec3 q = closest_on_triangle(target, a, b, c);
+          const double d2 = norm2(q - target);
+          if (d2 < best) best = d2, m_.points[v] = q, where_[v] = {f, barycentric(q, a, b, c)};
+        } else {
+          for (int k = 0; k < 3; ++k) {
+            if (!(boundary ? across_[f][k] < 0 : feature_edge_[f][k])) continue;
+            const Vec3 &p0 = input_.points[it[k]], &p1 = input_.points[it[(k + 1) % 3]];
+            const Vec3 e = p1 - p0;
+            const double t = std::clamp(dot(target - p0, e) / std::max(norm2(e), 1e-300), 0.0, 1.0);
+            const Vec3 q = p0 + e * t;
+            const double d2 = norm2(q - target);
+            if (d2 < best) {
+              best = d2, m_.points[v] = q;
+              OnInput w{f, {0, 0, 0}};
+              w.w[k] = 1 - t, w.w[(k + 1) % 3] = t;
+              where_[v] = w;
+            }
+          }
+        }
         if (depth < kDepth)
           for (int g : across_[f])
             if (g >= 0 && seen_[g] != v) seen_[g] = v, next_.push_back(g);
@@ -107,6 +179,7 @@ class SurfaceMover {
       frontier_.swap(next_);
     }
   }
+ public:
   // A vertex on a crease or a tip: the input normals under it and under a neighbour differ by more than
   // 45 degrees. Relaxation leaves it where the map put it, on the feature.
   bool on_feature(int v) const {
@@ -126,6 +199,40 @@ class SurfaceMover {
   }
 
  private:
+  // Input feature edges: the boundary, and edges whose two faces' normals are more than kCreaseDeg apart.
+  // A remesh vertex lying on one (the map puts the vertices of base edges that follow a crease onto it) is a
+  // crease vertex; one on an input vertex where the feature lines end or meet (not exactly two feature
+  // edges) is a corner; a remesh boundary vertex is always on the boundary line.
+  void classify_features(const Topology& topology) {
+    const double cos_crease = std::cos(kCreaseDeg * std::numbers::pi / 180);
+    feature_edge_.assign(input_.faces.size(), {false, false, false});
+    std::vector<int> degree(input_.points.size(), 0);
+    for (int f = 0; f < input_.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int g = across_[f][k];
+        if (g >= 0 && !(dot(normal_[f], normal_[g]) < cos_crease)) continue;
+        feature_edge_[f][k] = true;
+        if (g < 0 || f < g) ++degree[input_.faces[f][k]], ++degree[input_.faces[f][(k + 1) % 3]];
+      }
+    (void)topology;
+    kind_.assign(m_.points.size(), Kind::kFree);
+    constexpr double kOn = 1e-7;  // a barycentric weight this close to 0 or 1: on the edge or the vertex
+    for (int v = 0; v < m_.num_vertices(); ++v) {
+      const OnInput& w = where_[v];
+      const Tri& t = input_.faces[w.face];
+      bool corner = false, crease = rings_.boundary[v];
+      for (int k = 0; k < 3; ++k) {
+        if (w.w[k] > 1 - kOn && degree[t[k]] > 0 && degree[t[k]] != 2) corner = true;
+        // edge k runs from corner k to corner k + 1; the point is on it when the third weight vanishes
+        if (w.w[(k + 2) % 3] < kOn && feature_edge_[w.face][k]) crease = true;
+      }
+      kind_[v] = corner ? Kind::kCorner : crease ? Kind::kCrease : Kind::kFree;
+    }
+  }
+  static constexpr double kCreaseDeg = 40;
+  double sin_floor_ = 0;
+  bool strict_ = false;
+
   Mesh& m_;
   std::vector<OnInput>& where_;
   const Mesh& input_;
@@ -133,6 +240,8 @@ class SurfaceMover {
   Topology::Rings rings_;
   Topology::Outgoing outgoing_;
   std::vector<std::array<int, 3>> across_;
+  std::vector<std::array<bool, 3>> feature_edge_;
+  std::vector<Kind> kind_;
   std::vector<Vec3> normal_;
   std::vector<int> seen_, frontier_, next_;
 };
@@ -155,7 +264,7 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
     return 4 * n + (1 - worst);
   };
   const Topology::Rings& rings = mover.rings();
-  int left = 0;
+  int left = 0, before = -1, stuck = 0;
   for (int round = 0; round <= rounds; ++round) {
     std::vector<int> todo;
     std::vector<std::uint8_t> queued(nv, 0);
@@ -167,11 +276,26 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
         if (!queued[v]) queued[v] = 1, todo.push_back(v);
     }
     if (left == 0 || round == rounds) break;
+    // When a round clears nothing, the fold's neighbours move too (one ring more each such round): a fold
+    // wedged between them cannot open by moving its own corners alone.
+    stuck = left < before || before < 0 ? 0 : stuck + 1;
+    before = left;
+    for (int grow = 0; grow < std::min(stuck, 3); ++grow) {
+      const size_t n = todo.size();
+      for (size_t i = 0; i < n; ++i)
+        for (int k = rings.offset[todo[i]]; k < rings.offset[todo[i] + 1]; ++k)
+          if (!queued[rings.vertex[k]]) queued[rings.vertex[k]] = 1, todo.push_back(rings.vertex[k]);
+    }
     for (int v : todo) {
-      if (rings.boundary[v]) continue;
+      if (mover.kind(v) == SurfaceMover::Kind::kCorner || rings.boundary[v]) continue;
+      // A vertex on a crease tries moves along it and, as well, off it: the best is kept, and a vertex taken
+      // off its line stays free (a short run of sharp edges at a tip is no crease to keep, and a fold costs
+      // more than a cut corner).
+      const bool crease = mover.kind(v) == SurfaceMover::Kind::kCrease;
       const auto start = mover.state(v);
       double best = folded_around(v);
       std::optional<std::pair<Vec3, OnInput>> chosen;
+      bool chosen_free = false;
       std::vector<Vec3> targets;
       for (double t : {0.25, 0.5, 1.0}) targets.push_back(mover.relaxed(v, t));
       for (int k = rings.offset[v]; k < rings.offset[v + 1]; ++k)
@@ -180,14 +304,71 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
           const Vec3& n = mover.input_normal(v);
           targets.push_back(start.first + d - n * dot(d, n));
         }
-      for (const Vec3& target : targets) {
-        mover.move(v, target);
-        const double c = folded_around(v);
-        if (c < best) best = c, chosen = mover.state(v);
-        mover.restore(v, start);
+      for (const bool free : {false, true}) {
+        if (free && !crease) break;
+        if (free) mover.set_kind(v, SurfaceMover::Kind::kFree);
+        for (const Vec3& target : targets) {
+          mover.move(v, target);
+          const double c = folded_around(v);
+          if (c < best) best = c, chosen = mover.state(v), chosen_free = free;
+          mover.restore(v, start);
+        }
+        if (free) mover.set_kind(v, SurfaceMover::Kind::kCrease);
       }
-      if (chosen) mover.restore(v, *chosen);
+      if (chosen) {
+        mover.restore(v, *chosen);
+        if (chosen_free) mover.set_kind(v, SurfaceMover::Kind::kFree);
+      }
     }
+  }
+  return left;
+}
+
+// Triangles whose smallest angle is below the floor: each corner of one tries a few moves along the surface
+// (towards its neighbours' mean by a quarter, a half and all the way; away from the opposite edge's line by
+// a half and all of its distance to it) and keeps the one that leaves the largest smallest angle around it,
+// if larger than now (the mover never lets a move fold a triangle). Returns the triangles left below it.
+int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
+  const double sin_floor = std::sin(floor_deg * std::numbers::pi / 180);
+  auto min_sine = [&](int f) {
+    const Tri& t = m.faces[f];
+    const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+    const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
+    const double others = l[0] * l[1] * l[2] / std::max(std::min({l[0], l[1], l[2]}), 1e-300);
+    return others > 0 ? norm(cross(b - a, c - a)) / others : 0.0;
+  };
+  int left = 0;
+  for (int round = 0; round <= rounds; ++round) {
+    std::vector<int> bad;
+    for (int f = 0; f < m.num_faces(); ++f)
+      if (min_sine(f) < sin_floor) bad.push_back(f);
+    left = static_cast<int>(bad.size());
+    if (left == 0 || round == rounds) break;
+    for (int f : bad)
+      for (int k = 0; k < 3; ++k) {
+        const int v = m.faces[f][k];
+        if (mover.kind(v) == SurfaceMover::Kind::kCorner) continue;
+        const auto start = mover.state(v);
+        double best = mover.star_quality(v).min_sine;
+        std::optional<std::pair<Vec3, OnInput>> chosen;
+        std::vector<Vec3> targets;
+        for (double t : {0.25, 0.5, 1.0}) targets.push_back(mover.relaxed(v, t));
+        const Vec3 &p = start.first, &e0 = m.points[m.faces[f][(k + 1) % 3]], &e1 = m.points[m.faces[f][(k + 2) % 3]];
+        const Vec3 e = e1 - e0;
+        const Vec3 foot = e0 + e * (dot(p - e0, e) / std::max(norm2(e), 1e-300));
+        Vec3 away = p - foot;
+        const Vec3& n = mover.input_normal(v);
+        away -= n * dot(away, n);
+        if (norm2(away) < 1e-24 * norm2(e)) away = normalized(cross(n, e)) * (0.3 * norm(e));  // on the line: either side
+        for (double t : {0.5, 1.0, -0.5, -1.0}) targets.push_back(p + away * t);
+        for (const Vec3& target : targets) {
+          mover.move(v, target);
+          const double q = mover.star_quality(v).min_sine;
+          if (q > best) best = q, chosen = mover.state(v);
+          mover.restore(v, start);
+        }
+        if (chosen) mover.restore(v, *chosen);
+      }
   }
   return left;
 }
@@ -270,7 +451,7 @@ int untangle(SurfaceMover& mover, Mesh& m, int rounds, double step) {
     }
     if (left == 0 || round == rounds) break;
     for (int v = 0; v < nv; ++v)
-      if (active[v] && !rings.boundary[v]) mover.move(v, mover.relaxed(v, step));
+      if (active[v]) mover.move(v, mover.relaxed(v, step));
   }
   return left;
 }
@@ -321,8 +502,11 @@ void remesh_quality(const Mesh& m, const Mesh& reference, RemeshReport& r) {
 void check_remesh_options(const RemeshOptions& o) {
   if (o.levels < 1 || o.levels > 8) throw InvalidParameter("--levels must be between 1 and 8");
   if (o.base_vertices < 4) throw InvalidParameter("--base-vertices must be at least 4");
-  if (o.passes < 0 || o.relax_rounds < 0 || o.coverage_rounds < 0 || o.iterations < 0 || o.repair_rounds < 0)
-    throw InvalidParameter("--passes, --relax-rounds, --coverage-rounds, --iterations and --repair-rounds must not be negative");
+  if (o.passes < 0 || o.relax_rounds < 0 || o.coverage_rounds < 0 || o.iterations < 0 || o.repair_rounds < 0 ||
+      o.angle_rounds < 0)
+    throw InvalidParameter(
+        "--passes, --relax-rounds, --coverage-rounds, --iterations, --repair-rounds and --angle-rounds must not be negative");
+  if (!(o.min_angle_deg >= 0 && o.min_angle_deg <= 20)) throw InvalidParameter("--min-angle must be in [0, 20] degrees");
   if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
     throw InvalidParameter("--coverage and --relaxation must be in [0, 1]");
 }
@@ -374,6 +558,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     }
     const TriangleBvh input_index(input, SpatialIndex::kGrid);
     SurfaceMover mover(cur, where, input, topo, input_index);
+    mover.set_angle_floor(o.min_angle_deg);
     for (int pass = 0; pass < o.passes; ++pass) {
       // Relaxation of every vertex off the features, for evenly spread vertices (the map leaves them as
       // uneven as its stretch; the WCVs of an uneven mesh are mostly tangential, and an attacker's smoothing
@@ -381,7 +566,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
       // the last pass only does those.
       for (int r = 0; pass + 1 < o.passes && r < o.relax_rounds; ++r)
         for (int v = 0; v < cur.num_vertices(); ++v)
-          if (!mover.rings().boundary[v] && !mover.on_feature(v)) mover.move(v, mover.relaxed(v, o.relaxation));
+          if (mover.kind(v) != SurfaceMover::Kind::kFree || !mover.on_feature(v)) mover.move(v, mover.relaxed(v, o.relaxation));
       if (o.coverage > 0 && o.coverage_rounds > 0) {
         std::vector<Vec3> sample_normals;
         const std::vector<Vec3> samples =
@@ -389,7 +574,15 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
         cover(mover, cur, samples, sample_normals, o.coverage_rounds, o.coverage);
       }
       untangle(mover, cur, o.iterations, o.relaxation);
+      // The repair may need to pass a triangle below the floor to unfold another: it runs without the
+      // floor, and the angles are raised again after it (the mover then never folds a triangle).
+      mover.set_strict(true);
+      improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
+      mover.set_angle_floor(0);
       repair_folds(mover, cur, o.repair_rounds);
+      mover.set_angle_floor(o.min_angle_deg);
+      improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
+      mover.set_strict(false);
       progress.update(0.5 + 0.45 * (pass + 1) / o.passes);
       progress.check();
     }

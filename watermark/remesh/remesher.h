@@ -20,6 +20,8 @@ struct RemeshOptions {
   int repair_rounds = 20;   // then greedy fold repair rounds per pass (at most)
   double coverage = 0.5;    // step towards the centroid of the uncovered input samples a vertex owns
   double relaxation = 0.5;  // untangling step towards the mean of the neighbours, along the surface
+  double min_angle_deg = 1;  // the floor: no move takes a triangle's smallest angle below it (target too)
+  int angle_rounds = 10;     // rounds of moves that raise the triangles still below it, per pass
 };
 
 // Throws InvalidParameter naming the option out of range (the levels, the base size, negative rounds).
