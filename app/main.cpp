@@ -33,7 +33,7 @@ const char* kUsage =
     "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
     "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style), MSDM, MSDM2\n"
     "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
-    "  remesh IN OUT --base-vertices N --levels J     semiregular remeshing of any manifold mesh\n"
+    "  remesh IN OUT --base-vertices N|auto --levels J   semiregular remeshing of any manifold mesh\n"
     "  stress-shapes OUT_DIR [--only NAME,...]       write the remesher's stress catalogue (docs/remesh.md)\n"
     "  params [--markdown | --json]                 every parameter: option, key, range, default, meaning\n"
     "  fp-trial MESH --trials N                     wrong-key extractions: the robust detector's false positives\n"
@@ -70,8 +70,11 @@ const char* command_help(const std::string& cmd) {
     return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"
            "          [--paper] [--no-compare] [--no-informed] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";
   if (cmd == "remesh")
-    return "hwm remesh IN OUT --base-vertices N --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N] [--iterations N]\n"
-           "          [--repair-rounds N] [--coverage W] [--relaxation W] [--normalize] [--precision N] [--json]\n";
+    return "hwm remesh IN OUT --base-vertices N|auto --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N]\n"
+           "          [--iterations N] [--repair-rounds N] [--angle-rounds N] [--coverage W] [--relaxation W]\n"
+           "          [--max-hd PERCENT] [--max-rms PERCENT] [--min-angle DEG] [--max-flipped N] [--budget S]\n"
+           "          [--allow-missed] [--no-propose] [--normalize] [--precision N] [--json]\n"
+           "          a missed target writes nothing (exit 3) and proposes the base size that meets them all\n";
   if (cmd == "stress-shapes")
     return "hwm stress-shapes OUT_DIR [--only NAME,...] [--precision N] [--binary] [--json]   write the catalogue as OFF files\n"
            "hwm stress-shapes --list [--json]   the shapes and what each stresses\n";

@@ -3,6 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
 #include <filesystem>
 #include <sstream>
 
@@ -15,14 +18,44 @@
 
 namespace hwm::cli {
 
+namespace {
+
+nlohmann::json remesh_json(const RemeshReport& r, const RemeshOptions& o) {
+  nlohmann::json levels = nlohmann::json::array();
+  for (const LevelQuality& q : r.level_quality)
+    levels.push_back({{"level", q.level}, {"vertices", q.vertices}, {"faces", q.faces}, {"min_angle_deg", q.min_angle_deg},
+                      {"max_aspect", q.max_aspect}, {"flipped", q.flipped}});
+  nlohmann::json tried = nlohmann::json::array();
+  for (const RemeshTry& t : r.tried)
+    tried.push_back({{"base_vertices", t.base_vertices}, {"hd_relative", t.hd_relative}, {"rms_relative", t.rms_relative},
+                     {"min_angle_deg", t.min_angle_deg}, {"flipped", t.flipped}, {"met", t.met}, {"time_ms", t.ms}});
+  return {{"base_vertices", r.base_vertices}, {"levels", r.levels}, {"vertices", r.vertices}, {"faces", r.faces},
+          {"hd", r.hd}, {"rms", r.rms}, {"hd_relative", r.hd_relative}, {"rms_relative", r.rms_relative},
+          {"min_angle_deg", r.min_angle_deg}, {"mean_min_angle_deg", r.mean_min_angle_deg}, {"max_aspect", r.max_aspect},
+          {"mean_aspect", r.mean_aspect}, {"flipped", r.flipped}, {"time_ms", r.ms}, {"level_quality", levels},
+          {"targets", {{"max_hd_relative", o.max_hd}, {"max_rms_relative", o.max_rms}, {"min_angle_deg", o.min_angle_deg},
+                       {"max_flipped", o.max_flipped}}},
+          {"targets_met", r.targets_met()}, {"missed", r.missed}, {"tried", tried}};
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
 int cmd_remesh(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize"});
+  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize", "allow-missed", "no-propose"});
   if (args.positionals().size() != 2)
-    throw InvalidParameter("usage: hwm remesh IN OUT --base-vertices N --levels J [--normalize] [--json]");
+    throw InvalidParameter("usage: hwm remesh IN OUT --base-vertices N|auto --levels J [--normalize] [--json]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
   RemeshOptions o;
-  o.base_vertices = args.integer("base-vertices", o.base_vertices);
+  const std::string base = args.get_or("base-vertices", std::to_string(o.base_vertices));
+  const bool automatic = base == "auto";
+  if (!automatic) o.base_vertices = args.integer("base-vertices", o.base_vertices);
   o.levels = args.integer("levels", o.levels);
   o.passes = args.integer("passes", o.passes);
   o.relax_rounds = args.integer("relax-rounds", o.relax_rounds);
@@ -33,44 +66,85 @@ int cmd_remesh(int argc, char** argv) {
   o.relaxation = args.number("relaxation", o.relaxation);
   o.min_angle_deg = args.number("min-angle", o.min_angle_deg);
   o.angle_rounds = args.integer("angle-rounds", o.angle_rounds);
+  o.max_hd = args.number("max-hd", o.max_hd * 100) / 100;  // percent of the diagonal on the command line
+  o.max_rms = args.number("max-rms", o.max_rms * 100) / 100;
+  o.max_flipped = args.integer("max-flipped", o.max_flipped);
+  AutoBase ab;
+  ab.budget_s = args.number("budget", ab.budget_s);
+  const bool allow_missed = args.flag("allow-missed"), propose = !args.flag("no-propose");
   const bool normalize = args.flag("normalize");
   const WriteOptions wo = write_options(args);
   Mesh mesh = load_input(args, in);
   args.finish();
+  check_remesh_options(o);
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   if (normalize) normalize_to_unit_sphere(mesh);
   RemeshReport r;
   Mesh result;
+  std::optional<RemeshReport> proposal;
   try {
-    result = remesh(mesh, o, &r);
+    result = automatic ? remesh_auto(mesh, o, ab, &r) : remesh(mesh, o, &r);
+    // A fixed size that misses a target: the sizes above it are searched for one that meets them all.
+    if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {
+      RemeshOptions from = o;
+      from.base_vertices = static_cast<int>(std::lround(o.base_vertices * ab.growth));
+      if (from.base_vertices < mesh.num_vertices()) {
+        RemeshReport p;
+        remesh_auto(mesh, from, ab, &p);
+        proposal = p;
+      }
+    }
   } catch (const MeshError& e) {
     throw MeshError(in + ": " + e.what());
   } catch (const ParameterError& e) {
     throw ParameterError(in + ": " + e.what());
   }
-  write_mesh(result, out, wo);
+  const bool write = r.targets_met() || allow_missed;
+  if (write) write_mesh(result, out, wo);
   const Hierarchy h = analyze(result);
-  nlohmann::json j = {{"input", in},          {"output", out},
-                      {"base_vertices", r.base_vertices}, {"levels", r.levels},
-                      {"analysed_levels", h.num_levels()}, {"vertices", r.vertices},
-                      {"faces", r.faces},        {"hd", r.hd},
-                      {"rms", r.rms},            {"hd_relative", r.hd_relative},
-                      {"rms_relative", r.rms_relative}, {"min_angle_deg", r.min_angle_deg},
-                      {"mean_min_angle_deg", r.mean_min_angle_deg}, {"max_aspect", r.max_aspect},
-                      {"mean_aspect", r.mean_aspect}, {"flipped", r.flipped},
-                      {"time_ms", r.ms}};
+  nlohmann::json j = remesh_json(r, o);
+  j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
+  j["auto"] = automatic;
+  std::string advice;
+  if (proposal) {
+    const RemeshTry* met = nullptr;
+    for (const RemeshTry& t : proposal->tried)
+      if (t.met) met = &t;
+    j["proposed_base_vertices"] = met ? nlohmann::json(met->base_vertices) : nlohmann::json(nullptr);
+    j["proposal_tried"] = remesh_json(*proposal, o)["tried"];
+    advice = met ? "; " + std::to_string(met->base_vertices) + " base vertices meet every target: rerun with --base-vertices " +
+                       std::to_string(met->base_vertices) + " (or auto)"
+                 : "; no base size up to " + std::to_string(proposal->tried.back().base_vertices) +
+                       " met them within the budget (--budget S searches longer; --allow-missed writes the mesh anyway)";
+  }
+  if (!r.targets_met()) {
+    const std::string what = automatic ? "no base size tried within the budget meets every target; the best (" +
+                                             std::to_string(r.base_vertices) + " base vertices) misses "
+                                       : "at " + std::to_string(r.base_vertices) + " base vertices the remesh misses ";
+    std::fprintf(stderr, "hwm remesh: %s: %s%s%s%s\n", write ? "warning" : "error", in.c_str(),
+                 (": " + what + joined(r.missed)).c_str(), advice.c_str(),
+                 write ? ("; written to " + out + " as asked (--allow-missed)").c_str() : "; nothing written");
+  }
   if (as_json) {
     print(j.dump(2) + "\n");
-    return 0;
+  } else {
+    std::ostringstream s;
+    s << "remeshed " << in << " -> " << (write ? out : std::string("(not written)")) << ": " << r.base_vertices
+      << " base vertices" << (automatic ? " (auto)" : "") << ", J = " << h.num_levels() << ", " << r.vertices
+      << " vertices (" << r.ms << " ms)\n"
+      << "  HD " << r.hd_relative * 100 << "% and RMS " << r.rms_relative * 100 << "% of the bounding-box diagonal\n"
+      << "  min angle " << r.min_angle_deg << " deg (mean of minima " << r.mean_min_angle_deg << "), aspect max "
+      << r.max_aspect << " mean " << r.mean_aspect << ", flipped triangles " << r.flipped << "\n";
+    for (const LevelQuality& q : r.level_quality)
+      s << "  level " << q.level << ": " << q.vertices << " vertices, min angle " << q.min_angle_deg << " deg, aspect max "
+        << q.max_aspect << ", flipped " << q.flipped << "\n";
+    for (const RemeshTry& t : r.tried)
+      s << "  tried " << t.base_vertices << " base vertices: HD " << t.hd_relative * 100 << "%, RMS " << t.rms_relative * 100
+        << "%, min angle " << t.min_angle_deg << ", flipped " << t.flipped << (t.met ? " (meets the targets)" : "") << "\n";
+    s << "  targets " << (r.targets_met() ? "met" : "missed: " + joined(r.missed)) << "\n";
+    print(s.str());
   }
-  std::ostringstream s;
-  s << "remeshed " << in << " -> " << out << ": " << r.base_vertices << " base vertices, J = " << h.num_levels() << ", "
-    << r.vertices << " vertices (" << r.ms << " ms)\n"
-    << "  HD " << r.hd_relative * 100 << "% and RMS " << r.rms_relative * 100 << "% of the bounding-box diagonal\n"
-    << "  min angle " << r.min_angle_deg << " deg (mean of minima " << r.mean_min_angle_deg << "), aspect max "
-    << r.max_aspect << " mean " << r.mean_aspect << ", flipped triangles " << r.flipped << "\n";
-  print(s.str());
-  return 0;
+  return write ? 0 : 3;  // 3: a target missed and nothing written
 }
 
 int cmd_stress_shapes(int argc, char** argv) {

@@ -16,11 +16,14 @@ class Progress {
   Progress() = default;
   explicit Progress(std::stop_token token) : token_(std::move(token)) {}
 
-  // Sets the fraction done (0..1) and throws Cancelled when a stop was requested.
+  // Sets the fraction done (0..1, within the current range) and throws Cancelled when a stop was requested.
   void update(double fraction) {
-    fraction_.store(fraction, std::memory_order_relaxed);
+    fraction_.store(lo_ + span_ * fraction, std::memory_order_relaxed);
     check();
   }
+  // Maps the updates of a part of the work (0..1) onto [lo, hi] of the whole, for work that runs another
+  // piece of work several times (the remesher's search over base sizes); set_range(0, 1) ends it.
+  void set_range(double lo, double hi) { lo_ = lo, span_ = hi - lo; }
   void check() const {
     if (token_.stop_requested()) throw Cancelled();
   }
@@ -30,6 +33,7 @@ class Progress {
  private:
   std::stop_token token_;
   std::atomic<double> fraction_{0.0};
+  double lo_ = 0, span_ = 1;  // written only by the working thread
 };
 
 // For callers that need no progress: a Progress that never stops.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -470,20 +471,34 @@ std::vector<int> flipped_faces(const Mesh& m, const Mesh& reference, const Trian
 
 }  // namespace
 
+namespace {
+
+// A triangle's smallest angle in degrees and its aspect ratio (circumradius / (2 inradius), 1 for
+// equilateral, infinite without area).
+std::pair<double, double> triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double la = norm(b - c), lb = norm(c - a), lc = norm(a - b);
+  const double area = 0.5 * norm(cross(b - a, c - a));
+  auto angle = [](const Vec3& u, const Vec3& v) { return std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / std::numbers::pi; };
+  const double m0 = std::min({angle(b - a, c - a), angle(a - b, c - b), angle(a - c, b - c)});
+  const double s = 0.5 * (la + lb + lc);
+  const double aspect = area > 0 ? (la * lb * lc / (4 * area)) / (2 * area / s) : INFINITY;
+  return {m0, aspect};
+}
+
+std::string percent(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g%%", x * 100);
+  return b;
+}
+
+}  // namespace
+
 void remesh_quality(const Mesh& m, const Mesh& reference, RemeshReport& r) {
   double min_angle = 180, sum_min = 0, max_aspect = 0, sum_aspect = 0;
   for (const Tri& t : m.faces) {
-    const Vec3 a = m.points[t[0]], b = m.points[t[1]], c = m.points[t[2]];
-    const double la = norm(b - c), lb = norm(c - a), lc = norm(a - b);
-    const double area = 0.5 * norm(cross(b - a, c - a));
-    auto angle = [](const Vec3& u, const Vec3& v) {
-      return std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / std::numbers::pi;
-    };
-    const double m0 = std::min({angle(b - a, c - a), angle(a - b, c - b), angle(a - c, b - c)});
+    const auto [m0, aspect] = triangle_quality(m.points[t[0]], m.points[t[1]], m.points[t[2]]);
     min_angle = std::min(min_angle, m0);
     sum_min += m0;
-    const double s = 0.5 * (la + lb + lc);
-    const double aspect = area > 0 ? (la * lb * lc / (4 * area)) / (2 * area / s) : INFINITY;
     max_aspect = std::max(max_aspect, aspect);
     sum_aspect += std::isfinite(aspect) ? aspect : 0;
   }
@@ -499,6 +514,19 @@ void remesh_quality(const Mesh& m, const Mesh& reference, RemeshReport& r) {
   r.hd = d.hd, r.rms = d.mrms, r.hd_relative = d.hd / diag, r.rms_relative = d.mrms / diag;
 }
 
+std::vector<std::string> missed_targets(const RemeshReport& r, const RemeshOptions& o) {
+  std::vector<std::string> out;
+  if (!(r.hd_relative <= o.max_hd)) out.push_back("HD " + percent(r.hd_relative) + " > " + percent(o.max_hd));
+  if (!(r.rms_relative <= o.max_rms)) out.push_back("RMS " + percent(r.rms_relative) + " > " + percent(o.max_rms));
+  if (r.flipped > o.max_flipped) out.push_back(std::to_string(r.flipped) + " flipped triangles > " + std::to_string(o.max_flipped));
+  if (!(r.min_angle_deg >= o.min_angle_deg)) {
+    char b[96];
+    std::snprintf(b, sizeof b, "min angle %.3g deg < %.3g deg", r.min_angle_deg, o.min_angle_deg);
+    out.push_back(b);
+  }
+  return out;
+}
+
 void check_remesh_options(const RemeshOptions& o) {
   if (o.levels < 1 || o.levels > 8) throw InvalidParameter("--levels must be between 1 and 8");
   if (o.base_vertices < 4) throw InvalidParameter("--base-vertices must be at least 4");
@@ -507,6 +535,8 @@ void check_remesh_options(const RemeshOptions& o) {
     throw InvalidParameter(
         "--passes, --relax-rounds, --coverage-rounds, --iterations, --repair-rounds and --angle-rounds must not be negative");
   if (!(o.min_angle_deg >= 0 && o.min_angle_deg <= 20)) throw InvalidParameter("--min-angle must be in [0, 20] degrees");
+  if (!(o.max_hd > 0) || !(o.max_rms > 0) || o.max_flipped < 0)
+    throw InvalidParameter("--max-hd and --max-rms must be positive, --max-flipped not negative");
   if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
     throw InvalidParameter("--coverage and --relaxation must be in [0, 1]");
 }
@@ -594,10 +624,74 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     report->vertices = cur.num_vertices();
     report->faces = cur.num_faces();
     remesh_quality(cur, input, *report);
+    // Levels 0 .. J - 1: the base refined j times; subdivide() keeps the coarser vertices first.
+    const TriangleBvh ref(input);
+    Mesh level = domain.base();
+    for (int j = 0; j <= o.levels; ++j) {
+      if (j > 0) level = subdivide(level, SubdivisionScheme::kMidpoint, 1);
+      LevelQuality q;
+      q.level = j, q.vertices = level.num_vertices(), q.faces = level.num_faces();
+      if (j == o.levels) {
+        q.min_angle_deg = report->min_angle_deg, q.max_aspect = report->max_aspect, q.flipped = report->flipped;
+      } else {
+        Mesh at = level;
+        std::copy(cur.points.begin(), cur.points.begin() + level.num_vertices(), at.points.begin());
+        q.min_angle_deg = 180;
+        for (const Tri& t : at.faces) {
+          const auto [m0, aspect] = triangle_quality(at.points[t[0]], at.points[t[1]], at.points[t[2]]);
+          q.min_angle_deg = std::min(q.min_angle_deg, m0), q.max_aspect = std::max(q.max_aspect, aspect);
+        }
+        q.flipped = static_cast<int>(flipped_faces(at, input, ref).size());
+      }
+      report->level_quality.push_back(q);
+    }
+    report->missed = missed_targets(*report, o);
     report->ms = ms_since(t0);
   }
   progress.update(1.0);
   return cur;
+}
+
+Mesh remesh_auto(const Mesh& input, const RemeshOptions& o, const AutoBase& a, RemeshReport* report, Progress& progress) {
+  if (!(a.growth > 1.05 && a.growth <= 4)) throw InvalidParameter("the base size growth must be in (1.05, 4]");
+  if (!(a.budget_s > 0)) throw InvalidParameter("--budget must be a positive number of seconds");
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<RemeshTry> tried;
+  Mesh best;
+  RemeshReport best_report;
+  bool have = false;
+  auto worse = [](const RemeshReport& x, const RemeshReport& y) {  // x misses more than y
+    return x.missed.size() != y.missed.size() ? x.missed.size() > y.missed.size() : x.hd_relative > y.hd_relative;
+  };
+  RemeshOptions at = o;
+  double last_s = 0;
+  for (int k = 0;; ++k) {
+    const double elapsed = ms_since(t0) / 1000;
+    if (k > 0 && (at.base_vertices >= input.num_vertices() || elapsed + last_s * a.growth > a.budget_s)) break;
+    // progress: the budget's share of each try, as far as it can be told
+    progress.set_range(std::min(0.95, elapsed / a.budget_s), std::min(0.99, (elapsed + std::max(last_s * a.growth, 1.0)) / a.budget_s));
+    RemeshReport r;
+    Mesh m;
+    try {
+      m = remesh(input, at, &r, progress);
+    } catch (...) {
+      progress.set_range(0, 1);
+      throw;
+    }
+    last_s = r.ms / 1000;
+    tried.push_back({at.base_vertices, r.hd_relative, r.rms_relative, r.min_angle_deg, r.ms, r.flipped, r.targets_met()});
+    if (!have || worse(best_report, r)) best = std::move(m), best_report = r, have = true;
+    if (r.targets_met()) break;
+    at.base_vertices = static_cast<int>(std::lround(at.base_vertices * a.growth));
+  }
+  progress.set_range(0, 1);
+  progress.update(1.0);
+  if (report) {
+    *report = best_report;
+    report->tried = std::move(tried);
+    report->ms = ms_since(t0);
+  }
+  return best;
 }
 
 }  // namespace hwm
