@@ -11,6 +11,7 @@
 
 #include "batch/eval_report.h"
 #include "cli/attack_params.h"
+#include "cli/commands.h"
 #include "cli/json_values.h"
 #include "core/error.h"
 #include "core/stopwatch.h"
@@ -47,27 +48,47 @@ int remesh_int(const json& rj, const char* name, int fallback, const std::string
   }
 }
 
-RemeshOptions remesh_options_from_json(const json& rj, const std::string& where) {
+// The "remesh" object: the options, "base_vertices" a number or "auto" (then `automatic` is set, with
+// "budget_s"), the targets, and "allow_missed".
+RemeshOptions remesh_options_from_json(const json& rj, const std::string& where, std::optional<AutoBase>* automatic = nullptr) {
   if (!rj.is_object()) throw InvalidParameter(where + ": \"remesh\" must be an object");
   static const std::set<std::string> known = {"base_vertices", "levels", "iterations", "passes", "relax_rounds",
-                                              "coverage_rounds", "repair_rounds", "normalize"};
+                                              "coverage_rounds", "repair_rounds", "angle_rounds", "normalize",
+                                              "min_angle_deg", "max_hd_relative", "max_rms_relative", "max_flipped",
+                                              "budget_s", "allow_missed"};
   for (const auto& [k, v] : rj.items())
     if (!known.count(k)) throw InvalidParameter(where + ": unknown remesh field \"" + k + "\"");
-  if (rj.contains("normalize") && !rj["normalize"].is_boolean())
-    throw InvalidParameter(where + ": remesh.normalize must be true or false");
+  for (const char* b : {"normalize", "allow_missed"})
+    if (rj.contains(b) && !rj[b].is_boolean()) throw InvalidParameter(where + ": remesh." + b + " must be true or false");
   RemeshOptions ro;
-  ro.base_vertices = remesh_int(rj, "base_vertices", ro.base_vertices, where);
+  const bool is_auto = rj.contains("base_vertices") && rj["base_vertices"].is_string();
+  if (is_auto && rj["base_vertices"].get<std::string>() != "auto")
+    throw InvalidParameter(where + ": remesh.base_vertices must be a whole number or \"auto\"");
+  if (!is_auto) ro.base_vertices = remesh_int(rj, "base_vertices", ro.base_vertices, where);
   ro.levels = remesh_int(rj, "levels", ro.levels, where);
   ro.iterations = remesh_int(rj, "iterations", ro.iterations, where);
   ro.passes = remesh_int(rj, "passes", ro.passes, where);
   ro.relax_rounds = remesh_int(rj, "relax_rounds", ro.relax_rounds, where);
   ro.coverage_rounds = remesh_int(rj, "coverage_rounds", ro.coverage_rounds, where);
   ro.repair_rounds = remesh_int(rj, "repair_rounds", ro.repair_rounds, where);
+  ro.angle_rounds = remesh_int(rj, "angle_rounds", ro.angle_rounds, where);
+  ro.max_flipped = remesh_int(rj, "max_flipped", ro.max_flipped, where);
+  AutoBase ab;
+  try {
+    ro.min_angle_deg = cli::json_number(rj, "min_angle_deg", ro.min_angle_deg);
+    ro.max_hd = cli::json_number(rj, "max_hd_relative", ro.max_hd);
+    ro.max_rms = cli::json_number(rj, "max_rms_relative", ro.max_rms);
+    ab.budget_s = cli::json_number(rj, "budget_s", ab.budget_s);
+  } catch (const std::invalid_argument& e) {
+    throw InvalidParameter(where + ": remesh." + e.what());
+  }
   try {
     check_remesh_options(ro);
+    if (!(ab.budget_s > 0)) throw InvalidParameter("budget_s must be a positive number of seconds");
   } catch (const ParameterError& e) {
     throw InvalidParameter(where + ": remesh: " + e.what());
   }
+  if (automatic) *automatic = is_auto ? std::optional<AutoBase>(ab) : std::nullopt;
   return ro;
 }
 
@@ -241,13 +262,25 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   if (job.contains("remesh")) {
     const json& rj = job["remesh"];
-    const RemeshOptions ro = remesh_options_from_json(rj, job_path);
-    log(quiet, "remeshing to " + std::to_string(ro.base_vertices) + " base vertices and J = " + std::to_string(ro.levels));
+    std::optional<AutoBase> automatic;
+    const RemeshOptions ro = remesh_options_from_json(rj, job_path, &automatic);
+    log(quiet, "remeshing to " + (automatic ? std::string("the base size that meets the targets (auto)")
+                                            : std::to_string(ro.base_vertices) + " base vertices") +
+                   " and J = " + std::to_string(ro.levels));
     RemeshReport rr;
-    loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params.wm, rr);
-    summary["remesh"] = {{"base_vertices", rr.base_vertices}, {"levels", loaded.stats.levels}, {"vertices", rr.vertices},
-                         {"hd_relative", rr.hd_relative}, {"rms_relative", rr.rms_relative}, {"flipped", rr.flipped},
-                         {"min_angle_deg", rr.min_angle_deg}, {"time_ms", rr.ms}};
+    loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params.wm, rr, null_progress(),
+                         automatic ? &*automatic : nullptr);
+    summary["remesh"] = cli::remesh_to_json(rr, ro);
+    summary["remesh"]["analysed_levels"] = loaded.stats.levels;
+    summary["remesh"]["auto"] = automatic.has_value();
+    if (!rr.targets_met()) {
+      std::string missed;
+      for (const std::string& m : rr.missed) missed += (missed.empty() ? "" : ", ") + m;
+      if (!rj.value("allow_missed", false))
+        throw Error(input.string() + ": the remesh at " + std::to_string(rr.base_vertices) + " base vertices misses " + missed +
+                    " (\"base_vertices\": \"auto\" searches a size that meets them; \"allow_missed\": true goes on anyway)");
+      log(quiet, "warning: the remesh misses " + missed + " (allow_missed)");
+    }
   }
   summary["vertices"] = loaded.mesh.num_vertices();
   summary["levels"] = loaded.stats.levels;

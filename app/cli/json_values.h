@@ -35,4 +35,13 @@ inline float json_float(const nlohmann::json& j, const char* key, float fallback
   return j.contains(key) ? json_float(j[key], key) : fallback;
 }
 
+// j[key] as a finite double, or `fallback` when absent.
+inline double json_number(const nlohmann::json& j, const char* key, double fallback) {
+  if (!j.contains(key)) return fallback;
+  const nlohmann::json& v = j[key];
+  const double x = v.is_number() ? v.get<double>() : std::nan("");
+  if (!std::isfinite(x)) throw std::invalid_argument(std::string(key) + " must be a finite number, not " + v.dump());
+  return x;
+}
+
 }  // namespace hwm::cli

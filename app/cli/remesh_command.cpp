@@ -18,9 +18,7 @@
 
 namespace hwm::cli {
 
-namespace {
-
-nlohmann::json remesh_json(const RemeshReport& r, const RemeshOptions& o) {
+nlohmann::json remesh_to_json(const RemeshReport& r, const RemeshOptions& o) {
   nlohmann::json levels = nlohmann::json::array();
   for (const LevelQuality& q : r.level_quality)
     levels.push_back({{"level", q.level}, {"vertices", q.vertices}, {"faces", q.faces}, {"min_angle_deg", q.min_angle_deg},
@@ -37,6 +35,8 @@ nlohmann::json remesh_json(const RemeshReport& r, const RemeshOptions& o) {
                        {"max_flipped", o.max_flipped}}},
           {"targets_met", r.targets_met()}, {"missed", r.missed}, {"tried", tried}};
 }
+
+namespace {
 
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
@@ -102,7 +102,7 @@ int cmd_remesh(int argc, char** argv) {
   const bool write = r.targets_met() || allow_missed;
   if (write) write_mesh(result, out, wo);
   const Hierarchy h = analyze(result);
-  nlohmann::json j = remesh_json(r, o);
+  nlohmann::json j = remesh_to_json(r, o);
   j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
   j["auto"] = automatic;
   std::string advice;
@@ -111,7 +111,7 @@ int cmd_remesh(int argc, char** argv) {
     for (const RemeshTry& t : proposal->tried)
       if (t.met) met = &t;
     j["proposed_base_vertices"] = met ? nlohmann::json(met->base_vertices) : nlohmann::json(nullptr);
-    j["proposal_tried"] = remesh_json(*proposal, o)["tried"];
+    j["proposal_tried"] = remesh_to_json(*proposal, o)["tried"];
     advice = met ? "; " + std::to_string(met->base_vertices) + " base vertices meet every target: rerun with --base-vertices " +
                        std::to_string(met->base_vertices) + " (or auto)"
                  : "; no base size up to " + std::to_string(proposal->tried.back().base_vertices) +

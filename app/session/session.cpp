@@ -42,10 +42,11 @@ LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params
 }
 
 LoadedMesh remesh_mesh(const Mesh& input, const std::string& path, const RemeshOptions& o, bool normalize,
-                       const WatermarkParams& params, RemeshReport& report, Progress& progress) {
+                       const WatermarkParams& params, RemeshReport& report, Progress& progress, const AutoBase* automatic) {
   Mesh in = input;
   if (normalize) normalize_to_unit_sphere(in);
-  return describe_mesh(remesh(in, o, &report, progress), path, params);
+  return describe_mesh(automatic ? remesh_auto(in, o, *automatic, &report, progress) : remesh(in, o, &report, progress), path,
+                       params);
 }
 
 std::vector<float> to_floats(const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); }

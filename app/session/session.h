@@ -47,9 +47,11 @@ struct LoadedMesh {
 LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress = null_progress());
 // Analyses a mesh already in memory (after a remesh) as load_mesh_file does.
 LoadedMesh describe_mesh(Mesh mesh, const std::string& path, const WatermarkParams& params);
-// The remesh panel and the batch "remesh" field: optionally normalised, remeshed, then described.
+// The remesh panel and the batch "remesh" field: optionally normalised, remeshed (with `automatic`, through
+// remesh_auto's search of the base size), then described.
 LoadedMesh remesh_mesh(const Mesh& input, const std::string& path, const RemeshOptions& o, bool normalize,
-                       const WatermarkParams& params, RemeshReport& report, Progress& progress = null_progress());
+                       const WatermarkParams& params, RemeshReport& report, Progress& progress = null_progress(),
+                       const AutoBase* automatic = nullptr);
 
 std::vector<float> to_floats(const std::vector<double>& v);
 // The per-vertex displacement maps of an embedding for the renderers: robust, high_capacity, fragile, total (Fig. 9).

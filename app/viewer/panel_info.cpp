@@ -1,4 +1,5 @@
-// The Info panel: the mesh, its levels, J and the capacities; the remesh form for an irregular mesh.
+// The Info panel: the mesh, its levels, J and the capacities; the remesh form for an irregular mesh, and
+// after a remesh its quality report.
 #include "viewer/viewer_impl.h"
 
 namespace hwm::app {
@@ -35,21 +36,68 @@ void Viewer::draw_info() {
   wrappedf("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
               levels_auto_ ? "chosen for the robust payload" : settings_.params.wm.max_levels < 0 ? "all levels" : "as set", J);
   wrappedf("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
+  if (remesh_report_) draw_remesh_report();
   if (c.hc_bits >= 0) wrappedf("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
   else wrappedf("high-capacity: %s", c.hc_problem.c_str());
 }
 
 void Viewer::draw_remesh() {
   ImGui::Separator();
-  ImGui::TextUnformatted("Remesh into a semiregular mesh");
-  input_int("base vertices", &remesh_.base_vertices, "Vertices of the base mesh after quadric simplification");
+  ImGui::TextUnformatted(remesh_report_ ? "Remesh the same input again" : "Remesh into a semiregular mesh");
+  ImGui::Checkbox("auto base size", &remesh_auto_);
+  tooltip("Search the smallest base size, from the one below and 1.5x larger each try, that meets every target, within the time budget");
+  if (remesh_auto_) {
+    input_int("first base size", &remesh_.base_vertices, "The first size tried");
+    input_double("budget s", &remesh_search_.budget_s, "No try starts that would end past this many seconds (estimated from the last)");
+  } else {
+    input_int("base vertices", &remesh_.base_vertices, "Vertices of the base mesh after quadric simplification");
+  }
   input_int("levels J", &remesh_.levels, "1-to-4 refinements over the base; the robust mark lives at level J");
-  input_int("passes", &remesh_.passes, "Coverage and untangling passes after the mapping from the base");
+  input_int("passes", &remesh_.passes, "Relaxation, coverage, untangling, angle and fold repair passes after the mapping from the base");
   input_int("untangling rounds", &remesh_.iterations, "At most this many untangling rounds per pass");
+  input_double("min angle floor", &remesh_.min_angle_deg, "Degrees: no move takes a triangle's smallest angle below it, at any level; also a target");
+  double hd = remesh_.max_hd * 100, rms = remesh_.max_rms * 100;
+  if (input_double("max HD %", &hd, "Target: two-sided Hausdorff distance, percent of the input's bounding-box diagonal")) remesh_.max_hd = hd / 100;
+  if (input_double("max RMS %", &rms, "Target: two-sided RMS distance, percent of the diagonal")) remesh_.max_rms = rms / 100;
   ImGui::Checkbox("normalize first", &remesh_normalize_);
   ImGui::BeginDisabled(runner_.busy());
   if (ImGui::Button("Remesh")) remesh_job();
   ImGui::EndDisabled();
+}
+
+void Viewer::draw_remesh_report() {
+  const RemeshReport& r = *remesh_report_;
+  ImGui::Separator();
+  if (!ImGui::CollapsingHeader("Remesh report", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  wrappedf("%d base vertices%s, J = %d, %d vertices, %.1f s", r.base_vertices, r.tried.empty() ? "" : " (auto)", r.levels,
+           r.vertices, r.ms / 1000);
+  wrappedf("HD %.3g%%, RMS %.3g%% of the diagonal; min angle %.3g deg (mean of minima %.3g), aspect max %.3g", r.hd_relative * 100,
+           r.rms_relative * 100, r.min_angle_deg, r.mean_min_angle_deg, r.max_aspect);
+  static const float kGood[4] = {0.45f, 0.85f, 0.45f, 1}, kBad[4] = {1, 0.45f, 0.35f, 1};
+  if (r.targets_met()) {
+    wrapped("every target met (HD, RMS, no flipped triangle, the angle floor, at every level)", kGood);
+  } else {
+    std::string m;
+    for (const std::string& x : r.missed) m += (m.empty() ? "" : ", ") + x;
+    wrapped("targets missed: " + m + (r.tried.empty() ? "; try the auto base size below" : ""), kBad);
+  }
+  if (ImGui::BeginTable("remesh_levels", 5, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit)) {
+    for (const char* h : {"level", "V", "min angle", "max aspect", "flipped"}) ImGui::TableSetupColumn(h);
+    ImGui::TableHeadersRow();
+    for (const LevelQuality& q : r.level_quality) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn(), ImGui::Text("%d", q.level);
+      ImGui::TableNextColumn(), ImGui::Text("%d", q.vertices);
+      ImGui::TableNextColumn(), ImGui::Text("%.3g", q.min_angle_deg);
+      ImGui::TableNextColumn(), ImGui::Text("%.3g", q.max_aspect);
+      ImGui::TableNextColumn(), ImGui::Text("%d", q.flipped);
+    }
+    ImGui::EndTable();
+  }
+  for (const RemeshTry& t : r.tried)
+    wrappedf("tried %d base vertices: HD %.3g%%, RMS %.3g%%, min angle %.3g, %d flipped, %.1f s%s", t.base_vertices, t.hd_relative * 100,
+             t.rms_relative * 100, t.min_angle_deg, t.flipped, t.ms / 1000, t.met ? " (meets the targets)" : "");
+  if (remesh_input_) draw_remesh();
 }
 
 }  // namespace hwm::app

@@ -106,7 +106,11 @@ void check_viewer_script(const json& script, const std::string& where) {
       if (!a.contains("value") || !(a["value"].is_string() || a["value"].is_number() || a["value"].is_boolean()))
         c.fail("\"value\" must be what is typed: a string or a number");
     } else if (act == "remesh") {
-      c.allow({"base_vertices", "levels"}), c.integer("base_vertices", 4, 100000000), c.integer("levels", 1, 8);
+      c.allow({"base_vertices", "levels", "min_angle_deg", "budget_s"}), c.integer("levels", 1, 8);
+      if (!(a.contains("base_vertices") && a["base_vertices"] == "auto")) c.integer("base_vertices", 4, 100000000);
+      c.number("min_angle_deg"), c.number("budget_s");
+      if (a.value("min_angle_deg", 1.0) < 0 || a.value("min_angle_deg", 1.0) > 20) c.fail("\"min_angle_deg\" must be in [0, 20]");
+      if (!(a.value("budget_s", 300.0) > 0)) c.fail("\"budget_s\" must be positive");
     } else if (act == "view") {
       c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range", "preset"});
       if (a.contains("preset")) {

@@ -206,8 +206,11 @@ class Viewer {
 
   void draw_info();
 
-  // Offered when the loaded mesh is not semiregular (issue "remesher"): the result replaces the original.
+  // Offered when the loaded mesh is not semiregular (issue "remesher"): the result replaces the original;
+  // after a remesh, its quality report (levels, targets met or missed, sizes tried) and the form again, to
+  // remesh the same input with other settings.
   void draw_remesh();
+  void draw_remesh_report();
 
   void remesh_job();
 
@@ -244,7 +247,10 @@ class Viewer {
   ParamFields fields_;  // the parameter fields: drafts the library refused, with its messages
   AttackOptions attack_;
   RemeshOptions remesh_;
-  bool remesh_normalize_ = true;
+  bool remesh_normalize_ = true, remesh_auto_ = false;
+  AutoBase remesh_search_;
+  std::shared_ptr<const RemeshReport> remesh_report_;  // the last remesh's, while its result is loaded
+  std::shared_ptr<const LoadedMesh> remesh_input_;      // what it remeshed (before normalising)
   std::shared_ptr<LoadedMesh> loaded_;
   Version versions_[kVersionCount];
   std::optional<InformedCheck> informed_;

@@ -10,6 +10,7 @@ void Viewer::open(const std::string& path) {
     auto loaded = std::make_shared<LoadedMesh>(load_mesh_file(path, params, p));
     return [this, loaded] {
       loaded_ = loaded;
+      remesh_report_.reset(), remesh_input_.reset();
       for (Version& v : versions_) v = Version{};
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
@@ -191,16 +192,20 @@ void Viewer::check_informed_job(int version) {
 
 void Viewer::remesh_job() {
   if (!loaded_) return;
-  const Mesh input = loaded_->mesh;
+  // A remeshed mesh shown with its report is remeshed again from the same input.
+  const std::shared_ptr<const LoadedMesh> source = remesh_report_ && remesh_input_ ? remesh_input_ : loaded_;
   const RemeshOptions o = remesh_;
   const bool normalize = remesh_normalize_;
-  const std::string path = loaded_->path;
+  const std::optional<AutoBase> automatic = remesh_auto_ ? std::optional<AutoBase>(remesh_search_) : std::nullopt;
   const WatermarkParams params = params_for_next_mesh();
-  runner_.start("remesh", [this, input, o, normalize, path, params](Progress& p) -> JobRunner::Commit {
+  runner_.start("remesh", [this, source, o, normalize, automatic, params](Progress& p) -> JobRunner::Commit {
     auto report = std::make_shared<RemeshReport>();
-    auto loaded = std::make_shared<LoadedMesh>(remesh_mesh(input, path + " (remeshed)", o, normalize, params, *report, p));
-    return [this, loaded, report] {
+    auto loaded = std::make_shared<LoadedMesh>(remesh_mesh(source->mesh, source->path + " (remeshed)", o, normalize, params,
+                                                           *report, p, automatic ? &*automatic : nullptr));
+    return [this, loaded, report, source] {
       loaded_ = loaded;
+      remesh_report_ = report;
+      remesh_input_ = source;
       for (Version& v : versions_) v = Version{};
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
@@ -208,11 +213,16 @@ void Viewer::remesh_job() {
       left_version_ = right_version_ = kOriginal;
       map_ = "none";
       fit_pending_ = true;
-      char b[256];
-      std::snprintf(b, sizeof b, "remeshed: %d base vertices, J = %d, %d vertices; HD %.3g%%, RMS %.3g%% of the diagonal, %d flipped",
-                    report->base_vertices, loaded->stats.levels, report->vertices, report->hd_relative * 100,
-                    report->rms_relative * 100, report->flipped);
+      char b[320];
+      std::snprintf(b, sizeof b, "remeshed: %d base vertices%s, J = %d, %d vertices; HD %.3g%%, RMS %.3g%% of the diagonal, %d flipped, min angle %.3g deg",
+                    report->base_vertices, report->tried.empty() ? "" : " (auto)", loaded->stats.levels, report->vertices,
+                    report->hd_relative * 100, report->rms_relative * 100, report->flipped, report->min_angle_deg);
       log(b);
+      if (!report->targets_met()) {
+        std::string m;
+        for (const std::string& x : report->missed) m += (m.empty() ? "" : ", ") + x;
+        log("warning: the remesh misses " + m + " (the Info panel's report; the auto base size searches one that meets them)");
+      }
       choose_levels();
     };
   });

@@ -1,6 +1,8 @@
 // Script mode (--script, docs/viewer.md): one action per frame once no job runs, and the report.
 #include "viewer/viewer_impl.h"
 
+#include "cli/commands.h"
+
 namespace hwm::app {
 
 bool Viewer::script_active() const { return script_.is_array() && script_pos_ < script_.size(); }
@@ -40,8 +42,11 @@ void Viewer::run_script(int w, int h) {
         events_.push_back("field refused: " + problem);
       }
     } else if (act == "remesh") {
-      remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices);
+      if (a.contains("base_vertices") && a["base_vertices"].is_string()) remesh_auto_ = a["base_vertices"] == "auto";
+      else remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices), remesh_auto_ = false;
       remesh_.levels = a.value("levels", remesh_.levels);
+      remesh_.min_angle_deg = a.value("min_angle_deg", remesh_.min_angle_deg);
+      remesh_search_.budget_s = a.value("budget_s", remesh_search_.budget_s);
       remesh_job();
     } else if (act == "view") {
       if (a.contains("left")) left_version_ = version_index(a["left"]);
@@ -159,6 +164,7 @@ void Viewer::write_script_report() {
   for (int v = 0; v < kVersionCount; ++v)
     if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
   if (informed_) r["informed"] = informed_->json;
+  if (remesh_report_) r["remesh"] = cli::remesh_to_json(*remesh_report_, remesh_);
   if (embed_distortion_) r["distortion"]["watermarked"] = distortion_json(*embed_distortion_);
   if (attack_distortion_) r["distortion"]["attacked"] = distortion_json(*attack_distortion_);
   if (loaded_) r["loaded"] = {{"path", loaded_->path}, {"semiregular", loaded_->semiregular}, {"levels", loaded_->stats.levels},

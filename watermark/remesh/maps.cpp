@@ -8,6 +8,7 @@
 #include "attacks/decimation.h"
 #include "core/error.h"
 #include "io/openmesh_bridge.h"
+#include "metrics/closest_point.h"
 
 namespace hwm {
 
@@ -40,8 +41,31 @@ class ModRecordT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (i == at || j == at) continue;
       if (!((a[0] - o[0]) * (b[1] - o[1]) - (b[0] - o[0]) * (a[1] - o[1]) > 0)) return Base::ILLEGAL_COLLAPSE;
     }
+    // Nor may a new triangle turn against the input's normal at any of its corners (all input vertices):
+    // one that does spans a thin part (corners on both sides of a limb, a fin, across a spike), which the
+    // map cannot unfold afterwards. So the base keeps vertices on thin parts and at tips.
+    if (normals) {
+      const auto pk = Base::mesh().point(ci.v1);
+      for (int i = 0; i < (c.open ? k - 1 : k); ++i) {
+        const int a = c.ring[i], b = c.ring[(i + 1) % k];
+        if (a == c.kept || b == c.kept) continue;
+        const auto pa = Base::mesh().point(OpenMesh::VertexHandle(a)), pb = Base::mesh().point(OpenMesh::VertexHandle(b));
+        const auto n = OpenMesh::cross(pa - pk, pb - pk);
+        const Vec3 nn{n[0], n[1], n[2]};
+        for (int corner : {c.kept, a, b})
+          if (!(dot(nn, (*normals)[corner]) > 0)) return Base::ILLEGAL_COLLAPSE;
+        if (index) {  // and the input face nearest to its centroid (the report's test of a flipped triangle)
+          const Vec3 g{(pk[0] + pa[0] + pb[0]) / 3, (pk[1] + pa[1] + pb[1]) / 3, (pk[2] + pa[2] + pb[2]) / 3};
+          const ClosestHit h = index->closest(g);
+          if (!(dot(nn, (*face_normals)[h.face]) > 0)) return Base::ILLEGAL_COLLAPSE;
+        }
+      }
+    }
     return Base::LEGAL_COLLAPSE;
   }
+  const std::vector<Vec3>* normals = nullptr;  // the input's vertex normals, by input vertex
+  const TriangleBvh* index = nullptr;           // the input's faces
+  const std::vector<Vec3>* face_normals = nullptr;
   void preprocess_collapse(const CollapseInfo& ci) override { out->push_back(record(Base::mesh(), ci)); }
   std::vector<Collapse>* out = nullptr;
 
@@ -123,6 +147,16 @@ BaseParametrization::BaseParametrization(const Mesh& input, int target, Progress
   ModRecordT<OMesh>::Handle recorder;
   dec.add(recorder);
   dec.module(recorder).out = &collapses_;
+  const std::vector<Vec3> normals = vertex_normals(input.points, input.faces);
+  dec.module(recorder).normals = &normals;
+  const TriangleBvh input_index(input, SpatialIndex::kGrid);
+  std::vector<Vec3> face_normals(input.faces.size());
+  for (int f = 0; f < input.num_faces(); ++f) {
+    const Tri& t = input.faces[f];
+    face_normals[f] = cross(input.points[t[1]] - input.points[t[0]], input.points[t[2]] - input.points[t[0]]);
+  }
+  dec.module(recorder).index = &input_index;
+  dec.module(recorder).face_normals = &face_normals;
   if (!dec.initialize()) throw Error("the OpenMesh decimater failed to initialise");
   dec.decimate_to(static_cast<size_t>(std::max(4, target)));
   progress.check();

@@ -70,16 +70,16 @@ class SurfaceMover {
   const Vec3& input_normal(int v) const { return normal_[where_[v].face]; }
   // A triangle turned over: its normal opposes the input's under its corners, or the normal of the input
   // face nearest to its centroid (the report's test, which also catches a triangle spanning a thin crest).
-  bool folded(int f) const { return !(agreement(f) > 0); }
+  bool folded(int f) const { return !(agreement(m_.faces[f]) > 0); }
+  bool folded(const Tri& t) const { return !(agreement(t) > 0); }
   // The smaller cosine between the triangle's normal and those two references; -1 for a sliver (height
   // under kSliver of the longest edge), whose normal says nothing.
-  double agreement(int f) const {
-    const Tri& t = m_.faces[f];
+  double agreement(const Tri& t) const {
     const Vec3 &a = m_.points[t[0]], &b = m_.points[t[1]], &c = m_.points[t[2]];
     const double longest2 = std::max({norm2(b - a), norm2(c - b), norm2(a - c)});
     if (!(norm(cross(b - a, c - a)) > kSliver * longest2)) return -1;
     const Vec3 ref = normalized(normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face]);
-    const Vec3 n = normalized(face_normal(m_, t));
+    const Vec3 n = normalized(cross(b - a, c - a));
     const ClosestHit h = index_.closest_from((m_.points[t[0]] + m_.points[t[1]] + m_.points[t[2]]) / 3.0, where_[t[0]].face);
     return std::min(dot(n, ref), dot(n, normal_[h.face]));
   }
@@ -104,7 +104,7 @@ class SurfaceMover {
   // below, when smaller than it was): no step of the remesher creates a folded or degenerate triangle, and
   // one that unfolds a triangle is taken even if the angles then need raising.
   void move(int v, const Vec3& target) {
-    if (kind_[v] == Kind::kCorner) return;
+    if (kind_[v] == Kind::kCorner || v < frozen_) return;
     const auto before = state(v);
     const StarQuality q0 = star_quality(v);
     search(v, target);
@@ -118,26 +118,72 @@ class SurfaceMover {
     double min_sine = 1;
     int turned = 0;
   };
+  // Over v's triangles at every level it belongs to (the output's, then the coarser levels').
   StarQuality star_quality(int v) const {
     StarQuality q;
-    for (int k = outgoing_.offset[v]; k < outgoing_.offset[v + 1]; ++k) {
-      const Tri& t = m_.faces[Topology::face_of(outgoing_.halfedge[k])];
+    around(v, [&](const Tri& t) {
       const Vec3 &a = m_.points[t[0]], &b = m_.points[t[1]], &c = m_.points[t[2]];
       const Vec3 n = cross(b - a, c - a);
       const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
       const double shortest = std::min({l[0], l[1], l[2]});
       const double others = l[0] * l[1] * l[2] / std::max(shortest, 1e-300);
       const Vec3 ref = normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face];
-      const int f = Topology::face_of(outgoing_.halfedge[k]);
-      if (strict_ ? !(agreement(f) > 0) : !(dot(n, ref) > 0)) ++q.turned;  // a folded triangle's angles say nothing
+      if (strict_ ? !(agreement(t) > 0) : !(dot(n, ref) > 0)) ++q.turned;  // a folded triangle's angles say nothing
       else q.min_sine = std::min(q.min_sine, others > 0 ? norm(n) / others : 0.0);
-    }
+    });
     return q;
+  }
+  // The folded triangles around v at every level it belongs to, then how far the worst of them is turned.
+  double folds_around(int v) const {
+    double n = 0, worst = 1;
+    around(v, [&](const Tri& t) {
+      const double a = agreement(t);
+      if (!(a > 0)) n += 1;
+      worst = std::min(worst, std::isfinite(a) ? a : -1.0);
+    });
+    return 4 * n + (1 - worst);
+  }
+  // Calls fn(triangle) for v's triangles in the output and in every coarser level that holds v.
+  template <class Fn>
+  void around(int v, Fn&& fn) const {
+    for (int k = outgoing_.offset[v]; k < outgoing_.offset[v + 1]; ++k) fn(m_.faces[Topology::face_of(outgoing_.halfedge[k])]);
+    for (const Level& l : coarse_)
+      if (v < l.vertices)
+        for (int k = l.out.offset[v]; k < l.out.offset[v + 1]; ++k) fn(l.faces[Topology::face_of(l.out.halfedge[k])]);
+  }
+  // Every triangle of every level, the output's first.
+  template <class Fn>
+  void each_triangle(Fn&& fn) const {
+    for (const Tri& t : m_.faces) fn(t);
+    for (const Level& l : coarse_)
+      for (const Tri& t : l.faces) fn(t);
+  }
+  // The coarser levels of the output's hierarchy, kept as good as the output: `base` refined 0 .. levels - 1
+  // times (subdivide() numbers the coarser vertices first, so their points are the output's first ones).
+  void set_coarse_levels(const Mesh& base, int levels) {
+    base_vertices_ = base.num_vertices();
+    coarse_.clear();
+    Mesh level = base;
+    for (int j = 0; j < levels; ++j) {
+      if (j > 0) level = subdivide(level, SubdivisionScheme::kMidpoint, 1);
+      Level l;
+      l.faces = level.faces;
+      l.vertices = level.num_vertices();
+      Topology t;
+      t.build(l.faces, l.vertices, false);
+      l.out = t.outgoing();
+      coarse_.push_back(std::move(l));
+    }
   }
   void set_angle_floor(double degrees) { sin_floor_ = std::sin(degrees * std::numbers::pi / 180); }
   // Strict: a triangle counts as turned by the full test of folded() (which also asks the input face nearest
   // to its centroid, a search per triangle), for the few moves of the angle and fold repairs.
   void set_strict(bool on) { strict_ = on; }
+  // Frozen: the base's vertices (the first ones) stay where they are. They do during the relaxation, coverage
+  // and untangling, whose cheap test of a fold would not see one at level 0, and move only in the angle and
+  // fold repairs, which check every level with the full test: level 0 starts as the base the decimation kept
+  // free of folds and needles.
+  void set_base_frozen(bool on) { frozen_ = on ? base_vertices_ : 0; }
 
  private:
   void search(int v, const Vec3& target) {
@@ -233,6 +279,13 @@ class SurfaceMover {
   static constexpr double kCreaseDeg = 40;
   double sin_floor_ = 0;
   bool strict_ = false;
+  struct Level {
+    std::vector<Tri> faces;
+    Topology::Outgoing out;
+    int vertices = 0;
+  };
+  std::vector<Level> coarse_;
+  int base_vertices_ = 0, frozen_ = 0;  // vertices below frozen_ do not move
 
   Mesh& m_;
   std::vector<OnInput>& where_;
@@ -253,29 +306,19 @@ class SurfaceMover {
 // than now. Returns the folded triangles left.
 int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
   const int nv = m.num_vertices();
-  const Topology::Outgoing& around = mover.outgoing();
-  // Folded triangles around v first, then how far the worst of them is turned.
-  auto folded_around = [&](int v) {
-    double n = 0, worst = 1;
-    for (int k = around.offset[v]; k < around.offset[v + 1]; ++k) {
-      const double a = mover.agreement(Topology::face_of(around.halfedge[k]));
-      if (!(a > 0)) n += 1;
-      worst = std::min(worst, std::isfinite(a) ? a : -1.0);
-    }
-    return 4 * n + (1 - worst);
-  };
+  auto folded_around = [&](int v) { return mover.folds_around(v); };
   const Topology::Rings& rings = mover.rings();
   int left = 0, before = -1, stuck = 0;
   for (int round = 0; round <= rounds; ++round) {
     std::vector<int> todo;
     std::vector<std::uint8_t> queued(nv, 0);
     left = 0;
-    for (int f = 0; f < m.num_faces(); ++f) {
-      if (!mover.folded(f)) continue;
+    mover.each_triangle([&](const Tri& t) {
+      if (!mover.folded(t)) return;
       ++left;
-      for (int v : m.faces[f])
+      for (int v : t)
         if (!queued[v]) queued[v] = 1, todo.push_back(v);
-    }
+    });
     if (left == 0 || round == rounds) break;
     // When a round clears nothing, the fold's neighbours move too (one ring more each such round): a fold
     // wedged between them cannot open by moving its own corners alone.
@@ -331,8 +374,7 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
 // if larger than now (the mover never lets a move fold a triangle). Returns the triangles left below it.
 int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
   const double sin_floor = std::sin(floor_deg * std::numbers::pi / 180);
-  auto min_sine = [&](int f) {
-    const Tri& t = m.faces[f];
+  auto min_sine = [&](const Tri& t) {
     const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
     const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
     const double others = l[0] * l[1] * l[2] / std::max(std::min({l[0], l[1], l[2]}), 1e-300);
@@ -340,21 +382,26 @@ int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
   };
   int left = 0;
   for (int round = 0; round <= rounds; ++round) {
-    std::vector<int> bad;
-    for (int f = 0; f < m.num_faces(); ++f)
-      if (min_sine(f) < sin_floor) bad.push_back(f);
+    std::vector<Tri> bad;
+    mover.each_triangle([&](const Tri& t) {
+      if (min_sine(t) < sin_floor) bad.push_back(t);
+    });
     left = static_cast<int>(bad.size());
     if (left == 0 || round == rounds) break;
-    for (int f : bad)
+    for (const Tri& f : bad)
       for (int k = 0; k < 3; ++k) {
-        const int v = m.faces[f][k];
-        if (mover.kind(v) == SurfaceMover::Kind::kCorner) continue;
+        const int v = f[k];
+        // A corner of the feature lines tries free moves (a run of sharp edges ending at a tip is where
+        // corners are most often wrongly seen); it stays a corner unless one of them is taken.
+        const bool corner = mover.kind(v) == SurfaceMover::Kind::kCorner;
+        if (corner && mover.rings().boundary[v]) continue;
+        if (corner) mover.set_kind(v, SurfaceMover::Kind::kFree);
         const auto start = mover.state(v);
         double best = mover.star_quality(v).min_sine;
         std::optional<std::pair<Vec3, OnInput>> chosen;
         std::vector<Vec3> targets;
         for (double t : {0.25, 0.5, 1.0}) targets.push_back(mover.relaxed(v, t));
-        const Vec3 &p = start.first, &e0 = m.points[m.faces[f][(k + 1) % 3]], &e1 = m.points[m.faces[f][(k + 2) % 3]];
+        const Vec3 &p = start.first, &e0 = m.points[f[(k + 1) % 3]], &e1 = m.points[f[(k + 2) % 3]];
         const Vec3 e = e1 - e0;
         const Vec3 foot = e0 + e * (dot(p - e0, e) / std::max(norm2(e), 1e-300));
         Vec3 away = p - foot;
@@ -362,6 +409,12 @@ int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
         away -= n * dot(away, n);
         if (norm2(away) < 1e-24 * norm2(e)) away = normalized(cross(n, e)) * (0.3 * norm(e));  // on the line: either side
         for (double t : {0.5, 1.0, -0.5, -1.0}) targets.push_back(p + away * t);
+        // a needle (the short edge at v): away from either other corner, along the edge
+        for (const Vec3* w : {&e0, &e1}) {
+          Vec3 d = p - *w;
+          d -= n * dot(d, n);
+          for (double t : {0.5, 1.0, 2.0}) targets.push_back(p + d * t);
+        }
         for (const Vec3& target : targets) {
           mover.move(v, target);
           const double q = mover.star_quality(v).min_sine;
@@ -369,6 +422,7 @@ int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
           mover.restore(v, start);
         }
         if (chosen) mover.restore(v, *chosen);
+        else if (corner) mover.set_kind(v, SurfaceMover::Kind::kCorner);
       }
   }
   return left;
@@ -524,6 +578,19 @@ std::vector<std::string> missed_targets(const RemeshReport& r, const RemeshOptio
     std::snprintf(b, sizeof b, "min angle %.3g deg < %.3g deg", r.min_angle_deg, o.min_angle_deg);
     out.push_back(b);
   }
+  // The coarser levels carry the robust mark: the same floor and no fold there either.
+  for (const LevelQuality& q : r.level_quality) {
+    if (q.level == r.levels) continue;
+    char b[128];
+    if (q.flipped > o.max_flipped) {
+      std::snprintf(b, sizeof b, "%d flipped triangles at level %d > %d", q.flipped, q.level, o.max_flipped);
+      out.push_back(b);
+    }
+    if (!(q.min_angle_deg >= o.min_angle_deg)) {
+      std::snprintf(b, sizeof b, "min angle %.3g deg at level %d < %.3g deg", q.min_angle_deg, q.level, o.min_angle_deg);
+      out.push_back(b);
+    }
+  }
   return out;
 }
 
@@ -576,6 +643,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     cur.points = domain.to_input(on_base, &on_input);
   }
   progress.update(0.5);
+  std::vector<std::vector<Vec3>> snapshots;
   {
     std::unordered_map<std::uint64_t, int> face_of;
     for (int f = 0; f < input.num_faces(); ++f) face_of[triangle_key(input.faces[f][0], input.faces[f][1], input.faces[f][2])] = f;
@@ -589,6 +657,9 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     const TriangleBvh input_index(input, SpatialIndex::kGrid);
     SurfaceMover mover(cur, where, input, topo, input_index);
     mover.set_angle_floor(o.min_angle_deg);
+    mover.set_coarse_levels(domain.base(), o.levels);
+    mover.set_base_frozen(true);
+    snapshots.push_back(cur.points);  // the map's own placement
     for (int pass = 0; pass < o.passes; ++pass) {
       // Relaxation of every vertex off the features, for evenly spread vertices (the map leaves them as
       // uneven as its stretch; the WCVs of an uneven mesh are mostly tangential, and an attacker's smoothing
@@ -606,6 +677,7 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
       untangle(mover, cur, o.iterations, o.relaxation);
       // The repair may need to pass a triangle below the floor to unfold another: it runs without the
       // floor, and the angles are raised again after it (the mover then never folds a triangle).
+      mover.set_base_frozen(false);
       mover.set_strict(true);
       improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
       mover.set_angle_floor(0);
@@ -613,17 +685,22 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
       mover.set_angle_floor(o.min_angle_deg);
       improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
       mover.set_strict(false);
+      mover.set_base_frozen(true);
+      if (pass + 1 < o.passes) snapshots.push_back(cur.points);
       progress.update(0.5 + 0.45 * (pass + 1) / o.passes);
       progress.check();
     }
   }
-  if (report) {
-    *report = RemeshReport{};
-    report->base_vertices = base;
-    report->levels = o.levels;
-    report->vertices = cur.num_vertices();
-    report->faces = cur.num_faces();
-    remesh_quality(cur, input, *report);
+  // The report of the output as it stands; when it misses a target, the states after the earlier passes and
+  // the map's own placement are assessed too, latest first, and the one that misses least is returned (on a
+  // piecewise flat input the map alone can be exact, and the passes only cost it).
+  auto assess = [&](const Mesh& m) {
+    RemeshReport r;
+    r.base_vertices = base;
+    r.levels = o.levels;
+    r.vertices = m.num_vertices();
+    r.faces = m.num_faces();
+    remesh_quality(m, input, r);
     // Levels 0 .. J - 1: the base refined j times; subdivide() keeps the coarser vertices first.
     const TriangleBvh ref(input);
     Mesh level = domain.base();
@@ -632,10 +709,10 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
       LevelQuality q;
       q.level = j, q.vertices = level.num_vertices(), q.faces = level.num_faces();
       if (j == o.levels) {
-        q.min_angle_deg = report->min_angle_deg, q.max_aspect = report->max_aspect, q.flipped = report->flipped;
+        q.min_angle_deg = r.min_angle_deg, q.max_aspect = r.max_aspect, q.flipped = r.flipped;
       } else {
         Mesh at = level;
-        std::copy(cur.points.begin(), cur.points.begin() + level.num_vertices(), at.points.begin());
+        std::copy(m.points.begin(), m.points.begin() + level.num_vertices(), at.points.begin());
         q.min_angle_deg = 180;
         for (const Tri& t : at.faces) {
           const auto [m0, aspect] = triangle_quality(at.points[t[0]], at.points[t[1]], at.points[t[2]]);
@@ -643,9 +720,21 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
         }
         q.flipped = static_cast<int>(flipped_faces(at, input, ref).size());
       }
-      report->level_quality.push_back(q);
+      r.level_quality.push_back(q);
     }
-    report->missed = missed_targets(*report, o);
+    r.missed = missed_targets(r, o);
+    return r;
+  };
+  RemeshReport best = assess(cur);
+  for (auto it = snapshots.rbegin(); !best.targets_met() && it != snapshots.rend(); ++it) {
+    progress.check();
+    Mesh earlier = cur;
+    earlier.points = std::move(*it);
+    RemeshReport r = assess(earlier);
+    if (r.missed.size() < best.missed.size()) best = std::move(r), cur = std::move(earlier);
+  }
+  if (report) {
+    *report = std::move(best);
     report->ms = ms_since(t0);
   }
   progress.update(1.0);
