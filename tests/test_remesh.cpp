@@ -1,11 +1,18 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <numbers>
+
 #include "core/error.h"
 #include "core/mesh_stats.h"
 #include "core/topology.h"
 #include "remesh/remesher.h"
+#include "remesh/stress_shapes.h"
 #include "schemes/hierarchical.h"
 #include "test_meshes.h"
+#include "wavelet/level_stats.h"
 
 namespace hwm {
 namespace {
@@ -39,48 +46,142 @@ Mesh remeshed(const std::string& rel, int levels, RemeshReport& r) {
   return remesh(in, o, &r);
 }
 
-TEST(Remesh, ElephantOfGenusThreeBecomesSemiregularAndCarriesAllThreeMarks) {
-  RemeshReport r;
-  const Mesh out = remeshed("irregular/cgal_elephant.off", 3, r);
-  validate_mesh(out, "remeshed");
-  const Hierarchy h = analyze(out);
-  EXPECT_EQ(h.num_levels(), 3) << h.stop_reason;
-  EXPECT_NEAR(r.base_vertices, 200, 10);
-  EXPECT_EQ(r.vertices, out.num_vertices());
-  Topology t;
-  t.build(out.faces, out.num_vertices());
-  EXPECT_EQ(out.num_vertices() - t.count_edges() + out.num_faces(), 2 - 2 * 3) << "genus 3 kept";
-  EXPECT_LT(r.hd_relative, 0.01);
-  EXPECT_LT(r.rms_relative, 0.0005);
-  EXPECT_EQ(r.flipped, 0);
-  EXPECT_GT(r.mean_min_angle_deg, 25);
-  expect_marks_survive(out, h);
+// The smallest angle, in degrees, over the triangles of one level of an analysed hierarchy (computed here,
+// apart from the remesher's own report).
+double smallest_angle(const Level& l) {
+  double m = 180;
+  for (const Tri& t : l.faces)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 u = l.points[t[(k + 1) % 3]] - l.points[t[k]], v = l.points[t[(k + 2) % 3]] - l.points[t[k]];
+      m = std::min(m, std::atan2(norm(cross(u, v)), dot(u, v)) * 180 / std::numbers::pi);
+    }
+  return m;
 }
 
-// The issue's targets at J = 4 over about 200 base vertices: HD at most 1% and RMS at most 0.05% of the
-// bounding-box diagonal, no flipped triangle, and no sliver either (a degenerate triangle would hide a fold).
-class RemeshTargets : public ::testing::TestWithParam<const char*> {};
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) s += x + "; ";
+  return s;
+}
 
-TEST_P(RemeshTargets, MeetTheIssueTargetsAndCarryAllThreeMarks) {
+// Issue 23: at J = 4 over about 200 base vertices, on every shape of the stress catalogue and on the shared
+// irregular meshes: HD at most 1% and RMS at most 0.05% of the bounding-box diagonal, no flipped triangle
+// and no angle below the 1-degree floor at any level of the output's hierarchy (the analysis's levels,
+// measured here as well as in the report), the topology kept, and the three marks extracted exactly.
+class RemeshCatalogue : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RemeshCatalogue, MeetsEveryTargetAtEveryLevelAndCarriesAllThreeMarks) {
+  const std::string name = GetParam();
+  Mesh in;
+  if (name.find('.') != std::string::npos) {
+    in = read_mesh(test::shared("irregular/" + name));
+    normalize_to_unit_sphere(in);
+  } else {
+    in = make_stress_shape(name);
+  }
   RemeshReport r;
-  const Mesh out = remeshed(std::string("irregular/") + GetParam(), 4, r);
-  const Hierarchy h = analyze(out);
-  EXPECT_EQ(h.num_levels(), 4) << h.stop_reason;
+  RemeshOptions o;
+  o.levels = 4;
+  const Mesh out = remesh(in, o, &r);
+  EXPECT_TRUE(r.targets_met()) << joined(r.missed);
   EXPECT_NEAR(r.base_vertices, 200, 10);
   EXPECT_LE(r.hd_relative, 0.01);
   EXPECT_LE(r.rms_relative, 0.0005);
-  EXPECT_EQ(r.flipped, 0);
-  EXPECT_GT(r.min_angle_deg, 0.02);
+  ASSERT_EQ(r.level_quality.size(), 5u);
+  for (const LevelQuality& q : r.level_quality) {
+    EXPECT_EQ(q.flipped, 0) << "level " << q.level;
+    EXPECT_GE(q.min_angle_deg, 1.0) << "level " << q.level;
+  }
+  const Hierarchy h = analyze(out);
+  ASSERT_EQ(h.num_levels(), 4) << h.stop_reason;
+  for (int j = 0; j <= 4; ++j) EXPECT_GE(smallest_angle(h.levels[j]), 1.0) << "hierarchy level " << j;
+  const MeshStats a = mesh_stats(in, analyze(in)), b = mesh_stats(out, h);
+  EXPECT_EQ(a.genus, b.genus);
+  EXPECT_EQ(a.boundary_loops, b.boundary_loops);
   expect_marks_survive(out, h);
 }
 
-INSTANTIATE_TEST_SUITE_P(Shared, RemeshTargets,
-                         ::testing::Values("cgal_bunny00.off", "neuralsubdiv_horse.obj", "cgal_fandisk.off",
-                                           "cgal_elephant.off", "cgal_armadillo.off"),
-                         [](const ::testing::TestParamInfo<const char*>& i) {
-                           std::string n = i.param;
-                           return n.substr(0, n.find('.'));
+std::vector<std::string> catalogue() {
+  std::vector<std::string> names;
+  for (const StressShape& s : stress_shapes()) names.push_back(s.name);
+  for (const char* shared : {"cgal_bunny00.off", "neuralsubdiv_horse.obj", "cgal_fandisk.off", "cgal_elephant.off",
+                             "cgal_armadillo.off", "npm_bunny.obj"})
+    names.push_back(shared);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(StressAndShared, RemeshCatalogue, ::testing::ValuesIn(catalogue()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param.substr(0, i.param.find('.'));
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
                          });
+
+// The catalogue itself: each shape what it says it is (one component; the tube's four boundary loops, the
+// plate's genus 5, the density's 10x spread of edge lengths), and the same bits on every call.
+TEST(StressShapes, AreWhatTheySayAndDeterministic) {
+  for (const StressShape& s : stress_shapes()) {
+    const Mesh m = make_stress_shape(s.name);
+    Topology t;
+    ASSERT_EQ(t.build(m.faces, m.num_vertices()).kind, TopologyIssue::kNone) << s.name;
+    EXPECT_EQ(t.count_components(), 1) << s.name;
+    const int genus = (2 - (m.num_vertices() - t.count_edges() + m.num_faces()) - t.count_boundary_loops()) / 2;
+    EXPECT_EQ(t.count_boundary_loops(), s.name == "open_tube" ? 4 : 0) << s.name;
+    EXPECT_EQ(genus, s.name == "genus5" ? 5 : 0) << s.name;
+    if (s.name == "density" || s.name == "slivers") {
+      double lo = INFINITY, hi = 0;
+      for (const auto& e : unique_edges(m.faces, m.num_vertices())) {
+        const double l = norm(m.points[e[0]] - m.points[e[1]]);
+        lo = std::min(lo, l), hi = std::max(hi, l);
+      }
+      EXPECT_GT(hi / lo, 8) << s.name << ": edge lengths spread";
+    }
+  }
+  const Mesh a = make_stress_shape("quadruped"), b = make_stress_shape("quadruped");
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin(),
+                         [](const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y && p.z == q.z; }));
+  EXPECT_THROW(make_stress_shape("camel"), InvalidParameter);
+}
+
+// A target the requested size misses is reported, and remesh_auto searches larger sizes until one meets
+// it: from 60 base vertices at J = 2, an HD target of 70% of what 60 reach.
+TEST(Remesh, AutoSearchesTheSizeThatMeetsATarget) {
+  const Mesh in = make_stress_shape("open_tube");
+  RemeshOptions o;
+  o.levels = 2;
+  o.base_vertices = 60;
+  RemeshReport first;
+  remesh(in, o, &first);
+  o.max_hd = 0.7 * first.hd_relative;
+  const RemeshReport missed = [&] {
+    RemeshReport r;
+    remesh(in, o, &r);
+    return r;
+  }();
+  ASSERT_FALSE(missed.targets_met());
+  EXPECT_NE(joined(missed.missed).find("HD "), std::string::npos) << joined(missed.missed);
+  RemeshReport r;
+  AutoBase ab;
+  ab.budget_s = 600;
+  const Mesh out = remesh_auto(in, o, ab, &r);
+  EXPECT_TRUE(r.targets_met()) << joined(r.missed);
+  ASSERT_GE(r.tried.size(), 2u);
+  EXPECT_EQ(r.tried[0].base_vertices, 60);
+  EXPECT_EQ(r.tried[1].base_vertices, 90);
+  for (size_t i = 0; i + 1 < r.tried.size(); ++i) EXPECT_FALSE(r.tried[i].met);
+  EXPECT_TRUE(r.tried.back().met);
+  EXPECT_LE(r.hd_relative, o.max_hd);
+  EXPECT_EQ(analyze(out).num_levels(), 2);
+  // An impossible target: the search stops at the budget and returns the try that missed least, saying so.
+  o.max_hd = 1e-9;
+  ab.budget_s = 1e-3;
+  RemeshReport none;
+  remesh_auto(in, o, ab, &none);
+  EXPECT_FALSE(none.targets_met());
+  EXPECT_EQ(none.tried.size(), 1u) << "no second try fits a budget the first one used up";
+}
 
 // An open mesh: the map flattens boundary vertices' rings onto a half turn; the boundary loop is kept.
 TEST(Remesh, OpenMeshKeepsItsBoundary) {

@@ -228,6 +228,24 @@ Mesh hand() {  // a hand and forearm: four fingers of two bent segments close to
   return implicit_shape(f, {-0.55, -1.35, -0.35}, {0.85, 1.15, 0.4}, 0.013, 12000);
 }
 
+Mesh figure() {  // a standing figure: thin arms hanging close to the body, legs slightly apart, neck and head
+  const Field f = [](const Vec3& p) {
+    double d = round_cone(p, {0, 0.95, 0}, {0, 1.45, 0}, 0.13, 0.16);            // trunk
+    d = smin(d, sphere(p, {0, 1.78, 0}, 0.12), 0.05);                           // head
+    d = smin(d, capsule(p, {0, 1.55, 0}, {0, 1.68, 0}, 0.045), 0.04);            // neck
+    for (double s : {-1.0, 1.0}) {
+      d = smin(d, round_cone(p, {s * 0.2, 1.47, 0}, {s * 0.27, 1.12, 0.02}, 0.045, 0.035), 0.04);     // upper arm
+      d = smin(d, round_cone(p, {s * 0.27, 1.12, 0.02}, {s * 0.3, 0.8, 0.06}, 0.035, 0.026), 0.02);   // forearm
+      d = smin(d, ellipsoid(p, {s * 0.305, 0.72, 0.07}, {0.02, 0.07, 0.035}), 0.02);                 // flat hand
+      d = smin(d, round_cone(p, {s * 0.09, 0.92, 0}, {s * 0.12, 0.48, 0.01}, 0.075, 0.055), 0.04);    // thigh
+      d = smin(d, round_cone(p, {s * 0.12, 0.48, 0.01}, {s * 0.13, 0.06, -0.01}, 0.055, 0.035), 0.02); // shin
+      d = smin(d, ellipsoid(p, {s * 0.13, 0.03, 0.06}, {0.04, 0.03, 0.1}), 0.03);                     // foot
+    }
+    return d;
+  };
+  return implicit_shape(f, {-0.42, -0.05, -0.2}, {0.42, 1.95, 0.22}, 0.008, 12000);
+}
+
 Mesh spikes() {  // a ball with fourteen long spikes (the six axes and the eight diagonals), tips of radius 0.012
   const Field f = [](const Vec3& p) {
     double d = sphere(p, {0, 0, 0}, 0.45);
@@ -377,6 +395,7 @@ const std::vector<StressShape>& stress_shapes() {
   static const std::vector<StressShape> shapes = {
       {"quadruped", "thin legs, neck and tail (a camel)", false},
       {"hand", "thin fingers close together (held out)", true},
+      {"figure", "a standing figure: thin arms close to the body (held out)", true},
       {"spikes", "fourteen long spikes", false},
       {"creases", "sharp creases and concave corners (a star prism)", false},
       {"genus5", "genus 5 (a plate with five holes)", true},
@@ -389,7 +408,7 @@ const std::vector<StressShape>& stress_shapes() {
 
 Mesh make_stress_shape(const std::string& name) {
   static const std::unordered_map<std::string, Mesh (*)()> makers = {
-      {"quadruped", quadruped}, {"hand", hand},           {"spikes", spikes},   {"creases", creases},
+      {"quadruped", quadruped}, {"hand", hand}, {"figure", figure},           {"spikes", spikes},   {"creases", creases},
       {"genus5", genus5},       {"open_tube", open_tube}, {"slivers", slivers}, {"density", density}};
   const auto it = makers.find(name);
   if (it == makers.end()) {

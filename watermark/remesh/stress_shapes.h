@@ -15,7 +15,7 @@
 namespace hwm {
 
 struct StressShape {
-  std::string name;     // file stem: quadruped, hand, spikes, creases, genus5, open_tube, slivers, density
+  std::string name;     // file stem: quadruped, hand, figure, spikes, creases, genus5, open_tube, slivers, density
   std::string kind;     // what it stresses, in words
   bool held_out;        // never used to tune the remesher (docs/remesh.md says which)
 };
