@@ -108,6 +108,20 @@ TEST(Gui, AnIrregularMeshIsOfferedTheRemeshPanelAndThenCarriesTheMarks) {
   EXPECT_EQ(r["loaded"]["levels"].get<int>(), 3);
   EXPECT_EQ(r["checks"]["watermarked"]["robust"]["ber"].get<double>(), 0.0);
   EXPECT_TRUE(r["checks"]["watermarked"]["high_capacity"]["intact"].get<bool>());
+  // The second remesh, with the auto base size, started again from the irregular input (not from the first
+  // remesh's output) and its report is the viewer's: levels 0 .. 3, the targets, the sizes tried from 100.
+  int remeshes = 0;
+  for (const auto& e : r["events"]) remeshes += e.get<std::string>().find("remeshed:") != std::string::npos;
+  EXPECT_EQ(remeshes, 2) << r.dump(2);
+  const nlohmann::json& q = r["remesh"];
+  ASSERT_TRUE(q.is_object()) << r.dump(2);
+  EXPECT_EQ(q["level_quality"].size(), 4u);
+  ASSERT_GE(q["tried"].size(), 1u);
+  EXPECT_EQ(q["tried"][0]["base_vertices"].get<int>(), 100);
+  EXPECT_EQ(q["targets_met"].get<bool>(), q["tried"].back()["met"].get<bool>());
+  EXPECT_EQ(q["targets"]["min_angle_deg"].get<double>(), 1.0);
+  if (q["targets_met"].get<bool>())
+    for (const auto& l : q["level_quality"]) EXPECT_GE(l["min_angle_deg"].get<double>(), 1.0);
 }
 
 }  // namespace

@@ -14,6 +14,11 @@
 #include "test_meshes.h"
 #include "wavelet/level_stats.h"
 
+// Under AddressSanitizer (the test build) every allocation records its stack, and OpenMesh's decimater, in
+// the remesher and in the stress shapes, allocates millions of times: two frames instead of 30 make these
+// tests 2-3x faster. ASAN_OPTIONS, when it sets malloc_context_size, still wins.
+extern "C" const char* __asan_default_options() { return "malloc_context_size=2"; }
+
 namespace hwm {
 namespace {
 
@@ -78,6 +83,12 @@ TEST_P(RemeshCatalogue, MeetsEveryTargetAtEveryLevelAndCarriesAllThreeMarks) {
     normalize_to_unit_sphere(in);
   } else {
     in = make_stress_shape(name);
+    // The shape is what the catalogue says: one component, the tube's four boundary loops, the plate's genus.
+    Topology t;
+    ASSERT_EQ(t.build(in.faces, in.num_vertices()).kind, TopologyIssue::kNone);
+    EXPECT_EQ(t.count_components(), 1);
+    EXPECT_EQ(t.count_boundary_loops(), name == "open_tube" ? 4 : 0);
+    EXPECT_EQ((2 - (in.num_vertices() - t.count_edges() + in.num_faces()) - t.count_boundary_loops()) / 2, name == "genus5" ? 5 : 0);
   }
   RemeshReport r;
   RemeshOptions o;
@@ -118,30 +129,24 @@ INSTANTIATE_TEST_SUITE_P(StressAndShared, RemeshCatalogue, ::testing::ValuesIn(c
                            return n;
                          });
 
-// The catalogue itself: each shape what it says it is (one component; the tube's four boundary loops, the
-// plate's genus 5, the density's 10x spread of edge lengths), and the same bits on every call.
-TEST(StressShapes, AreWhatTheySayAndDeterministic) {
-  for (const StressShape& s : stress_shapes()) {
-    const Mesh m = make_stress_shape(s.name);
-    Topology t;
-    ASSERT_EQ(t.build(m.faces, m.num_vertices()).kind, TopologyIssue::kNone) << s.name;
-    EXPECT_EQ(t.count_components(), 1) << s.name;
-    const int genus = (2 - (m.num_vertices() - t.count_edges() + m.num_faces()) - t.count_boundary_loops()) / 2;
-    EXPECT_EQ(t.count_boundary_loops(), s.name == "open_tube" ? 4 : 0) << s.name;
-    EXPECT_EQ(genus, s.name == "genus5" ? 5 : 0) << s.name;
-    if (s.name == "density" || s.name == "slivers") {
-      double lo = INFINITY, hi = 0;
-      for (const auto& e : unique_edges(m.faces, m.num_vertices())) {
-        const double l = norm(m.points[e[0]] - m.points[e[1]]);
-        lo = std::min(lo, l), hi = std::max(hi, l);
-      }
-      EXPECT_GT(hi / lo, 8) << s.name << ": edge lengths spread";
+// The parametric shapes (the implicit ones are checked where the catalogue test builds them): the density's
+// and the slivers' spread of edge lengths, and the same bits on every call.
+TEST(StressShapes, SpreadAsTheySayAndDeterministic) {
+  for (const char* name : {"density", "slivers"}) {
+    const Mesh m = make_stress_shape(name);
+    double lo = INFINITY, hi = 0;
+    for (const auto& e : unique_edges(m.faces, m.num_vertices())) {
+      const double l = norm(m.points[e[0]] - m.points[e[1]]);
+      lo = std::min(lo, l), hi = std::max(hi, l);
     }
+    EXPECT_GT(hi / lo, 8) << name << ": edge lengths spread";
   }
-  const Mesh a = make_stress_shape("quadruped"), b = make_stress_shape("quadruped");
-  ASSERT_EQ(a.points.size(), b.points.size());
-  EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin(),
-                         [](const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y && p.z == q.z; }));
+  for (const char* name : {"creases", "density"}) {
+    const Mesh a = make_stress_shape(name), b = make_stress_shape(name);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    EXPECT_TRUE(std::equal(a.points.begin(), a.points.end(), b.points.begin(),
+                           [](const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y && p.z == q.z; }));
+  }
   EXPECT_THROW(make_stress_shape("camel"), InvalidParameter);
 }
 

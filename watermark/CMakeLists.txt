@@ -39,6 +39,15 @@ add_library(hwm_watermark STATIC
   informed/registration_loader.cpp
 )
 target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The test build's AddressSanitizer makes the remesher, its stress shapes, OpenMesh's decimater (templates
+# instantiated in these files) and the closest-point searches several times slower, and the remesher's tests
+# sweep 15 meshes at J = 4: these files keep UndefinedBehaviorSanitizer and leave out AddressSanitizer (the
+# fuzz build, ./scripts/fuzz, keeps it on the metrics that the fuzz targets reach).
+if(HWM_SANITIZE)
+  set_source_files_properties(remesh/maps.cpp remesh/remesher.cpp remesh/stress_shapes.cpp attacks/connectivity.cpp
+    metrics/closest_point.cpp metrics/hausdorff.cpp
+    PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address")
+endif()
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
   PRIVATE ${CMAKE_DL_LIBS} Eigen3::Eigen OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)

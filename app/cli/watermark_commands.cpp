@@ -77,10 +77,14 @@ int cmd_embed(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Mesh mesh = read_mesh(in, ro);
+  Mesh mesh = read_mesh(in, ro);
   Hierarchy h = analyze_semiregular(mesh, in, 1, analysis_options(p.wm));
+  std::vector<Vec3>().swap(mesh.points);  // the hierarchy holds them; the output replaces them (issue 24: memory)
   const Capacities cap = capacities(h, p.wm);
-  const EmbedReport r = embed_watermarks(h, req, keys, p.wm);
+  EmbedReport r = embed_watermarks(h, req, keys, p.wm);
+  // The per-vertex displacement fields are the viewer's heatmaps; the command prints their summaries only,
+  // so they are freed before the output text is formatted.
+  for (std::vector<double>* f : {&r.robust_field, &r.hc_field, &r.fragile_field, &r.total_field}) std::vector<double>().swap(*f);
   const double embed_ms = ms_since(t0);
   // A point that no representable position lets keep its mark would read as tampering in the file itself:
   // refuse before writing anything, and say what would work.
@@ -89,8 +93,11 @@ int cmd_embed(int argc, char** argv) {
                 std::to_string(p.wm.precision) + "; nothing written: use --precision " +
                 std::to_string(p.wm.precision + 1) + " or more, or --storage digits:" + std::to_string(p.wm.precision) +
                 " (the fragile mark then tolerates the rounding)");
-  Mesh result = mesh;
-  result.points = h.levels[0].points;
+  Mesh result;
+  result.faces = std::move(mesh.faces);
+  result.colors = std::move(mesh.colors);
+  result.points = std::move(h.levels[0].points);
+  h = Hierarchy{};
   write_mesh(result, out, wo);
   if (save_params) {
     if (req.robust) p.robust_bits = static_cast<int>(req.robust->size());

@@ -163,7 +163,10 @@ void tangential_smooth(Mesh& m, int rounds) {
   }
 }
 
+thread_local int requested_vertices = 0;  // make_stress_shape's `vertices`, read by implicit_shape
+
 Mesh implicit_shape(const Field& f, const Vec3& lo, const Vec3& hi, double h, int target_vertices) {
+  if (requested_vertices > 0) target_vertices = requested_vertices;
   Mesh m = largest_component(polygonise(f, lo, hi, h));
   tangential_smooth(m, 4);
   if (m.num_vertices() > target_vertices) m = decimate_to(m, target_vertices);
@@ -406,7 +409,7 @@ const std::vector<StressShape>& stress_shapes() {
   return shapes;
 }
 
-Mesh make_stress_shape(const std::string& name) {
+Mesh make_stress_shape(const std::string& name, int vertices) {
   static const std::unordered_map<std::string, Mesh (*)()> makers = {
       {"quadruped", quadruped}, {"hand", hand}, {"figure", figure},           {"spikes", spikes},   {"creases", creases},
       {"genus5", genus5},       {"open_tube", open_tube}, {"slivers", slivers}, {"density", density}};
@@ -416,7 +419,9 @@ Mesh make_stress_shape(const std::string& name) {
     for (const StressShape& s : stress_shapes()) known += (known.empty() ? "" : ", ") + s.name;
     throw InvalidParameter("unknown stress shape '" + name + "' (known: " + known + ")");
   }
+  requested_vertices = vertices;
   Mesh m = it->second();
+  requested_vertices = 0;
   normalize_to_unit_sphere(m);
   validate_mesh(m, name);
   return m;

@@ -24,7 +24,8 @@ struct StressShape {
 const std::vector<StressShape>& stress_shapes();
 
 // Builds one shape by name (throws InvalidParameter naming the known ones otherwise), normalised into the
-// unit sphere.
-Mesh make_stress_shape(const std::string& name);
+// unit sphere. `vertices` > 0 decimates an implicit shape to that many instead of its catalogue size (up to
+// what its polygonisation holds; the parametric shapes keep theirs), for the benchmark's larger inputs.
+Mesh make_stress_shape(const std::string& name, int vertices = 0);
 
 }  // namespace hwm
