@@ -36,9 +36,9 @@ void Viewer::draw_info() {
   wrappedf("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
               levels_auto_ ? "chosen for the robust payload" : settings_.params.wm.max_levels < 0 ? "all levels" : "as set", J);
   wrappedf("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
-  if (remesh_report_) draw_remesh_report();
   if (c.hc_bits >= 0) wrappedf("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
   else wrappedf("high-capacity: %s", c.hc_problem.c_str());
+  if (remesh_report_) draw_remesh_report();
 }
 
 void Viewer::draw_remesh() {
