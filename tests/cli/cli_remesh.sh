@@ -1,7 +1,7 @@
 # The remesher's command line (sourced by run_cli_tests.sh): issue 23. The stress catalogue is written by
 # hwm stress-shapes; a missed target writes nothing, exits 3 and proposes a size; auto finds one; --batch too.
 "$HWM" stress-shapes --list --json > "$T/ss_list.json"
-check "stress-shapes --list names the catalogue" python3 -c "import json; n=[s['name'] for s in json.load(open('$T/ss_list.json'))]; assert n[:3] == ['quadruped', 'hand', 'spikes'] and len(n) == 9, n"
+check "stress-shapes --list names the catalogue" python3 -c "import json; n=[s['name'] for s in json.load(open('$T/ss_list.json'))]; assert n[:3] == ['quadruped', 'hand', 'figure'] and len(n) == 9, n"
 "$HWM" stress-shapes "$T/ss" --only creases,open_tube --json > "$T/ss.json"
 check "stress-shapes writes the chosen shapes" test -s "$T/ss/creases.off" -a -s "$T/ss/open_tube.off" -a ! -e "$T/ss/hand.off"
 "$HWM" info "$T/ss/open_tube.off" --json > "$T/tube_info.json"
@@ -12,18 +12,20 @@ check "the refusal names the known shapes" grep -q "unknown stress shape 'camel'
 "$HWM" stress-shapes "$T/ss2" --only creases > /dev/null
 check "the catalogue is the same file on every run" cmp -s "$T/ss/creases.off" "$T/ss2/creases.off"
 
-# A target no base size can meet: nothing written, exit 3, the miss and the sizes searched said.
-"$HWM" remesh "$T/ss/creases.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --budget 20 --json \
+# A target no base size can meet (HD 1e-7 on a curved tube; the prism's map alone is exact, so not on it):
+# nothing written, exit 3, the miss and the sizes searched said.
+"$HWM" remesh "$T/ss/open_tube.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --budget 20 --json \
   > "$T/c_miss.json" 2> "$T/c_miss.err"
 check "a missed target exits 3" test $? -eq 3
 check "a missed target writes nothing" test ! -e "$T/c_out.off"
-check "the miss is said, with the file" grep -q "creases.off: at 60 base vertices the remesh misses HD" "$T/c_miss.err"
+check "the miss is said, with the file" grep -q "open_tube.off: at 60 base vertices the remesh misses HD" "$T/c_miss.err"
 check "the JSON says what missed and that nothing was written" python3 -c "
 import json; d=json.load(open('$T/c_miss.json'))
 assert not d['targets_met'] and not d['written'] and d['missed'][0].startswith('HD'), d['missed']
 assert d['proposed_base_vertices'] is None and len(d['proposal_tried']) >= 1 and d['proposal_tried'][0]['base_vertices'] == 90, d['proposal_tried']
-assert len(d['level_quality']) == 3 and d['targets']['max_hd_relative'] == 1e-7"
-"$HWM" remesh "$T/ss/creases.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --allow-missed --no-propose \
+assert len(d['level_quality']) == 3 and abs(d['targets']['max_hd_relative'] - 1e-7) < 1e-20"
+check "no size met it within the budget, said so" grep -q "no base size up to .* met them within the budget" "$T/c_miss.err"
+"$HWM" remesh "$T/ss/open_tube.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --allow-missed --no-propose \
   > /dev/null 2> "$T/c_allow.err"
 check "--allow-missed writes the mesh and warns" test $? -eq 0 -a -s "$T/c_out.off"
 check "--allow-missed says so" grep -q "warning: .*written to .* as asked (--allow-missed)" "$T/c_allow.err"
@@ -48,8 +50,7 @@ check "the auto output is semiregular with J = 2" test "$(json "$T/t_auto_info.j
 
 # --batch: "base_vertices": "auto", the report in the summary; a missed target fails the job unless allowed.
 cat > "$T/remesh_job.json" <<EOF
-{"input": "$T/ss/open_tube.off", "remesh": {"base_vertices": "auto", "levels": 2, "budget_s": 120}, "key": "k",
- "embed": {"robust": "0123456789abcdef", "hc_text": "tube", "fragile": true}}
+{"input": "$T/ss/open_tube.off", "remesh": {"base_vertices": "auto", "levels": 2, "budget_s": 120}}
 EOF
 "$HWM" --batch "$T/remesh_job.json" --out "$T/rj" --quiet
 check "batch: an auto remesh job runs" test $? -eq 0
