@@ -32,6 +32,14 @@ struct OnInput {
   std::array<double, 3> w{1, 0, 0};
 };
 
+// The sine of a triangle's smallest angle (the one opposite its shortest edge): twice its area over the
+// product of its two longer edges; 0 without area.
+double min_angle_sine(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
+  const double others = l[0] * l[1] * l[2] / std::max(std::min({l[0], l[1], l[2]}), 1e-300);
+  return others > 0 ? norm(cross(b - a, c - a)) / others : 0.0;
+}
+
 constexpr double kSliver = 1e-3;       // a triangle's height over its longest edge below this: a sliver
 constexpr double kFeatureCos = 0.7071;  // neighbouring input normals further apart than 45 degrees: a feature
 
@@ -57,7 +65,7 @@ class SurfaceMover {
     normal_.resize(input.faces.size());
     for (int f = 0; f < input.num_faces(); ++f) normal_[f] = normalized(face_normal(input, input.faces[f]));
     seen_.assign(input.faces.size(), -1);
-    classify_features(input_topology);
+    classify_features();
   }
   // Where a vertex may go: anywhere on the surface, along the input's feature lines (a crease or, for a
   // vertex on the remesh's boundary, the input's boundary), or nowhere (a corner of the feature lines).
@@ -65,8 +73,6 @@ class SurfaceMover {
   Kind kind(int v) const { return kind_[v]; }
   void set_kind(int v, Kind k) { kind_[v] = k; }
   const Topology::Rings& rings() const { return rings_; }
-  // The remesh's outgoing half-edges per vertex: their faces are the vertex's incident triangles.
-  const Topology::Outgoing& outgoing() const { return outgoing_; }
   const Vec3& input_normal(int v) const { return normal_[where_[v].face]; }
   // A triangle turned over: its normal opposes the input's under its corners, or the normal of the input
   // face nearest to its centroid (the report's test, which also catches a triangle spanning a thin crest).
@@ -123,13 +129,9 @@ class SurfaceMover {
     StarQuality q;
     around(v, [&](const Tri& t) {
       const Vec3 &a = m_.points[t[0]], &b = m_.points[t[1]], &c = m_.points[t[2]];
-      const Vec3 n = cross(b - a, c - a);
-      const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
-      const double shortest = std::min({l[0], l[1], l[2]});
-      const double others = l[0] * l[1] * l[2] / std::max(shortest, 1e-300);
       const Vec3 ref = normal_[where_[t[0]].face] + normal_[where_[t[1]].face] + normal_[where_[t[2]].face];
-      if (strict_ ? !(agreement(t) > 0) : !(dot(n, ref) > 0)) ++q.turned;  // a folded triangle's angles say nothing
-      else q.min_sine = std::min(q.min_sine, others > 0 ? norm(n) / others : 0.0);
+      if (strict_ ? !(agreement(t) > 0) : !(dot(cross(b - a, c - a), ref) > 0)) ++q.turned;  // a folded triangle's angles say nothing
+      else q.min_sine = std::min(q.min_sine, min_angle_sine(a, b, c));
     });
     return q;
   }
@@ -250,7 +252,7 @@ class SurfaceMover {
   // A remesh vertex lying on one (the map puts the vertices of base edges that follow a crease onto it) is a
   // crease vertex; one on an input vertex where the feature lines end or meet (not exactly two feature
   // edges) is a corner; a remesh boundary vertex is always on the boundary line.
-  void classify_features(const Topology& topology) {
+  void classify_features() {
     const double cos_crease = std::cos(kCreaseDeg * std::numbers::pi / 180);
     feature_edge_.assign(input_.faces.size(), {false, false, false});
     std::vector<int> degree(input_.points.size(), 0);
@@ -261,7 +263,6 @@ class SurfaceMover {
         feature_edge_[f][k] = true;
         if (g < 0 || f < g) ++degree[input_.faces[f][k]], ++degree[input_.faces[f][(k + 1) % 3]];
       }
-    (void)topology;
     kind_.assign(m_.points.size(), Kind::kFree);
     constexpr double kOn = 1e-7;  // a barycentric weight this close to 0 or 1: on the edge or the vertex
     for (int v = 0; v < m_.num_vertices(); ++v) {
@@ -306,7 +307,6 @@ class SurfaceMover {
 // than now. Returns the folded triangles left.
 int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
   const int nv = m.num_vertices();
-  auto folded_around = [&](int v) { return mover.folds_around(v); };
   const Topology::Rings& rings = mover.rings();
   int left = 0, before = -1, stuck = 0;
   for (int round = 0; round <= rounds; ++round) {
@@ -337,7 +337,7 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
       // more than a cut corner).
       const bool crease = mover.kind(v) == SurfaceMover::Kind::kCrease;
       const auto start = mover.state(v);
-      double best = folded_around(v);
+      double best = mover.folds_around(v);
       std::optional<std::pair<Vec3, OnInput>> chosen;
       bool chosen_free = false;
       std::vector<Vec3> targets;
@@ -353,7 +353,7 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
         if (free) mover.set_kind(v, SurfaceMover::Kind::kFree);
         for (const Vec3& target : targets) {
           mover.move(v, target);
-          const double c = folded_around(v);
+          const double c = mover.folds_around(v);
           if (c < best) best = c, chosen = mover.state(v), chosen_free = free;
           mover.restore(v, start);
         }
@@ -370,16 +370,11 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
 
 // Triangles whose smallest angle is below the floor: each corner of one tries a few moves along the surface
 // (towards its neighbours' mean by a quarter, a half and all the way; away from the opposite edge's line by
-// a half and all of its distance to it) and keeps the one that leaves the largest smallest angle around it,
+// a half and all of its distance to it; away from either other corner, for a needle) and keeps the one that leaves the largest smallest angle around it,
 // if larger than now (the mover never lets a move fold a triangle). Returns the triangles left below it.
 int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
   const double sin_floor = std::sin(floor_deg * std::numbers::pi / 180);
-  auto min_sine = [&](const Tri& t) {
-    const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
-    const double l[3] = {norm(b - c), norm(c - a), norm(a - b)};
-    const double others = l[0] * l[1] * l[2] / std::max(std::min({l[0], l[1], l[2]}), 1e-300);
-    return others > 0 ? norm(cross(b - a, c - a)) / others : 0.0;
-  };
+  auto min_sine = [&](const Tri& t) { return min_angle_sine(m.points[t[0]], m.points[t[1]], m.points[t[2]]); };
   int left = 0;
   for (int round = 0; round <= rounds; ++round) {
     std::vector<Tri> bad;
