@@ -10,6 +10,7 @@
 #include <system_error>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -42,37 +43,75 @@ void remove_stale_temporaries(const fs::path& dir, const std::string& target_nam
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, std::string_view content) {
+AtomicFileWriter::AtomicFileWriter(const std::string& path) : path_(path) {
   const fs::path target(path);
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   if (!fs::is_directory(dir)) throw Error(path + ": cannot write: folder " + dir.string() + " does not exist");
   remove_stale_temporaries(dir, target.filename().string());
   // The temporary name only needs to be unique, not secret or reproducible.
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                              std::to_string(reinterpret_cast<std::uintptr_t>(&content) & 0xffff));
-  {
-    std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw Error(path + ": cannot write: " + std::generic_category().message(errno));
-    errno = 0;
-    const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-    const bool flushed = ok && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+  tmp_ = (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                 std::to_string(reinterpret_cast<std::uintptr_t>(this) & 0xffff)))
+             .string();
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) throw Error(path + ": cannot write: " + std::generic_category().message(errno));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+}
+
+void AtomicFileWriter::fail(int err) {
+  ::close(fd_);
+  fd_ = -1;
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+  throw Error(path_ + ": write failed: " + (err ? std::generic_category().message(err) : std::string("disk full?")) +
+              " (nothing was written; an earlier file of that name is unchanged)");
+}
+
+void AtomicFileWriter::write(std::string_view piece) {
+  if (fd_ < 0) throw Error(path_ + ": internal: write after commit or failure");
+  // In slices of at most 1 MiB: the kernel copies a large buffer into the page cache far more slowly than
+  // the same bytes in pieces (issue 24).
+  while (!piece.empty()) {
+    const size_t n = std::min<size_t>(piece.size(), 1 << 20);
+    const ssize_t w = ::write(fd_, piece.data(), n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) fail(w < 0 ? errno : 0);
+    piece.remove_prefix(static_cast<size_t>(w));
+  }
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw Error(path_ + ": internal: commit after commit or failure");
+  if (::fsync(fd_) != 0) fail(errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
     const int err = errno;
-    const bool closed = std::fclose(f) == 0;
-    if (!ok || !flushed || !closed) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw Error(path + ": write failed: " +
-                  (err ? std::generic_category().message(err) : std::string("disk full?")) +
-                  " (nothing was written; an earlier file of that name is unchanged)");
-    }
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+    throw Error(path_ + ": write failed: " + std::generic_category().message(err) +
+                " (nothing was written; an earlier file of that name is unchanged)");
   }
   std::error_code ec;
-  fs::rename(tmp, target, ec);
+  fs::rename(tmp_, path_, ec);
   if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(path + ": cannot replace file: " + ec.message());
+    fs::remove(tmp_, ec);
+    throw Error(path_ + ": cannot replace file: " + ec.message());
   }
+  committed_ = true;
+}
+
+void write_file_atomically(const std::string& path, std::string_view content) {
+  AtomicFileWriter w(path);
+  w.write(content);
+  w.commit();
 }
 
 namespace {
@@ -104,12 +143,40 @@ std::string read_plain(const std::string& path) {
   return out;
 }
 
-}  // namespace
-
-std::string read_file(const std::string& path, const InflateBound& bound) {
+void check_readable(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw MeshError(path + ": no such file");
   if (fs::is_directory(path, ec)) throw MeshError(path + ": is a folder, not a mesh file");
+}
+
+}  // namespace
+
+FileBytes::FileBytes(const std::string& path, const InflateBound& bound) {
+  check_readable(path);
+  const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+  if (!gz) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw MeshError(path + ": cannot open for reading: " + std::generic_category().message(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p != MAP_FAILED) {
+        map_ = static_cast<const char*>(p);
+        size_ = static_cast<size_t>(st.st_size);
+      }
+    }
+    ::close(fd);
+    if (map_) return;
+  }
+  text_ = read_file(path, bound);
+}
+
+FileBytes::~FileBytes() {
+  if (map_) ::munmap(const_cast<char*>(map_), size_);
+}
+
+std::string read_file(const std::string& path, const InflateBound& bound) {
+  check_readable(path);
   const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
   std::string raw = read_plain(path);
   if (gz) return inflate_gzip(raw, path, bound);

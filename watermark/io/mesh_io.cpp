@@ -5,7 +5,12 @@
 #include <charconv>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <unordered_map>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -125,6 +130,77 @@ void check_counts_fit(long double needed, size_t available, const std::string& w
                    " bytes, but only " + std::to_string(available) + " follow it (truncated or forged header)");
 }
 
+// The body of a large OFF file of triangles without colours, parsed in pieces at once (issue 24): each piece
+// of whole lines counts its records (lines with a token before any '#', as the sequential reader skips the
+// others), the counts place every piece's first record, and each piece parses its vertices and triangles
+// into their final slots. The result is the sequential reader's. Anything else (a polygon, a bad number, an
+// index out of range, too few records) returns false, and the sequential reader then reads the file and
+// reports the first problem with its line number.
+bool read_off_body_parallel(std::string_view body, long long nv, long long nf, Mesh& m) {
+  const size_t pieces = std::clamp<size_t>(body.size() >> 20, 1, 64);
+  std::vector<size_t> cut(pieces + 1, body.size());
+  cut[0] = 0;
+  for (size_t p = 1; p < pieces; ++p) {
+    const size_t at = std::max(cut[p - 1], body.size() / pieces * p);
+    const size_t nl = body.find('\n', at);
+    cut[p] = nl == std::string_view::npos ? body.size() : nl + 1;
+  }
+  auto for_lines = [&](size_t p, auto&& on_record) {
+    size_t pos = cut[p];
+    while (pos < cut[p + 1]) {
+      size_t end = body.find('\n', pos);
+      if (end == std::string_view::npos || end > cut[p + 1]) end = cut[p + 1];
+      const std::string_view line = body.substr(pos, end - pos);
+      pos = end + 1;
+      size_t i = 0;
+      while (i < line.size() && is_space(line[i])) ++i;
+      if (i < line.size() && line[i] != '#' && !on_record(line)) return false;
+    }
+    return true;
+  };
+  std::vector<long long> first(pieces + 1, 0);
+  tbb::parallel_for(size_t{0}, pieces, [&](size_t p) {
+    long long n = 0;
+    for_lines(p, [&](std::string_view) { return ++n, true; });
+    first[p + 1] = n;
+  });
+  for (size_t p = 0; p < pieces; ++p) first[p + 1] += first[p];
+  if (first[pieces] < nv + nf) return false;
+  m.points.resize(static_cast<size_t>(nv));
+  m.faces.resize(static_cast<size_t>(nf));
+  std::vector<unsigned char> ok(pieces, 1);
+  tbb::parallel_for(size_t{0}, pieces, [&](size_t p) {
+    long long r = first[p];
+    std::vector<std::string_view> tok;
+    auto number = [](std::string_view s, auto& v) {
+      const char* b = s.data();
+      if constexpr (std::is_floating_point_v<std::remove_reference_t<decltype(v)>>)
+        if (!s.empty() && *b == '+') ++b;
+      const auto [e, ec] = std::from_chars(b, s.data() + s.size(), v);
+      return ec == std::errc() && e == s.data() + s.size();
+    };
+    ok[p] = for_lines(p, [&](std::string_view line) {
+      const long long idx = r++;
+      if (idx >= nv + nf) return true;  // after the last face: ignored, as the sequential reader does
+      split(line, tok);
+      if (idx < nv) {
+        Vec3& q = m.points[static_cast<size_t>(idx)];
+        return tok.size() >= 3 && number(tok[0], q.x) && number(tok[1], q.y) && number(tok[2], q.z);
+      }
+      long long n = 0;
+      if (tok.size() < 4 || !number(tok[0], n) || n != 3) return false;
+      Tri& t = m.faces[static_cast<size_t>(idx - nv)];
+      for (int k = 0; k < 3; ++k) {
+        long long v = 0;
+        if (!number(tok[1 + k], v) || v < 0 || v >= nv) return false;
+        t[k] = static_cast<int>(v);
+      }
+      return true;
+    }) ? 1 : 0;
+  });
+  return std::all_of(ok.begin(), ok.end(), [](unsigned char x) { return x != 0; });
+}
+
 Mesh read_off(std::string_view data, const std::string& path, const ReadOptions& opt) {
   Lines lines(data);
   std::string_view line;
@@ -159,6 +235,13 @@ Mesh read_off(std::string_view data, const std::string& path, const ReadOptions&
                    std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces", path);
   check_vertex_limit(nv, opt, path);
   Mesh m;
+  if (!has_color && nv + nf >= (1 << 16)) {
+    if (read_off_body_parallel(data.substr(std::min(data.size(), lines.position())), nv, nf, m)) {
+      if (opt.report) opt.report->face_sides[3] += nf;
+      return m;
+    }
+    m = Mesh{};
+  }
   m.points.reserve(nv);
   for (long long i = 0; i < nv; ++i) {
     if (!next_tokens())
@@ -637,7 +720,7 @@ Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOption
   } catch (const std::length_error&) {
     fail(path, "not enough memory to read this file");
   }
-  if (options.validate) validate_mesh(m, path);
+  if (options.validate) validate_mesh(m, path, options.opposites);
   return m;
 }
 
@@ -680,67 +763,118 @@ static unsigned long long header_bound(std::string_view prefix, const std::strin
 Mesh read_mesh(const std::string& path, const ReadOptions& options) {
   if (lower_extension(path) == ".stl" && path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
     fail(path, "compressed STL is not supported; decompress it first");
-  std::string data;
+  std::unique_ptr<FileBytes> data;
   try {
     const std::string ext = lower_extension(path);
-    data = read_file(path, [&](std::string_view prefix) { return header_bound(prefix, ext); });
+    data = std::make_unique<FileBytes>(path, [&](std::string_view prefix) { return header_bound(prefix, ext); });
   } catch (const std::bad_alloc&) {
     fail(path, "not enough memory to read this file");
   }
-  return parse_mesh(data, path, options);
+  return parse_mesh(data->view(), path, options);
 }
 
-std::string format_mesh(const Mesh& m, const std::string& extension, const WriteOptions& opt) {
-  std::string out;
-  out.reserve(m.points.size() * 64 + m.faces.size() * 24);
+namespace {
+
+// Appends lines 0 .. n - 1 (each written by `line(text, i)`) to `out`, handing `out` to `drain` whenever it
+// holds kChunk bytes or more. Many lines are formatted in blocks at once (a pipeline: blocks formatted in
+// parallel, appended in order), so the text is the sequential one.
+constexpr size_t kChunk = 1 << 20;
+template <class Line>
+void emit_lines(size_t n, std::string& out, const std::function<void(std::string&)>& drain, const Line& line) {
+  constexpr size_t kBlock = 8192;
+  if (n < 4 * kBlock) {
+    for (size_t i = 0; i < n; ++i) {
+      line(out, i);
+      if (drain && out.size() >= kChunk) drain(out);
+    }
+    return;
+  }
+  size_t next = 0;
+  using Range = std::pair<size_t, size_t>;
+  tbb::parallel_pipeline(
+      8,
+      tbb::make_filter<void, Range>(tbb::filter_mode::serial_in_order,
+                                    [&](tbb::flow_control& fc) {
+                                      if (next >= n) {
+                                        fc.stop();
+                                        return Range{};
+                                      }
+                                      const Range r{next, std::min(n, next + kBlock)};
+                                      next = r.second;
+                                      return r;
+                                    }) &
+          tbb::make_filter<Range, std::string>(tbb::filter_mode::parallel,
+                                               [&](Range r) {
+                                                 std::string text;
+                                                 text.reserve((r.second - r.first) * 72);
+                                                 for (size_t i = r.first; i < r.second; ++i) line(text, i);
+                                                 return text;
+                                               }) &
+          tbb::make_filter<std::string, void>(tbb::filter_mode::serial_in_order, [&](std::string text) {
+            out += text;
+            if (drain && out.size() >= kChunk) drain(out);
+          }));
+}
+
+// Formats `m` into `out`, handing `out` to `drain` (which empties it) whenever it holds 1 MiB or more, and
+// once at the end; without a drain, `out` receives the whole text.
+void format_into(const Mesh& m, const std::string& extension, const WriteOptions& opt, std::string& out,
+                 const std::function<void(std::string&)>& drain) {
+  if (drain) out.reserve(kChunk + (1 << 20));
+  else out.reserve(m.points.size() * 64 + m.faces.size() * 24);
   const bool colors = m.colors.size() == m.points.size() && !m.colors.empty();
+  const size_t nv = m.points.size(), nf = m.faces.size();
+  // "3 a b c" (OFF and ASCII PLY faces, 0-based).
+  const auto triangle = [&](std::string& o, size_t f) {
+    const Tri& t = m.faces[f];
+    o += "3 ";
+    append_int(o, t[0]);
+    o += ' ';
+    append_int(o, t[1]);
+    o += ' ';
+    append_int(o, t[2]);
+    o += '\n';
+  };
   if (extension == ".off") {
     out += colors ? "COFF\n" : "OFF\n";
     append_int(out, m.num_vertices());
     out += ' ';
     append_int(out, m.num_faces());
     out += " 0\n";
-    for (int v = 0; v < m.num_vertices(); ++v) {
-      append_point(out, m.points[v], opt.precision);
+    emit_lines(nv, out, drain, [&](std::string& o, size_t v) {
+      append_point(o, m.points[v], opt.precision);
       if (colors) {
         for (int k = 0; k < 3; ++k) {
-          out += ' ';
-          append_int(out, m.colors[v][k]);
+          o += ' ';
+          append_int(o, m.colors[v][k]);
         }
-        out += " 255";
+        o += " 255";
       }
-      out += '\n';
-    }
-    for (const Tri& t : m.faces) {
-      out += "3 ";
-      append_int(out, t[0]);
-      out += ' ';
-      append_int(out, t[1]);
-      out += ' ';
-      append_int(out, t[2]);
-      out += '\n';
-    }
+      o += '\n';
+    });
+    emit_lines(nf, out, drain, triangle);
   } else if (extension == ".obj") {
-    for (int v = 0; v < m.num_vertices(); ++v) {
-      out += "v ";
-      append_point(out, m.points[v], opt.precision);
+    emit_lines(nv, out, drain, [&](std::string& o, size_t v) {
+      o += "v ";
+      append_point(o, m.points[v], opt.precision);
       if (colors) {
         for (int k = 0; k < 3; ++k) {
-          out += ' ';
-          append_double(out, m.colors[v][k] / 255.0, 4);
+          o += ' ';
+          append_double(o, m.colors[v][k] / 255.0, 4);
         }
       }
-      out += '\n';
-    }
-    for (const Tri& t : m.faces) {
-      out += "f ";
-      append_int(out, t[0] + 1);
-      out += ' ';
-      append_int(out, t[1] + 1);
-      out += ' ';
-      append_int(out, t[2] + 1);
-      out += '\n';
-    }
+      o += '\n';
+    });
+    emit_lines(nf, out, drain, [&](std::string& o, size_t f) {
+      const Tri& t = m.faces[f];
+      o += "f ";
+      append_int(o, t[0] + 1);
+      o += ' ';
+      append_int(o, t[1] + 1);
+      o += ' ';
+      append_int(o, t[2] + 1);
+      o += '\n';
+    });
   } else if (extension == ".ply") {
     out += "ply\nformat ";
     out += opt.binary ? "binary_little_endian" : "ascii";
@@ -753,41 +887,41 @@ std::string format_mesh(const Mesh& m, const std::string& extension, const Write
     out += "\nproperty list uchar int vertex_indices\nend_header\n";
     if (opt.binary) {
       static_assert(std::endian::native == std::endian::little, "binary PLY writer assumes a little-endian host");
-      for (int v = 0; v < m.num_vertices(); ++v) {
+      emit_lines(nv, out, drain, [&](std::string& o, size_t v) {
         const Vec3 p = round_to_digits(m.points[v], opt.precision);
-        out.append(reinterpret_cast<const char*>(&p.x), 8);
-        out.append(reinterpret_cast<const char*>(&p.y), 8);
-        out.append(reinterpret_cast<const char*>(&p.z), 8);
-        if (colors) out.append(reinterpret_cast<const char*>(m.colors[v].data()), 3);
-      }
-      for (const Tri& t : m.faces) {
-        out += static_cast<char>(3);
-        out.append(reinterpret_cast<const char*>(t.data()), 12);
-      }
+        o.append(reinterpret_cast<const char*>(&p.x), 8);
+        o.append(reinterpret_cast<const char*>(&p.y), 8);
+        o.append(reinterpret_cast<const char*>(&p.z), 8);
+        if (colors) o.append(reinterpret_cast<const char*>(m.colors[v].data()), 3);
+      });
+      emit_lines(nf, out, drain, [&](std::string& o, size_t f) {
+        o += static_cast<char>(3);
+        o.append(reinterpret_cast<const char*>(m.faces[f].data()), 12);
+      });
     } else {
-      for (int v = 0; v < m.num_vertices(); ++v) {
-        append_point(out, m.points[v], opt.precision);
+      emit_lines(nv, out, drain, [&](std::string& o, size_t v) {
+        append_point(o, m.points[v], opt.precision);
         if (colors) {
           for (int k = 0; k < 3; ++k) {
-            out += ' ';
-            append_int(out, m.colors[v][k]);
+            o += ' ';
+            append_int(o, m.colors[v][k]);
           }
         }
-        out += '\n';
-      }
-      for (const Tri& t : m.faces) {
-        out += "3 ";
-        append_int(out, t[0]);
-        out += ' ';
-        append_int(out, t[1]);
-        out += ' ';
-        append_int(out, t[2]);
-        out += '\n';
-      }
+        o += '\n';
+      });
+      emit_lines(nf, out, drain, triangle);
     }
   } else {
     throw Error("unknown output format '" + extension + "' (hwm writes .obj, .off and .ply)");
   }
+  if (drain && !out.empty()) drain(out);
+}
+
+}  // namespace
+
+std::string format_mesh(const Mesh& m, const std::string& extension, const WriteOptions& opt) {
+  std::string out;
+  format_into(m, extension, opt, out, {});
   return out;
 }
 
@@ -798,7 +932,16 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   const std::string ext = lower_extension(path);
   if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
     throw Error(path + ": writing compressed files is not supported");
-  write_file_atomically(path, format_mesh(mesh, ext, options));
+  if (ext != ".obj" && ext != ".off" && ext != ".ply")
+    throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off and .ply)");
+  // Formatted a megabyte at a time into the temporary file: the text of a large mesh is never held whole.
+  AtomicFileWriter file(path);
+  std::string buffer;
+  format_into(mesh, ext, options, buffer, [&](std::string& piece) {
+    file.write(piece);
+    piece.clear();
+  });
+  file.commit();
 }
 
 }  // namespace hwm

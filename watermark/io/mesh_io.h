@@ -36,6 +36,8 @@ struct ReadOptions {
   bool lenient = false;      // skip faces with fewer than 3 vertices (counted in the report) instead of failing
   long long max_vertices = kDefaultMaxVertices;  // a file announcing or holding more is refused before allocating
   ReadReport* report = nullptr;
+  // When set, receives the opposite half-edge table that validation built (for analyze(); issue 24).
+  std::vector<int>* opposites = nullptr;
 };
 
 // Throws MeshError naming the file and the problem.
