@@ -2,8 +2,11 @@
 // convolutional code of the robust payload.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "attacks/attacks.h"
 #include "core/mesh_stats.h"
+#include "core/topology.h"
 #include "schemes/edge_order.h"
 #include "schemes/hierarchical.h"
 #include "metrics/hausdorff.h"
@@ -260,6 +263,49 @@ TEST(SmoothedPrimitive, GainsDependOnConnectivityOnlyAndTheValueScalesWithTheMes
   const SmoothedPrimitive spb(hb, 3);
   const std::vector<Vec3> v = sp.vectors(h.levels[0].points), vb = spb.vectors(hb.levels[0].points);
   for (int e = 0; e < n; e += 17) EXPECT_NEAR(norm(vb[e]), 2.5 * norm(v[e]), 1e-12);
+}
+
+// The primitive takes its rings from the opposite half-edges the analysis keeps, or from validation's (issue
+// 24: the input's connectivity is built once per command): the same balls, gains and vectors, bit for bit,
+// as from a connectivity built afresh, and the same rings from Topology::adopt as from Topology::build, on
+// a closed mesh and on one with boundary loops.
+TEST(SmoothedPrimitive, KeptOppositesGiveWhatAFreshConnectivityGives) {
+  const Mesh m = bunny();
+  AnalysisOptions ao;
+  ao.max_levels = 4;
+  std::vector<int> validated;
+  validate_mesh(m, "bunny", &validated);
+  const Hierarchy h = analyze(m, ao, null_progress(), validated);
+  ASSERT_EQ(h.opposites, validated);
+  Hierarchy fresh = h;
+  fresh.opposites.clear();
+  const SmoothedPrimitive kept(h, 3), built(fresh, 3);
+  const std::vector<Vec3> a = kept.vectors(h.levels[0].points), b = built.vectors(h.levels[0].points);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0);
+  for (size_t e = 0; e < a.size(); ++e) EXPECT_EQ(kept.gain(static_cast<int>(e)), built.gain(static_cast<int>(e)));
+  Mesh grid;  // a 12 x 9 grid of quads split in two: one boundary loop
+  for (int y = 0; y <= 9; ++y)
+    for (int x = 0; x <= 12; ++x) grid.points.push_back({x * 1.0, y * 1.0, 0.01 * x * y});
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 12; ++x) {
+      const int a = y * 13 + x;
+      grid.faces.push_back({a, a + 1, a + 14});
+      grid.faces.push_back({a, a + 14, a + 13});
+    }
+  for (const Mesh& mesh : {m, grid}) {
+    Topology t;
+    ASSERT_EQ(t.build(mesh.faces, mesh.num_vertices(), true).kind, TopologyIssue::kNone);
+    Topology adopted;
+    const std::vector<int> opp = Topology(t).take_opposites();
+    adopted.adopt(mesh.faces, mesh.num_vertices(), opp);
+    ASSERT_EQ(adopted.num_halfedges(), t.num_halfedges());
+    const Topology::Rings r1 = t.rings(), r2 = adopted.rings();
+    EXPECT_EQ(r1.offset, r2.offset);
+    EXPECT_EQ(r1.vertex, r2.vertex);
+    EXPECT_EQ(r1.boundary, r2.boundary);
+    EXPECT_EQ(t.count_boundary_loops(), adopted.count_boundary_loops());
+  }
 }
 
 // At J = 5 (the shared bunny Loop-subdivided once: 65k vertices, 192 coarsest edges), 0.5% noise and 7-bit

@@ -77,9 +77,12 @@ int cmd_embed(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
 
   const auto t0 = std::chrono::steady_clock::now();
-  Mesh mesh = read_mesh(in, ro);
-  Hierarchy h = analyze_semiregular(mesh, in, 1, analysis_options(p.wm));
-  std::vector<Vec3>().swap(mesh.points);  // the hierarchy holds them; the output replaces them (issue 24: memory)
+  std::vector<int> opposites;  // validation's, taken by the analysis (issue 24: one connectivity build)
+  ReadOptions with_opposites = ro;
+  with_opposites.opposites = &opposites;
+  Mesh mesh = read_mesh(in, with_opposites);
+  // The points and faces move into the hierarchy, which gives them back to the output (issue 24: memory).
+  Hierarchy h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
   const Capacities cap = capacities(h, p.wm);
   EmbedReport r = embed_watermarks(h, req, keys, p.wm);
   // The per-vertex displacement fields are the viewer's heatmaps; the command prints their summaries only,
@@ -94,7 +97,7 @@ int cmd_embed(int argc, char** argv) {
                 std::to_string(p.wm.precision + 1) + " or more, or --storage digits:" + std::to_string(p.wm.precision) +
                 " (the fragile mark then tolerates the rounding)");
   Mesh result;
-  result.faces = std::move(mesh.faces);
+  result.faces = std::move(h.levels[0].faces);
   result.colors = std::move(mesh.colors);
   result.points = std::move(h.levels[0].points);
   h = Hierarchy{};
@@ -321,8 +324,11 @@ int cmd_extract(int argc, char** argv) {
   args.finish();
   if (reference) return extract_with_reference(in, *reference, p, keys, expected, ro, as_json);
   const auto t0 = std::chrono::steady_clock::now();
-  const Mesh mesh = read_mesh(in, ro);
-  const Hierarchy h = analyze(mesh, analysis_options(p.wm));
+  std::vector<int> opposites;
+  ReadOptions with_opposites = ro;
+  with_opposites.opposites = &opposites;
+  const Mesh mesh = read_mesh(in, with_opposites);
+  const Hierarchy h = analyze(mesh, analysis_options(p.wm), null_progress(), std::move(opposites));
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
                               h.stop_reason + ")");
@@ -370,8 +376,11 @@ int cmd_verify(int argc, char** argv) {
   WriteOptions wo;
   wo.binary = args.flag("binary");
   args.finish();
-  const Mesh mesh = read_mesh(in, ro);
-  const FragileVerification v = authenticate_fragile(mesh, in, keys, p.wm);
+  std::vector<int> opposites;
+  ReadOptions with_opposites = ro;
+  with_opposites.opposites = &opposites;
+  const Mesh mesh = read_mesh(in, with_opposites);
+  const FragileVerification v = authenticate_fragile(mesh, in, keys, p.wm, std::move(opposites));
   if (map) {
     if (same_file(*map, in)) throw Error(*map + ": refusing to overwrite the input file");
     Mesh colored = mesh;

@@ -34,11 +34,12 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vec
   return n;
 }
 
-void validate_mesh(const Mesh& mesh, const std::string& name) {
+void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* opposites) {
   validate_soup(mesh, name);
   Topology topo;
   const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), true);
   if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
+  if (opposites) *opposites = topo.take_opposites();
 }
 
 void validate_soup(const Mesh& mesh, const std::string& name) {

@@ -37,8 +37,9 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vec
 // Throws MeshError naming `name` and the first problem: empty mesh, non-finite coordinates, face index out
 // of range, degenerate face (repeated vertex), an edge with more than two faces or used twice in the same
 // direction (non-manifold or inconsistently oriented), a vertex whose faces form more than one fan
-// (non-manifold vertex), an isolated vertex, a coordinate beyond kMaxCoordinate.
-void validate_mesh(const Mesh& mesh, const std::string& name);
+// (non-manifold vertex), an isolated vertex, a coordinate beyond kMaxCoordinate. `opposites`, when given,
+// receives the opposite half-edge table the check built (for analyze(), which then need not build it again).
+void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* opposites = nullptr);
 // The part of validate_mesh that a triangle soup must pass too (the suspect of an informed extraction may be
 // non-manifold): vertices and faces present, every coordinate finite and at most kMaxCoordinate in magnitude.
 inline constexpr double kMaxCoordinate = 1e150;

@@ -63,7 +63,9 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
       list[fill[t[2]]++] = {3 * f + 2, t[0], t[1]};
     }
   }
-  opp_.assign(nh, -1);
+  own_opp_.assign(nh, -1);
+  opp_ = own_opp_.data();
+  nh_ = nh;
   // Each vertex pairs the half-edges of its own list (distinct entries of opp_), so blocks of vertices run in
   // parallel; the issue reported is the first in vertex order, as a sequential scan finds it.
   const int blocks = (nv + 4095) / 4096;
@@ -86,7 +88,7 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
         // A second incoming b -> a would be a duplicate directed edge at b, reported when b is scanned.
         int q = begin;
         while (q < end && list[q].from != b) ++q;
-        opp_[h] = q < end ? prev(list[q].h) : -1;
+        own_opp_[h] = q < end ? prev(list[q].h) : -1;
       }
     }
   });
@@ -119,6 +121,20 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
   return issue;
 }
 
+void Topology::adopt(const std::vector<Tri>& faces, int nv, const std::vector<int>& opposites) {
+  faces_ = &faces;
+  own_opp_.clear();
+  opp_ = opposites.data();
+  nh_ = static_cast<int>(opposites.size());
+  // As build(): the boundary half-edge of a boundary vertex (the last in half-edge order, on a manifold the
+  // only one), otherwise the first outgoing half-edge in half-edge order.
+  out_.assign(nv, -1);
+  for (int h = 0; h < nh_; ++h) {
+    const int v = faces[h / 3][h % 3];
+    if (opp_[h] < 0 || out_[v] < 0) out_[v] = h;
+  }
+}
+
 bool Topology::ring(int v, std::vector<int>& out) const {
   const int start = out_[v];
   if (start < 0) return false;
@@ -143,7 +159,7 @@ Topology::Rings Topology::rings() const {
   const int nv = num_vertices();
   r.offset.resize(nv + 1);
   r.boundary.resize(nv);
-  r.vertex.reserve(opp_.size() + nv);
+  r.vertex.reserve(nh_ + nv);
   for (int v = 0; v < nv; ++v) {
     r.offset[v] = static_cast<int>(r.vertex.size());
     r.boundary[v] = ring(v, r.vertex) ? 1 : 0;
@@ -165,7 +181,7 @@ Topology::Outgoing Topology::outgoing() const {
 }
 
 int Topology::count_boundary_loops() const {
-  std::vector<unsigned char> seen(opp_.size(), 0);
+  std::vector<unsigned char> seen(nh_, 0);
   int loops = 0;
   for (int h = 0; h < num_halfedges(); ++h) {
     if (opp_[h] >= 0 || seen[h]) continue;

@@ -21,9 +21,35 @@ struct TopologyIssue {
 class Topology {
  public:
   Topology() = default;
+  // Copies and moves keep pointing at the table they own (an adopted table stays borrowed).
+  Topology(const Topology& o) { *this = o; }
+  Topology(Topology&& o) noexcept { *this = std::move(o); }
+  Topology& operator=(const Topology& o) {
+    if (this == &o) return *this;
+    faces_ = o.faces_;
+    own_opp_ = o.own_opp_;
+    opp_ = o.opp_ == o.own_opp_.data() ? own_opp_.data() : o.opp_;
+    nh_ = o.nh_;
+    out_ = o.out_;
+    return *this;
+  }
+  Topology& operator=(Topology&& o) noexcept {
+    if (this == &o) return *this;
+    const bool owned = o.opp_ == o.own_opp_.data();
+    faces_ = o.faces_;
+    own_opp_ = std::move(o.own_opp_);
+    opp_ = owned ? own_opp_.data() : o.opp_;
+    nh_ = o.nh_;
+    out_ = std::move(o.out_);
+    return *this;
+  }
   // Builds the structure; returns the first issue found (kNone when the connectivity is a manifold
   // triangle mesh, possibly with boundary). With check_vertices, also finds non-manifold and isolated vertices.
   TopologyIssue build(const std::vector<Tri>& faces, int num_vertices, bool check_vertices = true);
+  // The same structure over an opposite half-edge table that build() made for these faces (a Hierarchy keeps
+  // level 0's): only the outgoing half-edge of each vertex is derived, as build() chooses it. The table is
+  // borrowed, not copied: it must outlive this topology.
+  void adopt(const std::vector<Tri>& faces, int num_vertices, const std::vector<int>& opposites);
 
   static int face_of(int h) { return h / 3; }
   static int next(int h) { return h - h % 3 + (h % 3 + 1) % 3; }
@@ -34,10 +60,13 @@ class Topology {
   int out(int v) const { return out_[v]; }  // for a boundary vertex, the outgoing boundary half-edge
   bool is_boundary_vertex(int v) const { return out_[v] >= 0 && opp_[out_[v]] < 0; }
   int num_vertices() const { return static_cast<int>(out_.size()); }
-  int num_halfedges() const { return static_cast<int>(opp_.size()); }
-  // Moves the opposite half-edge table out (indexed by half-edge, -1 on the boundary); the topology is
-  // unusable afterwards.
-  std::vector<int> take_opposites() { return std::move(opp_); }
+  int num_halfedges() const { return nh_; }
+  // Moves the opposite half-edge table out (indexed by half-edge, -1 on the boundary; a copy of an adopted
+  // one); the topology is unusable afterwards.
+  std::vector<int> take_opposites() {
+    if (own_opp_.data() == opp_) return std::move(own_opp_);
+    return std::vector<int>(opp_, opp_ + nh_);
+  }
 
   // Appends v's neighbours in fan order (for a boundary vertex, from one boundary neighbour to the other);
   // returns whether v is on the boundary.
@@ -65,7 +94,9 @@ class Topology {
 
  private:
   const std::vector<Tri>* faces_ = nullptr;
-  std::vector<int> opp_;
+  std::vector<int> own_opp_;   // built here, or empty when adopted
+  const int* opp_ = nullptr;   // own_opp_'s or the adopted table's
+  int nh_ = 0;
   std::vector<int> out_;
 };
 

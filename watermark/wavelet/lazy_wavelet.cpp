@@ -457,27 +457,33 @@ class Decomposer {
 
 }  // namespace
 
-Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& progress) {
+namespace {
+
+Hierarchy analyze_level0(Level level0, const AnalysisOptions& options, Progress& progress, std::vector<int> opposites) {
   Hierarchy h;
-  h.levels.push_back({mesh.points, mesh.faces});
+  h.levels.push_back(std::move(level0));
   h.details.emplace_back();
   h.choice_gap.push_back(INFINITY);
-  std::vector<int> opp;
-  {
+  const std::vector<Tri>& faces = h.levels[0].faces;
+  if (opposites.size() == 3 * faces.size()) {
+    h.opposites = std::move(opposites);
+  } else {
     Topology topo;
-    const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), false);
+    const TopologyIssue issue = topo.build(faces, static_cast<int>(h.levels[0].points.size()), false);
     if (issue.kind != TopologyIssue::kNone) {
       h.stop_reason = "level 1: " + issue.describe();
       return h;
     }
-    opp = topo.take_opposites();
+    h.opposites = topo.take_opposites();
   }
   progress.check();
+  const std::vector<int>* opp = &h.opposites;  // the current finest level's, then each coarser one's
+  std::vector<int> coarser;
   while (options.max_levels < 0 || h.num_levels() < options.max_levels) {
     Level coarse;
     DetailLevel detail;
     std::vector<int> coarse_opp;
-    Decomposer dec(h.levels.back(), opp, h.num_levels());
+    Decomposer dec(h.levels.back(), *opp, h.num_levels());
     if (!dec.run(coarse, detail, coarse_opp, progress)) {
       h.stop_reason = dec.reason();
       break;
@@ -486,15 +492,14 @@ Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& pr
     h.choice_gap.push_back(dec.choice_gap_);
     h.levels.push_back(std::move(coarse));
     h.details.push_back(std::move(detail));
-    opp = std::move(coarse_opp);
+    coarser = std::move(coarse_opp);
+    opp = &coarser;
   }
   if (h.stop_reason.empty()) h.stop_reason = "stopped at the requested maximum of " + std::to_string(options.max_levels) + " levels";
   return h;
 }
 
-Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min_levels,
-                              const AnalysisOptions& options, Progress& progress) {
-  Hierarchy h = analyze(mesh, options, progress);
+Hierarchy require_levels(Hierarchy h, const std::string& name, int min_levels) {
   if (h.num_levels() < min_levels) {
     if (h.num_levels() == 0) throw NotSemiregularError(name + ": not semiregular: " + h.stop_reason);
     throw NotSemiregularError(name + ": needs at least " + std::to_string(min_levels) +
@@ -502,6 +507,29 @@ Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min
                               h.stop_reason + ")");
   }
   return h;
+}
+
+}  // namespace
+
+Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options, Progress& progress, std::vector<int> opposites) {
+  return analyze_level0({mesh.points, mesh.faces}, options, progress, std::move(opposites));
+}
+
+Hierarchy analyze(Mesh&& mesh, const AnalysisOptions& options, Progress& progress, std::vector<int> opposites) {
+  Level level0{std::move(mesh.points), std::move(mesh.faces)};
+  mesh.points.clear();
+  mesh.faces.clear();
+  return analyze_level0(std::move(level0), options, progress, std::move(opposites));
+}
+
+Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min_levels,
+                              const AnalysisOptions& options, Progress& progress, std::vector<int> opposites) {
+  return require_levels(analyze(mesh, options, progress, std::move(opposites)), name, min_levels);
+}
+
+Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_levels,
+                              const AnalysisOptions& options, Progress& progress, std::vector<int> opposites) {
+  return require_levels(analyze(std::move(mesh), options, progress, std::move(opposites)), name, min_levels);
 }
 
 void Hierarchy::synthesize_step(int j) {

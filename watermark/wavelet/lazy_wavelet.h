@@ -48,6 +48,10 @@ class Hierarchy {
   // ambiguous: a mark at that level could change which decomposition an extractor picks.
   std::vector<double> choice_gap;
   static constexpr double kAmbiguousGap = 1e-3;
+  // Level 0's opposite half-edges (half-edge 3 f + i of levels[0].faces, -1 on the boundary), as the analysis
+  // found them: the smoothed robust primitive takes its rings from them instead of building the input's
+  // connectivity a second time. Empty in a hierarchy made otherwise (users then build it).
+  std::vector<int> opposites;
 
   int num_levels() const { return static_cast<int>(levels.size()) - 1; }
   int coarsest() const { return num_levels(); }
@@ -71,11 +75,23 @@ class Hierarchy {
 
 // Analyses `mesh` (which validate_mesh accepted) into its multiresolution hierarchy. J may be 0: the
 // mesh has no subdivision connectivity, and stop_reason says why. Never throws on non-semiregular input.
-Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options = {}, Progress& progress = null_progress());
+// `opposites`, when given, is the opposite half-edge table that validation built for mesh.faces
+// (validate_mesh's, or ReadOptions::opposites'): it is taken instead of being built again.
+Hierarchy analyze(const Mesh& mesh, const AnalysisOptions& options = {}, Progress& progress = null_progress(),
+                  std::vector<int> opposites = {});
+
+// The same, moving the mesh's points and faces into level 0 instead of copying them (a command that has no
+// further use for them saves their memory; the mesh keeps its colours).
+Hierarchy analyze(Mesh&& mesh, const AnalysisOptions& options = {}, Progress& progress = null_progress(),
+                  std::vector<int> opposites = {});
 
 // As analyze(), but throws NotSemiregularError naming `name` unless at least `min_levels` levels exist.
 Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min_levels = 1,
-                              const AnalysisOptions& options = {}, Progress& progress = null_progress());
+                              const AnalysisOptions& options = {}, Progress& progress = null_progress(),
+                              std::vector<int> opposites = {});
+Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_levels = 1,
+                              const AnalysisOptions& options = {}, Progress& progress = null_progress(),
+                              std::vector<int> opposites = {});
 
 // Predicted odd point of edge e of level j from the current points of level j.
 inline Vec3 predicted(const Hierarchy& h, int j, int e) {

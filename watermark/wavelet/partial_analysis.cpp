@@ -192,8 +192,8 @@ PartialAnalysis analyze_partial(const Mesh& mesh, int min_cluster) {
   const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), false);
   if (issue.kind != TopologyIssue::kNone)
     throw NotSemiregularError("partial analysis needs a manifold triangle mesh: " + issue.describe());
-  const std::vector<int> opp = topo.take_opposites();
-  Grower grower(mesh, opp);
+  h.opposites = topo.take_opposites();
+  Grower grower(mesh, h.opposites);
   grower.run(min_cluster);
   const auto& groups = grower.groups();
   out.groups = static_cast<int>(groups.size());
