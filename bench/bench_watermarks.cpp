@@ -50,12 +50,41 @@ void BM_ExtractAll(benchmark::State& state) {
   marked.points = h.levels[0].points;
   for (auto _ : state) {
     const hwm::Hierarchy x = hwm::analyze(marked, ao);
-    benchmark::DoNotOptimize(hwm::extract_robust(x, 64, k, p.robust).bits.data());
-    benchmark::DoNotOptimize(hwm::extract_high_capacity(x, k, p.hc).payload.intact);
-    benchmark::DoNotOptimize(hwm::verify_fragile(x, k, p.fragile).valid_vertices);
+    const hwm::Extraction e = hwm::extract_watermarks(x, k, p, 64);  // the three readings, as `hwm extract` does
+    benchmark::DoNotOptimize(e.robust->bits.data());
+    benchmark::DoNotOptimize(e.fragile.valid_vertices);
   }
   state.counters["vertices"] = m.num_vertices();
 }
 BENCHMARK(BM_ExtractAll)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// The stages of BM_ExtractAll one by one on the marked 65k bunny (J = 5): where the extraction's time goes.
+// Arg: 0 analysis, 1 robust reading, 2 high-capacity reading, 3 fragile verification.
+void BM_ExtractStage(benchmark::State& state) {
+  const int stage = static_cast<int>(state.range(0));
+  const hwm::Mesh& m = hwm::bench::bunny(1);
+  const hwm::WatermarkParams p = params_for(1);
+  const hwm::Keys k = hwm::Keys::from_passphrase("bench");
+  const hwm::AnalysisOptions ao = hwm::analysis_options(p);
+  hwm::Hierarchy h = hwm::analyze(m, ao);
+  hwm::embed_watermarks(h, request(), k, p);
+  hwm::Mesh marked = m;
+  marked.points = h.levels[0].points;
+  const hwm::Hierarchy x = hwm::analyze(marked, ao);
+  for (auto _ : state) {
+    switch (stage) {
+      case 0: benchmark::DoNotOptimize(hwm::analyze(marked, ao).levels.size()); break;
+      case 1: benchmark::DoNotOptimize(hwm::extract_robust(x, 64, k, p.robust).bits.data()); break;
+      case 2: benchmark::DoNotOptimize(hwm::extract_high_capacity(x, k, p.hc).payload.intact); break;
+      default: benchmark::DoNotOptimize(hwm::verify_fragile(x, k, p.fragile).valid_vertices); break;
+    }
+  }
+  state.SetLabel(stage == 0 ? "analysis" : stage == 1 ? "robust" : stage == 2 ? "high-capacity" : "fragile");
+}
+BENCHMARK(BM_ExtractStage)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_meshes.h"
+#include "core/topology.h"
 #include "wavelet/lazy_wavelet.h"
 
 namespace {
@@ -35,5 +36,22 @@ void BM_SynthesisOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SynthesisOnly)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// The half-edge connectivity of the bunny subdivided 0, 1 and 3 times (validation, analysis and the smoothed
+// primitive each need it).
+void BM_TopologyBuild(benchmark::State& state) {
+  const hwm::Mesh& m = hwm::bench::bunny(static_cast<int>(state.range(0)));
+  const bool check = state.range(1) != 0;
+  for (auto _ : state) {
+    hwm::Topology t;
+    benchmark::DoNotOptimize(t.build(m.faces, m.num_vertices(), check).kind);
+  }
+  state.counters["vertices"] = m.num_vertices();
+}
+BENCHMARK(BM_TopologyBuild)->Args({1, 0})->Args({1, 1})->Args({3, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace

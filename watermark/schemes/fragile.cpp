@@ -12,7 +12,10 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
+
+#include <optional>
 
 #include "core/error.h"
 #include "schemes/edge_order.h"
@@ -367,23 +370,19 @@ class FragileMarker : public LevelMarker {
   bool marked(int) const override { return true; }
   void embed(Hierarchy& h) override {
     const int ne = static_cast<int>(h.details[1].edges.size());
-    gr_.resize(ne);
     range_.resize(ne);
-    if (steps_.tolerant()) {
-      cell_ = steps_.lattice_step * level_one_scale(h, local_lengths(h)).unit;
-      frames_.resize(ne);
-    }
+    if (steps_.tolerant()) cell_ = steps_.lattice_step * (unit_ ? *unit_ : level_one_scale(h, local_lengths(h)).unit);
     // Each edge's new WCV depends on level-1 points and its own WCV only, so the edges are worked out in
     // parallel and applied in edge order afterwards (the same result for any thread count).
     std::vector<Target> target(ne);
     const Hierarchy& ch = h;
     tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& r) {
       for (int e = r.begin(); e < r.end(); ++e) {
-        gr_[e] = geometric_ratio(ch, e);
-        range_[e] = ratio_range(gr_[e], steps_.ratio_bin);
+        range_[e] = ratio_range(geometric_ratio(ch, e), steps_.ratio_bin);
         target[e] = steps_.tolerant() ? embed_lattice(ch, e) : embed_paper(ch, e);
       }
     });
+    deltas_.reserve(deltas_.size() + ne);
     for (int e = 0; e < ne; ++e) {
       unguaranteed_ += target[e].unguaranteed;
       if (target[e].apply) set(h, e, target[e].wcv);
@@ -394,8 +393,11 @@ class FragileMarker : public LevelMarker {
     const Vec3 c = wcv_for(h, 1, e, p);
     Reading r;
     if (steps_.tolerant()) {
-      if (!std::isfinite(frames_[e].turn)) return true;  // nothing was embedded there
-      auto v = local_coordinates(frames_[e], c);
+      // The frame again, from level 1's points, which are final and unchanged since embed() (keeping the
+      // frames of every edge would take about 80 bytes per input vertex).
+      const LocalFrame fr = local_frame(h, e);
+      if (!std::isfinite(fr.turn)) return true;  // nothing was embedded there
+      auto v = local_coordinates(fr, c);
       for (double& x : v) x /= cell_;
       r = read_lattice(tables_, pattern_, o_.symbols, v, range_[e]);
     } else {
@@ -405,6 +407,8 @@ class FragileMarker : public LevelMarker {
     return r.valid && r.symbol == symbol_[e];
   }
   int unguaranteed() const { return unguaranteed_; }
+  // Level 1's unit length when the caller measured it already (level 1 is final by then).
+  void set_unit(double unit) { unit_ = unit; }
 
  private:
   // What embedding does to one edge: its new WCV (unless nothing could be embedded there) and whether the
@@ -438,8 +442,7 @@ class FragileMarker : public LevelMarker {
   Target embed_lattice(const Hierarchy& h, int e) {
     const int M = o_.symbols;
     const Vec3 c = h.details[1].wcv[e];
-    frames_[e] = local_frame(h, e);
-    const LocalFrame& fr = frames_[e];
+    const LocalFrame fr = local_frame(h, e);
     const int entry = table_entry(tables_.scramble_theta, range_[e]);
     const int want = tables_.map_r_inverse[tables_.expected[entry]];
     symbol_[e] = tables_.expected[entry];
@@ -513,10 +516,9 @@ class FragileMarker : public LevelMarker {
   RowSolver row_;
   FragileOptions o_;
   std::vector<int> symbol_;
-  std::vector<double> gr_;
   std::vector<long long> range_;
-  std::vector<LocalFrame> frames_;
   double cell_ = 0;
+  std::optional<double> unit_;
   int unguaranteed_ = 0;
 };
 
@@ -708,6 +710,18 @@ std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys&
   return std::make_unique<FragileMarker>(h, keys, o, steps);
 }
 
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                                 int precision, FragileSteps& steps) {
+  if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
+  check_options(o);
+  std::optional<LevelOneScale> sc;
+  if (!o.steps && !o.paper) sc = level_one_scale(h, local_lengths(h));
+  steps = steps_for(sc ? *sc : LevelOneScale{}, o, precision);
+  auto marker = std::make_unique<FragileMarker>(h, keys, o, steps);
+  if (sc) marker->set_unit(sc->unit);
+  return marker;
+}
+
 int fragile_unguaranteed_edges(const LevelMarker& marker) {
   const auto* m = dynamic_cast<const FragileMarker*>(&marker);
   return m ? m->unguaranteed() : 0;
@@ -720,13 +734,11 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   const DetailLevel& d = h.details[1];
   const int ne = static_cast<int>(d.edges.size());
   const int M = o.symbols;
-  // Per-edge quantities that no step changes, and the level-1 sizes the steps derive from (measured once).
-  const std::vector<double> lengths = local_lengths(h);
-  const LevelOneScale sc = level_one_scale(h, lengths);
-  const FragileSteps chosen = steps_for(sc, o, precision);
-  FragileVerification v;
-  v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
+  // Per-edge quantities that no step changes, and the level-1 sizes the steps derive from (measured once),
+  // both at once.
+  LevelOneScale sc;
   std::vector<EdgeView> edges(ne);
+  tbb::parallel_invoke([&] { sc = level_one_scale(h, local_lengths(h)); }, [&] {
   tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& range) {
   for (int e = range.begin(); e < range.end(); ++e) {
     EdgeView& ev = edges[e];
@@ -742,6 +754,10 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     ev.tie_slack = fr.tie_slack;
   }
   });
+  });
+  const FragileSteps chosen = steps_for(sc, o, precision);
+  FragileVerification v;
+  v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
   std::vector<std::uint8_t> valid(ne);
   auto count_paper = [&](const FragileSteps& s, std::vector<std::uint8_t>* out) {
     const Tables t = make_tables(keys, M, s);
@@ -769,7 +785,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     const double cell0 = chosen.lattice_step * sc.unit;
     const double dis = chosen.rho * sc.unit;
     double scale = 1;
-    int best = count_lattice(t, p, M, chosen, cell0, dis, edges, INFINITY, cell0, nullptr);
+    int best = count_lattice(t, p, M, chosen, cell0, dis, edges, INFINITY, cell0, &valid);
     v.candidates = 1;
     // A few failing edges (a local edit that also moved the median a little) get only the fine stage around
     // 1, with a smaller margin.
@@ -815,7 +831,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
         scale = centre;
       }
     }
-    count_lattice(t, p, M, chosen, cell0 * scale, dis * scale, edges, INFINITY, cell0, &valid);
+    if (scale != 1) count_lattice(t, p, M, chosen, cell0 * scale, dis * scale, edges, INFINITY, cell0, &valid);
     v.steps = chosen;
     v.scale = scale;
     // Without saved parameters a mark made with the paper's steps (--paper, --storage exact) reads too.

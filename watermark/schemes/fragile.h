@@ -72,6 +72,10 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
 // With the steps fragile_steps(h, o, precision) gave (embed_watermarks reports them too).
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                                  const FragileSteps& steps);
+// fragile_steps(h, o, precision) into `steps` and the marker for them, from one measurement of level 1 (the
+// same steps and marker as the two calls above; embed_watermarks uses it once level 1 is final).
+std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
+                                                 int precision, FragileSteps& steps);
 
 // Edges of a fragile marker whose codeword could not keep the whole tolerance (0 on every shared mesh).
 int fragile_unguaranteed_edges(const LevelMarker& marker);

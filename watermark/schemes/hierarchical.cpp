@@ -2,9 +2,13 @@
 
 #include "schemes/parameters.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <memory>
+#include <optional>
 
 #include "core/error.h"
 #include "schemes/precision_grid.h"
@@ -65,12 +69,34 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   std::unique_ptr<LevelMarker> robust, hc, fragile;
   int hc_level = -1;
   if (req.high_capacity) hc_level = resolve_hc_level(h, params.hc);
-  if (req.fragile) fragile_steps(h, params.fragile, digits);  // validates before any work
+  // The fragile steps' check (before any work) and the robust plan (which builds the smoothed primitive from
+  // the connectivity) read the hierarchy only: both at once, their errors raised in this order.
+  std::optional<RobustPlan> robust_plan;
+  {
+    std::exception_ptr fragile_error, robust_error;
+    tbb::parallel_invoke(
+        [&] {
+          try {
+            if (req.fragile) fragile_steps(h, params.fragile, digits);
+          } catch (...) {
+            fragile_error = std::current_exception();
+          }
+        },
+        [&] {
+          try {
+            if (req.robust) robust_plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
+          } catch (...) {
+            robust_error = std::current_exception();
+          }
+        });
+    if (fragile_error) std::rethrow_exception(fragile_error);
+    if (robust_error) std::rethrow_exception(robust_error);
+  }
   for (int j = J; j >= 1; --j) {
     progress.update(static_cast<double>(J - j) / J);
     LevelMarker* marker = nullptr;
     if (j == J && req.robust) {
-      RobustPlan plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
+      RobustPlan plan = std::move(*robust_plan);
       rep.robust_bits = plan.bits;
       rep.robust_edges = plan.used;
       rep.robust_repetitions = plan.repetitions;
@@ -90,8 +116,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     }
     if (j == 1 && req.fragile) {
       // Level 1's points are final now: the steps derive from them as a verifier will.
-      rep.fragile_steps = fragile_steps(h, params.fragile, digits);
-      fragile = make_fragile_marker(h, keys, params.fragile, rep.fragile_steps);
+      fragile = make_fragile_marker(h, keys, params.fragile, digits, rep.fragile_steps);
       marker = fragile.get();
       rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
     }
@@ -178,26 +203,38 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   Extraction x;
   x.levels = h.num_levels();
   if (x.levels < 1) throw NotSemiregularError("the mesh lost its semiregular structure (" + h.stop_reason + ")");
-  try {
-    x.robust = extract_robust(h, robust_bits, keys, params.robust, expected);
-  } catch (const Error& e) {
-    x.robust_error = e.what();
-  }
-  try {
-    x.high_capacity = extract_high_capacity(h, keys, params.hc);
-  } catch (const Error& e) {
-    x.hc_error = e.what();
-  }
-  x.fragile = verify_fragile(h, keys, params.fragile, params.precision);
+  // The three readings are independent: they run at once (each is deterministic on its own).
+  std::exception_ptr fragile_error;
+  tbb::parallel_invoke(
+      [&] {
+        try {
+          x.robust = extract_robust(h, robust_bits, keys, params.robust, expected);
+        } catch (const Error& e) {
+          x.robust_error = e.what();
+        }
+        try {
+          x.high_capacity = extract_high_capacity(h, keys, params.hc);
+        } catch (const Error& e) {
+          x.hc_error = e.what();
+        }
+      },
+      [&] {
+        try {
+          x.fragile = verify_fragile(h, keys, params.fragile, params.precision);
+        } catch (...) {
+          fragile_error = std::current_exception();
+        }
+      });
+  if (fragile_error) std::rethrow_exception(fragile_error);
   return x;
 }
 
 FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
-                                         const WatermarkParams& params) {
+                                         const WatermarkParams& params, std::vector<int> opposites) {
   validate_soup(mesh, name);  // NaN, infinite or huge coordinates are a named error, not a reading
   AnalysisOptions ao;
   ao.max_levels = 1;  // the fragile mark lives at level 1: nothing coarser needs to be intact
-  const Hierarchy h = analyze(mesh, ao);
+  const Hierarchy h = analyze(mesh, ao, null_progress(), std::move(opposites));
   if (h.num_levels() >= 1) return verify_fragile(h, keys, params.fragile, params.precision);
   const PartialAnalysis pa = analyze_partial(mesh);
   if (pa.hierarchy.num_levels() < 1)

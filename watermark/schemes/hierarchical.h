@@ -85,8 +85,9 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
 // when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose
 // uncovered vertices are "structure lost". Throws NotSemiregularError naming `name` when no 1-to-4 group is
 // intact: such a mesh is never reported as authentic; MeshError for NaN, infinite or huge coordinates.
+// `opposites`: validation's opposite half-edge table for mesh.faces, if the caller has it (see analyze()).
 FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
-                                         const WatermarkParams& params);
+                                         const WatermarkParams& params, std::vector<int> opposites = {});
 
 // Capacities at the current parameters (for reports and the viewer's info panel); -1 where not applicable.
 struct Capacities {

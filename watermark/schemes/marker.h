@@ -14,7 +14,9 @@ class LevelMarker {
  public:
   virtual ~LevelMarker() = default;
   virtual int level() const = 0;
-  // Sets the WCVs of level() from the current (final) points of level() and coarser.
+  // Sets the WCVs of level() from the current (final) points of level() and coarser. The points of the
+  // finer levels may be left stale (the smoothed robust mark synthesises trial states in place): the caller
+  // synthesises them from level() afterwards, as embed_watermarks() does.
   virtual void embed(Hierarchy& h) = 0;
   virtual bool marked(int edge) const = 0;
   // Whether `odd_point` (the fine point of `edge`) still reads as the embedded mark.

@@ -168,20 +168,24 @@ class RobustMarker : public LevelMarker {
   int symbol(int i) const { return code_[i % plan_.symbols] ^ plan_.scramble[i]; }
 
  private:
-  // Eq. (2) on |cbar|: each marked WCV moves along cbar; the moves are found together by Jacobi steps on a
-  // synthesised copy, since a move also shifts the balls of the neighbouring edges.
+  // Eq. (2) on |cbar|: each marked WCV moves along cbar; the moves are found together by Jacobi steps on
+  // synthesised trial states, since a move also shifts the balls of the neighbouring edges. The trials are
+  // synthesised in h itself (a copy of the hierarchy cost more than the steps at a million vertices): the
+  // marked edges' WCVs and residuals are restored before the moves are set, and the finer levels' points
+  // are left for the caller's synthesis.
   void embed_smoothed(Hierarchy& h) {
     const SmoothedPrimitive& sp = *plan_.smooth;
     const int L = level();
-    Hierarchy work = h;
+    Hierarchy& work = h;
     work.synthesize(L, 0);
     const int n = plan_.used;
-    std::vector<Vec3> c0(n), dir(n);
+    std::vector<Vec3> c0(n), r0(n), dir(n);
     std::vector<double> target(n), move(n, 0.0);
     const std::vector<Vec3> start = sp.vectors(work.levels[0].points);
     for (int i = 0; i < n; ++i) {
       const int e = plan_.order[i];
       c0[i] = h.details[L].wcv[e];
+      r0[i] = h.details[L].residual[e];
       const Vec3 v = start[e];
       const double x = norm(v);
       target[i] = plan_.quantizer[i].embed_towards(x, symbol(i), alpha_);
@@ -195,6 +199,10 @@ class RobustMarker : public LevelMarker {
         const int e = plan_.order[i];
         move[i] += (target[i] - norm(now[e])) / std::max(sp.gain(e), 0.1);
       }
+    }
+    for (int i = 0; i < n; ++i) {
+      h.details[L].wcv[plan_.order[i]] = c0[i];
+      h.details[L].residual[plan_.order[i]] = r0[i];
     }
     for (int i = 0; i < n; ++i) set(h, plan_.order[i], c0[i] + dir[i] * move[i]);
   }
