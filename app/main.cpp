@@ -2,8 +2,10 @@
 // --batch JOB.json it runs a batch job; otherwise it opens the viewer.
 #include <malloc.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdint>
@@ -86,13 +88,21 @@ const char* command_help(const std::string& cmd) {
   return nullptr;
 }
 
-// The heap grows in steps of 256 MiB of address space (no memory until touched), advised for transparent huge
-// pages: a command touches tens to hundreds of MB once, and on a virtual machine each 4 KiB page fault cost
-// more than the work on it (hwm normalize of a 6.5 MB OFF: 120 ms, 60 of them page faults). Where the
-// kernel gives no huge pages (THP off) this changes nothing; the sanitizers' allocators ignore it.
+// The heap grows in steps of up to 2 GiB of address space (half the machine's memory at most, a quarter of an
+// address-space limit; no memory until touched), advised for transparent huge pages: a command touches tens
+// of MB to a few GB once, and on a virtual machine each 4 KiB page fault cost more than the work on it (hwm
+// normalize of a 6.5 MB OFF: 120 ms, 60 of them page faults; at 4M vertices a 256 MiB step left 1 GB on
+// 4 KiB pages and made verify twice as slow per vertex). All threads allocate from this one heap (TBB's
+// workers too). Where the kernel gives no huge pages (THP off) this changes nothing; the sanitizers'
+// allocators ignore it.
 void huge_page_heap() {
-  constexpr size_t kPad = 256u << 20;
-  mallopt(M_TOP_PAD, static_cast<int>(kPad));
+  size_t pad = std::clamp<size_t>(static_cast<size_t>(sysconf(_SC_PHYS_PAGES)) * static_cast<size_t>(sysconf(_SC_PAGESIZE)) / 2,
+                                  size_t{256} << 20, (size_t{2} << 30) - (size_t{2} << 20));
+  struct rlimit as {};
+  if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY)
+    pad = std::max<size_t>(size_t{16} << 20, std::min<size_t>(pad, as.rlim_cur / 4));
+  mallopt(M_ARENA_MAX, 1);
+  mallopt(M_TOP_PAD, static_cast<int>(pad));
   void* probe = std::malloc(1u << 20);  // beyond what the heap holds: it grows by the pad now
   char* top = static_cast<char*>(sbrk(0));
   const uintptr_t page = 2u << 20;

@@ -66,8 +66,9 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   if (!mesh.points.empty()) d.bbox = bounding_box(mesh.points);
   for (const auto& [sides, count] : report.face_sides)
     if (sides > 3) d.polygons += count;
+  std::vector<int> opposites;  // validation's, for the analysis (issue 24)
   try {
-    validate_mesh(mesh, path);
+    validate_mesh(mesh, path, &opposites);
   } catch (const MeshError& e) {
     d.invalid = e.what();
     if (d.invalid.rfind(path + ": ", 0) == 0) d.invalid = d.invalid.substr(path.size() + 2);
@@ -75,7 +76,7 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   const bool complete = report.short_faces == 0;
   d.usable = d.invalid.empty() && complete && d.polygons == 0;
   d.usable_with_triangulate = d.invalid.empty() && complete && d.polygons > 0;
-  if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao));
+  if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao, null_progress(), std::move(opposites)));
 
   auto& s = d.suggestions;
   if (d.diagnosis.faces == 0) {

@@ -2,11 +2,14 @@
 
 #include "schemes/parameters.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -125,22 +128,31 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     h.synthesize_step(j);
     // The points of level j - 1 are now final: check (and with a precision, choose on the grid) each odd
     // point so that its mark reads back exactly from what will be written.
+    // Each odd point is checked against level j's points and its own WCV only (keeps() reads no other fine
+    // point), so the points are worked out in blocks at once; the count is a sum of integers.
     const DetailLevel& d = h.details[j];
     std::vector<Vec3>& fine = h.levels[j - 1].points;
-    for (size_t e = 0; e < d.edges.size(); ++e) {
-      Vec3& p = fine[d.odd[e]];
-      if (marker && marker->marked(static_cast<int>(e))) {
-        const auto ok = [&](const Vec3& q) { return marker->keeps(h, static_cast<int>(e), q); };
-        const std::optional<Vec3> s = snap_to_grid(p, digits, ok);
-        if (s) p = *s;
-        else {
-          ++rep.unrepresentable;
-          if (digits > 0) p = round_to_digits(p, digits);
-        }
-      } else if (digits > 0) {
-        p = round_to_digits(p, digits);
-      }
-    }
+    const Hierarchy& ch = h;
+    rep.unrepresentable += tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, d.edges.size(), 1024), 0,
+        [&](const tbb::blocked_range<size_t>& range, int missed) {
+          for (size_t e = range.begin(); e < range.end(); ++e) {
+            Vec3& p = fine[d.odd[e]];
+            if (marker && marker->marked(static_cast<int>(e))) {
+              const auto ok = [&](const Vec3& q) { return marker->keeps(ch, static_cast<int>(e), q); };
+              const std::optional<Vec3> s = snap_to_grid(p, digits, ok);
+              if (s) p = *s;
+              else {
+                ++missed;
+                if (digits > 0) p = round_to_digits(p, digits);
+              }
+            } else if (digits > 0) {
+              p = round_to_digits(p, digits);
+            }
+          }
+          return missed;
+        },
+        std::plus<int>());
   }
   progress.update(1.0);
   // Keep the hierarchy consistent with the final points: WCVs as an extractor would compute them.

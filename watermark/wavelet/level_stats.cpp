@@ -1,5 +1,7 @@
 #include "wavelet/level_stats.h"
 
+#include <algorithm>
+
 #include "core/mesh_stats.h"
 #include "core/topology.h"
 
@@ -10,7 +12,10 @@ MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& h) {
   s.vertices = mesh.num_vertices();
   s.faces = mesh.num_faces();
   Topology topo;
-  topo.build(mesh.faces, s.vertices, false);
+  if (h.num_levels() >= 0 && h.opposites.size() == 3 * mesh.faces.size() && h.levels[0].faces == mesh.faces)
+    topo.adopt(mesh.faces, s.vertices, h.opposites);
+  else
+    topo.build(mesh.faces, s.vertices, false);
   s.edges = topo.count_edges();
   s.boundary_loops = topo.count_boundary_loops();
   s.components = topo.count_components();
@@ -20,14 +25,23 @@ MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& h) {
   s.levels = h.num_levels();
   s.semiregular = s.levels > 0;
   s.reason = h.stop_reason;
+  // Level 0's edges in the order of their first half-edge, as unique_edges() lists them, from the
+  // connectivity at hand (without a list per vertex).
+  std::vector<std::array<int, 2>> edges0;
+  edges0.reserve(static_cast<size_t>(s.edges));
+  for (int he = 0; he < topo.num_halfedges(); ++he) {
+    const int o = topo.opp(he);
+    if (o >= 0 && o < he) continue;
+    const int a = topo.from(he), b = topo.to(he);
+    edges0.push_back({std::min(a, b), std::max(a, b)});
+  }
   for (int j = 0; j <= s.levels; ++j) {
     LevelStats ls;
     ls.level = j;
     ls.vertices = static_cast<int>(h.levels[j].points.size());
     ls.faces = static_cast<int>(h.levels[j].faces.size());
     // Edges of level j >= 1 are exactly the WCV supports stored in details[j].
-    const std::vector<std::array<int, 2>> level_edges =
-        j >= 1 ? h.details[j].edges : unique_edges(h.levels[0].faces, s.vertices);
+    const std::vector<std::array<int, 2>>& level_edges = j >= 1 ? h.details[j].edges : edges0;
     ls.edges = static_cast<int>(level_edges.size());
     ls.mean_edge_length = mean_edge_length(h.levels[j].points, level_edges);
     s.per_level.push_back(ls);
