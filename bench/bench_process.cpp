@@ -53,9 +53,13 @@ const std::string& marked_file(int extra) {
   return it->second;
 }
 
-// One process per iteration, timed by the benchmark's manual timer; the counters from the last one.
+// One process per iteration, timed by the benchmark's manual timer; the counters from the last one. At 1M
+// vertices and more, one run comes first, untimed, and its time is the `cold_ms` counter: the first process
+// after a large file was written (or after another command's large heap was freed) pays the kernel's
+// compaction for huge pages, up to a second at 4.2M, which the next run does not.
 void measure(benchmark::State& state, const std::string& command, int extra) {
   Run last;
+  if (extra >= 3) state.counters["cold_ms"] = run(command).seconds * 1e3;
   for (auto _ : state) {
     last = run(command);
     state.SetIterationTime(last.seconds);
@@ -96,11 +100,11 @@ void BM_Process_Verify_hwm(benchmark::State& state) {
   measure(state, std::string(HWM_EXE) + " verify " + marked_file(extra) + " --key bench" + levels(extra), extra);
 }
 
-// 16k and 65k vertices as often as the benchmark likes; 1M twice and 4.2M once (seconds each).
+// 16k and 65k vertices as often as the benchmark likes; 1M three times and 4.2M twice (seconds each).
 #define HWM_PROCESS_BENCHMARK(f)                                                                      \
   BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(0)->Arg(1);                        \
-  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(3)->Iterations(2);                 \
-  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(4)->Iterations(1)
+  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(3)->Iterations(3);                 \
+  BENCHMARK(f)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(4)->Iterations(2)
 
 HWM_PROCESS_BENCHMARK(BM_Process_Normalize_hwm);
 HWM_PROCESS_BENCHMARK(BM_Process_Info_hwm);

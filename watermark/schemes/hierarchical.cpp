@@ -3,6 +3,7 @@
 #include "schemes/parameters.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
@@ -158,10 +159,12 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   // Keep the hierarchy consistent with the final points: WCVs as an extractor would compute them.
   for (int j = 1; j <= J; ++j) {
     DetailLevel& d = h.details[j];
-    for (size_t e = 0; e < d.edges.size(); ++e) {
-      d.wcv[e] = h.levels[j - 1].points[d.odd[e]] - predicted(h, j, static_cast<int>(e));
-      d.residual[e] = Vec3{};
-    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, d.edges.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t e = r.begin(); e < r.end(); ++e) {
+        d.wcv[e] = h.levels[j - 1].points[d.odd[e]] - predicted(h, j, static_cast<int>(e));
+        d.residual[e] = Vec3{};
+      }
+    });
   }
   if (robust) {
     rep.robust_field = displacement_field(h, robust->level(), robust->deltas());

@@ -1,5 +1,9 @@
 #include "schemes/robust_primitive.h"
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 
 #include "core/error.h"
@@ -104,10 +108,19 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
     for (int f = 0; f < static_cast<int>(dj.edges.size()); ++f)
       for (int s : dj.edges[f]) inc_edge[j][fill[s]++] = f;
   }
-  std::vector<Sparse> hat(J);
-  for (int j = 0; j < J; ++j) hat[j].value.assign(h.levels[j].points.size(), 0.0);
+  // Each edge's gain is its own sum in its own order, so the edges are worked out at once, each thread with
+  // its own sparse levels (about 11 bytes per input vertex each: two threads at most).
   gain_.resize(n);
-  for (int e = 0; e < n; ++e) {
+  tbb::enumerable_thread_specific<std::vector<Sparse>> levels_scratch([&] {
+    std::vector<Sparse> hat(J);
+    for (int j = 0; j < J; ++j) hat[j].value.assign(h.levels[j].points.size(), 0.0);
+    return hat;
+  });
+  tbb::task_arena two(std::min(2, tbb::this_task_arena::max_concurrency()));
+  two.execute([&] {
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& range) {
+  std::vector<Sparse>& hat = levels_scratch.local();
+  for (int e = range.begin(); e < range.end(); ++e) {
     hat[J - 1].add(d.odd[e], 1.0);
     for (int j = J - 1; j >= 1; --j) {
       const DetailLevel& dj = h.details[j];
@@ -128,6 +141,8 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
     hat[0].clear();
     gain_[e] = m[0] - (m[1] + m[2]) / 2;
   }
+  });
+  });
   std::vector<double> sorted = gain_;
   std::sort(sorted.begin(), sorted.end());
   double sum = 0;
