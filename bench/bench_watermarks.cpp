@@ -38,16 +38,22 @@ void BM_EmbedAll(benchmark::State& state) {
 }
 BENCHMARK(BM_EmbedAll)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
 
+// bunny(extra) carrying the three marks of request() under the key "bench".
+hwm::Mesh marked_bunny(int extra, const hwm::WatermarkParams& p) {
+  hwm::Hierarchy h = hwm::analyze(hwm::bench::bunny(extra), hwm::analysis_options(p));
+  hwm::embed_watermarks(h, request(), hwm::Keys::from_passphrase("bench"), p);
+  hwm::Mesh marked = hwm::bench::bunny(extra);
+  marked.points = h.levels[0].points;
+  return marked;
+}
+
 void BM_ExtractAll(benchmark::State& state) {
   const int extra = static_cast<int>(state.range(0));
   const hwm::Mesh& m = hwm::bench::bunny(extra);
   const hwm::WatermarkParams p = params_for(extra);
   const hwm::Keys k = hwm::Keys::from_passphrase("bench");
   const hwm::AnalysisOptions ao = hwm::analysis_options(p);
-  hwm::Hierarchy h = hwm::analyze(m, ao);
-  hwm::embed_watermarks(h, request(), k, p);
-  hwm::Mesh marked = m;
-  marked.points = h.levels[0].points;
+  const hwm::Mesh marked = marked_bunny(extra, p);
   for (auto _ : state) {
     const hwm::Hierarchy x = hwm::analyze(marked, ao);
     const hwm::Extraction e = hwm::extract_watermarks(x, k, p, 64);  // the three readings, as `hwm extract` does
@@ -58,22 +64,14 @@ void BM_ExtractAll(benchmark::State& state) {
 }
 BENCHMARK(BM_ExtractAll)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
 
-}  // namespace
-
-namespace {
-
 // The stages of BM_ExtractAll one by one on the marked 65k bunny (J = 5): where the extraction's time goes.
 // Arg: 0 analysis, 1 robust reading, 2 high-capacity reading, 3 fragile verification.
 void BM_ExtractStage(benchmark::State& state) {
   const int stage = static_cast<int>(state.range(0));
-  const hwm::Mesh& m = hwm::bench::bunny(1);
   const hwm::WatermarkParams p = params_for(1);
   const hwm::Keys k = hwm::Keys::from_passphrase("bench");
   const hwm::AnalysisOptions ao = hwm::analysis_options(p);
-  hwm::Hierarchy h = hwm::analyze(m, ao);
-  hwm::embed_watermarks(h, request(), k, p);
-  hwm::Mesh marked = m;
-  marked.points = h.levels[0].points;
+  const hwm::Mesh marked = marked_bunny(1, p);
   const hwm::Hierarchy x = hwm::analyze(marked, ao);
   for (auto _ : state) {
     switch (stage) {
