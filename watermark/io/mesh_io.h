@@ -4,8 +4,10 @@
 // bit-exact round trip and the "clear error" rule; hence the own parsers. Reading is bounded: every count in
 // a header is checked against the bytes that follow and against ReadOptions::max_vertices before anything
 // is allocated, a .gz file may not inflate beyond a fixed ratio of its size, and running out of memory is
-// reported with the file name. Writing is atomic and keeps every coordinate exactly (shortest round-trip
-// decimal) unless a number of significant digits is given.
+// reported with the file name. Plain files are parsed from a read-only mapping, and a large OFF file of
+// triangles in pieces at once (with the sequential reader's result and errors). Writing is atomic, a
+// megabyte at a time (formatted in blocks at once, in order), and keeps every coordinate exactly (shortest
+// round-trip decimal) unless a number of significant digits is given.
 #pragma once
 
 #include <map>
