@@ -42,6 +42,14 @@ std::string tolerance_text(const FragileSteps& s) {
 
 std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
+// Reads `in` as read_mesh does, keeping validation's half-edge table in `opposites` for the analysis (issue 24:
+// the input's connectivity is built once per command).
+Mesh read_keeping_opposites(const std::string& in, const ReadOptions& ro, std::vector<int>& opposites) {
+  ReadOptions with_opposites = ro;
+  with_opposites.opposites = &opposites;
+  return read_mesh(in, with_opposites);
+}
+
 }  // namespace
 
 int cmd_embed(int argc, char** argv) {
@@ -77,10 +85,8 @@ int cmd_embed(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> opposites;  // validation's, taken by the analysis (issue 24: one connectivity build)
-  ReadOptions with_opposites = ro;
-  with_opposites.opposites = &opposites;
-  Mesh mesh = read_mesh(in, with_opposites);
+  std::vector<int> opposites;
+  Mesh mesh = read_keeping_opposites(in, ro, opposites);
   // The points and faces move into the hierarchy, which gives them back to the output (issue 24: memory).
   Hierarchy h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
   const Capacities cap = capacities(h, p.wm);
@@ -325,9 +331,7 @@ int cmd_extract(int argc, char** argv) {
   if (reference) return extract_with_reference(in, *reference, p, keys, expected, ro, as_json);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int> opposites;
-  ReadOptions with_opposites = ro;
-  with_opposites.opposites = &opposites;
-  const Mesh mesh = read_mesh(in, with_opposites);
+  const Mesh mesh = read_keeping_opposites(in, ro, opposites);
   const Hierarchy h = analyze(mesh, analysis_options(p.wm), null_progress(), std::move(opposites));
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
@@ -377,9 +381,7 @@ int cmd_verify(int argc, char** argv) {
   wo.binary = args.flag("binary");
   args.finish();
   std::vector<int> opposites;
-  ReadOptions with_opposites = ro;
-  with_opposites.opposites = &opposites;
-  const Mesh mesh = read_mesh(in, with_opposites);
+  const Mesh mesh = read_keeping_opposites(in, ro, opposites);
   const FragileVerification v = authenticate_fragile(mesh, in, keys, p.wm, std::move(opposites));
   if (map) {
     if (same_file(*map, in)) throw Error(*map + ": refusing to overwrite the input file");

@@ -73,13 +73,24 @@ void split(std::string_view line, std::vector<std::string_view>& tokens) {
 // A colour channel in 0..255 from a file's value (NaN, found by fuzzing, becomes 0 instead of an undefined cast).
 std::uint8_t to_channel(double x) { return std::isfinite(x) ? static_cast<std::uint8_t>(std::clamp(x, 0.0, 255.0)) : 0; }
 
-double parse_double(std::string_view s, const std::string& path, int line) {
-  double v = 0;
+// from_chars over the whole of `s` (a double may start with '+', as some writers put it); an error also when
+// anything follows the number.
+std::errc parse_all(std::string_view s, double& v) {
   const char* b = s.data();
   if (!s.empty() && *b == '+') ++b;
   const auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
+  return ec != std::errc() ? ec : p != s.data() + s.size() ? std::errc::invalid_argument : std::errc();
+}
+std::errc parse_all(std::string_view s, long long& v) {
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec != std::errc() ? ec : p != s.data() + s.size() ? std::errc::invalid_argument : std::errc();
+}
+
+double parse_double(std::string_view s, const std::string& path, int line) {
+  double v = 0;
+  const std::errc ec = parse_all(s, v);
   if (ec == std::errc::result_out_of_range) return v;  // denormal or overflow: let validation judge
-  if (ec != std::errc() || p != s.data() + s.size()) {
+  if (ec != std::errc()) {
     // from_chars does not take "nan"/"inf" spellings with signs in every libstdc++; accept them explicitly.
     std::string t(s);
     std::transform(t.begin(), t.end(), t.begin(), ::tolower);
@@ -93,8 +104,7 @@ double parse_double(std::string_view s, const std::string& path, int line) {
 
 long long parse_int(std::string_view s, const std::string& path, int line) {
   long long v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size())
+  if (parse_all(s, v) != std::errc())
     fail(path, "line " + std::to_string(line) + ": '" + std::string(s) + "' is not an integer");
   return v;
 }
@@ -172,13 +182,7 @@ bool read_off_body_parallel(std::string_view body, long long nv, long long nf, M
   tbb::parallel_for(size_t{0}, pieces, [&](size_t p) {
     long long r = first[p];
     std::vector<std::string_view> tok;
-    auto number = [](std::string_view s, auto& v) {
-      const char* b = s.data();
-      if constexpr (std::is_floating_point_v<std::remove_reference_t<decltype(v)>>)
-        if (!s.empty() && *b == '+') ++b;
-      const auto [e, ec] = std::from_chars(b, s.data() + s.size(), v);
-      return ec == std::errc() && e == s.data() + s.size();
-    };
+    auto number = [](std::string_view s, auto& v) { return parse_all(s, v) == std::errc(); };
     ok[p] = for_lines(p, [&](std::string_view line) {
       const long long idx = r++;
       if (idx >= nv + nf) return true;  // after the last face: ignored, as the sequential reader does

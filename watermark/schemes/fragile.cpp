@@ -706,11 +706,6 @@ FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int prec
 }
 
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 const FragileSteps& steps) {
-  return std::make_unique<FragileMarker>(h, keys, o, steps);
-}
-
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                                  int precision, FragileSteps& steps) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);

@@ -69,11 +69,8 @@ struct FragileOptions {
 // digits of the output, 0 exact) adds its rounding to Dis at embedding.
 FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision = 0);
 
-// With the steps fragile_steps(h, o, precision) gave (embed_watermarks reports them too).
-std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 const FragileSteps& steps);
-// fragile_steps(h, o, precision) into `steps` and the marker for them, from one measurement of level 1 (the
-// same steps and marker as the two calls above; embed_watermarks uses it once level 1 is final).
+// The marker, with the steps fragile_steps(h, o, precision) gives written to `steps` (embed_watermarks reports
+// them), both from one measurement of level 1; embed_watermarks makes it once level 1 is final.
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                                  int precision, FragileSteps& steps);
 

@@ -176,12 +176,11 @@ class RobustMarker : public LevelMarker {
   void embed_smoothed(Hierarchy& h) {
     const SmoothedPrimitive& sp = *plan_.smooth;
     const int L = level();
-    Hierarchy& work = h;
-    work.synthesize(L, 0);
+    h.synthesize(L, 0);
     const int n = plan_.used;
     std::vector<Vec3> c0(n), r0(n), dir(n);
     std::vector<double> target(n), move(n, 0.0);
-    const std::vector<Vec3> start = sp.vectors(work.levels[0].points);
+    const std::vector<Vec3> start = sp.vectors(h.levels[0].points);
     for (int i = 0; i < n; ++i) {
       const int e = plan_.order[i];
       c0[i] = h.details[L].wcv[e];
@@ -192,9 +191,9 @@ class RobustMarker : public LevelMarker {
       dir[i] = x > 0 ? v / x : canonical_direction(h, L, e);
     }
     for (int it = 0; it < kSmoothedIterations; ++it) {
-      for (int i = 0; i < n; ++i) work.set_wcv(L, plan_.order[i], c0[i] + dir[i] * move[i]);
-      work.synthesize(L, 0);
-      const std::vector<Vec3> now = sp.vectors(work.levels[0].points);
+      for (int i = 0; i < n; ++i) h.set_wcv(L, plan_.order[i], c0[i] + dir[i] * move[i]);
+      h.synthesize(L, 0);
+      const std::vector<Vec3> now = sp.vectors(h.levels[0].points);
       for (int i = 0; i < n; ++i) {
         const int e = plan_.order[i];
         move[i] += (target[i] - norm(now[e])) / std::max(sp.gain(e), 0.1);

@@ -55,9 +55,7 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   for (int e = 0; e < n; ++e)
     keys_[e] = {key(dense_index(h, J - 1, d.odd[e])), key(dense_index(h, J, d.edges[e][0])),
                 key(dense_index(h, J, d.edges[e][1]))};
-  Topology topo;
-  if (h.opposites.size() == 3 * h.levels[0].faces.size()) topo.adopt(h.levels[0].faces, v0, h.opposites);
-  else topo.build(h.levels[0].faces, v0, false);
+  const Topology topo = level0_topology(h);
   // Only the balls' vertices need their one-rings: each is taken from the topology when first reached (in
   // the fan order rings() gives, so the balls' order and the means' sums are unchanged).
   std::vector<int> ring_offset(v0, -1), ring_size(v0, 0), ring_store;

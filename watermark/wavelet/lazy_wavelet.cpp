@@ -532,6 +532,14 @@ Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_leve
   return require_levels(analyze(std::move(mesh), options, progress, std::move(opposites)), name, min_levels);
 }
 
+Topology level0_topology(const Hierarchy& h) {
+  Topology t;
+  const Level& l = h.levels[0];
+  if (h.opposites.size() == 3 * l.faces.size()) t.adopt(l.faces, static_cast<int>(l.points.size()), h.opposites);
+  else t.build(l.faces, static_cast<int>(l.points.size()), false);
+  return t;
+}
+
 void Hierarchy::synthesize_step(int j) {
   const DetailLevel& d = details[j];
   const std::vector<Vec3>& cp = levels[j].points;

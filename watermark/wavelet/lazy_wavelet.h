@@ -11,6 +11,7 @@
 
 #include "core/mesh.h"
 #include "core/progress.h"
+#include "core/topology.h"
 
 namespace hwm {
 
@@ -92,6 +93,10 @@ Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min
 Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_levels = 1,
                               const AnalysisOptions& options = {}, Progress& progress = null_progress(),
                               std::vector<int> opposites = {});
+
+// Level 0's connectivity: over the kept opposite table when the hierarchy has one (borrowed: `h` must outlive
+// the result), else built from level 0's faces.
+Topology level0_topology(const Hierarchy& h);
 
 // Predicted odd point of edge e of level j from the current points of level j.
 inline Vec3 predicted(const Hierarchy& h, int j, int e) {

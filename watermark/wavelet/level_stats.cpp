@@ -12,10 +12,8 @@ MeshStats mesh_stats(const Mesh& mesh, const Hierarchy& h) {
   s.vertices = mesh.num_vertices();
   s.faces = mesh.num_faces();
   Topology topo;
-  if (h.num_levels() >= 0 && h.opposites.size() == 3 * mesh.faces.size() && h.levels[0].faces == mesh.faces)
-    topo.adopt(mesh.faces, s.vertices, h.opposites);
-  else
-    topo.build(mesh.faces, s.vertices, false);
+  if (h.num_levels() >= 0 && h.levels[0].faces == mesh.faces) topo = level0_topology(h);
+  else topo.build(mesh.faces, s.vertices, false);
   s.edges = topo.count_edges();
   s.boundary_loops = topo.count_boundary_loops();
   s.components = topo.count_components();
