@@ -499,6 +499,28 @@ class FragileMarker : public LevelMarker {
     // 12, ... are then scanned until a codeword is found, as the search always did.
     scan(1, INFINITY);
     const double bound = best;
+    // A box's admissible best is the radius-3 scan's answer too when every codeword outside the box lies
+    // farther (issue 24: on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the box of radius R some coordinate is R + 1 cells
+    // from the base cell, whose centre is within half a cell of v: at least R + 1 - f_c away, f_c that
+    // coordinate's offset from the base cell's centre. The ties within the box are broken in the same
+    // lexicographic order by both scans, so the pick is the same codeword. Coordinates beyond 2^20 cells,
+    // where rounding could blur the margin, take the full scan.
+    const auto outside = [&](double reach) {
+      double lo = INFINITY;
+      for (int k = 0; k < 3; ++k) {
+        if (!(std::abs(v[k]) < 1048576.0)) return -HUGE_VAL;
+        const double g = reach - std::abs(static_cast<double>(base[k]) + dith[k] - v[k]);
+        lo = std::min(lo, g * g);
+      }
+      return lo - 1e-6;
+    };
+    const auto found = [&] {
+      return Target{(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, false};
+    };
+    if (best < outside(2)) return found();
+    best = best_any = INFINITY;
+    scan(2, bound);
+    if (best < outside(3)) return found();
     best = best_any = INFINITY;  // the larger boxes go on from the radius-3 scan's best
     for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
          radius *= 2) {
