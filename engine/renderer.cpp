@@ -65,6 +65,61 @@ unsigned link(const char* vs, const char* fs) {
 
 }  // namespace
 
+// A 4x multisampled colour + depth framebuffer and the single-sample texture it resolves into, w x h.
+struct OffscreenTarget {
+  unsigned msaa_fb = 0, resolve_fb = 0, color_rb = 0, depth_rb = 0, texture = 0;
+  int width = 0, height = 0;
+  OffscreenTarget(int w, int h) : width(w), height(h) {
+    glGenFramebuffers(1, &msaa_fb);
+    glGenFramebuffers(1, &resolve_fb);
+    glGenRenderbuffers(1, &color_rb);
+    glGenRenderbuffers(1, &depth_rb);
+    glGenTextures(1, &texture);
+    glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_RGBA8, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH_COMPONENT24, w, h);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    GLint prev = 0;
+    glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev);
+    glBindFramebuffer(GL_FRAMEBUFFER, resolve_fb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+    bool complete = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fb);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
+    complete = complete && glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev));
+    if (!complete) {
+      release();
+      throw std::runtime_error("cannot create a " + std::to_string(w) + " x " + std::to_string(h) + " framebuffer");
+    }
+  }
+  ~OffscreenTarget() { release(); }
+  OffscreenTarget(const OffscreenTarget&) = delete;
+  OffscreenTarget& operator=(const OffscreenTarget&) = delete;
+  // Copies the multisampled picture into the texture (resolve_fb stays bound for reading).
+  void resolve() {
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fb);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fb);
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, resolve_fb);
+  }
+
+ private:
+  void release() {
+    glDeleteFramebuffers(1, &msaa_fb);
+    glDeleteFramebuffers(1, &resolve_fb);
+    glDeleteRenderbuffers(1, &color_rb);
+    glDeleteRenderbuffers(1, &depth_rb);
+    glDeleteTextures(1, &texture);
+    msaa_fb = resolve_fb = color_rb = depth_rb = texture = 0;
+  }
+};
+
 MeshRenderer::MeshRenderer() {
   program_ = link("mesh.vert", "mesh.frag");
   overlay_program_ = link("overlay.vert", "overlay.frag");
@@ -80,6 +135,7 @@ MeshRenderer::MeshRenderer() {
 }
 
 MeshRenderer::~MeshRenderer() {
+  cache_.reset();
   glDeleteProgram(program_);
   glDeleteProgram(overlay_program_);
   const unsigned buffers[] = {position_vbo_, normal_vbo_, scalar_vbo_, ebo_, overlay_vbo_};
@@ -125,6 +181,7 @@ void MeshRenderer::set_mesh(const std::vector<float>& pos, const std::vector<uns
   glBindVertexArray(0);
   clear_scalars();
   ++mesh_uploads_;
+  ++buffers_generation_;
 }
 
 void MeshRenderer::set_scalars(const std::vector<float>& values) {
@@ -138,6 +195,7 @@ void MeshRenderer::set_scalars(const std::vector<float>& values) {
   glEnableVertexAttribArray(2);
   glBindVertexArray(0);
   ++scalar_uploads_;
+  ++buffers_generation_;
 }
 
 void MeshRenderer::clear_scalars() {
@@ -145,6 +203,7 @@ void MeshRenderer::clear_scalars() {
   glDisableVertexAttribArray(2);
   glVertexAttrib1f(2, 0.0f);
   glBindVertexArray(0);
+  ++buffers_generation_;
 }
 
 void MeshRenderer::upload_colormap(Colormap map) {
@@ -182,6 +241,7 @@ void MeshRenderer::draw(const Camera& camera, const RenderStyle& s, int x, int y
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glDisable(GL_SCISSOR_TEST);
   if (!has_mesh() || w <= 0 || h <= 0) return;
+  ++mesh_draws_;
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);
@@ -219,15 +279,23 @@ void MeshRenderer::draw(const Camera& camera, const RenderStyle& s, int x, int y
 
 void MeshRenderer::draw_overlay(const Image& img, int x, int y, int fb_w, int fb_h) {
   if (img.width <= 0 || img.height <= 0) return;
-  glViewport(0, 0, fb_w, fb_h);
   glBindTexture(GL_TEXTURE_2D, overlay_texture_);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, img.rgba.data());
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  draw_texture(overlay_texture_, x, y, img.width, img.height, fb_w, fb_h, false);
+}
+
+// The texture's w x h pixels with their top-left corner at (x, y) of a fb_w x fb_h target; `bottom_up` for
+// a texture whose first row is the bottom one (a framebuffer's).
+void MeshRenderer::draw_texture(unsigned texture, int x, int y, int w, int h, int fb_w, int fb_h, bool bottom_up) {
+  glViewport(0, 0, fb_w, fb_h);
+  glBindTexture(GL_TEXTURE_2D, texture);
   const float x0 = static_cast<float>(x), y0 = static_cast<float>(y);
-  const float x1 = x0 + img.width, y1 = y0 + img.height;
-  const float quad[] = {x0, y0, 0, 0, x1, y0, 1, 0, x1, y1, 1, 1, x0, y0, 0, 0, x1, y1, 1, 1, x0, y1, 0, 1};
+  const float x1 = x0 + w, y1 = y0 + h;
+  const float t0 = bottom_up ? 1.0f : 0.0f, t1 = 1.0f - t0;
+  const float quad[] = {x0, y0, 0, t0, x1, y0, 1, t0, x1, y1, 1, t1, x0, y0, 0, t0, x1, y1, 1, t1, x0, y1, 0, t1};
   glBindVertexArray(overlay_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo_);
   glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STREAM_DRAW);
@@ -257,49 +325,63 @@ Image MeshRenderer::render_offscreen(const Camera& camera, const RenderStyle& st
     throw std::invalid_argument("render size " + std::to_string(w) + " x " + std::to_string(h) + " is out of range");
   GLint prev_fb = 0;
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
-  unsigned fb[2], rb[3];
-  glGenFramebuffers(2, fb);
-  glGenRenderbuffers(3, rb);
-  glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_RGBA8, w, h);
-  glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH_COMPONENT24, w, h);
-  glBindFramebuffer(GL_FRAMEBUFFER, fb[0]);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb[1]);
-  glBindRenderbuffer(GL_RENDERBUFFER, rb[2]);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
-  const bool complete = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  OffscreenTarget target(w, h);
   Image img(w, h);
-  if (complete) {
-    RenderStyle s = style;
-    if (transparent) s.background[3] = 0;
-    // The colour bar gets its own strip at the right, so it never hides the mesh.
-    const int strip = offscreen_bar_strip(style, w, h);
-    glViewport(0, 0, w, h);
-    glClearColor(s.background[0], s.background[1], s.background[2], s.background[3]);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    draw(camera, s, 0, 0, w - strip, h);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb[1]);
-    glFramebufferRenderbuffer(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[2]);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, fb[0]);
-    glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    glBindFramebuffer(GL_FRAMEBUFFER, fb[1]);
-    if (style.colorbar && style.scalars) {
-      const Image& bar = colorbar_image(style, h);
-      draw_overlay(bar, w - bar.width - 8, (h - bar.height) / 2, w, h);
+  RenderStyle s = style;
+  if (transparent) s.background[3] = 0;
+  // The colour bar gets its own strip at the right, so it never hides the mesh.
+  const int strip = offscreen_bar_strip(style, w, h);
+  glBindFramebuffer(GL_FRAMEBUFFER, target.msaa_fb);
+  glViewport(0, 0, w, h);
+  glClearColor(s.background[0], s.background[1], s.background[2], s.background[3]);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  draw(camera, s, 0, 0, w - strip, h);
+  target.resolve();
+  if (style.colorbar && style.scalars) {
+    const Image& bar = colorbar_image(style, h);
+    draw_overlay(bar, w - bar.width - 8, (h - bar.height) / 2, w, h);
+  }
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  std::vector<std::uint8_t> rows(img.rgba.size());
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  for (int y = 0; y < h; ++y)  // GL rows start at the bottom
+    std::copy_n(&rows[4 * static_cast<size_t>(h - 1 - y) * w], 4 * static_cast<size_t>(w), img.at(0, y));
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
+  return img;
+}
+
+namespace {
+bool same_style(const RenderStyle& a, const RenderStyle& b) {
+  return a.flat == b.flat && a.wireframe == b.wireframe && a.scalars == b.scalars && a.colormap == b.colormap &&
+         a.range == b.range && a.base_color == b.base_color && a.line_color == b.line_color &&
+         a.line_weight == b.line_weight && a.background == b.background;
+}
+}  // namespace
+
+bool MeshRenderer::draw_cached(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, int fb_w,
+                               int fb_h) {
+  if (w <= 0 || h <= 0) return false;
+  const glm::mat4 view = camera.view(), proj = camera.projection(static_cast<float>(w) / h);
+  const bool fresh = cache_ && cache_->width == w && cache_->height == h && cached_generation_ == buffers_generation_ &&
+                     cached_view_ == view && cached_projection_ == proj && same_style(cached_style_, style);
+  GLint prev_fb = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
+  if (!fresh) {
+    if (!cache_ || cache_->width != w || cache_->height != h) {
+      cache_.reset();
+      cache_ = std::make_unique<OffscreenTarget>(w, h);
     }
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    std::vector<std::uint8_t> rows(img.rgba.size());
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
-    for (int y = 0; y < h; ++y)  // GL rows start at the bottom
-      std::copy_n(&rows[4 * static_cast<size_t>(h - 1 - y) * w], 4 * static_cast<size_t>(w), img.at(0, y));
+    glBindFramebuffer(GL_FRAMEBUFFER, cache_->msaa_fb);
+    draw(camera, style, 0, 0, w, h);
+    cache_->resolve();
+    cached_view_ = view;
+    cached_projection_ = proj;
+    cached_style_ = style;
+    cached_generation_ = buffers_generation_;
   }
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(prev_fb));
-  glDeleteFramebuffers(2, fb);
-  glDeleteRenderbuffers(3, rb);
-  if (!complete) throw std::runtime_error("cannot create a " + std::to_string(w) + " x " + std::to_string(h) + " framebuffer");
-  return img;
+  draw_texture(cache_->texture, x, fb_h - y - h, w, h, fb_w, fb_h, true);
+  return !fresh;
 }
 
 }  // namespace hwm::engine

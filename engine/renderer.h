@@ -1,12 +1,14 @@
 // Mesh rendering on OpenGL 3.3 core: smooth or flat shading, wireframe overlay, per-vertex scalars
-// through a colormap texture, screen-space overlays (colour bar), and offscreen renders of any size into
-// a framebuffer object, read back as an Image (optionally with a transparent background). Needs a
+// through a colormap texture, screen-space overlays (colour bar), offscreen renders of any size into
+// a framebuffer object, read back as an Image (optionally with a transparent background), and a cached
+// draw for the viewer that shows the last picture again while nothing it depends on changed. Needs a
 // current context (Window or OsmesaContext) whose GL functions were loaded with load_gl().
 #pragma once
 
 #include <array>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,8 @@
 #include "engine/image.h"
 
 namespace hwm::engine {
+
+struct OffscreenTarget;
 
 // Loads the GL 3.3 core functions through `get_proc` (glfwGetProcAddress or OSMesaGetProcAddress).
 // Throws std::runtime_error when the context lacks OpenGL 3.3.
@@ -56,6 +60,12 @@ class MeshRenderer {
 
   // Draws into the bound framebuffer's viewport (x, y, w, h in pixels, y from the bottom); clears it.
   void draw(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h);
+  // As draw() into the bound fb_w x fb_h framebuffer, through an offscreen picture (4x multisampled) that is
+  // shown again, without drawing the mesh, while the camera's matrices, the style, the size and the uploaded
+  // buffers stay the same (issue 24: an idle frame of a million-vertex mesh under llvmpipe drew it each
+  // time). Returns whether the mesh was drawn. Unlike draw(), it leaves the rest of the framebuffer as it is.
+  bool draw_cached(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, int fb_w, int fb_h);
+  int mesh_draws() const { return mesh_draws_; }
   // Draws `image` with its top-left corner at (x, y) (pixels from the top left of a fb_w x fb_h target).
   void draw_overlay(const Image& image, int x, int y, int fb_w, int fb_h);
   // The colour bar for `style` (cached: rasterised once per set of inputs; the reference stays valid until
@@ -69,12 +79,18 @@ class MeshRenderer {
 
  private:
   void upload_colormap(Colormap map);
+  void draw_texture(unsigned texture, int x, int y, int w, int h, int fb_w, int fb_h, bool bottom_up);
   unsigned program_ = 0, overlay_program_ = 0;
   unsigned vao_ = 0, position_vbo_ = 0, normal_vbo_ = 0, scalar_vbo_ = 0, ebo_ = 0;
   unsigned overlay_vao_ = 0, overlay_vbo_ = 0, overlay_texture_ = 0, colormap_texture_ = 0;
   int colormap_loaded_ = -1;
   int vertex_count_ = 0, index_count_ = 0;
-  int mesh_uploads_ = 0, scalar_uploads_ = 0;
+  int mesh_uploads_ = 0, scalar_uploads_ = 0, mesh_draws_ = 0;
+  long long buffers_generation_ = 0;  // any change of the uploaded buffers
+  std::unique_ptr<OffscreenTarget> cache_;
+  glm::mat4 cached_view_{0.0f}, cached_projection_{0.0f};
+  RenderStyle cached_style_;
+  long long cached_generation_ = -1;
   std::array<float, 3> lo_{0, 0, 0}, hi_{1, 1, 1};
   // A few bars by their inputs: a narrow viewer part asks for two text scales every frame (to see which
   // fits), and side-by-side parts for one bar each, without rasterising any of them again.

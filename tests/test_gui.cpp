@@ -423,6 +423,62 @@ TEST(Gui, ARunningJobStaysInSightWithThePanelsScrolled) {
   EXPECT_EQ(j["cancel_visible"], j["busy_frames"]);
 }
 
+// Issue 24: an idle frame shows the last picture of the mesh again instead of drawing it (a million-vertex
+// mesh took 600 ms a frame under llvmpipe); turning the camera or changing the style draws it once more.
+TEST(Gui, IdleFramesShowTheLastPictureAndEachChangeRedrawsIt) {
+  const std::string dir = test::temp_dir("gui_cache");
+  const nlohmann::json idle = run_script(dir, R"([
+    {"action": "frames", "count": 12},
+    {"action": "screenshot", "file": "idle.png"},
+    {"action": "quit"}
+  ])", "--size 1024x700");
+  ASSERT_TRUE(idle.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(idle["failed"].get<bool>()) << idle.dump(2);
+  const long long idle_draws = idle["scene_draws"];
+  EXPECT_GE(idle["frames"].get<int>(), 12);
+  EXPECT_GE(idle_draws, 1);
+  EXPECT_LE(idle_draws, 3) << "idle frames drew the mesh again";
+  const engine::Image still = engine::read_png(dir + "/idle.png");
+  const int area_x = idle["layout"][0]["area"][0], area_w = idle["layout"][0]["area"][2];
+  const auto box = mesh_box(still, area_x, area_w, 40);
+  EXPECT_GT(box[2] - box[0], 0.2) << "the cached picture shows the mesh";
+  EXPECT_GT(box[3] - box[1], 0.2) << "the cached picture shows the mesh";
+
+  const nlohmann::json changed = run_script(dir, R"([
+    {"action": "frames", "count": 12},
+    {"action": "screenshot", "file": "before.png"},
+    {"action": "view", "yaw": 70},
+    {"action": "frames", "count": 4},
+    {"action": "screenshot", "file": "turned.png"},
+    {"action": "view", "wireframe": true},
+    {"action": "frames", "count": 4},
+    {"action": "screenshot", "file": "wire.png"},
+    {"action": "quit"}
+  ])", "--size 1024x700");
+  ASSERT_TRUE(changed.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(changed["failed"].get<bool>()) << changed.dump(2);
+  EXPECT_GE(changed["scene_draws"].get<long long>(), idle_draws + 2) << "a turn and a style change draw the mesh";
+  EXPECT_LE(changed["scene_draws"].get<long long>(), idle_draws + 4);
+  const engine::Image before = engine::read_png(dir + "/before.png"), turned = engine::read_png(dir + "/turned.png"),
+                      wire = engine::read_png(dir + "/wire.png");
+  // Pixels of the 3D area (the panel's frame time differs from run to run) that differ by more than `tol`.
+  const auto differing = [&](const engine::Image& a, const engine::Image& b, int tol) {
+    int n = 0;
+    for (int y = 0; y < a.height; ++y)
+      for (int x = area_x; x < a.width; ++x)
+        for (int c = 0; c < 3; ++c)
+          if (std::abs(a.at(x, y)[c] - b.at(x, y)[c]) > tol) {
+            ++n;
+            break;
+          }
+    return n;
+  };
+  ASSERT_EQ(before.width, still.width);
+  EXPECT_EQ(differing(still, before, 0), 0) << "the same idle picture in both runs";
+  EXPECT_GT(differing(before, turned, 8), 2000) << "the turned camera is shown";
+  EXPECT_GT(differing(turned, wire, 8), 2000) << "the wireframe is shown";
+}
+
 // --size and --ui-scale, remembered for the next session (in the configuration folder); a malformed size is
 // refused with exit 2; a view preset turns the camera (top: the world's +y towards the viewer).
 TEST(Gui, WindowSizeAndUiScaleAreRememberedAndPresetsTurnTheCamera) {

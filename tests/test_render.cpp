@@ -100,6 +100,34 @@ TEST_F(Render, ScalarChangeReuploadsOnlyTheScalarBuffer) {
   EXPECT_THROW(renderer_->set_scalars(std::vector<float>(3, 0.0f)), std::invalid_argument);
 }
 
+// The viewer's cached draw: the mesh is drawn again only when the camera, the style, the size or the
+// uploaded buffers change.
+TEST_F(Render, CachedDrawRedrawsOnlyWhenSomethingShownChanges) {
+  app::upload_mesh(*renderer_, embedded_->mesh);
+  engine::Camera cam = camera();
+  engine::RenderStyle st;
+  const int draws = renderer_->mesh_draws();
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  EXPECT_FALSE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  EXPECT_FALSE(renderer_->draw_cached(cam, st, 8, 4, 64, 48, 80, 60)) << "moved on the screen, the same picture";
+  EXPECT_EQ(renderer_->mesh_draws(), draws + 1);
+  cam.orbit(10, 0);
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  st.wireframe = true;
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  st.colorbar_title = "only the bar's title";  // not part of the mesh's picture
+  EXPECT_FALSE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  renderer_->set_scalars(app::to_floats(embedded_->report.total_field));
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  renderer_->clear_scalars();
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48));
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 70, 48, 70, 48)) << "a new size";
+  app::upload_mesh(*renderer_, attacked_->mesh);
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 70, 48, 70, 48)) << "a new mesh";
+  EXPECT_FALSE(renderer_->draw_cached(cam, st, 0, 0, 70, 48, 70, 48));
+  EXPECT_EQ(renderer_->mesh_draws(), draws + 7);
+}
+
 TEST_F(Render, TransparentBackgroundAndAnySize) {
   app::upload_mesh(*renderer_, embedded_->mesh);
   renderer_->clear_scalars();

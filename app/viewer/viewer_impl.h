@@ -313,6 +313,7 @@ class Viewer {
   int wait_frames_ = 0;
   bool script_failed_ = false;
   long long frames_ = 0, frames_busy_ = 0;
+  long long scene_draws_ = 0;  // frames that drew a mesh (the others showed the cached picture)
   double max_busy_frame_ms_ = 0, frame_ms_ = 16;
   std::vector<double> idle_ms_;
 };

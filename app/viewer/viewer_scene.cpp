@@ -114,7 +114,9 @@ void Viewer::draw_scene(int w, int h) {
     const SlotLayout& l = layout_[i];
     if (s.version < 0 || !versions_[s.version].mesh) continue;
     const engine::RenderStyle st = style_for(s);
-    s.renderer->draw(camera_, st, l.mesh[0], h - l.mesh[1] - l.mesh[3], l.mesh[2], l.mesh[3]);
+    // The last picture again while nothing it shows changed: idle frames and panel work cost the UI only.
+    if (s.renderer->draw_cached(camera_, st, l.mesh[0], h - l.mesh[1] - l.mesh[3], l.mesh[2], l.mesh[3], w, h))
+      ++scene_draws_;
     if (l.bar_shown) {
       const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, l.area[2]) / 2, l.bar_text_scale);
       s.renderer->draw_overlay(bar, l.bar[0], l.bar[1], w, h);

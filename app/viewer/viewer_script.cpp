@@ -136,6 +136,7 @@ void Viewer::write_script_report() {
             {"frames_while_busy", frames_busy_},
             {"max_frame_ms_while_busy", max_busy_frame_ms_},
             {"idle_frame_ms_median", median(idle_ms_)},
+            {"scene_draws", scene_draws_},
             {"gl", engine::gl_description()},
             {"events", events_},
             {"failed", script_failed_},
