@@ -128,6 +128,7 @@ MeshRenderer::MeshRenderer() {
   glGenBuffers(1, &normal_vbo_);
   glGenBuffers(1, &scalar_vbo_);
   glGenBuffers(1, &ebo_);
+  glGenBuffers(1, &proxy_ebo_);
   glGenVertexArrays(1, &overlay_vao_);
   glGenBuffers(1, &overlay_vbo_);
   glGenTextures(1, &overlay_texture_);
@@ -138,8 +139,8 @@ MeshRenderer::~MeshRenderer() {
   cache_.reset();
   glDeleteProgram(program_);
   glDeleteProgram(overlay_program_);
-  const unsigned buffers[] = {position_vbo_, normal_vbo_, scalar_vbo_, ebo_, overlay_vbo_};
-  glDeleteBuffers(5, buffers);
+  const unsigned buffers[] = {position_vbo_, normal_vbo_, scalar_vbo_, ebo_, proxy_ebo_, overlay_vbo_};
+  glDeleteBuffers(6, buffers);
   glDeleteVertexArrays(1, &vao_);
   glDeleteVertexArrays(1, &overlay_vao_);
   glDeleteTextures(1, &overlay_texture_);
@@ -179,8 +180,21 @@ void MeshRenderer::set_mesh(const std::vector<float>& pos, const std::vector<uns
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(unsigned)), idx.data(), GL_STATIC_DRAW);
   glBindVertexArray(0);
+  proxy_count_ = 0;
   clear_scalars();
   ++mesh_uploads_;
+  ++buffers_generation_;
+}
+
+void MeshRenderer::set_proxy(const std::vector<unsigned>& indices) {
+  for (unsigned i : indices)
+    if (i >= static_cast<unsigned>(vertex_count_))
+      throw std::invalid_argument("proxy index " + std::to_string(i) + " is beyond the " + std::to_string(vertex_count_) +
+                                  " vertices");
+  glBindBuffer(GL_COPY_WRITE_BUFFER, proxy_ebo_);
+  glBufferData(GL_COPY_WRITE_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)), indices.data(), GL_STATIC_DRAW);
+  glBindBuffer(GL_COPY_WRITE_BUFFER, 0);
+  proxy_count_ = static_cast<int>(indices.size());
   ++buffers_generation_;
 }
 
@@ -234,6 +248,10 @@ const Image& MeshRenderer::colorbar_image(const RenderStyle& s, int height, int 
 }
 
 void MeshRenderer::draw(const Camera& camera, const RenderStyle& s, int x, int y, int w, int h) {
+  draw_with(camera, s, x, y, w, h, false);
+}
+
+void MeshRenderer::draw_with(const Camera& camera, const RenderStyle& s, int x, int y, int w, int h, bool coarse) {
   glViewport(x, y, w, h);
   glEnable(GL_SCISSOR_TEST);
   glScissor(x, y, w, h);
@@ -260,20 +278,25 @@ void MeshRenderer::draw(const Camera& camera, const RenderStyle& s, int x, int y
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, colormap_texture_);
   glUniform1i(glGetUniformLocation(program_, "u_colormap"), 0);
+  const bool proxy = coarse && proxy_count_ > 0;
+  const int count = proxy ? proxy_count_ : index_count_;
   glBindVertexArray(vao_);
+  if (proxy) glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, proxy_ebo_);  // the vertex array's index buffer, for this draw
   if (s.wireframe) {
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.0f, 1.0f);
   }
-  glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+  glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
   if (s.wireframe) {
     glDisable(GL_POLYGON_OFFSET_FILL);
     glUniform1i(glGetUniformLocation(program_, "u_line_pass"), 1);
     glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-    glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+    glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
     glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
   }
+  if (proxy) glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
   glBindVertexArray(0);
+  if (proxy) ++coarse_draws_;
   glDisable(GL_DEPTH_TEST);
 }
 
@@ -359,11 +382,13 @@ bool same_style(const RenderStyle& a, const RenderStyle& b) {
 }  // namespace
 
 bool MeshRenderer::draw_cached(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, int fb_w,
-                               int fb_h) {
+                               int fb_h, bool coarse) {
   if (w <= 0 || h <= 0) return false;
+  coarse = coarse && proxy_count_ > 0;
   const glm::mat4 view = camera.view(), proj = camera.projection(static_cast<float>(w) / h);
   const bool fresh = cache_ && cache_->width == w && cache_->height == h && cached_generation_ == buffers_generation_ &&
-                     cached_view_ == view && cached_projection_ == proj && same_style(cached_style_, style);
+                     cached_coarse_ == coarse && cached_view_ == view && cached_projection_ == proj &&
+                     same_style(cached_style_, style);
   GLint prev_fb = 0;
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev_fb);
   if (!fresh) {
@@ -372,8 +397,9 @@ bool MeshRenderer::draw_cached(const Camera& camera, const RenderStyle& style, i
       cache_ = std::make_unique<OffscreenTarget>(w, h);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, cache_->msaa_fb);
-    draw(camera, style, 0, 0, w, h);
+    draw_with(camera, style, 0, 0, w, h, coarse);
     cache_->resolve();
+    cached_coarse_ = coarse;
     cached_view_ = view;
     cached_projection_ = proj;
     cached_style_ = style;

@@ -1,7 +1,8 @@
 // Mesh rendering on OpenGL 3.3 core: smooth or flat shading, wireframe overlay, per-vertex scalars
 // through a colormap texture, screen-space overlays (colour bar), offscreen renders of any size into
 // a framebuffer object, read back as an Image (optionally with a transparent background), and a cached
-// draw for the viewer that shows the last picture again while nothing it depends on changed. Needs a
+// draw for the viewer that shows the last picture again while nothing it depends on changed, or draws a
+// coarse proxy triangle list while the camera moves. Needs a
 // current context (Window or OsmesaContext) whose GL functions were loaded with load_gl().
 #pragma once
 
@@ -64,8 +65,16 @@ class MeshRenderer {
   // shown again, without drawing the mesh, while the camera's matrices, the style, the size and the uploaded
   // buffers stay the same (issue 24: an idle frame of a million-vertex mesh under llvmpipe drew it each
   // time). Returns whether the mesh was drawn. Unlike draw(), it leaves the rest of the framebuffer as it is.
-  bool draw_cached(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, int fb_w, int fb_h);
+  // With `coarse` (the viewer sets it while the camera moves) the proxy's triangles are drawn, where set.
+  bool draw_cached(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, int fb_w, int fb_h,
+                   bool coarse = false);
   int mesh_draws() const { return mesh_draws_; }
+  int coarse_draws() const { return coarse_draws_; }
+  // A coarser triangle list over the mesh's vertices (a semiregular mesh's coarser level), drawn instead of
+  // the mesh by draw_cached(..., coarse), with the mesh's positions, normals and scalars; cleared by
+  // set_mesh(). Throws std::invalid_argument on an index beyond the vertices.
+  void set_proxy(const std::vector<unsigned>& indices);
+  bool has_proxy() const { return proxy_count_ > 0; }
   // Draws `image` with its top-left corner at (x, y) (pixels from the top left of a fb_w x fb_h target).
   void draw_overlay(const Image& image, int x, int y, int fb_w, int fb_h);
   // The colour bar for `style` (cached: rasterised once per set of inputs; the reference stays valid until
@@ -79,9 +88,11 @@ class MeshRenderer {
 
  private:
   void upload_colormap(Colormap map);
+  void draw_with(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, bool coarse);
   void draw_texture(unsigned texture, int x, int y, int w, int h, int fb_w, int fb_h, bool bottom_up);
   unsigned program_ = 0, overlay_program_ = 0;
-  unsigned vao_ = 0, position_vbo_ = 0, normal_vbo_ = 0, scalar_vbo_ = 0, ebo_ = 0;
+  unsigned vao_ = 0, position_vbo_ = 0, normal_vbo_ = 0, scalar_vbo_ = 0, ebo_ = 0, proxy_ebo_ = 0;
+  int proxy_count_ = 0, coarse_draws_ = 0;
   unsigned overlay_vao_ = 0, overlay_vbo_ = 0, overlay_texture_ = 0, colormap_texture_ = 0;
   int colormap_loaded_ = -1;
   int vertex_count_ = 0, index_count_ = 0;
@@ -91,6 +102,7 @@ class MeshRenderer {
   glm::mat4 cached_view_{0.0f}, cached_projection_{0.0f};
   RenderStyle cached_style_;
   long long cached_generation_ = -1;
+  bool cached_coarse_ = false;
   std::array<float, 3> lo_{0, 0, 0}, hi_{1, 1, 1};
   // A few bars by their inputs: a narrow viewer part asks for two text scales every frame (to see which
   // fits), and side-by-side parts for one bar each, without rasterising any of them again.

@@ -479,6 +479,44 @@ TEST(Gui, IdleFramesShowTheLastPictureAndEachChangeRedrawsIt) {
   EXPECT_GT(differing(turned, wire, 8), 2000) << "the wireframe is shown";
 }
 
+// Issue 24: a large semiregular mesh (the bunny Loop-subdivided twice, 524k faces) is drawn at a coarser
+// level while the camera moves, and in full once it stops.
+TEST(Gui, ALargeMeshMovesAsItsCoarseProxyAndStopsInFull) {
+  const std::string dir = test::temp_dir("gui_proxy");
+  const std::string hwm = std::string(HWM_BINARY_DIR) + "/app/hwm";
+  const std::string once = dir + "/once.off", twice = dir + "/twice.off";
+  ASSERT_EQ(std::system((hwm + " attack " + HWM_SOURCE_DIR + "/assets/bunny_semiregular.off " + once +
+                         " --subdivide loop > /dev/null && " + hwm + " attack " + once + " " + twice +
+                         " --subdivide loop > /dev/null").c_str()), 0);
+  const nlohmann::json r = run_script(dir, R"([
+    {"action": "frames", "count": 4},
+    {"action": "view", "yaw": 25, "moving_frames": 3},
+    {"action": "frames", "count": 1},
+    {"action": "screenshot", "file": "moving.png"},
+    {"action": "frames", "count": 6},
+    {"action": "screenshot", "file": "still.png"},
+    {"action": "quit"}
+  ])", "--size 1024x700 " + twice);
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  EXPECT_FALSE(r["failed"].get<bool>()) << r.dump(2);
+  EXPECT_EQ(r["loaded"]["vertices"], 262146);
+  EXPECT_GE(r["coarse_draws"].get<int>(), 1) << r.dump(2);
+  EXPECT_GE(r["scene_draws"].get<int>(), r["coarse_draws"].get<int>() + 2) << "the full mesh before and after";
+  const engine::Image moving = engine::read_png(dir + "/moving.png"), still = engine::read_png(dir + "/still.png");
+  const int area_x = r["layout"][0]["area"][0], area_w = r["layout"][0]["area"][2];
+  const auto a = mesh_box(moving, area_x, area_w, 40), b = mesh_box(still, area_x, area_w, 40);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(a[k], b[k], 0.02) << "the proxy shows the mesh where it is, side " << k;
+  int differing = 0;
+  for (int y = 0; y < still.height; ++y)
+    for (int x = area_x; x < still.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(moving.at(x, y)[c] - still.at(x, y)[c]) > 8) {
+          ++differing;
+          break;
+        }
+  EXPECT_GT(differing, 50) << "the still frame is the full mesh, not the proxy";
+}
+
 // --size and --ui-scale, remembered for the next session (in the configuration folder); a malformed size is
 // refused with exit 2; a view preset turns the camera (top: the world's +y towards the viewer).
 TEST(Gui, WindowSizeAndUiScaleAreRememberedAndPresetsTurnTheCamera) {

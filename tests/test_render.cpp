@@ -128,6 +128,41 @@ TEST_F(Render, CachedDrawRedrawsOnlyWhenSomethingShownChanges) {
   EXPECT_EQ(renderer_->mesh_draws(), draws + 7);
 }
 
+// The proxy drawn while the viewer's camera moves: a coarser level of the hierarchy over level 0's vertices.
+TEST_F(Render, CoarseProxyIsACoarserLevelOverTheSameVertices) {
+  const Mesh m = read_mesh(std::string(HWM_SOURCE_DIR) + "/assets/bunny_semiregular.off");
+  const Hierarchy h = analyze(m);
+  ASSERT_GE(h.num_levels(), 3);
+  EXPECT_TRUE(app::coarse_proxy(h, m.faces.size()).empty()) << "no proxy for a mesh that small";
+  const std::vector<unsigned> idx = app::coarse_proxy(h, 2048);
+  int level = 1;
+  while (h.levels[level].faces.size() > 2048) ++level;
+  ASSERT_EQ(idx.size(), 3 * h.levels[level].faces.size());
+  for (size_t f = 0; f < h.levels[level].faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_LT(idx[3 * f + k], m.points.size());
+      const Vec3 a = m.points[idx[3 * f + k]], b = h.levels[level].points[h.levels[level].faces[f][k]];
+      ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z) << "face " << f << " corner " << k;
+    }
+  EXPECT_TRUE(app::coarse_proxy(h, 3).empty()) << "no level is that coarse";
+
+  app::upload_mesh(*renderer_, m);
+  EXPECT_FALSE(renderer_->has_proxy());
+  EXPECT_THROW(renderer_->set_proxy({0, 1, static_cast<unsigned>(m.points.size())}), std::invalid_argument);
+  renderer_->set_proxy(idx);
+  ASSERT_TRUE(renderer_->has_proxy());
+  const engine::Camera cam = camera();
+  const engine::RenderStyle st;
+  const int coarse = renderer_->coarse_draws(), draws = renderer_->mesh_draws();
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48, true));
+  EXPECT_FALSE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48, true));
+  EXPECT_TRUE(renderer_->draw_cached(cam, st, 0, 0, 64, 48, 64, 48, false)) << "the full mesh once the camera stops";
+  EXPECT_EQ(renderer_->coarse_draws(), coarse + 1);
+  EXPECT_EQ(renderer_->mesh_draws(), draws + 2);
+  app::upload_mesh(*renderer_, m);
+  EXPECT_FALSE(renderer_->has_proxy()) << "a new mesh drops the proxy";
+}
+
 TEST_F(Render, TransparentBackgroundAndAnySize) {
   app::upload_mesh(*renderer_, embedded_->mesh);
   renderer_->clear_scalars();

@@ -18,6 +18,25 @@ void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh) {
   r.set_mesh(pos, idx);
 }
 
+std::vector<unsigned> coarse_proxy(const Hierarchy& h, size_t max_faces) {
+  if (h.levels.empty() || h.levels[0].faces.size() <= max_faces) return {};
+  int j = 1;
+  while (j <= h.num_levels() && h.levels[j].faces.size() > max_faces) ++j;
+  if (j > h.num_levels()) return {};
+  // Level j's vertex i is level j - 1's vertex details[j].even[i], and so on down to level 0.
+  std::vector<int> to_fine(h.levels[j].points.size());
+  for (size_t i = 0; i < to_fine.size(); ++i) {
+    int v = static_cast<int>(i);
+    for (int k = j; k >= 1; --k) v = h.details[k].even[v];
+    to_fine[i] = v;
+  }
+  std::vector<unsigned> idx;
+  idx.reserve(3 * h.levels[j].faces.size());
+  for (const Tri& t : h.levels[j].faces)
+    for (int k = 0; k < 3; ++k) idx.push_back(static_cast<unsigned>(to_fine[t[k]]));
+  return idx;
+}
+
 std::string map_title(const std::string& map) {
   if (map == "robust") return "robust displacement";
   if (map == "high_capacity") return "high-capacity displacement";

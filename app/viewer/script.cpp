@@ -112,7 +112,9 @@ void check_viewer_script(const json& script, const std::string& where) {
       if (a.value("min_angle_deg", 1.0) < 0 || a.value("min_angle_deg", 1.0) > 20) c.fail("\"min_angle_deg\" must be in [0, 20]");
       if (!(a.value("budget_s", 300.0) > 0)) c.fail("\"budget_s\" must be positive");
     } else if (act == "view") {
-      c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range", "preset"});
+      c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range", "preset",
+               "moving_frames"});
+      c.integer("moving_frames", 0, 1000000);
       if (a.contains("preset")) {
         c.string("preset", true);
         static const std::set<std::string> presets = {"front", "back", "left", "right", "top", "bottom"};

@@ -62,6 +62,10 @@ struct Version {
   int generation = 0;  // bumped when the mesh changes, so renderers re-upload
 };
 
+// A semiregular mesh of more than kProxyAbove faces is drawn, while the camera moves, at its finest level
+// with at most kProxyFaces (under llvmpipe, 1280 x 800: 41 ms a frame instead of 580 at 2.1M faces).
+inline constexpr size_t kProxyAbove = 400000, kProxyFaces = 65536;
+
 struct Slot {  // one viewport's renderer and what it holds
   std::unique_ptr<engine::MeshRenderer> renderer;
   int version = -1, generation = -1;
@@ -281,6 +285,11 @@ class Viewer {
   } picked_;
   std::vector<VertexPlace> places_;       // vertex_places of the loaded mesh, computed at the first pick
   int places_generation_ = -1;
+  // The loaded mesh's coarse proxy (coarse_proxy), drawn while the camera moves; for the original's generation.
+  std::vector<unsigned> proxy_;
+  int proxy_generation_ = -1;
+  int moving_frames_ = 0;  // frames still drawn with the proxies (set by a drag, a wheel turn or a script)
+  bool same_connectivity(const Mesh& m) const;
   json picked_readout_ = nullptr;  // picked_json(), cached under picked_key_
   std::string picked_key_;
   float overflow_px_ = 0;
@@ -314,6 +323,7 @@ class Viewer {
   bool script_failed_ = false;
   long long frames_ = 0, frames_busy_ = 0;
   long long scene_draws_ = 0;  // frames that drew a mesh (the others showed the cached picture)
+  long long coarse_draws_ = 0;  // of which with the proxy
   double max_busy_frame_ms_ = 0, frame_ms_ = 16;
   std::vector<double> idle_ms_;
 };

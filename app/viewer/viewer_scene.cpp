@@ -44,6 +44,15 @@ void Viewer::sync_slot(Slot& s, int version) {
   if (!v.mesh) return;
   if (s.version != version || s.generation != v.generation) {
     upload_mesh(*s.renderer, *v.mesh);
+    // A large mesh of the loaded connectivity gets the proxy for camera moves.
+    if (v.mesh->faces.size() > kProxyAbove && loaded_ && loaded_->hierarchy && loaded_->semiregular &&
+        same_connectivity(*v.mesh)) {
+      if (proxy_generation_ != versions_[kOriginal].generation) {
+        proxy_ = coarse_proxy(*loaded_->hierarchy, kProxyFaces);
+        proxy_generation_ = versions_[kOriginal].generation;
+      }
+      if (!proxy_.empty()) s.renderer->set_proxy(proxy_);
+    }
     s.uploaded_vertices = v.mesh->num_vertices();
     s.version = version;
     s.generation = v.generation;
@@ -105,6 +114,8 @@ void Viewer::draw_scene(int w, int h) {
     camera_.fit({lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, static_cast<float>(m[2]) / std::max(1, m[3]));
     fit_pending_ = false;
   }
+  const bool coarse = moving_frames_ > 0;
+  if (moving_frames_ > 0) --moving_frames_;
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glViewport(0, 0, w, h);
   glClearColor(0.16f, 0.17f, 0.20f, 1.0f);
@@ -115,8 +126,11 @@ void Viewer::draw_scene(int w, int h) {
     if (s.version < 0 || !versions_[s.version].mesh) continue;
     const engine::RenderStyle st = style_for(s);
     // The last picture again while nothing it shows changed: idle frames and panel work cost the UI only.
-    if (s.renderer->draw_cached(camera_, st, l.mesh[0], h - l.mesh[1] - l.mesh[3], l.mesh[2], l.mesh[3], w, h))
+    // While the camera moves, a large semiregular mesh is drawn at a coarser level over the same vertices.
+    if (s.renderer->draw_cached(camera_, st, l.mesh[0], h - l.mesh[1] - l.mesh[3], l.mesh[2], l.mesh[3], w, h, coarse)) {
       ++scene_draws_;
+      if (coarse && s.renderer->has_proxy()) ++coarse_draws_;
+    }
     if (l.bar_shown) {
       const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, l.area[2]) / 2, l.bar_text_scale);
       s.renderer->draw_overlay(bar, l.bar[0], l.bar[1], w, h);
@@ -237,6 +251,10 @@ void Viewer::set_range_mode(engine::ScalarRange::Mode mode) {
 // Left drag rotates, right or middle drag pans, the wheel zooms. A click without a drag on a mesh picks its
 // nearest vertex for the readout; with shift, or after Pick in the Attack panel, it also sets the local
 // attack's centre.
+bool Viewer::same_connectivity(const Mesh& m) const {
+  return loaded_ && m.num_vertices() == loaded_->mesh.num_vertices() && m.faces == loaded_->mesh.faces;
+}
+
 void Viewer::handle_mouse() {
   ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureMouse) return;
@@ -249,14 +267,21 @@ void Viewer::handle_mouse() {
     pick_at(m.x, m.y, picking_ || io.KeyShift);
     return;
   }
+  const bool moved = io.MouseDelta.x != 0 || io.MouseDelta.y != 0;
   if (ImGui::IsMouseDragging(0)) {
     const ImVec2 d = io.MouseDelta;
     const glm::vec2 prev(ndc.x - d.x / vw * 2, ndc.y + d.y / vh * 2);
     camera_.rotate(prev, ndc);
+    if (moved) moving_frames_ = std::max(moving_frames_, 1);
   }
-  if (ImGui::IsMouseDragging(1) || ImGui::IsMouseDragging(2))
+  if (ImGui::IsMouseDragging(1) || ImGui::IsMouseDragging(2)) {
     camera_.pan({io.MouseDelta.x / vw * 2, -io.MouseDelta.y / vh * 2}, vw / vh);
-  if (io.MouseWheel != 0) camera_.zoom(std::pow(1.1f, io.MouseWheel));
+    if (moved) moving_frames_ = std::max(moving_frames_, 1);
+  }
+  if (io.MouseWheel != 0) {
+    camera_.zoom(std::pow(1.1f, io.MouseWheel));
+    moving_frames_ = std::max(moving_frames_, 1);
+  }
 }
 
 const Viewer::SlotLayout* Viewer::slot_at(float x, float y) const {
@@ -320,9 +345,8 @@ json Viewer::picked_json() {
     if (picked_.vertex < static_cast<int>(field.size())) j["values"][name] = field[picked_.vertex];
   // The level needs the hierarchy of this connectivity: the loaded mesh's, shared by the original, the
   // watermarked and a geometrically attacked mesh.
-  const bool same_connectivity = loaded_ && loaded_->hierarchy && picked_.version <= kAttacked &&
-                                 v.mesh->num_vertices() == loaded_->mesh.num_vertices() && v.mesh->faces == loaded_->mesh.faces;
-  if (same_connectivity && loaded_->semiregular) {
+  const bool shared = loaded_ && loaded_->hierarchy && picked_.version <= kAttacked && same_connectivity(*v.mesh);
+  if (shared && loaded_->semiregular) {
     if (places_generation_ != versions_[kOriginal].generation) {
       places_ = vertex_places(*loaded_->hierarchy);
       places_generation_ = versions_[kOriginal].generation;
@@ -340,7 +364,7 @@ json Viewer::picked_json() {
     }
     j["place"] = carries;
   }
-  if (v.check && same_connectivity) {
+  if (v.check && shared) {
     try {
       const FragileVerification& f = v.check->extraction.fragile;
       // Only level 1 decides the fragile mark, and the first decomposition is the same however deep the

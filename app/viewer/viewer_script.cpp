@@ -58,6 +58,8 @@ void Viewer::run_script(int w, int h) {
       if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
       if (a.contains("preset")) view_preset(a["preset"].get<std::string>());
       if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
+      // The next frames are drawn as during a drag (with the proxies of a large mesh).
+      if (a.contains("moving_frames")) moving_frames_ = a["moving_frames"].get<int>();
       if (a.contains("range")) {
         const std::string m = a["range"].get<std::string>();
         set_range_mode(m == "fixed" ? engine::ScalarRange::Mode::kFixed
@@ -137,6 +139,7 @@ void Viewer::write_script_report() {
             {"max_frame_ms_while_busy", max_busy_frame_ms_},
             {"idle_frame_ms_median", median(idle_ms_)},
             {"scene_draws", scene_draws_},
+            {"coarse_draws", coarse_draws_},
             {"gl", engine::gl_description()},
             {"events", events_},
             {"failed", script_failed_},
