@@ -365,6 +365,23 @@ class FragileMarker : public LevelMarker {
         o_(o) {
     const int ne = static_cast<int>(h.details[1].edges.size());
     symbol_.assign(ne, -1);
+    // The cells of the 5x5x5 box around a base cell, by the residue they add to the base cell's, each list
+    // in lexicographic order: the candidates of the two smallest boxes without scanning their rows.
+    const int M = o.symbols;
+    box_first_.assign(M + 1, 0);
+    std::vector<std::array<int, 3>> all;
+    for (int di = -2; di <= 2; ++di)
+      for (int dj = -2; dj <= 2; ++dj)
+        for (int dk = -2; dk <= 2; ++dk) all.push_back({di, dj, dk});
+    std::vector<int> res(all.size());
+    for (size_t c = 0; c < all.size(); ++c) {
+      res[c] = residue(pattern_, M, all[c][0], all[c][1], all[c][2]);
+      ++box_first_[res[c] + 1];
+    }
+    for (int r = 0; r < M; ++r) box_first_[r + 1] += box_first_[r];
+    box_cells_.resize(all.size());
+    std::vector<int> fill(box_first_.begin(), box_first_.end() - 1);
+    for (size_t c = 0; c < all.size(); ++c) box_cells_[fill[res[c]]++] = all[c];
   }
   int level() const override { return 1; }
   bool marked(int) const override { return true; }
@@ -383,11 +400,23 @@ class FragileMarker : public LevelMarker {
       }
     });
     deltas_.reserve(deltas_.size() + ne);
+    int far = 0;
     for (int e = 0; e < ne; ++e) {
       unguaranteed_ += target[e].unguaranteed;
+      far += target[e].far;
       if (target[e].apply) set(h, e, target[e].wcv);
     }
+    // Every new WCV is a codeword (the nearest admissible one or, unguaranteed, the nearest of any) at the
+    // centre of a cell carrying the edge's symbol, half a cell from any other cell. The point stored exactly
+    // gives it back within a few ulps of the coordinates (below 1e-5 cells when the coordinates are under
+    // 1e9 cells and the codewords under 2^20), read in the same frame and range, which depend on level 1's
+    // points only, final and unchanged; an edge with a degenerate frame reads as unmarked either way. So
+    // no point stored exactly can lose its symbol unless some edge was that far out.
+    double max_abs = 0;
+    for (const Vec3& q : h.levels[1].points) max_abs = std::max({max_abs, std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+    exact_ = steps_.tolerant() && cell_ > 0 && far == 0 && max_abs / cell_ < 1e9;
   }
+  bool reads_back_exactly() const override { return exact_; }
   // The embedded symbol must come back, valid, from the point as the file will hold it.
   bool keeps(const Hierarchy& h, int e, const Vec3& p) const override {
     const Vec3 c = wcv_for(h, 1, e, p);
@@ -416,6 +445,8 @@ class FragileMarker : public LevelMarker {
   struct Target {
     Vec3 wcv{};
     bool apply = false, unguaranteed = false;
+    // Local coordinates of 2^20 cells or more, or no codeword found: reads_back_exactly() makes no promise.
+    bool far = false;
   };
   // Eqs. (4) to (6): theta to its nearest codeword (symbol s), r to the nearest codeword carrying s.
   Target embed_paper(const Hierarchy& h, int e) {
@@ -451,7 +482,7 @@ class FragileMarker : public LevelMarker {
     std::array<double, 3> v = local_coordinates(fr, c);
     for (double& x : v) x /= cell_;
     if (!(std::abs(v[0]) < 1e15 && std::abs(v[1]) < 1e15 && std::abs(v[2]) < 1e15))  // absurd scale: no lattice cell
-      return {{}, false, true};
+      return {{}, false, true, true};
     const auto& dith = tables_.dither_cell[entry];
     long long base[3];
     for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));
@@ -495,9 +526,31 @@ class FragileMarker : public LevelMarker {
         }
       }
     };
+    // The nearest admissible codeword of the box of radius 1 or 2, the first of equally near ones in the
+    // scan's (lexicographic) order: the scan's pick there (its prunings never drop a nearer codeword). The
+    // cells carrying the wanted residue are looked up, not scanned (issue 24).
+    const int delta = (want - residue(pattern_, M, base[0], base[1], base[2]) + M) % M;
+    const auto nearest_in_box = [&](int radius) {
+      best = INFINITY;
+      for (int c = box_first_[delta]; c < box_first_[delta + 1]; ++c) {
+        const std::array<int, 3>& o = box_cells_[c];
+        if (std::abs(o[0]) > radius || std::abs(o[1]) > radius || std::abs(o[2]) > radius) continue;
+        const long long i = base[0] + o[0], j = base[1] + o[1], k = base[2] + o[2];
+        const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
+        const double d2 =
+            (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
+        if (d2 < best) {
+          const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_;
+          if (cn * fr.turn <= kTurnBudget) {
+            best = d2;
+            pick = u;
+          }
+        }
+      }
+    };
     // The 3x3x3 box gives the bound (usually an admissible codeword within it); the boxes of radius 3, 6,
     // 12, ... are then scanned until a codeword is found, as the search always did.
-    scan(1, INFINITY);
+    nearest_in_box(1);
     const double bound = best;
     // A box's admissible best is the radius-3 scan's answer too when every codeword outside the box lies
     // farther (issue 24: on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the box of radius R some coordinate is R + 1 cells
@@ -518,8 +571,7 @@ class FragileMarker : public LevelMarker {
       return Target{(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, false};
     };
     if (best < outside(2)) return found();
-    best = best_any = INFINITY;
-    scan(2, bound);
+    nearest_in_box(2);
     if (best < outside(3)) return found();
     best = best_any = INFINITY;  // the larger boxes go on from the radius-3 scan's best
     for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
@@ -529,19 +581,24 @@ class FragileMarker : public LevelMarker {
     }
     const bool unguaranteed = !std::isfinite(best);
     if (unguaranteed) pick = pick_any;
-    return {(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, unguaranteed};
+    const bool far = !(std::abs(v[0]) < 1048576.0 && std::abs(v[1]) < 1048576.0 && std::abs(v[2]) < 1048576.0) ||
+                     !std::isfinite(unguaranteed ? best_any : best);
+    return {(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, unguaranteed, far};
   }
 
   FragileSteps steps_;
   Tables tables_;
   Pattern pattern_;
   RowSolver row_;
+  std::vector<int> box_first_;                 // by added residue: where its cells start in box_cells_
+  std::vector<std::array<int, 3>> box_cells_;  // offsets from the base cell, |offset| <= 2
   FragileOptions o_;
   std::vector<int> symbol_;
   std::vector<long long> range_;
   double cell_ = 0;
   std::optional<double> unit_;
   int unguaranteed_ = 0;
+  bool exact_ = false;
 };
 
 void check_options(const FragileOptions& o) {
