@@ -131,6 +131,8 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     // point so that its mark reads back exactly from what will be written.
     // Each odd point is checked against level j's points and its own WCV only (keeps() reads no other fine
     // point), so the points are worked out in blocks at once; the count is a sum of integers.
+    // Stored exactly, the points of a marker that reads back exactly need no check, and the others no rounding.
+    if (digits == 0 && (!marker || marker->reads_back_exactly())) continue;
     const DetailLevel& d = h.details[j];
     std::vector<Vec3>& fine = h.levels[j - 1].points;
     const Hierarchy& ch = h;
