@@ -322,6 +322,20 @@ std::array<double, 4> mesh_box(const engine::Image& img, int x0, int w, int skip
   return {double(lo_x) / w, double(lo_y) / img.height, double(hi_x + 1) / w, double(hi_y + 1) / img.height};
 }
 
+// Pixels from column x0 on (the 3D area: the panel's frame time differs from run to run) whose colour differs
+// by more than `tol` in some channel.
+int differing_pixels(const engine::Image& a, const engine::Image& b, int x0, int tol) {
+  int n = 0;
+  for (int y = 0; y < std::min(a.height, b.height); ++y)
+    for (int x = x0; x < std::min(a.width, b.width); ++x)
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(a.at(x, y)[c] - b.at(x, y)[c]) > tol) {
+          ++n;
+          break;
+        }
+  return n;
+}
+
 bool overlaps(const nlohmann::json& a, const nlohmann::json& b) {
   const int ax = a[0], ay = a[1], aw = a[2], ah = a[3], bx = b[0], by = b[1], bw = b[2], bh = b[3];
   return ax < bx + bw && bx < ax + aw && ay < by + bh && by < ay + ah;
@@ -461,22 +475,10 @@ TEST(Gui, IdleFramesShowTheLastPictureAndEachChangeRedrawsIt) {
   EXPECT_LE(changed["scene_draws"].get<long long>(), idle_draws + 4);
   const engine::Image before = engine::read_png(dir + "/before.png"), turned = engine::read_png(dir + "/turned.png"),
                       wire = engine::read_png(dir + "/wire.png");
-  // Pixels of the 3D area (the panel's frame time differs from run to run) that differ by more than `tol`.
-  const auto differing = [&](const engine::Image& a, const engine::Image& b, int tol) {
-    int n = 0;
-    for (int y = 0; y < a.height; ++y)
-      for (int x = area_x; x < a.width; ++x)
-        for (int c = 0; c < 3; ++c)
-          if (std::abs(a.at(x, y)[c] - b.at(x, y)[c]) > tol) {
-            ++n;
-            break;
-          }
-    return n;
-  };
   ASSERT_EQ(before.width, still.width);
-  EXPECT_EQ(differing(still, before, 0), 0) << "the same idle picture in both runs";
-  EXPECT_GT(differing(before, turned, 8), 2000) << "the turned camera is shown";
-  EXPECT_GT(differing(turned, wire, 8), 2000) << "the wireframe is shown";
+  EXPECT_EQ(differing_pixels(still, before, area_x, 0), 0) << "the same idle picture in both runs";
+  EXPECT_GT(differing_pixels(before, turned, area_x, 8), 2000) << "the turned camera is shown";
+  EXPECT_GT(differing_pixels(turned, wire, area_x, 8), 2000) << "the wireframe is shown";
 }
 
 // Issue 24: a large semiregular mesh (the bunny Loop-subdivided twice, 524k faces) is drawn at a coarser
@@ -506,15 +508,7 @@ TEST(Gui, ALargeMeshMovesAsItsCoarseProxyAndStopsInFull) {
   const int area_x = r["layout"][0]["area"][0], area_w = r["layout"][0]["area"][2];
   const auto a = mesh_box(moving, area_x, area_w, 40), b = mesh_box(still, area_x, area_w, 40);
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(a[k], b[k], 0.02) << "the proxy shows the mesh where it is, side " << k;
-  int differing = 0;
-  for (int y = 0; y < still.height; ++y)
-    for (int x = area_x; x < still.width; ++x)
-      for (int c = 0; c < 3; ++c)
-        if (std::abs(moving.at(x, y)[c] - still.at(x, y)[c]) > 8) {
-          ++differing;
-          break;
-        }
-  EXPECT_GT(differing, 50) << "the still frame is the full mesh, not the proxy";
+  EXPECT_GT(differing_pixels(moving, still, area_x, 8), 50) << "the still frame is the full mesh, not the proxy";
 }
 
 // --size and --ui-scale, remembered for the next session (in the configuration folder); a malformed size is
