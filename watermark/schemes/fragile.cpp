@@ -817,11 +817,8 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   for (int e = range.begin(); e < range.end(); ++e) {
     EdgeView& ev = edges[e];
     ev.gr = geometric_ratio(h, e);
-    const EdgeFrame f = frame(h, e, d.wcv[e]);
-    ev.length = f.len;
-    ev.theta = f.theta;
-    ev.ratio = f.ratio;
     const LocalFrame fr = local_frame(h, e);
+    ev.length = fr.edge;  // |e|, as frame() measures it
     ev.usable = std::isfinite(fr.turn);
     if (ev.usable) ev.v = local_coordinates(fr, d.wcv[e]);
     ev.tie = fr.tie;
@@ -833,7 +830,20 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   FragileVerification v;
   v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
   std::vector<std::uint8_t> valid(ne);
+  // The paper's primitives (an atan2 per edge) only where the paper's steps are read: with them, or when the
+  // tolerant reading fails on most edges (issue 24: 11% of an extraction at 65k).
+  bool have_paper_primitives = false;
   auto count_paper = [&](const FragileSteps& s, std::vector<std::uint8_t>* out) {
+    if (!have_paper_primitives) {
+      tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& range) {
+        for (int e = range.begin(); e < range.end(); ++e) {
+          const EdgeFrame f = frame(h, e, d.wcv[e]);
+          edges[e].theta = f.theta;
+          edges[e].ratio = f.ratio;
+        }
+      });
+      have_paper_primitives = true;
+    }
     const Tables t = make_tables(keys, M, s);
     int count = 0;
     for (int e = 0; e < ne; ++e) {
