@@ -168,21 +168,28 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
       }
     });
   }
-  if (robust) {
-    rep.robust_field = displacement_field(h, robust->level(), robust->deltas());
-    rep.robust_displacement = summarize(rep.robust_field);
-  }
-  if (hc) {
-    rep.hc_field = displacement_field(h, hc->level(), hc->deltas());
-    rep.hc_displacement = summarize(rep.hc_field);
-  }
-  if (fragile) {
-    rep.fragile_field = displacement_field(h, 1, fragile->deltas());
-    rep.fragile_displacement = summarize(rep.fragile_field);
-  }
-  rep.total_field.resize(original.size());
-  for (size_t i = 0; i < original.size(); ++i) rep.total_field[i] = norm(h.levels[0].points[i] - original[i]);
-  rep.total_displacement = summarize(rep.total_field);
+  // The four fields are independent (each on one thread, in its own order): the robust and high-capacity
+  // ones, which spread from coarse levels, beside the fragile and total ones.
+  tbb::parallel_invoke(
+      [&] {
+        if (!robust) return;
+        rep.robust_field = displacement_field(h, robust->level(), robust->deltas());
+        rep.robust_displacement = summarize(rep.robust_field);
+      },
+      [&] {
+        if (!hc) return;
+        rep.hc_field = displacement_field(h, hc->level(), hc->deltas());
+        rep.hc_displacement = summarize(rep.hc_field);
+      },
+      [&] {
+        if (fragile) {
+          rep.fragile_field = displacement_field(h, 1, fragile->deltas());
+          rep.fragile_displacement = summarize(rep.fragile_field);
+        }
+        rep.total_field.resize(original.size());
+        for (size_t i = 0; i < original.size(); ++i) rep.total_field[i] = norm(h.levels[0].points[i] - original[i]);
+        rep.total_displacement = summarize(rep.total_field);
+      });
   // Without an extraordinary vertex (all valences regular, as on a torus knot) each level's decomposition is
   // chosen from the WCV energies, which the marks change. Check that the marked mesh decomposes as the
   // original did; otherwise an extractor would read another structure and silently get wrong bits.
