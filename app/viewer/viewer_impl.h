@@ -285,9 +285,10 @@ class Viewer {
   } picked_;
   std::vector<VertexPlace> places_;       // vertex_places of the loaded mesh, computed at the first pick
   int places_generation_ = -1;
-  // The loaded mesh's coarse proxy (coarse_proxy), drawn while the camera moves; for the original's generation.
+  // The loaded mesh's coarse proxy (coarse_proxy), drawn while the camera moves, and the hierarchy it is of
+  // (a weak reference: a generation can repeat after an extraction bumps one, a control block cannot).
   std::vector<unsigned> proxy_;
-  int proxy_generation_ = -1;
+  std::weak_ptr<const Hierarchy> proxy_of_;
   int moving_frames_ = 0;  // frames still drawn with the proxies (set by a drag, a wheel turn or a script)
   bool same_connectivity(const Mesh& m) const;
   json picked_readout_ = nullptr;  // picked_json(), cached under picked_key_

@@ -47,9 +47,10 @@ void Viewer::sync_slot(Slot& s, int version) {
     // A large mesh of the loaded connectivity gets the proxy for camera moves.
     if (v.mesh->faces.size() > kProxyAbove && loaded_ && loaded_->hierarchy && loaded_->semiregular &&
         same_connectivity(*v.mesh)) {
-      if (proxy_generation_ != versions_[kOriginal].generation) {
-        proxy_ = coarse_proxy(*loaded_->hierarchy, kProxyFaces);
-        proxy_generation_ = versions_[kOriginal].generation;
+      const std::shared_ptr<const Hierarchy>& h = loaded_->hierarchy;
+      if (proxy_of_.owner_before(h) || h.owner_before(proxy_of_) || proxy_of_.expired()) {
+        proxy_ = coarse_proxy(*h, kProxyFaces);
+        proxy_of_ = h;
       }
       if (!proxy_.empty()) s.renderer->set_proxy(proxy_);
     }
