@@ -88,6 +88,34 @@ TEST(Wavelet, MaxLevelsStopsEarly) {
   EXPECT_EQ(h.levels[4].points.size(), 66u);
 }
 
+// synthesize_points writes the chosen points of the finer level exactly as synthesize_step does and leaves
+// every other point as it was (the smoothed robust mark's trials synthesise only what its primitive reads).
+TEST(Wavelet, SynthesizingSomePointsWritesThoseAsAWholeStepDoes) {
+  const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
+  Hierarchy h = analyze(m);
+  ASSERT_GE(h.num_levels(), 2);
+  const DetailLevel& d = h.details[1];
+  for (size_t e = 0; e < d.edges.size(); e += 7) h.set_wcv(1, static_cast<int>(e), d.wcv[e] * 1.5);
+  Hierarchy whole = h;
+  whole.synthesize_step(1);
+  std::vector<int> even, odd;
+  for (int i = 0; i < static_cast<int>(d.even.size()); i += 3) even.push_back(i);
+  for (int e = 0; e < static_cast<int>(d.edges.size()); e += 2) odd.push_back(e);
+  const std::vector<Vec3> before = h.levels[0].points;
+  h.synthesize_points(1, even, odd);
+  std::vector<char> chosen(before.size(), 0);
+  for (int i : even) chosen[d.even[i]] = 1;
+  for (int e : odd) chosen[d.odd[e]] = 1;
+  int changed = 0;
+  for (size_t v = 0; v < before.size(); ++v) {
+    const Vec3 want = chosen[v] ? whole.levels[0].points[v] : before[v];
+    const Vec3 got = h.levels[0].points[v];
+    ASSERT_TRUE(std::memcmp(&want, &got, sizeof(Vec3)) == 0) << "vertex " << v;
+    changed += chosen[v] && std::memcmp(&before[v], &got, sizeof(Vec3)) != 0;
+  }
+  EXPECT_GT(changed, 100) << "the moved WCVs show in the chosen points";
+}
+
 TEST(Wavelet, ReanalysisOfOtherPointsMatchesAFreshAnalysis) {
   const Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
   Mesh moved = m;

@@ -176,7 +176,24 @@ class RobustMarker : public LevelMarker {
   void embed_smoothed(Hierarchy& h) {
     const SmoothedPrimitive& sp = *plan_.smooth;
     const int L = level();
-    h.synthesize(L, 0);
+    // The primitive reads about half of level 0: the trials synthesise level 1 whole and only those points
+    // of level 0 (as level 1's even points and edges; the caller synthesises level 0 whole afterwards).
+    std::vector<int> even1, odd1;
+    {
+      const DetailLevel& d1 = h.details[1];
+      std::vector<int> role(h.levels[0].points.size(), -1);  // even index, or -2 - edge
+      for (size_t i = 0; i < d1.even.size(); ++i) role[d1.even[i]] = static_cast<int>(i);
+      for (size_t e = 0; e < d1.odd.size(); ++e) role[d1.odd[e]] = -2 - static_cast<int>(e);
+      for (int v : sp.dense_vertices()) {
+        if (role[v] >= 0) even1.push_back(role[v]);
+        else if (role[v] <= -2) odd1.push_back(-2 - role[v]);
+      }
+    }
+    const auto trial = [&] {
+      h.synthesize(L, 1);
+      h.synthesize_points(1, even1, odd1);
+    };
+    trial();
     const int n = plan_.used;
     std::vector<Vec3> c0(n), r0(n), dir(n);
     std::vector<double> target(n), move(n, 0.0);
@@ -192,7 +209,7 @@ class RobustMarker : public LevelMarker {
     }
     for (int it = 0; it < kSmoothedIterations; ++it) {
       for (int i = 0; i < n; ++i) h.set_wcv(L, plan_.order[i], c0[i] + dir[i] * move[i]);
-      h.synthesize(L, 0);
+      trial();
       const std::vector<Vec3> now = sp.vectors(h.levels[0].points);
       for (int i = 0; i < n; ++i) {
         const int e = plan_.order[i];

@@ -27,6 +27,8 @@ class SmoothedPrimitive {
   int rings() const { return rings_; }
   // cbar of every edge from the dense points (each ball's mean computed once, though balls are shared).
   std::vector<Vec3> vectors(const std::vector<Vec3>& dense) const;
+  // The dense vertices vectors() reads, increasing (about half of level 0 with the automatic rings).
+  const std::vector<int>& dense_vertices() const { return dense_; }
   // d|cbar| / dt for the WCV moved by t along cbar, from the hat function alone (crosstalk from the
   // neighbouring edges' moves left out); exact dyadic sums, so independent of element order.
   double gain(int edge) const { return gain_[edge]; }
@@ -36,6 +38,7 @@ class SmoothedPrimitive {
  private:
   int rings_ = 0;
   std::vector<int> ball_offset_, ball_vertex_;  // per key (a dense vertex used by some edge), CSR
+  std::vector<int> dense_;                      // every ball vertex once, increasing
   std::vector<std::array<int, 3>> keys_;        // per edge: keys of the odd vertex and of the two ends
   std::vector<double> gain_;
   double mean_gain_ = 1;

@@ -540,6 +540,14 @@ Topology level0_topology(const Hierarchy& h) {
   return t;
 }
 
+namespace {
+// The odd point of edge e of `d` from the coarse points `cp`: midpoint, WCV, residual.
+Vec3 odd_point(const DetailLevel& d, const std::vector<Vec3>& cp, int e) {
+  const Vec3 w = midpoint(cp[d.edges[e][0]], cp[d.edges[e][1]]) + d.wcv[e];
+  return add_residual(w, d.residual[e]);
+}
+}  // namespace
+
 void Hierarchy::synthesize_step(int j) {
   const DetailLevel& d = details[j];
   const std::vector<Vec3>& cp = levels[j].points;
@@ -547,10 +555,15 @@ void Hierarchy::synthesize_step(int j) {
   const int nc = static_cast<int>(d.even.size());
   for (int i = 0; i < nc; ++i) fp[d.even[i]] = cp[i];
   const int ne = static_cast<int>(d.edges.size());
-  for (int e = 0; e < ne; ++e) {
-    const Vec3 w = midpoint(cp[d.edges[e][0]], cp[d.edges[e][1]]) + d.wcv[e];
-    fp[d.odd[e]] = add_residual(w, d.residual[e]);
-  }
+  for (int e = 0; e < ne; ++e) fp[d.odd[e]] = odd_point(d, cp, e);
+}
+
+void Hierarchy::synthesize_points(int j, const std::vector<int>& even, const std::vector<int>& odd) {
+  const DetailLevel& d = details[j];
+  const std::vector<Vec3>& cp = levels[j].points;
+  std::vector<Vec3>& fp = levels[j - 1].points;
+  for (int i : even) fp[d.even[i]] = cp[i];
+  for (int e : odd) fp[d.odd[e]] = odd_point(d, cp, e);
 }
 
 void Hierarchy::synthesize(int from, int to) {

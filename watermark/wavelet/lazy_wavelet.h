@@ -66,6 +66,9 @@ class Hierarchy {
   void synthesize(int from, int to = 0);
   // Synthesises a single step, level j -> level j - 1.
   void synthesize_step(int j);
+  // Only some points of level j - 1, as synthesize_step(j) writes them: `even` indexes details[j].even, `odd`
+  // the edges of details[j]; the other points of level j - 1 are left as they are.
+  void synthesize_points(int j, const std::vector<int>& even, const std::vector<int>& odd);
   // The same decomposition applied to other points of the input's connectivity (an attacked copy, say):
   // level 0 becomes `points`, every coarser level takes its even vertices' points and every WCV is
   // recomputed as v_odd - midpoint (residuals cleared). Throws ParameterError on a size mismatch.
