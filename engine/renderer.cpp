@@ -191,6 +191,7 @@ void MeshRenderer::set_proxy(const std::vector<unsigned>& indices) {
     if (i >= static_cast<unsigned>(vertex_count_))
       throw std::invalid_argument("proxy index " + std::to_string(i) + " is beyond the " + std::to_string(vertex_count_) +
                                   " vertices");
+  // Uploaded through a binding point the vertex array does not keep, so the mesh's index buffer stays its own.
   glBindBuffer(GL_COPY_WRITE_BUFFER, proxy_ebo_);
   glBufferData(GL_COPY_WRITE_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)), indices.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_COPY_WRITE_BUFFER, 0);

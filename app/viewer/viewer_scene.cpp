@@ -249,12 +249,14 @@ void Viewer::set_range_mode(engine::ScalarRange::Mode mode) {
   range_dirty_ = true;
 }
 
-// Left drag rotates, right or middle drag pans, the wheel zooms. A click without a drag on a mesh picks its
-// nearest vertex for the readout; with shift, or after Pick in the Attack panel, it also sets the local
-// attack's centre.
+// Whether `m` has the loaded mesh's connectivity (so its hierarchy, places and proxy apply to it).
 bool Viewer::same_connectivity(const Mesh& m) const {
   return loaded_ && m.num_vertices() == loaded_->mesh.num_vertices() && m.faces == loaded_->mesh.faces;
 }
+
+// Left drag rotates, right or middle drag pans, the wheel zooms. A click without a drag on a mesh picks its
+// nearest vertex for the readout; with shift, or after Pick in the Attack panel, it also sets the local
+// attack's centre.
 
 void Viewer::handle_mouse() {
   ImGuiIO& io = ImGui::GetIO();

@@ -483,6 +483,8 @@ class FragileMarker : public LevelMarker {
     for (double& x : v) x /= cell_;
     if (!(std::abs(v[0]) < 1e15 && std::abs(v[1]) < 1e15 && std::abs(v[2]) < 1e15))  // absurd scale: no lattice cell
       return {{}, false, true, true};
+    // Within 2^20 cells, rounding cannot blur the margins the shortcuts below and reads_back_exactly() use.
+    const bool near = std::abs(v[0]) < 1048576.0 && std::abs(v[1]) < 1048576.0 && std::abs(v[2]) < 1048576.0;
     const auto& dith = tables_.dither_cell[entry];
     long long base[3];
     for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));
@@ -553,26 +555,26 @@ class FragileMarker : public LevelMarker {
     nearest_in_box(1);
     const double bound = best;
     // A box's admissible best is the radius-3 scan's answer too when every codeword outside the box lies
-    // farther (issue 24: on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the box of radius R some coordinate is R + 1 cells
-    // from the base cell, whose centre is within half a cell of v: at least R + 1 - f_c away, f_c that
-    // coordinate's offset from the base cell's centre. The ties within the box are broken in the same
-    // lexicographic order by both scans, so the pick is the same codeword. Coordinates beyond 2^20 cells,
-    // where rounding could blur the margin, take the full scan.
+    // farther (issue 24: on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the
+    // box of radius R some coordinate is R + 1 cells from the base cell, whose centre is within half a cell
+    // of v: at least R + 1 - f_c away, f_c that coordinate's offset from the base cell's centre. The ties
+    // within the box are broken in the same lexicographic order by both scans, so the pick is the same
+    // codeword. Coordinates beyond 2^20 cells take the full scan.
     const auto outside = [&](double reach) {
+      if (!near) return -HUGE_VAL;
       double lo = INFINITY;
       for (int k = 0; k < 3; ++k) {
-        if (!(std::abs(v[k]) < 1048576.0)) return -HUGE_VAL;
         const double g = reach - std::abs(static_cast<double>(base[k]) + dith[k] - v[k]);
         lo = std::min(lo, g * g);
       }
       return lo - 1e-6;
     };
-    const auto found = [&] {
-      return Target{(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, false};
+    const auto wcv_at = [&](const std::array<double, 3>& u) {
+      return (fr.t * u[0] + fr.b * u[1] + fr.n * u[2]) * cell_;
     };
-    if (best < outside(2)) return found();
+    if (best < outside(2)) return {wcv_at(pick), true, false};
     nearest_in_box(2);
-    if (best < outside(3)) return found();
+    if (best < outside(3)) return {wcv_at(pick), true, false};
     best = best_any = INFINITY;  // the larger boxes go on from the radius-3 scan's best
     for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
          radius *= 2) {
@@ -581,9 +583,8 @@ class FragileMarker : public LevelMarker {
     }
     const bool unguaranteed = !std::isfinite(best);
     if (unguaranteed) pick = pick_any;
-    const bool far = !(std::abs(v[0]) < 1048576.0 && std::abs(v[1]) < 1048576.0 && std::abs(v[2]) < 1048576.0) ||
-                     !std::isfinite(unguaranteed ? best_any : best);
-    return {(fr.t * pick[0] + fr.b * pick[1] + fr.n * pick[2]) * cell_, true, unguaranteed, far};
+    const bool far = !near || !std::isfinite(unguaranteed ? best_any : best);
+    return {wcv_at(pick), true, unguaranteed, far};
   }
 
   FragileSteps steps_;
