@@ -360,6 +360,42 @@ TEST(MeshIOLarge, PipelinedWritersAndParallelReaderRoundTripBitForBit) {
   EXPECT_EQ(text, expect);
 }
 
+// hwm embed formats the face section on a thread of its own and writes the points from its hierarchy
+// (issue 24): the file must be the one write_mesh writes from the whole mesh, in every format, with and
+// without colours, and a refused extension must stay refused.
+TEST(MeshIOLarge, FacesFormattedAheadAndViewsWriteTheSameBytes) {
+  const std::string dir = test::temp_dir("ahead");
+  Mesh m = large_mesh();
+  m.faces[7] = {2147483646, 0, 1};  // the largest index that still prints as OBJ's 1-based 2147483647
+  for (const bool colours : {false, true}) {
+    if (colours) {
+      m.colors.resize(m.points.size());
+      for (size_t i = 0; i < m.colors.size(); ++i)
+        m.colors[i] = {static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i >> 8), static_cast<std::uint8_t>(i * 7)};
+    }
+    for (const std::string ext : {".off", ".obj", ".ply"}) {
+      for (const bool binary : {false, true}) {
+        if (binary && ext != ".ply") continue;
+        WriteOptions wo;
+        wo.binary = binary;
+        wo.precision = colours ? 7 : 0;
+        const std::string whole = dir + "/whole" + (binary ? "_bin" : "") + ext;
+        const std::string ahead = dir + "/ahead" + (binary ? "_bin" : "") + ext;
+        write_mesh(m, whole, wo);
+        const std::string faces = format_faces(m.faces, ahead, wo);
+        EXPECT_FALSE(faces.empty());
+        write_mesh(MeshView(m.points, m.faces, m.colors), ahead, wo, &faces);
+        EXPECT_EQ(read_bytes(ahead), read_bytes(whole)) << ahead << (colours ? " with colours" : "");
+        // The face section is the file's tail.
+        const std::string text = read_bytes(whole);
+        ASSERT_GE(text.size(), faces.size());
+        EXPECT_EQ(text.compare(text.size() - faces.size(), faces.size(), faces), 0) << whole;
+      }
+    }
+  }
+  EXPECT_THROW(format_faces(m.faces, dir + "/x.stl", {}), Error);
+}
+
 TEST(MeshIOLarge, ParallelReaderKeepsTheSequentialMeaningAndErrors) {
   const std::string dir = test::temp_dir("large_err");
   const Mesh m = large_mesh();

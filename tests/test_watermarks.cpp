@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 #include <set>
@@ -257,6 +258,72 @@ TEST(Watermarks, MarksThatWouldChangeTheChosenDecompositionAreRefused) {
   } catch (const ParameterError& e) {
     EXPECT_NE(std::string(e.what()).find("--max-levels 2"), std::string::npos) << e.what();
   }
+}
+
+// The callback hwm embed writes its output from (issue 24): called once, with level 0 final and the report
+// as it stands before the displacements; the same marks as without it; its error comes out of the embedding;
+// and a refused decomposition calls it not at all (so nothing is written).
+TEST(Watermarks, TheMarkedCallbackSeesTheFinalPointsOnceAndItsErrorComesOut) {
+  const Mesh m = load_normalized("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off");
+  WatermarkParams p;
+  p.max_levels = 4;
+  EmbedRequest req;
+  req.robust = kRobust;
+  req.high_capacity = std::vector<std::uint8_t>(kText.begin(), kText.end());
+  req.fragile = true;
+  const Keys k = Keys::from_passphrase("callback");
+  Hierarchy plain = analyze(m, analysis_options(p));
+  const EmbedReport without = embed_watermarks(plain, req, k, p);
+  Hierarchy h = analyze(m, analysis_options(p));
+  int calls = 0;
+  std::vector<Vec3> seen;
+  std::vector<Tri> seen_faces;
+  EmbedReport so_far_seen;
+  const EmbedReport with = embed_watermarks(h, req, k, p, null_progress(), [&](const Hierarchy& final, const EmbedReport& so_far) {
+    ++calls;
+    seen = final.levels[0].points;
+    seen_faces = final.levels[0].faces;
+    so_far_seen = so_far;
+  });
+  EXPECT_EQ(calls, 1);
+  ASSERT_EQ(seen.size(), plain.levels[0].points.size());
+  EXPECT_EQ(std::memcmp(seen.data(), plain.levels[0].points.data(), seen.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(h.levels[0].points.data(), plain.levels[0].points.data(), seen.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(seen_faces, m.faces);
+  EXPECT_EQ(so_far_seen.fragile_edges, without.fragile_edges);
+  EXPECT_EQ(so_far_seen.robust_edges, without.robust_edges);
+  EXPECT_EQ(so_far_seen.hc_used_bits, without.hc_used_bits);
+  EXPECT_EQ(so_far_seen.unrepresentable, 0);
+  EXPECT_TRUE(so_far_seen.total_field.empty());
+  EXPECT_EQ(with.total_displacement.max, without.total_displacement.max);
+  EXPECT_EQ(with.robust_displacement.mean, without.robust_displacement.mean);
+  EXPECT_EQ(with.fragile_field, without.fragile_field);
+  for (int j = 1; j <= h.num_levels(); ++j) {
+    ASSERT_EQ(h.details[j].wcv.size(), plain.details[j].wcv.size());
+    EXPECT_EQ(std::memcmp(h.details[j].wcv.data(), plain.details[j].wcv.data(), h.details[j].wcv.size() * sizeof(Vec3)), 0)
+        << "level " << j;
+  }
+  Hierarchy again = analyze(m, analysis_options(p));
+  try {
+    embed_watermarks(again, req, k, p, null_progress(), [](const Hierarchy&, const EmbedReport&) {
+      throw Error("out.off: write failed: disk full");
+    });
+    FAIL() << "expected the callback's error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "out.off: write failed: disk full");
+  }
+  // The torus knot whose decomposition the marks change: refused before the callback.
+  const Mesh knot = load_normalized("semiregular/wtt_sorted_torusknot-3.off");
+  WatermarkParams pk;
+  pk.max_levels = 3;
+  pk.robust = paper_robust_mode(pk.robust);
+  Hierarchy hk = analyze(knot, analysis_options(pk));
+  EmbedRequest rk;
+  rk.robust = kRobust;
+  bool called = false;
+  EXPECT_THROW(embed_watermarks(hk, rk, k, pk, null_progress(), [&](const Hierarchy&, const EmbedReport&) { called = true; }),
+               ParameterError);
+  EXPECT_FALSE(called);
 }
 
 TEST(Watermarks, PayloadTooLargeIsAClearError) {

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <span>
+#include <thread>
 
 #include "cli/commands.h"
 #include "cli/params.h"
@@ -86,28 +88,54 @@ int cmd_embed(int argc, char** argv) {
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int> opposites;
-  Mesh mesh = read_keeping_opposites(in, ro, opposites);
+  ReadOptions parse_only = ro;
+  parse_only.validate = false;
+  Mesh mesh = read_mesh(in, parse_only);
+  // The marks leave the faces as they are: the output's face section is formatted on a thread of its own
+  // while the checks of the input and the analysis, serial for the most part, leave a core idle (issue 24).
+  // The faces move into the hierarchy with their storage, which stays unchanged until the output is written.
+  // An extension write_mesh refuses leaves the text empty, and write_mesh then says why.
+  std::string face_text;
+  bool have_face_text = false;
+  std::thread face_thread([&face_text, &have_face_text, faces = std::span<const Tri>(mesh.faces), &out, &wo] {
+    try {
+      face_text = format_faces(faces, out, wo);
+      have_face_text = true;
+    } catch (const std::exception&) {
+    }
+  });
+  struct Join {
+    std::thread& t;
+    ~Join() {
+      if (t.joinable()) t.join();
+    }
+  } join_faces{face_thread};
+  if (ro.validate) validate_mesh(mesh, in, &opposites);  // as read_mesh would have, keeping the half-edges
   // The points and faces move into the hierarchy, which gives them back to the output (issue 24: memory).
   Hierarchy h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
   const Capacities cap = capacities(h, p.wm);
-  EmbedReport r = embed_watermarks(h, req, keys, p.wm);
-  // The per-vertex displacement fields are the viewer's heatmaps; the command prints their summaries only,
-  // so they are freed before the output text is formatted.
+  // The output is written as soon as the marked points are final, while the displacement fields (which the
+  // command prints the summaries of) are worked out beside it; the fields are freed unread.
+  double embed_ms = 0;
+  bool written = false;
+  const auto write_output = [&](const Hierarchy& marked, const EmbedReport& so_far) {
+    embed_ms = ms_since(t0);
+    // A point that no representable position lets keep its mark would read as tampering in the file
+    // itself: nothing is written, and the command says why below.
+    if (so_far.unrepresentable > 0 && p.wm.precision > 0) return;
+    face_thread.join();
+    write_mesh(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo,
+               have_face_text ? &face_text : nullptr);
+    written = true;
+  };
+  EmbedReport r = embed_watermarks(h, req, keys, p.wm, null_progress(), write_output);
   for (std::vector<double>* f : {&r.robust_field, &r.hc_field, &r.fragile_field, &r.total_field}) std::vector<double>().swap(*f);
-  const double embed_ms = ms_since(t0);
-  // A point that no representable position lets keep its mark would read as tampering in the file itself:
-  // refuse before writing anything, and say what would work.
   if (r.unrepresentable > 0 && p.wm.precision > 0)
     throw Error(out + ": " + std::to_string(r.unrepresentable) + " points cannot keep their mark at --precision " +
                 std::to_string(p.wm.precision) + "; nothing written: use --precision " +
                 std::to_string(p.wm.precision + 1) + " or more, or --storage digits:" + std::to_string(p.wm.precision) +
                 " (the fragile mark then tolerates the rounding)");
-  Mesh result;
-  result.faces = std::move(h.levels[0].faces);
-  result.colors = std::move(mesh.colors);
-  result.points = std::move(h.levels[0].points);
-  h = Hierarchy{};
-  write_mesh(result, out, wo);
+  if (!written) throw Error(out + ": internal: the marked mesh was not written");
   if (save_params) {
     if (req.robust) p.robust_bits = static_cast<int>(req.robust->size());
     write_file_atomically(*save_params, saved_params_json(p, req.fragile ? &r.fragile_steps : nullptr).dump(2) + "\n");

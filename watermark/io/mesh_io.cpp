@@ -820,25 +820,46 @@ void emit_lines(size_t n, std::string& out, const std::function<void(std::string
           }));
 }
 
+// How a format writes one triangle: "3 a b c" (OFF and ASCII PLY, 0-based), "f a b c" (OBJ, 1-based) or a
+// binary PLY record.
+enum class FaceStyle { kCount, kObj, kBinary };
+FaceStyle face_style(const std::string& extension, const WriteOptions& opt) {
+  if (extension == ".obj") return FaceStyle::kObj;
+  if (extension == ".ply" && opt.binary) return FaceStyle::kBinary;
+  if (extension == ".off" || extension == ".ply") return FaceStyle::kCount;
+  throw Error("unknown output format '" + extension + "' (hwm writes .obj, .off and .ply)");
+}
+// Formatted in a buffer of its own and appended once (a face is a handful of short pieces).
+void append_face(std::string& o, const Tri& t, FaceStyle style) {
+  char buf[48];
+  char* p = buf;
+  if (style == FaceStyle::kBinary) {
+    *p++ = static_cast<char>(3);
+    std::memcpy(p, t.data(), 12);
+    o.append(buf, p + 12);
+    return;
+  }
+  const long long base = style == FaceStyle::kObj ? 1 : 0;
+  *p++ = style == FaceStyle::kObj ? 'f' : '3';
+  for (int k = 0; k < 3; ++k) {
+    *p++ = ' ';
+    p = std::to_chars(p, buf + sizeof buf, t[k] + base).ptr;
+  }
+  *p++ = '\n';
+  o.append(buf, p);
+}
+
 // Formats `m` into `out`, handing `out` to `drain` (which empties it) whenever it holds 1 MiB or more, and
-// once at the end; without a drain, `out` receives the whole text.
-void format_into(const Mesh& m, const std::string& extension, const WriteOptions& opt, std::string& out,
-                 const std::function<void(std::string&)>& drain) {
+// once at the end; without a drain, `out` receives the whole text. Without `faces`, the text stops after the
+// vertices (the caller has the face section from format_faces).
+void format_into(const MeshView& m, const std::string& extension, const WriteOptions& opt, std::string& out,
+                 const std::function<void(std::string&)>& drain, bool faces = true) {
+  const FaceStyle style = face_style(extension, opt);
   if (drain) out.reserve(kChunk + (1 << 20));
   else out.reserve(m.points.size() * 64 + m.faces.size() * 24);
   const bool colors = m.colors.size() == m.points.size() && !m.colors.empty();
-  const size_t nv = m.points.size(), nf = m.faces.size();
-  // "3 a b c" (OFF and ASCII PLY faces, 0-based).
-  const auto triangle = [&](std::string& o, size_t f) {
-    const Tri& t = m.faces[f];
-    o += "3 ";
-    append_int(o, t[0]);
-    o += ' ';
-    append_int(o, t[1]);
-    o += ' ';
-    append_int(o, t[2]);
-    o += '\n';
-  };
+  const size_t nv = m.points.size(), nf = faces ? m.faces.size() : 0;
+  const auto face = [&](std::string& o, size_t f) { append_face(o, m.faces[f], style); };
   if (extension == ".off") {
     out += colors ? "COFF\n" : "OFF\n";
     append_int(out, m.num_vertices());
@@ -856,7 +877,6 @@ void format_into(const Mesh& m, const std::string& extension, const WriteOptions
       }
       o += '\n';
     });
-    emit_lines(nf, out, drain, triangle);
   } else if (extension == ".obj") {
     emit_lines(nv, out, drain, [&](std::string& o, size_t v) {
       o += "v ";
@@ -869,17 +889,7 @@ void format_into(const Mesh& m, const std::string& extension, const WriteOptions
       }
       o += '\n';
     });
-    emit_lines(nf, out, drain, [&](std::string& o, size_t f) {
-      const Tri& t = m.faces[f];
-      o += "f ";
-      append_int(o, t[0] + 1);
-      o += ' ';
-      append_int(o, t[1] + 1);
-      o += ' ';
-      append_int(o, t[2] + 1);
-      o += '\n';
-    });
-  } else if (extension == ".ply") {
+  } else {
     out += "ply\nformat ";
     out += opt.binary ? "binary_little_endian" : "ascii";
     out += " 1.0\ncomment written by hwm\nelement vertex ";
@@ -898,10 +908,6 @@ void format_into(const Mesh& m, const std::string& extension, const WriteOptions
         o.append(reinterpret_cast<const char*>(&p.z), 8);
         if (colors) o.append(reinterpret_cast<const char*>(m.colors[v].data()), 3);
       });
-      emit_lines(nf, out, drain, [&](std::string& o, size_t f) {
-        o += static_cast<char>(3);
-        o.append(reinterpret_cast<const char*>(m.faces[f].data()), 12);
-      });
     } else {
       emit_lines(nv, out, drain, [&](std::string& o, size_t v) {
         append_point(o, m.points[v], opt.precision);
@@ -913,11 +919,9 @@ void format_into(const Mesh& m, const std::string& extension, const WriteOptions
         }
         o += '\n';
       });
-      emit_lines(nf, out, drain, triangle);
     }
-  } else {
-    throw Error("unknown output format '" + extension + "' (hwm writes .obj, .off and .ply)");
   }
+  emit_lines(nf, out, drain, face);
   if (drain && !out.empty()) drain(out);
 }
 
@@ -929,7 +933,19 @@ std::string format_mesh(const Mesh& m, const std::string& extension, const Write
   return out;
 }
 
-void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options) {
+std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options) {
+  const FaceStyle style = face_style(lower_extension(path), options);
+  std::string out;
+  out.reserve(faces.size() * (style == FaceStyle::kBinary ? 13 : 24));
+  for (const Tri& t : faces) append_face(out, t, style);
+  return out;
+}
+
+void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options) {
+  write_mesh(mesh, path, options, nullptr);
+}
+
+void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options, const std::string* face_text) {
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!is_finite(mesh.points[v]))
       throw Error(path + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
@@ -944,7 +960,8 @@ void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& o
   format_into(mesh, ext, options, buffer, [&](std::string& piece) {
     file.write(piece);
     piece.clear();
-  });
+  }, face_text == nullptr);
+  if (face_text) file.write(*face_text);
   file.commit();
 }
 

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <map>
+#include <span>
 #include <string>
 
 #include "core/mesh.h"
@@ -53,8 +54,28 @@ struct WriteOptions {
   bool binary = false;   // PLY only: binary little-endian with double coordinates
 };
 
+// The arrays of a mesh as the writers read them: a Mesh, or points and faces held elsewhere (a hierarchy's
+// level 0).
+struct MeshView {
+  std::span<const Vec3> points;
+  std::span<const Tri> faces;
+  std::span<const std::array<std::uint8_t, 3>> colors;
+  MeshView(const Mesh& m) : points(m.points), faces(m.faces), colors(m.colors) {}  // NOLINT: implicit on purpose
+  MeshView(std::span<const Vec3> p, std::span<const Tri> f, std::span<const std::array<std::uint8_t, 3>> c = {})
+      : points(p), faces(f), colors(c) {}
+  int num_vertices() const { return static_cast<int>(points.size()); }
+  int num_faces() const { return static_cast<int>(faces.size()); }
+};
+
 // Writes by extension (.obj, .off, .ply) atomically; throws Error on an unknown extension or I/O failure.
-void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options = {});
+void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options = {});
+// The same with the face section already formatted by format_faces for this path and options (the faces of
+// `mesh` are then not read).
+void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options, const std::string* face_text);
+// The face section of the text write_mesh writes to `path` with `options`, formatted on the calling thread
+// alone: a command formats it while its own work leaves a core idle (issue 24). Throws Error on an extension
+// write_mesh does not write.
+std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options);
 std::string format_mesh(const Mesh& mesh, const std::string& extension, const WriteOptions& options = {});
 
 // Rounds x to `digits` significant decimal digits exactly as the writers print it, so that a value passed

@@ -137,7 +137,8 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
 
 // Tolerant scheme: the local length of each edge, the mean edge length of the level-1 faces around both
 // ends of e_k; their median is the lattice's unit (a size the mark does not change and crops barely move).
-std::vector<double> local_lengths(const Hierarchy& h) {
+// `perimeters`, when given, receives each level-1 face's perimeter (as local_frame computes it).
+std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perimeters = nullptr) {
   const Level& l = h.levels[1];
   const DetailLevel& d = h.details[1];
   const size_t ne = d.edges.size(), nv = l.points.size();
@@ -149,7 +150,7 @@ std::vector<double> local_lengths(const Hierarchy& h) {
   for (size_t f = 0; f < l.faces.size(); ++f) {
     const Tri& t = l.faces[f];
     perimeter[f] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
-                   norm(l.points[t[0]] - l.points[t[2]]);
+                   norm(l.points[t[0]] - l.points[t[2]]);  // face_perimeter's sum
     for (int k = 0; k < 3; ++k) ++first[t[k] + 1];
   }
   for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
@@ -183,7 +184,13 @@ std::vector<double> local_lengths(const Hierarchy& h) {
     out[e] = count == 0 ? 0 : sum / (3.0 * static_cast<double>(count));
   }
   });
+  if (perimeters) *perimeters = std::move(perimeter);
   return out;
+}
+
+double face_perimeter(const Level& l, const Tri& t) {
+  return norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
+         norm(l.points[t[0]] - l.points[t[2]]);
 }
 
 // Tolerant scheme: an orthonormal frame of edge k from level-1 points and the faces' winding only (the mark
@@ -195,7 +202,8 @@ struct LocalFrame {
   Vec3 t, b, n;
   double edge = 0, turn = INFINITY, tie = INFINITY, tie_slack = 0;
 };
-LocalFrame local_frame(const Hierarchy& h, int e) {
+// `perimeters`, when given, holds every level-1 face's face_perimeter (the same values, computed once).
+LocalFrame local_frame(const Hierarchy& h, int e, const std::vector<double>* perimeters = nullptr) {
   const Level& l = h.levels[1];
   const DetailLevel& d = h.details[1];
   const int va = d.edges[e][0], vb = d.edges[e][1];
@@ -212,8 +220,7 @@ LocalFrame local_frame(const Hierarchy& h, int e) {
     const Vec3 nf = cross(l.points[t[1]] - l.points[t[0]], l.points[t[2]] - l.points[t[0]]);
     normal += nf;
     area[i] = norm(nf) / 2;
-    perimeter[i] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
-                   norm(l.points[t[0]] - l.points[t[2]]);
+    perimeter[i] = perimeters ? (*perimeters)[f] : face_perimeter(l, t);
     for (int k = 0; k < 3; ++k)
       if (t[k] == va) forward[i] = t[(k + 1) % 3] == vb ? 1 : -1;
   }
@@ -388,15 +395,26 @@ class FragileMarker : public LevelMarker {
   void embed(Hierarchy& h) override {
     const int ne = static_cast<int>(h.details[1].edges.size());
     range_.resize(ne);
-    if (steps_.tolerant()) cell_ = steps_.lattice_step * (unit_ ? *unit_ : level_one_scale(h, local_lengths(h)).unit);
-    // Each edge's new WCV depends on level-1 points and its own WCV only, so the edges are worked out in
-    // parallel and applied in edge order afterwards (the same result for any thread count).
+    if (steps_.tolerant() && !unit_) unit_ = level_one_scale(h, local_lengths(h, &perimeters_)).unit;
+    if (steps_.tolerant()) cell_ = steps_.lattice_step * *unit_;
+    const std::vector<double>* perimeters = perimeters_.empty() ? nullptr : &perimeters_;
+    // Each edge's new WCV depends on level-1 points and its own WCV only, so the edges are worked out and set
+    // in parallel, and their moves listed in edge order afterwards (the same result for any thread count).
     std::vector<Target> target(ne);
     const Hierarchy& ch = h;
     tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& r) {
       for (int e = r.begin(); e < r.end(); ++e) {
         range_[e] = ratio_range(geometric_ratio(ch, e), steps_.ratio_bin);
-        target[e] = steps_.tolerant() ? embed_lattice(ch, e) : embed_paper(ch, e);
+        target[e] = steps_.tolerant() ? embed_lattice(ch, e, local_frame(ch, e, perimeters)) : embed_paper(ch, e);
+      }
+    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, ne, 4096), [&](const tbb::blocked_range<int>& r) {
+      for (int e = r.begin(); e < r.end(); ++e) {
+        Target& t = target[e];
+        if (!t.apply) continue;
+        const Vec3 move = t.wcv - h.details[1].wcv[e];
+        h.set_wcv(1, e, t.wcv);
+        t.wcv = move;  // what set() lists
       }
     });
     deltas_.reserve(deltas_.size() + ne);
@@ -404,7 +422,7 @@ class FragileMarker : public LevelMarker {
     for (int e = 0; e < ne; ++e) {
       unguaranteed_ += target[e].unguaranteed;
       far += target[e].far;
-      if (target[e].apply) set(h, e, target[e].wcv);
+      if (target[e].apply) deltas_.emplace_back(e, target[e].wcv);
     }
     // Every new WCV is a codeword (the nearest admissible one or, unguaranteed, the nearest of any) at the
     // centre of a cell carrying the edge's symbol, half a cell from any other cell. The point stored exactly
@@ -424,7 +442,7 @@ class FragileMarker : public LevelMarker {
     if (steps_.tolerant()) {
       // The frame again, from level 1's points, which are final and unchanged since embed() (keeping the
       // frames of every edge would take about 80 bytes per input vertex).
-      const LocalFrame fr = local_frame(h, e);
+      const LocalFrame fr = local_frame(h, e, perimeters_.empty() ? nullptr : &perimeters_);
       if (!std::isfinite(fr.turn)) return true;  // nothing was embedded there
       auto v = local_coordinates(fr, c);
       for (double& x : v) x /= cell_;
@@ -436,8 +454,12 @@ class FragileMarker : public LevelMarker {
     return r.valid && r.symbol == symbol_[e];
   }
   int unguaranteed() const { return unguaranteed_; }
-  // Level 1's unit length when the caller measured it already (level 1 is final by then).
-  void set_unit(double unit) { unit_ = unit; }
+  // Level 1's unit length and face perimeters when the caller measured them already (level 1 is final by
+  // then).
+  void set_level_one(double unit, std::vector<double> perimeters) {
+    unit_ = unit;
+    perimeters_ = std::move(perimeters);
+  }
 
  private:
   // What embedding does to one edge: its new WCV (unless nothing could be embedded there) and whether the
@@ -470,10 +492,9 @@ class FragileMarker : public LevelMarker {
   // Tolerant scheme: c moves onto the nearest lattice codeword whose cell carries the expected symbol and
   // whose margin (half a cell, 2 + kTurnBudget times Dis with the safety factor) covers the change of c
   // (2 Dis) and the frame's turn (|c| turn Dis).
-  Target embed_lattice(const Hierarchy& h, int e) {
+  Target embed_lattice(const Hierarchy& h, int e, const LocalFrame& fr) {
     const int M = o_.symbols;
     const Vec3 c = h.details[1].wcv[e];
-    const LocalFrame fr = local_frame(h, e);
     const int entry = table_entry(tables_.scramble_theta, range_[e]);
     const int want = tables_.map_r_inverse[tables_.expected[entry]];
     symbol_[e] = tables_.expected[entry];
@@ -598,6 +619,7 @@ class FragileMarker : public LevelMarker {
   std::vector<long long> range_;
   double cell_ = 0;
   std::optional<double> unit_;
+  std::vector<double> perimeters_;  // level 1's face perimeters, with unit_ (tolerant steps)
   int unguaranteed_ = 0;
   bool exact_ = false;
 };
@@ -790,10 +812,12 @@ std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys&
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
   std::optional<LevelOneScale> sc;
-  if (!o.steps && !o.paper) sc = level_one_scale(h, local_lengths(h));
+  std::vector<double> ll, perimeters;
+  if (!o.steps && !o.paper) ll = local_lengths(h, &perimeters);
+  if (!o.steps && !o.paper) sc = level_one_scale(h, ll);
   steps = steps_for(sc ? *sc : LevelOneScale{}, o, precision);
   auto marker = std::make_unique<FragileMarker>(h, keys, o, steps);
-  if (sc) marker->set_unit(sc->unit);
+  if (sc) marker->set_level_one(sc->unit, std::move(perimeters));
   return marker;
 }
 

@@ -56,7 +56,7 @@ Displacement summarize(const std::vector<double>& f) {
 }  // namespace
 
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& keys, const WatermarkParams& params,
-                             Progress& progress) {
+                             Progress& progress, const MarkedCallback& marked) {
   validate_parameters(params);
   if (!req.robust && !req.high_capacity && !req.fragile)
     throw ParameterError("nothing to embed: ask for at least one of the robust, high-capacity and fragile marks");
@@ -64,7 +64,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   if (J < 1) throw NotSemiregularError("not semiregular: " + h.stop_reason);
   EmbedReport rep;
   rep.levels = J;
-  const std::vector<Vec3> original = h.levels[0].points;
+  std::vector<Vec3> original;  // level 0 as analysed, for the total field (copied beside the plans below)
   const int digits = params.precision;
   // Every point of the base mesh is final from the start.
   if (digits > 0)
@@ -79,6 +79,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   {
     std::exception_ptr fragile_error, robust_error;
     tbb::parallel_invoke(
+        [&] { original = h.levels[0].points; },
         [&] {
           try {
             if (req.fragile) fragile_steps(h, params.fragile, digits);
@@ -158,38 +159,6 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
         std::plus<int>());
   }
   progress.update(1.0);
-  // Keep the hierarchy consistent with the final points: WCVs as an extractor would compute them.
-  for (int j = 1; j <= J; ++j) {
-    DetailLevel& d = h.details[j];
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, d.edges.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t e = r.begin(); e < r.end(); ++e) {
-        d.wcv[e] = h.levels[j - 1].points[d.odd[e]] - predicted(h, j, static_cast<int>(e));
-        d.residual[e] = Vec3{};
-      }
-    });
-  }
-  // The four fields are independent (each on one thread, in its own order): the robust and high-capacity
-  // ones, which spread from coarse levels, beside the fragile and total ones.
-  tbb::parallel_invoke(
-      [&] {
-        if (!robust) return;
-        rep.robust_field = displacement_field(h, robust->level(), robust->deltas());
-        rep.robust_displacement = summarize(rep.robust_field);
-      },
-      [&] {
-        if (!hc) return;
-        rep.hc_field = displacement_field(h, hc->level(), hc->deltas());
-        rep.hc_displacement = summarize(rep.hc_field);
-      },
-      [&] {
-        if (fragile) {
-          rep.fragile_field = displacement_field(h, 1, fragile->deltas());
-          rep.fragile_displacement = summarize(rep.fragile_field);
-        }
-        rep.total_field.resize(original.size());
-        for (size_t i = 0; i < original.size(); ++i) rep.total_field[i] = norm(h.levels[0].points[i] - original[i]);
-        rep.total_displacement = summarize(rep.total_field);
-      });
   // Without an extraordinary vertex (all valences regular, as on a torus knot) each level's decomposition is
   // chosen from the WCV energies, which the marks change. Check that the marked mesh decomposes as the
   // original did; otherwise an extractor would read another structure and silently get wrong bits.
@@ -215,6 +184,52 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
                              "extractor would not find them; use --max-levels " + std::to_string(j - 1) +
                              " or weaker marks (a larger epsilon_rob)");
   }
+  // The caller's use of the final points beside the rest, which is independent: the WCVs made consistent
+  // with the final points (as an extractor would compute them), and the four fields (each on one thread, in
+  // its own order: the robust and high-capacity ones, which spread from coarse levels, beside the fragile and
+  // total ones). The caller sees the report as it stands before them, and reads only level 0's points and
+  // faces, which nothing here writes.
+  std::exception_ptr marked_error;
+  const EmbedReport so_far = marked ? rep : EmbedReport{};
+  const Hierarchy& ch = h;
+  tbb::parallel_invoke(
+      [&] {
+        if (!marked) return;
+        try {
+          marked(ch, so_far);
+        } catch (...) {
+          marked_error = std::current_exception();
+        }
+      },
+      [&] {
+        for (int j = 1; j <= J; ++j) {
+          DetailLevel& d = h.details[j];
+          for (size_t e = 0; e < d.edges.size(); ++e) {
+            d.wcv[e] = h.levels[j - 1].points[d.odd[e]] - predicted(h, j, static_cast<int>(e));
+            d.residual[e] = Vec3{};
+          }
+        }
+      },
+      [&] {
+        if (!robust) return;
+        rep.robust_field = displacement_field(h, robust->level(), robust->deltas());
+        rep.robust_displacement = summarize(rep.robust_field);
+      },
+      [&] {
+        if (!hc) return;
+        rep.hc_field = displacement_field(h, hc->level(), hc->deltas());
+        rep.hc_displacement = summarize(rep.hc_field);
+      },
+      [&] {
+        if (fragile) {
+          rep.fragile_field = displacement_field(h, 1, fragile->deltas());
+          rep.fragile_displacement = summarize(rep.fragile_field);
+        }
+        rep.total_field.resize(original.size());
+        for (size_t i = 0; i < original.size(); ++i) rep.total_field[i] = norm(h.levels[0].points[i] - original[i]);
+        rep.total_displacement = summarize(rep.total_field);
+      });
+  if (marked_error) std::rethrow_exception(marked_error);
   return rep;
 }
 

@@ -4,6 +4,7 @@
 // of each level are chosen on the file's grid as soon as they are final (precision_grid.h).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,8 +66,13 @@ struct EmbedReport {
 
 // Embeds into `h` (analysed from the original mesh) in place; h.levels[0].points is the result.
 // Throws ParameterError when nothing is asked or a payload does not fit.
+// `marked`, when given, is called once the marked points are final and checked (the report has everything but
+// the displacements and fields then), beside the displacement fields and the final WCVs, which are worked
+// out meanwhile: a command writes its output there (issue 24). It may read h.levels[0]'s points and faces
+// only; what it throws is rethrown once the rest is done.
+using MarkedCallback = std::function<void(const Hierarchy& h, const EmbedReport& so_far)>;
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
-                             Progress& progress = null_progress());
+                             Progress& progress = null_progress(), const MarkedCallback& marked = {});
 
 // Blind extraction of all three marks from an analysed mesh; a mark that cannot be read (wrong level,
 // ambiguous decomposition) gives its error message instead of throwing, so one report covers all three.

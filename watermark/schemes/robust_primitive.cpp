@@ -91,9 +91,9 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
     }
     ball_offset_.push_back(static_cast<int>(ball_vertex_.size()));
   }
-  dense_ = ball_vertex_;
-  std::sort(dense_.begin(), dense_.end());
-  dense_.erase(std::unique(dense_.begin(), dense_.end()), dense_.end());
+  // Every ball vertex once, increasing: the vertices some ball stamped.
+  for (int v = 0; v < v0; ++v)
+    if (stamp[v] >= 0) dense_.push_back(v);
 
   // Gains from the hat function of each odd vertex: 1 at the odd vertex of level J - 1, then each finer
   // level's odd vertices take the mean of their edge's ends (the midpoint prediction), down to level 0.
