@@ -87,7 +87,6 @@ int cmd_embed(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> opposites;
   ReadOptions parse_only = ro;
   parse_only.validate = false;
   Mesh mesh = read_mesh(in, parse_only);
@@ -110,9 +109,14 @@ int cmd_embed(int argc, char** argv) {
       if (t.joinable()) t.join();
     }
   } join_faces{face_thread};
-  if (ro.validate) validate_mesh(mesh, in, &opposites);  // as read_mesh would have, keeping the half-edges
-  // The points and faces move into the hierarchy, which gives them back to the output (issue 24: memory).
-  Hierarchy h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
+  // The input is checked as read_mesh would have; the analysis starts on its half-edges while the vertices
+  // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).
+  Hierarchy h;
+  const auto analyse = [&](std::vector<int> opposites) {
+    h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
+  };
+  if (ro.validate) validate_mesh(mesh, in, analyse);
+  else analyse({});
   const Capacities cap = capacities(h, p.wm);
   // The output is written as soon as the marked points are final, while the displacement fields (which the
   // command prints the summaries of) are worked out beside it; the fields are freed unread.

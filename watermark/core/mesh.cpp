@@ -1,6 +1,9 @@
 #include "core/mesh.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include "core/error.h"
@@ -40,6 +43,24 @@ void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* 
   const TopologyIssue issue = topo.build(mesh.faces, mesh.num_vertices(), true);
   if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
   if (opposites) *opposites = topo.take_opposites();
+}
+
+void validate_mesh(const Mesh& mesh, const std::string& name, const std::function<void(std::vector<int>)>& meanwhile) {
+  validate_soup(mesh, name);
+  Topology topo;
+  TopologyIssue issue = topo.pair(mesh.faces, mesh.num_vertices());
+  if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
+  std::exception_ptr later;
+  tbb::parallel_invoke([&] { issue = topo.finish(true); },
+                       [&] {
+                         try {
+                           meanwhile(topo.opposites());
+                         } catch (...) {
+                           later = std::current_exception();
+                         }
+                       });
+  if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
+  if (later) std::rethrow_exception(later);
 }
 
 void validate_soup(const Mesh& mesh, const std::string& name) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,11 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vec
 // (non-manifold vertex), an isolated vertex, a coordinate beyond kMaxCoordinate. `opposites`, when given,
 // receives the opposite half-edge table the check built (for analyze(), which then need not build it again).
 void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* opposites = nullptr);
+// The same, with the per-vertex checks (the last, a third of the time) run beside `meanwhile`, which gets the
+// opposite half-edge table once every other check has passed (hwm embed's analysis starts there; issue 24).
+// `meanwhile` may move the mesh's arrays away: nothing reads them after the edge checks. A problem of the
+// mesh is thrown first, then what `meanwhile` threw, so the errors are validate_mesh's.
+void validate_mesh(const Mesh& mesh, const std::string& name, const std::function<void(std::vector<int>)>& meanwhile);
 // The part of validate_mesh that a triangle soup must pass too (the suspect of an informed extraction may be
 // non-manifold): vertices and faces present, every coordinate finite and at most kMaxCoordinate in magnitude.
 inline constexpr double kMaxCoordinate = 1e150;

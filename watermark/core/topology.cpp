@@ -27,7 +27,15 @@ std::string TopologyIssue::describe() const {
 }
 
 TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_vertices) {
+  const TopologyIssue issue = pair(faces, nv);
+  if (issue.kind != TopologyIssue::kNone) return issue;
+  return finish(check_vertices);
+}
+
+TopologyIssue Topology::pair(const std::vector<Tri>& faces, int nv) {
   faces_ = &faces;
+  corner_offset_.clear();
+  corners_.clear();
   const int nf = static_cast<int>(faces.size());
   const int nh = 3 * nf;
   TopologyIssue issue;
@@ -43,17 +51,16 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
   // The corners of each vertex grouped by vertex (CSR), each with the vertices after and before it in its
   // face. Both half-edges of an edge (a, b) meet at a: the outgoing a -> b of one corner and the incoming
   // b -> a of another, so every opposite is found inside a's own short contiguous list.
-  std::vector<int> offset(nv + 1, 0);
+  std::vector<int>& offset = corner_offset_;
+  offset.assign(nv + 1, 0);
   for (const Tri& t : faces) {
     ++offset[t[0] + 1];
     ++offset[t[1] + 1];
     ++offset[t[2] + 1];
   }
   std::partial_sum(offset.begin(), offset.end(), offset.begin());
-  struct Corner {
-    int h, to, from;  // h: the outgoing half-edge (from this vertex to `to`); `from` -> this vertex is prev(h)
-  };
-  std::vector<Corner> list(nh);
+  std::vector<Corner>& list = corners_;
+  list.resize(nh);
   {
     std::vector<int> fill(offset.begin(), offset.end() - 1);
     for (int f = 0; f < nf; ++f) {
@@ -94,6 +101,21 @@ TopologyIssue Topology::build(const std::vector<Tri>& faces, int nv, bool check_
   });
   for (const TopologyIssue& i : block_issue)
     if (i.kind != TopologyIssue::kNone) return i;
+  return issue;
+}
+
+TopologyIssue Topology::finish(bool check_vertices) {
+  const TopologyIssue issue = finish_vertices(check_vertices);
+  std::vector<int>().swap(corner_offset_);
+  std::vector<Corner>().swap(corners_);
+  return issue;
+}
+
+TopologyIssue Topology::finish_vertices(bool check_vertices) {
+  const std::vector<int>& offset = corner_offset_;
+  const std::vector<Corner>& list = corners_;
+  const int nv = offset.empty() ? 0 : static_cast<int>(offset.size()) - 1;  // empty unless pair() succeeded
+  TopologyIssue issue;
   out_.assign(nv, -1);
   for (int v = 0; v < nv; ++v) {
     int boundary_count = 0;

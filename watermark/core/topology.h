@@ -46,6 +46,14 @@ class Topology {
   // Builds the structure; returns the first issue found (kNone when the connectivity is a manifold
   // triangle mesh, possibly with boundary). With check_vertices, also finds non-manifold and isolated vertices.
   TopologyIssue build(const std::vector<Tri>& faces, int num_vertices, bool check_vertices = true);
+  // build() in two steps, for a caller that starts on the opposite half-edges while the vertices are checked
+  // (hwm embed's analysis; issue 24): pair() runs the face and edge checks and fills opposites(); finish()
+  // derives each vertex's outgoing half-edge and, with check_vertices, runs the per-vertex checks. finish()
+  // reads neither the faces nor anything but this topology's own tables, and writes only out(). The issues
+  // are build()'s, in its order.
+  TopologyIssue pair(const std::vector<Tri>& faces, int num_vertices);
+  TopologyIssue finish(bool check_vertices);
+  const std::vector<int>& opposites() const { return own_opp_; }  // after pair() or build()
   // The same structure over an opposite half-edge table that build() made for these faces (a Hierarchy keeps
   // level 0's): only the outgoing half-edge of each vertex is derived, as build() chooses it. The table is
   // borrowed, not copied: it must outlive this topology.
@@ -98,6 +106,13 @@ class Topology {
   const int* opp_ = nullptr;   // own_opp_'s or the adopted table's
   int nh_ = 0;
   std::vector<int> out_;
+  // Between pair() and finish(): the corners of each vertex, grouped by vertex (CSR).
+  struct Corner {
+    int h, to, from;  // h: the outgoing half-edge (from this vertex to `to`); `from` -> this vertex is prev(h)
+  };
+  std::vector<int> corner_offset_;
+  std::vector<Corner> corners_;
+  TopologyIssue finish_vertices(bool check_vertices);
 };
 
 }  // namespace hwm
