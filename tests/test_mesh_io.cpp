@@ -420,11 +420,10 @@ TEST(MeshIOLarge, PipelinedWritersAndParallelReaderRoundTripBitForBit) {
   EXPECT_EQ(text, expect);
 }
 
-// hwm embed formats the face section on a thread of its own and writes the points from its hierarchy
-// (issue 24): the file must be the one write_mesh writes from the whole mesh, in every format, with and
-// without colours, and a refused extension must stay refused.
-TEST(MeshIOLarge, FacesFormattedAheadAndViewsWriteTheSameBytes) {
-  const std::string dir = test::temp_dir("ahead");
+// hwm embed writes the points and faces of its hierarchy through a view (issue 24): the file must be the one
+// write_mesh writes from the whole mesh, in every format, with and without colours.
+TEST(MeshIOLarge, ViewsWriteTheSameBytes) {
+  const std::string dir = test::temp_dir("view");
   Mesh m = large_mesh();
   m.faces[7] = {2147483646, 0, 1};  // the largest index that still prints as OBJ's 1-based 2147483647
   for (const bool colours : {false, true}) {
@@ -440,20 +439,18 @@ TEST(MeshIOLarge, FacesFormattedAheadAndViewsWriteTheSameBytes) {
         wo.binary = binary;
         wo.precision = colours ? 7 : 0;
         const std::string whole = dir + "/whole" + (binary ? "_bin" : "") + ext;
-        const std::string ahead = dir + "/ahead" + (binary ? "_bin" : "") + ext;
+        const std::string view = dir + "/view" + (binary ? "_bin" : "") + ext;
         write_mesh(m, whole, wo);
-        const std::string faces = format_faces(m.faces, ahead, wo);
-        EXPECT_FALSE(faces.empty());
-        write_mesh(MeshView(m.points, m.faces, m.colors), ahead, wo, &faces);
-        EXPECT_EQ(read_bytes(ahead), read_bytes(whole)) << ahead << (colours ? " with colours" : "");
-        // The face section is the file's tail.
-        const std::string text = read_bytes(whole);
-        ASSERT_GE(text.size(), faces.size());
-        EXPECT_EQ(text.compare(text.size() - faces.size(), faces.size(), faces), 0) << whole;
+        const std::vector<Vec3> points = m.points;  // arrays held elsewhere than a Mesh
+        const std::vector<Tri> faces = m.faces;
+        write_mesh(MeshView(points, faces, m.colors), view, wo);
+        EXPECT_EQ(read_bytes(view), read_bytes(whole)) << view << (colours ? " with colours" : "");
+        EXPECT_EQ(read_bytes(whole), format_mesh(m, ext, wo)) << whole;
       }
     }
   }
-  EXPECT_THROW(format_faces(m.faces, dir + "/x.stl", {}), Error);
+  std::string obj = format_mesh(m, ".obj");
+  EXPECT_NE(obj.find("\nf 2147483647 1 2\n"), std::string::npos);
 }
 
 TEST(MeshIOLarge, ParallelReaderKeepsTheSequentialMeaningAndErrors) {

@@ -7,8 +7,6 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
-#include <span>
-#include <thread>
 
 #include "cli/commands.h"
 #include "cli/params.h"
@@ -90,25 +88,6 @@ int cmd_embed(int argc, char** argv) {
   ReadOptions parse_only = ro;
   parse_only.validate = false;
   Mesh mesh = read_mesh(in, parse_only);
-  // The marks leave the faces as they are: the output's face section is formatted on a thread of its own
-  // while the checks of the input and the analysis, serial for the most part, leave a core idle (issue 24).
-  // The faces move into the hierarchy with their storage, which stays unchanged until the output is written.
-  // An extension write_mesh refuses leaves the text empty, and write_mesh then says why.
-  std::string face_text;
-  bool have_face_text = false;
-  std::thread face_thread([&face_text, &have_face_text, faces = std::span<const Tri>(mesh.faces), &out, &wo] {
-    try {
-      face_text = format_faces(faces, out, wo);
-      have_face_text = true;
-    } catch (const std::exception&) {
-    }
-  });
-  struct Join {
-    std::thread& t;
-    ~Join() {
-      if (t.joinable()) t.join();
-    }
-  } join_faces{face_thread};
   // The input is checked as read_mesh would have; the analysis starts on its half-edges while the vertices
   // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).
   Hierarchy h;
@@ -127,9 +106,7 @@ int cmd_embed(int argc, char** argv) {
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
     if (so_far.unrepresentable > 0 && p.wm.precision > 0) return;
-    face_thread.join();
-    write_mesh(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo,
-               have_face_text ? &face_text : nullptr);
+    write_mesh(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo);
     written = true;
   };
   EmbedReport r = embed_watermarks(h, req, keys, p.wm, null_progress(), write_output);

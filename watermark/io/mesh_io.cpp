@@ -850,15 +850,14 @@ void append_face(std::string& o, const Tri& t, FaceStyle style) {
 }
 
 // Formats `m` into `out`, handing `out` to `drain` (which empties it) whenever it holds 1 MiB or more, and
-// once at the end; without a drain, `out` receives the whole text. Without `faces`, the text stops after the
-// vertices (the caller has the face section from format_faces).
+// once at the end; without a drain, `out` receives the whole text.
 void format_into(const MeshView& m, const std::string& extension, const WriteOptions& opt, std::string& out,
-                 const std::function<void(std::string&)>& drain, bool faces = true) {
+                 const std::function<void(std::string&)>& drain) {
   const FaceStyle style = face_style(extension, opt);
   if (drain) out.reserve(kChunk + (1 << 20));
   else out.reserve(m.points.size() * 64 + m.faces.size() * 24);
   const bool colors = m.colors.size() == m.points.size() && !m.colors.empty();
-  const size_t nv = m.points.size(), nf = faces ? m.faces.size() : 0;
+  const size_t nv = m.points.size(), nf = m.faces.size();
   const auto face = [&](std::string& o, size_t f) { append_face(o, m.faces[f], style); };
   if (extension == ".off") {
     out += colors ? "COFF\n" : "OFF\n";
@@ -933,19 +932,7 @@ std::string format_mesh(const Mesh& m, const std::string& extension, const Write
   return out;
 }
 
-std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options) {
-  const FaceStyle style = face_style(lower_extension(path), options);
-  std::string out;
-  out.reserve(faces.size() * (style == FaceStyle::kBinary ? 13 : 24));
-  for (const Tri& t : faces) append_face(out, t, style);
-  return out;
-}
-
 void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options) {
-  write_mesh(mesh, path, options, nullptr);
-}
-
-void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options, const std::string* face_text) {
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!is_finite(mesh.points[v]))
       throw Error(path + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
@@ -960,8 +947,7 @@ void write_mesh(const MeshView& mesh, const std::string& path, const WriteOption
   format_into(mesh, ext, options, buffer, [&](std::string& piece) {
     file.write(piece);
     piece.clear();
-  }, face_text == nullptr);
-  if (face_text) file.write(*face_text);
+  });
   file.commit();
 }
 

@@ -69,13 +69,6 @@ struct MeshView {
 
 // Writes by extension (.obj, .off, .ply) atomically; throws Error on an unknown extension or I/O failure.
 void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options = {});
-// The same with the face section already formatted by format_faces for this path and options (the faces of
-// `mesh` are then not read).
-void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options, const std::string* face_text);
-// The face section of the text write_mesh writes to `path` with `options`, formatted on the calling thread
-// alone: a command formats it while its own work leaves a core idle (issue 24). Throws Error on an extension
-// write_mesh does not write.
-std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options);
 std::string format_mesh(const Mesh& mesh, const std::string& extension, const WriteOptions& options = {});
 
 // Rounds x to `digits` significant decimal digits exactly as the writers print it, so that a value passed
