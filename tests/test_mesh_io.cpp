@@ -527,6 +527,35 @@ TEST(AtomicFileWriter, PiecesCommitOrLeaveNothing) {
   EXPECT_EQ(read_bytes(dir + "/a.txt").size(), 6u + (3u << 20));
 }
 
+// The two-step mesh writer (hwm embed syncs beside its last work; issue 24): nothing at the path until
+// commit(), nothing left behind when dropped, and write_mesh's refusals.
+TEST(AtomicFileWriter, MeshWriterPutsTheFileInPlaceOnlyOnCommit) {
+  const std::string dir = test::temp_dir("mesh_writer");
+  Mesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.faces = {{0, 1, 2}};
+  const auto count = [&] {
+    int files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+    return files;
+  };
+  {
+    MeshFileWriter w(m, dir + "/dropped.off");
+    EXPECT_FALSE(std::filesystem::exists(dir + "/dropped.off"));
+  }
+  EXPECT_EQ(count(), 0);
+  MeshFileWriter w(m, dir + "/kept.ply");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/kept.ply"));
+  w.commit();
+  EXPECT_EQ(read_bytes(dir + "/kept.ply"), format_mesh(m, ".ply"));
+  EXPECT_EQ(count(), 1);
+  EXPECT_THROW(MeshFileWriter(m, dir + "/x.stl"), Error);
+  EXPECT_THROW(MeshFileWriter(m, dir + "/nofolder/x.off"), Error);
+  m.points[0].x = std::nan("");
+  EXPECT_THROW(MeshFileWriter(m, dir + "/nan.off"), Error);
+  EXPECT_EQ(count(), 1);
+}
+
 TEST(FileBytes, MappedViewIsTheFileAndGzipInflates) {
   const std::string dir = test::temp_dir("bytes");
   const std::string p = write_text(dir, "t.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");

@@ -261,8 +261,8 @@ TEST(Watermarks, MarksThatWouldChangeTheChosenDecompositionAreRefused) {
 }
 
 // The callback hwm embed writes its output from (issue 24): called once, with level 0 final and the report
-// as it stands before the displacements; the same marks as without it; its error comes out of the embedding;
-// and a refused decomposition calls it not at all (so nothing is written).
+// as it stands before the displacements, and the work it returns run once; the same marks as without it;
+// its errors come out of the embedding; and a refused decomposition calls it not at all (nothing written).
 TEST(Watermarks, TheMarkedCallbackSeesTheFinalPointsOnceAndItsErrorComesOut) {
   const Mesh m = load_normalized("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off");
   WatermarkParams p;
@@ -279,13 +279,17 @@ TEST(Watermarks, TheMarkedCallbackSeesTheFinalPointsOnceAndItsErrorComesOut) {
   std::vector<Vec3> seen;
   std::vector<Tri> seen_faces;
   EmbedReport so_far_seen;
-  const EmbedReport with = embed_watermarks(h, req, k, p, null_progress(), [&](const Hierarchy& final, const EmbedReport& so_far) {
-    ++calls;
-    seen = final.levels[0].points;
-    seen_faces = final.levels[0].faces;
-    so_far_seen = so_far;
-  });
+  int beside_calls = 0;
+  const EmbedReport with = embed_watermarks(h, req, k, p, null_progress(),
+                                            [&](const Hierarchy& final, const EmbedReport& so_far) -> std::function<void()> {
+                                              ++calls;
+                                              seen = final.levels[0].points;
+                                              seen_faces = final.levels[0].faces;
+                                              so_far_seen = so_far;
+                                              return [&] { ++beside_calls; };
+                                            });
   EXPECT_EQ(calls, 1);
+  EXPECT_EQ(beside_calls, 1);
   ASSERT_EQ(seen.size(), plain.levels[0].points.size());
   EXPECT_EQ(std::memcmp(seen.data(), plain.levels[0].points.data(), seen.size() * sizeof(Vec3)), 0);
   EXPECT_EQ(std::memcmp(h.levels[0].points.data(), plain.levels[0].points.data(), seen.size() * sizeof(Vec3)), 0);
@@ -303,14 +307,18 @@ TEST(Watermarks, TheMarkedCallbackSeesTheFinalPointsOnceAndItsErrorComesOut) {
     EXPECT_EQ(std::memcmp(h.details[j].wcv.data(), plain.details[j].wcv.data(), h.details[j].wcv.size() * sizeof(Vec3)), 0)
         << "level " << j;
   }
-  Hierarchy again = analyze(m, analysis_options(p));
-  try {
-    embed_watermarks(again, req, k, p, null_progress(), [](const Hierarchy&, const EmbedReport&) {
-      throw Error("out.off: write failed: disk full");
-    });
-    FAIL() << "expected the callback's error";
-  } catch (const Error& e) {
-    EXPECT_STREQ(e.what(), "out.off: write failed: disk full");
+  // An error of the call itself, and one of the work it leaves, both come out of the embedding.
+  for (const bool later : {false, true}) {
+    Hierarchy again = analyze(m, analysis_options(p));
+    try {
+      embed_watermarks(again, req, k, p, null_progress(), [&](const Hierarchy&, const EmbedReport&) -> std::function<void()> {
+        if (!later) throw Error("out.off: write failed: disk full");
+        return [] { throw Error("out.off: cannot replace file"); };
+      });
+      FAIL() << "expected the callback's error";
+    } catch (const Error& e) {
+      EXPECT_STREQ(e.what(), later ? "out.off: cannot replace file" : "out.off: write failed: disk full");
+    }
   }
   // The torus knot whose decomposition the marks change: refused before the callback.
   const Mesh knot = load_normalized("semiregular/wtt_sorted_torusknot-3.off");
@@ -321,7 +329,11 @@ TEST(Watermarks, TheMarkedCallbackSeesTheFinalPointsOnceAndItsErrorComesOut) {
   EmbedRequest rk;
   rk.robust = kRobust;
   bool called = false;
-  EXPECT_THROW(embed_watermarks(hk, rk, k, pk, null_progress(), [&](const Hierarchy&, const EmbedReport&) { called = true; }),
+  EXPECT_THROW(embed_watermarks(hk, rk, k, pk, null_progress(),
+                                [&](const Hierarchy&, const EmbedReport&) -> std::function<void()> {
+                                  called = true;
+                                  return {};
+                                }),
                ParameterError);
   EXPECT_FALSE(called);
 }

@@ -96,18 +96,23 @@ int cmd_embed(int argc, char** argv) {
   };
   if (ro.validate) validate_mesh(mesh, in, analyse);
   else analyse({});
-  const Capacities cap = capacities(h, p.wm);
-  // The output is written as soon as the marked points are final, while the displacement fields (which the
-  // command prints the summaries of) are worked out beside it; the fields are freed unread.
+  // The output is written as soon as the marked points are final and synced while the displacement fields
+  // (which the command prints the summaries of) are worked out; the fields are freed unread.
   double embed_ms = 0;
   bool written = false;
-  const auto write_output = [&](const Hierarchy& marked, const EmbedReport& so_far) {
+  Capacities cap;  // counts of the connectivity, worked out beside the fields too
+  std::unique_ptr<MeshFileWriter> file;
+  const auto write_output = [&](const Hierarchy& marked, const EmbedReport& so_far) -> std::function<void()> {
     embed_ms = ms_since(t0);
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
-    if (so_far.unrepresentable > 0 && p.wm.precision > 0) return;
-    write_mesh(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo);
-    written = true;
+    if (so_far.unrepresentable > 0 && p.wm.precision > 0) return [&] { cap = capacities(h, p.wm); };
+    file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo);
+    return [&] {
+      file->commit();
+      written = true;
+      cap = capacities(h, p.wm);
+    };
   };
   EmbedReport r = embed_watermarks(h, req, keys, p.wm, null_progress(), write_output);
   for (std::vector<double>* f : {&r.robust_field, &r.hc_field, &r.fragile_field, &r.total_field}) std::vector<double>().swap(*f);

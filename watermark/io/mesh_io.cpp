@@ -933,6 +933,10 @@ std::string format_mesh(const Mesh& m, const std::string& extension, const Write
 }
 
 void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options) {
+  MeshFileWriter(mesh, path, options).commit();
+}
+
+MeshFileWriter::MeshFileWriter(const MeshView& mesh, const std::string& path, const WriteOptions& options) {
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!is_finite(mesh.points[v]))
       throw Error(path + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
@@ -942,13 +946,16 @@ void write_mesh(const MeshView& mesh, const std::string& path, const WriteOption
   if (ext != ".obj" && ext != ".off" && ext != ".ply")
     throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off and .ply)");
   // Formatted a megabyte at a time into the temporary file: the text of a large mesh is never held whole.
-  AtomicFileWriter file(path);
+  file_ = std::make_unique<AtomicFileWriter>(path);
   std::string buffer;
   format_into(mesh, ext, options, buffer, [&](std::string& piece) {
-    file.write(piece);
+    file_->write(piece);
     piece.clear();
   });
-  file.commit();
 }
+
+MeshFileWriter::~MeshFileWriter() = default;
+
+void MeshFileWriter::commit() { file_->commit(); }
 
 }  // namespace hwm

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 
@@ -69,6 +70,21 @@ struct MeshView {
 
 // Writes by extension (.obj, .off, .ply) atomically; throws Error on an unknown extension or I/O failure.
 void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options = {});
+// write_mesh in two steps, for a caller with work to do while the file is synced (hwm embed; issue 24): the
+// constructor formats the text into the temporary file (throwing as write_mesh does), commit() syncs it and
+// puts it in place. Destroyed without commit(), it leaves nothing.
+class AtomicFileWriter;
+class MeshFileWriter {
+ public:
+  MeshFileWriter(const MeshView& mesh, const std::string& path, const WriteOptions& options = {});
+  ~MeshFileWriter();
+  MeshFileWriter(const MeshFileWriter&) = delete;
+  MeshFileWriter& operator=(const MeshFileWriter&) = delete;
+  void commit();
+
+ private:
+  std::unique_ptr<AtomicFileWriter> file_;
+};
 std::string format_mesh(const Mesh& mesh, const std::string& extension, const WriteOptions& options = {});
 
 // Rounds x to `digits` significant decimal digits exactly as the writers print it, so that a value passed

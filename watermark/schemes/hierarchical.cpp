@@ -184,19 +184,19 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
                              "extractor would not find them; use --max-levels " + std::to_string(j - 1) +
                              " or weaker marks (a larger epsilon_rob)");
   }
-  // The caller's use of the final points beside the rest, which is independent: the WCVs made consistent
-  // with the final points (as an extractor would compute them), and the four fields (each on one thread, in
-  // its own order: the robust and high-capacity ones, which spread from coarse levels, beside the fragile and
-  // total ones). The caller sees the report as it stands before them, and reads only level 0's points and
-  // faces, which nothing here writes.
+  // The caller's use of the final points (with both cores), then what it leaves to do beside the rest,
+  // which is independent: the WCVs made consistent with the final points (as an extractor would compute
+  // them), and the four fields (each on one thread, in its own order: the robust and high-capacity ones,
+  // which spread from coarse levels, beside the fragile and total ones). The caller sees the report as it
+  // stands before them; its remaining work reads only the connectivity and level 0's points, which nothing
+  // here writes.
   std::exception_ptr marked_error;
-  const EmbedReport so_far = marked ? rep : EmbedReport{};
-  const Hierarchy& ch = h;
+  const std::function<void()> beside = marked ? marked(h, rep) : std::function<void()>{};
   tbb::parallel_invoke(
       [&] {
-        if (!marked) return;
+        if (!beside) return;
         try {
-          marked(ch, so_far);
+          beside();
         } catch (...) {
           marked_error = std::current_exception();
         }

@@ -67,10 +67,11 @@ struct EmbedReport {
 // Embeds into `h` (analysed from the original mesh) in place; h.levels[0].points is the result.
 // Throws ParameterError when nothing is asked or a payload does not fit.
 // `marked`, when given, is called once the marked points are final and checked (the report has everything but
-// the displacements and fields then), beside the displacement fields and the final WCVs, which are worked
-// out meanwhile: a command writes its output there (issue 24). It may read h.levels[0]'s points and faces
-// only; what it throws is rethrown once the rest is done.
-using MarkedCallback = std::function<void(const Hierarchy& h, const EmbedReport& so_far)>;
+// the displacements and fields then); what it returns, if anything, runs beside the displacement fields and
+// the final WCVs, and may read the connectivity and h.levels[0]'s points only. hwm embed writes its output in
+// the call and syncs it beside the fields (issue 24). What the returned work throws is rethrown once the
+// rest is done.
+using MarkedCallback = std::function<std::function<void()>(const Hierarchy& h, const EmbedReport& so_far)>;
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
                              Progress& progress = null_progress(), const MarkedCallback& marked = {});
 

@@ -85,10 +85,12 @@ class Decomposer {
       if (!a.ok) return failure(a.reason);
       progress.check();
     }
-    // Remaining components, each found first (its faces are needed to pin it or to try four labellings).
-    std::vector<unsigned char> reached(nf, 0);
+    // Remaining components, each found first (its faces are needed to pin it or to try four labellings),
+    // unless the pinned one holds every face (queue_ is its faces).
+    const bool all_typed = pin < nv && queue_.size() == static_cast<size_t>(nf);
+    std::vector<unsigned char> reached(all_typed ? 0 : nf, 0);
     std::vector<int> comp;
-    for (int f0 = 0; f0 < nf; ++f0) {
+    for (int f0 = 0; f0 < (all_typed ? 0 : nf); ++f0) {
       if (reached[f0] || type_[f0] != kUntyped) continue;
       comp.clear();
       comp.push_back(f0);
