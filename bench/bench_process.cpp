@@ -3,9 +3,11 @@
 // 1M and 4.2M vertices; OFF files of 1 to 440 MB), beside OpenMesh 9's own read + write of the 65k file in the
 // same run (BM_ReadWrite_OpenMesh in bench_io.cpp). Each iteration starts the process (under GNU time),
 // which reads, works, writes atomically and exits; the counters give its peak resident memory, the bytes per
-// vertex and the microseconds per vertex, to check that both grow linearly. The paper's times for a 70k-vertex Rabbit: 26.3 s to embed, 8.33 s to extract (34.6 s in all).
+// vertex and the microseconds per vertex, to check that both grow linearly; BM_Process_EmbedOverNormalize_hwm
+// runs normalize and embed in pairs for their ratio. The paper's times for a 70k-vertex Rabbit: 26.3 s to embed, 8.33 s to extract (34.6 s in all).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bench_meshes.h"
 
@@ -99,6 +102,33 @@ void BM_Process_Verify_hwm(benchmark::State& state) {
   const int extra = static_cast<int>(state.range(0));
   measure(state, std::string(HWM_EXE) + " verify " + marked_file(extra) + " --key bench" + levels(extra), extra);
 }
+
+// The "hwm embed within 1.3x of hwm normalize on the same file", in pairs: each iteration runs
+// normalize, then embed (the iteration's time), so that both see the same state of a machine that drifts by
+// more than the difference; `ratio` is the median of the per-pair ratios, `normalize_ms` and `embed_ms`
+// the medians (30 pairs).
+void BM_Process_EmbedOverNormalize_hwm(benchmark::State& state) {
+  const int extra = static_cast<int>(state.range(0));
+  const std::string& in = hwm::bench::bunny_file(extra);
+  const std::string normalize = std::string(HWM_EXE) + " normalize " + in + " " + in + ".normalized.off";
+  const std::string embed =
+      std::string(HWM_EXE) + " embed " + in + " " + in + ".embedded.off" + kEmbedOptions + levels(extra);
+  std::vector<double> n, e, r;
+  for (auto _ : state) {
+    n.push_back(run(normalize).seconds);
+    e.push_back(run(embed).seconds);
+    r.push_back(e.back() / n.back());
+    state.SetIterationTime(e.back());
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  state.counters["ratio"] = median(r);
+  state.counters["normalize_ms"] = median(n) * 1e3;
+  state.counters["embed_ms"] = median(e) * 1e3;
+}
+BENCHMARK(BM_Process_EmbedOverNormalize_hwm)->Unit(benchmark::kMillisecond)->UseManualTime()->Arg(0)->Arg(1)->Iterations(30);
 
 // 16k and 65k vertices as often as the benchmark likes; 1M three times and 4.2M twice (seconds each).
 #define HWM_PROCESS_BENCHMARK(f)                                                                      \
