@@ -297,15 +297,24 @@ TEST(MeshIO, ValidationBesideOtherWorkKeepsItsErrorsAndTable) {
   const Mesh good = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
   std::vector<int> one_step;
   validate_mesh(good, "good", &one_step);
-  std::vector<int> seen;
-  validate_mesh(good, "good", [&](std::vector<int> opposites) { seen = std::move(opposites); });
+  std::vector<int> seen, outgoing;
+  validate_mesh(good, "good", [&](std::vector<int> opposites) { seen = std::move(opposites); }, &outgoing);
   EXPECT_EQ(seen, one_step);
   Topology whole, split;
   ASSERT_EQ(whole.build(good.faces, good.num_vertices()).kind, TopologyIssue::kNone);
   ASSERT_EQ(split.pair(good.faces, good.num_vertices()).kind, TopologyIssue::kNone);
   EXPECT_EQ(split.opposites(), one_step);
   ASSERT_EQ(split.finish(true).kind, TopologyIssue::kNone);
-  for (int v = 0; v < good.num_vertices(); ++v) ASSERT_EQ(split.out(v), whole.out(v)) << v;
+  // The outgoing half-edges it leaves are the ones adopt() derives (Hierarchy::outgoing; issue 24).
+  Topology derived, given;
+  derived.adopt(good.faces, good.num_vertices(), one_step);
+  given.adopt(good.faces, good.num_vertices(), one_step, outgoing);
+  ASSERT_EQ(outgoing.size(), static_cast<size_t>(good.num_vertices()));
+  for (int v = 0; v < good.num_vertices(); ++v) {
+    ASSERT_EQ(split.out(v), whole.out(v)) << v;
+    ASSERT_EQ(outgoing[v], whole.out(v)) << v;
+    ASSERT_EQ(given.out(v), derived.out(v)) << v;
+  }
   EXPECT_THROW(validate_mesh(good, "good", [](std::vector<int>) { throw NotSemiregularError("later"); }),
                NotSemiregularError);
   auto message = [](const Mesh& m, bool& called) {

@@ -94,8 +94,13 @@ int cmd_embed(int argc, char** argv) {
   const auto analyse = [&](std::vector<int> opposites) {
     h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
   };
-  if (ro.validate) validate_mesh(mesh, in, analyse);
-  else analyse({});
+  if (ro.validate) {
+    std::vector<int> outgoing;
+    validate_mesh(mesh, in, analyse, &outgoing);
+    h.outgoing = std::move(outgoing);  // level 0's, which the smoothed primitive would derive again
+  } else {
+    analyse({});
+  }
   // The output is written as soon as the marked points are final and synced while the displacement fields
   // (which the command prints the summaries of) are worked out; the fields are freed unread.
   double embed_ms = 0;

@@ -45,7 +45,8 @@ void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* 
   if (opposites) *opposites = topo.take_opposites();
 }
 
-void validate_mesh(const Mesh& mesh, const std::string& name, const std::function<void(std::vector<int>)>& meanwhile) {
+void validate_mesh(const Mesh& mesh, const std::string& name, const std::function<void(std::vector<int>)>& meanwhile,
+                   std::vector<int>* outgoing) {
   validate_soup(mesh, name);
   Topology topo;
   TopologyIssue issue = topo.pair(mesh.faces, mesh.num_vertices());
@@ -61,6 +62,7 @@ void validate_mesh(const Mesh& mesh, const std::string& name, const std::functio
                        });
   if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
   if (later) std::rethrow_exception(later);
+  if (outgoing) *outgoing = topo.take_out();
 }
 
 void validate_soup(const Mesh& mesh, const std::string& name) {

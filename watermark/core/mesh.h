@@ -44,8 +44,10 @@ void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* 
 // The same, with the per-vertex checks (the last, a third of the time) run beside `meanwhile`, which gets the
 // opposite half-edge table once every other check has passed (hwm embed's analysis starts there; issue 24).
 // `meanwhile` may move the mesh's arrays away: nothing reads them after the edge checks. A problem of the
-// mesh is thrown first, then what `meanwhile` threw, so the errors are validate_mesh's.
-void validate_mesh(const Mesh& mesh, const std::string& name, const std::function<void(std::vector<int>)>& meanwhile);
+// mesh is thrown first, then what `meanwhile` threw, so the errors are validate_mesh's. `outgoing`, when given,
+// receives each vertex's outgoing half-edge as Topology::out gives it (for Hierarchy::outgoing).
+void validate_mesh(const Mesh& mesh, const std::string& name, const std::function<void(std::vector<int>)>& meanwhile,
+                   std::vector<int>* outgoing = nullptr);
 // The part of validate_mesh that a triangle soup must pass too (the suspect of an informed extraction may be
 // non-manifold): vertices and faces present, every coordinate finite and at most kMaxCoordinate in magnitude.
 inline constexpr double kMaxCoordinate = 1e150;

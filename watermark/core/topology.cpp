@@ -143,6 +143,15 @@ TopologyIssue Topology::finish_vertices(bool check_vertices) {
   return issue;
 }
 
+void Topology::adopt(const std::vector<Tri>& faces, int nv, const std::vector<int>& opposites,
+                     const std::vector<int>& outgoing) {
+  faces_ = &faces;
+  own_opp_.clear();
+  opp_ = opposites.data();
+  nh_ = static_cast<int>(opposites.size());
+  out_.assign(outgoing.begin(), outgoing.begin() + nv);
+}
+
 void Topology::adopt(const std::vector<Tri>& faces, int nv, const std::vector<int>& opposites) {
   faces_ = &faces;
   own_opp_.clear();

@@ -54,10 +54,14 @@ class Topology {
   TopologyIssue pair(const std::vector<Tri>& faces, int num_vertices);
   TopologyIssue finish(bool check_vertices);
   const std::vector<int>& opposites() const { return own_opp_; }  // after pair() or build()
+  std::vector<int> take_out() { return std::move(out_); }            // out() per vertex; unusable afterwards
   // The same structure over an opposite half-edge table that build() made for these faces (a Hierarchy keeps
   // level 0's): only the outgoing half-edge of each vertex is derived, as build() chooses it. The table is
   // borrowed, not copied: it must outlive this topology.
   void adopt(const std::vector<Tri>& faces, int num_vertices, const std::vector<int>& opposites);
+  // The same with the outgoing half-edges too (out() of the topology that made the table), copied.
+  void adopt(const std::vector<Tri>& faces, int num_vertices, const std::vector<int>& opposites,
+             const std::vector<int>& outgoing);
 
   static int face_of(int h) { return h / 3; }
   static int next(int h) { return h - h % 3 + (h % 3 + 1) % 3; }

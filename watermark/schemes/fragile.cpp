@@ -137,28 +137,44 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
 
 // Tolerant scheme: the local length of each edge, the mean edge length of the level-1 faces around both
 // ends of e_k; their median is the lattice's unit (a size the mark does not change and crops barely move).
-// `perimeters`, when given, receives each level-1 face's perimeter (as local_frame computes it).
-std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perimeters = nullptr) {
+// Each vertex's faces in increasing order (compressed rows), so that the faces around an edge's two ends
+// are a merge of two sorted lists, summed in increasing face order.
+LevelOneStars level_one_stars(const Hierarchy& h) {
+  const Level& l = h.levels[1];
+  const size_t nv = l.points.size();
+  LevelOneStars s;
+  s.first.assign(nv + 1, 0);
+  s.star.resize(3 * l.faces.size());
+  for (const Tri& t : l.faces)
+    for (int k = 0; k < 3; ++k) ++s.first[t[k] + 1];
+  for (size_t v = 0; v < nv; ++v) s.first[v + 1] += s.first[v];
+  std::vector<int> fill(s.first.begin(), s.first.end() - 1);
+  for (size_t f = 0; f < l.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) s.star[fill[l.faces[f][k]]++] = static_cast<int>(f);
+  return s;
+}
+
+// `perimeters`, when given, receives each level-1 face's perimeter (as local_frame computes it); `stars`,
+// when given, are level_one_stars(h).
+std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perimeters = nullptr,
+                                  const LevelOneStars* stars = nullptr) {
   const Level& l = h.levels[1];
   const DetailLevel& d = h.details[1];
-  const size_t ne = d.edges.size(), nv = l.points.size();
+  const size_t ne = d.edges.size();
   std::vector<double> out(ne);
   std::vector<double> perimeter(l.faces.size());
-  // Each vertex's faces in increasing order (compressed rows), so that the faces around an edge's two ends
-  // are a merge of two sorted lists, summed in increasing face order.
-  std::vector<int> first(nv + 1, 0), star(3 * l.faces.size());
   for (size_t f = 0; f < l.faces.size(); ++f) {
     const Tri& t = l.faces[f];
     perimeter[f] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
                    norm(l.points[t[0]] - l.points[t[2]]);  // face_perimeter's sum
-    for (int k = 0; k < 3; ++k) ++first[t[k] + 1];
   }
-  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
-  {
-    std::vector<int> fill(first.begin(), first.end() - 1);
-    for (size_t f = 0; f < l.faces.size(); ++f)
-      for (int k = 0; k < 3; ++k) star[fill[l.faces[f][k]]++] = static_cast<int>(f);
+  LevelOneStars built;
+  if (!stars) {
+    built = level_one_stars(h);
+    stars = &built;
   }
+  const std::vector<int>& first = stars->first;
+  const std::vector<int>& star = stars->star;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, ne, 4096), [&](const tbb::blocked_range<size_t>& range) {
   for (size_t e = range.begin(); e < range.end(); ++e) {
     const int a = d.edges[e][0], b = d.edges[e][1];
@@ -800,20 +816,23 @@ FragileSteps steps_for(const LevelOneScale& sc, const FragileOptions& o, int pre
 
 }  // namespace
 
-FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision) {
+FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision, LevelOneStars* stars) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
   if (o.steps || o.paper) return steps_for(LevelOneScale{}, o, precision);
-  return steps_for(level_one_scale(h, local_lengths(h)), o, precision);
+  LevelOneStars built = level_one_stars(h);
+  const FragileSteps s = steps_for(level_one_scale(h, local_lengths(h, nullptr, &built)), o, precision);
+  if (stars) *stars = std::move(built);
+  return s;
 }
 
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 int precision, FragileSteps& steps) {
+                                                 int precision, FragileSteps& steps, const LevelOneStars* stars) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
   std::optional<LevelOneScale> sc;
   std::vector<double> ll, perimeters;
-  if (!o.steps && !o.paper) ll = local_lengths(h, &perimeters);
+  if (!o.steps && !o.paper) ll = local_lengths(h, &perimeters, stars && !stars->first.empty() ? stars : nullptr);
   if (!o.steps && !o.paper) sc = level_one_scale(h, ll);
   steps = steps_for(sc ? *sc : LevelOneScale{}, o, precision);
   auto marker = std::make_unique<FragileMarker>(h, keys, o, steps);

@@ -76,13 +76,14 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   // The fragile steps' check (before any work) and the robust plan (which builds the smoothed primitive from
   // the connectivity) read the hierarchy only: both at once, their errors raised in this order.
   std::optional<RobustPlan> robust_plan;
+  LevelOneStars level1_stars;  // the check's face lists, for the marker's measurement of level 1
   {
     std::exception_ptr fragile_error, robust_error;
     tbb::parallel_invoke(
         [&] { original = h.levels[0].points; },
         [&] {
           try {
-            if (req.fragile) fragile_steps(h, params.fragile, digits);
+            if (req.fragile) fragile_steps(h, params.fragile, digits, &level1_stars);
           } catch (...) {
             fragile_error = std::current_exception();
           }
@@ -121,7 +122,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     }
     if (j == 1 && req.fragile) {
       // Level 1's points are final now: the steps derive from them as a verifier will.
-      fragile = make_fragile_marker(h, keys, params.fragile, digits, rep.fragile_steps);
+      fragile = make_fragile_marker(h, keys, params.fragile, digits, rep.fragile_steps, &level1_stars);
       marker = fragile.get();
       rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
     }

@@ -537,7 +537,9 @@ Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_leve
 Topology level0_topology(const Hierarchy& h) {
   Topology t;
   const Level& l = h.levels[0];
-  if (h.opposites.size() == 3 * l.faces.size()) t.adopt(l.faces, static_cast<int>(l.points.size()), h.opposites);
+  if (h.opposites.size() == 3 * l.faces.size() && h.outgoing.size() == l.points.size())
+    t.adopt(l.faces, static_cast<int>(l.points.size()), h.opposites, h.outgoing);
+  else if (h.opposites.size() == 3 * l.faces.size()) t.adopt(l.faces, static_cast<int>(l.points.size()), h.opposites);
   else t.build(l.faces, static_cast<int>(l.points.size()), false);
   return t;
 }
