@@ -111,11 +111,13 @@ int cmd_embed(int argc, char** argv) {
     embed_ms = ms_since(t0);
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
-    if (so_far.unrepresentable > 0 && p.wm.precision > 0) return [&] { cap = capacities(h, p.wm); };
-    file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo);
+    if (!(so_far.unrepresentable > 0 && p.wm.precision > 0))
+      file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo);
     return [&] {
-      file->commit();
-      written = true;
+      if (file) {
+        file->commit();
+        written = true;
+      }
       cap = capacities(h, p.wm);
     };
   };

@@ -257,7 +257,6 @@ bool Viewer::same_connectivity(const Mesh& m) const {
 // Left drag rotates, right or middle drag pans, the wheel zooms. A click without a drag on a mesh picks its
 // nearest vertex for the readout; with shift, or after Pick in the Attack panel, it also sets the local
 // attack's centre.
-
 void Viewer::handle_mouse() {
   ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureMouse) return;

@@ -143,20 +143,21 @@ TopologyIssue Topology::finish_vertices(bool check_vertices) {
   return issue;
 }
 
-void Topology::adopt(const std::vector<Tri>& faces, int nv, const std::vector<int>& opposites,
-                     const std::vector<int>& outgoing) {
+void Topology::borrow(const std::vector<Tri>& faces, const std::vector<int>& opposites) {
   faces_ = &faces;
   own_opp_.clear();
   opp_ = opposites.data();
   nh_ = static_cast<int>(opposites.size());
+}
+
+void Topology::adopt(const std::vector<Tri>& faces, int nv, const std::vector<int>& opposites,
+                     const std::vector<int>& outgoing) {
+  borrow(faces, opposites);
   out_.assign(outgoing.begin(), outgoing.begin() + nv);
 }
 
 void Topology::adopt(const std::vector<Tri>& faces, int nv, const std::vector<int>& opposites) {
-  faces_ = &faces;
-  own_opp_.clear();
-  opp_ = opposites.data();
-  nh_ = static_cast<int>(opposites.size());
+  borrow(faces, opposites);
   // As build(): the boundary half-edge of a boundary vertex (the last in half-edge order, on a manifold the
   // only one), otherwise the first outgoing half-edge in half-edge order.
   out_.assign(nv, -1);

@@ -117,6 +117,7 @@ class Topology {
   std::vector<int> corner_offset_;
   std::vector<Corner> corners_;
   TopologyIssue finish_vertices(bool check_vertices);
+  void borrow(const std::vector<Tri>& faces, const std::vector<int>& opposites);  // adopt()'s table, as is
 };
 
 }  // namespace hwm

@@ -135,8 +135,6 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
   return f;
 }
 
-// Tolerant scheme: the local length of each edge, the mean edge length of the level-1 faces around both
-// ends of e_k; their median is the lattice's unit (a size the mark does not change and crops barely move).
 // Each vertex's faces in increasing order (compressed rows), so that the faces around an edge's two ends
 // are a merge of two sorted lists, summed in increasing face order.
 LevelOneStars level_one_stars(const Hierarchy& h) {
@@ -154,6 +152,13 @@ LevelOneStars level_one_stars(const Hierarchy& h) {
   return s;
 }
 
+double face_perimeter(const Level& l, const Tri& t) {
+  return norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
+         norm(l.points[t[0]] - l.points[t[2]]);
+}
+
+// Tolerant scheme: the local length of each edge, the mean edge length of the level-1 faces around both
+// ends of e_k; their median is the lattice's unit (a size the mark does not change and crops barely move).
 // `perimeters`, when given, receives each level-1 face's perimeter (as local_frame computes it); `stars`,
 // when given, are level_one_stars(h).
 std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perimeters = nullptr,
@@ -163,11 +168,7 @@ std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perim
   const size_t ne = d.edges.size();
   std::vector<double> out(ne);
   std::vector<double> perimeter(l.faces.size());
-  for (size_t f = 0; f < l.faces.size(); ++f) {
-    const Tri& t = l.faces[f];
-    perimeter[f] = norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
-                   norm(l.points[t[0]] - l.points[t[2]]);  // face_perimeter's sum
-  }
+  for (size_t f = 0; f < l.faces.size(); ++f) perimeter[f] = face_perimeter(l, l.faces[f]);
   LevelOneStars built;
   if (!stars) {
     built = level_one_stars(h);
@@ -202,11 +203,6 @@ std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perim
   });
   if (perimeters) *perimeters = std::move(perimeter);
   return out;
-}
-
-double face_perimeter(const Level& l, const Tri& t) {
-  return norm(l.points[t[1]] - l.points[t[0]]) + norm(l.points[t[2]] - l.points[t[1]]) +
-         norm(l.points[t[0]] - l.points[t[2]]);
 }
 
 // Tolerant scheme: an orthonormal frame of edge k from level-1 points and the faces' winding only (the mark
