@@ -3,6 +3,7 @@
 // derived again from the mesh agree.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -479,6 +480,45 @@ TEST(FragileToleranceSingle, ForeignPartsOtherMeshesAndLostStructureAreNeverAuth
 }
 
 // The paper's scheme stays reachable: --paper (and --storage exact) use Delta_theta 60 and Delta_r 0.004.
+// The lattice unit's median: the value nth_element gives, on lists the bit-pattern selection takes (spread over
+// many binades, crowded into one bucket, ties, zeros, subnormals) and on those it leaves to nth_element.
+TEST(FragileToleranceSingle, MedianLengthIsNthElementsValue) {
+  std::mt19937_64 rng(24);
+  const auto reference = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<std::vector<double>> lists;
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{2}, size_t{4095}, size_t{4096}, size_t{4097}, size_t{49151}}) {
+    std::vector<double> spread(n), narrow(n), ties(n);
+    std::lognormal_distribution<double> wide(0.0, 6.0);
+    std::uniform_real_distribution<double> close(1.0, 1.0 + 1e-9);
+    for (size_t i = 0; i < n; ++i) {
+      spread[i] = wide(rng);
+      narrow[i] = close(rng);
+      ties[i] = static_cast<double>(rng() % 3) * 0.25;
+    }
+    lists.insert(lists.end(), {spread, narrow, ties});
+  }
+  const std::vector<double> big = lists[lists.size() - 3];  // the 49,151 lognormal lengths
+  std::vector<double> tiny(10000);
+  for (size_t i = 0; i < tiny.size(); ++i) tiny[i] = std::ldexp(static_cast<double>(i % 977), -1074 + static_cast<int>(i % 5));
+  lists.push_back(tiny);
+  std::vector<double> with_negative_zero(big), with_nan(big), with_inf(big);
+  with_negative_zero[17] = -0.0;
+  with_nan[3] = std::nan("");
+  with_inf[9] = INFINITY;
+  lists.insert(lists.end(), {with_negative_zero, with_inf});
+  for (const std::vector<double>& v : lists) {
+    const double want = reference(v), got = median_length(v);
+    EXPECT_EQ(std::memcmp(&want, &got, sizeof(double)), 0) << v.size() << " values: " << want << " vs " << got;
+  }
+  // With a NaN, nth_element's order is its own: the fallback is nth_element itself, bit for bit.
+  const double nan_want = reference(with_nan), nan_got = median_length(with_nan);
+  EXPECT_EQ(std::memcmp(&nan_want, &nan_got, sizeof(double)), 0);
+}
+
 TEST(FragileToleranceSingle, PaperSchemeKeepsThePaperSteps) {
   Mesh m = read_mesh(test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
   normalize_to_unit_sphere(m);

@@ -72,6 +72,11 @@ struct LevelOneStars {
   std::vector<int> first, star;
 };
 
+// The element of rank n / 2 of `values` (the one std::nth_element puts there; 0 when empty): the median of the
+// local lengths that the lattice's unit is. Non-negative finite values are selected by their bit patterns
+// (issue 24), anything else as nth_element does; the same value either way.
+double median_length(const std::vector<double>& values);
+
 // The steps for `h`: the saved ones, the paper's, or derived from the tolerance. `precision` (significant
 // digits of the output, 0 exact) adds its rounding to Dis at embedding. `stars`, when given, receives the
 // face lists it measured with (left empty when the steps need no measurement).

@@ -1,5 +1,7 @@
 #include "wavelet/lazy_wavelet.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cstring>
 #include <cmath>
@@ -301,6 +303,10 @@ class Decomposer {
     return res;
   }
 
+  // Lists the coarse level from the labels, then runs its three independent passes at once (issue 24): the
+  // check that the coarse edges are distinct, the coarse faces with their opposite half-edges, and the WCVs
+  // with their residuals. Each keeps its first problem; they are reported in that order, as when the passes
+  // ran one after another.
   void build_coarse(Level& coarse, DetailLevel& d, std::vector<int>& coarse_opp) {
     const int nv = static_cast<int>(fine_.points.size());
     std::vector<int> coarse_index(nv, -1);
@@ -313,9 +319,6 @@ class Decomposer {
       coarse_index[v] = static_cast<int>(d.even.size());
       d.even.push_back(v);
     }
-    const int nc = static_cast<int>(d.even.size());
-    coarse.points.resize(nc);
-    for (int i = 0; i < nc; ++i) coarse.points[i] = fine_.points[d.even[i]];
     std::vector<int>& edge_of = coarse_index;  // odd vertex -> its coarse edge (even entries keep their index)
     for (int v = 0; v < nv; ++v) {
       if (label_[v] != kOdd) continue;
@@ -325,24 +328,43 @@ class Decomposer {
       d.edges.push_back({a, b});
       d.odd.push_back(v);
     }
+    std::string problem[3];
+    int residuals = 0;
+    tbb::parallel_invoke([&] { problem[0] = distinct_edges(d); },
+                         [&] { problem[1] = coarse_faces(coarse, d, coarse_opp, coarse_index); },
+                         [&] { problem[2] = coefficients(coarse, d, residuals); });
+    for (const std::string& p : problem)
+      if (!p.empty()) {
+        failure(p);
+        return;
+      }
+    residual_count_ += residuals;
+  }
+
+  // Coarse edges must be distinct: grouped by first endpoint.
+  static std::string distinct_edges(const DetailLevel& d) {
+    const int nc = static_cast<int>(d.even.size()), ne = static_cast<int>(d.edges.size());
+    std::vector<int> off(nc + 1, 0);
+    for (const auto& e : d.edges) ++off[e[0] + 1];
+    std::partial_sum(off.begin(), off.end(), off.begin());
+    std::vector<int> list(ne), fill(off.begin(), off.end() - 1);
+    for (int e = 0; e < ne; ++e) list[fill[d.edges[e][0]]++] = e;
+    for (int a = 0; a < nc; ++a)
+      for (int i = off[a]; i < off[a + 1]; ++i)
+        for (int k = i + 1; k < off[a + 1]; ++k)
+          if (d.edges[list[i]][1] == d.edges[list[k]][1])
+            return "odd vertices " + std::to_string(d.odd[list[i]]) + " and " + std::to_string(d.odd[list[k]]) +
+                   " would both split coarse edge (" + std::to_string(d.even[a]) + ", " +
+                   std::to_string(d.even[d.edges[list[i]][1]]) + ")";
+    return {};
+  }
+
+  // The coarse faces (one per middle triangle), each coarse edge's faces and the coarse opposite half-edges,
+  // with the checks that they form a valid coarser mesh. `index` maps an even vertex to its coarse index and
+  // an odd one to its coarse edge.
+  std::string coarse_faces(Level& coarse, DetailLevel& d, std::vector<int>& coarse_opp,
+                           const std::vector<int>& index) const {
     const int ne = static_cast<int>(d.edges.size());
-    // Coarse edges must be distinct: group by first endpoint.
-    {
-      std::vector<int> off(nc + 1, 0);
-      for (const auto& e : d.edges) ++off[e[0] + 1];
-      std::partial_sum(off.begin(), off.end(), off.begin());
-      std::vector<int> list(ne), fill(off.begin(), off.end() - 1);
-      for (int e = 0; e < ne; ++e) list[fill[d.edges[e][0]]++] = e;
-      for (int a = 0; a < nc; ++a)
-        for (int i = off[a]; i < off[a + 1]; ++i)
-          for (int k = i + 1; k < off[a + 1]; ++k)
-            if (d.edges[list[i]][1] == d.edges[list[k]][1]) {
-              failure("odd vertices " + std::to_string(d.odd[list[i]]) + " and " + std::to_string(d.odd[list[k]]) +
-                      " would both split coarse edge (" + std::to_string(d.even[a]) + ", " +
-                      std::to_string(d.even[d.edges[list[i]][1]]) + ")");
-              return;
-            }
-    }
     d.edge_faces.assign(ne, {-1, -1});
     const int nf = static_cast<int>(fine_.faces.size());
     coarse.faces.reserve(nf / 4);
@@ -355,11 +377,10 @@ class Decomposer {
       if (cf * 4 >= nf) break;  // more middle triangles than a 1-to-4 split has: reported below
       // Middle triangle (mAB, mBC, mCA) of coarse triangle (A, B, C), same orientation; coarse half-edge
       // 3 cf + i runs along the edge that t[i] splits.
-      const int x0 = coarse_index[corner_even(f, 0)], x1 = coarse_index[corner_even(f, 1)],
-                x2 = coarse_index[corner_even(f, 2)];
+      const int x0 = index[corner_even(f, 0)], x1 = index[corner_even(f, 1)], x2 = index[corner_even(f, 2)];
       coarse.faces.push_back({x2, x0, x1});
       for (int i = 0; i < 3; ++i) {
-        const int e = edge_of[t[i]];
+        const int e = index[t[i]];
         auto& ef = d.edge_faces[e];
         const int h = 3 * cf + i;
         if (ef[0] < 0) {
@@ -370,41 +391,32 @@ class Decomposer {
           const int g = first_half[e];
           const Tri& p = coarse.faces[g / 3];
           const Tri& q = coarse.faces.back();
-          if (p[g % 3] != q[(i + 1) % 3] || p[(g % 3 + 1) % 3] != q[i]) {
-            failure("the middle triangles on either side of vertex " + std::to_string(t[i]) +
-                    " have opposite orientations");
-            return;
-          }
+          if (p[g % 3] != q[(i + 1) % 3] || p[(g % 3 + 1) % 3] != q[i])
+            return "the middle triangles on either side of vertex " + std::to_string(t[i]) +
+                   " have opposite orientations";
           coarse_opp[g] = h;
           coarse_opp[h] = g;
         } else {
-          failure("coarse edge split by vertex " + std::to_string(t[i]) + " would have more than two faces");
-          return;
+          return "coarse edge split by vertex " + std::to_string(t[i]) + " would have more than two faces";
         }
       }
     }
     coarse_opp.resize(3 * coarse.faces.size());
     const auto middles = std::count(type_.begin(), type_.end(), kMiddle);
-    if (static_cast<int>(coarse.faces.size()) * 4 != nf || middles != static_cast<std::ptrdiff_t>(coarse.faces.size())) {
-      failure(std::to_string(nf) + " faces but " + std::to_string(middles) +
-              " middle triangles: not every face belongs to a 1-to-4 split");
-      return;
-    }
+    if (static_cast<int>(coarse.faces.size()) * 4 != nf || middles != static_cast<std::ptrdiff_t>(coarse.faces.size()))
+      return std::to_string(nf) + " faces but " + std::to_string(middles) +
+             " middle triangles: not every face belongs to a 1-to-4 split";
     for (int e = 0; e < ne; ++e) {
       const int m = d.odd[e];
-      if ((d.edge_faces[e][1] >= 0) == static_cast<bool>(boundary_[m])) {
-        failure("vertex " + std::to_string(m) + " lies in the wrong number of middle triangles");
-        return;
-      }
+      if ((d.edge_faces[e][1] >= 0) == static_cast<bool>(boundary_[m]))
+        return "vertex " + std::to_string(m) + " lies in the wrong number of middle triangles";
     }
     // Two coarse faces sharing two edges are the same triangle twice (e.g. an octahedron seen as a
     // doubly covered triangle): not a valid coarser mesh.
     for (int cf = 0; cf < static_cast<int>(coarse.faces.size()); ++cf) {
       const Tri& t = coarse.faces[cf];
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-        failure("coarse face from middle triangle near vertex " + std::to_string(d.even[t[0]]) + " is degenerate");
-        return;
-      }
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        return "coarse face from middle triangle near vertex " + std::to_string(d.even[t[0]]) + " is degenerate";
     }
     // Two coarse faces sharing an edge and all three vertices are the same triangle twice.
     for (int e = 0; e < ne; ++e) {
@@ -414,12 +426,19 @@ class Decomposer {
       int shared = 0;
       for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) shared += p[i] == q[k];
-      if (shared == 3) {
-        failure("coarse faces " + std::to_string(ef[0]) + " and " + std::to_string(ef[1]) +
-                " would have the same three vertices (degenerate coarser mesh)");
-        return;
-      }
+      if (shared == 3)
+        return "coarse faces " + std::to_string(ef[0]) + " and " + std::to_string(ef[1]) +
+               " would have the same three vertices (degenerate coarser mesh)";
     }
+    return {};
+  }
+
+  // The coarse points (the even ones) and each coarse edge's WCV, with the residual that makes an unmodified
+  // WCV synthesise its odd point bit for bit; `residuals` counts the edges that need one.
+  std::string coefficients(Level& coarse, DetailLevel& d, int& residuals) const {
+    const int nc = static_cast<int>(d.even.size()), ne = static_cast<int>(d.edges.size());
+    coarse.points.resize(nc);
+    for (int i = 0; i < nc; ++i) coarse.points[i] = fine_.points[d.even[i]];
     d.wcv.resize(ne);
     d.residual.resize(ne);
     for (int e = 0; e < ne; ++e) {
@@ -433,12 +452,11 @@ class Decomposer {
       // v - w is exact here (w is within a few ulps of v); a -0.0 component marks a negative zero that
       // addition cannot produce.
       d.residual[e] = {residual_of(v.x, w.x), residual_of(v.y, w.y), residual_of(v.z, w.z)};
-      ++residual_count_;
-      if (!bit_equal(add_residual(w, d.residual[e]), v)) {
-        failure("internal: odd vertex " + std::to_string(m) + " cannot be reconstructed bit for bit");
-        return;
-      }
+      ++residuals;
+      if (!bit_equal(add_residual(w, d.residual[e]), v))
+        return "internal: odd vertex " + std::to_string(m) + " cannot be reconstructed bit for bit";
     }
+    return {};
   }
 
  public:
