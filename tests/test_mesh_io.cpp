@@ -455,6 +455,15 @@ TEST(MeshIOLarge, ViewsWriteTheSameBytes) {
         write_mesh(MeshView(points, faces, m.colors), view, wo);
         EXPECT_EQ(read_bytes(view), read_bytes(whole)) << view << (colours ? " with colours" : "");
         EXPECT_EQ(read_bytes(whole), format_mesh(m, ext, wo)) << whole;
+        // The face section formatted ahead (as hwm embed does) writes the same file.
+        const std::string ahead = dir + "/ahead" + (binary ? "_bin" : "") + ext;
+        const std::string face_text = format_faces(faces, ahead, wo);
+        MeshFileWriter w(MeshView(points, faces, m.colors), ahead, wo, &face_text);
+        w.commit();
+        const std::string whole_bytes = read_bytes(whole);
+        EXPECT_EQ(read_bytes(ahead), whole_bytes) << ahead;
+        ASSERT_GE(whole_bytes.size(), face_text.size());
+        EXPECT_EQ(whole_bytes.compare(whole_bytes.size() - face_text.size(), face_text.size(), face_text), 0) << ahead;
       }
     }
   }
@@ -560,9 +569,31 @@ TEST(AtomicFileWriter, MeshWriterPutsTheFileInPlaceOnlyOnCommit) {
   EXPECT_EQ(count(), 1);
   EXPECT_THROW(MeshFileWriter(m, dir + "/x.stl"), Error);
   EXPECT_THROW(MeshFileWriter(m, dir + "/nofolder/x.off"), Error);
+  // The face section formatted ahead: the same file, and the writer's refusals with the writer's messages.
+  const std::string faces = format_faces(m.faces, dir + "/ahead.obj");
+  EXPECT_EQ(faces, "f 1 2 3\n");
+  MeshFileWriter ahead(m, dir + "/ahead.obj", {}, &faces);
+  ahead.commit();
+  EXPECT_EQ(read_bytes(dir + "/ahead.obj"), format_mesh(m, ".obj"));
+  EXPECT_EQ(count(), 2);
+  for (const std::string bad : {"/x.stl", "/x.off.gz"}) {
+    std::string from_writer, from_faces;
+    try {
+      MeshFileWriter refused(m, dir + bad);
+    } catch (const Error& e) {
+      from_writer = e.what();
+    }
+    try {
+      format_faces(m.faces, dir + bad);
+    } catch (const Error& e) {
+      from_faces = e.what();
+    }
+    EXPECT_FALSE(from_writer.empty()) << bad;
+    EXPECT_EQ(from_faces, from_writer) << bad;
+  }
   m.points[0].x = std::nan("");
   EXPECT_THROW(MeshFileWriter(m, dir + "/nan.off"), Error);
-  EXPECT_EQ(count(), 1);
+  EXPECT_EQ(count(), 2);
 }
 
 TEST(FileBytes, MappedViewIsTheFileAndGzipInflates) {

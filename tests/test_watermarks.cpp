@@ -320,6 +320,36 @@ TEST(Watermarks, TheMarkedCallbackSeesTheFinalPointsOnceAndItsErrorComesOut) {
       EXPECT_STREQ(e.what(), later ? "out.off: cannot replace file" : "out.off: write failed: disk full");
     }
   }
+  // Work beside the coarser levels' marks (hwm embed formats its face section there): run once, the marks
+  // unchanged, and its error rethrown before level 1 is marked.
+  {
+    Hierarchy beside = analyze(m, analysis_options(p));
+    int runs = 0;
+    size_t faces_seen = 0;
+    const EmbedReport r = embed_watermarks(beside, req, k, p, null_progress(), {}, [&] {
+      ++runs;
+      faces_seen = beside.levels[0].faces.size();
+    });
+    EXPECT_EQ(runs, 1);
+    EXPECT_EQ(faces_seen, m.faces.size());
+    EXPECT_EQ(std::memcmp(beside.levels[0].points.data(), plain.levels[0].points.data(), seen.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(r.fragile_field, without.fragile_field);
+    Hierarchy failing = analyze(m, analysis_options(p));
+    bool marked_called = false;
+    try {
+      embed_watermarks(
+          failing, req, k, p, null_progress(),
+          [&](const Hierarchy&, const EmbedReport&) -> std::function<void()> {
+            marked_called = true;
+            return {};
+          },
+          [] { throw Error("out.off: no memory for the face section"); });
+      FAIL() << "expected the error of the work beside the marks";
+    } catch (const Error& e) {
+      EXPECT_STREQ(e.what(), "out.off: no memory for the face section");
+    }
+    EXPECT_FALSE(marked_called);
+  }
   // The torus knot whose decomposition the marks change: refused before the callback.
   const Mesh knot = load_normalized("semiregular/wtt_sorted_torusknot-3.off");
   WatermarkParams pk;

@@ -101,6 +101,17 @@ int cmd_embed(int argc, char** argv) {
   } else {
     analyse({});
   }
+  // The output's face section (the faces do not change) is formatted while the coarser levels are marked,
+  // which leaves a core idle; a path that write_mesh refuses is reported where it always was, by the writer.
+  std::string face_text;
+  bool face_text_ready = false;
+  const auto format_face_section = [&] {
+    try {
+      face_text = format_faces(h.levels[0].faces, out, wo);
+      face_text_ready = true;
+    } catch (const Error&) {
+    }
+  };
   // The output is written as soon as the marked points are final and synced while the displacement fields
   // (which the command prints the summaries of) are worked out; the fields are freed unread.
   double embed_ms = 0;
@@ -112,7 +123,9 @@ int cmd_embed(int argc, char** argv) {
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
     if (!(so_far.unrepresentable > 0 && p.wm.precision > 0))
-      file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors), out, wo);
+      file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors),
+                                              out, wo, face_text_ready ? &face_text : nullptr);
+    std::string().swap(face_text);
     return [&] {
       if (file) {
         file->commit();
@@ -121,7 +134,7 @@ int cmd_embed(int argc, char** argv) {
       cap = capacities(h, p.wm);
     };
   };
-  EmbedReport r = embed_watermarks(h, req, keys, p.wm, null_progress(), write_output);
+  EmbedReport r = embed_watermarks(h, req, keys, p.wm, null_progress(), write_output, format_face_section);
   for (std::vector<double>* f : {&r.robust_field, &r.hc_field, &r.fragile_field, &r.total_field}) std::vector<double>().swap(*f);
   if (r.unrepresentable > 0 && p.wm.precision > 0)
     throw Error(out + ": " + std::to_string(r.unrepresentable) + " points cannot keep their mark at --precision " +

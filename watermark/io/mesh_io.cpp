@@ -850,9 +850,10 @@ void append_face(std::string& o, const Tri& t, FaceStyle style) {
 }
 
 // Formats `m` into `out`, handing `out` to `drain` (which empties it) whenever it holds 1 MiB or more, and
-// once at the end; without a drain, `out` receives the whole text.
+// once at the end; without a drain, `out` receives the whole text. Without `with_faces`, the text stops
+// before the face section (which is always the last).
 void format_into(const MeshView& m, const std::string& extension, const WriteOptions& opt, std::string& out,
-                 const std::function<void(std::string&)>& drain) {
+                 const std::function<void(std::string&)>& drain, bool with_faces = true) {
   const FaceStyle style = face_style(extension, opt);
   if (drain) out.reserve(kChunk + (1 << 20));
   else out.reserve(m.points.size() * 64 + m.faces.size() * 24);
@@ -920,8 +921,18 @@ void format_into(const MeshView& m, const std::string& extension, const WriteOpt
       });
     }
   }
-  emit_lines(nf, out, drain, face);
+  if (with_faces) emit_lines(nf, out, drain, face);
   if (drain && !out.empty()) drain(out);
+}
+
+// Checks what write_mesh checks of a path before formatting anything; returns the lowercase extension.
+std::string writable_extension(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
+    throw Error(path + ": writing compressed files is not supported");
+  if (ext != ".obj" && ext != ".off" && ext != ".ply")
+    throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off and .ply)");
+  return ext;
 }
 
 }  // namespace
@@ -936,22 +947,31 @@ void write_mesh(const MeshView& mesh, const std::string& path, const WriteOption
   MeshFileWriter(mesh, path, options).commit();
 }
 
-MeshFileWriter::MeshFileWriter(const MeshView& mesh, const std::string& path, const WriteOptions& options) {
+std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options) {
+  const FaceStyle style = face_style(writable_extension(path), options);
+  std::string out;
+  out.reserve(faces.size() * 24);
+  emit_lines(faces.size(), out, {}, [&](std::string& o, size_t f) { append_face(o, faces[f], style); });
+  return out;
+}
+
+MeshFileWriter::MeshFileWriter(const MeshView& mesh, const std::string& path, const WriteOptions& options,
+                               const std::string* face_text) {
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!is_finite(mesh.points[v]))
       throw Error(path + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
-  const std::string ext = lower_extension(path);
-  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
-    throw Error(path + ": writing compressed files is not supported");
-  if (ext != ".obj" && ext != ".off" && ext != ".ply")
-    throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off and .ply)");
+  const std::string ext = writable_extension(path);
   // Formatted a megabyte at a time into the temporary file: the text of a large mesh is never held whole.
   file_ = std::make_unique<AtomicFileWriter>(path);
   std::string buffer;
-  format_into(mesh, ext, options, buffer, [&](std::string& piece) {
-    file_->write(piece);
-    piece.clear();
-  });
+  format_into(
+      mesh, ext, options, buffer,
+      [&](std::string& piece) {
+        file_->write(piece);
+        piece.clear();
+      },
+      face_text == nullptr);
+  if (face_text) file_->write(*face_text);
 }
 
 MeshFileWriter::~MeshFileWriter() = default;

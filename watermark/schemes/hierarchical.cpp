@@ -56,7 +56,7 @@ Displacement summarize(const std::vector<double>& f) {
 }  // namespace
 
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& keys, const WatermarkParams& params,
-                             Progress& progress, const MarkedCallback& marked) {
+                             Progress& progress, const MarkedCallback& marked, const std::function<void()>& meanwhile) {
   validate_parameters(params);
   if (!req.robust && !req.high_capacity && !req.fragile)
     throw ParameterError("nothing to embed: ask for at least one of the robust, high-capacity and fragile marks");
@@ -98,7 +98,8 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     if (fragile_error) std::rethrow_exception(fragile_error);
     if (robust_error) std::rethrow_exception(robust_error);
   }
-  for (int j = J; j >= 1; --j) {
+  // One level's mark (if any) and synthesis, from level j to level j - 1.
+  const auto mark_level = [&](int j) {
     progress.update(static_cast<double>(J - j) / J);
     LevelMarker* marker = nullptr;
     if (j == J && req.robust) {
@@ -134,7 +135,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     // Each odd point is checked against level j's points and its own WCV only (keeps() reads no other fine
     // point), so the points are worked out in blocks at once; the count is a sum of integers.
     // Stored exactly, the points of a marker that reads back exactly need no check, and the others no rounding.
-    if (digits == 0 && (!marker || marker->reads_back_exactly())) continue;
+    if (digits == 0 && (!marker || marker->reads_back_exactly())) return;
     const DetailLevel& d = h.details[j];
     std::vector<Vec3>& fine = h.levels[j - 1].points;
     const Hierarchy& ch = h;
@@ -158,7 +159,25 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
           return missed;
         },
         std::plus<int>());
+  };
+  // Levels J to 2 beside the caller's work, if any, then level 1.
+  std::exception_ptr meanwhile_error;
+  const auto coarser = [&] {
+    for (int j = J; j >= 2; --j) mark_level(j);
+  };
+  if (meanwhile) {
+    tbb::parallel_invoke(coarser, [&] {
+      try {
+        meanwhile();
+      } catch (...) {
+        meanwhile_error = std::current_exception();
+      }
+    });
+  } else {
+    coarser();
   }
+  if (meanwhile_error) std::rethrow_exception(meanwhile_error);
+  mark_level(1);
   progress.update(1.0);
   // Without an extraordinary vertex (all valences regular, as on a torus knot) each level's decomposition is
   // chosen from the WCV energies, which the marks change. Check that the marked mesh decomposes as the

@@ -71,9 +71,13 @@ struct EmbedReport {
 // the final WCVs, and may read the connectivity and h.levels[0]'s points only. hwm embed writes its output in
 // the call and syncs it beside the fields (issue 24). What the returned work throws is rethrown once the
 // rest is done.
+// `meanwhile`, when given, runs beside the marks of levels J to 2 (the robust mark's Jacobi steps and the
+// syntheses, which leave a core idle) and may read h.levels[0].faces only; hwm embed formats its output's face
+// section there (issue 24). What it throws is rethrown after those marks, before level 1 is marked.
 using MarkedCallback = std::function<std::function<void()>(const Hierarchy& h, const EmbedReport& so_far)>;
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
-                             Progress& progress = null_progress(), const MarkedCallback& marked = {});
+                             Progress& progress = null_progress(), const MarkedCallback& marked = {},
+                             const std::function<void()>& meanwhile = {});
 
 // Blind extraction of all three marks from an analysed mesh; a mark that cannot be read (wrong level,
 // ambiguous decomposition) gives its error message instead of throwing, so one report covers all three.
