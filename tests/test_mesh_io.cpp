@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <span>
 
 #include <zlib.h>
 
@@ -455,15 +456,20 @@ TEST(MeshIOLarge, ViewsWriteTheSameBytes) {
         write_mesh(MeshView(points, faces, m.colors), view, wo);
         EXPECT_EQ(read_bytes(view), read_bytes(whole)) << view << (colours ? " with colours" : "");
         EXPECT_EQ(read_bytes(whole), format_mesh(m, ext, wo)) << whole;
-        // The face section formatted ahead (as hwm embed does) writes the same file.
+        // The face section formatted ahead (as hwm embed does), whole or its start, writes the same file.
         const std::string ahead = dir + "/ahead" + (binary ? "_bin" : "") + ext;
-        const std::string face_text = format_faces(faces, ahead, wo);
-        MeshFileWriter w(MeshView(points, faces, m.colors), ahead, wo, &face_text);
-        w.commit();
         const std::string whole_bytes = read_bytes(whole);
-        EXPECT_EQ(read_bytes(ahead), whole_bytes) << ahead;
-        ASSERT_GE(whole_bytes.size(), face_text.size());
-        EXPECT_EQ(whole_bytes.compare(whole_bytes.size() - face_text.size(), face_text.size(), face_text), 0) << ahead;
+        for (const size_t count : {faces.size(), size_t{40000}, size_t{1}, size_t{0}}) {
+          const FormattedFaces first = format_faces(std::span<const Tri>(faces).first(count), ahead, wo);
+          EXPECT_EQ(first.count, count);
+          MeshFileWriter w(MeshView(points, faces, m.colors), ahead, wo, &first);
+          w.commit();
+          EXPECT_EQ(read_bytes(ahead), whole_bytes) << ahead << ", " << count << " faces ahead";
+          if (count == faces.size()) {
+            ASSERT_GE(whole_bytes.size(), first.text.size());
+            EXPECT_EQ(whole_bytes.compare(whole_bytes.size() - first.text.size(), first.text.size(), first.text), 0);
+          }
+        }
       }
     }
   }
@@ -570,12 +576,16 @@ TEST(AtomicFileWriter, MeshWriterPutsTheFileInPlaceOnlyOnCommit) {
   EXPECT_THROW(MeshFileWriter(m, dir + "/x.stl"), Error);
   EXPECT_THROW(MeshFileWriter(m, dir + "/nofolder/x.off"), Error);
   // The face section formatted ahead: the same file, and the writer's refusals with the writer's messages.
-  const std::string faces = format_faces(m.faces, dir + "/ahead.obj");
-  EXPECT_EQ(faces, "f 1 2 3\n");
+  const FormattedFaces faces = format_faces(m.faces, dir + "/ahead.obj");
+  EXPECT_EQ(faces.text, "f 1 2 3\n");
+  EXPECT_EQ(faces.count, 1u);
   MeshFileWriter ahead(m, dir + "/ahead.obj", {}, &faces);
   ahead.commit();
   EXPECT_EQ(read_bytes(dir + "/ahead.obj"), format_mesh(m, ".obj"));
   EXPECT_EQ(count(), 2);
+  FormattedFaces too_many = faces;
+  too_many.count = 2;
+  EXPECT_THROW(MeshFileWriter(m, dir + "/too_many.obj", {}, &too_many), Error);
   for (const std::string bad : {"/x.stl", "/x.off.gz"}) {
     std::string from_writer, from_faces;
     try {

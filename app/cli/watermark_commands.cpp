@@ -1,11 +1,13 @@
 // hwm embed / extract / verify (Sections IV to VI): thin wrappers over watermark/schemes.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <sstream>
 
 #include "cli/commands.h"
@@ -101,14 +103,17 @@ int cmd_embed(int argc, char** argv) {
   } else {
     analyse({});
   }
-  // The output's face section (the faces do not change) is formatted while the coarser levels are marked,
-  // which leaves a core idle; a path that write_mesh refuses is reported where it always was, by the writer.
-  std::string face_text;
-  bool face_text_ready = false;
+  // The start of the output's face section (the faces do not change) is formatted while the coarser levels
+  // are marked, which leaves a core idle: up to a million faces (about 24 MB), so that a large mesh does not
+  // hold its whole face text; a path that write_mesh refuses is reported where it always was, by the writer.
+  FormattedFaces faces_ahead;
+  bool ahead = false;
   const auto format_face_section = [&] {
+    constexpr size_t kAheadFaces = size_t{1} << 20;
+    const std::span<const Tri> faces(h.levels[0].faces);
     try {
-      face_text = format_faces(h.levels[0].faces, out, wo);
-      face_text_ready = true;
+      faces_ahead = format_faces(faces.first(std::min(faces.size(), kAheadFaces)), out, wo);
+      ahead = true;
     } catch (const Error&) {
     }
   };
@@ -124,8 +129,8 @@ int cmd_embed(int argc, char** argv) {
     // itself: nothing is written, and the command says why below.
     if (!(so_far.unrepresentable > 0 && p.wm.precision > 0))
       file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors),
-                                              out, wo, face_text_ready ? &face_text : nullptr);
-    std::string().swap(face_text);
+                                              out, wo, ahead ? &faces_ahead : nullptr);
+    std::string().swap(faces_ahead.text);
     return [&] {
       if (file) {
         file->commit();

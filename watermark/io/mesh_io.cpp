@@ -925,6 +925,14 @@ void format_into(const MeshView& m, const std::string& extension, const WriteOpt
   if (drain && !out.empty()) drain(out);
 }
 
+// Faces `from` .. end of `m` in `style`, as format_into writes them.
+void emit_faces(const MeshView& m, FaceStyle style, size_t from, std::string& out,
+                const std::function<void(std::string&)>& drain) {
+  emit_lines(m.faces.size() - std::min(from, m.faces.size()), out, drain,
+             [&](std::string& o, size_t i) { append_face(o, m.faces[from + i], style); });
+  if (drain && !out.empty()) drain(out);
+}
+
 // Checks what write_mesh checks of a path before formatting anything; returns the lowercase extension.
 std::string writable_extension(const std::string& path) {
   const std::string ext = lower_extension(path);
@@ -947,31 +955,36 @@ void write_mesh(const MeshView& mesh, const std::string& path, const WriteOption
   MeshFileWriter(mesh, path, options).commit();
 }
 
-std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options) {
+FormattedFaces format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options) {
   const FaceStyle style = face_style(writable_extension(path), options);
-  std::string out;
-  out.reserve(faces.size() * 24);
-  emit_lines(faces.size(), out, {}, [&](std::string& o, size_t f) { append_face(o, faces[f], style); });
-  return out;
+  FormattedFaces f;
+  f.text.reserve(faces.size() * 24);
+  emit_faces(MeshView({}, faces), style, 0, f.text, {});
+  f.count = faces.size();
+  return f;
 }
 
 MeshFileWriter::MeshFileWriter(const MeshView& mesh, const std::string& path, const WriteOptions& options,
-                               const std::string* face_text) {
+                               const FormattedFaces* ahead) {
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!is_finite(mesh.points[v]))
       throw Error(path + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
   const std::string ext = writable_extension(path);
+  if (ahead && ahead->count > mesh.faces.size())
+    throw Error(path + ": internal: " + std::to_string(ahead->count) + " faces formatted ahead, the mesh has " +
+                std::to_string(mesh.faces.size()));
   // Formatted a megabyte at a time into the temporary file: the text of a large mesh is never held whole.
   file_ = std::make_unique<AtomicFileWriter>(path);
   std::string buffer;
-  format_into(
-      mesh, ext, options, buffer,
-      [&](std::string& piece) {
-        file_->write(piece);
-        piece.clear();
-      },
-      face_text == nullptr);
-  if (face_text) file_->write(*face_text);
+  const auto drain = [&](std::string& piece) {
+    file_->write(piece);
+    piece.clear();
+  };
+  format_into(mesh, ext, options, buffer, drain, ahead == nullptr);
+  if (ahead) {
+    file_->write(ahead->text);
+    emit_faces(mesh, face_style(ext, options), ahead->count, buffer, drain);
+  }
 }
 
 MeshFileWriter::~MeshFileWriter() = default;

@@ -72,13 +72,15 @@ struct MeshView {
 void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options = {});
 // write_mesh in two steps, for a caller with work to do while the file is synced (hwm embed; issue 24): the
 // constructor formats the text into the temporary file (throwing as write_mesh does), commit() syncs it and
-// puts it in place. Destroyed without commit(), it leaves nothing. `face_text`, when given, is
-// format_faces(mesh.faces, path, options), written as the face section instead of formatting it again.
+// puts it in place. Destroyed without commit(), it leaves nothing. `ahead`, when given, is format_faces of the
+// first ahead->count faces of `mesh` for this path and options: written as the start of the face section,
+// whose other faces are formatted after it.
 class AtomicFileWriter;
+struct FormattedFaces;
 class MeshFileWriter {
  public:
   MeshFileWriter(const MeshView& mesh, const std::string& path, const WriteOptions& options = {},
-                 const std::string* face_text = nullptr);
+                 const FormattedFaces* ahead = nullptr);
   ~MeshFileWriter();
   MeshFileWriter(const MeshFileWriter&) = delete;
   MeshFileWriter& operator=(const MeshFileWriter&) = delete;
@@ -88,10 +90,15 @@ class MeshFileWriter {
   std::unique_ptr<AtomicFileWriter> file_;
 };
 std::string format_mesh(const Mesh& mesh, const std::string& extension, const WriteOptions& options = {});
-// The face section that writing `faces` to `path` gives (the format from the extension, as write_mesh picks
-// it): formatted ahead by a caller whose faces are final long before its points (hwm embed formats it while
-// the marks of the coarser levels leave a core idle; issue 24). Throws Error on an extension write_mesh refuses.
-std::string format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options = {});
+// The text that writing `faces` to `path` gives them (the format from the extension, as write_mesh picks it),
+// formatted ahead by a caller whose faces are final long before its points: hwm embed formats the first
+// million faces while the marks of the coarser levels leave a core idle (issue 24). Throws Error on a path
+// write_mesh refuses, with its message.
+struct FormattedFaces {
+  std::string text;
+  size_t count = 0;  // the faces it holds: the first `count` of the face section
+};
+FormattedFaces format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options = {});
 
 // Rounds x to `digits` significant decimal digits exactly as the writers print it, so that a value passed
 // through round_to_digits is written and read back unchanged. digits <= 0 returns x.

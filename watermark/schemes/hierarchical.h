@@ -72,8 +72,9 @@ struct EmbedReport {
 // the call and syncs it beside the fields (issue 24). What the returned work throws is rethrown once the
 // rest is done.
 // `meanwhile`, when given, runs beside the marks of levels J to 2 (the robust mark's Jacobi steps and the
-// syntheses, which leave a core idle) and may read h.levels[0].faces only; hwm embed formats its output's face
-// section there (issue 24). What it throws is rethrown after those marks, before level 1 is marked.
+// syntheses, which leave a core idle) and may read h.levels[0].faces only; hwm embed formats the start of its
+// output's face section there (issue 24). What it throws is rethrown after those marks, before level 1 is
+// marked.
 using MarkedCallback = std::function<std::function<void()>(const Hierarchy& h, const EmbedReport& so_far)>;
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
                              Progress& progress = null_progress(), const MarkedCallback& marked = {},
