@@ -849,6 +849,14 @@ void append_face(std::string& o, const Tri& t, FaceStyle style) {
   o.append(buf, p);
 }
 
+// Appends faces `from` .. end of `m` in `style` (the face section, or the rest of one), draining as
+// emit_lines does.
+void emit_faces(const MeshView& m, FaceStyle style, size_t from, std::string& out,
+                const std::function<void(std::string&)>& drain) {
+  emit_lines(m.faces.size() - std::min(from, m.faces.size()), out, drain,
+             [&](std::string& o, size_t i) { append_face(o, m.faces[from + i], style); });
+}
+
 // Formats `m` into `out`, handing `out` to `drain` (which empties it) whenever it holds 1 MiB or more, and
 // once at the end; without a drain, `out` receives the whole text. Without `with_faces`, the text stops
 // before the face section (which is always the last).
@@ -858,8 +866,7 @@ void format_into(const MeshView& m, const std::string& extension, const WriteOpt
   if (drain) out.reserve(kChunk + (1 << 20));
   else out.reserve(m.points.size() * 64 + m.faces.size() * 24);
   const bool colors = m.colors.size() == m.points.size() && !m.colors.empty();
-  const size_t nv = m.points.size(), nf = m.faces.size();
-  const auto face = [&](std::string& o, size_t f) { append_face(o, m.faces[f], style); };
+  const size_t nv = m.points.size();
   if (extension == ".off") {
     out += colors ? "COFF\n" : "OFF\n";
     append_int(out, m.num_vertices());
@@ -921,15 +928,7 @@ void format_into(const MeshView& m, const std::string& extension, const WriteOpt
       });
     }
   }
-  if (with_faces) emit_lines(nf, out, drain, face);
-  if (drain && !out.empty()) drain(out);
-}
-
-// Faces `from` .. end of `m` in `style`, as format_into writes them.
-void emit_faces(const MeshView& m, FaceStyle style, size_t from, std::string& out,
-                const std::function<void(std::string&)>& drain) {
-  emit_lines(m.faces.size() - std::min(from, m.faces.size()), out, drain,
-             [&](std::string& o, size_t i) { append_face(o, m.faces[from + i], style); });
+  if (with_faces) emit_faces(m, style, 0, out, drain);
   if (drain && !out.empty()) drain(out);
 }
 
@@ -984,6 +983,7 @@ MeshFileWriter::MeshFileWriter(const MeshView& mesh, const std::string& path, co
   if (ahead) {
     file_->write(ahead->text);
     emit_faces(mesh, face_style(ext, options), ahead->count, buffer, drain);
+    if (!buffer.empty()) drain(buffer);
   }
 }
 
