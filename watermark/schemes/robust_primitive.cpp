@@ -96,54 +96,66 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
     if (stamp[v] >= 0) dense_.push_back(v);
 
   // Gains from the hat function of each odd vertex: 1 at the odd vertex of level J - 1, then each finer
-  // level's odd vertices take the mean of their edge's ends (the midpoint prediction), down to level 0.
-  std::vector<std::vector<int>> inc_offset(J), inc_edge(J);  // per level j < J: incident edges of details[j]
+  // level's odd vertices take the mean of their edge's ends (the midpoint prediction), down to level 0; an
+  // edge's gain is the hat's mean over its odd vertex's ball less the mean of its means over the ends' balls.
+  // The sum of a hat over a ball is the ball pulled back to level J - 1 by the transpose of that prediction,
+  // read at the odd vertex: each key's ball is pulled back once (its support shrinks fourfold per level)
+  // instead of each edge's hat being spread over the whole of level 0 (issue 24). Every value on the way is a
+  // dyadic fraction and every sum exact, so the gains are the spread hats' to the bit.
+  std::vector<std::vector<int>> role(J);  // per level j >= 1, per vertex of level j - 1: its coarse index, or -2 - edge
   for (int j = 1; j < J; ++j) {
     const DetailLevel& dj = h.details[j];
-    const int nv = static_cast<int>(h.levels[j].points.size());
-    inc_offset[j].assign(nv + 1, 0);
-    for (const auto& ed : dj.edges) ++inc_offset[j][ed[0] + 1], ++inc_offset[j][ed[1] + 1];
-    for (int v = 0; v < nv; ++v) inc_offset[j][v + 1] += inc_offset[j][v];
-    inc_edge[j].resize(inc_offset[j][nv]);
-    std::vector<int> fill(inc_offset[j].begin(), inc_offset[j].end() - 1);
-    for (int f = 0; f < static_cast<int>(dj.edges.size()); ++f)
-      for (int s : dj.edges[f]) inc_edge[j][fill[s]++] = f;
+    role[j].assign(h.levels[j - 1].points.size(), -1);
+    for (size_t u = 0; u < dj.even.size(); ++u) role[j][dj.even[u]] = static_cast<int>(u);
+    for (size_t f = 0; f < dj.odd.size(); ++f) role[j][dj.odd[f]] = -2 - static_cast<int>(f);
   }
-  // Each edge's gain is its own sum in its own order, so the edges are worked out at once, each thread with
-  // its own sparse levels (about 11 bytes per input vertex each: two threads at most).
-  gain_.resize(n);
+  const int nk = static_cast<int>(ball_offset_.size()) - 1;
+  std::vector<std::vector<std::pair<int, double>>> pulled(nk);  // per key: level J - 1's nonzero values
   tbb::enumerable_thread_specific<std::vector<Sparse>> levels_scratch([&] {
-    std::vector<Sparse> hat(J);
-    for (int j = 0; j < J; ++j) hat[j].value.assign(h.levels[j].points.size(), 0.0);
-    return hat;
+    std::vector<Sparse> g(J);
+    for (int j = 0; j < J; ++j) g[j].value.assign(h.levels[j].points.size(), 0.0);
+    return g;
   });
+  // Each key at once, each thread with its own sparse levels (about 11 bytes per input vertex each: two
+  // threads at most).
   tbb::task_arena two(std::min(2, tbb::this_task_arena::max_concurrency()));
   two.execute([&] {
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& range) {
-  std::vector<Sparse>& hat = levels_scratch.local();
-  for (int e = range.begin(); e < range.end(); ++e) {
-    hat[J - 1].add(d.odd[e], 1.0);
-    for (int j = J - 1; j >= 1; --j) {
-      const DetailLevel& dj = h.details[j];
-      for (int u : hat[j].touched) {
-        const double x = hat[j].value[u];
-        hat[j - 1].add(dj.even[u], x);
-        for (int q = inc_offset[j][u]; q < inc_offset[j][u + 1]; ++q) hat[j - 1].add(dj.odd[inc_edge[j][q]], x / 2);
+  tbb::parallel_for(tbb::blocked_range<int>(0, nk, 16), [&](const tbb::blocked_range<int>& range) {
+    std::vector<Sparse>& g = levels_scratch.local();
+    for (int k = range.begin(); k < range.end(); ++k) {
+      for (int q = ball_offset_[k]; q < ball_offset_[k + 1]; ++q) g[0].add(ball_vertex_[q], 1.0);
+      for (int j = 1; j < J; ++j) {
+        const DetailLevel& dj = h.details[j];
+        for (int v : g[j - 1].touched) {
+          const double x = g[j - 1].value[v];
+          const int r = role[j][v];
+          if (r >= 0) {
+            g[j].add(r, x);
+          } else {
+            const auto& ends = dj.edges[-2 - r];
+            g[j].add(ends[0], x / 2);
+            g[j].add(ends[1], x / 2);
+          }
+        }
+        g[j - 1].clear();
       }
-      hat[j].clear();
+      for (int v : g[J - 1].touched) pulled[k].emplace_back(v, g[J - 1].value[v]);
+      g[J - 1].clear();
     }
+  });
+  });
+  gain_.resize(n);
+  for (int e = 0; e < n; ++e) {
     double m[3];
     for (int s = 0; s < 3; ++s) {
       const int k = keys_[e][s];
       double sum = 0;
-      for (int q = ball_offset_[k]; q < ball_offset_[k + 1]; ++q) sum += hat[0].value[ball_vertex_[q]];
+      for (const auto& [v, x] : pulled[k])
+        if (v == d.odd[e]) sum = x;
       m[s] = sum / (ball_offset_[k + 1] - ball_offset_[k]);
     }
-    hat[0].clear();
     gain_[e] = m[0] - (m[1] + m[2]) / 2;
   }
-  });
-  });
   std::vector<double> sorted = gain_;
   std::sort(sorted.begin(), sorted.end());
   double sum = 0;
