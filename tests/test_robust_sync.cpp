@@ -2,7 +2,9 @@
 // convolutional code of the robust payload.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <utility>
 
 #include "attacks/attacks.h"
 #include "core/mesh_stats.h"
@@ -263,6 +265,78 @@ TEST(SmoothedPrimitive, GainsDependOnConnectivityOnlyAndTheValueScalesWithTheMes
   const SmoothedPrimitive spb(hb, 3);
   const std::vector<Vec3> v = sp.vectors(h.levels[0].points), vb = spb.vectors(hb.levels[0].points);
   for (int e = 0; e < n; e += 17) EXPECT_NEAR(norm(vb[e]), 2.5 * norm(v[e]), 1e-12);
+}
+
+// Each gain is what it says: the primitive's response to a unit move of its own WCV, with every other WCV and
+// the base mesh at zero. The hat is synthesised through the hierarchy and read through vectors(); its values
+// are dyadic and the means the same divisions, so the two agree to the bit, at several depths and ring counts
+// and on a mesh with boundary.
+TEST(SmoothedPrimitive, GainsAreTheSynthesisedHatReadThroughTheBalls) {
+  Mesh grid;  // a 16 x 16 grid of quads split in two, Loop-subdivided: boundary loops at every level
+  for (int y = 0; y <= 16; ++y)
+    for (int x = 0; x <= 16; ++x) grid.points.push_back({x * 1.0, y * 1.0, 0.02 * x * y});
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      const int a = y * 17 + x;
+      grid.faces.push_back({a, a + 1, a + 18});
+      grid.faces.push_back({a, a + 18, a + 17});
+    }
+  const std::pair<Mesh, int> cases[] = {{bunny(), 4}, {bunny(), 3}, {subdivide(grid, SubdivisionScheme::kLoop, 3), 3}};
+  for (const auto& [mesh, levels] : cases) {
+    AnalysisOptions ao;
+    ao.max_levels = levels;
+    const Hierarchy h = analyze(mesh, ao);
+    ASSERT_EQ(h.num_levels(), levels);
+    const int J = levels, n = static_cast<int>(h.details[J].edges.size());
+    for (const int rings : {1, 3, 6}) {
+      const SmoothedPrimitive sp(h, rings);
+      for (int e = 0; e < n; e += std::max(1, n / 40)) {
+        Hierarchy hat = h;
+        for (Vec3& p : hat.levels[J].points) p = Vec3{};
+        for (int j = 1; j <= J; ++j)
+          for (size_t f = 0; f < hat.details[j].wcv.size(); ++f) hat.set_wcv(j, static_cast<int>(f), Vec3{});
+        hat.set_wcv(J, e, Vec3{1, 0, 0});
+        hat.synthesize(J, 0);
+        const double read = sp.vectors(hat.levels[0].points)[e].x;
+        EXPECT_EQ(read, sp.gain(e)) << "J = " << J << ", rings " << rings << ", edge " << e;
+      }
+    }
+  }
+}
+
+// More rings than the hat of a coarsest WCV reaches leave the mark no effect on the primitive (the mean gain
+// falls to zero and below): refused by name before any work, where 8 rings at J = 3 used to run forever.
+TEST(SmoothedPrimitive, RingsBeyondTheHatsReachAreRefused) {
+  const Mesh m = bunny();
+  AnalysisOptions ao;
+  ao.max_levels = 3;
+  const Hierarchy h = analyze(m, ao);
+  ASSERT_EQ(h.num_levels(), 3);
+  const Keys k = Keys::from_passphrase("rings");
+  RobustOptions o;
+  o.primitive = RobustOptions::Primitive::kSmoothed;
+  for (const int rings : {1, 4}) {
+    o.rings = rings;
+    EXPECT_GE(plan_robust(h, 64, k, o).smooth->mean_gain(), kMinSmoothedGain) << rings << " rings";
+  }
+  for (const int rings : {6, 8, 24}) {
+    o.rings = rings;
+    try {
+      plan_robust(h, 64, k, o);
+      FAIL() << rings << " rings were accepted";
+    } catch (const ParameterError& e) {
+      EXPECT_NE(std::string(e.what()).find("--robust-rings " + std::to_string(rings) + " is too many at J = 3"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  WatermarkParams p;
+  p.max_levels = 3;
+  p.robust.rings = 8;
+  Hierarchy marked = analyze(m, ao);
+  EmbedRequest req;
+  req.robust = kPayload;
+  EXPECT_THROW(embed_watermarks(marked, req, k, p), ParameterError);
 }
 
 // The primitive takes its rings from the opposite half-edges the analysis keeps, or from validation's (issue

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <tbb/parallel_for.h>
 
@@ -117,6 +118,20 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   if (rings > 0) {
     // The balls and gains depend on connectivity only, so a caller may pass those of the same hierarchy.
     p.smooth = smooth && smooth->rings() == rings ? std::move(smooth) : std::make_shared<const SmoothedPrimitive>(h, rings);
+    // Balls that reach the ends' hat functions cancel the mark's own move: the gain falls with the rings and
+    // turns negative past about twice the hat's reach (a negative step would never end the quantiser's
+    // search; a tiny one makes the Jacobi steps diverge).
+    if (!(p.smooth->mean_gain() >= kMinSmoothedGain)) {
+      char gains[64];
+      std::snprintf(gains, sizeof gains, "mean gain %.3g, under %.3g", p.smooth->mean_gain(), kMinSmoothedGain);
+      throw ParameterError("--robust-rings " + std::to_string(rings) + " is too many at J = " +
+                           std::to_string(p.level) + ": balls of " + std::to_string(rings) +
+                           " rings reach the hat functions of the edges' ends (" + gains +
+                           "), so the mark cannot move the primitive; a level-" + std::to_string(p.level) +
+                           " WCV's hat reaches " + std::to_string(1 << std::min(p.level - 1, 30)) +
+                           " dense edges: use fewer rings (-1, the automatic choice, gives " +
+                           std::to_string(auto_smoothing_rings(p.level)) + ")");
+    }
     p.delta *= p.smooth->mean_gain();
   }
   p.length_order = edges_by_length(h, p.level);
@@ -213,7 +228,7 @@ class RobustMarker : public LevelMarker {
       const std::vector<Vec3> now = sp.vectors(h.levels[0].points);
       for (int i = 0; i < n; ++i) {
         const int e = plan_.order[i];
-        move[i] += (target[i] - norm(now[e])) / std::max(sp.gain(e), 0.1);
+        move[i] += (target[i] - norm(now[e])) / std::max(sp.gain(e), kMinSmoothedGain);
       }
     }
     for (int i = 0; i < n; ++i) {

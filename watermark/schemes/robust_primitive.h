@@ -20,6 +20,10 @@ namespace hwm {
 // would reach the ends' hat functions and lose more mark than attack.
 int auto_smoothing_rings(int levels);
 
+// The smallest gain a Jacobi step divides by, and the smallest mean gain plan_robust accepts (more rings than
+// the hat's reach leave the mark almost no effect on the primitive; docs/robust_sync.md).
+constexpr double kMinSmoothedGain = 0.1;
+
 class SmoothedPrimitive {
  public:
   // For the edges of the coarsest level of `h` (J >= 1), balls of `rings` >= 1 rings on level 0.
