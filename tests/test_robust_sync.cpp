@@ -22,6 +22,20 @@ namespace {
 
 const Bits kPayload = bits_from_hex("c0ffee0123456789");
 
+// An nx x ny grid of unit quads, each split in two, lifted by bend * x * y: a mesh with one boundary loop.
+Mesh quad_grid(int nx, int ny, double bend) {
+  Mesh grid;
+  for (int y = 0; y <= ny; ++y)
+    for (int x = 0; x <= nx; ++x) grid.points.push_back({x * 1.0, y * 1.0, bend * x * y});
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      const int a = y * (nx + 1) + x;
+      grid.faces.push_back({a, a + 1, a + nx + 2});
+      grid.faces.push_back({a, a + nx + 2, a + nx + 1});
+    }
+  return grid;
+}
+
 Mesh bunny() {
   Mesh m = read_mesh(test::shared("semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off"));
   normalize_to_unit_sphere(m);
@@ -272,15 +286,7 @@ TEST(SmoothedPrimitive, GainsDependOnConnectivityOnlyAndTheValueScalesWithTheMes
 // are dyadic and the means the same divisions, so the two agree to the bit, at several depths and ring counts
 // and on a mesh with boundary.
 TEST(SmoothedPrimitive, GainsAreTheSynthesisedHatReadThroughTheBalls) {
-  Mesh grid;  // a 16 x 16 grid of quads split in two, Loop-subdivided: boundary loops at every level
-  for (int y = 0; y <= 16; ++y)
-    for (int x = 0; x <= 16; ++x) grid.points.push_back({x * 1.0, y * 1.0, 0.02 * x * y});
-  for (int y = 0; y < 16; ++y)
-    for (int x = 0; x < 16; ++x) {
-      const int a = y * 17 + x;
-      grid.faces.push_back({a, a + 1, a + 18});
-      grid.faces.push_back({a, a + 18, a + 17});
-    }
+  const Mesh grid = quad_grid(16, 16, 0.02);  // Loop-subdivided below: boundary loops at every level
   const std::pair<Mesh, int> cases[] = {{bunny(), 4}, {bunny(), 3}, {subdivide(grid, SubdivisionScheme::kLoop, 3), 3}};
   for (const auto& [mesh, levels] : cases) {
     AnalysisOptions ao;
@@ -358,15 +364,7 @@ TEST(SmoothedPrimitive, KeptOppositesGiveWhatAFreshConnectivityGives) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0);
   for (size_t e = 0; e < a.size(); ++e) EXPECT_EQ(kept.gain(static_cast<int>(e)), built.gain(static_cast<int>(e)));
-  Mesh grid;  // a 12 x 9 grid of quads split in two: one boundary loop
-  for (int y = 0; y <= 9; ++y)
-    for (int x = 0; x <= 12; ++x) grid.points.push_back({x * 1.0, y * 1.0, 0.01 * x * y});
-  for (int y = 0; y < 9; ++y)
-    for (int x = 0; x < 12; ++x) {
-      const int a = y * 13 + x;
-      grid.faces.push_back({a, a + 1, a + 14});
-      grid.faces.push_back({a, a + 14, a + 13});
-    }
+  const Mesh grid = quad_grid(12, 9, 0.01);  // one boundary loop
   for (const Mesh& mesh : {m, grid}) {
     Topology t;
     ASSERT_EQ(t.build(mesh.faces, mesh.num_vertices(), true).kind, TopologyIssue::kNone);
