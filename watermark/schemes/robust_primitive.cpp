@@ -129,6 +129,7 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
         for (int v : g[j - 1].touched) {
           const double x = g[j - 1].value[v];
           const int r = role[j][v];
+          if (r == -1) continue;  // in no 1-to-4 group of level j: no hat reaches it (none in a full analysis)
           if (r >= 0) {
             g[j].add(r, x);
           } else {
