@@ -329,7 +329,6 @@ Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<
   return {sym == t.expected[entry], sym};
 }
 
-
 // Sizes of level 1 that the mark does not change: the median local length (the lattice's unit), the RMS
 // distance of the points to their centroid (the default storage error's scale), the largest coordinate.
 struct LevelOneScale {
