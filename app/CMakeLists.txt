@@ -36,6 +36,7 @@ add_library(hwm_gui STATIC
   viewer/panel_view.cpp
   viewer/panel_results.cpp
   viewer/widgets.cpp
+  viewer/synthetic_input.cpp
   viewer/text_wrap.cpp
   viewer/prefs.cpp
   viewer/param_fields.cpp

@@ -226,7 +226,8 @@ TEST(ParameterTable, EveryRouteExitsTwoByNameAndWritesNothing) {
 }
 
 // 0 typed into the viewer's G field must leave the viewer alive, with the message beside the field and G at
-// its last accepted value, and embedding must go on with it (issue 22, bug 1: the capacity line divided by G).
+// its last accepted value (the capacity line used to divide by G). While a field holds a refused value
+// nothing is embedded (the value in force is not the one on screen); once the fields are mended, it is.
 TEST(ParameterTable, TheViewerSurvivesGZeroTyped) {
   const std::string dir = test::temp_dir("params_gui");
   json script = json::array();
@@ -236,11 +237,17 @@ TEST(ParameterTable, TheViewerSurvivesGZeroTyped) {
   script.push_back({{"action", "type"}, {"field", "M"}, {"value", "-3"}});
   script.push_back({{"action", "type"}, {"field", "alpha_rob"}, {"value", "nan"}});
   script.push_back({{"action", "frames"}, {"count", 3}});
-  script.push_back({{"action", "embed"}});
-  script.push_back({{"action", "frames"}, {"count", 3}});
-  script.push_back({{"action", "extract"}});
+  script.push_back({{"action", "embed"}});  // refused: fields are red
   script.push_back({{"action", "frames"}, {"count", 3}});
   script.push_back({{"action", "quit"}});
+  json mended = script;
+  mended.erase(mended.size() - 1);
+  mended.push_back({{"action", "type"}, {"field", "G"}, {"value", "40"}});
+  mended.push_back({{"action", "type"}, {"field", "M"}, {"value", "32"}});
+  mended.push_back({{"action", "type"}, {"field", "alpha_rob"}, {"value", "0.5"}});
+  mended.push_back({{"action", "embed"}});
+  mended.push_back({{"action", "frames"}, {"count", 3}});
+  mended.push_back({{"action", "quit"}});
   std::ofstream(dir + "/script.json") << script.dump(1);
   std::string out;
   const int rc = run("cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config xvfb-run -a -s '-screen 0 1280x800x24' " + hwm() +
@@ -254,7 +261,17 @@ TEST(ParameterTable, TheViewerSurvivesGZeroTyped) {
   EXPECT_EQ(r["params"]["G"].get<int>(), 40);  // the last accepted values
   EXPECT_EQ(r["params"]["M"].get<int>(), 32);
   EXPECT_EQ(r["params"]["alpha_rob"].get<double>(), 0.5);
-  EXPECT_TRUE(r["checks"].contains("watermarked")) << r.dump(1).substr(0, 2000);  // embedding went on
+  EXPECT_FALSE(r["checks"].contains("watermarked")) << r.dump(1).substr(0, 2000);  // not embedded
+  bool said = false;
+  for (const auto& e : r["events"]) said |= e.get<std::string>().find("not embedded: G must be") != std::string::npos;
+  EXPECT_TRUE(said) << r["events"].dump(1);
+
+  std::ofstream(dir + "/mended.json") << mended.dump(1);
+  ASSERT_EQ(run("cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config xvfb-run -a -s '-screen 0 1280x800x24' " + hwm() +
+                    " --script mended.json --script-report mended_report.json", &out), 0) << out;
+  const json m = json::parse(slurp(dir + "/mended_report.json"));
+  EXPECT_TRUE(m["field_errors"].empty()) << m["field_errors"].dump();
+  EXPECT_TRUE(m["checks"].contains("watermarked"));  // embedded once every field was accepted
 }
 
 }  // namespace

@@ -170,12 +170,12 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
   d.perceptual = perceptual;
   if (!perceptual) return d;
   if (cli::same_connectivity(reference, mesh)) {
-    const MsdmResult m = msdm(reference, mesh);
+    const MsdmResult m = msdm(reference, mesh, {}, progress);
     d.msdm = m.msdm;
     d.msdm_local = to_floats(m.local);
   }
   progress.update(0.9);
-  const Msdm2Result m2 = msdm2(reference, mesh);
+  const Msdm2Result m2 = msdm2(reference, mesh, {}, progress);
   d.msdm2 = m2.msdm2;
   d.msdm2_original_to_degraded = m2.original_to_degraded;
   d.msdm2_degraded_to_original = m2.degraded_to_original;

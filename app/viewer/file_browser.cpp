@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "io/atomic_file.h"
+#include "viewer/widgets.h"
 
 namespace hwm::app {
 
@@ -22,9 +23,11 @@ bool is_mesh_file(const fs::path& p) {
   return false;
 }
 
-void FileBrowser::open(Mode mode, const std::string& title, const std::string& start_dir, const std::string& name) {
+void FileBrowser::open(Mode mode, const std::string& title, const std::string& start_dir, const std::string& name,
+                       const std::string& hint) {
   mode_ = mode;
   title_ = title;
+  hint_ = hint;
   std::error_code ec;
   dir_ = start_dir.empty() ? fs::current_path(ec) : fs::path(start_dir);
   if (!fs::is_directory(dir_, ec)) dir_ = dir_.parent_path();
@@ -60,7 +63,7 @@ std::optional<std::string> FileBrowser::draw() {
     just_opened_ = false;
   }
   std::optional<std::string> chosen;
-  ImGui::SetNextWindowSize(ImVec2(620, 460), ImGuiCond_Appearing);
+  ImGui::SetNextWindowSize(ImVec2(620, 480), ImGuiCond_Appearing);
   if (ImGui::BeginPopupModal(title_.c_str(), &open_)) {
     ImGui::TextUnformatted(fs::absolute(dir_).string().c_str());
     if (ImGui::Button("Up")) {
@@ -69,7 +72,7 @@ std::optional<std::string> FileBrowser::draw() {
     }
     ImGui::SameLine();
     if (ImGui::Checkbox("all files", &all_files_)) refresh();
-    ImGui::BeginChild("entries", ImVec2(0, -60), true);
+    ImGui::BeginChild("entries", ImVec2(0, -3.2f * ImGui::GetFrameHeightWithSpacing()), true);
     for (const auto& e : entries_) {
       std::error_code ec;
       const bool is_dir = e.is_directory(ec);
@@ -85,9 +88,20 @@ std::optional<std::string> FileBrowser::draw() {
       }
     }
     ImGui::EndChild();
-    ImGui::InputText("file", name_, sizeof name_);
+    // The name field has the keyboard from the start, its text selected: type a name, or press Enter.
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+    const bool entered = ImGui::InputText("file", name_, sizeof name_,
+                                          ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_AutoSelectAll);
+    remember_item("file");
     ImGui::SameLine();
-    if (ImGui::Button(mode_ == Mode::kOpen ? "Open" : "Save") && name_[0]) chosen = (dir_ / name_).string();
+    const char* verb = mode_ == Mode::kOpen ? "Open" : "Save";
+    if ((button(verb) || entered) && name_[0]) chosen = (dir_ / name_).string();
+    ImGui::SameLine();
+    if (button("Cancel##browser") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) {
+      open_ = false;
+      ImGui::CloseCurrentPopup();
+    }
+    if (!hint_.empty()) ImGui::TextDisabled("%s", hint_.c_str());
     if (!error_.empty()) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "%s", error_.c_str());
     if (chosen) {
       open_ = false;

@@ -12,8 +12,10 @@ namespace hwm::app {
 class FileBrowser {
  public:
   enum class Mode { kOpen, kSave };
-  // `name`: the file name the save field starts with.
-  void open(Mode mode, const std::string& title, const std::string& start_dir = "", const std::string& name = "");
+  // `name`: the file name the field starts with (selected, so typing replaces it; Enter confirms it).
+  // `hint`: a line under the field, the formats the extension chooses ("OBJ, OFF or PLY ...").
+  void open(Mode mode, const std::string& title, const std::string& start_dir = "", const std::string& name = "",
+            const std::string& hint = "");
   // Draws the modal when open; returns the chosen path once.
   std::optional<std::string> draw();
   bool is_open() const { return open_; }
@@ -22,7 +24,7 @@ class FileBrowser {
   void refresh();
   bool open_ = false, just_opened_ = false;
   Mode mode_ = Mode::kOpen;
-  std::string title_;
+  std::string title_, hint_;
   std::filesystem::path dir_;
   std::vector<std::filesystem::directory_entry> entries_;
   char name_[512] = {};

@@ -64,6 +64,11 @@ double JobRunner::progress() const {
   return progress_ ? progress_->fraction() : 0.0;
 }
 
+std::string JobRunner::phase() const {
+  std::lock_guard lock(mutex_);
+  return progress_ ? progress_->phase_name() : "";
+}
+
 std::string JobRunner::name() const {
   std::lock_guard lock(mutex_);
   return name_;

@@ -35,6 +35,7 @@ class JobRunner {
   void cancel();
   bool busy() const { return busy_.load(); }
   double progress() const;
+  std::string phase() const;  // the running job's step (Progress::phase), empty when none was named
   std::string name() const;
   // Main thread: when a job has finished, runs its commit (if it succeeded) and reports how it ended.
   Status poll();

@@ -1,12 +1,46 @@
 // The Attack panel: global, local and connectivity attacks of the watermarked mesh.
 #include "viewer/viewer_impl.h"
 
+#include <cmath>
+
 namespace hwm::app {
+
+namespace {
+// The attack fields' checks, in the field's own words (the library's messages name the command-line flags).
+CommitFields::Check at_least(const std::string& label, double lo, const char* what) {
+  return [label, lo, what](double v) {
+    return std::isfinite(v) && v >= lo ? std::string() : label + " must be " + what + ", not " + field_text(v, false);
+  };
+}
+CommitFields::Check within(const std::string& label, double lo, double hi, bool hi_open, const char* what) {
+  return [=](double v) {
+    return std::isfinite(v) && v >= lo && (hi_open ? v < hi : v <= hi) ? std::string()
+                                                                        : label + " must be " + what + ", not " + field_text(v, false);
+  };
+}
+CommitFields::Check finite(const std::string& label) {
+  return [label](double v) { return std::isfinite(v) ? std::string() : label + " must be a finite number"; };
+}
+}  // namespace
 
 void Viewer::draw_attack() {
   AttackOptions& a = attack_;
-  int seed = static_cast<int>(a.seed);
-  if (ImGui::InputInt("seed", &seed)) a.seed = static_cast<std::uint64_t>(std::max(seed, 0));
+  CommitFields& f = attack_fields_;
+  auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
+    return f.field(label, v, false, c, help, step);
+  };
+  auto integer = [&](const char* label, int* v, const CommitFields::Check& c, const char* help) {
+    double d = *v;
+    const bool changed = f.field(label, &d, true, c, help, 1);
+    if (changed) *v = static_cast<int>(d);
+    return changed;
+  };
+  {
+    double seed = static_cast<double>(a.seed);
+    if (f.field("seed", &seed, true, within("seed", 0, 4294967295.0, false, "an integer from 0 to 4294967295"),
+                "The attacks' random stream (noise, similarity, reordering)", 1))
+      a.seed = static_cast<std::uint64_t>(seed);
+  }
   ImGui::Checkbox("reorder", &a.reorder);
   ImGui::SameLine();
   ImGui::Checkbox("random similarity", &a.similarity);
@@ -22,39 +56,59 @@ void Viewer::draw_attack() {
     Similarity& g = *a.similarity_given;
     double axis[3] = {g.axis.x, g.axis.y, g.axis.z}, tr[3] = {g.translation.x, g.translation.y, g.translation.z};
     if (ImGui::InputScalarN("axis", ImGuiDataType_Double, axis, 3)) g.axis = {axis[0], axis[1], axis[2]};
-    input_double("angle (deg)", &g.angle_deg, "Rotation angle about the axis, degrees", 5);
+    real("angle (deg)", &g.angle_deg, finite("angle (deg)"), "Rotation angle about the axis, degrees", 5);
     if (ImGui::InputScalarN("translate", ImGuiDataType_Double, tr, 3)) g.translation = {tr[0], tr[1], tr[2]};
-    input_double("scale", &g.scale, "Uniform scale factor (> 0)", 0.1);
+    real("scale", &g.scale, [](double v) { return std::isfinite(v) && v > 0 ? "" : "scale must be positive, not " + field_text(v, false); },
+         "Uniform scale factor (> 0)", 0.1);
   }
-  input_double("noise", &a.noise, "Uniform noise amplitude, fraction of the mean vertex-to-centre distance (0.0025 = 0.25%)", 0.0005);
+  real("noise", &a.noise, at_least("noise", 0, "a number >= 0"),
+       "Uniform noise amplitude, fraction of the mean vertex-to-centre distance (0.0025 = 0.25%)", 0.0005);
   int kind = static_cast<int>(a.noise_kind);
   if (ImGui::Combo("noise kind", &kind, "uniform\0gaussian\0binary\0")) a.noise_kind = static_cast<NoiseKind>(kind);
   tooltip("uniform in [-A d, A d], Gaussian with sigma A d, or binary +-A d (Fig. 12(b)); also for local noise");
-  input_int("smooth", &a.smooth, "Laplacian smoothing iterations (uniform weights, simultaneous update)");
-  input_double("lambda", &a.lambda, "Laplacian smoothing factor lambda (the paper: 0.10)", 0.01);
-  input_int("quantize", &a.quantize, "Quantisation bits (0: none)");
+  integer("smooth", &a.smooth, within("smooth", 0, 1000000, false, "an integer from 0 to 1000000"),
+          "Laplacian smoothing iterations (uniform weights, simultaneous update)");
+  real("lambda", &a.lambda, within("lambda", 0, 1, false, "a number in [0, 1]"), "Laplacian smoothing factor lambda (the paper: 0.10)", 0.01);
+  integer("quantize", &a.quantize, within("quantize", 0, 30, false, "0 (none) or 1 to 30 bits"), "Quantisation bits (0: none)");
   int qm = a.quantize_mode == QuantizeMode::kBBox;
   if (ImGui::Combo("quantize mode", &qm, "center\0bbox\0")) a.quantize_mode = qm ? QuantizeMode::kBBox : QuantizeMode::kCenter;
-  input_int("precision##attack", &a.precision, "Round every coordinate to N significant digits (0: none)");
+  integer("precision##attack", &a.precision, within("precision", 0, 17, false, "0 (none) or 1 to 17 digits"),
+          "Round every coordinate to N significant digits (0: none)");
   ImGui::Separator();
-  input_double("local noise", &a.local_noise, "Noise inside the region only (Fig. 12(b))", 0.0005);
-  input_double("local pull", &a.local_pull, "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
-  input_double("local rotate", &a.local_rotate, "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
+  real("local noise", &a.local_noise, at_least("local noise", 0, "a number >= 0"), "Noise inside the region only (Fig. 12(b))", 0.0005);
+  real("local pull", &a.local_pull, finite("local pull"), "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
+  real("local rotate", &a.local_rotate, finite("local rotate"), "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
   // Narrower than the other fields, so that the Pick button beside it stays inside the panel (issue 22, bug 8).
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.45f);
-  input_int("centre vertex", &a.region.center, "The region's centre; shift+click on the mesh or press Pick");
+  const int n = versions_[kOriginal].mesh ? versions_[kOriginal].mesh->num_vertices() : 0;
+  integer("centre vertex", &a.region.center,
+          [n](double v) {
+            return v == -1 || (v >= 0 && v < n) ? std::string()
+                                                : "centre vertex must be -1 (none) or a vertex from 0 to " + std::to_string(n - 1) +
+                                                      ", not " + field_text(v, true);
+          },
+          "The region's centre; shift+click on the mesh or press Pick");
   ImGui::SameLine();
-  if (ImGui::Button(picking_ ? "click..." : "Pick")) picking_ = !picking_;
-  input_double("radius", &a.region.radius, "Region radius in mesh units", 0.01);
+  if (button(picking_ ? "click..." : "Pick")) picking_ = !picking_;
+  real("radius", &a.region.radius, at_least("radius", 0, "a number >= 0"), "Region radius in mesh units", 0.01);
   ImGui::Separator();
-  input_double("crop", &a.crop, "Remove this fraction of the bounding box along its longest axis", 0.05);
-  input_double("simplify", &a.simplify, "Quadric simplification to this vertex ratio", 0.05);
+  real("crop", &a.crop, within("crop", 0, 1, true, "a fraction in [0, 1)"), "Remove this fraction of the bounding box along its longest axis", 0.05);
+  real("simplify", &a.simplify, within("simplify", 0, 1, true, "a vertex ratio in [0, 1)"), "Quadric simplification to this vertex ratio", 0.05);
   int sub = a.subdivide == "midpoint" ? 1 : (a.subdivide == "loop" ? 2 : 0);
   if (ImGui::Combo("subdivide", &sub, "none\0midpoint\0loop\0")) a.subdivide = sub == 1 ? "midpoint" : (sub == 2 ? "loop" : "");
-  ImGui::BeginDisabled(runner_.busy() || !versions_[kOriginal].mesh || !a.any());
-  if (ImGui::Button("Apply attack")) attack();
+  const bool local = a.local_noise > 0 || a.local_pull != 0 || a.local_rotate != 0;
+  std::string why;
+  if (!f.errors().empty()) why = "fix " + f.errors().begin()->first.substr(0, f.errors().begin()->first.find("##")) + " first";
+  else if (local && (a.region.center < 0 || !(a.region.radius > 0)))
+    why = "a local attack needs a centre vertex (Pick, or shift+click) and a radius > 0";
+  else if (!a.any()) why = "set an attack above";
+  else if (!versions_[kOriginal].mesh) why = "load a mesh first";
+  ImGui::BeginDisabled(runner_.busy() || !why.empty());
+  if (button("Apply attack")) attack();
   ImGui::EndDisabled();
   tooltip("Attacks the watermarked mesh (or the original when nothing is embedded), then extracts and verifies");
+  ImGui::SameLine();
+  ImGui::TextDisabled("%s", why.c_str());  // always drawn, so nothing below moves when it appears
 }
 
 }  // namespace hwm::app

@@ -28,10 +28,12 @@ void Viewer::draw_results() {
                 report_->total_displacement.mean);
     if (embed_distortion_) wrappedf("against the original: %s", distortion_text(*embed_distortion_).c_str());
   }
-  for (int v = 1; v < 3; ++v) {
-    if (!versions_[v].mesh) continue;
+  // The original too once it was read: an opened file is version 0, and what it carries is the answer.
+  for (int v = 0; v < 3; ++v) {
+    if (!versions_[v].mesh || (v == kOriginal && !versions_[v].check)) continue;
     ImGui::Separator();
-    ImGui::TextUnformatted(v == 1 ? "watermarked" : versions_[v].description.c_str());
+    if (v == kOriginal) wrappedf("opened file (original): %s", versions_[v].description.c_str());
+    else ImGui::TextUnformatted(v == 1 ? "watermarked" : versions_[v].description.c_str());
     draw_check(versions_[v]);
     if (v == 2 && attack_distortion_) wrappedf("attack: %s", distortion_text(*attack_distortion_).c_str());
   }
@@ -119,11 +121,11 @@ void Viewer::draw_informed() {
   ImGui::Separator();
   ImGui::TextUnformatted("informed extraction (with the reference)");
   const Registration& g = x.registration;
-  ImGui::Text("  registration: scale %.4g, RMS residual %.3g%% of the diagonal, overlap %.1f%%", g.transform.scale,
-              100 * g.rms_residual, 100 * g.overlap);
+  wrappedf("  registration: scale %.4g, RMS residual %.3g%% of the diagonal, overlap %.1f%%", g.transform.scale,
+           100 * g.rms_residual, 100 * g.overlap);
   if (!x.matched) return ImGui::TextColored(ImVec4(1, 0.35f, 0.35f, 1), "  %s", x.mismatch.c_str());
-  ImGui::Text("  %d reference vertices resampled, %d erased", x.resampling.by_ray + x.resampling.by_closest,
-              x.resampling.erased_count);
+  wrappedf("  %d reference vertices resampled, %d erased", x.resampling.by_ray + x.resampling.by_closest,
+           x.resampling.erased_count);
   if (!x.robust) return wrappedf("  robust: %s", x.robust_error.c_str());
   wrappedf("  robust: %s%s", bits_to_hex(x.robust->bits).c_str(), x.robust->intact ? "  intact" : "  not intact");
   if (x.robust->correlation) ImGui::Text("  correlation %.3f, BER %.3f", *x.robust->correlation, *x.robust->ber);

@@ -58,10 +58,15 @@ void Viewer::draw_view() {
   ImGui::SameLine();
   ImGui::Checkbox("transparent", &transparent_);
   ImGui::SameLine();
-  if (ImGui::Button("Screenshot...")) {
+  if (button("Screenshot...")) {
     browser_save_ = kBrowseScreenshot;
-    browser_.open(FileBrowser::Mode::kSave, "Save the screenshot (PNG)", shot_dir_,
-                  "hwm_screenshot_" + std::to_string(++shots_) + ".png");
+    std::error_code ec;
+    const fs::path dir = shot_dir_.empty() ? fs::current_path(ec) : fs::path(shot_dir_);
+    std::string name;
+    do name = "hwm_screenshot_" + std::to_string(++shots_) + ".png";
+    while (fs::exists(dir / name, ec) && shots_ < 100000);
+    browser_.open(FileBrowser::Mode::kSave, "Save the screenshot (PNG)", dir.string(), name,
+                  "PNG, the 3D area as shown, at the scale set beside the button");
   }
   if (layout_.size() && layout_.front().area[2] > 0)
     ImGui::TextDisabled("  %d x %d pixels", (layout_.back().area[0] + layout_.back().area[2] - layout_.front().area[0]) * shot_scale_,

@@ -101,13 +101,6 @@ void Viewer::draw_watermark() {
   ImGui::EndDisabled();
   fields_.field("fragile_tolerance", settings_.params, 0.0001);
   ImGui::Separator();
-  const bool ready = loaded_ && loaded_->semiregular && !runner_.busy();
-  ImGui::BeginDisabled(!ready);
-  if (ImGui::Button("Embed")) embed();
-  ImGui::SameLine();
-  if (ImGui::Button("Extract / verify")) check(left_version_);
-  tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
-  ImGui::EndDisabled();
   input_text("reference", &reference_path_, "The owner's semiregular mesh (the watermarked or the original file) for the informed extraction; empty: the watermarked mesh in memory (docs/informed.md)");
   ImGui::BeginDisabled(runner_.busy() || !versions_[left_version_].mesh);
   if (ImGui::Button("Extract with reference")) check_informed_job(left_version_);
@@ -115,6 +108,27 @@ void Viewer::draw_watermark() {
   ImGui::EndDisabled();
   ImGui::Checkbox("MSDM / MSDM2", &perceptual_);
   tooltip("After embedding and after each attack, also measure the perceptual distortion: MSDM when the connectivity is shared (its local values are the \"msdm\" map) and MSDM2 (docs/metrics.md). HD and MRMS are always measured");
+}
+
+// Embed and Extract / verify, above the scrolling panels (they were below the fold at start-up), with the
+// reason they are off on the same line (empty when they are on), so nothing moves when it appears.
+void Viewer::draw_actions() {
+  std::string why;
+  if (!fields_.errors().empty()) why = "Embed is off: " + find_parameter(fields_.errors().begin()->first)->label + " holds a refused value";
+  else if (!loaded_) why = "Embed is off: load a mesh first";
+  else if (!loaded_->semiregular) why = "Embed is off: not semiregular (remesh: Info)";
+  else if (runner_.busy()) why = "Embed is off while a job runs";
+  ImGui::BeginDisabled(!why.empty());
+  if (button("Embed")) embed();
+  tooltip("Embeds the marks that are ticked in the Watermark panel into the loaded mesh, then measures and verifies it");
+  ImGui::SameLine();
+  if (button("Extract / verify")) check(left_version_);
+  tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
+  ImGui::EndDisabled();
+  // Its own line, always: a reason appearing moves nothing.
+  ImGui::PushStyleColor(ImGuiCol_Text, why.empty() ? ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled) : ImVec4(1, 0.6f, 0.4f, 1));
+  ImGui::TextUnformatted(why.empty() ? "ready" : why.c_str());
+  ImGui::PopStyleColor();
 }
 
 }  // namespace hwm::app

@@ -4,22 +4,92 @@
 #include <imgui.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 namespace hwm::app {
 
-bool ParamFields::accept(const ParamSpec& p, double v, ParameterSet& s) {
-  const std::string problem = check_parameter(p, v, p.label);
+std::string field_text(double v, bool integer) {
+  char buf[64];
+  if (integer && std::fabs(v) < 1e15) std::snprintf(buf, sizeof buf, "%.0f", v);
+  else std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+const std::string* CommitFields::refused_text(const std::string& label) const {
+  const auto it = text_.find(label);
+  return it == text_.end() ? nullptr : &it->second;
+}
+
+std::string CommitFields::commit(const std::string& label, const std::string& text, double* value, bool integer,
+                                 const Check& check) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  std::string problem;
+  while (end && *end == ' ') ++end;
+  if (text.empty() || end == text.c_str() || *end) problem = label + " must be a number, not '" + text + "'";
+  else if (integer && std::isfinite(v) && v != std::floor(v)) problem = label + " must be an integer, not " + text;
+  else problem = check(v);
   if (!problem.empty()) {
-    draft_[p.key] = v;
-    errors_[p.key] = problem;
-    return false;
+    text_[label] = text;
+    errors_[label] = problem;
+    return problem;
   }
-  draft_.erase(p.key);
-  errors_.erase(p.key);
-  const bool changed = p.get(s) != v;
-  p.set(s, v);
+  text_.erase(label);
+  errors_.erase(label);
+  *value = v;
+  return "";
+}
+
+bool CommitFields::field(const std::string& label, double* value, bool integer, const Check& check,
+                         const std::string& help, double step) {
+  ImGui::PushID(label.c_str());
+  const auto refused = text_.find(label);
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%s", refused != text_.end() ? refused->second.c_str() : field_text(*value, integer).c_str());
+  const float buttons = step > 0 ? 2 * (ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x) : 0;
+  ImGui::SetNextItemWidth(std::max(40.0f, ImGui::CalcItemWidth() - buttons));
+  const bool refused_now = refused != text_.end();
+  if (refused_now) ImGui::PushStyleColor(ImGuiCol_FrameBg, ImVec4(0.55f, 0.12f, 0.10f, 1));
+  ImGui::InputText("##v", buf, sizeof buf, ImGuiInputTextFlags_CharsScientific | ImGuiInputTextFlags_AutoSelectAll);
+  if (refused_now) ImGui::PopStyleColor();
+  remember_item(label);
+  if (!help.empty()) tooltip(help.c_str());
+  bool changed = false;
+  // Applied once confirmed: Enter, Tab or focus moving elsewhere.
+  if (ImGui::IsItemDeactivatedAfterEdit()) {
+    const double before = *value;
+    changed = commit(label, buf, value, integer, check).empty() && *value != before;
+  }
+  if (step > 0) {
+    for (const char* b : {"-", "+"}) {
+      ImGui::SameLine(0, ImGui::GetStyle().ItemInnerSpacing.x);
+      if (ImGui::Button(b, ImVec2(ImGui::GetFrameHeight(), ImGui::GetFrameHeight()))) {
+        const double before = *value;
+        const double next = *value + (*b == '-' ? -step : step);
+        changed = commit(label, field_text(next, integer), value, integer, check).empty() && *value != before;
+      }
+    }
+  }
+  ImGui::SameLine(0, ImGui::GetStyle().ItemInnerSpacing.x);
+  ImGui::TextUnformatted(label.substr(0, label.find("##")).c_str());
+  const auto e = errors_.find(label);
+  if (e != errors_.end()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
+    wrappedf("%s; in force: %s", e->second.c_str(), field_text(*value, integer).c_str());
+    ImGui::PopStyleColor();
+  }
+  ImGui::PopID();
   return changed;
+}
+
+void ParamFields::sync_errors() {
+  errors_.clear();
+  for (const ParamSpec& p : parameter_table()) {
+    const auto e = fields_.errors().find(p.label);
+    if (e != fields_.errors().end()) errors_[p.key] = e->second;
+  }
 }
 
 bool ParamFields::field(const std::string& key, ParameterSet& s, double step) {
@@ -28,38 +98,29 @@ bool ParamFields::field(const std::string& key, ParameterSet& s, double step) {
     ImGui::TextDisabled("(no field for %s)", key.c_str());
     return false;
   }
-  const auto d = draft_.find(key);
-  double v = d != draft_.end() ? d->second : p->get(s);
-  bool edited = false;
+  const std::string help = p->help + "\n" + p->key + ": " + parameter_range(*p) + ", default " + parameter_default(*p) +
+                           (p->unit.empty() ? "" : " " + p->unit);
   if (p->type == ParamSpec::Type::kBool) {
-    bool b = v != 0;
-    edited = ImGui::Checkbox(p->label.c_str(), &b);
-    v = b ? 1 : 0;
-  } else if (p->type == ParamSpec::Type::kInt) {
-    // The field holds an int; a draft beyond int's range (from a script) is shown clamped.
-    int i = static_cast<int>(std::fmax(std::fmin(v, std::numeric_limits<int>::max()), std::numeric_limits<int>::min()));
-    edited = ImGui::InputInt(p->label.c_str(), &i);
-    if (edited) v = i;
-  } else {
-    edited = ImGui::InputDouble(p->label.c_str(), &v, step, step * 10, "%.6g");
+    bool b = p->get(s) != 0;
+    const bool edited = ImGui::Checkbox(p->label.c_str(), &b);
+    remember_item(p->label);
+    tooltip(help.c_str());
+    if (edited) p->set(s, b ? 1 : 0);
+    return edited;
   }
-  if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("%s\n%s: %s, default %s%s", p->help.c_str(), p->key.c_str(), parameter_range(*p).c_str(),
-                      parameter_default(*p).c_str(), p->unit.empty() ? "" : (" " + p->unit).c_str());
-  const bool changed = edited && accept(*p, v, s);
-  const auto e = errors_.find(key);
-  if (e != errors_.end()) {
-    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
-    wrappedf("%s", e->second.c_str());
-    ImGui::PopStyleColor();
-  }
+  double v = p->get(s);
+  const bool integer = p->type == ParamSpec::Type::kInt;
+  const bool changed = fields_.field(p->label, &v, integer, [p](double x) { return check_parameter(*p, x, p->label); },
+                                     help, integer && step == 0 ? 0 : step);
+  if (changed) p->set(s, v);
+  sync_errors();
   return changed;
 }
 
 std::string ParamFields::type(const std::string& key, const std::string& text, ParameterSet& s) {
   const ParamSpec* p = find_parameter(key);
   if (!p) throw InvalidParameter("no parameter field \"" + key + "\" (see docs/parameters.md)");
-  if (p->type == ParamSpec::Type::kChoice) {
+  if (p->type == ParamSpec::Type::kChoice || p->type == ParamSpec::Type::kBool) {
     ParameterSet copy = s;
     try {
       set_parameter_text(copy, *p, text, "", p->label);
@@ -69,23 +130,12 @@ std::string ParamFields::type(const std::string& key, const std::string& text, P
     s = copy;
     return "";
   }
-  double v = std::nan("");
-  try {
-    ParameterSet probe;
-    set_parameter_text(probe, *p, text, "", p->label);  // parses; a value out of range throws below
-    v = p->get(probe);
-  } catch (const ParameterError&) {
-    // Not accepted as typed: keep it as the draft when it is a number, so the field shows it.
-    char* end = nullptr;
-    v = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end) {
-      errors_[key] = p->label + " must be " + parameter_range(*p) + ", not '" + text + "'";
-      return errors_[key];
-    }
-  }
-  accept(*p, v, s);
-  const auto e = errors_.find(key);
-  return e == errors_.end() ? "" : e->second;
+  double v = p->get(s);
+  const std::string problem = fields_.commit(p->label, text, &v, p->type == ParamSpec::Type::kInt,
+                                             [p](double x) { return check_parameter(*p, x, p->label); });
+  if (problem.empty()) p->set(s, v);
+  sync_errors();
+  return problem;
 }
 
 }  // namespace hwm::app

@@ -11,6 +11,7 @@
 #include "io/atomic_file.h"
 #include "engine/colormap.h"
 #include "render/scene.h"
+#include "viewer/synthetic_input.h"
 
 namespace hwm::app {
 
@@ -78,7 +79,9 @@ void check_viewer_script(const json& script, const std::string& where) {
     const Checker c{a, at + " (" + act + ")"};
     if (act == "open") {
       c.allow({"file"}), c.string("file", true);
-    } else if (act == "embed" || act == "extract" || act == "cancel" || act == "expect_busy" || act == "quit" ||
+    } else if (act == "cancel") {
+      c.allow({"when_phase"}), c.string("when_phase", false);
+    } else if (act == "embed" || act == "extract" || act == "expect_busy" || act == "quit" ||
                act == "reset_params" || act == "copy_command" || act == "scroll") {
       c.allow({});
     } else if (act == "extract_reference") {
@@ -148,7 +151,7 @@ void check_viewer_script(const json& script, const std::string& where) {
       c.allow({"on"}), c.boolean("on");
     } else if (act == "key") {
       c.allow({"key"}), c.string("key", true);
-      static const std::set<std::string> keys = {"ctrl+o", "ctrl+s", "f", "home", "space", "w", "f1",
+      static const std::set<std::string> keys = {"ctrl+o", "ctrl+s", "ctrl+q", "f", "home", "space", "w", "f1",
                                                  "0", "1", "2", "3", "4", "5", "6", "7", "8", "9"};
       if (!keys.count(a["key"].get<std::string>())) c.fail("unknown key \"" + a["key"].get<std::string>() + "\"");
     } else if (act == "save_params" || act == "load_params") {
@@ -187,9 +190,31 @@ void check_viewer_script(const json& script, const std::string& where) {
       const float s = cli::json_float(a["scale"], "scale");
       if (!(s >= 0.75f && s <= 2.5f)) c.fail("\"scale\" must be from 0.75 to 2.5");
     } else if (act == "screenshot") {
-      c.allow({"file"}), c.string("file", true);
+      c.allow({"file", "while_busy"}), c.string("file", true), c.boolean("while_busy");
     } else if (act == "render") {
       c.allow({"file", "width", "height"}), c.string("file", true), c.integer("width", 1, 16384), c.integer("height", 1, 16384);
+    } else if (act == "click" || act == "wheel") {
+      c.allow({"widget", "x", "y", "button", "shift", "double", "turns", "while_busy"});
+      c.string("widget", false), c.number("x"), c.number("y"), c.integer("button", 0, 2), c.boolean("shift");
+      c.boolean("double"), c.number("turns"), c.boolean("while_busy");
+      if (a.contains("widget") == (a.contains("x") || a.contains("y")))
+        c.fail("takes a \"widget\" (its label) or a pixel \"x\" and \"y\"");
+      if (!a.contains("widget") && !(a.contains("x") && a.contains("y"))) c.fail("needs both \"x\" and \"y\"");
+    } else if (act == "type_text") {
+      c.allow({"widget", "text", "enter"}), c.string("widget", false), c.string("text", true), c.boolean("enter");
+    } else if (act == "press") {
+      c.allow({"key", "ctrl", "shift", "while_busy"}), c.string("key", true), c.boolean("ctrl"), c.boolean("shift");
+      c.boolean("while_busy");
+      if (key_code(a["key"].get<std::string>()) < 0)
+        c.fail("unknown key \"" + a["key"].get<std::string>() + "\" (a to z, 0 to 9, enter, escape, tab, space, "
+               "backspace, delete, home, end, left, right, up, down, f1 to f12)");
+    } else if (act == "drag") {
+      c.allow({"from", "to", "button", "steps"}), c.integer("button", 0, 2), c.integer("steps", 1, 1000);
+      for (const char* f : {"from", "to"})
+        if (!a.contains(f) || !a[f].is_array() || a[f].size() != 2 || !a[f][0].is_number() || !a[f][1].is_number())
+          c.fail("\"" + std::string(f) + "\" must be a pixel [x, y]");
+    } else if (act == "expect_widget") {
+      c.allow({"widget", "enabled", "shown"}), c.string("widget", true), c.boolean("enabled"), c.boolean("shown");
     } else if (act == "save") {
       c.allow({"version", "file", "overwrite"}), c.string("file", true), c.boolean("overwrite");
       if (!a.contains("version")) c.fail("needs \"version\"");

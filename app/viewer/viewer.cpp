@@ -66,6 +66,7 @@ int Viewer::run() {
     if (ui_scale_dirty_) apply_ui_scale();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
+    input_.apply(ImGui::GetIO());  // a script's clicks and typing, where the backend put the window system's
     ImGui::NewFrame();
     draw_ui();
     ImGui::Render();
@@ -120,6 +121,17 @@ void Viewer::handle_status(const JobRunner::Status& st) {
   using K = JobRunner::Status::Kind;
   if (st.kind == K::kFailed) log_error(st.job + ": " + st.message);
   if (st.kind == K::kCancelled) log(st.message + "; the displayed meshes are unchanged");
+  if (st.kind != K::kNone && cancel_.requested) {  // how long the job took to stop (the script report's "cancels")
+    cancels_.push_back({{"job", st.job}, {"phase", cancel_.phase}, {"ms", ms_since(cancel_.at)},
+                        {"cancelled", st.kind == K::kCancelled}});
+    cancel_.requested = false;
+  }
+}
+
+void Viewer::cancel_job() {
+  if (!runner_.busy()) return;
+  if (!cancel_.requested) cancel_ = {true, runner_.phase(), std::chrono::steady_clock::now()};
+  runner_.cancel();
 }
 
 void Viewer::log(const std::string& m) {
@@ -141,6 +153,7 @@ void Viewer::draw_ui() {
   ImGui::Begin("hwm", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                                    ImGuiWindowFlags_NoScrollbar);
   draw_file_section();
+  draw_actions();
   draw_job_section();  // above the scrolling part: a running job and Cancel stay in sight (issue 22, bug 4)
   overflow_px_ = 0;  // measured afresh each frame
   ImGui::BeginChild("panels");
@@ -171,7 +184,10 @@ void Viewer::draw_ui() {
   if (auto p = browser_.draw()) {
     if (browser_save_ == kBrowseSaveParams) save_params(*p);
     else if (browser_save_ == kBrowseLoadParams) load_params(*p);
-    else if (browser_save_ >= 0) save(browser_save_, *p, false);
+    else if (browser_save_ == kBrowseScreenshot) {
+      shot_dir_ = fs::path(*p).parent_path().string();
+      shot(*p, shot_scale_);
+    } else if (browser_save_ >= 0 && browser_save_ < kVersionCount) save(browser_save_, *p, false);
     else open(*p);
   }
   if (!overwrite_path_.empty()) {  // Save onto an existing file asks first
@@ -208,10 +224,7 @@ void Viewer::draw_ui() {
 }
 
 void Viewer::draw_file_section() {
-  if (ImGui::Button("Open...")) {
-    browser_save_ = -1;
-    browser_.open(FileBrowser::Mode::kOpen, "Open mesh", loaded_ ? fs::path(loaded_->path).parent_path().string() : "");
-  }
+  if (button("Open...")) browse_open();
   ImGui::SameLine();
   if (ImGui::BeginCombo("##recent", "Recent files")) {
     for (const std::string& f : recent_.list())
@@ -219,13 +232,10 @@ void Viewer::draw_file_section() {
     ImGui::EndCombo();
   }
   ImGui::SameLine();
-  if (ImGui::Button("Save...")) ImGui::OpenPopup("save_version");
+  if (button("Save...")) ImGui::OpenPopup("save_version");
   if (ImGui::BeginPopup("save_version")) {
     for (int v = 0; v < kVersionCount; ++v)
-      if (versions_[v].mesh && ImGui::Selectable(kVersionNames[v])) {
-        browser_save_ = v;
-        browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[v] + " mesh");
-      }
+      if (versions_[v].mesh && ImGui::Selectable(kVersionNames[v])) browse_save(v);
     ImGui::EndPopup();
   }
   if (ImGui::Button("Help (F1)")) show_help_ = !show_help_;
@@ -234,16 +244,44 @@ void Viewer::draw_file_section() {
   ImGui::TextDisabled("drop a mesh file on the window to open it");
 }
 
+void Viewer::browse_open() {
+  browser_save_ = -1;
+  browser_.open(FileBrowser::Mode::kOpen, "Open mesh", loaded_ ? fs::path(loaded_->path).parent_path().string() : "", "",
+                "OBJ, OFF, PLY, STL, or the .gz of the first three");
+}
+
+// The name offered: the input's stem and the version ("bunny_watermarked.off"), numbered past existing files.
+void Viewer::browse_save(int version) {
+  browser_save_ = version;
+  const fs::path in = loaded_ ? fs::path(loaded_->path) : fs::path("mesh.off");
+  std::string stem = in.stem().string(), ext = in.extension().string();
+  if (ext == ".gz") stem = fs::path(stem).stem().string(), ext = fs::path(in.stem()).extension().string();
+  if (ext != ".obj" && ext != ".off" && ext != ".ply") ext = ".off";
+  std::string tag = kVersionNames[version];
+  std::replace(tag.begin(), tag.end(), ' ', '_');
+  const fs::path dir = in.parent_path();
+  std::string name = stem + "_" + tag + ext;
+  std::error_code ec;
+  for (int n = 2; fs::exists(dir / name, ec) && n < 1000; ++n) name = stem + "_" + tag + "_" + std::to_string(n) + ext;
+  browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[version] + " mesh", dir.string(), name,
+                "The extension chooses the format: .obj, .off or .ply (written atomically, never over the input)");
+}
+
 void Viewer::draw_job_section() {
+  // One line of the same height busy or idle, so the panels below never move when a job starts or ends.
   if (runner_.busy()) {
-    wrappedf("%s", runner_.name().c_str());
-    ImGui::ProgressBar(static_cast<float>(runner_.progress()), ImVec2(-80, 0));
+    char overlay[160];
+    const std::string phase = runner_.phase();
+    std::snprintf(overlay, sizeof overlay, "%.60s%s%s %d%%", runner_.name().c_str(), phase.empty() ? "" : ": ", phase.c_str(),
+                  static_cast<int>(100 * runner_.progress()));
+    ImGui::ProgressBar(static_cast<float>(runner_.progress()), ImVec2(-80 * ui_scale_, 0), overlay);
     ImGui::SameLine();
-    if (ImGui::Button("Cancel")) runner_.cancel();
+    if (button("Cancel##job")) cancel_job();
     // Counted for the script report: a running job's Cancel must stay in sight however the panels scroll.
     ++job_line_.busy_frames;
     if (ImGui::IsItemVisible()) ++job_line_.cancel_visible;
   } else {
+    ImGui::AlignTextToFramePadding();
     ImGui::TextDisabled("idle - frame %.1f ms", frame_ms_);
   }
   ImGui::Separator();

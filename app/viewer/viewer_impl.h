@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <filesystem>
@@ -41,6 +42,7 @@
 #include "viewer/job_runner.h"
 #include "viewer/param_fields.h"
 #include "viewer/script.h"
+#include "viewer/synthetic_input.h"
 #include "viewer/viewer.h"
 #include "viewer/widgets.h"
 
@@ -133,10 +135,21 @@ class Viewer {
   void set_range_mode(engine::ScalarRange::Mode mode);
 
   void save(int version, const std::string& path, bool overwrite);
+  // The file dialogs: open a mesh; save a version under a default name beside the input.
+  void browse_open();
+  void browse_save(int version);
 
   void screenshot(const std::string& path, int w, int h);
 
   void handle_status(const JobRunner::Status& st);
+  // Cancel (the button, a script): asks the job to stop and notes when, and in which step.
+  void cancel_job();
+  struct {
+    bool requested = false;
+    std::string phase;
+    std::chrono::steady_clock::time_point at;
+  } cancel_;
+  json cancels_ = json::array();  // per cancelled job: its step and the milliseconds it took to stop
   void apply_ui_scale();
   void save_prefs();
 
@@ -182,6 +195,7 @@ class Viewer {
   static constexpr Shortcut kShortcuts[] = {
       {"Ctrl+O", "open a mesh"},
       {"Ctrl+S", "save the mesh shown on the left"},
+      {"Ctrl+Q", "quit"},
       {"F", "fit the camera to the mesh"},
       {"Home", "reset the camera (front view) and fit"},
       {"Space", "show the original or the watermarked mesh on the left"},
@@ -191,7 +205,7 @@ class Viewer {
       {"F1", "this help"},
   };
 
-  // None while a text field has the keyboard, so typing a value never triggers one.
+  // None while a text field has the keyboard or a popup is open, so typing a value never triggers one.
   void handle_keys();
 
   void shortcut(const std::string& k);
@@ -207,6 +221,9 @@ class Viewer {
   void draw_file_section();
 
   void draw_job_section();
+
+  // Embed and Extract / verify, always in sight, and why they are off.
+  void draw_actions();
 
   void draw_info();
 
@@ -250,6 +267,7 @@ class Viewer {
   Settings settings_;
   ParamFields fields_;  // the parameter fields: drafts the library refused, with its messages
   AttackOptions attack_;
+  CommitFields attack_fields_;  // the Attack panel's numeric fields (refused values kept there, not in attack_)
   RemeshOptions remesh_;
   bool remesh_normalize_ = true, remesh_auto_ = false;
   AutoBase remesh_search_;
@@ -319,7 +337,12 @@ class Viewer {
   std::vector<std::string> events_;
   std::string error_popup_;
   json script_;
+  SyntheticInput input_;  // the script's mouse and keyboard (click, type_text, press, drag, wheel)
+  // The script's input actions: the widget's centre (or the pixel) clicked, the field typed into.
+  void script_input(const json& a);
   size_t script_pos_ = 0;
+  int scroll_tries_ = 0;
+  int phase_waits_ = 0;  // frames a "cancel" with "when_phase" has waited  // frames an input action waited for its widget to scroll into sight
   int wait_frames_ = 0;
   bool script_failed_ = false;
   long long frames_ = 0, frames_busy_ = 0;

@@ -21,6 +21,7 @@ void Viewer::open(const std::string& path) {
       // The local attack's region belongs to the previous mesh (its vertex ids mean nothing here).
       attack_.region = Region{};
       fields_.reset();
+      attack_fields_.reset();
       left_version_ = kOriginal;
       right_version_ = kOriginal;
       map_ = "none";
@@ -62,12 +63,17 @@ void Viewer::choose_levels() {
 
 void Viewer::embed() {
   if (!loaded_ || !loaded_->semiregular) return log_error("load a semiregular mesh first");
+  if (!fields_.errors().empty())
+    return log_error("not embedded: " + fields_.errors().begin()->second + " (the field holds a refused value)");
   const Settings s = settings_;
   const Mesh original = loaded_->mesh;
   const bool perceptual = perceptual_;
   runner_.start("embed", [this, s, original, perceptual](Progress& p) -> JobRunner::Commit {
+    p.phase("embedding");
     auto e = std::make_shared<Embedded>(embed_mesh(original, s, p));
+    p.phase("extracting");
     auto c = std::make_shared<Checked>(check_mesh(e->mesh, s, p));
+    p.phase("measuring");
     auto d = std::make_shared<Distortion>(measure_distortion(original, e->mesh, perceptual, p));
     return [this, e, c, d] {
       Version& w = versions_[kWatermarked];
@@ -98,21 +104,30 @@ void Viewer::embed() {
 void Viewer::attack() {
   const int src = versions_[kWatermarked].mesh ? kWatermarked : kOriginal;
   if (!versions_[src].mesh) return log_error("load a mesh first");
+  if (!attack_fields_.errors().empty())
+    return log_error("not attacked: " + attack_fields_.errors().begin()->second + " (the field holds a refused value)");
   const Mesh mesh = *versions_[src].mesh;
   const AttackOptions a = attack_;
   const Settings s = settings_;
   const bool marked = versions_[kWatermarked].mesh.has_value();
   const bool perceptual = perceptual_;
   runner_.start("attack", [this, mesh, a, s, marked, perceptual](Progress& p) -> JobRunner::Commit {
+    p.phase("attacking");
     auto r = std::make_shared<AttackResult>(apply_attacks(mesh, a, p));
+    p.phase("measuring");
     auto d = std::make_shared<Distortion>(measure_distortion(mesh, r->mesh, perceptual, p));
+    p.phase("extracting");
     std::shared_ptr<Checked> c;
     std::string lost;
     if (marked) {
+      // The attacked mesh is shown whatever its reading: a mesh the marks cannot be read from (no longer
+      // semiregular, or the fragile steps cannot be derived from its geometry) says why, and loses nothing.
       try {
         c = std::make_shared<Checked>(check_mesh(r->mesh, s, p));
-      } catch (const NotSemiregularError& e) {
-        lost = e.what();
+      } catch (const Cancelled&) {
+        throw;
+      } catch (const Error& e) {
+        lost = std::string("not extracted from the attacked mesh: ") + e.what();
       }
     }
     return [this, r, d, c, a, lost] {
@@ -141,6 +156,7 @@ void Viewer::check(int version) {
   const Mesh mesh = *versions_[version].mesh;
   const Settings s = settings_;
   runner_.start("extract", [this, mesh, s, version](Progress& p) -> JobRunner::Commit {
+    p.phase("extracting");
     auto c = std::make_shared<Checked>(check_mesh(mesh, s, p));
     return [this, c, version] {
       versions_[version].check = *c;

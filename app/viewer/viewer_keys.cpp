@@ -5,8 +5,11 @@ namespace hwm::app {
 
 void Viewer::handle_keys() {
   const ImGuiIO& io = ImGui::GetIO();
-  if (io.WantTextInput) return;
   const bool ctrl = io.KeyCtrl;
+  // Ctrl+Q quits from anywhere; nothing else acts while a field has the keyboard or a dialog, a drop-down or
+  // the error message is open (a number typed there used to change the map behind it).
+  if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) return shortcut("ctrl+q");
+  if (io.WantTextInput || ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId) || browser_.is_open()) return;
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) shortcut("ctrl+o");
   else if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) shortcut("ctrl+s");
   else if (ctrl) return;
@@ -22,12 +25,12 @@ void Viewer::handle_keys() {
 
 void Viewer::shortcut(const std::string& k) {
   if (k == "ctrl+o") {
-    browser_save_ = -1;
-    browser_.open(FileBrowser::Mode::kOpen, "Open mesh", loaded_ ? fs::path(loaded_->path).parent_path().string() : "");
+    browse_open();
   } else if (k == "ctrl+s") {
     if (!versions_[left_version_].mesh) return log_error("nothing to save");
-    browser_save_ = left_version_;
-    browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[left_version_] + " mesh");
+    browse_save(left_version_);
+  } else if (k == "ctrl+q") {
+    quit_ = true;
   } else if (k == "f") {
     fit_pending_ = true;
   } else if (k == "home") {

@@ -16,7 +16,9 @@ void Viewer::run_script(int w, int h) {
   }
   const json& a = script_[script_pos_];
   const std::string act = a.value("action", "");
-  if (runner_.busy() && act != "cancel" && act != "frames" && act != "expect_busy") return;  // wait for the job
+  if (input_.pending()) return;  // the last input action's steps are still being fed, one a frame
+  const bool waits = act != "cancel" && act != "frames" && act != "expect_busy" && !a.value("while_busy", false);
+  if (runner_.busy() && waits) return;  // wait for the job
   ++script_pos_;
   try {
     if (act == "open") open(a.at("file").get<std::string>());
@@ -28,6 +30,7 @@ void Viewer::run_script(int w, int h) {
     }
     else if (act == "attack") {
       attack_ = cli::attack_from_json(a.at("attack"), "script");
+      attack_fields_.reset();
       attack();
     } else if (act == "params") {  // all or nothing: a refused value leaves the settings as they were
       ParameterSet next = settings_.params;
@@ -66,7 +69,16 @@ void Viewer::run_script(int w, int h) {
                        : m == "symmetric" ? engine::ScalarRange::Mode::kSymmetric : engine::ScalarRange::Mode::kAuto);
       }
     } else if (act == "frames") wait_frames_ = a.value("count", 1);
-    else if (act == "cancel") runner_.cancel();
+    else if (act == "cancel") {
+      // "when_phase": wait (frame by frame, up to 20000 frames) until the job is in that step.
+      if (a.contains("when_phase") && runner_.busy() && runner_.phase() != a["when_phase"].get<std::string>()) {
+        if (++phase_waits_ > 20000) throw std::runtime_error("the job never reached " + a["when_phase"].dump());
+        --script_pos_;
+        return;
+      }
+      phase_waits_ = 0;
+      cancel_job();
+    }
     else if (act == "msdm") perceptual_ = a.value("on", true);
     else if (act == "expect_busy") {
       if (!runner_.busy()) throw std::runtime_error("expected a running job");
@@ -112,10 +124,64 @@ void Viewer::run_script(int w, int h) {
       ui_scale_dirty_ = true;
     }
     else if (act == "quit") quit_ = true;
+    else if (act == "click" || act == "type_text" || act == "press" || act == "drag" || act == "wheel" ||
+             act == "expect_widget")
+      script_input(a);
     else throw std::runtime_error("unknown script action \"" + act + "\"");
   } catch (const std::exception& e) {
     log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
     script_failed_ = true;
+  }
+}
+
+void Viewer::script_input(const json& a) {
+  const std::string act = a.at("action").get<std::string>();
+  std::optional<ItemRecord> w;
+  if (a.contains("widget")) {
+    const std::string name = a["widget"].get<std::string>();
+    w = item_record(name);
+    if (act == "expect_widget") {
+      if (a.contains("shown") && a["shown"].get<bool>() != w.has_value())
+        throw std::runtime_error("widget \"" + name + "\" is " + (w ? "shown" : "not shown"));
+      if (a.contains("enabled") && w && a["enabled"].get<bool>() != w->enabled)
+        throw std::runtime_error("widget \"" + name + "\" is " + (w->enabled ? "enabled" : "disabled"));
+      return;
+    }
+    if (w && !w->visible && act != "expect_widget") {  // scrolled out of the panel: scroll to it, then aim
+      if (++scroll_tries_ > 5) throw std::runtime_error("widget \"" + name + "\" stays out of sight");
+      scroll_to_item(name);
+      --script_pos_;  // this action again in a few frames
+      wait_frames_ = 2;
+      return;
+    }
+    scroll_tries_ = 0;
+    if (!w) {
+      std::string shown;
+      for (const std::string& n : recent_items()) shown += (shown.empty() ? "" : ", ") + n;
+      throw std::runtime_error("no widget \"" + name + "\" on screen (shown: " + shown + ")");
+    }
+  }
+  const float cx = w ? 0.5f * (w->rect[0] + w->rect[2]) : a.value("x", 0.0f);
+  const float cy = w ? 0.5f * (w->rect[1] + w->rect[3]) : a.value("y", 0.0f);
+  if (act == "click") {
+    input_.click(cx, cy, a.value("button", 0), a.value("shift", false), a.value("double", false));
+  } else if (act == "type_text") {
+    // A field is clicked near its left end (its label is on the right), its text selected and replaced.
+    if (w) {
+      input_.click(w->rect[0] + 6, cy);
+      input_.key(key_code("a"), true);
+    }
+    input_.type(a.at("text").get<std::string>());
+    if (a.value("enter", true)) input_.key(key_code("enter"));
+  } else if (act == "press") {
+    input_.key(key_code(a.at("key").get<std::string>()), a.value("ctrl", false), a.value("shift", false));
+  } else if (act == "drag") {
+    const auto& f = a.at("from");
+    const auto& t = a.at("to");
+    input_.drag(f[0].get<float>(), f[1].get<float>(), t[0].get<float>(), t[1].get<float>(), a.value("button", 0),
+                a.value("steps", 8));
+  } else if (act == "wheel") {
+    input_.wheel(cx, cy, a.value("turns", 1.0f));
   }
 }
 
@@ -142,6 +208,7 @@ void Viewer::write_script_report() {
             {"coarse_draws", coarse_draws_},
             {"gl", engine::gl_description()},
             {"events", events_},
+            {"cancels", cancels_},
             {"failed", script_failed_},
             {"field_errors", fields_.errors()},
             {"copied_commands", copied_commands_},

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdarg>
 #include <cstdio>
+#include <map>
 
 #include "viewer/text_wrap.h"
 
@@ -17,6 +18,7 @@ void tooltip(const char* text) {
 
 bool input_double(const char* label, double* v, const char* help, double step, const char* fmt) {
   const bool changed = ImGui::InputDouble(label, v, step, step * 10, fmt);
+  remember_item(label);
   tooltip(help);
   return changed;
 }
@@ -26,12 +28,14 @@ bool input_text(const char* label, std::string* v, const char* help) {
   std::snprintf(buf, sizeof buf, "%s", v->c_str());
   const bool changed = ImGui::InputText(label, buf, sizeof buf);
   if (changed) *v = buf;
+  remember_item(label);
   tooltip(help);
   return changed;
 }
 
 bool input_int(const char* label, int* v, const char* help) {
   const bool changed = ImGui::InputInt(label, v);
+  remember_item(label);
   tooltip(help);
   return changed;
 }
@@ -59,6 +63,52 @@ void wrappedf(const char* fmt, ...) {
 float overflow_px() {
   const ImGuiWindow* w = ImGui::GetCurrentWindow();
   return std::max(0.0f, w->DC.CursorMaxPos.x - w->WorkRect.Max.x);
+}
+
+namespace {
+std::map<std::string, ItemRecord>& items() {
+  static std::map<std::string, ItemRecord> m;
+  return m;
+}
+std::string& scroll_target() {
+  static std::string s;
+  return s;
+}
+}  // namespace
+
+void scroll_to_item(const std::string& name) { scroll_target() = name; }
+
+void remember_item(const std::string& name) {
+  const ImGuiContext& g = *ImGui::GetCurrentContext();
+  const ImVec2 lo = ImGui::GetItemRectMin(), hi = ImGui::GetItemRectMax();
+  ItemRecord& r = items()[name];
+  r.rect = {lo.x, lo.y, hi.x, hi.y};
+  r.enabled = (g.CurrentItemFlags & ImGuiItemFlags_Disabled) == 0;
+  r.visible = ImGui::IsItemVisible();
+  r.frame = ImGui::GetFrameCount();
+  if (scroll_target() == name) {
+    ImGui::SetScrollHereY(0.5f);
+    scroll_target().clear();
+  }
+}
+
+std::optional<ItemRecord> item_record(const std::string& name) {
+  const auto it = items().find(name);
+  if (it == items().end() || it->second.frame + 1 < ImGui::GetFrameCount()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<std::string> recent_items() {
+  std::vector<std::string> names;
+  for (const auto& [name, r] : items())
+    if (r.frame + 1 >= ImGui::GetFrameCount()) names.push_back(name);
+  return names;
+}
+
+bool button(const char* label) {
+  const bool pressed = ImGui::Button(label);
+  remember_item(label);
+  return pressed;
 }
 
 }  // namespace hwm::app

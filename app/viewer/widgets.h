@@ -1,10 +1,14 @@
 // Small ImGui helpers shared by the viewer's panels: a tooltip on the last item, labelled fields for
-// doubles, ints and strings with a tooltip each, text wrapped at spaces, and the clipped-width measure.
+// doubles, ints and strings with a tooltip each, text wrapped at spaces, the clipped-width measure, and the
+// record of where the widgets were drawn (by label), which GUI scripts aim their clicks and typing at.
 #pragma once
 
 #include <imgui.h>
 
+#include <array>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace hwm::app {
 
@@ -21,5 +25,22 @@ void wrappedf(const char* fmt, ...) IM_FMTARGS(1);
 // How far items of the current window reach beyond its right edge, in pixels (0 when nothing is clipped);
 // the largest such value of the frame is kept for the script report's "overflow_px".
 float overflow_px();
+
+// Where a widget was drawn: its screen rectangle (x0, y0, x1, y1) and whether it took input.
+struct ItemRecord {
+  std::array<float, 4> rect{};
+  bool enabled = true, visible = true;  // visible: not scrolled out of its window
+  long long frame = 0;
+};
+// Records the last item under `name` (its label as shown, "##..." included) for this frame.
+void remember_item(const std::string& name);
+// The record of `name` if it was drawn in the last two frames.
+std::optional<ItemRecord> item_record(const std::string& name);
+// The next time `name` is drawn, its window scrolls to show it (as a user scrolls to a widget to click it).
+void scroll_to_item(const std::string& name);
+// The names drawn in the last two frames (a script's "no widget" message lists them).
+std::vector<std::string> recent_items();
+// ImGui::Button, remembered under its label.
+bool button(const char* label);
 
 }  // namespace hwm::app

@@ -28,11 +28,15 @@ class Progress {
     if (token_.stop_requested()) throw Cancelled();
   }
   double fraction() const { return fraction_.load(std::memory_order_relaxed); }
+  // The step a job is in ("attacking", "measuring", "extracting"), for the progress line; a string literal.
+  void phase(const char* name) { phase_.store(name, std::memory_order_relaxed); }
+  const char* phase_name() const { return phase_.load(std::memory_order_relaxed); }
   bool stop_requested() const { return token_.stop_requested(); }
 
  private:
   std::stop_token token_;
   std::atomic<double> fraction_{0.0};
+  std::atomic<const char*> phase_{""};
   double lo_ = 0, span_ = 1;  // written only by the working thread
 };
 

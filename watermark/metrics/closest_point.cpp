@@ -189,6 +189,8 @@ constexpr auto kNoSkip = [](int) { return false; };
 typedef float F4 __attribute__((vector_size(16)));  // GCC and Clang vector extension: SSE2 or NEON
 constexpr double kGridCellScale = 0.7;        // cell side over the mean edge length
 constexpr long long kGridCellsPerQuery = 27; // beyond this many cells the hierarchy is faster
+constexpr double kGridMaxBoxCellsPerTriangle = 64;  // more, on average, and the grid costs more than it saves
+constexpr unsigned kGridMaxCellTriangles = 512;     // a cell this crowded reads like a linear scan
 
 inline double box_distance2(const double* lo, const double* hi, const Vec3& p) {
   double d = 0;
@@ -346,6 +348,21 @@ void TriangleBvh::build_grid() {
   // Three passes over the triangles (in Morton order, so spatially coherent): the first numbers the blocks
   // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
   // the third files them, in slot order within a cell.
+  // A grid only pays where triangles are of similar sizes: a few huge ones (a vertex thrown 1e9 away) would
+  // cover millions of cells each, and push the rest of the surface into a handful of crowded cells, and every
+  // query would then read thousands of triangles. Such a mesh gets the hierarchy alone (the same answers).
+  auto no_grid = [&] {
+    block_of_.clear(), block_of_.shrink_to_fit();
+    frame_.clear(), frame_.shrink_to_fit();
+    inv_cell_ = 0;
+  };
+  double box_cells = 0;
+  for (int t = 0; t < n; ++t) {
+    long long lo[3], hi[3];
+    cell_box(tri_[3 * t] - grid_origin_, tri_[3 * t + 1] - grid_origin_, tri_[3 * t + 2] - grid_origin_, lo, hi);
+    box_cells += static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) * static_cast<double>(hi[2] - lo[2] + 1);
+  }
+  if (box_cells > kGridMaxBoxCellsPerTriangle * n + 4096) return no_grid();
   int blocks = 0;
   for (int t = 0; t < n; ++t) {
     long long lo[3], hi[3];
@@ -361,6 +378,7 @@ void TriangleBvh::build_grid() {
   std::vector<int> tris;
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
+      if (*std::max_element(start.begin(), start.end()) > kGridMaxCellTriangles) return no_grid();
       for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
       tris.resize(start.back());
     }

@@ -169,7 +169,7 @@ std::unique_ptr<tbb::global_control> limit_threads(int threads) {
 // tight hint for the next. Vertices of no face come last. `field`, when not null, receives the distance of
 // every vertex.
 OneSidedDistance metro_distance(const Mesh& from, const std::vector<int>& visit, long long target, const TriangleBvh& to,
-                                int threads, std::vector<double>* field) {
+                                int threads, std::vector<double>* field, const Progress& progress) {
   const MetroPlan plan = metro_plan(from, target);
   const int nf = from.num_faces();
   if (field) field->assign(from.num_vertices(), 0.0);
@@ -180,7 +180,10 @@ OneSidedDistance metro_distance(const Mesh& from, const std::vector<int>& visit,
   tbb::parallel_for(0, blocks, [&](int bi) {
     Accumulator& a = acc[bi];
     int hint = -1;
+    unsigned measured = 0;
     auto measure = [&](const Vec3& p) {
+      // A cancel lands within a few thousand queries, even in a block of huge faces with most of the samples.
+      if ((++measured & 1023u) == 0) progress.check();
       const ClosestHit h = to.closest_from(p, hint);
       hint = h.face;
       const double d = std::sqrt(h.distance2);
@@ -292,9 +295,9 @@ MeshDistance mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& 
   const TriangleBvh ta(a, SpatialIndex::kGrid), tb(b, SpatialIndex::kGrid);
   progress.update(0.05);
   if (o.sampling == SamplingMode::kMetro) {  // the vertices are samples: their distances are the fields
-    r.ab = metro_distance(a, ta.faces_in_order(), n, tb, o.threads, o.vertex_fields ? &r.field_a : nullptr);
+    r.ab = metro_distance(a, ta.faces_in_order(), n, tb, o.threads, o.vertex_fields ? &r.field_a : nullptr, progress);
     progress.update(0.5);
-    r.ba = metro_distance(b, tb.faces_in_order(), n, ta, o.threads, o.vertex_fields ? &r.field_b : nullptr);
+    r.ba = metro_distance(b, tb.faces_in_order(), n, ta, o.threads, o.vertex_fields ? &r.field_b : nullptr, progress);
   } else {
     r.ab = summarize(distances_to_surface(surface_samples(a, o.sampling, n), tb, o.threads));
     progress.update(0.5);

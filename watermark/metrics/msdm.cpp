@@ -47,8 +47,9 @@ struct Walker {
   Topology topo;
   Topology::Outgoing out;
   std::vector<int> mark, stack;
+  const Progress* progress = nullptr;  // checked at every walk: a cancel stops a quadratic one too
 
-  explicit Walker(const Mesh& m) : mesh(m) {
+  explicit Walker(const Mesh& m, const Progress* p = nullptr) : mesh(m), progress(p) {
     topo.build(m.faces, m.num_vertices(), false);
     out = topo.outgoing();
     mark.assign(m.points.size(), -1);
@@ -60,6 +61,7 @@ struct Walker {
   // vertex, walked in turn. edge(h, clipped vector V, clipped?, kept fraction) is called for each edge.
   template <class F>
   void walk(int v, double r, F&& edge) {
+    if (progress) progress->check();
     const auto& p = mesh.points;
     const Vec3 o = p[v];
     stack.clear();
@@ -366,7 +368,7 @@ namespace {
 // indices i - 2n .. i + 2n, n the difference of the counts, weighs by the distance to the degraded mesh's
 // centre, and is the mean of the two halves (A into B, B into A).
 double mepp_local(const std::vector<WindowSample>& sa, const std::vector<WindowSample>& sb, const Vec3& ca,
-                  const Vec3& cb, double sigma, const MsdmOptions& o) {
+                  const Vec3& cb, double sigma, const MsdmOptions& o, const Progress& progress) {
   if (sa.empty() || sb.empty()) return 0;
   const double inv = 1 / (2 * sigma * sigma);
   auto stats = [&](const std::vector<WindowSample>& s, const Vec3& c, double& mean, double& dev) {
@@ -395,6 +397,7 @@ double mepp_local(const std::vector<WindowSample>& sa, const std::vector<WindowS
     double sw = 0, c = 0;
     const long nt = static_cast<long>(t.size());
     for (long i = 0; i < static_cast<long>(s.size()); ++i) {
+      if ((i & 255) == 0) progress.check();  // windows of very different sizes make this quadratic
       const long lo = std::max(0L, i - 2 * n), hi = std::min(nt - 1, i + 2 * n);
       long best = std::min(std::max(lo, 0L), nt - 1);
       double bd = std::numeric_limits<double>::infinity();
@@ -419,12 +422,12 @@ double mepp_local(const std::vector<WindowSample>& sa, const std::vector<WindowS
 
 }  // namespace
 
-MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
+MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o, const Progress& progress) {
   if (a_in.points.size() != b_in.points.size() || a_in.faces != b_in.faces)
     throw ParameterError("MSDM needs two meshes with the same connectivity");
   const Mesh a = as_read_by_mepp(a_in, o.float_coordinates), b = as_read_by_mepp(b_in, o.float_coordinates);
   const double side = largest_side(a);
-  Walker wa(a), wb(b);
+  Walker wa(a, &progress), wb(b, &progress);
   // Curvatures times L, without unit, so that the stabiliser K means the same whatever the mesh's size (K = 1
   // on this scale is MEPP's); the same for MSDM2.
   const std::vector<double> ka = curvature_with(wa, o.curvature_radius * side, side);
@@ -437,19 +440,20 @@ MsdmResult msdm(const Mesh& a_in, const Mesh& b_in, const MsdmOptions& o) {
   std::vector<WindowSample> sa, sb;
   const double h = o.window * side, sigma = o.sigma * side;
   for (int v = 0; v < a.num_vertices(); ++v) {
+    progress.check();
     mepp_window(a, rings, ka, v, h, 2 * v, mark, stack, sa);
     mepp_window(b, rings, kb, v, h, 2 * v + 1, mark, stack, sb);
-    r.local[v] = mepp_local(sa, sb, a.points[v], b.points[v], sigma, o);
+    r.local[v] = mepp_local(sa, sb, a.points[v], b.points[v], sigma, o, progress);
   }
   r.msdm = minkowski(r.local, o.exponent);
   return r;
 }
 
-Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2Options& o) {
+Msdm2Result msdm2(const Mesh& original_in, const Mesh& degraded_in, const Msdm2Options& o, const Progress& progress) {
   if (original_in.faces.empty() || degraded_in.faces.empty()) throw ParameterError("MSDM2 needs two non-empty meshes");
   const Mesh a = as_read_by_mepp(original_in, o.float_coordinates);
   const Mesh b = as_read_by_mepp(degraded_in, o.float_coordinates);
-  Walker wa(a), wb(b);
+  Walker wa(a, &progress), wb(b, &progress);
   Msdm2Result r;
   r.original_to_degraded = msdm2_one_way(wa, wb, o, r.local_degraded);
   r.degraded_to_original = msdm2_one_way(wb, wa, o, r.local_original);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/progress.h"
 
 namespace hwm {
 
@@ -39,8 +40,10 @@ struct MsdmResult {
 // divided by the ball's area pi radius^2 (in 1 / length: about 1 / R on a sphere of radius R).
 std::vector<double> normal_cycle_curvature(const Mesh& mesh, double radius);
 
-// Throws ParameterError when A and B do not share connectivity.
-MsdmResult msdm(const Mesh& a, const Mesh& b, const MsdmOptions& o = {});
+// Throws ParameterError when A and B do not share connectivity, Cancelled when `progress` is stopped (it is
+// checked at every neighbourhood: the walks are quadratic where a few far outliers blow up the bounding
+// box, as in MEPP).
+MsdmResult msdm(const Mesh& a, const Mesh& b, const MsdmOptions& o = {}, const Progress& progress = null_progress());
 
 // MSDM2 (Lavoue 2011) as MEPP2 computes it: multiscale, and no shared connectivity needed. Per direction, the
 // windows lie on one mesh and the other's curvature is matched to each of its vertices through the closest
@@ -68,6 +71,8 @@ struct Msdm2Result {
   std::vector<double> local_degraded, local_original;
 };
 
-Msdm2Result msdm2(const Mesh& original, const Mesh& degraded, const Msdm2Options& o = {});
+// Throws Cancelled when `progress` is stopped (checked as in msdm).
+Msdm2Result msdm2(const Mesh& original, const Mesh& degraded, const Msdm2Options& o = {},
+                  const Progress& progress = null_progress());
 
 }  // namespace hwm
