@@ -49,3 +49,11 @@ target_link_libraries(hwm_gui PUBLIC hwm_cli hwm_engine PRIVATE PkgConfig::IMGUI
 add_executable(hwm main.cpp)
 target_compile_definitions(hwm PRIVATE HWM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hwm PRIVATE hwm_gui)
+
+# `cmake --install build` (or `make install` in build/): hwm on PATH (CMAKE_INSTALL_PREFIX/bin, /usr/local/bin by
+# default) and the bundled meshes in share/hwm/assets, where the viewer looks for its default mesh.
+include(GNUInstallDirs)
+install(TARGETS hwm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_SOURCE_DIR}/assets/bunny_semiregular.off ${CMAKE_SOURCE_DIR}/assets/bunny_irregular.obj
+              ${CMAKE_SOURCE_DIR}/assets/README.md
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hwm/assets)

@@ -21,8 +21,11 @@ glm::vec3 arcball_point(glm::vec2 p) {
 void Camera::fit(const glm::vec3& lo, const glm::vec3& hi, float aspect, float margin) {
   target = 0.5f * (lo + hi);
   radius = std::max(0.5f * glm::length(hi - lo), 1e-6f);
-  const float ty = std::tan(glm::radians(fov_deg) * 0.5f) * (1 - margin);
-  const float tx = ty * std::max(aspect, 1e-3f);
+  // The half-extents of the view as projection() makes them: fov_deg spans the narrower side, so in a tall
+  // viewport (side by side) the height is the wider one. (Taking fov_deg as the height there framed the mesh
+  // 1 / aspect times too far away: Home and F shrank both halves.)
+  const float a = std::max(aspect, 1e-3f), t = std::tan(glm::radians(fov_deg) * 0.5f) * (1 - margin);
+  const float ty = a < 1 ? t / a : t, tx = a < 1 ? t : t * a;
   const glm::mat3 r = glm::mat3_cast(rotation);
   float d = 0;
   for (int i = 0; i < 8; ++i) {

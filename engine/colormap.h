@@ -1,4 +1,5 @@
-// Colormaps for per-vertex scalars (viridis, plasma, a diverging cool-warm) and the categorical
+// Colormaps for per-vertex scalars (the perceptual viridis, plasma and magma, turbo, a diverging cool-warm)
+// and the categorical
 // authentication map of Fig. 12 (valid white, invalid red, structure lost blue), with auto, fixed and
 // symmetric ranges.
 #pragma once
@@ -10,7 +11,8 @@
 
 namespace hwm::engine {
 
-enum class Colormap { kViridis, kPlasma, kCoolWarm, kAuthentication };
+// Scripts, jobs and files name them (colormap_from_name); the order is not part of any format.
+enum class Colormap { kViridis, kPlasma, kCoolWarm, kAuthentication, kMagma, kTurbo };
 Colormap colormap_from_name(const std::string& name);  // throws std::invalid_argument
 const char* colormap_name(Colormap c);
 bool is_categorical(Colormap c);

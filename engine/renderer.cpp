@@ -275,6 +275,9 @@ void MeshRenderer::draw_with(const Camera& camera, const RenderStyle& s, int x, 
   glUniform3f(glGetUniformLocation(program_, "u_line_color"), s.line_color[0], s.line_color[1], s.line_color[2]);
   glUniform1f(glGetUniformLocation(program_, "u_line_weight"), s.line_weight);
   glUniform1i(glGetUniformLocation(program_, "u_line_pass"), 0);
+  glUniform1i(glGetUniformLocation(program_, "u_headlight"), s.headlight ? 1 : 0);
+  const glm::vec3 light = glm::mat3(view) * glm::vec3(s.light_dir[0], s.light_dir[1], s.light_dir[2]);
+  glUniform3f(glGetUniformLocation(program_, "u_light_dir"), light.x, light.y, light.z);
   upload_colormap(s.colormap);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, colormap_texture_);
@@ -378,7 +381,8 @@ namespace {
 bool same_style(const RenderStyle& a, const RenderStyle& b) {
   return a.flat == b.flat && a.wireframe == b.wireframe && a.scalars == b.scalars && a.colormap == b.colormap &&
          a.range == b.range && a.base_color == b.base_color && a.line_color == b.line_color &&
-         a.line_weight == b.line_weight && a.background == b.background;
+         a.line_weight == b.line_weight && a.background == b.background && a.headlight == b.headlight &&
+         a.light_dir == b.light_dir;
 }
 }  // namespace
 

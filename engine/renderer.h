@@ -36,6 +36,10 @@ struct RenderStyle {
   std::array<float, 3> line_color{0.12f, 0.12f, 0.14f};
   float line_weight = 0.55f;  // wireframe: how far from the surface's colour towards line_color (1: pure)
   std::array<float, 4> background{1, 1, 1, 1};
+  // A headlight (from the eye: every visible face lit), or a fixed light from world direction light_dir
+  // (towards the light; turning the mesh shows its relief as a lamp on a desk would).
+  bool headlight = true;
+  std::array<float, 3> light_dir{-0.4f, 0.7f, 0.6f};
   bool colorbar = false;  // draw the colour bar (or the authentication legend) at the right
   std::string colorbar_title;
   std::string colorbar_unit;  // under the title, e.g. "mesh units"

@@ -1,5 +1,5 @@
 #version 330 core
-// Headlight Blinn-Phong shading; smooth (interpolated normals) or flat (screen-space derivatives);
+// Blinn-Phong shading under a headlight (from the eye) or a fixed light (u_light_dir, in view space); smooth (interpolated normals) or flat (screen-space derivatives);
 // scalars mapped through a colormap texture over [u_range.x, u_range.y]; wireframe lines are the surface's
 // colour taken u_line_weight of the way to the line colour, so that a dense wireframe over a heatmap stays
 // readable (pure dark lines turned a distance map almost black).
@@ -14,6 +14,8 @@ uniform vec2 u_range;
 uniform vec3 u_base_color;
 uniform vec3 u_line_color;
 uniform float u_line_weight;
+uniform int u_headlight;
+uniform vec3 u_light_dir;  // towards the light, view space (the fixed light)
 uniform sampler2D u_colormap;
 
 out vec4 frag_color;
@@ -28,8 +30,9 @@ void main() {
     float t = span > 0.0 ? clamp((v_scalar - u_range.x) / span, 0.0, 1.0) : 0.5;
     albedo = texture(u_colormap, vec2(t, 0.5)).rgb;
   }
-  float diffuse = max(dot(n, view_dir), 0.0);
-  vec3 h = view_dir;  // headlight: the half vector is the view direction
+  vec3 l = u_headlight == 1 ? view_dir : normalize(u_light_dir);
+  float diffuse = max(dot(n, l), 0.0);
+  vec3 h = u_headlight == 1 ? view_dir : normalize(l + view_dir);  // headlight: the half vector is the view direction
   float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.15;
   vec3 color = albedo * (0.25 + 0.75 * diffuse) + vec3(specular);
   if (u_line_pass == 1) color = mix(color, u_line_color, u_line_weight);

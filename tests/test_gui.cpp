@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "engine/image.h"
+#include "io/atomic_file.h"
 #include "viewer/prefs.h"
 #include "viewer/text_wrap.h"
 #include "test_meshes.h"
@@ -278,12 +279,19 @@ TEST(Gui, ParamsRoundTripAndTheCopiedCommandExtractsTheGuiPayload) {
   EXPECT_EQ(reset["sync"].get<std::string>(), "topology");
   EXPECT_EQ(r["params"]["G"].get<int>(), 12);  // Load: the saved ones again
   EXPECT_EQ(r["params"]["M"].get<int>(), 16);
-  // The copied extract command, run as a user would paste it, reads the GUI's payload.
+  // The copied commands, run as a user would paste them: this executable by its path, a new output beside
+  // the file the GUI saved (never over it), byte for byte the GUI's file, and the extraction reads the payload.
+  const std::string embed_cmd = r["copied_commands"]["embed"].get<std::string>();
   const std::string extract = r["copied_commands"]["extract"].get<std::string>();
-  ASSERT_EQ(extract.rfind("hwm extract ", 0), 0u) << extract;
+  const std::string exe = "'" + std::string(HWM_BINARY_DIR) + "/app/hwm' ";
+  ASSERT_EQ(extract.rfind(exe + "extract ", 0), 0u) << extract;
+  ASSERT_EQ(embed_cmd.rfind(exe + "embed ", 0), 0u) << embed_cmd;
+  EXPECT_NE(embed_cmd.find("'" + dir + "/w_cli.off'"), std::string::npos) << embed_cmd;
   EXPECT_NE(extract.find("--G 12"), std::string::npos) << extract;
   EXPECT_NE(extract.find("--max-levels"), std::string::npos) << extract;  // the J the viewer chose
-  const std::string cmd = std::string(HWM_BINARY_DIR) + "/app/" + extract + " --json > " + dir + "/x.json";
+  ASSERT_EQ(std::system((embed_cmd + " > /dev/null").c_str()), 0) << embed_cmd;
+  EXPECT_EQ(read_file(dir + "/w_cli.off"), read_file(dir + "/w.off"));
+  const std::string cmd = extract + " --json > " + dir + "/x.json";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   std::ifstream xf(dir + "/x.json");
   const nlohmann::json x = nlohmann::json::parse(xf);

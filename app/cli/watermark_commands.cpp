@@ -202,11 +202,9 @@ int cmd_embed(int argc, char** argv) {
       o << "Delta_theta " << r.fragile_steps.delta_theta << " deg, Delta_r " << r.fragile_steps.delta_r << ", ";
     o << "displacement max " << r.fragile_displacement.max << " mean " << r.fragile_displacement.mean << "\n"
       << "  fragile tolerance: " << tolerance_text(r.fragile_steps) << "\n";
-    if (r.fragile_unguaranteed)
-      o << "  warning: " << r.fragile_unguaranteed << " fragile edges cannot keep the whole tolerance\n";
   }
   o << "  all marks: displacement max " << r.total_displacement.max << " mean " << r.total_displacement.mean << "\n";
-  if (r.unrepresentable) o << "  warning: " << r.unrepresentable << " points could not keep their mark at this precision\n";
+  for (const std::string& w : embed_warnings(r)) o << "  warning: " << w << "\n";
   print(o.str());
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include "cli/json_values.h"
 
+#include <algorithm>
 #include <iterator>
 #include <set>
 #include <stdexcept>
@@ -62,7 +63,7 @@ std::string map_unit(const std::string& map) {
 RenderSpec render_spec_from_json(const nlohmann::json& j) {
   static const std::set<std::string> known = {"file", "version", "map", "colormap", "range", "flat", "wireframe",
                                               "colorbar", "transparent", "width", "height", "camera", "yaw",
-                                              "pitch", "zoom", "background"};
+                                              "pitch", "zoom", "background", "light", "base_color"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k)) throw std::invalid_argument("unknown render option \"" + k + "\"");
   RenderSpec s;
@@ -96,6 +97,15 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
     if (j.contains("background")) {
       const auto& b = j["background"];
       for (int k = 0; k < 3; ++k) s.style.background[k] = cli::json_float(b.at(k), "background");
+    }
+    if (j.contains("base_color")) {  // the surface's colour where no map is shown, RGB in [0, 1]
+      const auto& b = j["base_color"];
+      for (int k = 0; k < 3; ++k) s.style.base_color[k] = std::clamp(cli::json_float(b.at(k), "base_color"), 0.0f, 1.0f);
+    }
+    if (j.contains("light")) {
+      const std::string l = j["light"].get<std::string>();
+      if (l != "headlight" && l != "fixed") throw std::invalid_argument("light must be \"headlight\" or \"fixed\"");
+      s.style.headlight = l == "headlight";
     }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(e.what());

@@ -27,6 +27,8 @@ void Viewer::draw_results() {
     wrappedf("embedding: %.1f ms, max displacement %.3g, mean %.3g", embed_ms_, report_->total_displacement.max,
                 report_->total_displacement.mean);
     if (embed_distortion_) wrappedf("against the original: %s", distortion_text(*embed_distortion_).c_str());
+    static const float kAmber[4] = {1, 0.75f, 0.3f, 1};
+    for (const std::string& w : embed_warnings(*report_)) wrapped("warning: " + w, kAmber);
   }
   // The original too once it was read: an opened file is version 0, and what it carries is the answer.
   for (int v = 0; v < 3; ++v) {

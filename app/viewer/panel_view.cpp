@@ -1,6 +1,8 @@
 // The View panel: versions, side by side, map, colormap and range, shading, camera and screenshots.
 #include "viewer/viewer_impl.h"
 
+#include <cmath>
+
 namespace hwm::app {
 
 void Viewer::draw_view() {
@@ -12,16 +14,39 @@ void Viewer::draw_view() {
     if (map_ == kMapNames[i]) mi = i;
   if (ImGui::Combo("map", &mi, kMapNames, kMapCount)) map_ = kMapNames[mi];
   tooltip("Per-vertex displacement of each mark and of all three (Fig. 9), the fragile authentication map (Fig. 12), the distance of an attacked mesh, or the local MSDM (with MSDM / MSDM2 on)");
-  int cm = static_cast<int>(colormap_);
-  if (ImGui::Combo("colormap", &cm, "viridis\0plasma\0coolwarm\0")) colormap_ = static_cast<engine::Colormap>(cm);
+  static const engine::Colormap kMaps[] = {engine::Colormap::kViridis, engine::Colormap::kMagma, engine::Colormap::kPlasma,
+                                           engine::Colormap::kTurbo, engine::Colormap::kCoolWarm};
+  int cm = 0;
+  for (int i = 0; i < 5; ++i)
+    if (colormap_ == kMaps[i]) cm = i;
+  if (ImGui::Combo("colormap", &cm, "viridis\0magma\0plasma\0turbo\0coolwarm (diverging)\0")) colormap_ = kMaps[cm];
+  tooltip("viridis, magma and plasma are perceptually uniform; turbo is a rainbow with even steps; coolwarm is diverging (use it with the symmetric range)");
   int rm = static_cast<int>(range_.mode);
   if (ImGui::Combo("range", &rm, "auto\0fixed\0symmetric\0")) {
     set_range_mode(static_cast<engine::ScalarRange::Mode>(rm));
   }
   if (range_.mode == engine::ScalarRange::Mode::kFixed) {
-    if (ImGui::InputFloat("min", &range_.lo, 0, 0, "%.4g")) range_dirty_ = true;
-    if (ImGui::InputFloat("max", &range_.hi, 0, 0, "%.4g")) range_dirty_ = true;
+    // Each end is refused when it would pass the other (the bar read backwards and the map vanished).
+    double lo = range_.lo, hi = range_.hi;
+    const float top = range_.hi, bottom = range_.lo;
+    if (view_fields_.field("min", &lo, false, [top](double v) {
+          return std::isfinite(v) && v < top ? std::string() : "min must be below max (" + field_text(top, false) + ")";
+        }, "The value drawn with the colormap's first colour"))
+      range_.lo = static_cast<float>(lo), range_dirty_ = true;
+    if (view_fields_.field("max", &hi, false, [bottom](double v) {
+          return std::isfinite(v) && v > bottom ? std::string() : "max must be above min (" + field_text(bottom, false) + ")";
+        }, "The value drawn with the colormap's last colour"))
+      range_.hi = static_cast<float>(hi), range_dirty_ = true;
   }
+  int light = headlight_ ? 0 : 1;
+  ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.35f);
+  if (ImGui::Combo("light", &light, "headlight\0fixed\0")) headlight_ = light == 0;
+  tooltip("headlight: from the eye, every visible face lit; fixed: from the upper left front of the scene, so turning the mesh shows its relief");
+  ImGui::SameLine();
+  ImGui::ColorEdit3("surface", base_color_.data(), ImGuiColorEditFlags_NoInputs);
+  tooltip("The surface's colour where no map is shown");
+  ImGui::SameLine();
+  ImGui::ColorEdit3("background", background_.data(), ImGuiColorEditFlags_NoInputs);
   ImGui::Checkbox("flat", &flat_);
   ImGui::SameLine();
   ImGui::Checkbox("wireframe", &wireframe_);

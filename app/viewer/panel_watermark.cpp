@@ -23,8 +23,13 @@ void Viewer::draw_watermark() {
   ImGui::SameLine();
   if (ImGui::Button("Reset")) reset_params();
   tooltip("Every parameter back to its default (docs/parameters.md); max levels back to automatic");
-  if (ImGui::Button("Copy CLI command")) copy_cli_commands();
-  tooltip("Copies the hwm embed and hwm extract commands for the current settings, key included, to the clipboard");
+  if (button("Copy CLI command")) copy_cli_commands();
+  tooltip("Copies the hwm embed and hwm extract commands for the current settings, key included, to the clipboard: "
+          "this executable's path, and a new output file (never one the viewer saved)");
+  if (!copied_commands_.is_null() && ms_since(copied_at_) < 4000) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.5f, 1, 0.5f, 1), "copied: embed and extract (see Messages)");
+  }
   if (ImGui::InputText("key", key, sizeof key, show_key_ ? 0 : ImGuiInputTextFlags_Password)) settings_.key = key;
   tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
   ImGui::SameLine();

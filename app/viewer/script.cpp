@@ -1,5 +1,6 @@
 #include "viewer/script.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -116,7 +117,13 @@ void check_viewer_script(const json& script, const std::string& where) {
       if (!(a.value("budget_s", 300.0) > 0)) c.fail("\"budget_s\" must be positive");
     } else if (act == "view") {
       c.allow({"left", "right", "side_by_side", "map", "wireframe", "flat", "colormap", "yaw", "pitch", "range", "preset",
-               "moving_frames"});
+               "moving_frames", "light", "background"});
+      if (a.contains("light") && !(a["light"] == "headlight" || a["light"] == "fixed"))
+        c.fail("\"light\" takes headlight or fixed");
+      if (a.contains("background") && !(a["background"].is_array() && a["background"].size() == 3 &&
+                                        std::all_of(a["background"].begin(), a["background"].end(),
+                                                    [](const json& x) { return x.is_number() && x >= 0 && x <= 1; })))
+        c.fail("\"background\" must be [r, g, b] in 0..1");
       c.integer("moving_frames", 0, 1000000);
       if (a.contains("preset")) {
         c.string("preset", true);

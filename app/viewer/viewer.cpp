@@ -14,12 +14,16 @@ namespace hwm::app {
 std::deque<std::string> g_dropped;
 
 std::string default_mesh_path() {
-  // The source tree's assets (the executable lives in build*/app/), or HWM_ASSETS_DIR when set.
+  // HWM_ASSETS_DIR when set, else the source tree's assets (the executable lives in build*/app/) or an
+  // installed copy's (PREFIX/share/hwm/assets).
   if (const char* d = std::getenv("HWM_ASSETS_DIR")) return std::string(d) + "/bunny_semiregular.off";
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
+  for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path()) {
     if (fs::exists(p / "assets/bunny_semiregular.off")) return (p / "assets/bunny_semiregular.off").string();
+    // An installed hwm (cmake --install): PREFIX/bin/hwm and PREFIX/share/hwm/assets.
+    if (fs::exists(p / "share/hwm/assets/bunny_semiregular.off")) return (p / "share/hwm/assets/bunny_semiregular.off").string();
+  }
   return "assets/bunny_semiregular.off";
 }
 
@@ -35,6 +39,10 @@ Viewer::Viewer(const ViewerOptions& o, json script)
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;
   ImGui::StyleColorsDark();
+  // Opaque dialogs, drop-downs and windows: the mesh behind them showed through their text.
+  for (ImGuiCol c : {ImGuiCol_PopupBg, ImGuiCol_WindowBg, ImGuiCol_ChildBg})
+    ImGui::GetStyle().Colors[c].w = c == ImGuiCol_ChildBg ? 0.0f : 1.0f;
+  ImGui::GetStyle().Colors[ImGuiCol_ModalWindowDimBg] = ImVec4(0.05f, 0.05f, 0.07f, 0.6f);
   ImGui_ImplGlfw_InitForOpenGL(window_.handle(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   glfwSetDropCallback(window_.handle(), on_drop);

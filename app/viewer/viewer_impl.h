@@ -291,6 +291,9 @@ class Viewer {
   bool levels_auto_ = false;  // max levels was chosen by choose_levels(), not by the user
   std::string map_ = "none";
   engine::Colormap colormap_ = engine::Colormap::kViridis;
+  bool headlight_ = true;
+  std::array<float, 3> background_{0.16f, 0.17f, 0.20f}, base_color_{0.80f, 0.80f, 0.82f};
+  CommitFields view_fields_;  // the fixed range's min and max
   engine::ScalarRange range_;
   std::array<float, 2> range_used_{0, 1};
   int panel_width_ = 430;
@@ -328,6 +331,7 @@ class Viewer {
   static constexpr int kBrowseSaveParams = 100, kBrowseLoadParams = 101, kBrowseScreenshot = 102;
   bool show_key_ = false;
   bool show_help_ = false;
+  std::chrono::steady_clock::time_point copied_at_{};  // "copied" shows beside the button for a few seconds
   json copied_commands_ = nullptr;  // what "Copy CLI command" put on the clipboard last (the script report)
   std::string last_watermarked_file_;  // the last file the watermarked mesh was saved to (for the CLI command)
   std::string overwrite_path_;  // a Save onto this existing file waits for the user's answer

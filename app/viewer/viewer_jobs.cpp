@@ -97,6 +97,7 @@ void Viewer::embed() {
       if (map_ == "none") map_ = "total";
       log("embedded in " + std::to_string(static_cast<int>(e->ms)) + " ms; max displacement " +
           std::to_string(e->report.total_displacement.max) + "; " + distortion_text(*d));
+      for (const std::string& warning : embed_warnings(e->report)) log("warning: " + warning);
     };
   });
 }
@@ -145,6 +146,9 @@ void Viewer::attack() {
       v.generation = ++generation_;
       attack_distortion_ = *d;
       left_version_ = kAttacked;
+      // A map the attacked mesh has (the displacement maps are the watermarked mesh's): its authentication,
+      // or its distance to what it attacked; not a grey mesh with no legend.
+      if (map_ != "none" && !v.fields.count(map_)) map_ = v.fields.count("authentication") ? "authentication" : "distance";
       log("attacked: " + a.describe() + "; " + distortion_text(*d));
       if (!lost.empty()) log_error(lost);
     };
@@ -319,15 +323,26 @@ std::string Viewer::cli_parameter_options() const {
   return o;
 }
 
+// The commands name this executable by its absolute path (so they run as pasted, installed or not) and a
+// new output file, which neither the input nor a file the viewer saved is: beside the last saved watermarked
+// file ("w_cli.off", to compare byte for byte), or beside the input, numbered past existing files.
 std::pair<std::string, std::string> Viewer::cli_commands() const {
   const std::string in = loaded_ ? loaded_->path : "IN.off";
-  const std::string out = last_watermarked_file_.empty() ? "WATERMARKED.off" : last_watermarked_file_;
-  std::string embed = "hwm embed " + quoted(in) + " " + quoted(out) + " --key " + quoted(settings_.key);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const std::string hwm = ec || exe.empty() ? "hwm" : quoted(exe.string());
+  const fs::path base = last_watermarked_file_.empty() ? fs::path(in) : fs::path(last_watermarked_file_);
+  std::string stem = base.stem().string(), ext = base.extension().string();
+  if (ext != ".obj" && ext != ".off" && ext != ".ply") ext = ".off";
+  const std::string tag = last_watermarked_file_.empty() ? "_watermarked" : "_cli";
+  fs::path out = base.parent_path() / (stem + tag + ext);
+  for (int n = 2; fs::exists(out, ec) && n < 1000; ++n) out = base.parent_path() / (stem + tag + "_" + std::to_string(n) + ext);
+  std::string embed = hwm + " embed " + quoted(in) + " " + quoted(out.string()) + " --key " + quoted(settings_.key);
   if (settings_.robust) embed += " --robust " + settings_.robust_hex;
   if (settings_.high_capacity) embed += " --hc-text " + quoted(settings_.hc_text);
   if (settings_.fragile) embed += " --fragile";
   const std::string options = cli_parameter_options();
-  std::string extract = "hwm extract " + quoted(out) + " --key " + quoted(settings_.key);
+  std::string extract = hwm + " extract " + quoted(out.string()) + " --key " + quoted(settings_.key);
   if (settings_.robust) extract += " --robust-bits " + std::to_string(4 * settings_.robust_hex.size());
   return {embed + options, extract + options};
 }
@@ -336,6 +351,7 @@ void Viewer::copy_cli_commands() {
   const auto [embed, extract] = cli_commands();
   ImGui::SetClipboardText((embed + "\n" + extract + "\n").c_str());
   copied_commands_ = {{"embed", embed}, {"extract", extract}};
+  copied_at_ = std::chrono::steady_clock::now();
   log("copied to the clipboard:\n" + embed + "\n" + extract);
 }
 

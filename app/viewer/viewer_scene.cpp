@@ -28,7 +28,9 @@ engine::RenderStyle Viewer::style_for(const Slot& s) const {
   engine::RenderStyle st;
   st.flat = flat_;
   st.wireframe = wireframe_;
-  st.background = {0.16f, 0.17f, 0.20f, 1.0f};
+  st.background = {background_[0], background_[1], background_[2], 1.0f};
+  st.base_color = base_color_;
+  st.headlight = headlight_;
   st.scalars = !s.map.empty() && s.map != "none";
   st.colormap = s.map == "authentication" ? engine::Colormap::kAuthentication : colormap_;
   st.range = range_used_;
@@ -76,6 +78,9 @@ void Viewer::layout_slots(int w, int h) {
   const int n = side_by_side_ ? 2 : 1;
   const int x0 = std::min(panel_width_, std::max(0, w - 64)), vw = std::max(1, (w - x0) / n);
   layout_.assign(n, SlotLayout{});
+  // The widest strip any part's bar needs is kept in every part, so that side by side both meshes have
+  // viewports of one size, and so one scale, whether or not the other part shows a bar.
+  int strip = 0;
   for (int i = 0; i < n; ++i) {
     SlotLayout& l = layout_[i];
     const Slot& s = slots_[i];
@@ -89,11 +94,12 @@ void Viewer::layout_slots(int w, int h) {
     const engine::RenderStyle st = style_for(s);
     if (st.scalars && st.colorbar) {
       // A narrow part (side by side on a small window) takes the bar with smaller text before going without.
-      for (int text_scale : {std::min(h, vw) / 2 >= 900 ? 3 : 2, 1}) {
+      // The bar's text follows the UI scale (a high-DPI screen's panels and bars read alike).
+      const int base = std::max(1, static_cast<int>(std::lround((std::min(h, vw) / 2 >= 900 ? 3 : 2) * ui_scale_)));
+      for (int text_scale : {base, 1}) {
         const engine::Image& bar = s.renderer->colorbar_image(st, std::min(h, vw) / 2, text_scale);
-        const int strip = bar.width + 20;
-        if (strip >= vw / 2) continue;
-        l.mesh[2] = vw - strip;
+        if (bar.width + 20 >= vw / 2) continue;
+        strip = std::max(strip, bar.width + 20);
         l.bar = {l.area[0] + vw - bar.width - 10, (h - bar.height) / 2, bar.width, bar.height};
         l.bar_shown = true;
         l.bar_text_scale = text_scale;
@@ -101,6 +107,7 @@ void Viewer::layout_slots(int w, int h) {
       }
     }
   }
+  for (SlotLayout& l : layout_) l.mesh[2] = vw - strip;
 }
 
 void Viewer::draw_scene(int w, int h) {
@@ -119,7 +126,7 @@ void Viewer::draw_scene(int w, int h) {
   if (moving_frames_ > 0) --moving_frames_;
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   glViewport(0, 0, w, h);
-  glClearColor(0.16f, 0.17f, 0.20f, 1.0f);
+  glClearColor(background_[0], background_[1], background_[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   for (int i = 0; i < n; ++i) {
     Slot& s = slots_[i];
@@ -187,7 +194,9 @@ engine::Image Viewer::compose_shot(int scale) {
   const int total_h = layout_.front().area[3] * scale;
   if (total_w > 16384 || total_h > 16384) throw Error("a screenshot at scale " + std::to_string(scale) + " would be " +
                                                       std::to_string(total_w) + " x " + std::to_string(total_h) + " pixels (at most 16384)");
-  const std::uint8_t bg[4] = {41, 43, 51, static_cast<std::uint8_t>(transparent_ ? 0 : 255)};
+  auto byte = [](float c) { return static_cast<std::uint8_t>(std::lround(255 * std::clamp(c, 0.0f, 1.0f))); };
+  const std::uint8_t bg[4] = {byte(background_[0]), byte(background_[1]), byte(background_[2]),
+                              static_cast<std::uint8_t>(transparent_ ? 0 : 255)};
   engine::Image img(total_w, total_h);
   img.fill_rect(0, 0, total_w, total_h, bg);
   const int ox = layout_.front().area[0];

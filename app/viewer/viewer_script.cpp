@@ -58,6 +58,9 @@ void Viewer::run_script(int w, int h) {
       if (a.contains("map")) map_ = a["map"].get<std::string>();
       if (a.contains("wireframe")) wireframe_ = a["wireframe"].get<bool>();
       if (a.contains("flat")) flat_ = a["flat"].get<bool>();
+      if (a.contains("light")) headlight_ = a["light"] == "headlight";
+      if (a.contains("background"))
+        for (int k = 0; k < 3; ++k) background_[k] = a["background"][k].get<float>();
       if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
       if (a.contains("preset")) view_preset(a["preset"].get<std::string>());
       if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));

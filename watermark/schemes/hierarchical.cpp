@@ -55,6 +55,15 @@ Displacement summarize(const std::vector<double>& f) {
 
 }  // namespace
 
+std::vector<std::string> embed_warnings(const EmbedReport& r) {
+  std::vector<std::string> w;
+  if (r.fragile_unguaranteed)
+    w.push_back(std::to_string(r.fragile_unguaranteed) + " fragile edges cannot keep the whole tolerance");
+  if (r.unrepresentable)
+    w.push_back(std::to_string(r.unrepresentable) + " points could not keep their mark at this precision");
+  return w;
+}
+
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& keys, const WatermarkParams& params,
                              Progress& progress, const MarkedCallback& marked, const std::function<void()>& meanwhile) {
   validate_parameters(params);

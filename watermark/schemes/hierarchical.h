@@ -64,6 +64,10 @@ struct EmbedReport {
   std::vector<double> robust_field, hc_field, fragile_field, total_field;
 };
 
+// What an embedding could not fully deliver, one sentence each ("181 fragile edges cannot keep the whole
+// tolerance"): `hwm embed` prints them as warnings, the viewer shows them with the embedding's figures.
+std::vector<std::string> embed_warnings(const EmbedReport& r);
+
 // Embeds into `h` (analysed from the original mesh) in place; h.levels[0].points is the result.
 // Throws ParameterError when nothing is asked or a payload does not fit.
 // `marked`, when given, is called once the marked points are final and checked (the report has everything but
