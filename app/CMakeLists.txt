@@ -29,6 +29,7 @@ add_library(hwm_gui STATIC
   viewer/viewer_jobs.cpp
   viewer/viewer_scene.cpp
   viewer/viewer_keys.cpp
+  viewer/viewer_history.cpp
   viewer/viewer_script.cpp
   viewer/panel_info.cpp
   viewer/panel_watermark.cpp

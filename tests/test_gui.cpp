@@ -572,3 +572,57 @@ TEST(ViewerText, WrapsAtSpacesOnlyAndCutsOnlyWhatCannotFit) {
 
 }  // namespace
 }  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// A newcomer's session driven through the widgets (clicks, typing, keys fed to ImGui as the window system's
+// events are; tests/gui/newcomer.json): open through the dialog, refused values typed (never in force, Embed
+// off), embed, undo / redo, a local attack centred by shift+click and a global one, the history compared side
+// by side with Home and F, save through the dialog, an error message with a number key pressed behind it, the
+// saved file opened and read, a screenshot through the dialog (it crashed the viewer), a cancel while
+// measuring after a 1e9 local noise, and Ctrl+Q.
+TEST(Gui, ANewcomerSessionThroughTheWidgets) {
+  const std::string dir = test::temp_dir("gui_newcomer");
+  std::filesystem::copy_file(std::string(HWM_SOURCE_DIR) + "/assets/bunny_semiregular.off", dir + "/bunny.off");
+  std::string script = read_file(std::string(HWM_SOURCE_DIR) + "/tests/gui/newcomer.json");
+  for (size_t at; (at = script.find("DIR")) != std::string::npos;) script.replace(at, 3, dir);
+  std::ofstream(dir + "/script.json") << script;
+  // No "quit" action: the session ends with Ctrl+Q (a viewer that ignored it would run into the timeout).
+  const std::string cmd = "cd " + dir + " && XDG_CONFIG_HOME=" + dir + "/config timeout 300 xvfb-run -a -s '-screen 0 1600x1000x24' " +
+                          HWM_BINARY_DIR + "/app/hwm --size 1500x950 --script script.json --script-report report.json > gui.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/gui.log";
+  const nlohmann::json r = nlohmann::json::parse(read_file(dir + "/report.json"));
+  ASSERT_FALSE(r["failed"].get<bool>()) << r["events"].dump(1);
+  EXPECT_TRUE(r["field_errors"].empty()) << r["field_errors"].dump();
+  // The saved watermarked file, opened and read: the marks of the typed parameters, intact.
+  const nlohmann::json& c = r["checks"]["original"];
+  EXPECT_TRUE(c["robust"]["intact"].get<bool>()) << c.dump(1).substr(0, 800);
+  EXPECT_TRUE(c["high_capacity"]["intact"].get<bool>());
+  EXPECT_EQ(c["fragile"]["invalid_vertices"].get<int>(), 0);
+  EXPECT_EQ(r["params"]["alpha_rob"].get<double>(), 0.6);
+  EXPECT_EQ(r["params"]["epsilon_rob"].get<double>(), 20);
+  // The screenshot through the dialog, at the default name and scale 2.
+  const engine::Image shot = engine::read_png(dir + "/hwm_screenshot_1.png");
+  EXPECT_EQ(shot.width, 2 * (1500 - 430));
+  // The cancel while measuring came back within a second and changed nothing.
+  ASSERT_EQ(r["cancels"].size(), 1u) << r["cancels"].dump();
+  EXPECT_EQ(r["cancels"][0]["phase"].get<std::string>(), "measuring");
+  EXPECT_TRUE(r["cancels"][0]["cancelled"].get<bool>());
+  EXPECT_LT(r["cancels"][0]["ms"].get<double>(), 1000);
+  // Side by side after Home and after F: both halves show the bunny at one scale, filling its viewport
+  // (Home used to frame it 1 / aspect times too far, a small bunny in each half).
+  for (const char* file : {"side_by_side_home.png", "side_by_side_f.png"}) {
+    const engine::Image img = engine::read_png(dir + "/" + file);
+    const int half = (1500 - 430) / 2;
+    const auto left = mesh_box(img, 430, half, 30), right = mesh_box(img, 430 + half, half, 30);
+    const double wl = left[2] - left[0], wr = right[2] - right[0];
+    EXPECT_GT(wl, 0.35) << file;
+    EXPECT_NEAR(wl, wr, 0.05) << file;
+  }
+  // Opening the saved file started its own history and undo steps.
+  EXPECT_TRUE(r["history"].empty());
+}
+
+}  // namespace
+}  // namespace hwm

@@ -109,6 +109,8 @@ void Viewer::draw_attack() {
   tooltip("Attacks the watermarked mesh (or the original when nothing is embedded), then extracts and verifies");
   ImGui::SameLine();
   ImGui::TextDisabled("%s", why.c_str());  // always drawn, so nothing below moves when it appears
+  ImGui::Separator();
+  draw_history();
 }
 
 }  // namespace hwm::app

@@ -34,7 +34,10 @@ void Viewer::draw_results() {
   for (int v = 0; v < 3; ++v) {
     if (!versions_[v].mesh || (v == kOriginal && !versions_[v].check)) continue;
     ImGui::Separator();
-    if (v == kOriginal) wrappedf("opened file (original): %s", versions_[v].description.c_str());
+    if (v == kOriginal) {
+      wrappedf("opened file (original): %s", versions_[v].description.c_str());
+      remember_item("opened file reading");
+    }
     else ImGui::TextUnformatted(v == 1 ? "watermarked" : versions_[v].description.c_str());
     draw_check(versions_[v]);
     if (v == 2 && attack_distortion_) wrappedf("attack: %s", distortion_text(*attack_distortion_).c_str());

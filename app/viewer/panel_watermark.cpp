@@ -21,14 +21,24 @@ void Viewer::draw_watermark() {
     browser_.open(FileBrowser::Mode::kOpen, "Load parameters (--params FILE.json)");
   }
   ImGui::SameLine();
-  if (ImGui::Button("Reset")) reset_params();
+  if (button("Reset")) reset_params();
   tooltip("Every parameter back to its default (docs/parameters.md); max levels back to automatic");
+  ImGui::BeginDisabled(undo_.empty());
+  if (button("Undo")) undo_params();
+  ImGui::EndDisabled();
+  tooltip("The parameters before the last change (Ctrl+Z); the key is not undone");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(redo_.empty());
+  if (button("Redo")) redo_params();
+  ImGui::EndDisabled();
+  tooltip("Ctrl+Y or Ctrl+Shift+Z");
+  ImGui::SameLine();
   if (button("Copy CLI command")) copy_cli_commands();
   tooltip("Copies the hwm embed and hwm extract commands for the current settings, key included, to the clipboard: "
           "this executable's path, and a new output file (never one the viewer saved)");
   if (!copied_commands_.is_null() && ms_since(copied_at_) < 4000) {
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.5f, 1, 0.5f, 1), "copied: embed and extract (see Messages)");
+    ImGui::TextColored(ImVec4(0.5f, 1, 0.5f, 1), "copied");
   }
   if (ImGui::InputText("key", key, sizeof key, show_key_ ? 0 : ImGuiInputTextFlags_Password)) settings_.key = key;
   tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");

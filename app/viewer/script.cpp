@@ -63,7 +63,7 @@ struct Checker {
     const std::string v = a[f].get<std::string>();
     for (const char* n : kVersionNames)
       if (v == n) return;
-    fail("unknown version \"" + v + "\" (original, watermarked, attacked, reference or aligned suspect)");
+    fail("unknown version \"" + v + "\" (original, watermarked, attacked, reference, aligned suspect or compared attack)");
   }
 };
 
@@ -83,7 +83,7 @@ void check_viewer_script(const json& script, const std::string& where) {
     } else if (act == "cancel") {
       c.allow({"when_phase"}), c.string("when_phase", false);
     } else if (act == "embed" || act == "extract" || act == "expect_busy" || act == "quit" ||
-               act == "reset_params" || act == "copy_command" || act == "scroll") {
+               act == "reset_params" || act == "copy_command" || act == "scroll" || act == "undo" || act == "redo") {
       c.allow({});
     } else if (act == "extract_reference") {
       c.allow({"reference", "version"}), c.string("reference", false), c.version("version");
@@ -158,7 +158,7 @@ void check_viewer_script(const json& script, const std::string& where) {
       c.allow({"on"}), c.boolean("on");
     } else if (act == "key") {
       c.allow({"key"}), c.string("key", true);
-      static const std::set<std::string> keys = {"ctrl+o", "ctrl+s", "ctrl+q", "f", "home", "space", "w", "f1",
+      static const std::set<std::string> keys = {"ctrl+o", "ctrl+s", "ctrl+q", "ctrl+z", "ctrl+y", "f", "home", "space", "w", "f1",
                                                  "0", "1", "2", "3", "4", "5", "6", "7", "8", "9"};
       if (!keys.count(a["key"].get<std::string>())) c.fail("unknown key \"" + a["key"].get<std::string>() + "\"");
     } else if (act == "save_params" || act == "load_params") {
@@ -220,6 +220,19 @@ void check_viewer_script(const json& script, const std::string& where) {
       for (const char* f : {"from", "to"})
         if (!a.contains(f) || !a[f].is_array() || a[f].size() != 2 || !a[f][0].is_number() || !a[f][1].is_number())
           c.fail("\"" + std::string(f) + "\" must be a pixel [x, y]");
+    } else if (act == "wait_phase") {
+      c.allow({"phase"}), c.string("phase", true);
+    } else if (act == "expect") {
+      c.allow({"param", "value", "map", "left", "error_shown", "history"}), c.string("param", false), c.string("map", false);
+      c.integer("history", 0, 1000);
+      c.version("left"), c.boolean("error_shown"), c.number("value");
+      if (a.contains("param") != a.contains("value")) c.fail("\"param\" and \"value\" go together");
+      if (a.contains("param") && !find_parameter(a["param"].get<std::string>()))
+        c.fail("no parameter \"" + a["param"].get<std::string>() + "\"");
+    } else if (act == "history") {  // 1-based positions in the history list
+      c.allow({"show", "compare", "drop"});
+      c.integer("show", 1, 1000), c.integer("compare", 1, 1000), c.integer("drop", 1, 1000);
+      if (a.size() != 2) c.fail("takes one of \"show\", \"compare\" or \"drop\" with a position");
     } else if (act == "expect_widget") {
       c.allow({"widget", "enabled", "shown"}), c.string("widget", true), c.boolean("enabled"), c.boolean("shown");
     } else if (act == "save") {

@@ -11,8 +11,10 @@
 namespace hwm::app {
 
 // The meshes the viewer holds, by the names scripts and the version combo use.
-inline constexpr const char* kVersionNames[] = {"original", "watermarked", "attacked", "reference", "aligned suspect"};
-inline constexpr int kVersionCount = 5;
+// "compared attack": an earlier attack from the history, shown beside the current one.
+inline constexpr const char* kVersionNames[] = {"original", "watermarked", "attacked", "reference", "aligned suspect",
+                                                "compared attack"};
+inline constexpr int kVersionCount = 6;
 
 // Throws InvalidParameter("WHERE: action N (NAME): problem").
 void check_viewer_script(const nlohmann::json& script, const std::string& where);

@@ -188,6 +188,7 @@ void Viewer::draw_ui() {
   overflow_px_ = std::max(overflow_px_, overflow_px());
   ImGui::End();
   draw_overlays();
+  track_param_changes();
   if (show_help_) draw_help();
   if (auto p = browser_.draw()) {
     if (browser_save_ == kBrowseSaveParams) save_params(*p);
@@ -222,7 +223,8 @@ void Viewer::draw_ui() {
       ImGui::PushTextWrapPos(520);
       ImGui::TextUnformatted(error_popup_.c_str());
       ImGui::PopTextWrapPos();
-      if (ImGui::Button("OK") || script_active()) {
+      // A script closes it by itself unless its next action is input (which then has to press OK, as a user).
+      if (button("OK") || (script_active() && !script_next_is_input())) {
         error_popup_.clear();
         ImGui::CloseCurrentPopup();
       }
@@ -243,7 +245,10 @@ void Viewer::draw_file_section() {
   if (button("Save...")) ImGui::OpenPopup("save_version");
   if (ImGui::BeginPopup("save_version")) {
     for (int v = 0; v < kVersionCount; ++v)
-      if (versions_[v].mesh && ImGui::Selectable(kVersionNames[v])) browse_save(v);
+      if (versions_[v].mesh) {
+        if (ImGui::Selectable(kVersionNames[v])) browse_save(v);
+        remember_item(std::string("save ") + kVersionNames[v]);
+      }
     ImGui::EndPopup();
   }
   if (ImGui::Button("Help (F1)")) show_help_ = !show_help_;

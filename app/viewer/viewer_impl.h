@@ -51,7 +51,7 @@ namespace hwm::app {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2, kReference = 3, kAligned = 4 };
+enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2, kReference = 3, kAligned = 4, kCompared = 5 };
 // kReference and kAligned hold an informed extraction's reference (with its distance and erased maps) and the
 // suspect moved onto it (docs/informed.md).
 
@@ -75,6 +75,16 @@ struct Slot {  // one viewport's renderer and what it holds
   int field_generation = -1;
   int uploaded_vertices = 0;  // of the mesh in the renderer's buffers (the script report's "shown")
 };
+
+// One applied attack of the history: the attacked mesh with its maps and readings, what did it, its distortion.
+struct AttackRecord {
+  int id = 0;
+  Version version;
+  AttackOptions options;
+  std::optional<Distortion> distortion;
+};
+// At most this many attacks are kept (the oldest goes first).
+inline constexpr size_t kHistoryLimit = 12;
 
 // Files dropped on the window (GLFW's callback), opened by the frame loop.
 extern std::deque<std::string> g_dropped;
@@ -196,6 +206,7 @@ class Viewer {
       {"Ctrl+O", "open a mesh"},
       {"Ctrl+S", "save the mesh shown on the left"},
       {"Ctrl+Q", "quit"},
+      {"Ctrl+Z", "undo the last parameter change (Ctrl+Y or Ctrl+Shift+Z: redo)"},
       {"F", "fit the camera to the mesh"},
       {"Home", "reset the camera (front view) and fit"},
       {"Space", "show the original or the watermarked mesh on the left"},
@@ -239,6 +250,20 @@ class Viewer {
 
   void draw_attack();
 
+  // ---------------------------------------------------------------- history (viewer_history.cpp)
+  // The attack history: each applied attack is kept; one is shown as "attacked", another may be compared
+  // beside it ("compared attack"), any may be dropped.
+  void record_attack();
+  void show_attack(size_t i);
+  void compare_attack(size_t i);
+  void drop_attack(size_t i);
+  void draw_history();
+  // Undo / redo of the parameters (the key aside): a confirmed change, a Load, a Reset each make one step.
+  void track_param_changes();
+  void undo_params();
+  void redo_params();
+  static json settings_key(const Settings& s);
+
   void draw_view();
 
   void draw_check(const Version& v);
@@ -252,6 +277,9 @@ class Viewer {
 
   // ---------------------------------------------------------------- script mode
   bool script_active() const;
+  // Whether the script's next action feeds input (click, type_text, press, drag, wheel) or checks the state
+  // (expect, expect_widget): an error message then stays up until the script presses OK.
+  bool script_next_is_input() const;
 
   void run_script(int w, int h);
 
@@ -275,6 +303,11 @@ class Viewer {
   std::shared_ptr<const LoadedMesh> remesh_input_;      // what it remeshed (before normalising)
   std::shared_ptr<LoadedMesh> loaded_;
   Version versions_[kVersionCount];
+  std::vector<AttackRecord> history_;
+  int history_shown_ = -1, history_compared_ = -1, attack_ids_ = 0;
+  std::vector<Settings> undo_, redo_;
+  Settings settings_seen_;  // the settings as of the last frame (what an undo step goes back to)
+  json settings_seen_key_;
   std::optional<InformedCheck> informed_;
   std::string reference_path_;
   Slot slots_[2];

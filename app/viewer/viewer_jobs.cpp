@@ -12,6 +12,8 @@ void Viewer::open(const std::string& path) {
       loaded_ = loaded;
       remesh_report_.reset(), remesh_input_.reset();
       for (Version& v : versions_) v = Version{};
+      history_.clear(), history_shown_ = history_compared_ = -1;
+      undo_.clear(), redo_.clear(), settings_seen_key_ = nullptr;  // this mesh's changes start afresh
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
       versions_[kOriginal].description = fs::path(loaded->path).filename().string();
@@ -89,6 +91,9 @@ void Viewer::embed() {
       versions_[kOriginal].fields.erase("authentication");
       versions_[kOriginal].fields.erase("msdm");
       versions_[kAttacked] = Version{};
+      versions_[kCompared] = Version{};
+      history_.clear(), history_shown_ = history_compared_ = -1;  // they attacked the previous watermarked mesh
+      if (right_version_ == kCompared) side_by_side_ = false;
       attack_distortion_.reset();
       embed_distortion_ = *d;
       report_ = e->report;
@@ -145,6 +150,7 @@ void Viewer::attack() {
       v.description = a.describe();
       v.generation = ++generation_;
       attack_distortion_ = *d;
+      record_attack();
       left_version_ = kAttacked;
       // A map the attacked mesh has (the displacement maps are the watermarked mesh's): its authentication,
       // or its distance to what it attacked; not a grey mesh with no legend.
@@ -166,6 +172,7 @@ void Viewer::check(int version) {
       versions_[version].check = *c;
       versions_[version].fields["authentication"] = c->invalid;
       ++versions_[version].generation;
+      if (version == kAttacked && history_shown_ >= 0) history_[history_shown_].version = versions_[kAttacked];
       log(std::string("extracted from the ") + kVersionNames[version] + " mesh: " +
           std::to_string(c->extraction.fragile.invalid_vertices) + " invalid vertices");
     };
@@ -227,6 +234,8 @@ void Viewer::remesh_job() {
       remesh_report_ = report;
       remesh_input_ = source;
       for (Version& v : versions_) v = Version{};
+      history_.clear(), history_shown_ = history_compared_ = -1;
+      undo_.clear(), redo_.clear(), settings_seen_key_ = nullptr;  // this mesh's changes start afresh
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
       versions_[kOriginal].generation = ++generation_;

@@ -12,6 +12,8 @@ void Viewer::handle_keys() {
   if (io.WantTextInput || ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId) || browser_.is_open()) return;
   if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) shortcut("ctrl+o");
   else if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) shortcut("ctrl+s");
+  else if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) shortcut(io.KeyShift ? "ctrl+y" : "ctrl+z");
+  else if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) shortcut("ctrl+y");
   else if (ctrl) return;
   if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) shortcut("f");
   if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) shortcut("home");
@@ -31,6 +33,10 @@ void Viewer::shortcut(const std::string& k) {
     browse_save(left_version_);
   } else if (k == "ctrl+q") {
     quit_ = true;
+  } else if (k == "ctrl+z") {
+    undo_params();
+  } else if (k == "ctrl+y") {
+    redo_params();
   } else if (k == "f") {
     fit_pending_ = true;
   } else if (k == "home") {

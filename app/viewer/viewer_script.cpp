@@ -7,6 +7,18 @@ namespace hwm::app {
 
 bool Viewer::script_active() const { return script_.is_array() && script_pos_ < script_.size(); }
 
+namespace {
+bool is_input_action(const std::string& act) {
+  return act == "click" || act == "type_text" || act == "press" || act == "drag" || act == "wheel" || act == "expect_widget";
+}
+}  // namespace
+
+bool Viewer::script_next_is_input() const {
+  if (!script_active()) return false;
+  const std::string next = script_[script_pos_].value("action", "");
+  return is_input_action(next) || next == "expect";
+}
+
 void Viewer::run_script(int w, int h) {
   if (!script_.is_array()) return;
   if (script_pos_ >= script_.size()) return;
@@ -17,7 +29,8 @@ void Viewer::run_script(int w, int h) {
   const json& a = script_[script_pos_];
   const std::string act = a.value("action", "");
   if (input_.pending()) return;  // the last input action's steps are still being fed, one a frame
-  const bool waits = act != "cancel" && act != "frames" && act != "expect_busy" && !a.value("while_busy", false);
+  const bool waits = act != "cancel" && act != "frames" && act != "expect_busy" && act != "wait_phase" &&
+                     !a.value("while_busy", false);
   if (runner_.busy() && waits) return;  // wait for the job
   ++script_pos_;
   try {
@@ -127,9 +140,37 @@ void Viewer::run_script(int w, int h) {
       ui_scale_dirty_ = true;
     }
     else if (act == "quit") quit_ = true;
-    else if (act == "click" || act == "type_text" || act == "press" || act == "drag" || act == "wheel" ||
-             act == "expect_widget")
-      script_input(a);
+    else if (act == "undo") undo_params();
+    else if (act == "redo") redo_params();
+    else if (act == "history") {
+      if (a.contains("show")) show_attack(a["show"].get<size_t>() - 1);
+      if (a.contains("compare")) compare_attack(a["compare"].get<size_t>() - 1);
+      if (a.contains("drop")) drop_attack(a["drop"].get<size_t>() - 1);
+    }
+    else if (is_input_action(act)) script_input(a);
+    else if (act == "wait_phase") {  // until the running job is in this step (it ran past it: fails)
+      if (!runner_.busy()) throw std::runtime_error("no job is running to reach " + a["phase"].dump());
+      if (runner_.phase() != a["phase"].get<std::string>()) {
+        if (++phase_waits_ > 20000) throw std::runtime_error("the job never reached " + a["phase"].dump());
+        --script_pos_;
+        return;
+      }
+      phase_waits_ = 0;
+    } else if (act == "expect") {  // checks of the state, failing the script with what was found
+      if (a.contains("param")) {
+        const ParamSpec* p = find_parameter(a["param"].get<std::string>());
+        const double v = p->get(settings_.params);
+        if (v != a.at("value").get<double>())
+          throw std::runtime_error(p->key + " is " + field_text(v, false) + ", not " + a["value"].dump());
+      }
+      if (a.contains("map") && map_ != a["map"].get<std::string>()) throw std::runtime_error("the map is " + map_);
+      if (a.contains("left") && left_version_ != version_index(a["left"]))
+        throw std::runtime_error(std::string("the left part shows the ") + kVersionNames[left_version_] + " mesh");
+      if (a.contains("history") && a["history"].get<size_t>() != history_.size())
+        throw std::runtime_error("the history holds " + std::to_string(history_.size()) + " attacks");
+      if (a.contains("error_shown") && a["error_shown"].get<bool>() == error_popup_.empty())
+        throw std::runtime_error(error_popup_.empty() ? "no error is shown" : "an error is shown: " + error_popup_);
+    }
     else throw std::runtime_error("unknown script action \"" + act + "\"");
   } catch (const std::exception& e) {
     log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
@@ -237,6 +278,16 @@ void Viewer::write_script_report() {
                            {"version", l.version >= 0 ? json(kVersionNames[l.version]) : json(nullptr)}, {"label", l.label}});
   for (int v = 0; v < kVersionCount; ++v)
     if (versions_[v].check) r["checks"][kVersionNames[v]] = versions_[v].check->json;
+  r["history"] = json::array();
+  for (size_t i = 0; i < history_.size(); ++i) {
+    const AttackRecord& h = history_[i];
+    json e = {{"id", h.id}, {"description", h.version.description}, {"shown", history_shown_ == static_cast<int>(i)},
+              {"compared", history_compared_ == static_cast<int>(i)}};
+    if (h.version.check) e["check"] = h.version.check->json;
+    r["history"].push_back(e);
+  }
+  r["undo_steps"] = undo_.size();
+  r["redo_steps"] = redo_.size();
   if (informed_) r["informed"] = informed_->json;
   if (remesh_report_) r["remesh"] = cli::remesh_to_json(*remesh_report_, remesh_);
   if (embed_distortion_) r["distortion"]["watermarked"] = distortion_json(*embed_distortion_);
