@@ -626,3 +626,42 @@ TEST(Gui, ANewcomerSessionThroughTheWidgets) {
 
 }  // namespace
 }  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Real X events (xdotool through the X server, GLFW and ImGui's backend, not the script's input): a click on
+// the mesh picks a vertex, quick key taps choose the authentication map and the wireframe, and Ctrl+Q quits.
+// Taps used to be lost when pressed and released between two frames (ImGui 1.86 reads keys once a frame),
+// and xdotool lets Ctrl go before Q, as fast fingers do.
+TEST(Gui, RealKeyTapsAndAClickReachTheViewer) {
+  if (std::system("command -v xdotool > /dev/null") != 0) GTEST_SKIP() << "xdotool is not installed (scripts/packages.txt)";
+  const std::string dir = test::temp_dir("gui_xdotool");
+  std::ofstream(dir + "/script.json") << R"([{"action": "frames", "count": 3}, {"action": "embed"}, {"action": "frames", "count": 3}])";
+  std::ofstream(dir + "/events.sh") << "set -u\n"
+                                       "XDG_CONFIG_HOME=" + dir + "/config " + HWM_BINARY_DIR + "/app/hwm --size 1200x800 "
+                                       "--script script.json --script-report report.json > gui.log 2>&1 &\n"
+                                       "P=$!\n"
+                                       "W=$(xdotool search --sync --onlyvisible --name '^hwm' | head -1)\n"
+                                       "sleep 4\n"
+                                       "xdotool windowfocus \"$W\"\n"
+                                       "xdotool mousemove 800 400 click 1\n"
+                                       "sleep 0.5\n"
+                                       "xdotool key 5\n"
+                                       "sleep 0.3\n"
+                                       "xdotool key w\n"
+                                       "sleep 0.3\n"
+                                       "xdotool key ctrl+q\n"
+                                       "for i in $(seq 1 100); do kill -0 $P 2>/dev/null || break; sleep 0.2; done\n"
+                                       "if kill -0 $P 2>/dev/null; then kill $P; echo 'Ctrl+Q did not quit'; exit 1; fi\n"
+                                       "wait $P\n";
+  const std::string cmd = "cd " + dir + " && timeout 120 xvfb-run -a -s '-screen 0 1600x1000x24' bash events.sh > events.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/events.log";
+  const nlohmann::json r = nlohmann::json::parse(read_file(dir + "/report.json"));
+  EXPECT_EQ(r["view"]["map"].get<std::string>(), "authentication");
+  EXPECT_TRUE(r["view"]["wireframe"].get<bool>());
+  EXPECT_FALSE(r["picked"].is_null()) << "the click on the mesh picked nothing";
+}
+
+}  // namespace
+}  // namespace hwm

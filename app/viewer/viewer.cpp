@@ -8,6 +8,8 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <set>
+#include <vector>
 
 namespace hwm::app {
 
@@ -31,6 +33,36 @@ namespace {
 void on_drop(GLFWwindow*, int count, const char** paths) {
   for (int i = 0; i < count; ++i) g_dropped.push_back(paths[i]);
 }
+
+// ImGui 1.86 reads keys as held or not once a frame, so a key pressed and released between two frames (a
+// quick tap while a frame is slow, or while the viewer waits for events) was never seen: Ctrl+Q, F or a
+// digit did nothing. In a frame where a key went down, every release is held back to the next frame, and so
+// is every key event after it: the frame sees the keys as they were all down together (a Ctrl let go
+// before its Q, as xdotool and fast fingers do, still makes Ctrl+Q).
+GLFWkeyfun g_imgui_key = nullptr;
+struct HeldKey {
+  int key, scancode, action, mods;
+};
+std::vector<HeldKey> g_held_keys;
+std::set<int> g_pressed_this_frame;
+
+void on_key(GLFWwindow* w, int key, int scancode, int action, int mods) {
+  if (!g_held_keys.empty() || (action == GLFW_RELEASE && !g_pressed_this_frame.empty())) {
+    g_held_keys.push_back({key, scancode, action, mods});
+    return;
+  }
+  if (action == GLFW_PRESS) g_pressed_this_frame.insert(key);
+  if (g_imgui_key) g_imgui_key(w, key, scancode, action, mods);
+}
+
+// Before the frame's events: the key events held back in the last frame, in their order (held again where
+// one would meet its own press).
+void release_held_keys(GLFWwindow* w) {
+  std::vector<HeldKey> held;
+  held.swap(g_held_keys);
+  g_pressed_this_frame.clear();
+  for (const HeldKey& k : held) on_key(w, k.key, k.scancode, k.action, k.mods);
+}
 }  // namespace
 
 Viewer::Viewer(const ViewerOptions& o, json script)
@@ -46,6 +78,7 @@ Viewer::Viewer(const ViewerOptions& o, json script)
   ImGui_ImplGlfw_InitForOpenGL(window_.handle(), true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
   glfwSetDropCallback(window_.handle(), on_drop);
+  g_imgui_key = glfwSetKeyCallback(window_.handle(), on_key);  // ImGui's, called from on_key
   base_style_ = ImGui::GetStyle();
   ui_scale_ = o.ui_scale;
   for (Slot& s : slots_) s.renderer = std::make_unique<engine::MeshRenderer>();
@@ -64,7 +97,8 @@ Viewer::~Viewer() {
 int Viewer::run() {
   while (!window_.should_close() && !quit_) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (runner_.busy() || script_active()) glfwPollEvents();
+    release_held_keys(window_.handle());
+    if (runner_.busy() || script_active() || !g_held_keys.empty()) glfwPollEvents();
     else glfwWaitEventsTimeout(0.05);
     while (!g_dropped.empty()) {
       open(g_dropped.front());
