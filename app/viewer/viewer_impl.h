@@ -1,9 +1,10 @@
 // The viewer's shared state: one Viewer object (the meshes it holds, the settings, the view, the jobs),
 // implemented one file per concern so that a change to one panel touches one file:
-//   viewer.cpp          window, frame loop, main panel layout, popups
+//   viewer.cpp          window, frame loop (key taps held a frame), main panel layout, popups
 //   viewer_jobs.cpp     open / embed / attack / extract / informed / remesh jobs; saving; CLI commands
 //   viewer_scene.cpp    viewports, colour bars, labels, the picked-vertex marker, screenshots, mouse, picking
 //   viewer_keys.cpp     keyboard shortcuts and the help window
+//   viewer_history.cpp  the attack history (show, compare, drop) and undo / redo of the parameters
 //   panel_*.cpp         the Info, Watermark, Attack, View and Results / Messages panels
 //   viewer_script.cpp   script mode (--script) and its report
 // Internal to app/viewer (viewer.h is the public entry point).
