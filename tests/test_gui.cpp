@@ -665,3 +665,33 @@ TEST(Gui, RealKeyTapsAndAClickReachTheViewer) {
 
 }  // namespace
 }  // namespace hwm
+
+namespace hwm {
+namespace {
+
+// Cancel through the job line's button in the attack's own step (100000 smoothing iterations) and in the
+// extraction after it (a subdivided dragon), each back within a second with nothing changed; an attack field
+// refused as typed keeps Apply off; a fixed range's min typed above its max is refused in its field.
+TEST(Gui, CancelInEveryStepAndRefusedFieldsThroughTheWidgets) {
+  const std::string dir = test::temp_dir("gui_cancel");
+  std::string script = read_file(std::string(HWM_SOURCE_DIR) + "/tests/gui/cancel_and_refusals.json");
+  script.replace(script.find("DRAGON"), 6, test::shared("semiregular/wtt_dragon_500_2000_8000_32000.off"));
+  const nlohmann::json r = run_script(dir, script);
+  ASSERT_TRUE(r.is_object()) << "see " << dir << "/gui.log";
+  ASSERT_FALSE(r["failed"].get<bool>()) << r["events"].dump(1);
+  ASSERT_EQ(r["cancels"].size(), 2u) << r["cancels"].dump();
+  const char* steps[] = {"attacking", "extracting"};
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(r["cancels"][i]["phase"].get<std::string>(), steps[i]);
+    EXPECT_TRUE(r["cancels"][i]["cancelled"].get<bool>());
+    EXPECT_LT(r["cancels"][i]["ms"].get<double>(), 1000) << steps[i];
+  }
+  EXPECT_FALSE(r["checks"].contains("attacked"));  // nothing was committed
+  EXPECT_TRUE(r["attack_field_errors"].empty()) << r["attack_field_errors"].dump();  // noise mended to 0
+  ASSERT_TRUE(r["view_field_errors"].contains("min")) << r["view_field_errors"].dump();
+  EXPECT_NE(r["view_field_errors"]["min"].get<std::string>().find("min must be below max"), std::string::npos);
+  EXPECT_LT(r["range"]["lo"].get<double>(), r["range"]["hi"].get<double>());  // the range in force stays valid
+}
+
+}  // namespace
+}  // namespace hwm

@@ -93,7 +93,7 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   progress.update(0.5);
   Checked c;
   if (h.num_levels() >= 1) {
-    c.extraction = extract_watermarks(h, keys, s.params.wm, bits, expected);
+    c.extraction = extract_watermarks(h, keys, s.params.wm, bits, expected, progress);
   } else {
     // Not semiregular everywhere (cut, edited): the robust and high-capacity marks need the whole structure;
     // the fragile mark authenticates the intact part and reports the rest as structure lost.

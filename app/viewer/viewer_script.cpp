@@ -255,6 +255,8 @@ void Viewer::write_script_report() {
             {"cancels", cancels_},
             {"failed", script_failed_},
             {"field_errors", fields_.errors()},
+            {"attack_field_errors", attack_fields_.errors()},
+            {"view_field_errors", view_fields_.errors()},
             {"copied_commands", copied_commands_},
             {"view", {{"map", map_}, {"wireframe", wireframe_}, {"help_open", show_help_}, {"camera", camera_.to_json()}}},
             {"shown", {{"left_version", kVersionNames[left_version_]}, {"left_uploaded_vertices", slots_[0].uploaded_vertices}}},

@@ -867,7 +867,7 @@ int fragile_unguaranteed_edges(const LevelMarker& marker) {
 }
 
 FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                   int precision) {
+                                   int precision, const Progress& progress) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
   const DetailLevel& d = h.details[1];
@@ -957,6 +957,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
         int stage_best = -1;
         for (int k = 0; lo + k * st.step <= hi + 1e-12; ++k) {
           const double f = lo + k * st.step;
+          progress.check();
           const int c =
               count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
           ++v.candidates;
@@ -973,6 +974,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
           centre = plateau[plateau.size() / 2];
         }
       }
+      progress.check();
       const int full =
           count_lattice(t, p, M, chosen, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
       if (full > best + margin) {

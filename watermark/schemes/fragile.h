@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/progress.h"
 #include "keys/keys.h"
 #include "schemes/marker.h"
 
@@ -112,8 +113,9 @@ struct FragileVerification {
 };
 // `precision`: the significant digits the embedding wrote (WatermarkParams::precision), part of the derived
 // tolerance when no saved steps are given.
+// `progress` is checked before each pass of the scale search (throws Cancelled when stopped).
 FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                   int precision = 0);
+                                   int precision = 0, const Progress& progress = null_progress());
 
 // Why verification calls input vertex `vertex` valid, invalid or structure lost (the viewer's picking
 // readout): the level-1 edges that decide it, as pairs of input vertex ids, and a sentence. `h` is the

@@ -263,7 +263,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
 }
 
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
-                              const std::optional<Bits>& expected) {
+                              const std::optional<Bits>& expected, const Progress& progress) {
   ParameterSet checked;
   checked.wm = params;
   checked.robust_bits = robust_bits;
@@ -276,7 +276,9 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   tbb::parallel_invoke(
       [&] {
         try {
-          x.robust = extract_robust(h, robust_bits, keys, params.robust, expected);
+          x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
+        } catch (const Cancelled&) {
+          throw;
         } catch (const Error& e) {
           x.robust_error = e.what();
         }
@@ -288,7 +290,7 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
       },
       [&] {
         try {
-          x.fragile = verify_fragile(h, keys, params.fragile, params.precision);
+          x.fragile = verify_fragile(h, keys, params.fragile, params.precision, progress);
         } catch (...) {
           fragile_error = std::current_exception();
         }

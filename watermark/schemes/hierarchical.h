@@ -94,8 +94,11 @@ struct Extraction {
   std::string hc_error;
   FragileVerification fragile;
 };
+// `progress` is checked in the robust mark's smoothing hypotheses and the fragile mark's scale search; a stop
+// throws Cancelled (never reported as a mark's error).
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
-                              const std::optional<Bits>& expected = std::nullopt);
+                              const std::optional<Bits>& expected = std::nullopt,
+                              const Progress& progress = null_progress());
 
 // Authentication of any manifold triangle mesh (issue 19): the fragile verification on the full analysis
 // when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose

@@ -399,7 +399,7 @@ RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys
 }  // namespace
 
 std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, const std::vector<Keys>& keys,
-                                                  const RobustOptions& o) {
+                                                  const RobustOptions& o, const Progress& progress) {
   if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
   std::vector<RobustExtraction> out(keys.size());
   if (keys.empty()) return out;
@@ -419,6 +419,7 @@ std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, 
   Hierarchy work = h;
   std::vector<Vec3> points = h.levels[0].points;
   for (int n = 1; n <= o.unsmooth && !pending.empty(); ++n) {
+    progress.check();
     inverse.undo_step(points);
     work.reanalyze(points);
     tbb::parallel_for(size_t{0}, pending.size(), [&](size_t i) {
@@ -441,11 +442,11 @@ std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, 
 }
 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
-                                const std::optional<Bits>& expected) {
+                                const std::optional<Bits>& expected, const Progress& progress) {
   if (expected && static_cast<int>(expected->size()) != bits)
     throw ParameterError("--expect-robust has " + std::to_string(expected->size()) + " bits, the payload " +
                          std::to_string(bits));
-  RobustExtraction r = std::move(extract_robust_keys(h, bits, {keys}, o)[0]);
+  RobustExtraction r = std::move(extract_robust_keys(h, bits, {keys}, o, progress)[0]);
   if (expected) {
     r.correlation = normalized_correlation(r.bits, *expected);
     r.ber = bit_error_rate(r.bits, *expected);

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "core/progress.h"
 #include "keys/keys.h"
 #include "schemes/marker.h"
 #include "schemes/payload.h"
@@ -139,10 +140,12 @@ struct RobustExtraction {
 // Blind extraction with each of `keys` (a false-positive trial, hwm fp-trial): the same reading as
 // extract_robust with that key, every hypothesis included, with the geometries of the smoothing hypotheses
 // computed once for all the keys.
+// `progress` is checked before each smoothing hypothesis (throws Cancelled when stopped).
 std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, const std::vector<Keys>& keys,
-                                                  const RobustOptions& o);
+                                                  const RobustOptions& o, const Progress& progress = null_progress());
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
-                                const std::optional<Bits>& expected = std::nullopt);
+                                const std::optional<Bits>& expected = std::nullopt,
+                                const Progress& progress = null_progress());
 
 // Informed extraction (docs/informed.md): `reference` is the owner's semiregular mesh (the original or its
 // watermarked copy, analysed as at embedding), `points` the suspect's surface resampled at its vertices, and
