@@ -671,7 +671,8 @@ namespace {
 
 // Cancel through the job line's button in the attack's own step (100000 smoothing iterations) and in the
 // extraction after it (a subdivided dragon), each back within a second with nothing changed; an attack field
-// refused as typed keeps Apply off; a fixed range's min typed above its max is refused in its field.
+// refused as typed keeps Apply off; a fixed range's min typed above its max is refused in its field; a robust
+// payload that is not hexadecimal keeps Embed off as it is typed (it used to fail at Embed, in a popup).
 TEST(Gui, CancelInEveryStepAndRefusedFieldsThroughTheWidgets) {
   const std::string dir = test::temp_dir("gui_cancel");
   std::string script = read_file(std::string(HWM_SOURCE_DIR) + "/tests/gui/cancel_and_refusals.json");

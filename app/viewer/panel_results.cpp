@@ -81,7 +81,6 @@ void Viewer::draw_check(const Version& v) {
   if (!v.check) return ImGui::TextDisabled("not extracted yet");
   const Extraction& x = v.check->extraction;
   if (x.robust) {
-    const Bits expected = settings_.robust ? bits_from_hex(settings_.robust_hex) : Bits{};
     const std::string got = bits_to_hex(x.robust->bits), want = settings_.robust ? settings_.robust_hex : "";
     ImGui::TextUnformatted("robust:");
     draw_hex(got, want);

@@ -50,8 +50,17 @@ void Viewer::draw_watermark() {
   ImGui::Checkbox("robust", &settings_.robust);
   char hex[129];
   std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
+  const std::string payload_problem = robust_payload_problem();
+  if (!payload_problem.empty()) ImGui::PushStyleColor(ImGuiCol_FrameBg, ImVec4(0.55f, 0.12f, 0.10f, 1));
   if (ImGui::InputText("payload (hex)", hex, sizeof hex)) settings_.robust_hex = hex;
+  if (!payload_problem.empty()) ImGui::PopStyleColor();
+  remember_item("payload (hex)");
   tooltip("The R-bit robust payload w_1..w_R (Section IV-A), hex");
+  if (!payload_problem.empty()) {  // checked as typed, in the field's words, not at Embed in a popup
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
+    wrapped(payload_problem);
+    ImGui::PopStyleColor();
+  }
   if (settings_.robust_hex.size() > 16) {  // the field scrolls sideways: the whole value, wrapped, below it
     std::string grouped = std::to_string(4 * settings_.robust_hex.size()) + " bits:";
     for (size_t i = 0; i < settings_.robust_hex.size(); i += 8) grouped += " " + settings_.robust_hex.substr(i, 8);
@@ -125,11 +134,23 @@ void Viewer::draw_watermark() {
   tooltip("After embedding and after each attack, also measure the perceptual distortion: MSDM when the connectivity is shared (its local values are the \"msdm\" map) and MSDM2 (docs/metrics.md). HD and MRMS are always measured");
 }
 
+std::string Viewer::robust_payload_problem() const {
+  if (!settings_.robust) return "";
+  if (settings_.robust_hex.empty()) return "payload (hex) must have 1 to 128 hexadecimal digits";
+  try {
+    bits_from_hex(settings_.robust_hex);
+  } catch (const ParameterError& e) {
+    return std::string("payload (hex): ") + e.what();
+  }
+  return "";
+}
+
 // Embed and Extract / verify, above the scrolling panels (they were below the fold at start-up), with the
 // reason they are off on the same line (empty when they are on), so nothing moves when it appears.
 void Viewer::draw_actions() {
   std::string why;
   if (!fields_.errors().empty()) why = "Embed is off: " + find_parameter(fields_.errors().begin()->first)->label + " holds a refused value";
+  else if (!robust_payload_problem().empty()) why = "Embed is off: the robust payload is not hexadecimal";
   else if (!loaded_) why = "Embed is off: load a mesh first";
   else if (!loaded_->semiregular) why = "Embed is off: not semiregular (remesh: Info)";
   else if (runner_.busy()) why = "Embed is off while a job runs";

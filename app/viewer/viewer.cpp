@@ -5,6 +5,7 @@
 
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <imgui_internal.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -110,7 +111,14 @@ int Viewer::run() {
     ImGui_ImplGlfw_NewFrame();
     input_.apply(ImGui::GetIO());  // a script's clicks and typing, where the backend put the window system's
     ImGui::NewFrame();
-    draw_ui();
+    // A panel that throws (a bug: every value it shows is checked first) costs that frame's panels, not the
+    // session: the message is shown, ImGui's open windows are closed, and the viewer goes on.
+    try {
+      draw_ui();
+    } catch (const std::exception& e) {
+      ImGui::ErrorCheckEndFrameRecover(nullptr);
+      log_error(std::string("internal error while drawing the panels: ") + e.what());
+    }
     ImGui::Render();
     int w = 0, h = 0;
     window_.framebuffer_size(w, h);

@@ -236,6 +236,8 @@ class Viewer {
 
   // Embed and Extract / verify, always in sight, and why they are off.
   void draw_actions();
+  // Why the robust payload as typed cannot be embedded (empty: it can).
+  std::string robust_payload_problem() const;
 
   void draw_info();
 

@@ -67,6 +67,7 @@ void Viewer::embed() {
   if (!loaded_ || !loaded_->semiregular) return log_error("load a semiregular mesh first");
   if (!fields_.errors().empty())
     return log_error("not embedded: " + fields_.errors().begin()->second + " (the field holds a refused value)");
+  if (const std::string p = robust_payload_problem(); !p.empty()) return log_error("not embedded: " + p);
   const Settings s = settings_;
   const Mesh original = loaded_->mesh;
   const bool perceptual = perceptual_;
