@@ -117,7 +117,8 @@ int Viewer::run() {
       draw_ui();
     } catch (const std::exception& e) {
       ImGui::ErrorCheckEndFrameRecover(nullptr);
-      log_error(std::string("internal error while drawing the panels: ") + e.what());
+      const std::string m = std::string("internal error while drawing the panels: ") + e.what();
+      if (messages_.empty() || messages_.back().first != m) log_error(m);  // once, not every frame
     }
     ImGui::Render();
     int w = 0, h = 0;
