@@ -103,6 +103,15 @@ int cmd_embed(int argc, char** argv) {
   } else {
     analyse({});
   }
+  // Max levels automatic (no --max-levels): the coarsest level with room for the payloads, as the viewer
+  // chooses it (the bundled bunny's coarsest level has 12 edges, too few for 64 robust bits; level 4 has 192).
+  const int analysed_levels = h.num_levels();
+  const bool levels_chosen = p.wm.max_levels < 0 && (req.robust || req.high_capacity);
+  if (levels_chosen) {
+    const int J = automatic_levels(h, req, p.wm);
+    h.truncate(J);
+    p.wm.max_levels = J;
+  }
   // The start of the output's face section (the faces do not change) is formatted while the coarser levels
   // are marked, which leaves a core idle: up to a million faces (about 24 MB), so that a large mesh does not
   // hold its whole face text; a path that write_mesh refuses is reported where it always was, by the writer.
@@ -156,6 +165,9 @@ int cmd_embed(int argc, char** argv) {
   j["input"] = in;
   j["output"] = out;
   j["levels"] = r.levels;
+  // How J came about: chosen for the payloads (of the levels the analysis found), or as --max-levels asked.
+  j["levels_chosen"] = levels_chosen ? "automatic" : "given";
+  j["levels_analysed"] = analysed_levels;
   j["time_ms"] = embed_ms;
   j["capacity"] = {{"robust_edges", cap.robust_edges},
                    {"high_capacity_bits", cap.hc_bits >= 0 ? json(cap.hc_bits) : json(nullptr)},
@@ -185,6 +197,9 @@ int cmd_embed(int argc, char** argv) {
   }
   std::ostringstream o;
   o << "embedded into " << out << " (J = " << r.levels << ", " << embed_ms << " ms)\n";
+  if (levels_chosen && r.levels < analysed_levels)
+    o << "  levels: J = " << r.levels << " of " << analysed_levels
+      << ", the coarsest with room for the payloads (extraction finds it by itself; --max-levels forces one)\n";
   o << "  capacity: robust " << cap.robust_edges << " edges, high-capacity "
     << (cap.hc_bits >= 0 ? std::to_string(cap.hc_bits) + " bits at level " + std::to_string(cap.hc_level) : cap.hc_problem)
     << ", fragile " << cap.fragile_edges << " edges\n";
@@ -373,9 +388,15 @@ int cmd_extract(int argc, char** argv) {
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
                               h.stop_reason + ")");
-  const Extraction x = extract_watermarks(h, keys, p.wm, p.robust_bits, expected);
+  const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected);
   json j = extraction_to_json(x, p.robust_bits);
   j["input"] = in;
+  j["levels"] = x.levels;
+  j["levels_tried"] = x.levels_tried;
+  j["levels_analysed"] = h.num_levels();
+  const bool robust_read = x.robust && x.robust->checked && x.robust->intact;
+  const bool hc_read = x.high_capacity && x.high_capacity->payload.intact;
+  j["found"] = robust_read || hc_read;
   const FragileVerification& v = x.fragile;
   j["time_ms"] = ms_since(t0);
   if (as_json) {
@@ -383,8 +404,20 @@ int cmd_extract(int argc, char** argv) {
     return 0;
   }
   std::ostringstream o;
-  o << in << " (J = " << h.num_levels() << ")\n";
-  if (j["robust"].contains("error")) o << "  robust: " << j["robust"]["error"].get<std::string>() << "\n";
+  // Where no J reads a mark, the deepest reading's fields are noise: say so instead of quoting them.
+  const bool searched = p.wm.max_levels < 0 && x.levels_tried > 1;
+  const std::string where = searched && !robust_read && !hc_read
+                                ? "at any J from " + std::to_string(h.num_levels()) + " to 1"
+                                : "at J = " + std::to_string(x.levels);
+  o << in << " (J = " << x.levels;
+  if (searched && (robust_read || hc_read)) o << ", found after reading " << x.levels_tried << " of the " << h.num_levels() << " levels";
+  if (searched && !robust_read && !hc_read) o << "; " << x.levels_tried << " levels read, no mark found with this key";
+  o << ")\n";
+  if (searched && !robust_read && !hc_read) {
+    o << "  robust: no robust mark found with this key " << where;
+    if (x.robust && x.robust->checked) o << " (" << x.robust->hypotheses << " hypotheses, none verifies)";
+    o << "\n";
+  } else if (j["robust"].contains("error")) o << "  robust: " << j["robust"]["error"].get<std::string>() << "\n";
   else {
     o << "  robust: " << j["robust"]["bits"].get<std::string>();
     if (expected) o << "  correlation " << j["robust"]["correlation"].get<double>() << ", BER " << j["robust"]["ber"].get<double>();
@@ -399,7 +432,9 @@ int cmd_extract(int argc, char** argv) {
   else if (hc["intact"].get<bool>())
     o << "  high-capacity: intact, " << hc["bytes"].get<size_t>() << " bytes"
       << (hc.contains("text") ? ": " + hc["text"].get<std::string>() : "") << "\n";
-  else o << "  high-capacity: not intact (" << hc["problem"].get<std::string>() << ")\n";
+  else if (searched && !robust_read) o << "  high-capacity: no high-capacity mark with this key " << where << "\n";
+  else o << "  high-capacity: no intact high-capacity mark with this key " << where << " (its frame does not read: "
+         << hc["problem"].get<std::string>() << ")\n";
   o << "  fragile: " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices\n";
   print(o.str());
   return 0;

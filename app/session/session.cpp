@@ -64,8 +64,13 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
   const Keys keys = s.keys();
   Hierarchy h = analyze_semiregular(original, "the mesh", 1, analysis_options(s.params.wm));
   progress.update(0.2);
+  WatermarkParams params = s.params.wm;
+  if (params.max_levels < 0 && (req.robust || req.high_capacity)) {  // as hwm embed chooses J
+    params.max_levels = automatic_levels(h, req, params);
+    h.truncate(params.max_levels);
+  }
   Embedded e;
-  e.report = embed_watermarks(h, req, keys, s.params.wm, progress);
+  e.report = embed_watermarks(h, req, keys, params, progress);
   e.mesh = original;
   e.mesh.points = h.levels[0].points;
   e.mesh.colors.clear();
@@ -93,7 +98,7 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   progress.update(0.5);
   Checked c;
   if (h.num_levels() >= 1) {
-    c.extraction = extract_watermarks(h, keys, s.params.wm, bits, expected, progress);
+    c.extraction = extract_at_any_level(h, keys, s.params.wm, bits, expected, progress);
   } else {
     // Not semiregular everywhere (cut, edited): the robust and high-capacity marks need the whole structure;
     // the fragile mark authenticates the intact part and reports the rest as structure lost.

@@ -48,19 +48,22 @@ void Viewer::choose_levels() {
   WatermarkParams& w = settings_.params.wm;
   if (levels_auto_) w.max_levels = -1;  // chosen for the previous mesh: choose again
   levels_auto_ = false;
-  if (!loaded_ || !loaded_->semiregular || w.max_levels >= 0 || !settings_.robust) return;
-  const int bits = static_cast<int>(4 * settings_.robust_hex.size());
-  const auto& lv = loaded_->stats.per_level;
-  for (int j = static_cast<int>(lv.size()) - 1; j >= 1; --j)
-    if (lv[j].edges >= bits) {
-      if (j < static_cast<int>(lv.size()) - 1) {
-        w.max_levels = j;
-        levels_auto_ = true;
-        log("max levels set to " + std::to_string(j) + ": level " + std::to_string(j) + " is the coarsest with at least " +
-            std::to_string(bits) + " edges for the robust payload");
-      }
-      return;
-    }
+  if (!loaded_ || !loaded_->semiregular || !loaded_->hierarchy || w.max_levels >= 0) return;
+  if (!settings_.robust && !settings_.high_capacity) return;
+  EmbedRequest req;
+  try {
+    req = settings_.request();
+  } catch (const ParameterError&) {
+    return;  // a payload being typed: the field says what is wrong
+  }
+  // The rule hwm embed follows (automatic_levels), so the viewer's J is the command line's.
+  const int J = automatic_levels(*loaded_->hierarchy, req, w), deepest = loaded_->hierarchy->num_levels();
+  if (J < deepest) {
+    w.max_levels = J;
+    levels_auto_ = true;
+    log("max levels set to " + std::to_string(J) + " of " + std::to_string(deepest) +
+        ": the coarsest level with room for the payloads (as hwm embed chooses it)");
+  }
 }
 
 void Viewer::embed() {

@@ -299,6 +299,32 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   return x;
 }
 
+Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                                const std::optional<Bits>& expected, const Progress& progress) {
+  Extraction first = extract_watermarks(h, keys, params, robust_bits, expected, progress);
+  if (params.max_levels >= 0 || h.num_levels() <= 1) return first;
+  const auto reads = [](const Extraction& x) {
+    return (x.robust && x.robust->checked && x.robust->intact) || (x.high_capacity && x.high_capacity->payload.intact);
+  };
+  int hypotheses = first.robust ? first.robust->hypotheses : 0, tried = 1;
+  if (!reads(first)) {
+    Hierarchy coarser = h;
+    for (int j = h.num_levels() - 1; j >= 1; --j) {
+      coarser.truncate(j);
+      Extraction x = extract_watermarks(coarser, keys, params, robust_bits, expected, progress);
+      ++tried;
+      if (x.robust) hypotheses += x.robust->hypotheses;
+      if (reads(x)) {
+        first = std::move(x);
+        break;
+      }
+    }
+  }
+  first.levels_tried = tried;
+  if (first.robust) first.robust->hypotheses = hypotheses;
+  return first;
+}
+
 FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& name, const Keys& keys,
                                          const WatermarkParams& params, std::vector<int> opposites) {
   validate_soup(mesh, name);  // NaN, infinite or huge coordinates are a named error, not a reading
@@ -328,6 +354,22 @@ FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& na
     }
   }
   return v;
+}
+
+int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params) {
+  const long long hc_bits =
+      request.high_capacity ? static_cast<long long>(frame_payload(*request.high_capacity, Key32{}).size()) : 0;
+  for (int j = h.num_levels(); j >= 1; --j) {
+    if (request.robust && !robust_fits(h, j, static_cast<int>(request.robust->size()), params.robust)) continue;
+    if (request.high_capacity) {
+      WatermarkParams at = params;
+      at.max_levels = j;
+      const Capacities c = capacities(h, at);
+      if (!c.hc_problem.empty() || c.hc_bits < hc_bits) continue;
+    }
+    return j;
+  }
+  return h.num_levels();
 }
 
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {

@@ -88,6 +88,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Ke
 // ambiguous decomposition) gives its error message instead of throwing, so one report covers all three.
 struct Extraction {
   int levels = 0;
+  int levels_tried = 1;  // extract_at_any_level: how many J were read (the robust hypotheses count them all)
   std::optional<RobustExtraction> robust;
   std::string robust_error;
   std::optional<HighCapacityExtraction> high_capacity;
@@ -99,6 +100,15 @@ struct Extraction {
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
                               const std::optional<Bits>& expected = std::nullopt,
                               const Progress& progress = null_progress());
+
+// With max levels automatic (params.max_levels < 0), the J a mark was embedded at is not known: `h` (analysed
+// as deep as it goes) is read at J, then J - 1, ... 1 until the robust or the high-capacity mark reads
+// intact (the first such J; `levels` says which, `levels_tried` how many). The robust mark's hypotheses are
+// summed over every J tried, so its false-positive bound counts them all. When no J reads a mark, the reading
+// at the deepest J is returned. With max levels given, one extract_watermarks.
+Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                                const std::optional<Bits>& expected = std::nullopt,
+                                const Progress& progress = null_progress());
 
 // Authentication of any manifold triangle mesh (issue 19): the fragile verification on the full analysis
 // when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose
@@ -117,5 +127,10 @@ struct Capacities {
   std::string hc_problem;
 };
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params);
+
+// The coarsest level J with room for what `request` embeds (the robust payload's coded bits on an unambiguous
+// level, the high-capacity payload with its frame at its level), which `hwm embed` and the viewer choose when
+// max levels is automatic (-1); h.num_levels() when no level has room (the marks' own errors then say why).
+int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params);
 
 }  // namespace hwm

@@ -67,14 +67,31 @@ std::string robust_mode_name(const RobustOptions& o) {
 }
 
 namespace {
-// Rings of the smoothed primitive the options ask for on `h` (0: the norm).
-int primitive_rings(const Hierarchy& h, const RobustOptions& o) {
+// Rings of the smoothed primitive the options ask for on a hierarchy of `levels` levels (0: the norm).
+int primitive_rings(int levels, const RobustOptions& o) {
   if (o.rings < -1) throw ParameterError("rings must be -1 (automatic) or at least 0");
   return o.primitive != RobustOptions::Primitive::kSmoothed ? 0
          : o.rings >= 0                                   ? o.rings
-                                                          : auto_smoothing_rings(h.num_levels());
+                                                          : auto_smoothing_rings(levels);
+}
+int primitive_rings(const Hierarchy& h, const RobustOptions& o) { return primitive_rings(h.num_levels(), o); }
+
+// What the marked edges carry for `bits` payload bits under `code`.
+int robust_symbols(const RobustCode& code, int bits) {
+  return code.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits, code.punctured)
+         : code.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
+                                                  : bits;
 }
 }  // namespace
+
+bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o) {
+  if (level < 1 || level > h.num_levels() || bits < 1) return false;
+  if (h.choice_gap[level] < Hierarchy::kAmbiguousGap) return false;
+  int usable = static_cast<int>(h.details[level].edges.size());
+  if (o.max_edges > 0) usable = std::min(usable, o.max_edges);
+  const int used = usable / bits * bits;
+  return used >= robust_symbols(choose_robust_code(o.ecc, used, bits, primitive_rings(level, o)), bits);
+}
 
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate,
                        int direction, std::shared_ptr<const SmoothedPrimitive> smooth) {
@@ -101,9 +118,7 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   const RobustCode code = choose_robust_code(o.ecc, p.used, bits, rings);
   p.ecc = code.ecc;
   p.punctured = code.punctured;
-  p.symbols = p.ecc == RobustOptions::Ecc::kConv    ? robust_coded_bits(bits, p.punctured)
-              : p.ecc == RobustOptions::Ecc::kCheck ? bits + kRobustCheckBits
-                                                    : bits;
+  p.symbols = robust_symbols(code, bits);
   p.check_key = keys.get(KeyId::kRob);
   if (p.used < p.symbols)
     throw ParameterError("robust payload of " + std::to_string(bits) + " bits" +

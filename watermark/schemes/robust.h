@@ -74,6 +74,9 @@ struct RobustCode {
   bool punctured = false;
 };
 RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
+// Whether `bits` payload bits fit the robust mark at `level` of `h` (read as if the analysis stopped there):
+// enough usable edges for the coded symbols, and a decomposition no mark can make ambiguous.
+bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o);
 RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);

@@ -592,6 +592,14 @@ void Hierarchy::synthesize(int from, int to) {
   for (int j = from; j > to; --j) synthesize_step(j);
 }
 
+void Hierarchy::truncate(int J) {
+  if (J < 0 || J >= num_levels()) return;
+  levels.resize(static_cast<size_t>(J) + 1);
+  details.resize(static_cast<size_t>(J) + 1);
+  if (choice_gap.size() > static_cast<size_t>(J) + 1) choice_gap.resize(static_cast<size_t>(J) + 1);
+  stop_reason = "stopped at the requested maximum of " + std::to_string(J) + " levels";
+}
+
 Mesh Hierarchy::mesh(int level) const {
   Mesh m;
   m.points = levels[level].points;

@@ -78,6 +78,10 @@ class Hierarchy {
   void reanalyze(std::vector<Vec3> points);
 
   Mesh mesh(int level) const;
+
+  // Keeps levels 0 .. J only: the hierarchy an analysis stopped at J gives (levels are found finest first, so
+  // the coarser ones never change the finer ones; a test checks it against analyze with max_levels = J).
+  void truncate(int J);
 };
 
 // Analyses `mesh` (which validate_mesh accepted) into its multiresolution hierarchy. J may be 0: the
