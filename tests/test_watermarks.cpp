@@ -467,5 +467,93 @@ TEST(Payload, FramingDetectsCorruption) {
   EXPECT_THROW(bits_from_hex("xyz"), ParameterError);
 }
 
+
+// A hierarchy truncated to J is the one an analysis stopped at J gives: every level's points and every WCV,
+// on meshes with extraordinary vertices and on the all-regular torus knot (whose levels are chosen by energy).
+TEST(Levels, TruncatingIsAnalysingToThatDepth) {
+  for (const char* rel : {"semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", "semiregular/wtt_sorted_torusknot-3.off",
+                          "semiregular/ssp_bunny_random_subdiv_s3.obj"}) {
+    const Mesh m = read_mesh(test::shared(rel));
+    const Hierarchy full = analyze(m);
+    for (int J = 1; J < full.num_levels(); ++J) {
+      Hierarchy cut = full;
+      cut.truncate(J);
+      AnalysisOptions ao;
+      ao.max_levels = J;
+      const Hierarchy direct = analyze(m, ao);
+      ASSERT_EQ(cut.num_levels(), direct.num_levels()) << rel << " J = " << J;
+      for (int j = 0; j <= J; ++j) {
+        EXPECT_EQ(cut.levels[j].points, direct.levels[j].points) << rel << " level " << j;
+        EXPECT_EQ(cut.levels[j].faces, direct.levels[j].faces) << rel << " level " << j;
+      }
+      for (int j = 1; j <= J; ++j) {
+        EXPECT_EQ(cut.details[j].edges, direct.details[j].edges) << rel << " level " << j;
+        EXPECT_EQ(cut.details[j].wcv, direct.details[j].wcv) << rel << " level " << j;
+      }
+    }
+  }
+}
+
+// Max levels automatic: J is the coarsest level with room for the payloads (the bundled bunny's level 6 has
+// 12 edges for 64 robust bits: J = 4), and a reading that does not know J finds it, with the robust
+// hypotheses of every J tried counted; a wrong key reads nothing at any J.
+TEST(Levels, AutomaticLevelsEmbedAndAnyLevelExtraction) {
+  const Mesh m = read_mesh(std::string(HWM_SOURCE_DIR) + "/assets/bunny_semiregular.off");
+  Hierarchy h = analyze(m);
+  ASSERT_EQ(h.num_levels(), 6);
+  EmbedRequest req;
+  req.robust = kRobust;
+  req.high_capacity = std::vector<std::uint8_t>(kText.begin(), kText.end());
+  req.fragile = true;
+  WatermarkParams p;
+  const int J = automatic_levels(h, req, p);
+  EXPECT_EQ(J, 4);
+  EXPECT_FALSE(robust_fits(h, 5, 64, p.robust));
+  EXPECT_TRUE(robust_fits(h, 4, 64, p.robust));
+  h.truncate(J);
+  const Keys k = Keys::from_passphrase("levels");
+  WatermarkParams at = p;
+  at.max_levels = J;
+  embed_watermarks(h, req, k, at);
+  Mesh marked = m;
+  marked.points = h.levels[0].points;
+  const Hierarchy read = analyze(marked);  // as deep as it goes: 6 levels
+  const Extraction x = extract_at_any_level(read, k, p, 64, kRobust);
+  EXPECT_EQ(x.levels, 4);
+  EXPECT_EQ(x.levels_tried, 3);
+  ASSERT_TRUE(x.robust);
+  EXPECT_TRUE(x.robust->intact);
+  ASSERT_TRUE(x.high_capacity);
+  EXPECT_TRUE(x.high_capacity->payload.intact);
+  EXPECT_EQ(x.fragile.invalid_vertices, 0);
+  // Marked at J = 3 (--max-levels 3): J = 6 and 5 have no room, J = 4 decodes but does not verify, J = 3 does;
+  // the hypotheses of J = 4 are in the count of the reading.
+  Hierarchy h3 = analyze(m);
+  h3.truncate(3);
+  WatermarkParams at3 = p;
+  at3.max_levels = 3;
+  embed_watermarks(h3, req, k, at3);
+  Mesh marked3 = m;
+  marked3.points = h3.levels[0].points;
+  const Hierarchy read3 = analyze(marked3);
+  const Extraction x3 = extract_at_any_level(read3, k, p, 64, kRobust);
+  EXPECT_EQ(x3.levels, 3);
+  EXPECT_EQ(x3.levels_tried, 4);
+  ASSERT_TRUE(x3.robust);
+  EXPECT_TRUE(x3.robust->intact);
+  Hierarchy only3 = read3;
+  only3.truncate(3);
+  const Extraction once = extract_watermarks(only3, k, p, 64, kRobust);
+  EXPECT_GT(x3.robust->hypotheses, once.robust->hypotheses);
+  const Extraction wrong = extract_at_any_level(read, Keys::from_passphrase("not the key"), p, 64, kRobust);
+  EXPECT_EQ(wrong.levels_tried, 6);
+  EXPECT_FALSE(wrong.robust && wrong.robust->intact);
+  EXPECT_FALSE(wrong.high_capacity && wrong.high_capacity->payload.intact);
+  // A given J reads that J only.
+  WatermarkParams given = p;
+  given.max_levels = 6;
+  EXPECT_EQ(extract_at_any_level(read, k, given, 64, kRobust).levels_tried, 1);
+}
+
 }  // namespace
 }  // namespace hwm

@@ -1,6 +1,7 @@
 #include "session/session.h"
 
 #include <chrono>
+#include <cstdio>
 
 #include "core/error.h"
 #include "engine/colormap.h"
@@ -172,6 +173,16 @@ nlohmann::json distance_json(const MeshDistance& d) {
 Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perceptual, Progress& progress) {
   Distortion d;
   d.distance = mesh_distance(reference, mesh, {}, progress);
+  if (perceptual) {
+    const double a = bounding_box(reference.points).diagonal(), b = bounding_box(mesh.points).diagonal();
+    if (!(a > 0 && b > 0 && a < 100 * b && b < 100 * a)) {
+      char why[200];
+      std::snprintf(why, sizeof why, "MSDM / MSDM2 not measured: the bounding boxes' diagonals are %.3g and %.3g, "
+                    "so their neighbourhoods would span the whole mesh", a, b);
+      d.perceptual_skipped = why;
+      perceptual = false;
+    }
+  }
   d.perceptual = perceptual;
   if (!perceptual) return d;
   if (cli::same_connectivity(reference, mesh)) {
@@ -190,6 +201,7 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
 nlohmann::json distortion_json(const Distortion& d) {
   nlohmann::json j = distance_json(d.distance);
   if (d.msdm) j["msdm"] = *d.msdm;
+  if (!d.perceptual_skipped.empty()) j["perceptual_skipped"] = d.perceptual_skipped;
   if (d.perceptual) {
     j["msdm2"] = d.msdm2;
     j["msdm2_original_to_degraded"] = d.msdm2_original_to_degraded;

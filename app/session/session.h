@@ -107,7 +107,13 @@ struct Distortion {
   std::optional<double> msdm;
   std::vector<float> msdm_local;  // per vertex of `mesh` (empty without msdm)
   double msdm2 = 0, msdm2_original_to_degraded = 0, msdm2_degraded_to_original = 0;
+  // Why MSDM / MSDM2 were not measured although asked (empty when they were, or were not asked).
+  std::string perceptual_skipped;
 };
+// MSDM and MSDM2 (`perceptual`) are skipped, with the reason, when one mesh's bounding box is over 100 times
+// the other's: their neighbourhoods are fractions of the box, so a few vertices thrown far away (a 1e9 local
+// noise) make every neighbourhood the whole mesh and the measure quadratic (minutes at 16k vertices), and
+// its value meaningless. HD and MRMS are always measured.
 Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perceptual,
                               Progress& progress = null_progress());
 // distance_json plus msdm (when measured) and msdm2 with its two directions.

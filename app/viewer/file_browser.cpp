@@ -101,7 +101,11 @@ std::optional<std::string> FileBrowser::draw() {
       open_ = false;
       ImGui::CloseCurrentPopup();
     }
-    if (!hint_.empty()) ImGui::TextDisabled("%s", hint_.c_str());
+    if (!hint_.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+      wrapped(hint_);
+      ImGui::PopStyleColor();
+    }
     if (!error_.empty()) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "%s", error_.c_str());
     if (chosen) {
       open_ = false;

@@ -107,8 +107,8 @@ void Viewer::draw_attack() {
   if (button("Apply attack")) attack();
   ImGui::EndDisabled();
   tooltip("Attacks the watermarked mesh (or the original when nothing is embedded), then extracts and verifies");
-  ImGui::SameLine();
-  ImGui::TextDisabled("%s", why.c_str());  // always drawn, so nothing below moves when it appears
+  // Its own line, always drawn (one line, the whole reason in its tooltip), so a reason moves nothing.
+  one_line(why.empty() ? "ready" : why, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
   ImGui::Separator();
   draw_history();
 }

@@ -116,6 +116,7 @@ std::string Viewer::distortion_text(const Distortion& d) {
   std::string t = buf;
   if (d.msdm) std::snprintf(buf, sizeof buf, ", MSDM %.3f", *d.msdm), t += buf;
   if (d.perceptual) std::snprintf(buf, sizeof buf, ", MSDM2 %.3f", d.msdm2), t += buf;
+  if (!d.perceptual_skipped.empty()) t += "; " + d.perceptual_skipped;
   return t;
 }
 

@@ -41,6 +41,7 @@ void Viewer::draw_watermark() {
     ImGui::TextColored(ImVec4(0.5f, 1, 0.5f, 1), "copied");
   }
   if (ImGui::InputText("key", key, sizeof key, show_key_ ? 0 : ImGuiInputTextFlags_Password)) settings_.key = key;
+  remember_item("key");
   tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
   ImGui::SameLine();
   ImGui::Checkbox("show##key", &show_key_);
@@ -97,6 +98,7 @@ void Viewer::draw_watermark() {
   char text[1024];
   std::snprintf(text, sizeof text, "%s", settings_.hc_text.c_str());
   if (ImGui::InputTextMultiline("##hc_text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
+  remember_item("high-capacity text");
   tooltip("The high-capacity payload (Section V), framed with its length and a checksum");
   fields_.field("hc_level", settings_.params);
   fields_.field("G", settings_.params);
@@ -151,6 +153,20 @@ void Viewer::draw_actions() {
   std::string why;
   if (!fields_.errors().empty()) why = "Embed is off: " + find_parameter(fields_.errors().begin()->first)->label + " holds a refused value";
   else if (!robust_payload_problem().empty()) why = "Embed is off: the robust payload is not hexadecimal";
+  else if (loaded_ && loaded_->semiregular && loaded_->hierarchy) {
+    // What the embedding would refuse, said before the click (a J = 2 mesh has no level for the
+    // high-capacity mark): the marks ticked, at the J in force or the one chosen automatically.
+    try {
+      const EmbedRequest req = settings_.request();
+      const WatermarkParams& w = settings_.params.wm;
+      const Hierarchy& h = *loaded_->hierarchy;
+      const int J = w.max_levels >= 0 ? std::min(w.max_levels, h.num_levels()) : automatic_levels(h, req, w);
+      const std::string problem = embed_problem_at(h, req, w, J);
+      if (!problem.empty()) why = "Embed is off: " + problem;
+    } catch (const Error& e) {
+      why = std::string("Embed is off: ") + e.what();
+    }
+  }
   else if (!loaded_) why = "Embed is off: load a mesh first";
   else if (!loaded_->semiregular) why = "Embed is off: not semiregular (remesh: Info)";
   else if (runner_.busy()) why = "Embed is off while a job runs";
@@ -162,9 +178,7 @@ void Viewer::draw_actions() {
   tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
   ImGui::EndDisabled();
   // Its own line, always: a reason appearing moves nothing.
-  ImGui::PushStyleColor(ImGuiCol_Text, why.empty() ? ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled) : ImVec4(1, 0.6f, 0.4f, 1));
-  ImGui::TextUnformatted(why.empty() ? "ready" : why.c_str());
-  ImGui::PopStyleColor();
+  one_line(why.empty() ? "ready" : why, why.empty() ? ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled) : ImVec4(1, 0.6f, 0.4f, 1));
 }
 
 }  // namespace hwm::app

@@ -28,7 +28,8 @@ std::string CommitFields::commit(const std::string& label, const std::string& te
   const double v = std::strtod(text.c_str(), &end);
   std::string problem;
   while (end && *end == ' ') ++end;
-  if (text.empty() || end == text.c_str() || *end) problem = label + " must be a number, not '" + text + "'";
+  const bool hex = text.find_first_of("xXpP") != std::string::npos;  // strtod would read "0x10" as 16
+  if (text.empty() || end == text.c_str() || *end || hex) problem = label + " must be a number, not '" + text + "'";
   else if (integer && std::isfinite(v) && v != std::floor(v)) problem = label + " must be an integer, not " + text;
   else problem = check(v);
   if (!problem.empty()) {
@@ -52,7 +53,9 @@ bool CommitFields::field(const std::string& label, double* value, bool integer, 
   ImGui::SetNextItemWidth(std::max(40.0f, ImGui::CalcItemWidth() - buttons));
   const bool refused_now = refused != text_.end();
   if (refused_now) ImGui::PushStyleColor(ImGuiCol_FrameBg, ImVec4(0.55f, 0.12f, 0.10f, 1));
-  ImGui::InputText("##v", buf, sizeof buf, ImGuiInputTextFlags_CharsScientific | ImGuiInputTextFlags_AutoSelectAll);
+  // No character filter: what is typed stays visible ("0x10", "abc") and is refused by name on Enter, rather
+  // than silently losing its letters.
+  ImGui::InputText("##v", buf, sizeof buf, ImGuiInputTextFlags_AutoSelectAll);
   if (refused_now) ImGui::PopStyleColor();
   remember_item(label);
   if (!help.empty()) tooltip(help.c_str());

@@ -14,6 +14,10 @@ void Viewer::open(const std::string& path) {
       for (Version& v : versions_) v = Version{};
       history_.clear(), history_shown_ = history_compared_ = -1;
       undo_.clear(), redo_.clear(), settings_seen_key_ = nullptr;  // this mesh's changes start afresh
+      // The previous mesh's embedding figures, distortions and copied commands are not this one's.
+      report_.reset(), embed_distortion_.reset(), attack_distortion_.reset();
+      copied_at_ = {};
+      side_by_side_ = false;
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
       versions_[kOriginal].description = fs::path(loaded->path).filename().string();
@@ -168,7 +172,9 @@ void Viewer::attack() {
 void Viewer::check(int version) {
   if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to check");
   const Mesh mesh = *versions_[version].mesh;
-  const Settings s = settings_;
+  Settings s = settings_;
+  // A J the viewer chose is not necessarily the one a file was marked at: read it at every J, as hwm extract.
+  if (levels_auto_) s.params.wm.max_levels = -1;
   runner_.start("extract", [this, mesh, s, version](Progress& p) -> JobRunner::Commit {
     p.phase("extracting");
     auto c = std::make_shared<Checked>(check_mesh(mesh, s, p));

@@ -60,6 +60,20 @@ void wrappedf(const char* fmt, ...) {
   wrapped(buf);
 }
 
+void one_line(const std::string& text, const ImVec4& color) {
+  const float width = std::max(40.0f, ImGui::GetContentRegionAvail().x);
+  std::string shown = text;
+  if (ImGui::CalcTextSize(text.c_str()).x > width) {
+    const float dots = ImGui::CalcTextSize("...").x;
+    size_t cut = text.size();
+    while (cut > 0 && (text[cut - 1] != ' ' || ImGui::CalcTextSize(text.c_str(), text.c_str() + cut).x + dots > width))
+      --cut;
+    shown = (cut > 0 ? text.substr(0, cut - 1) : std::string()) + "...";
+  }
+  ImGui::TextColored(color, "%s", shown.c_str());
+  if (shown != text && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text.c_str());
+}
+
 float overflow_px() {
   const ImGuiWindow* w = ImGui::GetCurrentWindow();
   return std::max(0.0f, w->DC.CursorMaxPos.x - w->WorkRect.Max.x);

@@ -21,6 +21,9 @@ bool input_int(const char* label, int* v, const char* help);
 void wrapped(const std::string& text, const float* color_rgba = nullptr);
 // printf-style wrapped().
 void wrappedf(const char* fmt, ...) IM_FMTARGS(1);
+// One line that never grows: cut at a space with "..." where it would pass the window's edge, the whole text
+// in its tooltip (status lines that must not move what is below them).
+void one_line(const std::string& text, const ImVec4& color);
 
 // How far items of the current window reach beyond its right edge, in pixels (0 when nothing is clipped);
 // the largest such value of the frame is kept for the script report's "overflow_px".

@@ -98,3 +98,21 @@ echo "{\"input\": \"$T/in.off\", \"key\": \"k\", \"params\": {\"max_levels\": 4}
 env -u DISPLAY "$HWM" --batch "$T/over.json" --out "$T" --quiet 2> "$T/err.txt"
 check "batch refuses to save over its input" grep -q "refusing to overwrite" "$T/err.txt"
 check "batch left the input intact" cmp -s "$B" "$T/in.off"
+
+# The plain commands with no level flag: hwm embed chooses J (the bunny's level 6 has 12 edges, too few for 64
+# robust bits: J = 4 of 6) and hwm extract finds it; a wrong key is told "no mark found", not the deepest
+# level's noise.
+"$HWM" embed "$B" "$T/plain.off" --key secret --robust c0ffee0123456789 --hc-text "licence 42" --fragile --json > "$T/plain_embed.json"
+check "plain embed exits 0 with no level flag" test $? -eq 0
+check "plain embed says J was chosen" test "$(json "$T/plain_embed.json" "['levels_chosen']")" = automatic
+"$HWM" extract "$T/plain.off" --key secret --json > "$T/plain_x.json"
+check "plain extract finds the embedding's J" test "$(json "$T/plain_x.json" "['levels']")" = "$(json "$T/plain_embed.json" "['levels']")"
+check "plain extract: robust intact" test "$(json "$T/plain_x.json" "['robust']['intact']")" = True
+check "plain extract: high-capacity text back" test "$(json "$T/plain_x.json" "['high_capacity']['text']")" = "licence 42"
+"$HWM" extract "$T/plain.off" --key secret > "$T/plain_x.txt"
+check "plain extract prints the text" grep -q "high-capacity: intact, 10 bytes: licence 42" "$T/plain_x.txt"
+"$HWM" extract "$T/plain.off" --key wrong --json > "$T/plain_w.json"
+check "a wrong key finds no mark" test "$(json "$T/plain_w.json" "['found']")" = False
+"$HWM" extract "$T/plain.off" --key wrong > "$T/plain_w.txt"
+check "a wrong key is told so" grep -q "no robust mark found with this key at any J" "$T/plain_w.txt"
+check "no garbage length field is quoted" bash -c "! grep -q 'length field' '$T/plain_w.txt'"

@@ -356,19 +356,29 @@ FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& na
   return v;
 }
 
-int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params) {
-  const long long hc_bits =
-      request.high_capacity ? static_cast<long long>(frame_payload(*request.high_capacity, Key32{}).size()) : 0;
-  for (int j = h.num_levels(); j >= 1; --j) {
-    if (request.robust && !robust_fits(h, j, static_cast<int>(request.robust->size()), params.robust)) continue;
-    if (request.high_capacity) {
-      WatermarkParams at = params;
-      at.max_levels = j;
-      const Capacities c = capacities(h, at);
-      if (!c.hc_problem.empty() || c.hc_bits < hc_bits) continue;
-    }
-    return j;
+std::string embed_problem_at(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params, int J) {
+  if (J < 1 || J > h.num_levels()) return "the mesh has no level " + std::to_string(J);
+  const std::string at = " at J = " + std::to_string(J);
+  if (request.robust && !robust_fits(h, J, static_cast<int>(request.robust->size()), params.robust))
+    return "the robust payload of " + std::to_string(request.robust->size()) + " bits does not fit" + at +
+           (h.choice_gap[J] < Hierarchy::kAmbiguousGap ? " (its decomposition is ambiguous)"
+                                                       : " (" + std::to_string(h.details[J].edges.size()) + " edges)");
+  if (request.high_capacity) {
+    WatermarkParams read = params;
+    read.max_levels = J;
+    const Capacities c = capacities(h, read);
+    if (!c.hc_problem.empty()) return "high-capacity" + at + ": " + c.hc_problem;
+    const long long need = static_cast<long long>(frame_payload(*request.high_capacity, Key32{}).size());
+    if (c.hc_bits < need)
+      return "the high-capacity payload needs " + std::to_string(need) + " bits with its frame; level " +
+             std::to_string(c.hc_level) + " holds " + std::to_string(c.hc_bits);
   }
+  return "";
+}
+
+int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params) {
+  for (int j = h.num_levels(); j >= 1; --j)
+    if (embed_problem_at(h, request, params, j).empty()) return j;
   return h.num_levels();
 }
 

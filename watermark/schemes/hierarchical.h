@@ -132,5 +132,9 @@ Capacities capacities(const Hierarchy& h, const WatermarkParams& params);
 // level, the high-capacity payload with its frame at its level), which `hwm embed` and the viewer choose when
 // max levels is automatic (-1); h.num_levels() when no level has room (the marks' own errors then say why).
 int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params);
+// Why `request` cannot be embedded into `h` read at J levels, in a sentence ("" when it can): the robust
+// payload's coded bits do not fit level J or its decomposition is ambiguous, or the high-capacity payload
+// with its frame does not fit its level (or the level does not exist). The viewer keeps Embed off with it.
+std::string embed_problem_at(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params, int J);
 
 }  // namespace hwm
