@@ -151,7 +151,8 @@ std::string Viewer::robust_payload_problem() const {
 // reason they are off on the same line (empty when they are on), so nothing moves when it appears.
 void Viewer::draw_actions() {
   std::string why;
-  if (!fields_.errors().empty()) why = "Embed is off: " + find_parameter(fields_.errors().begin()->first)->label + " holds a refused value";
+  if (runner_.busy()) why = "Embed is off while a job runs";
+  else if (!fields_.errors().empty()) why = "Embed is off: " + find_parameter(fields_.errors().begin()->first)->label + " holds a refused value";
   else if (!robust_payload_problem().empty()) why = "Embed is off: the robust payload is not hexadecimal";
   else if (loaded_ && loaded_->semiregular && loaded_->hierarchy) {
     // What the embedding would refuse, said before the click (a J = 2 mesh has no level for the
@@ -169,11 +170,13 @@ void Viewer::draw_actions() {
   }
   else if (!loaded_) why = "Embed is off: load a mesh first";
   else if (!loaded_->semiregular) why = "Embed is off: not semiregular (remesh: Info)";
-  else if (runner_.busy()) why = "Embed is off while a job runs";
   ImGui::BeginDisabled(!why.empty());
   if (button("Embed")) embed();
   tooltip("Embeds the marks that are ticked in the Watermark panel into the loaded mesh, then measures and verifies it");
+  ImGui::EndDisabled();
   ImGui::SameLine();
+  // Reading needs no room for a payload: only a semiregular mesh, accepted fields and no running job.
+  ImGui::BeginDisabled(runner_.busy() || !fields_.errors().empty() || !loaded_ || !loaded_->semiregular);
   if (button("Extract / verify")) check(left_version_);
   tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
   ImGui::EndDisabled();
