@@ -17,7 +17,7 @@ int key_code(const std::string& name) {
                 {"up", GLFW_KEY_UP},        {"down", GLFW_KEY_DOWN}};
   for (const auto& k : kNamed)
     if (name == k.name) return k.code;
-  if (name.size() >= 2 && name[0] == 'f' && name.find_first_not_of("0123456789", 1) == std::string::npos) {
+  if (name.size() >= 2 && name.size() <= 3 && name[0] == 'f' && name.find_first_not_of("0123456789", 1) == std::string::npos) {
     const int n = std::stoi(name.substr(1));
     if (n >= 1 && n <= 12) return GLFW_KEY_F1 + n - 1;
   }
