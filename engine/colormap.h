@@ -1,7 +1,6 @@
 // Colormaps for per-vertex scalars (the perceptual viridis, plasma and magma, turbo, a diverging cool-warm)
-// and the categorical
-// authentication map of Fig. 12 (valid white, invalid red, structure lost blue), with auto, fixed and
-// symmetric ranges.
+// and the categorical authentication map of Fig. 12 (valid white, invalid red, structure lost blue), with
+// auto, fixed and symmetric ranges.
 #pragma once
 
 #include <array>

@@ -1,8 +1,9 @@
 #version 330 core
-// Blinn-Phong shading under a headlight (from the eye) or a fixed light (u_light_dir, in view space); smooth (interpolated normals) or flat (screen-space derivatives);
-// scalars mapped through a colormap texture over [u_range.x, u_range.y]; wireframe lines are the surface's
-// colour taken u_line_weight of the way to the line colour, so that a dense wireframe over a heatmap stays
-// readable (pure dark lines turned a distance map almost black).
+// Blinn-Phong shading under a headlight (from the eye) or a fixed light (u_light_dir, in view space);
+// smooth (interpolated normals) or flat (screen-space derivatives); scalars mapped through a colormap
+// texture over [u_range.x, u_range.y]; wireframe lines are the surface's colour taken u_line_weight of the
+// way to the line colour, so that a dense wireframe over a heatmap stays readable (pure dark lines turned a
+// distance map almost black).
 in vec3 v_view_position;
 in vec3 v_view_normal;
 in float v_scalar;

@@ -174,7 +174,7 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
   Distortion d;
   d.distance = mesh_distance(reference, mesh, {}, progress);
   if (perceptual) {
-    const double a = bounding_box(reference.points).diagonal(), b = bounding_box(mesh.points).diagonal();
+    const double a = d.distance.bbox_diagonal, b = bounding_box(mesh.points).diagonal();  // a: the reference's
     if (!(a > 0 && b > 0 && a < 100 * b && b < 100 * a)) {
       char why[200];
       std::snprintf(why, sizeof why, "MSDM / MSDM2 not measured: the bounding boxes' diagonals are %.3g and %.3g, "

@@ -52,13 +52,13 @@ void Viewer::draw_watermark() {
   char hex[129];
   std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
   const std::string payload_problem = robust_payload_problem();
-  if (!payload_problem.empty()) ImGui::PushStyleColor(ImGuiCol_FrameBg, ImVec4(0.55f, 0.12f, 0.10f, 1));
+  if (!payload_problem.empty()) ImGui::PushStyleColor(ImGuiCol_FrameBg, kRefusedFrame);
   if (ImGui::InputText("payload (hex)", hex, sizeof hex)) settings_.robust_hex = hex;
   if (!payload_problem.empty()) ImGui::PopStyleColor();
   remember_item("payload (hex)");
   tooltip("The R-bit robust payload w_1..w_R (Section IV-A), hex");
   if (!payload_problem.empty()) {  // checked as typed, in the field's words, not at Embed in a popup
-    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
+    ImGui::PushStyleColor(ImGuiCol_Text, kRefusedText);
     wrapped(payload_problem);
     ImGui::PopStyleColor();
   }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <limits>
 
 namespace hwm::app {
 
@@ -15,11 +14,6 @@ std::string field_text(double v, bool integer) {
   if (integer && std::fabs(v) < 1e15) std::snprintf(buf, sizeof buf, "%.0f", v);
   else std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
-}
-
-const std::string* CommitFields::refused_text(const std::string& label) const {
-  const auto it = text_.find(label);
-  return it == text_.end() ? nullptr : &it->second;
 }
 
 std::string CommitFields::commit(const std::string& label, const std::string& text, double* value, bool integer,
@@ -52,7 +46,7 @@ bool CommitFields::field(const std::string& label, double* value, bool integer, 
   const float buttons = step > 0 ? 2 * (ImGui::GetFrameHeight() + ImGui::GetStyle().ItemInnerSpacing.x) : 0;
   ImGui::SetNextItemWidth(std::max(40.0f, ImGui::CalcItemWidth() - buttons));
   const bool refused_now = refused != text_.end();
-  if (refused_now) ImGui::PushStyleColor(ImGuiCol_FrameBg, ImVec4(0.55f, 0.12f, 0.10f, 1));
+  if (refused_now) ImGui::PushStyleColor(ImGuiCol_FrameBg, kRefusedFrame);
   // No character filter: what is typed stays visible ("0x10", "abc") and is refused by name on Enter, rather
   // than silently losing its letters.
   ImGui::InputText("##v", buf, sizeof buf, ImGuiInputTextFlags_AutoSelectAll);
@@ -79,7 +73,7 @@ bool CommitFields::field(const std::string& label, double* value, bool integer, 
   ImGui::TextUnformatted(label.substr(0, label.find("##")).c_str());
   const auto e = errors_.find(label);
   if (e != errors_.end()) {
-    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
+    ImGui::PushStyleColor(ImGuiCol_Text, kRefusedText);
     wrappedf("%s; in force: %s", e->second.c_str(), field_text(*value, integer).c_str());
     ImGui::PopStyleColor();
   }

@@ -27,10 +27,8 @@ class CommitFields {
   // `text` typed and confirmed (GUI scripts' "type" action): empty when accepted and written, else the message,
   // which the field then shows.
   std::string commit(const std::string& label, const std::string& text, double* value, bool integer, const Check& check);
-  // Marks `label` refused with `message` (a draft a script set beyond what the field's type can hold).
+  // The fields that hold a refused value: label -> message.
   const std::map<std::string, std::string>& errors() const { return errors_; }
-  // The refused text of `label`, if any.
-  const std::string* refused_text(const std::string& label) const;
   void reset() { text_.clear(), errors_.clear(); }
 
  private:

@@ -306,20 +306,25 @@ void Viewer::browse_open() {
                 "OBJ, OFF, PLY, STL, or the .gz of the first three");
 }
 
+fs::path Viewer::unused_name_beside(const fs::path& base, const std::string& tag) {
+  std::string stem = base.stem().string(), ext = base.extension().string();
+  if (ext == ".gz") stem = fs::path(stem).stem().string(), ext = fs::path(base.stem()).extension().string();
+  if (ext != ".obj" && ext != ".off" && ext != ".ply") ext = ".off";
+  fs::path name = base.parent_path() / (stem + "_" + tag + ext);
+  std::error_code ec;
+  for (int n = 2; fs::exists(name, ec) && n < 1000; ++n)
+    name = base.parent_path() / (stem + "_" + tag + "_" + std::to_string(n) + ext);
+  return name;
+}
+
 // The name offered: the input's stem and the version ("bunny_watermarked.off"), numbered past existing files.
 void Viewer::browse_save(int version) {
   browser_save_ = version;
-  const fs::path in = loaded_ ? fs::path(loaded_->path) : fs::path("mesh.off");
-  std::string stem = in.stem().string(), ext = in.extension().string();
-  if (ext == ".gz") stem = fs::path(stem).stem().string(), ext = fs::path(in.stem()).extension().string();
-  if (ext != ".obj" && ext != ".off" && ext != ".ply") ext = ".off";
   std::string tag = kVersionNames[version];
   std::replace(tag.begin(), tag.end(), ' ', '_');
-  const fs::path dir = in.parent_path();
-  std::string name = stem + "_" + tag + ext;
-  std::error_code ec;
-  for (int n = 2; fs::exists(dir / name, ec) && n < 1000; ++n) name = stem + "_" + tag + "_" + std::to_string(n) + ext;
-  browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[version] + " mesh", dir.string(), name,
+  const fs::path name = unused_name_beside(loaded_ ? fs::path(loaded_->path) : fs::path("mesh.off"), tag);
+  browser_.open(FileBrowser::Mode::kSave, std::string("Save the ") + kVersionNames[version] + " mesh",
+                name.parent_path().string(), name.filename().string(),
                 "The extension chooses the format: .obj, .off or .ply (written atomically, never over the input)");
 }
 

@@ -8,7 +8,6 @@ void Viewer::record_attack() {
   AttackRecord r;
   r.id = ++attack_ids_;
   r.version = versions_[kAttacked];
-  r.options = attack_;
   r.distortion = attack_distortion_;
   history_.push_back(std::move(r));
   if (history_.size() > kHistoryLimit) {
@@ -16,6 +15,18 @@ void Viewer::record_attack() {
     if (history_compared_ >= 0) --history_compared_;
   }
   history_shown_ = static_cast<int>(history_.size()) - 1;
+}
+
+void Viewer::clear_attack_history() {
+  history_.clear();
+  history_shown_ = history_compared_ = -1;
+  versions_[kCompared] = Version{};
+  if (right_version_ == kCompared) side_by_side_ = false;
+}
+
+void Viewer::clear_undo() {
+  undo_.clear(), redo_.clear();
+  settings_seen_key_ = nullptr;
 }
 
 void Viewer::show_attack(size_t i) {

@@ -77,11 +77,11 @@ struct Slot {  // one viewport's renderer and what it holds
   int uploaded_vertices = 0;  // of the mesh in the renderer's buffers (the script report's "shown")
 };
 
-// One applied attack of the history: the attacked mesh with its maps and readings, what did it, its distortion.
+// One applied attack of the history: the attacked mesh with its maps, readings and description, and its
+// distortion.
 struct AttackRecord {
   int id = 0;
   Version version;
-  AttackOptions options;
   std::optional<Distortion> distortion;
 };
 // At most this many attacks are kept (the oldest goes first).
@@ -149,6 +149,9 @@ class Viewer {
   // The file dialogs: open a mesh; save a version under a default name beside the input.
   void browse_open();
   void browse_save(int version);
+  // `base`'s folder and stem with `tag` ("bunny_watermarked.off"; the .gz of a mesh counts as that mesh's
+  // extension, and a format the writers lack becomes .off), numbered past existing files.
+  static fs::path unused_name_beside(const fs::path& base, const std::string& tag);
 
   void screenshot(const std::string& path, int w, int h);
 
@@ -257,6 +260,10 @@ class Viewer {
   // The attack history: each applied attack is kept; one is shown as "attacked", another may be compared
   // beside it ("compared attack"), any may be dropped.
   void record_attack();
+  // A new mesh or embedding: no attack of the old one is kept or compared.
+  void clear_attack_history();
+  // A new mesh: its parameter changes start afresh.
+  void clear_undo();
   void show_attack(size_t i);
   void compare_attack(size_t i);
   void drop_attack(size_t i);
@@ -381,8 +388,11 @@ class Viewer {
   // The script's input actions: the widget's centre (or the pixel) clicked, the field typed into.
   void script_input(const json& a);
   size_t script_pos_ = 0;
-  int scroll_tries_ = 0;
-  int phase_waits_ = 0;  // frames a "cancel" with "when_phase" has waited  // frames an input action waited for its widget to scroll into sight
+  int scroll_tries_ = 0;  // frames an input action waited for its widget to scroll into sight
+  int phase_waits_ = 0;   // frames a "wait_phase", or a "cancel" with "when_phase", has waited
+  // True while the running job has not reached `phase` yet (the action is then tried again next frame);
+  // throws after 20000 frames. False once it is there, or when no job runs.
+  bool waiting_for_phase(const std::string& phase);
   int wait_frames_ = 0;
   bool script_failed_ = false;
   long long frames_ = 0, frames_busy_ = 0;

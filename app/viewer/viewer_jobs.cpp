@@ -12,8 +12,8 @@ void Viewer::open(const std::string& path) {
       loaded_ = loaded;
       remesh_report_.reset(), remesh_input_.reset();
       for (Version& v : versions_) v = Version{};
-      history_.clear(), history_shown_ = history_compared_ = -1;
-      undo_.clear(), redo_.clear(), settings_seen_key_ = nullptr;  // this mesh's changes start afresh
+      clear_attack_history();
+      clear_undo();
       // The previous mesh's embedding figures, distortions and copied commands are not this one's.
       report_.reset(), embed_distortion_.reset(), attack_distortion_.reset();
       copied_at_ = {};
@@ -99,9 +99,7 @@ void Viewer::embed() {
       versions_[kOriginal].fields.erase("authentication");
       versions_[kOriginal].fields.erase("msdm");
       versions_[kAttacked] = Version{};
-      versions_[kCompared] = Version{};
-      history_.clear(), history_shown_ = history_compared_ = -1;  // they attacked the previous watermarked mesh
-      if (right_version_ == kCompared) side_by_side_ = false;
+      clear_attack_history();  // they attacked the previous watermarked mesh
       attack_distortion_.reset();
       embed_distortion_ = *d;
       report_ = e->report;
@@ -244,8 +242,8 @@ void Viewer::remesh_job() {
       remesh_report_ = report;
       remesh_input_ = source;
       for (Version& v : versions_) v = Version{};
-      history_.clear(), history_shown_ = history_compared_ = -1;
-      undo_.clear(), redo_.clear(), settings_seen_key_ = nullptr;  // this mesh's changes start afresh
+      clear_attack_history();
+      clear_undo();
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
       versions_[kOriginal].generation = ++generation_;
@@ -350,12 +348,8 @@ std::pair<std::string, std::string> Viewer::cli_commands() const {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   const std::string hwm = ec || exe.empty() ? "hwm" : quoted(exe.string());
-  const fs::path base = last_watermarked_file_.empty() ? fs::path(in) : fs::path(last_watermarked_file_);
-  std::string stem = base.stem().string(), ext = base.extension().string();
-  if (ext != ".obj" && ext != ".off" && ext != ".ply") ext = ".off";
-  const std::string tag = last_watermarked_file_.empty() ? "_watermarked" : "_cli";
-  fs::path out = base.parent_path() / (stem + tag + ext);
-  for (int n = 2; fs::exists(out, ec) && n < 1000; ++n) out = base.parent_path() / (stem + tag + "_" + std::to_string(n) + ext);
+  const fs::path out = last_watermarked_file_.empty() ? unused_name_beside(in, "watermarked")
+                                                      : unused_name_beside(last_watermarked_file_, "cli");
   std::string embed = hwm + " embed " + quoted(in) + " " + quoted(out.string()) + " --key " + quoted(settings_.key);
   if (settings_.robust) embed += " --robust " + settings_.robust_hex;
   if (settings_.high_capacity) embed += " --hc-text " + quoted(settings_.hc_text);

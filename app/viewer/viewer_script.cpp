@@ -85,14 +85,8 @@ void Viewer::run_script(int w, int h) {
                        : m == "symmetric" ? engine::ScalarRange::Mode::kSymmetric : engine::ScalarRange::Mode::kAuto);
       }
     } else if (act == "frames") wait_frames_ = a.value("count", 1);
-    else if (act == "cancel") {
-      // "when_phase": wait (frame by frame, up to 20000 frames) until the job is in that step.
-      if (a.contains("when_phase") && runner_.busy() && runner_.phase() != a["when_phase"].get<std::string>()) {
-        if (++phase_waits_ > 20000) throw std::runtime_error("the job never reached " + a["when_phase"].dump());
-        --script_pos_;
-        return;
-      }
-      phase_waits_ = 0;
+    else if (act == "cancel") {  // "when_phase": once the job is in that step
+      if (a.contains("when_phase") && waiting_for_phase(a["when_phase"].get<std::string>())) return;
       cancel_job();
     }
     else if (act == "msdm") perceptual_ = a.value("on", true);
@@ -150,12 +144,7 @@ void Viewer::run_script(int w, int h) {
     else if (is_input_action(act)) script_input(a);
     else if (act == "wait_phase") {  // until the running job is in this step (it ran past it: fails)
       if (!runner_.busy()) throw std::runtime_error("no job is running to reach " + a["phase"].dump());
-      if (runner_.phase() != a["phase"].get<std::string>()) {
-        if (++phase_waits_ > 20000) throw std::runtime_error("the job never reached " + a["phase"].dump());
-        --script_pos_;
-        return;
-      }
-      phase_waits_ = 0;
+      if (waiting_for_phase(a["phase"].get<std::string>())) return;
     } else if (act == "expect") {  // checks of the state, failing the script with what was found
       if (a.contains("param")) {
         const ParamSpec* p = find_parameter(a["param"].get<std::string>());
@@ -176,6 +165,16 @@ void Viewer::run_script(int w, int h) {
     log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
     script_failed_ = true;
   }
+}
+
+bool Viewer::waiting_for_phase(const std::string& phase) {
+  if (!runner_.busy() || runner_.phase() == phase) {
+    phase_waits_ = 0;
+    return false;
+  }
+  if (++phase_waits_ > 20000) throw std::runtime_error("the job never reached \"" + phase + "\"");
+  --script_pos_;  // this action again next frame
+  return true;
 }
 
 void Viewer::script_input(const json& a) {

@@ -43,6 +43,8 @@ std::optional<ItemRecord> item_record(const std::string& name);
 void scroll_to_item(const std::string& name);
 // The names drawn in the last two frames (a script's "no widget" message lists them).
 std::vector<std::string> recent_items();
+// A field holding a refused value: its frame, and the message under it.
+inline const ImVec4 kRefusedFrame{0.55f, 0.12f, 0.10f, 1}, kRefusedText{1, 0.45f, 0.35f, 1};
 // ImGui::Button, remembered under its label.
 bool button(const char* label);
 

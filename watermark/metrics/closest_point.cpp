@@ -350,23 +350,22 @@ void TriangleBvh::build_grid() {
   // the third files them, in slot order within a cell.
   // A grid only pays where triangles are of similar sizes: a few huge ones (a vertex thrown 1e9 away) would
   // cover millions of cells each, and push the rest of the surface into a handful of crowded cells, and every
-  // query would then read thousands of triangles. Such a mesh gets the hierarchy alone (the same answers).
+  // query would then read thousands of triangles. Such a mesh gets the hierarchy alone (the same answers):
+  // the first pass gives up as soon as the boxes have covered more cells than the bound allows (before the
+  // box that passes it is walked), the second when a cell would hold too many triangles.
   auto no_grid = [&] {
     block_of_.clear(), block_of_.shrink_to_fit();
     frame_.clear(), frame_.shrink_to_fit();
     inv_cell_ = 0;
   };
+  const double max_box_cells = kGridMaxBoxCellsPerTriangle * n + 4096;
   double box_cells = 0;
-  for (int t = 0; t < n; ++t) {
-    long long lo[3], hi[3];
-    cell_box(tri_[3 * t] - grid_origin_, tri_[3 * t + 1] - grid_origin_, tri_[3 * t + 2] - grid_origin_, lo, hi);
-    box_cells += static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) * static_cast<double>(hi[2] - lo[2] + 1);
-  }
-  if (box_cells > kGridMaxBoxCellsPerTriangle * n + 4096) return no_grid();
   int blocks = 0;
   for (int t = 0; t < n; ++t) {
     long long lo[3], hi[3];
     cell_box(tri_[3 * t] - grid_origin_, tri_[3 * t + 1] - grid_origin_, tri_[3 * t + 2] - grid_origin_, lo, hi);
+    box_cells += static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) * static_cast<double>(hi[2] - lo[2] + 1);
+    if (box_cells > max_box_cells) return no_grid();
     for (long long z = lo[2] >> kBlockBits; z <= hi[2] >> kBlockBits; ++z)
       for (long long y = lo[1] >> kBlockBits; y <= hi[1] >> kBlockBits; ++y)
         for (long long x = lo[0] >> kBlockBits; x <= hi[0] >> kBlockBits; ++x) {

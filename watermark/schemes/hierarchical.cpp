@@ -262,6 +262,25 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
   return rep;
 }
 
+namespace {
+// The robust and high-capacity readings of `h` into `x` (each mark's error as its message; a cancel throws).
+void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                        const std::optional<Bits>& expected, const Progress& progress, Extraction& x) {
+  try {
+    x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const Error& e) {
+    x.robust_error = e.what();
+  }
+  try {
+    x.high_capacity = extract_high_capacity(h, keys, params.hc);
+  } catch (const Error& e) {
+    x.hc_error = e.what();
+  }
+}
+}  // namespace
+
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
                               const std::optional<Bits>& expected, const Progress& progress) {
   ParameterSet checked;
@@ -274,20 +293,7 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   // The three readings are independent: they run at once (each is deterministic on its own).
   std::exception_ptr fragile_error;
   tbb::parallel_invoke(
-      [&] {
-        try {
-          x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
-        } catch (const Cancelled&) {
-          throw;
-        } catch (const Error& e) {
-          x.robust_error = e.what();
-        }
-        try {
-          x.high_capacity = extract_high_capacity(h, keys, params.hc);
-        } catch (const Error& e) {
-          x.hc_error = e.what();
-        }
-      },
+      [&] { read_payload_marks(h, keys, params, robust_bits, expected, progress, x); },
       [&] {
         try {
           x.fragile = verify_fragile(h, keys, params.fragile, params.precision, progress);
@@ -308,13 +314,17 @@ Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const Wate
   };
   int hypotheses = first.robust ? first.robust->hypotheses : 0, tried = 1;
   if (!reads(first)) {
+    // The fragile mark lives at level 1, which no J changes: it was verified once, with the first reading.
     Hierarchy coarser = h;
     for (int j = h.num_levels() - 1; j >= 1; --j) {
       coarser.truncate(j);
-      Extraction x = extract_watermarks(coarser, keys, params, robust_bits, expected, progress);
+      Extraction x;
+      x.levels = j;
+      read_payload_marks(coarser, keys, params, robust_bits, expected, progress, x);
       ++tried;
       if (x.robust) hypotheses += x.robust->hypotheses;
       if (reads(x)) {
+        x.fragile = std::move(first.fragile);
         first = std::move(x);
         break;
       }
