@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <span>
 #include <sstream>
 
@@ -27,9 +28,28 @@ using json = nlohmann::json;
 
 json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
 
+// Text a user would read: valid UTF-8 with no control character but tab and line breaks. (A binary payload
+// used to pass, and its invalid UTF-8 made `hwm extract --json` fail in the JSON writer.)
 bool printable(const std::vector<std::uint8_t>& bytes) {
-  for (std::uint8_t c : bytes)
-    if (c < 0x20 && c != '\n' && c != '\t' && c != '\r') return false;
+  for (size_t i = 0; i < bytes.size();) {
+    const std::uint8_t c = bytes[i];
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\n' && c != '\t' && c != '\r') return false;
+      if (c == 0x7f) return false;
+      ++i;
+      continue;
+    }
+    // A multi-byte sequence: its length from the lead byte, continuation bytes 10xxxxxx, no overlong form.
+    const int n = c >= 0xc2 && c <= 0xdf ? 1 : c >= 0xe0 && c <= 0xef ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
+    if (n < 0 || i + n >= bytes.size()) return false;
+    std::uint32_t cp = c & (0x3f >> n);
+    for (int k = 1; k <= n; ++k) {
+      if ((bytes[i + k] & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (bytes[i + k] & 0x3f);
+    }
+    if ((n == 2 && cp < 0x800) || (n == 3 && (cp < 0x10000 || cp > 0x10ffff)) || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    i += n + 1;
+  }
   return true;
 }
 
@@ -241,6 +261,16 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
   return j;
 }
 
+// A payload embedded with --robust-text reads back as that text: whole bytes that are printable() text, as
+// the high-capacity payload's. (The frame does not say whether the payload was text; a hex payload whose
+// bytes make text shows it too.)
+static std::optional<std::string> robust_text(const Bits& bits) {
+  if (bits.empty() || bits.size() % 8 != 0) return std::nullopt;
+  const std::vector<std::uint8_t> bytes = bytes_from_bits(bits);
+  if (!printable(bytes)) return std::nullopt;
+  return std::string(bytes.begin(), bytes.end());
+}
+
 static json robust_json(const RobustExtraction& r, int robust_bits) {
   json j = {{"bits", bits_to_hex(r.bits)},
             {"payload_bits", robust_bits},
@@ -254,6 +284,8 @@ static json robust_json(const RobustExtraction& r, int robust_bits) {
             {"hypotheses", r.hypotheses},
             {"erased_edges", r.erased_edges},
             {"bits_read", r.bits_read}};
+  if (r.checked && r.intact)
+    if (const auto text = robust_text(r.bits)) j["text"] = *text;
   if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
   j["smoothing_undone"] = r.smoothing_undone;
   // The chance that this reading would report an intact payload with a wrong key or on an unmarked mesh: each
@@ -406,14 +438,14 @@ int cmd_extract(int argc, char** argv) {
   std::ostringstream o;
   // Where no J reads a mark, the deepest reading's fields are noise: say so instead of quoting them.
   const bool searched = p.wm.max_levels < 0 && x.levels_tried > 1;
-  const std::string where = searched && !robust_read && !hc_read
-                                ? "at any J from " + std::to_string(h.num_levels()) + " to 1"
-                                : "at J = " + std::to_string(x.levels);
+  const bool none_found = searched && !robust_read && !hc_read;
+  const std::string where = none_found ? "at any J from " + std::to_string(h.num_levels()) + " to 1"
+                                       : "at J = " + std::to_string(x.levels);
   o << in << " (J = " << x.levels;
-  if (searched && (robust_read || hc_read)) o << ", found after reading " << x.levels_tried << " of the " << h.num_levels() << " levels";
-  if (searched && !robust_read && !hc_read) o << "; " << x.levels_tried << " levels read, no mark found with this key";
+  if (searched && !none_found) o << ", found after reading " << x.levels_tried << " of the " << h.num_levels() << " levels";
+  if (none_found) o << "; " << x.levels_tried << " levels read, no mark found with this key";
   o << ")\n";
-  if (searched && !robust_read && !hc_read) {
+  if (none_found) {
     o << "  robust: no robust mark found with this key " << where;
     if (x.robust && x.robust->checked) o << " (" << x.robust->hypotheses << " hypotheses, none verifies)";
     o << "\n";
@@ -423,6 +455,7 @@ int cmd_extract(int argc, char** argv) {
     if (expected) o << "  correlation " << j["robust"]["correlation"].get<double>() << ", BER " << j["robust"]["ber"].get<double>();
     const json& intact = j["robust"]["intact"];
     if (!intact.is_null()) o << (intact.get<bool>() ? "  intact" : "  not intact");
+    if (j["robust"].contains("text")) o << ", as text: " << j["robust"]["text"].get<std::string>();
     if (x.robust->smoothing_undone > 0)
       o << " (after undoing " << x.robust->smoothing_undone << " smoothing iterations)";
     o << "\n";
@@ -432,7 +465,7 @@ int cmd_extract(int argc, char** argv) {
   else if (hc["intact"].get<bool>())
     o << "  high-capacity: intact, " << hc["bytes"].get<size_t>() << " bytes"
       << (hc.contains("text") ? ": " + hc["text"].get<std::string>() : "") << "\n";
-  else if (searched && !robust_read) o << "  high-capacity: no high-capacity mark with this key " << where << "\n";
+  else if (none_found) o << "  high-capacity: no high-capacity mark with this key " << where << "\n";
   else o << "  high-capacity: no intact high-capacity mark with this key " << where << " (its frame does not read: "
          << hc["problem"].get<std::string>() << ")\n";
   o << "  fragile: " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices\n";

@@ -116,3 +116,16 @@ check "a wrong key finds no mark" test "$(json "$T/plain_w.json" "['found']")" =
 "$HWM" extract "$T/plain.off" --key wrong > "$T/plain_w.txt"
 check "a wrong key is told so" grep -q "no robust mark found with this key at any J" "$T/plain_w.txt"
 check "no garbage length field is quoted" bash -c "! grep -q 'length field' '$T/plain_w.txt'"
+# A text copyright comes back as text (8 bytes: the 64 robust bits), and a binary high-capacity payload is
+# given as hex only (its invalid UTF-8 used to make --json fail in the JSON writer).
+"$HWM" embed "$B" "$T/text.off" --key secret --robust-text "(c) ACME" --hc-text "licence 42" --fragile > /dev/null
+"$HWM" extract "$T/text.off" --key secret --json > "$T/text_x.json"
+check "the robust text comes back as text" test "$(json "$T/text_x.json" "['robust']['text']")" = "(c) ACME"
+"$HWM" extract "$T/text.off" --key secret > "$T/text_x.txt"
+check "plain extract prints the robust text" grep -q "intact, as text: (c) ACME" "$T/text_x.txt"
+printf '\xff\xfe\x80abc' > "$T/binary.dat"
+"$HWM" embed "$B" "$T/binary.off" --key secret --hc-file "$T/binary.dat" > /dev/null
+"$HWM" extract "$T/binary.off" --key secret --json > "$T/binary_x.json"
+check "a binary payload extracts as JSON (exit 0)" test $? -eq 0
+check "a binary payload is given as hex" test "$(json "$T/binary_x.json" "['high_capacity']['hex']")" = fffe80616263
+check "a binary payload has no text" test "$(json "$T/binary_x.json" "['high_capacity'].get('text')")" = None
