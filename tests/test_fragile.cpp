@@ -473,7 +473,9 @@ TEST(FragileToleranceSingle, ForeignPartsOtherMeshesAndLostStructureAreNeverAuth
   EXPECT_LE(vo.valid_vertices, 0.01 * other.num_vertices());
   const FragileVerification vk =
       authenticate_fragile(w.mesh, "wrong key", Keys::from_passphrase("not the key"), p);
-  EXPECT_LE(vk.valid_vertices, 0.01 * m.num_vertices());
+  EXPECT_LE(vk.valid_vertices, 0.01 * m.num_vertices())
+      << vk.steps_source << ", class " << vk.steps.tolerance_class << ", scale " << vk.scale << ", " << vk.valid_edges
+      << " valid edges of " << vk.valid_edges + vk.invalid_edges << ", candidates " << vk.candidates;
   // An irregular mesh (no intact 1-to-4 group) is refused, never authentic.
   const Mesh irregular = read_mesh(test::shared("irregular/cgal_elephant.off"));
   EXPECT_THROW(authenticate_fragile(irregular, "irregular", key(), vp), NotSemiregularError);

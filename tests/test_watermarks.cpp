@@ -166,9 +166,9 @@ TEST_P(Watermarks, EachAloneExtractsAsAllTogether) {
   EXPECT_GT(r.fragile.invalid_edges, 0);
 }
 
-// Local "binary invisible noise" in a ball holding 10% of the vertices: 95% of the ball flagged and nothing
-// beyond three rings. The default mark (storage tolerance) at 1e-5 of the mean centroid distance (issue 19);
-// the paper's scheme at its own 0.0005% (Fig. 12(b)).
+// Local noise in a ball holding 10% of the vertices: 95% of the ball flagged and nothing beyond three rings.
+// The default mark (storage tolerance) under uniform noise of 1e-5 of the mean centroid distance (issues 19,
+// 37); the paper's scheme under its "binary invisible noise" at its own 0.0005% (Fig. 12(b)).
 class LocalNoise : public testing::TestWithParam<std::tuple<Case, bool>> {};
 
 TEST_P(LocalNoise, IsLocated) {
@@ -195,10 +195,15 @@ TEST_P(LocalNoise, IsLocated) {
   mean_dist /= static_cast<double>(w.mesh.points.size());
   const double amp = (paper ? 0.000005 : 0.00001) * mean_dist;  // 0.0005 %, as in Fig. 12(b); 1e-5 (issue 19)
   Mesh attacked = w.mesh;
-  // The paper's "binary invisible noise": every coordinate moves by +-amp.
+  // The paper's "binary invisible noise" (every coordinate moves by +-amp) for its scheme; the default mark
+  // takes the benchmark's noise, uniform in [-amp, amp] on each coordinate (issue 37), which moves most
+  // coordinates by less.
   std::mt19937_64 rng(7);
   std::set<int> inside;
-  auto pm = [&] { return (rng() >> 63) ? amp : -amp; };
+  auto pm = [&] {
+    if (paper) return (rng() >> 63) ? amp : -amp;
+    return amp * (2.0 * static_cast<double>(rng() >> 11) * 0x1.0p-53 - 1.0);
+  };
   for (size_t i = 0; i < d.size(); ++i)
     if (d[i] <= radius) {
       inside.insert(static_cast<int>(i));
@@ -207,7 +212,9 @@ TEST_P(LocalNoise, IsLocated) {
   const Extracted x = extract(attacked, params(), key_);
   int flagged_inside = 0;
   for (int v : inside) flagged_inside += !x.fragile.vertex_valid[v];
-  EXPECT_GE(flagged_inside, 0.95 * inside.size());
+  EXPECT_GE(flagged_inside, 0.95 * inside.size()) << flagged_inside << " of " << inside.size() << " flagged";
+  RecordProperty("flagged_inside", flagged_inside);
+  RecordProperty("ball", static_cast<int>(inside.size()));
   // Ring distance from the ball on the dense mesh.
   const std::vector<int> dist = test::ring_distance(attacked, std::vector<int>(inside.begin(), inside.end()));
   for (size_t i = 0; i < dist.size(); ++i)

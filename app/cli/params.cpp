@@ -21,7 +21,8 @@ nlohmann::json params_to_json(const CliParams& p) {
 nlohmann::json fragile_steps_to_json(const FragileSteps& s) {
   return {{"delta_theta", s.delta_theta}, {"delta_r", s.delta_r}, {"lattice_step", s.lattice_step},
           {"ratio_bin", s.ratio_bin}, {"rho", s.rho},
-          {"tolerance", s.tolerance}, {"coordinate_error", s.coordinate_error}, {"storage", s.storage}};
+          {"tolerance", s.tolerance}, {"coordinate_error", s.coordinate_error}, {"storage", s.storage},
+          {"tolerance_class", s.tolerance_class}};
 }
 
 FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string& source) {
@@ -42,6 +43,7 @@ FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string&
     else if (k == "rho") s.rho = x;
     else if (k == "tolerance") s.tolerance = x;
     else if (k == "coordinate_error") s.coordinate_error = x;
+    else if (k == "tolerance_class") s.tolerance_class = static_cast<int>(x);  // informative
     else throw InvalidParameter(source + ": unknown key fragile_steps." + k);
   }
   const bool ok = s.rho > 0 ? s.lattice_step > 0 && std::isfinite(s.lattice_step)

@@ -56,9 +56,13 @@ bool printable(const std::vector<std::uint8_t>& bytes) {
 std::string tolerance_text(const FragileSteps& s) {
   std::ostringstream o;
   if (!s.tolerant()) o << "none (" << s.storage << " storage, the paper's steps)";
+  else if (s.storage == "class")  // found by trying the classes: what storage asked for it is not known
+    o << "vertex moves up to " << s.tolerance << " (tolerance class " << s.tolerance_class << "), rho " << s.rho
+      << ", lattice step " << s.lattice_step << ", gr ranges " << s.ratio_bin;
   else
     o << "vertex moves up to " << s.tolerance << " (" << s.storage << ", " << s.coordinate_error
-      << " per coordinate), rho " << s.rho << ", lattice step " << s.lattice_step << ", gr ranges " << s.ratio_bin;
+      << " per coordinate, tolerance class " << s.tolerance_class << "), rho " << s.rho << ", lattice step "
+      << s.lattice_step << ", gr ranges " << s.ratio_bin;
   return o.str();
 }
 
@@ -85,8 +89,18 @@ int cmd_embed(int argc, char** argv) {
   EmbedRequest req;
   const auto rhex = args.get("robust"), rtext = args.get("robust-text");
   if (rhex && rtext) throw InvalidParameter("give either --robust or --robust-text, not both");
-  if (rhex) req.robust = bits_from_hex(*rhex);
-  if (rtext) req.robust = bits_from_text(*rtext);
+  // Outside the paper's scheme the robust payload travels in its frame, which says its length and whether it
+  // is text (payload.h); --paper embeds the bits as they are, as the paper's tables need.
+  const bool framed = !is_paper_mode(p.wm.robust);
+  std::optional<Bits> robust_payload;
+  if (rhex) robust_payload = bits_from_hex(*rhex);
+  if (rtext) {
+    if (rtext->empty()) throw InvalidParameter("--robust-text is empty");
+    robust_payload = bits_from_text(*rtext);
+  }
+  if (robust_payload)
+    req.robust = framed ? frame_robust(*robust_payload, rtext ? RobustKind::kText : RobustKind::kHex) : *robust_payload;
+  req.robust_framed = robust_payload && framed;
   const auto htext = args.get("hc-text"), hfile = args.get("hc-file");
   if (htext && hfile) throw InvalidParameter("give either --hc-text or --hc-file, not both");
   if (htext) req.high_capacity = std::vector<std::uint8_t>(htext->begin(), htext->end());
@@ -177,7 +191,7 @@ int cmd_embed(int argc, char** argv) {
                 " (the fragile mark then tolerates the rounding)");
   if (!written) throw Error(out + ": internal: the marked mesh was not written");
   if (save_params) {
-    if (req.robust) p.robust_bits = static_cast<int>(req.robust->size());
+    if (req.robust && !framed) p.robust_bits = static_cast<int>(req.robust->size());
     write_file_atomically(*save_params, saved_params_json(p, req.fragile ? &r.fragile_steps : nullptr).dump(2) + "\n");
   }
 
@@ -193,10 +207,14 @@ int cmd_embed(int argc, char** argv) {
                    {"high_capacity_bits", cap.hc_bits >= 0 ? json(cap.hc_bits) : json(nullptr)},
                    {"high_capacity_level", cap.hc_level >= 0 ? json(cap.hc_level) : json(nullptr)},
                    {"fragile_edges", cap.fragile_edges}};
-  if (req.robust)
-    j["robust"] = {{"bits", bits_to_hex(*req.robust)}, {"payload_bits", r.robust_bits}, {"edges_used", r.robust_edges},
+  if (req.robust) {
+    j["robust"] = {{"bits", bits_to_hex(*robust_payload)}, {"payload_bits", robust_payload->size()},
+                   {"frame_bits", framed ? json(r.robust_bits) : json(nullptr)},
+                   {"kind", rtext ? "text" : "hex"}, {"edges_used", r.robust_edges},
                    {"repetitions", r.robust_repetitions}, {"delta", r.robust_delta},
                    {"displacement", displacement_json(r.robust_displacement)}};
+    if (rtext) j["robust"]["text"] = *rtext;
+  }
   if (req.high_capacity)
     j["high_capacity"] = {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
                           {"used_bits", r.hc_used_bits}, {"groups_used", r.hc_groups_used},
@@ -204,6 +222,7 @@ int cmd_embed(int argc, char** argv) {
   if (req.fragile)
     j["fragile"] = {{"edges", r.fragile_edges},
                     {"unguaranteed_edges", r.fragile_unguaranteed},
+                    {"unmarked_edges", r.fragile_unmarked},
                     {"delta_theta", r.fragile_steps.delta_theta},
                     {"delta_r", r.fragile_steps.delta_r},
                     {"steps", fragile_steps_to_json(r.fragile_steps)},
@@ -224,7 +243,9 @@ int cmd_embed(int argc, char** argv) {
     << (cap.hc_bits >= 0 ? std::to_string(cap.hc_bits) + " bits at level " + std::to_string(cap.hc_level) : cap.hc_problem)
     << ", fragile " << cap.fragile_edges << " edges\n";
   if (req.robust)
-    o << "  robust: " << r.robust_bits << " bits x " << r.robust_repetitions << " repetitions on " << r.robust_edges
+    o << "  robust: " << (rtext ? "text \"" + *rtext + "\", " : "") << robust_payload->size() << " bits"
+      << (framed ? " in a frame of " + std::to_string(r.robust_bits) : std::string()) << " x "
+      << r.robust_repetitions << " repetitions on " << r.robust_edges
       << " edges, Delta_rob " << r.robust_delta << ", displacement max " << r.robust_displacement.max << " mean "
       << r.robust_displacement.mean << "\n";
   if (req.high_capacity)
@@ -253,6 +274,7 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
             {"partial", v.partial},
             {"steps", fragile_steps_to_json(v.steps)},
             {"steps_source", v.steps_source},
+            {"tolerance_class", v.steps.tolerance_class},
             {"step_candidates", v.candidates},
             {"scale", v.scale},
             {"tolerance", v.steps.tolerance},
@@ -262,8 +284,7 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
 }
 
 // A payload embedded with --robust-text reads back as that text: whole bytes that are printable() text, as
-// the high-capacity payload's. (The frame does not say whether the payload was text; a hex payload whose
-// bytes make text shows it too.)
+// the high-capacity payload's (a framed payload only when its header says text).
 static std::optional<std::string> robust_text(const Bits& bits) {
   if (bits.empty() || bits.size() % 8 != 0) return std::nullopt;
   const std::vector<std::uint8_t> bytes = bytes_from_bits(bits);
@@ -273,7 +294,8 @@ static std::optional<std::string> robust_text(const Bits& bits) {
 
 static json robust_json(const RobustExtraction& r, int robust_bits) {
   json j = {{"bits", bits_to_hex(r.bits)},
-            {"payload_bits", robust_bits},
+            {"payload_bits", r.frame_bits > 0 ? static_cast<int>(r.bits.size()) : robust_bits},
+            {"frame_bits", r.frame_bits > 0 ? json(r.frame_bits) : json(nullptr)},
             {"repetitions", r.repetitions},
             {"margins", r.margins},
             {"confidence", r.soft},
@@ -284,8 +306,13 @@ static json robust_json(const RobustExtraction& r, int robust_bits) {
             {"hypotheses", r.hypotheses},
             {"erased_edges", r.erased_edges},
             {"bits_read", r.bits_read}};
-  if (r.checked && r.intact)
-    if (const auto text = robust_text(r.bits)) j["text"] = *text;
+  // Framed, the header says whether the payload is text; unframed, bytes that read as text are shown as text.
+  if (r.checked && r.intact) {
+    if (r.frame_bits > 0) j["kind"] = r.text ? "text" : "hex";
+    if (r.frame_bits == 0 || r.text)
+      if (const auto text = robust_text(r.bits)) j["text"] = *text;
+  }
+  if (!r.frame_problem.empty()) j["frame_problem"] = r.frame_problem;
   if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
   j["smoothing_undone"] = r.smoothing_undone;
   // The chance that this reading would report an intact payload with a wrong key or on an unmarked mesh: each
@@ -405,10 +432,14 @@ int cmd_extract(int argc, char** argv) {
   CliParams p = parse_params(args);
   const Keys keys = parse_key(args);
   std::optional<Bits> expected;
+  // The robust payload is read in its frame (its length and kind from its header), except under --paper or
+  // with --robust-bits, which read that many bits as the paper's scheme embeds them (or an older output).
+  const bool unframed = args.has("robust-bits") || is_paper_mode(p.wm.robust);
   if (const auto e = args.get("expect-robust")) {
     expected = bits_from_hex(*e);
     if (!args.has("robust-bits")) p.robust_bits = static_cast<int>(expected->size());
   }
+  if (!unframed) p.robust_bits = 0;
   const ReadOptions ro = read_options(args);
   const auto reference = args.get("reference");
   args.finish();
@@ -466,8 +497,16 @@ int cmd_extract(int argc, char** argv) {
     o << "  high-capacity: intact, " << hc["bytes"].get<size_t>() << " bytes"
       << (hc.contains("text") ? ": " + hc["text"].get<std::string>() : "") << "\n";
   else if (none_found) o << "  high-capacity: no high-capacity mark with this key " << where << "\n";
-  else o << "  high-capacity: no intact high-capacity mark with this key " << where << " (its frame does not read: "
-         << hc["problem"].get<std::string>() << ")\n";
+  else {
+    // A length field that exceeds the capacity is what any unmarked level or wrong key reads: no mark. A
+    // plausible length whose checksum fails is a mark that was damaged (or a one in 2^32 coincidence).
+    const std::string problem = hc["problem"].get<std::string>();
+    if (problem == "checksum mismatch")
+      o << "  high-capacity: a high-capacity frame " << where << " whose keyed checksum does not match: damaged, not "
+        << "intact\n";
+    else
+      o << "  high-capacity: no high-capacity mark with this key " << where << "\n";
+  }
   o << "  fragile: " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices\n";
   print(o.str());
   return 0;
@@ -514,6 +553,9 @@ int cmd_verify(int argc, char** argv) {
   o << "  made for: " << tolerance_text(v.steps) << "; steps "
     << (v.steps_source == "parameters" ? "from the parameters"
         : v.steps_source == "derived"  ? "derived from this mesh (" + std::to_string(v.candidates) + " candidates tried; --params is exact)"
+        : v.steps_source == "class"
+            ? "found by trying every tolerance class an embedding can make (" + std::to_string(v.candidates) +
+                  " candidates tried; --params is exact)"
                                        : "of the " + v.steps_source + " scheme")
     << "\n";
   if (map) o << "  authentication map written to " << *map << "\n";

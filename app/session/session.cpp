@@ -14,7 +14,11 @@ namespace hwm::app {
 
 EmbedRequest Settings::request() const {
   EmbedRequest r;
-  if (robust) r.robust = bits_from_hex(robust_hex);
+  // In its frame (payload.h), as hwm embed writes it, except under the paper's scheme.
+  if (robust)
+    r.robust = is_paper_mode(params.wm.robust) ? bits_from_hex(robust_hex)
+                                               : frame_robust(bits_from_hex(robust_hex), RobustKind::kHex);
+  r.robust_framed = robust && !is_paper_mode(params.wm.robust);
   if (high_capacity) r.high_capacity = std::vector<std::uint8_t>(hc_text.begin(), hc_text.end());
   r.fragile = fragile;
   return r;
@@ -82,10 +86,10 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
 namespace {
 // The robust payload the settings expect (when the robust mark is on) and its length in bits.
 std::optional<Bits> expected_payload(const Settings& s, int& bits) {
-  bits = s.params.robust_bits;
+  bits = is_paper_mode(s.params.wm.robust) ? s.params.robust_bits : 0;  // 0: read the robust frame
   if (!s.robust) return std::nullopt;
   Bits e = bits_from_hex(s.robust_hex);
-  bits = static_cast<int>(e.size());
+  bits = is_paper_mode(s.params.wm.robust) ? static_cast<int>(e.size()) : 0;  // 0: read the frame
   return e;
 }
 }  // namespace
@@ -220,7 +224,8 @@ nlohmann::json embed_json(const EmbedReport& r, double ms) {
                              {"used_bits", r.hc_used_bits}, {"displacement", disp(r.hc_displacement)}}},
           {"fragile", {{"edges", r.fragile_edges}, {"delta_theta", r.fragile_steps.delta_theta},
                        {"delta_r", r.fragile_steps.delta_r}, {"steps", cli::fragile_steps_to_json(r.fragile_steps)},
-                       {"unguaranteed_edges", r.fragile_unguaranteed}, {"displacement", disp(r.fragile_displacement)}}},
+                       {"unguaranteed_edges", r.fragile_unguaranteed}, {"unmarked_edges", r.fragile_unmarked},
+                       {"displacement", disp(r.fragile_displacement)}}},
           {"displacement", disp(r.total_displacement)},
           {"unrepresentable_points", r.unrepresentable}};
 }

@@ -356,7 +356,9 @@ std::pair<std::string, std::string> Viewer::cli_commands() const {
   if (settings_.fragile) embed += " --fragile";
   const std::string options = cli_parameter_options();
   std::string extract = hwm + " extract " + quoted(out.string()) + " --key " + quoted(settings_.key);
-  if (settings_.robust) extract += " --robust-bits " + std::to_string(4 * settings_.robust_hex.size());
+  // hwm extract reads the robust frame by itself; the paper's scheme has no frame, so its length is given.
+  if (settings_.robust && is_paper_mode(settings_.params.wm.robust))
+    extract += " --robust-bits " + std::to_string(4 * settings_.robust_hex.size());
   return {embed + options, extract + options};
 }
 

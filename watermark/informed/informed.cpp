@@ -52,8 +52,40 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
   x.resampling_ms = lap();
   progress.check();
   try {
-    x.robust = extract_robust_informed(reference_h, x.resampling.points, x.resampling.erased, robust_bits, keys,
-                                       params.robust, expected);
+    if (robust_bits > 0) {
+      x.robust = extract_robust_informed(reference_h, x.resampling.points, x.resampling.erased, robust_bits, keys,
+                                         params.robust, expected);
+    } else {
+      // Framed (issue 37): with max levels automatic, the reference read at J, J - 1, ... until the payload
+      // verifies; the fit depends on no length, so each J's reading serves every frame length.
+      Hierarchy at = reference_h;
+      const int deepest = reference_h.num_levels();
+      const int lowest = params.max_levels >= 0 ? deepest : 1;
+      int hypotheses = 0;
+      for (int j = deepest; j >= lowest; --j) {
+        if (j < deepest) at.truncate(j);
+        const std::vector<int> lengths = robust_frame_lengths(at, params.robust, expected);
+        if (lengths.empty()) continue;
+        const InformedReading reading =
+            fit_informed_reading(at, x.resampling.points, x.resampling.erased, params.robust);
+        std::vector<RobustExtraction> per_length;
+        for (int f : lengths) {
+          progress.check();
+          per_length.push_back(extract_robust_informed(at, reading, f, keys, params.robust));
+        }
+        RobustExtraction r = finish_framed_reading(std::move(per_length), lengths, expected);
+        hypotheses += r.hypotheses;
+        const bool first = !x.robust;
+        if (first || r.intact) {
+          x.robust = std::move(r);
+          x.levels = j;
+        }
+        if (x.robust->intact) break;
+      }
+      if (!x.robust)
+        throw ParameterError("the reference has no level with room for a robust frame (24 bits at the least)");
+      x.robust->hypotheses = hypotheses;
+    }
   } catch (const ParameterError& e) {
     x.robust_error = e.what();
   } catch (const NotSemiregularError& e) {

@@ -36,7 +36,8 @@ struct InformedExtraction {
   double registration_ms = 0, resampling_ms = 0, detection_ms = 0;
 };
 
-// `reference_h` is the reference analysed with the parameters' depth. Throws MeshError for a suspect without
+// `reference_h` is the reference analysed with the parameters' depth; `robust_bits` as for extract_watermarks
+// (0: the robust frame, read at every J from the deepest down when max levels is automatic). Throws MeshError for a suspect without
 // triangles; a mismatch is reported, not thrown.
 InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, const Hierarchy& reference_h,
                                     const Keys& keys, const WatermarkParams& params, int robust_bits,

@@ -134,4 +134,16 @@ Vec3 canonical_direction(const Hierarchy& h, int level, int e) {
   return normalized(axis - u * dot(axis, u));
 }
 
+const std::vector<int>& TraversalCache::get(const Hierarchy& h, int level, int seed, bool reversed) {
+  const auto key = std::make_tuple(level, seed, reversed);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = orders_.find(key);
+    if (it != orders_.end()) return it->second;
+  }
+  std::vector<int> order = edges_by_traversal(h, level, seed, reversed);  // outside the lock
+  std::lock_guard<std::mutex> lock(mutex_);
+  return orders_.try_emplace(key, std::move(order)).first->second;  // map nodes never move
+}
+
 }  // namespace hwm

@@ -3,6 +3,9 @@
 // WCVs whose norm is zero.
 #pragma once
 
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <vector>
 
 #include "wavelet/lazy_wavelet.h"
@@ -23,6 +26,18 @@ std::vector<int> edges_by_traversal(const Hierarchy& h, int level, int seed, boo
 // The geometric orientation of a seed edge used at embedding: from the endpoint whose incident edges are
 // longer in total (ties: lexicographically larger point) to the other; returns whether that is reversed.
 bool canonical_seed_reversed(const Hierarchy& h, int level, int seed);
+
+// edges_by_traversal's orders, each computed once: they depend on the connectivity only, so the
+// synchronisation hypotheses of every geometry and payload length of one extraction (meshes of the same
+// connectivity) share them. Safe to use from several threads.
+class TraversalCache {
+ public:
+  const std::vector<int>& get(const Hierarchy& h, int level, int seed, bool reversed);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::tuple<int, int, bool>, std::vector<int>> orders_;
+};
 
 // Unit vector for a WCV of edge e of level j when its own direction is undefined: the mean normal of the
 // incident faces projected off the edge, or any unit vector perpendicular to the edge.

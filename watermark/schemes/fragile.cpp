@@ -314,19 +314,32 @@ Reading read_paper(const Tables& t, double theta, double ratio, long long range)
   return {st == sr, sr};
 }
 
+// Dis in cells: the lattice step is 2 kSafety (2 + kTurnBudget) Dis (lattice_steps).
+constexpr double kDisPerCell = 1.0 / (2 * kSafety * (2 + kTurnBudget));
+
 // The tolerant scheme: the symbol of the lattice cell holding v (in cells) must be the one expected in
-// `range`.
+// `range`, and v must lie within the edge's own error bound of the cell's centre, the codeword u that the
+// embedder put there (issue 37): moves of up to Dis change c by 2 Dis and turn the frame by turn Dis per unit
+// of |c|, so v is at most kSafety (2 + |u| cell turn) Dis from u, Euclidean. `cell_turn` is the cell times
+// the frame's turn (LocalFrame::turn); where the bound reaches half a cell (the codeword of an unguaranteed
+// edge, |c| turn > kTurnBudget), the whole cell reads as before.
 Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<double, 3>& v,
-                     long long range) {
+                     long long range, double cell_turn) {
   const int entry = table_entry(t.scramble_theta, range);
   long long idx[3];
+  double u[3], off2 = 0;
   for (int c = 0; c < 3; ++c) {
     const double q = std::floor(v[c] - t.dither_cell[entry][c] + 0.5);
     if (!(std::abs(q) < 1e15)) return {};
     idx[c] = static_cast<long long>(q);
+    u[c] = q + t.dither_cell[entry][c];
+    off2 += (v[c] - u[c]) * (v[c] - u[c]);
   }
   const int sym = t.map_r[residue(p, M, idx[0], idx[1], idx[2])];
-  return {sym == t.expected[entry], sym};
+  const double window =
+      kSafety * (2 + std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_turn) * kDisPerCell;
+  const bool inside = !(window < 0.5) || off2 <= window * window;
+  return {sym == t.expected[entry] && inside, sym};
 }
 
 // Sizes of level 1 that the mark does not change: the median local length (the lattice's unit), the RMS
@@ -433,6 +446,7 @@ class FragileMarker : public LevelMarker {
     int far = 0;
     for (int e = 0; e < ne; ++e) {
       unguaranteed_ += target[e].unguaranteed;
+      unmarked_ += target[e].unguaranteed && !target[e].apply;
       far += target[e].far;
       if (target[e].apply) deltas_.emplace_back(e, target[e].wcv);
     }
@@ -458,7 +472,7 @@ class FragileMarker : public LevelMarker {
       if (!std::isfinite(fr.turn)) return true;  // nothing was embedded there
       auto v = local_coordinates(fr, c);
       for (double& x : v) x /= cell_;
-      r = read_lattice(tables_, pattern_, o_.symbols, v, range_[e]);
+      r = read_lattice(tables_, pattern_, o_.symbols, v, range_[e], cell_ * fr.turn);
     } else {
       const EdgeFrame f = frame(h, e, c);
       r = read_paper(tables_, f.theta, f.ratio, range_[e]);
@@ -466,6 +480,7 @@ class FragileMarker : public LevelMarker {
     return r.valid && r.symbol == symbol_[e];
   }
   int unguaranteed() const { return unguaranteed_; }
+  int unmarked() const { return unmarked_; }
   // Level 1's unit length and face perimeters when the caller measured them already (level 1 is final by
   // then).
   void set_level_one(double unit, std::vector<double> perimeters) {
@@ -632,7 +647,7 @@ class FragileMarker : public LevelMarker {
   double cell_ = 0;
   std::optional<double> unit_;
   std::vector<double> perimeters_;  // level 1's face perimeters, with unit_ (tolerant steps)
-  int unguaranteed_ = 0;
+  int unguaranteed_ = 0, unmarked_ = 0;
   bool exact_ = false;
 };
 
@@ -666,6 +681,37 @@ FragileSteps paper_steps(const FragileOptions& o) {
   return s;
 }
 
+// Tolerance classes (issue 37): the embedder rounds rho = Dis / unit up to the ladder 2^(k / 8), so that a
+// verifier that knows nothing of the storage, the precision or the tolerance an output was made for finds its
+// steps by trying each class (a wrong class's lattice reads about 1 edge in M). Rounding up costs at most
+// 9% more fragile distortion and tolerates a little more. The classes run from 2^-56 to the largest below
+// the 0.05 lattice_steps keeps.
+constexpr int kClassesPerOctave = 8;
+constexpr int kLowestClass = -56 * kClassesPerOctave;
+constexpr int kHighestClass = -35;  // 2^(-35/8) = 0.048
+// 2^(i / 8), i = 0..7, as exact constants (std::pow need not round alike on every machine).
+constexpr double kEighthPowers[kClassesPerOctave] = {1.0,
+                                                     1.0905077326652577,
+                                                     1.189207115002721,
+                                                     1.2968395546510096,
+                                                     1.4142135623730951,
+                                                     1.5422108254079407,
+                                                     1.681792830507429,
+                                                     1.8340080864093424};
+double class_rho(int k) {
+  const int octave = k >= 0 ? k / kClassesPerOctave : -((-k + kClassesPerOctave - 1) / kClassesPerOctave);
+  return std::ldexp(kEighthPowers[k - octave * kClassesPerOctave], octave);
+}
+// The smallest class whose rho is at least `rho` (clamped to the ladder).
+int class_of(double rho) {
+  if (!(rho > class_rho(kLowestClass))) return kLowestClass;
+  int k = static_cast<int>(std::ceil(kClassesPerOctave * std::log2(rho)));
+  k = std::clamp(k, kLowestClass, kHighestClass + 1);
+  while (k > kLowestClass && class_rho(k - 1) >= rho) --k;
+  while (class_rho(k) < rho) ++k;
+  return k;
+}
+
 // The tolerant steps for Dis over the unit length.
 FragileSteps lattice_steps(double rho) {
   if (!(rho > 0 && rho < 0.05))
@@ -685,7 +731,7 @@ FragileSteps lattice_steps(double rho) {
 struct EdgeView {
   std::array<double, 3> v{};
   bool usable = false, near_tie_possible = false;
-  double tie = 0, tie_slack = 0, gr = 0, length = 0, theta = 0, ratio = 0;
+  double tie = 0, tie_slack = 0, gr = 0, length = 0, theta = 0, ratio = 0, turn = 0;
 };
 
 // Valid edges under tolerant steps `s` with the cell `cell` (mesh units); `limit` skips edges more than that
@@ -693,7 +739,7 @@ struct EdgeView {
 // `valid` receives the per-edge result.
 int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& s, double cell, double dis,
                   const std::vector<EdgeView>& edges, double limit, double limit_cell,
-                  std::vector<std::uint8_t>* valid) {
+                  std::vector<std::uint8_t>* valid, bool strict = false) {
   // Each edge reads on its own; the count is a sum of integers (the same for any thread count).
   return tbb::parallel_reduce(tbb::blocked_range<size_t>(0, edges.size(), 2048), 0,
                               [&](const tbb::blocked_range<size_t>& range, int count) {
@@ -709,12 +755,13 @@ int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& 
       const long long lo = std::max(range - 16, ratio_range(ev.gr - slack, s.ratio_bin));
       const long long hi = std::min(range + 16, ratio_range(ev.gr + slack, s.ratio_bin));
       const std::array<double, 3> flipped = {-c[0], -c[1], c[2]};
-      const bool near_tie = ev.tie <= kSafety * dis * ev.tie_slack;
+      const bool near_tie = !strict && ev.tie <= kSafety * dis * ev.tie_slack;
       auto reads = [&](long long r) {
-        return read_lattice(t, p, M, c, r).valid || (near_tie && read_lattice(t, p, M, flipped, r).valid);
+        return read_lattice(t, p, M, c, r, cell * ev.turn).valid ||
+               (near_tie && read_lattice(t, p, M, flipped, r, cell * ev.turn).valid);
       };
       ok = reads(range);
-      for (long long r = lo; r <= hi && !ok; ++r)
+      for (long long r = lo; r <= hi && !ok && !strict; ++r)
         if (r != range) ok = reads(r);
     }
     if (valid) (*valid)[e] = ok;
@@ -802,8 +849,12 @@ FragileSteps steps_for(const LevelOneScale& sc, const FragileOptions& o, int pre
   const double dis = coord * std::sqrt(3.0);
   if (!(dis > 0)) return paper_steps(o);
   if (!(sc.unit > 0)) throw NotSemiregularError("level-1 faces of zero size: no tolerance can be derived");
-  FragileSteps s = lattice_steps(dis / sc.unit);
-  s.tolerance = dis;
+  const double needed = dis / sc.unit;
+  const int k = class_of(needed);
+  // A tolerance beyond the ladder keeps its own value, for lattice_steps to refuse in its words.
+  FragileSteps s = lattice_steps(k <= kHighestClass ? class_rho(k) : needed);
+  s.tolerance = s.rho * sc.unit;
+  s.tolerance_class = k <= kHighestClass ? k : 0;
   s.coordinate_error = coord;
   s.storage = o.tolerance > 0 ? "tolerance" : storage_name(o.storage);
   check_steps(s, o.symbols);
@@ -866,6 +917,11 @@ int fragile_unguaranteed_edges(const LevelMarker& marker) {
   return m ? m->unguaranteed() : 0;
 }
 
+int fragile_unmarked_edges(const LevelMarker& marker) {
+  const auto* m = dynamic_cast<const FragileMarker*>(&marker);
+  return m ? m->unmarked() : 0;
+}
+
 FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
                                    int precision, const Progress& progress) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
@@ -885,6 +941,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     const LocalFrame fr = local_frame(h, e);
     ev.length = fr.edge;  // |e|, as frame() measures it
     ev.usable = std::isfinite(fr.turn);
+    ev.turn = fr.turn;
     if (ev.usable) ev.v = local_coordinates(fr, d.wcv[e]);
     ev.tie = fr.tie;
     ev.tie_slack = fr.tie_slack;
@@ -931,11 +988,63 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     // cannot re-roll a local edit's cells into validity.
     const Tables t = make_tables(keys, M, chosen);
     const Pattern p = residue_pattern(M);
-    const double cell0 = chosen.lattice_step * sc.unit;
-    const double dis = chosen.rho * sc.unit;
+    FragileSteps steps = chosen;
+    double cell0 = steps.lattice_step * sc.unit;
+    double dis = steps.rho * sc.unit;
     double scale = 1;
-    int best = count_lattice(t, p, M, chosen, cell0, dis, edges, INFINITY, cell0, &valid);
+    int best = count_lattice(t, p, M, steps, cell0, dis, edges, INFINITY, cell0, &valid);
     v.candidates = 1;
+    // Without saved steps, the tolerance class this mesh was marked with (issue 37): every class is read on
+    // at most 4096 edges spread over the mesh, strictly (in gr's own range only, no tie read both ways: the
+    // slack that a large class's Dis gives would let a wrong key read anything). A wrong class or key reads
+    // about 1 in M of them; the classes next to the right one read the edges near the lattice's origin too.
+    // So the classes within 1% of the best sample count (at most 8, the best first) that read at least half
+    // of the sample are read on all edges, and the one reading the most (the nearest to the derived one on a
+    // tie) is kept if it reads clearly more than the derived one.
+    if (!o.steps && best < ne) {
+      std::vector<EdgeView> sample;
+      const int stride = std::max(1, ne / 4096);
+      for (int e = 0; e < ne; e += stride) sample.push_back(edges[e]);
+      const int derived = steps.tolerance_class;
+      std::vector<std::pair<int, int>> counts;  // (sample count, class)
+      for (int k = kLowestClass; k <= kHighestClass; ++k) {
+        if (k % 64 == 0) progress.check();
+        const FragileSteps sk = lattice_steps(class_rho(k));
+        const double cell_k = sk.lattice_step * sc.unit;
+        counts.emplace_back(
+            count_lattice(t, p, M, sk, cell_k, sk.rho * sc.unit, sample, INFINITY, cell_k, nullptr, true), k);
+        ++v.candidates;
+      }
+      std::stable_sort(counts.begin(), counts.end(), [&](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : std::abs(a.second - derived) < std::abs(b.second - derived);
+      });
+      const int sample_best = counts.front().first;
+      const int near_best = sample_best - std::max(2, static_cast<int>(sample.size()) / 100);
+      int best_class = derived;
+      for (size_t i = 0; i < counts.size() && i < 8 && counts[i].first >= near_best; ++i) {
+        const int k = counts[i].second;
+        if (k == derived || 2 * counts[i].first < static_cast<int>(sample.size())) continue;
+        progress.check();
+        FragileSteps sk = lattice_steps(class_rho(k));
+        sk.tolerance = sk.rho * sc.unit;
+        sk.tolerance_class = k;
+        sk.storage = "class";
+        const double cell_k = sk.lattice_step * sc.unit;
+        std::vector<std::uint8_t> valid_k(ne);
+        const int c = count_lattice(t, p, M, sk, cell_k, sk.rho * sc.unit, edges, INFINITY, cell_k, &valid_k);
+        ++v.candidates;
+        const int class_margin = best_class == derived ? std::max(4, ne / 2000) : 0;
+        if (c > best + class_margin) {
+          best = c;
+          best_class = k;
+          steps = sk;
+          cell0 = cell_k;
+          dis = sk.rho * sc.unit;
+          valid = std::move(valid_k);
+          v.steps_source = "class";
+        }
+      }
+    }
     // A few failing edges (a local edit that also moved the median a little) get only the fine stage around
     // 1, with a smaller margin.
     const bool wide = best < ne - std::max(1, ne / 50);
@@ -959,7 +1068,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
           const double f = lo + k * st.step;
           progress.check();
           const int c =
-              count_lattice(t, p, M, chosen, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
+              count_lattice(t, p, M, steps, cell0 * f, dis * f, edges, st.limit, cell0 * centre, nullptr);
           ++v.candidates;
           counts.emplace_back(f, c);
           if (c > stage_best) {
@@ -976,14 +1085,14 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
       }
       progress.check();
       const int full =
-          count_lattice(t, p, M, chosen, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
+          count_lattice(t, p, M, steps, cell0 * centre, dis * centre, edges, INFINITY, cell0, nullptr);
       if (full > best + margin) {
         best = full;
         scale = centre;
       }
     }
-    if (scale != 1) count_lattice(t, p, M, chosen, cell0 * scale, dis * scale, edges, INFINITY, cell0, &valid);
-    v.steps = chosen;
+    if (scale != 1) count_lattice(t, p, M, steps, cell0 * scale, dis * scale, edges, INFINITY, cell0, &valid);
+    v.steps = steps;
     v.scale = scale;
     // Without saved parameters a mark made with the paper's steps (--paper, --storage exact) reads too.
     if (!o.steps && best < 0.9 * ne) {

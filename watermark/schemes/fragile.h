@@ -49,6 +49,9 @@ struct FragileSteps {
   double tolerance = 0;          // Dis at embedding (mesh units), informative
   double coordinate_error = 0;   // per-coordinate storage error behind Dis, informative
   std::string storage;           // what Dis was made for ("exact", "default", "tolerance", ...), informative
+  // The tolerance class: rho is 2^(k / 8), the smallest such value at least the Dis asked over the unit (0:
+  // not a class, the paper's steps or a file's). A verifier without parameters finds it by trying each class.
+  int tolerance_class = 0;
   bool tolerant() const { return rho > 0; }
 };
 
@@ -91,6 +94,10 @@ std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys&
 
 // Edges of a fragile marker whose codeword could not keep the whole tolerance (0 on every shared mesh).
 int fragile_unguaranteed_edges(const LevelMarker& marker);
+// Of those, the edges that carry no mark at all: a degenerate frame (a level-1 edge of zero length or its
+// faces of zero area, as the output's precision can make two close level-1 points one). Such an edge always
+// reads invalid, and so do the vertices it decides.
+int fragile_unmarked_edges(const LevelMarker& marker);
 
 struct FragileVerification {
   std::vector<std::uint8_t> edge_valid;    // per level-1 edge

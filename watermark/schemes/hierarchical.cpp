@@ -57,8 +57,14 @@ Displacement summarize(const std::vector<double>& f) {
 
 std::vector<std::string> embed_warnings(const EmbedReport& r) {
   std::vector<std::string> w;
-  if (r.fragile_unguaranteed)
-    w.push_back(std::to_string(r.fragile_unguaranteed) + " fragile edges cannot keep the whole tolerance");
+  if (r.fragile_unguaranteed > r.fragile_unmarked)
+    w.push_back(std::to_string(r.fragile_unguaranteed - r.fragile_unmarked) +
+                " fragile edges cannot keep the whole tolerance");
+  if (r.fragile_unmarked)
+    w.push_back(std::to_string(r.fragile_unmarked) +
+                " level-1 edges have no frame at this precision (an edge of zero length or faces of zero area: "
+                "two close level-1 points stored as one); they carry no fragile mark and will read invalid with "
+                "the vertices around them; a higher --precision keeps them");
   if (r.unrepresentable)
     w.push_back(std::to_string(r.unrepresentable) + " points could not keep their mark at this precision");
   return w;
@@ -100,6 +106,13 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
         [&] {
           try {
             if (req.robust) robust_plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
+            if (robust_plan && req.robust_framed && robust_plan->ecc == RobustOptions::Ecc::kNone)
+              throw ParameterError(
+                  "the robust frame of " + std::to_string(req.robust->size()) + " bits needs a code with its check "
+                  "to be found again, and level " + std::to_string(J) + " (" +
+                  std::to_string(robust_plan->usable) + " usable edges) has room for none" +
+                  (params.robust.ecc == RobustOptions::Ecc::kNone ? " with --robust-ecc none" : "") +
+                  "; leave --max-levels out (embed chooses a level with room) or use a shorter payload");
           } catch (...) {
             robust_error = std::current_exception();
           }
@@ -137,7 +150,10 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
       rep.fragile_edges = static_cast<int>(h.details[1].edges.size());
     }
     if (marker) marker->embed(h);
-    if (marker && marker == fragile.get()) rep.fragile_unguaranteed = fragile_unguaranteed_edges(*marker);
+    if (marker && marker == fragile.get()) {
+      rep.fragile_unguaranteed = fragile_unguaranteed_edges(*marker);
+      rep.fragile_unmarked = fragile_unmarked_edges(*marker);
+    }
     h.synthesize_step(j);
     // The points of level j - 1 are now final: check (and with a precision, choose on the grid) each odd
     // point so that its mark reads back exactly from what will be written.
@@ -267,7 +283,22 @@ namespace {
 void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
                         const std::optional<Bits>& expected, const Progress& progress, Extraction& x) {
   try {
-    x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
+    if (robust_bits > 0) {
+      x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
+    } else {
+      // Framed (issue 37): every frame length that fits, each geometry read once for all of them.
+      const std::vector<int> lengths = robust_frame_lengths(h, params.robust, expected);
+      if (lengths.empty())
+        throw ParameterError(
+            "level " + std::to_string(h.num_levels()) + " has " +
+            std::to_string(h.details[h.num_levels()].edges.size()) + " edges" +
+            (h.choice_gap[h.num_levels()] < Hierarchy::kAmbiguousGap ? " and an ambiguous decomposition" : "") +
+            ": no robust frame fits (" +
+            (expected ? std::to_string(robust_frame_bits(static_cast<int>(expected->size()))) : std::string("24")) +
+            " bits at the least)");
+      x.robust = finish_framed_reading(extract_robust_lengths(h, lengths, keys, params.robust, progress), lengths,
+                                       expected);
+    }
   } catch (const Cancelled&) {
     throw;
   } catch (const Error& e) {
@@ -285,7 +316,7 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
                               const std::optional<Bits>& expected, const Progress& progress) {
   ParameterSet checked;
   checked.wm = params;
-  checked.robust_bits = robust_bits;
+  if (robust_bits > 0) checked.robust_bits = robust_bits;  // 0: framed
   validate_parameters(checked);
   Extraction x;
   x.levels = h.num_levels();
@@ -369,7 +400,8 @@ FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& na
 std::string embed_problem_at(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params, int J) {
   if (J < 1 || J > h.num_levels()) return "the mesh has no level " + std::to_string(J);
   const std::string at = " at J = " + std::to_string(J);
-  if (request.robust && !robust_fits(h, J, static_cast<int>(request.robust->size()), params.robust))
+  if (request.robust &&
+      !robust_fits(h, J, static_cast<int>(request.robust->size()), params.robust, request.robust_framed))
     return "the robust payload of " + std::to_string(request.robust->size()) + " bits does not fit" + at +
            (h.choice_gap[J] < Hierarchy::kAmbiguousGap ? " (its decomposition is ambiguous)"
                                                        : " (" + std::to_string(h.details[J].edges.size()) + " edges)");

@@ -34,6 +34,8 @@ inline AnalysisOptions analysis_options(const WatermarkParams& p) {
 
 struct EmbedRequest {
   std::optional<Bits> robust;
+  // `robust` is a robust frame (frame_robust, payload.h): it needs a code with its check to be found.
+  bool robust_framed = false;
   std::optional<std::vector<std::uint8_t>> high_capacity;
   bool fragile = false;
 };
@@ -56,6 +58,7 @@ struct EmbedReport {
   int fragile_edges = 0;
   FragileSteps fragile_steps;
   int fragile_unguaranteed = 0;  // edges whose codeword could not keep the whole tolerance
+  int fragile_unmarked = 0;      // of those, edges with a degenerate frame, which carry no mark (read invalid)
   Displacement fragile_displacement;
   Displacement total_displacement;
   // Odd points for which no representable point kept the mark (0 in every test).
@@ -95,6 +98,9 @@ struct Extraction {
   std::string hc_error;
   FragileVerification fragile;
 };
+// `robust_bits` > 0 reads that many payload bits as they were embedded (the paper's scheme, --robust-bits);
+// 0 reads the robust frame (payload.h): every frame length that fits, or that of `expected`, and returns the
+// payload its header describes (RobustExtraction::frame_bits, text).
 // `progress` is checked in the robust mark's smoothing hypotheses and the fragile mark's scale search; a stop
 // throws Cancelled (never reported as a mark's error).
 Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,

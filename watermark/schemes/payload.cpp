@@ -2,7 +2,9 @@
 
 #include <sodium.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "core/error.h"
 
@@ -55,6 +57,55 @@ std::vector<std::uint8_t> bytes_from_bits(const Bits& bits) {
 
 Bits bits_from_text(const std::string& text) {
   return bits_from_bytes(std::vector<std::uint8_t>(text.begin(), text.end()));
+}
+
+int robust_frame_bits(int payload_bits) {
+  if (payload_bits < 4 || payload_bits % 4 != 0 || payload_bits > 4 * 127)
+    throw ParameterError("a robust payload must be 1 to 127 hex digits (4 to 508 bits; text up to 63 bytes), not " +
+                         std::to_string(payload_bits) + " bits");
+  for (int f : kRobustFrameBits)
+    if (f >= kRobustHeaderBits + payload_bits) return f;
+  return kRobustFrameBits[std::size(kRobustFrameBits) - 1];
+}
+
+Bits frame_robust(const Bits& payload, RobustKind kind) {
+  const int size = robust_frame_bits(static_cast<int>(payload.size()));
+  const int digits = static_cast<int>(payload.size()) / 4;
+  Bits frame;
+  frame.reserve(size);
+  frame.push_back(kind == RobustKind::kText ? 1 : 0);
+  for (int i = 6; i >= 0; --i) frame.push_back(static_cast<std::uint8_t>((digits >> i) & 1));
+  frame.insert(frame.end(), payload.begin(), payload.end());
+  frame.resize(size, 0);
+  return frame;
+}
+
+RobustUnframed unframe_robust(const Bits& frame) {
+  RobustUnframed u;
+  if (frame.size() < static_cast<size_t>(kRobustHeaderBits)) {
+    u.problem = "the frame is shorter than its header";
+    return u;
+  }
+  u.kind = frame[0] ? RobustKind::kText : RobustKind::kHex;
+  int digits = 0;
+  for (int i = 1; i < kRobustHeaderBits; ++i) digits = (digits << 1) | frame[i];
+  if (digits == 0 || robust_frame_bits(4 * digits) != static_cast<int>(frame.size())) {
+    u.problem = "the header's length (" + std::to_string(digits) + " hex digits) does not make a frame of " +
+                std::to_string(frame.size()) + " bits";
+    return u;
+  }
+  if (u.kind == RobustKind::kText && digits % 2 != 0) {
+    u.problem = "a text payload of an odd number of hex digits";
+    return u;
+  }
+  const auto end = frame.begin() + kRobustHeaderBits + 4 * digits;
+  if (std::any_of(end, frame.end(), [](std::uint8_t b) { return b != 0; })) {
+    u.problem = "the frame's padding is not zero";
+    return u;
+  }
+  u.payload.assign(frame.begin() + kRobustHeaderBits, end);
+  u.valid = true;
+  return u;
 }
 
 double bit_error_rate(const Bits& a, const Bits& b) {

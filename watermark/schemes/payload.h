@@ -30,6 +30,25 @@ std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32&
 // The same with an 8-byte BLAKE2b output (the robust payload's 40-bit check takes its top bits).
 std::uint64_t keyed_checksum64(const std::vector<std::uint8_t>& data, const Key32& key);
 
+// The robust frame (issue 37), what the robust mark carries outside the paper's scheme: an 8-bit header
+// (its top bit 1 for a text payload, 0 for hex; the other 7 the payload's length in hex digits, 1 to 127),
+// the payload, then zeros up to the next of kRobustFrameBits. An extractor tries those nine lengths, not 127;
+// a payload of 64 bits (16 hex digits, or 8 characters of text) makes a frame of 72.
+enum class RobustKind { kHex, kText };
+inline constexpr int kRobustFrameBits[] = {24, 40, 72, 104, 136, 200, 264, 392, 520};
+constexpr int kRobustHeaderBits = 8;
+// The frame length for a payload of `payload_bits`; ParameterError unless it is 4 to 508 bits in whole hex
+// digits.
+int robust_frame_bits(int payload_bits);
+Bits frame_robust(const Bits& payload, RobustKind kind);
+struct RobustUnframed {
+  bool valid = false;  // the header's length makes this frame's size and the padding is zero
+  RobustKind kind = RobustKind::kHex;
+  Bits payload;
+  std::string problem;
+};
+RobustUnframed unframe_robust(const Bits& frame);
+
 // [32-bit length][bytes][32-bit keyed BLAKE2b checksum of length and bytes].
 Bits frame_payload(const std::vector<std::uint8_t>& bytes, const Key32& key);
 constexpr int kFrameOverheadBits = 64;

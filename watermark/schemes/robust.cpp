@@ -84,17 +84,19 @@ int robust_symbols(const RobustCode& code, int bits) {
 }
 }  // namespace
 
-bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o) {
+bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o, bool checked) {
   if (level < 1 || level > h.num_levels() || bits < 1) return false;
   if (h.choice_gap[level] < Hierarchy::kAmbiguousGap) return false;
   int usable = static_cast<int>(h.details[level].edges.size());
   if (o.max_edges > 0) usable = std::min(usable, o.max_edges);
   const int used = usable / bits * bits;
-  return used >= robust_symbols(choose_robust_code(o.ecc, used, bits, primitive_rings(level, o)), bits);
+  const RobustCode code = choose_robust_code(o.ecc, used, bits, primitive_rings(level, o));
+  if (checked && code.ecc == RobustOptions::Ecc::kNone) return false;
+  return used >= robust_symbols(code, bits);
 }
 
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate,
-                       int direction, std::shared_ptr<const SmoothedPrimitive> smooth) {
+                       int direction, std::shared_ptr<const SmoothedPrimitive> smooth, TraversalCache* traversals) {
   if (h.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
   if (!(o.epsilon > 0)) throw ParameterError("epsilon_rob must be positive");
   if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_rob must be in (0, 1]");
@@ -151,7 +153,7 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   }
   p.length_order = edges_by_length(h, p.level);
   p.order = p.length_order;
-  if (o.sync == RobustOptions::Sync::kTopology) set_traversal_order(p, h, seed_candidate, direction);
+  if (o.sync == RobustOptions::Sync::kTopology) set_traversal_order(p, h, seed_candidate, direction, traversals);
   KeyedStream s(keys.get(KeyId::kRob));
   p.quantizer.resize(p.used);
   for (int i = 0; i < p.used; ++i)
@@ -266,11 +268,13 @@ std::unique_ptr<LevelMarker> make_robust_marker(RobustPlan plan, const Bits& pay
   return std::make_unique<RobustMarker>(std::move(plan), payload, alpha);
 }
 
-void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction) {
+void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction,
+                         TraversalCache* traversals) {
   if (seed_candidate < 0 || seed_candidate >= p.edges) throw ParameterError("no such seed candidate");
   p.seed = p.length_order[seed_candidate];
   p.seed_reversed = direction < 0 ? canonical_seed_reversed(h, p.level, p.seed) : direction == 1;
-  p.order = edges_by_traversal(h, p.level, p.seed, p.seed_reversed);
+  p.order = traversals ? traversals->get(h, p.level, p.seed, p.seed_reversed)
+                       : edges_by_traversal(h, p.level, p.seed, p.seed_reversed);
   if (p.usable < p.edges) {
     // With an edge cap, the longest edges are used, listed in traversal order.
     std::vector<std::uint8_t> keep(p.edges, 0);
@@ -382,7 +386,7 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
 
 // One geometry: every synchronisation hypothesis. `smooth`: the smoothed primitive's balls, when known.
 RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
-                                  std::shared_ptr<const SmoothedPrimitive>* smooth) {
+                                  std::shared_ptr<const SmoothedPrimitive>* smooth, TraversalCache* traversals) {
   RobustExtraction r;
   if (o.sync == RobustOptions::Sync::kLength) {
     const RobustPlan plan = plan_robust(h, bits, keys, o, 0, -1, *smooth);
@@ -392,14 +396,14 @@ RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys
     // Try the longest edges in both directions; keep the first whose check passes, else the best score.
     const int candidates = std::max(1, std::min(o.seed_candidates, static_cast<int>(h.details[h.num_levels()].edges.size())));
     // One plan (edge sort, dithers, scrambling); each hypothesis only changes the order.
-    RobustPlan plan = plan_robust(h, bits, keys, o, 0, 0, *smooth);
+    RobustPlan plan = plan_robust(h, bits, keys, o, 0, 0, *smooth, traversals);
     *smooth = plan.smooth;
     const std::vector<double> value = primitive_values(h, plan);
     bool have = false;
     int tried = 0;
     for (int c = 0; c < candidates && !(have && r.intact); ++c)
       for (int dir = 0; dir < 2; ++dir) {
-        set_traversal_order(plan, h, c, dir);
+        set_traversal_order(plan, h, c, dir, traversals);
         RobustExtraction x = decode_plan(value, plan, o);
         x.seed_candidate = c;
         ++tried;
@@ -413,23 +417,35 @@ RobustExtraction extract_geometry(const Hierarchy& h, int bits, const Keys& keys
 
 }  // namespace
 
-std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, const std::vector<Keys>& keys,
-                                                  const RobustOptions& o, const Progress& progress) {
+namespace {
+// One reading per job (a payload length and a key) of the same mesh: each geometry (the mesh, then with 1, 2,
+// ... smoothing iterations undone) depends on the mesh alone, so it is computed once for every job still
+// pending. A job stays pending while its payload has a check that does not verify; with `first_stops_all`
+// the first job to verify ends the search for all (the lengths of one key: only one can be the mark).
+struct ReadJob {
+  int bits = 0;
+  const Keys* keys = nullptr;
+};
+std::vector<RobustExtraction> extract_jobs(const Hierarchy& h, const std::vector<ReadJob>& jobs, const RobustOptions& o,
+                                           const Progress& progress, bool first_stops_all) {
   if (o.unsmooth < 0) throw ParameterError("unsmooth must not be negative");
-  std::vector<RobustExtraction> out(keys.size());
-  if (keys.empty()) return out;
-  std::shared_ptr<const SmoothedPrimitive> smooth;  // connectivity only: the same for every key and geometry
-  out[0] = extract_geometry(h, bits, keys[0], o, &smooth);
-  tbb::parallel_for(size_t{1}, keys.size(), [&](size_t k) {
+  std::vector<RobustExtraction> out(jobs.size());
+  if (jobs.empty()) return out;
+  std::shared_ptr<const SmoothedPrimitive> smooth;  // connectivity only: the same for every job and geometry
+  TraversalCache traversals;                        // the same
+  out[0] = extract_geometry(h, jobs[0].bits, *jobs[0].keys, o, &smooth, &traversals);
+  tbb::parallel_for(size_t{1}, jobs.size(), [&](size_t k) {
     std::shared_ptr<const SmoothedPrimitive> s = smooth;
-    out[k] = extract_geometry(h, bits, keys[k], o, &s);
+    out[k] = extract_geometry(h, jobs[k].bits, *jobs[k].keys, o, &s, &traversals);
   });
+  const auto any_intact = [&] {
+    return std::any_of(out.begin(), out.end(), [](const RobustExtraction& x) { return x.intact; });
+  };
   std::vector<size_t> pending;
-  for (size_t k = 0; k < keys.size(); ++k)
+  for (size_t k = 0; k < jobs.size(); ++k)
     if (out[k].checked && !out[k].intact && o.unsmooth > 0) pending.push_back(k);
-  if (pending.empty()) return out;
-  // Smoothing hypotheses: undo one more iteration at a time; only a payload that verifies is taken. The
-  // geometries depend on the mesh alone, so each is computed once for all the keys still pending.
+  if (pending.empty() || (first_stops_all && any_intact())) return out;
+  // Smoothing hypotheses: undo one more iteration at a time; only a payload that verifies is taken.
   const SmoothingInverse inverse(h.levels[0].faces, static_cast<int>(h.levels[0].points.size()), o.unsmooth_lambda);
   Hierarchy work = h;
   std::vector<Vec3> points = h.levels[0].points;
@@ -440,7 +456,7 @@ std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, 
     tbb::parallel_for(size_t{0}, pending.size(), [&](size_t i) {
       const size_t k = pending[i];
       std::shared_ptr<const SmoothedPrimitive> s = smooth;
-      RobustExtraction x = extract_geometry(work, bits, keys[k], o, &s);
+      RobustExtraction x = extract_geometry(work, jobs[k].bits, *jobs[k].keys, o, &s, &traversals);
       const int hypotheses = out[k].hypotheses + x.hypotheses;
       if (x.intact) {
         x.smoothing_undone = n;
@@ -448,12 +464,85 @@ std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, 
       }
       out[k].hypotheses = hypotheses;
     });
+    if (first_stops_all && any_intact()) break;
     std::vector<size_t> still;
     for (size_t k : pending)
       if (!out[k].intact) still.push_back(k);
     pending = std::move(still);
   }
   return out;
+}
+}  // namespace
+
+std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, const std::vector<Keys>& keys,
+                                                  const RobustOptions& o, const Progress& progress) {
+  std::vector<ReadJob> jobs;
+  for (const Keys& k : keys) jobs.push_back({bits, &k});
+  return extract_jobs(h, jobs, o, progress, false);
+}
+
+std::vector<RobustExtraction> extract_robust_lengths(const Hierarchy& h, const std::vector<int>& lengths,
+                                                     const Keys& keys, const RobustOptions& o,
+                                                     const Progress& progress) {
+  std::vector<ReadJob> jobs;
+  for (int bits : lengths) jobs.push_back({bits, &keys});
+  return extract_jobs(h, jobs, o, progress, true);
+}
+
+std::vector<int> robust_frame_lengths(const Hierarchy& h, const RobustOptions& o, const std::optional<Bits>& expected) {
+  const int J = h.num_levels();
+  std::vector<int> out;
+  if (expected) {
+    const int f = robust_frame_bits(static_cast<int>(expected->size()));
+    if (robust_fits(h, J, f, o, true)) out.push_back(f);
+    return out;
+  }
+  for (int f : kRobustFrameBits)
+    if (robust_fits(h, J, f, o, true)) out.push_back(f);
+  return out;
+}
+
+RobustExtraction finish_framed_reading(std::vector<RobustExtraction> per_length, const std::vector<int>& lengths,
+                                       const std::optional<Bits>& expected) {
+  if (per_length.empty() || per_length.size() != lengths.size())
+    throw ParameterError("no robust frame length was read");
+  size_t pick = 0;
+  int hypotheses = 0;
+  for (size_t i = 0; i < per_length.size(); ++i) {
+    hypotheses += per_length[i].hypotheses;
+    const RobustExtraction& a = per_length[i];
+    const RobustExtraction& b = per_length[pick];
+    if ((a.intact && !b.intact) || (a.intact == b.intact && !b.intact && a.score > b.score)) pick = i;
+  }
+  RobustExtraction r = std::move(per_length[pick]);
+  r.hypotheses = hypotheses;
+  r.frame_bits = lengths[pick];
+  const Bits frame = r.bits;
+  if (r.intact) {
+    const RobustUnframed u = unframe_robust(frame);
+    if (u.valid) {
+      r.bits = u.payload;
+      r.text = u.kind == RobustKind::kText;
+    } else {
+      r.intact = false;
+      r.frame_problem = u.problem;
+    }
+  }
+  if (expected) {
+    // The payload's place in the frame, whatever the header reads.
+    const size_t n = expected->size();
+    Bits got, want;
+    for (size_t b = 0; b < n && kRobustHeaderBits + b < frame.size(); ++b) {
+      const size_t at = kRobustHeaderBits + b;
+      if (!r.bit_read.empty() && !r.bit_read[at]) continue;
+      got.push_back(frame[at]);
+      want.push_back((*expected)[b]);
+    }
+    r.correlation = got.empty() ? 0.0 : normalized_correlation(got, want);
+    r.ber = got.empty() ? 0.5 : bit_error_rate(got, want);
+    if (!r.intact) r.bits.assign(frame.begin() + kRobustHeaderBits, frame.begin() + kRobustHeaderBits + n);
+  }
+  return r;
 }
 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,

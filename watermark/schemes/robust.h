@@ -11,6 +11,7 @@
 
 #include "core/progress.h"
 #include "keys/keys.h"
+#include "schemes/edge_order.h"
 #include "schemes/marker.h"
 #include "schemes/payload.h"
 #include "schemes/robust_primitive.h"
@@ -75,8 +76,9 @@ struct RobustCode {
 };
 RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 // Whether `bits` payload bits fit the robust mark at `level` of `h` (read as if the analysis stopped there):
-// enough usable edges for the coded symbols, and a decomposition no mark can make ambiguous.
-bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o);
+// enough usable edges for the coded symbols, and a decomposition no mark can make ambiguous; `checked`: and
+// a code with its keyed check (a robust frame is found by its check, payload.h).
+bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o, bool checked = false);
 RobustOptions::Ecc resolve_ecc(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
 // The paper's scheme: length sync, no code, majority vote.
 RobustOptions paper_robust_mode(RobustOptions o);
@@ -105,11 +107,14 @@ struct RobustPlan {
 // Throws ParameterError when R bits (or the coded bits) do not fit or the parameters are out of range.
 // `seed_candidate` (topology sync): which of the longest edges seeds the traversal; `direction` -1 for the
 // embedding's canonical direction, 0 or 1 to force one.
+// `traversals`, when given, serves the traversal orders (the same connectivity as `h`).
 RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o, int seed_candidate = 0,
-                       int direction = -1, std::shared_ptr<const SmoothedPrimitive> smooth = nullptr);
+                       int direction = -1, std::shared_ptr<const SmoothedPrimitive> smooth = nullptr,
+                       TraversalCache* traversals = nullptr);
 // Topology sync: orders the plan's edges by the traversal from the `seed_candidate`-th longest edge (direction
 // as for plan_robust); the dithers and scrambling stay, since they belong to ranks, not to edges.
-void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction);
+void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, int direction,
+                         TraversalCache* traversals = nullptr);
 
 // The chance that an extraction which decoded `hypotheses` hypotheses reports an intact payload with a wrong
 // key or on an unmarked mesh: each hypothesis is one try of the 40-bit keyed check, so the union bound is
@@ -137,6 +142,12 @@ struct RobustExtraction {
   int bits_read = 0;
   std::vector<std::uint8_t> bit_read;  // per payload bit, 1 when some edge read it (empty: all, as with the code)
   int hypotheses = 0;  // geometries x synchronisation hypotheses decoded (for the false-positive bound)
+  // Read framed (payload.h, issue 37): the frame's length (0: read unframed, at the paper's fixed length or
+  // --robust-bits), whether the header says text, and why an intact check's frame does not unframe (a false
+  // positive the header caught). `bits` is then the payload; margins and soft stay per frame bit.
+  int frame_bits = 0;
+  bool text = false;
+  std::string frame_problem;
   bool punctured = false;  // the code was read at rate 2/3
 };
 
@@ -149,6 +160,22 @@ std::vector<RobustExtraction> extract_robust_keys(const Hierarchy& h, int bits, 
 RobustExtraction extract_robust(const Hierarchy& h, int bits, const Keys& keys, const RobustOptions& o,
                                 const std::optional<Bits>& expected = std::nullopt,
                                 const Progress& progress = null_progress());
+// The frame lengths a framed robust payload can have on `h` (read at its coarsest level): the one of
+// `expected` when given, else every frame size that fits (robust_fits). Empty when none fits.
+std::vector<int> robust_frame_lengths(const Hierarchy& h, const RobustOptions& o,
+                                      const std::optional<Bits>& expected = std::nullopt);
+// One reading out of the per-length readings of a framed payload: the one whose check verified (else the
+// best score), unframed, with the hypotheses of every length summed; with `expected`, the correlation and BER
+// of its payload bits (those some edge read) against it.
+RobustExtraction finish_framed_reading(std::vector<RobustExtraction> per_length, const std::vector<int>& lengths,
+                                       const std::optional<Bits>& expected);
+// The same key read with each payload length of `lengths` (the robust frame's sizes, payload.h), each
+// geometry computed once for all of them; the search stops at the first length whose check verifies (only
+// one can be the mark). Every length must fit (robust_fits); the result is per length, in order, with the
+// hypotheses each decoded.
+std::vector<RobustExtraction> extract_robust_lengths(const Hierarchy& h, const std::vector<int>& lengths,
+                                                     const Keys& keys, const RobustOptions& o,
+                                                     const Progress& progress = null_progress());
 
 // Informed extraction (docs/informed.md): `reference` is the owner's semiregular mesh (the original or its
 // watermarked copy, analysed as at embedding), `points` the suspect's surface resampled at its vertices, and
