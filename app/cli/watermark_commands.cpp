@@ -93,13 +93,21 @@ int cmd_embed(int argc, char** argv) {
   // is text (payload.h); --paper embeds the bits as they are, as the paper's tables need.
   const bool framed = !is_paper_mode(p.wm.robust);
   std::optional<Bits> robust_payload;
-  if (rhex) robust_payload = bits_from_hex(*rhex);
-  if (rtext) {
-    if (rtext->empty()) throw InvalidParameter("--robust-text is empty");
-    robust_payload = bits_from_text(*rtext);
+  // A malformed payload is the caller's mistake, as a value out of range: exit 2, named by its option.
+  const std::string payload_option = rtext ? "--robust-text" : "--robust";
+  try {
+    if (rhex) robust_payload = bits_from_hex(*rhex);
+    if (rtext) {
+      if (rtext->empty()) throw ParameterError("it is empty");
+      robust_payload = bits_from_text(*rtext);
+    }
+    if (robust_payload)
+      req.robust = framed ? frame_robust(*robust_payload, rtext ? RobustKind::kText : RobustKind::kHex) : *robust_payload;
+  } catch (const InvalidParameter&) {
+    throw;
+  } catch (const ParameterError& e) {
+    throw InvalidParameter(payload_option + ": " + e.what());
   }
-  if (robust_payload)
-    req.robust = framed ? frame_robust(*robust_payload, rtext ? RobustKind::kText : RobustKind::kHex) : *robust_payload;
   req.robust_framed = robust_payload && framed;
   const auto htext = args.get("hc-text"), hfile = args.get("hc-file");
   if (htext && hfile) throw InvalidParameter("give either --hc-text or --hc-file, not both");
@@ -142,6 +150,7 @@ int cmd_embed(int argc, char** argv) {
   const int analysed_levels = h.num_levels();
   const bool levels_chosen = p.wm.max_levels < 0 && (req.robust || req.high_capacity);
   if (levels_chosen) {
+    if (const std::string why = no_level_fits(h, req, p.wm); !why.empty()) throw ParameterError(in + ": " + why);
     const int J = automatic_levels(h, req, p.wm);
     h.truncate(J);
     p.wm.max_levels = J;
@@ -240,7 +249,8 @@ int cmd_embed(int argc, char** argv) {
     o << "  levels: J = " << r.levels << " of " << analysed_levels
       << ", the coarsest with room for the payloads (extraction finds it by itself; --max-levels forces one)\n";
   o << "  capacity: robust " << cap.robust_edges << " edges, high-capacity "
-    << (cap.hc_bits >= 0 ? std::to_string(cap.hc_bits) + " bits at level " + std::to_string(cap.hc_level) : cap.hc_problem)
+    << (cap.hc_bits >= 0 ? std::to_string(cap.hc_bits) + " bits at level " + std::to_string(cap.hc_level)
+                         : "none (" + cap.hc_problem + ")")
     << ", fragile " << cap.fragile_edges << " edges\n";
   if (req.robust)
     o << "  robust: " << (rtext ? "text \"" + *rtext + "\", " : "") << robust_payload->size() << " bits"
@@ -273,6 +283,7 @@ nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
             {"structure_lost_vertices", v.structure_lost_vertices},
             {"partial", v.partial},
             {"steps", fragile_steps_to_json(v.steps)},
+            {"found", v.found},
             {"steps_source", v.steps_source},
             {"tolerance_class", v.steps.tolerance_class},
             {"step_candidates", v.candidates},
@@ -436,7 +447,11 @@ int cmd_extract(int argc, char** argv) {
   // with --robust-bits, which read that many bits as the paper's scheme embeds them (or an older output).
   const bool unframed = args.has("robust-bits") || is_paper_mode(p.wm.robust);
   if (const auto e = args.get("expect-robust")) {
-    expected = bits_from_hex(*e);
+    try {
+      expected = bits_from_hex(*e);
+    } catch (const ParameterError& ex) {
+      throw InvalidParameter(std::string("--expect-robust: ") + ex.what());
+    }
     if (!args.has("robust-bits")) p.robust_bits = static_cast<int>(expected->size());
   }
   if (!unframed) p.robust_bits = 0;
@@ -507,7 +522,8 @@ int cmd_extract(int argc, char** argv) {
     else
       o << "  high-capacity: no high-capacity mark with this key " << where << "\n";
   }
-  o << "  fragile: " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices\n";
+  o << "  fragile: " << v.valid_vertices << " valid, " << v.invalid_vertices << " invalid vertices"
+    << (v.found ? "" : " (no fragile mark with this key reads here)") << "\n";
   print(o.str());
   return 0;
 }
@@ -550,9 +566,16 @@ int cmd_verify(int argc, char** argv) {
   if (v.partial)
     o << "  the mesh is not semiregular everywhere: the intact 1-to-4 groups were authenticated, the rest has lost "
          "its structure (it was edited, cut or re-triangulated)\n";
-  o << "  made for: " << tolerance_text(v.steps) << "; steps "
+  if (!v.found)
+    o << "  no fragile mark with this key reads here: " << v.valid_edges << " of " << v.valid_edges + v.invalid_edges
+      << " level-1 edges read their symbol, what a wrong key, a mesh never marked with --fragile, or a change of the "
+         "whole surface gives\n";
+  else
+    o << "  made for: " << tolerance_text(v.steps) << "; steps "
     << (v.steps_source == "parameters" ? "from the parameters"
-        : v.steps_source == "derived"  ? "derived from this mesh (" + std::to_string(v.candidates) + " candidates tried; --params is exact)"
+        : v.steps_source == "derived"
+            ? "derived from this mesh (" + std::to_string(v.candidates) + (v.candidates == 1 ? " candidate" : " candidates") +
+                  " tried; --params is exact)"
         : v.steps_source == "class"
             ? "found by trying every tolerance class an embedding can make (" + std::to_string(v.candidates) +
                   " candidates tried; --params is exact)"

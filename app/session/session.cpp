@@ -71,6 +71,7 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
   progress.update(0.2);
   WatermarkParams params = s.params.wm;
   if (params.max_levels < 0 && (req.robust || req.high_capacity)) {  // as hwm embed chooses J
+    if (const std::string why = no_level_fits(h, req, params); !why.empty()) throw ParameterError(why);
     params.max_levels = automatic_levels(h, req, params);
     h.truncate(params.max_levels);
   }

@@ -129,3 +129,49 @@ printf '\xff\xfe\x80abc' > "$T/binary.dat"
 check "a binary payload extracts as JSON (exit 0)" test $? -eq 0
 check "a binary payload is given as hex" test "$(json "$T/binary_x.json" "['high_capacity']['hex']")" = fffe80616263
 check "a binary payload has no text" test "$(json "$T/binary_x.json" "['high_capacity'].get('text')")" = None
+# Issue 37: the robust frame says the payload's length and kind, so any length that fits comes back (a
+# 13-character text, 104 bits, in a frame of 136), as text; a hex payload comes back as hex, not as text.
+"$HWM" embed "$B" "$T/long.off" --key secret --robust-text "(c) ACME 2026" --hc-text "licence 42" --fragile --json > "$T/long_e.json"
+check "a 13-character robust text embeds with no level flag" test "$(json "$T/long_e.json" "['robust']['frame_bits']")" = 136
+"$HWM" extract "$T/long.off" --key secret --json > "$T/long_x.json"
+check "the 13-character robust text comes back as text" test "$(json "$T/long_x.json" "['robust']['text']")" = "(c) ACME 2026"
+check "its kind is text" test "$(json "$T/long_x.json" "['robust']['kind']")" = text
+check "the high-capacity text beside it" test "$(json "$T/long_x.json" "['high_capacity']['text']")" = "licence 42"
+"$HWM" extract "$T/long.off" --key wrong --json > "$T/long_w.json"
+check "a wrong key reads neither" test "$(json "$T/long_w.json" "['found']")" = False
+check "a wrong key's bound counts every length and J" python3 -c "import json; r=json.load(open('$T/long_w.json'))['robust']; assert r['hypotheses'] > 408 and r['false_positive_bound'] < 1e-7, r"
+"$HWM" extract "$T/long.off" --key secret --expect-robust 2863292041434d452032303236 --json > "$T/long_c.json"
+check "--expect-robust: correlation 1 on the payload bits" test "$(json "$T/long_c.json" "['robust']['correlation']")" = 1.0
+check "hex comes back as hex" bash -c "'$HWM' extract '$T/plain.off' --key secret --json | python3 -c \"import json,sys; r=json.load(sys.stdin)['robust']; assert r['kind']=='hex' and r['bits']=='c0ffee0123456789' and 'text' not in r, r\""
+check "--robust-text of 64 bytes is refused by name" bash -c "! '$HWM' embed '$B' '$T/x.off' --key k --robust-text \"\$(printf 'a%.0s' {1..64})\" 2> '$T/long_err.txt' && grep -q 'text up to 63 bytes' '$T/long_err.txt'"
+# The paper's scheme keeps its fixed, unframed 64 bits.
+"$HWM" embed "$B" "$T/paper.off" --key secret --robust 0123456789abcdef --paper --max-levels 4 > /dev/null
+check "--paper: 64 bits unframed" bash -c "'$HWM' extract '$T/paper.off' --key secret --paper --max-levels 4 --expect-robust 0123456789abcdef --json | python3 -c \"import json,sys; r=json.load(sys.stdin)['robust']; assert r['ber']==0 and r['frame_bits'] is None and r['payload_bits']==64, r\""
+# Every storage option's untouched output, and its float32 re-save, verifies with no flag (the tolerance
+# class is found by trying them). The float32 PLY is written by tests/cli/resave.py, not by hwm.
+for opt in "" "--precision 5" "--precision 6" "--precision 7" "--storage float32" "--storage digits:6" "--storage decimals:5" "--fragile-tolerance 2e-5"; do
+  "$HWM" embed "$B" "$T/st.off" --key store --fragile $opt > /dev/null
+  check "plain verify, untouched ($opt)" bash -c "'$HWM' verify '$T/st.off' --key store --json | python3 -c \"import json,sys; f=json.load(sys.stdin)['fragile']; assert f['invalid_vertices']==0, f['invalid_vertices']\""
+  /usr/bin/python3 "$(dirname "${BASH_SOURCE[0]}")/resave.py" float32 "$T/st.off" "$T/st32.ply"
+  check "plain verify, float32 PLY ($opt)" bash -c "'$HWM' verify '$T/st32.ply' --key store --json | python3 -c \"import json,sys; f=json.load(sys.stdin)['fragile']; assert f['invalid_vertices']==0, f['invalid_vertices']\""
+done
+"$HWM" embed "$B" "$T/st.off" --key store --fragile --precision 6 > /dev/null
+"$HWM" verify "$T/st.off" --key store > "$T/st_v.txt"
+check "verify says where the steps came from" grep -q "found by trying every tolerance class" "$T/st_v.txt"
+# Issue 37: --batch (and the viewer, through the same session functions) read what the plain commands read.
+cat > "$T/same.json" <<JOB
+{"input": "$B", "output_dir": "$T/same_out", "key": "same readings",
+ "embed": {"robust": "c0ffee0123456789abcd", "hc_text": "licence 42", "fragile": true},
+ "save_watermarked": "w.off"}
+JOB
+"$HWM" --batch "$T/same.json" --quiet > /dev/null 2>&1
+check "the batch job runs" test -f "$T/same_out/summary.json"
+"$HWM" extract "$T/same_out/w.off" --key "same readings" --json > "$T/same_x.json"
+check "batch and plain extract give the same readings" python3 -c "
+import json
+b = json.load(open('$T/same_out/summary.json'))['watermarked']
+c = json.load(open('$T/same_x.json'))
+for k in ('bits', 'intact', 'kind', 'frame_bits'): assert b['robust'][k] == c['robust'][k], (k, b['robust'][k], c['robust'][k])
+assert b['levels'] == c['levels'] and b['high_capacity']['text'] == c['high_capacity']['text'] == 'licence 42'
+assert b['fragile']['invalid_vertices'] == c['fragile']['invalid_vertices'] == 0
+assert c['robust']['bits'] == 'c0ffee0123456789abcd' and c['robust']['intact']"

@@ -58,20 +58,22 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
     } else {
       // Framed (issue 37): with max levels automatic, the reference read at J, J - 1, ... until the payload
       // verifies; the fit depends on no length, so each J's reading serves every frame length.
+      RobustOptions ro = params.robust;
+      ro.framed = true;
       Hierarchy at = reference_h;
       const int deepest = reference_h.num_levels();
       const int lowest = params.max_levels >= 0 ? deepest : 1;
       int hypotheses = 0;
       for (int j = deepest; j >= lowest; --j) {
         if (j < deepest) at.truncate(j);
-        const std::vector<int> lengths = robust_frame_lengths(at, params.robust, expected);
+        const std::vector<int> lengths = robust_frame_lengths(at, ro, expected);
         if (lengths.empty()) continue;
         const InformedReading reading =
-            fit_informed_reading(at, x.resampling.points, x.resampling.erased, params.robust);
+            fit_informed_reading(at, x.resampling.points, x.resampling.erased, ro);
         std::vector<RobustExtraction> per_length;
         for (int f : lengths) {
           progress.check();
-          per_length.push_back(extract_robust_informed(at, reading, f, keys, params.robust));
+          per_length.push_back(extract_robust_informed(at, reading, f, keys, ro));
         }
         RobustExtraction r = finish_framed_reading(std::move(per_length), lengths, expected);
         hypotheses += r.hypotheses;

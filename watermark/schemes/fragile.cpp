@@ -1108,6 +1108,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   }
   v.edge_valid = valid;
   for (int e = 0; e < ne; ++e) (v.edge_valid[e] ? v.valid_edges : v.invalid_edges)++;
+  v.found = ne > 0 && static_cast<long long>(v.valid_edges) * M >= 2LL * ne;
   // Even vertices: invalid if any incident level-1 edge is; odd vertices: if either even neighbour is.
   std::vector<std::uint8_t> coarse_valid(h.levels[1].points.size(), 1);
   for (int e = 0; e < ne; ++e)

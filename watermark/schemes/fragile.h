@@ -8,7 +8,10 @@
 // distortion Dis (the storage's error; the role of eqs. (8), (9)), each WCV is quantised in a frame of its
 // edge (built from level-1 points and face winding, which the mark does not move) on a 3-D lattice of cells
 // 12.5 Dis wide whose cells carry keyed symbols; the symbol expected of an edge is keyed by its gr value
-// range. gr close to a range boundary and frames close to an orientation tie are read both ways.
+// range. gr close to a range boundary and frames close to an orientation tie are read both ways. The
+// verifier accepts a WCV only within its edge's own error bound of the codeword (issue 37: sensitivity), and
+// Dis over the lattice's unit is rounded up to a ladder of tolerance classes 2^(k/8), which a verifier told
+// nothing finds by trying each (issue 37: plain `hwm verify` on every storage option's output).
 #pragma once
 
 #include <array>
@@ -110,13 +113,17 @@ struct FragileVerification {
   int structure_lost_vertices = 0;
   std::vector<std::uint8_t> vertex_lost;
   FragileSteps steps;
-  // Where the steps came from: "parameters" (saved steps), "paper", "exact", or "derived" (from this mesh).
+  // Where the steps came from: "parameters" (saved steps), "paper", "exact", "derived" (from this mesh and the
+  // options given), or "class" (the tolerance class that reads, found by trying every class).
   std::string steps_source;
   // Tolerant scheme: the cell is the step times this mesh's unit length times `scale`, 1 unless some edge
   // failed and a scale search from 0.5 to 2 (over `candidates` scales) found one that reads more edges
   // (crops, edits, or a tolerance re-derived other than the embedder's).
   double scale = 1;
   int candidates = 1;
+  // Whether a fragile mark with this key reads here at all: at least 2 in M of the level-1 edges valid (a
+  // wrong key, an unmarked mesh or a change of the whole surface reads about 1 in M or fewer).
+  bool found = false;
 };
 // `precision`: the significant digits the embedding wrote (WatermarkParams::precision), part of the derived
 // tolerance when no saved steps are given.

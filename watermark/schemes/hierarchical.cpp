@@ -77,6 +77,8 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
     throw ParameterError("nothing to embed: ask for at least one of the robust, high-capacity and fragile marks");
   const int J = h.num_levels();
   if (J < 1) throw NotSemiregularError("not semiregular: " + h.stop_reason);
+  if (req.robust && req.fragile && J == 1)
+    throw ParameterError(robust_fragile_clash());
   EmbedReport rep;
   rep.levels = J;
   std::vector<Vec3> original;  // level 0 as analysed, for the total field (copied beside the plans below)
@@ -105,7 +107,9 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
         },
         [&] {
           try {
-            if (req.robust) robust_plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, params.robust);
+            RobustOptions ro = params.robust;
+            ro.framed = req.robust_framed;
+            if (req.robust) robust_plan = plan_robust(h, static_cast<int>(req.robust->size()), keys, ro);
             if (robust_plan && req.robust_framed && robust_plan->ecc == RobustOptions::Ecc::kNone)
               throw ParameterError(
                   "the robust frame of " + std::to_string(req.robust->size()) + " bits needs a code with its check "
@@ -287,7 +291,9 @@ void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkPar
       x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
     } else {
       // Framed (issue 37): every frame length that fits, each geometry read once for all of them.
-      const std::vector<int> lengths = robust_frame_lengths(h, params.robust, expected);
+      RobustOptions ro = params.robust;
+      ro.framed = true;
+      const std::vector<int> lengths = robust_frame_lengths(h, ro, expected);
       if (lengths.empty())
         throw ParameterError(
             "level " + std::to_string(h.num_levels()) + " has " +
@@ -296,8 +302,7 @@ void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkPar
             ": no robust frame fits (" +
             (expected ? std::to_string(robust_frame_bits(static_cast<int>(expected->size()))) : std::string("24")) +
             " bits at the least)");
-      x.robust = finish_framed_reading(extract_robust_lengths(h, lengths, keys, params.robust, progress), lengths,
-                                       expected);
+      x.robust = finish_framed_reading(extract_robust_lengths(h, lengths, keys, ro, progress), lengths, expected);
     }
   } catch (const Cancelled&) {
     throw;
@@ -397,12 +402,21 @@ FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& na
   return v;
 }
 
+std::string robust_fragile_clash() {
+  return "the robust mark (at the coarsest level) and the fragile mark (at level 1) would share level 1 at J = 1, "
+         "and the fragile mark would overwrite the robust one; leave --max-levels out or give 2 or more";
+}
+
 std::string embed_problem_at(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params, int J) {
   if (J < 1 || J > h.num_levels()) return "the mesh has no level " + std::to_string(J);
   const std::string at = " at J = " + std::to_string(J);
+  if (request.robust && request.fragile && J == 1) return robust_fragile_clash();
   if (request.robust &&
       !robust_fits(h, J, static_cast<int>(request.robust->size()), params.robust, request.robust_framed))
-    return "the robust payload of " + std::to_string(request.robust->size()) + " bits does not fit" + at +
+    return (request.robust_framed ? "the robust frame of " + std::to_string(request.robust->size()) +
+                                        " bits (the payload with its header, coded with its check)"
+                                  : "the robust payload of " + std::to_string(request.robust->size()) + " bits") +
+           " does not fit" + at +
            (h.choice_gap[J] < Hierarchy::kAmbiguousGap ? " (its decomposition is ambiguous)"
                                                        : " (" + std::to_string(h.details[J].edges.size()) + " edges)");
   if (request.high_capacity) {
@@ -422,6 +436,57 @@ int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const Wate
   for (int j = h.num_levels(); j >= 1; --j)
     if (embed_problem_at(h, request, params, j).empty()) return j;
   return h.num_levels();
+}
+
+std::string no_level_fits(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params) {
+  // Each level's first obstacle, in three kinds, each said once over the levels it stops.
+  std::vector<int> robust_j, hc_j;
+  std::string hc_best;  // the high-capacity obstacle where its level holds the most
+  long long hc_most = -2;
+  bool clash = false;
+  for (int j = h.num_levels(); j >= 1; --j) {
+    if (embed_problem_at(h, request, params, j).empty()) return "";
+    if (request.robust && request.fragile && j == 1) {
+      clash = true;
+    } else if (request.robust &&
+               !robust_fits(h, j, static_cast<int>(request.robust->size()), params.robust, request.robust_framed)) {
+      robust_j.push_back(j);
+    } else {
+      hc_j.push_back(j);
+      WatermarkParams read = params;
+      read.max_levels = j;
+      const long long holds = capacities(h, read).hc_bits;
+      if (holds > hc_most) {
+        hc_most = holds;
+        hc_best = embed_problem_at(h, request, params, j);
+      }
+    }
+  }
+  const auto levels = [&](const std::vector<int>& js) {
+    std::string t = "J = " + std::to_string(js.front());
+    if (js.size() > 1) t += " to " + std::to_string(js.back());
+    return t;
+  };
+  std::vector<std::string> parts;
+  if (!robust_j.empty()) {
+    const size_t n = request.robust->size();
+    parts.push_back((request.robust_framed ? "the robust frame of " + std::to_string(n) +
+                                                 " bits (the payload with its header, coded with its check)"
+                                           : "the robust payload of " + std::to_string(n) + " bits") +
+                    " needs more usable edges than " + levels(robust_j) + " have (" +
+                    std::to_string(h.details[robust_j.front()].edges.size()) +
+                    (robust_j.size() > 1 ? " to " + std::to_string(h.details[robust_j.back()].edges.size()) : "") +
+                    ")");
+  }
+  if (!hc_j.empty())
+    parts.push_back(levels(hc_j) + (hc_j.size() > 1 ? " leave" : " leaves") +
+                    " no room for the high-capacity payload (" + hc_best + ")");
+  if (clash) parts.push_back("at J = 1 the robust and the fragile mark would share level 1");
+  std::string why;
+  for (size_t i = 0; i < parts.size(); ++i) why += (i ? (i + 1 == parts.size() ? ", and " : ", ") : "") + parts[i];
+  const bool both = request.robust && request.high_capacity;
+  return "no level of this mesh has room for " + std::string(both ? "the payloads together" : "the payload") + ": " +
+         why + (both ? "; a shorter robust or high-capacity text, or one of them alone, may fit" : "; use a shorter payload");
 }
 
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {

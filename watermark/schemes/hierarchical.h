@@ -138,6 +138,11 @@ Capacities capacities(const Hierarchy& h, const WatermarkParams& params);
 // level, the high-capacity payload with its frame at its level), which `hwm embed` and the viewer choose when
 // max levels is automatic (-1); h.num_levels() when no level has room (the marks' own errors then say why).
 int automatic_levels(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params);
+// Why no level has room for `request`, every level's reason in a sentence ("" when some level has room):
+// what hwm embed and the viewer say instead of the deepest level's error when max levels is automatic.
+std::string no_level_fits(const Hierarchy& h, const EmbedRequest& request, const WatermarkParams& params);
+// The refusal of a robust and a fragile mark on the same level (J = 1).
+std::string robust_fragile_clash();
 // Why `request` cannot be embedded into `h` read at J levels, in a sentence ("" when it can): the robust
 // payload's coded bits do not fit level J or its decomposition is ambiguous, or the high-capacity payload
 // with its frame does not fit its level (or the level does not exist). The viewer keeps Embed off with it.

@@ -88,7 +88,9 @@ std::vector<ParamSpec> make_table() {
                       "use only this many of the longest coarsest edges (the paper used 64 on Feline)",
                       HWM_NUM(wm.robust.max_edges)));
   t.push_back(integer("robust_bits", "robust-bits", "R", "payload bits", 1, 512, std::nullopt, "",
-                      "the robust payload's length read by extraction (embedding takes the payload's own length)",
+                      "extraction reads this many robust payload bits as they were embedded, without the frame (the "
+                      "paper's scheme, or outputs of hwm before the frame); not given, the frame says the length "
+                      "(embedding takes the payload's own length)",
                       HWM_NUM(robust_bits)));
   t.push_back(choice("sync", "sync", "sync", {"length", "topology"},
                      "robust synchronisation: edges by descending length (the paper) or by a traversal of the coarse "

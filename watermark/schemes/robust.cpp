@@ -27,13 +27,15 @@ const char* ecc_name(RobustOptions::Ecc e) {
   return "?";
 }
 
-RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings) {
+RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings, bool need_check) {
   const int full = robust_coded_bits(bits, false), punctured = robust_coded_bits(bits, true);
   const bool one_copy = rings >= kOneCopyRings;
   if (e == RobustOptions::Ecc::kConv) return {e, marked < full};
   if (e != RobustOptions::Ecc::kAuto) return {e, false};
   if (marked >= 2 * full || (one_copy && marked >= full)) return {RobustOptions::Ecc::kConv, false};
   if (marked >= 2 * punctured || (one_copy && marked >= punctured)) return {RobustOptions::Ecc::kConv, true};
+  if (need_check && marked >= full) return {RobustOptions::Ecc::kConv, false};
+  if (need_check && marked >= punctured) return {RobustOptions::Ecc::kConv, true};
   return {RobustOptions::Ecc::kNone, false};
 }
 
@@ -84,13 +86,25 @@ int robust_symbols(const RobustCode& code, int bits) {
 }
 }  // namespace
 
+RobustCode robust_code_for(RobustOptions::Ecc e, int usable, int bits, int rings, int* used, bool need_check) {
+  // A code's edges come in whole groups of R or of the paper's R = 64, whichever leaves more (the robust
+  // frame is 72 bits for a 64-bit payload, issue 37: groups of 72 left 144 of 192 edges), so that a coded
+  // payload spends at least the distortion the paper's 64 bits do on the same level; without a code, whole
+  // groups of R, each a copy of the payload.
+  const int groups_of_r = usable / bits * bits;
+  const int coded_used = std::max(groups_of_r, usable / kPaperRobustBits * kPaperRobustBits);
+  const RobustCode code = choose_robust_code(e, coded_used, bits, rings, need_check);
+  *used = code.ecc == RobustOptions::Ecc::kNone ? groups_of_r : coded_used;
+  return code;
+}
+
 bool robust_fits(const Hierarchy& h, int level, int bits, const RobustOptions& o, bool checked) {
   if (level < 1 || level > h.num_levels() || bits < 1) return false;
   if (h.choice_gap[level] < Hierarchy::kAmbiguousGap) return false;
   int usable = static_cast<int>(h.details[level].edges.size());
   if (o.max_edges > 0) usable = std::min(usable, o.max_edges);
-  const int used = usable / bits * bits;
-  const RobustCode code = choose_robust_code(o.ecc, used, bits, primitive_rings(level, o));
+  int used = 0;
+  const RobustCode code = robust_code_for(o.ecc, usable, bits, primitive_rings(level, o), &used, checked || o.framed);
   if (checked && code.ecc == RobustOptions::Ecc::kNone) return false;
   return used >= robust_symbols(code, bits);
 }
@@ -115,9 +129,8 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
   if (o.max_edges > 0 && o.max_edges < p.usable) p.usable = o.max_edges;
   // Every mode marks the paper's number of edges, whole groups of R (Algorithm 1), so that the modes spend
   // the same embedding distortion; with a code those edges carry the coded bits cyclically.
-  p.used = p.usable / bits * bits;
   const int rings = primitive_rings(h, o);
-  const RobustCode code = choose_robust_code(o.ecc, p.used, bits, rings);
+  const RobustCode code = robust_code_for(o.ecc, p.usable, bits, rings, &p.used, o.framed);
   p.ecc = code.ecc;
   p.punctured = code.punctured;
   p.symbols = robust_symbols(code, bits);

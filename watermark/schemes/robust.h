@@ -52,6 +52,10 @@ struct RobustOptions {
   // paper's scheme). Nothing changes at embedding. docs/robust_sync.md.
   int unsmooth = 50;
   double unsmooth_lambda = 0.10;
+  // Not a parameter: set by the caller for a robust frame (payload.h), which is found by its check. Where kAuto
+  // would give kNone (two copies of the code do not fit and the primitive is not smoothed), one copy of the
+  // code is used where it fits, so that the frame keeps its check (choose_robust_code).
+  bool framed = false;
 };
 
 const char* sync_name(RobustOptions::Sync s);
@@ -74,7 +78,14 @@ struct RobustCode {
   RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
   bool punctured = false;
 };
-RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings = 0);
+// `need_check`: a frame's rule (RobustOptions::framed): one copy of the code where kAuto would give kNone.
+RobustCode choose_robust_code(RobustOptions::Ecc e, int marked, int bits, int rings = 0, bool need_check = false);
+// The paper's payload length, whose whole groups a code's edges come in.
+constexpr int kPaperRobustBits = 64;
+// The code for `usable` edges and the edges it marks (`used`): with a code, the usable edges in whole groups
+// of `bits` or of kPaperRobustBits, whichever leaves more; without, in whole groups of `bits` (the paper's
+// repetition).
+RobustCode robust_code_for(RobustOptions::Ecc e, int usable, int bits, int rings, int* used, bool need_check = false);
 // Whether `bits` payload bits fit the robust mark at `level` of `h` (read as if the analysis stopped there):
 // enough usable edges for the coded symbols, and a decomposition no mark can make ambiguous; `checked`: and
 // a code with its keyed check (a robust frame is found by its check, payload.h).
