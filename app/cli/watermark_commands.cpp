@@ -496,7 +496,11 @@ int cmd_extract(int argc, char** argv) {
     if (x.robust && x.robust->checked) o << " (" << x.robust->hypotheses << " hypotheses, none verifies)";
     o << "\n";
   } else if (j["robust"].contains("error")) o << "  robust: " << j["robust"]["error"].get<std::string>() << "\n";
-  else {
+  else if (!expected && x.robust->checked && !x.robust->intact) {
+    // A payload with a check that does not verify is no reading: its bits are noise (issue 37).
+    o << "  robust: no robust mark found with this key " << where << " (" << x.robust->hypotheses
+      << " hypotheses, none verifies)\n";
+  } else {
     o << "  robust: " << j["robust"]["bits"].get<std::string>();
     if (expected) o << "  correlation " << j["robust"]["correlation"].get<double>() << ", BER " << j["robust"]["ber"].get<double>();
     const json& intact = j["robust"]["intact"];

@@ -351,7 +351,10 @@ Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const Wate
   int hypotheses = first.robust ? first.robust->hypotheses : 0, tried = 1;
   if (!reads(first)) {
     // The fragile mark lives at level 1, which no J changes: it was verified once, with the first reading.
+    // Where no J reads, the deepest J with a robust reading (its hypotheses all counted) is returned.
     Hierarchy coarser = h;
+    bool found = false;
+    std::optional<Extraction> deepest_read;
     for (int j = h.num_levels() - 1; j >= 1; --j) {
       coarser.truncate(j);
       Extraction x;
@@ -362,8 +365,14 @@ Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const Wate
       if (reads(x)) {
         x.fragile = std::move(first.fragile);
         first = std::move(x);
+        found = true;
         break;
       }
+      if (!first.robust && !deepest_read && x.robust) deepest_read = std::move(x);
+    }
+    if (!found && deepest_read) {
+      deepest_read->fragile = std::move(first.fragile);
+      first = std::move(*deepest_read);
     }
   }
   first.levels_tried = tried;

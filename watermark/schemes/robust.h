@@ -129,7 +129,8 @@ void set_traversal_order(RobustPlan& p, const Hierarchy& h, int seed_candidate, 
 
 // The chance that an extraction which decoded `hypotheses` hypotheses reports an intact payload with a wrong
 // key or on an unmarked mesh: each hypothesis is one try of the 40-bit keyed check, so the union bound is
-// hypotheses x 2^-40 (docs/robust_sync.md). At most 1e-9 for every setting the parameter table accepts.
+// hypotheses x 2^-40 (docs/robust_sync.md). At most 1e-9 for one payload length at one J with every setting the
+// parameter table accepts; a search over J and the frame's sizes adds up each one's hypotheses.
 double robust_false_positive_bound(int hypotheses);
 
 // The marker for a plan made by plan_robust with payload.size() bits.
