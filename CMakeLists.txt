@@ -41,6 +41,7 @@ find_package(TBB REQUIRED)
 # Registration and ray casting for the informed extraction (watermark/informed/registration.cpp only, built
 # as the run-time module libhwm_registration.so).
 find_package(Open3D REQUIRED)
+find_package(embree 3 REQUIRED)
 # Sparse least squares of the informed extraction's hat fit (watermark/wavelet/hat_fit.cpp).
 find_package(Eigen3 REQUIRED NO_MODULE)
 

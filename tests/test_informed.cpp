@@ -151,7 +151,7 @@ TEST(Informed, TheUnwatermarkedOriginalNeverReadsThePayload) {
     const InformedExtraction x = informed(received(m.original, o, seed), m.watermarked, m, m.keys);
     ASSERT_TRUE(x.matched) << x.mismatch;
     ASSERT_TRUE(x.robust);
-    EXPECT_FALSE(x.robust->intact) << "seed " << seed;
+    EXPECT_FALSE(x.robust->intact) << "seed " << seed << ", " << x.reading << " reading";
     EXPECT_LT(std::abs(x.robust->correlation.value_or(0)), 0.5) << "seed " << seed;
   }
 }

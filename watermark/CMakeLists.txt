@@ -59,7 +59,7 @@ if(NOT HWM_FUZZ)  # the fuzz targets never reach the registration
   set(HWM_MODULE_DIR ${CMAKE_BINARY_DIR}/lib)
   add_library(hwm_registration MODULE informed/registration.cpp core/mesh.cpp core/topology.cpp)
   target_include_directories(hwm_registration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(hwm_registration PRIVATE Open3D::Open3D)
+  target_link_libraries(hwm_registration PRIVATE Open3D::Open3D embree)
   set_target_properties(hwm_registration PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${HWM_MODULE_DIR}
                         CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_compile_definitions(hwm_watermark PRIVATE HWM_MODULE_DIR="${HWM_MODULE_DIR}")

@@ -356,7 +356,7 @@ json informed_to_json(const InformedExtraction& x, int robust_bits) {
   } else {
     g["mismatch"] = x.mismatch;
   }
-  json j = {{"levels", x.levels}, {"registration", g}};
+  json j = {{"levels", x.levels}, {"registration", g}, {"reading", x.reading}, {"reference_read", x.reference_read}};
   if (x.robust) {
     j["robust"] = robust_json(*x.robust, robust_bits);
     j["robust"]["time_ms"] = x.detection_ms;
@@ -424,12 +424,22 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   if (!x.robust) o << "  robust: " << x.robust_error << "\n";
   else {
     const RobustExtraction& rb = *x.robust;
-    o << "  robust: " << bits_to_hex(rb.bits);
-    if (expected && rb.correlation) o << "  correlation " << *rb.correlation << ", BER " << *rb.ber;
-    if (rb.checked) o << (rb.intact ? "  intact" : "  not intact");
-    if (rb.smoothing_undone > 0) o << " (after undoing " << rb.smoothing_undone << " smoothing iterations)";
-    o << "\n  " << rb.erased_edges << " of " << rb.edges_used << " marked edges erased, " << rb.bits_read << " of "
-      << p.robust_bits << " payload bits read\n";
+    if (!expected && rb.checked && !rb.intact) {
+      o << "  robust: no robust mark found with this key (" << rb.hypotheses << " hypotheses, none verifies)\n";
+    } else {
+      o << "  robust: " << bits_to_hex(rb.bits);
+      if (expected && rb.correlation) o << "  correlation " << *rb.correlation << ", BER " << *rb.ber;
+      if (rb.checked) o << (rb.intact ? "  intact" : "  not intact");
+      if (rb.intact && rb.text) {
+        const std::vector<std::uint8_t> bytes = bytes_from_bits(rb.bits);
+        if (printable(bytes)) o << ", as text: " << std::string(bytes.begin(), bytes.end());
+      }
+      if (rb.smoothing_undone > 0) o << " (after undoing " << rb.smoothing_undone << " smoothing iterations)";
+      o << " (" << x.reading << " reading, J = " << x.levels << ")\n";
+    }
+    o << "  " << rb.erased_edges << " of " << rb.edges_used << " marked edges erased, " << rb.bits_read << " of "
+      << (rb.frame_bits > 0 ? rb.frame_bits : p.robust_bits) << (rb.frame_bits > 0 ? " frame" : " payload")
+      << " bits read\n";
   }
   print(o.str());
   return 0;

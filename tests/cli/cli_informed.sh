@@ -13,7 +13,7 @@ import json; g=json.load(open('$T/ix.json'))['registration']
 assert g['matched'] and g['rms_residual'] < 0.002 and g['overlap'] > 0.95 and g['erased'] > 0 and g['resampled'] > 0, g
 assert len(g['rotation']) == 9 and len(g['translation']) == 3 and 0.4 < g['scale'] < 2.1, g"
 "$HWM" extract "$T/is.off" --key wrong --reference "$T/iw.off" --unsmooth 0 > "$T/iwk.txt"
-check "extract --reference with a wrong key: not intact, in words" grep -q "not intact" "$T/iwk.txt"
+check "extract --reference with a wrong key: no mark, in words" grep -q "no robust mark found with this key" "$T/iwk.txt"
 check "extract --reference in words: the registration and the erasures" bash -c "grep -q 'registration: scale' '$T/iwk.txt' && grep -q 'marked edges erased' '$T/iwk.txt'"
 # Another shape is refused: exit 1, the residual in the message, no payload. The 307-vertex elephant (RMS
 # residual 1.8% against the dragon; its 4,882-vertex subdivision reads 1.5% and took 24 s under the sanitizers).

@@ -58,15 +58,29 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
     } else {
       // Framed (issue 37): with max levels automatic, the reference read at J, J - 1, ... until the payload
       // verifies; the fit depends on no length, so each J's reading serves every frame length.
+      // When the reference is the watermarked copy it tells J and the frame's length: read blind, its own mark
+      // verifies at the first hypothesis, and the suspect is then read at that J and length only, which keeps
+      // the suspect's bound at one reading's (docs/informed.md). Otherwise every J and length is tried.
       RobustOptions ro = params.robust;
       ro.framed = true;
       Hierarchy at = reference_h;
-      const int deepest = reference_h.num_levels();
-      const int lowest = params.max_levels >= 0 ? deepest : 1;
+      int deepest = reference_h.num_levels();
+      int lowest = params.max_levels >= 0 ? deepest : 1;
+      std::optional<int> known_length;
+      {
+        const Extraction own = extract_at_any_level(reference_h, keys, params, 0, expected, progress);
+        if (own.robust && own.robust->intact && own.robust->frame_bits > 0) {
+          if (own.levels < deepest) at.truncate(own.levels);
+          deepest = lowest = own.levels;
+          known_length = own.robust->frame_bits;
+          x.reference_read = true;
+        }
+      }
       int hypotheses = 0;
       for (int j = deepest; j >= lowest; --j) {
-        if (j < deepest) at.truncate(j);
-        const std::vector<int> lengths = robust_frame_lengths(at, ro, expected);
+        if (j < at.num_levels()) at.truncate(j);
+        std::vector<int> lengths = robust_frame_lengths(at, ro, expected);
+        if (known_length) lengths = {*known_length};
         if (lengths.empty()) continue;
         const InformedReading reading =
             fit_informed_reading(at, x.resampling.points, x.resampling.erased, ro);
@@ -87,6 +101,30 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
       if (!x.robust)
         throw ParameterError("the reference has no level with room for a robust frame (24 bits at the least)");
       x.robust->hypotheses = hypotheses;
+    }
+    // Read unframed, whether the reference carries the mark is learnt here (framed, it was read above).
+    if (x.robust && !x.robust->intact && x.robust->checked && !x.reference_read && robust_bits > 0) {
+      progress.check();
+      x.reference_read = extract_robust(reference_h, robust_bits, keys, params.robust, std::nullopt, progress).intact;
+    }
+    if (x.robust && !x.robust->intact && x.robust->checked && !x.reference_read) {
+      // The baseline as one more reading (issue 40: it read 1.00 after another editor's clustering where the
+      // hat fit read -0.03): the resampled surface, erasures filled from the reference, on the reference's
+      // connectivity, through the blind detector with its synchronisation and smoothing hypotheses. Only
+      // when the reference carries no mark with this key (the original): the resampled points keep the
+      // reference's positions along the surface, and on a watermarked reference those carry its mark, so the
+      // unmarked original read against its watermarked copy verified (Informed.TheUnwatermarkedOriginal...).
+      Hierarchy resampled = reference_h;
+      resampled.reanalyze(x.resampling.points);
+      progress.check();
+      const Extraction b = extract_at_any_level(resampled, keys, params, robust_bits, expected, progress);
+      const int total = x.robust->hypotheses + (b.robust ? b.robust->hypotheses : 0);
+      if (b.robust && b.robust->intact) {
+        x.robust = *b.robust;
+        x.levels = b.levels;
+        x.reading = "resampled surface";
+      }
+      x.robust->hypotheses = total;
     }
   } catch (const ParameterError& e) {
     x.robust_error = e.what();

@@ -23,6 +23,10 @@
 
 #include <open3d/t/geometry/RaycastingScene.h>
 
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
 
 namespace hwm {
@@ -76,20 +80,47 @@ std::shared_ptr<o3::geometry::PointCloud> surface_samples(const Mesh& m, F&& f) 
 }
 
 // A scene of `m`'s triangles, coordinates relative to `origin` in float (Embree's precision).
+// Open3D's closest-point queries on the triangles of a mesh. Triangles that are degenerate in float (zero
+// area: coincident or collinear corners, as quantisation makes them) are left out: Open3D's point-triangle
+// distance divides by their area and a NaN trips an Eigen assertion inside libOpen3D that aborts the process
+// (issue 40: `Eigen/AlignedVector3:183 ... m_coeffs.w()==Scalar(0)` after an 11-bit quantisation). A zero-area
+// triangle has no point that its edges' neighbours do not have, so nothing is lost. `face_of` maps the
+// scene's primitive ids back to the mesh's faces.
 struct Scene {
   o3::t::geometry::RaycastingScene scene;
   Vec3 origin;
+  std::vector<uint32_t> face_of;
   Scene(const Mesh& m, const Vec3& o, const std::function<Vec3(const Vec3&)>& map = nullptr) : origin(o) {
-    const int64_t nv = m.num_vertices(), nf = m.num_faces();
-    o3::core::Tensor v({nv, 3}, o3::core::Float32), t({nf, 3}, o3::core::UInt32);
-    float* vp = v.GetDataPtr<float>();
+    const int64_t nv = m.num_vertices();
+    std::vector<float> pf(3 * static_cast<size_t>(nv));
     for (int64_t i = 0; i < nv; ++i) {
       const Vec3 p = (map ? map(m.points[i]) : m.points[i]) - origin;
-      vp[3 * i] = static_cast<float>(p.x), vp[3 * i + 1] = static_cast<float>(p.y), vp[3 * i + 2] = static_cast<float>(p.z);
+      pf[3 * i] = static_cast<float>(p.x), pf[3 * i + 1] = static_cast<float>(p.y), pf[3 * i + 2] = static_cast<float>(p.z);
     }
+    for (size_t f = 0; f < m.faces.size(); ++f) {
+      const float* a = &pf[3 * static_cast<size_t>(m.faces[f][0])];
+      const float* b = &pf[3 * static_cast<size_t>(m.faces[f][1])];
+      const float* c = &pf[3 * static_cast<size_t>(m.faces[f][2])];
+      const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+      // |e1 x e2|^2 against |e1|^2 |e2|^2: a sine below 1e-6 is a triangle single precision cannot tell from a
+      // segment (computed in double, so that nothing underflows).
+      double area2 = 0, l1 = 0, l2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        area2 += static_cast<double>(n[k]) * n[k];
+        l1 += static_cast<double>(e1[k]) * e1[k];
+        l2 += static_cast<double>(e2[k]) * e2[k];
+      }
+      if (std::isfinite(area2) && area2 > 1e-12 * l1 * l2 && l1 > 0 && l2 > 0)
+        face_of.push_back(static_cast<uint32_t>(f));
+    }
+    const int64_t nf = static_cast<int64_t>(face_of.size());
+    if (nf == 0) throw MeshError("every triangle has zero area (in single precision): nothing to measure against");
+    o3::core::Tensor v({nv, 3}, o3::core::Float32), t({nf, 3}, o3::core::UInt32);
+    std::copy(pf.begin(), pf.end(), v.GetDataPtr<float>());
     uint32_t* tp = t.GetDataPtr<uint32_t>();
     for (int64_t i = 0; i < nf; ++i)
-      for (int k = 0; k < 3; ++k) tp[3 * i + k] = static_cast<uint32_t>(m.faces[i][k]);
+      for (int k = 0; k < 3; ++k) tp[3 * i + k] = static_cast<uint32_t>(m.faces[face_of[i]][k]);
     scene.AddTriangles(v, t);
   }
   o3::core::Tensor queries(const std::vector<Vec3>& pts) const {
@@ -245,6 +276,71 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
   return out;
 }
 
+// The suspect's triangles for ray casting with Embree directly: Debian's Open3D 0.16 RaycastingScene reports
+// no hit for any ray (CastRays, CountIntersections and TestOcclusions, even for one triangle), while its
+// closest-point queries work (issue 40: `resampled_by_ray` was 0 in every case). Coordinates relative to
+// `origin`, in float as Open3D's were.
+class RayScene {
+ public:
+  RayScene(const Mesh& m, const Vec3& origin) : device_(rtcNewDevice(nullptr)) {
+    if (!device_) throw Error("Embree: no device (" + std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+    scene_ = rtcNewScene(device_);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), m.points.size()));
+    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), m.faces.size()));
+    for (size_t i = 0; i < m.points.size(); ++i) {
+      const Vec3 p = m.points[i] - origin;
+      v[3 * i] = static_cast<float>(p.x), v[3 * i + 1] = static_cast<float>(p.y), v[3 * i + 2] = static_cast<float>(p.z);
+    }
+    for (size_t f = 0; f < m.faces.size(); ++f)
+      for (int k = 0; k < 3; ++k) t[3 * f + k] = static_cast<unsigned>(m.faces[f][k]);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene_, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene_);
+  }
+  ~RayScene() {
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);
+  }
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+  struct Hit {
+    double t = INFINITY;  // along the unit direction; infinite: no hit
+    unsigned prim = 0;
+    double u = 0, w = 0;  // p = (1 - u - w) v0 + u v1 + w v2
+  };
+  // Safe from several threads once built (Embree's queries are).
+  Hit cast(const Vec3& from, const Vec3& dir) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    rh.ray.org_x = static_cast<float>(from.x), rh.ray.org_y = static_cast<float>(from.y);
+    rh.ray.org_z = static_cast<float>(from.z);
+    rh.ray.dir_x = static_cast<float>(dir.x), rh.ray.dir_y = static_cast<float>(dir.y);
+    rh.ray.dir_z = static_cast<float>(dir.z);
+    rh.ray.tnear = 0;
+    rh.ray.tfar = INFINITY;
+    rh.ray.mask = 0xFFFFFFFFu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &ctx, &rh);
+    Hit h;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
+    h.t = rh.ray.tfar;
+    h.prim = rh.hit.primID;
+    h.u = rh.hit.u;
+    h.w = rh.hit.v;
+    return h;
+  }
+
+ private:
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+};
+
 Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
   static const Quiet quiet;
   const int n = reference.num_vertices();
@@ -257,19 +353,12 @@ Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh&
   const std::vector<Vec3> normal = vertex_normals(reference.points, reference.faces);
 
   // Two rays per vertex, along the normal and against it.
-  o3::core::Tensor rays({2 * static_cast<int64_t>(n), 6}, o3::core::Float32);
-  float* rp = rays.GetDataPtr<float>();
-  for (int i = 0; i < n; ++i)
-    for (int s = 0; s < 2; ++s) {
-      const Vec3 p = reference.points[i] - origin, d = normal[i] * (s ? -1.0 : 1.0);
-      float* q = rp + 6 * (2 * i + s);
-      q[0] = static_cast<float>(p.x), q[1] = static_cast<float>(p.y), q[2] = static_cast<float>(p.z);
-      q[3] = static_cast<float>(d.x), q[4] = static_cast<float>(d.y), q[5] = static_cast<float>(d.z);
-    }
-  const auto hits = sus.scene.CastRays(rays);
-  const float* th = hits.at("t_hit").GetDataPtr<float>();
-  const uint32_t* hit_prim = hits.at("primitive_ids").GetDataPtr<uint32_t>();
-  const float* hit_uv = hits.at("primitive_uvs").GetDataPtr<float>();
+  const RayScene rays(aligned_suspect, origin);
+  std::vector<RayScene::Hit> hit(2 * static_cast<size_t>(n));
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024), [&](const tbb::blocked_range<int>& range) {
+    for (int i = range.begin(); i < range.end(); ++i)
+      for (int s = 0; s < 2; ++s) hit[2 * i + s] = rays.cast(reference.points[i] - origin, normal[i] * (s ? -1.0 : 1.0));
+  });
   // A flat triangle cuts the chord under a curved surface: a suspect of long edges (vertex clustering,
   // remeshing) lies inside the reference by a sagitta that would read as a mark. The hit is lifted onto the
   // Phong tessellation of the suspect (Boubekeur and Alexa 2008) with shape factor 1/2, which is exact to second
@@ -288,12 +377,12 @@ Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh&
   };
   std::vector<int> missed;
   for (int i = 0; i < n; ++i) {
-    const double up = th[2 * i], down = th[2 * i + 1];
+    const double up = hit[2 * i].t, down = hit[2 * i + 1].t;
     const double t = std::min(up, down);
     if (std::isfinite(t) && t <= bound) {
-      const int ray = up <= down ? 2 * i : 2 * i + 1;
+      const RayScene::Hit& h = hit[up <= down ? 2 * i : 2 * i + 1];
       const double sign = up <= down ? 1.0 : -1.0;
-      r.points[i] = lifted(reference.points[i] + normal[i] * (sign * t), hit_prim[ray], hit_uv[2 * ray], hit_uv[2 * ray + 1]);
+      r.points[i] = lifted(reference.points[i] + normal[i] * (sign * t), h.prim, h.u, h.w);
       r.distance[i] = norm(r.points[i] - reference.points[i]);
       r.erased[i] = 0;
       ++r.by_ray;
@@ -318,13 +407,14 @@ Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh&
       const int i = missed[k];
       const Vec3 c = Vec3{pts[3 * k], pts[3 * k + 1], pts[3 * k + 2]} + origin;
       const double dist = norm(c - reference.points[i]);
-      if (!(dist <= bound / 4) || prim[k] >= aligned_suspect.faces.size()) continue;
-      const Tri& f = aligned_suspect.faces[prim[k]];
+      if (!(dist <= bound / 4) || prim[k] >= sus.face_of.size()) continue;
+      const uint32_t face = sus.face_of[prim[k]];
+      const Tri& f = aligned_suspect.faces[face];
       const double u = uv[2 * k], w = uv[2 * k + 1], b0 = 1 - u - w;  // p = b0 v0 + u v1 + w v2
       const bool on_boundary = (b0 < kOnEdge && boundary(f[1], f[2])) || (u < kOnEdge && boundary(f[0], f[2])) ||
                                (w < kOnEdge && boundary(f[0], f[1]));
       if (on_boundary) continue;
-      r.points[i] = lifted(c, prim[k], u, w);
+      r.points[i] = lifted(c, face, u, w);
       r.distance[i] = norm(r.points[i] - reference.points[i]);
       r.erased[i] = 0;
       ++r.by_closest;
