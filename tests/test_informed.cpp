@@ -141,6 +141,50 @@ TEST(Informed, AnotherShapeIsRefusedWithTheResidual) {
   EXPECT_NE(x.mismatch.find("of the diagonal after alignment"), std::string::npos) << x.mismatch;
 }
 
+// Issue 40: the rays hit (Debian's Open3D 0.16 cast none, so every point came from the closest-point
+// fallback), and degenerate suspects (zero-area faces from quantisation, coincident corners, duplicated
+// vertices, a non-manifold fan, a crop that sends the closest-point fallback to them) give a reading or
+// hwm's own error, never an abort inside libOpen3D (`Eigen/AlignedVector3:183` after an 11-bit quantisation).
+TEST(Informed, RaysHitAndDegenerateSuspectsNeverAbort) {
+  const Marked& m = bunny();
+  AttackOptions simplify;
+  simplify.simplify = 0.5;
+  const InformedExtraction s = informed(received(m.watermarked, simplify, 11), m.watermarked, m, m.keys);
+  ASSERT_TRUE(s.matched) << s.mismatch;
+  EXPECT_GT(s.resampling.by_ray, 0.9 * m.watermarked.num_vertices()) << s.resampling.by_closest << " by closest point";
+  ASSERT_TRUE(s.robust);
+  EXPECT_TRUE(s.robust->intact);
+
+  std::vector<std::pair<std::string, Mesh>> suspects;
+  for (int bits : {11, 8, 6}) {
+    AttackOptions q;
+    q.quantize = bits;
+    q.quantize_mode = QuantizeMode::kBBox;
+    q.crop = 0.3;  // the cut's neighbourhood goes to the closest-point fallback
+    suspects.emplace_back("quantised to " + std::to_string(bits) + " bits and cropped", apply_attacks(m.watermarked, q).mesh);
+  }
+  Mesh collapsed = m.watermarked;  // a patch of faces collapsed onto one point, one face collinear
+  for (int f = 0; f < 200; ++f)
+    for (int v : collapsed.faces[f]) collapsed.points[v] = collapsed.points[collapsed.faces[0][0]];
+  collapsed.points[collapsed.faces[400][2]] = (collapsed.points[collapsed.faces[400][0]] + collapsed.points[collapsed.faces[400][1]]) * 0.5;
+  suspects.emplace_back("collapsed patch", collapsed);
+  Mesh doubled = m.watermarked;  // every vertex twice, the faces on the copies, plus a fan on one edge
+  const int n = doubled.num_vertices();
+  for (int i = 0; i < n; ++i) doubled.points.push_back(doubled.points[i]);
+  for (Tri& t : doubled.faces) t = {t[0] + n, t[1] + n, t[2] + n};
+  const Tri first = doubled.faces[0];
+  for (int k = 0; k < 3; ++k) doubled.faces.push_back({first[0], first[1], k});
+  suspects.emplace_back("duplicated vertices and a non-manifold fan", doubled);
+  for (const auto& [what, suspect] : suspects) {
+    try {
+      const InformedExtraction x = informed(suspect, m.watermarked, m, m.keys);
+      if (x.matched) EXPECT_TRUE(x.robust || !x.robust_error.empty()) << what;
+    } catch (const Error& e) {
+      SUCCEED() << what << ": " << e.what();  // hwm's own error is an answer too
+    }
+  }
+}
+
 TEST(Informed, TheUnwatermarkedOriginalNeverReadsThePayload) {
   // The original against its own watermarked copy: what the resampling keeps of the reference (its
   // vertices' tangential positions) must not carry the mark.
