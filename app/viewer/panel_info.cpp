@@ -33,8 +33,10 @@ void Viewer::draw_info() {
   }
   const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
   const int J = settings_.params.wm.max_levels > 0 ? std::min(settings_.params.wm.max_levels, s.levels) : s.levels;
-  wrappedf("J = %d (%s): the robust mark's level; extraction needs --max-levels %d", J,
-              levels_auto_ ? "chosen for the robust payload" : settings_.params.wm.max_levels < 0 ? "all levels" : "as set", J);
+  // Extraction finds J by itself (extract_at_any_level), as hwm extract does; --max-levels only forces one.
+  wrappedf("J = %d (%s): the robust mark's level; extraction finds it by itself", J,
+           levels_auto_ ? "chosen for the payloads, as hwm embed chooses it"
+           : settings_.params.wm.max_levels < 0 ? "all levels" : "as set");
   wrappedf("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
   if (c.hc_bits >= 0) wrappedf("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
   else wrappedf("high-capacity: %s", c.hc_problem.c_str());
