@@ -90,8 +90,7 @@ int cmd_embed(int argc, char** argv) {
   const auto rhex = args.get("robust"), rtext = args.get("robust-text");
   if (rhex && rtext) throw InvalidParameter("give either --robust or --robust-text, not both");
   // Outside the paper's scheme the robust payload travels in its frame, which says its length and whether it
-  // is text (payload.h); --paper embeds the bits as they are, as the paper's tables need.
-  const bool framed = !is_paper_mode(p.wm.robust);
+  // is text (payload.h); --paper embeds the bits as they are, as the paper's tables need (set_robust_payload).
   std::optional<Bits> robust_payload;
   // A malformed payload is the caller's mistake, as a value out of range: exit 2, named by its option.
   const std::string payload_option = rtext ? "--robust-text" : "--robust";
@@ -101,14 +100,12 @@ int cmd_embed(int argc, char** argv) {
       if (rtext->empty()) throw ParameterError("it is empty");
       robust_payload = bits_from_text(*rtext);
     }
-    if (robust_payload)
-      req.robust = framed ? frame_robust(*robust_payload, rtext ? RobustKind::kText : RobustKind::kHex) : *robust_payload;
+    if (robust_payload) set_robust_payload(req, *robust_payload, rtext ? RobustKind::kText : RobustKind::kHex, p.wm.robust);
   } catch (const InvalidParameter&) {
     throw;
   } catch (const ParameterError& e) {
     throw InvalidParameter(payload_option + ": " + e.what());
   }
-  req.robust_framed = robust_payload && framed;
   const auto htext = args.get("hc-text"), hfile = args.get("hc-file");
   if (htext && hfile) throw InvalidParameter("give either --hc-text or --hc-file, not both");
   if (htext) req.high_capacity = std::vector<std::uint8_t>(htext->begin(), htext->end());
@@ -200,7 +197,7 @@ int cmd_embed(int argc, char** argv) {
                 " (the fragile mark then tolerates the rounding)");
   if (!written) throw Error(out + ": internal: the marked mesh was not written");
   if (save_params) {
-    if (req.robust && !framed) p.robust_bits = static_cast<int>(req.robust->size());
+    if (req.robust && !req.robust_framed) p.robust_bits = static_cast<int>(req.robust->size());
     write_file_atomically(*save_params, saved_params_json(p, req.fragile ? &r.fragile_steps : nullptr).dump(2) + "\n");
   }
 
@@ -218,7 +215,7 @@ int cmd_embed(int argc, char** argv) {
                    {"fragile_edges", cap.fragile_edges}};
   if (req.robust) {
     j["robust"] = {{"bits", bits_to_hex(*robust_payload)}, {"payload_bits", robust_payload->size()},
-                   {"frame_bits", framed ? json(r.robust_bits) : json(nullptr)},
+                   {"frame_bits", req.robust_framed ? json(r.robust_bits) : json(nullptr)},
                    {"kind", rtext ? "text" : "hex"}, {"edges_used", r.robust_edges},
                    {"repetitions", r.robust_repetitions}, {"delta", r.robust_delta},
                    {"displacement", displacement_json(r.robust_displacement)}};
@@ -254,7 +251,7 @@ int cmd_embed(int argc, char** argv) {
     << ", fragile " << cap.fragile_edges << " edges\n";
   if (req.robust)
     o << "  robust: " << (rtext ? "text \"" + *rtext + "\", " : "") << robust_payload->size() << " bits"
-      << (framed ? " in a frame of " + std::to_string(r.robust_bits) : std::string()) << " x "
+      << (req.robust_framed ? " in a frame of " + std::to_string(r.robust_bits) : std::string()) << " x "
       << r.robust_repetitions << " repetitions on " << r.robust_edges
       << " edges, Delta_rob " << r.robust_delta << ", displacement max " << r.robust_displacement.max << " mean "
       << r.robust_displacement.mean << "\n";
@@ -430,10 +427,8 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
       o << "  robust: " << bits_to_hex(rb.bits);
       if (expected && rb.correlation) o << "  correlation " << *rb.correlation << ", BER " << *rb.ber;
       if (rb.checked) o << (rb.intact ? "  intact" : "  not intact");
-      if (rb.intact && rb.text) {
-        const std::vector<std::uint8_t> bytes = bytes_from_bits(rb.bits);
-        if (printable(bytes)) o << ", as text: " << std::string(bytes.begin(), bytes.end());
-      }
+      if (rb.intact && rb.text)
+        if (const auto text = robust_text(rb.bits)) o << ", as text: " << *text;
       if (rb.smoothing_undone > 0) o << " (after undoing " << rb.smoothing_undone << " smoothing iterations)";
       o << " (" << x.reading << " reading, J = " << x.levels << ")\n";
     }

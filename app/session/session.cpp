@@ -15,10 +15,7 @@ namespace hwm::app {
 EmbedRequest Settings::request() const {
   EmbedRequest r;
   // In its frame (payload.h), as hwm embed writes it, except under the paper's scheme.
-  if (robust)
-    r.robust = is_paper_mode(params.wm.robust) ? bits_from_hex(robust_hex)
-                                               : frame_robust(bits_from_hex(robust_hex), RobustKind::kHex);
-  r.robust_framed = robust && !is_paper_mode(params.wm.robust);
+  if (robust) set_robust_payload(r, bits_from_hex(robust_hex), RobustKind::kHex, params.wm.robust);
   if (high_capacity) r.high_capacity = std::vector<std::uint8_t>(hc_text.begin(), hc_text.end());
   r.fragile = fragile;
   return r;

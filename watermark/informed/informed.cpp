@@ -68,7 +68,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
       int lowest = params.max_levels >= 0 ? deepest : 1;
       std::optional<int> known_length;
       {
-        const Extraction own = extract_at_any_level(reference_h, keys, params, 0, expected, progress);
+        const Extraction own = extract_robust_at_any_level(reference_h, keys, params, 0, expected, progress);
         if (own.robust && own.robust->intact && own.robust->frame_bits > 0) {
           if (own.levels < deepest) at.truncate(own.levels);
           deepest = lowest = own.levels;
@@ -103,11 +103,12 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
       x.robust->hypotheses = hypotheses;
     }
     // Read unframed, whether the reference carries the mark is learnt here (framed, it was read above).
-    if (x.robust && !x.robust->intact && x.robust->checked && !x.reference_read && robust_bits > 0) {
+    const bool unread = x.robust && x.robust->checked && !x.robust->intact;
+    if (unread && !x.reference_read && robust_bits > 0) {
       progress.check();
       x.reference_read = extract_robust(reference_h, robust_bits, keys, params.robust, std::nullopt, progress).intact;
     }
-    if (x.robust && !x.robust->intact && x.robust->checked && !x.reference_read) {
+    if (unread && !x.reference_read) {
       // The baseline as one more reading (issue 40: it read 1.00 after another editor's clustering where the
       // hat fit read -0.03): the resampled surface, erasures filled from the reference, on the reference's
       // connectivity, through the blind detector with its synchronisation and smoothing hypotheses. Only
@@ -117,7 +118,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
       Hierarchy resampled = reference_h;
       resampled.reanalyze(x.resampling.points);
       progress.check();
-      const Extraction b = extract_at_any_level(resampled, keys, params, robust_bits, expected, progress);
+      const Extraction b = extract_robust_at_any_level(resampled, keys, params, robust_bits, expected, progress);
       const int total = x.robust->hypotheses + (b.robust ? b.robust->hypotheses : 0);
       if (b.robust && b.robust->intact) {
         x.robust = *b.robust;

@@ -79,7 +79,17 @@ std::shared_ptr<o3::geometry::PointCloud> surface_samples(const Mesh& m, F&& f) 
   return pc;
 }
 
-// A scene of `m`'s triangles, coordinates relative to `origin` in float (Embree's precision).
+// `m`'s points (through `map`, when given) relative to `origin`, in float (Embree's precision), x y z per point.
+std::vector<float> relative_floats(const Mesh& m, const Vec3& origin,
+                                   const std::function<Vec3(const Vec3&)>& map = nullptr) {
+  std::vector<float> pf(3 * m.points.size());
+  for (size_t i = 0; i < m.points.size(); ++i) {
+    const Vec3 p = (map ? map(m.points[i]) : m.points[i]) - origin;
+    pf[3 * i] = static_cast<float>(p.x), pf[3 * i + 1] = static_cast<float>(p.y), pf[3 * i + 2] = static_cast<float>(p.z);
+  }
+  return pf;
+}
+
 // Open3D's closest-point queries on the triangles of a mesh. Triangles that are degenerate in float (zero
 // area: coincident or collinear corners, as quantisation makes them) are left out: Open3D's point-triangle
 // distance divides by their area and a NaN trips an Eigen assertion inside libOpen3D that aborts the process
@@ -92,11 +102,7 @@ struct Scene {
   std::vector<uint32_t> face_of;
   Scene(const Mesh& m, const Vec3& o, const std::function<Vec3(const Vec3&)>& map = nullptr) : origin(o) {
     const int64_t nv = m.num_vertices();
-    std::vector<float> pf(3 * static_cast<size_t>(nv));
-    for (int64_t i = 0; i < nv; ++i) {
-      const Vec3 p = (map ? map(m.points[i]) : m.points[i]) - origin;
-      pf[3 * i] = static_cast<float>(p.x), pf[3 * i + 1] = static_cast<float>(p.y), pf[3 * i + 2] = static_cast<float>(p.z);
-    }
+    const std::vector<float> pf = relative_floats(m, origin, map);
     for (size_t f = 0; f < m.faces.size(); ++f) {
       const float* a = &pf[3 * static_cast<size_t>(m.faces[f][0])];
       const float* b = &pf[3 * static_cast<size_t>(m.faces[f][1])];
@@ -291,10 +297,8 @@ class RayScene {
                                                           3 * sizeof(float), m.points.size()));
     auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                              3 * sizeof(unsigned), m.faces.size()));
-    for (size_t i = 0; i < m.points.size(); ++i) {
-      const Vec3 p = m.points[i] - origin;
-      v[3 * i] = static_cast<float>(p.x), v[3 * i + 1] = static_cast<float>(p.y), v[3 * i + 2] = static_cast<float>(p.z);
-    }
+    const std::vector<float> pf = relative_floats(m, origin);
+    std::copy(pf.begin(), pf.end(), v);
     for (size_t f = 0; f < m.faces.size(); ++f)
       for (int k = 0; k < 3; ++k) t[3 * f + k] = static_cast<unsigned>(m.faces[f][k]);
     rtcCommitGeometry(g);

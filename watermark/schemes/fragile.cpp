@@ -36,6 +36,9 @@ constexpr int kTableSize = 1024;
 // room for (in units of Dis): |c| turn <= kTurnBudget.
 constexpr double kSafety = 1.25;
 constexpr double kTurnBudget = 3;
+// The lattice's cell in units of Dis: half a cell covers the change of c (2 Dis) and the frame's turn
+// (kTurnBudget Dis) with the safety factor.
+constexpr double kCellPerDis = 2 * kSafety * (2 + kTurnBudget);
 // Default storage error per coordinate, in units of the RMS distance S of the level-1 points to their
 // centroid: 6 decimals for S >= 0.42, float32 and 7 significant digits for coordinates up to 2.4 S.
 constexpr double kDefaultStorage = 1.2e-6;
@@ -314,8 +317,8 @@ Reading read_paper(const Tables& t, double theta, double ratio, long long range)
   return {st == sr, sr};
 }
 
-// Dis in cells: the lattice step is 2 kSafety (2 + kTurnBudget) Dis (lattice_steps).
-constexpr double kDisPerCell = 1.0 / (2 * kSafety * (2 + kTurnBudget));
+// Dis in cells: the lattice step is kCellPerDis Dis (lattice_steps).
+constexpr double kDisPerCell = 1.0 / kCellPerDis;
 
 // The tolerant scheme: the symbol of the lattice cell holding v (in cells) must be the one expected in
 // `range`, and v must lie within the edge's own error bound of the cell's centre, the codeword u that the
@@ -720,7 +723,7 @@ FragileSteps lattice_steps(double rho) {
                          "--fragile-tolerance or --storage, or a coarser mesh)");
   FragileSteps s;
   s.rho = rho;
-  s.lattice_step = 2 * kSafety * (2 + kTurnBudget) * rho;
+  s.lattice_step = kCellPerDis * rho;
   // gr ranges of a fixed width, so that a verifier re-deriving another tolerance still reads the same ranges;
   // at the default tolerance about 1 edge in 50 lies near a range boundary (read in both).
   s.ratio_bin = kTolerantRatioBin;

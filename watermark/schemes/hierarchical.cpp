@@ -58,8 +58,10 @@ Displacement summarize(const std::vector<double>& f) {
 std::vector<std::string> embed_warnings(const EmbedReport& r) {
   std::vector<std::string> w;
   if (r.fragile_unguaranteed > r.fragile_unmarked)
-    w.push_back(std::to_string(r.fragile_unguaranteed - r.fragile_unmarked) +
-                " fragile edges cannot keep the whole tolerance");
+    w.push_back(std::to_string(r.fragile_unguaranteed - r.fragile_unmarked) + " of " +
+                std::to_string(r.fragile_edges) +
+                " fragile edges cannot keep the whole tolerance in the worst case (a long WCV on a short or thin "
+                "face, whose frame could turn more than its cell allows; docs/fragile.md)");
   if (r.fragile_unmarked)
     w.push_back(std::to_string(r.fragile_unmarked) +
                 " level-1 edges have no frame at this precision (an edge of zero length or faces of zero area: "
@@ -115,7 +117,7 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
                   "the robust frame of " + std::to_string(req.robust->size()) + " bits needs a code with its check "
                   "to be found again, and level " + std::to_string(J) + " (" +
                   std::to_string(robust_plan->usable) + " usable edges) has room for none" +
-                  (params.robust.ecc == RobustOptions::Ecc::kNone ? " with --robust-ecc none" : "") +
+                  (params.robust.ecc == RobustOptions::Ecc::kNone ? " with --ecc none" : "") +
                   "; leave --max-levels out (embed chooses a level with room) or use a shorter payload");
           } catch (...) {
             robust_error = std::current_exception();
@@ -283,9 +285,11 @@ EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& req, const Keys& 
 }
 
 namespace {
-// The robust and high-capacity readings of `h` into `x` (each mark's error as its message; a cancel throws).
+// The robust and (with `high_capacity`) high-capacity readings of `h` into `x` (each mark's error as its
+// message; a cancel throws).
 void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
-                        const std::optional<Bits>& expected, const Progress& progress, Extraction& x) {
+                        const std::optional<Bits>& expected, const Progress& progress, Extraction& x,
+                        bool high_capacity = true) {
   try {
     if (robust_bits > 0) {
       x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
@@ -309,16 +313,56 @@ void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkPar
   } catch (const Error& e) {
     x.robust_error = e.what();
   }
+  if (!high_capacity) return;
   try {
     x.high_capacity = extract_high_capacity(h, keys, params.hc);
   } catch (const Error& e) {
     x.hc_error = e.what();
   }
 }
-}  // namespace
 
-Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
-                              const std::optional<Bits>& expected, const Progress& progress) {
+// extract_at_any_level's search below `first`, the reading at the deepest J: J - 1, J - 2, ... until a payload
+// mark reads intact; the robust hypotheses of every J are summed. `first.fragile` is kept (level 1 is the
+// same at every J). Where no J reads, the deepest J with a robust reading is returned.
+void search_lower_levels(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                         const std::optional<Bits>& expected, const Progress& progress, bool high_capacity,
+                         Extraction& first) {
+  if (params.max_levels >= 0 || h.num_levels() <= 1) return;
+  const auto reads = [](const Extraction& x) {
+    return (x.robust && x.robust->checked && x.robust->intact) || (x.high_capacity && x.high_capacity->payload.intact);
+  };
+  int hypotheses = first.robust ? first.robust->hypotheses : 0, tried = 1;
+  if (!reads(first)) {
+    Hierarchy coarser = h;
+    bool found = false;
+    std::optional<Extraction> deepest_read;
+    for (int j = h.num_levels() - 1; j >= 1; --j) {
+      coarser.truncate(j);
+      Extraction x;
+      x.levels = j;
+      read_payload_marks(coarser, keys, params, robust_bits, expected, progress, x, high_capacity);
+      ++tried;
+      if (x.robust) hypotheses += x.robust->hypotheses;
+      if (reads(x)) {
+        x.fragile = std::move(first.fragile);
+        first = std::move(x);
+        found = true;
+        break;
+      }
+      if (!first.robust && !deepest_read && x.robust) deepest_read = std::move(x);
+    }
+    if (!found && deepest_read) {
+      deepest_read->fragile = std::move(first.fragile);
+      first = std::move(*deepest_read);
+    }
+  }
+  first.levels_tried = tried;
+  if (first.robust) first.robust->hypotheses = hypotheses;
+}
+
+// An extraction of `h` before any reading: the parameters checked (robust_bits 0: framed), J set; throws
+// NotSemiregularError where `h` has no level.
+Extraction empty_extraction(const Hierarchy& h, const WatermarkParams& params, int robust_bits) {
   ParameterSet checked;
   checked.wm = params;
   if (robust_bits > 0) checked.robust_bits = robust_bits;  // 0: framed
@@ -326,6 +370,13 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
   Extraction x;
   x.levels = h.num_levels();
   if (x.levels < 1) throw NotSemiregularError("the mesh lost its semiregular structure (" + h.stop_reason + ")");
+  return x;
+}
+}  // namespace
+
+Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
+                              const std::optional<Bits>& expected, const Progress& progress) {
+  Extraction x = empty_extraction(h, params, robust_bits);
   // The three readings are independent: they run at once (each is deterministic on its own).
   std::exception_ptr fragile_error;
   tbb::parallel_invoke(
@@ -344,39 +395,15 @@ Extraction extract_watermarks(const Hierarchy& h, const Keys& keys, const Waterm
 Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const WatermarkParams& params, int robust_bits,
                                 const std::optional<Bits>& expected, const Progress& progress) {
   Extraction first = extract_watermarks(h, keys, params, robust_bits, expected, progress);
-  if (params.max_levels >= 0 || h.num_levels() <= 1) return first;
-  const auto reads = [](const Extraction& x) {
-    return (x.robust && x.robust->checked && x.robust->intact) || (x.high_capacity && x.high_capacity->payload.intact);
-  };
-  int hypotheses = first.robust ? first.robust->hypotheses : 0, tried = 1;
-  if (!reads(first)) {
-    // The fragile mark lives at level 1, which no J changes: it was verified once, with the first reading.
-    // Where no J reads, the deepest J with a robust reading (its hypotheses all counted) is returned.
-    Hierarchy coarser = h;
-    bool found = false;
-    std::optional<Extraction> deepest_read;
-    for (int j = h.num_levels() - 1; j >= 1; --j) {
-      coarser.truncate(j);
-      Extraction x;
-      x.levels = j;
-      read_payload_marks(coarser, keys, params, robust_bits, expected, progress, x);
-      ++tried;
-      if (x.robust) hypotheses += x.robust->hypotheses;
-      if (reads(x)) {
-        x.fragile = std::move(first.fragile);
-        first = std::move(x);
-        found = true;
-        break;
-      }
-      if (!first.robust && !deepest_read && x.robust) deepest_read = std::move(x);
-    }
-    if (!found && deepest_read) {
-      deepest_read->fragile = std::move(first.fragile);
-      first = std::move(*deepest_read);
-    }
-  }
-  first.levels_tried = tried;
-  if (first.robust) first.robust->hypotheses = hypotheses;
+  search_lower_levels(h, keys, params, robust_bits, expected, progress, true, first);
+  return first;
+}
+
+Extraction extract_robust_at_any_level(const Hierarchy& h, const Keys& keys, const WatermarkParams& params,
+                                       int robust_bits, const std::optional<Bits>& expected, const Progress& progress) {
+  Extraction first = empty_extraction(h, params, robust_bits);
+  read_payload_marks(h, keys, params, robust_bits, expected, progress, first, false);
+  search_lower_levels(h, keys, params, robust_bits, expected, progress, false, first);
   return first;
 }
 
@@ -409,6 +436,11 @@ FragileVerification authenticate_fragile(const Mesh& mesh, const std::string& na
     }
   }
   return v;
+}
+
+void set_robust_payload(EmbedRequest& request, const Bits& payload, RobustKind kind, const RobustOptions& o) {
+  request.robust_framed = !is_paper_mode(o);
+  request.robust = request.robust_framed ? frame_robust(payload, kind) : payload;
 }
 
 std::string robust_fragile_clash() {

@@ -116,6 +116,12 @@ Extraction extract_at_any_level(const Hierarchy& h, const Keys& keys, const Wate
                                 const std::optional<Bits>& expected = std::nullopt,
                                 const Progress& progress = null_progress());
 
+// The same search for the robust mark alone (no high-capacity reading, no fragile verification): what the
+// informed route asks of the reference and of the resampled surface.
+Extraction extract_robust_at_any_level(const Hierarchy& h, const Keys& keys, const WatermarkParams& params,
+                                       int robust_bits, const std::optional<Bits>& expected = std::nullopt,
+                                       const Progress& progress = null_progress());
+
 // Authentication of any manifold triangle mesh (issue 19): the fragile verification on the full analysis
 // when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose
 // uncovered vertices are "structure lost". Throws NotSemiregularError naming `name` when no 1-to-4 group is
@@ -133,6 +139,11 @@ struct Capacities {
   std::string hc_problem;
 };
 Capacities capacities(const Hierarchy& h, const WatermarkParams& params);
+
+// Puts `payload` into `request` as every front end embeds it: in the robust frame (payload.h) of `kind`,
+// `robust_framed` set, except under the paper's scheme (is_paper_mode(o)), which embeds the bits as they are.
+// Throws ParameterError for a payload the frame cannot hold.
+void set_robust_payload(EmbedRequest& request, const Bits& payload, RobustKind kind, const RobustOptions& o);
 
 // The coarsest level J with room for what `request` embeds (the robust payload's coded bits on an unambiguous
 // level, the high-capacity payload with its frame at its level), which `hwm embed` and the viewer choose when
