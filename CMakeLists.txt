@@ -38,6 +38,9 @@ find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(TBB REQUIRED)
+# glTF 2.0 through Debian's tinygltf, its Draco primitives through libdraco (watermark/io/gltf_io.cpp)
+find_package(TinyGLTF REQUIRED)
+find_package(draco REQUIRED)
 # Registration and ray casting for the informed extraction (watermark/informed/registration.cpp only, built
 # as the run-time module libhwm_registration.so).
 find_package(Open3D REQUIRED)

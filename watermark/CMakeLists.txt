@@ -7,6 +7,8 @@ add_library(hwm_watermark STATIC
   core/mesh_diagnosis.cpp
   io/atomic_file.cpp
   io/mesh_io.cpp
+  io/mesh_asset.cpp
+  io/gltf_io.cpp
   io/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
   wavelet/partial_analysis.cpp
@@ -50,7 +52,7 @@ if(HWM_SANITIZE)
 endif()
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE ${CMAKE_DL_LIBS} Eigen3::Eigen OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF draco::draco Eigen3::Eigen OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
 
 # libhwm_registration.so: the Open3D code of the informed extraction, loaded at run time by
 # informed/registration_loader.cpp (informed/registration_module.h), so that no other command pays for

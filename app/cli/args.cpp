@@ -16,7 +16,7 @@ Args::Args(int argc, char** argv, int first, const std::set<std::string>& flags)
       if (eq != std::string::npos) {
         value = name.substr(eq + 1);
         name = name.substr(0, eq);
-      } else if (flags.count(name)) {
+      } else if (flags.count(name) || name == "no-weld") {  // --no-weld: every command that reads a mesh
         value = "1";
       } else {
         if (i + 1 >= argc) throw InvalidParameter("option --" + name + " needs a value");

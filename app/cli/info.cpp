@@ -22,6 +22,22 @@ ReadOptions read_options(Args& args) {
   if (limit < 1 || limit > 2147483647.0 || limit != std::floor(limit))
     throw InvalidParameter("--max-vertices must be an integer between 1 and 2147483647");
   ro.max_vertices = static_cast<long long>(limit);
+  ro.weld = !args.flag("no-weld");
+  ro.weld_tolerance = args.number("weld-tolerance", 0);
+  if (!(ro.weld_tolerance >= 0) || !std::isfinite(ro.weld_tolerance))
+    throw InvalidParameter("--weld-tolerance must be a distance of 0 or more");
+  if (!ro.weld && ro.weld_tolerance > 0) throw InvalidParameter("give either --no-weld or --weld-tolerance, not both");
+  ro.primitive = args.integer("primitive", -1);
+  if (ro.primitive < -1) throw InvalidParameter("--primitive must be 0 or more (hwm info lists a glTF file's primitives)");
+  // glTF, no --primitive: the largest triangle primitive that is semiregular (else the largest).
+  ro.primitive_filter = [](const Mesh& m) {
+    try {
+      validate_mesh(m, "primitive");
+      return analyze(m).num_levels() >= 1;
+    } catch (const Error&) {
+      return false;
+    }
+  };
   return ro;
 }
 
@@ -129,6 +145,23 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
     j["collapsed_facets"] = d.report.collapsed_facets;
   }
   j["utf16"] = d.report.utf16;
+  // Welding (mesh_io.h): the file's own vertex count and the copies merged into the surface's vertices.
+  j["file_vertices"] = d.report.file_vertices;
+  j["welded_copies"] = d.report.welded_copies;
+  j["weld_collapsed_faces"] = d.report.weld_collapsed;
+  if (!d.report.primitives.empty()) {
+    j["primitives"] = nlohmann::json::array();
+    for (size_t i = 0; i < d.report.primitives.size(); ++i) {
+      const GltfPrimitiveInfo& p = d.report.primitives[i];
+      j["primitives"].push_back({{"index", i}, {"mesh", p.mesh}, {"primitive", p.primitive}, {"mesh_name", p.mesh_name},
+                                 {"mode", p.mode}, {"vertices", p.vertices},
+                                 {"positions", static_cast<int>(i) == d.report.primitive_read ? g.vertices : p.positions},
+                                 {"triangles", p.triangles}, {"attributes", p.attributes}, {"material", p.material},
+                                 {"material_name", p.material_name}, {"draco", p.draco}, {"position_type", p.position_type},
+                                 {"read", static_cast<int>(i) == d.report.primitive_read}});
+    }
+    j["primitive_read"] = d.report.primitive_read;
+  }
   j["components"] = g.components;
   j["boundary_loops"] = g.boundary_loops;
   j["boundary_edges"] = g.boundary_edges;
@@ -189,6 +222,32 @@ std::string description_text(const std::string& path, const FileDescription& d) 
       << "\n";
   if (d.report.ignored_elements > 0)
     o << "  " << d.report.ignored_elements << " polyline or point elements (ignored)\n";
+  if (d.report.welded_copies > 0)
+    o << "  " << d.report.file_vertices << " vertices in the file: " << d.report.welded_copies
+      << " copies at the position of an earlier vertex (seams, split normals, a soup) welded into one surface vertex"
+      << (d.report.weld_collapsed ? ", " + std::to_string(d.report.weld_collapsed) + " faces collapsed by it dropped"
+                                  : std::string())
+      << " (--no-weld reads them apart)\n";
+  if (!d.report.primitives.empty()) {
+    o << "  primitives (--primitive N; the one read is marked *):\n";
+    for (size_t i = 0; i < d.report.primitives.size(); ++i) {
+      const GltfPrimitiveInfo& p = d.report.primitives[i];
+      const bool read = static_cast<int>(i) == d.report.primitive_read;
+      o << "   " << (read ? '*' : ' ') << " " << i << ": mesh " << p.mesh;
+      if (!p.mesh_name.empty()) o << " '" << p.mesh_name << "'";
+      o << " primitive " << p.primitive << ", ";
+      if (p.mode != 4) o << "mode " << p.mode << " (not triangles), ";
+      o << p.vertices << " vertices";
+      const long long positions = read ? g.vertices : p.positions;
+      if (positions > 0) o << " at " << positions << " positions";
+      o << ", " << p.triangles << " triangles, " << (p.position_type.empty() ? "" : p.position_type + " positions, ");
+      o << "attributes";
+      for (const std::string& a : p.attributes) o << " " << a;
+      if (p.material >= 0) o << ", material " << p.material << (p.material_name.empty() ? "" : " '" + p.material_name + "'");
+      if (p.draco) o << ", Draco";
+      o << "\n";
+    }
+  }
   o << "  components " << g.components << ", boundary loops " << g.boundary_loops;
   if (d.stats) o << ", genus " << d.stats->genus;
   o << "\n";

@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/stopwatch.h"
 #include "io/atomic_file.h"
+#include "io/mesh_asset.h"
 #include "informed/informed.h"
 #include "schemes/hierarchical.h"
 #include "schemes/robust_coding.h"
@@ -120,6 +121,10 @@ int cmd_embed(int argc, char** argv) {
   WriteOptions wo;
   wo.binary = args.flag("binary");
   wo.precision = p.wm.precision;
+  AssetWriteOptions awo;
+  awo.precision = p.wm.precision;
+  awo.draco_bits = args.integer("draco-bits", 0);
+  if (awo.draco_bits < 0 || awo.draco_bits > 30) throw InvalidParameter("--draco-bits must be between 1 and 30");
   args.finish();
   if (!req.robust && !req.high_capacity && !req.fragile)
     throw ParameterError("nothing to embed: give --robust/--robust-text, --hc-text/--hc-file and/or --fragile");
@@ -128,7 +133,14 @@ int cmd_embed(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   ReadOptions parse_only = ro;
   parse_only.validate = false;
-  Mesh mesh = read_mesh(in, parse_only);
+  // The file is kept (mesh_asset.h): an output of the input's format gets everything but the positions
+  // byte for byte (UVs, normals, materials, seams: the marked position goes to every copy of a vertex).
+  MeshAsset asset;
+  Mesh mesh = read_asset(in, parse_only, asset);
+  const bool keep_file = asset.keeps(out);
+  if (awo.draco_bits > 0 && !keep_file)
+    throw InvalidParameter("--draco-bits: only a glTF output (.glb, .gltf) of a glTF input can be Draco-compressed");
+  std::vector<std::string> notes;
   // The input is checked as read_mesh would have; the analysis starts on its half-edges while the vertices
   // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).
   Hierarchy h;
@@ -172,17 +184,28 @@ int cmd_embed(int argc, char** argv) {
   bool written = false;
   Capacities cap;  // counts of the connectivity, worked out beside the fields too
   std::unique_ptr<MeshFileWriter> file;
+  std::unique_ptr<AssetFileWriter> asset_file;
+  if (!keep_file)
+    for (const std::string& l : asset.lost_by_plain_write(out)) notes.push_back("not carried by " + out + ": " + l);
   const auto write_output = [&](const Hierarchy& marked, const EmbedReport& so_far) -> std::function<void()> {
     embed_ms = ms_since(t0);
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
-    if (!(so_far.unrepresentable > 0 && p.wm.precision > 0))
-      file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors),
-                                              out, wo, ahead ? &faces_ahead : nullptr);
+    if (!(so_far.unrepresentable > 0 && p.wm.precision > 0)) {
+      if (keep_file)
+        asset_file = std::make_unique<AssetFileWriter>(asset, marked.levels[0].points, out, awo, &notes);
+      else
+        file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors),
+                                                out, wo, ahead ? &faces_ahead : nullptr);
+    }
     std::string().swap(faces_ahead.text);
     return [&] {
       if (file) {
         file->commit();
+        written = true;
+      }
+      if (asset_file) {
+        asset_file->commit();
         written = true;
       }
       cap = capacities(h, p.wm);
@@ -236,6 +259,11 @@ int cmd_embed(int argc, char** argv) {
   j["displacement"] = displacement_json(r.total_displacement);
   j["precision"] = p.wm.precision;
   j["unrepresentable_points"] = r.unrepresentable;
+  // The file kept (mesh_asset.h): whether the output is the input with only its positions changed, the
+  // copies of seam vertices that took their surface vertex's mark, and what the writing changed or lost.
+  j["file_kept"] = keep_file;
+  j["welded_copies"] = asset.welded_copies;
+  j["notes"] = notes;
   if (as_json) {
     print(j.dump(2) + "\n");
     return 0;
@@ -267,6 +295,12 @@ int cmd_embed(int argc, char** argv) {
       << "  fragile tolerance: " << tolerance_text(r.fragile_steps) << "\n";
   }
   o << "  all marks: displacement max " << r.total_displacement.max << " mean " << r.total_displacement.mean << "\n";
+  if (keep_file)
+    o << "  file: " << (asset.extension == ".obj" || asset.extension == ".ply" ? "every byte but the coordinates" : "every accessor but POSITION, the indices, materials and images")
+      << " kept from " << in
+      << (asset.welded_copies > 0 ? "; " + std::to_string(asset.welded_copies) + " copies of seam vertices carry their vertex's mark" : std::string())
+      << "\n";
+  for (const std::string& n : notes) o << "  note: " << n << "\n";
   for (const std::string& w : embed_warnings(r)) o << "  warning: " << w << "\n";
   print(o.str());
   return 0;

@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/gltf_io.h"
 
 namespace hwm {
 
@@ -123,6 +124,10 @@ void add_polygon(Mesh& m, const std::vector<int>& poly, const ReadOptions& opt, 
     fail(path, "line " + std::to_string(line) + ": face with " + std::to_string(poly.size()) +
                    " sides; hwm needs triangles (use --triangulate to fan-triangulate polygons)");
   for (size_t i = 1; i + 1 < poly.size(); ++i) m.faces.push_back({poly[0], poly[i], poly[i + 1]});
+}
+
+void note_extra(FileCapture& c, const std::string& what) {
+  if (std::find(c.extras.begin(), c.extras.end(), what) == c.extras.end()) c.extras.push_back(what);
 }
 
 void check_vertex_limit(long long nv, const ReadOptions& opt, const std::string& path) {
@@ -305,6 +310,12 @@ Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions&
       if (tok.size() < 4) fail(path, "line " + std::to_string(lines.number()) + ": a vertex needs 3 coordinates");
       m.points.push_back({parse_double(tok[1], path, lines.number()), parse_double(tok[2], path, lines.number()),
                           parse_double(tok[3], path, lines.number())});
+      if (opt.capture) {
+        const size_t from = static_cast<size_t>(tok[1].data() - data.data());
+        const size_t to = static_cast<size_t>(tok[3].data() + tok[3].size() - data.data());
+        opt.capture->text_spans.push_back({from, to - from, m.num_vertices() - 1, -1});
+        if (tok.size() > 4) note_extra(*opt.capture, tok.size() >= 7 ? "vertex colours" : "vertex weights");
+      }
     } else if (tok[0] == "f") {
       poly.clear();
       for (size_t k = 1; k < tok.size(); ++k) {
@@ -323,6 +334,7 @@ Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions&
     } else if ((tok[0] == "l" || tok[0] == "p") && opt.report) {
       ++opt.report->ignored_elements;
     }
+    if (opt.capture && tok[0] != "v" && tok[0] != "f" && tok[0][0] != '#') note_extra(*opt.capture, "'" + std::string(tok[0]) + "' lines");
   }
   if (opt.report) opt.report->format = "OBJ";
   if (!any_vertex_line && m.faces.empty()) fail(path, "not an OBJ mesh (no 'v' or 'f' lines)");
@@ -370,6 +382,7 @@ class BinaryCursor {
     if (type == "float" || type == "float32") return get(float{});
     return get(double{});
   }
+  size_t position() const { return pos_; }
 
  private:
   std::string_view data_;
@@ -462,6 +475,12 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
     }
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
     if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) fail(path, "PLY vertex element lacks x, y or z");
+    if (opt.capture) {
+      if (!is_vertex && !is_face) note_extra(*opt.capture, "element '" + e.name + "'");
+      for (int k = 0; k < static_cast<int>(e.props.size()); ++k)
+        if ((is_vertex && k != ix && k != iy && k != iz) || (is_face && k != iface))
+          note_extra(*opt.capture, e.name + " property '" + e.props[k].name + "'");
+    }
     const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
     if (!ascii && e.props.empty()) continue;  // nothing stored
     for (long long i = 0; i < e.count; ++i) {
@@ -485,6 +504,19 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
       };
       for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
         const PlyProperty& p = e.props[k];
+        if (opt.capture && is_vertex && (k == ix || k == iy || k == iz)) {
+          const int axis = k == ix ? 0 : k == iy ? 1 : 2;
+          const int vertex = static_cast<int>(i);
+          if (ascii) {
+            if (t < ascii_tok.size())
+              opt.capture->text_spans.push_back({static_cast<size_t>(ascii_tok[t].data() - data.data()),
+                                                 ascii_tok[t].size(), vertex, axis});
+          } else {
+            const char type = p.type == "float" || p.type == "float32" ? 'f'
+                              : p.type == "double" || p.type == "float64" ? 'd' : 'i';
+            opt.capture->binary_fields.push_back({cur.position(), vertex, axis, type, format == "binary_big_endian"});
+          }
+        }
         if (p.count_type.empty()) {
           values.push_back(read_value(p.type));
         } else {
@@ -688,7 +720,116 @@ void append_point(std::string& out, const Vec3& p, int precision) {
   append_double(out, p.z, precision);
 }
 
+// ---- Welding: the surface of a file whose vertices are copied along seams or not shared at all ----
+// Exact: an open-addressing table over the coordinates' bit patterns (-0 equals 0), the first copy in file
+// order keeps its index. With a tolerance, a grid of cells of that size: a vertex joins the earliest surface
+// vertex within the tolerance among the 27 cells around it (file order decides, so the result is the same
+// on every machine).
+std::vector<int> weld_map_of(const std::vector<Vec3>& p, double tolerance, int& surface_count) {
+  const size_t n = p.size();
+  std::vector<int> to(n);
+  surface_count = 0;
+  if (tolerance > 0) {
+    struct CellHash {
+      size_t operator()(const std::array<long long, 3>& c) const {
+        std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+        for (long long v : c) h = (h ^ static_cast<std::uint64_t>(v)) * 0xff51afd7ed558ccdULL, h ^= h >> 32;
+        return static_cast<size_t>(h);
+      }
+    };
+    std::unordered_map<std::array<long long, 3>, std::vector<int>, CellHash> cells;
+    std::vector<int> first;  // surface vertex -> its file vertex
+    const auto cell = [&](const Vec3& q) {
+      return std::array<long long, 3>{static_cast<long long>(std::floor(q.x / tolerance)),
+                                      static_cast<long long>(std::floor(q.y / tolerance)),
+                                      static_cast<long long>(std::floor(q.z / tolerance))};
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const auto c = cell(p[i]);
+      int best = -1;
+      for (long long dx = -1; dx <= 1; ++dx)
+        for (long long dy = -1; dy <= 1; ++dy)
+          for (long long dz = -1; dz <= 1; ++dz) {
+            const auto it = cells.find({c[0] + dx, c[1] + dy, c[2] + dz});
+            if (it == cells.end()) continue;
+            for (int s : it->second)
+              if (norm(p[first[s]] - p[i]) <= tolerance && (best < 0 || s < best)) best = s;
+          }
+      if (best < 0) {
+        best = surface_count++;
+        first.push_back(static_cast<int>(i));
+        cells[c].push_back(best);
+      }
+      to[i] = best;
+    }
+    return to;
+  }
+  size_t cap = 16;
+  while (cap < 2 * n) cap <<= 1;
+  std::vector<int> table(cap, -1);  // file vertex of the surface vertex in the slot
+  const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x == 0 ? 0.0 : x); };
+  const auto same = [&](const Vec3& a, const Vec3& b) {
+    return bits(a.x) == bits(b.x) && bits(a.y) == bits(b.y) && bits(a.z) == bits(b.z);
+  };
+  for (size_t i = 0; i < n; ++i) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+    for (double v : {p[i].x, p[i].y, p[i].z}) h = (h ^ bits(v)) * 0xff51afd7ed558ccdULL, h ^= h >> 29;
+    size_t slot = static_cast<size_t>(h) & (cap - 1);
+    while (table[slot] >= 0 && !same(p[table[slot]], p[i])) slot = (slot + 1) & (cap - 1);
+    if (table[slot] < 0) {
+      table[slot] = static_cast<int>(i);
+      to[i] = surface_count++;
+    } else {
+      to[i] = to[table[slot]];
+    }
+  }
+  return to;
+}
+
 }  // namespace
+
+void weld_mesh(Mesh& m, const ReadOptions& opt) {
+  if (m.colors.size() != m.points.size()) m.colors.clear();
+  if (opt.report) opt.report->file_vertices = m.num_vertices();
+  int surface = m.num_vertices();
+  std::vector<int> to;
+  if (opt.weld) to = weld_map_of(m.points, opt.weld_tolerance, surface);
+  if (surface == m.num_vertices()) {  // nothing to merge: the file's numbering is the surface's
+    if (opt.weld_map) {
+      opt.weld_map->resize(m.points.size());
+      for (size_t i = 0; i < m.points.size(); ++i) (*opt.weld_map)[i] = static_cast<int>(i);
+    }
+    return;
+  }
+  std::vector<Vec3> points(surface);
+  std::vector<std::array<std::uint8_t, 3>> colors(m.colors.empty() ? 0 : surface);
+  std::vector<char> seen(surface, 0);
+  for (size_t i = 0; i < m.points.size(); ++i) {
+    const int s = to[i];
+    if (seen[s]) continue;
+    seen[s] = 1;
+    points[s] = m.points[i];
+    if (!colors.empty()) colors[s] = m.colors[i];
+  }
+  long long collapsed = 0;
+  size_t kept = 0;
+  for (const Tri& t : m.faces) {
+    const Tri w{to[t[0]], to[t[1]], to[t[2]]};
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
+      ++collapsed;
+      continue;
+    }
+    m.faces[kept++] = w;
+  }
+  m.faces.resize(kept);
+  if (opt.report) {
+    opt.report->welded_copies = m.num_vertices() - surface;
+    opt.report->weld_collapsed = collapsed;
+  }
+  m.points = std::move(points);
+  m.colors = std::move(colors);
+  if (opt.weld_map) *opt.weld_map = std::move(to);
+}
 
 double round_to_digits(double x, int digits) {
   if (digits <= 0 || !std::isfinite(x)) return x;
@@ -709,7 +850,7 @@ Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOption
   Mesh m;
   try {
     std::string decoded;
-    if (ext != ".stl" && has_utf16_bom(data)) {
+    if (ext != ".stl" && ext != ".glb" && has_utf16_bom(data)) {
       decoded = decode_utf16(data);
       data = decoded;
       if (options.report) options.report->utf16 = true;
@@ -718,7 +859,10 @@ Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOption
     else if (ext == ".obj") m = read_obj(data, path, options);
     else if (ext == ".ply") m = read_ply(data, path, options);
     else if (ext == ".stl") m = read_stl(data, path, options);
-    else fail(path, "unknown mesh format '" + ext + "' (hwm reads .obj, .off, .ply, .stl, and .gz of the first three)");
+    else if (ext == ".gltf" || ext == ".glb") m = read_gltf(data, path, options);
+    else fail(path, "unknown mesh format '" + ext + "' (hwm reads .obj, .off, .ply, .stl, .gltf, .glb, and .gz of the first three)");
+    if (options.capture && ext != ".gltf" && ext != ".glb") options.capture->bytes.assign(data);
+    weld_mesh(m, options);
   } catch (const std::bad_alloc&) {
     fail(path, "not enough memory to read this file");
   } catch (const std::length_error&) {
@@ -937,8 +1081,8 @@ std::string writable_extension(const std::string& path) {
   const std::string ext = lower_extension(path);
   if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
     throw Error(path + ": writing compressed files is not supported");
-  if (ext != ".obj" && ext != ".off" && ext != ".ply")
-    throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off and .ply)");
+  if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".gltf" && ext != ".glb")
+    throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off, .ply, .gltf and .glb)");
   return ext;
 }
 
@@ -955,7 +1099,9 @@ void write_mesh(const MeshView& mesh, const std::string& path, const WriteOption
 }
 
 FormattedFaces format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options) {
-  const FaceStyle style = face_style(writable_extension(path), options);
+  const std::string ext = writable_extension(path);
+  if (ext == ".gltf" || ext == ".glb") return {};  // a binary buffer, built whole by the writer
+  const FaceStyle style = face_style(ext, options);
   FormattedFaces f;
   f.text.reserve(faces.size() * 24);
   emit_faces(MeshView({}, faces), style, 0, f.text, {});
@@ -972,8 +1118,15 @@ MeshFileWriter::MeshFileWriter(const MeshView& mesh, const std::string& path, co
   if (ahead && ahead->count > mesh.faces.size())
     throw Error(path + ": internal: " + std::to_string(ahead->count) + " faces formatted ahead, the mesh has " +
                 std::to_string(mesh.faces.size()));
-  // Formatted a megabyte at a time into the temporary file: the text of a large mesh is never held whole.
   file_ = std::make_unique<AtomicFileWriter>(path);
+  if (ext == ".gltf" || ext == ".glb") {
+    std::vector<Vec3> points(mesh.points.begin(), mesh.points.end());
+    if (options.precision > 0)
+      for (Vec3& p : points) p = round_to_digits(p, options.precision);
+    file_->write(format_plain_gltf(points, mesh.faces, ext == ".glb"));
+    return;
+  }
+  // Formatted a megabyte at a time into the temporary file: the text of a large mesh is never held whole.
   std::string buffer;
   const auto drain = [&](std::string& piece) {
     file_->write(piece);

@@ -1,5 +1,9 @@
 // Mesh files: OBJ, OFF, PLY (ASCII and binary) and STL (ASCII and binary) read by strict parsers of our
-// own, .gz compressed variants of the first three. Library importers (OpenMesh 9's among them) pass
+// own, .gz compressed variants of the first three, and glTF 2.0 (.gltf, .glb; gltf_io.h) through tinygltf,
+// its Draco primitives through libdraco. Whatever the format, the reader yields the surface: vertices at
+// exactly the same position (the copies that UV seams, hard edges and triangle soups make) are one vertex,
+// numbered by their first copy, and a face that welding collapses is dropped (both counted in the report;
+// ReadOptions::weld_map says which file vertex became which). A file without copies reads unchanged. Library importers (OpenMesh 9's among them) pass
 // coordinates through float, silently drop non-manifold faces and print to the terminal, which breaks the
 // bit-exact round trip and the "clear error" rule; hence the own parsers. Reading is bounded: every count in
 // a header is checked against the bytes that follow and against ReadOptions::max_vertices before anything
@@ -10,10 +14,12 @@
 // round-trip decimal) unless a number of significant digits is given.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/mesh.h"
 
@@ -22,6 +28,21 @@ namespace hwm {
 // The default of ReadOptions::max_vertices (and of the CLI's --max-vertices): 50 million vertices, about
 // 1.2 GB of coordinates, far above any mesh hwm is used on and far below what a forged header asks for.
 inline constexpr long long kDefaultMaxVertices = 50'000'000;
+
+// One primitive of a glTF file, as `hwm info` lists it.
+struct GltfPrimitiveInfo {
+  int mesh = 0, primitive = 0;   // indices in the file's meshes and the mesh's primitives
+  std::string mesh_name;
+  int mode = 4;                   // glTF mode: 4 triangles (the only one hwm marks), 0 points, 1 lines, 5 strip, 6 fan
+  long long vertices = 0;         // POSITION's count
+  long long positions = 0;        // distinct positions (the surface's vertices); 0 when not read
+  long long triangles = 0;
+  std::vector<std::string> attributes;  // TEXCOORD_0, NORMAL, ...
+  int material = -1;
+  std::string material_name;
+  bool draco = false;             // stored with KHR_draco_mesh_compression
+  std::string position_type;      // "float32", or the integer type of a quantized POSITION (KHR_mesh_quantization)
+};
 
 // What the file held besides the triangles it yields, for `hwm info` (filled when ReadOptions::report is set).
 struct ReadReport {
@@ -32,6 +53,33 @@ struct ReadReport {
   long long stl_facets = 0;             // STL: facets in the file (their corners are merged by exact position)
   long long collapsed_facets = 0;       // STL: facets with two corners at the same position, dropped
   bool utf16 = false;                   // the text was UTF-16 (with a byte-order mark) and was read as such
+  long long file_vertices = 0;          // vertices as the file stores them (before welding)
+  long long welded_copies = 0;          // file vertices merged into an earlier one at the same position
+  long long weld_collapsed = 0;         // faces that welding left with a repeated vertex, dropped
+  // glTF: every primitive of every mesh, and the one read (gltf_io.h).
+  std::vector<GltfPrimitiveInfo> primitives;
+  int primitive_read = -1;  // index into primitives
+};
+
+// What a reader keeps of the file for writing it back with new points and nothing else changed
+// (mesh_asset.h): filled when ReadOptions::capture is set.
+struct FileCapture {
+  std::string bytes;  // the file's content as parsed (inflated, UTF-8)
+  struct TextSpan {   // OBJ and ASCII PLY: where a vertex's coordinates lie in `bytes`
+    size_t offset, length;
+    int vertex;
+    int axis;  // 0, 1, 2; or -1: x, y and z together with the separators between them (OBJ)
+  };
+  std::vector<TextSpan> text_spans;
+  struct BinaryField {  // binary PLY: where one coordinate lies, and its type
+    size_t offset;
+    int vertex, axis;
+    char type;  // 'f' float32, 'd' float64, 'i' another (integer) type: refused on writing
+    bool big_endian;
+  };
+  std::vector<BinaryField> binary_fields;
+  std::vector<std::string> extras;  // what the file carries besides positions and triangles, for the messages
+  std::shared_ptr<struct GltfFile> gltf;  // a glTF file's model (gltf_io.h)
 };
 
 struct ReadOptions {
@@ -42,6 +90,14 @@ struct ReadOptions {
   ReadReport* report = nullptr;
   // When set, receives the opposite half-edge table that validation built (for analyze(); issue 24).
   std::vector<int>* opposites = nullptr;
+  bool weld = true;                      // merge vertices at exactly the same position (off: --no-weld)
+  double weld_tolerance = 0;             // > 0: also merge vertices closer than this (--weld-tolerance)
+  std::vector<int>* weld_map = nullptr;  // receives file vertex -> surface vertex
+  FileCapture* capture = nullptr;        // receives what writing the file back needs (mesh_asset.h)
+  int primitive = -1;                    // glTF: the primitive to read (index in ReadReport::primitives); -1: automatic
+  // glTF, automatic choice: the largest triangle primitive for which this returns true (the CLI passes a
+  // semiregularity test); without it, or when it accepts none, the largest triangle primitive.
+  std::function<bool(const Mesh&)> primitive_filter;
 };
 
 // Throws MeshError naming the file and the problem.
@@ -49,6 +105,10 @@ Mesh read_mesh(const std::string& path, const ReadOptions& options = {});
 // The same from bytes already in memory; `name` is the file name used for the format and in messages
 // (a trailing .gz is ignored: `data` must be the uncompressed content). Used by the fuzz targets.
 Mesh parse_mesh(std::string_view data, const std::string& name, const ReadOptions& options = {});
+
+// The welding that parse_mesh applies (options.weld, weld_tolerance, weld_map, report), for a mesh built
+// elsewhere.
+void weld_mesh(Mesh& mesh, const ReadOptions& options);
 
 struct WriteOptions {
   int precision = 0;     // significant digits per coordinate; 0 = exact (shortest round-trip form)

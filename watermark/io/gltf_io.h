@@ -1,0 +1,45 @@
+// glTF 2.0 files (.gltf with its buffers and images, .glb) through Debian's tinygltf, primitives stored with
+// KHR_draco_mesh_compression through libdraco; positions as float32 or quantized (KHR_mesh_quantization:
+// normalized or plain integers), read as the accessor's values in the mesh's own frame. Reading yields one
+// triangle primitive (ReadOptions::primitive, or the largest that ReadOptions::primitive_filter accepts) and,
+// with ReadOptions::capture, keeps the whole model; writing it back (write_gltf) changes the chosen
+// primitive's POSITION values and min/max and nothing else: every other accessor, the indices, materials,
+// textures, images (their bytes are never decoded or re-encoded), nodes, animations, extensions and extras
+// are written as they were read. A Draco primitive read is written uncompressed unless draco_bits asks for
+// Draco again. tinygltf's headers stay inside gltf_io.cpp.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "io/mesh_io.h"
+
+namespace hwm {
+
+// The model of a glTF file as read (defined in gltf_io.cpp).
+struct GltfFile;
+
+// Reads the primitive of a glTF file (the file's vertices, not yet welded: parse_mesh welds). `data` is the
+// file's bytes, `path` its name (its folder holds a .gltf's external buffers and images).
+Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions& options);
+
+struct GltfWriteOptions {
+  int draco_bits = 0;  // > 0: the marked primitive is written with KHR_draco_mesh_compression, positions on this many bits
+};
+
+// The files that writing `file` with the chosen primitive's POSITION set to `points` (one per vertex of the
+// file, in the file's order) to `out` makes: (path, bytes), `out` last (.glb; or .gltf with its buffers in
+// .bin files beside it and the external images copied there). `notes` receives what the writing changed
+// besides the positions (the rounding of quantized positions, a Draco primitive written uncompressed).
+std::vector<std::pair<std::string, std::string>> format_gltf(const GltfFile& file, std::span<const Vec3> points,
+                                                             const std::string& out, const GltfWriteOptions& options = {},
+                                                             std::vector<std::string>* notes = nullptr);
+
+// The bytes of a new glTF file holding `points` (as float32) and `faces` alone (one mesh, one primitive, one
+// node), for the outputs that have no file to keep (write_mesh to .glb or .gltf, the buffer embedded).
+std::string format_plain_gltf(std::span<const Vec3> points, std::span<const Tri> faces, bool glb);
+
+}  // namespace hwm

@@ -1,0 +1,174 @@
+#include "io/mesh_asset.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cstring>
+#include <filesystem>
+
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/gltf_io.h"
+
+namespace hwm {
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string p = path;
+  if (p.size() > 3 && p.compare(p.size() - 3, 3, ".gz") == 0) p.resize(p.size() - 3);
+  std::string ext = std::filesystem::path(p).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+bool is_gltf(const std::string& ext) { return ext == ".gltf" || ext == ".glb"; }
+
+void append_number(std::string& out, double v, int precision) {
+  char buf[64];
+  const std::to_chars_result r = precision > 0 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
+                                               : std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+double coordinate(const Vec3& p, int axis) { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
+
+// The file's text with each coordinate span replaced by the new value, everything between copied.
+std::string spliced_text(const MeshAsset& a, std::span<const Vec3> surface, int precision) {
+  const std::string& in = a.capture.bytes;
+  std::string out;
+  out.reserve(in.size() + in.size() / 8);
+  size_t at = 0;
+  for (const FileCapture::TextSpan& s : a.capture.text_spans) {
+    out.append(in, at, s.offset - at);
+    const Vec3& p = surface[a.surface_of[s.vertex]];
+    if (s.axis < 0) {
+      append_number(out, p.x, precision);
+      out += ' ';
+      append_number(out, p.y, precision);
+      out += ' ';
+      append_number(out, p.z, precision);
+    } else {
+      append_number(out, coordinate(p, s.axis), precision);
+    }
+    at = s.offset + s.length;
+  }
+  out.append(in, at, std::string::npos);
+  return out;
+}
+
+// The binary PLY's bytes with x, y and z overwritten in place; `rounded` says whether float32 rounding moved one.
+std::string patched_binary(const MeshAsset& a, std::span<const Vec3> surface, const std::string& out_path, bool& rounded) {
+  std::string bytes = a.capture.bytes;
+  rounded = false;
+  for (const FileCapture::BinaryField& f : a.capture.binary_fields) {
+    const double v = coordinate(surface[a.surface_of[f.vertex]], f.axis);
+    unsigned char b[8];
+    int n = 0;
+    if (f.type == 'f') {
+      const float x = static_cast<float>(v);
+      rounded = rounded || static_cast<double>(x) != v;
+      std::memcpy(b, &x, 4);
+      n = 4;
+    } else if (f.type == 'd') {
+      std::memcpy(b, &v, 8);
+      n = 8;
+    } else {
+      throw Error(out_path + ": " + a.path + " stores its coordinates as integers: the marked positions cannot be written "
+                             "back into it (write a .ply of another name from a float or double file, or another format)");
+    }
+    if (f.big_endian) std::reverse(b, b + n);
+    std::memcpy(bytes.data() + f.offset, b, n);
+  }
+  return bytes;
+}
+
+}  // namespace
+
+bool MeshAsset::keeps(const std::string& out) const {
+  const std::string e = lower_extension(out);
+  if (out.size() > 3 && out.compare(out.size() - 3, 3, ".gz") == 0) return false;
+  if (is_gltf(extension)) return is_gltf(e) && capture.gltf != nullptr;
+  return e == extension && (extension == ".obj" || extension == ".ply") && !capture.bytes.empty();
+}
+
+std::vector<std::string> MeshAsset::lost_by_plain_write(const std::string& out) const {
+  if (keeps(out)) return {};
+  std::vector<std::string> lost = capture.extras;
+  if (welded_copies > 0)
+    lost.push_back(std::to_string(welded_copies) + " copies of vertices (seams) written as one vertex each");
+  return lost;
+}
+
+Mesh read_asset(const std::string& path, const ReadOptions& options, MeshAsset& asset) {
+  asset = MeshAsset();
+  asset.path = path;
+  asset.extension = lower_extension(path);
+  ReadOptions ro = options;
+  ro.capture = &asset.capture;
+  ro.weld_map = &asset.surface_of;
+  ReadReport local;
+  if (!ro.report) ro.report = &local;
+  Mesh m = read_mesh(path, ro);
+  asset.welded_copies = ro.report->welded_copies;
+  return m;
+}
+
+AssetFileWriter::AssetFileWriter(const MeshAsset& asset, std::span<const Vec3> surface, const std::string& out,
+                                 const AssetWriteOptions& options, std::vector<std::string>* notes) {
+  if (!asset.keeps(out)) throw Error(out + ": internal: the asset of " + asset.path + " does not write this format");
+  if (options.draco_bits > 0 && !is_gltf(asset.extension))
+    throw ParameterError("--draco-bits: only a glTF output (.glb, .gltf) can be Draco-compressed");
+  for (size_t v = 0; v < surface.size(); ++v)
+    if (!is_finite(surface[v]))
+      throw Error(out + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
+  const int surface_count = static_cast<int>(surface.size());
+  for (int s : asset.surface_of)
+    if (s < 0 || s >= surface_count) throw Error(out + ": internal: the surface has fewer points than the file's vertices name");
+  std::vector<std::pair<std::string, std::string>> files;
+  if (is_gltf(asset.extension)) {
+    std::vector<Vec3> file_points(asset.surface_of.size());
+    for (size_t i = 0; i < file_points.size(); ++i) {
+      file_points[i] = surface[asset.surface_of[i]];
+      if (options.precision > 0)
+        file_points[i] = {round_to_digits(file_points[i].x, options.precision), round_to_digits(file_points[i].y, options.precision),
+                          round_to_digits(file_points[i].z, options.precision)};
+    }
+    GltfWriteOptions go;
+    go.draco_bits = options.draco_bits;
+    files = format_gltf(*asset.capture.gltf, file_points, out, go, notes);
+  } else if (!asset.capture.binary_fields.empty()) {
+    bool rounded = false;
+    files.emplace_back(out, patched_binary(asset, surface, out, rounded));
+    if (rounded && notes) notes->push_back("the PLY stores float32 coordinates: the marked positions were rounded to float32");
+    if (options.precision > 0 && notes) notes->push_back("--precision does not apply to a binary PLY (its coordinates keep their type)");
+  } else {
+    files.emplace_back(out, spliced_text(asset, surface, options.precision));
+  }
+  for (auto& [path, bytes] : files) {
+    files_.push_back(std::make_unique<AtomicFileWriter>(path));
+    files_.back()->write(bytes);
+  }
+}
+
+AssetFileWriter::~AssetFileWriter() = default;
+
+void AssetFileWriter::commit() {
+  for (auto& f : files_) f->commit();
+}
+
+void write_surface(const MeshAsset& asset, const MeshView& surface, const std::string& out, const WriteOptions& wo,
+                   const AssetWriteOptions& ao, std::vector<std::string>* notes) {
+  if (asset.keeps(out)) {
+    AssetWriteOptions o = ao;
+    if (o.precision == 0) o.precision = wo.precision;
+    AssetFileWriter(asset, surface.points, out, o, notes).commit();
+    return;
+  }
+  if (ao.draco_bits > 0) throw ParameterError("--draco-bits: only a glTF output (.glb, .gltf) of a glTF input can be Draco-compressed");
+  write_mesh(surface, out, wo);
+  if (notes)
+    for (const std::string& l : asset.lost_by_plain_write(out)) notes->push_back("not carried by " + out + ": " + l);
+}
+
+}  // namespace hwm

@@ -1,0 +1,67 @@
+// A mesh file kept whole for a command that moves only its points (hwm embed, the viewer's save): the
+// surface is read as read_mesh reads it (welded: mesh_io.h), and the file's bytes are kept, so that writing
+// it back changes the coordinates of every copy of each vertex and nothing else. OBJ: every line but the
+// three numbers of each `v` line is written byte for byte (vt, vn, v/vt/vn face indices, groups, mtllib,
+// usemtl, smoothing groups, comments, a vertex colour after the coordinates); PLY: every other property and
+// element, and the face list, byte for byte (ASCII: the tokens around x, y and z; binary: x, y and z
+// overwritten in place in their own type, float32 rounded); glTF: gltf_io.h. OFF and STL hold nothing beyond
+// positions, faces and colours, which write_mesh keeps: they are written by write_mesh from the surface. A
+// .gz input is written uncompressed, a UTF-16 one as UTF-8.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "io/mesh_io.h"
+
+namespace hwm {
+
+class AtomicFileWriter;
+
+struct MeshAsset {
+  std::string path;
+  std::string extension;  // lowercase, without .gz: ".obj", ".ply", ".gltf", ...
+  FileCapture capture;
+  std::vector<int> surface_of;  // file vertex -> surface vertex
+  long long welded_copies = 0;  // file vertices that are copies of an earlier one
+
+  // Whether writing to `out` keeps the file (an output of the input's own format; .gltf and .glb are one).
+  bool keeps(const std::string& out) const;
+  // What writing the surface to `out` with write_mesh would not carry of this file ("vt lines", "attribute
+  // TEXCOORD_0", "12,345 copies of seam vertices", ...): empty when it would carry everything.
+  std::vector<std::string> lost_by_plain_write(const std::string& out) const;
+};
+
+// Reads `path` as read_mesh does (with `options`' checks and report) and keeps the file in `asset`.
+Mesh read_asset(const std::string& path, const ReadOptions& options, MeshAsset& asset);
+
+struct AssetWriteOptions {
+  int precision = 0;   // significant digits of a text format's coordinates; 0 = exact
+  int draco_bits = 0;  // glTF: compress the marked primitive with Draco, positions on this many bits
+};
+
+// Writes `asset` to `out` with `surface_points` (one per surface vertex) at every copy of each vertex, in
+// two steps as MeshFileWriter does: the constructor formats every file into temporaries (throwing Error on
+// a problem), commit() puts them in place. `out` must be one that asset.keeps(). `notes` receives what the
+// writing changed besides the positions (float32 rounding, a Draco primitive written uncompressed, ...).
+class AssetFileWriter {
+ public:
+  AssetFileWriter(const MeshAsset& asset, std::span<const Vec3> surface_points, const std::string& out,
+                  const AssetWriteOptions& options = {}, std::vector<std::string>* notes = nullptr);
+  ~AssetFileWriter();
+  AssetFileWriter(const AssetFileWriter&) = delete;
+  AssetFileWriter& operator=(const AssetFileWriter&) = delete;
+  void commit();
+
+ private:
+  std::vector<std::unique_ptr<AtomicFileWriter>> files_;  // the output last
+};
+
+// Writes `surface_points` to `out`: through the asset when it keeps `out`, else with write_mesh (the
+// surface's faces and colours), adding to `notes` what the file held that `out` does not carry.
+void write_surface(const MeshAsset& asset, const MeshView& surface, const std::string& out, const WriteOptions& wo,
+                   const AssetWriteOptions& ao = {}, std::vector<std::string>* notes = nullptr);
+
+}  // namespace hwm
