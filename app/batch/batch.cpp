@@ -314,8 +314,10 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
         throw Error(job_path + ": save_watermarked " + p.string() + " is the input mesh; refusing to overwrite it");
       WriteOptions wo;
       wo.precision = s.params.wm.precision;
-      write_mesh(em.mesh, p.string(), wo);
+      std::vector<std::string> notes;
+      save_version(loaded, em.mesh, p.string(), wo, &notes);
       summary["watermarked_file"] = p.string();
+      summary["watermarked_file_notes"] = notes;
     }
     const Checked c = check_mesh(em.mesh, s);
     w.fields["authentication"] = c.invalid;

@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/mesh_asset.h"
 
 namespace hwm::cli {
 
@@ -26,7 +27,10 @@ int cmd_attack(int argc, char** argv) {
   WriteOptions wo;
   wo.binary = args.flag("binary");
   wo.precision = a.precision;
-  const Mesh mesh = load_input(args, in);
+  // The file is kept: an attack that moves points only (noise, quantization, smoothing, similarity) writes
+  // an output of the input's format with its UVs, normals and materials (mesh_asset.h).
+  MeshAsset asset;
+  const Mesh mesh = read_asset(in, read_options(args), asset);
   args.finish();
   if (!a.any()) throw InvalidParameter("no attack given (see hwm attack --help or docs/cli.md)");
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
@@ -36,7 +40,8 @@ int cmd_attack(int argc, char** argv) {
   } catch (const ParameterError& e) {
     throw ParameterError(in + ": " + e.what());
   }
-  write_mesh(r.mesh, out, wo);
+  std::vector<std::string> notes;
+  write_version(&asset, mesh, r.mesh, out, wo, &notes);
   int in_region = 0;
   for (auto m : r.region) in_region += m;
   if (region_out) {
@@ -51,7 +56,8 @@ int cmd_attack(int argc, char** argv) {
                       {"vertices", r.mesh.num_vertices()},
                       {"faces", r.mesh.num_faces()},
                       {"connectivity_changed", r.connectivity_changed},
-                      {"region_vertices", in_region}};
+                      {"region_vertices", in_region},
+                      {"notes", notes}};
   if (as_json) {
     print(j.dump(2) + "\n");
     return 0;
@@ -62,6 +68,7 @@ int cmd_attack(int argc, char** argv) {
   if (!r.region.empty()) o << ", " << in_region << " vertices in the region";
   if (r.connectivity_changed) o << "; connectivity changed, the semiregular structure is likely lost";
   o << "\n";
+  for (const std::string& n : notes) o << "  note: " << n << "\n";
   print(o.str());
   return 0;
 }

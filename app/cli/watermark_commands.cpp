@@ -501,16 +501,27 @@ int cmd_extract(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int> opposites;
   const Mesh mesh = read_keeping_opposites(in, ro, opposites);
-  const Hierarchy h = analyze(mesh, analysis_options(p.wm), null_progress(), std::move(opposites));
+  Hierarchy h = analyze(mesh, analysis_options(p.wm), null_progress(), std::move(opposites));
+  // A file that holds the marked model beside other parts (a scene merged by another tool): its largest
+  // semiregular component is read.
+  std::vector<int> component;
+  int components = 1;
+  if (h.num_levels() < 1) {
+    Hierarchy part = analyze_largest_component(mesh, analysis_options(p.wm), component, components);
+    if (part.num_levels() >= 1) h = std::move(part);
+  }
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
-                              h.stop_reason + ")");
+                              h.stop_reason + (components > 1 ? "; none of its " + std::to_string(components) +
+                                                                    " components is semiregular either" : std::string()) + ")");
   const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected);
   json j = extraction_to_json(x, p.robust_bits);
   j["input"] = in;
   j["levels"] = x.levels;
   j["levels_tried"] = x.levels_tried;
   j["levels_analysed"] = h.num_levels();
+  if (!component.empty())
+    j["component"] = {{"vertices", component.size()}, {"components", components}, {"of_vertices", mesh.num_vertices()}};
   const bool robust_read = x.robust && x.robust->checked && x.robust->intact;
   const bool hc_read = x.high_capacity && x.high_capacity->payload.intact;
   j["found"] = robust_read || hc_read;
@@ -530,6 +541,9 @@ int cmd_extract(int argc, char** argv) {
   if (searched && !none_found) o << ", found after reading " << x.levels_tried << " of the " << h.num_levels() << " levels";
   if (none_found) o << "; " << x.levels_tried << " levels read, no mark found with this key";
   o << ")\n";
+  if (!component.empty())
+    o << "  read on the largest semiregular component: " << component.size() << " of " << mesh.num_vertices()
+      << " vertices (the file holds " << components << " components)\n";
   if (none_found) {
     o << "  robust: no robust mark found with this key " << where;
     if (x.robust && x.robust->checked) o << " (" << x.robust->hypotheses << " hypotheses, none verifies)";

@@ -36,11 +36,18 @@ LoadedMesh describe_mesh(Mesh mesh, const std::string& path, const WatermarkPara
 }
 
 LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress) {
-  Mesh m = read_mesh(path);
+  auto asset = std::make_shared<MeshAsset>();
+  Mesh m = read_asset(path, {}, *asset);
   progress.update(0.5);
   LoadedMesh l = describe_mesh(std::move(m), path, params);
+  l.asset = std::move(asset);
   progress.update(1.0);
   return l;
+}
+
+void save_version(const LoadedMesh& source, const Mesh& mesh, const std::string& path, const WriteOptions& wo,
+                  std::vector<std::string>* notes) {
+  write_version(source.asset.get(), source.mesh, mesh, path, wo, notes);
 }
 
 LoadedMesh remesh_mesh(const Mesh& input, const std::string& path, const RemeshOptions& o, bool normalize,

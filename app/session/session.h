@@ -14,6 +14,7 @@
 #include "attacks/attacks.h"
 #include "cli/params.h"
 #include "core/mesh_stats.h"
+#include "io/mesh_asset.h"
 #include "wavelet/level_stats.h"
 #include "informed/informed.h"
 #include "metrics/hausdorff.h"
@@ -42,7 +43,15 @@ struct LoadedMesh {
   Capacities capacities;
   bool semiregular = false;
   std::shared_ptr<const Hierarchy> hierarchy;  // for capacities at new parameters
+  // The file as read (mesh_asset.h), so that a marked copy saved in the input's format keeps everything but
+  // the positions; null for a mesh made in memory (a remesh).
+  std::shared_ptr<const MeshAsset> asset;
 };
+// Saves `mesh` (a version of `source`: the watermarked or an attacked copy) to `path`: through the input's
+// file when the connectivity is the input's and `path` has its format (UVs, normals, materials, seams kept),
+// else with write_mesh; `notes` receives what the output does not carry or what the writing changed.
+void save_version(const LoadedMesh& source, const Mesh& mesh, const std::string& path, const WriteOptions& wo,
+                  std::vector<std::string>* notes = nullptr);
 // Reads and analyses; a mesh that is not semiregular loads (stats.reason says why) but cannot be marked.
 LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress = null_progress());
 // Analyses a mesh already in memory (after a remesh) as load_mesh_file does.

@@ -18,8 +18,8 @@ bool is_mesh_file(const fs::path& p) {
   std::string name = p.filename().string();
   std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
   if (name.size() > 3 && name.compare(name.size() - 3, 3, ".gz") == 0) name.resize(name.size() - 3);
-  for (const char* ext : {".obj", ".off", ".ply", ".stl"})
-    if (name.size() > 4 && name.compare(name.size() - 4, 4, ext) == 0) return true;
+  for (const std::string ext : {".obj", ".off", ".ply", ".stl", ".glb", ".gltf"})
+    if (name.size() > ext.size() && name.compare(name.size() - ext.size(), ext.size(), ext) == 0) return true;
   return false;
 }
 

@@ -303,13 +303,14 @@ void Viewer::draw_file_section() {
 void Viewer::browse_open() {
   browser_save_ = -1;
   browser_.open(FileBrowser::Mode::kOpen, "Open mesh", loaded_ ? fs::path(loaded_->path).parent_path().string() : "", "",
-                "OBJ, OFF, PLY, STL, or the .gz of the first three");
+                "OBJ, OFF, PLY, STL, glTF (.gltf, .glb), or the .gz of the first three");
 }
 
 fs::path Viewer::unused_name_beside(const fs::path& base, const std::string& tag) {
   std::string stem = base.stem().string(), ext = base.extension().string();
   if (ext == ".gz") stem = fs::path(stem).stem().string(), ext = fs::path(base.stem()).extension().string();
-  if (ext != ".obj" && ext != ".off" && ext != ".ply") ext = ".off";
+  // The input's own format, so that a marked copy keeps its UVs, normals and materials (save_version).
+  if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".glb" && ext != ".gltf") ext = ".off";
   fs::path name = base.parent_path() / (stem + "_" + tag + ext);
   std::error_code ec;
   for (int n = 2; fs::exists(name, ec) && n < 1000; ++n)

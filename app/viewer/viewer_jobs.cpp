@@ -277,9 +277,12 @@ void Viewer::save(int version, const std::string& path, bool overwrite) {
     }
     WriteOptions wo;
     wo.precision = settings_.params.wm.precision;
-    write_mesh(*versions_[version].mesh, path, wo);
+    std::vector<std::string> notes;
+    if (loaded_) save_version(*loaded_, *versions_[version].mesh, path, wo, &notes);
+    else write_mesh(*versions_[version].mesh, path, wo);
     if (version == kWatermarked) last_watermarked_file_ = path;
     log(std::string("saved the ") + kVersionNames[version] + " mesh to " + path);
+    for (const std::string& n : notes) log("  " + n);
   } catch (const std::exception& e) {
     log_error(e.what());
   }

@@ -171,4 +171,15 @@ void write_surface(const MeshAsset& asset, const MeshView& surface, const std::s
     for (const std::string& l : asset.lost_by_plain_write(out)) notes->push_back("not carried by " + out + ": " + l);
 }
 
+void write_version(const MeshAsset* asset, const Mesh& original, const Mesh& version, const std::string& out,
+                   const WriteOptions& wo, std::vector<std::string>* notes) {
+  if (asset && version.num_vertices() == original.num_vertices() && version.faces == original.faces) {
+    write_surface(*asset, version, out, wo, {}, notes);
+    return;
+  }
+  write_mesh(version, out, wo);
+  if (notes && asset && asset->keeps(out))
+    notes->push_back("the connectivity changed: " + out + " holds the mesh alone, not the rest of " + asset->path);
+}
+
 }  // namespace hwm

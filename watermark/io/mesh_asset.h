@@ -64,4 +64,10 @@ class AssetFileWriter {
 void write_surface(const MeshAsset& asset, const MeshView& surface, const std::string& out, const WriteOptions& wo,
                    const AssetWriteOptions& ao = {}, std::vector<std::string>* notes = nullptr);
 
+// Writes `version`, a copy of `original` (the asset's surface) with its points moved or its connectivity
+// changed (an attack, a save from the viewer): through write_surface when the faces are the original's,
+// else with write_mesh, saying in `notes` that `out` then holds the mesh alone. `asset` may be null.
+void write_version(const MeshAsset* asset, const Mesh& original, const Mesh& version, const std::string& out,
+                   const WriteOptions& wo, std::vector<std::string>* notes = nullptr);
+
 }  // namespace hwm

@@ -104,6 +104,13 @@ Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_leve
                               const AnalysisOptions& options = {}, Progress& progress = null_progress(),
                               std::vector<int> opposites = {});
 
+// Where the mesh as a whole has no level and holds several connected components (a scene that another tool
+// merged into one file: the marked model beside a floor, a box, a second part), the analysis of its largest
+// component that has one; J = 0 when none has. `component` receives that component's vertices (the mesh's
+// indices, in the order of the hierarchy's level 0) and `components` the number of components.
+Hierarchy analyze_largest_component(const Mesh& mesh, const AnalysisOptions& options, std::vector<int>& component,
+                                    int& components);
+
 // Level 0's connectivity: over the kept opposite table when the hierarchy has one (borrowed: `h` must outlive
 // the result), else built from level 0's faces.
 Topology level0_topology(const Hierarchy& h);

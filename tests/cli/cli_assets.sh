@@ -1,0 +1,114 @@
+# Real assets (issue 39): glTF / GLB with UV seams, split normals, an embedded PNG, several primitives and
+# meshes, animations and extensions; textured OBJ; coloured PLY (ASCII and binary); soups; Draco written by
+# draco_transcoder and by hwm; gltfpack's simplification for the informed route; assimp as another reader
+# and writer. The assets are made by tests/cli/make_assets.py from a shared mesh, not by hwm.
+D="$(cd "$(dirname "$0")" && pwd)"
+A="$T/assets"
+python3 "$D/make_assets.py" "$M/semiregular/wtt_reg_bunny_6_18_66_258_1026_4098_16386.off" "$A"
+K=(--key 7)
+MARKS=(--robust-text "(c) ACME" --hc-text "owner ACME 2026" --fragile)
+intact_all() {  # FILE: blind robust and high-capacity intact, 0 fragile flags
+  "$HWM" extract "$1" "${K[@]}" --json > "$T/x.json" 2>/dev/null &&
+    [[ $(json "$T/x.json" "['robust']['intact']") == True && $(json "$T/x.json" "['robust']['text']") == "(c) ACME" &&
+       $(json "$T/x.json" "['high_capacity']['intact']") == True && $(json "$T/x.json" "['fragile']['invalid_vertices']") == 0 ]]
+}
+robust_intact() {  # FILE [ARGS...]: robust intact, as text
+  local f="$1"; shift
+  "$HWM" extract "$f" "${K[@]}" "$@" --json > "$T/x.json" 2>/dev/null &&
+    [[ $(json "$T/x.json" "['robust']['intact']") == True && $(json "$T/x.json" "['robust']['text']") == "(c) ACME" ]]
+}
+
+# hwm info lists the scene: 3 primitives, the largest semiregular one read, the seam copies welded.
+"$HWM" info "$A/model.glb" --json > "$T/i.json"
+check "assets: info lists the GLB's 3 primitives and reads the model's" \
+  test "$(python3 -c "import json; d=json.load(open('$T/i.json')); print(d['primitive_read'], len(d['primitives']))")" = "0 3"
+check "assets: info welds the GLB's seam copies into the semiregular surface" \
+  test "$(json "$T/i.json" "['file_vertices']") $(json "$T/i.json" "['vertices']") $(json "$T/i.json" "['semiregular']")" = "24868 16386 True"
+check "assets: info --primitive 2 reads the box" test "$("$HWM" info "$A/model.glb" --primitive 2 --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["vertices"])')" = 8
+
+# GLB in, GLB out: only POSITION (and its min/max) changes; all three marks read.
+cp "$A/model.glb" "$T/before.glb"
+check "assets: embed a textured GLB with all three marks" bash -c "'$HWM' embed '$A/model.glb' '$T/m.glb' --key 7 --robust-text '(c) ACME' --hc-text 'owner ACME 2026' --fragile --json > '$T/e.json'"
+check "assets: the GLB embed keeps the file and says so" test "$(json "$T/e.json" "['file_kept']") $(json "$T/e.json" "['welded_copies']")" = "True 8482"
+check "assets: GLB output: every accessor but POSITION, the indices, materials, image bytes identical" \
+  python3 "$D/gltf_compare.py" "$A/model.glb" "$T/m.glb" --positions-moved
+check "assets: GLB output: robust and high-capacity intact, 0 fragile flags" intact_all "$T/m.glb"
+check "assets: the input GLB is untouched" cmp -s "$A/model.glb" "$T/before.glb"
+check "assets: the seams stay closed (the output welds to the same surface)" \
+  test "$("$HWM" info "$T/m.glb" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d["vertices"], d["boundary_loops"])')" = "16386 0"
+
+# .gltf with model.bin and texture.png, written into another folder: .bin beside it, the image copied.
+mkdir -p "$T/out"
+"$HWM" embed "$A/model.gltf" "$T/out/m.gltf" "${K[@]}" "${MARKS[@]}" > /dev/null 2>&1
+check "assets: .gltf output: its .bin and the texture beside it" test -s "$T/out/m.bin" -a -s "$T/out/texture.png"
+check "assets: .gltf output keeps every accessor but POSITION" python3 "$D/gltf_compare.py" "$A/model.gltf" "$T/out/m.gltf" --positions-moved
+check "assets: .gltf output reads all three marks" intact_all "$T/out/m.gltf"
+"$HWM" embed "$A/model.gltf" "$T/out/m2.glb" "${K[@]}" "${MARKS[@]}" > /dev/null 2>&1
+check "assets: .gltf in, .glb out (image embedded as before, buffer in the BIN chunk)" python3 "$D/gltf_compare.py" "$A/model.gltf" "$T/out/m2.glb" --positions-moved
+
+# Textured OBJ and coloured PLYs: every byte but the coordinates.
+"$HWM" embed "$A/model.obj" "$T/m.obj" "${K[@]}" "${MARKS[@]}" > /dev/null 2>&1
+check "assets: OBJ output: vt, vn, v/vt/vn faces, groups, s, mtllib/usemtl lines identical" python3 "$D/asset_compare.py" "$A/model.obj" "$T/m.obj"
+check "assets: OBJ output reads all three marks" intact_all "$T/m.obj"
+for f in colored colored_bin; do
+  "$HWM" embed "$A/$f.ply" "$T/m_$f.ply" "${K[@]}" "${MARKS[@]}" > /dev/null 2>&1
+  check "assets: $f.ply output: normals, colours, quality, face flags and the extra element unchanged" python3 "$D/asset_compare.py" "$A/$f.ply" "$T/m_$f.ply"
+  check "assets: $f.ply output reads all three marks" intact_all "$T/m_$f.ply"
+done
+check "assets: a binary float PLY says its coordinates were rounded to float32" \
+  bash -c "'$HWM' embed '$A/colored_bin.ply' '$T/m3.ply' --key 7 --robust-text x | grep -q 'rounded to float32'"
+check "assets: OBJ to OFF says what the OFF does not carry" \
+  bash -c "'$HWM' embed '$A/model.obj' '$T/m.off' --key 7 --robust-text x | grep -q 'not carried by .*vt'"
+
+# Soups: the marked GLB's triangles with every split vertex kept, and fully unwelded; assimp's export of the
+# whole scene (three components in one OBJ).
+python3 "$D/gltf_soup.py" "$T/m.glb" "$T/seams.obj"
+python3 "$D/gltf_soup.py" "$T/m.glb" "$T/soup.ply" --unwelded
+check "assets: the GLB's triangles as an OBJ with the seam copies: blind robust intact" robust_intact "$T/seams.obj"
+check "assets: a fully unwelded PLY soup: blind robust intact" robust_intact "$T/soup.ply"
+check "assets: --no-weld reads the soup apart (not semiregular)" \
+  bash -c "! '$HWM' extract '$T/soup.ply' --key 7 --no-weld > /dev/null 2>&1"
+if command -v assimp > /dev/null; then
+  assimp export "$T/m.glb" "$T/assimp.obj" > /dev/null 2>&1
+  check "assets: assimp's OBJ of the whole scene: read on its largest semiregular component, robust intact" robust_intact "$T/assimp.obj"
+  check "assets: ... and says which component it read" test "$(json "$T/x.json" "['component']['components']")" = 3
+fi
+
+# Draco: a pipeline tool's 14-bit Draco GLB reads; hwm's own Draco output reads in draco_decoder and assimp.
+if command -v draco_transcoder > /dev/null; then
+  draco_transcoder -i "$T/m.glb" -o "$T/draco14.glb" -qp 14 > /dev/null 2>&1
+  check "assets: draco_transcoder's 14-bit Draco GLB: robust intact" robust_intact "$T/draco14.glb"
+  "$HWM" embed "$A/model.glb" "$T/hd.glb" "${K[@]}" --robust-text "(c) ACME" --draco-bits 14 > "$T/hd.txt" 2>&1
+  check "assets: --draco-bits 14 writes a Draco GLB smaller than the input" \
+    python3 -c "import os,sys; sys.exit(not os.path.getsize('$T/hd.glb') < os.path.getsize('$A/model.glb') / 2)"
+  check "assets: hwm's Draco GLB reads back, robust intact" robust_intact "$T/hd.glb"
+  python3 "$D/gltf_soup.py" "$T/hd.glb" x --draco-view "$T/hd.drc"
+  check "assets: hwm's Draco data decodes in draco_decoder" draco_decoder -i "$T/hd.drc" -o "$T/hd_dec.obj"
+  check "assets: ... with every triangle" test "$(grep -c '^f ' "$T/hd_dec.obj")" = 32768
+  if command -v assimp > /dev/null; then
+    check "assets: assimp reads hwm's Draco GLB" bash -c "assimp info '$T/hd.glb' 2>&1 | grep -q 'Faces: *32782'"
+  fi
+fi
+
+# The informed route on glTF: gltfpack's simplification to 25% (quantized positions, and -noq), the marked
+# GLB as the reference.
+if command -v gltfpack > /dev/null; then
+  for q in "" -noq; do
+    gltfpack -i "$T/m.glb" -o "$T/gp$q.glb" -si 0.25 $q > /dev/null 2>&1
+    check "assets: gltfpack -si 0.25 $q: informed robust intact against the marked GLB" robust_intact "$T/gp$q.glb" --reference "$T/m.glb"
+  done
+fi
+
+# An attack that only moves points keeps the asset; one that changes the connectivity says what it dropped.
+"$HWM" attack "$T/m.glb" "$T/noisy.glb" --noise 0.001 --seed 3 > /dev/null 2>&1
+check "assets: a noise attack on a GLB keeps every accessor but POSITION" python3 "$D/gltf_compare.py" "$T/m.glb" "$T/noisy.glb" --positions-moved
+check "assets: a simplification of a GLB says the output holds the mesh alone" \
+  bash -c "'$HWM' attack '$T/m.glb' '$T/simp.glb' --simplify 0.5 | grep -q 'holds the mesh alone'"
+
+# Bad input: a named error, a non-zero exit, nothing written.
+head -c 3000 "$A/model.glb" > "$T/cut.glb"
+check "assets: a truncated GLB is a named error" bash -c "'$HWM' info '$T/cut.glb' 2>&1 | grep -q 'cut.glb: '; test \${PIPESTATUS[0]} -ne 0"
+check "assets: --primitive out of range is a named error" \
+  bash -c "! '$HWM' embed '$A/model.glb' '$T/p.glb' --key 7 --robust-text x --primitive 9 2> '$T/err' && grep -q 'the file has 3 primitives' '$T/err' && test ! -e '$T/p.glb'"
+check "assets: --primitive 1 (two triangles) is refused as too small to mark" bash -c "! '$HWM' embed '$A/model.glb' '$T/p.glb' --key 7 --robust-text x --primitive 1 > /dev/null 2>&1 && test ! -e '$T/p.glb'"
+check "assets: --draco-bits with an OBJ output is refused" bash -c "! '$HWM' embed '$A/model.obj' '$T/d.obj' --key 7 --robust-text x --draco-bits 12 > /dev/null 2>&1 && test ! -e '$T/d.obj'"
