@@ -127,6 +127,7 @@ MeshRenderer::MeshRenderer() {
   glGenBuffers(1, &position_vbo_);
   glGenBuffers(1, &normal_vbo_);
   glGenBuffers(1, &scalar_vbo_);
+  glGenBuffers(1, &color_vbo_);
   glGenBuffers(1, &ebo_);
   glGenBuffers(1, &proxy_ebo_);
   glGenVertexArrays(1, &overlay_vao_);
@@ -139,8 +140,8 @@ MeshRenderer::~MeshRenderer() {
   cache_.reset();
   glDeleteProgram(program_);
   glDeleteProgram(overlay_program_);
-  const unsigned buffers[] = {position_vbo_, normal_vbo_, scalar_vbo_, ebo_, proxy_ebo_, overlay_vbo_};
-  glDeleteBuffers(6, buffers);
+  const unsigned buffers[] = {position_vbo_, normal_vbo_, scalar_vbo_, color_vbo_, ebo_, proxy_ebo_, overlay_vbo_};
+  glDeleteBuffers(7, buffers);
   glDeleteVertexArrays(1, &vao_);
   glDeleteVertexArrays(1, &overlay_vao_);
   glDeleteTextures(1, &overlay_texture_);
@@ -182,6 +183,7 @@ void MeshRenderer::set_mesh(const std::vector<float>& pos, const std::vector<uns
   glBindVertexArray(0);
   proxy_count_ = 0;
   clear_scalars();
+  clear_colors();
   ++mesh_uploads_;
   ++buffers_generation_;
 }
@@ -217,6 +219,28 @@ void MeshRenderer::clear_scalars() {
   glBindVertexArray(vao_);
   glDisableVertexAttribArray(2);
   glVertexAttrib1f(2, 0.0f);
+  glBindVertexArray(0);
+  ++buffers_generation_;
+}
+
+void MeshRenderer::set_colors(const std::vector<float>& rgb) {
+  if (static_cast<int>(rgb.size()) != 3 * vertex_count_)
+    throw std::invalid_argument("colour buffer has " + std::to_string(rgb.size()) + " values for " +
+                                std::to_string(vertex_count_) + " vertices (3 each)");
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, color_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(rgb.size() * sizeof(float)), rgb.data(), GL_DYNAMIC_DRAW);
+  glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(3);
+  glBindVertexArray(0);
+  ++scalar_uploads_;
+  ++buffers_generation_;
+}
+
+void MeshRenderer::clear_colors() {
+  glBindVertexArray(vao_);
+  glDisableVertexAttribArray(3);
+  glVertexAttrib3f(3, 0.8f, 0.8f, 0.82f);
   glBindVertexArray(0);
   ++buffers_generation_;
 }
@@ -270,6 +294,7 @@ void MeshRenderer::draw_with(const Camera& camera, const RenderStyle& s, int x, 
   glUniformMatrix4fv(glGetUniformLocation(program_, "u_projection"), 1, GL_FALSE, &proj[0][0]);
   glUniform1i(glGetUniformLocation(program_, "u_flat"), s.flat ? 1 : 0);
   glUniform1i(glGetUniformLocation(program_, "u_use_scalars"), s.scalars ? 1 : 0);
+  glUniform1i(glGetUniformLocation(program_, "u_use_colors"), s.colors ? 1 : 0);
   glUniform2f(glGetUniformLocation(program_, "u_range"), s.range[0], s.range[1]);
   glUniform3f(glGetUniformLocation(program_, "u_base_color"), s.base_color[0], s.base_color[1], s.base_color[2]);
   glUniform3f(glGetUniformLocation(program_, "u_line_color"), s.line_color[0], s.line_color[1], s.line_color[2]);
@@ -379,7 +404,7 @@ Image MeshRenderer::render_offscreen(const Camera& camera, const RenderStyle& st
 
 namespace {
 bool same_style(const RenderStyle& a, const RenderStyle& b) {
-  return a.flat == b.flat && a.wireframe == b.wireframe && a.scalars == b.scalars && a.colormap == b.colormap &&
+  return a.flat == b.flat && a.wireframe == b.wireframe && a.scalars == b.scalars && a.colors == b.colors && a.colormap == b.colormap &&
          a.range == b.range && a.base_color == b.base_color && a.line_color == b.line_color &&
          a.line_weight == b.line_weight && a.background == b.background && a.headlight == b.headlight &&
          a.light_dir == b.light_dir;

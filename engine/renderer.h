@@ -30,6 +30,7 @@ struct RenderStyle {
   bool flat = false;
   bool wireframe = false;
   bool scalars = false;  // colour by the scalar buffer
+  bool colors = false;   // colour by the per-vertex RGB buffer (set_colors: a texture sampled at the vertices)
   Colormap colormap = Colormap::kViridis;
   std::array<float, 2> range{0, 1};
   std::array<float, 3> base_color{0.80f, 0.80f, 0.82f};
@@ -57,6 +58,10 @@ class MeshRenderer {
   // One value per vertex; re-uploads only the scalar buffer. Throws std::invalid_argument on a size mismatch.
   void set_scalars(const std::vector<float>& values);
   void clear_scalars();
+  // Three floats in [0, 1] per vertex (RGB), shown where RenderStyle::colors is set. Throws
+  // std::invalid_argument on a size mismatch.
+  void set_colors(const std::vector<float>& rgb);
+  void clear_colors();
   bool has_mesh() const { return index_count_ > 0; }
   int mesh_uploads() const { return mesh_uploads_; }
   int scalar_uploads() const { return scalar_uploads_; }
@@ -95,7 +100,7 @@ class MeshRenderer {
   void draw_with(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, bool coarse);
   void draw_texture(unsigned texture, int x, int y, int w, int h, int fb_w, int fb_h, bool bottom_up);
   unsigned program_ = 0, overlay_program_ = 0;
-  unsigned vao_ = 0, position_vbo_ = 0, normal_vbo_ = 0, scalar_vbo_ = 0, ebo_ = 0, proxy_ebo_ = 0;
+  unsigned vao_ = 0, position_vbo_ = 0, normal_vbo_ = 0, scalar_vbo_ = 0, color_vbo_ = 0, ebo_ = 0, proxy_ebo_ = 0;
   int proxy_count_ = 0, coarse_draws_ = 0;
   unsigned overlay_vao_ = 0, overlay_vbo_ = 0, overlay_texture_ = 0, colormap_texture_ = 0;
   int colormap_loaded_ = -1;

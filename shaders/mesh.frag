@@ -1,15 +1,17 @@
 #version 330 core
 // Blinn-Phong shading under a headlight (from the eye) or a fixed light (u_light_dir, in view space);
 // smooth (interpolated normals) or flat (screen-space derivatives); scalars mapped through a colormap
-// texture over [u_range.x, u_range.y]; wireframe lines are the surface's colour taken u_line_weight of the
+// texture over [u_range.x, u_range.y], or per-vertex colours (a texture sampled at the vertices); wireframe lines are the surface's colour taken u_line_weight of the
 // way to the line colour, so that a dense wireframe over a heatmap stays readable (pure dark lines turned a
 // distance map almost black).
 in vec3 v_view_position;
 in vec3 v_view_normal;
 in float v_scalar;
+in vec3 v_color;
 
 uniform int u_flat;
 uniform int u_use_scalars;
+uniform int u_use_colors;
 uniform int u_line_pass;
 uniform vec2 u_range;
 uniform vec3 u_base_color;
@@ -31,6 +33,7 @@ void main() {
     float t = span > 0.0 ? clamp((v_scalar - u_range.x) / span, 0.0, 1.0) : 0.5;
     albedo = texture(u_colormap, vec2(t, 0.5)).rgb;
   }
+  if (u_use_colors == 1) albedo = v_color;
   vec3 l = u_headlight == 1 ? view_dir : normalize(u_light_dir);
   float diffuse = max(dot(n, l), 0.0);
   vec3 h = u_headlight == 1 ? view_dir : normalize(l + view_dir);  // headlight: the half vector is the view direction

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <span>
+#include <tuple>
 
 #include <zlib.h>
 
@@ -380,6 +381,79 @@ TEST(MeshIO, WritesAtomicallyAndRefusesBadOutput) {
   EXPECT_EQ(read_mesh(dir + "/ok.off").points[1].x, 1.0);  // the old file is intact
 }
 
+// ---- Welding (issue 39): the surface of a file whose vertices are copied along seams ----
+
+// An octahedron, as OBJ text, whose vertex 0 is stored twice (a UV seam's copy) and used by two faces each.
+std::string octahedron_with_seam_copy() {
+  return "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\nv 1 0 0\n"
+         "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 7 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 7 4 6\n";
+}
+
+TEST(Weld, CopiesAtOnePositionAreOneSurfaceVertex) {
+  ReadReport report;
+  std::vector<int> map;
+  ReadOptions o;
+  o.report = &report;
+  o.weld_map = &map;
+  const Mesh m = parse_mesh(octahedron_with_seam_copy(), "seam.obj", o);
+  EXPECT_EQ(m.num_vertices(), 6);
+  EXPECT_EQ(report.file_vertices, 7);
+  EXPECT_EQ(report.welded_copies, 1);
+  ASSERT_EQ(map.size(), 7u);
+  EXPECT_EQ(map[6], 0);  // the copy is vertex 0
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(map[i], i);
+  // Read apart, the seam is a boundary: not a closed mesh, but valid.
+  ReadOptions apart;
+  apart.weld = false;
+  EXPECT_EQ(parse_mesh(octahedron_with_seam_copy(), "seam.obj", apart).num_vertices(), 7);
+}
+
+TEST(Weld, ASoupReadsAsItsSurfaceAndAFileWithoutCopiesIsUnchanged) {
+  const Mesh base = read_mesh(test::shared("semiregular/fixtures/wtt_ico_12_42_162_642.off"));
+  std::string soup;
+  for (const Tri& t : base.faces)
+    for (int v : t) {
+      char line[128];
+      std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", base.points[v].x, base.points[v].y, base.points[v].z);
+      soup += line;
+    }
+  for (int f = 0; f < base.num_faces(); ++f) soup += "f " + std::to_string(3 * f + 1) + " " + std::to_string(3 * f + 2) + " " + std::to_string(3 * f + 3) + "\n";
+  const Mesh m = parse_mesh(soup, "soup.obj");
+  EXPECT_EQ(m.num_vertices(), base.num_vertices());
+  EXPECT_EQ(m.num_faces(), base.num_faces());
+  // Vertices are numbered by their first copy, so the welded soup's points are a permutation of the mesh's.
+  std::vector<Vec3> a = base.points, b = m.points;
+  const auto less = [](const Vec3& p, const Vec3& q) { return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z); };
+  std::sort(a.begin(), a.end(), less);
+  std::sort(b.begin(), b.end(), less);
+  EXPECT_TRUE(a == b);
+  ReadReport report;
+  ReadOptions o;
+  o.report = &report;
+  const Mesh same = parse_mesh(format_mesh(base, ".off"), "same.off", o);
+  EXPECT_EQ(report.welded_copies, 0);
+  EXPECT_TRUE(same.points == base.points && same.faces == base.faces);
+}
+
+TEST(Weld, PartsThatOnlyTouchStayApartAndATolerancePullsNearCopiesTogether) {
+  // Two tetrahedra whose tips share one position: welded they pinch into a non-manifold vertex, so the
+  // file, valid as it is, is read as it is.
+  const std::string two = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0 0 1\nv 1 1 2\nv 0 1 2\nv 1 0 2\n"
+                          "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 5 6 7\nf 5 8 6\nf 6 8 7\nf 7 8 5\n";
+  ReadReport report;
+  ReadOptions o;
+  o.report = &report;
+  EXPECT_EQ(parse_mesh(two, "two.obj", o).num_vertices(), 8);
+  EXPECT_NE(report.weld_refused.find("non-manifold"), std::string::npos);
+  // A copy 1e-9 away: apart exactly, together within a tolerance of 1e-6.
+  std::string near = octahedron_with_seam_copy();
+  near.replace(near.find("v 1 0 0\nf"), 7, "v 1.000000001 0 0");
+  EXPECT_EQ(parse_mesh(near, "near.obj").num_vertices(), 7);
+  ReadOptions tol;
+  tol.weld_tolerance = 1e-6;
+  EXPECT_EQ(parse_mesh(near, "near.obj", tol).num_vertices(), 6);
+}
+
 }  // namespace
 }  // namespace hwm
 
@@ -614,6 +688,79 @@ TEST(FileBytes, MappedViewIsTheFileAndGzipInflates) {
   EXPECT_EQ(FileBytes(gz).view(), read_file(gz));
   EXPECT_THROW(FileBytes{dir + "/missing.off"}, MeshError);
   EXPECT_THROW(FileBytes{dir}, MeshError);
+}
+
+// ---- Welding (issue 39): the surface of a file whose vertices are copied along seams ----
+
+// An octahedron, as OBJ text, whose vertex 0 is stored twice (a UV seam's copy) and used by two faces each.
+std::string octahedron_with_seam_copy() {
+  return "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\nv 1 0 0\n"
+         "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 7 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 7 4 6\n";
+}
+
+TEST(Weld, CopiesAtOnePositionAreOneSurfaceVertex) {
+  ReadReport report;
+  std::vector<int> map;
+  ReadOptions o;
+  o.report = &report;
+  o.weld_map = &map;
+  const Mesh m = parse_mesh(octahedron_with_seam_copy(), "seam.obj", o);
+  EXPECT_EQ(m.num_vertices(), 6);
+  EXPECT_EQ(report.file_vertices, 7);
+  EXPECT_EQ(report.welded_copies, 1);
+  ASSERT_EQ(map.size(), 7u);
+  EXPECT_EQ(map[6], 0);  // the copy is vertex 0
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(map[i], i);
+  // Read apart, the seam is a boundary: not a closed mesh, but valid.
+  ReadOptions apart;
+  apart.weld = false;
+  EXPECT_EQ(parse_mesh(octahedron_with_seam_copy(), "seam.obj", apart).num_vertices(), 7);
+}
+
+TEST(Weld, ASoupReadsAsItsSurfaceAndAFileWithoutCopiesIsUnchanged) {
+  const Mesh base = read_mesh(test::shared("semiregular/fixtures/wtt_ico_12_42_162_642.off"));
+  std::string soup;
+  for (const Tri& t : base.faces)
+    for (int v : t) {
+      char line[128];
+      std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", base.points[v].x, base.points[v].y, base.points[v].z);
+      soup += line;
+    }
+  for (int f = 0; f < base.num_faces(); ++f) soup += "f " + std::to_string(3 * f + 1) + " " + std::to_string(3 * f + 2) + " " + std::to_string(3 * f + 3) + "\n";
+  const Mesh m = parse_mesh(soup, "soup.obj");
+  EXPECT_EQ(m.num_vertices(), base.num_vertices());
+  EXPECT_EQ(m.num_faces(), base.num_faces());
+  // Vertices are numbered by their first copy, so the welded soup's points are a permutation of the mesh's.
+  std::vector<Vec3> a = base.points, b = m.points;
+  const auto less = [](const Vec3& p, const Vec3& q) { return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z); };
+  std::sort(a.begin(), a.end(), less);
+  std::sort(b.begin(), b.end(), less);
+  EXPECT_TRUE(a == b);
+  ReadReport report;
+  ReadOptions o;
+  o.report = &report;
+  const Mesh same = parse_mesh(format_mesh(base, ".off"), "same.off", o);
+  EXPECT_EQ(report.welded_copies, 0);
+  EXPECT_TRUE(same.points == base.points && same.faces == base.faces);
+}
+
+TEST(Weld, PartsThatOnlyTouchStayApartAndATolerancePullsNearCopiesTogether) {
+  // Two tetrahedra whose tips share one position: welded they pinch into a non-manifold vertex, so the
+  // file, valid as it is, is read as it is.
+  const std::string two = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0 0 1\nv 1 1 2\nv 0 1 2\nv 1 0 2\n"
+                          "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 5 6 7\nf 5 8 6\nf 6 8 7\nf 7 8 5\n";
+  ReadReport report;
+  ReadOptions o;
+  o.report = &report;
+  EXPECT_EQ(parse_mesh(two, "two.obj", o).num_vertices(), 8);
+  EXPECT_NE(report.weld_refused.find("non-manifold"), std::string::npos);
+  // A copy 1e-9 away: apart exactly, together within a tolerance of 1e-6.
+  std::string near = octahedron_with_seam_copy();
+  near.replace(near.find("v 1 0 0\nf"), 7, "v 1.000000001 0 0");
+  EXPECT_EQ(parse_mesh(near, "near.obj").num_vertices(), 7);
+  ReadOptions tol;
+  tol.weld_tolerance = 1e-6;
+  EXPECT_EQ(parse_mesh(near, "near.obj", tol).num_vertices(), 6);
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ add_library(hwm_watermark STATIC
   eval/evaluation.cpp
   remesh/maps.cpp
   remesh/remesher.cpp
+  remesh/transfer.cpp
   remesh/stress_shapes.cpp
   keys/keys.cpp
   schemes/payload.cpp
@@ -50,9 +51,11 @@ if(HWM_SANITIZE)
     metrics/closest_point.cpp metrics/hausdorff.cpp
     PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address")
 endif()
+# stb_image: decoding a glTF's base-colour texture for the viewer's texture map (io/gltf_io.cpp).
+pkg_check_modules(STB_IMAGE REQUIRED IMPORTED_TARGET stb)
 target_link_libraries(hwm_watermark
   PUBLIC Threads::Threads
-  PRIVATE ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF draco::draco Eigen3::Eigen OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
+  PRIVATE ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF draco::draco PkgConfig::STB_IMAGE Eigen3::Eigen OpenMeshCore OpenMeshTools TBB::tbb fec PkgConfig::SODIUM PkgConfig::GMP ZLIB::ZLIB)
 
 # libhwm_registration.so: the Open3D code of the informed extraction, loaded at run time by
 # informed/registration_loader.cpp (informed/registration_module.h), so that no other command pays for

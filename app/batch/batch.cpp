@@ -295,6 +295,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   }
   std::map<std::string, Version> versions;
   versions["original"].mesh = loaded.mesh;
+  if (!loaded.texture.empty()) versions["original"].fields["texture"] = loaded.texture;
   if (reference_file && !embed) {
     log(quiet, "informed extraction against the reference");
     summary["informed"] = check_informed(loaded.mesh, *reference_file, s).json;
@@ -306,6 +307,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     Version& w = versions["watermarked"];
     w.mesh = em.mesh;
     w.fields = displacement_maps(em.report);
+    if (!loaded.texture.empty()) w.fields["texture"] = loaded.texture;  // the same vertices
     versions["original"].fields = w.fields;
     summary["embed"] = embed_json(em.report, em.ms);
     if (job.contains("save_watermarked")) {
@@ -409,10 +411,17 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
         if (f == it->second.fields.end())
           throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"" +
                                (spec.map == "msdm" ? std::string(" (it needs \"msdm\": true in the job)") : std::string()));
-        renderer.set_scalars(f->second);
-        spec.style.range = spec.map == "authentication" ? engine::kAuthRange : spec.range.resolve(f->second);
+        if (is_color_map(spec.map)) {
+          renderer.clear_scalars();
+          renderer.set_colors(f->second);
+        } else {
+          renderer.clear_colors();
+          renderer.set_scalars(f->second);
+          spec.style.range = spec.map == "authentication" ? engine::kAuthRange : spec.range.resolve(f->second);
+        }
       } else {
         renderer.clear_scalars();
+        renderer.clear_colors();
       }
       engine::Camera cam;
       try {

@@ -149,6 +149,7 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
   j["file_vertices"] = d.report.file_vertices;
   j["welded_copies"] = d.report.welded_copies;
   j["weld_collapsed_faces"] = d.report.weld_collapsed;
+  if (!d.report.weld_refused.empty()) j["weld_refused"] = d.report.weld_refused;
   if (!d.report.primitives.empty()) {
     j["primitives"] = nlohmann::json::array();
     for (size_t i = 0; i < d.report.primitives.size(); ++i) {
@@ -228,6 +229,9 @@ std::string description_text(const std::string& path, const FileDescription& d) 
       << (d.report.weld_collapsed ? ", " + std::to_string(d.report.weld_collapsed) + " faces collapsed by it dropped"
                                   : std::string())
       << " (--no-weld reads them apart)\n";
+  if (!d.report.weld_refused.empty())
+    o << "  vertices at one position left apart: welding them would make the surface invalid ("
+      << d.report.weld_refused << ")\n";
   if (!d.report.primitives.empty()) {
     o << "  primitives (--primitive N; the one read is marked *):\n";
     for (size_t i = 0; i < d.report.primitives.size(); ++i) {

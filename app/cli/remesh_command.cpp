@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/mesh_stats.h"
 #include "io/atomic_file.h"
+#include "io/mesh_asset.h"
 #include "remesh/remesher.h"
 #include "remesh/stress_shapes.h"
 
@@ -74,7 +75,10 @@ int cmd_remesh(int argc, char** argv) {
   const bool allow_missed = args.flag("allow-missed"), propose = !args.flag("no-propose");
   const bool normalize = args.flag("normalize");
   const WriteOptions wo = write_options(args);
-  Mesh mesh = load_input(args, in);
+  // The file is kept, so that the remesh can carry its look (UVs, colours, normals, materials; mesh_asset.h).
+  MeshAsset asset;
+  Mesh mesh = read_asset(in, read_options(args), asset);
+  const Mesh surface = mesh;
   args.finish();
   check_remesh_options(o);
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
@@ -100,11 +104,13 @@ int cmd_remesh(int argc, char** argv) {
     throw ParameterError(in + ": " + e.what());
   }
   const bool write = r.targets_met() || allow_missed;
-  if (write) write_mesh(result, out, wo);
+  std::vector<std::string> notes;
+  if (write) write_remesh(asset, surface, result, normalize, out, wo, &notes);
   const Hierarchy h = analyze(result);
   nlohmann::json j = remesh_to_json(r, o);
   j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
   j["auto"] = automatic;
+  j["notes"] = notes;
   std::string advice;
   if (proposal) {
     const RemeshTry* met = nullptr;
@@ -142,6 +148,7 @@ int cmd_remesh(int argc, char** argv) {
       s << "  tried " << t.base_vertices << " base vertices: HD " << t.hd_relative * 100 << "%, RMS " << t.rms_relative * 100
         << "%, min angle " << t.min_angle_deg << ", flipped " << t.flipped << (t.met ? " (meets the targets)" : "") << "\n";
     s << "  targets " << (r.targets_met() ? "met" : "missed: " + joined(r.missed)) << "\n";
+    for (const std::string& n : notes) s << "  note: " << n << "\n";
     print(s.str());
   }
   return write ? 0 : 3;  // 3: a target missed and nothing written

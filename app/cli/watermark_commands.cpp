@@ -80,7 +80,8 @@ Mesh read_keeping_opposites(const std::string& in, const ReadOptions& ro, std::v
 }  // namespace
 
 int cmd_embed(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper"});
+  Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper",
+                            "recompute-normals"});
   if (args.positionals().size() != 2)
     throw InvalidParameter("usage: hwm embed IN OUT --key K [--robust HEX | --robust-text S] [--hc-text S | --hc-file F] [--fragile]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
@@ -124,6 +125,9 @@ int cmd_embed(int argc, char** argv) {
   AssetWriteOptions awo;
   awo.precision = p.wm.precision;
   awo.draco_bits = args.integer("draco-bits", 0);
+  // Normals are kept by default: the marks move vertices far less than shading shows, and recomputed
+  // normals would replace authored ones (hard edges, normals baked for a normal map).
+  awo.recompute_normals = args.flag("recompute-normals");
   if (awo.draco_bits < 0 || awo.draco_bits > 30) throw InvalidParameter("--draco-bits must be between 1 and 30");
   args.finish();
   if (!req.robust && !req.high_capacity && !req.fragile)
@@ -140,6 +144,9 @@ int cmd_embed(int argc, char** argv) {
   const bool keep_file = asset.keeps(out);
   if (awo.draco_bits > 0 && !keep_file)
     throw InvalidParameter("--draco-bits: only a glTF output (.glb, .gltf) of a glTF input can be Draco-compressed");
+  if (awo.recompute_normals && !(keep_file && (asset.extension == ".glb" || asset.extension == ".gltf")))
+    throw InvalidParameter("--recompute-normals: only a glTF output of a glTF input has its NORMAL recomputed (an OBJ's vn "
+                           "and a PLY's nx, ny, nz are kept as they are)");
   std::vector<std::string> notes;
   // The input is checked as read_mesh would have; the analysis starts on its half-edges while the vertices
   // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).

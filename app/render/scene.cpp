@@ -48,6 +48,7 @@ std::string map_title(const std::string& map) {
   if (map == "msdm") return "local MSDM";
   if (map == "informed_distance") return "distance to the suspect surface";
   if (map == "erased") return "erased (no suspect surface)";
+  if (map == "texture") return "base colour (texture at the vertices)";
   return map;
 }
 
@@ -86,7 +87,7 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
     }
     s.style.flat = j.value("flat", false);
     s.style.wireframe = j.value("wireframe", false);
-    s.style.colorbar = j.value("colorbar", s.map != "none");
+    s.style.colorbar = j.value("colorbar", s.map != "none" && !is_color_map(s.map));
     s.transparent = j.value("transparent", false);
     s.width = cli::json_int(j, "width", s.width, 16, 8192);
     s.height = cli::json_int(j, "height", s.height, 16, 8192);
@@ -110,7 +111,9 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(e.what());
   }
-  s.style.scalars = s.map != "none";
+  s.style.scalars = s.map != "none" && !is_color_map(s.map);
+  s.style.colors = is_color_map(s.map);
+  if (s.style.colors) s.style.colorbar = false;
   s.style.colorbar_title = map_title(s.map);
   s.style.colorbar_unit = map_unit(s.map);
   return s;

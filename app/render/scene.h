@@ -40,9 +40,12 @@ engine::Camera spec_camera(engine::MeshRenderer& r, const RenderSpec& spec);
 // The per-vertex maps a view can show (the viewer's map list, a render's "map").
 inline constexpr const char* kMapNames[] = {"none",  "robust",         "high_capacity", "fragile",
                                             "total", "authentication", "distance",      "msdm",
-                                            "informed_distance", "erased"};
+                                            "informed_distance", "erased", "texture"};
 inline constexpr int kMapCount = sizeof(kMapNames) / sizeof(kMapNames[0]);
 std::string map_title(const std::string& map);
+// "texture": the file's base colour per vertex (three floats per vertex, MeshRenderer::set_colors), not a
+// scalar through a colormap.
+inline bool is_color_map(const std::string& map) { return map == "texture"; }
 // The unit of a map's values, for the colour bar: "mesh units" for displacements and distances, "0 to 1"
 // for MSDM, empty for categorical maps.
 std::string map_unit(const std::string& map);

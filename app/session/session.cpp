@@ -40,6 +40,7 @@ LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params
   Mesh m = read_asset(path, {}, *asset);
   progress.update(0.5);
   LoadedMesh l = describe_mesh(std::move(m), path, params);
+  for (const auto& c : surface_colors(*asset, l.mesh, l.texture_note)) l.texture.insert(l.texture.end(), c.begin(), c.end());
   l.asset = std::move(asset);
   progress.update(1.0);
   return l;

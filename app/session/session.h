@@ -46,6 +46,10 @@ struct LoadedMesh {
   // The file as read (mesh_asset.h), so that a marked copy saved in the input's format keeps everything but
   // the positions; null for a mesh made in memory (a remesh).
   std::shared_ptr<const MeshAsset> asset;
+  // The file's base colour at each vertex, three floats per vertex (mesh_asset.h surface_colors: a glTF's
+  // texture, or vertex colours), for the "texture" map; empty with texture_note saying why.
+  std::vector<float> texture;
+  std::string texture_note;
 };
 // Saves `mesh` (a version of `source`: the watermarked or an attacked copy) to `path`: through the input's
 // file when the connectivity is the input's and `path` has its format (UVs, normals, materials, seams kept),

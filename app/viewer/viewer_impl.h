@@ -355,6 +355,8 @@ class Viewer {
   std::weak_ptr<const Hierarchy> proxy_of_;
   int moving_frames_ = 0;  // frames still drawn with the proxies (set by a drag, a wheel turn or a script)
   bool same_connectivity(const Mesh& m) const;
+  // Gives `v` the "texture" map (the loaded file's base colour per vertex) when it has the loaded connectivity.
+  void add_texture(Version& v) const;
   json picked_readout_ = nullptr;  // picked_json(), cached under picked_key_
   std::string picked_key_;
   float overflow_px_ = 0;

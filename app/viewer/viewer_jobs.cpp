@@ -20,6 +20,7 @@ void Viewer::open(const std::string& path) {
       side_by_side_ = false;
       informed_.reset();
       versions_[kOriginal].mesh = loaded->mesh;
+      add_texture(versions_[kOriginal]);
       versions_[kOriginal].description = fs::path(loaded->path).filename().string();
       // A fresh number from the viewer's counter: the reset above put every version's back to 0, so a
       // per-version increment gave the new mesh the previous one's number and it was never uploaded.
@@ -35,6 +36,7 @@ void Viewer::open(const std::string& path) {
       recent_.add(loaded->path);
       window_.set_title("hwm - " + loaded->path);
       log("loaded " + loaded->path + (loaded->semiregular ? "" : " (not semiregular: " + loaded->stats.reason + ")"));
+      if (!loaded->texture.empty()) log("  the texture map shows the file's base colour at each vertex (map: texture)");
       if (!loaded->semiregular) show_remesh_hint_ = true;
       choose_levels();
     };
@@ -98,6 +100,8 @@ void Viewer::embed() {
       versions_[kOriginal].fields = w.fields;
       versions_[kOriginal].fields.erase("authentication");
       versions_[kOriginal].fields.erase("msdm");
+      add_texture(w);
+      add_texture(versions_[kOriginal]);
       versions_[kAttacked] = Version{};
       clear_attack_history();  // they attacked the previous watermarked mesh
       attack_distortion_.reset();
@@ -111,6 +115,10 @@ void Viewer::embed() {
       for (const std::string& warning : embed_warnings(e->report)) log("warning: " + warning);
     };
   });
+}
+
+void Viewer::add_texture(Version& v) const {
+  if (loaded_ && !loaded_->texture.empty() && v.mesh && same_connectivity(*v.mesh)) v.fields["texture"] = loaded_->texture;
 }
 
 void Viewer::attack() {
@@ -154,6 +162,7 @@ void Viewer::attack() {
         v.check = *c;
       }
       v.description = a.describe();
+      add_texture(v);  // an attack that only moves points keeps the texture's vertices
       v.generation = ++generation_;
       attack_distortion_ = *d;
       record_attack();

@@ -31,11 +31,12 @@ engine::RenderStyle Viewer::style_for(const Slot& s) const {
   st.background = {background_[0], background_[1], background_[2], 1.0f};
   st.base_color = base_color_;
   st.headlight = headlight_;
-  st.scalars = !s.map.empty() && s.map != "none";
+  st.scalars = !s.map.empty() && s.map != "none" && !is_color_map(s.map);
+  st.colors = is_color_map(s.map);
   st.colormap = s.map == "authentication" ? engine::Colormap::kAuthentication : colormap_;
   st.range = range_used_;
   if (s.map == "authentication") st.range = engine::kAuthRange;
-  st.colorbar = colorbar_;
+  st.colorbar = colorbar_ && !st.colors;
   st.colorbar_title = map_title(s.map);
   st.colorbar_unit = map_unit(s.map);
   return st;
@@ -64,11 +65,21 @@ void Viewer::sync_slot(Slot& s, int version) {
   }
   const std::string want = v.fields.count(map_) ? map_ : "none";
   if (s.map != want || s.field_generation != v.generation || range_dirty_) {
-    if (want == "none") s.renderer->clear_scalars();
-    else if (s.map != want || s.field_generation != v.generation) s.renderer->set_scalars(v.fields[want]);
+    if (want == "none") {
+      s.renderer->clear_scalars();
+      s.renderer->clear_colors();
+    } else if (s.map != want || s.field_generation != v.generation) {
+      if (is_color_map(want)) {
+        s.renderer->clear_scalars();
+        s.renderer->set_colors(v.fields[want]);
+      } else {
+        s.renderer->clear_colors();
+        s.renderer->set_scalars(v.fields[want]);
+      }
+    }
     s.map = want;
     s.field_generation = v.generation;
-    if (want != "none" && want != "authentication") range_used_ = range_.resolve(v.fields[want]);
+    if (want != "none" && want != "authentication" && !is_color_map(want)) range_used_ = range_.resolve(v.fields[want]);
   }
 }
 

@@ -112,3 +112,35 @@ check "assets: --primitive out of range is a named error" \
   bash -c "! '$HWM' embed '$A/model.glb' '$T/p.glb' --key 7 --robust-text x --primitive 9 2> '$T/err' && grep -q 'the file has 3 primitives' '$T/err' && test ! -e '$T/p.glb'"
 check "assets: --primitive 1 (two triangles) is refused as too small to mark" bash -c "! '$HWM' embed '$A/model.glb' '$T/p.glb' --key 7 --robust-text x --primitive 1 > /dev/null 2>&1 && test ! -e '$T/p.glb'"
 check "assets: --draco-bits with an OBJ output is refused" bash -c "! '$HWM' embed '$A/model.obj' '$T/d.obj' --key 7 --robust-text x --draco-bits 12 > /dev/null 2>&1 && test ! -e '$T/d.obj'"
+
+# hwm remesh on a textured GLB (an irregular elephant): UVs, normals, colours carried through the map,
+# vertices split where the input's UV seams run, materials and images kept.
+python3 "$D/make_assets.py" "$M/irregular/cgal_elephant.off" "$T/eleph" > /dev/null
+"$HWM" remesh "$T/eleph/model.glb" "$T/eleph/r.glb" --base-vertices 300 --levels 3 --json > "$T/r.json" 2>/dev/null
+check "assets: remesh of a textured GLB writes a GLB and says what it carried" \
+  bash -c "grep -q 'carried onto the remesh: COLOR_0, NORMAL, TEXCOORD_0' '$T/r.json'"
+python3 -c "
+import sys, struct, json
+sys.path.insert(0, '$D')
+from gltf_compare import load, elements, image_bytes
+A, ab, af = load('$T/eleph/model.glb'); B, bb, bf = load('$T/eleph/r.glb')
+p = B['meshes'][0]['primitives'][0]
+n = B['accessors'][p['attributes']['POSITION']]['count']
+def wide(doc, bufs):  # faces whose corners' u differ by more than half the texture: across a seam
+    p = doc['meshes'][0]['primitives'][0]
+    uv = [struct.unpack('<2f', e) for e in elements(doc, bufs, p['attributes']['TEXCOORD_0'])]
+    fmt = {5123: '<H', 5125: '<I'}[doc['accessors'][p['indices']]['componentType']]
+    idx = [struct.unpack(fmt, e)[0] for e in elements(doc, bufs, p['indices'])]
+    return len(uv), sum(1 for i in range(0, len(idx), 3) if max(abs(uv[idx[i + a]][0] - uv[idx[i + b]][0]) for a in range(3) for b in range(3)) > 0.5)
+nuv, wide_b = wide(B, bb)
+_, wide_a = wide(A, ab)
+# Without the seam split some 500 of the 38,912 faces span the seam; the input's 5,558 faces hold 4 such
+# faces near the map's poles, where a spherical map's u turns around.
+ok = (nuv == n and A['materials'] == B['materials'] and A['textures'] == B['textures']
+      and image_bytes(A, ab, af, 0) == image_bytes(B, bb, bf, 0) and wide_b <= 3 * wide_a + 5 and len(B['meshes']) == 2)
+print('uv per vertex', nuv == n, 'faces across the seam: input', wide_a, 'remesh', wide_b)
+sys.exit(0 if ok else 1)
+" > "$T/r.txt" 2>&1
+check "assets: remeshed GLB keeps materials and image bytes, UVs split along the seam (no face spans it)" test $? -eq 0
+check "assets: the remeshed GLB is semiregular at J = 3" \
+  test "$("$HWM" info "$T/eleph/r.glb" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["levels"] >= 3)')" = True

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <tuple>
 
@@ -12,13 +13,16 @@
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 #include <nlohmann/json.hpp>
+#include <stb_image.h>
 #include <tiny_gltf.h>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
 
 namespace tinygltf {
-std::string base64_encode(unsigned char const*, unsigned int len);  // in libtinygltf, declared by its implementation part
+// In libtinygltf, declared by its implementation part.
+std::string base64_encode(unsigned char const*, unsigned int len);
+std::string base64_decode(std::string const& s);
 }
 
 namespace hwm {
@@ -652,6 +656,18 @@ std::string glb_bytes(const std::string& json_text, const std::vector<unsigned c
   return out;
 }
 
+std::string type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_VEC2: return "VEC2";
+    case TINYGLTF_TYPE_VEC3: return "VEC3";
+    case TINYGLTF_TYPE_VEC4: return "VEC4";
+    case TINYGLTF_TYPE_MAT2: return "MAT2";
+    case TINYGLTF_TYPE_MAT3: return "MAT3";
+    case TINYGLTF_TYPE_MAT4: return "MAT4";
+    default: return "SCALAR";
+  }
+}
+
 ojson json_of(const tinygltf::Value& v) {
   if (v.IsInt()) return v.GetNumberAsInt();
   if (v.IsNumber()) return v.GetNumberAsDouble();
@@ -757,8 +773,14 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
   for (size_t i = 0; i < model.accessors.size(); ++i) {
     const tinygltf::Accessor& a = model.accessors[i];
     if (i >= was.accessors.size()) {
-      ojson n = {{"componentType", a.componentType}, {"count", a.count}, {"type", "SCALAR"}};
+      ojson n = ojson::object();
       if (a.bufferView >= 0) n["bufferView"] = a.bufferView;
+      n["componentType"] = a.componentType;
+      if (a.normalized) n["normalized"] = true;
+      n["count"] = a.count;
+      n["type"] = type_name(a.type);
+      if (!a.minValues.empty()) n["min"] = a.minValues;
+      if (!a.maxValues.empty()) n["max"] = a.maxValues;
       accessors.push_back(n);
       continue;
     }
@@ -782,6 +804,9 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
   const tinygltf::Primitive& old_prim = was.meshes[src.mesh].primitives[src.primitive];
   ojson& jp = j["meshes"][src.mesh]["primitives"][src.primitive];
   if (prim.indices != old_prim.indices) jp["indices"] = prim.indices;
+  if (prim.attributes != old_prim.attributes)
+    for (const auto& [name, accessor] : prim.attributes) jp["attributes"][name] = accessor;
+  if (prim.targets.empty() && !old_prim.targets.empty()) jp.erase("targets");
   if (has_draco(prim)) {
     jp["extensions"][kDraco] = json_of(prim.extensions.at(kDraco));
   } else if (jp.contains("extensions") && jp["extensions"].contains(kDraco)) {
@@ -800,7 +825,7 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
     if (compactable(j)) {
       const size_t saved = compact(j, buffers);
       for (size_t i = 0; i < buffers.size(); ++i) model.buffers[i].data = std::move(buffers[i]);
-      if (notes && saved) notes->push_back("the uncompressed attributes Draco replaced were dropped (" + std::to_string(saved) + " bytes)");
+      if (notes && saved) notes->push_back("the bytes no part of the file names any more were dropped (" + std::to_string(saved) + " bytes)");
     } else if (notes) {
       notes->push_back("an extension of the file may name bufferViews: the uncompressed attribute bytes are left in the buffer");
     }
@@ -895,11 +920,248 @@ std::vector<std::pair<std::string, std::string>> format_gltf(const GltfFile& sou
   if (notes && e.type != TINYGLTF_COMPONENT_TYPE_FLOAT && e.type != TINYGLTF_COMPONENT_TYPE_DOUBLE)
     notes->push_back("POSITION is stored as " + component_name(e.type) + (e.normalized ? " normalized" : "") +
                      ": the marked positions were rounded to it (up to " + std::to_string(rounding) + ")");
+  if (options.recompute_normals) {
+    const auto nit = prim.attributes.find("NORMAL");
+    if (nit == prim.attributes.end()) {
+      if (notes) notes->push_back("--recompute-normals: the primitive has no NORMAL; nothing recomputed");
+    } else {
+      const Elements ne = elements_of(file.model, nit->second, file, "NORMAL");
+      if (ne.components != 3 || ne.type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+        throw Error(out + ": --recompute-normals: NORMAL is not a float32 VEC3 accessor");
+      // Copies of a vertex with the same old position and normal are one shading vertex (a UV seam's
+      // copies); copies with another normal stay apart (a hard edge).
+      const std::vector<Vec3> old_positions = positions_of(const_cast<GltfFile&>(source), source.model.meshes[file.mesh].primitives[file.primitive]);
+      const std::vector<Tri> faces = triangles_of(file, prim, file.vertices);
+      std::map<std::array<std::uint32_t, 6>, int> group_of;
+      std::vector<int> group(ne.count);
+      for (size_t i = 0; i < ne.count; ++i) {
+        std::array<std::uint32_t, 6> key{};
+        const float p[3] = {static_cast<float>(old_positions[i].x), static_cast<float>(old_positions[i].y), static_cast<float>(old_positions[i].z)};
+        std::memcpy(key.data(), p, 12);
+        std::memcpy(key.data() + 3, ne.base + i * ne.stride, 12);
+        group[i] = group_of.emplace(key, static_cast<int>(group_of.size())).first->second;
+      }
+      std::vector<Vec3> sum(group_of.size(), Vec3{0, 0, 0});
+      for (const Tri& t : faces) {
+        const Vec3 n = cross(points[t[1]] - points[t[0]], points[t[2]] - points[t[0]]);  // twice the area, oriented
+        for (int v : t) sum[group[v]] = sum[group[v]] + n;
+      }
+      for (size_t i = 0; i < ne.count; ++i) {
+        const Vec3 s = sum[group[i]];
+        const double len = norm(s);
+        if (!(len > 0)) continue;  // a vertex of no face keeps its normal
+        const double n[3] = {s.x / len, s.y / len, s.z / len};
+        for (int k = 0; k < 3; ++k) write_component(ne.base + i * ne.stride + 4 * k, TINYGLTF_COMPONENT_TYPE_FLOAT, false, n[k]);
+      }
+      if (notes) notes->push_back("NORMAL recomputed from the marked positions (TANGENT kept)");
+    }
+  }
   if (options.draco_bits > 0) {
     if (options.draco_bits > 30) throw ParameterError("--draco-bits must be between 1 and 30");
     encode_draco(file, prim, options.draco_bits);
   }
   return patched_files(source, file.model, out, options.draco_bits > 0, notes);
+}
+
+void gltf_primitive_data(const GltfFile& source, std::vector<Vec3>& points, std::vector<Tri>& faces,
+                         std::vector<VertexAttribute>& attributes) {
+  GltfFile& file = const_cast<GltfFile&>(source);  // elements_of only reads here
+  const tinygltf::Primitive& prim = file.model.meshes[file.mesh].primitives[file.primitive];
+  points = positions_of(file, prim);
+  faces = triangles_of(file, prim, static_cast<long long>(points.size()));
+  attributes.clear();
+  for (const auto& [name, accessor] : prim.attributes) {
+    if (name == "POSITION") continue;
+    const Elements e = elements_of(file.model, accessor, file, name);
+    VertexAttribute a;
+    a.name = name;
+    a.components = e.components;
+    a.integer = e.type != TINYGLTF_COMPONENT_TYPE_FLOAT && e.type != TINYGLTF_COMPONENT_TYPE_DOUBLE && !e.normalized;
+    const int csize = component_size(e.type);
+    a.values.resize(e.count * e.components);
+    for (size_t i = 0; i < e.count; ++i)
+      for (int k = 0; k < e.components; ++k)
+        a.values[i * e.components + k] = read_component(e.base + i * e.stride + k * csize, e.type, e.normalized);
+    attributes.push_back(std::move(a));
+  }
+}
+
+std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const GltfFile& source, const TransferredMesh& mesh,
+                                                                      const std::string& out, std::vector<std::string>* notes) {
+  GltfFile file = source;
+  tinygltf::Model& model = file.model;
+  tinygltf::Primitive& prim = model.meshes[file.mesh].primitives[file.primitive];
+  if (has_draco(prim)) {
+    prim.extensions.erase(kDraco);
+    drop_extension_if_unused(model, kDraco);
+    file.decoded.clear();
+    if (notes) notes->push_back("the Draco primitive is written uncompressed");
+  }
+  if (!prim.targets.empty()) {
+    prim.targets.clear();
+    if (notes) notes->push_back("the primitive's morph targets cannot follow a remesh: dropped");
+  }
+  const int b = binary_buffer(model);
+  const size_t n = mesh.points.size();
+  // The primitive's old accessors that nothing else names lose their data (compaction drops its bytes).
+  std::vector<int> old_accessors;
+  for (const auto& [name, a] : prim.attributes) old_accessors.push_back(a);
+  if (prim.indices >= 0) old_accessors.push_back(prim.indices);
+  std::vector<char> named_elsewhere(model.accessors.size(), 0);
+  const auto mark = [&](int a) {
+    if (a >= 0 && a < static_cast<int>(named_elsewhere.size())) named_elsewhere[a] = 1;
+  };
+  for (int m = 0; m < static_cast<int>(model.meshes.size()); ++m)
+    for (int p = 0; p < static_cast<int>(model.meshes[m].primitives.size()); ++p) {
+      if (m == file.mesh && p == file.primitive) continue;
+      const tinygltf::Primitive& o = model.meshes[m].primitives[p];
+      for (const auto& [name, a] : o.attributes) mark(a);
+      mark(o.indices);
+      for (const auto& t : o.targets)
+        for (const auto& [name, a] : t) mark(a);
+    }
+  for (const tinygltf::Animation& an : model.animations)
+    for (const tinygltf::AnimationSampler& sm : an.samplers) {
+      mark(sm.input);
+      mark(sm.output);
+    }
+  for (const tinygltf::Skin& sk : model.skins)
+    mark(sk.inverseBindMatrices);
+  std::map<std::string, int> replaced;
+  for (const auto& [name, old_index] : prim.attributes) {
+    const tinygltf::Accessor old = model.accessors[old_index];
+    tinygltf::Accessor a;
+    a.componentType = old.componentType == TINYGLTF_COMPONENT_TYPE_DOUBLE ? TINYGLTF_COMPONENT_TYPE_FLOAT : old.componentType;
+    a.normalized = old.normalized;
+    a.type = old.type;
+    a.count = n;
+    const int comps = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(old.type));
+    const int csize = component_size(a.componentType);
+    std::vector<unsigned char> bytes(n * comps * csize);
+    const VertexAttribute* from = nullptr;
+    for (const VertexAttribute& t : mesh.attributes)
+      if (t.name == name) from = &t;
+    if (name != "POSITION" && (!from || from->components != comps)) {
+      if (notes) notes->push_back("attribute " + name + " could not be carried onto the remesh: dropped");
+      continue;
+    }
+    std::vector<double> lo(comps, std::numeric_limits<double>::infinity()), hi(comps, -std::numeric_limits<double>::infinity());
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < comps; ++k) {
+        const double v = name == "POSITION" ? (k == 0 ? mesh.points[i].x : k == 1 ? mesh.points[i].y : mesh.points[i].z)
+                                            : from->values[i * comps + k];
+        const double stored = write_component(bytes.data() + (i * comps + k) * csize, a.componentType, a.normalized, v);
+        lo[k] = std::min(lo[k], stored);
+        hi[k] = std::max(hi[k], stored);
+      }
+    if (name == "POSITION" || !old.minValues.empty()) a.minValues = lo, a.maxValues = hi;
+    a.bufferView = append_view(model, b, bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+    model.accessors.push_back(a);
+    replaced[name] = static_cast<int>(model.accessors.size()) - 1;
+  }
+  prim.attributes = replaced;
+  std::vector<unsigned char> idx(mesh.faces.size() * 12);
+  for (size_t f = 0; f < mesh.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t x = static_cast<std::uint32_t>(mesh.faces[f][k]);
+      std::memcpy(idx.data() + (f * 3 + k) * 4, &x, 4);
+    }
+  tinygltf::Accessor i;
+  i.bufferView = append_view(model, b, idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  i.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  i.type = TINYGLTF_TYPE_SCALAR;
+  i.count = mesh.faces.size() * 3;
+  model.accessors.push_back(i);
+  prim.indices = static_cast<int>(model.accessors.size()) - 1;
+  for (int a : old_accessors)
+    if (a >= 0 && a < static_cast<int>(named_elsewhere.size()) && !named_elsewhere[a]) {
+      model.accessors[a].bufferView = -1;
+      model.accessors[a].byteOffset = 0;
+    }
+  return patched_files(source, model, out, true, notes);
+}
+
+bool gltf_base_colors(const GltfFile& source, std::vector<std::array<double, 3>>& colors, std::string& why) {
+  GltfFile& file = const_cast<GltfFile&>(source);  // elements_of only reads here
+  const tinygltf::Model& model = file.model;
+  const tinygltf::Primitive& prim = model.meshes[file.mesh].primitives[file.primitive];
+  colors.assign(static_cast<size_t>(file.vertices), {1.0, 1.0, 1.0});
+  std::array<double, 4> factor{1, 1, 1, 1};
+  int texture = -1, texcoord = 0;
+  if (prim.material >= 0 && prim.material < static_cast<int>(model.materials.size())) {
+    const tinygltf::PbrMetallicRoughness& pbr = model.materials[prim.material].pbrMetallicRoughness;
+    for (size_t k = 0; k < 4 && k < pbr.baseColorFactor.size(); ++k) factor[k] = pbr.baseColorFactor[k];
+    texture = pbr.baseColorTexture.index;
+    texcoord = pbr.baseColorTexture.texCoord;
+  }
+  const auto color0 = prim.attributes.find("COLOR_0");
+  if (texture < 0 || texture >= static_cast<int>(model.textures.size())) {
+    if (color0 != prim.attributes.end()) {
+      const Elements e = elements_of(file.model, color0->second, file, "COLOR_0");
+      const int csize = component_size(e.type);
+      for (size_t i = 0; i < e.count && i < colors.size(); ++i)
+        for (int k = 0; k < 3; ++k) colors[i][k] = factor[k] * read_component(e.base + i * e.stride + k * csize, e.type, e.normalized);
+      return true;
+    }
+    if (prim.material < 0) {
+      why = "the primitive has no material and no COLOR_0";
+      return false;
+    }
+    for (auto& c : colors) c = {factor[0], factor[1], factor[2]};
+    return true;
+  }
+  const int source_image = model.textures[texture].source;
+  if (source_image < 0 || source_image >= static_cast<int>(model.images.size())) {
+    why = "the base-colour texture names no image (an extension's image format, such as KTX2, which hwm cannot decode)";
+    return false;
+  }
+  const tinygltf::Image& im = model.images[source_image];
+  std::string bytes;
+  if (im.bufferView >= 0 && im.bufferView < static_cast<int>(model.bufferViews.size())) {
+    const tinygltf::BufferView& v = model.bufferViews[im.bufferView];
+    const std::vector<unsigned char>& b = model.buffers.at(v.buffer).data;
+    if (v.byteOffset + v.byteLength > b.size()) {
+      why = "the base-colour image reaches beyond its buffer";
+      return false;
+    }
+    bytes.assign(b.begin() + v.byteOffset, b.begin() + v.byteOffset + v.byteLength);
+  } else if (im.uri.rfind("data:", 0) == 0) {
+    bytes = tinygltf::base64_decode(im.uri.substr(im.uri.find(',') + 1));
+  } else {
+    try {
+      bytes = read_file((std::filesystem::path(file.folder) / im.uri).string());
+    } catch (const Error& e) {
+      why = std::string("the base-colour image cannot be read: ") + e.what();
+      return false;
+    }
+  }
+  int w = 0, h = 0, n = 0;
+  unsigned char* pixels = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                static_cast<int>(bytes.size()), &w, &h, &n, 3);
+  if (!pixels) {
+    why = "the base-colour image (" + (im.mimeType.empty() ? im.uri : im.mimeType) + ") does not decode: " + stbi_failure_reason();
+    return false;
+  }
+  const auto uv = prim.attributes.find("TEXCOORD_" + std::to_string(texcoord));
+  if (uv == prim.attributes.end()) {
+    stbi_image_free(pixels);
+    why = "the material's texture reads TEXCOORD_" + std::to_string(texcoord) + ", which the primitive lacks";
+    return false;
+  }
+  const Elements e = elements_of(file.model, uv->second, file, "TEXCOORD");
+  const int csize = component_size(e.type);
+  for (size_t i = 0; i < e.count && i < colors.size(); ++i) {
+    const double u = read_component(e.base + i * e.stride, e.type, e.normalized);
+    const double v = read_component(e.base + i * e.stride + csize, e.type, e.normalized);
+    const auto wrap = [](double t, int size) {
+      const double f = t - std::floor(t);
+      return std::clamp(static_cast<int>(f * size), 0, size - 1);
+    };
+    const unsigned char* p = pixels + (static_cast<size_t>(wrap(v, h)) * w + wrap(u, w)) * 3;
+    for (int k = 0; k < 3; ++k) colors[i][k] = factor[k] * p[k] / 255.0;
+  }
+  stbi_image_free(pixels);
+  return true;
 }
 
 std::string format_plain_gltf(std::span<const Vec3> points, std::span<const Tri> faces, bool glb) {

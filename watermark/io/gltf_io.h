@@ -9,6 +9,7 @@
 // Draco again. tinygltf's headers stay inside gltf_io.cpp.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 #include <string_view>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "io/mesh_io.h"
+#include "remesh/transfer.h"
 
 namespace hwm {
 
@@ -28,6 +30,9 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
 
 struct GltfWriteOptions {
   int draco_bits = 0;  // > 0: the marked primitive is written with KHR_draco_mesh_compression, positions on this many bits
+  // Recompute the marked primitive's NORMAL from the marked positions (area-weighted over the faces of each
+  // vertex's copies that share its position and its old normal, so hard edges stay hard); TANGENT is kept.
+  bool recompute_normals = false;
 };
 
 // The files that writing `file` with the chosen primitive's POSITION set to `points` (one per vertex of the
@@ -37,6 +42,25 @@ struct GltfWriteOptions {
 std::vector<std::pair<std::string, std::string>> format_gltf(const GltfFile& file, std::span<const Vec3> points,
                                                              const std::string& out, const GltfWriteOptions& options = {},
                                                              std::vector<std::string>* notes = nullptr);
+
+// The marked primitive as its file stores it, for carrying its attributes onto a remesh (remesh/transfer.h):
+// its vertices, its triangles over them, and every attribute but POSITION per vertex (as doubles: normalized
+// integers as their [0, 1] or [-1, 1] values).
+void gltf_primitive_data(const GltfFile& file, std::vector<Vec3>& points, std::vector<Tri>& faces,
+                         std::vector<VertexAttribute>& attributes);
+
+// The files of `file` with its marked primitive replaced by `mesh` (a remesh carrying the primitive's
+// attributes: every attribute of the primitive and its indices get new accessors, the old ones' bytes are
+// dropped where no other part names them); everything else as format_gltf keeps it.
+std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const GltfFile& file, const TransferredMesh& mesh,
+                                                                      const std::string& out,
+                                                                      std::vector<std::string>* notes = nullptr);
+
+// The marked primitive's base colour per vertex of the file (RGB in [0, 1]): its material's base-colour
+// texture (decoded by stb_image, sampled at the nearest texel of the vertex's TEXCOORD, wrapping) times the
+// base-colour factor, else its COLOR_0, else the factor. False, with `why`, when the primitive has no
+// material colour at all or its texture cannot be decoded (KTX2, a missing file).
+bool gltf_base_colors(const GltfFile& file, std::vector<std::array<double, 3>>& colors, std::string& why);
 
 // The bytes of a new glTF file holding `points` (as float32) and `faces` alone (one mesh, one primitive, one
 // node), for the outputs that have no file to keep (write_mesh to .glb or .gltf, the buffer embedded).

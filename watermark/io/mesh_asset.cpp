@@ -8,7 +8,9 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "core/mesh_stats.h"
 #include "io/gltf_io.h"
+#include "remesh/transfer.h"
 
 namespace hwm {
 
@@ -119,6 +121,9 @@ AssetFileWriter::AssetFileWriter(const MeshAsset& asset, std::span<const Vec3> s
   if (!asset.keeps(out)) throw Error(out + ": internal: the asset of " + asset.path + " does not write this format");
   if (options.draco_bits > 0 && !is_gltf(asset.extension))
     throw ParameterError("--draco-bits: only a glTF output (.glb, .gltf) can be Draco-compressed");
+  if (options.recompute_normals && !is_gltf(asset.extension))
+    throw ParameterError("--recompute-normals: only a glTF's NORMAL is recomputed (an OBJ's vn and a PLY's nx, ny, nz "
+                         "are kept as they are)");
   for (size_t v = 0; v < surface.size(); ++v)
     if (!is_finite(surface[v]))
       throw Error(out + ": refusing to write: vertex " + std::to_string(v) + " has a non-finite coordinate");
@@ -136,6 +141,7 @@ AssetFileWriter::AssetFileWriter(const MeshAsset& asset, std::span<const Vec3> s
     }
     GltfWriteOptions go;
     go.draco_bits = options.draco_bits;
+    go.recompute_normals = options.recompute_normals;
     files = format_gltf(*asset.capture.gltf, file_points, out, go, notes);
   } else if (!asset.capture.binary_fields.empty()) {
     bool rounded = false;
@@ -180,6 +186,81 @@ void write_version(const MeshAsset* asset, const Mesh& original, const Mesh& ver
   write_mesh(version, out, wo);
   if (notes && asset && asset->keeps(out))
     notes->push_back("the connectivity changed: " + out + " holds the mesh alone, not the rest of " + asset->path);
+}
+
+std::vector<std::array<float, 3>> surface_colors(const MeshAsset& asset, const Mesh& surface, std::string& why) {
+  std::vector<std::array<float, 3>> out;
+  if (is_gltf(asset.extension) && asset.capture.gltf) {
+    std::vector<std::array<double, 3>> per_file;
+    if (!gltf_base_colors(*asset.capture.gltf, per_file, why)) return {};
+    out.assign(surface.points.size(), {0.8f, 0.8f, 0.82f});
+    std::vector<char> set(surface.points.size(), 0);
+    for (size_t i = 0; i < asset.surface_of.size() && i < per_file.size(); ++i) {
+      const int s = asset.surface_of[i];
+      if (s < 0 || s >= static_cast<int>(out.size()) || set[s]) continue;
+      set[s] = 1;
+      out[s] = {static_cast<float>(per_file[i][0]), static_cast<float>(per_file[i][1]), static_cast<float>(per_file[i][2])};
+    }
+    return out;
+  }
+  if (surface.colors.size() == surface.points.size() && !surface.colors.empty()) {
+    for (const auto& c : surface.colors) out.push_back({c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f});
+    return out;
+  }
+  why = "the file holds no texture and no vertex colours";
+  return {};
+}
+
+void write_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& remeshed, bool normalized, const std::string& out,
+                  const WriteOptions& wo, std::vector<std::string>* notes) {
+  if (is_gltf(asset.extension) && asset.capture.gltf && asset.keeps(out)) {
+    Mesh file;
+    std::vector<VertexAttribute> attributes;
+    gltf_primitive_data(*asset.capture.gltf, file.points, file.faces, attributes);
+    if (normalized) normalize_to_unit_sphere(file);
+    const TransferredMesh t = transfer_attributes(remeshed, file.points, file.faces, attributes);
+    std::vector<std::unique_ptr<AtomicFileWriter>> files;
+    for (auto& [path, bytes] : format_gltf_replaced(*asset.capture.gltf, t, out, notes)) {
+      files.push_back(std::make_unique<AtomicFileWriter>(path));
+      files.back()->write(bytes);
+    }
+    for (auto& f : files) f->commit();
+    if (notes) {
+      std::string carried;
+      for (const VertexAttribute& a : attributes) carried += (carried.empty() ? "" : ", ") + a.name;
+      notes->push_back("carried onto the remesh: " + (carried.empty() ? std::string("no attribute but POSITION") : carried) +
+                       "; " + std::to_string(t.seam_copies) + " vertices split along the input's seams, materials and images kept");
+    }
+    return;
+  }
+  Mesh result = remeshed;
+  if (surface.colors.size() == surface.points.size() && !surface.colors.empty()) {
+    Mesh input = surface;
+    if (normalized) normalize_to_unit_sphere(input);
+    VertexAttribute color{"color", 3, false, {}};
+    for (const auto& c : surface.colors) color.values.insert(color.values.end(), {double(c[0]), double(c[1]), double(c[2])});
+    const TransferredMesh t = transfer_attributes(remeshed, input.points, input.faces, {color});
+    result.colors.assign(remeshed.points.size(), {0, 0, 0});
+    std::vector<char> set(remeshed.points.size(), 0);
+    for (size_t i = 0; i < t.surface_of.size(); ++i) {
+      const int v = t.surface_of[i];
+      if (set[v]) continue;
+      set[v] = 1;
+      for (int k = 0; k < 3; ++k)
+        result.colors[v][k] = static_cast<std::uint8_t>(std::clamp(std::lround(t.attributes[0].values[i * 3 + k]), 0L, 255L));
+    }
+    if (notes) notes->push_back("vertex colours carried onto the remesh");
+  }
+  write_mesh(result, out, wo);
+  if (notes) {
+    std::vector<std::string> lost = asset.capture.extras;
+    if (is_gltf(asset.extension) && !asset.keeps(out))
+      lost.insert(lost.begin(), "the glTF's attributes and materials (a .glb or .gltf output carries them)");
+    for (const std::string& l : lost)
+      if (l.find("colour") == std::string::npos && l.find("red") == std::string::npos && l.find("green") == std::string::npos &&
+          l.find("blue") == std::string::npos)
+        notes->push_back("not carried onto the remesh: " + l);
+  }
 }
 
 }  // namespace hwm

@@ -9,6 +9,7 @@
 // .gz input is written uncompressed, a UTF-16 one as UTF-8.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <span>
 #include <string>
@@ -40,6 +41,7 @@ Mesh read_asset(const std::string& path, const ReadOptions& options, MeshAsset& 
 struct AssetWriteOptions {
   int precision = 0;   // significant digits of a text format's coordinates; 0 = exact
   int draco_bits = 0;  // glTF: compress the marked primitive with Draco, positions on this many bits
+  bool recompute_normals = false;  // glTF: recompute NORMAL from the marked positions (gltf_io.h)
 };
 
 // Writes `asset` to `out` with `surface_points` (one per surface vertex) at every copy of each vertex, in
@@ -69,5 +71,19 @@ void write_surface(const MeshAsset& asset, const MeshView& surface, const std::s
 // else with write_mesh, saying in `notes` that `out` then holds the mesh alone. `asset` may be null.
 void write_version(const MeshAsset* asset, const Mesh& original, const Mesh& version, const std::string& out,
                    const WriteOptions& wo, std::vector<std::string>* notes = nullptr);
+
+// The file's look per surface vertex, for the viewer's and --batch's "texture" map: a glTF's base-colour
+// texture sampled at each vertex (gltf_base_colors; a vertex's first copy in the file decides), or the file's
+// vertex colours (PLY, OFF, OBJ). Empty, with `why`, when the file holds no colour.
+std::vector<std::array<float, 3>> surface_colors(const MeshAsset& asset, const Mesh& surface, std::string& why);
+
+// Writes a remesh of the asset's surface to `out`, carrying the file's look (remesh/transfer.h): a glTF
+// output of a glTF input gets its marked primitive replaced (UVs, colours, normals and every other
+// attribute transferred, vertices split where the input's seams run; materials, images and every other part
+// kept); a mesh with vertex colours (PLY, OFF, OBJ) gets them transferred. What cannot be carried is said in
+// `notes` (an OBJ's vt and vn, stored per face corner). `normalized`: the remesh was made of the surface
+// normalised to the unit sphere (remesh --normalize), which the file's vertices then follow.
+void write_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& remeshed, bool normalized, const std::string& out,
+                  const WriteOptions& wo, std::vector<std::string>* notes = nullptr);
 
 }  // namespace hwm

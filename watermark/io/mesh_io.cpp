@@ -794,40 +794,62 @@ void weld_mesh(Mesh& m, const ReadOptions& opt) {
   int surface = m.num_vertices();
   std::vector<int> to;
   if (opt.weld) to = weld_map_of(m.points, opt.weld_tolerance, surface);
-  if (surface == m.num_vertices()) {  // nothing to merge: the file's numbering is the surface's
+  const auto identity = [&] {
     if (opt.weld_map) {
       opt.weld_map->resize(m.points.size());
       for (size_t i = 0; i < m.points.size(); ++i) (*opt.weld_map)[i] = static_cast<int>(i);
     }
+  };
+  if (surface == m.num_vertices()) {  // nothing to merge: the file's numbering is the surface's
+    identity();
     return;
   }
-  std::vector<Vec3> points(surface);
-  std::vector<std::array<std::uint8_t, 3>> colors(m.colors.empty() ? 0 : surface);
+  Mesh w;
+  w.points.resize(surface);
+  w.colors.resize(m.colors.empty() ? 0 : surface);
   std::vector<char> seen(surface, 0);
   for (size_t i = 0; i < m.points.size(); ++i) {
     const int s = to[i];
     if (seen[s]) continue;
     seen[s] = 1;
-    points[s] = m.points[i];
-    if (!colors.empty()) colors[s] = m.colors[i];
+    w.points[s] = m.points[i];
+    if (!w.colors.empty()) w.colors[s] = m.colors[i];
   }
   long long collapsed = 0;
-  size_t kept = 0;
+  w.faces.reserve(m.faces.size());
   for (const Tri& t : m.faces) {
-    const Tri w{to[t[0]], to[t[1]], to[t[2]]};
-    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
+    const Tri f{to[t[0]], to[t[1]], to[t[2]]};
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) {
       ++collapsed;
       continue;
     }
-    m.faces[kept++] = w;
+    w.faces.push_back(f);
   }
-  m.faces.resize(kept);
+  // Parts that only touch (a teapot's lid on its body, two parts sharing a rim) are copies too, but welded
+  // they pinch into a non-manifold surface: a file that is a valid mesh as it is and that welding would make
+  // invalid is read as it is (ReadReport::weld_refused says why).
+  const auto problem = [](const Mesh& x) -> std::string {
+    try {
+      validate_mesh(x, "");
+      return {};
+    } catch (const Error& e) {
+      std::string why = e.what();
+      if (why.rfind(": ", 0) == 0) why = why.substr(2);
+      return why;
+    }
+  };
+  if (const std::string welded_problem = problem(w); !welded_problem.empty() && problem(m).empty()) {
+    if (opt.report) opt.report->weld_refused = welded_problem;
+    identity();
+    return;
+  }
   if (opt.report) {
     opt.report->welded_copies = m.num_vertices() - surface;
     opt.report->weld_collapsed = collapsed;
   }
-  m.points = std::move(points);
-  m.colors = std::move(colors);
+  m.points = std::move(w.points);
+  m.colors = std::move(w.colors);
+  m.faces = std::move(w.faces);
   if (opt.weld_map) *opt.weld_map = std::move(to);
 }
 

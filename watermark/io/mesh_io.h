@@ -3,7 +3,8 @@
 // its Draco primitives through libdraco. Whatever the format, the reader yields the surface: vertices at
 // exactly the same position (the copies that UV seams, hard edges and triangle soups make) are one vertex,
 // numbered by their first copy, and a face that welding collapses is dropped (both counted in the report;
-// ReadOptions::weld_map says which file vertex became which). A file without copies reads unchanged. Library importers (OpenMesh 9's among them) pass
+// ReadOptions::weld_map says which file vertex became which). A file without copies reads unchanged, and so
+// does a valid mesh that welding would make non-manifold (parts that only touch, ReadReport::weld_refused). Library importers (OpenMesh 9's among them) pass
 // coordinates through float, silently drop non-manifold faces and print to the terminal, which breaks the
 // bit-exact round trip and the "clear error" rule; hence the own parsers. Reading is bounded: every count in
 // a header is checked against the bytes that follow and against ReadOptions::max_vertices before anything
@@ -56,6 +57,7 @@ struct ReadReport {
   long long file_vertices = 0;          // vertices as the file stores them (before welding)
   long long welded_copies = 0;          // file vertices merged into an earlier one at the same position
   long long weld_collapsed = 0;         // faces that welding left with a repeated vertex, dropped
+  std::string weld_refused;             // non-empty: the copies were left apart, welding would make this problem
   // glTF: every primitive of every mesh, and the one read (gltf_io.h).
   std::vector<GltfPrimitiveInfo> primitives;
   int primitive_read = -1;  // index into primitives
