@@ -39,7 +39,9 @@ const char* kUsage =
     "  stress-shapes OUT_DIR [--only NAME,...]       write the remesher's stress catalogue (docs/remesh.md)\n"
     "  params [--markdown | --json]                 every parameter: option, key, range, default, meaning\n"
     "  fp-trial MESH --trials N                     wrong-key extractions: the robust detector's false positives\n"
-    "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE\n"
+    "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE,\n"
+    "  --primitive N (glTF), --no-weld, --weld-tolerance D\n"
+    "Formats: OBJ, OFF, PLY, STL (read), .gz of the first three (read), glTF 2.0 .gltf/.glb with Draco\n"
     "See docs/cli.md for every option.\n";
 
 // `hwm COMMAND --help`: the command's synopsis (docs/cli.md has every option).
@@ -54,7 +56,7 @@ const char* command_help(const std::string& cmd) {
            "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--hc-level H] [--G G] [--epsilon-hc E]\n"
            "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
            "          [--storage default|exact|float32|digits:N|decimals:N]\n"
-           "          [--max-levels J] [--binary]\n";
+           "          [--max-levels J] [--binary] [--draco-bits N] [--recompute-normals] [--primitive N]\n";
   if (cmd == "extract")
     return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n"
            "          [--unsmooth N] [--unsmooth-lambda L]\n"

@@ -159,6 +159,9 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
                                  {"positions", static_cast<int>(i) == d.report.primitive_read ? g.vertices : p.positions},
                                  {"triangles", p.triangles}, {"attributes", p.attributes}, {"material", p.material},
                                  {"material_name", p.material_name}, {"draco", p.draco}, {"position_type", p.position_type},
+                                 {"semiregular", static_cast<int>(i) == d.report.primitive_read
+                                                     ? nlohmann::json(d.stats && d.stats->semiregular)
+                                                     : p.semiregular < 0 ? nlohmann::json(nullptr) : nlohmann::json(p.semiregular == 1)},
                                  {"read", static_cast<int>(i) == d.report.primitive_read}});
     }
     j["primitive_read"] = d.report.primitive_read;
@@ -249,6 +252,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
       for (const std::string& a : p.attributes) o << " " << a;
       if (p.material >= 0) o << ", material " << p.material << (p.material_name.empty() ? "" : " '" + p.material_name + "'");
       if (p.draco) o << ", Draco";
+      if (!read && p.semiregular >= 0) o << (p.semiregular ? ", semiregular" : ", not semiregular");
       o << "\n";
     }
   }

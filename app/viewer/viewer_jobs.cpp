@@ -36,7 +36,10 @@ void Viewer::open(const std::string& path) {
       recent_.add(loaded->path);
       window_.set_title("hwm - " + loaded->path);
       log("loaded " + loaded->path + (loaded->semiregular ? "" : " (not semiregular: " + loaded->stats.reason + ")"));
-      if (!loaded->texture.empty()) log("  the texture map shows the file's base colour at each vertex (map: texture)");
+      if (!loaded->texture.empty())
+        log("  the texture map shows the file's base colour at each vertex (map: texture)");
+      else if (loaded->asset && loaded->asset->capture.gltf)
+        log("  no texture map: " + loaded->texture_note);
       if (!loaded->semiregular) show_remesh_hint_ = true;
       choose_levels();
     };

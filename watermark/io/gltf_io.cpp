@@ -464,22 +464,26 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
       }
     }
   }
-  read_primitive(*file, all[chosen].mesh, all[chosen].primitive, mesh);
   if (options.report) {
     options.report->format = file->binary ? "glTF binary (GLB)" : "glTF";
     for (GltfPrimitiveInfo& info : all) {
       if (info.mode != TINYGLTF_MODE_TRIANGLES) continue;
       if (&info == &all[chosen]) continue;
-      try {  // the distinct positions of every other triangle primitive, for hwm info
-        GltfFile copy_state = *file;
+      try {  // the distinct positions of every other triangle primitive, and whether it is semiregular, for hwm info
         Mesh other;
-        read_primitive(copy_state, info.mesh, info.primitive, other);
+        read_primitive(*file, info.mesh, info.primitive, other);
         ReadOptions w;
+        w.weld = options.weld;
+        w.weld_tolerance = options.weld_tolerance;
         weld_mesh(other, w);
         info.positions = other.num_vertices();
+        if (options.primitive_filter) info.semiregular = options.primitive_filter(other) ? 1 : 0;
       } catch (const Error&) {
       }
     }
+  }
+  read_primitive(*file, all[chosen].mesh, all[chosen].primitive, mesh);
+  if (options.report) {
     options.report->primitives = all;
     options.report->primitive_read = chosen;
   }

@@ -43,6 +43,7 @@ struct GltfPrimitiveInfo {
   std::string material_name;
   bool draco = false;             // stored with KHR_draco_mesh_compression
   std::string position_type;      // "float32", or the integer type of a quantized POSITION (KHR_mesh_quantization)
+  int semiregular = -1;           // 1 or 0 as ReadOptions::primitive_filter says of it (welded); -1 not tested
 };
 
 // What the file held besides the triangles it yields, for `hwm info` (filled when ReadOptions::report is set).
