@@ -59,7 +59,7 @@ const char* command_help(const std::string& cmd) {
            "          [--max-levels J] [--binary] [--draco-bits N] [--recompute-normals] [--primitive N]\n";
   if (cmd == "extract")
     return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n"
-           "          [--unsmooth N] [--unsmooth-lambda L]\n"
+           "          [--unsmooth N] [--unsmooth-lambda L] [--primitive N] [--no-weld] [--weld-tolerance D]\n"
            "hwm extract SUSPECT --key K --reference REF [...]   informed: SUSPECT of any connectivity, REF the owner's\n"
            "          semiregular mesh (watermarked or original); docs/informed.md\n";
   if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--fragile-tolerance D] [--storage S] [--paper] [--json]\n";

@@ -28,7 +28,8 @@ ReadOptions read_options(Args& args) {
     throw InvalidParameter("--weld-tolerance must be a distance of 0 or more");
   if (!ro.weld && ro.weld_tolerance > 0) throw InvalidParameter("give either --no-weld or --weld-tolerance, not both");
   ro.primitive = args.integer("primitive", -1);
-  if (ro.primitive < -1) throw InvalidParameter("--primitive must be 0 or more (hwm info lists a glTF file's primitives)");
+  if (args.has("primitive") && ro.primitive < 0)
+    throw InvalidParameter("--primitive must be 0 or more (hwm info lists a glTF file's primitives)");
   // glTF, no --primitive: the largest triangle primitive that is semiregular (else the largest).
   ro.primitive_filter = [](const Mesh& m) {
     try {

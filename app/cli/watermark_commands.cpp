@@ -148,6 +148,9 @@ int cmd_embed(int argc, char** argv) {
     throw InvalidParameter("--recompute-normals: only a glTF output of a glTF input has its NORMAL recomputed (an OBJ's vn "
                            "and a PLY's nx, ny, nz are kept as they are)");
   std::vector<std::string> notes;
+  if (awo.draco_bits > 0 && (req.high_capacity || req.fragile))
+    notes.push_back("--draco-bits " + std::to_string(awo.draco_bits) + " quantizes the positions: the robust mark survives it, "
+                    "the high-capacity and fragile marks do not (write without --draco-bits to keep them)");
   // The input is checked as read_mesh would have; the analysis starts on its half-edges while the vertices
   // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).
   Hierarchy h;
@@ -518,7 +521,7 @@ int cmd_extract(int argc, char** argv) {
     if (part.num_levels() >= 1) h = std::move(part);
   }
   if (h.num_levels() < 1)
-    throw NotSemiregularError(in + ": the mesh lost its semiregular structure, nothing can be extracted (" +
+    throw NotSemiregularError(in + ": the mesh lost its semiregular structure (or never had it), nothing can be extracted (" +
                               h.stop_reason + (components > 1 ? "; none of its " + std::to_string(components) +
                                                                     " components is semiregular either" : std::string()) + ")");
   const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected);

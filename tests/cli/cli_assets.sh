@@ -144,3 +144,34 @@ sys.exit(0 if ok else 1)
 check "assets: remeshed GLB keeps materials and image bytes, UVs split along the seam (no face spans it)" test $? -eq 0
 check "assets: the remeshed GLB is semiregular at J = 3" \
   test "$("$HWM" info "$T/eleph/r.glb" --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["levels"] >= 3)')" = True
+
+# The viewer on a GLB, through its widgets: the texture map, Embed, Save of the watermarked copy as a GLB.
+if command -v xvfb-run > /dev/null; then
+  cat > "$T/gui.json" <<JSON
+[{"action": "open", "file": "$A/model.glb"}, {"action": "view", "map": "texture"},
+ {"action": "payload", "text": "(c) ACME"}, {"action": "click", "widget": "Embed"},
+ {"action": "view", "left": "watermarked", "map": "texture"},
+ {"action": "save", "version": "watermarked", "file": "$T/viewer.glb"}, {"action": "quit"}]
+JSON
+  XDG_CONFIG_HOME="$T/cfg" timeout 600 xvfb-run -a -s '-screen 0 1280x800x24' "$HWM" --script "$T/gui.json" --script-report "$T/gui_report.json" > "$T/gui.log" 2>&1
+  check "assets: the viewer shows a GLB's texture map on the watermarked copy" \
+    test "$(python3 -c "import json; d=json.load(open('$T/gui_report.json')); print(d['view']['map'], d['shown']['left_version'], any('texture map' in e for e in d['events']))")" = "texture watermarked True"
+  check "assets: the viewer's Save writes the GLB with every accessor but POSITION kept" python3 "$D/gltf_compare.py" "$A/model.glb" "$T/viewer.glb" --positions-moved
+  check "assets: the viewer's saved GLB reads intact" robust_intact "$T/viewer.glb"
+fi
+
+# Never over an input: a .gltf output whose .bin name is the input's own buffer, an image name that holds
+# another file in the destination folder.
+mkdir -p "$T/col" "$T/col2"
+sed 's/"model.bin"/"b.bin"/' "$A/model.gltf" > "$T/col/a.gltf"
+cp "$A/model.bin" "$T/col/b.bin"; cp "$A/texture.png" "$T/col/"
+cp "$T/col/b.bin" "$T/col/b.before"
+"$HWM" embed "$T/col/a.gltf" "$T/col/b.gltf" --key 7 --robust-text x > /dev/null 2>&1
+check "assets: a .gltf output never writes over the input's buffer (b.gltf beside a.gltf -> b.bin writes b_1.bin)" \
+  bash -c "cmp -s '$T/col/b.bin' '$T/col/b.before' && test -s '$T/col/b_1.bin' && grep -q b_1.bin '$T/col/b.gltf'"
+printf 'not the texture' > "$T/col2/texture.png"
+"$HWM" embed "$T/col/a.gltf" "$T/col2/n.gltf" --key 7 --robust-text x > "$T/col2.txt" 2>&1
+check "assets: an image name holding another file gets a copy of its own, said in a note" \
+  bash -c "grep -q 'holds another image' '$T/col2.txt' && test \"\$(cat '$T/col2/texture.png')\" = 'not the texture' && python3 '$D/gltf_compare.py' '$T/col/a.gltf' '$T/col2/n.gltf' --positions-moved > /dev/null"
+check "assets: --primitive -1 and --primitive on a PLY are refused" \
+  bash -c "! '$HWM' info '$A/model.glb' --primitive -1 > /dev/null 2>&1 && ! '$HWM' info '$A/colored.ply' --primitive 1 > /dev/null 2>&1"

@@ -2,7 +2,7 @@
 # - HWM_FUZZ=ON with clang (./scripts/fuzz): real fuzzers, -fsanitize=fuzzer,address,undefined;
 # - the ordinary test build: fuzz_replay_TARGET, each target over its seeds and regression files, one ctest
 #   test per target, so that every finding stays fixed.
-set(HWM_FUZZ_TARGETS fuzz_read_off fuzz_read_obj fuzz_read_ply fuzz_read_stl fuzz_read_gz fuzz_analysis
+set(HWM_FUZZ_TARGETS fuzz_read_off fuzz_read_obj fuzz_read_ply fuzz_read_stl fuzz_read_gz fuzz_read_glb fuzz_analysis
                      fuzz_extract fuzz_params)
 # The batch job and GUI script checks live in the app's libraries (hwm_gui).
 if(TARGET hwm_gui)

@@ -108,3 +108,47 @@ script = [{"action": "open", "file": "m.off"}, {"action": "type", "field": "G", 
           {"action": "cancel"}, {"action": "quit"}]
 put('fuzz_script', 'every_action.json', json.dumps(script, indent=1))
 put('fuzz_script', 'bad.json', json.dumps([{"action": "type", "field": "nope"}, {"action": "frames", "count": -1}, 3]))
+
+# glTF binary: a tetrahedron (float positions, uint16 indices), interleaved with a normal, with a UV seam copy,
+# an accessor past its buffer, a sparse POSITION, an indices accessor without a bufferView.
+def glb(doc, blob):
+    js = json.dumps(doc).encode()
+    js += b' ' * ((4 - len(js) % 4) % 4)
+    blob += b'\0' * ((4 - len(blob) % 4) % 4)
+    return (struct.pack('<4sII', b'glTF', 2, 12 + 8 + len(js) + 8 + len(blob)) + struct.pack('<I4s', len(js), b'JSON') + js +
+            struct.pack('<I4s', len(blob), b'BIN\0') + blob)
+
+TET = [(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)]
+TET_F = [0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2]
+def tet_doc(pos_view_len, idx_offset, extra_acc=None, prim_extra=None, stride=None):
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+           "buffers": [{"byteLength": 0}],
+           "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": pos_view_len},
+                           {"buffer": 0, "byteOffset": idx_offset, "byteLength": 24}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 1]},
+                         {"bufferView": 1, "componentType": 5123, "count": 12, "type": "SCALAR"}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}]}
+    if stride:
+        doc["bufferViews"][0]["byteStride"] = stride
+    if extra_acc:
+        doc["accessors"].append(extra_acc)
+    if prim_extra:
+        doc["meshes"][0]["primitives"][0].update(prim_extra)
+    return doc
+pos = b''.join(struct.pack('<3f', *p) for p in TET)
+idx = struct.pack('<12H', *TET_F)
+def fix(doc, blob):
+    doc["buffers"][0]["byteLength"] = len(blob) + (4 - len(blob) % 4) % 4
+    return glb(doc, blob)
+put('fuzz_read_glb', 'tetrahedron.glb', fix(tet_doc(48, 48), pos + idx))
+inter = b''.join(struct.pack('<3f3f', *p, *p) for p in TET)
+put('fuzz_read_glb', 'interleaved.glb', fix(tet_doc(96, 96, {"bufferView": 0, "byteOffset": 12, "componentType": 5126, "count": 4, "type": "VEC3"},
+                                                {"attributes": {"POSITION": 0, "NORMAL": 2}}, stride=24), inter + idx))
+put('fuzz_read_glb', 'past_buffer.glb', fix(tet_doc(48, 48, None, None), pos + idx[:12]))
+sparse = tet_doc(48, 48)
+sparse["accessors"][0]["sparse"] = {"count": 1, "indices": {"bufferView": 1, "componentType": 5123}, "values": {"bufferView": 0}}
+put('fuzz_read_glb', 'sparse.glb', fix(sparse, pos + idx))
+no_view = tet_doc(48, 48)
+del no_view["accessors"][1]["bufferView"]
+put('fuzz_read_glb', 'indices_without_view.glb', fix(no_view, pos + idx))
+# draco.glb: tetrahedron.glb through `draco_transcoder -qp 11` (Debian's draco 1.5.5), kept as it was written.

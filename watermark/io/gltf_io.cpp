@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/file_names.h"
 
 namespace tinygltf {
 // In libtinygltf, declared by its implementation part.
@@ -44,6 +45,7 @@ struct GltfFile {
   };
   std::vector<Decoded> decoded;  // the attributes and, last, the indices; empty for a primitive without Draco
   std::string json_text;         // the file's JSON as it was, which writing patches (patched_files)
+  long long max_vertices = kDefaultMaxVertices;  // ReadOptions::max_vertices, for every primitive read
   long long vertices = 0;        // POSITION's count
 };
 
@@ -306,9 +308,7 @@ std::shared_ptr<GltfFile> load(std::string_view data, const std::string& path) {
   auto file = std::make_shared<GltfFile>();
   file->path = path;
   file->folder = std::filesystem::path(path).parent_path().string();
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  file->binary = ext == ".glb" || (data.size() >= 4 && data.substr(0, 4) == "glTF");
+  file->binary = lower_extension(path) == ".glb" || (data.size() >= 4 && data.substr(0, 4) == "glTF");
   if (file->binary) {
     std::uint32_t json_length = 0;
     if (data.size() < 20) gltf_fail(path, "not a glTF binary file (shorter than its header)");
@@ -417,6 +417,11 @@ void read_primitive(GltfFile& file, int m, int p, Mesh& out) {
     gltf_fail(file.path, "mesh " + std::to_string(m) + " primitive " + std::to_string(p) +
                              " is not made of triangles (glTF mode " + std::to_string(mode_of(prim)) + "); hwm marks triangle primitives");
   file.decoded.clear();
+  const auto pos = prim.attributes.find("POSITION");
+  if (pos != prim.attributes.end() && pos->second >= 0 && pos->second < static_cast<int>(file.model.accessors.size()) &&
+      static_cast<long long>(file.model.accessors[pos->second].count) > file.max_vertices)
+    gltf_fail(file.path, std::to_string(file.model.accessors[pos->second].count) + " vertices is over the limit of " +
+                             std::to_string(file.max_vertices) + " (--max-vertices)");
   if (has_draco(prim)) decode_draco(file, prim);
   out.points = positions_of(file, prim);
   out.faces = triangles_of(file, prim, static_cast<long long>(out.points.size()));
@@ -430,6 +435,7 @@ void read_primitive(GltfFile& file, int m, int p, Mesh& out) {
 
 Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions& options) {
   std::shared_ptr<GltfFile> file = load(data, path);
+  file->max_vertices = options.max_vertices;
   std::vector<GltfPrimitiveInfo> all;
   for (int m = 0; m < static_cast<int>(file->model.meshes.size()); ++m)
     for (int p = 0; p < static_cast<int>(file->model.meshes[m].primitives.size()); ++p) all.push_back(describe(*file, m, p));
@@ -634,11 +640,7 @@ void encode_draco(GltfFile& file, tinygltf::Primitive& prim, int bits) {
   add_extension(model, kDraco);
 }
 
-bool glb_path(const std::string& out) {
-  std::string ext = std::filesystem::path(out).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".glb";
-}
+bool glb_path(const std::string& out) { return lower_extension(out) == ".glb"; }
 
 using Files = std::vector<std::pair<std::string, std::string>>;
 
@@ -838,6 +840,26 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
   const std::filesystem::path out_folder = std::filesystem::path(out).parent_path();
   const std::string stem = std::filesystem::path(out).stem().string();
   Files files;
+  // The input's own files (its .gltf, external buffers and images) are never written over: an output name
+  // that is one of them takes a suffix (b.gltf beside an a.gltf whose buffer is b.bin writes b_1.bin).
+  std::vector<std::string> inputs{src.path};
+  for (const tinygltf::Buffer& b : was.buffers)
+    if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0) inputs.push_back((std::filesystem::path(src.folder) / b.uri).string());
+  for (const tinygltf::Image& im : was.images)
+    if (!im.uri.empty() && im.uri.rfind("data:", 0) != 0) inputs.push_back((std::filesystem::path(src.folder) / im.uri).string());
+  const auto is_input = [&](const std::filesystem::path& p) {
+    for (const std::string& in : inputs)
+      if (same_file(p.string(), in)) return true;
+    return false;
+  };
+  std::vector<std::string> taken;  // names given to this output's files so far
+  const auto free_name = [&](const std::string& base, const std::string& ext) {
+    std::string name = base + ext;
+    for (int k = 1; is_input(out_folder / name) || std::find(taken.begin(), taken.end(), name) != taken.end(); ++k)
+      name = base + "_" + std::to_string(k) + ext;
+    taken.push_back(name);
+    return name;
+  };
   const std::vector<unsigned char>* bin = nullptr;
   for (size_t i = 0; i < model.buffers.size(); ++i) {
     const tinygltf::Buffer& b = model.buffers[i];
@@ -852,17 +874,30 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
         jb["uri"] = "data:application/octet-stream;base64," +
                     tinygltf::base64_encode(b.data.data(), static_cast<unsigned int>(b.data.size()));
     } else {
-      const std::string uri = stem + (i == 0 ? "" : "_" + std::to_string(i)) + ".bin";
+      const std::string uri = free_name(stem + (i == 0 ? "" : "_" + std::to_string(i)), ".bin");
       jb["uri"] = uri;
       files.emplace_back((out_folder / uri).string(), std::string(b.data.begin(), b.data.end()));
     }
   }
+  // External images keep their relative name beside the output: copied there when it goes to another
+  // folder; where that name holds another file, the copy takes a name of its own (said in a note).
   std::error_code ec;
-  for (const tinygltf::Image& im : model.images) {
+  for (size_t i = 0; i < model.images.size(); ++i) {
+    const tinygltf::Image& im = model.images[i];
     if (im.uri.empty() || im.uri.rfind("data:", 0) == 0) continue;
     const std::filesystem::path from = std::filesystem::path(src.folder) / im.uri, to = out_folder / im.uri;
-    if (std::filesystem::exists(to, ec) || !std::filesystem::exists(from, ec)) continue;
-    files.emplace_back(to.string(), read_file(from.string()));
+    if (!std::filesystem::exists(from, ec) || same_file(from.string(), to.string())) continue;
+    const std::string bytes = read_file(from.string());
+    if (std::filesystem::exists(to, ec)) {
+      if (read_file(to.string()) == bytes) continue;  // the same image is already there
+      const std::filesystem::path rel(im.uri);
+      const std::string uri = (rel.parent_path() / free_name(stem + "_" + rel.stem().string(), rel.extension().string())).string();
+      j["images"][i]["uri"] = uri;
+      if (notes) notes->push_back(to.string() + " holds another image: this output's copy of " + im.uri + " is " + uri);
+      files.emplace_back((out_folder / uri).string(), bytes);
+      continue;
+    }
+    files.emplace_back(to.string(), bytes);
   }
   files.emplace_back(out, glb ? glb_bytes(j.dump(), bin) : j.dump(2) + "\n");
   return files;

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/file_names.h"
 #include "core/mesh_stats.h"
 #include "io/gltf_io.h"
 #include "remesh/transfer.h"
@@ -15,14 +16,6 @@
 namespace hwm {
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string p = path;
-  if (p.size() > 3 && p.compare(p.size() - 3, 3, ".gz") == 0) p.resize(p.size() - 3);
-  std::string ext = std::filesystem::path(p).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 bool is_gltf(const std::string& ext) { return ext == ".gltf" || ext == ".glb"; }
 

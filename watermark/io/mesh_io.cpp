@@ -14,19 +14,12 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/file_names.h"
 #include "io/gltf_io.h"
 
 namespace hwm {
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string p = path;
-  if (p.size() > 3 && p.compare(p.size() - 3, 3, ".gz") == 0) p.resize(p.size() - 3);
-  std::string ext = std::filesystem::path(p).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 // Line-oriented tokenizer over an in-memory file with line numbers for error messages.
 class Lines {
@@ -883,6 +876,8 @@ Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOption
     else if (ext == ".stl") m = read_stl(data, path, options);
     else if (ext == ".gltf" || ext == ".glb") m = read_gltf(data, path, options);
     else fail(path, "unknown mesh format '" + ext + "' (hwm reads .obj, .off, .ply, .stl, .gltf, .glb, and .gz of the first three)");
+    if (options.primitive >= 0 && ext != ".gltf" && ext != ".glb")
+      fail(path, "--primitive " + std::to_string(options.primitive) + ": only a glTF file (.gltf, .glb) has primitives");
     if (options.capture && ext != ".gltf" && ext != ".glb") options.capture->bytes.assign(data);
     weld_mesh(m, options);
   } catch (const std::bad_alloc&) {
