@@ -245,7 +245,9 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     fs::path rp = job["reference"].get<std::string>();
     if (rp.is_relative()) rp = job_dir / rp;
     log(quiet, "loading the reference " + rp.string());
-    reference_file = read_mesh(rp.string());
+    ReadOptions ro;
+    ro.primitive_filter = has_semiregular_levels;
+    reference_file = read_mesh(rp.string(), ro);
     summary["reference"] = rp.string();
   }
   log(quiet, "loading " + input.string());
@@ -253,6 +255,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
   if (reference_file && !embed) {
     ReadOptions soup;
     soup.validate = false;  // a suspect may be non-manifold
+    soup.primitive_filter = has_semiregular_levels;
     loaded.path = input.string();
     loaded.mesh = read_mesh(input.string(), soup);
     validate_soup(loaded.mesh, input.string());

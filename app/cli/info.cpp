@@ -31,14 +31,7 @@ ReadOptions read_options(Args& args) {
   if (args.has("primitive") && ro.primitive < 0)
     throw InvalidParameter("--primitive must be 0 or more (hwm info lists a glTF file's primitives)");
   // glTF, no --primitive: the largest triangle primitive that is semiregular (else the largest).
-  ro.primitive_filter = [](const Mesh& m) {
-    try {
-      validate_mesh(m, "primitive");
-      return analyze(m).num_levels() >= 1;
-    } catch (const Error&) {
-      return false;
-    }
-  };
+  ro.primitive_filter = has_semiregular_levels;
   return ro;
 }
 
@@ -153,19 +146,24 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
   if (!d.report.weld_refused.empty()) j["weld_refused"] = d.report.weld_refused;
   if (!d.report.primitives.empty()) {
     j["primitives"] = nlohmann::json::array();
+    const auto was_read = [&](size_t i) {
+      return std::find(d.report.primitives_read.begin(), d.report.primitives_read.end(), static_cast<int>(i)) !=
+             d.report.primitives_read.end();
+    };
     for (size_t i = 0; i < d.report.primitives.size(); ++i) {
       const GltfPrimitiveInfo& p = d.report.primitives[i];
       j["primitives"].push_back({{"index", i}, {"mesh", p.mesh}, {"primitive", p.primitive}, {"mesh_name", p.mesh_name},
                                  {"mode", p.mode}, {"vertices", p.vertices},
-                                 {"positions", static_cast<int>(i) == d.report.primitive_read ? g.vertices : p.positions},
+                                 {"positions", static_cast<int>(i) == d.report.primitive_read && d.report.primitives_read.size() == 1 ? g.vertices : p.positions},
                                  {"triangles", p.triangles}, {"attributes", p.attributes}, {"material", p.material},
                                  {"material_name", p.material_name}, {"draco", p.draco}, {"position_type", p.position_type},
                                  {"semiregular", static_cast<int>(i) == d.report.primitive_read
                                                      ? nlohmann::json(d.stats && d.stats->semiregular)
                                                      : p.semiregular < 0 ? nlohmann::json(nullptr) : nlohmann::json(p.semiregular == 1)},
-                                 {"read", static_cast<int>(i) == d.report.primitive_read}});
+                                 {"read", was_read(i)}});
     }
     j["primitive_read"] = d.report.primitive_read;
+    j["primitives_read"] = d.report.primitives_read;
   }
   j["components"] = g.components;
   j["boundary_loops"] = g.boundary_loops;
@@ -240,13 +238,14 @@ std::string description_text(const std::string& path, const FileDescription& d) 
     o << "  primitives (--primitive N; the one read is marked *):\n";
     for (size_t i = 0; i < d.report.primitives.size(); ++i) {
       const GltfPrimitiveInfo& p = d.report.primitives[i];
-      const bool read = static_cast<int>(i) == d.report.primitive_read;
+      const bool read = std::find(d.report.primitives_read.begin(), d.report.primitives_read.end(), static_cast<int>(i)) !=
+                        d.report.primitives_read.end();
       o << "   " << (read ? '*' : ' ') << " " << i << ": mesh " << p.mesh;
       if (!p.mesh_name.empty()) o << " '" << p.mesh_name << "'";
       o << " primitive " << p.primitive << ", ";
       if (p.mode != 4) o << "mode " << p.mode << " (not triangles), ";
       o << p.vertices << " vertices";
-      const long long positions = read ? g.vertices : p.positions;
+      const long long positions = read && d.report.primitives_read.size() == 1 ? g.vertices : p.positions;
       if (positions > 0) o << " at " << positions << " positions";
       o << ", " << p.triangles << " triangles, " << (p.position_type.empty() ? "" : p.position_type + " positions, ");
       o << "attributes";
@@ -255,6 +254,11 @@ std::string description_text(const std::string& path, const FileDescription& d) 
       if (p.draco) o << ", Draco";
       if (!read && p.semiregular >= 0) o << (p.semiregular ? ", semiregular" : ", not semiregular");
       o << "\n";
+    }
+    if (d.report.primitives_read.size() > 1) {
+      o << "  read together (a model its exporter split by material): primitives";
+      for (int i : d.report.primitives_read) o << " " << i;
+      o << ", " << g.vertices << " positions\n";
     }
   }
   o << "  components " << g.components << ", boundary loops " << g.boundary_loops;

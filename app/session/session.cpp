@@ -37,7 +37,9 @@ LoadedMesh describe_mesh(Mesh mesh, const std::string& path, const WatermarkPara
 
 LoadedMesh load_mesh_file(const std::string& path, const WatermarkParams& params, Progress& progress) {
   auto asset = std::make_shared<MeshAsset>();
-  Mesh m = read_asset(path, {}, *asset);
+  ReadOptions ro;
+  ro.primitive_filter = has_semiregular_levels;  // a glTF's primitive as the command line picks it
+  Mesh m = read_asset(path, ro, *asset);
   progress.update(0.5);
   LoadedMesh l = describe_mesh(std::move(m), path, params);
   for (const auto& c : surface_colors(*asset, l.mesh, l.texture_note)) l.texture.insert(l.texture.end(), c.begin(), c.end());

@@ -208,7 +208,9 @@ void Viewer::check_informed_job(int version) {
   const std::string path = reference_path_;
   const Settings s = settings_;
   runner_.start("extract with reference", [this, suspect, in_memory, path, s](Progress& p) -> JobRunner::Commit {
-    auto reference = std::make_shared<Mesh>(path.empty() ? *in_memory : read_mesh(path));
+    ReadOptions ro;
+    ro.primitive_filter = has_semiregular_levels;
+    auto reference = std::make_shared<Mesh>(path.empty() ? *in_memory : read_mesh(path, ro));
     auto c = std::make_shared<InformedCheck>(check_informed(suspect, *reference, s, p));
     return [this, c, reference, path] {
       informed_ = *c;

@@ -149,6 +149,7 @@ check "assets: the remeshed GLB is semiregular at J = 3" \
 if command -v xvfb-run > /dev/null; then
   cat > "$T/gui.json" <<JSON
 [{"action": "open", "file": "$A/model.glb"}, {"action": "view", "map": "texture"},
+ {"action": "type_text", "widget": "key", "text": "7", "enter": true},
  {"action": "payload", "text": "(c) ACME"}, {"action": "click", "widget": "Embed"},
  {"action": "view", "left": "watermarked", "map": "texture"},
  {"action": "save", "version": "watermarked", "file": "$T/viewer.glb"}, {"action": "quit"}]
@@ -157,7 +158,8 @@ JSON
   check "assets: the viewer shows a GLB's texture map on the watermarked copy" \
     test "$(python3 -c "import json; d=json.load(open('$T/gui_report.json')); print(d['view']['map'], d['shown']['left_version'], any('texture map' in e for e in d['events']))")" = "texture watermarked True"
   check "assets: the viewer's Save writes the GLB with every accessor but POSITION kept" python3 "$D/gltf_compare.py" "$A/model.glb" "$T/viewer.glb" --positions-moved
-  check "assets: the viewer's saved GLB reads intact" robust_intact "$T/viewer.glb"
+  check "assets: the viewer's saved GLB reads intact (the typed key, the payload field's text as high-capacity)" \
+    bash -c "'$HWM' extract '$T/viewer.glb' --key 7 --json | python3 -c 'import json,sys; d=json.load(sys.stdin); sys.exit(not (d[\"robust\"][\"intact\"] and d[\"high_capacity\"].get(\"text\") == \"(c) ACME\"))'"
 fi
 
 # Never over an input: a .gltf output whose .bin name is the input's own buffer, an image name that holds
@@ -175,3 +177,14 @@ check "assets: an image name holding another file gets a copy of its own, said i
   bash -c "grep -q 'holds another image' '$T/col2.txt' && test \"\$(cat '$T/col2/texture.png')\" = 'not the texture' && python3 '$D/gltf_compare.py' '$T/col/a.gltf' '$T/col2/n.gltf' --positions-moved > /dev/null"
 check "assets: --primitive -1 and --primitive on a PLY are refused" \
   bash -c "! '$HWM' info '$A/model.glb' --primitive -1 > /dev/null 2>&1 && ! '$HWM' info '$A/colored.ply' --primitive 1 > /dev/null 2>&1"
+
+# A model its exporter split by material: one mesh of two primitives (make_assets.py), and assimp's GLB of the
+# two-material OBJ (two meshes): read together, every part marked, the marks read.
+for f in split assimp_split; do
+  if [[ $f == assimp_split ]]; then command -v assimp > /dev/null || continue; assimp export "$A/model.obj" "$A/assimp_split.glb" -f glb2 > /dev/null 2>&1; fi
+  check "assets: $f.glb: both primitives are read together" \
+    test "$("$HWM" info "$A/$f.glb" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); print(d["primitives_read"], d["semiregular"])')" = "[0, 1] True"
+  "$HWM" embed "$A/$f.glb" "$T/m_$f.glb" "${K[@]}" "${MARKS[@]}" > /dev/null 2>&1
+  check "assets: $f.glb: every accessor but the two POSITIONs kept" python3 "$D/gltf_compare.py" "$A/$f.glb" "$T/m_$f.glb" --primitive 0,1 --positions-moved
+  check "assets: $f.glb: all three marks read" intact_all "$T/m_$f.glb"
+done

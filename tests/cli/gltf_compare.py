@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Compares two glTF files as a user checking hwm's output would (tests/cli/cli_assets.sh).
 
-Usage: gltf_compare.py A B [--changed POSITION,NORMAL] [--primitive N] [--positions-moved]
+Usage: gltf_compare.py A B [--changed POSITION,NORMAL] [--primitive N[,N...]] [--positions-moved]
 
 Every accessor of A is compared with the accessor of the same index in B element by element (the bytes each
 element holds, whatever the bufferView layout), except the attributes named by --changed (POSITION by default) of
-primitive N (0 by default, counted over all meshes); the images' bytes, and the JSON of every other part (nodes, meshes, materials, textures,
+primitives N (0 by default, counted over all meshes); the images' bytes, and the JSON of every other part (nodes, meshes, materials, textures,
 samplers, animations, skins, scenes, extensions, extras) must be equal. With --positions-moved the changed
 accessors must differ somewhere (the mark is there) and keep their count. Prints what differs; exit 1 then.
 """
@@ -80,12 +80,13 @@ def main():
     A, ab, af = load(a_path)
     B, bb, bf = load(b_path)
     problems = []
-    marked = int(sys.argv[sys.argv.index("--primitive") + 1]) if "--primitive" in sys.argv else 0
+    marked = [int(x) for x in sys.argv[sys.argv.index("--primitive") + 1].split(",")] if "--primitive" in sys.argv else [0]
     changed = set()
     flat = [p for m in A.get("meshes", []) for p in m["primitives"]]
-    for name, acc in flat[marked]["attributes"].items():
-        if name in changed_names:
-            changed.add(acc)
+    for k in marked:
+        for name, acc in flat[k]["attributes"].items():
+            if name in changed_names:
+                changed.add(acc)
     if len(A.get("accessors", [])) != len(B.get("accessors", [])):
         problems.append("accessor count %d != %d" % (len(A["accessors"]), len(B["accessors"])))
     for i in range(min(len(A["accessors"]), len(B["accessors"]))):

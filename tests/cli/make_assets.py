@@ -9,7 +9,10 @@ Writes into OUTDIR:
                  a second primitive in the same mesh (its own material), a second mesh (a box) on a node with
                  an animation, an extras block on the scene
   model.gltf     the same as .gltf with model.bin and texture.png beside it
-  model.obj      v/vt/vn faces, groups, smoothing groups, comments, mtllib/usemtl, with model.mtl and texture.png
+  split.glb      one mesh of two primitives with their own accessors and materials (the faces above and below
+                 the median height), as an exporter writes a model with two materials
+  model.obj      v/vt/vn faces, groups, smoothing groups, comments, mtllib/usemtl (two materials on two regions),
+                 with model.mtl and texture.png
   colored.ply    ASCII PLY with normals, colours with alpha, a quality per vertex, a face property and an
                  extra element
   colored_bin.ply the same in binary little-endian, float coordinates
@@ -193,6 +196,45 @@ def make_gltf(pts, faces, image):
     return gltf, pad4(bytes(blob)), (pos, uv, nrm, tris)
 
 
+def make_split(pts, faces):
+    """One mesh, two primitives with their own accessors and materials: the faces above and below the median
+    height, as an exporter writes a model with two materials."""
+    pos, uv, nrm, tris = build(pts, faces)
+    heights = sorted(sum(pos[i][1] for i in t) for t in tris)
+    median = heights[len(heights) // 2]
+    blob = bytearray()
+    views, accessors, prims = [], [], []
+
+    def add(data, target):
+        nonlocal blob
+        blob = bytearray(pad4(bytes(blob)))
+        views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(data), "target": target})
+        blob += data
+        return len(views) - 1
+    for k, part in enumerate([[t for t in tris if sum(pos[i][1] for i in t) >= median],
+                              [t for t in tris if sum(pos[i][1] for i in t) < median]]):
+        used = sorted({i for t in part for i in t})
+        local = {v: n for n, v in enumerate(used)}
+        p32 = [struct.unpack("<3f", struct.pack("<3f", *pos[v])) for v in used]
+        acc = len(accessors)
+        accessors.append({"bufferView": add(b"".join(struct.pack("<3f", *q) for q in p32), 34962), "componentType": 5126,
+                          "count": len(used), "type": "VEC3", "min": [min(q[c] for q in p32) for c in range(3)],
+                          "max": [max(q[c] for q in p32) for c in range(3)]})
+        accessors.append({"bufferView": add(b"".join(struct.pack("<3f", *nrm[v]) for v in used), 34962), "componentType": 5126,
+                          "count": len(used), "type": "VEC3"})
+        accessors.append({"bufferView": add(b"".join(struct.pack("<2f", *uv[v]) for v in used), 34962), "componentType": 5126,
+                          "count": len(used), "type": "VEC2"})
+        accessors.append({"bufferView": add(b"".join(struct.pack("<3I", *(local[i] for i in t)) for t in part), 34963),
+                          "componentType": 5125, "count": 3 * len(part), "type": "SCALAR"})
+        prims.append({"attributes": {"POSITION": acc, "NORMAL": acc + 1, "TEXCOORD_0": acc + 2}, "indices": acc + 3, "material": k})
+    gltf = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+            "meshes": [{"name": "two materials", "primitives": prims}],
+            "materials": [{"name": "upper", "pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.3, 0.2, 1]}},
+                          {"name": "lower", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.3, 0.9, 1]}}],
+            "bufferViews": views, "accessors": accessors, "buffers": [{"byteLength": len(pad4(bytes(blob)))}]}
+    return gltf, pad4(bytes(blob))
+
+
 def write_glb(path, gltf, blob):
     js = pad4(json.dumps(gltf, separators=(",", ":")).encode(), b" ")
     total = 12 + 8 + len(js) + 8 + len(blob)
@@ -209,6 +251,7 @@ def main():
     image = png(64, 32, lambda x, y: ((x * 4) % 256, (y * 8) % 256, 90))
     gltf, blob, (pos, uv, nrm, tris) = make_gltf(pts, faces, image)
     write_glb(os.path.join(out, "model.glb"), gltf, blob)
+    write_glb(os.path.join(out, "split.glb"), *make_split(pts, faces))
     # The .gltf: the buffer in model.bin, the image as texture.png beside it.
     g = json.loads(json.dumps(gltf))
     g["buffers"][0]["uri"] = "model.bin"
@@ -245,10 +288,14 @@ def main():
         where.setdefault(p, v + 1)
     lines += ["vt %r %r" % t for t in uvs]
     lines += ["vn %r %r %r" % n for n in ns]
+    # Two materials on two regions, as a DCC tool assigns them: the faces below the median height get the second.
+    heights = sorted(sum(pos[i][1] for i in t) for t in tris)
+    median = heights[len(heights) // 2]
+    upper = [(t, c) for t, c in zip(tris, fl) if sum(pos[i][1] for i in t) >= median]
+    lower = [(t, c) for t, c in zip(tris, fl) if sum(pos[i][1] for i in t) < median]
     lines += ["usemtl skin"]
-    half = len(tris) // 2
-    for k, (t, corner) in enumerate(zip(tris, fl)):
-        if k == half:
+    for k, (t, corner) in enumerate(upper + lower):
+        if k == len(upper):
             lines += ["g body_lower", "s off", "usemtl skin2", "# the lower half"]
         lines.append("f " + " ".join("%d/%d/%d" % (where[pos[i]], c[1], c[2]) for i, c in zip(t, corner)))
     with open(os.path.join(out, "model.obj"), "w") as f:

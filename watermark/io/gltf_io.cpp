@@ -38,7 +38,11 @@ struct GltfFile {
   tinygltf::Model model;
   std::string path, folder;
   bool binary = false;
-  int mesh = -1, primitive = -1;
+  int mesh = -1, primitive = -1;  // the first part
+  // The primitives read, in order: one, or every triangle primitive of one mesh (a model its exporter split
+  // by material); the file's vertices are theirs one after the other, part k's from offsets[k].
+  std::vector<std::pair<int, int>> parts;
+  std::vector<long long> offsets;
   struct Decoded {  // one attribute of a Draco primitive, decoded into its accessor's layout
     int accessor = -1;
     std::vector<unsigned char> bytes;
@@ -46,7 +50,7 @@ struct GltfFile {
   std::vector<Decoded> decoded;  // the attributes and, last, the indices; empty for a primitive without Draco
   std::string json_text;         // the file's JSON as it was, which writing patches (patched_files)
   long long max_vertices = kDefaultMaxVertices;  // ReadOptions::max_vertices, for every primitive read
-  long long vertices = 0;        // POSITION's count
+  long long vertices = 0;        // the parts' POSITION counts together
 };
 
 namespace {
@@ -410,25 +414,66 @@ GltfPrimitiveInfo describe(const GltfFile& file, int m, int p) {
   return info;
 }
 
-// Reads primitive (m, p) of `file` into `out` (file vertices) and makes it the file's chosen one.
-void read_primitive(GltfFile& file, int m, int p, Mesh& out) {
-  const tinygltf::Primitive& prim = file.model.meshes[m].primitives[p];
-  if (mode_of(prim) != TINYGLTF_MODE_TRIANGLES)
-    gltf_fail(file.path, "mesh " + std::to_string(m) + " primitive " + std::to_string(p) +
-                             " is not made of triangles (glTF mode " + std::to_string(mode_of(prim)) + "); hwm marks triangle primitives");
+// Reads `parts` of `file` into `out` (their file vertices one after the other) and makes them the file's chosen ones.
+void read_parts(GltfFile& file, const std::vector<std::pair<int, int>>& parts, Mesh& out) {
   file.decoded.clear();
-  const auto pos = prim.attributes.find("POSITION");
-  if (pos != prim.attributes.end() && pos->second >= 0 && pos->second < static_cast<int>(file.model.accessors.size()) &&
-      static_cast<long long>(file.model.accessors[pos->second].count) > file.max_vertices)
-    gltf_fail(file.path, std::to_string(file.model.accessors[pos->second].count) + " vertices is over the limit of " +
-                             std::to_string(file.max_vertices) + " (--max-vertices)");
-  if (has_draco(prim)) decode_draco(file, prim);
-  out.points = positions_of(file, prim);
-  out.faces = triangles_of(file, prim, static_cast<long long>(out.points.size()));
+  out.points.clear();
+  out.faces.clear();
   out.colors.clear();
-  file.mesh = m;
-  file.primitive = p;
+  file.offsets.clear();
+  for (const auto& [m, p] : parts) {
+    const tinygltf::Primitive& prim = file.model.meshes[m].primitives[p];
+    if (mode_of(prim) != TINYGLTF_MODE_TRIANGLES)
+      gltf_fail(file.path, "mesh " + std::to_string(m) + " primitive " + std::to_string(p) +
+                               " is not made of triangles (glTF mode " + std::to_string(mode_of(prim)) + "); hwm marks triangle primitives");
+    const auto pos = prim.attributes.find("POSITION");
+    if (pos != prim.attributes.end() && pos->second >= 0 && pos->second < static_cast<int>(file.model.accessors.size()) &&
+        static_cast<long long>(file.model.accessors[pos->second].count + out.points.size()) > file.max_vertices)
+      gltf_fail(file.path, std::to_string(file.model.accessors[pos->second].count + out.points.size()) +
+                               " vertices is over the limit of " + std::to_string(file.max_vertices) + " (--max-vertices)");
+    if (has_draco(prim)) decode_draco(file, prim);
+    const std::vector<Vec3> points = positions_of(file, prim);
+    const int offset = static_cast<int>(out.points.size());
+    file.offsets.push_back(offset);
+    for (Tri t : triangles_of(file, prim, static_cast<long long>(points.size()))) {
+      for (int& v : t) v += offset;
+      out.faces.push_back(t);
+    }
+    out.points.insert(out.points.end(), points.begin(), points.end());
+  }
+  file.offsets.push_back(static_cast<long long>(out.points.size()));
+  file.parts = parts;
+  file.mesh = parts[0].first;
+  file.primitive = parts[0].second;
   file.vertices = static_cast<long long>(out.points.size());
+}
+
+void read_primitive(GltfFile& file, int m, int p, Mesh& out) { read_parts(file, {{m, p}}, out); }
+
+// Whether each mesh is only ever placed without a transform: every node that names it, and every node above
+// those, has no matrix, translation, rotation or scale other than the identity's.
+std::vector<char> untransformed_meshes(const tinygltf::Model& model) {
+  const size_t n = model.nodes.size();
+  std::vector<int> parent(n, -1);
+  for (size_t i = 0; i < n; ++i)
+    for (int c : model.nodes[i].children)
+      if (c >= 0 && c < static_cast<int>(n)) parent[c] = static_cast<int>(i);
+  const auto identity = [&](const tinygltf::Node& node) {
+    const auto all_equal = [](const std::vector<double>& v, std::initializer_list<double> id) {
+      return v.empty() || std::equal(v.begin(), v.end(), id.begin(), id.end());
+    };
+    return all_equal(node.matrix, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}) && all_equal(node.translation, {0, 0, 0}) &&
+           all_equal(node.rotation, {0, 0, 0, 1}) && all_equal(node.scale, {1, 1, 1});
+  };
+  std::vector<char> placed(model.meshes.size(), 1);
+  for (size_t i = 0; i < n; ++i) {
+    const int m = model.nodes[i].mesh;
+    if (m < 0 || m >= static_cast<int>(placed.size())) continue;
+    int depth = 0;
+    for (int k = static_cast<int>(i); k >= 0 && depth < static_cast<int>(n); k = parent[k], ++depth)
+      if (!identity(model.nodes[k])) placed[m] = 0;
+  }
+  return placed;
 }
 
 }  // namespace
@@ -445,36 +490,66 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
   if (chosen >= static_cast<int>(all.size()))
     gltf_fail(path, "--primitive " + std::to_string(chosen) + ": the file has " + std::to_string(all.size()) +
                         " primitives (0 to " + std::to_string(all.size() - 1) + "; hwm info lists them)");
+  std::vector<int> chosen_parts;  // indices into `all`
+  if (chosen >= 0) chosen_parts = {chosen};
   if (chosen < 0) {
-    std::vector<int> order;
+    // The candidates: every triangle primitive, and every mesh's triangle primitives together (an exporter
+    // splits a model by material), largest first; the first semiregular one is read, else the largest primitive.
+    std::vector<std::vector<int>> candidates;
+    std::map<int, std::vector<int>> of_mesh;
     for (int i = 0; i < static_cast<int>(all.size()); ++i)
-      if (all[i].mode == TINYGLTF_MODE_TRIANGLES && all[i].triangles > 0) order.push_back(i);
-    if (order.empty()) gltf_fail(path, "the glTF file holds no triangle primitive");
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all[a].vertices > all[b].vertices; });
-    chosen = order[0];
-    if (options.primitive_filter && order.size() > 1) {
-      for (int i : order) {
+      if (all[i].mode == TINYGLTF_MODE_TRIANGLES && all[i].triangles > 0) {
+        candidates.push_back({i});
+        of_mesh[all[i].mesh].push_back(i);
+      }
+    if (candidates.empty()) gltf_fail(path, "the glTF file holds no triangle primitive");
+    const auto size = [&](const std::vector<int>& c) {
+      long long n = 0;
+      for (int i : c) n += all[i].vertices;
+      return n;
+    };
+    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) { return size(a) > size(b); });
+    chosen_parts = candidates[0];
+    for (const auto& [m, parts] : of_mesh)
+      if (parts.size() > 1) candidates.push_back(parts);
+    // Every triangle primitive of the scene together, when the meshes holding them are all placed without a
+    // transform (an exporter that writes one mesh per material, as assimp does): their coordinates are then
+    // in one frame.
+    const std::vector<char> placed = untransformed_meshes(file->model);
+    std::vector<int> scene;
+    for (const auto& [m, parts] : of_mesh)
+      if (m < static_cast<int>(placed.size()) && placed[m]) scene.insert(scene.end(), parts.begin(), parts.end());
+    if (of_mesh.size() > 1 && scene.size() > 1 && std::all_of(of_mesh.begin(), of_mesh.end(), [&](const auto& e) {
+          return e.first < static_cast<int>(placed.size()) && placed[e.first];
+        }))
+      candidates.push_back(scene);
+    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) { return size(a) > size(b); });
+    if (options.primitive_filter && candidates.size() > 1) {
+      for (const std::vector<int>& c : candidates) {
         Mesh candidate;
         try {
-          read_primitive(*file, all[i].mesh, all[i].primitive, candidate);
+          std::vector<std::pair<int, int>> parts;
+          for (int i : c) parts.emplace_back(all[i].mesh, all[i].primitive);
+          read_parts(*file, parts, candidate);
           ReadOptions w;
           w.weld = options.weld;
           w.weld_tolerance = options.weld_tolerance;
           weld_mesh(candidate, w);
           if (options.primitive_filter(candidate)) {
-            chosen = i;
+            chosen_parts = c;
             break;
           }
         } catch (const Error&) {
         }
       }
     }
+    chosen = chosen_parts[0];
   }
   if (options.report) {
     options.report->format = file->binary ? "glTF binary (GLB)" : "glTF";
     for (GltfPrimitiveInfo& info : all) {
       if (info.mode != TINYGLTF_MODE_TRIANGLES) continue;
-      if (&info == &all[chosen]) continue;
+      if (std::find(chosen_parts.begin(), chosen_parts.end(), static_cast<int>(&info - all.data())) != chosen_parts.end()) continue;
       try {  // the distinct positions of every other triangle primitive, and whether it is semiregular, for hwm info
         Mesh other;
         read_primitive(*file, info.mesh, info.primitive, other);
@@ -488,10 +563,13 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
       }
     }
   }
-  read_primitive(*file, all[chosen].mesh, all[chosen].primitive, mesh);
+  std::vector<std::pair<int, int>> parts;
+  for (int i : chosen_parts) parts.emplace_back(all[i].mesh, all[i].primitive);
+  read_parts(*file, parts, mesh);
   if (options.report) {
     options.report->primitives = all;
     options.report->primitive_read = chosen;
+    options.report->primitives_read = chosen_parts;
   }
   if (options.capture) {
     options.capture->gltf = file;
@@ -500,7 +578,8 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
       if (name != "POSITION") options.capture->extras.push_back("attribute " + name);
     if (!file->model.materials.empty()) options.capture->extras.push_back(std::to_string(file->model.materials.size()) + " materials");
     if (!file->model.images.empty()) options.capture->extras.push_back(std::to_string(file->model.images.size()) + " images");
-    if (all.size() > 1) options.capture->extras.push_back(std::to_string(all.size() - 1) + " other primitives");
+    if (all.size() > chosen_parts.size())
+      options.capture->extras.push_back(std::to_string(all.size() - chosen_parts.size()) + " other primitives");
     if (!file->model.animations.empty()) options.capture->extras.push_back("animations");
     if (!file->model.skins.empty()) options.capture->extras.push_back("skins");
   }
@@ -563,11 +642,11 @@ draco::GeometryAttribute::Type draco_semantic(const std::string& name) {
 
 // Replaces the chosen primitive's data by one Draco bufferView (positions on `bits` bits, every other
 // attribute without quantization, so that only the positions change), as KHR_draco_mesh_compression says.
-void encode_draco(GltfFile& file, tinygltf::Primitive& prim, int bits) {
+void encode_draco(GltfFile& file, tinygltf::Primitive& prim, long long vertices, int bits) {
   tinygltf::Model& model = file.model;
-  std::vector<Tri> faces = triangles_of(file, prim, file.vertices);
+  std::vector<Tri> faces = triangles_of(file, prim, vertices);
   draco::Mesh dm;
-  dm.set_num_points(static_cast<std::uint32_t>(file.vertices));
+  dm.set_num_points(static_cast<std::uint32_t>(vertices));
   std::map<std::string, int> ids;
   for (const auto& [name, accessor] : prim.attributes) {
     const Elements e = elements_of(model, accessor, file, name);
@@ -771,7 +850,7 @@ size_t compact(ojson& j, std::vector<std::vector<unsigned char>>& buffers) {
 }
 
 Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const std::string& out, bool compress,
-                    std::vector<std::string>* notes) {
+                    std::vector<std::string>* notes, const std::vector<std::pair<int, int>>& removed = {}) {
   ojson j = ojson::parse(src.json_text);
   tinygltf::Model model = model_in;
   const tinygltf::Model& was = src.model;
@@ -806,19 +885,30 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
     if (v.target > 0) n["target"] = v.target;
     j["bufferViews"].push_back(n);
   }
-  const tinygltf::Primitive& prim = model.meshes[src.mesh].primitives[src.primitive];
-  const tinygltf::Primitive& old_prim = was.meshes[src.mesh].primitives[src.primitive];
-  ojson& jp = j["meshes"][src.mesh]["primitives"][src.primitive];
-  if (prim.indices != old_prim.indices) jp["indices"] = prim.indices;
-  if (prim.attributes != old_prim.attributes)
-    for (const auto& [name, accessor] : prim.attributes) jp["attributes"][name] = accessor;
-  if (prim.targets.empty() && !old_prim.targets.empty()) jp.erase("targets");
-  if (has_draco(prim)) {
-    jp["extensions"][kDraco] = json_of(prim.extensions.at(kDraco));
-  } else if (jp.contains("extensions") && jp["extensions"].contains(kDraco)) {
-    jp["extensions"].erase(kDraco);
-    if (jp["extensions"].empty()) jp.erase("extensions");
+  for (const auto& [m, p] : src.parts) {
+    if (std::find(removed.begin(), removed.end(), std::make_pair(m, p)) != removed.end()) continue;
+    const tinygltf::Primitive& prim = model.meshes[m].primitives[p];
+    const tinygltf::Primitive& old_prim = was.meshes[m].primitives[p];
+    ojson& jp = j["meshes"][m]["primitives"][p];
+    if (prim.indices != old_prim.indices) jp["indices"] = prim.indices;
+    if (prim.attributes != old_prim.attributes) {
+      for (auto it = jp["attributes"].begin(); it != jp["attributes"].end();)
+        it = prim.attributes.count(it.key()) ? std::next(it) : jp["attributes"].erase(it);
+      for (const auto& [name, accessor] : prim.attributes) jp["attributes"][name] = accessor;
+    }
+    if (prim.targets.empty() && !old_prim.targets.empty()) jp.erase("targets");
+    if (prim.material != old_prim.material) jp["material"] = prim.material;
+    if (has_draco(prim)) {
+      jp["extensions"][kDraco] = json_of(prim.extensions.at(kDraco));
+    } else if (jp.contains("extensions") && jp["extensions"].contains(kDraco)) {
+      jp["extensions"].erase(kDraco);
+      if (jp["extensions"].empty()) jp.erase("extensions");
+    }
   }
+  // A remesh of several parts is one primitive: the others are removed from their mesh (from the last).
+  std::vector<std::pair<int, int>> gone = removed;
+  std::sort(gone.rbegin(), gone.rend());
+  for (const auto& [m, p] : gone) j["meshes"][m]["primitives"].erase(static_cast<size_t>(p));
   for (const auto& [key, now, before] : {std::tuple{"extensionsUsed", &model.extensionsUsed, &was.extensionsUsed},
                                          std::tuple{"extensionsRequired", &model.extensionsRequired, &was.extensionsRequired}})
     if (*now != *before) {
@@ -914,114 +1004,153 @@ std::string serialized(const tinygltf::Model& model, bool glb) {
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> format_gltf(const GltfFile& source, std::span<const Vec3> points,
+std::vector<std::pair<std::string, std::string>> format_gltf(const GltfFile& source, std::span<const Vec3> all_points,
                                                              const std::string& out, const GltfWriteOptions& options,
                                                              std::vector<std::string>* notes) {
   GltfFile file = source;
-  tinygltf::Primitive& prim = file.model.meshes[file.mesh].primitives[file.primitive];
-  if (static_cast<long long>(points.size()) != file.vertices)
-    throw Error(out + ": internal: " + std::to_string(points.size()) + " points for " + std::to_string(file.vertices) + " vertices");
-  const int position = prim.attributes.at("POSITION");
-  if (has_draco(prim)) {
-    // The decoded data goes into buffer 0, each attribute in a bufferView of its own.
+  if (static_cast<long long>(all_points.size()) != file.vertices)
+    throw Error(out + ": internal: " + std::to_string(all_points.size()) + " points for " + std::to_string(file.vertices) + " vertices");
+  if (options.draco_bits > 30) throw ParameterError("--draco-bits must be between 1 and 30");
+  // A Draco part's decoded data goes into buffer 0, each attribute in a bufferView of its own.
+  bool was_draco = false;
+  if (!file.decoded.empty()) {
     const int b = binary_buffer(file.model);
     for (const GltfFile::Decoded& d : file.decoded) {
-      const bool is_index = d.accessor == prim.indices;
+      bool is_index = false;
+      for (const auto& [m, p] : file.parts) is_index = is_index || d.accessor == file.model.meshes[m].primitives[p].indices;
       const int view = append_view(file.model, b, d.bytes, is_index ? TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER : TINYGLTF_TARGET_ARRAY_BUFFER);
       file.model.accessors[d.accessor].bufferView = view;
       file.model.accessors[d.accessor].byteOffset = 0;
     }
     file.decoded.clear();
-    prim.extensions.erase(kDraco);
+    for (const auto& [m, p] : file.parts) {
+      was_draco = was_draco || has_draco(file.model.meshes[m].primitives[p]);
+      file.model.meshes[m].primitives[p].extensions.erase(kDraco);
+    }
     drop_extension_if_unused(file.model, kDraco);
-    if (notes && options.draco_bits <= 0)
+    if (notes && was_draco && options.draco_bits <= 0)
       notes->push_back("the Draco primitive is written uncompressed (--draco-bits N compresses it again)");
   }
-  const Elements e = elements_of(file.model, position, file, "POSITION");
-  const int csize = component_size(e.type);
-  std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
   double rounding = 0;
-  for (size_t i = 0; i < e.count; ++i) {
-    unsigned char* q = e.base + i * e.stride;
-    const double in[3] = {points[i].x, points[i].y, points[i].z};
-    for (int k = 0; k < 3; ++k) {
-      const double stored = write_component(q + k * csize, e.type, e.normalized, in[k]);
-      rounding = std::max(rounding, std::abs(stored - in[k]));
-      lo[k] = std::min(lo[k], stored);
-      hi[k] = std::max(hi[k], stored);
+  std::string rounded_type;
+  bool normals_missing = false;
+  for (size_t part = 0; part < file.parts.size(); ++part) {
+    tinygltf::Primitive& prim = file.model.meshes[file.parts[part].first].primitives[file.parts[part].second];
+    const long long offset = file.offsets[part], count = file.offsets[part + 1] - offset;
+    const std::span<const Vec3> points = all_points.subspan(static_cast<size_t>(offset), static_cast<size_t>(count));
+    const int position = prim.attributes.at("POSITION");
+    const Elements e = elements_of(file.model, position, file, "POSITION");
+    const int csize = component_size(e.type);
+    std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
+    for (size_t i = 0; i < e.count; ++i) {
+      unsigned char* q = e.base + i * e.stride;
+      const double in[3] = {points[i].x, points[i].y, points[i].z};
+      for (int k = 0; k < 3; ++k) {
+        const double stored = write_component(q + k * csize, e.type, e.normalized, in[k]);
+        rounding = std::max(rounding, std::abs(stored - in[k]));
+        lo[k] = std::min(lo[k], stored);
+        hi[k] = std::max(hi[k], stored);
+      }
     }
-  }
-  tinygltf::Accessor& pa = file.model.accessors[position];
-  if (e.count > 0) {
-    pa.minValues = lo;
-    pa.maxValues = hi;
-  }
-  if (notes && e.type != TINYGLTF_COMPONENT_TYPE_FLOAT && e.type != TINYGLTF_COMPONENT_TYPE_DOUBLE)
-    notes->push_back("POSITION is stored as " + component_name(e.type) + (e.normalized ? " normalized" : "") +
-                     ": the marked positions were rounded to it (up to " + std::to_string(rounding) + ")");
-  if (options.recompute_normals) {
-    const auto nit = prim.attributes.find("NORMAL");
-    if (nit == prim.attributes.end()) {
-      if (notes) notes->push_back("--recompute-normals: the primitive has no NORMAL; nothing recomputed");
-    } else {
-      const Elements ne = elements_of(file.model, nit->second, file, "NORMAL");
-      if (ne.components != 3 || ne.type != TINYGLTF_COMPONENT_TYPE_FLOAT)
-        throw Error(out + ": --recompute-normals: NORMAL is not a float32 VEC3 accessor");
-      // Copies of a vertex with the same old position and normal are one shading vertex (a UV seam's
-      // copies); copies with another normal stay apart (a hard edge).
-      const std::vector<Vec3> old_positions = positions_of(const_cast<GltfFile&>(source), source.model.meshes[file.mesh].primitives[file.primitive]);
-      const std::vector<Tri> faces = triangles_of(file, prim, file.vertices);
-      std::map<std::array<std::uint32_t, 6>, int> group_of;
-      std::vector<int> group(ne.count);
-      for (size_t i = 0; i < ne.count; ++i) {
-        std::array<std::uint32_t, 6> key{};
-        const float p[3] = {static_cast<float>(old_positions[i].x), static_cast<float>(old_positions[i].y), static_cast<float>(old_positions[i].z)};
-        std::memcpy(key.data(), p, 12);
-        std::memcpy(key.data() + 3, ne.base + i * ne.stride, 12);
-        group[i] = group_of.emplace(key, static_cast<int>(group_of.size())).first->second;
-      }
-      std::vector<Vec3> sum(group_of.size(), Vec3{0, 0, 0});
-      for (const Tri& t : faces) {
-        const Vec3 n = cross(points[t[1]] - points[t[0]], points[t[2]] - points[t[0]]);  // twice the area, oriented
-        for (int v : t) sum[group[v]] = sum[group[v]] + n;
-      }
-      for (size_t i = 0; i < ne.count; ++i) {
-        const Vec3 s = sum[group[i]];
-        const double len = norm(s);
-        if (!(len > 0)) continue;  // a vertex of no face keeps its normal
-        const double n[3] = {s.x / len, s.y / len, s.z / len};
-        for (int k = 0; k < 3; ++k) write_component(ne.base + i * ne.stride + 4 * k, TINYGLTF_COMPONENT_TYPE_FLOAT, false, n[k]);
-      }
-      if (notes) notes->push_back("NORMAL recomputed from the marked positions (TANGENT kept)");
+    tinygltf::Accessor& pa = file.model.accessors[position];
+    if (e.count > 0) {
+      pa.minValues = lo;
+      pa.maxValues = hi;
     }
+    if (e.type != TINYGLTF_COMPONENT_TYPE_FLOAT && e.type != TINYGLTF_COMPONENT_TYPE_DOUBLE)
+      rounded_type = component_name(e.type) + (e.normalized ? " normalized" : "");
+    if (options.recompute_normals) {
+      const auto nit = prim.attributes.find("NORMAL");
+      if (nit == prim.attributes.end()) {
+        normals_missing = true;
+      } else {
+        const Elements ne = elements_of(file.model, nit->second, file, "NORMAL");
+        if (ne.components != 3 || ne.type != TINYGLTF_COMPONENT_TYPE_FLOAT)
+          throw Error(out + ": --recompute-normals: NORMAL is not a float32 VEC3 accessor");
+        // Copies of a vertex with the same old position and normal are one shading vertex (a UV seam's
+        // copies); copies with another normal stay apart (a hard edge).
+        GltfFile& was = const_cast<GltfFile&>(source);  // elements_of only reads here
+        const std::vector<Vec3> old_positions =
+            positions_of(was, was.model.meshes[file.parts[part].first].primitives[file.parts[part].second]);
+        const std::vector<Tri> faces = triangles_of(file, prim, count);
+        std::map<std::array<std::uint32_t, 6>, int> group_of;
+        std::vector<int> group(ne.count);
+        for (size_t i = 0; i < ne.count; ++i) {
+          std::array<std::uint32_t, 6> key{};
+          const float p[3] = {static_cast<float>(old_positions[i].x), static_cast<float>(old_positions[i].y),
+                              static_cast<float>(old_positions[i].z)};
+          std::memcpy(key.data(), p, 12);
+          std::memcpy(key.data() + 3, ne.base + i * ne.stride, 12);
+          group[i] = group_of.emplace(key, static_cast<int>(group_of.size())).first->second;
+        }
+        std::vector<Vec3> sum(group_of.size(), Vec3{0, 0, 0});
+        for (const Tri& t : faces) {
+          const Vec3 n = cross(points[t[1]] - points[t[0]], points[t[2]] - points[t[0]]);  // twice the area, oriented
+          for (int v : t) sum[group[v]] = sum[group[v]] + n;
+        }
+        for (size_t i = 0; i < ne.count; ++i) {
+          const Vec3 sv = sum[group[i]];
+          const double len = norm(sv);
+          if (!(len > 0)) continue;  // a vertex of no face keeps its normal
+          const double n[3] = {sv.x / len, sv.y / len, sv.z / len};
+          for (int k = 0; k < 3; ++k) write_component(ne.base + i * ne.stride + 4 * k, TINYGLTF_COMPONENT_TYPE_FLOAT, false, n[k]);
+        }
+      }
+    }
+    if (options.draco_bits > 0) encode_draco(file, prim, count, options.draco_bits);
   }
-  if (options.draco_bits > 0) {
-    if (options.draco_bits > 30) throw ParameterError("--draco-bits must be between 1 and 30");
-    encode_draco(file, prim, options.draco_bits);
-  }
+  if (notes && !rounded_type.empty())
+    notes->push_back("POSITION is stored as " + rounded_type + ": the marked positions were rounded to it (up to " +
+                     std::to_string(rounding) + ")");
+  if (notes && options.recompute_normals)
+    notes->push_back(normals_missing ? "--recompute-normals: a primitive has no NORMAL; nothing recomputed there"
+                                     : "NORMAL recomputed from the marked positions (TANGENT kept)");
   return patched_files(source, file.model, out, options.draco_bits > 0, notes);
 }
 
 void gltf_primitive_data(const GltfFile& source, std::vector<Vec3>& points, std::vector<Tri>& faces,
                          std::vector<VertexAttribute>& attributes) {
   GltfFile& file = const_cast<GltfFile&>(source);  // elements_of only reads here
-  const tinygltf::Primitive& prim = file.model.meshes[file.mesh].primitives[file.primitive];
-  points = positions_of(file, prim);
-  faces = triangles_of(file, prim, static_cast<long long>(points.size()));
+  points.clear();
+  faces.clear();
   attributes.clear();
-  for (const auto& [name, accessor] : prim.attributes) {
+  // The attributes every part has (with the same number of components), the parts' values one after the other.
+  const tinygltf::Primitive& first = file.model.meshes[file.mesh].primitives[file.primitive];
+  for (const auto& [name, accessor] : first.attributes) {
     if (name == "POSITION") continue;
-    const Elements e = elements_of(file.model, accessor, file, name);
     VertexAttribute a;
     a.name = name;
-    a.components = e.components;
-    a.integer = e.type != TINYGLTF_COMPONENT_TYPE_FLOAT && e.type != TINYGLTF_COMPONENT_TYPE_DOUBLE && !e.normalized;
-    const int csize = component_size(e.type);
-    a.values.resize(e.count * e.components);
-    for (size_t i = 0; i < e.count; ++i)
-      for (int k = 0; k < e.components; ++k)
-        a.values[i * e.components + k] = read_component(e.base + i * e.stride + k * csize, e.type, e.normalized);
-    attributes.push_back(std::move(a));
+    bool everywhere = true;
+    for (const auto& [m, p] : file.parts) {
+      const tinygltf::Primitive& prim = file.model.meshes[m].primitives[p];
+      const auto it = prim.attributes.find(name);
+      if (it == prim.attributes.end()) {
+        everywhere = false;
+        break;
+      }
+      const Elements e = elements_of(file.model, it->second, file, name);
+      if (a.components != 0 && a.components != e.components) {
+        everywhere = false;
+        break;
+      }
+      a.components = e.components;
+      a.integer = e.type != TINYGLTF_COMPONENT_TYPE_FLOAT && e.type != TINYGLTF_COMPONENT_TYPE_DOUBLE && !e.normalized;
+      const int csize = component_size(e.type);
+      for (size_t i = 0; i < e.count; ++i)
+        for (int k = 0; k < e.components; ++k)
+          a.values.push_back(read_component(e.base + i * e.stride + k * csize, e.type, e.normalized));
+    }
+    if (everywhere) attributes.push_back(std::move(a));
+  }
+  for (size_t part = 0; part < file.parts.size(); ++part) {
+    const tinygltf::Primitive& prim = file.model.meshes[file.parts[part].first].primitives[file.parts[part].second];
+    const std::vector<Vec3> pts = positions_of(file, prim);
+    const int offset = static_cast<int>(points.size());
+    for (Tri t : triangles_of(file, prim, static_cast<long long>(pts.size()))) {
+      for (int& v : t) v += offset;
+      faces.push_back(t);
+    }
+    points.insert(points.end(), pts.begin(), pts.end());
   }
 }
 
@@ -1030,29 +1159,39 @@ std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const Gltf
   GltfFile file = source;
   tinygltf::Model& model = file.model;
   tinygltf::Primitive& prim = model.meshes[file.mesh].primitives[file.primitive];
-  if (has_draco(prim)) {
-    prim.extensions.erase(kDraco);
-    drop_extension_if_unused(model, kDraco);
-    file.decoded.clear();
-    if (notes) notes->push_back("the Draco primitive is written uncompressed");
+  bool draco = false, targets = false;
+  for (const auto& [m, p] : file.parts) {
+    tinygltf::Primitive& part = model.meshes[m].primitives[p];
+    draco = draco || has_draco(part);
+    targets = targets || !part.targets.empty();
+    part.extensions.erase(kDraco);
+    part.targets.clear();
   }
-  if (!prim.targets.empty()) {
-    prim.targets.clear();
-    if (notes) notes->push_back("the primitive's morph targets cannot follow a remesh: dropped");
-  }
+  file.decoded.clear();
+  drop_extension_if_unused(model, kDraco);
+  if (notes && draco) notes->push_back("the Draco primitive is written uncompressed");
+  if (notes && targets) notes->push_back("the primitive's morph targets cannot follow a remesh: dropped");
+  // Several parts (a model split by material) become one primitive, the first part's, with its material.
+  const std::vector<std::pair<int, int>> removed(file.parts.begin() + 1, file.parts.end());
+  if (notes && !removed.empty())
+    notes->push_back("the mesh's " + std::to_string(file.parts.size()) + " primitives become one, with the first's material (" +
+                     std::to_string(removed.size()) + " removed)");
   const int b = binary_buffer(model);
   const size_t n = mesh.points.size();
   // The primitive's old accessors that nothing else names lose their data (compaction drops its bytes).
   std::vector<int> old_accessors;
-  for (const auto& [name, a] : prim.attributes) old_accessors.push_back(a);
-  if (prim.indices >= 0) old_accessors.push_back(prim.indices);
+  for (const auto& [m, p] : file.parts) {
+    const tinygltf::Primitive& part = model.meshes[m].primitives[p];
+    for (const auto& [name, a] : part.attributes) old_accessors.push_back(a);
+    if (part.indices >= 0) old_accessors.push_back(part.indices);
+  }
   std::vector<char> named_elsewhere(model.accessors.size(), 0);
   const auto mark = [&](int a) {
     if (a >= 0 && a < static_cast<int>(named_elsewhere.size())) named_elsewhere[a] = 1;
   };
   for (int m = 0; m < static_cast<int>(model.meshes.size()); ++m)
     for (int p = 0; p < static_cast<int>(model.meshes[m].primitives.size()); ++p) {
-      if (m == file.mesh && p == file.primitive) continue;
+      if (std::find(file.parts.begin(), file.parts.end(), std::make_pair(m, p)) != file.parts.end()) continue;
       const tinygltf::Primitive& o = model.meshes[m].primitives[p];
       for (const auto& [name, a] : o.attributes) mark(a);
       mark(o.indices);
@@ -1117,14 +1256,16 @@ std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const Gltf
       model.accessors[a].bufferView = -1;
       model.accessors[a].byteOffset = 0;
     }
-  return patched_files(source, model, out, true, notes);
+  return patched_files(source, model, out, true, notes, removed);
 }
 
-bool gltf_base_colors(const GltfFile& source, std::vector<std::array<double, 3>>& colors, std::string& why) {
-  GltfFile& file = const_cast<GltfFile&>(source);  // elements_of only reads here
+namespace {
+
+// One part's base colours (gltf_base_colors), `count` vertices.
+bool part_base_colors(GltfFile& file, const tinygltf::Primitive& prim, long long count, std::vector<std::array<double, 3>>& colors,
+                      std::string& why) {
   const tinygltf::Model& model = file.model;
-  const tinygltf::Primitive& prim = model.meshes[file.mesh].primitives[file.primitive];
-  colors.assign(static_cast<size_t>(file.vertices), {1.0, 1.0, 1.0});
+  colors.assign(static_cast<size_t>(count), {1.0, 1.0, 1.0});
   std::array<double, 4> factor{1, 1, 1, 1};
   int texture = -1, texcoord = 0;
   if (prim.material >= 0 && prim.material < static_cast<int>(model.materials.size())) {
@@ -1201,6 +1342,24 @@ bool gltf_base_colors(const GltfFile& source, std::vector<std::array<double, 3>>
   }
   stbi_image_free(pixels);
   return true;
+}
+
+}  // namespace
+
+bool gltf_base_colors(const GltfFile& source, std::vector<std::array<double, 3>>& colors, std::string& why) {
+  GltfFile& file = const_cast<GltfFile&>(source);  // elements_of only reads here
+  colors.clear();
+  bool any = false;
+  for (size_t part = 0; part < file.parts.size(); ++part) {
+    const tinygltf::Primitive& prim = file.model.meshes[file.parts[part].first].primitives[file.parts[part].second];
+    std::vector<std::array<double, 3>> c;
+    std::string part_why;
+    const long long count = file.offsets[part + 1] - file.offsets[part];
+    if (part_base_colors(file, prim, count, c, part_why)) any = true;
+    else c.assign(static_cast<size_t>(count), {0.8, 0.8, 0.82}), why = part_why;
+    colors.insert(colors.end(), c.begin(), c.end());
+  }
+  return any;
 }
 
 std::string format_plain_gltf(std::span<const Vec3> points, std::span<const Tri> faces, bool glb) {

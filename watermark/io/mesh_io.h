@@ -61,7 +61,8 @@ struct ReadReport {
   std::string weld_refused;             // non-empty: the copies were left apart, welding would make this problem
   // glTF: every primitive of every mesh, and the one read (gltf_io.h).
   std::vector<GltfPrimitiveInfo> primitives;
-  int primitive_read = -1;  // index into primitives
+  int primitive_read = -1;  // index into primitives (the first of primitives_read)
+  std::vector<int> primitives_read;  // every primitive read: one, or a mesh's triangle primitives together
 };
 
 // What a reader keeps of the file for writing it back with new points and nothing else changed

@@ -553,6 +553,17 @@ Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_leve
   return require_levels(analyze(std::move(mesh), options, progress, std::move(opposites)), name, min_levels);
 }
 
+bool has_semiregular_levels(const Mesh& mesh) {
+  try {
+    validate_mesh(mesh, "primitive");
+    AnalysisOptions o;
+    o.max_levels = 1;  // one level decides; the analysis stops there
+    return analyze(mesh, o).num_levels() >= 1;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
 Hierarchy analyze_largest_component(const Mesh& mesh, const AnalysisOptions& options, std::vector<int>& component,
                                     int& components) {
   const int n = mesh.num_vertices();

@@ -104,6 +104,10 @@ Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_leve
                               const AnalysisOptions& options = {}, Progress& progress = null_progress(),
                               std::vector<int> opposites = {});
 
+// Whether `mesh` is a valid mesh with at least one level: the test that picks a glTF file's primitive
+// (ReadOptions::primitive_filter; every reader of the app passes it).
+bool has_semiregular_levels(const Mesh& mesh);
+
 // Where the mesh as a whole has no level and holds several connected components (a scene that another tool
 // merged into one file: the marked model beside a floor, a box, a second part), the analysis of its largest
 // component that has one; J = 0 when none has. `component` receives that component's vertices (the mesh's
