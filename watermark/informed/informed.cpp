@@ -118,7 +118,12 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
       Hierarchy resampled = reference_h;
       resampled.reanalyze(x.resampling.points);
       progress.check();
-      const Extraction b = extract_robust_at_any_level(resampled, keys, params, robust_bits, expected, progress);
+      // Without the smoothing hypotheses: the resampled surface is the suspect's as it is, and undoing 1 to 50
+      // smoothing iterations multiplied the reading's hypotheses by 51 (13,311 in all with a wrong key, a bound
+      // of 1.2e-8 per extraction; issue 40 asks for 1e-9).
+      WatermarkParams baseline = params;
+      baseline.robust.unsmooth = 0;
+      const Extraction b = extract_robust_at_any_level(resampled, keys, baseline, robust_bits, expected, progress);
       const int total = x.robust->hypotheses + (b.robust ? b.robust->hypotheses : 0);
       if (b.robust && b.robust->intact) {
         x.robust = *b.robust;
