@@ -9,6 +9,8 @@ add_library(hwm_watermark STATIC
   io/mesh_io.cpp
   io/mesh_asset.cpp
   io/gltf_io.cpp
+  io/gltf_write.cpp
+  io/gltf_look.cpp
   io/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
   wavelet/partial_analysis.cpp

@@ -1,12 +1,15 @@
 // glTF 2.0 files (.gltf with its buffers and images, .glb) through Debian's tinygltf, primitives stored with
 // KHR_draco_mesh_compression through libdraco; positions as float32 or quantized (KHR_mesh_quantization:
-// normalized or plain integers), read as the accessor's values in the mesh's own frame. Reading yields one
-// triangle primitive (ReadOptions::primitive, or the largest that ReadOptions::primitive_filter accepts) and,
-// with ReadOptions::capture, keeps the whole model; writing it back (write_gltf) changes the chosen
-// primitive's POSITION values and min/max and nothing else: every other accessor, the indices, materials,
+// normalized or plain integers), read as the accessor's values in the mesh's own frame. Reading yields the
+// surface of the primitives read: ReadOptions::primitive, or the largest candidate that
+// ReadOptions::primitive_filter accepts, a candidate being one triangle primitive, one mesh's triangle
+// primitives together, or every untransformed mesh's (a model its exporter split by material). With
+// ReadOptions::capture the whole model is kept; writing it back (format_gltf) changes the POSITION values
+// and min/max of the primitives read and nothing else: every other accessor, the indices, materials,
 // textures, images (their bytes are never decoded or re-encoded), nodes, animations, extensions and extras
-// are written as they were read. A Draco primitive read is written uncompressed unless draco_bits asks for
-// Draco again. tinygltf's headers stay inside gltf_io.cpp.
+// are written as they were read, in the file's own JSON. A Draco primitive read is written uncompressed
+// unless draco_bits asks for Draco again. tinygltf's headers stay inside the gltf_*.cpp files
+// (gltf_internal.h).
 #pragma once
 
 #include <array>
