@@ -8,6 +8,7 @@ add_library(hwm_watermark STATIC
   io/atomic_file.cpp
   io/mesh_io.cpp
   io/mesh_asset.cpp
+  io/weld.cpp
   io/gltf_io.cpp
   io/gltf_write.cpp
   io/gltf_look.cpp
