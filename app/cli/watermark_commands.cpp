@@ -141,7 +141,7 @@ int cmd_embed(int argc, char** argv) {
   // byte for byte (UVs, normals, materials, seams: the marked position goes to every copy of a vertex).
   MeshAsset asset;
   Mesh mesh = read_asset(in, parse_only, asset);
-  const bool keep_file = asset.keeps(out);
+  const bool keep_file = asset.keeps(out, wo.binary);
   if (awo.draco_bits > 0 && !keep_file)
     throw InvalidParameter("--draco-bits: only a glTF output (.glb, .gltf) of a glTF input can be Draco-compressed");
   if (awo.recompute_normals && !(keep_file && (asset.extension == ".glb" || asset.extension == ".gltf")))
@@ -196,7 +196,7 @@ int cmd_embed(int argc, char** argv) {
   std::unique_ptr<MeshFileWriter> file;
   std::unique_ptr<AssetFileWriter> asset_file;
   if (!keep_file)
-    for (const std::string& l : asset.lost_by_plain_write(out)) notes.push_back("not carried by " + out + ": " + l);
+    if (const std::string n = asset.lost_note(out); !n.empty()) notes.push_back(n);
   const auto write_output = [&](const Hierarchy& marked, const EmbedReport& so_far) -> std::function<void()> {
     embed_ms = ms_since(t0);
     // A point that no representable position lets keep its mark would read as tampering in the file

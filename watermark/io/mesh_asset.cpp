@@ -80,19 +80,32 @@ std::string patched_binary(const MeshAsset& a, std::span<const Vec3> surface, co
 
 }  // namespace
 
-bool MeshAsset::keeps(const std::string& out) const {
+bool MeshAsset::keeps(const std::string& out, bool binary) const {
   const std::string e = lower_extension(out);
   if (out.size() > 3 && out.compare(out.size() - 3, 3, ".gz") == 0) return false;
   if (is_gltf(extension)) return is_gltf(e) && capture.gltf != nullptr;
+  if (binary && extension == ".ply" && capture.binary_fields.empty()) return false;  // ASCII asked as binary
   return e == extension && (extension == ".obj" || extension == ".ply") && !capture.bytes.empty();
 }
 
 std::vector<std::string> MeshAsset::lost_by_plain_write(const std::string& out) const {
-  if (keeps(out)) return {};
-  std::vector<std::string> lost = capture.extras;
+  std::vector<std::string> lost;
+  const bool colors = lower_extension(out) != ".gltf" && lower_extension(out) != ".glb";  // write_mesh writes RGB there
+  for (const std::string& e : capture.extras)
+    if (!(colors && (e == "vertex property 'red'" || e == "vertex property 'green'" || e == "vertex property 'blue'" ||
+                     e == "vertex colours")))
+      lost.push_back(e);
   if (welded_copies > 0)
     lost.push_back(std::to_string(welded_copies) + " copies of vertices (seams) written as one vertex each");
   return lost;
+}
+
+std::string MeshAsset::lost_note(const std::string& out) const {
+  const std::vector<std::string> lost = lost_by_plain_write(out);
+  if (lost.empty()) return {};
+  std::string n = "not carried by " + out + " (written from the surface): ";
+  for (size_t i = 0; i < lost.size(); ++i) n += (i ? ", " : "") + lost[i];
+  return n;
 }
 
 Mesh read_asset(const std::string& path, const ReadOptions& options, MeshAsset& asset) {
@@ -158,7 +171,7 @@ void AssetFileWriter::commit() {
 
 void write_surface(const MeshAsset& asset, const MeshView& surface, const std::string& out, const WriteOptions& wo,
                    const AssetWriteOptions& ao, std::vector<std::string>* notes) {
-  if (asset.keeps(out)) {
+  if (asset.keeps(out, wo.binary)) {
     AssetWriteOptions o = ao;
     if (o.precision == 0) o.precision = wo.precision;
     AssetFileWriter(asset, surface.points, out, o, notes).commit();
@@ -167,7 +180,7 @@ void write_surface(const MeshAsset& asset, const MeshView& surface, const std::s
   if (ao.draco_bits > 0) throw ParameterError("--draco-bits: only a glTF output (.glb, .gltf) of a glTF input can be Draco-compressed");
   write_mesh(surface, out, wo);
   if (notes)
-    for (const std::string& l : asset.lost_by_plain_write(out)) notes->push_back("not carried by " + out + ": " + l);
+    if (const std::string n = asset.lost_note(out); !n.empty()) notes->push_back(n);
 }
 
 void write_version(const MeshAsset* asset, const Mesh& original, const Mesh& version, const std::string& out,

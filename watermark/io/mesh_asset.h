@@ -29,10 +29,13 @@ struct MeshAsset {
   long long welded_copies = 0;  // file vertices that are copies of an earlier one
 
   // Whether writing to `out` keeps the file (an output of the input's own format; .gltf and .glb are one).
-  bool keeps(const std::string& out) const;
+  // `binary`: the output is asked for in binary (--binary), which an ASCII PLY's splice cannot give.
+  bool keeps(const std::string& out, bool binary = false) const;
   // What writing the surface to `out` with write_mesh would not carry of this file ("vt lines", "attribute
   // TEXCOORD_0", "12,345 copies of seam vertices", ...): empty when it would carry everything.
   std::vector<std::string> lost_by_plain_write(const std::string& out) const;
+  // The same in one line for a command's notes ("not carried by OUT (written from the surface): ..."), or "".
+  std::string lost_note(const std::string& out) const;
 };
 
 // Reads `path` as read_mesh does (with `options`' checks and report) and keeps the file in `asset`.
