@@ -78,4 +78,36 @@ void BM_ReadWrite_OpenMesh(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadWrite_OpenMesh)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Welding (issue 39), which every read now does: on a mesh without copies (what BM_ReadOff_hwm pays), and
+// on the same mesh as a triangle soup (three vertices per face), against the read itself in the same run.
+void BM_Weld_NoCopies(benchmark::State& state) {
+  static const hwm::Mesh m = hwm::read_mesh(off_file());
+  for (auto _ : state) {
+    hwm::Mesh copy = m;
+    hwm::weld_mesh(copy, {});
+    benchmark::DoNotOptimize(copy.points.data());
+  }
+}
+BENCHMARK(BM_Weld_NoCopies)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Weld_Soup(benchmark::State& state) {
+  static const hwm::Mesh soup = [] {
+    const hwm::Mesh m = hwm::read_mesh(off_file());
+    hwm::Mesh s;
+    for (const hwm::Tri& t : m.faces) {
+      const int b = s.num_vertices();
+      for (int v : t) s.points.push_back(m.points[v]);
+      s.faces.push_back({b, b + 1, b + 2});
+    }
+    return s;
+  }();
+  for (auto _ : state) {
+    hwm::Mesh copy = soup;
+    hwm::weld_mesh(copy, {});
+    benchmark::DoNotOptimize(copy.points.data());
+  }
+  state.counters["file_vertices"] = static_cast<double>(soup.points.size());
+}
+BENCHMARK(BM_Weld_Soup)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
