@@ -11,6 +11,7 @@
 #include "core/mesh_stats.h"
 #include "wavelet/level_stats.h"
 #include "io/atomic_file.h"
+#include "io/mesh_asset.h"
 #include "wavelet/lazy_wavelet.h"
 
 namespace hwm::cli {
@@ -323,14 +324,23 @@ int cmd_normalize(int argc, char** argv) {
   Args args(argc, argv, 2, {"triangulate", "binary"});
   if (args.positionals().size() != 2) throw InvalidParameter("usage: hwm normalize IN OUT [--precision N]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
-  ReadOptions ro;
-  ro.triangulate = args.flag("triangulate");
+  const ReadOptions ro = read_options(args);
   WriteOptions wo = write_options(args);
   args.finish();
-  Mesh mesh = read_mesh(in, ro);
+  if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
+  // The file is kept: an output of the input's format changes its coordinates only (mesh_asset.h).
+  MeshAsset asset;
+  const Mesh input = read_asset(in, ro, asset);
+  Mesh mesh = input;
   normalize_to_unit_sphere(mesh);
-  save_output(mesh, out, in, wo);
-  print("wrote " + out + " (bounding-box centre at the origin, inside the unit sphere)\n");
+  std::vector<std::string> notes;
+  write_version(&asset, input, mesh, out, wo, &notes);
+  for (const std::string& e : asset.capture.extras)
+    if (e.find("other primitives") != std::string::npos && asset.keeps(out, wo.binary))
+      notes.push_back("only the primitives read were normalized; the file's " + e + " keep their coordinates");
+  std::string text = "wrote " + out + " (bounding-box centre at the origin, inside the unit sphere)\n";
+  for (const std::string& n : notes) text += "  note: " + n + "\n";
+  print(text);
   return 0;
 }
 

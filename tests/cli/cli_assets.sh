@@ -188,3 +188,6 @@ for f in split assimp_split; do
   check "assets: $f.glb: every accessor but the two POSITIONs kept" python3 "$D/gltf_compare.py" "$A/$f.glb" "$T/m_$f.glb" --primitive 0,1 --positions-moved
   check "assets: $f.glb: all three marks read" intact_all "$T/m_$f.glb"
 done
+"$HWM" normalize "$A/model.glb" "$T/norm.glb" > "$T/norm.txt" 2>&1
+check "assets: hwm normalize keeps a GLB's file (every accessor but POSITION) and says the other primitives kept theirs" \
+  bash -c "python3 '$D/gltf_compare.py' '$A/model.glb' '$T/norm.glb' --positions-moved > /dev/null && grep -q 'keep their coordinates' '$T/norm.txt'"
