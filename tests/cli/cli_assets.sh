@@ -191,3 +191,18 @@ done
 "$HWM" normalize "$A/model.glb" "$T/norm.glb" > "$T/norm.txt" 2>&1
 check "assets: hwm normalize keeps a GLB's file (every accessor but POSITION) and says the other primitives kept theirs" \
   bash -c "python3 '$D/gltf_compare.py' '$A/model.glb' '$T/norm.glb' --positions-moved > /dev/null && grep -q 'keep their coordinates' '$T/norm.txt'"
+# The same for a textured OBJ: vt and vn carried, split at the seams, mtllib and usemtl kept.
+"$HWM" remesh "$T/eleph/model.obj" "$T/eleph/r.obj" --base-vertices 300 --levels 3 > "$T/ro.txt" 2>&1
+check "assets: remesh of a textured OBJ carries vt and vn, split along the seam, mtllib kept" \
+  python3 -c "
+def wide(path):
+    vt = []; faces = []
+    for l in open(path):
+        t = l.split()
+        if t and t[0] == 'vt': vt.append(float(t[1]))
+        elif t and t[0] == 'f': faces.append([int(c.split('/')[1]) - 1 for c in t[1:]])
+    return sum(1 for f in faces if max(vt[i] for i in f) - min(vt[i] for i in f) > 0.5)
+import sys
+text = open('$T/eleph/r.obj').read()
+sys.exit(not ('mtllib model.mtl' in text and 'carried onto the remesh: vt and vn' in open('$T/ro.txt').read()
+              and wide('$T/eleph/r.obj') <= 3 * wide('$T/eleph/model.obj') + 10))"

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cstring>
 #include <filesystem>
+#include <map>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -76,6 +77,69 @@ std::string patched_binary(const MeshAsset& a, std::span<const Vec3> surface, co
     std::memcpy(bytes.data() + f.offset, b, n);
   }
   return bytes;
+}
+
+// An OBJ's vt and vn carried onto its remesh: the file's corners (v, vt, vn) are its vertices for the
+// transfer, and the remesh is written with a v line per remeshed vertex, a vt and a vn line per vertex of the
+// transfer (a seam's copies get their own), faces v/vt/vn, and the input's mtllib and first usemtl lines.
+void write_obj_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& remeshed, bool normalized,
+                      const std::string& out, const WriteOptions& wo, std::vector<std::string>* notes) {
+  const FileCapture& c = asset.capture;
+  bool uv = !c.obj_uvs.empty(), normal = !c.obj_normals.empty();
+  for (const auto& k : c.obj_corners) uv = uv && k[1] >= 0, normal = normal && k[2] >= 0;
+  Mesh file;
+  std::map<std::array<int, 3>, int> vertex_of;
+  std::vector<VertexAttribute> attributes;
+  if (uv) attributes.push_back({"TEXCOORD_0", 2, false, {}});
+  if (normal) attributes.push_back({"NORMAL", 3, false, {}});
+  for (size_t i = 0; i < c.obj_corners.size(); i += 3) {
+    Tri t;
+    for (int k = 0; k < 3; ++k) {
+      std::array<int, 3> key = c.obj_corners[i + k];
+      if (!uv) key[1] = -1;
+      if (!normal) key[2] = -1;
+      const auto [it, added] = vertex_of.emplace(key, file.num_vertices());
+      if (added) {
+        if (key[0] >= static_cast<int>(asset.surface_of.size())) throw Error(out + ": internal: an OBJ corner past the vertices");
+        file.points.push_back(surface.points[asset.surface_of[key[0]]]);
+        if (uv) attributes[0].values.insert(attributes[0].values.end(), {c.obj_uvs[key[1]][0], c.obj_uvs[key[1]][1]});
+        if (normal)
+          attributes.back().values.insert(attributes.back().values.end(),
+                                          {c.obj_normals[key[2]][0], c.obj_normals[key[2]][1], c.obj_normals[key[2]][2]});
+      }
+      t[k] = it->second;
+    }
+    file.faces.push_back(t);
+  }
+  if (normalized) normalize_to_unit_sphere(file);
+  const TransferredMesh t = transfer_attributes(remeshed, file.points, file.faces, attributes);
+  std::string o = "# remeshed by hwm from " + asset.path + "\n";
+  for (const std::string& l : c.obj_material_lines) o += l + "\n";
+  for (const Vec3& p : remeshed.points) {
+    o += "v ";
+    append_number(o, p.x, wo.precision), o += ' ';
+    append_number(o, p.y, wo.precision), o += ' ';
+    append_number(o, p.z, wo.precision), o += '\n';
+  }
+  for (const VertexAttribute& a : t.attributes)
+    for (size_t v = 0; v < t.points.size(); ++v) {
+      o += a.name == "NORMAL" ? "vn" : "vt";
+      for (int k = 0; k < a.components; ++k) o += ' ', append_number(o, a.values[v * a.components + k], wo.precision);
+      o += '\n';
+    }
+  for (const Tri& f : t.faces) {
+    o += 'f';
+    for (int v : f) {
+      o += ' ' + std::to_string(t.surface_of[v] + 1);
+      if (uv || normal) o += '/' + (uv ? std::to_string(v + 1) : std::string()) + (normal ? "/" + std::to_string(v + 1) : std::string());
+    }
+    o += '\n';
+  }
+  write_file_atomically(out, o);
+  if (notes)
+    notes->push_back(std::string("carried onto the remesh: ") + (uv ? "vt" : "") + (uv && normal ? " and " : "") +
+                     (normal ? "vn" : "") + "; " + std::to_string(t.seam_copies) + " vertices split along the input's seams" +
+                     (c.obj_material_lines.empty() ? std::string() : ", its mtllib and first usemtl kept"));
 }
 
 }  // namespace
@@ -237,6 +301,11 @@ void write_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& remes
       notes->push_back("carried onto the remesh: " + (carried.empty() ? std::string("no attribute but POSITION") : carried) +
                        "; " + std::to_string(t.seam_copies) + " vertices split along the input's seams, materials and images kept");
     }
+    return;
+  }
+  if (asset.extension == ".obj" && lower_extension(out) == ".obj" && !asset.capture.obj_corners.empty() &&
+      (!asset.capture.obj_uvs.empty() || !asset.capture.obj_normals.empty())) {
+    write_obj_remesh(asset, surface, remeshed, normalized, out, wo, notes);
     return;
   }
   Mesh result = remeshed;

@@ -311,9 +311,11 @@ Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions&
       }
     } else if (tok[0] == "f") {
       poly.clear();
+      std::vector<std::array<int, 3>> corners;
       for (size_t k = 1; k < tok.size(); ++k) {
         std::string_view t = tok[k];
         const size_t slash = t.find('/');
+        std::string_view rest = slash != std::string_view::npos ? t.substr(slash + 1) : std::string_view();
         if (slash != std::string_view::npos) t = t.substr(0, slash);
         long long idx = parse_int(t, path, lines.number());
         const long long nv = static_cast<long long>(m.points.size());
@@ -322,8 +324,34 @@ Mesh read_obj(std::string_view data, const std::string& path, const ReadOptions&
           fail(path, "line " + std::to_string(lines.number()) + ": vertex index " + std::string(tok[k]) +
                          " out of range (" + std::to_string(nv) + " vertices so far)");
         poly.push_back(static_cast<int>(idx - 1));
+        if (opt.capture) {  // v/vt/vn: the texture coordinate's and the normal's indices, when valid
+          const auto index_of = [&](std::string_view part, size_t count) {
+            long long i = 0;
+            if (part.empty() || parse_all(part, i) != std::errc()) return -1;
+            if (i < 0) i = static_cast<long long>(count) + i + 1;
+            return i >= 1 && i <= static_cast<long long>(count) ? static_cast<int>(i - 1) : -1;
+          };
+          const size_t s2 = rest.find('/');
+          const int vt = index_of(rest.substr(0, s2), opt.capture->obj_uvs.size());
+          const int vn = s2 != std::string_view::npos ? index_of(rest.substr(s2 + 1), opt.capture->obj_normals.size()) : -1;
+          corners.push_back({static_cast<int>(idx - 1), vt, vn});
+        }
       }
+      const size_t before = m.faces.size();
       add_polygon(m, poly, opt, path, lines.number());
+      if (opt.capture)  // the corners of the triangles add_polygon made: a fan from the first corner
+        for (size_t i = 1; i + 1 < corners.size() && before + i - 1 < m.faces.size(); ++i)
+          opt.capture->obj_corners.insert(opt.capture->obj_corners.end(), {corners[0], corners[i], corners[i + 1]});
+    } else if (opt.capture && (tok[0] == "vt" || tok[0] == "vn")) {
+      std::array<double, 3> v{0, 0, 0};
+      for (size_t k = 1; k < tok.size() && k <= 3; ++k) v[k - 1] = parse_double(tok[k], path, lines.number());
+      (tok[0] == "vt" ? opt.capture->obj_uvs : opt.capture->obj_normals).push_back(v);
+    } else if (opt.capture && tok[0] == "mtllib") {
+      opt.capture->obj_material_lines.emplace_back(line);
+    } else if (opt.capture && tok[0] == "usemtl" &&
+               std::none_of(opt.capture->obj_material_lines.begin(), opt.capture->obj_material_lines.end(),
+                            [](const std::string& l) { return l.rfind("usemtl", 0) == 0; })) {
+      opt.capture->obj_material_lines.emplace_back(line);
     } else if ((tok[0] == "l" || tok[0] == "p") && opt.report) {
       ++opt.report->ignored_elements;
     }

@@ -15,6 +15,7 @@
 // round-trip decimal) unless a number of significant digits is given.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <map>
 #include <memory>
@@ -84,6 +85,12 @@ struct FileCapture {
   std::vector<BinaryField> binary_fields;
   std::vector<std::string> extras;  // what the file carries besides positions and triangles, for the messages
   std::shared_ptr<struct GltfFile> gltf;  // a glTF file's model (gltf_io.h)
+  // OBJ: the vt and vn lines, and per triangle corner (the triangles as read, polygons fanned as the reader
+  // fans them) its v, vt and vn indices (-1 where absent), for carrying them onto a remesh (write_remesh);
+  // the mtllib lines and the first usemtl line, which the remesh's OBJ keeps.
+  std::vector<std::array<double, 3>> obj_uvs, obj_normals;
+  std::vector<std::array<int, 3>> obj_corners;
+  std::vector<std::string> obj_material_lines;
 };
 
 struct ReadOptions {
