@@ -206,3 +206,15 @@ import sys
 text = open('$T/eleph/r.obj').read()
 sys.exit(not ('mtllib model.mtl' in text and 'carried onto the remesh: vt and vn' in open('$T/ro.txt').read()
               and wide('$T/eleph/r.obj') <= 3 * wide('$T/eleph/model.obj') + 10))"
+# A glTF of points only: described by hwm info (exit 0), refused by embed with a named error.
+python3 -c "
+import json, struct
+doc = {'asset': {'version': '2.0'}, 'buffers': [{'byteLength': 36}], 'bufferViews': [{'buffer': 0, 'byteLength': 36}],
+       'accessors': [{'bufferView': 0, 'componentType': 5126, 'count': 3, 'type': 'VEC3', 'min': [0, 0, 0], 'max': [1, 1, 0]}],
+       'meshes': [{'primitives': [{'attributes': {'POSITION': 0}, 'mode': 0}]}]}
+js = json.dumps(doc).encode(); js += b' ' * ((4 - len(js) % 4) % 4)
+blob = struct.pack('<9f', 0, 0, 0, 1, 0, 0, 0, 1, 0)
+open('$T/points.glb', 'wb').write(struct.pack('<4sII', b'glTF', 2, 28 + len(js) + len(blob)) + struct.pack('<I4s', len(js), b'JSON') + js +
+                                   struct.pack('<I4s', len(blob), b'BIN\0') + blob)"
+check "assets: a points-only glTF: info describes it (exit 0), embed refuses it naming the file" \
+  bash -c "'$HWM' info '$T/points.glb' | grep -q 'no surface to mark' && { '$HWM' embed '$T/points.glb' '$T/p.glb' --key 7 --robust-text x > /dev/null 2> '$T/perr'; test \$? -ne 0; } && grep -q 'points.glb: the glTF file holds no triangle primitive' '$T/perr'"

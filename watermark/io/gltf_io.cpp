@@ -495,7 +495,16 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
         candidates.push_back({i});
         of_mesh[all[i].mesh].push_back(i);
       }
-    if (candidates.empty()) gltf_fail(path, "the glTF file holds no triangle primitive");
+    if (candidates.empty()) {
+      // hwm info describes such a file (a point cloud, lines) as it does any other; the other commands refuse it.
+      if (options.lenient && options.report) {
+        options.report->format = file->binary ? "glTF binary (GLB)" : "glTF";
+        options.report->primitives = all;
+        return Mesh{};
+      }
+      gltf_fail(path, "the glTF file holds no triangle primitive (" + std::to_string(all.size()) +
+                          " primitive(s) of points or lines; hwm info lists them)");
+    }
     const auto size = [&](const std::vector<int>& c) {
       long long n = 0;
       for (int i : c) n += all[i].vertices;
