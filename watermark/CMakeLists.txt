@@ -2,6 +2,7 @@
 add_library(hwm_watermark STATIC
   core/mesh.cpp
   core/topology.cpp
+  core/components.cpp
   core/mesh_stats.cpp
   wavelet/level_stats.cpp
   core/mesh_diagnosis.cpp

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <charconv>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -10,6 +9,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/file_names.h"
+#include "io/number_text.h"
 #include "core/mesh_stats.h"
 #include "io/gltf_io.h"
 #include "remesh/transfer.h"
@@ -20,11 +20,25 @@ namespace {
 
 bool is_gltf(const std::string& ext) { return ext == ".gltf" || ext == ".glb"; }
 
-void append_number(std::string& out, double v, int precision) {
-  char buf[64];
-  const std::to_chars_result r = precision > 0 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
-                                               : std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
+// Every file of an output (a .gltf, its .bin, its images) in its temporary, formatted before any is committed.
+std::vector<std::unique_ptr<AtomicFileWriter>> formatted(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::unique_ptr<AtomicFileWriter>> out;
+  for (const auto& [path, bytes] : files) {
+    out.push_back(std::make_unique<AtomicFileWriter>(path));
+    out.back()->write(bytes);
+  }
+  return out;
+}
+
+void commit_all(const std::vector<std::unique_ptr<AtomicFileWriter>>& files) {
+  for (const auto& f : files) f->commit();
+}
+
+// Whether write_mesh carries this extra of the file to `out` (it writes vertex colours, except to glTF).
+bool carried_by_write_mesh(const std::string& extra, const std::string& out) {
+  const std::string e = lower_extension(out);
+  return !is_gltf(e) && (extra == "vertex property 'red'" || extra == "vertex property 'green'" ||
+                         extra == "vertex property 'blue'" || extra == "vertex colours");
 }
 
 double coordinate(const Vec3& p, int axis) { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
@@ -38,15 +52,8 @@ std::string spliced_text(const MeshAsset& a, std::span<const Vec3> surface, int 
   for (const FileCapture::TextSpan& s : a.capture.text_spans) {
     out.append(in, at, s.offset - at);
     const Vec3& p = surface[a.surface_of[s.vertex]];
-    if (s.axis < 0) {
-      append_number(out, p.x, precision);
-      out += ' ';
-      append_number(out, p.y, precision);
-      out += ' ';
-      append_number(out, p.z, precision);
-    } else {
-      append_number(out, coordinate(p, s.axis), precision);
-    }
+    if (s.axis < 0) append_point(out, p, precision);
+    else append_double(out, coordinate(p, s.axis), precision);
     at = s.offset + s.length;
   }
   out.append(in, at, std::string::npos);
@@ -117,14 +124,13 @@ void write_obj_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& r
   for (const std::string& l : c.obj_material_lines) o += l + "\n";
   for (const Vec3& p : remeshed.points) {
     o += "v ";
-    append_number(o, p.x, wo.precision), o += ' ';
-    append_number(o, p.y, wo.precision), o += ' ';
-    append_number(o, p.z, wo.precision), o += '\n';
+    append_point(o, p, wo.precision);
+    o += '\n';
   }
   for (const VertexAttribute& a : t.attributes)
     for (size_t v = 0; v < t.points.size(); ++v) {
       o += a.name == "NORMAL" ? "vn" : "vt";
-      for (int k = 0; k < a.components; ++k) o += ' ', append_number(o, a.values[v * a.components + k], wo.precision);
+      for (int k = 0; k < a.components; ++k) o += ' ', append_double(o, a.values[v * a.components + k], wo.precision);
       o += '\n';
     }
   for (const Tri& f : t.faces) {
@@ -154,11 +160,8 @@ bool MeshAsset::keeps(const std::string& out, bool binary) const {
 
 std::vector<std::string> MeshAsset::lost_by_plain_write(const std::string& out) const {
   std::vector<std::string> lost;
-  const bool colors = lower_extension(out) != ".gltf" && lower_extension(out) != ".glb";  // write_mesh writes RGB there
   for (const std::string& e : capture.extras)
-    if (!(colors && (e == "vertex property 'red'" || e == "vertex property 'green'" || e == "vertex property 'blue'" ||
-                     e == "vertex colours")))
-      lost.push_back(e);
+    if (!carried_by_write_mesh(e, out)) lost.push_back(e);
   if (welded_copies > 0)
     lost.push_back(std::to_string(welded_copies) + " copies of vertices (seams) written as one vertex each");
   return lost;
@@ -204,10 +207,7 @@ AssetFileWriter::AssetFileWriter(const MeshAsset& asset, std::span<const Vec3> s
   if (is_gltf(asset.extension)) {
     std::vector<Vec3> file_points(asset.surface_of.size());
     for (size_t i = 0; i < file_points.size(); ++i) {
-      file_points[i] = surface[asset.surface_of[i]];
-      if (options.precision > 0)
-        file_points[i] = {round_to_digits(file_points[i].x, options.precision), round_to_digits(file_points[i].y, options.precision),
-                          round_to_digits(file_points[i].z, options.precision)};
+      file_points[i] = round_to_digits(surface[asset.surface_of[i]], options.precision);
     }
     GltfWriteOptions go;
     go.draco_bits = options.draco_bits;
@@ -221,17 +221,12 @@ AssetFileWriter::AssetFileWriter(const MeshAsset& asset, std::span<const Vec3> s
   } else {
     files.emplace_back(out, spliced_text(asset, surface, options.precision));
   }
-  for (auto& [path, bytes] : files) {
-    files_.push_back(std::make_unique<AtomicFileWriter>(path));
-    files_.back()->write(bytes);
-  }
+  files_ = formatted(files);
 }
 
 AssetFileWriter::~AssetFileWriter() = default;
 
-void AssetFileWriter::commit() {
-  for (auto& f : files_) f->commit();
-}
+void AssetFileWriter::commit() { commit_all(files_); }
 
 void write_surface(const MeshAsset& asset, const MeshView& surface, const std::string& out, const WriteOptions& wo,
                    const AssetWriteOptions& ao, std::vector<std::string>* notes) {
@@ -289,12 +284,7 @@ void write_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& remes
     gltf_primitive_data(*asset.capture.gltf, file.points, file.faces, attributes);
     if (normalized) normalize_to_unit_sphere(file);
     const TransferredMesh t = transfer_attributes(remeshed, file.points, file.faces, attributes);
-    std::vector<std::unique_ptr<AtomicFileWriter>> files;
-    for (auto& [path, bytes] : format_gltf_replaced(*asset.capture.gltf, t, out, notes)) {
-      files.push_back(std::make_unique<AtomicFileWriter>(path));
-      files.back()->write(bytes);
-    }
-    for (auto& f : files) f->commit();
+    commit_all(formatted(format_gltf_replaced(*asset.capture.gltf, t, out, notes)));
     if (notes) {
       std::string carried;
       for (const VertexAttribute& a : attributes) carried += (carried.empty() ? "" : ", ") + a.name;
@@ -332,9 +322,7 @@ void write_remesh(const MeshAsset& asset, const Mesh& surface, const Mesh& remes
     if (is_gltf(asset.extension) && !asset.keeps(out))
       lost.insert(lost.begin(), "the glTF's attributes and materials (a .glb or .gltf output carries them)");
     for (const std::string& l : lost)
-      if (l.find("colour") == std::string::npos && l.find("red") == std::string::npos && l.find("green") == std::string::npos &&
-          l.find("blue") == std::string::npos)
-        notes->push_back("not carried onto the remesh: " + l);
+      if (!carried_by_write_mesh(l, out)) notes->push_back("not carried onto the remesh: " + l);
   }
 }
 

@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/file_names.h"
+#include "io/number_text.h"
 #include "io/gltf_io.h"
 
 namespace hwm {
@@ -719,26 +720,10 @@ bool has_utf16_bom(std::string_view d) {
                            (static_cast<unsigned char>(d[0]) == 0xff && static_cast<unsigned char>(d[1]) == 0xfe));
 }
 
-void append_double(std::string& out, double v, int precision) {
-  char buf[64];
-  std::to_chars_result r = precision > 0
-                               ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
-                               : std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, r.ptr);
-}
-
 void append_int(std::string& out, long long v) {
   char buf[24];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, r.ptr);
-}
-
-void append_point(std::string& out, const Vec3& p, int precision) {
-  append_double(out, p.x, precision);
-  out += ' ';
-  append_double(out, p.y, precision);
-  out += ' ';
-  append_double(out, p.z, precision);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "core/components.h"
 #include "attacks/attacks.h"
 #include "core/error.h"
 #include "core/mesh_stats.h"
@@ -114,24 +115,14 @@ Mesh polygonise(const Field& f, const Vec3& lo, const Vec3& hi, double h) {
 
 // The largest connected component of `m` (the others are grid noise), vertices renumbered in order.
 Mesh largest_component(const Mesh& m) {
-  std::vector<int> parent(m.num_vertices());
-  for (int i = 0; i < m.num_vertices(); ++i) parent[i] = i;
-  std::function<int(int)> root = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Tri& t : m.faces)
-    for (int k = 1; k < 3; ++k) {
-      const int a = root(t[0]), b = root(t[k]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+  const std::vector<int> component = vertex_components(m);
   std::vector<int> count(m.num_vertices(), 0);
-  for (const Tri& t : m.faces) ++count[root(t[0])];
+  for (const Tri& t : m.faces) ++count[component[t[0]]];
   const int keep = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
   Mesh out;
   std::vector<int> index(m.num_vertices(), -1);
   for (const Tri& t : m.faces) {
-    if (root(t[0]) != keep) continue;
+    if (component[t[0]] != keep) continue;
     Tri n;
     for (int k = 0; k < 3; ++k) {
       if (index[t[k]] < 0) index[t[k]] = out.num_vertices(), out.points.push_back(m.points[t[k]]);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/components.h"
 #include "core/error.h"
 #include "core/topology.h"
 
@@ -567,52 +568,27 @@ bool has_semiregular_levels(const Mesh& mesh) {
 Hierarchy analyze_largest_component(const Mesh& mesh, const AnalysisOptions& options, std::vector<int>& component,
                                     int& components) {
   const int n = mesh.num_vertices();
-  std::vector<int> parent(n);
-  for (int i = 0; i < n; ++i) parent[i] = i;
-  const auto find = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  for (const Tri& t : mesh.faces)
-    for (int k = 1; k < 3; ++k) {
-      const int a = find(t[0]), b = find(t[k]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-  std::map<int, int> faces_of;  // root -> faces
-  for (const Tri& t : mesh.faces) ++faces_of[find(t[0])];
+  const std::vector<int> label = vertex_components(mesh);
+  std::map<int, int> faces_of;  // component -> faces
+  for (const Tri& t : mesh.faces) ++faces_of[label[t[0]]];
   components = static_cast<int>(faces_of.size());
   component.clear();
   Hierarchy none;
   none.levels.push_back(Level{});
   none.stop_reason = "no component of the mesh is semiregular";
   if (components < 2) return none;
-  std::vector<std::pair<int, int>> order(faces_of.begin(), faces_of.end());  // (root, faces), largest first, root breaks ties
+  std::vector<std::pair<int, int>> order(faces_of.begin(), faces_of.end());  // (label, faces), largest first, label breaks ties
   std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-  for (const auto& [root, count] : order) {
+  for (const auto& [id, count] : order) {
     if (count < 8) break;  // the smallest subdivided mesh (a tetrahedron split once) has 16 faces
-    Mesh part;
-    std::vector<int> index(n, -1);
-    std::vector<int> vertices;
-    for (const Tri& t : mesh.faces) {
-      if (find(t[0]) != root) continue;
-      Tri f;
-      for (int k = 0; k < 3; ++k) {
-        int& i = index[t[k]];
-        if (i < 0) {
-          i = static_cast<int>(vertices.size());
-          vertices.push_back(t[k]);
-        }
-        f[k] = i;
-      }
-      part.faces.push_back(f);
-    }
     // Level 0 keeps the mesh's vertex order within the component.
-    std::vector<int> sorted = vertices;
-    std::sort(sorted.begin(), sorted.end());
-    for (size_t i = 0; i < sorted.size(); ++i) index[sorted[i]] = static_cast<int>(i);
-    for (Tri& f : part.faces)
-      for (int& v : f) v = index[vertices[v]];
-    for (int v : sorted) part.points.push_back(mesh.points[v]);
+    std::vector<int> vertices, index(n, -1);
+    for (int v = 0; v < n; ++v)
+      if (label[v] == id) index[v] = static_cast<int>(vertices.size()), vertices.push_back(v);
+    Mesh part;
+    for (int v : vertices) part.points.push_back(mesh.points[v]);
+    for (const Tri& t : mesh.faces)
+      if (label[t[0]] == id) part.faces.push_back({index[t[0]], index[t[1]], index[t[2]]});
     try {
       validate_mesh(part, "component");
     } catch (const Error&) {
@@ -620,7 +596,7 @@ Hierarchy analyze_largest_component(const Mesh& mesh, const AnalysisOptions& opt
     }
     Hierarchy h = analyze(std::move(part), options);
     if (h.num_levels() >= 1) {
-      component = std::move(sorted);
+      component = std::move(vertices);
       return h;
     }
   }
