@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -85,6 +86,9 @@ std::vector<Vec3> positions_of(GltfFile& file, const tinygltf::Primitive& prim);
 
 // Appends `bytes` to buffer `b` at a 4-byte boundary; returns the new bufferView's index.
 int append_view(tinygltf::Model& model, int b, const std::vector<unsigned char>& bytes, int target);
+
+// A uint32 index accessor of `faces` in a new bufferView of buffer `b`; returns its index.
+int append_index_accessor(tinygltf::Model& model, int b, std::span<const Tri> faces);
 
 int binary_buffer(tinygltf::Model& model);
 

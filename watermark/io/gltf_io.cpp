@@ -201,6 +201,22 @@ int append_view(tinygltf::Model& model, int b, const std::vector<unsigned char>&
   return static_cast<int>(model.bufferViews.size()) - 1;
 }
 
+int append_index_accessor(tinygltf::Model& model, int b, std::span<const Tri> faces) {
+  std::vector<unsigned char> bytes(faces.size() * 12);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t x = static_cast<std::uint32_t>(faces[f][k]);
+      std::memcpy(bytes.data() + (f * 3 + k) * 4, &x, 4);
+    }
+  tinygltf::Accessor a;
+  a.bufferView = append_view(model, b, bytes, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  a.type = TINYGLTF_TYPE_SCALAR;
+  a.count = faces.size() * 3;
+  model.accessors.push_back(a);
+  return static_cast<int>(model.accessors.size()) - 1;
+}
+
 int binary_buffer(tinygltf::Model& model) {
   if (model.buffers.empty()) model.buffers.emplace_back();
   return 0;

@@ -147,19 +147,7 @@ std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const Gltf
     replaced[name] = static_cast<int>(model.accessors.size()) - 1;
   }
   prim.attributes = replaced;
-  std::vector<unsigned char> idx(mesh.faces.size() * 12);
-  for (size_t f = 0; f < mesh.faces.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t x = static_cast<std::uint32_t>(mesh.faces[f][k]);
-      std::memcpy(idx.data() + (f * 3 + k) * 4, &x, 4);
-    }
-  tinygltf::Accessor i;
-  i.bufferView = append_view(model, b, idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  i.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  i.type = TINYGLTF_TYPE_SCALAR;
-  i.count = mesh.faces.size() * 3;
-  model.accessors.push_back(i);
-  prim.indices = static_cast<int>(model.accessors.size()) - 1;
+  prim.indices = append_index_accessor(model, b, mesh.faces);
   for (int a : old_accessors)
     if (a >= 0 && a < static_cast<int>(named_elsewhere.size()) && !named_elsewhere[a]) {
       model.accessors[a].bufferView = -1;

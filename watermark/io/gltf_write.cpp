@@ -521,7 +521,7 @@ std::string format_plain_gltf(std::span<const Vec3> points, std::span<const Tri>
   model.asset.version = "2.0";
   model.asset.generator = "hwm";
   model.buffers.emplace_back();
-  std::vector<unsigned char> pos(points.size() * 12), idx(faces.size() * 12);
+  std::vector<unsigned char> pos(points.size() * 12);
   std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
   for (size_t i = 0; i < points.size(); ++i) {
     const double v[3] = {points[i].x, points[i].y, points[i].z};
@@ -531,11 +531,6 @@ std::string format_plain_gltf(std::span<const Vec3> points, std::span<const Tri>
       hi[k] = std::max(hi[k], s);
     }
   }
-  for (size_t f = 0; f < faces.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t x = static_cast<std::uint32_t>(faces[f][k]);
-      std::memcpy(idx.data() + f * 12 + k * 4, &x, 4);
-    }
   tinygltf::Accessor a;
   a.bufferView = append_view(model, 0, pos, TINYGLTF_TARGET_ARRAY_BUFFER);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
@@ -543,15 +538,9 @@ std::string format_plain_gltf(std::span<const Vec3> points, std::span<const Tri>
   a.count = points.size();
   if (!points.empty()) a.minValues = lo, a.maxValues = hi;
   model.accessors.push_back(a);
-  tinygltf::Accessor i;
-  i.bufferView = append_view(model, 0, idx, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  i.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  i.type = TINYGLTF_TYPE_SCALAR;
-  i.count = faces.size() * 3;
-  model.accessors.push_back(i);
   tinygltf::Primitive prim;
   prim.attributes["POSITION"] = 0;
-  prim.indices = 1;
+  prim.indices = append_index_accessor(model, 0, faces);
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   tinygltf::Mesh mesh;
   mesh.primitives.push_back(prim);
