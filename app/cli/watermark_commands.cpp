@@ -394,6 +394,17 @@ json informed_to_json(const InformedExtraction& x, int robust_bits) {
     g["resampled_by_closest_point"] = x.resampling.by_closest;
     g["erased"] = x.resampling.erased_count;
     g["resampling_ms"] = x.resampling_ms;
+    // Symmetric shapes (issue 40): the reference's symmetries found, the poses nearly as good as the winner,
+    // which of them was read (0: the winner) and how many were.
+    json sym = json::array();
+    for (const Symmetry& s : r.symmetries)
+      sym.push_back({{"axis", {s.axis.x, s.axis.y, s.axis.z}}, {"angle_deg", s.angle_deg}, {"rms_residual", s.rms_residual}});
+    g["symmetries"] = sym;
+    g["alternatives"] = r.alternatives.size();
+    g["poses_refined"] = r.poses_refined;
+    g["pose"] = x.pose;
+    g["poses_read"] = x.poses_read;
+    g["poses_skipped"] = x.poses_skipped;
   } else {
     g["mismatch"] = x.mismatch;
   }
@@ -460,6 +471,10 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   o << in << " against " << ref << " (J = " << x.levels << ")\n";
   o << "  registration: scale " << r.transform.scale << ", RMS residual " << r.rms_residual * 100
     << "% of the diagonal, overlap " << r.overlap * 100 << "%\n";
+  if (!r.symmetries.empty())
+    o << "  symmetry: the reference nearly maps onto itself under " << r.symmetries.size() << " rotation"
+      << (r.symmetries.size() == 1 ? "" : "s") << "; " << x.poses_read << " of " << r.alternatives.size() + 1
+      << " candidate poses read" << (x.pose > 0 ? ", the mark found at pose " + std::to_string(x.pose) : std::string()) << "\n";
   o << "  resampled " << x.resampling.by_ray + x.resampling.by_closest << " of " << reference.num_vertices()
     << " reference vertices, " << x.resampling.erased_count << " erased\n";
   if (!x.robust) o << "  robust: " << x.robust_error << "\n";

@@ -15,6 +15,10 @@
 
 namespace hwm {
 
+// The false-positive bound an informed extraction may spend (issue 40): the poses of a symmetric shape are read
+// in order until one more pose's hypotheses would take the bound past it (InformedExtraction::poses_skipped).
+inline constexpr double kInformedFalsePositiveBudget = 1e-9;
+
 struct InformedOptions {
   RegistrationOptions registration;
   // The suspect matches the reference when, after alignment, the RMS distance of its vertices to the reference
@@ -40,6 +44,9 @@ struct InformedExtraction {
   std::string reading = "hat fit";
   // The reference read blind with this key (the watermarked copy): J and the frame's length came from it.
   bool reference_read = false;
+  // Which of the registration's poses gave `robust` (0: its winner; k: alternatives[k - 1]) and how many were
+  // read (a symmetric shape's images are read until one verifies).
+  int pose = 0, poses_read = 0, poses_skipped = 0;
   double registration_ms = 0, resampling_ms = 0, detection_ms = 0;
 };
 

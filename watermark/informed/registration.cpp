@@ -23,6 +23,9 @@
 
 #include <open3d/t/geometry/RaycastingScene.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -162,6 +165,64 @@ struct Quiet {  // Open3D prints progress and warnings on stdout by default; the
   Quiet() { o3::utility::SetVerbosityLevel(o3::utility::VerbosityLevel::Error); }
 };
 
+// Rotations about the principal axes of the reference's samples through `centroid`, in steps of 360 /
+// symmetry_steps degrees, under which at most 600 of the samples land within symmetry_residual (RMS) of the
+// reference's own surface (or within `threshold`, when the winner itself lies further off): the local minima of
+// that residual along each axis. More than max_alternatives are
+// thinned evenly (a surface of revolution matches at every step).
+std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, Scene& scene, const Vec3& centroid,
+                                      double diag, const RegistrationOptions& o, double threshold) {
+  const size_t n = samples.points_.size();
+  if (n < 3 || o.symmetry_steps < 2) return {};
+  const Eigen::Vector3d c = ev(centroid);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : samples.points_) cov += (p - c) * (p - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(cov);
+  const size_t stride = std::max<size_t>(1, n / 600);
+  std::vector<Eigen::Vector3d> probe;
+  for (size_t i = 0; i < n; i += stride) probe.push_back(samples.points_[i] - c);
+  // Every rotation's probes in one query (one call per rotation cost 0.3 s on a 42k-vertex knob).
+  const int steps = o.symmetry_steps;
+  std::vector<Eigen::Vector3d> axes;
+  std::vector<Vec3> q;
+  q.reserve(3 * (steps - 1) * probe.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    axes.push_back(pca.eigenvectors().col(axis).normalized());
+    for (int k = 1; k < steps; ++k) {
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(2 * M_PI * k / steps, axes.back()).toRotationMatrix();
+      for (const Eigen::Vector3d& p : probe) {
+        const Eigen::Vector3d r = c + R * p;
+        q.push_back(Vec3{r.x(), r.y(), r.z()});
+      }
+    }
+  }
+  const std::vector<double> d = scene.distances(q);
+  std::vector<Symmetry> found;
+  for (int axis = 0; axis < 3; ++axis) {
+    const Eigen::Vector3d& a = axes[axis];
+    std::vector<double> rms(steps, 0.0);
+    for (int k = 1; k < steps; ++k) {
+      const size_t first = (static_cast<size_t>(axis) * (steps - 1) + (k - 1)) * probe.size();
+      double sum2 = 0;
+      for (size_t i = 0; i < probe.size(); ++i) sum2 += d[first + i] * d[first + i];
+      rms[k] = std::sqrt(sum2 / probe.size()) / diag;
+    }
+    for (int k = 1; k < steps; ++k) {
+      const int prev = k - 1, next = (k + 1) % steps;
+      const bool minimum = (prev == 0 || rms[k] <= rms[prev]) && (next == 0 || rms[k] <= rms[next]);
+      if (minimum && rms[k] < threshold)
+        found.push_back({Vec3{a.x(), a.y(), a.z()}, 360.0 * k / steps, rms[k]});
+    }
+  }
+  if (static_cast<int>(found.size()) > o.max_alternatives && o.max_alternatives > 0) {
+    std::vector<Symmetry> thinned;
+    const double step = static_cast<double>(found.size()) / o.max_alternatives;
+    for (int i = 0; i < o.max_alternatives; ++i) thinned.push_back(found[static_cast<size_t>(i * step)]);
+    found = std::move(thinned);
+  }
+  return found;
+}
+
 }  // namespace
 
 Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
@@ -224,12 +285,17 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
     return c;
   };
   // Fine stage: point to point with the scale on denser samples, then point to plane with a robust kernel;
-  // the candidate is judged by the aligned suspect's vertices against the reference surface.
-  double best_score = -1;
-  auto refine = [&](Candidate& c) {
-    c.refined = true;
-    auto fine = c.samples->VoxelDownSample(v / 4);
-    Eigen::Matrix4d t = c.global;
+  // the pose is judged by the aligned suspect's vertices against the reference surface.
+  struct Refined {
+    Pose pose;
+    double score = 0, correction = 1;
+    Eigen::Matrix4d t, normalise;  // t: the normalised suspect to the reference
+    std::shared_ptr<o3::geometry::PointCloud> fine;
+  };
+  std::vector<Refined> refined;
+  int best = -1;
+  auto icp = [&](const std::shared_ptr<o3::geometry::PointCloud>& fine, Eigen::Matrix4d t,
+                 const Eigen::Matrix4d& normalise, double correction) {
     t = reg::RegistrationICP(*fine, *ref_fine, 2 * v, t, reg::TransformationEstimationPointToPoint(true),
                              reg::ICPConvergenceCriteria(1e-6, 1e-6, 30))
             .transformation_;
@@ -240,9 +306,11 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
                              reg::TransformationEstimationPointToPlane(std::make_shared<reg::TukeyLoss>(v / 4)),
                              reg::ICPConvergenceCriteria(1e-8, 1e-8, 30))
             .transformation_;
-    const Similarity3 s = from_matrix(t * c.normalise);
+    Refined r;
+    r.t = t, r.normalise = normalise, r.fine = fine, r.correction = correction;
+    r.pose.transform = from_matrix(t * normalise);
     std::vector<Vec3> moved(suspect.points.size());
-    for (size_t i = 0; i < moved.size(); ++i) moved[i] = s.apply(suspect.points[i]);
+    for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.pose.transform.apply(suspect.points[i]);
     const std::vector<double> d = ref_scene.distances(moved);
     double sum2 = 0;
     int inliers = 0;
@@ -250,17 +318,103 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
       sum2 += x * x;
       inliers += x <= o.inlier_distance * diag;
     }
-    const double overlap = d.empty() ? 0 : static_cast<double>(inliers) / d.size();
-    const double rms = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag;
-    const double score = overlap - rms;  // overlap first; the residual breaks near-ties
-    if (score > best_score) {
-      best_score = score;
-      out.transform = s;
-      out.overlap = overlap;
-      out.rms_residual = rms;
-      out.scale_correction = c.correction;
+    r.pose.overlap = d.empty() ? 0 : static_cast<double>(inliers) / d.size();
+    r.pose.rms_residual = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag;
+    r.score = r.pose.overlap - r.pose.rms_residual;  // overlap first; the residual breaks near-ties
+    ++out.poses_refined;
+    refined.push_back(std::move(r));
+    if (best < 0 || refined.back().score > refined[best].score) best = static_cast<int>(refined.size()) - 1;
+    return refined.back().pose.overlap;
+  };
+  auto refine = [&](Candidate& c) {
+    c.refined = true;
+    return icp(c.samples->VoxelDownSample(v / 4), c.global, c.normalise, c.correction) >= o.good_overlap;
+  };
+  // The shape's symmetries: the winning pose composed with each is refined too; the poses nearly as good as
+  // the best become the alternatives that the mark decides between.
+  auto finish = [&]() {
+    if (best < 0) return out;
+    if (o.symmetry) {
+      // A winner this far off the surface may be a symmetric image that far from the truth.
+      const double threshold = std::max(o.symmetry_residual, 2 * refined[best].pose.rms_residual);
+      out.symmetries = find_symmetries(*ref_down, ref_scene, mr.centroid, diag, o, threshold);
+      const Refined winner = refined[best];
+      // Each image screened by a coarse ICP (the global stage's voxels) and judged on at most 4000 of the
+      // suspect's vertices; only the images that screen within tolerance of the best are refined in full
+      // (a full ICP took 0.9 s on a 42k-vertex knob).
+      const auto coarse = winner.fine->VoxelDownSample(v);
+      const size_t stride = std::max<size_t>(1, suspect.points.size() / 4000);
+      auto screen = [&](const Eigen::Matrix4d& start) {
+        Eigen::Matrix4d t =
+            reg::RegistrationICP(*coarse, *ref_down, 2 * v, start, reg::TransformationEstimationPointToPoint(false),
+                                 reg::ICPConvergenceCriteria(1e-6, 1e-6, 20))
+                .transformation_;
+        t = reg::RegistrationICP(*coarse, *ref_down, v / 2, t, reg::TransformationEstimationPointToPlane(),
+                                 reg::ICPConvergenceCriteria(1e-7, 1e-7, 20))
+                .transformation_;
+        const Similarity3 sim = from_matrix(t * winner.normalise);
+        std::vector<Vec3> moved;
+        for (size_t i = 0; i < suspect.points.size(); i += stride) moved.push_back(sim.apply(suspect.points[i]));
+        double sum2 = 0;
+        for (double x : ref_scene.distances(moved)) sum2 += x * x;
+        return std::make_pair(std::sqrt(sum2 / std::max<size_t>(1, moved.size())) / diag, t);
+      };
+      std::vector<std::pair<double, Eigen::Matrix4d>> images;
+      const double own = screen(winner.t).first;
+      double least = own;
+      for (const Symmetry& sym : out.symmetries) {
+        progress.check();
+        const Eigen::Matrix3d R = Eigen::AngleAxisd(sym.angle_deg * M_PI / 180, ev(sym.axis)).toRotationMatrix();
+        Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+        S.block<3, 3>(0, 0) = R;
+        S.block<3, 1>(0, 3) = ev(mr.centroid) - R * ev(mr.centroid);
+        images.push_back(screen(S * winner.t));
+        least = std::min(least, images.back().first);
+      }
+      std::stable_sort(images.begin(), images.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      int full = 0;
+      for (const auto& [rms, t] : images) {
+        if (rms > least + std::max(least, o.pose_tolerance) || full == o.max_alternatives) break;
+        progress.check();
+        icp(winner.fine, t, winner.normalise, winner.correction);
+        ++full;
+      }
     }
-    return overlap >= o.good_overlap;
+    const Refined& w = refined[best];
+    out.transform = w.pose.transform;
+    out.overlap = w.pose.overlap;
+    out.rms_residual = w.pose.rms_residual;
+    out.scale_correction = w.correction;
+    // Alternatives: nearly as good, and not the same pose again (the suspect's bounding-box corners land
+    // within 0.2% of the diagonal of where another kept pose puts them).
+    std::vector<int> order(refined.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return refined[a].score > refined[b].score; });
+    const BoundingBox box = bounding_box(suspect.points);
+    auto corners = [&](const Similarity3& s) {
+      std::vector<Vec3> c;
+      for (int k = 0; k < 8; ++k)
+        c.push_back(s.apply(Vec3{k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y, k & 4 ? box.max.z : box.min.z}));
+      return c;
+    };
+    std::vector<std::vector<Vec3>> kept{corners(w.pose.transform)};
+    const double tolerance = std::max(w.pose.rms_residual, o.pose_tolerance);
+    for (int i : order) {
+      const Refined& r = refined[i];
+      if (i == best || static_cast<int>(out.alternatives.size()) >= o.max_alternatives) continue;
+      if (r.pose.rms_residual > w.pose.rms_residual + tolerance || r.pose.overlap < w.pose.overlap - 0.05) continue;
+      const std::vector<Vec3> c = corners(r.pose.transform);
+      bool same = false;
+      for (const std::vector<Vec3>& k : kept) {
+        double far = 0;
+        for (int q = 0; q < 8; ++q) far = std::max(far, norm(c[q] - k[q]));
+        same = same || far < 0.002 * diag;
+      }
+      if (same) continue;
+      kept.push_back(c);
+      out.alternatives.push_back(r.pose);
+    }
+    return out;
   };
   // A candidate whose global stage already puts most of the suspect's samples on the reference is refined at
   // once; otherwise every correction's global stage runs, and the two best are refined.
@@ -270,16 +424,16 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
     progress.check();
     tried.push_back(global_stage(correction));
     progress.update(0.1 + 0.8 * tried.size() / o.scale_corrections.size());
-    if (tried.back().fitness >= kConvincing && refine(tried.back())) return out;
+    if (tried.back().fitness >= kConvincing && refine(tried.back())) return finish();
   }
   std::stable_sort(tried.begin(), tried.end(), [](const Candidate& a, const Candidate& b) { return a.fitness > b.fitness; });
-  int refined = 0;
+  int refined_count = 0;
   for (Candidate& c : tried) {
     if (c.refined) continue;
     progress.check();
-    if (refine(c) || ++refined == 2) break;
+    if (refine(c) || ++refined_count == 2) break;
   }
-  return out;
+  return finish();
 }
 
 // The suspect's triangles for ray casting with Embree directly: Debian's Open3D 0.16 RaycastingScene reports

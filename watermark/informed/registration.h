@@ -35,6 +35,19 @@ struct Similarity3 {
 };
 
 struct RegistrationOptions {
+  // Symmetric shapes (issue 40): rotations about the reference's principal axes through its centroid, in
+  // steps of 360 / `symmetry_steps` degrees, that map its samples within `symmetry_residual` (RMS, fraction
+  // of the diagonal; twice the winner's residual where that is more) of its own surface are the shape's
+  // symmetries. The winning pose composed with each is
+  // screened by a coarse ICP; those within max(best, `pose_tolerance`) of the best screened residual are
+  // refined in full (at most `max_alternatives`), and every refined pose whose RMS residual is within
+  // max(best, `pose_tolerance`) of the best one's is kept as an alternative for the mark to decide
+  // (Registration::alternatives).
+  bool symmetry = true;
+  int symmetry_steps = 72;
+  double symmetry_residual = 0.005;
+  double pose_tolerance = 2e-4;
+  int max_alternatives = 8;
   // Scale corrections tried on top of the radius ratio, in order. A correction whose global stage matches
   // at least 60% of the suspect's samples is refined at once, and the search stops when the refined
   // alignment puts at least `good_overlap` of the suspect's vertices on the reference; otherwise every
@@ -49,6 +62,19 @@ struct RegistrationOptions {
   int seed = 1;
 };
 
+// A rotation about the reference's centroid that maps it nearly onto itself.
+struct Symmetry {
+  Vec3 axis;               // a principal axis of the reference's surface (unit)
+  double angle_deg = 0;
+  double rms_residual = 0;  // of the reference's samples so rotated, against its surface / diagonal
+};
+
+// One refined pose and how well it puts the suspect on the reference.
+struct Pose {
+  Similarity3 transform;
+  double rms_residual = 0, overlap = 0;
+};
+
 struct Registration {
   Similarity3 transform;       // suspect -> reference
   double rms_residual = 0;     // RMS distance of the aligned suspect's vertices to the reference surface / diagonal
@@ -56,6 +82,11 @@ struct Registration {
   double scale_correction = 1;  // the winning correction
   int candidates = 0;          // scale corrections tried
   double diagonal = 0;         // the reference's bounding-box diagonal (the unit of the residuals)
+  std::vector<Symmetry> symmetries;  // found on the reference (RegistrationOptions::symmetry)
+  // Other refined poses nearly as good as `transform` (a symmetric shape's images), best first: the informed
+  // reading tries each after `transform`, every one counted in the false-positive bound.
+  std::vector<Pose> alternatives;
+  int poses_refined = 0;       // ICP runs, the symmetric images included
 };
 
 // Throws MeshError when either mesh has no triangle with area.

@@ -173,9 +173,16 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
     p.quantizer[i] = ScalarCosta{p.delta, 2, s.uniform(-p.delta / 4, p.delta / 4)};  // eq. (1)
   // A dither of +-Delta/4 alone lets a wrong key decode about 3/4 of the edges correctly, so each rank's
   // symbol is also XORed with a keyed bit (stream 1 of K_rob): with a wrong key the bits are random.
-  KeyedStream scramble(keys.get(KeyId::kRob), 1);
+  KeyedStream scramble(keys.get(KeyId::kRob), 1);  // (stream 2 of K_rob: the interleaving, below)
   p.scramble.resize(p.used);
   for (int i = 0; i < p.used; ++i) p.scramble[i] = static_cast<std::uint8_t>(scramble.bit());
+  p.slot.resize(p.used);
+  if (p.ecc != RobustOptions::Ecc::kNone) {
+    const std::vector<int> perm = keyed_permutation(keys.get(KeyId::kRob), p.used, 2);
+    for (int i = 0; i < p.used; ++i) p.slot[i] = perm[i] % p.symbols;
+  } else {
+    for (int i = 0; i < p.used; ++i) p.slot[i] = i % p.symbols;
+  }
   return p;
 }
 
@@ -210,7 +217,7 @@ class RobustMarker : public LevelMarker {
     const int i = rank_[e];
     return plan_.quantizer[i].symbol_of(norm(wcv_for(h, level(), e, p))) == symbol(i);
   }
-  int symbol(int i) const { return code_[i % plan_.symbols] ^ plan_.scramble[i]; }
+  int symbol(int i) const { return code_[plan_.slot[i]] ^ plan_.scramble[i]; }
 
  private:
   // Eq. (2) on |cbar|: each marked WCV moves along cbar; the moves are found together by Jacobi steps on
@@ -333,10 +340,11 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
     const double norm_c = value[p.order[i]];
     const ScalarCosta& q = p.quantizer[i];
     const int sym = q.symbol_of(norm_c) ^ p.scramble[i];
-    ones[i % n] += sym;
-    ++count[i % n];
+    const int j = p.slot[i];
+    ones[j] += sym;
+    ++count[j];
     // Signed confidence: distance to the decision boundary, positive when the edge votes for 1.
-    soft[i % n] += (sym ? 1.0 : -1.0) * std::max(0.0, q.margin(norm_c)) / (p.delta / 4);
+    soft[j] += (sym ? 1.0 : -1.0) * std::max(0.0, q.margin(norm_c)) / (p.delta / 4);
   }
   r.bits.resize(bits);
   r.margins.resize(bits);
@@ -586,7 +594,8 @@ void compare_read_bits(RobustExtraction& r, const Bits& expected) {
 }  // namespace
 
 InformedReading fit_informed_reading(const Hierarchy& reference, const std::vector<Vec3>& points,
-                                     const std::vector<std::uint8_t>& erased, const RobustOptions& o) {
+                                     const std::vector<std::uint8_t>& erased, const RobustOptions& o,
+                                     int curvature_passes) {
   if (reference.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
   if (points.size() != reference.levels[0].points.size() || erased.size() != points.size())
     throw ParameterError("the resampled points do not match the reference's vertices");
@@ -609,7 +618,21 @@ InformedReading fit_informed_reading(const Hierarchy& reference, const std::vect
     observed[v] = !erased[v];
     offset[v] = observed[v] ? dot(normal[v], points[v] - reference.levels[0].points[v]) : 0.0;
   }
-  HatFit fit = fit_coarsest_moves(reference, direction, offset, observed);
+  // The operator's bias (wavelet/hat_fit.h): the mean curvature, smoothed over `curvature_passes` rings, and
+  // a constant, fitted beside the moves.
+  std::vector<std::vector<double>> nuisance;
+  if (curvature_passes >= 0) {
+    std::vector<double> H = mean_curvature(reference.levels[0].points, reference.levels[0].faces);
+    for (int it = 0; it < curvature_passes; ++it) {
+      std::vector<double> sum(H.size(), 0.0), count(H.size(), 0.0);
+      for (const Tri& f : reference.levels[0].faces)
+        for (int k = 0; k < 3; ++k) sum[f[k]] += H[f[(k + 1) % 3]] + H[f[(k + 2) % 3]], count[f[k]] += 2;
+      for (size_t v = 0; v < H.size(); ++v) H[v] = (H[v] + sum[v] / std::max(1.0, count[v])) / 2;
+    }
+    nuisance.push_back(std::move(H));
+    nuisance.emplace_back(points.size(), 1.0);
+  }
+  HatFit fit = fit_coarsest_moves(reference, direction, offset, observed, 0.5, nuisance);
   reading.points = std::move(fit.points);
   reading.erased_edges = std::move(fit.erased);
   reading.residual_rms = fit.residual_rms;

@@ -104,7 +104,12 @@ struct RobustPlan {
   std::vector<int> order;          // edges in synchronisation order (descending length, or the traversal)
   std::vector<ScalarCosta> quantizer;  // per rank
   std::vector<std::uint8_t> scramble;  // per rank: keyed bit XORed with the payload bit
-  int symbols = 0;       // distinct embedded symbols: R, or the coded length with ecc (rank i carries i mod symbols)
+  int symbols = 0;       // distinct embedded symbols: R, or the coded length with ecc
+  // Per rank: the symbol it carries. With a check (ecc check or conv), a keyed permutation of the ranks taken
+  // mod `symbols`, so that the copies of every coded bit lie scattered over the surface and a crop or a hole
+  // erases scattered bits that the decoder fills, not a run of them (issue 40: two copies of the code lost a
+  // 50% crop when copy k held ranks k n .. (k + 1) n - 1 of the traversal); else i mod symbols (the paper).
+  std::vector<int> slot;
   RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
   bool punctured = false;  // kConv at rate 2/3 (choose_robust_code)
   int seed = -1;         // topology sync: seed edge and direction
@@ -209,8 +214,13 @@ struct InformedReading {
   std::shared_ptr<const SmoothedPrimitive> smooth;
   std::vector<double> values;               // the primitive per coarsest edge, read on `points`
 };
+// `curvature_passes` >= 0: the fit also explains the offsets by the reference's mean curvature (smoothed over
+// that many passes of neighbour averaging) and a constant (hat_fit.h's nuisance terms, issue 40); -1: not.
 InformedReading fit_informed_reading(const Hierarchy& reference, const std::vector<Vec3>& points,
-                                     const std::vector<std::uint8_t>& erased, const RobustOptions& o);
+                                     const std::vector<std::uint8_t>& erased, const RobustOptions& o,
+                                     int curvature_passes = -1);
+// The informed route reads each pose twice: without the curvature terms, then with them over this many passes.
+inline constexpr int kCurvatureNuisancePasses = 5;
 RobustExtraction extract_robust_informed(const Hierarchy& reference, const InformedReading& reading, int bits,
                                          const Keys& keys, const RobustOptions& o,
                                          const std::optional<Bits>& expected = std::nullopt);

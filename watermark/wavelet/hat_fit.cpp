@@ -49,19 +49,50 @@ std::vector<Weights> hat_weights(const Hierarchy& h) {
 
 }  // namespace
 
+std::vector<double> mean_curvature(const std::vector<Vec3>& points, const std::vector<Tri>& faces) {
+  const size_t n = points.size();
+  std::vector<Vec3> laplace(n);
+  std::vector<double> area(n, 0.0);
+  for (const Tri& f : faces) {
+    const double a = norm(cross(points[f[1]] - points[f[0]], points[f[2]] - points[f[0]])) / 2;
+    if (!(a > 0)) continue;
+    for (int k = 0; k < 3; ++k) {
+      // The angle at corner k weighs the opposite edge (i, j): cot = (u . v) / |u x v|.
+      const int c = f[k], i = f[(k + 1) % 3], j = f[(k + 2) % 3];
+      const Vec3 u = points[i] - points[c], v = points[j] - points[c];
+      const double cot = dot(u, v) / (2 * a);
+      laplace[i] += (points[j] - points[i]) * (cot / 2);
+      laplace[j] += (points[i] - points[j]) * (cot / 2);
+      area[c] += a / 3;
+    }
+  }
+  const std::vector<Vec3> normal = vertex_normals(points, faces);
+  std::vector<double> H(n, 0.0);
+  // The Laplacian of the positions is -2 H n (outward n, H > 0 on a sphere).
+  for (size_t v = 0; v < n; ++v)
+    if (area[v] > 0) H[v] = -dot(laplace[v], normal[v]) / (2 * area[v]);
+  return H;
+}
+
 HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction, const std::vector<double>& offset,
-                          const std::vector<std::uint8_t>& observed, double min_observed) {
+                          const std::vector<std::uint8_t>& observed, double min_observed,
+                          const std::vector<std::vector<double>>& nuisance) {
   const int J = h.num_levels();
   if (J < 1) throw ParameterError("fitting coarsest moves needs at least one level");
   const int ne = static_cast<int>(h.details[J].edges.size());
   const size_t nv = h.levels[0].points.size();
   if (static_cast<int>(direction.size()) != ne || offset.size() != nv || observed.size() != nv)
     throw ParameterError("fit_coarsest_moves: sizes do not match the hierarchy");
+  for (const std::vector<double>& f : nuisance)
+    if (f.size() != nv) throw ParameterError("fit_coarsest_moves: a nuisance feature does not match the hierarchy");
+  const int nk = static_cast<int>(nuisance.size());
+  const int unknowns = ne + nk;  // the moves, then one coefficient per nuisance feature
   const std::vector<Weights> hat = hat_weights(h);
   const std::vector<Vec3> normal = vertex_normals(h.levels[0].points, h.levels[0].faces);
 
   // Normal equations, accumulated per vertex; full[e]: the weight the edge would have with every vertex seen.
-  std::vector<double> full(ne, 0.0), seen(ne, 0.0), rhs(ne, 0.0);
+  std::vector<double> full(ne, 0.0), seen(ne, 0.0), rhs(unknowns, 0.0);
+  std::vector<double> cross_terms(static_cast<size_t>(ne) * nk, 0.0), gram(static_cast<size_t>(nk) * nk, 0.0);
   std::vector<Eigen::Triplet<double>> triplets;
   HatFit fit;
   for (size_t v = 0; v < nv; ++v) {
@@ -77,6 +108,11 @@ HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction
       seen[w.edge[k]] += a[k] * a[k];
       rhs[w.edge[k]] += a[k] * offset[v];
       for (int q = 0; q < w.n; ++q) triplets.emplace_back(w.edge[k], w.edge[q], a[k] * a[q]);
+      for (int m = 0; m < nk; ++m) cross_terms[static_cast<size_t>(w.edge[k]) * nk + m] += a[k] * nuisance[m][v];
+    }
+    for (int m = 0; m < nk; ++m) {
+      rhs[ne + m] += nuisance[m][v] * offset[v];
+      for (int q = 0; q < nk; ++q) gram[m * nk + q] += nuisance[m][v] * nuisance[q][v];
     }
   }
   fit.erased.assign(ne, 0);
@@ -93,14 +129,27 @@ HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction
     return t.row() != t.col() ? fit.erased[t.row()] || fit.erased[t.col()]
                               : fit.erased[t.row()] && t.value() != 1.0;
   });
-  Eigen::SparseMatrix<double> A(ne, ne);
+  for (int m = 0; m < nk; ++m) {
+    for (int e = 0; e < ne; ++e) {
+      const double c = cross_terms[static_cast<size_t>(e) * nk + m];
+      if (c == 0 || fit.erased[e]) continue;
+      triplets.emplace_back(e, ne + m, c);
+      triplets.emplace_back(ne + m, e, c);
+    }
+    for (int q = 0; q < nk; ++q) triplets.emplace_back(ne + m, ne + q, gram[m * nk + q]);
+    // A feature no observed vertex has (all 0) keeps its coefficient at 0.
+    triplets.emplace_back(ne + m, ne + m, gram[m * nk + m] > 0 ? 1e-9 * gram[m * nk + m] : 1.0);
+  }
+  Eigen::SparseMatrix<double> A(unknowns, unknowns);
   A.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::VectorXd b(ne);
+  Eigen::VectorXd b(unknowns);
   for (int e = 0; e < ne; ++e) b[e] = fit.erased[e] ? 0.0 : rhs[e];
+  for (int m = 0; m < nk; ++m) b[ne + m] = rhs[ne + m];
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
   if (solver.info() != Eigen::Success) throw Error("hat_fit: the normal system could not be factorised");
   const Eigen::VectorXd t = solver.solve(b);
   fit.move.assign(t.data(), t.data() + ne);
+  fit.nuisance.assign(t.data() + ne, t.data() + unknowns);
 
   fit.points = h.levels[0].points;
   double sum2 = 0;
@@ -110,7 +159,8 @@ HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction
     for (int k = 0; k < w.n; ++k) m += direction[w.edge[k]] * (w.w[k] * fit.move[w.edge[k]]);
     fit.points[v] += m;
     if (observed[v]) {
-      const double r = dot(normal[v], m) - offset[v];
+      double r = dot(normal[v], m) - offset[v];
+      for (int k = 0; k < nk; ++k) r += fit.nuisance[k] * nuisance[k][v];
       sum2 += r * r;
     }
   }
