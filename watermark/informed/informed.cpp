@@ -1,6 +1,5 @@
 #include "informed/informed.h"
 
-#include <array>
 #include <cstdio>
 
 #include "core/stopwatch.h"
@@ -95,11 +94,12 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
     auto read = [&](const Resampling& rs) {
       PoseReading out;
       out.levels = reference_h.num_levels();
-      // Each reading twice (issue 40): the fit alone, then with the curvature terms that absorb an operator's
-      // shape-following bias (a voxel remesh, a clustering: hat_fit.h); both count in the bound.
-      constexpr std::array<int, 2> kVariants{-1, kCurvatureNuisancePasses};
+      // Each reading in every fit variant until one verifies (issue 40): the robust fit with curvature terms
+      // that absorb an operator's shape-following bias (a voxel remesh, a clustering: hat_fit.h), the plain
+      // fit, three curvature scales; all count in the bound.
+      const std::vector<FitVariant>& variants = informed_fit_variants();
       if (robust_bits > 0) {
-        for (int variant : kVariants) {
+        for (const FitVariant& variant : variants) {
           const InformedReading reading = fit_informed_reading(reference_h, rs.points, rs.erased, unframed, variant);
           RobustExtraction r = extract_robust_informed(reference_h, reading, robust_bits, keys, unframed, expected);
           out.hypotheses += r.hypotheses;
@@ -113,7 +113,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
           std::vector<int> lengths = robust_frame_lengths(level, ro, expected);
           if (known_length) lengths = {*known_length};
           if (lengths.empty()) continue;
-          for (int variant : kVariants) {
+          for (const FitVariant& variant : variants) {
             const InformedReading reading = fit_informed_reading(level, rs.points, rs.erased, ro, variant);
             std::vector<RobustExtraction> per_length;
             for (int f : lengths) {

@@ -595,7 +595,7 @@ void compare_read_bits(RobustExtraction& r, const Bits& expected) {
 
 InformedReading fit_informed_reading(const Hierarchy& reference, const std::vector<Vec3>& points,
                                      const std::vector<std::uint8_t>& erased, const RobustOptions& o,
-                                     int curvature_passes) {
+                                     const FitVariant& variant) {
   if (reference.num_levels() < 1) throw NotSemiregularError("the robust mark needs at least one subdivision level");
   if (points.size() != reference.levels[0].points.size() || erased.size() != points.size())
     throw ParameterError("the resampled points do not match the reference's vertices");
@@ -620,19 +620,24 @@ InformedReading fit_informed_reading(const Hierarchy& reference, const std::vect
   }
   // The operator's bias (wavelet/hat_fit.h): the mean curvature, smoothed over `curvature_passes` rings, and
   // a constant, fitted beside the moves.
+  // The operator's bias (wavelet/hat_fit.h): the mean curvature smoothed over each of the variant's pass
+  // counts, and a constant, fitted beside the moves.
   std::vector<std::vector<double>> nuisance;
-  if (curvature_passes >= 0) {
+  if (!variant.curvature_scales.empty()) {
     std::vector<double> H = mean_curvature(reference.levels[0].points, reference.levels[0].faces);
-    for (int it = 0; it < curvature_passes; ++it) {
-      std::vector<double> sum(H.size(), 0.0), count(H.size(), 0.0);
-      for (const Tri& f : reference.levels[0].faces)
-        for (int k = 0; k < 3; ++k) sum[f[k]] += H[f[(k + 1) % 3]] + H[f[(k + 2) % 3]], count[f[k]] += 2;
-      for (size_t v = 0; v < H.size(); ++v) H[v] = (H[v] + sum[v] / std::max(1.0, count[v])) / 2;
+    int done = 0;
+    for (int target : variant.curvature_scales) {
+      for (; done < target; ++done) {
+        std::vector<double> sum(H.size(), 0.0), count(H.size(), 0.0);
+        for (const Tri& f : reference.levels[0].faces)
+          for (int k = 0; k < 3; ++k) sum[f[k]] += H[f[(k + 1) % 3]] + H[f[(k + 2) % 3]], count[f[k]] += 2;
+        for (size_t v = 0; v < H.size(); ++v) H[v] = (H[v] + sum[v] / std::max(1.0, count[v])) / 2;
+      }
+      nuisance.push_back(H);
     }
-    nuisance.push_back(std::move(H));
     nuisance.emplace_back(points.size(), 1.0);
   }
-  HatFit fit = fit_coarsest_moves(reference, direction, offset, observed, 0.5, nuisance);
+  HatFit fit = fit_coarsest_moves(reference, direction, offset, observed, 0.5, nuisance, variant.robust_passes);
   reading.points = std::move(fit.points);
   reading.erased_edges = std::move(fit.erased);
   reading.residual_rms = fit.residual_rms;

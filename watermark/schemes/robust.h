@@ -214,13 +214,24 @@ struct InformedReading {
   std::shared_ptr<const SmoothedPrimitive> smooth;
   std::vector<double> values;               // the primitive per coarsest edge, read on `points`
 };
-// `curvature_passes` >= 0: the fit also explains the offsets by the reference's mean curvature (smoothed over
-// that many passes of neighbour averaging) and a constant (hat_fit.h's nuisance terms, issue 40); -1: not.
+// How the moves are fitted (wavelet/hat_fit.h, issue 40): `robust_passes` reweighting passes (Huber), and
+// nuisance terms for the mean curvature smoothed over each of `curvature_scales` passes of neighbour
+// averaging (ascending), plus a constant, when that list is not empty.
+struct FitVariant {
+  int robust_passes = 0;
+  std::vector<int> curvature_scales;
+};
+// The variants the informed route reads, in order, until one verifies; each counts in the bound. Chosen on
+// other tools' operators (docs/informed.md): the robust fit with the curvature over 5 passes read a voxel
+// remesh at 0.5%, a clustering at 1% and a collapse to 10% that the plain fit did not; the plain fit read
+// cases it missed; three scales at once read a 0.5% voxel remesh the others missed.
+inline const std::vector<FitVariant>& informed_fit_variants() {
+  static const std::vector<FitVariant> v{{2, {5}}, {0, {}}, {2, {0, 5, 20}}};
+  return v;
+}
 InformedReading fit_informed_reading(const Hierarchy& reference, const std::vector<Vec3>& points,
                                      const std::vector<std::uint8_t>& erased, const RobustOptions& o,
-                                     int curvature_passes = -1);
-// The informed route reads each pose twice: without the curvature terms, then with them over this many passes.
-inline constexpr int kCurvatureNuisancePasses = 5;
+                                     const FitVariant& variant = {});
 RobustExtraction extract_robust_informed(const Hierarchy& reference, const InformedReading& reading, int bits,
                                          const Keys& keys, const RobustOptions& o,
                                          const std::optional<Bits>& expected = std::nullopt);

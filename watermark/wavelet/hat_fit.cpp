@@ -76,7 +76,7 @@ std::vector<double> mean_curvature(const std::vector<Vec3>& points, const std::v
 
 HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction, const std::vector<double>& offset,
                           const std::vector<std::uint8_t>& observed, double min_observed,
-                          const std::vector<std::vector<double>>& nuisance) {
+                          const std::vector<std::vector<double>>& nuisance, int robust_passes) {
   const int J = h.num_levels();
   if (J < 1) throw ParameterError("fitting coarsest moves needs at least one level");
   const int ne = static_cast<int>(h.details[J].edges.size());
@@ -90,64 +90,91 @@ HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction
   const std::vector<Weights> hat = hat_weights(h);
   const std::vector<Vec3> normal = vertex_normals(h.levels[0].points, h.levels[0].faces);
 
-  // Normal equations, accumulated per vertex; full[e]: the weight the edge would have with every vertex seen.
-  std::vector<double> full(ne, 0.0), seen(ne, 0.0), rhs(unknowns, 0.0);
-  std::vector<double> cross_terms(static_cast<size_t>(ne) * nk, 0.0), gram(static_cast<size_t>(nk) * nk, 0.0);
-  std::vector<Eigen::Triplet<double>> triplets;
+  // Per vertex, the row of the least-squares problem: a[k] for its (up to three) coarsest edges.
+  std::vector<std::array<double, 3>> row(nv);
+  std::vector<double> full(ne, 0.0), seen(ne, 0.0);  // full[e]: the weight the edge would have with every vertex seen
   HatFit fit;
   for (size_t v = 0; v < nv; ++v) {
     const Weights& w = hat[v];
-    std::array<double, 3> a{};
     for (int k = 0; k < w.n; ++k) {
-      a[k] = w.w[k] * dot(normal[v], direction[w.edge[k]]);
-      full[w.edge[k]] += a[k] * a[k];
+      row[v][k] = w.w[k] * dot(normal[v], direction[w.edge[k]]);
+      full[w.edge[k]] += row[v][k] * row[v][k];
+      if (observed[v]) seen[w.edge[k]] += row[v][k] * row[v][k];
     }
-    if (!observed[v]) continue;
-    ++fit.observed;
-    for (int k = 0; k < w.n; ++k) {
-      seen[w.edge[k]] += a[k] * a[k];
-      rhs[w.edge[k]] += a[k] * offset[v];
-      for (int q = 0; q < w.n; ++q) triplets.emplace_back(w.edge[k], w.edge[q], a[k] * a[q]);
-      for (int m = 0; m < nk; ++m) cross_terms[static_cast<size_t>(w.edge[k]) * nk + m] += a[k] * nuisance[m][v];
-    }
-    for (int m = 0; m < nk; ++m) {
-      rhs[ne + m] += nuisance[m][v] * offset[v];
-      for (int q = 0; q < nk; ++q) gram[m * nk + q] += nuisance[m][v] * nuisance[q][v];
-    }
+    fit.observed += observed[v] != 0;
   }
   fit.erased.assign(ne, 0);
   double mean_full = 0;
-  for (int e = 0; e < ne; ++e) mean_full += full[e];
+  for (int e = 0; e < ne; ++e) {
+    mean_full += full[e];
+    fit.erased[e] = !(full[e] > 0) || seen[e] < min_observed * full[e];
+  }
   mean_full /= std::max(1, ne);
   const double ridge = 1e-9 * mean_full;
-  for (int e = 0; e < ne; ++e) {
-    fit.erased[e] = !(full[e] > 0) || seen[e] < min_observed * full[e];
-    // An erased edge keeps its move at 0: its row and column become the identity.
-    triplets.emplace_back(e, e, fit.erased[e] ? 1.0 : ridge);
-  }
-  std::erase_if(triplets, [&](const Eigen::Triplet<double>& t) {
-    return t.row() != t.col() ? fit.erased[t.row()] || fit.erased[t.col()]
-                              : fit.erased[t.row()] && t.value() != 1.0;
-  });
-  for (int m = 0; m < nk; ++m) {
-    for (int e = 0; e < ne; ++e) {
-      const double c = cross_terms[static_cast<size_t>(e) * nk + m];
-      if (c == 0 || fit.erased[e]) continue;
-      triplets.emplace_back(e, ne + m, c);
-      triplets.emplace_back(ne + m, e, c);
+
+  std::vector<double> weight(nv, 1.0), residual(nv, 0.0);
+  Eigen::VectorXd t;
+  for (int pass = 0; pass <= robust_passes; ++pass) {
+    // Normal equations, accumulated per vertex with its weight.
+    std::vector<double> rhs(unknowns, 0.0);
+    std::vector<double> cross_terms(static_cast<size_t>(ne) * nk, 0.0), gram(static_cast<size_t>(nk) * nk, 0.0);
+    std::vector<Eigen::Triplet<double>> triplets;
+    for (size_t v = 0; v < nv; ++v) {
+      if (!observed[v] || weight[v] == 0) continue;
+      const Weights& w = hat[v];
+      const std::array<double, 3>& a = row[v];
+      const double c = weight[v];
+      for (int k = 0; k < w.n; ++k) {
+        if (fit.erased[w.edge[k]]) continue;
+        rhs[w.edge[k]] += c * a[k] * offset[v];
+        for (int q = 0; q < w.n; ++q)
+          if (!fit.erased[w.edge[q]]) triplets.emplace_back(w.edge[k], w.edge[q], c * a[k] * a[q]);
+        for (int m = 0; m < nk; ++m) cross_terms[static_cast<size_t>(w.edge[k]) * nk + m] += c * a[k] * nuisance[m][v];
+      }
+      for (int m = 0; m < nk; ++m) {
+        rhs[ne + m] += c * nuisance[m][v] * offset[v];
+        for (int q = 0; q < nk; ++q) gram[m * nk + q] += c * nuisance[m][v] * nuisance[q][v];
+      }
     }
-    for (int q = 0; q < nk; ++q) triplets.emplace_back(ne + m, ne + q, gram[m * nk + q]);
-    // A feature no observed vertex has (all 0) keeps its coefficient at 0.
-    triplets.emplace_back(ne + m, ne + m, gram[m * nk + m] > 0 ? 1e-9 * gram[m * nk + m] : 1.0);
+    // An erased edge keeps its move at 0: its row and column are the identity.
+    for (int e = 0; e < ne; ++e) triplets.emplace_back(e, e, fit.erased[e] ? 1.0 : ridge);
+    for (int m = 0; m < nk; ++m) {
+      for (int e = 0; e < ne; ++e) {
+        const double c = cross_terms[static_cast<size_t>(e) * nk + m];
+        if (c == 0) continue;
+        triplets.emplace_back(e, ne + m, c);
+        triplets.emplace_back(ne + m, e, c);
+      }
+      for (int q = 0; q < nk; ++q) triplets.emplace_back(ne + m, ne + q, gram[m * nk + q]);
+      // A feature no observed vertex has (all 0) keeps its coefficient at 0.
+      triplets.emplace_back(ne + m, ne + m, gram[m * nk + m] > 0 ? 1e-9 * gram[m * nk + m] : 1.0);
+    }
+    Eigen::SparseMatrix<double> A(unknowns, unknowns);
+    A.setFromTriplets(triplets.begin(), triplets.end());
+    Eigen::VectorXd b(unknowns);
+    for (int e = 0; e < ne; ++e) b[e] = fit.erased[e] ? 0.0 : rhs[e];
+    for (int m = 0; m < nk; ++m) b[ne + m] = rhs[ne + m];
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+    if (solver.info() != Eigen::Success) throw Error("hat_fit: the normal system could not be factorised");
+    t = solver.solve(b);
+    // Residuals, then Huber weights at twice the robust spread (1.4826 MAD) for the next pass.
+    std::vector<double> magnitude;
+    for (size_t v = 0; v < nv; ++v) {
+      if (!observed[v]) continue;
+      const Weights& w = hat[v];
+      double r = -offset[v];
+      for (int k = 0; k < w.n; ++k) r += row[v][k] * t[w.edge[k]];
+      for (int m = 0; m < nk; ++m) r += t[ne + m] * nuisance[m][v];
+      residual[v] = r;
+      magnitude.push_back(std::abs(r));
+    }
+    if (pass == robust_passes || magnitude.empty()) break;
+    std::nth_element(magnitude.begin(), magnitude.begin() + magnitude.size() / 2, magnitude.end());
+    const double spread = 1.4826 * magnitude[magnitude.size() / 2];
+    const double k = 2.0 * spread;
+    for (size_t v = 0; v < nv; ++v)
+      if (observed[v]) weight[v] = k > 0 && std::abs(residual[v]) > k ? k / std::abs(residual[v]) : 1.0;
   }
-  Eigen::SparseMatrix<double> A(unknowns, unknowns);
-  A.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::VectorXd b(unknowns);
-  for (int e = 0; e < ne; ++e) b[e] = fit.erased[e] ? 0.0 : rhs[e];
-  for (int m = 0; m < nk; ++m) b[ne + m] = rhs[ne + m];
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
-  if (solver.info() != Eigen::Success) throw Error("hat_fit: the normal system could not be factorised");
-  const Eigen::VectorXd t = solver.solve(b);
   fit.move.assign(t.data(), t.data() + ne);
   fit.nuisance.assign(t.data() + ne, t.data() + unknowns);
 
@@ -158,11 +185,7 @@ HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction
     Vec3 m;
     for (int k = 0; k < w.n; ++k) m += direction[w.edge[k]] * (w.w[k] * fit.move[w.edge[k]]);
     fit.points[v] += m;
-    if (observed[v]) {
-      double r = dot(normal[v], m) - offset[v];
-      for (int k = 0; k < nk; ++k) r += fit.nuisance[k] * nuisance[k][v];
-      sum2 += r * r;
-    }
+    if (observed[v]) sum2 += residual[v] * residual[v];
   }
   fit.residual_rms = fit.observed ? std::sqrt(sum2 / fit.observed) : 0;
   return fit;

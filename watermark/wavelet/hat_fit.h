@@ -15,6 +15,10 @@
 // solves  sum_v (n_v . sum_e hat_e(v) d_e t_e + sum_k b_k f_k(v) - o_v)^2  for the moves and the b_k together,
 // so that the part of the offsets the features explain is not read as moves. The mark is keyed and
 // pseudo-random over the edges, so it does not follow the curvature.
+//
+// `robust_passes` > 0: iteratively reweighted least squares, Huber weights at twice the residuals' robust
+// spread (1.4826 times their median magnitude), so that a few wrong offsets (a ray through a thin part that hit
+// the far side) do not pull the moves of their edges.
 #pragma once
 
 #include <cstdint>
@@ -37,7 +41,7 @@ struct HatFit {
 // Throws ParameterError on size mismatches or when `h` has no level.
 HatFit fit_coarsest_moves(const Hierarchy& h, const std::vector<Vec3>& direction, const std::vector<double>& offset,
                           const std::vector<std::uint8_t>& observed, double min_observed = 0.5,
-                          const std::vector<std::vector<double>>& nuisance = {});
+                          const std::vector<std::vector<double>>& nuisance = {}, int robust_passes = 0);
 
 // Mean curvature per vertex (half the cotangent Laplacian of the positions along the area-weighted normal,
 // barycentric areas; positive where the surface is convex for outward normals), 0 where a vertex has no area.
