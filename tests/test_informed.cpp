@@ -306,6 +306,58 @@ TEST(Informed, TheHatFitRecoversKnownMovesFromNormalOffsetsAlone) {
   }
 }
 
+// The nuisance terms and the reweighting (issue 40): offsets made of known moves, a bias that follows the mean
+// curvature and a constant (an operator's shrinkage), and 2% of wild offsets (rays through a thin part). The
+// plain fit reads the bias and the outliers as moves; with the curvature terms and Huber passes the moves come
+// back and the coefficients are those put in.
+TEST(Informed, TheHatFitSeparatesACurvatureBiasAndOutliersFromTheMoves) {
+  const Marked& m = bunny();
+  const Hierarchy& h = m.h_original;
+  const int J = h.num_levels();
+  const int ne = static_cast<int>(h.details[J].edges.size());
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vec3> dir(ne);
+  std::vector<double> move(ne);
+  Hierarchy moved = h;
+  for (int e = 0; e < ne; ++e) {
+    Vec3 d{u(rng), u(rng), u(rng)};
+    dir[e] = d / norm(d);
+    move[e] = 0.002 * u(rng);
+    moved.set_wcv(J, e, h.details[J].wcv[e] + dir[e] * move[e]);
+  }
+  moved.synthesize(J, 0);
+  const std::vector<Vec3>& p = h.levels[0].points;
+  const std::vector<Vec3> normal = vertex_normals(p, h.levels[0].faces);
+  const std::vector<double> H = mean_curvature(p, h.levels[0].faces);
+  const size_t nv = p.size();
+  double h_rms = 0;
+  for (double x : H) h_rms += x * x;
+  h_rms = std::sqrt(h_rms / nv);
+  const double beta = 0.001 / h_rms, gamma = -0.0005;  // a bias of the moves' size
+  std::vector<double> offset(nv);
+  for (size_t v = 0; v < nv; ++v) offset[v] = dot(normal[v], moved.levels[0].points[v] - p[v]) + beta * H[v] + gamma;
+  std::vector<double> clean = offset;
+  for (size_t v = 0; v < nv; v += 50) offset[v] += 0.05 * (v % 100 ? 1 : -1);  // 2% wild
+  std::vector<std::uint8_t> all(nv, 1);
+  auto worst = [&](const HatFit& f) {
+    double w = 0;
+    for (int e = 0; e < ne; ++e) w = std::max(w, std::abs(f.move[e] - move[e]));
+    return w;
+  };
+  const HatFit plain = fit_coarsest_moves(h, dir, clean, all);
+  EXPECT_GT(worst(plain), 5e-4);  // the bias reads as moves
+  const HatFit biased = fit_coarsest_moves(h, dir, clean, all, 0.5, {H, std::vector<double>(nv, 1.0)});
+  EXPECT_LT(worst(biased), 1e-4);
+  ASSERT_EQ(biased.nuisance.size(), 2u);
+  EXPECT_NEAR(biased.nuisance[0], beta, 0.02 * beta);
+  EXPECT_NEAR(biased.nuisance[1], gamma, 0.02 * std::abs(gamma));
+  const HatFit wild = fit_coarsest_moves(h, dir, offset, all, 0.5, {H, std::vector<double>(nv, 1.0)});
+  const HatFit reweighted = fit_coarsest_moves(h, dir, offset, all, 0.5, {H, std::vector<double>(nv, 1.0)}, 3);
+  EXPECT_GT(worst(wild), 2 * worst(reweighted));
+  EXPECT_LT(worst(reweighted), 3e-4);
+}
+
 TEST(Informed, ErasedVerticesAreErasedEdgesAndTheRestStillReads) {
   const Marked& m = dragon();
   const Hierarchy& h = m.h_watermarked;
