@@ -68,7 +68,7 @@ const char* command_help(const std::string& cmd) {
            "          [--noise A [--noise-kind uniform|gaussian|binary]] [--smooth N [--lambda L]]\n"
            "          [--quantize B [--quantize-mode center|bbox]] [--precision N]\n"
            "          [--local-noise A | --local-pull D | --local-rotate DEG] --center VERTEX --radius R [--vertices I,J,...]\n"
-           "          [--crop F] [--simplify RATIO] [--subdivide midpoint|loop] [--seed S] [--region-out FILE] [--json]\n";
+           "          [--crop F] [--simplify RATIO] [--cluster F] [--quadric R] [--subdivide midpoint|loop] [--seed S] [--region-out FILE] [--json]\n";
   if (cmd == "metrics") return "hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]\n";
   if (cmd == "eval")
     return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"

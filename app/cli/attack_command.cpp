@@ -18,7 +18,7 @@ int cmd_attack(int argc, char** argv) {
   if (args.positionals().size() != 2)
     throw InvalidParameter("usage: hwm attack IN OUT [--reorder] [--similarity] [--noise A] [--smooth N [--lambda L]] "
                          "[--quantize B [--quantize-mode center|bbox]] [--precision N] [--local-noise A | --local-pull D "
-                         "| --local-rotate DEG --center VERTEX --radius R] [--crop F] [--simplify RATIO] "
+                         "| --local-rotate DEG --center VERTEX --radius R] [--crop F] [--simplify RATIO] [--cluster F] [--quadric R] "
                          "[--subdivide midpoint|loop] [--seed S]");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");

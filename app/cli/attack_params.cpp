@@ -85,6 +85,8 @@ AttackOptions parse(const Getter& get) {
   if (auto v = get("radius")) a.region.radius = to_number("radius", *v);
   if (auto v = get("crop")) a.crop = to_number("crop", *v);
   if (auto v = get("simplify")) a.simplify = to_number("simplify", *v);
+  if (auto v = get("cluster")) a.cluster = to_number("cluster", *v);
+  if (auto v = get("quadric")) a.quadric = to_number("quadric", *v);
   if (auto v = get("subdivide")) a.subdivide = *v;
   return a;
 }
@@ -115,7 +117,7 @@ AttackOptions attack_from_json(const nlohmann::json& j, const std::string& where
   static const std::set<std::string> known = {"seed", "reorder", "similarity", "rotate-axis", "rotate-deg", "translate",
                                               "scale", "noise", "noise-kind", "smooth", "lambda", "quantize",
                                               "quantize-mode", "precision", "local-noise", "local-pull", "local-rotate",
-                                              "center", "radius", "crop", "simplify", "subdivide", "vertices", "name", "description"};
+                                              "center", "radius", "crop", "simplify", "cluster", "quadric", "subdivide", "vertices", "name", "description"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k)) throw InvalidParameter(where + ": unknown attack option \"" + k + "\"");
   try {
@@ -172,6 +174,8 @@ nlohmann::json attack_to_json(const AttackOptions& a) {
   if (!a.region.vertices.empty()) j["vertices"] = a.region.vertices;
   if (a.crop > 0) j["crop"] = a.crop;
   if (a.simplify > 0) j["simplify"] = a.simplify;
+  if (a.cluster > 0) j["cluster"] = a.cluster;
+  if (a.quadric > 0) j["quadric"] = a.quadric;
   if (!a.subdivide.empty()) j["subdivide"] = a.subdivide;
   j["description"] = a.describe();
   return j;

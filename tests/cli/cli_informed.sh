@@ -15,6 +15,19 @@ assert len(g['rotation']) == 9 and len(g['translation']) == 3 and 0.4 < g['scale
 "$HWM" extract "$T/is.off" --key wrong --reference "$T/iw.off" --unsmooth 0 > "$T/iwk.txt"
 check "extract --reference with a wrong key: no mark, in words" grep -q "no robust mark found with this key" "$T/iwk.txt"
 check "extract --reference in words: the registration and the erasures" bash -c "grep -q 'registration: scale' '$T/iwk.txt' && grep -q 'marked edges erased' '$T/iwk.txt'"
+# Other tools' operators (issue 40): Open3D's vertex clustering at 1% of the diagonal (a non-manifold result)
+# and quadric decimation to 20% through hwm attack, and meshoptimizer's simplifier (gltfpack -si 0.1) on the
+# watermarked GLB, each read against the watermarked reference.
+"$HWM" attack "$T/iw.off" "$T/io3c.off" --cluster 0.01 --similarity --reorder --precision 7 --seed 5 > /dev/null
+"$HWM" extract "$T/io3c.off" --key inf --reference "$T/iw.off" --expect-robust 0123456789abcdef --json > "$T/io3c.json"
+check "Open3D vertex clustering 1%: intact" python3 -c "import json; r=json.load(open('$T/io3c.json'))['robust']; assert r['intact'] and r['correlation'] == 1, r"
+"$HWM" attack "$T/iw.off" "$T/io3q.off" --quadric 0.2 --similarity --reorder --precision 7 --seed 6 > /dev/null
+"$HWM" extract "$T/io3q.off" --key inf --reference "$T/iw.off" --expect-robust 0123456789abcdef --json > "$T/io3q.json"
+check "Open3D quadric decimation to 20%: intact" python3 -c "import json; r=json.load(open('$T/io3q.json'))['robust']; assert r['intact'] and r['correlation'] == 1, r"
+"$HWM" embed "$D" "$T/iw.glb" --key inf --robust 0123456789abcdef > /dev/null 2>&1
+gltfpack -i "$T/iw.glb" -o "$T/igp.glb" -si 0.1 -noq > /dev/null 2>&1
+"$HWM" extract "$T/igp.glb" --key inf --reference "$T/iw.off" --expect-robust 0123456789abcdef --json > "$T/igp.json"
+check "meshoptimizer's simplifier to 10% (gltfpack -si 0.1): intact" python3 -c "import json; j=json.load(open('$T/igp.json')); r=j['robust']; assert r['intact'] and r['correlation'] == 1, r; assert j['registration']['resampled_by_ray'] > 0, j['registration']"
 # Another shape is refused: exit 1, the residual in the message, no payload. The 307-vertex elephant (RMS
 # residual 1.8% against the dragon; its 4,882-vertex subdivision reads 1.5% and took 24 s under the sanitizers).
 "$HWM" extract "$M/semiregular/neuralsubdiv_cartoon_elephant_001_subd0.obj" --key inf --reference "$T/iw.off" > "$T/im.txt" 2> "$T/im.err"

@@ -1,5 +1,7 @@
 #include "attacks/attacks.h"
 
+#include "informed/registration.h"
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -114,7 +116,8 @@ void reorder(Mesh& mesh, std::uint64_t seed, std::vector<int>* source) {
 
 bool AttackOptions::any() const {
   return reorder || similarity || similarity_given || noise > 0 || smooth > 0 || quantize > 0 || local_noise > 0 ||
-         local_pull != 0 || local_rotate != 0 || crop > 0 || simplify > 0 || !subdivide.empty() || precision > 0;
+         local_pull != 0 || local_rotate != 0 || crop > 0 || simplify > 0 || cluster > 0 || quadric > 0 ||
+         !subdivide.empty() || precision > 0;
 }
 
 namespace {
@@ -139,6 +142,8 @@ std::string AttackOptions::describe() const {
   if (local_rotate != 0) add("local rotate " + g(local_rotate) + " deg");
   if (crop > 0) add("crop " + g(crop));
   if (simplify > 0) add("simplify " + g(simplify));
+  if (cluster > 0) add("Open3D vertex clustering " + g(cluster * 100) + "%");
+  if (quadric > 0) add("Open3D quadric decimation " + g(quadric));
   if (!subdivide.empty()) add("subdivide " + subdivide);
   if (precision > 0) add("precision " + std::to_string(precision) + " digits");
   return o.tellp() > 0 ? o.str() : "none";
@@ -150,6 +155,8 @@ AttackResult apply_attacks(const Mesh& input, const AttackOptions& o, Progress& 
   if (o.quantize < 0 || o.quantize > 30) throw ParameterError("--quantize takes 1 to 30 bits");
   if (o.crop < 0 || o.crop >= 1) throw ParameterError("--crop takes a fraction in (0, 1)");
   if (o.simplify < 0 || o.simplify >= 1) throw ParameterError("--simplify takes a target vertex ratio in (0, 1)");
+  if (o.cluster < 0 || o.cluster >= 0.5) throw ParameterError("--cluster takes a cell size in (0, 0.5) of the diagonal");
+  if (o.quadric < 0 || o.quadric >= 1) throw ParameterError("--quadric takes a target face ratio in (0, 1)");
   if (!o.subdivide.empty() && o.subdivide != "midpoint" && o.subdivide != "loop")
     throw ParameterError("--subdivide takes midpoint or loop, not '" + o.subdivide + "'");
   if (o.precision < 0 || o.precision > 17) throw ParameterError("--precision takes 1 to 17 digits");
@@ -196,6 +203,16 @@ AttackResult apply_attacks(const Mesh& input, const AttackOptions& o, Progress& 
   }
   if (o.simplify > 0) {
     simplify(r.mesh, o.simplify, progress);
+    r.source.assign(r.mesh.points.size(), -1);
+    r.connectivity_changed = true;
+  }
+  if (o.cluster > 0) {
+    r.mesh = open3d_vertex_clustering(r.mesh, o.cluster * bounding_box(r.mesh.points).diagonal());
+    r.source.assign(r.mesh.points.size(), -1);
+    r.connectivity_changed = true;
+  }
+  if (o.quadric > 0) {
+    r.mesh = open3d_quadric_decimation(r.mesh, std::max(1, static_cast<int>(std::lround(o.quadric * r.mesh.num_faces()))));
     r.source.assign(r.mesh.points.size(), -1);
     r.connectivity_changed = true;
   }

@@ -104,6 +104,11 @@ struct AttackOptions {
   Region region;
   double crop = 0;
   double simplify = 0;                        // target vertex ratio in (0, 1)
+  // Another tool's operators (Open3D, through the informed extraction's run-time module): vertex clustering
+  // with cells of this fraction of the bounding-box diagonal, quadric decimation to this ratio of the faces.
+  // Clustering may leave a non-manifold mesh, which only the informed extraction reads.
+  double cluster = 0;
+  double quadric = 0;
   std::string subdivide;                      // "", "midpoint" or "loop"
   int precision = 0;                          // significant digits
   bool any() const;

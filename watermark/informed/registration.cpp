@@ -13,6 +13,7 @@
 
 #include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/pipelines/registration/CorrespondenceChecker.h>
 #include <open3d/pipelines/registration/Feature.h>
 #include <open3d/pipelines/registration/Registration.h>
@@ -582,9 +583,38 @@ Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh&
   return r;
 }
 
+namespace {
+o3::geometry::TriangleMesh to_open3d(const Mesh& m) {
+  o3::geometry::TriangleMesh t;
+  for (const Vec3& p : m.points) t.vertices_.push_back(ev(p));
+  for (const Tri& f : m.faces) t.triangles_.emplace_back(f[0], f[1], f[2]);
+  return t;
+}
+Mesh from_open3d(const o3::geometry::TriangleMesh& t) {
+  Mesh m;
+  for (const Eigen::Vector3d& p : t.vertices_) m.points.push_back({p.x(), p.y(), p.z()});
+  for (const Eigen::Vector3i& f : t.triangles_)
+    if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) m.faces.push_back({f[0], f[1], f[2]});
+  return m;
+}
+}  // namespace
+
+Mesh vertex_clustering_open3d(const Mesh& m, double cell) {
+  static const Quiet quiet;
+  if (!(cell > 0)) throw ParameterError("vertex clustering needs a positive cell size");
+  return from_open3d(*to_open3d(m).SimplifyVertexClustering(cell));
+}
+
+Mesh quadric_decimation_open3d(const Mesh& m, int target_faces) {
+  static const Quiet quiet;
+  if (target_faces < 1) throw ParameterError("quadric decimation needs at least one face to keep");
+  return from_open3d(*to_open3d(m).SimplifyQuadricDecimation(target_faces, 1e30, 1.0));
+}
+
 const RegistrationModule* registration_module() {
   static const RegistrationModule m{kRegistrationModuleAbi, &register_to_reference_open3d,
-                                    &resample_at_reference_open3d};
+                                    &resample_at_reference_open3d, &vertex_clustering_open3d,
+                                    &quadric_decimation_open3d};
   return &m;
 }
 

@@ -107,4 +107,11 @@ struct Resampling {
 // the reference's frame and may be non-manifold.
 Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound);
 
+// Another tool's operators for the attacks (issue 40: test against what we did not write), from Open3D in the
+// same run-time module: vertex clustering with cubic cells of side `cell` (absolute; the cell's vertices
+// averaged, faces that collapse dropped: the result may be non-manifold) and quadric decimation to
+// `target_faces` triangles. Faces with a repeated corner are dropped from both.
+Mesh open3d_vertex_clustering(const Mesh& m, double cell);
+Mesh open3d_quadric_decimation(const Mesh& m, int target_faces);
+
 }  // namespace hwm

@@ -78,4 +78,8 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
   return module().resample_at_reference(aligned_suspect, reference, bound);
 }
 
+Mesh open3d_vertex_clustering(const Mesh& m, double cell) { return module().vertex_clustering(m, cell); }
+
+Mesh open3d_quadric_decimation(const Mesh& m, int target_faces) { return module().quadric_decimation(m, target_faces); }
+
 }  // namespace hwm

@@ -12,13 +12,15 @@
 
 namespace hwm {
 
-inline constexpr int kRegistrationModuleAbi = 2;  // raised whenever this table or the types it passes change
+inline constexpr int kRegistrationModuleAbi = 3;  // raised whenever this table or the types it passes change
 
 struct RegistrationModule {
   int abi;
   Registration (*register_to_reference)(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
                                         Progress& progress);
   Resampling (*resample_at_reference)(const Mesh& aligned_suspect, const Mesh& reference, double bound);
+  Mesh (*vertex_clustering)(const Mesh& m, double cell);
+  Mesh (*quadric_decimation)(const Mesh& m, int target_faces);
 };
 
 }  // namespace hwm
