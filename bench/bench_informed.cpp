@@ -38,11 +38,18 @@ void BM_InformedExtract(benchmark::State& state) {
   const Setup& s = setup();
   const hwm::Hierarchy h = hwm::analyze(s.reference, hwm::analysis_options(s.params));
   bool intact = false;
+  double registration = 0, resampling = 0, detection = 0;
   for (auto _ : state) {
     const hwm::InformedExtraction x = hwm::extract_informed(s.suspect, s.reference, h, s.keys, s.params, 64);
     intact = x.robust && x.robust->intact;
+    registration += x.registration_ms, resampling += x.resampling_ms, detection += x.detection_ms;
     benchmark::DoNotOptimize(intact);
   }
+  // Where the time goes, per extraction (ms).
+  const double n = static_cast<double>(state.iterations());
+  state.counters["registration_ms"] = registration / n;
+  state.counters["resampling_ms"] = resampling / n;
+  state.counters["detection_ms"] = detection / n;
   state.counters["reference_vertices"] = s.reference.num_vertices();
   state.counters["suspect_vertices"] = s.suspect.num_vertices();
   state.counters["intact"] = intact;

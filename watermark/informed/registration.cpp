@@ -167,7 +167,7 @@ struct Quiet {  // Open3D prints progress and warnings on stdout by default; the
 };
 
 // Rotations about the principal axes of the reference's samples through `centroid`, in steps of 360 /
-// symmetry_steps degrees, under which at most 600 of the samples land within symmetry_residual (RMS) of the
+// symmetry_steps degrees, under which at most 200 of the samples land within symmetry_residual (RMS) of the
 // reference's own surface (or within `threshold`, when the winner itself lies further off): the local minima of
 // that residual along each axis. More than max_alternatives are
 // thinned evenly (a surface of revolution matches at every step).
@@ -179,7 +179,7 @@ std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, S
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& p : samples.points_) cov += (p - c) * (p - c).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(cov);
-  const size_t stride = std::max<size_t>(1, n / 600);
+  const size_t stride = std::max<size_t>(1, n / 200);
   std::vector<Eigen::Vector3d> probe;
   for (size_t i = 0; i < n; i += stride) probe.push_back(samples.points_[i] - c);
   // Every rotation's probes in one query (one call per rotation cost 0.3 s on a 42k-vertex knob).
