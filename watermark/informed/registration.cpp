@@ -208,9 +208,10 @@ std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, S
       for (size_t i = 0; i < probe.size(); ++i) sum2 += d[first + i] * d[first + i];
       rms[k] = std::sqrt(sum2 / probe.size()) / diag;
     }
-    for (int k = 1; k < steps; ++k) {
-      const int prev = k - 1, next = (k + 1) % steps;
-      const bool minimum = (prev == 0 || rms[k] <= rms[prev]) && (next == 0 || rms[k] <= rms[next]);
+    // A minimum next to the identity (one step either way) is the identity's own basin, not a symmetry.
+    for (int k = 2; k < steps - 1; ++k) {
+      const int prev = k - 1, next = k + 1;
+      const bool minimum = rms[k] <= rms[prev] && rms[k] <= rms[next];
       if (minimum && rms[k] < threshold)
         found.push_back({Vec3{a.x(), a.y(), a.z()}, 360.0 * k / steps, rms[k]});
     }
@@ -335,7 +336,11 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
   // the best become the alternatives that the mark decides between.
   auto finish = [&]() {
     if (best < 0) return out;
-    if (o.symmetry) {
+    // A winner that does not match the reference at all (another shape) is not a symmetric image of a match:
+    // its images are not tried, so that they cannot make another shape fit.
+    const bool matches = refined[best].pose.rms_residual <= o.symmetry_max_residual &&
+                         refined[best].pose.overlap >= o.symmetry_min_overlap;
+    if (o.symmetry && matches) {
       // A winner this far off the surface may be a symmetric image that far from the truth.
       const double threshold = std::max(o.symmetry_residual, 2 * refined[best].pose.rms_residual);
       out.symmetries = find_symmetries(*ref_down, ref_scene, mr.centroid, diag, o, threshold);
@@ -369,15 +374,22 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
         Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
         S.block<3, 3>(0, 0) = R;
         S.block<3, 1>(0, 3) = ev(mr.centroid) - R * ev(mr.centroid);
-        images.push_back(screen(S * winner.t));
-        least = std::min(least, images.back().first);
+        // An image Open3D cannot process (it throws on a degenerate cloud) is skipped, not the extraction.
+        try {
+          images.push_back(screen(S * winner.t));
+          least = std::min(least, images.back().first);
+        } catch (const std::exception&) {
+        }
       }
       std::stable_sort(images.begin(), images.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       int full = 0;
       for (const auto& [rms, t] : images) {
         if (rms > least + std::max(least, o.pose_tolerance) || full == o.max_alternatives) break;
         progress.check();
-        icp(winner.fine, t, winner.normalise, winner.correction);
+        try {
+          icp(winner.fine, t, winner.normalise, winner.correction);
+        } catch (const std::exception&) {
+        }
         ++full;
       }
     }
@@ -611,10 +623,49 @@ Mesh quadric_decimation_open3d(const Mesh& m, int target_faces) {
   return from_open3d(*to_open3d(m).SimplifyQuadricDecimation(target_faces, 1e30, 1.0));
 }
 
+namespace {
+// Open3D reports its failures as std::runtime_error with terminal colour codes ("[Open3D Error] (...)
+// PointCloud::VoxelDownSample ... voxel_size is too small"): they leave the module as hwm's own error, in
+// plain words, never as an abort (issue 40).
+std::string plain(const char* what) {
+  std::string out;
+  for (const char* c = what; *c; ++c) {
+    if (*c == '\x1b') {  // ESC [ ... m
+      while (*c && *c != 'm') ++c;
+      if (!*c) break;
+      continue;
+    }
+    out += *c;
+  }
+  return out;
+}
+template <class F>
+auto guarded(const char* what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(std::string(what) + " failed inside Open3D: " + plain(e.what()));
+  }
+}
+Registration guarded_register(const Mesh& s, const Mesh& r, const RegistrationOptions& o, Progress& p) {
+  return guarded("the registration", [&] { return register_to_reference_open3d(s, r, o, p); });
+}
+Resampling guarded_resample(const Mesh& s, const Mesh& r, double bound) {
+  return guarded("the resampling", [&] { return resample_at_reference_open3d(s, r, bound); });
+}
+Mesh guarded_clustering(const Mesh& m, double cell) {
+  return guarded("the vertex clustering", [&] { return vertex_clustering_open3d(m, cell); });
+}
+Mesh guarded_quadric(const Mesh& m, int faces) {
+  return guarded("the quadric decimation", [&] { return quadric_decimation_open3d(m, faces); });
+}
+}  // namespace
+
 const RegistrationModule* registration_module() {
-  static const RegistrationModule m{kRegistrationModuleAbi, &register_to_reference_open3d,
-                                    &resample_at_reference_open3d, &vertex_clustering_open3d,
-                                    &quadric_decimation_open3d};
+  static const RegistrationModule m{kRegistrationModuleAbi, &guarded_register, &guarded_resample,
+                                    &guarded_clustering, &guarded_quadric};
   return &m;
 }
 

@@ -48,6 +48,10 @@ struct RegistrationOptions {
   double symmetry_residual = 0.005;
   double pose_tolerance = 2e-4;
   int max_alternatives = 8;
+  // Only a winner that matches (InformedOptions' defaults: RMS residual at most 1% of the diagonal, overlap at
+  // least 50%) has its symmetric images tried.
+  double symmetry_max_residual = 0.01;
+  double symmetry_min_overlap = 0.5;
   // Scale corrections tried on top of the radius ratio, in order. A correction whose global stage matches
   // at least 60% of the suspect's samples is refined at once, and the search stops when the refined
   // alignment puts at least `good_overlap` of the suspect's vertices on the reference; otherwise every

@@ -173,13 +173,18 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
     p.quantizer[i] = ScalarCosta{p.delta, 2, s.uniform(-p.delta / 4, p.delta / 4)};  // eq. (1)
   // A dither of +-Delta/4 alone lets a wrong key decode about 3/4 of the edges correctly, so each rank's
   // symbol is also XORed with a keyed bit (stream 1 of K_rob): with a wrong key the bits are random.
-  KeyedStream scramble(keys.get(KeyId::kRob), 1);  // (stream 2 of K_rob: the interleaving, below)
+  KeyedStream scramble(keys.get(KeyId::kRob), 1);  // (streams 2 and 3 of K_rob: the interleaving, below)
   p.scramble.resize(p.used);
   for (int i = 0; i < p.used; ++i) p.scramble[i] = static_cast<std::uint8_t>(scramble.bit());
   p.slot.resize(p.used);
   if (p.ecc != RobustOptions::Ecc::kNone) {
+    // Where the edges do not hold a whole number of copies, the symbols taken once more than the others are
+    // spread over the codeword too (stream 3): taken in order they were its last ones, the check and the
+    // tail, which then had one copy where the payload had two (a reading with every payload bit right and
+    // the check wrong, issue 40).
     const std::vector<int> perm = keyed_permutation(keys.get(KeyId::kRob), p.used, 2);
-    for (int i = 0; i < p.used; ++i) p.slot[i] = perm[i] % p.symbols;
+    const std::vector<int> spread = keyed_permutation(keys.get(KeyId::kRob), p.symbols, 3);
+    for (int i = 0; i < p.used; ++i) p.slot[i] = spread[perm[i] % p.symbols];
   } else {
     for (int i = 0; i < p.used; ++i) p.slot[i] = i % p.symbols;
   }

@@ -106,7 +106,8 @@ struct RobustPlan {
   std::vector<std::uint8_t> scramble;  // per rank: keyed bit XORed with the payload bit
   int symbols = 0;       // distinct embedded symbols: R, or the coded length with ecc
   // Per rank: the symbol it carries. With a check (ecc check or conv), a keyed permutation of the ranks taken
-  // mod `symbols`, so that the copies of every coded bit lie scattered over the surface and a crop or a hole
+  // mod `symbols`, then through a keyed permutation of the symbols (so that those with one copy fewer are
+  // scattered over the codeword, not its end), so that the copies of every coded bit lie scattered over the surface and a crop or a hole
   // erases scattered bits that the decoder fills, not a run of them (issue 40: two copies of the code lost a
   // 50% crop when copy k held ranks k n .. (k + 1) n - 1 of the traversal); else i mod symbols (the paper).
   std::vector<int> slot;
