@@ -368,9 +368,21 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
       std::vector<std::pair<double, Eigen::Matrix4d>> images;
       const double own = screen(winner.t).first;
       double least = own;
+      // Every turn about each symmetry axis found, not only the symmetries: where the shape is nearly a surface
+      // of revolution (a bolt: a shank and a small hexagonal head), the global stage can land turned by an
+      // angle that is no symmetry (30 degrees), and only a turn that is not one of them undoes it.
+      std::vector<std::pair<Vec3, double>> turns;
+      std::vector<Vec3> axes;
       for (const Symmetry& sym : out.symmetries) {
+        bool known = false;
+        for (const Vec3& a : axes) known = known || std::abs(dot(a, sym.axis)) > 0.99;
+        if (known) continue;
+        axes.push_back(sym.axis);
+        for (int k = 1; k < o.symmetry_steps; ++k) turns.emplace_back(sym.axis, 360.0 * k / o.symmetry_steps);
+      }
+      for (const auto& [axis, angle] : turns) {
         progress.check();
-        const Eigen::Matrix3d R = Eigen::AngleAxisd(sym.angle_deg * M_PI / 180, ev(sym.axis)).toRotationMatrix();
+        const Eigen::Matrix3d R = Eigen::AngleAxisd(angle * M_PI / 180, ev(axis)).toRotationMatrix();
         Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
         S.block<3, 3>(0, 0) = R;
         S.block<3, 1>(0, 3) = ev(mr.centroid) - R * ev(mr.centroid);
@@ -384,7 +396,7 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
       std::stable_sort(images.begin(), images.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
       int full = 0;
       for (const auto& [rms, t] : images) {
-        if (rms > least + std::max(least, o.pose_tolerance) || full == o.max_alternatives) break;
+        if (rms > least + std::max(least, o.pose_tolerance) || full == o.max_refined_images) break;
         progress.check();
         try {
           icp(winner.fine, t, winner.normalise, winner.correction);

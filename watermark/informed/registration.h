@@ -39,8 +39,8 @@ struct RegistrationOptions {
   // steps of 360 / `symmetry_steps` degrees, that map its samples within `symmetry_residual` (RMS, fraction
   // of the diagonal; twice the winner's residual where that is more) of its own surface are the shape's
   // symmetries. The winning pose composed with each is
-  // screened by a coarse ICP; those within max(best, `pose_tolerance`) of the best screened residual are
-  // refined in full (at most `max_alternatives`), and every refined pose whose RMS residual is within
+  // screened, with every other turn about the same axes, by a coarse ICP; those within max(best,
+  // `pose_tolerance`) of the best screened residual are refined in full (at most `max_refined_images`), and every refined pose whose RMS residual is within
   // max(best, `pose_tolerance`) of the best one's is kept as an alternative for the mark to decide
   // (Registration::alternatives).
   bool symmetry = true;
@@ -48,6 +48,7 @@ struct RegistrationOptions {
   double symmetry_residual = 0.005;
   double pose_tolerance = 2e-4;
   int max_alternatives = 8;
+  int max_refined_images = 3;  // images refined in full, the best screened first
   // Only a winner that matches (InformedOptions' defaults: RMS residual at most 1% of the diagonal, overlap at
   // least 50%) has its symmetric images tried.
   double symmetry_max_residual = 0.01;
