@@ -262,25 +262,38 @@ TEST(Informed, AWrongKeyNeverReportsAnIntactPayloadOver1000Tries) {
   EXPECT_TRUE(extract_robust_informed(h, reading, 64, m.keys, ro, kPayload).intact);
 }
 
+// Moves of every coarsest WCV of `h` along random unit directions (up to 0.002), synthesised to the dense mesh.
+struct KnownMoves {
+  std::vector<Vec3> dir;
+  std::vector<double> move;
+  Hierarchy moved;
+};
+KnownMoves known_moves(const Hierarchy& h, unsigned seed) {
+  const int J = h.num_levels();
+  const int ne = static_cast<int>(h.details[J].edges.size());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  KnownMoves k{std::vector<Vec3>(ne), std::vector<double>(ne), h};
+  for (int e = 0; e < ne; ++e) {
+    Vec3 d{u(rng), u(rng), u(rng)};
+    k.dir[e] = d / norm(d);
+    k.move[e] = 0.002 * u(rng);
+    k.moved.set_wcv(J, e, h.details[J].wcv[e] + k.dir[e] * k.move[e]);
+  }
+  k.moved.synthesize(J, 0);
+  return k;
+}
+
 TEST(Informed, TheHatFitRecoversKnownMovesFromNormalOffsetsAlone) {
   // Moves of every coarsest WCV along known directions, synthesised; the fit sees only the offsets along the
   // normals and must find the moves again, and an unobserved region erases exactly the edges it hides.
-  const Marked& m = bunny();
-  const Hierarchy& h = m.h_original;
+  const Hierarchy& h = bunny().h_original;
   const int J = h.num_levels();
   const int ne = static_cast<int>(h.details[J].edges.size());
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::vector<Vec3> dir(ne);
-  std::vector<double> move(ne);
-  Hierarchy moved = h;
-  for (int e = 0; e < ne; ++e) {
-    Vec3 d{u(rng), u(rng), u(rng)};
-    dir[e] = d / norm(d);
-    move[e] = 0.002 * u(rng);
-    moved.set_wcv(J, e, h.details[J].wcv[e] + dir[e] * move[e]);
-  }
-  moved.synthesize(J, 0);
+  const KnownMoves k = known_moves(h, 5);
+  const std::vector<Vec3>& dir = k.dir;
+  const std::vector<double>& move = k.move;
+  const Hierarchy& moved = k.moved;
   const std::vector<Vec3> normal = vertex_normals(h.levels[0].points, h.levels[0].faces);
   const size_t nv = h.levels[0].points.size();
   std::vector<double> offset(nv);
@@ -311,22 +324,13 @@ TEST(Informed, TheHatFitRecoversKnownMovesFromNormalOffsetsAlone) {
 // plain fit reads the bias and the outliers as moves; with the curvature terms and Huber passes the moves come
 // back and the coefficients are those put in.
 TEST(Informed, TheHatFitSeparatesACurvatureBiasAndOutliersFromTheMoves) {
-  const Marked& m = bunny();
-  const Hierarchy& h = m.h_original;
+  const Hierarchy& h = bunny().h_original;
   const int J = h.num_levels();
   const int ne = static_cast<int>(h.details[J].edges.size());
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::vector<Vec3> dir(ne);
-  std::vector<double> move(ne);
-  Hierarchy moved = h;
-  for (int e = 0; e < ne; ++e) {
-    Vec3 d{u(rng), u(rng), u(rng)};
-    dir[e] = d / norm(d);
-    move[e] = 0.002 * u(rng);
-    moved.set_wcv(J, e, h.details[J].wcv[e] + dir[e] * move[e]);
-  }
-  moved.synthesize(J, 0);
+  const KnownMoves k = known_moves(h, 9);
+  const std::vector<Vec3>& dir = k.dir;
+  const std::vector<double>& move = k.move;
+  const Hierarchy& moved = k.moved;
   const std::vector<Vec3>& p = h.levels[0].points;
   const std::vector<Vec3> normal = vertex_normals(p, h.levels[0].faces);
   const std::vector<double> H = mean_curvature(p, h.levels[0].faces);
