@@ -39,10 +39,12 @@ void BM_InformedExtract(benchmark::State& state) {
   const hwm::Hierarchy h = hwm::analyze(s.reference, hwm::analysis_options(s.params));
   bool intact = false;
   double registration = 0, resampling = 0, detection = 0;
+  int symmetries = 0, refined = 0;
   for (auto _ : state) {
     const hwm::InformedExtraction x = hwm::extract_informed(s.suspect, s.reference, h, s.keys, s.params, 64);
     intact = x.robust && x.robust->intact;
     registration += x.registration_ms, resampling += x.resampling_ms, detection += x.detection_ms;
+    symmetries = static_cast<int>(x.registration.symmetries.size()), refined = x.registration.poses_refined;
     benchmark::DoNotOptimize(intact);
   }
   // Where the time goes, per extraction (ms).
@@ -50,6 +52,8 @@ void BM_InformedExtract(benchmark::State& state) {
   state.counters["registration_ms"] = registration / n;
   state.counters["resampling_ms"] = resampling / n;
   state.counters["detection_ms"] = detection / n;
+  state.counters["symmetries"] = symmetries;  // found on the reference (none on the bunny)
+  state.counters["poses_refined"] = refined;
   state.counters["reference_vertices"] = s.reference.num_vertices();
   state.counters["suspect_vertices"] = s.suspect.num_vertices();
   state.counters["intact"] = intact;

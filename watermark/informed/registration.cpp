@@ -167,14 +167,14 @@ struct Quiet {  // Open3D prints progress and warnings on stdout by default; the
 };
 
 // Rotations about the principal axes of the reference's samples through `centroid`, in steps of 360 /
-// symmetry_steps degrees, under which at most 200 of the samples land within symmetry_residual (RMS) of the
+// symmetry_scan_steps degrees, under which at most 200 of the samples land within symmetry_residual (RMS) of the
 // reference's own surface (or within `threshold`, when the winner itself lies further off): the local minima of
 // that residual along each axis. More than max_alternatives are
 // thinned evenly (a surface of revolution matches at every step).
 std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, Scene& scene, const Vec3& centroid,
                                       double diag, const RegistrationOptions& o, double threshold) {
   const size_t n = samples.points_.size();
-  if (n < 3 || o.symmetry_steps < 2) return {};
+  if (n < 3 || o.symmetry_scan_steps < 4) return {};
   const Eigen::Vector3d c = ev(centroid);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& p : samples.points_) cov += (p - c) * (p - c).transpose();
@@ -183,7 +183,7 @@ std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, S
   std::vector<Eigen::Vector3d> probe;
   for (size_t i = 0; i < n; i += stride) probe.push_back(samples.points_[i] - c);
   // Every rotation's probes in one query (one call per rotation cost 0.3 s on a 42k-vertex knob).
-  const int steps = o.symmetry_steps;
+  const int steps = o.symmetry_scan_steps;
   std::vector<Eigen::Vector3d> axes;
   std::vector<Vec3> q;
   q.reserve(3 * (steps - 1) * probe.size());
@@ -366,8 +366,8 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
         return std::make_pair(std::sqrt(sum2 / std::max<size_t>(1, moved.size())) / diag, t);
       };
       std::vector<std::pair<double, Eigen::Matrix4d>> images;
-      const double own = screen(winner.t).first;
-      double least = own;
+      // The winner's own screened residual, the yardstick for its images (only where there are images).
+      double least = std::numeric_limits<double>::infinity();
       // Every turn about each symmetry axis found, not only the symmetries: where the shape is nearly a surface
       // of revolution (a bolt: a shank and a small hexagonal head), the global stage can land turned by an
       // angle that is no symmetry (30 degrees), and only a turn that is not one of them undoes it.
@@ -380,6 +380,7 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
         axes.push_back(sym.axis);
         for (int k = 1; k < o.symmetry_steps; ++k) turns.emplace_back(sym.axis, 360.0 * k / o.symmetry_steps);
       }
+      if (!turns.empty()) least = screen(winner.t).first;
       for (const auto& [axis, angle] : turns) {
         progress.check();
         const Eigen::Matrix3d R = Eigen::AngleAxisd(angle * M_PI / 180, ev(axis)).toRotationMatrix();

@@ -36,7 +36,7 @@ struct Similarity3 {
 
 struct RegistrationOptions {
   // Symmetric shapes (issue 40): rotations about the reference's principal axes through its centroid, in
-  // steps of 360 / `symmetry_steps` degrees, that map its samples within `symmetry_residual` (RMS, fraction
+  // steps of 360 / `symmetry_scan_steps` degrees, that map its samples within `symmetry_residual` (RMS, fraction
   // of the diagonal; twice the winner's residual where that is more) of its own surface are the shape's
   // symmetries. The winning pose composed with each is
   // screened, with every other turn about the same axes, by a coarse ICP; those within max(best,
@@ -44,7 +44,8 @@ struct RegistrationOptions {
   // max(best, `pose_tolerance`) of the best one's is kept as an alternative for the mark to decide
   // (Registration::alternatives).
   bool symmetry = true;
-  int symmetry_steps = 72;
+  int symmetry_steps = 72;       // the turns screened about a symmetry axis found
+  int symmetry_scan_steps = 24;  // the rotations tried to find the symmetries (15 degrees)
   double symmetry_residual = 0.005;
   double pose_tolerance = 2e-4;
   int max_alternatives = 8;

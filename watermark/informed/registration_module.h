@@ -12,7 +12,7 @@
 
 namespace hwm {
 
-inline constexpr int kRegistrationModuleAbi = 5;  // raised whenever this table or the types it passes change
+inline constexpr int kRegistrationModuleAbi = 6;  // raised whenever this table or the types it passes change
 
 struct RegistrationModule {
   int abi;
