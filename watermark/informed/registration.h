@@ -8,8 +8,11 @@
 // voxel-downsampled surface samples are matched by RANSAC for a few scale corrections (cropping makes the
 // suspect's radius smaller than the shape's); the promising candidates are refined by ICP, point to point
 // with the scale, then point to plane with a Tukey kernel, and the one that puts most of the suspect on the
-// reference surface wins. Open3D's random stream is seeded, so a run repeats itself on the same build.
-// Resampled hits are lifted onto the suspect's Phong tessellation (resample_at_reference).
+// reference surface wins. The reference's rotational symmetries are then found, the winner's turns about each
+// symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide (issue 40).
+// Open3D's random stream is seeded, so a run repeats itself on the same build. Resampled hits are lifted onto
+// the suspect's Phong tessellation (resample_at_reference). The same module gives the attacks Open3D's vertex
+// clustering and quadric decimation (another tool's operators).
 #pragma once
 
 #include <array>
