@@ -1,6 +1,7 @@
 # The hwm executable: command line, --batch runner and viewer.
 add_library(hwm_cli STATIC
   cli/args.cpp
+  cli/command_context.cpp
   cli/info.cpp
   cli/params.cpp
   cli/watermark_commands.cpp
@@ -58,3 +59,9 @@ install(TARGETS hwm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${CMAKE_SOURCE_DIR}/assets/bunny_semiregular.off ${CMAKE_SOURCE_DIR}/assets/bunny_irregular.obj
               ${CMAKE_SOURCE_DIR}/assets/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/hwm/assets)
+
+# The Python module `hwm` (docs/python.md).
+option(HWM_BUILD_PYTHON "Build the Python module hwm (pybind11-dev, python3-dev, python3-numpy)" ON)
+if(HWM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "cli/attack_params.h"
+#include "cli/command_context.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -30,18 +31,19 @@ int cmd_attack(int argc, char** argv) {
   // The file is kept: an attack that moves points only (noise, quantization, smoothing, similarity) writes
   // an output of the input's format with its UVs, normals and materials (mesh_asset.h).
   MeshAsset asset;
-  const Mesh mesh = read_asset(in, read_options(args), asset);
+  const Mesh mesh = read_input_asset(in, read_options(args), asset);
   args.finish();
   if (!a.any()) throw InvalidParameter("no attack given (see hwm attack --help or docs/cli.md)");
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   AttackResult r;
   try {
-    r = apply_attacks(mesh, a);
+    r = apply_attacks(mesh, a, command_progress());
   } catch (const ParameterError& e) {
     throw ParameterError(in + ": " + e.what());
   }
   std::vector<std::string> notes;
-  write_version(&asset, mesh, r.mesh, out, wo, &notes);
+  if (!memory_output(out)) write_version(&asset, mesh, r.mesh, out, wo, &notes);
+  keep_output(r.mesh);
   int in_region = 0;
   for (auto m : r.region) in_region += m;
   if (region_out) {

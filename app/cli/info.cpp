@@ -5,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "cli/command_context.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/mesh_diagnosis.h"
@@ -36,7 +37,7 @@ ReadOptions read_options(Args& args) {
   return ro;
 }
 
-Mesh load_input(Args& args, const std::string& path) { return read_mesh(path, read_options(args)); }
+Mesh load_input(Args& args, const std::string& path) { return read_input(path, read_options(args)); }
 
 WriteOptions write_options(Args& args) {
   WriteOptions wo;
@@ -51,7 +52,10 @@ void save_output(const Mesh& mesh, const std::string& out, const std::string& in
   write_mesh(mesh, out, wo);
 }
 
-void print(const std::string& text) { std::fwrite(text.data(), 1, text.size(), stdout); }
+void print(const std::string& text) {
+  if (CommandContext* c = command_context()) c->printed += text;
+  else std::fwrite(text.data(), 1, text.size(), stdout);
+}
 
 namespace {
 
@@ -87,7 +91,7 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   const bool complete = report.short_faces == 0;
   d.usable = d.invalid.empty() && complete && d.polygons == 0;
   d.usable_with_triangulate = d.invalid.empty() && complete && d.polygons > 0;
-  if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao, null_progress(), std::move(opposites)));
+  if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao, command_progress(), std::move(opposites)));
 
   auto& s = d.suggestions;
   if (d.diagnosis.faces == 0) {
@@ -314,7 +318,7 @@ int cmd_info(int argc, char** argv) {
   ro.validate = false;
   ro.lenient = true;
   ro.report = &report;
-  const Mesh mesh = read_mesh(path, ro);
+  const Mesh mesh = read_input(path, ro);
   const FileDescription d = describe_file(path, mesh, report, ao);
   print(json ? description_json(path, d).dump(2) + "\n" : description_text(path, d));
   return 0;
@@ -330,11 +334,12 @@ int cmd_normalize(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   // The file is kept: an output of the input's format changes its coordinates only (mesh_asset.h).
   MeshAsset asset;
-  const Mesh input = read_asset(in, ro, asset);
+  const Mesh input = read_input_asset(in, ro, asset);
   Mesh mesh = input;
   normalize_to_unit_sphere(mesh);
   std::vector<std::string> notes;
-  write_version(&asset, input, mesh, out, wo, &notes);
+  if (!memory_output(out)) write_version(&asset, input, mesh, out, wo, &notes);
+  keep_output(mesh);
   for (const std::string& e : asset.capture.extras)
     if (e.find("other primitives") != std::string::npos && asset.keeps(out, wo.binary))
       notes.push_back("only the primitives read were normalized; the file's " + e + " keep their coordinates");

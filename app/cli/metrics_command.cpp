@@ -5,6 +5,7 @@
 #include <chrono>
 #include <sstream>
 
+#include "cli/command_context.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/stopwatch.h"

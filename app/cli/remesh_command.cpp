@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "cli/command_context.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/mesh_stats.h"
@@ -77,7 +78,7 @@ int cmd_remesh(int argc, char** argv) {
   const WriteOptions wo = write_options(args);
   // The file is kept, so that the remesh can carry its look (UVs, colours, normals, materials; mesh_asset.h).
   MeshAsset asset;
-  Mesh mesh = read_asset(in, read_options(args), asset);
+  Mesh mesh = read_input_asset(in, read_options(args), asset);
   const Mesh surface = mesh;
   args.finish();
   check_remesh_options(o);
@@ -87,7 +88,7 @@ int cmd_remesh(int argc, char** argv) {
   Mesh result;
   std::optional<RemeshReport> proposal;
   try {
-    result = automatic ? remesh_auto(mesh, o, ab, &r) : remesh(mesh, o, &r);
+    result = automatic ? remesh_auto(mesh, o, ab, &r, command_progress()) : remesh(mesh, o, &r, command_progress());
     // A fixed size that misses a target: the sizes above it are searched for one that meets them all.
     if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {
       RemeshOptions from = o;
@@ -105,7 +106,8 @@ int cmd_remesh(int argc, char** argv) {
   }
   const bool write = r.targets_met() || allow_missed;
   std::vector<std::string> notes;
-  if (write) write_remesh(asset, surface, result, normalize, out, wo, &notes);
+  if (write && !memory_output(out)) write_remesh(asset, surface, result, normalize, out, wo, &notes);
+  if (write) keep_output(result);
   const Hierarchy h = analyze(result);
   nlohmann::json j = remesh_to_json(r, o);
   j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
@@ -127,9 +129,8 @@ int cmd_remesh(int argc, char** argv) {
     const std::string what = automatic ? "no base size tried within the budget meets every target; the best (" +
                                              std::to_string(r.base_vertices) + " base vertices) misses "
                                        : "at " + std::to_string(r.base_vertices) + " base vertices the remesh misses ";
-    std::fprintf(stderr, "hwm remesh: %s: %s%s%s%s\n", write ? "warning" : "error", in.c_str(),
-                 (": " + what + joined(r.missed)).c_str(), advice.c_str(),
-                 write ? ("; written to " + out + " as asked (--allow-missed)").c_str() : "; nothing written");
+    warn("remesh", std::string(write ? "warning" : "error") + ": " + in + ": " + what + joined(r.missed) + advice +
+                       (write ? "; written to " + out + " as asked (--allow-missed)" : "; nothing written"));
   }
   if (as_json) {
     print(j.dump(2) + "\n");

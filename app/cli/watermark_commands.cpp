@@ -11,6 +11,7 @@
 #include <span>
 #include <sstream>
 
+#include "cli/command_context.h"
 #include "cli/commands.h"
 #include "cli/params.h"
 #include "core/error.h"
@@ -74,7 +75,7 @@ std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(
 Mesh read_keeping_opposites(const std::string& in, const ReadOptions& ro, std::vector<int>& opposites) {
   ReadOptions with_opposites = ro;
   with_opposites.opposites = &opposites;
-  return read_mesh(in, with_opposites);
+  return read_input(in, with_opposites);
 }
 
 }  // namespace
@@ -135,12 +136,15 @@ int cmd_embed(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
 
   const auto t0 = std::chrono::steady_clock::now();
+  // The analysis takes the first fifth of the progress bar, the marks the rest.
+  Progress& progress = command_progress();
+  progress.set_range(0, 0.2);
   ReadOptions parse_only = ro;
   parse_only.validate = false;
   // The file is kept (mesh_asset.h): an output of the input's format gets everything but the positions
   // byte for byte (UVs, normals, materials, seams: the marked position goes to every copy of a vertex).
   MeshAsset asset;
-  Mesh mesh = read_asset(in, parse_only, asset);
+  Mesh mesh = read_input_asset(in, parse_only, asset);
   const bool keep_file = asset.keeps(out, wo.binary);
   if (awo.draco_bits > 0 && !keep_file)
     throw InvalidParameter("--draco-bits: only a glTF output (.glb, .gltf) of a glTF input can be Draco-compressed");
@@ -155,7 +159,7 @@ int cmd_embed(int argc, char** argv) {
   // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).
   Hierarchy h;
   const auto analyse = [&](std::vector<int> opposites) {
-    h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), null_progress(), std::move(opposites));
+    h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), progress, std::move(opposites));
   };
   if (ro.validate) {
     std::vector<int> outgoing;
@@ -202,7 +206,10 @@ int cmd_embed(int argc, char** argv) {
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
     if (!(so_far.unrepresentable > 0 && p.wm.precision > 0)) {
-      if (keep_file)
+      keep_output(Mesh{marked.levels[0].points, marked.levels[0].faces, mesh.colors});
+      if (memory_output(out))
+        written = true;
+      else if (keep_file)
         asset_file = std::make_unique<AssetFileWriter>(asset, marked.levels[0].points, out, awo, &notes);
       else
         file = std::make_unique<MeshFileWriter>(MeshView(marked.levels[0].points, marked.levels[0].faces, mesh.colors),
@@ -221,7 +228,9 @@ int cmd_embed(int argc, char** argv) {
       cap = capacities(h, p.wm);
     };
   };
-  EmbedReport r = embed_watermarks(h, req, keys, p.wm, null_progress(), write_output, format_face_section);
+  progress.set_range(0.2, 1);
+  EmbedReport r = embed_watermarks(h, req, keys, p.wm, progress, write_output, format_face_section);
+  progress.set_range(0, 1);
   for (std::vector<double>* f : {&r.robust_field, &r.hc_field, &r.fragile_field, &r.total_field}) std::vector<double>().swap(*f);
   if (r.unrepresentable > 0 && p.wm.precision > 0)
     throw Error(out + ": " + std::to_string(r.unrepresentable) + " points cannot keep their mark at --precision " +
@@ -451,18 +460,22 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   const auto t0 = std::chrono::steady_clock::now();
   ReadOptions soup = ro;
   soup.validate = false;  // the suspect may be non-manifold (vertex clustering), so only a soup is asked of it
-  Mesh suspect = read_mesh(in, soup);
+  Mesh suspect = read_input(in, soup);
   validate_soup(suspect, in);
-  const Mesh reference = read_mesh(ref, ro);
-  const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p.wm));
-  const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected);
+  const Mesh reference = read_input(ref, ro);
+  Progress& progress = command_progress();
+  progress.set_range(0, 0.1);
+  const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p.wm), progress);
+  progress.set_range(0.1, 1);
+  const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected, {}, progress);
+  progress.set_range(0, 1);
   json j = informed_to_json(x, p.robust_bits);
   j["input"] = in;
   j["reference"] = ref;
   j["time_ms"] = ms_since(t0);
   if (as_json) print(j.dump(2) + "\n");
   if (!x.matched) {
-    if (!as_json) std::fprintf(stderr, "hwm extract: %s: %s\n", in.c_str(), x.mismatch.c_str());
+    if (!as_json) warn("extract", in + ": " + x.mismatch);
     return 1;
   }
   if (as_json) return 0;
@@ -526,7 +539,10 @@ int cmd_extract(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int> opposites;
   const Mesh mesh = read_keeping_opposites(in, ro, opposites);
-  Hierarchy h = analyze(mesh, analysis_options(p.wm), null_progress(), std::move(opposites));
+  Progress& progress = command_progress();
+  progress.set_range(0, 0.2);
+  Hierarchy h = analyze(mesh, analysis_options(p.wm), progress, std::move(opposites));
+  progress.set_range(0.2, 1);
   // A file that holds the marked model beside other parts (a scene merged by another tool): its largest
   // semiregular component is read.
   std::vector<int> component;
@@ -539,7 +555,8 @@ int cmd_extract(int argc, char** argv) {
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure (or never had it), nothing can be extracted (" +
                               h.stop_reason + (components > 1 ? "; none of its " + std::to_string(components) +
                                                                     " components is semiregular either" : std::string()) + ")");
-  const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected);
+  const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected, progress);
+  progress.set_range(0, 1);
   json j = extraction_to_json(x, p.robust_bits);
   j["input"] = in;
   j["levels"] = x.levels;
