@@ -58,3 +58,21 @@ if(HWM_BUILD_APP)
   hwm_add_app_test(test_parameters)
   add_dependencies(test_parameters hwm)
 endif()
+
+if(HWM_BUILD_APP AND HWM_BUILD_PYTHON)
+  # The Python module and hwm-catalogue (tests/python, pytest from python3-pytest), on the module and the hwm
+  # executable of this build.
+  set(HWM_PYTHON_TEST_ENV PYTHONPATH=${CMAKE_BINARY_DIR}/python HWM_BIN=$<TARGET_FILE:hwm> HWM_SHARED_DIR=${HWM_SHARED_DIR}
+      PYTHONDONTWRITEBYTECODE=1)
+  if(HWM_SANITIZE)
+    # The module is built with the sanitizers, the interpreter is not: AddressSanitizer's runtime goes first.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND HWM_PYTHON_TEST_ENV LD_PRELOAD=${asan})
+  endif()
+  foreach(suite module catalogue)
+    add_test(NAME python_${suite}
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES ENVIRONMENT "${HWM_PYTHON_TEST_ENV}" TIMEOUT 900 COST 150)
+  endforeach()
+  add_dependencies(_hwm hwm)
+endif()

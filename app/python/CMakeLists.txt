@@ -26,8 +26,9 @@ file(GENERATE OUTPUT ${HWM_PYTHON_DIR}/hwm-catalogue CONTENT
 # hwm-catalogue from the build tree (docs/catalogue.md); `cmake --install` puts the installed one on PATH.
 import os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from hwm.catalogue import main
-sys.exit(main())
+if __name__ == \"__main__\":  # the workers' processes import this file again
+    from hwm.catalogue import main
+    sys.exit(main())
 " FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 add_custom_target(hwm_python_files ALL DEPENDS ${copied})
 add_dependencies(_hwm hwm_python_files)

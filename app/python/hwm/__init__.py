@@ -38,6 +38,9 @@ __all__ = [
     "attack", "metrics", "remesh", "params", "set_threads",
 ]
 
+for _cls in (Mesh, Error, MeshError, NotSemiregularError, ParameterError, InvalidParameter, Cancelled):
+    _cls.__module__ = "hwm"  # they are hwm.Error, ..., wherever _hwm defines them
+
 Progress = Optional[Callable[[float, str], Optional[bool]]]
 _MEMORY = _hwm.memory_output()
 
@@ -155,7 +158,7 @@ def read_mesh(path, *, triangulate: bool = False, max_vertices: Optional[int] = 
 
 def write_mesh(path, vertices, faces=None, *, colors=None, precision: int = 0, binary: bool = False,
                like: Optional[Mesh] = None) -> list:
-    """Writes a mesh atomically by the extension of `path` (.obj .off .ply, .gz of them), as the commands
+    """Writes a mesh atomically by the extension of `path` (.obj .off .ply), as the commands
     write: precision significant digits (0: exact, the shortest text that reads back bit for bit), binary
     PLY with binary=True. `vertices` may be a hwm.Mesh. With like=a mesh read from a file, a file of the
     same format is written through that file (UVs, normals, materials kept) when the faces are its own.

@@ -1,0 +1,228 @@
+"""hwm-catalogue on a real Dask cluster: a catalogue of 43 models (the shared meshes, generated shapes in four
+formats, and broken or unmarkable files) marked on a LocalCluster of 2 worker processes, scanned for copies,
+killed and resumed, and marked again on a scheduler and workers started as separate processes."""
+
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import hwm
+from conftest import BUNNY, SHARED
+from shapes import semiregular
+
+CATALOGUE = Path(os.environ.get("PYTHONPATH", "").split(os.pathsep)[0] or ".") / "hwm-catalogue"
+KEYS = {"default": "catalogue key one", "studio": "catalogue key two"}
+
+
+def catalogue_command():
+    exe = CATALOGUE if CATALOGUE.exists() else Path(hwm.__file__).parents[1] / "hwm-catalogue"
+    return ["/usr/bin/python3", str(exe)]
+
+
+def run_catalogue(*args, timeout=900, env=None):
+    p = subprocess.run(catalogue_command() + [str(a) for a in args], capture_output=True, text=True, timeout=timeout,
+                       env={**os.environ, **(env or {})})
+    return p
+
+
+def ledger(path):
+    return [json.loads(l) for l in Path(path).read_text().splitlines() if l.strip()]
+
+
+@pytest.fixture(scope="module")
+def catalogue(tmp_path_factory):
+    """SRC/ with 37 markable models and 6 that are not; returns (src, valid, invalid relative paths, key file)."""
+    src = tmp_path_factory.mktemp("catalogue") / "src"
+    valid, invalid = [], []
+    shared = [BUNNY] + [SHARED / "meshes" / "semiregular" / n for n in (
+        "wtt_reg_bunny_6_18_66_258_1026_4098_16386.off", "wtt_dragon_500_2000_8000_32000.off",
+        "neuralsubdiv_cartoon_elephant_001_subd2.obj", "ssp_bunny_random_subdiv_s3.obj")]
+    for p in shared:
+        if p.exists():
+            (src / "shared").mkdir(parents=True, exist_ok=True)
+            shutil.copy(p, src / "shared" / p.name)
+            valid.append(f"shared/{p.name}")
+    formats = [("off", {}), ("obj", {}), ("ply", {}), ("ply", {"binary": True})]
+    for i in range(32):
+        ext, opts = formats[i % 4]
+        v, f = semiregular(100 + i)
+        rel = f"generated/g{i // 8}/shape_{i:02d}{'_bin' if opts else ''}.{ext}"
+        (src / rel).parent.mkdir(parents=True, exist_ok=True)
+        hwm.write_mesh(src / rel, v, f, **opts)
+        valid.append(rel)
+    bad = src / "broken"
+    bad.mkdir()
+    (bad / "garbage.off").write_text("this is not a mesh\n")
+    (bad / "empty.obj").write_text("")
+    (bad / "nan.off").write_text("OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n")
+    # An edge with three faces.
+    (bad / "nonmanifold.off").write_text("OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n")
+    tet = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
+    (bad / "not_semiregular.off").write_text(tet)
+    invalid = [f"broken/{n}" for n in ("garbage.off", "empty.obj", "nan.off", "nonmanifold.off", "not_semiregular.off")]
+    # A valid semiregular mesh whose coarsest levels are too small for the payload.
+    tiny = SHARED / "meshes" / "semiregular" / "fixtures" / "wtt_tetra_4_10_34_130.off"
+    if tiny.exists():
+        shutil.copy(tiny, bad / tiny.name)
+        invalid.append(f"broken/{tiny.name}")
+    assert len(valid) + len(invalid) >= 40
+    keys = src.parent / "keys.json"
+    keys.write_text(json.dumps(KEYS))
+    return src, valid, invalid, keys
+
+
+@pytest.fixture(scope="module")
+def marked(catalogue):
+    src, valid, invalid, keys = catalogue
+    out = src.parent / "out"
+    p = run_catalogue("mark", src, "--out", out, "--keys", keys, "--workers", 2, "--quiet")
+    return p, out
+
+
+def test_every_valid_model_is_marked_and_reads_intact(catalogue, marked):
+    src, valid, invalid, _ = catalogue
+    p, out = marked
+    assert p.returncode == 1, p.stderr  # some models failed: their lines say why
+    lines = ledger(out / "ledger.jsonl")
+    by_path = {r["path"]: r for r in lines}
+    assert len(lines) == len(by_path) == len(valid) + len(invalid)
+    for rel in valid:
+        r = by_path[rel]
+        assert r["status"] == "marked", (rel, r["error"])
+        assert r["marks"]["robust"]["intact"] and r["marks"]["robust"]["read"] == r["marks"]["robust"]["payload"]
+        assert r["marks"]["fragile"]["invalid_vertices"] == 0
+        assert r["input_sha256"] != r["output_sha256"]
+        assert r["distortion"]["mrms_relative"] < 0.01 and r["time_s"] > 0
+        # Written atomically where the ledger says, and what it reads is the ledger's payload.
+        x = hwm.extract(out / rel, key=KEYS["default"])
+        assert x["robust"]["intact"] and x["robust"]["bits"] == r["marks"]["robust"]["payload"]
+    for rel in invalid:
+        r = by_path[rel]
+        assert r["status"] == "error" and r["error"], rel
+        assert Path(rel).name in r["error"] or "room" in r["error"], r["error"]
+        assert not (out / rel).exists()
+    assert "catalogue key" not in (out / "ledger.jsonl").read_text()  # keys never in the ledger
+
+
+def test_a_second_run_marks_nothing(catalogue, marked):
+    src, _, _, keys = catalogue
+    _, out = marked
+    before = (out / "ledger.jsonl").read_text()
+    p = run_catalogue("mark", src, "--out", out, "--keys", keys, "--workers", 2, "--quiet")
+    assert "0 to mark" in p.stderr, p.stderr
+    assert (out / "ledger.jsonl").read_text() == before
+
+
+def test_extract_finds_the_models_in_attacked_copies(catalogue, marked, tmp_path):
+    src, valid, _, keys = catalogue
+    _, out = marked
+    sus = tmp_path / "suspects"
+    sus.mkdir()
+    picks = valid[5:8]
+    hwm.attack(out / picks[0], noise=0.001, seed=2, out=sus / "noisy.off")
+    hwm.attack(out / picks[1], reorder=True, similarity=True, seed=3, out=sus / "moved.ply")
+    hwm.attack(out / picks[2], quantize=12, out=sus / "quantized.obj")
+    shutil.copy(src / picks[0], sus / f"unmarked{Path(picks[0]).suffix}")
+    report = tmp_path / "scan.jsonl"
+    p = run_catalogue("extract", sus, "--ledger", out / "ledger.jsonl", "--keys", keys, "--workers", 2, "--quiet",
+                      "--report", report)
+    assert p.returncode == 0, p.stderr
+    rows = {Path(r["suspect"]).stem: r for r in ledger(report)}
+    for stem, rel in zip(("noisy", "moved", "quantized"), picks):
+        assert rows[stem]["found"] and [m["path"] for m in rows[stem]["models"]] == [rel], rows[stem]
+    assert not rows["unmarked"]["found"] and rows["unmarked"]["models"] == []
+
+
+def test_a_killed_run_resumes_without_marking_a_model_twice(catalogue, tmp_path):
+    src, valid, invalid, keys = catalogue
+    out = tmp_path / "out"
+    proc = subprocess.Popen(catalogue_command() + ["mark", str(src), "--out", str(out), "--keys", str(keys),
+                                                   "--workers", "2", "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 600
+    while time.time() < deadline:
+        if (out / "ledger.jsonl").exists() and len(ledger(out / "ledger.jsonl")) >= 12:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the client, its cluster and its workers, mid-run
+    proc.wait()
+    first = ledger(out / "ledger.jsonl")
+    assert 12 <= len(first) < len(valid) + len(invalid)
+    first_run = first[0]["run"]
+    p = run_catalogue("mark", src, "--out", out, "--keys", keys, "--workers", 2, "--quiet")
+    lines = ledger(out / "ledger.jsonl")
+    paths = [r["path"] for r in lines]
+    assert len(paths) == len(set(paths)) == len(valid) + len(invalid), "a model has two ledger lines"
+    resumed = {r["path"] for r in lines if r["run"] != first_run}
+    assert resumed and not resumed & {r["path"] for r in first}
+    # Lines the killed workers left beside the outputs are taken, not marked again.
+    records = list((out / ".hwm-catalogue" / "records").glob("*.json"))
+    from_records = [json.loads(r.read_text()) for r in records]
+    assert all(r["run"] == first_run for r in from_records if r["path"] in {x["path"] for x in first})
+    assert {r["path"] for r in lines if r["status"] == "marked"} == set(valid)
+
+
+def test_a_manifest_on_a_scheduler_and_workers_started_apart(catalogue, tmp_path):
+    src, valid, _, keys = catalogue
+    sched_file = tmp_path / "scheduler.json"
+    env = {**os.environ}
+    procs = [subprocess.Popen(["/usr/bin/python3", "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
+    try:
+        deadline = time.time() + 120
+        while not sched_file.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        procs.append(subprocess.Popen(["/usr/bin/python3", "-m", "distributed.cli.dask_worker", address,
+                                       "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                                      start_new_session=True))
+        from distributed import Client
+        with Client(address, timeout=60) as c:
+            c.wait_for_workers(2, timeout=120)
+        manifest = tmp_path / "manifest.csv"
+        chosen = valid[4:14]
+        with manifest.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["path", "key_id", "payload", "payload_kind", "fragile"])
+            for i, rel in enumerate(chosen):
+                w.writerow([str(src / rel), "studio" if i % 2 else "default", f"model {i}", "text", "0"])
+        out = tmp_path / "out"
+        p = run_catalogue("mark", manifest, "--out", out, "--scheduler", address, "--quiet",
+                          env={"HWM_CATALOGUE_KEYS": str(keys)})
+        assert p.returncode == 0, p.stderr
+        lines = ledger(out / "ledger.jsonl")
+        assert len(lines) == len(chosen)
+        for r in lines:
+            assert r["status"] == "marked" and r["marks"]["robust"]["kind"] == "text"
+            i = int(r["marks"]["robust"]["read"].split()[1])
+            assert r["key_id"] == ("studio" if i % 2 else "default")
+            assert "fragile" not in r["marks"]
+        # A key given only through HWM_KEY_<ID>, and a manifest holding a key in clear is refused.
+        bad = tmp_path / "bad.csv"
+        bad.write_text(f"path,key\n{src / chosen[0]},secret\n")
+        p = run_catalogue("mark", bad, "--out", tmp_path / "out2", "--scheduler", address, "--quiet")
+        assert p.returncode != 0 and "key in clear" in p.stderr
+        p = run_catalogue("mark", manifest, "--out", tmp_path / "out3", "--scheduler", address, "--quiet",
+                          env={"HWM_KEY_DEFAULT": KEYS["default"]})
+        lines = ledger(tmp_path / "out3" / "ledger.jsonl")
+        assert {r["status"] for r in lines if r["key_id"] == "default"} == {"marked"}
+        assert all("no key for key id 'studio'" in r["error"] for r in lines if r["key_id"] == "studio")
+    finally:
+        for proc in procs:
+            try:
+                os.killpg(proc.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+        for proc in procs:
+            proc.wait(timeout=30)
