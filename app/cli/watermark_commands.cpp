@@ -206,7 +206,7 @@ int cmd_embed(int argc, char** argv) {
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
     if (!(so_far.unrepresentable > 0 && p.wm.precision > 0)) {
-      keep_output(Mesh{marked.levels[0].points, marked.levels[0].faces, mesh.colors});
+      if (CommandContext* c = command_context()) c->output = Mesh{marked.levels[0].points, marked.levels[0].faces, mesh.colors};
       if (memory_output(out))
         written = true;
       else if (keep_file)

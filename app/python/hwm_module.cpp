@@ -114,6 +114,14 @@ Mesh from_arrays(const py::handle& vertices, const py::handle& faces, const py::
   return m;
 }
 
+// argv for `tokens` (which must outlive it), as main() receives it.
+std::vector<char*> argv_of(std::vector<std::string>& tokens) {
+  std::vector<char*> argv;
+  for (std::string& t : tokens) argv.push_back(t.data());
+  argv.push_back(nullptr);
+  return argv;
+}
+
 int dispatch(const std::string& command, int argc, char** argv) {
   using namespace hwm::cli;
   static const std::map<std::string, int (*)(int, char**)> commands = {
@@ -192,9 +200,7 @@ py::dict run(const std::string& command, const std::vector<std::string>& args, c
   int status = 0;
   run_released(
       [&] {
-        std::vector<char*> argv;
-        for (std::string& t : tokens) argv.push_back(t.data());
-        argv.push_back(nullptr);
+        std::vector<char*> argv = argv_of(tokens);
         cli::ScopedCommandContext scope(context);
         status = dispatch(command, static_cast<int>(tokens.size()), argv.data());
       },
@@ -216,9 +222,8 @@ py::dict run(const std::string& command, const std::vector<std::string>& args, c
 ReadOptions read_options_of(const std::vector<std::string>& options) {
   std::vector<std::string> tokens = {"hwm", "read"};
   tokens.insert(tokens.end(), options.begin(), options.end());
-  std::vector<char*> argv;
-  for (std::string& t : tokens) argv.push_back(t.data());
-  cli::Args a(static_cast<int>(argv.size()), argv.data(), 2, {"triangulate"});
+  std::vector<char*> argv = argv_of(tokens);
+  cli::Args a(static_cast<int>(tokens.size()), argv.data(), 2, {"triangulate"});
   ReadOptions ro = cli::read_options(a);
   a.finish();
   return ro;

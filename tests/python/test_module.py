@@ -266,3 +266,16 @@ def test_two_threads_embed_faster_than_one_after_the_other():
         assert best > 1.25, f"two threads: {best:.2f}x of one after the other"
     finally:
         hwm.set_threads(0)
+
+
+def test_the_walkthrough_of_docs_python_md_runs(tmp_path):
+    """examples/python_walkthrough.py, the walk-through of docs/python.md, runs as written and draws its plot."""
+    import subprocess
+    import sys
+    from conftest import ROOT
+    png = tmp_path / "plot.png"
+    p = subprocess.run([sys.executable, str(ROOT / "examples" / "python_walkthrough.py"), str(png)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "after noise: (c) ACME intact" in p.stdout and "after decimation to 30%: (c) ACME intact" in p.stdout
+    assert png.stat().st_size > 10000
