@@ -23,8 +23,8 @@ Mesh read_input(const std::string& path, const ReadOptions& options) {
   if (it == current->inputs.end()) return read_mesh(path, options);
   Mesh m = *it->second;
   if (static_cast<long long>(m.points.size()) > options.max_vertices)
-    throw MeshError(path + ": " + std::to_string(m.points.size()) + " vertices, more than the limit of " +
-                    std::to_string(options.max_vertices) + " (max_vertices)");
+    throw MeshError(path + ": " + std::to_string(m.points.size()) + " vertices is over the limit of " +
+                    std::to_string(options.max_vertices) + " (raise it with --max-vertices if the mesh is genuine)");
   weld_mesh(m, options);
   if (options.validate) validate_mesh(m, path, options.opposites);
   return m;

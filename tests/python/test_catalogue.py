@@ -170,13 +170,13 @@ def test_a_killed_run_resumes_without_marking_a_model_twice(catalogue, tmp_path)
     assert {r["path"] for r in lines if r["status"] == "marked"} == set(valid)
 
 
-def test_a_manifest_on_a_scheduler_and_workers_started_apart(catalogue, tmp_path):
-    src, valid, _, keys = catalogue
-    sched_file = tmp_path / "scheduler.json"
-    env = {**os.environ}
+@pytest.fixture(scope="module")
+def scheduler(tmp_path_factory):
+    """A scheduler and a worker process of 2 workers started as separate processes on the loopback address."""
+    sched_file = tmp_path_factory.mktemp("scheduler") / "scheduler.json"
     procs = [subprocess.Popen(["/usr/bin/python3", "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)]
     try:
         deadline = time.time() + 120
         while not sched_file.exists() and time.time() < deadline:
@@ -185,39 +185,11 @@ def test_a_manifest_on_a_scheduler_and_workers_started_apart(catalogue, tmp_path
         assert address.startswith("tcp://127.0.0.1:")
         procs.append(subprocess.Popen(["/usr/bin/python3", "-m", "distributed.cli.dask_worker", address,
                                        "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
-                                      start_new_session=True))
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
         from distributed import Client
         with Client(address, timeout=60) as c:
             c.wait_for_workers(2, timeout=120)
-        manifest = tmp_path / "manifest.csv"
-        chosen = valid[4:14]
-        with manifest.open("w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(["path", "key_id", "payload", "payload_kind", "fragile"])
-            for i, rel in enumerate(chosen):
-                w.writerow([str(src / rel), "studio" if i % 2 else "default", f"model {i}", "text", "0"])
-        out = tmp_path / "out"
-        p = run_catalogue("mark", manifest, "--out", out, "--scheduler", address, "--quiet",
-                          env={"HWM_CATALOGUE_KEYS": str(keys)})
-        assert p.returncode == 0, p.stderr
-        lines = ledger(out / "ledger.jsonl")
-        assert len(lines) == len(chosen)
-        for r in lines:
-            assert r["status"] == "marked" and r["marks"]["robust"]["kind"] == "text"
-            i = int(r["marks"]["robust"]["read"].split()[1])
-            assert r["key_id"] == ("studio" if i % 2 else "default")
-            assert "fragile" not in r["marks"]
-        # A key given only through HWM_KEY_<ID>, and a manifest holding a key in clear is refused.
-        bad = tmp_path / "bad.csv"
-        bad.write_text(f"path,key\n{src / chosen[0]},secret\n")
-        p = run_catalogue("mark", bad, "--out", tmp_path / "out2", "--scheduler", address, "--quiet")
-        assert p.returncode != 0 and "key in clear" in p.stderr
-        p = run_catalogue("mark", manifest, "--out", tmp_path / "out3", "--scheduler", address, "--quiet",
-                          env={"HWM_KEY_DEFAULT": KEYS["default"]})
-        lines = ledger(tmp_path / "out3" / "ledger.jsonl")
-        assert {r["status"] for r in lines if r["key_id"] == "default"} == {"marked"}
-        assert all("no key for key id 'studio'" in r["error"] for r in lines if r["key_id"] == "studio")
+        yield address
     finally:
         for proc in procs:
             try:
@@ -226,3 +198,55 @@ def test_a_manifest_on_a_scheduler_and_workers_started_apart(catalogue, tmp_path
                 pass
         for proc in procs:
             proc.wait(timeout=30)
+
+
+def test_the_same_run_on_a_scheduler_and_workers_started_apart(catalogue, marked, scheduler, tmp_path):
+    """The whole catalogue again, on the separate processes: the same ledger, the same output bytes."""
+    src, valid, invalid, keys = catalogue
+    _, local_out = marked
+    out = tmp_path / "out"
+    p = run_catalogue("mark", src, "--out", out, "--keys", keys, "--scheduler", scheduler, "--quiet")
+    assert p.returncode == 1, p.stderr
+    local = {r["path"]: r for r in ledger(local_out / "ledger.jsonl")}
+    remote = {r["path"]: r for r in ledger(out / "ledger.jsonl")}
+    assert remote.keys() == local.keys()
+    for path, r in remote.items():
+        assert r["status"] == local[path]["status"], path
+        assert r.get("output_sha256") == local[path].get("output_sha256"), path
+        assert r["error"] == local[path]["error"]
+    assert {p for p, r in remote.items() if r["status"] == "marked"} == set(valid)
+
+
+def test_a_manifest_with_two_keys_on_the_scheduler(catalogue, scheduler, tmp_path):
+    src, valid, _, keys = catalogue
+    address = scheduler
+    manifest = tmp_path / "manifest.csv"
+    chosen = valid[4:14]
+    with manifest.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["path", "key_id", "payload", "payload_kind", "fragile"])
+        for i, rel in enumerate(chosen):
+            w.writerow([str(src / rel), "studio" if i % 2 else "default", f"model {i}", "text", "0"])
+    out = tmp_path / "out"
+    p = run_catalogue("mark", manifest, "--out", out, "--scheduler", address, "--quiet",
+                      env={"HWM_CATALOGUE_KEYS": str(keys)})
+    assert p.returncode == 0, p.stderr
+    lines = ledger(out / "ledger.jsonl")
+    assert len(lines) == len(chosen)
+    for r in lines:
+        assert r["status"] == "marked" and r["marks"]["robust"]["kind"] == "text"
+        i = int(r["marks"]["robust"]["read"].split()[1])
+        assert r["key_id"] == ("studio" if i % 2 else "default")
+        assert "fragile" not in r["marks"]
+        assert Path(r["output"]).is_relative_to(out)
+    # A manifest holding a key in clear is refused; a key given only as HWM_KEY_<ID> is used, and a key id
+    # with no key is that model's error.
+    bad = tmp_path / "bad.csv"
+    bad.write_text(f"path,key\n{src / chosen[0]},secret\n")
+    p = run_catalogue("mark", bad, "--out", tmp_path / "out2", "--scheduler", address, "--quiet")
+    assert p.returncode != 0 and "key in clear" in p.stderr
+    p = run_catalogue("mark", manifest, "--out", tmp_path / "out3", "--scheduler", address, "--quiet",
+                      env={"HWM_KEY_DEFAULT": KEYS["default"]})
+    lines = ledger(tmp_path / "out3" / "ledger.jsonl")
+    assert {r["status"] for r in lines if r["key_id"] == "default"} == {"marked"}
+    assert all("no key for key id 'studio'" in r["error"] for r in lines if r["key_id"] == "studio")

@@ -165,6 +165,22 @@ def test_errors_carry_the_cli_messages(tmp_path):
     with pytest.raises(hwm.Error, match="unknown"):
         hwm.write_mesh(tmp_path / "x.xyz", v, f)
     assert not (tmp_path / "x.off").exists()
+    with pytest.raises(hwm.MeshError, match="nowhere.off"):
+        hwm.metrics(BUNNY, tmp_path / "nowhere.off")
+    with pytest.raises(hwm.InvalidParameter, match="--sampling"):
+        hwm.metrics((v, f), (v, f), sampling="everywhere")
+    with pytest.raises(hwm.InvalidParameter, match="--base-vertices"):
+        hwm.remesh(v, f, base_vertices="many")
+    with pytest.raises(hwm.MeshError, match="bad.off"):
+        hwm.normalize(tmp_path / "bad.off")
+    with pytest.raises(hwm.MeshError, match="bad.off"):
+        hwm.remesh(tmp_path / "bad.off")
+    with pytest.raises(hwm.InvalidParameter, match="--max-vertices"):
+        hwm.read_mesh(BUNNY, max_vertices=0)
+    with pytest.raises(hwm.MeshError, match="over the limit of 100"):
+        hwm.read_mesh(BUNNY, max_vertices=100)
+    with pytest.raises(hwm.MeshError, match="<mesh>: 10242 vertices is over the limit of 100"):
+        hwm.info(v, f, max_vertices=100)
 
 
 def test_keys_never_appear_in_reports_or_errors(marked):
