@@ -65,9 +65,12 @@ if(HWM_BUILD_APP AND HWM_BUILD_PYTHON)
   set(HWM_PYTHON_TEST_ENV PYTHONPATH=${CMAKE_BINARY_DIR}/python HWM_BIN=$<TARGET_FILE:hwm> HWM_SHARED_DIR=${HWM_SHARED_DIR}
       PYTHONDONTWRITEBYTECODE=1)
   if(HWM_SANITIZE)
-    # The module is built with the sanitizers, the interpreter is not: AddressSanitizer's runtime goes first.
+    # The module is built with the sanitizers, the interpreter is not: AddressSanitizer's runtime goes first,
+    # and libstdc++ with it (else its __cxa_throw interceptor finds no real function and the first C++
+    # exception aborts).
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND HWM_PYTHON_TEST_ENV LD_PRELOAD=${asan})
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE stdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND HWM_PYTHON_TEST_ENV "LD_PRELOAD=${asan} ${stdcxx}")
   endif()
   foreach(suite module catalogue)
     add_test(NAME python_${suite}
