@@ -53,7 +53,7 @@ def catalogue(tmp_path_factory):
     formats = [("off", {}), ("obj", {}), ("ply", {}), ("ply", {"binary": True})]
     for i in range(32):
         ext, opts = formats[i % 4]
-        v, f = semiregular(100 + i)
+        v, f = semiregular(100 + i, levels=2)
         rel = f"generated/g{i // 8}/shape_{i:02d}{'_bin' if opts else ''}.{ext}"
         (src / rel).parent.mkdir(parents=True, exist_ok=True)
         hwm.write_mesh(src / rel, v, f, **opts)
