@@ -37,6 +37,7 @@ int cmd_attack(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   AttackResult r;
   try {
+    command_progress().phase("attacking");
     r = apply_attacks(mesh, a, command_progress());
   } catch (const ParameterError& e) {
     throw ParameterError(in + ": " + e.what());

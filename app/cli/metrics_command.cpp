@@ -41,7 +41,10 @@ int cmd_metrics(int argc, char** argv) {
   args.finish();
   o.vertex_fields = false;
   const auto t0 = std::chrono::steady_clock::now();
-  const MeshDistance d = mesh_distance(a, b, o);
+  Progress& progress = command_progress();
+  progress.phase("measuring");
+  progress.set_range(0, want_msdm2 ? 0.5 : 0.9);
+  const MeshDistance d = mesh_distance(a, b, o, progress);
   const double ms = ms_since(t0);
   nlohmann::json j = {{"a", pa},
                       {"b", pb},
@@ -61,10 +64,13 @@ int cmd_metrics(int argc, char** argv) {
                       {"bbox_diagonal", d.bbox_diagonal},
                       {"same_connectivity", same_connectivity(a, b)},
                       {"time_ms", ms}};
-  if (same_connectivity(a, b)) j["msdm"] = msdm(a, b, mo.msdm).msdm;
+  progress.phase("MSDM");
+  if (same_connectivity(a, b)) j["msdm"] = msdm(a, b, mo.msdm, progress).msdm;
+  progress.update(1);
+  progress.set_range(0, 1);
   if (want_msdm2) {
     // A is the original, B the degraded mesh; MSDM2 needs no shared connectivity.
-    const Msdm2Result m2 = msdm2(a, b, mo);
+    const Msdm2Result m2 = msdm2(a, b, mo, progress);
     j["msdm2"] = m2.msdm2;
     j["msdm2_original_to_degraded"] = m2.original_to_degraded;
     j["msdm2_degraded_to_original"] = m2.degraded_to_original;

@@ -88,6 +88,7 @@ int cmd_remesh(int argc, char** argv) {
   Mesh result;
   std::optional<RemeshReport> proposal;
   try {
+    command_progress().phase("remeshing");
     result = automatic ? remesh_auto(mesh, o, ab, &r, command_progress()) : remesh(mesh, o, &r, command_progress());
     // A fixed size that misses a target: the sizes above it are searched for one that meets them all.
     if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {

@@ -138,6 +138,7 @@ int cmd_embed(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   // The analysis takes the first fifth of the progress bar, the marks the rest.
   Progress& progress = command_progress();
+  progress.phase("analysing");
   progress.set_range(0, 0.2);
   ReadOptions parse_only = ro;
   parse_only.validate = false;
@@ -228,6 +229,7 @@ int cmd_embed(int argc, char** argv) {
       cap = capacities(h, p.wm);
     };
   };
+  progress.phase("marking");
   progress.set_range(0.2, 1);
   EmbedReport r = embed_watermarks(h, req, keys, p.wm, progress, write_output, format_face_section);
   progress.set_range(0, 1);
@@ -464,8 +466,10 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   validate_soup(suspect, in);
   const Mesh reference = read_input(ref, ro);
   Progress& progress = command_progress();
+  progress.phase("analysing the reference");
   progress.set_range(0, 0.1);
   const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p.wm), progress);
+  progress.phase("registering and reading");
   progress.set_range(0.1, 1);
   const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected, {}, progress);
   progress.set_range(0, 1);
@@ -540,8 +544,10 @@ int cmd_extract(int argc, char** argv) {
   std::vector<int> opposites;
   const Mesh mesh = read_keeping_opposites(in, ro, opposites);
   Progress& progress = command_progress();
+  progress.phase("analysing");
   progress.set_range(0, 0.2);
   Hierarchy h = analyze(mesh, analysis_options(p.wm), progress, std::move(opposites));
+  progress.phase("extracting");
   progress.set_range(0.2, 1);
   // A file that holds the marked model beside other parts (a scene merged by another tool): its largest
   // semiregular component is read.

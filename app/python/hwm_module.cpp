@@ -10,7 +10,9 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <sstream>
 #include <exception>
 #include <functional>
 #include <future>
@@ -36,8 +38,6 @@ using namespace hwm;
 namespace {
 
 using Vertices = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using Faces = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-using Colors = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>;
 
 // A mesh on the Python side: its arrays (which the user may change) and, when it was read from a file, that
 // file as read (mesh_asset.h) and its surface as read, so that write_mesh(..., like=mesh) keeps the file's
@@ -81,35 +81,67 @@ PyMesh to_py(const Mesh& m) {
   return p;
 }
 
-// The arrays as a Mesh; `name` is what errors call it. Shapes are checked here, values by the command.
+// An (rows, 3) array of numbers as doubles (any dtype NumPy converts; a non-numeric array or another shape is
+// refused, naming `what`).
+Vertices rows_of_three(const py::handle& a, const std::string& name, const char* what, const char* expected) {
+  if (a.is_none()) throw ParameterError(name + ": " + what + " must be " + expected + ", not None");
+  Vertices v;
+  try {
+    v = Vertices::ensure(a);
+  } catch (const py::error_already_set&) {
+  }
+  if (!v) {
+    PyErr_Clear();
+    throw ParameterError(name + ": " + what + " must be " + expected);
+  }
+  if (v.ndim() != 2 || v.shape(1) != 3) throw ParameterError(name + ": " + what + " must be " + expected);
+  return v;
+}
+
+// Whole numbers in [0, limit) (face indices, colour channels): every value is checked through its double,
+// so that a fraction, a negative or an unsigned 2^63 is refused instead of wrapped. Returns the index of the
+// first bad value, or -1.
+py::ssize_t first_bad_integer(const Vertices& a, double limit) {
+  const double* d = a.data();
+  for (py::ssize_t i = 0; i < a.size(); ++i)
+    if (!(d[i] >= 0 && d[i] < limit && d[i] == std::floor(d[i]))) return i;
+  return -1;
+}
+
+std::string number_text(double x) {
+  std::ostringstream o;
+  o.precision(17);
+  o << x;
+  return o.str();
+}
+
+// The arrays as a Mesh; `name` is what errors call it. Shapes and index ranges are checked here, the rest
+// by the command (validate_mesh).
 Mesh from_arrays(const py::handle& vertices, const py::handle& faces, const py::handle& colors, const std::string& name) {
-  const Vertices v = Vertices::ensure(vertices);
-  const Faces f = Faces::ensure(faces);
-  if (!v || v.ndim() != 2 || v.shape(1) != 3)
-    throw ParameterError(name + ": vertices must be an (n, 3) array of numbers");
-  if (!f || f.ndim() != 2 || f.shape(1) != 3)
-    throw ParameterError(name + ": faces must be an (m, 3) array of vertex indices");
+  const Vertices v = rows_of_three(vertices, name, "vertices", "an (n, 3) array of numbers");
+  const Vertices f = rows_of_three(faces, name, "faces", "an (m, 3) array of vertex indices");
   Mesh m;
   m.points.resize(v.shape(0));
   const double* vd = v.data();
   for (size_t i = 0; i < m.points.size(); ++i) m.points[i] = Vec3(vd[3 * i], vd[3 * i + 1], vd[3 * i + 2]);
+  const auto n = static_cast<double>(m.points.size());
+  if (const py::ssize_t bad = first_bad_integer(f, n); bad >= 0)
+    throw MeshError(name + ": face " + std::to_string(bad / 3) + " refers to vertex " + number_text(f.data()[bad]) +
+                    ", which is not one of the " + std::to_string(m.points.size()) + " vertices (0 to " +
+                    std::to_string(m.points.size() - 1) + ")");
   m.faces.resize(f.shape(0));
-  const std::int64_t* fd = f.data();
-  const auto n = static_cast<std::int64_t>(m.points.size());
+  const double* fd = f.data();
   for (size_t i = 0; i < m.faces.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      const std::int64_t x = fd[3 * i + k];
-      if (x < 0 || x >= n)
-        throw MeshError(name + ": face " + std::to_string(i) + " refers to vertex " + std::to_string(x) + ", but there are " +
-                        std::to_string(n) + " vertices");
-      m.faces[i][k] = static_cast<int>(x);
-    }
+    for (int k = 0; k < 3; ++k) m.faces[i][k] = static_cast<int>(fd[3 * i + k]);
   if (!colors.is_none()) {
-    const Colors c = Colors::ensure(colors);
-    if (!c || c.ndim() != 2 || c.shape(1) != 3 || c.shape(0) != v.shape(0))
-      throw ParameterError(name + ": colors must be an (n, 3) array of bytes, one row per vertex");
+    const Vertices c = rows_of_three(colors, name, "colors", "an (n, 3) array of bytes, one row per vertex");
+    if (c.shape(0) != v.shape(0)) throw ParameterError(name + ": colors must have one row per vertex");
+    if (const py::ssize_t bad = first_bad_integer(c, 256); bad >= 0)
+      throw ParameterError(name + ": colour " + number_text(c.data()[bad]) + " of vertex " + std::to_string(bad / 3) +
+                           " is not a whole number from 0 to 255");
     m.colors.resize(c.shape(0));
-    std::memcpy(m.colors.data(), c.data(), m.colors.size() * 3);
+    for (size_t i = 0; i < m.colors.size(); ++i)
+      for (int k = 0; k < 3; ++k) m.colors[i][k] = static_cast<std::uint8_t>(c.data()[3 * i + k]);
   }
   return m;
 }
@@ -148,7 +180,7 @@ void run_released(Work&& work, const py::object& progress_cb, Progress& progress
     }
     done.set_value();
   });
-  bool interrupted = false;
+  bool interrupted = false, declined = false;
   std::optional<py::error_already_set> callback_error;
   for (;;) {
     bool ready;
@@ -166,7 +198,10 @@ void run_released(Work&& work, const py::object& progress_cb, Progress& progress
     if (!progress_cb.is_none()) {
       try {
         const py::object r = progress_cb(progress.fraction(), std::string(progress.phase_name()));
-        if (!r.is_none() && !r.cast<bool>()) stop.request_stop();
+        if (!r.is_none() && !r.cast<bool>()) {
+          declined = true;
+          stop.request_stop();
+        }
       } catch (py::error_already_set& e) {
         callback_error.emplace(std::move(e));
         stop.request_stop();
@@ -177,6 +212,8 @@ void run_released(Work&& work, const py::object& progress_cb, Progress& progress
   if (interrupted) throw py::error_already_set();
   if (callback_error) throw std::move(*callback_error);
   if (failure) std::rethrow_exception(failure);
+  // Asked to stop, the work raises Cancelled, also when it ended before it saw the request.
+  if (declined) throw Cancelled();
   if (!progress_cb.is_none()) progress_cb(1.0, std::string("done"));
 }
 
@@ -284,9 +321,24 @@ PYBIND11_MODULE(_hwm, m) {
              return p;
            }),
            py::arg("vertices"), py::arg("faces"), py::arg("colors") = py::none())
-      .def_readwrite("vertices", &PyMesh::vertices, "(n, 3) float64 vertex positions")
-      .def_readwrite("faces", &PyMesh::faces, "(m, 3) int64 vertex indices, counter-clockwise")
-      .def_readwrite("colors", &PyMesh::colors, "(n, 3) uint8 vertex colours, or None")
+      .def_property(
+          "vertices", [](const PyMesh& p) { return p.vertices; },
+          [](PyMesh& p, const py::handle& v) {
+            p.vertices = rows_of_three(v, "Mesh", "vertices", "an (n, 3) array of numbers");
+          },
+          "(n, 3) float64 vertex positions")
+      .def_property(
+          "faces", [](const PyMesh& p) { return p.faces; },
+          [](PyMesh& p, const py::handle& f) {
+            p.faces = faces_array(from_arrays(p.vertices, f, py::none(), "Mesh"));
+          },
+          "(m, 3) int64 vertex indices, counter-clockwise")
+      .def_property(
+          "colors", [](const PyMesh& p) { return p.colors; },
+          [](PyMesh& p, const py::object& c) {
+            p.colors = c.is_none() ? py::none() : colors_array(from_arrays(p.vertices, p.faces, c, "Mesh"));
+          },
+          "(n, 3) uint8 vertex colours, or None")
       .def_readonly("path", &PyMesh::path, "the file it was read from ('' for a mesh made in memory)")
       .def_property_readonly("num_vertices", [](const PyMesh& p) { return p.vertices.shape(0); })
       .def_property_readonly("num_faces", [](const PyMesh& p) { return p.faces.shape(0); })

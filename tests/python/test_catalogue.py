@@ -250,3 +250,110 @@ def test_a_manifest_with_two_keys_on_the_scheduler(catalogue, scheduler, tmp_pat
     lines = ledger(tmp_path / "out3" / "ledger.jsonl")
     assert {r["status"] for r in lines if r["key_id"] == "default"} == {"marked"}
     assert all("no key for key id 'studio'" in r["error"] for r in lines if r["key_id"] == "studio")
+
+
+def write_stl(path, v, f):
+    lines = ["solid generated"]
+    for t in f:
+        lines.append("facet normal 0 0 0\n outer loop")
+        lines += [f"  vertex {v[i][0]!r} {v[i][1]!r} {v[i][2]!r}" for i in t]
+        lines.append(" endloop\nendfacet")
+    lines.append("endsolid generated\n")
+    Path(path).write_text("\n".join(lines))
+
+
+def test_a_manifest_of_what_users_write(tmp_path):
+    """Payloads as users type them, a model named twice, sources hwm cannot write in their own format, and a
+    ledger line cut by a crash."""
+    import gzip
+    src = tmp_path / "src"
+    src.mkdir()
+    names = []
+    for i, ext in enumerate(("off", "obj", "ply", "off", "off")):
+        v, f = semiregular(400 + i, levels=2)
+        hwm.write_mesh(src / f"m{i}.{ext}", v, f)
+        names.append(f"m{i}.{ext}")
+    v, f = semiregular(410, levels=2)
+    hwm.write_mesh(tmp_path / "plain.obj", v, f)
+    (src / "packed.obj.gz").write_bytes(gzip.compress((tmp_path / "plain.obj").read_bytes()))
+    write_stl(src / "printed.stl", *semiregular(411, levels=2))
+    manifest = tmp_path / "manifest.jsonl"
+    rows = [{"Path": "src/m0.off", "Key_ID": "default", "payload": "DEADBEEF"},
+            {"path": "src/m1.obj", "payload": "0x1f"},
+            {"path": "src/m2.ply", "payload": 1234},
+            {"path": "./src/m0.off", "key_id": "studio", "payload": "00"},  # the same model again
+            {"path": "src/m3.off", "payload": "(c) studio", "payload_kind": "text"},
+            {"path": "src/packed.obj.gz"}, {"path": "src/printed.stl"}]
+    manifest.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    keys = tmp_path / "keys.txt"
+    keys.write_text("# the catalogue's keys\ndefault = one key\nstudio=another key\n")
+    out = tmp_path / "out"
+    p = run_catalogue("mark", manifest, "--out", out, "--keys", keys, "--workers", 1, "--quiet")
+    assert p.returncode == 1 and "src/m0.off: named twice (rows 1 and 4); only the first is marked" in p.stderr, p.stderr
+    lines = ledger(out / "ledger.jsonl")
+    by = {r["path"]: r for r in lines}
+    assert len(lines) == len(by) == 6
+    assert all(r["status"] == "marked" for r in lines), [(r["path"], r["error"]) for r in lines]
+    assert by["src/m0.off"]["marks"]["robust"]["payload"] == "deadbeef" and by["src/m0.off"]["key_id"] == "default"
+    assert by["src/m1.obj"]["marks"]["robust"]["payload"] == "1f"
+    assert by["src/m2.ply"]["marks"]["robust"]["payload"] == "1234"
+    assert by["src/m3.off"]["marks"]["robust"]["read"] == "(c) studio"
+    assert Path(by["src/packed.obj.gz"]["output"]) == out / "src" / "packed.obj"
+    assert Path(by["src/printed.stl"]["output"]) == out / "src" / "printed.ply"
+    assert hwm.extract(out / "src" / "printed.ply", key="one key")["robust"]["intact"]
+    # A crash that cut the last line: the next run starts a line of its own and takes the model from its record.
+    text = (out / "ledger.jsonl").read_text()
+    cut = text.rstrip("\n").rsplit("\n", 1)
+    (out / "ledger.jsonl").write_text(cut[0] + "\n" + cut[1][: len(cut[1]) // 2])
+    p = run_catalogue("mark", manifest, "--out", out, "--keys", keys, "--workers", 1, "--quiet")
+    assert "0 to mark" in p.stderr, p.stderr
+    valid = {r["path"] for r in ledger_lines_that_parse(out / "ledger.jsonl")}
+    assert valid == set(by)
+
+
+def ledger_lines_that_parse(path):
+    good = []
+    for line in Path(path).read_text().splitlines():
+        try:
+            good.append(json.loads(line))
+        except ValueError:
+            pass
+    return good
+
+
+def test_what_is_refused_before_any_model_is_sent(catalogue, tmp_path):
+    src, valid, _, keys = catalogue
+    bad_keys = tmp_path / "keys.json"
+    bad_keys.write_text('{"default": 5}')
+    p = run_catalogue("mark", src, "--out", tmp_path / "o1", "--keys", bad_keys, "--quiet")
+    assert p.returncode != 0 and "the key of 'default' must be a non-empty string, not 5" in p.stderr
+    capital = tmp_path / "caps.csv"
+    capital.write_text(f"path, Passphrase \n{src / valid[0]},hunter2\n")
+    p = run_catalogue("mark", capital, "--out", tmp_path / "o2", "--keys", keys, "--quiet")
+    assert p.returncode != 0 and "holds a key in clear" in p.stderr
+    p = run_catalogue("mark", tmp_path / "missing.csv", "--out", tmp_path / "o3", "--keys", keys, "--quiet")
+    assert p.returncode != 0 and "missing.csv: no such folder or manifest" in p.stderr
+    p = run_catalogue("mark", src, "--out", src, "--keys", keys, "--quiet")
+    assert p.returncode != 0 and "is the source folder" in p.stderr
+    p = run_catalogue("mark", src, "--out", tmp_path / "o4", "--keys", keys, "--param", "epsilon_rob=-1", "--quiet")
+    assert p.returncode != 0 and "--param" in p.stderr and "epsilon" in p.stderr
+    assert not (tmp_path / "o4" / "ledger.jsonl").exists() or not ledger(tmp_path / "o4" / "ledger.jsonl")
+
+
+def test_a_task_never_fails_and_never_shows_its_key(tmp_path):
+    """mark_one runs on a worker, where Dask logs a failed task's arguments: it returns a line whatever
+    happens, and the key travels as a Secret that prints as <key>."""
+    from hwm.catalogue import Secret, mark_one
+    secret = Secret("do not print me")
+    assert repr(secret) == str(secret) == "<key>" and "do not print me" not in repr([secret])
+    v, f = semiregular(420, levels=2)
+    hwm.write_mesh(tmp_path / "m.off", v, f)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".hwm-catalogue").write_text("not a folder")  # the record cannot be written
+    item = dict(rel="m.off", out_rel="m.off", source=str(tmp_path / "m.off"), key_id="default", payload=None,
+                payload_kind="hex", hc_text=None, fragile=True)
+    rec = mark_one(item, secret, str(out), {}, "run")
+    assert rec["status"] == "marked" and "record_error" in rec
+    rec = mark_one(dict(item, source=str(tmp_path / "missing.off")), secret, str(out), {}, "run")
+    assert rec["status"] == "error" and "missing.off" in rec["error"]

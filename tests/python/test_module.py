@@ -295,3 +295,62 @@ def test_the_walkthrough_of_docs_python_md_runs(tmp_path):
     assert p.returncode == 0, p.stderr
     assert "after noise: (c) ACME intact" in p.stdout and "after decimation to 30%: (c) ACME intact" in p.stdout
     assert png.stat().st_size > 10000
+
+
+def test_what_users_pass_by_mistake(tmp_path):
+    v, f = semiregular(2)
+    with pytest.raises(TypeError, match="key must be a str"):
+        hwm.embed(v, f, key=b"secret", robust=PAYLOAD)
+    with pytest.raises(TypeError, match="key must be a str"):
+        hwm.embed(v, f, key=["secret"], robust=PAYLOAD)
+    with pytest.raises(hwm.InvalidParameter, match="NUL"):
+        hwm.embed(v, f, key="ab\0cd", robust=PAYLOAD)
+    with pytest.raises(hwm.MeshError, match="face 0 refers to vertex 0.5"):
+        hwm.info(v, f + 0.5)
+    with pytest.raises(hwm.MeshError, match="refers to vertex 1.84467440737095"):
+        hwm.info(v, f.astype(np.uint64) + np.uint64(2 ** 64 - 10242))
+    with pytest.raises(hwm.ParameterError, match="colour 300 of vertex 0"):
+        hwm.Mesh(v, f, np.full((len(v), 3), 300))
+    m = hwm.Mesh(v, f)
+    with pytest.raises(hwm.ParameterError, match="vertices must be an"):
+        m.vertices = None
+    with pytest.raises(hwm.MeshError, match="refers to vertex"):
+        m.faces = f + len(v)
+    hwm.write_mesh(tmp_path / "victim.off", v, f)
+    before = (tmp_path / "victim.off").read_bytes()
+    r = hwm.embed(tmp_path / "victim.off", key=KEY, robust=PAYLOAD)
+    with pytest.raises(hwm.Error, match="refusing to overwrite the input file"):
+        r.write(tmp_path / "victim.off")
+    r2 = hwm.embed(hwm.read_mesh(tmp_path / "victim.off"), key=KEY, robust=PAYLOAD)
+    with pytest.raises(hwm.Error, match="refusing to overwrite the input file"):
+        r2.write(tmp_path / "victim.off")
+    assert (tmp_path / "victim.off").read_bytes() == before
+    assert "<memory>" not in hwm.normalize(v, f).report["text"]
+
+
+def test_cancel_is_honoured_by_every_long_function(marked):
+    """A callback that declines stops every command it was called in: Cancelled, even where the work ended
+    before it saw the request (a call shorter than the 50 ms between callbacks never calls it)."""
+    _, r, _ = marked
+    called = {}
+    for name, call in (("metrics", lambda cb: hwm.metrics(BUNNY, r.mesh, progress=cb)),
+                       ("extract", lambda cb: hwm.extract(r.mesh, key=KEY, progress=cb)),
+                       ("attack", lambda cb: hwm.attack(r.mesh, simplify=0.5, progress=cb))):
+        calls = []
+
+        def stop(frac, phase):
+            if phase != "done":  # the last call, once the work has ended
+                calls.append(phase)
+            return False
+        try:
+            call(stop)
+            raised = False
+        except hwm.Cancelled:
+            raised = True
+        assert raised == bool(calls), name
+        called[name] = calls
+    assert called["metrics"], "metrics (about 0.2 s) never called back"
+    seen = set()
+    hwm.extract(hwm.attack(r.mesh, simplify=0.5).mesh, key=KEY, reference=r.mesh,
+                progress=lambda f, phase: seen.add(phase))
+    assert "registering and reading" in seen or "analysing the reference" in seen, seen

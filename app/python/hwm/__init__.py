@@ -54,9 +54,10 @@ class Result:
     dict `hwm COMMAND --json` prints. `vertices` is None where the command wrote nothing (a remesh that
     missed its targets)."""
 
-    def __init__(self, output, report: dict):
+    def __init__(self, output, report: dict, source: Optional[str] = None):
         self.report = report
         self.vertices, self.faces, self.colors = output if output is not None else (None, None, None)
+        self._source = source  # the file the command read, which write() never replaces
 
     @property
     def mesh(self) -> Optional[Mesh]:
@@ -67,6 +68,8 @@ class Result:
         with `like` (the mesh read from the input file), through that file when `path` has its format."""
         if self.vertices is None:
             raise Error("nothing to write: the command made no mesh (see report)")
+        if self._source and _os.path.exists(path) and _os.path.samefile(path, self._source):
+            raise Error(f"{_os.fspath(path)}: refusing to overwrite the input file; choose another output")
         precision = int(self.report.get("precision") or 0) if isinstance(self.report, dict) else 0
         return write_mesh(path, self.vertices, self.faces, colors=self.colors, precision=precision, binary=binary,
                           like=like)
@@ -90,9 +93,21 @@ def _value(v: Any) -> str:
     return _os.fspath(v) if isinstance(v, _os.PathLike) else str(v)
 
 
+def _check_key(key) -> None:
+    """A passphrase is text: bytes would be sent as their hex digits and a NUL would end it early, so both
+    are refused rather than turned into another key."""
+    if key is None:
+        return
+    if not isinstance(key, str):
+        raise TypeError(f"key must be a str passphrase, not {type(key).__name__} (key_file=PATH reads a key file)")
+    if "\0" in key:
+        raise InvalidParameter("key: a passphrase cannot contain a NUL character")
+
+
 def _options(options: dict) -> list:
     """Keyword arguments as command-line options: name_with_underscores=value -> --name-with-underscores=value,
     True -> the flag alone, False and None -> absent."""
+    _check_key(options.get("key"))
     out = []
     for name, v in options.items():
         if v is None or v is False:
@@ -108,11 +123,13 @@ class _Inputs:
 
     def __init__(self):
         self.meshes = {}
+        self.first_file = None  # the file behind the first mesh (a path, or where a hwm.Mesh was read from)
 
     def add(self, mesh, faces=None, role: str = "mesh") -> str:
         if isinstance(mesh, (str, _os.PathLike)):
             if faces is not None:
                 raise TypeError(f"{role}: give a path or arrays, not both")
+            self.first_file = self.first_file or _os.fspath(mesh)
             return _os.fspath(mesh)
         colors = None
         if isinstance(mesh, Mesh):
@@ -120,6 +137,7 @@ class _Inputs:
                 raise TypeError(f"{role}: a hwm.Mesh carries its faces; do not pass faces too")
             vertices, faces, colors = mesh.vertices, mesh.faces, mesh.colors
             name = f"{mesh.path} (in memory)" if mesh.path else f"<{role}>"
+            self.first_file = self.first_file or (mesh.path or None)
         elif isinstance(mesh, tuple) and faces is None and len(mesh) in (2, 3):
             vertices, faces = mesh[0], mesh[1]
             colors = mesh[2] if len(mesh) == 3 else None
@@ -188,7 +206,8 @@ def normalize(mesh, faces=None, *, out=None, **options) -> Result:
     name = inputs.add(mesh, faces)
     r, report = _run("normalize", [name, _os.fspath(out) if out else _MEMORY] + _options(options), inputs,
                      as_json=False)
-    return Result(r["output"], report)
+    report["text"] = report["text"].replace(_MEMORY, "memory")
+    return Result(r["output"], report, inputs.first_file)
 
 
 def embed(mesh, faces=None, *, key: Optional[str] = None, key_file=None, robust: Optional[str] = None,
@@ -209,7 +228,7 @@ def embed(mesh, faces=None, *, key: Optional[str] = None, key_file=None, robust:
         key=key, key_file=key_file, robust=robust, robust_text=robust_text, hc_text=hc_text, hc_file=hc_file,
         fragile=fragile, **params))
     r, report = _run("embed", args, inputs, progress)
-    return Result(r["output"], report)
+    return Result(r["output"], report, inputs.first_file)
 
 
 def extract(mesh, faces=None, *, key: Optional[str] = None, key_file=None, reference=None,
@@ -248,7 +267,7 @@ def attack(mesh, faces=None, *, out=None, progress: Progress = None, **attacks) 
     inputs = _Inputs()
     name = inputs.add(mesh, faces)
     r, report = _run("attack", [name, _os.fspath(out) if out else _MEMORY] + _options(attacks), inputs, progress)
-    return Result(r["output"], report)
+    return Result(r["output"], report, inputs.first_file)
 
 
 def metrics(a, b, *, progress: Progress = None, **options) -> dict:
@@ -271,7 +290,7 @@ def remesh(mesh, faces=None, *, base_vertices=200, levels: int = 4, out=None, pr
     args = [name, _os.fspath(out) if out else _MEMORY] + _options(dict(base_vertices=base_vertices, levels=levels,
                                                                        **options))
     r, report = _run("remesh", args, inputs, progress)
-    return Result(r["output"], report)
+    return Result(r["output"], report, inputs.first_file)
 
 
 def params() -> dict:

@@ -52,9 +52,13 @@ def load_keys(path: Optional[str]) -> dict:
         stripped = text.strip()
         if stripped.startswith("{"):
             try:
-                keys = {str(k): str(v) for k, v in json.loads(stripped).items()}
-            except (ValueError, AttributeError) as e:
+                keys = dict(json.loads(stripped))
+            except (ValueError, TypeError) as e:
                 raise SystemExit(f"hwm-catalogue: {path}: not a JSON object of key ids to passphrases ({e})")
+            for k, v in keys.items():
+                if not isinstance(v, str) or not v:
+                    raise SystemExit(f"hwm-catalogue: {path}: the key of '{k}' must be a non-empty string, "
+                                     f"not {json.dumps(v)}")
         else:
             for n, line in enumerate(text.splitlines(), 1):
                 line = line.strip()
@@ -63,11 +67,30 @@ def load_keys(path: Optional[str]) -> dict:
                 if "=" not in line:
                     raise SystemExit(f"hwm-catalogue: {path}:{n}: expected id=passphrase")
                 k, v = line.split("=", 1)
+                if not v.strip():
+                    raise SystemExit(f"hwm-catalogue: {path}:{n}: the key of '{k.strip()}' is empty")
                 keys[k.strip()] = v.strip()
     for name, value in os.environ.items():
         if name.startswith("HWM_KEY_") and value:
             keys[name[len("HWM_KEY_"):].lower()] = value
     return keys
+
+
+class Secret:
+    """A passphrase on its way to a worker: Dask logs a failed task's arguments, and this prints as <key>."""
+
+    __slots__ = ("value",)
+
+    def __init__(self, value: str):
+        self.value = value
+
+    def __repr__(self) -> str:
+        return "<key>"
+
+    __str__ = __repr__
+
+    def __reduce__(self):
+        return (Secret, (self.value,))
 
 
 def key_for(keys: dict, key_id: str) -> str:
@@ -85,6 +108,17 @@ def catalogue_id(rel: str) -> str:
     return hashlib.sha256(rel.encode("utf-8")).hexdigest()[:16]
 
 
+def output_name(rel: str) -> str:
+    """Where a model's output goes below --out: its own relative path, except that a compressed source is
+    written uncompressed (a.obj.gz -> a.obj) and an STL, which hwm does not write, as PLY (a.stl -> a.ply)."""
+    low = rel.lower()
+    if low.endswith(".gz"):
+        rel, low = rel[:-3], low[:-3]
+    if low.endswith(".stl"):
+        rel = rel[:-4] + ".ply"
+    return rel
+
+
 def is_mesh(p: Path) -> bool:
     name = p.name.lower()
     return p.is_file() and any(name.endswith(s) for s in MESH_SUFFIXES)
@@ -96,31 +130,41 @@ def truthy(v) -> bool:
 
 def read_manifest(path: Path, default_key_id: str, fragile: bool) -> list:
     rows = []
-    if path.suffix.lower() == ".csv":
-        with path.open(newline="", encoding="utf-8") as f:
-            rows = list(csv.DictReader(f))
-    else:
-        with path.open(encoding="utf-8") as f:
-            for n, line in enumerate(f, 1):
-                if line.strip():
-                    try:
-                        rows.append(json.loads(line))
-                    except ValueError as e:
-                        raise SystemExit(f"hwm-catalogue: {path}:{n}: not a JSON line ({e})")
+    try:
+        if path.suffix.lower() == ".csv":
+            with path.open(newline="", encoding="utf-8") as f:
+                rows = list(csv.DictReader(f))
+        else:
+            with path.open(encoding="utf-8") as f:
+                for n, line in enumerate(f, 1):
+                    if line.strip():
+                        try:
+                            row = json.loads(line)
+                        except ValueError as e:
+                            raise SystemExit(f"hwm-catalogue: {path}:{n}: not a JSON line ({e})")
+                        if not isinstance(row, dict):
+                            raise SystemExit(f"hwm-catalogue: {path}:{n}: a manifest line is a JSON object")
+                        rows.append(row)
+    except OSError as e:
+        raise SystemExit(f"hwm-catalogue: {path}: cannot read the manifest ({e.strerror})")
+    except UnicodeDecodeError:
+        raise SystemExit(f"hwm-catalogue: {path}: the manifest is not UTF-8 text")
+    # Column names as written by hand: any case, spaces around.
+    rows = [{str(k).strip().lower(): ("" if v is None else str(v)) for k, v in row.items() if k is not None}
+            for row in rows]
     items = []
     for n, row in enumerate(rows, 1):
-        if any(k in row for k in ("key", "passphrase", "secret")):
+        if any(k in row for k in ("key", "keys", "passphrase", "secret", "password")):
             raise SystemExit(f"hwm-catalogue: {path}: row {n} holds a key in clear; a manifest names keys by key_id "
                              "and the keys live in the key file (--keys)")
         if not row.get("path"):
             raise SystemExit(f"hwm-catalogue: {path}: row {n} has no path")
-        rel = str(row["path"])
-        source = (path.parent / rel).resolve()
-        # Where the output goes under --out: the path below the manifest's folder, or an absolute path elsewhere
-        # without its root (/data/a.obj -> OUT/data/a.obj); never the input itself.
+        source = (path.parent / row["path"]).resolve()
+        # A model is named by its path below the manifest's folder (./a.obj and a.obj are one model), or an
+        # absolute path elsewhere without its root (/data/a.obj -> data/a.obj): its output goes there under --out.
         base = path.parent.resolve()
-        out_rel = (source.relative_to(base) if base in source.parents else source.relative_to(source.anchor)).as_posix()
-        items.append(dict(rel=rel, out_rel=out_rel, source=str(source),
+        rel = (source.relative_to(base) if base in source.parents else source.relative_to(source.anchor)).as_posix()
+        items.append(dict(rel=rel, out_rel=output_name(rel), row=n, source=str(source),
                           key_id=str(row.get("key_id") or default_key_id),
                           payload=(row.get("payload") or None), payload_kind=str(row.get("payload_kind") or "hex"),
                           hc_text=row.get("hc_text") or None,
@@ -136,7 +180,7 @@ def scan_folder(root: Path, default_key_id: str, fragile: bool, out: Optional[Pa
         if RECORDS_DIR in p.parts or not is_mesh(p):
             continue
         rel = p.relative_to(root).as_posix()
-        items.append(dict(rel=rel, out_rel=rel, source=str(p.resolve()), key_id=default_key_id, payload=None, payload_kind="hex",
+        items.append(dict(rel=rel, out_rel=output_name(rel), source=str(p.resolve()), key_id=default_key_id, payload=None, payload_kind="hex",
                           hc_text=None, fragile=fragile))
     return items
 
@@ -183,82 +227,87 @@ def _limit_threads(threads: int) -> None:
         _threads_set = threads
 
 
-def mark_one(item: dict, key: str, out_dir: str, params: dict, run_id: str, threads: int = 1) -> dict:
-    """Marks one model, checks what its output reads, and leaves its ledger line beside the outputs."""
-    import hwm
-    _limit_threads(threads)
+def mark_one(item: dict, key: Secret, out_dir: str, params: dict, run_id: str, threads: int = 1) -> dict:
+    """Marks one model, checks what its output reads, and leaves its ledger line beside the outputs. Never
+    raises: whatever goes wrong is the line's error."""
     t0 = time.perf_counter()
     out = Path(out_dir)
     target = out / item["out_rel"]
     rec = dict(path=item["rel"], source=item["source"], output=str(target), key_id=item["key_id"], run=run_id,
                status="error", error=None)
     try:
-        rec["input_sha256"] = sha256_file(item["source"])
-        payload = item["payload"] or catalogue_id(item["rel"])
-        kind = item.get("payload_kind") or "hex"
-        marks = dict(robust=payload if kind == "hex" else None, robust_text=payload if kind == "text" else None,
-                     hc_text=item.get("hc_text"), fragile=bool(item.get("fragile")))
-        target.parent.mkdir(parents=True, exist_ok=True)
-        embedded = hwm.embed(item["source"], key=key, out=str(target), **marks, **params)
-        report = embedded.report
-        rec["output_sha256"] = sha256_file(str(target))
-        read = hwm.extract(str(target), key=key, **params)
-        distortion = hwm.metrics(item["source"], str(target), no_msdm2=True)
-        robust = read.get("robust", {})
-        rec["marks"] = dict(
-            robust=dict(payload=payload, kind=kind, edges=report.get("robust", {}).get("edges_used"),
-                        read=robust.get("text") if kind == "text" else robust.get("bits"),
-                        intact=bool(robust.get("intact")), false_positive_bound=robust.get("false_positive_bound")),
-            levels=report.get("levels"))
-        if marks["hc_text"]:
-            hc = read.get("high_capacity", {})
-            rec["marks"]["high_capacity"] = dict(bits=report.get("high_capacity", {}).get("used_bits"),
-                                                 intact=bool(hc.get("intact")))
-        if marks["fragile"]:
-            fr = read.get("fragile", {})
-            rec["marks"]["fragile"] = dict(edges=report.get("fragile", {}).get("edges"),
-                                           invalid_vertices=fr.get("invalid_vertices"))
-        rec["distortion"] = dict(hd_relative=distortion["hd_relative"], mrms_relative=distortion["mrms_relative"],
-                                 msdm=distortion.get("msdm"), displacement_max=report["displacement"]["max"])
-        intact = rec["marks"]["robust"]["intact"] and rec["marks"]["robust"]["read"] == payload
-        if marks["hc_text"]:
-            intact = intact and rec["marks"]["high_capacity"]["intact"]
-        if marks["fragile"]:
-            intact = intact and rec["marks"]["fragile"]["invalid_vertices"] == 0
-        if intact:
-            rec["status"] = "marked"
-        else:
-            rec["error"] = "the output does not read back its marks intact"
-    except hwm.Error as e:
-        rec["error"] = str(e)
-        rec["error_type"] = type(e).__name__
+        _mark(item, key.value, target, params, rec, threads)
     except Exception as e:  # one model's failure is its line, never the run's
-        rec["error"] = f"{type(e).__name__}: {e}"
+        rec["error"] = str(e) if type(e).__module__ == "hwm" else f"{type(e).__name__}: {e}"
         rec["error_type"] = type(e).__name__
     rec["time_s"] = round(time.perf_counter() - t0, 4)
-    write_atomically(record_path(out, item["rel"]), json.dumps(rec, sort_keys=True))
+    try:
+        write_atomically(record_path(out, item["rel"]), json.dumps(rec, sort_keys=True))
+    except OSError as e:  # the line still reaches the ledger through the client
+        rec["record_error"] = f"{record_path(out, item['rel'])}: {e.strerror}"
     return rec
 
 
-def scan_one(suspect: str, keys: dict, params: dict, threads: int = 1) -> list:
-    """What each catalogue key reads in one suspect: (key_id, robust reading) for every key that reads intact."""
+def _mark(item: dict, key: str, target: Path, params: dict, rec: dict, threads: int) -> None:
     import hwm
     _limit_threads(threads)
+    rec["input_sha256"] = sha256_file(item["source"])
+    payload = str(item["payload"]) if item["payload"] not in (None, "") else catalogue_id(item["rel"])
+    kind = item.get("payload_kind") or "hex"
+    marks = dict(robust=payload if kind == "hex" else None, robust_text=payload if kind == "text" else None,
+                 hc_text=item.get("hc_text"), fragile=bool(item.get("fragile")))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    embedded = hwm.embed(item["source"], key=key, out=str(target), **marks, **params)
+    report = embedded.report
+    # The payload as the embedding read it (hex digits in lower case, no 0x): what extraction returns.
+    payload = report["robust"]["text"] if kind == "text" else report["robust"]["bits"]
+    rec["output_sha256"] = sha256_file(str(target))
+    read = hwm.extract(str(target), key=key, **params)
+    distortion = hwm.metrics(item["source"], str(target), no_msdm2=True)
+    robust = read.get("robust", {})
+    rec["marks"] = dict(
+        robust=dict(payload=payload, kind=kind, edges=report.get("robust", {}).get("edges_used"),
+                    read=robust.get("text") if kind == "text" else robust.get("bits"),
+                    intact=bool(robust.get("intact")), false_positive_bound=robust.get("false_positive_bound")),
+        levels=report.get("levels"))
+    if marks["hc_text"]:
+        hc = read.get("high_capacity", {})
+        rec["marks"]["high_capacity"] = dict(bits=report.get("high_capacity", {}).get("used_bits"),
+                                             intact=bool(hc.get("intact")))
+    if marks["fragile"]:
+        fr = read.get("fragile", {})
+        rec["marks"]["fragile"] = dict(edges=report.get("fragile", {}).get("edges"),
+                                       invalid_vertices=fr.get("invalid_vertices"))
+    rec["distortion"] = dict(hd_relative=distortion["hd_relative"], mrms_relative=distortion["mrms_relative"],
+                             msdm=distortion.get("msdm"), displacement_max=report["displacement"]["max"])
+    intact = rec["marks"]["robust"]["intact"] and rec["marks"]["robust"]["read"] == payload
+    if marks["hc_text"]:
+        intact = intact and rec["marks"]["high_capacity"]["intact"]
+    if marks["fragile"]:
+        intact = intact and rec["marks"]["fragile"]["invalid_vertices"] == 0
+    if intact:
+        rec["status"] = "marked"
+    else:
+        rec["error"] = "the output does not read back its marks intact"
+
+
+def scan_one(suspect: str, keys: dict, params: dict, threads: int = 1) -> list:
+    """What each catalogue key (key id -> Secret) reads in one suspect: [readings that are intact, error]."""
     found = []
-    errors = []
-    for key_id, key in keys.items():
-        try:
-            x = hwm.extract(suspect, key=key, **params)
-        except hwm.Error as e:
-            errors.append(str(e))
-            break  # the file itself is the problem: every key would say the same
-        r = x.get("robust", {})
-        if r.get("intact"):
-            found.append(dict(key_id=key_id, bits=r.get("bits"), text=r.get("text"),
-                              false_positive_bound=r.get("false_positive_bound"),
-                              high_capacity=x.get("high_capacity", {}).get("text"),
-                              fragile_invalid_vertices=x.get("fragile", {}).get("invalid_vertices")))
-    return [found, errors[0] if errors else None]
+    try:
+        import hwm
+        _limit_threads(threads)
+        for key_id, key in keys.items():
+            x = hwm.extract(suspect, key=key.value, **params)
+            r = x.get("robust", {})
+            if r.get("intact"):
+                found.append(dict(key_id=key_id, bits=r.get("bits"), text=r.get("text"),
+                                  false_positive_bound=r.get("false_positive_bound"),
+                                  high_capacity=x.get("high_capacity", {}).get("text"),
+                                  fragile_invalid_vertices=x.get("fragile", {}).get("invalid_vertices")))
+    except Exception as e:  # the file itself is the problem: every key would say the same
+        return [found, str(e) if type(e).__module__ == "hwm" else f"{type(e).__name__}: {e}"]
+    return [found, None]
 
 
 # --- the ledger ---------------------------------------------------------------------------------------------
@@ -285,6 +334,18 @@ class Ledger:
         path.parent.mkdir(parents=True, exist_ok=True)
         self.held = read_ledger(path)
         self.f = path.open("a", encoding="utf-8")
+        # A line cut by a crash stays a line of its own (skipped when read): the next one starts afresh.
+        if path.stat().st_size > 0:
+            with path.open("rb") as f:
+                f.seek(-1, os.SEEK_END)
+                if f.read(1) != b"\n":
+                    self.f.write("\n")
+
+    def compact(self) -> None:
+        """Rewrites the ledger with one line per model, the last (after --retry-errors), atomically."""
+        self.f.close()
+        write_atomically(self.path, "".join(json.dumps(r, sort_keys=True) + "\n" for r in self.held.values()))
+        self.f = self.path.open("a", encoding="utf-8")
 
     def append(self, rec: dict) -> None:
         self.f.write(json.dumps(rec, sort_keys=True) + "\n")
@@ -327,78 +388,115 @@ def parse_params(pairs: Iterable[str]) -> dict:
     return params
 
 
+def check_params(params: dict) -> None:
+    """Refuses a parameter the embedder would refuse, before any model is sent (hwm's own check, on a
+    small mesh: a bad name or value is InvalidParameter before any work)."""
+    import hwm
+    tetra = ([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    try:
+        hwm.embed(tetra, key="parameter check", robust="00", **params)
+    except hwm.InvalidParameter as e:
+        raise SystemExit(f"hwm-catalogue: --param: {e}")
+    except hwm.Error:
+        pass  # the tetrahedron cannot be marked: the parameters themselves were accepted
+
+
+def split_duplicates(items: list) -> tuple:
+    """The rows that name a model already named (the same file, or the same output) are set aside with a
+    message each: the first is marked, and the others do not race it for the same output."""
+    first, unique, messages = {}, [], []
+    for item in items:
+        twin = first.get(item["rel"]) or first.get(item["out_rel"])
+        if twin is not None:
+            messages.append(f"{item['rel']}: named twice (rows {twin.get('row', '?')} and {item.get('row', '?')}); "
+                            "only the first is marked")
+            continue
+        first[item["rel"]] = first[item["out_rel"]] = item
+        unique.append(item)
+    return unique, messages
+
+
 def cmd_mark(args) -> int:
     from distributed import as_completed
     source = Path(args.source)
     out = Path(args.out).resolve()
     if not source.exists():
         raise SystemExit(f"hwm-catalogue: {source}: no such folder or manifest")
+    if source.is_dir() and out == source.resolve():
+        raise SystemExit(f"hwm-catalogue: --out {args.out} is the source folder: the outputs would replace the "
+                         "models; choose another folder")
     items = (scan_folder(source.resolve(), args.key_id, args.fragile, out) if source.is_dir()
              else read_manifest(source, args.key_id, args.fragile))
     keys = load_keys(args.keys)
+    params = parse_params(args.param)
+    check_params(params)
+    run_id = uuid.uuid4().hex[:12]
     ledger = Ledger(Path(args.ledger) if args.ledger else out / "ledger.jsonl")
+    unique, duplicates = split_duplicates(items)
     # Lines a killed run's workers left beside the outputs but the client never appended.
-    for item in items:
+    for item in unique:
         rp = record_path(out, item["rel"])
         if item["rel"] not in ledger.held and rp.exists():
             try:
                 ledger.append(json.loads(rp.read_text(encoding="utf-8")))
             except ValueError:
                 pass
-    todo = [i for i in items if i["rel"] not in ledger.held or
+    todo = [i for i in unique if i["rel"] not in ledger.held or
             (args.retry_errors and ledger.held[i["rel"]].get("status") != "marked")]
-    run_id = uuid.uuid4().hex[:12]
-    params = parse_params(args.param)
-    skipped = len(items) - len(todo)
-    print(f"hwm-catalogue: {len(items)} models, {skipped} already in the ledger, {len(todo)} to mark (run {run_id})",
-          file=sys.stderr)
-    missing = []
+    retried = args.retry_errors and any(i["rel"] in ledger.held for i in todo)
+    skipped = len(unique) - len(todo)
+    print(f"hwm-catalogue: {len(unique)} models, {skipped} already in the ledger, {len(todo)} to mark (run {run_id})"
+          + (f"; {len(duplicates)} rows name a model twice" if duplicates else ""), file=sys.stderr)
     for item in list(todo):
         try:
-            item["key"] = key_for(keys, item["key_id"])
+            item["key"] = Secret(key_for(keys, item["key_id"]))
         except KeyError as e:
-            missing.append(item)
             todo.remove(item)
             ledger.append(dict(path=item["rel"], source=item["source"], key_id=item["key_id"], run=run_id,
                                status="error", error=str(e).strip("'\""), error_type="KeyError"))
-    if not todo:
-        ledger.close()
-        return summarize(ledger, items)
-    client, cluster = connect(args)
-    bar = progress_bar(len(todo), not args.quiet, "marking")
-    futures = {}
-    try:
-        for item in todo:
-            key = item.pop("key")
-            f = client.submit(mark_one, item, key, str(out), params, run_id, 1, pure=False, key=f"mark-{uuid.uuid4().hex}")
-            futures[f] = item
-        for f in as_completed(futures):
-            item = futures[f]
-            try:
-                rec = f.result()
-            except Exception as e:  # the worker died on this model (KilledWorker) or the task could not run
-                rec = dict(path=item["rel"], source=item["source"], key_id=item["key_id"], run=run_id, status="error",
-                           error=f"{type(e).__name__}: {e}", error_type=type(e).__name__)
-            ledger.append(rec)
+    status = None
+    if todo:
+        client, cluster = connect(args)
+        bar = progress_bar(len(todo), not args.quiet, "marking")
+        futures = {}
+        try:
+            for item in todo:
+                key = item.pop("key")
+                f = client.submit(mark_one, item, key, str(out), params, run_id, 1, pure=False,
+                                  key=f"mark-{uuid.uuid4().hex}")
+                futures[f] = item
+            for f in as_completed(futures):
+                item = futures[f]
+                try:
+                    rec = f.result()
+                except Exception as e:  # the worker died on this model (KilledWorker) or the task could not run
+                    rec = dict(path=item["rel"], source=item["source"], key_id=item["key_id"], run=run_id,
+                               status="error", error=f"{type(e).__name__}: {e}", error_type=type(e).__name__)
+                ledger.append(rec)
+                if bar:
+                    bar.update(1)
+        except KeyboardInterrupt:
+            print("\nhwm-catalogue: interrupted; the ledger holds every model finished, rerun to resume",
+                  file=sys.stderr)
+            status = 130
+        finally:
             if bar:
-                bar.update(1)
-    except KeyboardInterrupt:
-        print("\nhwm-catalogue: interrupted; the ledger holds every model finished, rerun to resume", file=sys.stderr)
-        return 130
-    finally:
-        if bar:
-            bar.close()
-        ledger.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
-    return summarize(ledger, items)
+                bar.close()
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    if retried and status is None:
+        ledger.compact()
+    ledger.close()
+    for message in duplicates:
+        print(f"hwm-catalogue: error: {message}", file=sys.stderr)
+    return status if status is not None else summarize(ledger, unique, bool(duplicates))
 
 
-def summarize(ledger: Ledger, items: list) -> int:
+def summarize(ledger: Ledger, items: list, duplicates: bool = False) -> int:
     recs = [ledger.held[i["rel"]] for i in items if i["rel"] in ledger.held]
     marked = sum(1 for r in recs if r.get("status") == "marked")
-    failed = len(recs) - marked
+    failed = len(recs) - marked + (1 if duplicates else 0)
     print(f"hwm-catalogue: {marked} marked, {failed} failed (their errors are in {ledger.path})", file=sys.stderr)
     return 0 if failed == 0 else 1
 
@@ -411,7 +509,7 @@ def cmd_extract(args) -> int:
     keys = {}
     for k in key_ids:
         try:
-            keys[k] = key_for(keys_all, k)
+            keys[k] = Secret(key_for(keys_all, k))
         except KeyError as e:
             print(f"hwm-catalogue: warning: {str(e).strip(chr(39))}: its models cannot be found", file=sys.stderr)
     by_payload = {}
