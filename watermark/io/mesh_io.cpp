@@ -981,7 +981,7 @@ std::string writable_extension(const std::string& path) {
   if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0)
     throw Error(path + ": writing compressed files is not supported");
   if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".gltf" && ext != ".glb")
-    throw Error("unknown output format '" + ext + "' (hwm writes .obj, .off, .ply, .gltf and .glb)");
+    throw Error(path + ": unknown output format '" + ext + "' (hwm writes .obj, .off, .ply, .gltf and .glb)");
   return ext;
 }
 
