@@ -36,6 +36,8 @@ add_library(hwm_watermark STATIC
   schemes/payload.cpp
   schemes/edge_order.cpp
   schemes/robust.cpp
+  schemes/robust_extract.cpp
+  schemes/robust_informed.cpp
   schemes/robust_coding.cpp
   schemes/robust_primitive.cpp
   schemes/high_capacity.cpp

@@ -1,8 +1,14 @@
-// Blind robust watermark (Section IV, Algorithm 1, eqs. (1) and (2)): the norms of the coarsest level's
-// WCVs, taken in descending order of their edges' lengths, carry R bits by 2-symbol scalar Costa
-// quantisation with step Delta_rob = l_av / epsilon_rob, keyed dither U(-Delta/4, Delta/4) from K_rob and
-// compensation alpha_rob; the payload repeats over successive groups of R edges (the paper's first
-// repetition scheme) and extraction takes a majority vote.
+// Blind robust watermark (Section IV, Algorithm 1, eqs. (1) and (2)): the coarsest level's WCVs carry the
+// payload by 2-symbol scalar Costa quantisation with step Delta_rob = l_av / epsilon_rob, keyed dither
+// U(-Delta/4, Delta/4) from K_rob and compensation alpha_rob. The paper's scheme (--paper: edges by
+// descending length, the payload repeated over groups of R edges, a majority vote) is one mode; by default
+// the edges follow a traversal of the coarse mesh from a seed edge (topology synchronisation), the
+// primitive is the norm of a smoothed WCV, the payload travels in a frame under a check or a convolutional
+// code whose bits are interleaved over the surface by keyed permutations, and extraction soft-decodes over
+// every synchronisation and smoothing hypothesis (docs/robust_sync.md). Informed extraction reads the same
+// plan on a suspect resampled at the reference's vertices (docs/informed.md).
+// robust.cpp: mode names, codes, the plan and the marker; robust_extract.cpp: blind extraction;
+// robust_informed.cpp: the informed reading.
 #pragma once
 
 #include <memory>
