@@ -12,7 +12,6 @@ add_library(hwm_cli STATIC
   cli/fp_trial_command.cpp
   cli/params_command.cpp
   session/session.cpp
-  viewer/job_runner.cpp
 )
 target_include_directories(hwm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The authentication map's class values only (engine/colormap.h is header-only here; hwm_cli stays GL-free).
@@ -25,7 +24,9 @@ add_library(hwm_gui STATIC
   render/scene.cpp
   batch/batch.cpp
   batch/eval_report.cpp
-  batch/eval_command.cpp
+  # `hwm eval`: a command like the others, built here because its ROC plot is drawn through engine/.
+  cli/eval_command.cpp
+  viewer/job_runner.cpp
   viewer/viewer.cpp
   viewer/viewer_jobs.cpp
   viewer/viewer_scene.cpp

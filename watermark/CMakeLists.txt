@@ -1,6 +1,7 @@
 # hwm_watermark: everything GL-free (mesh, I/O, wavelet, keys, schemes, attacks, metrics, evaluation).
 add_library(hwm_watermark STATIC
   core/mesh.cpp
+  core/digits.cpp
   core/topology.cpp
   core/components.cpp
   core/mesh_stats.cpp

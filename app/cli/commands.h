@@ -1,5 +1,6 @@
 // The hwm subcommands. Each returns the process exit status; errors are thrown as hwm::Error and
-// reported by main() with a non-zero exit.
+// reported by main() with a non-zero exit. They read, write and print through cli/command_context.h, so that
+// the Python module (app/python) runs them in-process on meshes in memory.
 #pragma once
 
 #include <string>
@@ -24,10 +25,9 @@ int cmd_attack(int argc, char** argv);
 int cmd_metrics(int argc, char** argv);
 int cmd_remesh(int argc, char** argv);
 int cmd_stress_shapes(int argc, char** argv);  // the remesher's stress catalogue (watermark/remesh/stress_shapes.h)
-int cmd_eval(int argc, char** argv);
-int cmd_fp_trial(int argc, char** argv);
-int cmd_params(int argc, char** argv);    // the parameter table (docs/parameters.md)  // the robust detector's false positives, measured  // in app/batch (writes the ROC plot through engine/)
-bool same_connectivity(const Mesh& a, const Mesh& b);
+int cmd_eval(int argc, char** argv);      // in app/batch (writes the ROC plot through engine/)
+int cmd_fp_trial(int argc, char** argv);  // the robust detector's false positives, measured
+int cmd_params(int argc, char** argv);    // the parameter table (docs/parameters.md)
 
 // --triangulate and --max-vertices (a positive count; kDefaultMaxVertices when absent).
 ReadOptions read_options(Args& args);

@@ -14,8 +14,6 @@
 
 namespace hwm::cli {
 
-bool same_connectivity(const Mesh& a, const Mesh& b) { return a.points.size() == b.points.size() && a.faces == b.faces; }
-
 int cmd_metrics(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "no-msdm2"});
   if (args.positionals().size() != 2)

@@ -74,8 +74,10 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
   const auto t0 = std::chrono::steady_clock::now();
   const EmbedRequest req = s.request();
   const Keys keys = s.keys();
-  Hierarchy h = analyze_semiregular(original, "the mesh", 1, analysis_options(s.params.wm));
-  progress.update(0.2);
+  // The analysis takes the first fifth of the bar and the marks the rest, so that the bar only grows.
+  progress.set_range(0, 0.2);
+  Hierarchy h = analyze_semiregular(original, "the mesh", 1, analysis_options(s.params.wm), progress);
+  progress.update(1);
   WatermarkParams params = s.params.wm;
   if (params.max_levels < 0 && (req.robust || req.high_capacity)) {  // as hwm embed chooses J
     if (const std::string why = no_level_fits(h, req, params); !why.empty()) throw ParameterError(why);
@@ -83,7 +85,9 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
     h.truncate(params.max_levels);
   }
   Embedded e;
+  progress.set_range(0.2, 1);
   e.report = embed_watermarks(h, req, keys, params, progress);
+  progress.set_range(0, 1);
   e.mesh = original;
   e.mesh.points = h.levels[0].points;
   e.mesh.colors.clear();
@@ -107,7 +111,10 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   const Keys keys = s.keys();
   int bits = 0;
   const std::optional<Bits> expected = expected_payload(s, bits);
-  const Hierarchy h = analyze(mesh, analysis_options(s.params.wm));
+  progress.set_range(0, 0.5);
+  const Hierarchy h = analyze(mesh, analysis_options(s.params.wm), progress);
+  progress.update(1);
+  progress.set_range(0, 1);
   progress.update(0.5);
   Checked c;
   if (h.num_levels() >= 1) {
@@ -197,7 +204,7 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
   }
   d.perceptual = perceptual;
   if (!perceptual) return d;
-  if (cli::same_connectivity(reference, mesh)) {
+  if (same_connectivity(reference, mesh)) {
     const MsdmResult m = msdm(reference, mesh, {}, progress);
     d.msdm = m.msdm;
     d.msdm_local = to_floats(m.local);

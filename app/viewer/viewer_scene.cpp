@@ -270,9 +270,7 @@ void Viewer::set_range_mode(engine::ScalarRange::Mode mode) {
 }
 
 // Whether `m` has the loaded mesh's connectivity (so its hierarchy, places and proxy apply to it).
-bool Viewer::same_connectivity(const Mesh& m) const {
-  return loaded_ && m.num_vertices() == loaded_->mesh.num_vertices() && m.faces == loaded_->mesh.faces;
-}
+bool Viewer::same_connectivity(const Mesh& m) const { return loaded_ && hwm::same_connectivity(loaded_->mesh, m); }
 
 // Left drag rotates, right or middle drag pans, the wheel zooms. A click without a drag on a mesh picks its
 // nearest vertex for the readout; with shift, or after Pick in the Attack panel, it also sets the local

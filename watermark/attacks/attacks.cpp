@@ -9,7 +9,7 @@
 
 #include "attacks/subdivision.h"
 #include "core/error.h"
-#include "io/mesh_io.h"
+#include "core/digits.h"
 #include "keys/keys.h"
 
 namespace hwm {

@@ -78,4 +78,6 @@ void validate_soup(const Mesh& mesh, const std::string& name) {
   }
 }
 
+bool same_connectivity(const Mesh& a, const Mesh& b) { return a.points.size() == b.points.size() && a.faces == b.faces; }
+
 }  // namespace hwm

@@ -24,6 +24,10 @@ struct Mesh {
   int num_faces() const { return static_cast<int>(faces.size()); }
 };
 
+// Whether b has a's connectivity: as many vertices and the same faces in the same order (so per-vertex fields,
+// a hierarchy or MSDM's vertex correspondence of one apply to the other).
+bool same_connectivity(const Mesh& a, const Mesh& b);
+
 struct BoundingBox {
   Vec3 min, max;
   Vec3 center() const { return midpoint(min, max); }

@@ -1,5 +1,7 @@
-// Outputs are written atomically: to a temporary file in the destination folder, then renamed over the
-// destination, so a failed or interrupted write never leaves a half-written file or destroys an old one.
+// Files in and out. Outputs are written atomically: to a temporary file in the destination folder, then
+// renamed over the destination, so a failed or interrupted write never leaves a half-written file or
+// destroys an old one. Inputs are read whole (mapped where the file allows), .gz inflated within a bound
+// against gzip bombs; same_file tells whether two paths name one file (outputs never replace inputs).
 #pragma once
 
 #include <functional>

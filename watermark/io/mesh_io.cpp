@@ -728,19 +728,6 @@ void append_int(std::string& out, long long v) {
 
 }  // namespace
 
-double round_to_digits(double x, int digits) {
-  if (digits <= 0 || !std::isfinite(x)) return x;
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, digits);
-  double y = 0;
-  std::from_chars(buf, r.ptr, y);
-  return y;
-}
-
-Vec3 round_to_digits(const Vec3& v, int digits) {
-  return {round_to_digits(v.x, digits), round_to_digits(v.y, digits), round_to_digits(v.z, digits)};
-}
-
 Mesh parse_mesh(std::string_view data, const std::string& path, const ReadOptions& options) {
   const std::string ext = lower_extension(path);
   if (data.empty()) fail(path, "empty file");

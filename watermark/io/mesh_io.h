@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "core/digits.h"
 #include "core/mesh.h"
 
 namespace hwm {
@@ -171,9 +172,6 @@ struct FormattedFaces {
 };
 FormattedFaces format_faces(std::span<const Tri> faces, const std::string& path, const WriteOptions& options = {});
 
-// Rounds x to `digits` significant decimal digits exactly as the writers print it, so that a value passed
-// through round_to_digits is written and read back unchanged. digits <= 0 returns x.
-double round_to_digits(double x, int digits);
-Vec3 round_to_digits(const Vec3& v, int digits);
+// round_to_digits (what --precision N makes of a coordinate) is in core/digits.h, included above.
 
 }  // namespace hwm

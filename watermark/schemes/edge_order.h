@@ -1,6 +1,7 @@
 // Synchronisation and local geometry shared by the schemes: the descending-length ordering of a level's
-// edges (Sections IV-B and V-A) with deterministic, geometric tie-breaking, and a canonical direction for
-// WCVs whose norm is zero.
+// edges (Sections IV-B and V-A) with deterministic, geometric tie-breaking; the traversal order of a level's
+// edges from a seed edge and its canonical direction (the robust mark's topology synchronisation,
+// docs/robust_sync.md), with a cache of traversals; and a canonical direction for WCVs whose norm is zero.
 #pragma once
 
 #include <map>

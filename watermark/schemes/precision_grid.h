@@ -1,6 +1,7 @@
-// Storage precision (issue: "storage precision"): the final points are chosen on the grid of numbers the
-// output file can represent (N significant digits, or every double when N = 0), among the 27 grid points
-// around the ideal position, nearest first, so that each mark still reads correctly from the file.
+// Storage precision: the final points are chosen on the grid of numbers the output file can represent (N
+// significant digits, or every double when N = 0), so that each mark still reads correctly from the file:
+// the rounded ideal position first, then the 27 grid points 1, 2, 4, ... up to 65,536 grid steps around it,
+// nearest first.
 #pragma once
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 #include <optional>
 
 #include "core/vec3.h"
-#include "io/mesh_io.h"
+#include "core/digits.h"
 
 namespace hwm {
 
