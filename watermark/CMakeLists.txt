@@ -2,6 +2,7 @@
 add_library(hwm_watermark STATIC
   core/mesh.cpp
   core/digits.cpp
+  core/laplacian.cpp
   core/topology.cpp
   core/components.cpp
   core/mesh_stats.cpp
@@ -21,7 +22,6 @@ add_library(hwm_watermark STATIC
   attacks/subdivision.cpp
   attacks/attacks.cpp
   attacks/noise.cpp
-  attacks/smoothing.cpp
   attacks/quantization.cpp
   attacks/local.cpp
   attacks/connectivity.cpp

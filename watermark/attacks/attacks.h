@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/laplacian.h"
 #include "core/mesh.h"
 #include "core/progress.h"
 
@@ -45,26 +46,7 @@ void add_noise(Mesh& mesh, double amplitude, NoiseKind kind, std::uint64_t seed,
                const std::vector<std::uint8_t>* mask = nullptr);
 double mean_distance_to_center(const Mesh& mesh);
 
-// Laplacian smoothing (Taubin 1995 notation, uniform weights, simultaneous update):
-// p <- p + lambda (mean of neighbours - p), `iterations` times.
-void laplacian_smooth(Mesh& mesh, int iterations, double lambda = 0.10, Progress& progress = null_progress());
-
-// The inverse of one laplacian_smooth iteration on fixed connectivity: given p, finds x with
-// x + lambda (mean of x's neighbours - x) = p. The step is I - lambda L, L = I - D^-1 A with eigenvalues in
-// [0, 2], so for lambda < 0.5 the sweep x <- p + lambda (x - mean of x's neighbours) contracts by 2 lambda at
-// least; sweeps run until no coordinate moves by more than 1e-10 of the bounding-box diagonal (at most 60).
-// Each vertex's update only reads the previous sweep, so the result does not depend on the thread count.
-// Used by the robust extractor's smoothing hypotheses (docs/robust_sync.md).
-class SmoothingInverse {
- public:
-  // Throws ParameterError unless 0 < lambda < 0.5.
-  SmoothingInverse(const std::vector<Tri>& faces, int vertices, double lambda = 0.10);
-  void undo_step(std::vector<Vec3>& points) const;
-
- private:
-  std::vector<int> offset_, neighbour_;
-  double lambda_;
-};
+// laplacian_smooth and its inverse (the robust extractor's smoothing hypotheses) are in core/laplacian.h.
 
 enum class QuantizeMode { kCenter, kBBox };
 // kCenter (the paper, Section VII-B): the distance of each vertex to the centroid is quantised to one of 2^b

@@ -1,6 +1,7 @@
 // The double-precision OpenMesh triangle mesh used where OpenMesh does the work (the decimater, the
 // remesher's maps), and the conversions to and from hwm::Mesh. Private to watermark/: only .cpp files include it,
-// so OpenMesh's headers stay out of every other translation unit.
+// and attacks/decimation.h, a private header itself that only the decimating .cpp files include, so OpenMesh's
+// headers stay out of every other translation unit.
 #pragma once
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>

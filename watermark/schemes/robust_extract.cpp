@@ -5,8 +5,8 @@
 
 #include <tbb/parallel_for.h>
 
-#include "attacks/attacks.h"
 #include "core/error.h"
+#include "core/laplacian.h"
 #include "schemes/edge_order.h"
 #include "schemes/robust.h"
 #include "schemes/robust_coding.h"

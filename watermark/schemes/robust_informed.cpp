@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "attacks/attacks.h"
 #include "core/error.h"
+#include "core/laplacian.h"
 #include "schemes/robust.h"
 #include "schemes/robust_coding.h"
 #include "schemes/robust_internal.h"

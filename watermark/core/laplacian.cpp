@@ -1,5 +1,6 @@
-// Laplacian smoothing with uniform weights and simultaneous update (Section VII-B, Table V, lambda 0.10).
-#include "attacks/attacks.h"
+// Laplacian smoothing with uniform weights and simultaneous update (Section VII-B, Table V, lambda 0.10), and
+// its inverse.
+#include "core/laplacian.h"
 
 #include <algorithm>
 #include <cmath>
