@@ -72,7 +72,7 @@ class MeshRenderer {
   void draw(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h);
   // As draw() into the bound fb_w x fb_h framebuffer, through an offscreen picture (4x multisampled) that is
   // shown again, without drawing the mesh, while the camera's matrices, the style, the size and the uploaded
-  // buffers stay the same (issue 24: an idle frame of a million-vertex mesh under llvmpipe drew it each
+  // buffers stay the same (an idle frame of a million-vertex mesh under llvmpipe drew it each
   // time). Returns whether the mesh was drawn. Unlike draw(), it leaves the rest of the framebuffer as it is.
   // With `coarse` (the viewer sets it while the camera moves) the proxy's triangles are drawn, where set.
   bool draw_cached(const Camera& camera, const RenderStyle& style, int x, int y, int w, int h, int fb_w, int fb_h,

@@ -81,7 +81,7 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   if (!mesh.points.empty()) d.bbox = bounding_box(mesh.points);
   for (const auto& [sides, count] : report.face_sides)
     if (sides > 3) d.polygons += count;
-  std::vector<int> opposites;  // validation's, for the analysis (issue 24)
+  std::vector<int> opposites;  // validation's, for the analysis
   try {
     validate_mesh(mesh, path, &opposites);
   } catch (const MeshError& e) {

@@ -70,8 +70,8 @@ std::string tolerance_text(const FragileSteps& s) {
 
 std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
-// Reads `in` as read_mesh does, keeping validation's half-edge table in `opposites` for the analysis (issue 24:
-// the input's connectivity is built once per command).
+// Reads `in` as read_mesh does, keeping validation's half-edge table in `opposites` for the analysis (the
+// input's connectivity is built once per command).
 Mesh read_keeping_opposites(const std::string& in, const ReadOptions& ro, std::vector<int>& opposites) {
   ReadOptions with_opposites = ro;
   with_opposites.opposites = &opposites;
@@ -157,7 +157,7 @@ int cmd_embed(int argc, char** argv) {
     notes.push_back("--draco-bits " + std::to_string(awo.draco_bits) + " quantizes the positions: the robust mark survives it, "
                     "the high-capacity and fragile marks do not (write without --draco-bits to keep them)");
   // The input is checked as read_mesh would have; the analysis starts on its half-edges while the vertices
-  // are checked. The points and faces move into the hierarchy, which gives them to the output (issue 24).
+  // are checked. The points and faces move into the hierarchy, which gives them to the output.
   Hierarchy h;
   const auto analyse = [&](std::vector<int> opposites) {
     h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), progress, std::move(opposites));
@@ -405,7 +405,7 @@ json informed_to_json(const InformedExtraction& x, int robust_bits) {
     g["resampled_by_closest_point"] = x.resampling.by_closest;
     g["erased"] = x.resampling.erased_count;
     g["resampling_ms"] = x.resampling_ms;
-    // Symmetric shapes (issue 40): the reference's symmetries found, the poses nearly as good as the winner,
+    // Symmetric shapes: the reference's symmetries found, the poses nearly as good as the winner,
     // which of them was read (0: the winner) and how many were.
     json sym = json::array();
     for (const Symmetry& s : r.symmetries)
@@ -598,7 +598,7 @@ int cmd_extract(int argc, char** argv) {
     o << "\n";
   } else if (j["robust"].contains("error")) o << "  robust: " << j["robust"]["error"].get<std::string>() << "\n";
   else if (!expected && x.robust->checked && !x.robust->intact) {
-    // A payload with a check that does not verify is no reading: its bits are noise (issue 37).
+    // A payload with a check that does not verify is no reading: its bits are noise.
     o << "  robust: no robust mark found with this key " << where << " (" << x.robust->hypotheses
       << " hypotheses, none verifies)\n";
   } else {

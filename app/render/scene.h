@@ -17,7 +17,7 @@ namespace hwm::app {
 void upload_mesh(engine::MeshRenderer& r, const Mesh& mesh);
 
 // The faces of the finest level of `h` that has at most `max_faces` of them, as indices of level 0's vertices:
-// the viewer draws them over the full-resolution vertices while the camera moves (issue 24). Empty when
+// the viewer draws them over the full-resolution vertices while the camera moves. Empty when
 // level 0 itself has no more faces than that, or when no level is that coarse.
 std::vector<unsigned> coarse_proxy(const Hierarchy& h, size_t max_faces);
 

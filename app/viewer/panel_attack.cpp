@@ -78,7 +78,7 @@ void Viewer::draw_attack() {
   real("local noise", &a.local_noise, at_least("local noise", 0, "a number >= 0"), "Noise inside the region only (Fig. 12(b))", 0.0005);
   real("local pull", &a.local_pull, finite("local pull"), "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
   real("local rotate", &a.local_rotate, finite("local rotate"), "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
-  // Narrower than the other fields, so that the Pick button beside it stays inside the panel (issue 22, bug 8).
+  // Narrower than the other fields, so that the Pick button beside it stays inside the panel.
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.45f);
   const int n = versions_[kOriginal].mesh ? versions_[kOriginal].mesh->num_vertices() : 0;
   integer("centre vertex", &a.region.center,

@@ -205,7 +205,7 @@ void Viewer::draw_ui() {
                                    ImGuiWindowFlags_NoScrollbar);
   draw_file_section();
   draw_actions();
-  draw_job_section();  // above the scrolling part: a running job and Cancel stay in sight (issue 22, bug 4)
+  draw_job_section();  // above the scrolling part: a running job and Cancel stay in sight
   overflow_px_ = 0;  // measured afresh each frame
   ImGui::BeginChild("panels");
   // A script's "panels" action opens every panel (so that a test sees all of them), or only those it names.

@@ -84,7 +84,7 @@ void Viewer::sync_slot(Slot& s, int version) {
 }
 
 // The 3D area right of the panel, one part per shown version; in each, the mesh's viewport and, when a map
-// is shown with its colour bar, a strip at the right for the bar (it never covers the mesh: issue 22, bug 5).
+// is shown with its colour bar, a strip at the right for the bar (it never covers the mesh).
 void Viewer::layout_slots(int w, int h) {
   const int n = side_by_side_ ? 2 : 1;
   const int x0 = std::min(panel_width_, std::max(0, w - 64)), vw = std::max(1, (w - x0) / n);
@@ -198,7 +198,7 @@ void Viewer::draw_overlays() {
 }
 
 // What the 3D area shows, `scale` times its size on screen: the same parts, the same viewports (so the same
-// framing: issue 22, bug 6), the colour bars and labels, rendered offscreen.
+// framing), the colour bars and labels, rendered offscreen.
 engine::Image Viewer::compose_shot(int scale) {
   if (layout_.empty()) throw Error("nothing is shown yet");
   const int total_w = (layout_.back().area[0] + layout_.back().area[2] - layout_.front().area[0]) * scale;

@@ -46,7 +46,7 @@ std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vec
 // receives the opposite half-edge table the check built (for analyze(), which then need not build it again).
 void validate_mesh(const Mesh& mesh, const std::string& name, std::vector<int>* opposites = nullptr);
 // The same, with the per-vertex checks (the last, a third of the time) run beside `meanwhile`, which gets the
-// opposite half-edge table once every other check has passed (hwm embed's analysis starts there; issue 24).
+// opposite half-edge table once every other check has passed (hwm embed's analysis starts there).
 // `meanwhile` may move the mesh's arrays away: nothing reads them after the edge checks. A problem of the
 // mesh is thrown first, then what `meanwhile` threw, so the errors are validate_mesh's. `outgoing`, when given,
 // receives each vertex's outgoing half-edge as Topology::out gives it (for Hierarchy::outgoing).

@@ -47,7 +47,7 @@ class Topology {
   // triangle mesh, possibly with boundary). With check_vertices, also finds non-manifold and isolated vertices.
   TopologyIssue build(const std::vector<Tri>& faces, int num_vertices, bool check_vertices = true);
   // build() in two steps, for a caller that starts on the opposite half-edges while the vertices are checked
-  // (hwm embed's analysis; issue 24): pair() runs the face and edge checks and fills opposites(); finish()
+  // (hwm embed's analysis): pair() runs the face and edge checks and fills opposites(); finish()
   // derives each vertex's outgoing half-edge and, with check_vertices, runs the per-vertex checks. finish()
   // reads neither the faces nor anything but this topology's own tables, and writes only out(). The issues
   // are build()'s, in its order.

@@ -47,7 +47,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
   if (!x.mismatch.empty()) return x;
   x.matched = true;
   // The poses to read: the registration's winner, then its alternatives (a symmetric shape's images), until
-  // one verifies; every pose's hypotheses count in the bound (issue 40).
+  // one verifies; every pose's hypotheses count in the bound.
   std::vector<Pose> poses{{x.registration.transform, x.registration.rms_residual, x.registration.overlap}};
   poses.insert(poses.end(), x.registration.alternatives.begin(), x.registration.alternatives.end());
   auto resample = [&](const Pose& pose) {
@@ -59,7 +59,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
   x.resampling_ms = lap();
   progress.check();
   try {
-    // Framed (issue 37): with max levels automatic, the reference read at J, J - 1, ... until the payload
+    // Framed: with max levels automatic, the reference read at J, J - 1, ... until the payload
     // verifies; the fit depends on no length, so each J's reading serves every frame length.
     // When the reference is the watermarked copy it tells J and the frame's length: read blind, its own mark
     // verifies at the first hypothesis, and the suspect is then read at that J and length only, which keeps
@@ -67,7 +67,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
     // No smoothing hypotheses on the fitted reading: the fitted points are the reference's own detail plus the
     // fitted moves, so undoing smoothing on them amplifies that detail rather than the suspect's (measured on
     // the bundled bunny at J = 4: 3 iterations of smoothing read intact without them, 10 and 30 read chance
-    // with and without them), and they multiplied every reading's hypotheses by 51 (issue 40's 1e-9).
+    // with and without them), and they multiplied every reading's hypotheses by 51 (the 1e-9 budget).
     RobustOptions unframed = params.robust;
     unframed.unsmooth = 0;
     RobustOptions ro = unframed;
@@ -94,7 +94,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
     auto read = [&](const Resampling& rs) {
       PoseReading out;
       out.levels = reference_h.num_levels();
-      // Each reading in every fit variant until one verifies (issue 40): the robust fit with curvature terms
+      // Each reading in every fit variant until one verifies: the robust fit with curvature terms
       // that absorb an operator's shape-following bias (a voxel remesh, a clustering: hat_fit.h), the plain
       // fit, three curvature scales; all count in the bound.
       const std::vector<FitVariant>& variants = informed_fit_variants();
@@ -139,7 +139,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
         reference_marked = extract_robust(reference_h, robust_bits, keys, params.robust, std::nullopt, progress).intact;
       }
       if (unread && !x.reference_read && !reference_marked.value_or(false)) {
-        // The baseline as one more reading (issue 40: it read 1.00 after another editor's clustering where the
+        // The baseline as one more reading (it read 1.00 after another editor's clustering where the
         // hat fit read -0.03): the resampled surface, erasures filled from the reference, on the reference's
         // connectivity, through the blind detector with its synchronisation hypotheses. Only when the
         // reference carries no mark with this key (the original): the resampled points keep the reference's
@@ -150,7 +150,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
         progress.check();
         // Without the smoothing hypotheses: the resampled surface is the suspect's as it is, and undoing 1 to 50
         // smoothing iterations multiplied the reading's hypotheses by 51 (13,311 in all with a wrong key, a
-        // bound of 1.2e-8 per extraction; issue 40 asks for 1e-9).
+        // bound of 1.2e-8 per extraction; the budget is 1e-9).
         WatermarkParams baseline = params;
         baseline.robust.unsmooth = 0;
         const Extraction b = extract_robust_at_any_level(resampled, keys, baseline, robust_bits, expected, progress);

@@ -1,4 +1,4 @@
-// Informed extraction of the robust mark (issue 18, docs/informed.md): the owner keeps the semiregular
+// Informed extraction of the robust mark (docs/informed.md): the owner keeps the semiregular
 // reference (the original or its watermarked copy: same connectivity, same decomposition, same coarsest
 // level), so a suspect of any connectivity, pose and scale, possibly decimated, remeshed, subdivided, cropped
 // or non-manifold, is aligned to it (informed/registration.h), its surface is resampled at the reference's
@@ -15,7 +15,7 @@
 
 namespace hwm {
 
-// The false-positive bound an informed extraction may spend (issue 40): the poses of a symmetric shape are read
+// The false-positive bound an informed extraction may spend: the poses of a symmetric shape are read
 // in order until one more pose's hypotheses would take the bound past it (InformedExtraction::poses_skipped).
 inline constexpr double kInformedFalsePositiveBudget = 1e-9;
 
@@ -37,7 +37,7 @@ struct InformedExtraction {
   std::optional<RobustExtraction> robust;  // only when matched
   std::string robust_error;
   int levels = 0;  // the reference's J
-  // Which reading gave `robust` (issue 40): "hat fit" (the moves of the coarsest WCVs fitted to the suspect's
+  // Which reading gave `robust`: "hat fit" (the moves of the coarsest WCVs fitted to the suspect's
   // normal offsets, the method of docs/informed.md) or "resampled surface" (the resampled points on the
   // reference's connectivity through the blind detector, the plain baseline), tried when the hat fit does not
   // verify; the hypotheses of both count in the bound.

@@ -97,7 +97,7 @@ std::vector<float> relative_floats(const Mesh& m, const Vec3& origin,
 // Open3D's closest-point queries on the triangles of a mesh. Triangles that are degenerate in float (zero
 // area: coincident or collinear corners, as quantisation makes them) are left out: Open3D's point-triangle
 // distance divides by their area and a NaN trips an Eigen assertion inside libOpen3D that aborts the process
-// (issue 40: `Eigen/AlignedVector3:183 ... m_coeffs.w()==Scalar(0)` after an 11-bit quantisation). A zero-area
+// (`Eigen/AlignedVector3:183 ... m_coeffs.w()==Scalar(0)` after an 11-bit quantisation). A zero-area
 // triangle has no point that its edges' neighbours do not have, so nothing is lost. `face_of` maps the
 // scene's primitive ids back to the mesh's faces.
 struct Scene {
@@ -464,7 +464,7 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
 
 // The suspect's triangles for ray casting with Embree directly: Debian's Open3D 0.16 RaycastingScene reports
 // no hit for any ray (CastRays, CountIntersections and TestOcclusions, even for one triangle), while its
-// closest-point queries work (issue 40: `resampled_by_ray` was 0 in every case). Coordinates relative to
+// closest-point queries work (`resampled_by_ray` was 0 in every case). Coordinates relative to
 // `origin`, in float as Open3D's were.
 class RayScene {
  public:
@@ -639,7 +639,7 @@ Mesh quadric_decimation_open3d(const Mesh& m, int target_faces) {
 namespace {
 // Open3D reports its failures as std::runtime_error with terminal colour codes ("[Open3D Error] (...)
 // PointCloud::VoxelDownSample ... voxel_size is too small"): they leave the module as hwm's own error, in
-// plain words, never as an abort (issue 40).
+// plain words, never as an abort.
 std::string plain(const char* what) {
   std::string out;
   for (const char* c = what; *c; ++c) {

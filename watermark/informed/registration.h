@@ -9,7 +9,7 @@
 // suspect's radius smaller than the shape's); the promising candidates are refined by ICP, point to point
 // with the scale, then point to plane with a Tukey kernel, and the one that puts most of the suspect on the
 // reference surface wins. The reference's rotational symmetries are then found, the winner's turns about each
-// symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide (issue 40).
+// symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide.
 // Open3D's random stream is seeded, so a run repeats itself on the same build. Resampled hits are lifted onto
 // the suspect's Phong tessellation (resample_at_reference). The same module gives the attacks Open3D's vertex
 // clustering and quadric decimation (another tool's operators).
@@ -38,7 +38,7 @@ struct Similarity3 {
 };
 
 struct RegistrationOptions {
-  // Symmetric shapes (issue 40): rotations about the reference's principal axes through its centroid, in
+  // Symmetric shapes: rotations about the reference's principal axes through its centroid, in
   // steps of 360 / `symmetry_scan_steps` degrees, that map its samples within `symmetry_residual` (RMS, fraction
   // of the diagonal; twice the winner's residual where that is more) of its own surface are the shape's
   // symmetries. The winning pose composed with each is
@@ -116,7 +116,7 @@ struct Resampling {
 // the reference's frame and may be non-manifold.
 Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound);
 
-// Another tool's operators for the attacks (issue 40: test against what we did not write), from Open3D in the
+// Another tool's operators for the attacks (tested against implementations we did not write), from Open3D in the
 // same run-time module: vertex clustering with cubic cells of side `cell` (absolute; the cell's vertices
 // averaged, faces that collapse dropped: the result may be non-manifold) and quadric decimation to
 // `target_faces` triangles. Faces with a repeated corner are dropped from both.

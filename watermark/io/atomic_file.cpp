@@ -77,7 +77,7 @@ void AtomicFileWriter::fail(int err) {
 void AtomicFileWriter::write(std::string_view piece) {
   if (fd_ < 0) throw Error(path_ + ": internal: write after commit or failure");
   // In slices of at most 1 MiB: the kernel copies a large buffer into the page cache far more slowly than
-  // the same bytes in pieces (issue 24).
+  // the same bytes in pieces.
   while (!piece.empty()) {
     const size_t n = std::min<size_t>(piece.size(), 1 << 20);
     const ssize_t w = ::write(fd_, piece.data(), n);

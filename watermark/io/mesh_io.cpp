@@ -139,7 +139,7 @@ void check_counts_fit(long double needed, size_t available, const std::string& w
                    " bytes, but only " + std::to_string(available) + " follow it (truncated or forged header)");
 }
 
-// The body of a large OFF file of triangles without colours, parsed in pieces at once (issue 24): each piece
+// The body of a large OFF file of triangles without colours, parsed in pieces at once: each piece
 // of whole lines counts its records (lines with a token before any '#', as the sequential reader skips the
 // others), the counts place every piece's first record, and each piece parses its vertices and triangles
 // into their final slots. The result is the sequential reader's. Anything else (a polygon, a bad number, an

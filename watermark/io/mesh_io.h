@@ -100,7 +100,7 @@ struct ReadOptions {
   bool lenient = false;      // skip faces with fewer than 3 vertices (counted in the report) instead of failing
   long long max_vertices = kDefaultMaxVertices;  // a file announcing or holding more is refused before allocating
   ReadReport* report = nullptr;
-  // When set, receives the opposite half-edge table that validation built (for analyze(); issue 24).
+  // When set, receives the opposite half-edge table that validation built (for analyze()).
   std::vector<int>* opposites = nullptr;
   bool weld = true;                      // merge vertices at exactly the same position (off: --no-weld)
   double weld_tolerance = 0;             // > 0: also merge vertices closer than this (--weld-tolerance)
@@ -142,7 +142,7 @@ struct MeshView {
 
 // Writes by extension (.obj, .off, .ply) atomically; throws Error on an unknown extension or I/O failure.
 void write_mesh(const MeshView& mesh, const std::string& path, const WriteOptions& options = {});
-// write_mesh in two steps, for a caller with work to do while the file is synced (hwm embed; issue 24): the
+// write_mesh in two steps, for a caller with work to do while the file is synced (hwm embed): the
 // constructor formats the text into the temporary file (throwing as write_mesh does), commit() syncs it and
 // puts it in place. Destroyed without commit(), it leaves nothing. `ahead`, when given, is format_faces of the
 // first ahead->count faces of `mesh` for this path and options: written as the start of the face section,
@@ -164,7 +164,7 @@ class MeshFileWriter {
 std::string format_mesh(const Mesh& mesh, const std::string& extension, const WriteOptions& options = {});
 // The text that writing `faces` to `path` gives them (the format from the extension, as write_mesh picks it),
 // formatted ahead by a caller whose faces are final long before its points: hwm embed formats the first
-// million faces while the marks of the coarser levels leave a core idle (issue 24). Throws Error on a path
+// million faces while the marks of the coarser levels leave a core idle. Throws Error on a path
 // write_mesh refuses, with its message.
 struct FormattedFaces {
   std::string text;

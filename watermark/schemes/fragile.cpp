@@ -322,7 +322,7 @@ constexpr double kDisPerCell = 1.0 / kCellPerDis;
 
 // The tolerant scheme: the symbol of the lattice cell holding v (in cells) must be the one expected in
 // `range`, and v must lie within the edge's own error bound of the cell's centre, the codeword u that the
-// embedder put there (issue 37): moves of up to Dis change c by 2 Dis and turn the frame by turn Dis per unit
+// embedder put there: moves of up to Dis change c by 2 Dis and turn the frame by turn Dis per unit
 // of |c|, so v is at most kSafety (2 + |u| cell turn) Dis from u, Euclidean. `cell_turn` is the cell times
 // the frame's turn (LocalFrame::turn); where the bound reaches half a cell (the codeword of an unguaranteed
 // edge, |c| turn > kTurnBudget), the whole cell reads as before.
@@ -581,7 +581,7 @@ class FragileMarker : public LevelMarker {
     };
     // The nearest admissible codeword of the box of radius 1 or 2, the first of equally near ones in the
     // scan's (lexicographic) order: the scan's pick there (its prunings never drop a nearer codeword). The
-    // cells carrying the wanted residue are looked up, not scanned (issue 24).
+    // cells carrying the wanted residue are looked up, not scanned.
     const int delta = (want - residue(pattern_, M, base[0], base[1], base[2]) + M) % M;
     const auto nearest_in_box = [&](int radius) {
       best = INFINITY;
@@ -606,7 +606,7 @@ class FragileMarker : public LevelMarker {
     nearest_in_box(1);
     const double bound = best;
     // A box's admissible best is the radius-3 scan's answer too when every codeword outside the box lies
-    // farther (issue 24: on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the
+    // farther (on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the
     // box of radius R some coordinate is R + 1 cells from the base cell, whose centre is within half a cell
     // of v: at least R + 1 - f_c away, f_c that coordinate's offset from the base cell's centre. The ties
     // within the box are broken in the same lexicographic order by both scans, so the pick is the same
@@ -684,7 +684,7 @@ FragileSteps paper_steps(const FragileOptions& o) {
   return s;
 }
 
-// Tolerance classes (issue 37): the embedder rounds rho = Dis / unit up to the ladder 2^(k / 8), so that a
+// Tolerance classes: the embedder rounds rho = Dis / unit up to the ladder 2^(k / 8), so that a
 // verifier that knows nothing of the storage, the precision or the tolerance an output was made for finds its
 // steps by trying each class (a wrong class's lattice reads about 1 edge in M). Rounding up costs at most
 // 9% more fragile distortion and tolerates a little more. The classes run from 2^-56 to the largest below
@@ -956,7 +956,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
   v.steps_source = o.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
   std::vector<std::uint8_t> valid(ne);
   // The paper's primitives (an atan2 per edge) only where the paper's steps are read: with them, or when the
-  // tolerant reading fails on most edges (issue 24: 11% of an extraction at 65k).
+  // tolerant reading fails on most edges (11% of an extraction at 65k).
   bool have_paper_primitives = false;
   auto count_paper = [&](const FragileSteps& s, std::vector<std::uint8_t>* out) {
     if (!have_paper_primitives) {
@@ -997,7 +997,7 @@ FragileVerification verify_fragile(const Hierarchy& h, const Keys& keys, const F
     double scale = 1;
     int best = count_lattice(t, p, M, steps, cell0, dis, edges, INFINITY, cell0, &valid);
     v.candidates = 1;
-    // Without saved steps, the tolerance class this mesh was marked with (issue 37): every class is read on
+    // Without saved steps, the tolerance class this mesh was marked with: every class is read on
     // at most 4096 edges spread over the mesh, strictly (in gr's own range only, no tie read both ways: the
     // slack that a large class's Dis gives would let a wrong key read anything). A wrong class or key reads
     // about 1 in M of them; the classes next to the right one read the edges near the lattice's origin too.

@@ -9,9 +9,9 @@
 // edge (built from level-1 points and face winding, which the mark does not move) on a 3-D lattice of cells
 // 12.5 Dis wide whose cells carry keyed symbols; the symbol expected of an edge is keyed by its gr value
 // range. gr close to a range boundary and frames close to an orientation tie are read both ways. The
-// verifier accepts a WCV only within its edge's own error bound of the codeword (issue 37: sensitivity), and
+// verifier accepts a WCV only within its edge's own error bound of the codeword (sensitivity), and
 // Dis over the lattice's unit is rounded up to a ladder of tolerance classes 2^(k/8), which a verifier told
-// nothing finds by trying each (issue 37: plain `hwm verify` on every storage option's output).
+// nothing finds by trying each (plain `hwm verify` on every storage option's output).
 #pragma once
 
 #include <array>
@@ -74,14 +74,14 @@ struct FragileOptions {
 
 // The level-1 faces of each vertex in increasing order (compressed rows), which the local lengths merge per
 // edge. They depend on the connectivity only, so fragile_steps can leave them for make_fragile_marker
-// (embed_watermarks measures level 1 before and after marking; issue 24).
+// (embed_watermarks measures level 1 before and after marking).
 struct LevelOneStars {
   std::vector<int> first, star;
 };
 
 // The element of rank n / 2 of `values` (the one std::nth_element puts there; 0 when empty): the median of the
-// local lengths that the lattice's unit is. Non-negative finite values are selected by their bit patterns
-// (issue 24), anything else as nth_element does; the same value either way.
+// local lengths that the lattice's unit is. Non-negative finite values are selected by their bit patterns (a
+// fifth of nth_element's time), anything else as nth_element does; the same value either way.
 double median_length(const std::vector<double>& values);
 
 // The steps for `h`: the saved ones, the paper's, or derived from the tolerance. `precision` (significant

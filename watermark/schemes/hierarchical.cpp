@@ -294,7 +294,7 @@ void read_payload_marks(const Hierarchy& h, const Keys& keys, const WatermarkPar
     if (robust_bits > 0) {
       x.robust = extract_robust(h, robust_bits, keys, params.robust, expected, progress);
     } else {
-      // Framed (issue 37): every frame length that fits, each geometry read once for all of them.
+      // Framed: every frame length that fits, each geometry read once for all of them.
       RobustOptions ro = params.robust;
       ro.framed = true;
       const std::vector<int> lengths = robust_frame_lengths(h, ro, expected);

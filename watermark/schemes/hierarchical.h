@@ -76,11 +76,11 @@ std::vector<std::string> embed_warnings(const EmbedReport& r);
 // `marked`, when given, is called once the marked points are final and checked (the report has everything but
 // the displacements and fields then); what it returns, if anything, runs beside the displacement fields and
 // the final WCVs, and may read the connectivity and h.levels[0]'s points only. hwm embed writes its output in
-// the call and syncs it beside the fields (issue 24). What the returned work throws is rethrown once the
+// the call and syncs it beside the fields. What the returned work throws is rethrown once the
 // rest is done.
 // `meanwhile`, when given, runs beside the marks of levels J to 2 (the robust mark's Jacobi steps and the
 // syntheses, which leave a core idle) and may read h.levels[0].faces only; hwm embed formats the start of its
-// output's face section there (issue 24). What it throws is rethrown after those marks, before level 1 is
+// output's face section there. What it throws is rethrown after those marks, before level 1 is
 // marked.
 using MarkedCallback = std::function<std::function<void()>(const Hierarchy& h, const EmbedReport& so_far)>;
 EmbedReport embed_watermarks(Hierarchy& h, const EmbedRequest& request, const Keys& keys, const WatermarkParams& params,
@@ -122,7 +122,7 @@ Extraction extract_robust_at_any_level(const Hierarchy& h, const Keys& keys, con
                                        int robust_bits, const std::optional<Bits>& expected = std::nullopt,
                                        const Progress& progress = null_progress());
 
-// Authentication of any manifold triangle mesh (issue 19): the fragile verification on the full analysis
+// Authentication of any manifold triangle mesh: the fragile verification on the full analysis
 // when the mesh is semiregular to level 1, else on the partial analysis (wavelet/partial_analysis.h), whose
 // uncovered vertices are "structure lost". Throws NotSemiregularError naming `name` when no 1-to-4 group is
 // intact: such a mesh is never reported as authentic; MeshError for NaN, infinite or huge coordinates.

@@ -22,7 +22,7 @@ class LevelMarker {
   // Whether `odd_point` (the fine point of `edge`) still reads as the embedded mark.
   virtual bool keeps(const Hierarchy& h, int edge, const Vec3& odd_point) const = 0;
   // Whether, after embed(), every synthesised odd point is known to keep its mark when stored exactly (no
-  // precision), so that keeps() need not be asked (issue 24: the fragile mark's check cost 4 ms of 25).
+  // precision), so that keeps() need not be asked (the fragile mark's check cost 4 ms of 25).
   virtual bool reads_back_exactly() const { return false; }
   // WCV changes made by embed(), for the per-watermark displacement field.
   const std::vector<std::pair<int, Vec3>>& deltas() const { return deltas_; }

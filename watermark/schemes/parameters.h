@@ -1,4 +1,4 @@
-// The one table of the watermark parameters (issue 20): for each, the key of parameter files, batch jobs and
+// The one table of the watermark parameters: for each, the key of parameter files, batch jobs and
 // GUI scripts, the command-line option, the paper's symbol, the type, the accepted range (and the one value
 // outside it that means "automatic" or "off"), the default, the unit and the help text. The command line,
 // params files, batch jobs, the viewer's fields and tooltips and docs/parameters.md (`hwm params

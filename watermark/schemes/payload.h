@@ -30,7 +30,7 @@ std::uint32_t keyed_checksum(const std::vector<std::uint8_t>& data, const Key32&
 // The same with an 8-byte BLAKE2b output (the robust payload's 40-bit check takes its top bits).
 std::uint64_t keyed_checksum64(const std::vector<std::uint8_t>& data, const Key32& key);
 
-// The robust frame (issue 37), what the robust mark carries outside the paper's scheme: an 8-bit header
+// The robust frame, what the robust mark carries outside the paper's scheme: an 8-bit header
 // (its top bit 1 for a text payload, 0 for hex; the other 7 the payload's length in hex digits, 1 to 127),
 // the payload, then zeros up to the next of kRobustFrameBits. An extractor tries those nine lengths, not 127;
 // a payload of 64 bits (16 hex digits, or 8 characters of text) makes a frame of 72.

@@ -91,7 +91,7 @@ int robust_symbols(const RobustCode& code, int bits) {
 
 RobustCode robust_code_for(RobustOptions::Ecc e, int usable, int bits, int rings, int* used, bool need_check) {
   // A code's edges come in whole groups of R or of the paper's R = 64, whichever leaves more (the robust
-  // frame is 72 bits for a 64-bit payload, issue 37: groups of 72 left 144 of 192 edges), so that a coded
+  // frame is 72 bits for a 64-bit payload: groups of 72 left 144 of 192 edges), so that a coded
   // payload spends at least the distortion the paper's 64 bits do on the same level; without a code, whole
   // groups of R, each a copy of the payload.
   const int groups_of_r = usable / bits * bits;
@@ -184,7 +184,7 @@ RobustPlan plan_robust(const Hierarchy& h, int bits, const Keys& keys, const Rob
     // Where the edges do not hold a whole number of copies, the symbols taken once more than the others are
     // spread over the codeword too (stream 3): taken in order they were its last ones, the check and the
     // tail, which then had one copy where the payload had two (a reading with every payload bit right and
-    // the check wrong, issue 40).
+    // the check wrong).
     const std::vector<int> perm = keyed_permutation(keys.get(KeyId::kRob), p.used, 2);
     const std::vector<int> spread = keyed_permutation(keys.get(KeyId::kRob), p.symbols, 3);
     for (int i = 0; i < p.used; ++i) p.slot[i] = spread[perm[i] % p.symbols];

@@ -114,7 +114,7 @@ struct RobustPlan {
   // Per rank: the symbol it carries. With a check (ecc check or conv), a keyed permutation of the ranks taken
   // mod `symbols`, then through a keyed permutation of the symbols (so that those with one copy fewer are
   // scattered over the codeword, not its end), so that the copies of every coded bit lie scattered over the surface and a crop or a hole
-  // erases scattered bits that the decoder fills, not a run of them (issue 40: two copies of the code lost a
+  // erases scattered bits that the decoder fills, not a run of them (two copies of the code lost a
   // 50% crop when copy k held ranks k n .. (k + 1) n - 1 of the traversal); else i mod symbols (the paper).
   std::vector<int> slot;
   RobustOptions::Ecc ecc = RobustOptions::Ecc::kNone;
@@ -166,7 +166,7 @@ struct RobustExtraction {
   int bits_read = 0;
   std::vector<std::uint8_t> bit_read;  // per payload bit, 1 when some edge read it (empty: all, as with the code)
   int hypotheses = 0;  // geometries x synchronisation hypotheses decoded (for the false-positive bound)
-  // Read framed (payload.h, issue 37): the frame's length (0: read unframed, at the paper's fixed length or
+  // Read framed (payload.h): the frame's length (0: read unframed, at the paper's fixed length or
   // --robust-bits), whether the header says text, and why an intact check's frame does not unframe (a false
   // positive the header caught). `bits` is then the payload; margins and soft stay per frame bit.
   int frame_bits = 0;
@@ -221,7 +221,7 @@ struct InformedReading {
   std::shared_ptr<const SmoothedPrimitive> smooth;
   std::vector<double> values;               // the primitive per coarsest edge, read on `points`
 };
-// How the moves are fitted (wavelet/hat_fit.h, issue 40): `robust_passes` reweighting passes (Huber), and
+// How the moves are fitted (wavelet/hat_fit.h): `robust_passes` reweighting passes (Huber), and
 // nuisance terms for the mean curvature smoothed over each of `curvature_scales` passes of neighbour
 // averaging (ascending), plus a constant, when that list is not empty.
 struct FitVariant {

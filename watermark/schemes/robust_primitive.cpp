@@ -100,7 +100,7 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   // edge's gain is the hat's mean over its odd vertex's ball less the mean of its means over the ends' balls.
   // The sum of a hat over a ball is the ball pulled back to level J - 1 by the transpose of that prediction,
   // read at the odd vertex: each key's ball is pulled back once (its support shrinks fourfold per level)
-  // instead of each edge's hat being spread over the whole of level 0 (issue 24). Every value on the way is a
+  // instead of each edge's hat being spread over the whole of level 0. Every value on the way is a
   // dyadic fraction and every sum exact, so the gains are the spread hats' to the bit.
   std::vector<std::vector<int>> role(J);  // per level j >= 1, per vertex of level j - 1: its coarse index, or -2 - edge
   for (int j = 1; j < J; ++j) {

@@ -8,7 +8,7 @@
 // along the surface a vertex was) is never taken from the reference, so the reference's own mark cannot leak
 // into the reading. An edge whose hat is observed on less than `min_observed` of its weight is erased.
 //
-// Nuisance terms (issue 40): other tools' operators move the surface by a bias that follows the shape, not the
+// Nuisance terms: other tools' operators move the surface by a bias that follows the shape, not the
 // mark. A voxel remesh, a vertex clustering or a decimation leaves the surface inside where it is convex and
 // outside where it is concave by about h^2 kappa (h the operator's cell or edge), which at 0.5-1% of the
 // diagonal is of the mark's size. Given per-vertex features f_k (the mean curvature, a constant), the fit

@@ -305,7 +305,7 @@ class Decomposer {
     return res;
   }
 
-  // Lists the coarse level from the labels, then runs its three independent passes at once (issue 24): the
+  // Lists the coarse level from the labels, then runs its three independent passes at once: the
   // check that the coarse edges are distinct, the coarse faces with their opposite half-edges, and the WCVs
   // with their residuals. Each keeps its first problem; they are reported in that order, as when the passes
   // ran one after another.

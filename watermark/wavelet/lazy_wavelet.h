@@ -54,7 +54,7 @@ class Hierarchy {
   // connectivity a second time. Empty in a hierarchy made otherwise (users then build it).
   std::vector<int> opposites;
   // Level 0's outgoing half-edge per vertex as Topology::out gives it, when the caller's validation left it
-  // (hwm embed; issue 24): level0_topology then takes it instead of deriving it. Empty otherwise.
+  // (hwm embed): level0_topology then takes it instead of deriving it. Empty otherwise.
   std::vector<int> outgoing;
 
   int num_levels() const { return static_cast<int>(levels.size()) - 1; }

@@ -1,4 +1,4 @@
-// Partial analysis (issue 19): the largest part of a mesh whose first 1-to-4 decomposition is intact, for a
+// Partial analysis: the largest part of a mesh whose first 1-to-4 decomposition is intact, for a
 // mesh that is no longer semiregular everywhere (cropped, faces deleted, a patch re-triangulated, a foreign
 // part merged). A 1-to-4 group is a middle triangle whose three vertices are regular odd vertices and whose
 // three edge-neighbours are corners at three distinct even vertices; groups are grown from extraordinary
