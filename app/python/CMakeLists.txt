@@ -34,7 +34,9 @@ add_custom_target(hwm_python_files ALL DEPENDS ${copied})
 add_dependencies(_hwm hwm_python_files)
 
 # Installed: the package beside Debian's own (python3 -c "import hwm"), and hwm-catalogue on PATH.
-set(HWM_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING "Where cmake --install puts the hwm package")
+# Debian's python3 looks in PREFIX/lib/python3.X/dist-packages (/usr/local/lib/python3.11/dist-packages).
+set(HWM_PYTHON_INSTALL_DIR lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages
+    CACHE STRING "Where cmake --install puts the hwm package")
 install(TARGETS _hwm LIBRARY DESTINATION ${HWM_PYTHON_INSTALL_DIR}/hwm)
 install(FILES ${copied} DESTINATION ${HWM_PYTHON_INSTALL_DIR}/hwm)
 install(PROGRAMS hwm-catalogue DESTINATION ${CMAKE_INSTALL_BINDIR})
