@@ -43,6 +43,9 @@ add_library(hwm_watermark STATIC
   schemes/robust_primitive.cpp
   schemes/high_capacity.cpp
   schemes/fragile.cpp
+  schemes/fragile_geometry.cpp
+  schemes/fragile_steps.cpp
+  schemes/fragile_marker.cpp
   schemes/hierarchical.cpp
   schemes/parameters.cpp
   informed/informed.cpp

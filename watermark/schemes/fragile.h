@@ -12,6 +12,9 @@
 // verifier accepts a WCV only within its edge's own error bound of the codeword (sensitivity), and
 // Dis over the lattice's unit is rounded up to a ladder of tolerance classes 2^(k/8), which a verifier told
 // nothing finds by trying each (plain `hwm verify` on every storage option's output).
+// fragile_geometry.cpp: tables, frames, local lengths, the lattice's reading; fragile_steps.cpp: steps, classes
+// and storages; fragile_marker.cpp: the marker; fragile.cpp: verification and the per-vertex explanation;
+// fragile_internal.h: what they share.
 #pragma once
 
 #include <array>
