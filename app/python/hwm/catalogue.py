@@ -22,6 +22,7 @@ marked again. One model's failure is its line's error and never stops the run. S
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import hashlib
 import json
@@ -368,6 +369,22 @@ def connect(args):
     return Client(cluster), cluster
 
 
+@contextlib.contextmanager
+def cluster_session(args, total: int, what: str):
+    """The Dask client (and the local cluster it started) with a progress bar of `total` tasks: yields
+    (client, tick), tick() counting one task done; closes all three however the block ends."""
+    client, cluster = connect(args)
+    bar = progress_bar(total, not args.quiet, what)
+    try:
+        yield client, (bar.update if bar else (lambda n=1: None))
+    finally:
+        if bar:
+            bar.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def progress_bar(total: int, enabled: bool, what: str):
     if not enabled:
         return None
@@ -456,35 +473,23 @@ def cmd_mark(args) -> int:
                                status="error", error=str(e).strip("'\""), error_type="KeyError"))
     status = None
     if todo:
-        client, cluster = connect(args)
-        bar = progress_bar(len(todo), not args.quiet, "marking")
-        futures = {}
         try:
-            for item in todo:
-                key = item.pop("key")
-                f = client.submit(mark_one, item, key, str(out), params, run_id, 1, pure=False,
-                                  key=f"mark-{uuid.uuid4().hex}")
-                futures[f] = item
-            for f in as_completed(futures):
-                item = futures[f]
-                try:
-                    rec = f.result()
-                except Exception as e:  # the worker died on this model (KilledWorker) or the task could not run
-                    rec = dict(path=item["rel"], source=item["source"], key_id=item["key_id"], run=run_id,
-                               status="error", error=f"{type(e).__name__}: {e}", error_type=type(e).__name__)
-                ledger.append(rec)
-                if bar:
-                    bar.update(1)
+            with cluster_session(args, len(todo), "marking") as (client, tick):
+                futures = {client.submit(mark_one, item, item.pop("key"), str(out), params, run_id, 1, pure=False,
+                                         key=f"mark-{uuid.uuid4().hex}"): item for item in todo}
+                for f in as_completed(futures):
+                    item = futures[f]
+                    try:
+                        rec = f.result()
+                    except Exception as e:  # the worker died on this model (KilledWorker) or the task could not run
+                        rec = dict(path=item["rel"], source=item["source"], key_id=item["key_id"], run=run_id,
+                                   status="error", error=f"{type(e).__name__}: {e}", error_type=type(e).__name__)
+                    ledger.append(rec)
+                    tick()
         except KeyboardInterrupt:
             print("\nhwm-catalogue: interrupted; the ledger holds every model finished, rerun to resume",
                   file=sys.stderr)
             status = 130
-        finally:
-            if bar:
-                bar.close()
-            client.close()
-            if cluster is not None:
-                cluster.close()
     if retried and status is None:
         ledger.compact()
     ledger.close()
@@ -503,6 +508,8 @@ def summarize(ledger: Ledger, items: list, duplicates: bool = False) -> int:
 
 def cmd_extract(args) -> int:
     from distributed import as_completed
+    if not Path(args.ledger).is_file():
+        raise SystemExit(f"hwm-catalogue: {args.ledger}: no such ledger (hwm-catalogue mark writes OUT/ledger.jsonl)")
     ledger = read_ledger(Path(args.ledger))
     keys_all = load_keys(args.keys)
     key_ids = sorted({r["key_id"] for r in ledger.values() if r.get("status") == "marked"})
@@ -521,10 +528,8 @@ def cmd_extract(args) -> int:
         p = Path(s)
         suspects += [str(q) for q in sorted(p.rglob("*")) if is_mesh(q) and RECORDS_DIR not in q.parts] if p.is_dir() else [str(p)]
     params = parse_params(args.param)
-    client, cluster = connect(args)
-    bar = progress_bar(len(suspects), not args.quiet, "scanning")
     lines = []
-    try:
+    with cluster_session(args, len(suspects), "scanning") as (client, tick):
         futures = {client.submit(scan_one, s, keys, params, 1, pure=False, key=f"scan-{uuid.uuid4().hex}"): s
                    for s in suspects}
         for f in as_completed(futures):
@@ -539,14 +544,7 @@ def cmd_extract(args) -> int:
                 models += [dict(path=m, key_id=hit["key_id"]) for m in by_payload.get((hit["key_id"], read), [])]
             lines.append(dict(suspect=s, found=bool(found), models=models, readings=found, keys_tried=len(keys),
                               error=error))
-            if bar:
-                bar.update(1)
-    finally:
-        if bar:
-            bar.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
+            tick()
     lines.sort(key=lambda r: r["suspect"])
     text = "".join(json.dumps(r, sort_keys=True) + "\n" for r in lines)
     if args.report:
