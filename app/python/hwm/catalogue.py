@@ -502,7 +502,8 @@ def summarize(ledger: Ledger, items: list, duplicates: bool = False) -> int:
     recs = [ledger.held[i["rel"]] for i in items if i["rel"] in ledger.held]
     marked = sum(1 for r in recs if r.get("status") == "marked")
     failed = len(recs) - marked + (1 if duplicates else 0)
-    print(f"hwm-catalogue: {marked} marked, {failed} failed (their errors are in {ledger.path})", file=sys.stderr)
+    print(f"hwm-catalogue: {marked} marked, {failed} failed" +
+          (f" (their errors are in {ledger.path})" if failed else f"; the ledger is {ledger.path}"), file=sys.stderr)
     return 0 if failed == 0 else 1
 
 
