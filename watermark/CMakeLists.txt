@@ -10,6 +10,10 @@ add_library(hwm_watermark STATIC
   core/mesh_diagnosis.cpp
   io/atomic_file.cpp
   io/mesh_io.cpp
+  io/read_off.cpp
+  io/read_obj.cpp
+  io/read_ply.cpp
+  io/read_stl.cpp
   io/mesh_asset.cpp
   io/weld.cpp
   io/gltf_io.cpp
