@@ -290,6 +290,7 @@ def test_a_manifest_of_what_users_write(tmp_path):
     out = tmp_path / "out"
     p = run_catalogue("mark", manifest, "--out", out, "--keys", keys, "--workers", 1, "--quiet")
     assert p.returncode == 1 and "src/m0.off: named twice (rows 1 and 4); only the first is marked" in p.stderr, p.stderr
+    assert "6 marked, 0 failed; the ledger is" in p.stderr and "1 duplicate row not marked (above)" in p.stderr
     lines = ledger(out / "ledger.jsonl")
     by = {r["path"]: r for r in lines}
     assert len(lines) == len(by) == 6
@@ -335,6 +336,9 @@ def test_what_is_refused_before_any_model_is_sent(catalogue, tmp_path):
     assert p.returncode != 0 and "missing.csv: no such folder or manifest" in p.stderr
     p = run_catalogue("mark", src, "--out", src, "--keys", keys, "--quiet")
     assert p.returncode != 0 and "is the source folder" in p.stderr
+    p = run_catalogue("mark", src, "--out", tmp_path / "o5", "--keys", keys, "--quiet", "--scheduler",
+                      "tcp://127.0.0.1:9", "--connect-timeout", "2")
+    assert p.returncode != 0 and "cannot reach the scheduler" in p.stderr and "Traceback" not in p.stderr, p.stderr
     p = run_catalogue("mark", src, "--out", tmp_path / "o4", "--keys", keys, "--param", "epsilon_rob=-1", "--quiet")
     assert p.returncode != 0 and "--param" in p.stderr and "epsilon" in p.stderr
     assert not (tmp_path / "o4" / "ledger.jsonl").exists() or not ledger(tmp_path / "o4" / "ledger.jsonl")

@@ -206,7 +206,7 @@ def normalize(mesh, faces=None, *, out=None, **options) -> Result:
     name = inputs.add(mesh, faces)
     r, report = _run("normalize", [name, _os.fspath(out) if out else _MEMORY] + _options(options), inputs,
                      as_json=False)
-    report["text"] = report["text"].replace(_MEMORY, "memory")
+    report["text"] = report["text"].replace("wrote " + _MEMORY, "normalized in memory")
     return Result(r["output"], report, inputs.first_file)
 
 

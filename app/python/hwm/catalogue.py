@@ -363,7 +363,11 @@ class Ledger:
 def connect(args):
     from distributed import Client, LocalCluster
     if args.scheduler:
-        return Client(args.scheduler), None
+        try:
+            return Client(args.scheduler, timeout=f"{args.connect_timeout}s"), None
+        except (OSError, TimeoutError) as e:
+            raise SystemExit(f"hwm-catalogue: --scheduler {args.scheduler}: cannot reach the scheduler ({e}); start "
+                             "it with dask-scheduler (docs/catalogue.md), or leave --scheduler out for a local cluster")
     cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None,
                            silence_logs=40)
     return Client(cluster), cluster
@@ -495,16 +499,18 @@ def cmd_mark(args) -> int:
     ledger.close()
     for message in duplicates:
         print(f"hwm-catalogue: error: {message}", file=sys.stderr)
-    return status if status is not None else summarize(ledger, unique, bool(duplicates))
+    return status if status is not None else summarize(ledger, unique, len(duplicates))
 
 
-def summarize(ledger: Ledger, items: list, duplicates: bool = False) -> int:
+def summarize(ledger: Ledger, items: list, duplicates: int = 0) -> int:
     recs = [ledger.held[i["rel"]] for i in items if i["rel"] in ledger.held]
     marked = sum(1 for r in recs if r.get("status") == "marked")
-    failed = len(recs) - marked + (1 if duplicates else 0)
+    failed = len(recs) - marked
     print(f"hwm-catalogue: {marked} marked, {failed} failed" +
-          (f" (their errors are in {ledger.path})" if failed else f"; the ledger is {ledger.path}"), file=sys.stderr)
-    return 0 if failed == 0 else 1
+          (f" (their errors are in {ledger.path})" if failed else f"; the ledger is {ledger.path}") +
+          (f"; {duplicates} duplicate row{'s' if duplicates > 1 else ''} not marked (above)" if duplicates else ""),
+          file=sys.stderr)
+    return 0 if failed == 0 and not duplicates else 1
 
 
 def cmd_extract(args) -> int:
@@ -564,6 +570,8 @@ def main(argv=None) -> int:
 
     def cluster_options(p):
         p.add_argument("--scheduler", help="a running Dask scheduler (tcp://HOST:8786); default: a local cluster")
+        p.add_argument("--connect-timeout", type=float, default=30, metavar="S",
+                       help="seconds to wait for --scheduler before giving up (default 30)")
         p.add_argument("--workers", type=int, default=max(1, os.cpu_count() or 1),
                        help="worker processes of the local cluster (default: one per core)")
         p.add_argument("--keys", help="key file: a JSON object {key_id: passphrase} or lines key_id=passphrase "
