@@ -14,6 +14,10 @@ check "attack --region-out lists the region" test "$(wc -l < "$T/region.txt")" -
 check "attack without an attack exits non-zero" test $? -ne 0
 "$HWM" attack "$T/marked.off" "$T/x.off" --local-noise 0.01 --center 99999999 --radius 0.1 > /dev/null 2> "$T/err.txt"
 check "attack with a bad centre names it" grep -q -- "--center 99999999 is out of range" "$T/err.txt"
+"$HWM" attack "$T/marked.off" "$T/x.off" --noise -2 > /dev/null 2> "$T/err.txt"
+check "a negative noise is refused by name, not taken for no attack" grep -q -- "--noise and --local-noise must not be negative" "$T/err.txt"
+"$HWM" attack "$T/marked.off" "$T/x.off" --crop -0.5 > /dev/null 2> "$T/err.txt"
+check "a negative crop is refused by name" grep -q -- "--crop takes a fraction" "$T/err.txt"
 "$HWM" attack "$T/marked.off" "$T/marked.off" --noise 0.001 > /dev/null 2> "$T/err.txt"
 check "attack refuses to overwrite its input" grep -q "refusing to overwrite" "$T/err.txt"
 "$HWM" attack "$T/marked.off" "$T/s30.off" --smooth 30 > /dev/null

@@ -114,10 +114,12 @@ void reorder(Mesh& mesh, std::uint64_t seed, std::vector<int>* source) {
   mesh = std::move(out);
 }
 
+// Any value given counts, a negative one too: apply_attacks then refuses it by name, where "no attack given"
+// would hide the mistake.
 bool AttackOptions::any() const {
-  return reorder || similarity || similarity_given || noise > 0 || smooth > 0 || quantize > 0 || local_noise > 0 ||
-         local_pull != 0 || local_rotate != 0 || crop > 0 || simplify > 0 || cluster > 0 || quadric > 0 ||
-         !subdivide.empty() || precision > 0;
+  return reorder || similarity || similarity_given || noise != 0 || smooth != 0 || quantize != 0 || local_noise != 0 ||
+         local_pull != 0 || local_rotate != 0 || crop != 0 || simplify != 0 || cluster != 0 || quadric != 0 ||
+         !subdivide.empty() || precision != 0;
 }
 
 namespace {
