@@ -10,9 +10,9 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <sstream>
 #include <cmath>
 #include <cstring>
-#include <sstream>
 #include <exception>
 #include <functional>
 #include <future>
@@ -352,6 +352,10 @@ PYBIND11_MODULE(_hwm, m) {
   m.def("write", &py_write, py::arg("path"), py::arg("vertices"), py::arg("faces"), py::arg("colors"), py::arg("precision"),
         py::arg("binary"), py::arg("like"));
   m.def("memory_output", [] { return std::string(cli::kMemoryOutput); });
+  m.def("write_file_atomically", [](const std::string& path, const std::string& content) {
+    py::gil_scoped_release release;
+    write_file_atomically(path, content);
+  }, py::arg("path"), py::arg("content"));
   m.def("set_threads", [](int n) {
     // hwm's parallel loops run on TBB: a process that runs one mesh per core (a Dask worker) limits them.
     static std::unique_ptr<tbb::global_control> control;

@@ -157,10 +157,8 @@ def _run(command: str, args: list, inputs: _Inputs, progress: Progress = None, a
     for w in r["warnings"]:
         _warnings.warn(w, HwmWarning, stacklevel=3)
     report = _json.loads(r["printed"]) if as_json else {"text": r["printed"]}
-    if isinstance(report, dict):
-        for field in ("output",):
-            if report.get(field) == _MEMORY:
-                report[field] = None
+    if isinstance(report, dict) and report.get("output") == _MEMORY:
+        report["output"] = None
     return r, report
 
 

@@ -28,7 +28,6 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 import time
 import uuid
 from pathlib import Path
@@ -195,20 +194,10 @@ def sha256_file(path: str) -> str:
 
 
 def write_atomically(path: Path, text: str) -> None:
+    """hwm's own atomic write (a temporary file in the folder, synced, renamed over `path`), folders made first."""
+    from hwm import _hwm
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    _hwm.write_file_atomically(str(path), text)
 
 
 def record_path(out: Path, rel: str) -> Path:
@@ -244,8 +233,8 @@ def mark_one(item: dict, key: Secret, out_dir: str, params: dict, run_id: str, t
     rec["time_s"] = round(time.perf_counter() - t0, 4)
     try:
         write_atomically(record_path(out, item["rel"]), json.dumps(rec, sort_keys=True))
-    except OSError as e:  # the line still reaches the ledger through the client
-        rec["record_error"] = f"{record_path(out, item['rel'])}: {e.strerror}"
+    except Exception as e:  # the line still reaches the ledger through the client
+        rec["record_error"] = str(e)
     return rec
 
 
