@@ -2,6 +2,7 @@
 add_library(hwm_cli STATIC
   cli/args.cpp
   cli/command_context.cpp
+  cli/command_table.cpp
   cli/info.cpp
   cli/params.cpp
   cli/watermark_commands.cpp

@@ -16,79 +16,13 @@
 
 #include "batch/batch.h"
 #include "cli/args.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "viewer/prefs.h"
 #include "viewer/viewer.h"
 
 namespace {
-
-const char* kUsage =
-    "usage: hwm [FILE] [--size WxH] [--ui-scale S] [--script ACTIONS.json [--script-report OUT.json]]   open the viewer\n"
-    "       hwm --batch JOB.json [--out DIR] [--quiet]   headless job through OSMesa (docs/batch.md)\n"
-    "       hwm COMMAND ...\n"
-    "  info FILE [--json] [--max-levels N]          mesh and multiresolution statistics\n"
-    "  normalize IN OUT [--precision N]             centre and scale into the unit sphere\n"
-    "  embed IN OUT --key K [...]                    embed robust / high-capacity / fragile marks\n"
-    "  extract IN --key K [--reference REF] [...]    extract the marks (with REF: informed, any connectivity)\n"
-    "  verify IN --key K [--map OUT.ply]             fragile authentication map\n"
-    "  attack IN OUT --<attack> ... [--seed S]       apply an attack\n"
-    "  metrics A B [--json] [--sampling metro|area]   Hausdorff, MRMS (Metro-style), MSDM, MSDM2\n"
-    "  eval MESH --key K --out DIR [--roc-runs N]     attack grid, Tables III-VI, ROC\n"
-    "  remesh IN OUT --base-vertices N|auto --levels J   semiregular remeshing of any manifold mesh\n"
-    "  stress-shapes OUT_DIR [--only NAME,...]       write the remesher's stress catalogue (docs/remesh.md)\n"
-    "  params [--markdown | --json]                 every parameter: option, key, range, default, meaning\n"
-    "  fp-trial MESH --trials N                     wrong-key extractions: the robust detector's false positives\n"
-    "Common options: --json, --triangulate, --precision N, --params FILE.json, --key-file FILE,\n"
-    "  --primitive N (glTF), --no-weld, --weld-tolerance D\n"
-    "Formats: OBJ, OFF, PLY, STL (read), .gz of the first three (read), glTF 2.0 .gltf/.glb with Draco\n"
-    "See docs/cli.md for every option.\n";
-
-// `hwm COMMAND --help`: the command's synopsis (docs/cli.md has every option).
-const char* command_help(const std::string& cmd) {
-  if (cmd == "info") return "hwm info FILE [--json] [--max-levels N] [--triangulate]\n";
-  if (cmd == "normalize") return "hwm normalize IN OUT [--precision N] [--binary] [--triangulate]\n";
-  if (cmd == "embed")
-    return "hwm embed IN OUT --key K | --key-file F [--robust HEX | --robust-text S] [--hc-text S | --hc-file F]\n"
-           "          [--fragile] [--precision N] [--params FILE.json] [--save-params FILE.json] [--json]\n"
-           "          [--sync length|topology] [--ecc none|check|conv] [--soft-decoding | --hard-decoding] [--paper]\n"
-           "          [--robust-primitive norm|smoothed] [--robust-rings N]\n"
-           "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--hc-level H] [--G G] [--epsilon-hc E]\n"
-           "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
-           "          [--storage default|exact|float32|digits:N|decimals:N]\n"
-           "          [--max-levels J] [--binary] [--draco-bits N] [--recompute-normals] [--primitive N]\n";
-  if (cmd == "extract")
-    return "hwm extract IN --key K [--expect-robust HEX] [--robust-bits R] [--params FILE.json] [--json] [robust options]\n"
-           "          [--unsmooth N] [--unsmooth-lambda L] [--primitive N] [--no-weld] [--weld-tolerance D]\n"
-           "hwm extract SUSPECT --key K --reference REF [...]   informed: SUSPECT of any connectivity, REF the owner's\n"
-           "          semiregular mesh (watermarked or original); docs/informed.md\n";
-  if (cmd == "verify") return "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--fragile-tolerance D] [--storage S] [--paper] [--json]\n";
-  if (cmd == "attack")
-    return "hwm attack IN OUT [--reorder] [--similarity | --rotate-axis X,Y,Z --rotate-deg D --translate X,Y,Z --scale S]\n"
-           "          [--noise A [--noise-kind uniform|gaussian|binary]] [--smooth N [--lambda L]]\n"
-           "          [--quantize B [--quantize-mode center|bbox]] [--precision N]\n"
-           "          [--local-noise A | --local-pull D | --local-rotate DEG] --center VERTEX --radius R [--vertices I,J,...]\n"
-           "          [--crop F] [--simplify RATIO] [--cluster F] [--quadric R] [--subdivide midpoint|loop] [--seed S] [--region-out FILE] [--json]\n";
-  if (cmd == "metrics") return "hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]\n";
-  if (cmd == "eval")
-    return "hwm eval MESH --key K --out DIR [--robust HEX] [--hc-text S] [--roc-runs N] [--no-roc] [--no-benchmark]\n"
-           "          [--paper] [--no-compare] [--no-informed] [--samples N] [--threads N] [--quiet] [watermark parameters]\n";
-  if (cmd == "remesh")
-    return "hwm remesh IN OUT --base-vertices N|auto --levels J [--passes N] [--relax-rounds N] [--coverage-rounds N]\n"
-           "          [--iterations N] [--repair-rounds N] [--angle-rounds N] [--coverage W] [--relaxation W]\n"
-           "          [--max-hd PERCENT] [--max-rms PERCENT] [--min-angle DEG] [--max-flipped N] [--budget S]\n"
-           "          [--allow-missed] [--no-propose] [--normalize] [--precision N] [--json]\n"
-           "          a missed target writes nothing (exit 3) and proposes the base size that meets them all\n";
-  if (cmd == "stress-shapes")
-    return "hwm stress-shapes OUT_DIR [--only NAME,...] [--precision N] [--binary] [--json]   write the catalogue as OFF files\n"
-           "hwm stress-shapes --list [--json]   the shapes and what each stresses\n";
-  if (cmd == "params") return "hwm params [--markdown | --json]   the parameter table (docs/parameters.md)\n";
-  if (cmd == "fp-trial")
-    return "hwm fp-trial MESH [--trials N] [--first K] [--robust-bits R] [--params FILE.json] [robust options] [--json]\n"
-           "          blind robust extraction with N keys that did not mark MESH (\"hwm fp-trial K\" ...), every\n"
-           "          hypothesis on; exit 1 when any reports an intact payload (docs/robust_sync.md)\n";
-  return nullptr;
-}
 
 // The heap grows in steps of up to 2 GiB of address space (half the machine's memory at most, a quarter of an
 // address-space limit; no memory until touched), advised for transparent huge pages: a command touches tens
@@ -118,7 +52,7 @@ void huge_page_heap() {
 
 int main(int argc, char** argv) {
   if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
-    std::fputs(kUsage, stdout);
+    std::fputs(hwm::cli::usage_text().c_str(), stdout);
     return 0;
   }
   if (argc >= 2 && !std::strcmp(argv[1], "--version")) {
@@ -137,17 +71,17 @@ int main(int argc, char** argv) {
   const bool viewer = cmd.empty() || cmd.rfind("--", 0) == 0 || cmd.find('.') != std::string::npos ||
                       cmd.find('/') != std::string::npos;
   auto who = [&] { return viewer && cmd != "--batch" ? std::string("hwm") : "hwm " + cmd; };
-  if (argc >= 3 && command_help(cmd))
+  if (argc >= 3 && (hwm::cli::is_command(cmd) || cmd == "--batch"))
     for (int i = 2; i < argc; ++i)
       if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-        std::fputs(command_help(cmd), stdout);
+        std::fputs(hwm::cli::command_help(cmd).c_str(), stdout);
         return 0;
       }
   try {
     using namespace hwm::cli;
     if (cmd == "--batch") {
       Args args(argc, argv, 2, {"quiet"});
-      if (args.positionals().size() != 1) throw hwm::InvalidParameter("usage: hwm --batch JOB.json [--out DIR] [--quiet]");
+      if (args.positionals().size() != 1) throw usage_error("--batch");
       const std::string out = args.get_or("out", "");
       const bool quiet = args.flag("quiet");
       args.finish();
@@ -184,7 +118,8 @@ int main(int argc, char** argv) {
     if (cmd == "stress-shapes") return cmd_stress_shapes(argc, argv);
     if (cmd == "fp-trial") return cmd_fp_trial(argc, argv);
     if (cmd == "params") return cmd_params(argc, argv);
-    std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+    if (cmd == "help") return cmd_help(argc, argv);
+    std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), usage_text().c_str());
     return 2;
   } catch (const hwm::InvalidParameter& e) {
     std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());

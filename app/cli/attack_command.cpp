@@ -5,6 +5,7 @@
 
 #include "cli/attack_params.h"
 #include "cli/command_context.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -17,10 +18,7 @@ int cmd_attack(int argc, char** argv) {
   flags.insert({"json", "triangulate", "binary"});
   Args args(argc, argv, 2, flags);
   if (args.positionals().size() != 2)
-    throw InvalidParameter("usage: hwm attack IN OUT [--reorder] [--similarity] [--noise A] [--smooth N [--lambda L]] "
-                         "[--quantize B [--quantize-mode center|bbox]] [--precision N] [--local-noise A | --local-pull D "
-                         "| --local-rotate DEG --center VERTEX --radius R] [--crop F] [--simplify RATIO] [--cluster F] [--quadric R] "
-                         "[--subdivide midpoint|loop] [--seed S]");
+    throw usage_error("attack");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
   const AttackOptions a = parse_attack(args);

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "batch/eval_report.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "cli/params.h"
 #include "core/error.h"
@@ -12,7 +13,7 @@ namespace hwm::cli {
 int cmd_eval(int argc, char** argv) {
   Args args(argc, argv, 2, {"no-roc", "no-benchmark", "quiet", "triangulate", "paper", "soft-decoding", "hard-decoding", "no-compare", "no-informed"});
   if (args.positionals().size() != 1)
-    throw InvalidParameter("usage: hwm eval MESH --key K --out DIR [--roc-runs N] [--no-roc] [--no-benchmark] [--no-informed] [--threads N] [parameters]");
+    throw usage_error("eval");
   const std::string in = args.positionals()[0];
   CliParams p = parse_params(args);
   EvalOptions o;

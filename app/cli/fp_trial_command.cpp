@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "cli/params.h"
 #include "core/error.h"
@@ -21,7 +22,7 @@ using nlohmann::json;
 
 int cmd_fp_trial(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "soft-decoding", "hard-decoding", "paper"});
-  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm fp-trial MESH --trials N [--first K] [--json]");
+  if (args.positionals().size() != 1) throw usage_error("fp-trial");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
   const CliParams p = parse_params(args);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/command_context.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/mesh_diagnosis.h"
@@ -306,7 +307,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
 // `hwm info` describes every file it can parse and exits 0; only a file it cannot parse is an error.
 int cmd_info(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate"});
-  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm info FILE [--json] [--max-levels N]");
+  if (args.positionals().size() != 1) throw usage_error("info");
   const std::string path = args.positionals()[0];
   const bool json = args.flag("json");
   AnalysisOptions ao;
@@ -326,7 +327,7 @@ int cmd_info(int argc, char** argv) {
 
 int cmd_normalize(int argc, char** argv) {
   Args args(argc, argv, 2, {"triangulate", "binary"});
-  if (args.positionals().size() != 2) throw InvalidParameter("usage: hwm normalize IN OUT [--precision N]");
+  if (args.positionals().size() != 2) throw usage_error("normalize");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const ReadOptions ro = read_options(args);
   WriteOptions wo = write_options(args);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/command_context.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/stopwatch.h"
@@ -17,7 +18,7 @@ namespace hwm::cli {
 int cmd_metrics(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "no-msdm2"});
   if (args.positionals().size() != 2)
-    throw InvalidParameter("usage: hwm metrics A B [--sampling metro|area] [--samples N] [--threads N] [--no-msdm2] [--msdm-stabiliser K] [--json]");
+    throw usage_error("metrics");
   const std::string pa = args.positionals()[0], pb = args.positionals()[1];
   const bool as_json = args.flag("json");
   const bool want_msdm2 = !args.flag("no-msdm2");

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "schemes/parameters.h"
@@ -25,7 +26,7 @@ const char* type_name(ParamSpec::Type t) {
 
 int cmd_params(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "markdown"});
-  if (!args.positionals().empty()) throw InvalidParameter("usage: hwm params [--markdown | --json]");
+  if (!args.positionals().empty()) throw usage_error("params");
   const bool as_json = args.flag("json"), markdown = args.flag("markdown");
   args.finish();
   if (markdown) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli/command_context.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/mesh_stats.h"
@@ -51,7 +52,7 @@ std::string joined(const std::vector<std::string>& v) {
 int cmd_remesh(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize", "allow-missed", "no-propose"});
   if (args.positionals().size() != 2)
-    throw InvalidParameter("usage: hwm remesh IN OUT --base-vertices N|auto --levels J [--normalize] [--json]");
+    throw usage_error("remesh");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
   RemeshOptions o;
@@ -174,13 +175,13 @@ int cmd_stress_shapes(int argc, char** argv) {
   nlohmann::json j = nlohmann::json::array();
   std::ostringstream s;
   if (list) {
-    if (!args.positionals().empty()) throw InvalidParameter("usage: hwm stress-shapes --list | OUT_DIR [--only NAME,...]");
+    if (!args.positionals().empty()) throw usage_error("stress-shapes");
     for (const StressShape& c : chosen) {
       j.push_back({{"name", c.name}, {"kind", c.kind}, {"held_out", c.held_out}});
       s << c.name << ": " << c.kind << "\n";
     }
   } else {
-    if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm stress-shapes OUT_DIR [--only NAME,...] [--list]");
+    if (args.positionals().size() != 1) throw usage_error("stress-shapes");
     const std::string dir = args.positionals()[0];
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);

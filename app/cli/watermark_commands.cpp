@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "cli/command_context.h"
+#include "cli/command_table.h"
 #include "cli/commands.h"
 #include "cli/params.h"
 #include "core/error.h"
@@ -84,7 +85,7 @@ int cmd_embed(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "fragile", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper",
                             "recompute-normals"});
   if (args.positionals().size() != 2)
-    throw InvalidParameter("usage: hwm embed IN OUT --key K [--robust HEX | --robust-text S] [--hc-text S | --hc-file F] [--fragile]");
+    throw usage_error("embed");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);
@@ -518,7 +519,7 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
 
 int cmd_extract(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "soft-decoding", "hard-decoding", "paper"});
-  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm extract IN --key K [--reference REF] [--expect-robust HEX] [--json]");
+  if (args.positionals().size() != 1) throw usage_error("extract");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);
@@ -635,7 +636,7 @@ int cmd_extract(int argc, char** argv) {
 
 int cmd_verify(int argc, char** argv) {
   Args args(argc, argv, 2, {"json", "triangulate", "binary", "soft-decoding", "hard-decoding", "paper"});
-  if (args.positionals().size() != 1) throw InvalidParameter("usage: hwm verify IN --key K [--map OUT.ply] [--json]");
+  if (args.positionals().size() != 1) throw usage_error("verify");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
   CliParams p = parse_params(args);
