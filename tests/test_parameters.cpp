@@ -192,6 +192,10 @@ TEST(ParameterTable, EveryParserRefusesEveryOutOfRangeValueByName) {
         f();
       } catch (const InvalidParameter& e) {
         EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << what << ": " << e.what();
+        // The error carries the refused field's path, ending in the parameter's key.
+        const std::string& f = e.field();
+        EXPECT_TRUE(f.size() >= p.key.size() && f.compare(f.size() - p.key.size(), p.key.size(), p.key) == 0)
+            << what << ": field '" << f << "'";
         return;
       }
       ADD_FAILURE() << what << ": accepted";

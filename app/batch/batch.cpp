@@ -43,8 +43,8 @@ void log(bool quiet, const std::string& s) {
 int remesh_int(const json& rj, const char* name, int fallback, const std::string& where) {
   try {
     return cli::json_int(rj, name, fallback, -1000000000, 1000000000);
-  } catch (const std::invalid_argument& e) {
-    throw InvalidParameter(where + ": remesh." + e.what());
+  } catch (const InvalidParameter& e) {
+    throw e.within(where, "remesh");
   }
 }
 
@@ -79,8 +79,8 @@ RemeshOptions remesh_options_from_json(const json& rj, const std::string& where,
     ro.max_hd = cli::json_number(rj, "max_hd_relative", ro.max_hd);
     ro.max_rms = cli::json_number(rj, "max_rms_relative", ro.max_rms);
     ab.budget_s = cli::json_number(rj, "budget_s", ab.budget_s);
-  } catch (const std::invalid_argument& e) {
-    throw InvalidParameter(where + ": remesh." + e.what());
+  } catch (const InvalidParameter& e) {
+    throw e.within(where, "remesh");
   }
   try {
     check_remesh_options(ro);
@@ -96,8 +96,8 @@ RemeshOptions remesh_options_from_json(const json& rj, const std::string& where,
 RenderSpec render_spec_at(const json& rj, const std::string& where) {
   try {
     return render_spec_from_json(rj);
-  } catch (const std::invalid_argument& e) {
-    throw InvalidParameter(where + ": " + e.what());
+  } catch (const InvalidParameter& e) {
+    throw e.within(where);
   } catch (const json::exception& e) {
     throw InvalidParameter(where + ": " + e.what());
   }
@@ -123,7 +123,13 @@ void move_long_lists(json& j, const std::string& pointer, json& lists) {
 // The job's watermark settings: "key", "params" and "embed".
 Settings settings_from_json(const json& job, const std::string& job_path) {
   Settings s;
-  if (job.contains("params")) cli::params_from_json(job["params"], s.params, job_path);
+  if (job.contains("params")) {
+    try {
+      cli::params_from_json(job["params"], s.params, job_path);
+    } catch (const InvalidParameter& e) {
+      throw e.under("params");
+    }
+  }
   if (job.contains("key")) {
     if (!job["key"].is_string()) throw InvalidParameter(job_path + ": \"key\" must be a string");
     s.key = job["key"].get<std::string>();
@@ -429,7 +435,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
       engine::Camera cam;
       try {
         cam = spec_camera(renderer, spec);
-      } catch (const std::invalid_argument& e) {
+      } catch (const std::invalid_argument& e) {  // engine/'s error: a saved camera it cannot take
         throw ParameterError(where + ": " + e.what());
       }
       const engine::Image img = renderer.render_offscreen(cam, spec.style, spec.width, spec.height, spec.transparent);

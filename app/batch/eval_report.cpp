@@ -103,8 +103,8 @@ void eval_options_from_json(const json& j, EvalOptions& o, const std::string& wh
     o.roc = j.value("roc", o.roc);
     o.roc_runs = cli::json_int(j, "roc_runs", o.roc_runs, 0, 1000000);
     o.threads = cli::json_int(j, "threads", o.threads, 0, 4096);
-  } catch (const std::invalid_argument& e) {
-    throw InvalidParameter(where + ": " + e.what());
+  } catch (const InvalidParameter& e) {
+    throw e.within(where);
   }
   if (j.contains("benchmark")) o.grid = default_grid(j["benchmark"].get<bool>());
   if (!j.value("informed", true)) o.connectivity.clear();

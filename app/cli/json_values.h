@@ -1,14 +1,15 @@
 // Numbers read from JSON inputs (batch jobs, GUI scripts, render and eval options) with their range checked
 // before any conversion: nlohmann's get<int>() and get<float>() cast a double, and a cast of 1e300 to int
-// or float is undefined (fuzz_batch found one). Each throws std::invalid_argument naming the field.
+// or float is undefined (fuzz_batch found one). Each throws InvalidParameter naming the field (its path too).
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 #include <string>
+
+#include "core/error.h"
 
 namespace hwm::cli {
 
@@ -18,8 +19,9 @@ inline int json_int(const nlohmann::json& j, const char* key, int fallback, int 
   const nlohmann::json& v = j[key];
   const double x = v.is_number() ? v.get<double>() : std::nan("");
   if (!(x == std::floor(x) && x >= lo && x <= hi))
-    throw std::invalid_argument(std::string(key) + " must be an integer from " + std::to_string(lo) + " to " +
-                                std::to_string(hi) + ", not " + v.dump());
+    throw InvalidParameter(std::string(key) + " must be an integer from " + std::to_string(lo) + " to " +
+                               std::to_string(hi) + ", not " + v.dump(),
+                           key);
   return static_cast<int>(x);
 }
 
@@ -27,7 +29,7 @@ inline int json_int(const nlohmann::json& j, const char* key, int fallback, int 
 inline float json_float(const nlohmann::json& v, const std::string& what) {
   const double x = v.is_number() ? v.get<double>() : std::nan("");
   if (!(std::abs(x) <= std::numeric_limits<float>::max()))
-    throw std::invalid_argument(what + " must be a finite number, not " + v.dump());
+    throw InvalidParameter(what + " must be a finite number, not " + v.dump(), what);
   return static_cast<float>(x);
 }
 
@@ -40,7 +42,7 @@ inline double json_number(const nlohmann::json& j, const char* key, double fallb
   if (!j.contains(key)) return fallback;
   const nlohmann::json& v = j[key];
   const double x = v.is_number() ? v.get<double>() : std::nan("");
-  if (!std::isfinite(x)) throw std::invalid_argument(std::string(key) + " must be a finite number, not " + v.dump());
+  if (!std::isfinite(x)) throw InvalidParameter(std::string(key) + " must be a finite number, not " + v.dump(), key);
   return x;
 }
 

@@ -26,15 +26,15 @@ nlohmann::json fragile_steps_to_json(const FragileSteps& s) {
 }
 
 FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string& source) {
-  if (!j.is_object()) throw InvalidParameter(source + ": fragile_steps must be an object");
+  if (!j.is_object()) throw InvalidParameter(source + ": fragile_steps must be an object", "fragile_steps");
   FragileSteps s;
   for (const auto& [k, v] : j.items()) {
     if (k == "storage") {
-      if (!v.is_string()) throw InvalidParameter(source + ": fragile_steps.storage must be a string");
+      if (!v.is_string()) throw InvalidParameter(source + ": fragile_steps.storage must be a string", "fragile_steps.storage");
       s.storage = v.get<std::string>();
       continue;
     }
-    if (!v.is_number()) throw InvalidParameter(source + ": fragile_steps." + k + " must be a number");
+    if (!v.is_number()) throw InvalidParameter(source + ": fragile_steps." + k + " must be a number", "fragile_steps." + k);
     const double x = v.get<double>();
     if (k == "delta_theta") s.delta_theta = x;
     else if (k == "delta_r") s.delta_r = x;
@@ -44,13 +44,14 @@ FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string&
     else if (k == "tolerance") s.tolerance = x;
     else if (k == "coordinate_error") s.coordinate_error = x;
     else if (k == "tolerance_class") s.tolerance_class = static_cast<int>(x);  // informative
-    else throw InvalidParameter(source + ": unknown key fragile_steps." + k);
+    else throw InvalidParameter(source + ": unknown key fragile_steps." + k, "fragile_steps." + k);
   }
   const bool ok = s.rho > 0 ? s.lattice_step > 0 && std::isfinite(s.lattice_step)
                              : s.rho == 0 && s.delta_theta > 0 && s.delta_r > 0 && std::isfinite(s.delta_r);
   if (!ok || !(s.ratio_bin > 0) || !std::isfinite(s.ratio_bin) || !std::isfinite(s.rho))
     throw InvalidParameter(source + ": fragile_steps needs rho >= 0, a positive ratio_bin, and a positive lattice_step "
-                                  "(rho > 0) or positive delta_theta and delta_r (rho = 0)");
+                                  "(rho > 0) or positive delta_theta and delta_r (rho = 0)",
+                           "fragile_steps");
   return s;
 }
 
@@ -60,24 +61,26 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
     if (k == "fragile_steps") {
       try {
         p.wm.fragile.steps = fragile_steps_from_json(v, source);
+      } catch (const InvalidParameter&) {
+        throw;
       } catch (const ParameterError& e) {
-        throw InvalidParameter(e.what());
+        throw InvalidParameter(e.what(), "fragile_steps");
       }
       continue;
     }
     const ParamSpec* spec = find_parameter(k);
-    if (!spec) throw InvalidParameter(source + ": unknown parameter '" + k + "' (see docs/parameters.md)");
+    if (!spec) throw InvalidParameter(source + ": unknown parameter '" + k + "' (see docs/parameters.md)", k);
     switch (spec->type) {
       case ParamSpec::Type::kChoice:
-        if (!v.is_string()) throw InvalidParameter(source + ": " + k + " must be " + parameter_range(*spec) + " (a string), not " + v.dump());
+        if (!v.is_string()) throw InvalidParameter(source + ": " + k + " must be " + parameter_range(*spec) + " (a string), not " + v.dump(), k);
         set_parameter_text(p, *spec, v.get<std::string>(), source);
         break;
       case ParamSpec::Type::kBool:
-        if (!v.is_boolean()) throw InvalidParameter(source + ": " + k + " must be true or false, not " + v.dump());
+        if (!v.is_boolean()) throw InvalidParameter(source + ": " + k + " must be true or false, not " + v.dump(), k);
         set_parameter(p, *spec, v.get<bool>() ? 1 : 0, source);
         break;
       default:
-        if (!v.is_number()) throw InvalidParameter(source + ": " + k + " must be " + parameter_range(*spec) + ", not " + v.dump());
+        if (!v.is_number()) throw InvalidParameter(source + ": " + k + " must be " + parameter_range(*spec) + ", not " + v.dump(), k);
         set_parameter(p, *spec, v.get<double>(), source);
     }
   }

@@ -312,8 +312,19 @@ PYBIND11_MODULE(_hwm, m) {
   py::register_exception<NotSemiregularError>(m, "NotSemiregularError", mesh_error.ptr());
   auto parameter = py::register_exception<ParameterError>(m, "ParameterError", base.ptr());
   // The caller's mistake, as a ValueError is in Python (the command line exits 2 for it).
-  py::register_exception<InvalidParameter>(m, "InvalidParameter", py::make_tuple(parameter, py::handle(PyExc_ValueError)));
+  // Its `field` attribute is the path of what was refused ("epsilon_rob", "remesh.levels"), "" where unknown.
+  static py::exception<InvalidParameter> invalid(m, "InvalidParameter", py::make_tuple(parameter, py::handle(PyExc_ValueError)));
+  invalid.attr("field") = "";
   py::register_exception<Cancelled>(m, "Cancelled", base.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {  // tried before the ones above
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidParameter& e) {
+      py::object error = py::handle(invalid.ptr())(e.what());  // an instance (invalid() would raise it)
+      error.attr("field") = e.field();
+      PyErr_SetObject(invalid.ptr(), error.ptr());
+    }
+  });
 
   py::class_<PyMesh>(m, "Mesh", "A triangle mesh: vertices (n, 3) float64, faces (m, 3) int64, colors (n, 3) uint8 or None.")
       .def(py::init([](const py::handle& v, const py::handle& f, const py::object& c) {

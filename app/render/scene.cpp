@@ -1,6 +1,7 @@
 #include "render/scene.h"
 
 #include "cli/json_values.h"
+#include "core/error.h"
 
 #include <algorithm>
 #include <iterator>
@@ -66,15 +67,19 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
                                               "colorbar", "transparent", "width", "height", "camera", "yaw",
                                               "pitch", "zoom", "background", "light", "base_color"};
   for (const auto& [k, v] : j.items())
-    if (!known.count(k)) throw std::invalid_argument("unknown render option \"" + k + "\"");
+    if (!known.count(k)) throw InvalidParameter("unknown render option \"" + k + "\"", k);
   RenderSpec s;
   try {
     s.file = j.at("file").get<std::string>();
     s.version = j.value("version", s.version);
     s.map = j.value("map", s.map);
     static const std::set<std::string> maps(std::begin(kMapNames), std::end(kMapNames));
-    if (!maps.count(s.map)) throw std::invalid_argument("unknown map \"" + s.map + "\"");
-    s.style.colormap = engine::colormap_from_name(j.value("colormap", s.map == "authentication" ? "authentication" : "viridis"));
+    if (!maps.count(s.map)) throw InvalidParameter("unknown map \"" + s.map + "\"", "map");
+    try {
+      s.style.colormap = engine::colormap_from_name(j.value("colormap", s.map == "authentication" ? "authentication" : "viridis"));
+    } catch (const std::invalid_argument& e) {  // engine/'s error
+      throw InvalidParameter(e.what(), "colormap");
+    }
     if (s.map == "authentication") s.style.colormap = engine::Colormap::kAuthentication;
     if (j.contains("range")) {
       const auto& r = j["range"];
@@ -83,7 +88,7 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
       else if (r.is_array() && r.size() == 2) {
         s.range.mode = engine::ScalarRange::Mode::kFixed;
         s.range.lo = cli::json_float(r[0], "range[0]"), s.range.hi = cli::json_float(r[1], "range[1]");
-      } else throw std::invalid_argument("range must be \"auto\", \"symmetric\" or [lo, hi]");
+      } else throw InvalidParameter("range must be \"auto\", \"symmetric\" or [lo, hi]", "range");
     }
     s.style.flat = j.value("flat", false);
     s.style.wireframe = j.value("wireframe", false);
@@ -94,7 +99,7 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
     if (j.contains("camera")) s.camera = j["camera"];
     s.yaw = cli::json_float(j, "yaw", 0.0f), s.pitch = cli::json_float(j, "pitch", 0.0f);
     s.zoom = cli::json_float(j, "zoom", 1.0f);
-    if (!(s.zoom > 0)) throw std::invalid_argument("zoom must be positive");
+    if (!(s.zoom > 0)) throw InvalidParameter("zoom must be positive", "zoom");
     if (j.contains("background")) {
       const auto& b = j["background"];
       for (int k = 0; k < 3; ++k) s.style.background[k] = cli::json_float(b.at(k), "background");
@@ -105,11 +110,11 @@ RenderSpec render_spec_from_json(const nlohmann::json& j) {
     }
     if (j.contains("light")) {
       const std::string l = j["light"].get<std::string>();
-      if (l != "headlight" && l != "fixed") throw std::invalid_argument("light must be \"headlight\" or \"fixed\"");
+      if (l != "headlight" && l != "fixed") throw InvalidParameter("light must be \"headlight\" or \"fixed\"", "light");
       s.style.headlight = l == "headlight";
     }
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(e.what());
+    throw InvalidParameter(e.what());
   }
   s.style.scalars = s.map != "none" && !is_color_map(s.map);
   s.style.colors = is_color_map(s.map);

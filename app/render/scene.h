@@ -33,7 +33,7 @@ struct RenderSpec {
   nlohmann::json camera;       // a saved camera, or null to fit the mesh
   float yaw = 0, pitch = 0, zoom = 1;
 };
-// Throws std::invalid_argument naming the field.
+// Throws InvalidParameter naming the field (its path in field()).
 RenderSpec render_spec_from_json(const nlohmann::json& j);
 // Frames the renderer's mesh, then applies spec.camera or yaw / pitch / zoom.
 engine::Camera spec_camera(engine::MeshRenderer& r, const RenderSpec& spec);

@@ -46,14 +46,14 @@ struct Checker {
     if (!a.contains(f)) return;
     try {
       cli::json_float(a[f], f);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InvalidParameter& e) {
       fail(e.what());
     }
   }
   void integer(const char* f, int lo, int hi) const {
     try {
       cli::json_int(a, f, 0, lo, hi);
-    } catch (const std::invalid_argument& e) {
+    } catch (const InvalidParameter& e) {
       fail(e.what());
     }
   }
@@ -148,7 +148,7 @@ void check_viewer_script(const json& script, const std::string& where) {
         c.string("colormap", true);
         try {
           engine::colormap_from_name(a["colormap"].get<std::string>());
-        } catch (const std::invalid_argument& e) {
+        } catch (const std::invalid_argument& e) {  // engine/'s error
           c.fail(e.what());
         }
       }

@@ -129,8 +129,9 @@ def test_errors_carry_the_cli_messages(tmp_path):
     with pytest.raises(hwm.InvalidParameter, match="a key is required") as e:
         hwm.embed(v, f, robust=PAYLOAD)
     assert isinstance(e.value, ValueError) and isinstance(e.value, hwm.Error)
-    with pytest.raises(hwm.InvalidParameter, match="epsilon"):
+    with pytest.raises(hwm.InvalidParameter, match="epsilon") as e:
         hwm.embed(v, f, key=KEY, robust=PAYLOAD, epsilon_rob=-1)
+    assert e.value.field == "epsilon_rob"
     with pytest.raises(hwm.InvalidParameter, match="no-such-option"):
         hwm.embed(v, f, key=KEY, robust=PAYLOAD, no_such_option=3)
     with pytest.raises(hwm.ParameterError, match="nothing to embed"):

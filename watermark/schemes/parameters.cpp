@@ -71,9 +71,10 @@ std::string choice_list(const ParamSpec& p) {
   return list;
 }
 
-// The setters of choices throw this; set_parameter_text puts the place and the name in front.
-struct BadChoice {};
-[[noreturn]] void refuse_choice(const ParamSpec&, const std::string&, const std::string&) { throw BadChoice{}; }
+// A choice's setter refusing `value`; `where` is the place and the name ("FILE: --sync").
+[[noreturn]] void refuse_choice(const ParamSpec& p, const std::string& value, const std::string& where) {
+  throw InvalidParameter(where + " takes " + choice_list(p) + ", not '" + value + "'", p.key);
+}
 
 std::vector<ParamSpec> make_table() {
   using E = RobustOptions::Ecc;
@@ -176,8 +177,9 @@ std::vector<ParamSpec> make_table() {
                        try {
                          s.wm.fragile.storage = parse_storage(v, where);
                        } catch (const ParameterError& e) {
-                         if (v.rfind("digits:", 0) == 0 || v.rfind("decimals:", 0) == 0) throw InvalidParameter(e.what());
-                         throw BadChoice{};  // "NAME takes default, exact, ..., not 'v'"
+                         if (v.rfind("digits:", 0) == 0 || v.rfind("decimals:", 0) == 0)
+                           throw InvalidParameter(e.what(), "fragile_storage");
+                         refuse_choice(*find_parameter("fragile_storage"), v, where);
                        }
                      }));
   t.push_back(boolean("fragile_paper", "", "paper's fragile scheme",
@@ -256,9 +258,9 @@ std::string check_parameter(const ParamSpec& p, double v, const std::string& nam
 
 void set_parameter(ParameterSet& s, const ParamSpec& p, double v, const std::string& where, const std::string& name) {
   const std::string prefix = where.empty() ? "" : where + ": ";
-  if (p.type == Type::kChoice) throw InvalidParameter(prefix + display_name(p, name) + " takes " + parameter_range(p));
+  if (p.type == Type::kChoice) throw InvalidParameter(prefix + display_name(p, name) + " takes " + parameter_range(p), p.key);
   const std::string problem = check_parameter(p, v, name);
-  if (!problem.empty()) throw InvalidParameter(prefix + problem);
+  if (!problem.empty()) throw InvalidParameter(prefix + problem, p.key);
   p.set(s, v);
 }
 
@@ -266,22 +268,16 @@ void set_parameter_text(ParameterSet& s, const ParamSpec& p, const std::string& 
                         const std::string& name) {
   const std::string prefix = where.empty() ? "" : where + ": ";
   const std::string n = display_name(p, name);
-  if (p.type == Type::kChoice) {
-    try {
-      return p.set_text(s, text, prefix + n);
-    } catch (const BadChoice&) {
-      throw InvalidParameter(prefix + n + " takes " + choice_list(p) + ", not '" + text + "'");
-    }
-  }
+  if (p.type == Type::kChoice) return p.set_text(s, text, prefix + n);
   if (p.type == Type::kBool) {
     if (text == "true" || text == "1") return p.set(s, 1);
     if (text == "false" || text == "0") return p.set(s, 0);
-    throw InvalidParameter(prefix + n + " must be true or false, not '" + text + "'");
+    throw InvalidParameter(prefix + n + " must be true or false, not '" + text + "'", p.key);
   }
   double v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || end != text.data() + text.size() || text.empty())
-    throw InvalidParameter(prefix + n + " must be " + parameter_range(p) + ", not '" + text + "'");
+    throw InvalidParameter(prefix + n + " must be " + parameter_range(p) + ", not '" + text + "'", p.key);
   set_parameter(s, p, v, where, name);
 }
 
@@ -297,7 +293,8 @@ std::vector<std::pair<std::string, std::string>> parameter_problems(const Parame
 
 void validate_parameters(const ParameterSet& s, const std::string& where) {
   const auto problems = parameter_problems(s);
-  if (!problems.empty()) throw InvalidParameter(where.empty() ? problems[0].second : where + ": " + problems[0].second);
+  if (!problems.empty())
+    throw InvalidParameter(where.empty() ? problems[0].second : where + ": " + problems[0].second, problems[0].first);
 }
 
 void validate_parameters(const WatermarkParams& wm, const std::string& where) {
