@@ -12,6 +12,8 @@ add_library(hwm_cli STATIC
   cli/remesh_command.cpp
   cli/fp_trial_command.cpp
   cli/params_command.cpp
+  report/watermark_reports.cpp
+  report/remesh_report.cpp
   session/session.cpp
 )
 target_include_directories(hwm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

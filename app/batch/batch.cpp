@@ -22,6 +22,7 @@
 #include "remesh/remesher.h"
 #include "render/scene.h"
 #include "session/session.h"
+#include "report/reports.h"
 
 namespace hwm::app {
 
@@ -34,6 +35,16 @@ struct Version {
   Mesh mesh;
   std::map<std::string, std::vector<float>> fields;  // per-vertex maps available for renders
 };
+
+// The job summary's "embed": the embedding's report (report/reports.h) with the names this summary has
+// always used beside it ("bits": the robust frame's length, "edges").
+json embed_summary(const EmbedReport& r, double ms) {
+  json j = report::embed_json(r);
+  j["time_ms"] = ms;
+  j["robust"]["bits"] = r.robust_bits;
+  j["robust"]["edges"] = r.robust_edges;
+  return j;
+}
 
 void log(bool quiet, const std::string& s) {
   if (!quiet) std::fprintf(stderr, "hwm batch: %s\n", s.c_str());
@@ -279,7 +290,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     RemeshReport rr;
     loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params.wm, rr, null_progress(),
                          automatic ? &*automatic : nullptr);
-    summary["remesh"] = cli::remesh_to_json(rr, ro);
+    summary["remesh"] = report::remesh_json(rr, ro);
     summary["remesh"]["analysed_levels"] = loaded.stats.levels;
     summary["remesh"]["auto"] = automatic.has_value();
     if (!rr.targets_met()) {
@@ -318,7 +329,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     w.fields = displacement_maps(em.report);
     if (!loaded.texture.empty()) w.fields["texture"] = loaded.texture;  // the same vertices
     versions["original"].fields = w.fields;
-    summary["embed"] = embed_json(em.report, em.ms);
+    summary["embed"] = embed_summary(em.report, em.ms);
     if (job.contains("save_watermarked")) {
       const fs::path p = out_dir / job["save_watermarked"].get<std::string>();
       if (same_file(p.string(), input.string()))

@@ -10,9 +10,6 @@
 #include "cli/args.h"
 #include "core/mesh.h"
 #include "io/mesh_io.h"
-#include "informed/informed.h"
-#include "remesh/remesher.h"
-#include "schemes/hierarchical.h"
 
 namespace hwm::cli {
 
@@ -37,17 +34,6 @@ Mesh load_input(Args& args, const std::string& path);
 WriteOptions write_options(Args& args);
 // Writes OUT atomically; refuses to overwrite `input`.
 void save_output(const Mesh& mesh, const std::string& out, const std::string& input, const WriteOptions& wo);
-// The JSON of `hwm extract` (robust.bits / correlation / ber, high_capacity.text / hex / intact, fragile.*),
-// shared by --batch.
-nlohmann::json extraction_to_json(const Extraction& x, int robust_bits);
-nlohmann::json fragile_json(const FragileVerification& v, bool with_ids);
-// The JSON of `hwm extract SUSPECT --reference REF` (registration, robust), shared by --batch and the viewer.
-nlohmann::json informed_to_json(const InformedExtraction& x, int robust_bits);
-
-// The JSON of a remesh report (quality, level by level, the targets and what missed them, the sizes tried),
-// shared by `hwm remesh` and --batch.
-nlohmann::json remesh_to_json(const RemeshReport& r, const RemeshOptions& o);
-
 // Prints `text` to stdout, and with --json the JSON instead.
 void print(const std::string& text);
 

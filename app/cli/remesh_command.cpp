@@ -18,26 +18,9 @@
 #include "io/mesh_asset.h"
 #include "remesh/remesher.h"
 #include "remesh/stress_shapes.h"
+#include "report/reports.h"
 
 namespace hwm::cli {
-
-nlohmann::json remesh_to_json(const RemeshReport& r, const RemeshOptions& o) {
-  nlohmann::json levels = nlohmann::json::array();
-  for (const LevelQuality& q : r.level_quality)
-    levels.push_back({{"level", q.level}, {"vertices", q.vertices}, {"faces", q.faces}, {"min_angle_deg", q.min_angle_deg},
-                      {"max_aspect", q.max_aspect}, {"flipped", q.flipped}});
-  nlohmann::json tried = nlohmann::json::array();
-  for (const RemeshTry& t : r.tried)
-    tried.push_back({{"base_vertices", t.base_vertices}, {"hd_relative", t.hd_relative}, {"rms_relative", t.rms_relative},
-                     {"min_angle_deg", t.min_angle_deg}, {"flipped", t.flipped}, {"met", t.met}, {"time_ms", t.ms}});
-  return {{"base_vertices", r.base_vertices}, {"levels", r.levels}, {"vertices", r.vertices}, {"faces", r.faces},
-          {"hd", r.hd}, {"rms", r.rms}, {"hd_relative", r.hd_relative}, {"rms_relative", r.rms_relative},
-          {"min_angle_deg", r.min_angle_deg}, {"mean_min_angle_deg", r.mean_min_angle_deg}, {"max_aspect", r.max_aspect},
-          {"mean_aspect", r.mean_aspect}, {"flipped", r.flipped}, {"time_ms", r.ms}, {"level_quality", levels},
-          {"targets", {{"max_hd_relative", o.max_hd}, {"max_rms_relative", o.max_rms}, {"min_angle_deg", o.min_angle_deg},
-                       {"max_flipped", o.max_flipped}}},
-          {"targets_met", r.targets_met()}, {"missed", r.missed}, {"tried", tried}};
-}
 
 namespace {
 
@@ -111,7 +94,7 @@ int cmd_remesh(int argc, char** argv) {
   if (write && !memory_output(out)) write_remesh(asset, surface, result, normalize, out, wo, &notes);
   if (write) keep_output(result);
   const Hierarchy h = analyze(result);
-  nlohmann::json j = remesh_to_json(r, o);
+  nlohmann::json j = report::remesh_json(r, o);
   j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
   j["auto"] = automatic;
   j["notes"] = notes;
@@ -121,7 +104,7 @@ int cmd_remesh(int argc, char** argv) {
     for (const RemeshTry& t : proposal->tried)
       if (t.met) met = &t;
     j["proposed_base_vertices"] = met ? nlohmann::json(met->base_vertices) : nlohmann::json(nullptr);
-    j["proposal_tried"] = remesh_to_json(*proposal, o)["tried"];
+    j["proposal_tried"] = report::remesh_json(*proposal, o)["tried"];
     advice = met ? "; " + std::to_string(met->base_vertices) + " base vertices meet every target: rerun with --base-vertices " +
                        std::to_string(met->base_vertices) + " (or auto)"
                  : "; no base size up to " + std::to_string(proposal->tried.back().base_vertices) +

@@ -22,54 +22,13 @@
 #include "informed/informed.h"
 #include "schemes/hierarchical.h"
 #include "schemes/robust_coding.h"
+#include "report/reports.h"
 
 namespace hwm::cli {
 
 namespace {
 
 using json = nlohmann::json;
-
-json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
-
-// Text a user would read: valid UTF-8 with no control character but tab and line breaks. (A binary payload
-// used to pass, and its invalid UTF-8 made `hwm extract --json` fail in the JSON writer.)
-bool printable(const std::vector<std::uint8_t>& bytes) {
-  for (size_t i = 0; i < bytes.size();) {
-    const std::uint8_t c = bytes[i];
-    if (c < 0x80) {
-      if (c < 0x20 && c != '\n' && c != '\t' && c != '\r') return false;
-      if (c == 0x7f) return false;
-      ++i;
-      continue;
-    }
-    // A multi-byte sequence: its length from the lead byte, continuation bytes 10xxxxxx, no overlong form.
-    const int n = c >= 0xc2 && c <= 0xdf ? 1 : c >= 0xe0 && c <= 0xef ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
-    if (n < 0 || i + n >= bytes.size()) return false;
-    std::uint32_t cp = c & (0x3f >> n);
-    for (int k = 1; k <= n; ++k) {
-      if ((bytes[i + k] & 0xc0) != 0x80) return false;
-      cp = (cp << 6) | (bytes[i + k] & 0x3f);
-    }
-    if ((n == 2 && cp < 0x800) || (n == 3 && (cp < 0x10000 || cp > 0x10ffff)) || (cp >= 0xd800 && cp <= 0xdfff)) return false;
-    i += n + 1;
-  }
-  return true;
-}
-
-std::string tolerance_text(const FragileSteps& s) {
-  std::ostringstream o;
-  if (!s.tolerant()) o << "none (" << s.storage << " storage, the paper's steps)";
-  else if (s.storage == "class")  // found by trying the classes: what storage asked for it is not known
-    o << "vertex moves up to " << s.tolerance << " (tolerance class " << s.tolerance_class << "), rho " << s.rho
-      << ", lattice step " << s.lattice_step << ", gr ranges " << s.ratio_bin;
-  else
-    o << "vertex moves up to " << s.tolerance << " (" << s.storage << ", " << s.coordinate_error
-      << " per coordinate, tolerance class " << s.tolerance_class << "), rho " << s.rho << ", lattice step "
-      << s.lattice_step << ", gr ranges " << s.ratio_bin;
-  return o.str();
-}
-
-std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
 // Reads `in` as read_mesh does, keeping validation's half-edge table in `opposites` for the analysis (the
 // input's connectivity is built once per command).
@@ -246,11 +205,14 @@ int cmd_embed(int argc, char** argv) {
     write_file_atomically(*save_params, saved_params_json(p, req.fragile ? &r.fragile_steps : nullptr).dump(2) + "\n");
   }
 
-  json j;
+  // The marks asked for (report/reports.h), with what only the command knows: the files, how J came about
+  // (chosen for the payloads among the levels the analysis found, or as --max-levels asked), the payload.
+  json j = report::embed_json(r);
+  if (!req.robust) j.erase("robust");
+  if (!req.high_capacity) j.erase("high_capacity");
+  if (!req.fragile) j.erase("fragile");
   j["input"] = in;
   j["output"] = out;
-  j["levels"] = r.levels;
-  // How J came about: chosen for the payloads (of the levels the analysis found), or as --max-levels asked.
   j["levels_chosen"] = levels_chosen ? "automatic" : "given";
   j["levels_analysed"] = analysed_levels;
   j["time_ms"] = embed_ms;
@@ -259,26 +221,13 @@ int cmd_embed(int argc, char** argv) {
                    {"high_capacity_level", cap.hc_level >= 0 ? json(cap.hc_level) : json(nullptr)},
                    {"fragile_edges", cap.fragile_edges}};
   if (req.robust) {
-    j["robust"] = {{"bits", bits_to_hex(*robust_payload)}, {"payload_bits", robust_payload->size()},
-                   {"frame_bits", req.robust_framed ? json(r.robust_bits) : json(nullptr)},
-                   {"kind", rtext ? "text" : "hex"}, {"edges_used", r.robust_edges},
-                   {"repetitions", r.robust_repetitions}, {"delta", r.robust_delta},
-                   {"displacement", displacement_json(r.robust_displacement)}};
-    if (rtext) j["robust"]["text"] = *rtext;
+    json& rj = j["robust"];
+    rj["bits"] = bits_to_hex(*robust_payload);
+    rj["payload_bits"] = robust_payload->size();
+    rj["frame_bits"] = req.robust_framed ? json(r.robust_bits) : json(nullptr);
+    rj["kind"] = rtext ? "text" : "hex";
+    if (rtext) rj["text"] = *rtext;
   }
-  if (req.high_capacity)
-    j["high_capacity"] = {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
-                          {"used_bits", r.hc_used_bits}, {"groups_used", r.hc_groups_used},
-                          {"displacement", displacement_json(r.hc_displacement)}};
-  if (req.fragile)
-    j["fragile"] = {{"edges", r.fragile_edges},
-                    {"unguaranteed_edges", r.fragile_unguaranteed},
-                    {"unmarked_edges", r.fragile_unmarked},
-                    {"delta_theta", r.fragile_steps.delta_theta},
-                    {"delta_r", r.fragile_steps.delta_r},
-                    {"steps", fragile_steps_to_json(r.fragile_steps)},
-                    {"displacement", displacement_json(r.fragile_displacement)}};
-  j["displacement"] = displacement_json(r.total_displacement);
   j["precision"] = p.wm.precision;
   j["unrepresentable_points"] = r.unrepresentable;
   // The file kept (mesh_asset.h): whether the output is the input with only its positions changed, the
@@ -314,7 +263,7 @@ int cmd_embed(int argc, char** argv) {
     if (!r.fragile_steps.tolerant())
       o << "Delta_theta " << r.fragile_steps.delta_theta << " deg, Delta_r " << r.fragile_steps.delta_r << ", ";
     o << "displacement max " << r.fragile_displacement.max << " mean " << r.fragile_displacement.mean << "\n"
-      << "  fragile tolerance: " << tolerance_text(r.fragile_steps) << "\n";
+      << "  fragile tolerance: " << report::tolerance_text(r.fragile_steps) << "\n";
   }
   o << "  all marks: displacement max " << r.total_displacement.max << " mean " << r.total_displacement.mean << "\n";
   if (keep_file)
@@ -326,135 +275,6 @@ int cmd_embed(int argc, char** argv) {
   for (const std::string& w : embed_warnings(r)) o << "  warning: " << w << "\n";
   print(o.str());
   return 0;
-}
-
-nlohmann::json fragile_json(const FragileVerification& v, bool with_ids) {
-  json j = {{"valid_edges", v.valid_edges},
-            {"invalid_edges", v.invalid_edges},
-            {"valid_vertices", v.valid_vertices},
-            {"invalid_vertices", v.invalid_vertices},
-            {"structure_lost_vertices", v.structure_lost_vertices},
-            {"partial", v.partial},
-            {"steps", fragile_steps_to_json(v.steps)},
-            {"found", v.found},
-            {"steps_source", v.steps_source},
-            {"tolerance_class", v.steps.tolerance_class},
-            {"step_candidates", v.candidates},
-            {"scale", v.scale},
-            {"tolerance", v.steps.tolerance},
-            {"storage", v.steps.storage}};
-  if (with_ids) j["invalid_vertex_ids"] = v.invalid_vertex_ids;
-  return j;
-}
-
-// A payload embedded with --robust-text reads back as that text: whole bytes that are printable() text, as
-// the high-capacity payload's (a framed payload only when its header says text).
-static std::optional<std::string> robust_text(const Bits& bits) {
-  if (bits.empty() || bits.size() % 8 != 0) return std::nullopt;
-  const std::vector<std::uint8_t> bytes = bytes_from_bits(bits);
-  if (!printable(bytes)) return std::nullopt;
-  return std::string(bytes.begin(), bytes.end());
-}
-
-static json robust_json(const RobustExtraction& r, int robust_bits) {
-  json j = {{"bits", bits_to_hex(r.bits)},
-            {"payload_bits", r.frame_bits > 0 ? static_cast<int>(r.bits.size()) : robust_bits},
-            {"frame_bits", r.frame_bits > 0 ? json(r.frame_bits) : json(nullptr)},
-            {"repetitions", r.repetitions},
-            {"margins", r.margins},
-            {"confidence", r.soft},
-            {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
-            {"ber", r.ber ? json(*r.ber) : json(nullptr)},
-            {"score", r.score},
-            {"intact", r.checked ? json(r.intact) : json(nullptr)},
-            {"hypotheses", r.hypotheses},
-            {"erased_edges", r.erased_edges},
-            {"bits_read", r.bits_read}};
-  // Framed, the header says whether the payload is text; unframed, bytes that read as text are shown as text.
-  if (r.checked && r.intact) {
-    if (r.frame_bits > 0) j["kind"] = r.text ? "text" : "hex";
-    if (r.frame_bits == 0 || r.text)
-      if (const auto text = robust_text(r.bits)) j["text"] = *text;
-  }
-  if (!r.frame_problem.empty()) j["frame_problem"] = r.frame_problem;
-  if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
-  j["smoothing_undone"] = r.smoothing_undone;
-  // The chance that this reading would report an intact payload with a wrong key or on an unmarked mesh: each
-  // hypothesis decoded is one try of the 40-bit keyed check (union bound), docs/robust_sync.md.
-  if (r.checked) {
-    j["false_positive_bound"] = robust_false_positive_bound(r.hypotheses);
-    j["check_bits"] = kRobustCheckBits;
-    j["punctured"] = r.punctured;
-  }
-  return j;
-}
-
-json informed_to_json(const InformedExtraction& x, int robust_bits) {
-  const Registration& r = x.registration;
-  json g = {{"scale", r.transform.scale},
-            {"rotation", r.transform.rotation},
-            {"translation", {r.transform.translation.x, r.transform.translation.y, r.transform.translation.z}},
-            {"rms_residual", r.rms_residual},
-            {"overlap", r.overlap},
-            {"scale_correction", r.scale_correction},
-            {"candidates", r.candidates},
-            {"matched", x.matched},
-            {"time_ms", x.registration_ms}};
-  if (x.matched) {
-    g["resampled"] = x.resampling.by_ray + x.resampling.by_closest;
-    g["resampled_by_ray"] = x.resampling.by_ray;
-    g["resampled_by_closest_point"] = x.resampling.by_closest;
-    g["erased"] = x.resampling.erased_count;
-    g["resampling_ms"] = x.resampling_ms;
-    // Symmetric shapes: the reference's symmetries found, the poses nearly as good as the winner,
-    // which of them was read (0: the winner) and how many were.
-    json sym = json::array();
-    for (const Symmetry& s : r.symmetries)
-      sym.push_back({{"axis", {s.axis.x, s.axis.y, s.axis.z}}, {"angle_deg", s.angle_deg}, {"rms_residual", s.rms_residual}});
-    g["symmetries"] = sym;
-    g["alternatives"] = r.alternatives.size();
-    g["poses_refined"] = r.poses_refined;
-    g["pose"] = x.pose;
-    g["poses_read"] = x.poses_read;
-    g["poses_skipped"] = x.poses_skipped;
-  } else {
-    g["mismatch"] = x.mismatch;
-  }
-  json j = {{"levels", x.levels}, {"registration", g}, {"reading", x.reading}, {"reference_read", x.reference_read}};
-  if (x.robust) {
-    j["robust"] = robust_json(*x.robust, robust_bits);
-    j["robust"]["time_ms"] = x.detection_ms;
-  } else {
-    j["robust"] = {{"error", x.matched ? x.robust_error : x.mismatch}, {"correlation", nullptr}, {"ber", nullptr}};
-  }
-  return j;
-}
-
-nlohmann::json extraction_to_json(const Extraction& x, int robust_bits) {
-  json j;
-  j["levels"] = x.levels;
-  if (x.robust) {
-    j["robust"] = robust_json(*x.robust, robust_bits);
-  } else {
-    j["robust"] = {{"error", x.robust_error}, {"correlation", nullptr}, {"ber", nullptr}};
-  }
-  if (x.high_capacity) {
-    const HighCapacityExtraction& h = *x.high_capacity;
-    json hc = {{"level", h.level}, {"intact", h.payload.intact}, {"capacity_bits", h.capacity_bits},
-               {"groups_read", h.groups_read}};
-    if (h.payload.intact) {
-      hc["hex"] = hex_of(h.payload.bytes);
-      if (printable(h.payload.bytes)) hc["text"] = std::string(h.payload.bytes.begin(), h.payload.bytes.end());
-      hc["bytes"] = h.payload.bytes.size();
-    } else {
-      hc["problem"] = h.payload.problem;
-    }
-    j["high_capacity"] = hc;
-  } else {
-    j["high_capacity"] = {{"intact", false}, {"error", x.hc_error}};
-  }
-  j["fragile"] = fragile_json(x.fragile, true);
-  return j;
 }
 
 // hwm extract SUSPECT --reference REF: the informed route (docs/informed.md).
@@ -474,7 +294,7 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   progress.set_range(0.1, 1);
   const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected, {}, progress);
   progress.set_range(0, 1);
-  json j = informed_to_json(x, p.robust_bits);
+  json j = report::informed_json(x, p.robust_bits);
   j["input"] = in;
   j["reference"] = ref;
   j["time_ms"] = ms_since(t0);
@@ -505,7 +325,7 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
       if (expected && rb.correlation) o << "  correlation " << *rb.correlation << ", BER " << *rb.ber;
       if (rb.checked) o << (rb.intact ? "  intact" : "  not intact");
       if (rb.intact && rb.text)
-        if (const auto text = robust_text(rb.bits)) o << ", as text: " << *text;
+        if (const auto text = report::robust_text(rb.bits)) o << ", as text: " << *text;
       if (rb.smoothing_undone > 0) o << " (after undoing " << rb.smoothing_undone << " smoothing iterations)";
       o << " (" << x.reading << " reading, J = " << x.levels << ")\n";
     }
@@ -564,7 +384,7 @@ int cmd_extract(int argc, char** argv) {
                                                                     " components is semiregular either" : std::string()) + ")");
   const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected, progress);
   progress.set_range(0, 1);
-  json j = extraction_to_json(x, p.robust_bits);
+  json j = report::extraction_json(x, p.robust_bits);
   j["input"] = in;
   j["levels"] = x.levels;
   j["levels_tried"] = x.levels_tried;
@@ -660,7 +480,7 @@ int cmd_verify(int argc, char** argv) {
     write_mesh(colored, *map, wo);
   }
   if (as_json) {
-    json j = {{"input", in}, {"fragile", fragile_json(v, true)}};
+    json j = {{"input", in}, {"fragile", report::fragile_json(v, true)}};
     if (map) j["map"] = *map;
     print(j.dump(2) + "\n");
     return 0;
@@ -677,7 +497,7 @@ int cmd_verify(int argc, char** argv) {
       << " level-1 edges read their symbol, what a wrong key, a mesh never marked with --fragile, or a change of the "
          "whole surface gives\n";
   else
-    o << "  made for: " << tolerance_text(v.steps) << "; steps "
+    o << "  made for: " << report::tolerance_text(v.steps) << "; steps "
     << (v.steps_source == "parameters" ? "from the parameters"
         : v.steps_source == "derived"
             ? "derived from this mesh (" + std::to_string(v.candidates) + (v.candidates == 1 ? " candidate" : " candidates") +

@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "io/mesh_io.h"
 #include "metrics/msdm.h"
+#include "report/reports.h"
 
 namespace hwm::app {
 
@@ -126,7 +127,7 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
     c.extraction.robust_error = c.extraction.hc_error = "the mesh lost its semiregular structure (" + h.stop_reason + ")";
     c.extraction.fragile = authenticate_fragile(mesh, "the mesh", keys, s.params.wm);
   }
-  c.json = cli::extraction_to_json(c.extraction, bits);
+  c.json = report::extraction_json(c.extraction, bits);
   c.invalid.resize(mesh.points.size());
   const FragileVerification& fv = c.extraction.fragile;
   for (size_t i = 0; i < c.invalid.size(); ++i)
@@ -148,7 +149,7 @@ InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const S
   const Hierarchy h = analyze_semiregular(reference, "the reference", 1, analysis_options(s.params.wm));
   InformedCheck c;
   c.extraction = extract_informed(suspect, reference, h, keys, s.params.wm, bits, expected, {}, progress);
-  c.json = cli::informed_to_json(c.extraction, bits);
+  c.json = report::informed_json(c.extraction, bits);
   if (c.extraction.matched) {
     c.aligned = suspect;
     for (Vec3& p : c.aligned.points) p = c.extraction.registration.transform.apply(p);
@@ -182,13 +183,6 @@ Localisation localisation(const std::vector<std::uint8_t>& region, const std::ve
   return l;
 }
 
-nlohmann::json distance_json(const MeshDistance& d) {
-  return {{"hd", d.hd},           {"mrms", d.mrms},       {"hd_relative", d.hd / d.bbox_diagonal},
-          {"mrms_relative", d.mrms / d.bbox_diagonal}, {"rms_ab", d.ab.rms}, {"rms_ba", d.ba.rms},
-          {"mean_ab", d.ab.mean}, {"mean_ba", d.ba.mean}, {"max_ab", d.ab.max}, {"max_ba", d.ba.max},
-          {"bbox_diagonal", d.bbox_diagonal}};
-}
-
 Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perceptual, Progress& progress) {
   Distortion d;
   d.distance = mesh_distance(reference, mesh, {}, progress);
@@ -217,6 +211,13 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
   return d;
 }
 
+nlohmann::json distance_json(const MeshDistance& d) {
+  return {{"hd", d.hd},           {"mrms", d.mrms},       {"hd_relative", d.hd / d.bbox_diagonal},
+          {"mrms_relative", d.mrms / d.bbox_diagonal}, {"rms_ab", d.ab.rms}, {"rms_ba", d.ba.rms},
+          {"mean_ab", d.ab.mean}, {"mean_ba", d.ba.mean}, {"max_ab", d.ab.max}, {"max_ba", d.ba.max},
+          {"bbox_diagonal", d.bbox_diagonal}};
+}
+
 nlohmann::json distortion_json(const Distortion& d) {
   nlohmann::json j = distance_json(d.distance);
   if (d.msdm) j["msdm"] = *d.msdm;
@@ -227,22 +228,6 @@ nlohmann::json distortion_json(const Distortion& d) {
     j["msdm2_degraded_to_original"] = d.msdm2_degraded_to_original;
   }
   return j;
-}
-
-nlohmann::json embed_json(const EmbedReport& r, double ms) {
-  auto disp = [](const Displacement& d) { return nlohmann::json{{"max", d.max}, {"mean", d.mean}}; };
-  return {{"levels", r.levels},
-          {"time_ms", ms},
-          {"robust", {{"bits", r.robust_bits}, {"edges", r.robust_edges}, {"repetitions", r.robust_repetitions},
-                      {"delta", r.robust_delta}, {"displacement", disp(r.robust_displacement)}}},
-          {"high_capacity", {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
-                             {"used_bits", r.hc_used_bits}, {"displacement", disp(r.hc_displacement)}}},
-          {"fragile", {{"edges", r.fragile_edges}, {"delta_theta", r.fragile_steps.delta_theta},
-                       {"delta_r", r.fragile_steps.delta_r}, {"steps", cli::fragile_steps_to_json(r.fragile_steps)},
-                       {"unguaranteed_edges", r.fragile_unguaranteed}, {"unmarked_edges", r.fragile_unmarked},
-                       {"displacement", disp(r.fragile_displacement)}}},
-          {"displacement", disp(r.total_displacement)},
-          {"unrepresentable_points", r.unrepresentable}};
 }
 
 }  // namespace hwm::app

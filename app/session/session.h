@@ -131,6 +131,5 @@ Distortion measure_distortion(const Mesh& reference, const Mesh& mesh, bool perc
                               Progress& progress = null_progress());
 // distance_json plus msdm (when measured) and msdm2 with its two directions.
 nlohmann::json distortion_json(const Distortion& d);
-nlohmann::json embed_json(const EmbedReport& r, double ms);
 
 }  // namespace hwm::app

@@ -2,6 +2,7 @@
 #include "viewer/viewer_impl.h"
 
 #include "cli/commands.h"
+#include "report/reports.h"
 
 namespace hwm::app {
 
@@ -290,7 +291,7 @@ void Viewer::write_script_report() {
   r["undo_steps"] = undo_.size();
   r["redo_steps"] = redo_.size();
   if (informed_) r["informed"] = informed_->json;
-  if (remesh_report_) r["remesh"] = cli::remesh_to_json(*remesh_report_, remesh_);
+  if (remesh_report_) r["remesh"] = report::remesh_json(*remesh_report_, remesh_);
   if (embed_distortion_) r["distortion"]["watermarked"] = distortion_json(*embed_distortion_);
   if (attack_distortion_) r["distortion"]["attacked"] = distortion_json(*attack_distortion_);
   if (loaded_) r["loaded"] = {{"path", loaded_->path}, {"semiregular", loaded_->semiregular}, {"levels", loaded_->stats.levels},

@@ -1,0 +1,198 @@
+// The shared JSON reports (report/reports.h) of the watermarks: embedding, extraction, verification.
+#include "report/reports.h"
+
+#include "cli/params.h"
+#include "schemes/robust_coding.h"
+
+namespace hwm::report {
+
+using json = nlohmann::json;
+
+// A binary payload used to pass as text, and its invalid UTF-8 made `hwm extract --json` fail in the JSON writer.
+bool printable(const std::vector<std::uint8_t>& bytes) {
+  for (size_t i = 0; i < bytes.size();) {
+    const std::uint8_t c = bytes[i];
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\n' && c != '\t' && c != '\r') return false;
+      if (c == 0x7f) return false;
+      ++i;
+      continue;
+    }
+    // A multi-byte sequence: its length from the lead byte, continuation bytes 10xxxxxx, no overlong form.
+    const int n = c >= 0xc2 && c <= 0xdf ? 1 : c >= 0xe0 && c <= 0xef ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
+    if (n < 0 || i + n >= bytes.size()) return false;
+    std::uint32_t cp = c & (0x3f >> n);
+    for (int k = 1; k <= n; ++k) {
+      if ((bytes[i + k] & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (bytes[i + k] & 0x3f);
+    }
+    if ((n == 2 && cp < 0x800) || (n == 3 && (cp < 0x10000 || cp > 0x10ffff)) || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
+// As the high-capacity payload's (a framed payload only when its header says text).
+std::optional<std::string> robust_text(const Bits& bits) {
+  if (bits.empty() || bits.size() % 8 != 0) return std::nullopt;
+  const std::vector<std::uint8_t> bytes = bytes_from_bits(bits);
+  if (!printable(bytes)) return std::nullopt;
+  return std::string(bytes.begin(), bytes.end());
+}
+
+std::string tolerance_text(const FragileSteps& s) {
+  std::ostringstream o;
+  if (!s.tolerant()) o << "none (" << s.storage << " storage, the paper's steps)";
+  else if (s.storage == "class")  // found by trying the classes: what storage asked for it is not known
+    o << "vertex moves up to " << s.tolerance << " (tolerance class " << s.tolerance_class << "), rho " << s.rho
+      << ", lattice step " << s.lattice_step << ", gr ranges " << s.ratio_bin;
+  else
+    o << "vertex moves up to " << s.tolerance << " (" << s.storage << ", " << s.coordinate_error
+      << " per coordinate, tolerance class " << s.tolerance_class << "), rho " << s.rho << ", lattice step "
+      << s.lattice_step << ", gr ranges " << s.ratio_bin;
+  return o.str();
+}
+
+json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
+
+static std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
+
+json embed_json(const EmbedReport& r) {
+  return {{"levels", r.levels},
+          {"robust", {{"edges_used", r.robust_edges}, {"repetitions", r.robust_repetitions}, {"delta", r.robust_delta},
+                      {"displacement", displacement_json(r.robust_displacement)}}},
+          {"high_capacity", {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
+                             {"used_bits", r.hc_used_bits}, {"groups_used", r.hc_groups_used},
+                             {"displacement", displacement_json(r.hc_displacement)}}},
+          {"fragile", {{"edges", r.fragile_edges},
+                       {"unguaranteed_edges", r.fragile_unguaranteed},
+                       {"unmarked_edges", r.fragile_unmarked},
+                       {"delta_theta", r.fragile_steps.delta_theta},
+                       {"delta_r", r.fragile_steps.delta_r},
+                       {"steps", cli::fragile_steps_to_json(r.fragile_steps)},
+                       {"displacement", displacement_json(r.fragile_displacement)}}},
+          {"displacement", displacement_json(r.total_displacement)},
+          {"unrepresentable_points", r.unrepresentable}};
+}
+
+json fragile_json(const FragileVerification& v, bool with_ids) {
+  json j = {{"valid_edges", v.valid_edges},
+            {"invalid_edges", v.invalid_edges},
+            {"valid_vertices", v.valid_vertices},
+            {"invalid_vertices", v.invalid_vertices},
+            {"structure_lost_vertices", v.structure_lost_vertices},
+            {"partial", v.partial},
+            {"steps", cli::fragile_steps_to_json(v.steps)},
+            {"found", v.found},
+            {"steps_source", v.steps_source},
+            {"tolerance_class", v.steps.tolerance_class},
+            {"step_candidates", v.candidates},
+            {"scale", v.scale},
+            {"tolerance", v.steps.tolerance},
+            {"storage", v.steps.storage}};
+  if (with_ids) j["invalid_vertex_ids"] = v.invalid_vertex_ids;
+  return j;
+}
+
+static json robust_json(const RobustExtraction& r, int robust_bits) {
+  json j = {{"bits", bits_to_hex(r.bits)},
+            {"payload_bits", r.frame_bits > 0 ? static_cast<int>(r.bits.size()) : robust_bits},
+            {"frame_bits", r.frame_bits > 0 ? json(r.frame_bits) : json(nullptr)},
+            {"repetitions", r.repetitions},
+            {"margins", r.margins},
+            {"confidence", r.soft},
+            {"correlation", r.correlation ? json(*r.correlation) : json(nullptr)},
+            {"ber", r.ber ? json(*r.ber) : json(nullptr)},
+            {"score", r.score},
+            {"intact", r.checked ? json(r.intact) : json(nullptr)},
+            {"hypotheses", r.hypotheses},
+            {"erased_edges", r.erased_edges},
+            {"bits_read", r.bits_read}};
+  // Framed, the header says whether the payload is text; unframed, bytes that read as text are shown as text.
+  if (r.checked && r.intact) {
+    if (r.frame_bits > 0) j["kind"] = r.text ? "text" : "hex";
+    if (r.frame_bits == 0 || r.text)
+      if (const auto text = robust_text(r.bits)) j["text"] = *text;
+  }
+  if (!r.frame_problem.empty()) j["frame_problem"] = r.frame_problem;
+  if (r.seed_candidate >= 0) j["seed_candidate"] = r.seed_candidate;
+  j["smoothing_undone"] = r.smoothing_undone;
+  // The chance that this reading would report an intact payload with a wrong key or on an unmarked mesh: each
+  // hypothesis decoded is one try of the 40-bit keyed check (union bound), docs/robust_sync.md.
+  if (r.checked) {
+    j["false_positive_bound"] = robust_false_positive_bound(r.hypotheses);
+    j["check_bits"] = kRobustCheckBits;
+    j["punctured"] = r.punctured;
+  }
+  return j;
+}
+
+json informed_json(const InformedExtraction& x, int robust_bits) {
+  const Registration& r = x.registration;
+  json g = {{"scale", r.transform.scale},
+            {"rotation", r.transform.rotation},
+            {"translation", {r.transform.translation.x, r.transform.translation.y, r.transform.translation.z}},
+            {"rms_residual", r.rms_residual},
+            {"overlap", r.overlap},
+            {"scale_correction", r.scale_correction},
+            {"candidates", r.candidates},
+            {"matched", x.matched},
+            {"time_ms", x.registration_ms}};
+  if (x.matched) {
+    g["resampled"] = x.resampling.by_ray + x.resampling.by_closest;
+    g["resampled_by_ray"] = x.resampling.by_ray;
+    g["resampled_by_closest_point"] = x.resampling.by_closest;
+    g["erased"] = x.resampling.erased_count;
+    g["resampling_ms"] = x.resampling_ms;
+    // Symmetric shapes: the reference's symmetries found, the poses nearly as good as the winner,
+    // which of them was read (0: the winner) and how many were.
+    json sym = json::array();
+    for (const Symmetry& s : r.symmetries)
+      sym.push_back({{"axis", {s.axis.x, s.axis.y, s.axis.z}}, {"angle_deg", s.angle_deg}, {"rms_residual", s.rms_residual}});
+    g["symmetries"] = sym;
+    g["alternatives"] = r.alternatives.size();
+    g["poses_refined"] = r.poses_refined;
+    g["pose"] = x.pose;
+    g["poses_read"] = x.poses_read;
+    g["poses_skipped"] = x.poses_skipped;
+  } else {
+    g["mismatch"] = x.mismatch;
+  }
+  json j = {{"levels", x.levels}, {"registration", g}, {"reading", x.reading}, {"reference_read", x.reference_read}};
+  if (x.robust) {
+    j["robust"] = robust_json(*x.robust, robust_bits);
+    j["robust"]["time_ms"] = x.detection_ms;
+  } else {
+    j["robust"] = {{"error", x.matched ? x.robust_error : x.mismatch}, {"correlation", nullptr}, {"ber", nullptr}};
+  }
+  return j;
+}
+
+json extraction_json(const Extraction& x, int robust_bits) {
+  json j;
+  j["levels"] = x.levels;
+  if (x.robust) {
+    j["robust"] = robust_json(*x.robust, robust_bits);
+  } else {
+    j["robust"] = {{"error", x.robust_error}, {"correlation", nullptr}, {"ber", nullptr}};
+  }
+  if (x.high_capacity) {
+    const HighCapacityExtraction& h = *x.high_capacity;
+    json hc = {{"level", h.level}, {"intact", h.payload.intact}, {"capacity_bits", h.capacity_bits},
+               {"groups_read", h.groups_read}};
+    if (h.payload.intact) {
+      hc["hex"] = hex_of(h.payload.bytes);
+      if (printable(h.payload.bytes)) hc["text"] = std::string(h.payload.bytes.begin(), h.payload.bytes.end());
+      hc["bytes"] = h.payload.bytes.size();
+    } else {
+      hc["problem"] = h.payload.problem;
+    }
+    j["high_capacity"] = hc;
+  } else {
+    j["high_capacity"] = {{"intact", false}, {"error", x.hc_error}};
+  }
+  j["fragile"] = fragile_json(x.fragile, true);
+  return j;
+}
+
+}  // namespace hwm::report
