@@ -35,6 +35,8 @@ add_library(hwm_watermark STATIC
   eval/evaluation.cpp
   remesh/maps.cpp
   remesh/remesher.cpp
+  remesh/surface_mover.cpp
+  remesh/surface_repair.cpp
   remesh/transfer.cpp
   remesh/stress_shapes.cpp
   keys/keys.cpp
@@ -61,7 +63,8 @@ target_include_directories(hwm_watermark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # sweep 15 meshes at J = 4: these files keep UndefinedBehaviorSanitizer and leave out AddressSanitizer (the
 # fuzz build, ./scripts/fuzz, keeps it on the metrics that the fuzz targets reach).
 if(HWM_SANITIZE)
-  set_source_files_properties(remesh/maps.cpp remesh/remesher.cpp remesh/stress_shapes.cpp attacks/connectivity.cpp
+  set_source_files_properties(remesh/maps.cpp remesh/remesher.cpp remesh/surface_mover.cpp remesh/surface_repair.cpp
+    remesh/stress_shapes.cpp attacks/connectivity.cpp
     metrics/closest_point.cpp metrics/hausdorff.cpp
     PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address")
 endif()

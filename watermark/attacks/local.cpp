@@ -14,7 +14,7 @@ Vec3 vertex_normal(const Mesh& mesh, int v) {
   Vec3 n;
   for (const Tri& t : mesh.faces)
     if (t[0] == v || t[1] == v || t[2] == v)
-      n += cross(mesh.points[t[1]] - mesh.points[t[0]], mesh.points[t[2]] - mesh.points[t[0]]);
+      n += face_normal(mesh.points, t);
   const Vec3 u = normalized(n);
   return norm2(u) > 0 ? u : Vec3{0, 0, 1};
 }

@@ -27,7 +27,7 @@ BoundingBox bounding_box(const std::vector<Vec3>& points) {
 std::vector<Vec3> vertex_normals(const std::vector<Vec3>& points, const std::vector<Tri>& faces) {
   std::vector<Vec3> n(points.size());
   for (const Tri& f : faces) {
-    const Vec3 fn = cross(points[f[1]] - points[f[0]], points[f[2]] - points[f[0]]);  // twice the area
+    const Vec3 fn = face_normal(points, f);  // twice the area
     for (int v : f) n[v] += fn;
   }
   for (Vec3& v : n) {

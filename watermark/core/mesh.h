@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,12 @@ struct Mesh {
   int num_vertices() const { return static_cast<int>(points.size()); }
   int num_faces() const { return static_cast<int>(faces.size()); }
 };
+
+// A triangle's normal scaled by twice its area, oriented by its winding (not normalised).
+inline Vec3 face_normal(std::span<const Vec3> points, const Tri& t) {
+  return cross(points[t[1]] - points[t[0]], points[t[2]] - points[t[0]]);
+}
+inline Vec3 face_normal(const Mesh& m, const Tri& t) { return face_normal(m.points, t); }
 
 // Whether b has a's connectivity: as many vertices and the same faces in the same order (so per-vertex fields,
 // a hierarchy or MSDM's vertex correspondence of one apply to the other).

@@ -243,7 +243,7 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
   const std::vector<Vec3> ref_vn = vertex_normals(reference.points, reference.faces);
   for (const Vec3& n : ref_vn) ref_samples->normals_.push_back(ev(n));
   for (const Tri& f : reference.faces) {
-    const Vec3 n = cross(reference.points[f[1]] - reference.points[f[0]], reference.points[f[2]] - reference.points[f[0]]);
+    const Vec3 n = face_normal(reference.points, f);
     const double l = norm(n);
     ref_samples->normals_.push_back(ev(l > 0 ? n / l : Vec3{}));
   }

@@ -493,7 +493,7 @@ std::vector<std::pair<std::string, std::string>> format_gltf(const GltfFile& sou
         }
         std::vector<Vec3> sum(group_of.size(), Vec3{0, 0, 0});
         for (const Tri& t : faces) {
-          const Vec3 n = cross(points[t[1]] - points[t[0]], points[t[2]] - points[t[0]]);  // twice the area, oriented
+          const Vec3 n = face_normal(points, t);  // twice the area, oriented
           for (int v : t) sum[group[v]] = sum[group[v]] + n;
         }
         for (size_t i = 0; i < ne.count; ++i) {

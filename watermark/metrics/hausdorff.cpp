@@ -17,7 +17,7 @@ namespace {
 
 double total_area(const Mesh& m) {
   double a = 0;
-  for (const Tri& t : m.faces) a += 0.5 * norm(cross(m.points[t[1]] - m.points[t[0]], m.points[t[2]] - m.points[t[0]]));
+  for (const Tri& t : m.faces) a += 0.5 * norm(face_normal(m.points, t));
   return a;
 }
 

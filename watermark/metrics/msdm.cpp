@@ -193,7 +193,7 @@ std::vector<double> curvature_with(Walker& wk, double radius, double scale = 1) 
   std::vector<Vec3> fn(nf);
   for (int f = 0; f < nf; ++f) {
     const Tri& t = mesh.faces[f];
-    fn[f] = normalized(cross(mesh.points[t[1]] - mesh.points[t[0]], mesh.points[t[2]] - mesh.points[t[0]]));
+    fn[f] = normalized(face_normal(mesh.points, t));
   }
   // Signed dihedral angle per half-edge (0 on the boundary): positive where the surface is convex.
   std::vector<double> beta(3 * static_cast<size_t>(nf), 0.0);

@@ -153,7 +153,7 @@ BaseParametrization::BaseParametrization(const Mesh& input, int target, Progress
   std::vector<Vec3> face_normals(input.faces.size());
   for (int f = 0; f < input.num_faces(); ++f) {
     const Tri& t = input.faces[f];
-    face_normals[f] = cross(input.points[t[1]] - input.points[t[0]], input.points[t[2]] - input.points[t[0]]);
+    face_normals[f] = face_normal(input.points, t);
   }
   dec.module(recorder).index = &input_index;
   dec.module(recorder).face_normals = &face_normals;

@@ -123,7 +123,7 @@ Vec3 canonical_direction(const Hierarchy& h, int level, int e) {
   for (int f : d.edge_faces[e]) {
     if (f < 0) continue;
     const Tri& t = l.faces[f];
-    n += cross(l.points[t[1]] - l.points[t[0]], l.points[t[2]] - l.points[t[0]]);
+    n += face_normal(l.points, t);
   }
   n = n - u * dot(n, u);
   if (norm2(n) > 0) return normalized(n);

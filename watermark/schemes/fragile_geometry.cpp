@@ -195,7 +195,7 @@ LocalFrame local_frame(const Hierarchy& h, int e, const std::vector<double>* per
     const int f = d.edge_faces[e][i];
     if (f < 0) continue;
     const Tri& t = l.faces[f];
-    const Vec3 nf = cross(l.points[t[1]] - l.points[t[0]], l.points[t[2]] - l.points[t[0]]);
+    const Vec3 nf = face_normal(l.points, t);
     normal += nf;
     area[i] = norm(nf) / 2;
     perimeter[i] = perimeters ? (*perimeters)[f] : face_perimeter(l, t);

@@ -54,7 +54,7 @@ std::vector<double> mean_curvature(const std::vector<Vec3>& points, const std::v
   std::vector<Vec3> laplace(n);
   std::vector<double> area(n, 0.0);
   for (const Tri& f : faces) {
-    const double a = norm(cross(points[f[1]] - points[f[0]], points[f[2]] - points[f[0]])) / 2;
+    const double a = norm(face_normal(points, f)) / 2;
     if (!(a > 0)) continue;
     for (int k = 0; k < 3; ++k) {
       // The angle at corner k weighs the opposite edge (i, j): cot = (u . v) / |u x v|.
