@@ -41,7 +41,7 @@ find_package(TBB REQUIRED)
 # glTF 2.0 through Debian's tinygltf, its Draco primitives through libdraco (watermark/io/gltf_io.cpp)
 find_package(TinyGLTF REQUIRED)
 find_package(draco REQUIRED)
-# Registration and ray casting for the informed extraction (watermark/informed/registration.cpp only, built
+# Registration for the informed extraction (Open3D in watermark/informed/registration.cpp only, built
 # as the run-time module libhwm_registration.so).
 find_package(Open3D REQUIRED)
 find_package(embree 3 REQUIRED)

@@ -1,5 +1,6 @@
-// The one file that includes Open3D (its headers are heavy): registration and ray casting for the informed
-// extraction. See registration.h for the method. Built as the run-time module libhwm_registration.so
+// The one file that includes Open3D (its headers are heavy): registration, closest-point resampling and
+// Open3D's mesh operators for the informed extraction; the rays (Embree) and the surface moments are in
+// surface_geometry.cpp. See registration.h for the method. Built as the run-time module libhwm_registration.so
 // (registration_module.h), so that only the informed extraction loads Open3D.
 #include "informed/registration.h"
 #include "informed/registration_module.h"
@@ -27,49 +28,19 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
-#include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "core/error.h"
+#include "informed/surface_geometry.h"
 
 namespace hwm {
 
+using namespace informed_detail;
 namespace o3 = open3d;
 namespace reg = open3d::pipelines::registration;
 
 namespace {
-
-// Area-weighted centroid and RMS radius of the surface (exact integrals over the triangles), so that neither
-// depends on how densely the surface is sampled.
-struct Moments {
-  Vec3 centroid;
-  double radius = 0, area = 0;
-};
-
-Moments surface_moments(const Mesh& m, const std::string& what) {
-  Moments r;
-  Vec3 weighted;
-  for (const Tri& f : m.faces) {
-    const Vec3 a = m.points[f[0]], b = m.points[f[1]], c = m.points[f[2]];
-    const double A = 0.5 * norm(cross(b - a, c - a));
-    r.area += A;
-    weighted += (a + b + c) * (A / 3);
-  }
-  if (!(r.area > 0)) throw MeshError(what + ": no triangle with area, nothing to register");
-  r.centroid = weighted / r.area;
-  double second = 0;
-  for (const Tri& f : m.faces) {
-    const Vec3 a = m.points[f[0]], b = m.points[f[1]], c = m.points[f[2]];
-    const double A = 0.5 * norm(cross(b - a, c - a));
-    const Vec3 g = (a + b + c) / 3.0;
-    // \int |x - m|^2 dA over a triangle: A |g - m|^2 + A/12 (|a - g|^2 + |b - g|^2 + |c - g|^2).
-    second += A * (dot(g - r.centroid, g - r.centroid) +
-                   (dot(a - g, a - g) + dot(b - g, b - g) + dot(c - g, c - g)) / 12);
-  }
-  r.radius = std::sqrt(second / r.area);
-  return r;
-}
 
 Eigen::Vector3d ev(const Vec3& p) { return {p.x, p.y, p.z}; }
 
@@ -81,17 +52,6 @@ std::shared_ptr<o3::geometry::PointCloud> surface_samples(const Mesh& m, F&& f) 
   for (const Vec3& p : m.points) pc->points_.push_back(ev(f(p)));
   for (const Tri& t : m.faces) pc->points_.push_back(ev(f((m.points[t[0]] + m.points[t[1]] + m.points[t[2]]) / 3.0)));
   return pc;
-}
-
-// `m`'s points (through `map`, when given) relative to `origin`, in float (Embree's precision), x y z per point.
-std::vector<float> relative_floats(const Mesh& m, const Vec3& origin,
-                                   const std::function<Vec3(const Vec3&)>& map = nullptr) {
-  std::vector<float> pf(3 * m.points.size());
-  for (size_t i = 0; i < m.points.size(); ++i) {
-    const Vec3 p = (map ? map(m.points[i]) : m.points[i]) - origin;
-    pf[3 * i] = static_cast<float>(p.x), pf[3 * i + 1] = static_cast<float>(p.y), pf[3 * i + 2] = static_cast<float>(p.z);
-  }
-  return pf;
 }
 
 // Open3D's closest-point queries on the triangles of a mesh. Triangles that are degenerate in float (zero
@@ -461,69 +421,6 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
   }
   return finish();
 }
-
-// The suspect's triangles for ray casting with Embree directly: Debian's Open3D 0.16 RaycastingScene reports
-// no hit for any ray (CastRays, CountIntersections and TestOcclusions, even for one triangle), while its
-// closest-point queries work (`resampled_by_ray` was 0 in every case). Coordinates relative to
-// `origin`, in float as Open3D's were.
-class RayScene {
- public:
-  RayScene(const Mesh& m, const Vec3& origin) : device_(rtcNewDevice(nullptr)) {
-    if (!device_) throw Error("Embree: no device (" + std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
-    scene_ = rtcNewScene(device_);
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                          3 * sizeof(float), m.points.size()));
-    auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(unsigned), m.faces.size()));
-    const std::vector<float> pf = relative_floats(m, origin);
-    std::copy(pf.begin(), pf.end(), v);
-    for (size_t f = 0; f < m.faces.size(); ++f)
-      for (int k = 0; k < 3; ++k) t[3 * f + k] = static_cast<unsigned>(m.faces[f][k]);
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(scene_, g);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(scene_);
-  }
-  ~RayScene() {
-    rtcReleaseScene(scene_);
-    rtcReleaseDevice(device_);
-  }
-  RayScene(const RayScene&) = delete;
-  RayScene& operator=(const RayScene&) = delete;
-  struct Hit {
-    double t = INFINITY;  // along the unit direction; infinite: no hit
-    unsigned prim = 0;
-    double u = 0, w = 0;  // p = (1 - u - w) v0 + u v1 + w v2
-  };
-  // Safe from several threads once built (Embree's queries are).
-  Hit cast(const Vec3& from, const Vec3& dir) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    rh.ray.org_x = static_cast<float>(from.x), rh.ray.org_y = static_cast<float>(from.y);
-    rh.ray.org_z = static_cast<float>(from.z);
-    rh.ray.dir_x = static_cast<float>(dir.x), rh.ray.dir_y = static_cast<float>(dir.y);
-    rh.ray.dir_z = static_cast<float>(dir.z);
-    rh.ray.tnear = 0;
-    rh.ray.tfar = INFINITY;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_, &ctx, &rh);
-    Hit h;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-    h.t = rh.ray.tfar;
-    h.prim = rh.hit.primID;
-    h.u = rh.hit.u;
-    h.w = rh.hit.v;
-    return h;
-  }
-
- private:
-  RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
-};
 
 Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
   static const Quiet quiet;

@@ -1,3 +1,6 @@
+// The analysis of the lazy wavelet (wavelet/lazy_wavelet.h): one decomposition step at a time (Decomposer: the
+// faces typed by propagation, the canonical choice among hypotheses), analyze() down to J levels, and the test
+// of whether a mesh has semiregular levels at all. The Hierarchy's own operations are in hierarchy.cpp.
 #include "wavelet/lazy_wavelet.h"
 
 #include <tbb/parallel_invoke.h>
@@ -11,26 +14,16 @@
 #include "core/components.h"
 #include "core/error.h"
 #include "core/topology.h"
+#include "wavelet/residual.h"
 
 namespace hwm {
+
+using wavelet_detail::add_residual;
+using wavelet_detail::residual_of;
 
 namespace {
 
 bool bit_equal(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
-
-// w + r, except that a +0.0 residual keeps w as it is (even -0.0) and a -0.0 residual flips the sign of
-// a zero w (a signed zero that addition cannot produce).
-double add_residual(double w, double r) {
-  if (r != 0) return w + r;
-  return std::signbit(r) && w == 0 ? -w : w;
-}
-double residual_of(double v, double w) {
-  if (v == 0 && w == 0 && std::signbit(v) != std::signbit(w)) return -0.0;
-  return v == w ? 0.0 : v - w;
-}
-Vec3 add_residual(const Vec3& w, const Vec3& r) {
-  return {add_residual(w.x, r.x), add_residual(w.y, r.y), add_residual(w.z, r.z)};
-}
 
 enum Label : signed char { kUnknown = 0, kEven = 1, kOdd = 2 };
 
@@ -601,78 +594,6 @@ Hierarchy analyze_largest_component(const Mesh& mesh, const AnalysisOptions& opt
     }
   }
   return none;
-}
-
-Topology level0_topology(const Hierarchy& h) {
-  Topology t;
-  const Level& l = h.levels[0];
-  if (h.opposites.size() == 3 * l.faces.size() && h.outgoing.size() == l.points.size())
-    t.adopt(l.faces, static_cast<int>(l.points.size()), h.opposites, h.outgoing);
-  else if (h.opposites.size() == 3 * l.faces.size()) t.adopt(l.faces, static_cast<int>(l.points.size()), h.opposites);
-  else t.build(l.faces, static_cast<int>(l.points.size()), false);
-  return t;
-}
-
-namespace {
-// The odd point of edge e of `d` from the coarse points `cp`: midpoint, WCV, residual.
-Vec3 odd_point(const DetailLevel& d, const std::vector<Vec3>& cp, int e) {
-  const Vec3 w = midpoint(cp[d.edges[e][0]], cp[d.edges[e][1]]) + d.wcv[e];
-  return add_residual(w, d.residual[e]);
-}
-}  // namespace
-
-void Hierarchy::synthesize_step(int j) {
-  const DetailLevel& d = details[j];
-  const std::vector<Vec3>& cp = levels[j].points;
-  std::vector<Vec3>& fp = levels[j - 1].points;
-  const int nc = static_cast<int>(d.even.size());
-  for (int i = 0; i < nc; ++i) fp[d.even[i]] = cp[i];
-  const int ne = static_cast<int>(d.edges.size());
-  for (int e = 0; e < ne; ++e) fp[d.odd[e]] = odd_point(d, cp, e);
-}
-
-void Hierarchy::synthesize_points(int j, const std::vector<int>& even, const std::vector<int>& odd) {
-  const DetailLevel& d = details[j];
-  const std::vector<Vec3>& cp = levels[j].points;
-  std::vector<Vec3>& fp = levels[j - 1].points;
-  for (int i : even) fp[d.even[i]] = cp[i];
-  for (int e : odd) fp[d.odd[e]] = odd_point(d, cp, e);
-}
-
-void Hierarchy::synthesize(int from, int to) {
-  for (int j = from; j > to; --j) synthesize_step(j);
-}
-
-void Hierarchy::truncate(int J) {
-  if (J < 0 || J >= num_levels()) return;
-  levels.resize(static_cast<size_t>(J) + 1);
-  details.resize(static_cast<size_t>(J) + 1);
-  if (choice_gap.size() > static_cast<size_t>(J) + 1) choice_gap.resize(static_cast<size_t>(J) + 1);
-  stop_reason = "stopped at the requested maximum of " + std::to_string(J) + " levels";
-}
-
-Mesh Hierarchy::mesh(int level) const {
-  Mesh m;
-  m.points = levels[level].points;
-  m.faces = levels[level].faces;
-  return m;
-}
-
-void Hierarchy::reanalyze(std::vector<Vec3> points) {
-  if (points.size() != levels[0].points.size())
-    throw ParameterError("reanalysis needs " + std::to_string(levels[0].points.size()) + " points, got " +
-                         std::to_string(points.size()));
-  levels[0].points = std::move(points);
-  for (int j = 1; j <= num_levels(); ++j) {
-    DetailLevel& d = details[j];
-    const std::vector<Vec3>& fine = levels[j - 1].points;
-    std::vector<Vec3>& coarse = levels[j].points;
-    for (size_t k = 0; k < d.even.size(); ++k) coarse[k] = fine[d.even[k]];
-    for (size_t e = 0; e < d.edges.size(); ++e) {
-      d.wcv[e] = fine[d.odd[e]] - midpoint(coarse[d.edges[e][0]], coarse[d.edges[e][1]]);
-      d.residual[e] = Vec3{};
-    }
-  }
 }
 
 }  // namespace hwm
