@@ -105,7 +105,7 @@ TEST(ParameterTable, RangesAreThePromisedOnes) {
   EXPECT_NE(check_parameter(*find_parameter("fragile_tolerance"), -1), "");
   EXPECT_NE(check_parameter(*find_parameter("epsilon_rob"), INFINITY), "");
   // The defaults are accepted, and every key and option is unique.
-  EXPECT_TRUE(parameter_problems(ParameterSet{}).empty());
+  EXPECT_TRUE(parameter_problems(WatermarkParams{}).empty());
   std::set<std::string> keys, flags;
   for (const ParamSpec& p : parameter_table()) {
     EXPECT_TRUE(keys.insert(p.key).second) << p.key;
@@ -113,8 +113,8 @@ TEST(ParameterTable, RangesAreThePromisedOnes) {
     EXPECT_FALSE(p.help.empty()) << p.key;
   }
   // The library's entry points check the set: a caller that bypasses the table gets the same error.
-  ParameterSet bad;
-  bad.wm.hc.group = 0;
+  WatermarkParams bad;
+  bad.hc.group = 0;
   EXPECT_THROW(validate_parameters(bad), InvalidParameter);
 }
 
@@ -211,7 +211,7 @@ TEST(ParameterTable, EveryParserRefusesEveryOutOfRangeValueByName) {
       }, flag + (p.type == ParamSpec::Type::kChoice ? " takes" : " must"));
     }
     refused([&] {
-      ParameterSet s;
+      WatermarkParams s;
       cli::params_from_json(json{{p.key, c.value}}, s, "p.json");
     }, "p.json: " + p.key);
     refused([&] { app::check_batch_job(json{{"input", "m.off"}, {"params", {{p.key, c.value}}}}, "job.json"); },

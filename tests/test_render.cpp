@@ -22,7 +22,7 @@ class Render : public testing::Test {
     gl_ = new engine::OsmesaContext();
     renderer_ = new engine::MeshRenderer();
     app::Settings s;
-    s.params.wm.max_levels = 4;
+    s.params.max_levels = 4;
     const Mesh m = read_mesh(std::string(HWM_SOURCE_DIR) + "/assets/bunny_semiregular.off");
     embedded_ = new app::Embedded(app::embed_mesh(m, s));
     AttackOptions a;

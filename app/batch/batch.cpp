@@ -207,7 +207,7 @@ void check_batch_job(const json& job, const std::string& job_path) {
   }
   if (job.contains("eval")) {
     EvalOptions eo;
-    eo.params = s.params.wm;
+    eo.params = s.params;
     try {
       eval_options_from_json(job["eval"], eo, job_path + ": eval");
     } catch (const InvalidParameter&) {
@@ -278,7 +278,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
     validate_soup(loaded.mesh, input.string());
     loaded.stats.reason = "read as a suspect for the informed extraction";
   } else {
-    loaded = load_mesh_file(input.string(), s.params.wm);
+    loaded = load_mesh_file(input.string(), s.params);
   }
   if (job.contains("remesh")) {
     const json& rj = job["remesh"];
@@ -288,7 +288,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
                                             : std::to_string(ro.base_vertices) + " base vertices") +
                    " and J = " + std::to_string(ro.levels));
     RemeshReport rr;
-    loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params.wm, rr, null_progress(),
+    loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params, rr, null_progress(),
                          automatic ? &*automatic : nullptr);
     summary["remesh"] = report::remesh_json(rr, ro);
     summary["remesh"]["analysed_levels"] = loaded.stats.levels;
@@ -335,7 +335,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
       if (same_file(p.string(), input.string()))
         throw Error(job_path + ": save_watermarked " + p.string() + " is the input mesh; refusing to overwrite it");
       WriteOptions wo;
-      wo.precision = s.params.wm.precision;
+      wo.precision = s.params.precision;
       std::vector<std::string> notes;
       save_version(loaded, em.mesh, p.string(), wo, &notes);
       summary["watermarked_file"] = p.string();
@@ -396,7 +396,7 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
 
   if (job.contains("eval")) {  // the evaluation harness as a job kind: tables and ROC into output_dir/eval
     EvalOptions eo;
-    eo.params = s.params.wm;
+    eo.params = s.params;
     eo.key = s.key;
     if (s.robust) eo.robust = bits_from_hex(s.robust_hex);
     eo.hc_text = s.high_capacity ? s.hc_text : "";

@@ -15,9 +15,9 @@ int cmd_eval(int argc, char** argv) {
   if (args.positionals().size() != 1)
     throw usage_error("eval");
   const std::string in = args.positionals()[0];
-  CliParams p = parse_params(args);
+  WatermarkParams p = parse_params(args);
   EvalOptions o;
-  o.params = p.wm;
+  o.params = p;
   o.key = args.get_or("key", o.key);
   if (auto r = args.get("robust")) o.robust = bits_from_hex(*r);
   o.hc_text = args.get_or("hc-text", o.hc_text);

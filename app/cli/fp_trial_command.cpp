@@ -25,7 +25,7 @@ int cmd_fp_trial(int argc, char** argv) {
   if (args.positionals().size() != 1) throw usage_error("fp-trial");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
-  const CliParams p = parse_params(args);
+  const WatermarkParams p = parse_params(args);
   const int trials = args.integer("trials", 1000);
   const int first = args.integer("first", 0);
   if (trials < 1 || trials > 100000000) throw InvalidParameter("--trials must be between 1 and 100000000");
@@ -34,9 +34,9 @@ int cmd_fp_trial(int argc, char** argv) {
   args.finish();
   const auto t0 = std::chrono::steady_clock::now();
   const Mesh mesh = read_mesh(in, ro);
-  const Hierarchy h = analyze(mesh, analysis_options(p.wm));
+  const Hierarchy h = analyze(mesh, analysis_options(p));
   if (h.num_levels() < 1) throw NotSemiregularError(in + ": not semiregular (" + h.stop_reason + ")");
-  const RobustPlan plan = plan_robust(h, p.robust_bits, Keys::from_passphrase("hwm fp-trial"), p.wm.robust);
+  const RobustPlan plan = plan_robust(h, p.robust_bits, Keys::from_passphrase("hwm fp-trial"), p.robust);
   if (plan.ecc == RobustOptions::Ecc::kNone)
     throw InvalidParameter(in + ": the robust mark here carries no keyed check (ecc none: " + std::to_string(plan.used) +
                          " marked edges), so it never reports an intact payload and has nothing to trial");
@@ -49,7 +49,7 @@ int cmd_fp_trial(int argc, char** argv) {
     std::vector<Keys> keys;
     for (int i = start; i < std::min(trials, start + kChunk); ++i)
       keys.push_back(Keys::from_passphrase("hwm fp-trial " + std::to_string(first + i)));
-    const std::vector<RobustExtraction> r = extract_robust_keys(h, p.robust_bits, keys, p.wm.robust);
+    const std::vector<RobustExtraction> r = extract_robust_keys(h, p.robust_bits, keys, p.robust);
     for (size_t k = 0; k < r.size(); ++k) {
       hypotheses_total += r[k].hypotheses;
       hypotheses_max = std::max(hypotheses_max, r[k].hypotheses);

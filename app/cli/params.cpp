@@ -7,7 +7,7 @@
 
 namespace hwm::cli {
 
-nlohmann::json params_to_json(const CliParams& p) {
+nlohmann::json params_to_json(const WatermarkParams& p) {
   nlohmann::json j = nlohmann::json::object();
   for (const ParamSpec& spec : parameter_table()) {
     if (spec.type == ParamSpec::Type::kChoice) j[spec.key] = spec.get_text(p);
@@ -55,12 +55,12 @@ FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string&
   return s;
 }
 
-void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source) {
+void params_from_json(const nlohmann::json& j, WatermarkParams& p, const std::string& source) {
   if (!j.is_object()) throw InvalidParameter(source + ": parameters must be a JSON object");
   for (const auto& [k, v] : j.items()) {
     if (k == "fragile_steps") {
       try {
-        p.wm.fragile.steps = fragile_steps_from_json(v, source);
+        p.fragile.steps = fragile_steps_from_json(v, source);
       } catch (const InvalidParameter&) {
         throw;
       } catch (const ParameterError& e) {
@@ -86,13 +86,13 @@ void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& 
   }
 }
 
-nlohmann::json saved_params_json(const CliParams& p, const FragileSteps* steps) {
+nlohmann::json saved_params_json(const WatermarkParams& p, const FragileSteps* steps) {
   nlohmann::json j = params_to_json(p);
   if (steps) j["fragile_steps"] = fragile_steps_to_json(*steps);
   return j;
 }
 
-void params_from_file(const std::string& path, CliParams& p) {
+void params_from_file(const std::string& path, WatermarkParams& p) {
   std::ifstream in(path);
   if (!in) throw InvalidParameter(path + ": cannot read the parameter file");
   nlohmann::json j;
@@ -104,8 +104,8 @@ void params_from_file(const std::string& path, CliParams& p) {
   params_from_json(j, p, path);
 }
 
-CliParams parse_params(Args& args) {
-  CliParams p;
+WatermarkParams parse_params(Args& args) {
+  WatermarkParams p;
   if (const auto file = args.get("params")) {
     params_from_file(*file, p);
   }
@@ -114,11 +114,11 @@ CliParams parse_params(Args& args) {
     if (spec.flag.empty() || spec.type == ParamSpec::Type::kBool) continue;
     if (const auto v = args.get(spec.flag)) set_parameter_text(p, spec, *v, "", "--" + spec.flag);
   }
-  if (args.flag("soft-decoding")) p.wm.robust.soft = true;
-  if (args.flag("hard-decoding")) p.wm.robust.soft = false;
+  if (args.flag("soft-decoding")) p.robust.soft = true;
+  if (args.flag("hard-decoding")) p.robust.soft = false;
   if (args.flag("paper")) {
-    p.wm.robust = paper_robust_mode(p.wm.robust);
-    p.wm.fragile.paper = true;
+    p.robust = paper_robust_mode(p.robust);
+    p.fragile.paper = true;
   }
   validate_parameters(p);
   return p;

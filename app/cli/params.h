@@ -12,18 +12,17 @@
 
 namespace hwm::cli {
 
-using CliParams = ParameterSet;  // the watermark parameters and R, for extraction
 
 // Reads --params first, then lets individual options override it.
-CliParams parse_params(Args& args);
+WatermarkParams parse_params(Args& args);
 Keys parse_key(Args& args);
-nlohmann::json params_to_json(const CliParams& p);
+nlohmann::json params_to_json(const WatermarkParams& p);
 // What --save-params and the viewer's "Save params" write: the parameters, and the fragile steps an
 // embedding used when given.
-nlohmann::json saved_params_json(const CliParams& p, const FragileSteps* steps);
+nlohmann::json saved_params_json(const WatermarkParams& p, const FragileSteps* steps);
 // Reads a parameters file (--params, the viewer's "Load params") into `p`; InvalidParameter names the file.
-void params_from_file(const std::string& path, CliParams& p);
-void params_from_json(const nlohmann::json& j, CliParams& p, const std::string& source);
+void params_from_file(const std::string& path, WatermarkParams& p);
+void params_from_json(const nlohmann::json& j, WatermarkParams& p, const std::string& source);
 // The fragile steps an embedding used, saved beside the parameters ("fragile_steps") so that verification
 // quantises with exactly them.
 nlohmann::json fragile_steps_to_json(const FragileSteps& s);

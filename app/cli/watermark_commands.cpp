@@ -47,7 +47,7 @@ int cmd_embed(int argc, char** argv) {
     throw usage_error("embed");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
-  CliParams p = parse_params(args);
+  WatermarkParams p = parse_params(args);
   const Keys keys = parse_key(args);
   EmbedRequest req;
   const auto rhex = args.get("robust"), rtext = args.get("robust-text");
@@ -63,7 +63,7 @@ int cmd_embed(int argc, char** argv) {
       if (rtext->empty()) throw ParameterError("it is empty");
       robust_payload = bits_from_text(*rtext);
     }
-    if (robust_payload) set_robust_payload(req, *robust_payload, rtext ? RobustKind::kText : RobustKind::kHex, p.wm.robust);
+    if (robust_payload) set_robust_payload(req, *robust_payload, rtext ? RobustKind::kText : RobustKind::kHex, p.robust);
   } catch (const InvalidParameter&) {
     throw;
   } catch (const ParameterError& e) {
@@ -82,9 +82,9 @@ int cmd_embed(int argc, char** argv) {
   const ReadOptions ro = read_options(args);
   WriteOptions wo;
   wo.binary = args.flag("binary");
-  wo.precision = p.wm.precision;
+  wo.precision = p.precision;
   AssetWriteOptions awo;
-  awo.precision = p.wm.precision;
+  awo.precision = p.precision;
   awo.draco_bits = args.integer("draco-bits", 0);
   // Normals are kept by default: the marks move vertices far less than shading shows, and recomputed
   // normals would replace authored ones (hard edges, normals baked for a normal map).
@@ -120,7 +120,7 @@ int cmd_embed(int argc, char** argv) {
   // are checked. The points and faces move into the hierarchy, which gives them to the output.
   Hierarchy h;
   const auto analyse = [&](std::vector<int> opposites) {
-    h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p.wm), progress, std::move(opposites));
+    h = analyze_semiregular(std::move(mesh), in, 1, analysis_options(p), progress, std::move(opposites));
   };
   if (ro.validate) {
     std::vector<int> outgoing;
@@ -132,12 +132,12 @@ int cmd_embed(int argc, char** argv) {
   // Max levels automatic (no --max-levels): the coarsest level with room for the payloads, as the viewer
   // chooses it (the bundled bunny's coarsest level has 12 edges, too few for 64 robust bits; level 4 has 192).
   const int analysed_levels = h.num_levels();
-  const bool levels_chosen = p.wm.max_levels < 0 && (req.robust || req.high_capacity);
+  const bool levels_chosen = p.max_levels < 0 && (req.robust || req.high_capacity);
   if (levels_chosen) {
-    if (const std::string why = no_level_fits(h, req, p.wm); !why.empty()) throw ParameterError(in + ": " + why);
-    const int J = automatic_levels(h, req, p.wm);
+    if (const std::string why = no_level_fits(h, req, p); !why.empty()) throw ParameterError(in + ": " + why);
+    const int J = automatic_levels(h, req, p);
     h.truncate(J);
-    p.wm.max_levels = J;
+    p.max_levels = J;
   }
   // The start of the output's face section (the faces do not change) is formatted while the coarser levels
   // are marked, which leaves a core idle: up to a million faces (about 24 MB), so that a large mesh does not
@@ -166,7 +166,7 @@ int cmd_embed(int argc, char** argv) {
     embed_ms = ms_since(t0);
     // A point that no representable position lets keep its mark would read as tampering in the file
     // itself: nothing is written, and the command says why below.
-    if (!(so_far.unrepresentable > 0 && p.wm.precision > 0)) {
+    if (!(so_far.unrepresentable > 0 && p.precision > 0)) {
       if (CommandContext* c = command_context()) c->output = Mesh{marked.levels[0].points, marked.levels[0].faces, mesh.colors};
       if (memory_output(out))
         written = true;
@@ -186,18 +186,18 @@ int cmd_embed(int argc, char** argv) {
         asset_file->commit();
         written = true;
       }
-      cap = capacities(h, p.wm);
+      cap = capacities(h, p);
     };
   };
   progress.phase("marking");
   progress.set_range(0.2, 1);
-  EmbedReport r = embed_watermarks(h, req, keys, p.wm, progress, write_output, format_face_section);
+  EmbedReport r = embed_watermarks(h, req, keys, p, progress, write_output, format_face_section);
   progress.set_range(0, 1);
   for (std::vector<double>* f : {&r.robust_field, &r.hc_field, &r.fragile_field, &r.total_field}) std::vector<double>().swap(*f);
-  if (r.unrepresentable > 0 && p.wm.precision > 0)
+  if (r.unrepresentable > 0 && p.precision > 0)
     throw Error(out + ": " + std::to_string(r.unrepresentable) + " points cannot keep their mark at --precision " +
-                std::to_string(p.wm.precision) + "; nothing written: use --precision " +
-                std::to_string(p.wm.precision + 1) + " or more, or --storage digits:" + std::to_string(p.wm.precision) +
+                std::to_string(p.precision) + "; nothing written: use --precision " +
+                std::to_string(p.precision + 1) + " or more, or --storage digits:" + std::to_string(p.precision) +
                 " (the fragile mark then tolerates the rounding)");
   if (!written) throw Error(out + ": internal: the marked mesh was not written");
   if (save_params) {
@@ -228,7 +228,7 @@ int cmd_embed(int argc, char** argv) {
     rj["kind"] = rtext ? "text" : "hex";
     if (rtext) rj["text"] = *rtext;
   }
-  j["precision"] = p.wm.precision;
+  j["precision"] = p.precision;
   j["unrepresentable_points"] = r.unrepresentable;
   // The file kept (mesh_asset.h): whether the output is the input with only its positions changed, the
   // copies of seam vertices that took their surface vertex's mark, and what the writing changed or lost.
@@ -278,7 +278,7 @@ int cmd_embed(int argc, char** argv) {
 }
 
 // hwm extract SUSPECT --reference REF: the informed route (docs/informed.md).
-int extract_with_reference(const std::string& in, const std::string& ref, const CliParams& p, const Keys& keys,
+int extract_with_reference(const std::string& in, const std::string& ref, const WatermarkParams& p, const Keys& keys,
                            const std::optional<Bits>& expected, const ReadOptions& ro, bool as_json) {
   const auto t0 = std::chrono::steady_clock::now();
   ReadOptions soup = ro;
@@ -289,10 +289,10 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   Progress& progress = command_progress();
   progress.phase("analysing the reference");
   progress.set_range(0, 0.1);
-  const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p.wm), progress);
+  const Hierarchy h = analyze_semiregular(reference, ref, 1, analysis_options(p), progress);
   progress.phase("registering and reading");
   progress.set_range(0.1, 1);
-  const InformedExtraction x = extract_informed(suspect, reference, h, keys, p.wm, p.robust_bits, expected, {}, progress);
+  const InformedExtraction x = extract_informed(suspect, reference, h, keys, p, p.robust_bits, expected, {}, progress);
   progress.set_range(0, 1);
   json j = report::informed_json(x, p.robust_bits);
   j["input"] = in;
@@ -342,12 +342,12 @@ int cmd_extract(int argc, char** argv) {
   if (args.positionals().size() != 1) throw usage_error("extract");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
-  CliParams p = parse_params(args);
+  WatermarkParams p = parse_params(args);
   const Keys keys = parse_key(args);
   std::optional<Bits> expected;
   // The robust payload is read in its frame (its length and kind from its header), except under --paper or
   // with --robust-bits, which read that many bits as the paper's scheme embeds them (or an older output).
-  const bool unframed = args.has("robust-bits") || is_paper_mode(p.wm.robust);
+  const bool unframed = args.has("robust-bits") || is_paper_mode(p.robust);
   if (const auto e = args.get("expect-robust")) {
     try {
       expected = bits_from_hex(*e);
@@ -367,7 +367,7 @@ int cmd_extract(int argc, char** argv) {
   Progress& progress = command_progress();
   progress.phase("analysing");
   progress.set_range(0, 0.2);
-  Hierarchy h = analyze(mesh, analysis_options(p.wm), progress, std::move(opposites));
+  Hierarchy h = analyze(mesh, analysis_options(p), progress, std::move(opposites));
   progress.phase("extracting");
   progress.set_range(0.2, 1);
   // A file that holds the marked model beside other parts (a scene merged by another tool): its largest
@@ -375,14 +375,14 @@ int cmd_extract(int argc, char** argv) {
   std::vector<int> component;
   int components = 1;
   if (h.num_levels() < 1) {
-    Hierarchy part = analyze_largest_component(mesh, analysis_options(p.wm), component, components);
+    Hierarchy part = analyze_largest_component(mesh, analysis_options(p), component, components);
     if (part.num_levels() >= 1) h = std::move(part);
   }
   if (h.num_levels() < 1)
     throw NotSemiregularError(in + ": the mesh lost its semiregular structure (or never had it), nothing can be extracted (" +
                               h.stop_reason + (components > 1 ? "; none of its " + std::to_string(components) +
                                                                     " components is semiregular either" : std::string()) + ")");
-  const Extraction x = extract_at_any_level(h, keys, p.wm, p.robust_bits, expected, progress);
+  const Extraction x = extract_at_any_level(h, keys, p, p.robust_bits, expected, progress);
   progress.set_range(0, 1);
   json j = report::extraction_json(x, p.robust_bits);
   j["input"] = in;
@@ -402,7 +402,7 @@ int cmd_extract(int argc, char** argv) {
   }
   std::ostringstream o;
   // Where no J reads a mark, the deepest reading's fields are noise: say so instead of quoting them.
-  const bool searched = p.wm.max_levels < 0 && x.levels_tried > 1;
+  const bool searched = p.max_levels < 0 && x.levels_tried > 1;
   const bool none_found = searched && !robust_read && !hc_read;
   const std::string where = none_found ? "at any J from " + std::to_string(h.num_levels()) + " to 1"
                                        : "at J = " + std::to_string(x.levels);
@@ -459,7 +459,7 @@ int cmd_verify(int argc, char** argv) {
   if (args.positionals().size() != 1) throw usage_error("verify");
   const std::string in = args.positionals()[0];
   const bool as_json = args.flag("json");
-  CliParams p = parse_params(args);
+  WatermarkParams p = parse_params(args);
   const Keys keys = parse_key(args);
   const auto map = args.get("map");
   const ReadOptions ro = read_options(args);
@@ -468,7 +468,7 @@ int cmd_verify(int argc, char** argv) {
   args.finish();
   std::vector<int> opposites;
   const Mesh mesh = read_keeping_opposites(in, ro, opposites);
-  const FragileVerification v = authenticate_fragile(mesh, in, keys, p.wm, std::move(opposites));
+  const FragileVerification v = authenticate_fragile(mesh, in, keys, p, std::move(opposites));
   if (map) {
     if (same_file(*map, in)) throw Error(*map + ": refusing to overwrite the input file");
     Mesh colored = mesh;

@@ -16,7 +16,7 @@ namespace hwm::app {
 EmbedRequest Settings::request() const {
   EmbedRequest r;
   // In its frame (payload.h), as hwm embed writes it, except under the paper's scheme.
-  if (robust) set_robust_payload(r, bits_from_hex(robust_hex), RobustKind::kHex, params.wm.robust);
+  if (robust) set_robust_payload(r, bits_from_hex(robust_hex), RobustKind::kHex, params.robust);
   if (high_capacity) r.high_capacity = std::vector<std::uint8_t>(hc_text.begin(), hc_text.end());
   r.fragile = fragile;
   return r;
@@ -77,9 +77,9 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
   const Keys keys = s.keys();
   // The analysis takes the first fifth of the bar and the marks the rest, so that the bar only grows.
   progress.set_range(0, 0.2);
-  Hierarchy h = analyze_semiregular(original, "the mesh", 1, analysis_options(s.params.wm), progress);
+  Hierarchy h = analyze_semiregular(original, "the mesh", 1, analysis_options(s.params), progress);
   progress.update(1);
-  WatermarkParams params = s.params.wm;
+  WatermarkParams params = s.params;
   if (params.max_levels < 0 && (req.robust || req.high_capacity)) {  // as hwm embed chooses J
     if (const std::string why = no_level_fits(h, req, params); !why.empty()) throw ParameterError(why);
     params.max_levels = automatic_levels(h, req, params);
@@ -99,10 +99,10 @@ Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress)
 namespace {
 // The robust payload the settings expect (when the robust mark is on) and its length in bits.
 std::optional<Bits> expected_payload(const Settings& s, int& bits) {
-  bits = is_paper_mode(s.params.wm.robust) ? s.params.robust_bits : 0;  // 0: read the robust frame
+  bits = is_paper_mode(s.params.robust) ? s.params.robust_bits : 0;  // 0: read the robust frame
   if (!s.robust) return std::nullopt;
   Bits e = bits_from_hex(s.robust_hex);
-  bits = is_paper_mode(s.params.wm.robust) ? static_cast<int>(e.size()) : 0;  // 0: read the frame
+  bits = is_paper_mode(s.params.robust) ? static_cast<int>(e.size()) : 0;  // 0: read the frame
   return e;
 }
 }  // namespace
@@ -113,19 +113,19 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   int bits = 0;
   const std::optional<Bits> expected = expected_payload(s, bits);
   progress.set_range(0, 0.5);
-  const Hierarchy h = analyze(mesh, analysis_options(s.params.wm), progress);
+  const Hierarchy h = analyze(mesh, analysis_options(s.params), progress);
   progress.update(1);
   progress.set_range(0, 1);
   progress.update(0.5);
   Checked c;
   if (h.num_levels() >= 1) {
-    c.extraction = extract_at_any_level(h, keys, s.params.wm, bits, expected, progress);
+    c.extraction = extract_at_any_level(h, keys, s.params, bits, expected, progress);
   } else {
     // Not semiregular everywhere (cut, edited): the robust and high-capacity marks need the whole structure;
     // the fragile mark authenticates the intact part and reports the rest as structure lost.
     c.extraction.levels = 0;
     c.extraction.robust_error = c.extraction.hc_error = "the mesh lost its semiregular structure (" + h.stop_reason + ")";
-    c.extraction.fragile = authenticate_fragile(mesh, "the mesh", keys, s.params.wm);
+    c.extraction.fragile = authenticate_fragile(mesh, "the mesh", keys, s.params);
   }
   c.json = report::extraction_json(c.extraction, bits);
   c.invalid.resize(mesh.points.size());
@@ -146,9 +146,9 @@ InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const S
   int bits = 0;
   const std::optional<Bits> expected = expected_payload(s, bits);
   validate_soup(suspect, "the suspect");
-  const Hierarchy h = analyze_semiregular(reference, "the reference", 1, analysis_options(s.params.wm));
+  const Hierarchy h = analyze_semiregular(reference, "the reference", 1, analysis_options(s.params));
   InformedCheck c;
-  c.extraction = extract_informed(suspect, reference, h, keys, s.params.wm, bits, expected, {}, progress);
+  c.extraction = extract_informed(suspect, reference, h, keys, s.params, bits, expected, {}, progress);
   c.json = report::informed_json(c.extraction, bits);
   if (c.extraction.matched) {
     c.aligned = suspect;

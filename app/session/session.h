@@ -31,7 +31,7 @@ struct Settings {
   bool high_capacity = true;
   std::string hc_text = "hwm: hierarchical watermarking of semiregular meshes";
   bool fragile = true;
-  cli::CliParams params;
+  WatermarkParams params;
   EmbedRequest request() const;  // throws ParameterError on a malformed payload
   Keys keys() const;             // throws ParameterError on an empty key
 };

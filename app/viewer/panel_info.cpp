@@ -31,12 +31,12 @@ void Viewer::draw_info() {
   if (!fields_.errors().empty()) {  // the settings hold the last accepted values; say which field is refused
     wrappedf("capacity: computed with the last accepted values (%s)", fields_.errors().begin()->second.c_str());
   }
-  const Capacities c = capacities(*loaded_->hierarchy, settings_.params.wm);
-  const int J = settings_.params.wm.max_levels > 0 ? std::min(settings_.params.wm.max_levels, s.levels) : s.levels;
+  const Capacities c = capacities(*loaded_->hierarchy, settings_.params);
+  const int J = settings_.params.max_levels > 0 ? std::min(settings_.params.max_levels, s.levels) : s.levels;
   // Extraction finds J by itself (extract_at_any_level), as hwm extract does; --max-levels only forces one.
   wrappedf("J = %d (%s): the robust mark's level; extraction finds it by itself", J,
            levels_auto_ ? "chosen for the payloads, as hwm embed chooses it"
-           : settings_.params.wm.max_levels < 0 ? "all levels" : "as set");
+           : settings_.params.max_levels < 0 ? "all levels" : "as set");
   wrappedf("capacity: robust %d edges, fragile %d edges", c.robust_edges, c.fragile_edges);
   if (c.hc_bits >= 0) wrappedf("high-capacity: %lld bits (%lld bytes) at level %d", c.hc_bits, c.hc_bits / 8, c.hc_level);
   else wrappedf("high-capacity: %s", c.hc_problem.c_str());

@@ -4,7 +4,7 @@
 namespace hwm::app {
 
 void Viewer::draw_watermark() {
-  WatermarkParams& w = settings_.params.wm;
+  WatermarkParams& w = settings_.params;
   static char key[256] = "";
   if (!key_init_) {
     std::snprintf(key, sizeof key, "%s", settings_.key.c_str());
@@ -159,7 +159,7 @@ void Viewer::draw_actions() {
     // high-capacity mark): the marks ticked, at the J in force or the one chosen automatically.
     try {
       const EmbedRequest req = settings_.request();
-      const WatermarkParams& w = settings_.params.wm;
+      const WatermarkParams& w = settings_.params;
       const Hierarchy& h = *loaded_->hierarchy;
       const int J = w.max_levels >= 0 ? std::min(w.max_levels, h.num_levels()) : automatic_levels(h, req, w);
       const std::string problem = embed_problem_at(h, req, w, J);

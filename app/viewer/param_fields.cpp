@@ -89,7 +89,7 @@ void ParamFields::sync_errors() {
   }
 }
 
-bool ParamFields::field(const std::string& key, ParameterSet& s, double step) {
+bool ParamFields::field(const std::string& key, WatermarkParams& s, double step) {
   const ParamSpec* p = find_parameter(key);
   if (!p || p->type == ParamSpec::Type::kChoice) {
     ImGui::TextDisabled("(no field for %s)", key.c_str());
@@ -114,11 +114,11 @@ bool ParamFields::field(const std::string& key, ParameterSet& s, double step) {
   return changed;
 }
 
-std::string ParamFields::type(const std::string& key, const std::string& text, ParameterSet& s) {
+std::string ParamFields::type(const std::string& key, const std::string& text, WatermarkParams& s) {
   const ParamSpec* p = find_parameter(key);
   if (!p) throw InvalidParameter("no parameter field \"" + key + "\" (see docs/parameters.md)");
   if (p->type == ParamSpec::Type::kChoice || p->type == ParamSpec::Type::kBool) {
-    ParameterSet copy = s;
+    WatermarkParams copy = s;
     try {
       set_parameter_text(copy, *p, text, "", p->label);
     } catch (const ParameterError& e) {

@@ -39,10 +39,10 @@ class CommitFields {
 class ParamFields {
  public:
   // Draws the field of `key` (a numeric or boolean parameter); true when an accepted value changed `s`.
-  bool field(const std::string& key, ParameterSet& s, double step = 0);
+  bool field(const std::string& key, WatermarkParams& s, double step = 0);
   // Types `text` into the field of `key` and confirms it, as a user would (GUI scripts): the library's
   // message when refused (the field then shows it), empty when accepted and set.
-  std::string type(const std::string& key, const std::string& text, ParameterSet& s);
+  std::string type(const std::string& key, const std::string& text, WatermarkParams& s);
   // The fields that hold a refused value: key -> message.
   const std::map<std::string, std::string>& errors() const { return errors_; }
   // Forgets refused drafts (after Load or Reset of the parameters, or a new mesh).

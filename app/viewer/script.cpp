@@ -102,7 +102,7 @@ void check_viewer_script(const json& script, const std::string& where) {
     } else if (act == "params") {
       c.allow({"params"});
       if (!a.contains("params")) c.fail("needs \"params\"");
-      ParameterSet p;
+      WatermarkParams p;
       cli::params_from_json(a["params"], p, c.where);  // the viewer runs it the same way, all or nothing
     } else if (act == "type") {
       c.allow({"field", "value"}), c.string("field", true);

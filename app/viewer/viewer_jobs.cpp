@@ -48,13 +48,13 @@ void Viewer::open(const std::string& path) {
 }
 
 WatermarkParams Viewer::params_for_next_mesh() const {
-  WatermarkParams p = settings_.params.wm;
+  WatermarkParams p = settings_.params;
   if (levels_auto_) p.max_levels = -1;
   return p;
 }
 
 void Viewer::choose_levels() {
-  WatermarkParams& w = settings_.params.wm;
+  WatermarkParams& w = settings_.params;
   if (levels_auto_) w.max_levels = -1;  // chosen for the previous mesh: choose again
   levels_auto_ = false;
   if (!loaded_ || !loaded_->semiregular || !loaded_->hierarchy || w.max_levels >= 0) return;
@@ -184,7 +184,7 @@ void Viewer::check(int version) {
   const Mesh mesh = *versions_[version].mesh;
   Settings s = settings_;
   // A J the viewer chose is not necessarily the one a file was marked at: read it at every J, as hwm extract.
-  if (levels_auto_) s.params.wm.max_levels = -1;
+  if (levels_auto_) s.params.max_levels = -1;
   runner_.start("extract", [this, mesh, s, version](Progress& p) -> JobRunner::Commit {
     p.phase("extracting");
     auto c = std::make_shared<Checked>(check_mesh(mesh, s, p));
@@ -290,7 +290,7 @@ void Viewer::save(int version, const std::string& path, bool overwrite) {
       return;
     }
     WriteOptions wo;
-    wo.precision = settings_.params.wm.precision;
+    wo.precision = settings_.params.precision;
     std::vector<std::string> notes;
     if (loaded_) save_version(*loaded_, *versions_[version].mesh, path, wo, &notes);
     else write_mesh(*versions_[version].mesh, path, wo);
@@ -314,11 +314,11 @@ void Viewer::save_params(const std::string& path) {
 
 void Viewer::load_params(const std::string& path) {
   try {
-    ParameterSet next;  // a file holds a whole set: what it does not name is the default
+    WatermarkParams next;  // a file holds a whole set: what it does not name is the default
     cli::params_from_file(path, next);
     settings_.params = next;
     fields_.reset();
-    levels_auto_ = next.wm.max_levels < 0;
+    levels_auto_ = next.max_levels < 0;
     if (levels_auto_) choose_levels();
     log("loaded the parameters of " + path);
   } catch (const std::exception& e) {
@@ -327,7 +327,7 @@ void Viewer::load_params(const std::string& path) {
 }
 
 void Viewer::reset_params() {
-  settings_.params = ParameterSet{};
+  settings_.params = WatermarkParams{};
   fields_.reset();
   levels_auto_ = true;
   choose_levels();
@@ -342,17 +342,17 @@ std::string Viewer::quoted(const std::string& s) {
 
 std::string Viewer::cli_parameter_options() const {
   std::string o;
-  const ParameterSet defaults;
+  const WatermarkParams defaults;
   for (const ParamSpec& p : parameter_table()) {
     if (p.flag.empty() || parameter_text(settings_.params, p) == parameter_text(defaults, p)) continue;
     if (p.type == ParamSpec::Type::kBool) {
-      if (p.key == "soft") o += settings_.params.wm.robust.soft ? " --soft-decoding" : " --hard-decoding";
+      if (p.key == "soft") o += settings_.params.robust.soft ? " --soft-decoding" : " --hard-decoding";
       continue;
     }
     o += " --" + p.flag + " " + parameter_text(settings_.params, p);
   }
   // The J in force, always: the robust mark's level must be the one the embedding used.
-  if (settings_.params.wm.max_levels < 0 && loaded_ && loaded_->semiregular)
+  if (settings_.params.max_levels < 0 && loaded_ && loaded_->semiregular)
     o += " --max-levels " + std::to_string(loaded_->stats.levels);
   return o;
 }
@@ -374,7 +374,7 @@ std::pair<std::string, std::string> Viewer::cli_commands() const {
   const std::string options = cli_parameter_options();
   std::string extract = hwm + " extract " + quoted(out.string()) + " --key " + quoted(settings_.key);
   // hwm extract reads the robust frame by itself; the paper's scheme has no frame, so its length is given.
-  if (settings_.robust && is_paper_mode(settings_.params.wm.robust))
+  if (settings_.robust && is_paper_mode(settings_.params.robust))
     extract += " --robust-bits " + std::to_string(4 * settings_.robust_hex.size());
   return {embed + options, extract + options};
 }

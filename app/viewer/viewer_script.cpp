@@ -47,7 +47,7 @@ void Viewer::run_script(int w, int h) {
       attack_fields_.reset();
       attack();
     } else if (act == "params") {  // all or nothing: a refused value leaves the settings as they were
-      ParameterSet next = settings_.params;
+      WatermarkParams next = settings_.params;
       cli::params_from_json(a.at("params"), next, "script");
       settings_.params = next;
       fields_.reset();

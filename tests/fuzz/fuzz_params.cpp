@@ -9,7 +9,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const nlohmann::json j = nlohmann::json::parse(data, data + size, nullptr, false);
   if (j.is_discarded()) return 0;
   try {
-    hwm::cli::CliParams p;
+    hwm::WatermarkParams p;
     hwm::cli::params_from_json(j, p, "fuzz.json");
     (void)hwm::cli::params_to_json(p);
   } catch (const hwm::Error&) {

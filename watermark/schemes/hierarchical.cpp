@@ -363,9 +363,9 @@ void search_lower_levels(const Hierarchy& h, const Keys& keys, const WatermarkPa
 // An extraction of `h` before any reading: the parameters checked (robust_bits 0: framed), J set; throws
 // NotSemiregularError where `h` has no level.
 Extraction empty_extraction(const Hierarchy& h, const WatermarkParams& params, int robust_bits) {
-  ParameterSet checked;
-  checked.wm = params;
-  if (robust_bits > 0) checked.robust_bits = robust_bits;  // 0: framed
+  // R is the argument here (0: framed); the aggregate's own may hold 0 for the same meaning.
+  WatermarkParams checked = params;
+  checked.robust_bits = robust_bits > 0 ? robust_bits : WatermarkParams{}.robust_bits;
   validate_parameters(checked);
   Extraction x;
   x.levels = h.num_levels();

@@ -17,12 +17,15 @@
 
 namespace hwm {
 
+// Every tunable value of the three marks (the parameter table, schemes/parameters.h, lists each with its range):
+// one aggregate that the library, the command line, params files, --batch, the viewer and Python all use.
 struct WatermarkParams {
   RobustOptions robust;
   HighCapacityOptions hc;
   FragileOptions fragile;
-  int max_levels = -1;  // analysis depth (J); the robust mark lives at level J
-  int precision = 0;    // significant digits of the output file (0: exact doubles)
+  int max_levels = -1;   // analysis depth (J); the robust mark lives at level J
+  int precision = 0;     // significant digits of the output file (0: exact doubles)
+  int robust_bits = 64;  // R: the payload bits an unframed (--paper, --robust-bits) extraction reads
 };
 
 // The analysis depth the parameters ask for (max_levels), for analyze().

@@ -19,16 +19,16 @@ std::string number_text(double v) {
   return std::string(b, r.ptr);
 }
 
-// Accessors of a numeric member of ParameterSet.
+// Accessors of a numeric member of WatermarkParams.
 #define HWM_NUM(field)                                                      \
-  [](const ParameterSet& s) { return static_cast<double>(s.field); },       \
-      [](ParameterSet& s, double v) { s.field = static_cast<decltype(s.field)>(v); }
+  [](const WatermarkParams& s) { return static_cast<double>(s.field); },       \
+      [](WatermarkParams& s, double v) { s.field = static_cast<decltype(s.field)>(v); }
 #define HWM_BOOL(field)                                                     \
-  [](const ParameterSet& s) { return s.field ? 1.0 : 0.0; }, [](ParameterSet& s, double v) { s.field = v != 0; }
+  [](const WatermarkParams& s) { return s.field ? 1.0 : 0.0; }, [](WatermarkParams& s, double v) { s.field = v != 0; }
 
 ParamSpec real(std::string key, std::string flag, std::string symbol, std::string label, double lo, bool lo_open,
                double hi, bool hi_open, std::string unit, std::string help,
-               std::function<double(const ParameterSet&)> get, std::function<void(ParameterSet&, double)> set) {
+               std::function<double(const WatermarkParams&)> get, std::function<void(WatermarkParams&, double)> set) {
   ParamSpec p;
   p.key = std::move(key), p.flag = std::move(flag), p.symbol = std::move(symbol), p.label = std::move(label);
   p.type = Type::kReal, p.lo = lo, p.lo_open = lo_open, p.hi = hi, p.hi_open = hi_open;
@@ -38,7 +38,7 @@ ParamSpec real(std::string key, std::string flag, std::string symbol, std::strin
 
 ParamSpec integer(std::string key, std::string flag, std::string symbol, std::string label, int lo, int hi,
                   std::optional<double> special, std::string special_meaning, std::string help,
-                  std::function<double(const ParameterSet&)> get, std::function<void(ParameterSet&, double)> set) {
+                  std::function<double(const WatermarkParams&)> get, std::function<void(WatermarkParams&, double)> set) {
   ParamSpec p = real(std::move(key), std::move(flag), std::move(symbol), std::move(label), lo, false, hi, false, "",
                      std::move(help), std::move(get), std::move(set));
   p.type = Type::kInt;
@@ -48,7 +48,7 @@ ParamSpec integer(std::string key, std::string flag, std::string symbol, std::st
 }
 
 ParamSpec boolean(std::string key, std::string flag, std::string label, std::string help,
-                  std::function<double(const ParameterSet&)> get, std::function<void(ParameterSet&, double)> set) {
+                  std::function<double(const WatermarkParams&)> get, std::function<void(WatermarkParams&, double)> set) {
   ParamSpec p = real(std::move(key), std::move(flag), "-", std::move(label), 0, false, 1, false, "", std::move(help),
                      std::move(get), std::move(set));
   p.type = Type::kBool;
@@ -56,8 +56,8 @@ ParamSpec boolean(std::string key, std::string flag, std::string label, std::str
 }
 
 ParamSpec choice(std::string key, std::string flag, std::string label, std::vector<std::string> choices,
-                 std::string help, std::function<std::string(const ParameterSet&)> get,
-                 std::function<void(ParameterSet&, const std::string&, const std::string&)> set) {
+                 std::string help, std::function<std::string(const WatermarkParams&)> get,
+                 std::function<void(WatermarkParams&, const std::string&, const std::string&)> set) {
   ParamSpec p;
   p.key = std::move(key), p.flag = std::move(flag), p.symbol = "-", p.label = std::move(label);
   p.type = Type::kChoice, p.choices = std::move(choices), p.help = std::move(help);
@@ -81,13 +81,13 @@ std::vector<ParamSpec> make_table() {
   std::vector<ParamSpec> t;
   // Robust mark (Section IV).
   t.push_back(real("epsilon_rob", "epsilon-rob", "epsilon_rob", "epsilon_rob", 0, true, 1e6, false, "",
-                   "Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)", HWM_NUM(wm.robust.epsilon)));
+                   "Delta_rob = l_av / epsilon_rob (Algorithm 1 step 3)", HWM_NUM(robust.epsilon)));
   t.push_back(real("alpha_rob", "alpha-rob", "alpha_rob", "alpha_rob", 0, true, 1, false, "",
                    "compensation factor of the scalar Costa quantisation, eq. (2); 0.5 gives perfect security",
-                   HWM_NUM(wm.robust.alpha)));
+                   HWM_NUM(robust.alpha)));
   t.push_back(integer("robust_max_edges", "robust-max-edges", "-", "edge cap", 1, 100000000, 0, "all edges",
                       "use only this many of the longest coarsest edges (the paper used 64 on Feline)",
-                      HWM_NUM(wm.robust.max_edges)));
+                      HWM_NUM(robust.max_edges)));
   t.push_back(integer("robust_bits", "robust-bits", "R", "payload bits", 1, 512, std::nullopt, "",
                       "extraction reads this many robust payload bits as they were embedded, without the frame (the "
                       "paper's scheme, or outputs of hwm before the frame); not given, the frame says the length "
@@ -96,75 +96,75 @@ std::vector<ParamSpec> make_table() {
   t.push_back(choice("sync", "sync", "sync", {"length", "topology"},
                      "robust synchronisation: edges by descending length (the paper) or by a traversal of the coarse "
                      "mesh from a seed edge (docs/robust_sync.md)",
-                     [](const ParameterSet& s) { return std::string(sync_name(s.wm.robust.sync)); },
-                     [](ParameterSet& s, const std::string& v, const std::string& where) {
-                       if (v == "length") s.wm.robust.sync = RobustOptions::Sync::kLength;
-                       else if (v == "topology") s.wm.robust.sync = RobustOptions::Sync::kTopology;
+                     [](const WatermarkParams& s) { return std::string(sync_name(s.robust.sync)); },
+                     [](WatermarkParams& s, const std::string& v, const std::string& where) {
+                       if (v == "length") s.robust.sync = RobustOptions::Sync::kLength;
+                       else if (v == "topology") s.robust.sync = RobustOptions::Sync::kTopology;
                        else refuse_choice(*find_parameter("sync"), v, where);
                      }));
   t.push_back(choice("ecc", "ecc", "code", {"auto", "none", "check", "conv"},
                      "the robust payload's 40-bit keyed check and convolutional code (auto: the code where its copies "
                      "fit, punctured to rate 2/3 where rate 1/2 does not; docs/robust_sync.md)",
-                     [](const ParameterSet& s) { return std::string(ecc_name(s.wm.robust.ecc)); },
-                     [](ParameterSet& s, const std::string& v, const std::string& where) {
-                       if (v == "none") s.wm.robust.ecc = E::kNone;
-                       else if (v == "check") s.wm.robust.ecc = E::kCheck;
-                       else if (v == "conv" || v == "viterbi") s.wm.robust.ecc = E::kConv;
-                       else if (v == "auto") s.wm.robust.ecc = E::kAuto;
+                     [](const WatermarkParams& s) { return std::string(ecc_name(s.robust.ecc)); },
+                     [](WatermarkParams& s, const std::string& v, const std::string& where) {
+                       if (v == "none") s.robust.ecc = E::kNone;
+                       else if (v == "check") s.robust.ecc = E::kCheck;
+                       else if (v == "conv" || v == "viterbi") s.robust.ecc = E::kConv;
+                       else if (v == "auto") s.robust.ecc = E::kAuto;
                        else refuse_choice(*find_parameter("ecc"), v, where);
                      }));
   t.push_back(boolean("soft", "soft-decoding", "soft decoding",
                       "combine the repetitions by signed distances to the decision boundary (true) or by the paper's "
                       "majority vote (false, --hard-decoding)",
-                      HWM_BOOL(wm.robust.soft)));
+                      HWM_BOOL(robust.soft)));
   t.push_back(integer("seed_candidates", "seed-candidates", "-", "seed candidates", 1, 8, std::nullopt, "",
                       "topology sync: the longest edges tried as seeds at extraction, both directions each",
-                      HWM_NUM(wm.robust.seed_candidates)));
+                      HWM_NUM(robust.seed_candidates)));
   t.push_back(choice("primitive", "robust-primitive", "primitive", {"norm", "smoothed"},
                      "what the robust mark quantises: the WCV norm (the paper) or the norm of the WCV between ring "
                      "means of the dense mesh (docs/robust_sync.md)",
-                     [](const ParameterSet& s) { return std::string(primitive_name(s.wm.robust.primitive)); },
-                     [](ParameterSet& s, const std::string& v, const std::string& where) {
-                       if (v == "norm") s.wm.robust.primitive = RobustOptions::Primitive::kNorm;
-                       else if (v == "smoothed") s.wm.robust.primitive = RobustOptions::Primitive::kSmoothed;
+                     [](const WatermarkParams& s) { return std::string(primitive_name(s.robust.primitive)); },
+                     [](WatermarkParams& s, const std::string& v, const std::string& where) {
+                       if (v == "norm") s.robust.primitive = RobustOptions::Primitive::kNorm;
+                       else if (v == "smoothed") s.robust.primitive = RobustOptions::Primitive::kSmoothed;
                        else refuse_choice(*find_parameter("primitive"), v, where);
                      }));
   t.push_back(integer("rings", "robust-rings", "-", "rings", 0, 64, -1,
                       "automatic: 3/8 of 2^(J-1) for J >= 4, else 0",
-                      "smoothed primitive: rings of the means (0: the norm)", HWM_NUM(wm.robust.rings)));
+                      "smoothed primitive: rings of the means (0: the norm)", HWM_NUM(robust.rings)));
   t.push_back(integer("unsmooth", "unsmooth", "-", "undo smoothing", 1, 60, 0, "off",
                       "extraction: when a coded payload does not verify, retry with 1 .. N Laplacian smoothing "
                       "iterations undone (at most 60, so that the false-positive bound stays below 1e-9)",
-                      HWM_NUM(wm.robust.unsmooth)));
+                      HWM_NUM(robust.unsmooth)));
   t.push_back(real("unsmooth_lambda", "unsmooth-lambda", "-", "undo lambda", 0, true, 0.5, true, "",
-                   "the lambda of the undone smoothing iterations", HWM_NUM(wm.robust.unsmooth_lambda)));
+                   "the lambda of the undone smoothing iterations", HWM_NUM(robust.unsmooth_lambda)));
   // High-capacity mark (Section V).
   t.push_back(integer("hc_level", "hc-level", "H", "level H", 2, 30, -1, "J - 1",
-                      "the level of the high-capacity mark, 1 < H < J (Algorithm 2)", HWM_NUM(wm.hc.level)));
+                      "the level of the high-capacity mark, 1 < H < J (Algorithm 2)", HWM_NUM(hc.level)));
   t.push_back(integer("G", "G", "G", "G", 2, 100000, std::nullopt, "",
-                      "edges per group: floor(log2 G!) bits per group, eq. (3)", HWM_NUM(wm.hc.group)));
+                      "edges per group: floor(log2 G!) bits per group, eq. (3)", HWM_NUM(hc.group)));
   t.push_back(real("epsilon_hc", "epsilon-hc", "epsilon_hc", "epsilon_hc", 0, true, 1e6, false, "",
-                   "p = l_av / epsilon_hc, the residue modulus (Section V-A)", HWM_NUM(wm.hc.epsilon)));
+                   "p = l_av / epsilon_hc, the residue modulus (Section V-A)", HWM_NUM(hc.epsilon)));
   t.push_back(real("alpha_hc", "alpha-hc", "-", "alpha_hc", 0, true, 1, false, "",
-                   "compensation of the residue (Algorithm 2 step 9); below 1 the slots shrink", HWM_NUM(wm.hc.alpha)));
+                   "compensation of the residue (Algorithm 2 step 9); below 1 the slots shrink", HWM_NUM(hc.alpha)));
   // Fragile mark (Section VI).
   t.push_back(integer("M", "M", "M", "M", 2, 4096, std::nullopt, "",
                       "the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)",
-                      HWM_NUM(wm.fragile.symbols)));
+                      HWM_NUM(fragile.symbols)));
   t.push_back(real("delta_theta", "delta-theta", "Delta_theta", "Delta_theta", 0, true, 90.0 * 4096, false, "degrees",
                    "quantisation step of the angle theta, eq. (4), at most 90 M (the paper's scheme)",
-                   HWM_NUM(wm.fragile.delta_theta)));
+                   HWM_NUM(fragile.delta_theta)));
   t.push_back(real("delta_r", "delta-r", "Delta_r", "Delta_r", 0, true, 1e6, false, "",
                    "quantisation step of the norm ratio r = |c| / |e|, eq. (6) (the paper's scheme)",
-                   HWM_NUM(wm.fragile.delta_r)));
+                   HWM_NUM(fragile.delta_r)));
   t.push_back(real("alpha_theta", "alpha-theta", "alpha_theta", "alpha_theta", 0, true, 1, false, "",
-                   "compensation of the symbol-preserving angle quantisation, eq. (5)", HWM_NUM(wm.fragile.alpha_theta)));
+                   "compensation of the symbol-preserving angle quantisation, eq. (5)", HWM_NUM(fragile.alpha_theta)));
   t.push_back(real("alpha_r", "alpha-r", "alpha_r", "alpha_r", 0, true, 1, false, "",
-                   "compensation of the constrained ratio quantisation (Section VI-A)", HWM_NUM(wm.fragile.alpha_r)));
+                   "compensation of the constrained ratio quantisation (Section VI-A)", HWM_NUM(fragile.alpha_r)));
   {
     ParamSpec p = real("fragile_tolerance", "fragile-tolerance", "Dis", "tolerance", 0, true, 1e12, false, "mesh units",
                        "the vertex move the fragile mark must survive; replaces the storage's bound (docs/fragile.md)",
-                       HWM_NUM(wm.fragile.tolerance));
+                       HWM_NUM(fragile.tolerance));
     p.special = 0;
     p.special_meaning = "from the storage";
     t.push_back(p);
@@ -172,10 +172,10 @@ std::vector<ParamSpec> make_table() {
   t.push_back(choice("fragile_storage", "storage", "storage", {"default", "exact", "float32", "digits:N", "decimals:N"},
                      "what the fragile mark must survive untouched: default (float32, 7 significant digits, 6 decimals "
                      "in the unit sphere), exact (nothing: the paper's steps), float32, digits:N, decimals:N",
-                     [](const ParameterSet& s) { return storage_name(s.wm.fragile.storage); },
-                     [](ParameterSet& s, const std::string& v, const std::string& where) {
+                     [](const WatermarkParams& s) { return storage_name(s.fragile.storage); },
+                     [](WatermarkParams& s, const std::string& v, const std::string& where) {
                        try {
-                         s.wm.fragile.storage = parse_storage(v, where);
+                         s.fragile.storage = parse_storage(v, where);
                        } catch (const ParameterError& e) {
                          if (v.rfind("digits:", 0) == 0 || v.rfind("decimals:", 0) == 0)
                            throw InvalidParameter(e.what(), "fragile_storage");
@@ -185,13 +185,13 @@ std::vector<ParamSpec> make_table() {
   t.push_back(boolean("fragile_paper", "", "paper's fragile scheme",
                       "the paper's theta / r quantisation with Delta_theta and Delta_r as given and nothing tolerated "
                       "(the command line's --paper)",
-                      HWM_BOOL(wm.fragile.paper)));
+                      HWM_BOOL(fragile.paper)));
   // The framework.
   t.push_back(integer("max_levels", "max-levels", "J", "max levels", 1, 30, -1, "all levels",
-                      "analysis depth; the robust mark lives at level J", HWM_NUM(wm.max_levels)));
+                      "analysis depth; the robust mark lives at level J", HWM_NUM(max_levels)));
   t.push_back(integer("precision", "precision", "-", "precision", 1, 17, 0, "exact",
                       "significant digits of the output file; the points are chosen on that grid",
-                      HWM_NUM(wm.precision)));
+                      HWM_NUM(precision)));
   return t;
 }
 
@@ -238,9 +238,9 @@ std::string parameter_range(const ParamSpec& p) {
   return "";
 }
 
-std::string parameter_default(const ParamSpec& p) { return parameter_text(ParameterSet{}, p); }
+std::string parameter_default(const ParamSpec& p) { return parameter_text(WatermarkParams{}, p); }
 
-std::string parameter_text(const ParameterSet& s, const ParamSpec& p) {
+std::string parameter_text(const WatermarkParams& s, const ParamSpec& p) {
   if (p.type == Type::kChoice) return p.get_text(s);
   if (p.type == Type::kBool) return p.get(s) != 0 ? "true" : "false";
   return number_text(p.get(s));
@@ -256,7 +256,7 @@ std::string check_parameter(const ParamSpec& p, double v, const std::string& nam
   return display_name(p, name) + " must be " + parameter_range(p) + ", not " + number_text(v);
 }
 
-void set_parameter(ParameterSet& s, const ParamSpec& p, double v, const std::string& where, const std::string& name) {
+void set_parameter(WatermarkParams& s, const ParamSpec& p, double v, const std::string& where, const std::string& name) {
   const std::string prefix = where.empty() ? "" : where + ": ";
   if (p.type == Type::kChoice) throw InvalidParameter(prefix + display_name(p, name) + " takes " + parameter_range(p), p.key);
   const std::string problem = check_parameter(p, v, name);
@@ -264,7 +264,7 @@ void set_parameter(ParameterSet& s, const ParamSpec& p, double v, const std::str
   p.set(s, v);
 }
 
-void set_parameter_text(ParameterSet& s, const ParamSpec& p, const std::string& text, const std::string& where,
+void set_parameter_text(WatermarkParams& s, const ParamSpec& p, const std::string& text, const std::string& where,
                         const std::string& name) {
   const std::string prefix = where.empty() ? "" : where + ": ";
   const std::string n = display_name(p, name);
@@ -281,7 +281,7 @@ void set_parameter_text(ParameterSet& s, const ParamSpec& p, const std::string& 
   set_parameter(s, p, v, where, name);
 }
 
-std::vector<std::pair<std::string, std::string>> parameter_problems(const ParameterSet& s) {
+std::vector<std::pair<std::string, std::string>> parameter_problems(const WatermarkParams& s) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const ParamSpec& p : parameter_table()) {
     if (p.type == Type::kChoice) continue;  // an enum or a parsed storage cannot hold a value out of range
@@ -291,16 +291,10 @@ std::vector<std::pair<std::string, std::string>> parameter_problems(const Parame
   return out;
 }
 
-void validate_parameters(const ParameterSet& s, const std::string& where) {
+void validate_parameters(const WatermarkParams& s, const std::string& where) {
   const auto problems = parameter_problems(s);
   if (!problems.empty())
     throw InvalidParameter(where.empty() ? problems[0].second : where + ": " + problems[0].second, problems[0].first);
-}
-
-void validate_parameters(const WatermarkParams& wm, const std::string& where) {
-  ParameterSet s;
-  s.wm = wm;
-  validate_parameters(s, where);
 }
 
 static std::string escaped(const std::string& s) {  // a | inside a Markdown table cell

@@ -17,12 +17,6 @@
 
 namespace hwm {
 
-// Every tunable value: the watermark parameters and the robust payload length R for extraction.
-struct ParameterSet {
-  WatermarkParams wm;
-  int robust_bits = 64;  // R
-};
-
 struct ParamSpec {
   enum class Type { kReal, kInt, kBool, kChoice };
   std::string key;     // params files, batch "params", GUI scripts
@@ -37,10 +31,10 @@ struct ParamSpec {
   std::vector<std::string> choices;   // kChoice ("digits:N"-style patterns are checked by the setter)
   std::string unit;
   std::string help;
-  std::function<double(const ParameterSet&)> get;             // kReal / kInt / kBool (0 or 1)
-  std::function<void(ParameterSet&, double)> set;
-  std::function<std::string(const ParameterSet&)> get_text;   // kChoice
-  std::function<void(ParameterSet&, const std::string&, const std::string& where)> set_text;
+  std::function<double(const WatermarkParams&)> get;             // kReal / kInt / kBool (0 or 1)
+  std::function<void(WatermarkParams&, double)> set;
+  std::function<std::string(const WatermarkParams&)> get_text;   // kChoice
+  std::function<void(WatermarkParams&, const std::string&, const std::string& where)> set_text;
 };
 
 const std::vector<ParamSpec>& parameter_table();
@@ -55,18 +49,17 @@ std::string parameter_default(const ParamSpec& p);
 std::string check_parameter(const ParamSpec& p, double v, const std::string& name = "");
 // Sets a numeric or boolean parameter; throws InvalidParameter("WHERE: NAME must be RANGE, not V") when it is
 // out of range (NAME: the key, or the option the user typed, such as "--G").
-void set_parameter(ParameterSet& s, const ParamSpec& p, double v, const std::string& where, const std::string& name = "");
+void set_parameter(WatermarkParams& s, const ParamSpec& p, double v, const std::string& where, const std::string& name = "");
 // Parses `text` by the parameter's type (a number, an integer, true/false, a choice) and sets it.
-void set_parameter_text(ParameterSet& s, const ParamSpec& p, const std::string& text, const std::string& where,
+void set_parameter_text(WatermarkParams& s, const ParamSpec& p, const std::string& text, const std::string& where,
                         const std::string& name = "");
 // The current value as text.
-std::string parameter_text(const ParameterSet& s, const ParamSpec& p);
+std::string parameter_text(const WatermarkParams& s, const ParamSpec& p);
 
 // Every parameter of `s` outside its range, as (key, message); empty when all are accepted.
-std::vector<std::pair<std::string, std::string>> parameter_problems(const ParameterSet& s);
+std::vector<std::pair<std::string, std::string>> parameter_problems(const WatermarkParams& s);
 // Throws InvalidParameter for the first parameter out of range (`where` prefixes the message).
-void validate_parameters(const ParameterSet& s, const std::string& where = "");
-void validate_parameters(const WatermarkParams& wm, const std::string& where = "");
+void validate_parameters(const WatermarkParams& s, const std::string& where = "");
 
 // docs/parameters.md's table, generated from this one (`hwm params --markdown`).
 std::string parameters_markdown();
