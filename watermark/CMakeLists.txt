@@ -55,6 +55,7 @@ add_library(hwm_watermark STATIC
   schemes/fragile_steps.cpp
   schemes/fragile_marker.cpp
   schemes/hierarchical.cpp
+  schemes/embed.cpp
   schemes/parameters.cpp
   informed/informed.cpp
   informed/registration_loader.cpp

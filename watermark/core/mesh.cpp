@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/topology.h"
 
 namespace hwm {
@@ -51,17 +52,13 @@ void validate_mesh(const Mesh& mesh, const std::string& name, const std::functio
   Topology topo;
   TopologyIssue issue = topo.pair(mesh.faces, mesh.num_vertices());
   if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
-  std::exception_ptr later;
-  tbb::parallel_invoke([&] { issue = topo.finish(true); },
-                       [&] {
-                         try {
-                           meanwhile(topo.opposites());
-                         } catch (...) {
-                           later = std::current_exception();
-                         }
-                       });
-  if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
-  if (later) std::rethrow_exception(later);
+  // The topology's problem, if any, is the error reported first.
+  run_beside(
+      [&] {
+        issue = topo.finish(true);
+        if (issue.kind != TopologyIssue::kNone) throw MeshError(name + ": " + issue.describe());
+      },
+      [&] { meanwhile(topo.opposites()); });
   if (outgoing) *outgoing = topo.take_out();
 }
 
