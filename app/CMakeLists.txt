@@ -6,6 +6,7 @@ add_library(hwm_cli STATIC
   cli/info.cpp
   cli/params.cpp
   cli/watermark_commands.cpp
+  cli/embed_command.cpp
   cli/attack_params.cpp
   cli/attack_command.cpp
   cli/metrics_command.cpp

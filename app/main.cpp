@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <map>
 #include <csignal>
 #include <cstdio>
 #include <cstdint>
@@ -48,6 +49,83 @@ void huge_page_heap() {
   std::free(probe);
 }
 
+// The viewer's options: hwm [FILE] [--size WxH] [--ui-scale S] [--script F [--script-report R]].
+int viewer_main(int argc, char** argv) {
+  hwm::cli::Args args(argc, argv, 1, {});
+  hwm::app::ViewerOptions vo;
+  if (args.positionals().size() > 1) throw hwm::ParameterError("the viewer opens one mesh at a time");
+  if (!args.positionals().empty()) vo.file = args.positionals()[0];
+  vo.script = args.get_or("script", "");
+  vo.script_report = args.get_or("script-report", "");
+  if (args.has("size")) std::tie(vo.width, vo.height) = hwm::app::parse_window_size(args.get_or("size", ""), "--size");
+  vo.width = args.integer("width", vo.width);
+  vo.height = args.integer("height", vo.height);
+  if (args.has("ui-scale")) {
+    const std::string text = args.get_or("ui-scale", "");
+    vo.ui_scale = static_cast<float>(args.number("ui-scale", 1));
+    if (!(vo.ui_scale >= 0.75f && vo.ui_scale <= 2.5f))
+      throw hwm::InvalidParameter("--ui-scale must be a number from 0.75 to 2.5, not " + text);
+  }
+  args.finish();
+  return hwm::app::run_viewer(vo);
+}
+
+int batch_main(int argc, char** argv) {
+  hwm::cli::Args args(argc, argv, 2, {"quiet"});
+  if (args.positionals().size() != 1) throw hwm::cli::usage_error("--batch");
+  const std::string out = args.get_or("out", "");
+  const bool quiet = args.flag("quiet");
+  args.finish();
+  return hwm::app::run_batch(args.positionals()[0], out, quiet);
+}
+
+// The subcommands by name (cli/command_table.h has their synopses).
+using Command = int (*)(int, char**);
+const std::map<std::string, Command>& commands() {
+  using namespace hwm::cli;
+  static const std::map<std::string, Command> table = {
+      {"info", cmd_info},       {"normalize", cmd_normalize}, {"embed", cmd_embed},
+      {"extract", cmd_extract}, {"verify", cmd_verify},       {"attack", cmd_attack},
+      {"metrics", cmd_metrics}, {"eval", cmd_eval},           {"remesh", cmd_remesh},
+      {"stress-shapes", cmd_stress_shapes}, {"fp-trial", cmd_fp_trial}, {"params", cmd_params},
+      {"help", cmd_help}};
+  return table;
+}
+
+// The error's message and, for the kinds a user can act on, a hint; the exit status by meaning: 2 for a usage
+// error (InvalidParameter), 1 for every failure of the work.
+int report_error(const std::string& who, const std::string& cmd) {
+  try {
+    throw;
+  } catch (const hwm::InvalidParameter& e) {
+    std::fprintf(stderr, "%s: error: %s\n", who.c_str(), e.what());
+    std::fprintf(stderr, "%s: hint: `%s --help` lists the options, `hwm params` every parameter's range "
+                         "(docs/parameters.md)\n", who.c_str(), who.c_str());
+    return 2;
+  } catch (const hwm::NotSemiregularError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", who.c_str(), e.what());
+    std::fprintf(stderr, "%s: hint: `hwm remesh IN OUT --base-vertices 200 --levels 4` makes a semiregular mesh "
+                         "of any manifold triangle mesh (docs/remesh.md)\n", who.c_str());
+    return 1;
+  } catch (const hwm::MeshError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", who.c_str(), e.what());
+    if (cmd != "info")
+      std::fprintf(stderr, "%s: hint: `hwm info FILE` describes everything the file holds and what would "
+                           "make it usable\n", who.c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", who.c_str(), e.what());
+    return 1;
+  }
+}
+
+// `hwm COMMAND ... --help` (or -h anywhere after the command).
+bool asks_for_help(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i)
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) return true;
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -67,81 +145,22 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   huge_page_heap();
   const std::string cmd = argc >= 2 ? argv[1] : "";
-  // The name in messages: "hwm embed", or plain "hwm" for the viewer (whose first argument is a file or an option).
+  // The viewer's first argument is a file or an option; its messages say plain "hwm", the others "hwm embed".
   const bool viewer = cmd.empty() || cmd.rfind("--", 0) == 0 || cmd.find('.') != std::string::npos ||
                       cmd.find('/') != std::string::npos;
-  auto who = [&] { return viewer && cmd != "--batch" ? std::string("hwm") : "hwm " + cmd; };
-  if (argc >= 3 && (hwm::cli::is_command(cmd) || cmd == "--batch"))
-    for (int i = 2; i < argc; ++i)
-      if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-        std::fputs(hwm::cli::command_help(cmd).c_str(), stdout);
-        return 0;
-      }
+  const std::string who = viewer && cmd != "--batch" ? std::string("hwm") : "hwm " + cmd;
+  if (argc >= 3 && (hwm::cli::is_command(cmd) || cmd == "--batch") && asks_for_help(argc, argv)) {
+    std::fputs(hwm::cli::command_help(cmd).c_str(), stdout);
+    return 0;
+  }
   try {
-    using namespace hwm::cli;
-    if (cmd == "--batch") {
-      Args args(argc, argv, 2, {"quiet"});
-      if (args.positionals().size() != 1) throw usage_error("--batch");
-      const std::string out = args.get_or("out", "");
-      const bool quiet = args.flag("quiet");
-      args.finish();
-      return hwm::app::run_batch(args.positionals()[0], out, quiet);
-    }
-    if (cmd.empty() || cmd.rfind("--", 0) == 0 || cmd.find('.') != std::string::npos || cmd.find('/') != std::string::npos) {
-      Args args(argc, argv, 1, {});
-      hwm::app::ViewerOptions vo;
-      if (args.positionals().size() > 1) throw hwm::ParameterError("the viewer opens one mesh at a time");
-      if (!args.positionals().empty()) vo.file = args.positionals()[0];
-      vo.script = args.get_or("script", "");
-      vo.script_report = args.get_or("script-report", "");
-      if (args.has("size")) std::tie(vo.width, vo.height) = hwm::app::parse_window_size(args.get_or("size", ""), "--size");
-      vo.width = args.integer("width", vo.width);
-      vo.height = args.integer("height", vo.height);
-      if (args.has("ui-scale")) {
-        const std::string text = args.get_or("ui-scale", "");
-        vo.ui_scale = static_cast<float>(args.number("ui-scale", 1));
-        if (!(vo.ui_scale >= 0.75f && vo.ui_scale <= 2.5f))
-          throw hwm::InvalidParameter("--ui-scale must be a number from 0.75 to 2.5, not " + text);
-      }
-      args.finish();
-      return hwm::app::run_viewer(vo);
-    }
-    if (cmd == "info") return cmd_info(argc, argv);
-    if (cmd == "normalize") return cmd_normalize(argc, argv);
-    if (cmd == "embed") return cmd_embed(argc, argv);
-    if (cmd == "extract") return cmd_extract(argc, argv);
-    if (cmd == "verify") return cmd_verify(argc, argv);
-    if (cmd == "attack") return cmd_attack(argc, argv);
-    if (cmd == "metrics") return cmd_metrics(argc, argv);
-    if (cmd == "eval") return cmd_eval(argc, argv);
-    if (cmd == "remesh") return cmd_remesh(argc, argv);
-    if (cmd == "stress-shapes") return cmd_stress_shapes(argc, argv);
-    if (cmd == "fp-trial") return cmd_fp_trial(argc, argv);
-    if (cmd == "params") return cmd_params(argc, argv);
-    if (cmd == "help") return cmd_help(argc, argv);
-    std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), usage_text().c_str());
+    if (cmd == "--batch") return batch_main(argc, argv);
+    if (viewer) return viewer_main(argc, argv);
+    const auto it = commands().find(cmd);
+    if (it != commands().end()) return it->second(argc, argv);
+    std::fprintf(stderr, "hwm: unknown command '%s'\n%s", cmd.c_str(), hwm::cli::usage_text().c_str());
     return 2;
-  } catch (const hwm::InvalidParameter& e) {
-    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
-    std::fprintf(stderr, "%s: hint: `%s --help` lists the options, `hwm params` every parameter's range "
-                         "(docs/parameters.md)\n", who().c_str(), who().c_str());
-    return 2;
-  } catch (const hwm::NotSemiregularError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
-    std::fprintf(stderr, "%s: hint: `hwm remesh IN OUT --base-vertices 200 --levels 4` makes a semiregular mesh "
-                         "of any manifold triangle mesh (docs/remesh.md)\n", who().c_str());
-    return 1;
-  } catch (const hwm::MeshError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
-    if (cmd != "info")
-      std::fprintf(stderr, "%s: hint: `hwm info FILE` describes everything the file holds and what would "
-                           "make it usable\n", who().c_str());
-    return 1;
-  } catch (const hwm::Error& e) {
-    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: error: %s\n", who().c_str(), e.what());
-    return 1;
+  } catch (...) {
+    return report_error(who, cmd);
   }
 }

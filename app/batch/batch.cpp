@@ -228,152 +228,213 @@ void check_batch_job(const json& job, const std::string& job_path) {
   }
 }
 
-int run_batch(const std::string& job_path, const std::string& out_override, bool quiet) {
-  json job;
-  try {
-    job = json::parse(read_file(job_path));
-  } catch (const json::exception& e) {
-    throw InvalidParameter(job_path + ": not a valid JSON job (" + e.what() + ")");
-  }
-  // Everything that can be checked without the mesh is checked before anything is read or written.
-  try {
-    check_batch_job(job, job_path);
-  } catch (const json::exception& e) {
-    throw InvalidParameter(job_path + ": " + e.what());
-  }
-  const fs::path job_dir = fs::absolute(job_path).parent_path();
-  fs::path input = job["input"].get<std::string>();
-  if (input.is_relative()) input = job_dir / input;
-  const fs::path out_dir = out_override.empty() ? fs::path(job.value("output_dir", "out/batch")) : fs::path(out_override);
-  fs::create_directories(out_dir);
+namespace {
 
-  const Settings s = settings_from_json(job, job_path);
+// One batch job as it runs: the job, its folders and settings, the versions of the mesh made so far (each with
+// its per-vertex maps, for the renders), and the summary being written.
+class BatchRun {
+ public:
+  BatchRun(json job, const std::string& job_path, const std::string& out_override, bool quiet)
+      : job_(std::move(job)), job_path_(job_path), quiet_(quiet), t0_(std::chrono::steady_clock::now()) {
+    job_dir_ = fs::absolute(job_path).parent_path();
+    input_ = job_["input"].get<std::string>();
+    if (input_.is_relative()) input_ = job_dir_ / input_;
+    out_dir_ = out_override.empty() ? fs::path(job_.value("output_dir", "out/batch")) : fs::path(out_override);
+    fs::create_directories(out_dir_);
+    s_ = settings_from_json(job_, job_path_);
+    summary_["job"] = job_path_;
+    summary_["input"] = input_.string();
+    // A job that embeds nothing, given a "reference", reads its input as a suspect of any connectivity.
+    embed_ = s_.robust || s_.high_capacity || s_.fragile;
+  }
 
-  json summary;
-  summary["job"] = job_path;
-  summary["input"] = input.string();
-  const auto t0 = std::chrono::steady_clock::now();
-  // "reference": the owner's semiregular mesh for the informed extraction (docs/informed.md). A job that embeds
-  // nothing then reads its input as a suspect of any connectivity against it.
-  const bool embed = s.robust || s.high_capacity || s.fragile;
-  std::optional<Mesh> reference_file;
-  if (job.contains("reference")) {
-    if (!job["reference"].is_string()) throw ParameterError(job_path + ": \"reference\" must be a mesh file name");
-    fs::path rp = job["reference"].get<std::string>();
-    if (rp.is_relative()) rp = job_dir / rp;
-    log(quiet, "loading the reference " + rp.string());
-    ReadOptions ro;
-    ro.primitive_filter = has_semiregular_levels;
-    reference_file = read_mesh(rp.string(), ro);
-    summary["reference"] = rp.string();
-  }
-  log(quiet, "loading " + input.string());
-  LoadedMesh loaded;
-  if (reference_file && !embed) {
-    ReadOptions soup;
-    soup.validate = false;  // a suspect may be non-manifold
-    soup.primitive_filter = has_semiregular_levels;
-    loaded.path = input.string();
-    loaded.mesh = read_mesh(input.string(), soup);
-    validate_soup(loaded.mesh, input.string());
-    loaded.stats.reason = "read as a suspect for the informed extraction";
-  } else {
-    loaded = load_mesh_file(input.string(), s.params);
-  }
-  if (job.contains("remesh")) {
-    const json& rj = job["remesh"];
-    std::optional<AutoBase> automatic;
-    const RemeshOptions ro = remesh_options_from_json(rj, job_path, &automatic);
-    log(quiet, "remeshing to " + (automatic ? std::string("the base size that meets the targets (auto)")
-                                            : std::to_string(ro.base_vertices) + " base vertices") +
-                   " and J = " + std::to_string(ro.levels));
-    RemeshReport rr;
-    loaded = remesh_mesh(loaded.mesh, loaded.path, ro, rj.value("normalize", true), s.params, rr, null_progress(),
-                         automatic ? &*automatic : nullptr);
-    summary["remesh"] = report::remesh_json(rr, ro);
-    summary["remesh"]["analysed_levels"] = loaded.stats.levels;
-    summary["remesh"]["auto"] = automatic.has_value();
-    if (!rr.targets_met()) {
-      std::string missed;
-      for (const std::string& m : rr.missed) missed += (missed.empty() ? "" : ", ") + m;
-      if (!rj.value("allow_missed", false))
-        throw Error(input.string() + ": the remesh at " + std::to_string(rr.base_vertices) + " base vertices misses " + missed +
-                    " (\"base_vertices\": \"auto\" searches a size that meets them; \"allow_missed\": true goes on anyway)");
-      log(quiet, "warning: the remesh misses " + missed + " (allow_missed)");
+  // "reference": the owner's semiregular mesh for the informed extraction (docs/informed.md); then the input,
+  // remeshed when the job asks.
+  void load() {
+    if (job_.contains("reference")) {
+      if (!job_["reference"].is_string()) throw ParameterError(job_path_ + ": \"reference\" must be a mesh file name");
+      fs::path rp = job_["reference"].get<std::string>();
+      if (rp.is_relative()) rp = job_dir_ / rp;
+      log(quiet_, "loading the reference " + rp.string());
+      ReadOptions ro;
+      ro.primitive_filter = has_semiregular_levels;
+      reference_file_ = read_mesh(rp.string(), ro);
+      summary_["reference"] = rp.string();
     }
+    log(quiet_, "loading " + input_.string());
+    if (reference_file_ && !embed_) {
+      ReadOptions soup;
+      soup.validate = false;  // a suspect may be non-manifold
+      soup.primitive_filter = has_semiregular_levels;
+      loaded_.path = input_.string();
+      loaded_.mesh = read_mesh(input_.string(), soup);
+      validate_soup(loaded_.mesh, input_.string());
+      loaded_.stats.reason = "read as a suspect for the informed extraction";
+    } else {
+      loaded_ = load_mesh_file(input_.string(), s_.params);
+    }
+    if (job_.contains("remesh")) remesh_input();
+    summary_["vertices"] = loaded_.mesh.num_vertices();
+    summary_["levels"] = loaded_.stats.levels;
+    summary_["semiregular"] = loaded_.semiregular;
+    if (!loaded_.semiregular) summary_["reason"] = loaded_.stats.reason;
+    try {
+      perceptual_ = job_.value("msdm", false);
+    } catch (const json::exception&) {
+      throw ParameterError(job_path_ + ": \"msdm\" must be true or false");
+    }
+    versions_["original"].mesh = loaded_.mesh;
+    if (!loaded_.texture.empty()) versions_["original"].fields["texture"] = loaded_.texture;
   }
-  summary["vertices"] = loaded.mesh.num_vertices();
-  summary["levels"] = loaded.stats.levels;
-  summary["semiregular"] = loaded.semiregular;
-  if (!loaded.semiregular) summary["reason"] = loaded.stats.reason;
 
-  bool perceptual = false;  // "msdm": MSDM and MSDM2 in every metrics object, and the "msdm" map
-  try {
-    perceptual = job.value("msdm", false);
-  } catch (const json::exception&) {
-    throw ParameterError(job_path + ": \"msdm\" must be true or false");
-  }
-  std::map<std::string, Version> versions;
-  versions["original"].mesh = loaded.mesh;
-  if (!loaded.texture.empty()) versions["original"].fields["texture"] = loaded.texture;
-  if (reference_file && !embed) {
-    log(quiet, "informed extraction against the reference");
-    summary["informed"] = check_informed(loaded.mesh, *reference_file, s).json;
-  }
-  if (embed) {
-    if (!loaded.semiregular) throw NotSemiregularError(input.string() + ": not semiregular: " + loaded.stats.reason);
-    log(quiet, "embedding");
-    const Embedded em = embed_mesh(loaded.mesh, s);
-    Version& w = versions["watermarked"];
+  // The suspect read against the reference, or the input marked, saved if asked, read back and measured.
+  void embed_and_check() {
+    if (reference_file_ && !embed_) {
+      log(quiet_, "informed extraction against the reference");
+      summary_["informed"] = check_informed(loaded_.mesh, *reference_file_, s_).json;
+    }
+    if (!embed_) return;
+    if (!loaded_.semiregular) throw NotSemiregularError(input_.string() + ": not semiregular: " + loaded_.stats.reason);
+    log(quiet_, "embedding");
+    const Embedded em = embed_mesh(loaded_.mesh, s_);
+    Version& w = versions_["watermarked"];
     w.mesh = em.mesh;
     w.fields = displacement_maps(em.report);
-    if (!loaded.texture.empty()) w.fields["texture"] = loaded.texture;  // the same vertices
-    versions["original"].fields = w.fields;
-    summary["embed"] = embed_summary(em.report, em.ms);
-    if (job.contains("save_watermarked")) {
-      const fs::path p = out_dir / job["save_watermarked"].get<std::string>();
-      if (same_file(p.string(), input.string()))
-        throw Error(job_path + ": save_watermarked " + p.string() + " is the input mesh; refusing to overwrite it");
-      WriteOptions wo;
-      wo.precision = s.params.precision;
-      std::vector<std::string> notes;
-      save_version(loaded, em.mesh, p.string(), wo, &notes);
-      summary["watermarked_file"] = p.string();
-      summary["watermarked_file_notes"] = notes;
-    }
-    const Checked c = check_mesh(em.mesh, s);
+    if (!loaded_.texture.empty()) w.fields["texture"] = loaded_.texture;  // the same vertices
+    versions_["original"].fields = w.fields;
+    summary_["embed"] = embed_summary(em.report, em.ms);
+    if (job_.contains("save_watermarked")) save_watermarked(em.mesh);
+    const Checked c = check_mesh(em.mesh, s_);
     w.fields["authentication"] = c.invalid;
-    summary["watermarked"] = c.json;
-    if (job.value("metrics", true)) {
-      const Distortion d = measure_distortion(loaded.mesh, em.mesh, perceptual);
-      summary["watermarked"]["metrics"] = distortion_json(d);
+    summary_["watermarked"] = c.json;
+    if (job_.value("metrics", true)) {
+      const Distortion d = measure_distortion(loaded_.mesh, em.mesh, perceptual_);
+      summary_["watermarked"]["metrics"] = distortion_json(d);
       if (!d.msdm_local.empty()) w.fields["msdm"] = d.msdm_local;
     }
   }
-  const Mesh& reference = versions.count("watermarked") ? versions["watermarked"].mesh : loaded.mesh;
 
-  json attacks = json::array();
-  int index = 0;
-  for (const json& a : job.value("attacks", json::array())) {
-    const std::string where = job_path + ": attacks[" + std::to_string(index++) + "]";
-    const AttackOptions opt = cli::attack_from_json(a, where);
-    const std::string name = a.value("name", "attack" + std::to_string(index));
-    log(quiet, "attack " + name + ": " + opt.describe());
+  // Every attack of the job on the watermarked mesh (or the input), measured and read back.
+  void attack() {
+    const Mesh& reference = marked_or_input();
+    json attacks = json::array();
+    int index = 0;
+    for (const json& a : job_.value("attacks", json::array())) {
+      const std::string where = job_path_ + ": attacks[" + std::to_string(index++) + "]";
+      const AttackOptions opt = cli::attack_from_json(a, where);
+      const std::string name = a.value("name", "attack" + std::to_string(index));
+      log(quiet_, "attack " + name + ": " + opt.describe());
+      attacks.push_back(attack_entry(reference, opt, name));
+    }
+    summary_["attacks"] = attacks;
+  }
+
+  // "eval": the evaluation harness as a job kind, its tables and ROC into output_dir/eval.
+  void evaluate_job() {
+    if (!job_.contains("eval")) return;
+    EvalOptions eo;
+    eo.params = s_.params;
+    eo.key = s_.key;
+    if (s_.robust) eo.robust = bits_from_hex(s_.robust_hex);
+    eo.hc_text = s_.high_capacity ? s_.hc_text : "";
+    eval_options_from_json(job_["eval"], eo, job_path_ + ": eval");
+    if (!is_paper_mode(eo.params.robust)) eo.compare = paper_robust_mode(eo.params.robust);
+    log(quiet_, "evaluating (attack grid and ROC)");
+    const EvalResult er = evaluate(loaded_.mesh, eo);
+    const fs::path dir = out_dir_ / "eval";
+    write_eval_report(er, eo, input_.filename().string(), dir.string());
+    summary_["eval"] = {{"dir", dir.string()}, {"embed_ms", er.embed_ms}, {"mrms_1e3", er.mrms}, {"rows", er.rows.size()}};
+  }
+
+  // Every render of the job through OSMesa.
+  void render() {
+    json renders = json::array();
+    if (job_.contains("renders") && !job_["renders"].empty()) {
+      log(quiet_, "rendering through OSMesa");
+      engine::OsmesaContext gl;
+      summary_["gl"] = engine::gl_description();
+      engine::MeshRenderer renderer;
+      std::string uploaded;
+      int index = 0;
+      for (const json& rj : job_["renders"]) {
+        const std::string where = job_path_ + ": renders[" + std::to_string(index++) + "]";
+        renders.push_back(render_one(renderer, render_spec_at(rj, where), where, uploaded));
+      }
+    }
+    summary_["renders"] = renders;
+  }
+
+  // The summary, with long lists (the ids of thousands of invalid vertices) beside it, which keeps their count.
+  void write_summary() {
+    summary_["time_ms"] = ms_since(t0_);
+    json lists = json::object();
+    move_long_lists(summary_, "", lists);
+    if (!lists.empty()) {
+      const fs::path lists_path = out_dir_ / "maps" / "lists.json";
+      fs::create_directories(lists_path.parent_path());
+      write_file_atomically(lists_path.string(), lists.dump() + "\n");
+      summary_["lists_file"] = "maps/lists.json";
+    }
+    const fs::path summary_path = out_dir_ / "summary.json";
+    write_file_atomically(summary_path.string(), summary_.dump(2) + "\n");
+    log(quiet_, "summary in " + summary_path.string());
+  }
+
+ private:
+  const Mesh& marked_or_input() { return versions_.count("watermarked") ? versions_["watermarked"].mesh : loaded_.mesh; }
+
+  void remesh_input() {
+    const json& rj = job_["remesh"];
+    std::optional<AutoBase> automatic;
+    const RemeshOptions ro = remesh_options_from_json(rj, job_path_, &automatic);
+    log(quiet_, "remeshing to " + (automatic ? std::string("the base size that meets the targets (auto)")
+                                              : std::to_string(ro.base_vertices) + " base vertices") +
+                    " and J = " + std::to_string(ro.levels));
+    RemeshReport rr;
+    loaded_ = remesh_mesh(loaded_.mesh, loaded_.path, ro, rj.value("normalize", true), s_.params, rr, null_progress(),
+                          automatic ? &*automatic : nullptr);
+    summary_["remesh"] = report::remesh_json(rr, ro);
+    summary_["remesh"]["analysed_levels"] = loaded_.stats.levels;
+    summary_["remesh"]["auto"] = automatic.has_value();
+    if (rr.targets_met()) return;
+    std::string missed;
+    for (const std::string& m : rr.missed) missed += (missed.empty() ? "" : ", ") + m;
+    if (!rj.value("allow_missed", false))
+      throw Error(input_.string() + ": the remesh at " + std::to_string(rr.base_vertices) + " base vertices misses " + missed +
+                  " (\"base_vertices\": \"auto\" searches a size that meets them; \"allow_missed\": true goes on anyway)");
+    log(quiet_, "warning: the remesh misses " + missed + " (allow_missed)");
+  }
+
+  void save_watermarked(const Mesh& marked) {
+    const fs::path p = out_dir_ / job_["save_watermarked"].get<std::string>();
+    if (same_file(p.string(), input_.string()))
+      throw Error(job_path_ + ": save_watermarked " + p.string() + " is the input mesh; refusing to overwrite it");
+    WriteOptions wo;
+    wo.precision = s_.params.precision;
+    std::vector<std::string> notes;
+    save_version(loaded_, marked, p.string(), wo, &notes);
+    summary_["watermarked_file"] = p.string();
+    summary_["watermarked_file_notes"] = notes;
+  }
+
+  // One attack: its mesh as a version, its distortion measured in the input's pose (a random similarity's
+  // distances would measure the pose, not the attack), the marks read back, and an attack that changed the
+  // connectivity also read informed (against the job's reference, else the watermarked mesh the job made).
+  json attack_entry(const Mesh& reference, const AttackOptions& opt, const std::string& name) {
     const AttackResult r = apply_attacks(reference, opt);
     json entry = {{"name", name}, {"attack", cli::attack_to_json(opt)}, {"vertices", r.mesh.num_vertices()}};
-    Version& v = versions[name];
+    Version& v = versions_[name];
     v.mesh = r.mesh;
-    if (job.value("metrics", true)) {
-      // Measured in the input's pose: a random similarity's distances would measure the pose, not the attack.
-      const Distortion d = measure_distortion(reference, aligned_to_input(r), perceptual);
+    if (job_.value("metrics", true)) {
+      const Distortion d = measure_distortion(reference, aligned_to_input(r), perceptual_);
       entry["metrics"] = distortion_json(d);
       if (r.similarity) entry["metrics"]["similarity_undone"] = true;
       v.fields["distance"] = to_floats(d.distance.field_b);
       if (!d.msdm_local.empty()) v.fields["msdm"] = d.msdm_local;
     }
-    if (embed) {
+    if (embed_) {
       try {
-        const Checked c = check_mesh(r.mesh, s);
+        const Checked c = check_mesh(r.mesh, s_);
         entry["extraction"] = c.json;
         v.fields["authentication"] = c.invalid;
         if (!r.region.empty()) {
@@ -384,93 +445,94 @@ int run_batch(const std::string& job_path, const std::string& out_override, bool
         entry["extraction"] = {{"error", e.what()}};
       }
     }
-    // An attack that changed the connectivity is also read informed: against the job's reference, else against
-    // the watermarked mesh the job made.
-    if (r.connectivity_changed && (reference_file || embed) && s.robust) {
-      log(quiet, "informed extraction of " + name);
-      entry["informed"] = check_informed(r.mesh, reference_file ? *reference_file : reference, s).json;
+    if (r.connectivity_changed && (reference_file_ || embed_) && s_.robust) {
+      log(quiet_, "informed extraction of " + name);
+      entry["informed"] = check_informed(r.mesh, reference_file_ ? *reference_file_ : reference, s_).json;
     }
-    attacks.push_back(entry);
-  }
-  summary["attacks"] = attacks;
-
-  if (job.contains("eval")) {  // the evaluation harness as a job kind: tables and ROC into output_dir/eval
-    EvalOptions eo;
-    eo.params = s.params;
-    eo.key = s.key;
-    if (s.robust) eo.robust = bits_from_hex(s.robust_hex);
-    eo.hc_text = s.high_capacity ? s.hc_text : "";
-    eval_options_from_json(job["eval"], eo, job_path + ": eval");
-    if (!is_paper_mode(eo.params.robust)) eo.compare = paper_robust_mode(eo.params.robust);
-    log(quiet, "evaluating (attack grid and ROC)");
-    const EvalResult er = evaluate(loaded.mesh, eo);
-    const fs::path dir = out_dir / "eval";
-    write_eval_report(er, eo, input.filename().string(), dir.string());
-    summary["eval"] = {{"dir", dir.string()}, {"embed_ms", er.embed_ms}, {"mrms_1e3", er.mrms}, {"rows", er.rows.size()}};
+    return entry;
   }
 
-  json renders = json::array();
-  if (job.contains("renders") && !job["renders"].empty()) {
-    log(quiet, "rendering through OSMesa");
-    engine::OsmesaContext gl;
-    summary["gl"] = engine::gl_description();
-    engine::MeshRenderer renderer;
-    std::string uploaded;
-    index = 0;
-    for (const json& rj : job["renders"]) {
-      const std::string where = job_path + ": renders[" + std::to_string(index++) + "]";
-      RenderSpec spec = render_spec_at(rj, where);
-      auto it = versions.find(spec.version);
-      if (it == versions.end()) throw ParameterError(where + ": no version \"" + spec.version + "\" (original, watermarked or an attack name)");
-      if (uploaded != spec.version) {
-        upload_mesh(renderer, it->second.mesh);
-        uploaded = spec.version;
-      }
-      if (spec.map != "none") {
-        auto f = it->second.fields.find(spec.map);
-        if (f == it->second.fields.end())
-          throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"" +
-                               (spec.map == "msdm" ? std::string(" (it needs \"msdm\": true in the job)") : std::string()));
-        if (is_color_map(spec.map)) {
-          renderer.clear_scalars();
-          renderer.set_colors(f->second);
-        } else {
-          renderer.clear_colors();
-          renderer.set_scalars(f->second);
-          spec.style.range = spec.map == "authentication" ? engine::kAuthRange : spec.range.resolve(f->second);
-        }
-      } else {
+  // One render: the version's mesh uploaded (once for consecutive renders of it), its map, the camera.
+  json render_one(engine::MeshRenderer& renderer, RenderSpec spec, const std::string& where, std::string& uploaded) {
+    auto it = versions_.find(spec.version);
+    if (it == versions_.end())
+      throw ParameterError(where + ": no version \"" + spec.version + "\" (original, watermarked or an attack name)");
+    if (uploaded != spec.version) {
+      upload_mesh(renderer, it->second.mesh);
+      uploaded = spec.version;
+    }
+    if (spec.map != "none") {
+      auto f = it->second.fields.find(spec.map);
+      if (f == it->second.fields.end())
+        throw ParameterError(where + ": the map \"" + spec.map + "\" is not available for \"" + spec.version + "\"" +
+                             (spec.map == "msdm" ? std::string(" (it needs \"msdm\": true in the job)") : std::string()));
+      if (is_color_map(spec.map)) {
         renderer.clear_scalars();
+        renderer.set_colors(f->second);
+      } else {
         renderer.clear_colors();
+        renderer.set_scalars(f->second);
+        spec.style.range = spec.map == "authentication" ? engine::kAuthRange : spec.range.resolve(f->second);
       }
-      engine::Camera cam;
-      try {
-        cam = spec_camera(renderer, spec);
-      } catch (const std::invalid_argument& e) {  // engine/'s error: a saved camera it cannot take
-        throw ParameterError(where + ": " + e.what());
-      }
-      const engine::Image img = renderer.render_offscreen(cam, spec.style, spec.width, spec.height, spec.transparent);
-      const fs::path file = out_dir / spec.file;
-      engine::write_png(img, file.string());
-      renders.push_back({{"file", file.string()}, {"version", spec.version}, {"map", spec.map},
-                         {"range", spec.style.range}, {"camera", cam.to_json()}});
-      log(quiet, "wrote " + file.string());
+    } else {
+      renderer.clear_scalars();
+      renderer.clear_colors();
     }
+    engine::Camera cam;
+    try {
+      cam = spec_camera(renderer, spec);
+    } catch (const std::invalid_argument& e) {  // engine/'s error: a saved camera it cannot take
+      throw ParameterError(where + ": " + e.what());
+    }
+    const engine::Image img = renderer.render_offscreen(cam, spec.style, spec.width, spec.height, spec.transparent);
+    const fs::path file = out_dir_ / spec.file;
+    engine::write_png(img, file.string());
+    log(quiet_, "wrote " + file.string());
+    return {{"file", file.string()}, {"version", spec.version}, {"map", spec.map}, {"range", spec.style.range},
+            {"camera", cam.to_json()}};
   }
-  summary["renders"] = renders;
-  summary["time_ms"] = ms_since(t0);
-  // Long lists (the ids of thousands of invalid vertices) go beside the summary, which keeps their count.
-  json lists = json::object();
-  move_long_lists(summary, "", lists);
-  if (!lists.empty()) {
-    const fs::path lists_path = out_dir / "maps" / "lists.json";
-    fs::create_directories(lists_path.parent_path());
-    write_file_atomically(lists_path.string(), lists.dump() + "\n");
-    summary["lists_file"] = "maps/lists.json";
+
+  json job_;
+  std::string job_path_;
+  bool quiet_ = false;
+  std::chrono::steady_clock::time_point t0_;
+  fs::path job_dir_, input_, out_dir_;
+  Settings s_;
+  bool embed_ = false;
+  bool perceptual_ = false;  // "msdm": MSDM and MSDM2 in every metrics object, and the "msdm" map
+  json summary_;
+  std::optional<Mesh> reference_file_;
+  LoadedMesh loaded_;
+  std::map<std::string, Version> versions_;
+};
+
+// The job file, parsed and checked: everything that can be checked without the mesh is checked before anything
+// is read or written.
+json read_job(const std::string& job_path) {
+  json job;
+  try {
+    job = json::parse(read_file(job_path));
+  } catch (const json::exception& e) {
+    throw InvalidParameter(job_path + ": not a valid JSON job (" + e.what() + ")");
   }
-  const fs::path summary_path = out_dir / "summary.json";
-  write_file_atomically(summary_path.string(), summary.dump(2) + "\n");
-  log(quiet, "summary in " + summary_path.string());
+  try {
+    check_batch_job(job, job_path);
+  } catch (const json::exception& e) {
+    throw InvalidParameter(job_path + ": " + e.what());
+  }
+  return job;
+}
+
+}  // namespace
+
+int run_batch(const std::string& job_path, const std::string& out_override, bool quiet) {
+  BatchRun run(read_job(job_path), job_path, out_override, quiet);
+  run.load();
+  run.embed_and_check();
+  run.attack();
+  run.evaluate_job();
+  run.render();
+  run.write_summary();
   return 0;
 }
 

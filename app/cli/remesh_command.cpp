@@ -32,15 +32,13 @@ std::string joined(const std::vector<std::string>& v) {
 
 }  // namespace
 
-int cmd_remesh(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize", "allow-missed", "no-propose"});
-  if (args.positionals().size() != 2)
-    throw usage_error("remesh");
-  const std::string in = args.positionals()[0], out = args.positionals()[1];
-  const bool as_json = args.flag("json");
+namespace {
+
+// The remesher's options and targets from the command line (targets in percent of the diagonal).
+RemeshOptions remesh_options(Args& args, bool& automatic) {
   RemeshOptions o;
   const std::string base = args.get_or("base-vertices", std::to_string(o.base_vertices));
-  const bool automatic = base == "auto";
+  automatic = base == "auto";
   if (!automatic) o.base_vertices = args.integer("base-vertices", o.base_vertices);
   o.levels = args.integer("levels", o.levels);
   o.passes = args.integer("passes", o.passes);
@@ -52,9 +50,79 @@ int cmd_remesh(int argc, char** argv) {
   o.relaxation = args.number("relaxation", o.relaxation);
   o.min_angle_deg = args.number("min-angle", o.min_angle_deg);
   o.angle_rounds = args.integer("angle-rounds", o.angle_rounds);
-  o.max_hd = args.number("max-hd", o.max_hd * 100) / 100;  // percent of the diagonal on the command line
+  o.max_hd = args.number("max-hd", o.max_hd * 100) / 100;
   o.max_rms = args.number("max-rms", o.max_rms * 100) / 100;
   o.max_flipped = args.integer("max-flipped", o.max_flipped);
+  return o;
+}
+
+// The remesh at the asked size (or the searched one), and for a fixed size that misses a target, the search
+// of the sizes above it for one that meets them all (`proposal`). Errors name the input.
+Mesh remesh_and_propose(const Mesh& mesh, const std::string& in, const RemeshOptions& o, bool automatic, bool propose,
+                        const AutoBase& ab, RemeshReport& r, std::optional<RemeshReport>& proposal) {
+  try {
+    command_progress().phase("remeshing");
+    Mesh result = automatic ? remesh_auto(mesh, o, ab, &r, command_progress()) : remesh(mesh, o, &r, command_progress());
+    if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {
+      RemeshOptions from = o;
+      from.base_vertices = static_cast<int>(std::lround(o.base_vertices * ab.growth));
+      if (from.base_vertices < mesh.num_vertices()) {
+        RemeshReport p;
+        remesh_auto(mesh, from, ab, &p);
+        proposal = p;
+      }
+    }
+    return result;
+  } catch (const MeshError& e) {
+    throw MeshError(in + ": " + e.what());
+  } catch (const ParameterError& e) {
+    throw ParameterError(in + ": " + e.what());
+  }
+}
+
+// The proposal's fields in `j`, and the advice the warning gives.
+std::string proposal_advice(const std::optional<RemeshReport>& proposal, const RemeshOptions& o, nlohmann::json& j) {
+  if (!proposal) return "";
+  const RemeshTry* met = nullptr;
+  for (const RemeshTry& t : proposal->tried)
+    if (t.met) met = &t;
+  j["proposed_base_vertices"] = met ? nlohmann::json(met->base_vertices) : nlohmann::json(nullptr);
+  j["proposal_tried"] = report::remesh_json(*proposal, o)["tried"];
+  return met ? "; " + std::to_string(met->base_vertices) + " base vertices meet every target: rerun with --base-vertices " +
+                   std::to_string(met->base_vertices) + " (or auto)"
+             : "; no base size up to " + std::to_string(proposal->tried.back().base_vertices) +
+                   " met them within the budget (--budget S searches longer; --allow-missed writes the mesh anyway)";
+}
+
+std::string remesh_text(const std::string& in, const std::string& out, bool write, bool automatic, int levels,
+                        const RemeshReport& r, const std::vector<std::string>& notes) {
+  std::ostringstream s;
+  s << "remeshed " << in << " -> " << (write ? out : std::string("(not written)")) << ": " << r.base_vertices
+    << " base vertices" << (automatic ? " (auto)" : "") << ", J = " << levels << ", " << r.vertices
+    << " vertices (" << r.ms << " ms)\n"
+    << "  HD " << r.hd_relative * 100 << "% and RMS " << r.rms_relative * 100 << "% of the bounding-box diagonal\n"
+    << "  min angle " << r.min_angle_deg << " deg (mean of minima " << r.mean_min_angle_deg << "), aspect max "
+    << r.max_aspect << " mean " << r.mean_aspect << ", flipped triangles " << r.flipped << "\n";
+  for (const LevelQuality& q : r.level_quality)
+    s << "  level " << q.level << ": " << q.vertices << " vertices, min angle " << q.min_angle_deg << " deg, aspect max "
+      << q.max_aspect << ", flipped " << q.flipped << "\n";
+  for (const RemeshTry& t : r.tried)
+    s << "  tried " << t.base_vertices << " base vertices: HD " << t.hd_relative * 100 << "%, RMS " << t.rms_relative * 100
+      << "%, min angle " << t.min_angle_deg << ", flipped " << t.flipped << (t.met ? " (meets the targets)" : "") << "\n";
+  s << "  targets " << (r.targets_met() ? "met" : "missed: " + joined(r.missed)) << "\n";
+  for (const std::string& n : notes) s << "  note: " << n << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+int cmd_remesh(int argc, char** argv) {
+  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize", "allow-missed", "no-propose"});
+  if (args.positionals().size() != 2) throw usage_error("remesh");
+  const std::string in = args.positionals()[0], out = args.positionals()[1];
+  const bool as_json = args.flag("json");
+  bool automatic = false;
+  const RemeshOptions o = remesh_options(args, automatic);
   AutoBase ab;
   ab.budget_s = args.number("budget", ab.budget_s);
   const bool allow_missed = args.flag("allow-missed"), propose = !args.flag("no-propose");
@@ -69,26 +137,8 @@ int cmd_remesh(int argc, char** argv) {
   if (same_file(out, in)) throw Error(out + ": refusing to overwrite the input file; choose another output");
   if (normalize) normalize_to_unit_sphere(mesh);
   RemeshReport r;
-  Mesh result;
   std::optional<RemeshReport> proposal;
-  try {
-    command_progress().phase("remeshing");
-    result = automatic ? remesh_auto(mesh, o, ab, &r, command_progress()) : remesh(mesh, o, &r, command_progress());
-    // A fixed size that misses a target: the sizes above it are searched for one that meets them all.
-    if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {
-      RemeshOptions from = o;
-      from.base_vertices = static_cast<int>(std::lround(o.base_vertices * ab.growth));
-      if (from.base_vertices < mesh.num_vertices()) {
-        RemeshReport p;
-        remesh_auto(mesh, from, ab, &p);
-        proposal = p;
-      }
-    }
-  } catch (const MeshError& e) {
-    throw MeshError(in + ": " + e.what());
-  } catch (const ParameterError& e) {
-    throw ParameterError(in + ": " + e.what());
-  }
+  const Mesh result = remesh_and_propose(mesh, in, o, automatic, propose, ab, r, proposal);
   const bool write = r.targets_met() || allow_missed;
   std::vector<std::string> notes;
   if (write && !memory_output(out)) write_remesh(asset, surface, result, normalize, out, wo, &notes);
@@ -98,18 +148,7 @@ int cmd_remesh(int argc, char** argv) {
   j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
   j["auto"] = automatic;
   j["notes"] = notes;
-  std::string advice;
-  if (proposal) {
-    const RemeshTry* met = nullptr;
-    for (const RemeshTry& t : proposal->tried)
-      if (t.met) met = &t;
-    j["proposed_base_vertices"] = met ? nlohmann::json(met->base_vertices) : nlohmann::json(nullptr);
-    j["proposal_tried"] = report::remesh_json(*proposal, o)["tried"];
-    advice = met ? "; " + std::to_string(met->base_vertices) + " base vertices meet every target: rerun with --base-vertices " +
-                       std::to_string(met->base_vertices) + " (or auto)"
-                 : "; no base size up to " + std::to_string(proposal->tried.back().base_vertices) +
-                       " met them within the budget (--budget S searches longer; --allow-missed writes the mesh anyway)";
-  }
+  const std::string advice = proposal_advice(proposal, o, j);
   if (!r.targets_met()) {
     const std::string what = automatic ? "no base size tried within the budget meets every target; the best (" +
                                              std::to_string(r.base_vertices) + " base vertices) misses "
@@ -117,26 +156,7 @@ int cmd_remesh(int argc, char** argv) {
     warn("remesh", std::string(write ? "warning" : "error") + ": " + in + ": " + what + joined(r.missed) + advice +
                        (write ? "; written to " + out + " as asked (--allow-missed)" : "; nothing written"));
   }
-  if (as_json) {
-    print(j.dump(2) + "\n");
-  } else {
-    std::ostringstream s;
-    s << "remeshed " << in << " -> " << (write ? out : std::string("(not written)")) << ": " << r.base_vertices
-      << " base vertices" << (automatic ? " (auto)" : "") << ", J = " << h.num_levels() << ", " << r.vertices
-      << " vertices (" << r.ms << " ms)\n"
-      << "  HD " << r.hd_relative * 100 << "% and RMS " << r.rms_relative * 100 << "% of the bounding-box diagonal\n"
-      << "  min angle " << r.min_angle_deg << " deg (mean of minima " << r.mean_min_angle_deg << "), aspect max "
-      << r.max_aspect << " mean " << r.mean_aspect << ", flipped triangles " << r.flipped << "\n";
-    for (const LevelQuality& q : r.level_quality)
-      s << "  level " << q.level << ": " << q.vertices << " vertices, min angle " << q.min_angle_deg << " deg, aspect max "
-        << q.max_aspect << ", flipped " << q.flipped << "\n";
-    for (const RemeshTry& t : r.tried)
-      s << "  tried " << t.base_vertices << " base vertices: HD " << t.hd_relative * 100 << "%, RMS " << t.rms_relative * 100
-        << "%, min angle " << t.min_angle_deg << ", flipped " << t.flipped << (t.met ? " (meets the targets)" : "") << "\n";
-    s << "  targets " << (r.targets_met() ? "met" : "missed: " + joined(r.missed)) << "\n";
-    for (const std::string& n : notes) s << "  note: " << n << "\n";
-    print(s.str());
-  }
+  print(as_json ? j.dump(2) + "\n" : remesh_text(in, out, write, automatic, h.num_levels(), r, notes));
   return write ? 0 : 3;  // 3: a target missed and nothing written
 }
 

@@ -27,181 +27,243 @@ std::string mismatch_message(const Registration& r, const InformedOptions& o) {
   return {};
 }
 
+namespace {
+
+// One informed extraction (informed.h): the registration, the resampling at the reference's vertices, then each
+// pose read (the winner, then a symmetric shape's images) in every fit variant, and the plain resampled surface
+// as one more reading, until one verifies or the false-positive budget is spent.
+class InformedReader {
+ public:
+  InformedReader(const Mesh& suspect, const Mesh& reference, const Hierarchy& reference_h, const Keys& keys,
+                 const WatermarkParams& params, int robust_bits, const std::optional<Bits>& expected,
+                 const InformedOptions& options, Progress& progress)
+      : suspect_(suspect), reference_(reference), reference_h_(reference_h), keys_(keys), params_(params),
+        robust_bits_(robust_bits), expected_(expected), options_(options), progress_(progress) {
+    x_.levels = reference_h.num_levels();
+  }
+
+  // The registration and the winner's resampling; false when the suspect does not match the reference.
+  bool register_suspect() {
+    x_.registration = register_to_reference(suspect_, reference_, options_.registration, progress_);
+    x_.registration_ms = lap();
+    x_.mismatch = mismatch_message(x_.registration, options_);
+    if (!x_.mismatch.empty()) return false;
+    x_.matched = true;
+    poses_ = {{x_.registration.transform, x_.registration.rms_residual, x_.registration.overlap}};
+    poses_.insert(poses_.end(), x_.registration.alternatives.begin(), x_.registration.alternatives.end());
+    x_.resampling = resample(poses_[0]);
+    x_.resampling_ms = lap();
+    progress_.check();
+    return true;
+  }
+
+  // Framed: with max levels automatic, the reference read at J, J - 1, ... until the payload verifies; the fit
+  // depends on no length, so each J's reading serves every frame length. When the reference is the watermarked
+  // copy it tells J and the frame's length: read blind, its own mark verifies at the first hypothesis, and the
+  // suspect is then read at that J and length only, which keeps the suspect's bound at one reading's
+  // (docs/informed.md). Otherwise every J and length is tried.
+  // No smoothing hypotheses on the fitted reading: the fitted points are the reference's own detail plus the
+  // fitted moves, so undoing smoothing on them amplifies that detail rather than the suspect's (measured on the
+  // bundled bunny at J = 4: 3 iterations of smoothing read intact without them, 10 and 30 read chance with and
+  // without them), and they multiplied every reading's hypotheses by 51 (the 1e-9 budget).
+  void learn_from_reference() {
+    unframed_ = params_.robust;
+    unframed_.unsmooth = 0;
+    framed_ = unframed_;
+    framed_.framed = true;
+    at_ = reference_h_;
+    deepest_ = reference_h_.num_levels();
+    lowest_ = params_.max_levels >= 0 ? deepest_ : 1;
+    if (robust_bits_ != 0) return;
+    const Extraction own = extract_robust_at_any_level(reference_h_, keys_, params_, 0, expected_, progress_);
+    if (own.robust && own.robust->intact && own.robust->frame_bits > 0) {
+      if (own.levels < deepest_) at_.truncate(own.levels);
+      deepest_ = lowest_ = own.levels;
+      known_length_ = own.robust->frame_bits;
+      x_.reference_read = true;
+    }
+  }
+
+  // The poses in order while the bound allows one more pose's hypotheses (as many as the first's); every
+  // pose's hypotheses count in the bound.
+  void read_poses() {
+    int hypotheses = 0;
+    for (size_t k = 0; k < poses_.size(); ++k) {
+      if (k > 0 && robust_false_positive_bound(hypotheses + hypotheses / static_cast<int>(k)) > kInformedFalsePositiveBudget) {
+        x_.poses_skipped = static_cast<int>(poses_.size() - k);
+        break;
+      }
+      Resampling rs;
+      if (k > 0) {
+        Clock::time_point t0 = Clock::now();
+        rs = resample(poses_[k]);
+        x_.resampling_ms += ms_since(t0);
+      }
+      PoseReading r = read_pose(k == 0 ? x_.resampling : rs);
+      hypotheses += r.hypotheses;
+      x_.poses_read = static_cast<int>(k) + 1;
+      if (k == 0 || r.robust->intact) take(k, std::move(r), std::move(rs));
+      if (x_.robust->intact) break;
+    }
+    x_.robust->hypotheses = hypotheses;
+  }
+
+  void set_error(const std::string& e) { x_.robust_error = e; }
+
+  InformedExtraction finish() {
+    x_.detection_ms = lap();
+    return std::move(x_);
+  }
+  // A suspect that did not match: the registration's figures only (no detection time).
+  InformedExtraction finish_unmatched() { return std::move(x_); }
+
+ private:
+  struct PoseReading {
+    std::optional<RobustExtraction> robust;
+    int levels = 0, hypotheses = 0;
+    std::string reading = "hat fit";
+  };
+
+  double lap() {
+    const double ms = ms_since(t_);
+    t_ = Clock::now();
+    return ms;
+  }
+
+  Resampling resample(const Pose& pose) const {
+    Mesh aligned = suspect_;
+    for (Vec3& p : aligned.points) p = pose.transform.apply(p);
+    return resample_at_reference(aligned, reference_, options_.bound * x_.registration.diagonal);
+  }
+
+  void take(size_t k, PoseReading r, Resampling rs) {
+    x_.robust = std::move(r.robust);
+    x_.levels = r.levels;
+    x_.reading = r.reading;
+    x_.pose = static_cast<int>(k);
+    if (k > 0) {
+      x_.resampling = std::move(rs);
+      x_.registration.transform = poses_[k].transform;
+      x_.registration.rms_residual = poses_[k].rms_residual;
+      x_.registration.overlap = poses_[k].overlap;
+    }
+  }
+
+  // Each reading in every fit variant until one verifies: the robust fit with curvature terms that absorb an
+  // operator's shape-following bias (a voxel remesh, a clustering: hat_fit.h), the plain fit, three curvature
+  // scales; all count in the bound. Then, when nothing verified, the baseline.
+  PoseReading read_pose(const Resampling& rs) {
+    PoseReading out;
+    out.levels = reference_h_.num_levels();
+    if (robust_bits_ > 0) read_fitted_unframed(rs, out);
+    else read_fitted_framed(rs, out);
+    const bool unread = out.robust->checked && !out.robust->intact;
+    if (unread && !x_.reference_read && robust_bits_ > 0 && !reference_marked_) {
+      progress_.check();
+      reference_marked_ = extract_robust(reference_h_, robust_bits_, keys_, params_.robust, std::nullopt, progress_).intact;
+    }
+    if (unread && !x_.reference_read && !reference_marked_.value_or(false)) read_baseline(rs, out);
+    return out;
+  }
+
+  void read_fitted_unframed(const Resampling& rs, PoseReading& out) const {
+    for (const FitVariant& variant : informed_fit_variants()) {
+      const InformedReading reading = fit_informed_reading(reference_h_, rs.points, rs.erased, unframed_, variant);
+      RobustExtraction r = extract_robust_informed(reference_h_, reading, robust_bits_, keys_, unframed_, expected_);
+      out.hypotheses += r.hypotheses;
+      if (!out.robust || r.intact) out.robust = std::move(r);
+      if (out.robust->intact) break;
+    }
+  }
+
+  void read_fitted_framed(const Resampling& rs, PoseReading& out) const {
+    Hierarchy level = at_;
+    for (int j = deepest_; j >= lowest_; --j) {
+      if (j < level.num_levels()) level.truncate(j);
+      std::vector<int> lengths = robust_frame_lengths(level, framed_, expected_);
+      if (known_length_) lengths = {*known_length_};
+      if (lengths.empty()) continue;
+      for (const FitVariant& variant : informed_fit_variants()) {
+        const InformedReading reading = fit_informed_reading(level, rs.points, rs.erased, framed_, variant);
+        std::vector<RobustExtraction> per_length;
+        for (int f : lengths) {
+          progress_.check();
+          per_length.push_back(extract_robust_informed(level, reading, f, keys_, framed_));
+        }
+        RobustExtraction r = finish_framed_reading(std::move(per_length), lengths, expected_);
+        out.hypotheses += r.hypotheses;
+        if (!out.robust || r.intact) {
+          out.robust = std::move(r);
+          out.levels = j;
+        }
+        if (out.robust->intact) break;
+      }
+      if (out.robust->intact) break;
+    }
+    if (!out.robust) throw ParameterError("the reference has no level with room for a robust frame (24 bits at the least)");
+  }
+
+  // The baseline as one more reading (it read 1.00 after another editor's clustering where the hat fit read
+  // -0.03): the resampled surface, erasures filled from the reference, on the reference's connectivity, through
+  // the blind detector with its synchronisation hypotheses. Only when the reference carries no mark with this
+  // key (the original): the resampled points keep the reference's positions along the surface, and on a
+  // watermarked reference those carry its mark, so the unmarked original read against its watermarked copy
+  // verified (Informed.TheUnwatermarkedOriginal...). Without the smoothing hypotheses: the resampled surface is
+  // the suspect's as it is, and undoing 1 to 50 smoothing iterations multiplied the reading's hypotheses by 51
+  // (13,311 in all with a wrong key, a bound of 1.2e-8 per extraction; the budget is 1e-9).
+  void read_baseline(const Resampling& rs, PoseReading& out) const {
+    Hierarchy resampled = reference_h_;
+    resampled.reanalyze(rs.points);
+    progress_.check();
+    WatermarkParams baseline = params_;
+    baseline.robust.unsmooth = 0;
+    const Extraction b = extract_robust_at_any_level(resampled, keys_, baseline, robust_bits_, expected_, progress_);
+    out.hypotheses += b.robust ? b.robust->hypotheses : 0;
+    if (b.robust && b.robust->intact) {
+      out.robust = *b.robust;
+      out.levels = b.levels;
+      out.reading = "resampled surface";
+    }
+  }
+
+  const Mesh& suspect_;
+  const Mesh& reference_;
+  const Hierarchy& reference_h_;
+  const Keys& keys_;
+  const WatermarkParams& params_;
+  const int robust_bits_;
+  const std::optional<Bits>& expected_;
+  const InformedOptions& options_;
+  Progress& progress_;
+  InformedExtraction x_;
+  Clock::time_point t_ = Clock::now();
+  std::vector<Pose> poses_;
+  RobustOptions unframed_, framed_;
+  Hierarchy at_;  // the reference at the J its own mark tells, when it tells one
+  int deepest_ = 0, lowest_ = 1;
+  std::optional<int> known_length_;
+  std::optional<bool> reference_marked_;  // unframed: whether the reference carries the mark, learnt once
+};
+
+}  // namespace
+
 InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, const Hierarchy& reference_h,
                                     const Keys& keys, const WatermarkParams& params, int robust_bits,
                                     const std::optional<Bits>& expected, const InformedOptions& options,
                                     Progress& progress) {
   if (reference_h.levels.empty() || reference_h.levels[0].points.size() != reference.points.size())
     throw ParameterError("the reference hierarchy does not belong to the reference mesh");
-  InformedExtraction x;
-  x.levels = reference_h.num_levels();
-  Clock::time_point t = Clock::now();
-  auto lap = [&t] {
-    const double ms = ms_since(t);
-    t = Clock::now();
-    return ms;
-  };
-  x.registration = register_to_reference(suspect, reference, options.registration, progress);
-  x.registration_ms = lap();
-  x.mismatch = mismatch_message(x.registration, options);
-  if (!x.mismatch.empty()) return x;
-  x.matched = true;
-  // The poses to read: the registration's winner, then its alternatives (a symmetric shape's images), until
-  // one verifies; every pose's hypotheses count in the bound.
-  std::vector<Pose> poses{{x.registration.transform, x.registration.rms_residual, x.registration.overlap}};
-  poses.insert(poses.end(), x.registration.alternatives.begin(), x.registration.alternatives.end());
-  auto resample = [&](const Pose& pose) {
-    Mesh aligned = suspect;
-    for (Vec3& p : aligned.points) p = pose.transform.apply(p);
-    return resample_at_reference(aligned, reference, options.bound * x.registration.diagonal);
-  };
-  x.resampling = resample(poses[0]);
-  x.resampling_ms = lap();
-  progress.check();
+  InformedReader reader(suspect, reference, reference_h, keys, params, robust_bits, expected, options, progress);
+  if (!reader.register_suspect()) return reader.finish_unmatched();
   try {
-    // Framed: with max levels automatic, the reference read at J, J - 1, ... until the payload
-    // verifies; the fit depends on no length, so each J's reading serves every frame length.
-    // When the reference is the watermarked copy it tells J and the frame's length: read blind, its own mark
-    // verifies at the first hypothesis, and the suspect is then read at that J and length only, which keeps
-    // the suspect's bound at one reading's (docs/informed.md). Otherwise every J and length is tried.
-    // No smoothing hypotheses on the fitted reading: the fitted points are the reference's own detail plus the
-    // fitted moves, so undoing smoothing on them amplifies that detail rather than the suspect's (measured on
-    // the bundled bunny at J = 4: 3 iterations of smoothing read intact without them, 10 and 30 read chance
-    // with and without them), and they multiplied every reading's hypotheses by 51 (the 1e-9 budget).
-    RobustOptions unframed = params.robust;
-    unframed.unsmooth = 0;
-    RobustOptions ro = unframed;
-    ro.framed = true;
-    Hierarchy at = reference_h;
-    int deepest = reference_h.num_levels();
-    int lowest = params.max_levels >= 0 ? deepest : 1;
-    std::optional<int> known_length;
-    if (robust_bits == 0) {
-      const Extraction own = extract_robust_at_any_level(reference_h, keys, params, 0, expected, progress);
-      if (own.robust && own.robust->intact && own.robust->frame_bits > 0) {
-        if (own.levels < deepest) at.truncate(own.levels);
-        deepest = lowest = own.levels;
-        known_length = own.robust->frame_bits;
-        x.reference_read = true;
-      }
-    }
-    std::optional<bool> reference_marked;  // unframed: whether the reference carries the mark, learnt once
-    struct PoseReading {
-      std::optional<RobustExtraction> robust;
-      int levels = 0, hypotheses = 0;
-      std::string reading = "hat fit";
-    };
-    auto read = [&](const Resampling& rs) {
-      PoseReading out;
-      out.levels = reference_h.num_levels();
-      // Each reading in every fit variant until one verifies: the robust fit with curvature terms
-      // that absorb an operator's shape-following bias (a voxel remesh, a clustering: hat_fit.h), the plain
-      // fit, three curvature scales; all count in the bound.
-      const std::vector<FitVariant>& variants = informed_fit_variants();
-      if (robust_bits > 0) {
-        for (const FitVariant& variant : variants) {
-          const InformedReading reading = fit_informed_reading(reference_h, rs.points, rs.erased, unframed, variant);
-          RobustExtraction r = extract_robust_informed(reference_h, reading, robust_bits, keys, unframed, expected);
-          out.hypotheses += r.hypotheses;
-          if (!out.robust || r.intact) out.robust = std::move(r);
-          if (out.robust->intact) break;
-        }
-      } else {
-        Hierarchy level = at;
-        for (int j = deepest; j >= lowest; --j) {
-          if (j < level.num_levels()) level.truncate(j);
-          std::vector<int> lengths = robust_frame_lengths(level, ro, expected);
-          if (known_length) lengths = {*known_length};
-          if (lengths.empty()) continue;
-          for (const FitVariant& variant : variants) {
-            const InformedReading reading = fit_informed_reading(level, rs.points, rs.erased, ro, variant);
-            std::vector<RobustExtraction> per_length;
-            for (int f : lengths) {
-              progress.check();
-              per_length.push_back(extract_robust_informed(level, reading, f, keys, ro));
-            }
-            RobustExtraction r = finish_framed_reading(std::move(per_length), lengths, expected);
-            out.hypotheses += r.hypotheses;
-            if (!out.robust || r.intact) {
-              out.robust = std::move(r);
-              out.levels = j;
-            }
-            if (out.robust->intact) break;
-          }
-          if (out.robust->intact) break;
-        }
-        if (!out.robust)
-          throw ParameterError("the reference has no level with room for a robust frame (24 bits at the least)");
-      }
-      const bool unread = out.robust->checked && !out.robust->intact;
-      if (unread && !x.reference_read && robust_bits > 0 && !reference_marked) {
-        progress.check();
-        reference_marked = extract_robust(reference_h, robust_bits, keys, params.robust, std::nullopt, progress).intact;
-      }
-      if (unread && !x.reference_read && !reference_marked.value_or(false)) {
-        // The baseline as one more reading (it read 1.00 after another editor's clustering where the
-        // hat fit read -0.03): the resampled surface, erasures filled from the reference, on the reference's
-        // connectivity, through the blind detector with its synchronisation hypotheses. Only when the
-        // reference carries no mark with this key (the original): the resampled points keep the reference's
-        // positions along the surface, and on a watermarked reference those carry its mark, so the unmarked
-        // original read against its watermarked copy verified (Informed.TheUnwatermarkedOriginal...).
-        Hierarchy resampled = reference_h;
-        resampled.reanalyze(rs.points);
-        progress.check();
-        // Without the smoothing hypotheses: the resampled surface is the suspect's as it is, and undoing 1 to 50
-        // smoothing iterations multiplied the reading's hypotheses by 51 (13,311 in all with a wrong key, a
-        // bound of 1.2e-8 per extraction; the budget is 1e-9).
-        WatermarkParams baseline = params;
-        baseline.robust.unsmooth = 0;
-        const Extraction b = extract_robust_at_any_level(resampled, keys, baseline, robust_bits, expected, progress);
-        out.hypotheses += b.robust ? b.robust->hypotheses : 0;
-        if (b.robust && b.robust->intact) {
-          out.robust = *b.robust;
-          out.levels = b.levels;
-          out.reading = "resampled surface";
-        }
-      }
-      return out;
-    };
-    int hypotheses = 0;
-    for (size_t k = 0; k < poses.size(); ++k) {
-      // The poses are read in order while the bound allows one more pose's hypotheses (as many as the first's).
-      if (k > 0 && robust_false_positive_bound(hypotheses + hypotheses / static_cast<int>(k)) > kInformedFalsePositiveBudget) {
-        x.poses_skipped = static_cast<int>(poses.size() - k);
-        break;
-      }
-      Resampling rs;
-      if (k > 0) {
-        Clock::time_point t0 = Clock::now();
-        rs = resample(poses[k]);
-        x.resampling_ms += ms_since(t0);
-      }
-      PoseReading r = read(k == 0 ? x.resampling : rs);
-      hypotheses += r.hypotheses;
-      x.poses_read = static_cast<int>(k) + 1;
-      const bool take = k == 0 || r.robust->intact;
-      if (take) {
-        x.robust = std::move(r.robust);
-        x.levels = r.levels;
-        x.reading = r.reading;
-        x.pose = static_cast<int>(k);
-        if (k > 0) {
-          x.resampling = std::move(rs);
-          x.registration.transform = poses[k].transform;
-          x.registration.rms_residual = poses[k].rms_residual;
-          x.registration.overlap = poses[k].overlap;
-        }
-      }
-      if (x.robust->intact) break;
-    }
-    x.robust->hypotheses = hypotheses;
+    reader.learn_from_reference();
+    reader.read_poses();
   } catch (const ParameterError& e) {
-    x.robust_error = e.what();
+    reader.set_error(e.what());
   } catch (const NotSemiregularError& e) {
-    x.robust_error = e.what();
+    reader.set_error(e.what());
   }
-  x.detection_ms = lap();
-  return x;
+  return reader.finish();
 }
 
 }  // namespace hwm

@@ -187,36 +187,74 @@ std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, S
 
 }  // namespace
 
-Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
-                                   Progress& progress) {
-  static const Quiet quiet;
-  const Moments ms = surface_moments(suspect, "the suspect"), mr = surface_moments(reference, "the reference");
-  Registration out;
-  out.diagonal = bounding_box(reference.points).diagonal();
-  const double diag = out.diagonal;
-  const double v = o.voxel * diag;
+namespace {
 
-  // The reference: downsampled samples with FPFH for the global stage, its vertices with normals for ICP, and
-  // a ray-casting scene for the residuals.
-  auto ref_samples = surface_samples(reference, [](const Vec3& p) { return p; });
-  // Normals of the samples from the mesh (vertex normals, face normals), averaged by the voxel grid.
-  const std::vector<Vec3> ref_vn = vertex_normals(reference.points, reference.faces);
-  for (const Vec3& n : ref_vn) ref_samples->normals_.push_back(ev(n));
-  for (const Tri& f : reference.faces) {
-    const Vec3 n = face_normal(reference.points, f);
-    const double l = norm(n);
-    ref_samples->normals_.push_back(ev(l > 0 ? n / l : Vec3{}));
+// One registration (registration.h): the reference prepared once (downsampled samples with FPFH for the
+// global stage, denser ones for ICP, a closest-point scene for the residuals), a global stage per scale
+// correction, ICP on the best, then the shape's symmetric images screened and refined, and the alternatives
+// nearly as good as the winner kept for the mark to decide between.
+class Registrar {
+ public:
+  Registrar(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o, Progress& progress)
+      : suspect_(suspect), reference_(reference), o_(o), progress_(progress),
+        ms_(surface_moments(suspect, "the suspect")), mr_(surface_moments(reference, "the reference")),
+        diag_(bounding_box(reference.points).diagonal()), v_(o.voxel * diag_), ref_scene_(reference, mr_.centroid) {
+    out_.diagonal = diag_;
   }
-  auto ref_down = ref_samples->VoxelDownSample(v);
-  ref_down->NormalizeNormals();
-  auto ref_fpfh = reg::ComputeFPFHFeature(*ref_down, o3::geometry::KDTreeSearchParamHybrid(5 * v, 100));
-  auto ref_fine = ref_samples->VoxelDownSample(v / 4);
-  ref_fine->NormalizeNormals();
-  Scene ref_scene(reference, mr.centroid);
-  progress.update(0.1);
 
-  // Global stage per scale correction: the suspect scaled about its centroid into the reference's frame,
-  // FPFH matched by RANSAC (rigid, the scale being fixed by the correction).
+  // Normals of the reference's samples from the mesh (vertex normals, face normals), averaged by the voxel grid.
+  void prepare_reference() {
+    auto ref_samples = surface_samples(reference_, [](const Vec3& p) { return p; });
+    const std::vector<Vec3> ref_vn = vertex_normals(reference_.points, reference_.faces);
+    for (const Vec3& n : ref_vn) ref_samples->normals_.push_back(ev(n));
+    for (const Tri& f : reference_.faces) {
+      const Vec3 n = face_normal(reference_.points, f);
+      const double l = norm(n);
+      ref_samples->normals_.push_back(ev(l > 0 ? n / l : Vec3{}));
+    }
+    ref_down_ = ref_samples->VoxelDownSample(v_);
+    ref_down_->NormalizeNormals();
+    ref_fpfh_ = reg::ComputeFPFHFeature(*ref_down_, o3::geometry::KDTreeSearchParamHybrid(5 * v_, 100));
+    ref_fine_ = ref_samples->VoxelDownSample(v_ / 4);
+    ref_fine_->NormalizeNormals();
+    progress_.update(0.1);
+  }
+
+  // A candidate whose global stage already puts most of the suspect's samples on the reference is refined at
+  // once; otherwise every correction's global stage runs, and the two best are refined.
+  void align() {
+    constexpr double kConvincing = 0.6;
+    std::vector<Candidate> tried;
+    for (double correction : o_.scale_corrections) {
+      progress_.check();
+      tried.push_back(global_stage(correction));
+      progress_.update(0.1 + 0.8 * tried.size() / o_.scale_corrections.size());
+      if (tried.back().fitness >= kConvincing && refine(tried.back())) return;
+    }
+    std::stable_sort(tried.begin(), tried.end(), [](const Candidate& a, const Candidate& b) { return a.fitness > b.fitness; });
+    int refined_count = 0;
+    for (Candidate& c : tried) {
+      if (c.refined) continue;
+      progress_.check();
+      if (refine(c) || ++refined_count == 2) break;
+    }
+  }
+
+  // The shape's symmetries: the winning pose composed with each is refined too; the poses nearly as good as
+  // the best become the alternatives that the mark decides between.
+  Registration finish() {
+    if (best_ < 0) return out_;
+    refine_symmetric_images();
+    const Refined& w = refined_[best_];
+    out_.transform = w.pose.transform;
+    out_.overlap = w.pose.overlap;
+    out_.rms_residual = w.pose.rms_residual;
+    out_.scale_correction = w.correction;
+    keep_alternatives();
+    return out_;
+  }
+
+ private:
   struct Candidate {
     double correction = 1;
     Eigen::Matrix4d normalise, global;
@@ -224,159 +262,166 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
     double fitness = 0;
     bool refined = false;
   };
-  auto global_stage = [&](double correction) {
-    Candidate c;
-    c.correction = correction;
-    const double k = mr.radius / ms.radius * correction;
-    c.normalise = Eigen::Matrix4d::Identity();
-    c.normalise.block<3, 3>(0, 0) *= k;
-    c.normalise.block<3, 1>(0, 3) = ev(mr.centroid) - k * ev(ms.centroid);
-    c.samples = surface_samples(suspect, [&](const Vec3& p) { return (p - ms.centroid) * k + mr.centroid; });
-    auto down = c.samples->VoxelDownSample(v);
-    down->EstimateNormals(o3::geometry::KDTreeSearchParamHybrid(2 * v, 30));
-    auto fpfh = reg::ComputeFPFHFeature(*down, o3::geometry::KDTreeSearchParamHybrid(5 * v, 100));
-    o3::utility::random::Seed(o.seed);
-    const reg::CorrespondenceCheckerBasedOnEdgeLength by_length(0.9);
-    const reg::CorrespondenceCheckerBasedOnDistance by_distance(1.5 * v);
-    const reg::RegistrationResult g = reg::RegistrationRANSACBasedOnFeatureMatching(
-        *down, *ref_down, *fpfh, *ref_fpfh, true, 1.5 * v, reg::TransformationEstimationPointToPoint(false), 3,
-        {by_length, by_distance}, reg::RANSACConvergenceCriteria(o.ransac_iterations, 0.999));
-    c.global = g.transformation_;
-    c.fitness = g.fitness_;
-    ++out.candidates;
-    return c;
-  };
-  // Fine stage: point to point with the scale on denser samples, then point to plane with a robust kernel;
-  // the pose is judged by the aligned suspect's vertices against the reference surface.
   struct Refined {
     Pose pose;
     double score = 0, correction = 1;
     Eigen::Matrix4d t, normalise;  // t: the normalised suspect to the reference
     std::shared_ptr<o3::geometry::PointCloud> fine;
   };
-  std::vector<Refined> refined;
-  int best = -1;
-  auto icp = [&](const std::shared_ptr<o3::geometry::PointCloud>& fine, Eigen::Matrix4d t,
-                 const Eigen::Matrix4d& normalise, double correction) {
-    t = reg::RegistrationICP(*fine, *ref_fine, 2 * v, t, reg::TransformationEstimationPointToPoint(true),
+
+  // Global stage for one scale correction: the suspect scaled about its centroid into the reference's frame,
+  // FPFH matched by RANSAC (rigid, the scale being fixed by the correction).
+  Candidate global_stage(double correction) {
+    Candidate c;
+    c.correction = correction;
+    const double k = mr_.radius / ms_.radius * correction;
+    c.normalise = Eigen::Matrix4d::Identity();
+    c.normalise.block<3, 3>(0, 0) *= k;
+    c.normalise.block<3, 1>(0, 3) = ev(mr_.centroid) - k * ev(ms_.centroid);
+    c.samples = surface_samples(suspect_, [&](const Vec3& p) { return (p - ms_.centroid) * k + mr_.centroid; });
+    auto down = c.samples->VoxelDownSample(v_);
+    down->EstimateNormals(o3::geometry::KDTreeSearchParamHybrid(2 * v_, 30));
+    auto fpfh = reg::ComputeFPFHFeature(*down, o3::geometry::KDTreeSearchParamHybrid(5 * v_, 100));
+    o3::utility::random::Seed(o_.seed);
+    const reg::CorrespondenceCheckerBasedOnEdgeLength by_length(0.9);
+    const reg::CorrespondenceCheckerBasedOnDistance by_distance(1.5 * v_);
+    const reg::RegistrationResult g = reg::RegistrationRANSACBasedOnFeatureMatching(
+        *down, *ref_down_, *fpfh, *ref_fpfh_, true, 1.5 * v_, reg::TransformationEstimationPointToPoint(false), 3,
+        {by_length, by_distance}, reg::RANSACConvergenceCriteria(o_.ransac_iterations, 0.999));
+    c.global = g.transformation_;
+    c.fitness = g.fitness_;
+    ++out_.candidates;
+    return c;
+  }
+
+  bool refine(Candidate& c) {
+    c.refined = true;
+    return icp(c.samples->VoxelDownSample(v_ / 4), c.global, c.normalise, c.correction) >= o_.good_overlap;
+  }
+
+  // Fine stage: point to point with the scale on denser samples, then point to plane with a robust kernel;
+  // the pose is judged by the aligned suspect's vertices against the reference surface. Returns its overlap.
+  double icp(const std::shared_ptr<o3::geometry::PointCloud>& fine, Eigen::Matrix4d t, const Eigen::Matrix4d& normalise,
+             double correction) {
+    const double v = v_;
+    t = reg::RegistrationICP(*fine, *ref_fine_, 2 * v, t, reg::TransformationEstimationPointToPoint(true),
                              reg::ICPConvergenceCriteria(1e-6, 1e-6, 30))
             .transformation_;
-    t = reg::RegistrationICP(*fine, *ref_fine, v / 2, t, reg::TransformationEstimationPointToPoint(true),
+    t = reg::RegistrationICP(*fine, *ref_fine_, v / 2, t, reg::TransformationEstimationPointToPoint(true),
                              reg::ICPConvergenceCriteria(1e-7, 1e-7, 30))
             .transformation_;
-    t = reg::RegistrationICP(*fine, *ref_fine, v / 2, t,
+    t = reg::RegistrationICP(*fine, *ref_fine_, v / 2, t,
                              reg::TransformationEstimationPointToPlane(std::make_shared<reg::TukeyLoss>(v / 4)),
                              reg::ICPConvergenceCriteria(1e-8, 1e-8, 30))
             .transformation_;
     Refined r;
     r.t = t, r.normalise = normalise, r.fine = fine, r.correction = correction;
     r.pose.transform = from_matrix(t * normalise);
-    std::vector<Vec3> moved(suspect.points.size());
-    for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.pose.transform.apply(suspect.points[i]);
-    const std::vector<double> d = ref_scene.distances(moved);
+    std::vector<Vec3> moved(suspect_.points.size());
+    for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.pose.transform.apply(suspect_.points[i]);
+    const std::vector<double> d = ref_scene_.distances(moved);
     double sum2 = 0;
     int inliers = 0;
     for (double x : d) {
       sum2 += x * x;
-      inliers += x <= o.inlier_distance * diag;
+      inliers += x <= o_.inlier_distance * diag_;
     }
     r.pose.overlap = d.empty() ? 0 : static_cast<double>(inliers) / d.size();
-    r.pose.rms_residual = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag;
+    r.pose.rms_residual = d.empty() ? 0 : std::sqrt(sum2 / d.size()) / diag_;
     r.score = r.pose.overlap - r.pose.rms_residual;  // overlap first; the residual breaks near-ties
-    ++out.poses_refined;
-    refined.push_back(std::move(r));
-    if (best < 0 || refined.back().score > refined[best].score) best = static_cast<int>(refined.size()) - 1;
-    return refined.back().pose.overlap;
-  };
-  auto refine = [&](Candidate& c) {
-    c.refined = true;
-    return icp(c.samples->VoxelDownSample(v / 4), c.global, c.normalise, c.correction) >= o.good_overlap;
-  };
-  // The shape's symmetries: the winning pose composed with each is refined too; the poses nearly as good as
-  // the best become the alternatives that the mark decides between.
-  auto finish = [&]() {
-    if (best < 0) return out;
-    // A winner that does not match the reference at all (another shape) is not a symmetric image of a match:
-    // its images are not tried, so that they cannot make another shape fit.
-    const bool matches = refined[best].pose.rms_residual <= o.symmetry_max_residual &&
-                         refined[best].pose.overlap >= o.symmetry_min_overlap;
-    if (o.symmetry && matches) {
-      // A winner this far off the surface may be a symmetric image that far from the truth.
-      const double threshold = std::max(o.symmetry_residual, 2 * refined[best].pose.rms_residual);
-      out.symmetries = find_symmetries(*ref_down, ref_scene, mr.centroid, diag, o, threshold);
-      const Refined winner = refined[best];
-      // Each image screened by a coarse ICP (the global stage's voxels) and judged on at most 4000 of the
-      // suspect's vertices; only the images that screen within tolerance of the best are refined in full
-      // (a full ICP took 0.9 s on a 42k-vertex knob).
-      const auto coarse = winner.fine->VoxelDownSample(v);
-      const size_t stride = std::max<size_t>(1, suspect.points.size() / 4000);
-      auto screen = [&](const Eigen::Matrix4d& start) {
-        Eigen::Matrix4d t =
-            reg::RegistrationICP(*coarse, *ref_down, 2 * v, start, reg::TransformationEstimationPointToPoint(false),
-                                 reg::ICPConvergenceCriteria(1e-6, 1e-6, 20))
-                .transformation_;
-        t = reg::RegistrationICP(*coarse, *ref_down, v / 2, t, reg::TransformationEstimationPointToPlane(),
-                                 reg::ICPConvergenceCriteria(1e-7, 1e-7, 20))
-                .transformation_;
-        const Similarity3 sim = from_matrix(t * winner.normalise);
-        std::vector<Vec3> moved;
-        for (size_t i = 0; i < suspect.points.size(); i += stride) moved.push_back(sim.apply(suspect.points[i]));
-        double sum2 = 0;
-        for (double x : ref_scene.distances(moved)) sum2 += x * x;
-        return std::make_pair(std::sqrt(sum2 / std::max<size_t>(1, moved.size())) / diag, t);
-      };
-      std::vector<std::pair<double, Eigen::Matrix4d>> images;
-      // The winner's own screened residual, the yardstick for its images (only where there are images).
-      double least = std::numeric_limits<double>::infinity();
-      // Every turn about each symmetry axis found, not only the symmetries: where the shape is nearly a surface
-      // of revolution (a bolt: a shank and a small hexagonal head), the global stage can land turned by an
-      // angle that is no symmetry (30 degrees), and only a turn that is not one of them undoes it.
-      std::vector<std::pair<Vec3, double>> turns;
-      std::vector<Vec3> axes;
-      for (const Symmetry& sym : out.symmetries) {
-        bool known = false;
-        for (const Vec3& a : axes) known = known || std::abs(dot(a, sym.axis)) > 0.99;
-        if (known) continue;
-        axes.push_back(sym.axis);
-        for (int k = 1; k < o.symmetry_steps; ++k) turns.emplace_back(sym.axis, 360.0 * k / o.symmetry_steps);
-      }
-      if (!turns.empty()) least = screen(winner.t).first;
-      for (const auto& [axis, angle] : turns) {
-        progress.check();
-        const Eigen::Matrix3d R = Eigen::AngleAxisd(angle * M_PI / 180, ev(axis)).toRotationMatrix();
-        Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
-        S.block<3, 3>(0, 0) = R;
-        S.block<3, 1>(0, 3) = ev(mr.centroid) - R * ev(mr.centroid);
-        // An image Open3D cannot process (it throws on a degenerate cloud) is skipped, not the extraction.
-        try {
-          images.push_back(screen(S * winner.t));
-          least = std::min(least, images.back().first);
-        } catch (const std::exception&) {
-        }
-      }
-      std::stable_sort(images.begin(), images.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      int full = 0;
-      for (const auto& [rms, t] : images) {
-        if (rms > least + std::max(least, o.pose_tolerance) || full == o.max_refined_images) break;
-        progress.check();
-        try {
-          icp(winner.fine, t, winner.normalise, winner.correction);
-        } catch (const std::exception&) {
-        }
-        ++full;
+    ++out_.poses_refined;
+    refined_.push_back(std::move(r));
+    if (best_ < 0 || refined_.back().score > refined_[best_].score) best_ = static_cast<int>(refined_.size()) - 1;
+    return refined_.back().pose.overlap;
+  }
+
+  // A coarse ICP (the global stage's voxels) from `start`, judged on at most 4000 of the suspect's vertices:
+  // the RMS residual and the pose.
+  std::pair<double, Eigen::Matrix4d> screen(const o3::geometry::PointCloud& coarse, const Refined& winner,
+                                            const Eigen::Matrix4d& start) {
+    const double v = v_;
+    Eigen::Matrix4d t = reg::RegistrationICP(coarse, *ref_down_, 2 * v, start, reg::TransformationEstimationPointToPoint(false),
+                                             reg::ICPConvergenceCriteria(1e-6, 1e-6, 20))
+                            .transformation_;
+    t = reg::RegistrationICP(coarse, *ref_down_, v / 2, t, reg::TransformationEstimationPointToPlane(),
+                             reg::ICPConvergenceCriteria(1e-7, 1e-7, 20))
+            .transformation_;
+    const Similarity3 sim = from_matrix(t * winner.normalise);
+    const size_t stride = std::max<size_t>(1, suspect_.points.size() / 4000);
+    std::vector<Vec3> moved;
+    for (size_t i = 0; i < suspect_.points.size(); i += stride) moved.push_back(sim.apply(suspect_.points[i]));
+    double sum2 = 0;
+    for (double x : ref_scene_.distances(moved)) sum2 += x * x;
+    return std::make_pair(std::sqrt(sum2 / std::max<size_t>(1, moved.size())) / diag_, t);
+  }
+
+  // Every turn about each symmetry axis found, not only the symmetries: where the shape is nearly a surface of
+  // revolution (a bolt: a shank and a small hexagonal head), the global stage can land turned by an angle that
+  // is no symmetry (30 degrees), and only a turn that is not one of them undoes it.
+  std::vector<std::pair<Vec3, double>> turns_about_symmetry_axes() const {
+    std::vector<std::pair<Vec3, double>> turns;
+    std::vector<Vec3> axes;
+    for (const Symmetry& sym : out_.symmetries) {
+      bool known = false;
+      for (const Vec3& a : axes) known = known || std::abs(dot(a, sym.axis)) > 0.99;
+      if (known) continue;
+      axes.push_back(sym.axis);
+      for (int k = 1; k < o_.symmetry_steps; ++k) turns.emplace_back(sym.axis, 360.0 * k / o_.symmetry_steps);
+    }
+    return turns;
+  }
+
+  // A winner that does not match the reference at all (another shape) is not a symmetric image of a match: its
+  // images are not tried, so that they cannot make another shape fit. Each image is screened (a full ICP took
+  // 0.9 s on a 42k-vertex knob); only those that screen within tolerance of the best are refined in full.
+  void refine_symmetric_images() {
+    const bool matches = refined_[best_].pose.rms_residual <= o_.symmetry_max_residual &&
+                         refined_[best_].pose.overlap >= o_.symmetry_min_overlap;
+    if (!o_.symmetry || !matches) return;
+    // A winner this far off the surface may be a symmetric image that far from the truth.
+    const double threshold = std::max(o_.symmetry_residual, 2 * refined_[best_].pose.rms_residual);
+    out_.symmetries = find_symmetries(*ref_down_, ref_scene_, mr_.centroid, diag_, o_, threshold);
+    const Refined winner = refined_[best_];
+    const auto coarse = winner.fine->VoxelDownSample(v_);
+    std::vector<std::pair<double, Eigen::Matrix4d>> images;
+    // The winner's own screened residual, the yardstick for its images (only where there are images).
+    double least = std::numeric_limits<double>::infinity();
+    const std::vector<std::pair<Vec3, double>> turns = turns_about_symmetry_axes();
+    if (!turns.empty()) least = screen(*coarse, winner, winner.t).first;
+    for (const auto& [axis, angle] : turns) {
+      progress_.check();
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(angle * M_PI / 180, ev(axis)).toRotationMatrix();
+      Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+      S.block<3, 3>(0, 0) = R;
+      S.block<3, 1>(0, 3) = ev(mr_.centroid) - R * ev(mr_.centroid);
+      // An image Open3D cannot process (it throws on a degenerate cloud) is skipped, not the extraction.
+      try {
+        images.push_back(screen(*coarse, winner, S * winner.t));
+        least = std::min(least, images.back().first);
+      } catch (const std::exception&) {
       }
     }
-    const Refined& w = refined[best];
-    out.transform = w.pose.transform;
-    out.overlap = w.pose.overlap;
-    out.rms_residual = w.pose.rms_residual;
-    out.scale_correction = w.correction;
-    // Alternatives: nearly as good, and not the same pose again (the suspect's bounding-box corners land
-    // within 0.2% of the diagonal of where another kept pose puts them).
-    std::vector<int> order(refined.size());
+    std::stable_sort(images.begin(), images.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    int full = 0;
+    for (const auto& [rms, t] : images) {
+      if (rms > least + std::max(least, o_.pose_tolerance) || full == o_.max_refined_images) break;
+      progress_.check();
+      try {
+        icp(winner.fine, t, winner.normalise, winner.correction);
+      } catch (const std::exception&) {
+      }
+      ++full;
+    }
+  }
+
+  // Alternatives: nearly as good, and not the same pose again (the suspect's bounding-box corners land within
+  // 0.2% of the diagonal of where another kept pose puts them).
+  void keep_alternatives() {
+    const Refined& w = refined_[best_];
+    std::vector<int> order(refined_.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return refined[a].score > refined[b].score; });
-    const BoundingBox box = bounding_box(suspect.points);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return refined_[a].score > refined_[b].score; });
+    const BoundingBox box = bounding_box(suspect_.points);
     auto corners = [&](const Similarity3& s) {
       std::vector<Vec3> c;
       for (int k = 0; k < 8; ++k)
@@ -384,42 +429,47 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
       return c;
     };
     std::vector<std::vector<Vec3>> kept{corners(w.pose.transform)};
-    const double tolerance = std::max(w.pose.rms_residual, o.pose_tolerance);
+    const double tolerance = std::max(w.pose.rms_residual, o_.pose_tolerance);
     for (int i : order) {
-      const Refined& r = refined[i];
-      if (i == best || static_cast<int>(out.alternatives.size()) >= o.max_alternatives) continue;
+      const Refined& r = refined_[i];
+      if (i == best_ || static_cast<int>(out_.alternatives.size()) >= o_.max_alternatives) continue;
       if (r.pose.rms_residual > w.pose.rms_residual + tolerance || r.pose.overlap < w.pose.overlap - 0.05) continue;
       const std::vector<Vec3> c = corners(r.pose.transform);
       bool same = false;
       for (const std::vector<Vec3>& k : kept) {
         double far = 0;
         for (int q = 0; q < 8; ++q) far = std::max(far, norm(c[q] - k[q]));
-        same = same || far < 0.002 * diag;
+        same = same || far < 0.002 * diag_;
       }
       if (same) continue;
       kept.push_back(c);
-      out.alternatives.push_back(r.pose);
+      out_.alternatives.push_back(r.pose);
     }
-    return out;
-  };
-  // A candidate whose global stage already puts most of the suspect's samples on the reference is refined at
-  // once; otherwise every correction's global stage runs, and the two best are refined.
-  constexpr double kConvincing = 0.6;
-  std::vector<Candidate> tried;
-  for (double correction : o.scale_corrections) {
-    progress.check();
-    tried.push_back(global_stage(correction));
-    progress.update(0.1 + 0.8 * tried.size() / o.scale_corrections.size());
-    if (tried.back().fitness >= kConvincing && refine(tried.back())) return finish();
   }
-  std::stable_sort(tried.begin(), tried.end(), [](const Candidate& a, const Candidate& b) { return a.fitness > b.fitness; });
-  int refined_count = 0;
-  for (Candidate& c : tried) {
-    if (c.refined) continue;
-    progress.check();
-    if (refine(c) || ++refined_count == 2) break;
-  }
-  return finish();
+
+  const Mesh& suspect_;
+  const Mesh& reference_;
+  const RegistrationOptions& o_;
+  Progress& progress_;
+  const Moments ms_, mr_;
+  const double diag_, v_;
+  Registration out_;
+  std::shared_ptr<o3::geometry::PointCloud> ref_down_, ref_fine_;
+  std::shared_ptr<reg::Feature> ref_fpfh_;
+  Scene ref_scene_;
+  std::vector<Refined> refined_;
+  int best_ = -1;
+};
+
+}  // namespace
+
+Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
+                                          Progress& progress) {
+  static const Quiet quiet;
+  Registrar r(suspect, reference, o, progress);
+  r.prepare_reference();
+  r.align();
+  return r.finish();
 }
 
 Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound) {

@@ -107,8 +107,10 @@ void check_remesh_options(const RemeshOptions& o) {
     throw InvalidParameter("--coverage and --relaxation must be in [0, 1]");
 }
 
-Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Progress& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+// The input checked for the remesher: one manifold component with more vertices than the base asks for.
+Topology checked_input_topology(const Mesh& input, const RemeshOptions& o) {
   check_remesh_options(o);
   Topology topo;
   const TopologyIssue issue = topo.build(input.faces, input.num_vertices());
@@ -120,39 +122,117 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
   if (o.base_vertices >= input.num_vertices())
     throw ParameterError("--base-vertices " + std::to_string(o.base_vertices) + " is not below the input's " +
                          std::to_string(input.num_vertices()) + " vertices");
-  const BaseParametrization domain(input, o.base_vertices, progress);
-  const int base = domain.base().num_vertices();
-  progress.update(0.3);
-  // J levels of 1-to-4 refinement of the base; subdivide() lists the 4^J faces of base face f at
-  // f 4^J .. (f + 1) 4^J - 1, so each vertex's weights in its base face come from its refined position.
-  Mesh cur = subdivide(domain.base(), SubdivisionScheme::kMidpoint, o.levels);
-  std::vector<SurfacePoint> on_input;
-  {
-    std::vector<SurfacePoint> on_base(cur.num_vertices());
-    std::vector<std::uint8_t> done(cur.num_vertices(), 0);
-    for (int f = 0; f < cur.num_faces(); ++f) {
-      const Tri& bt = domain.base().faces[f >> (2 * o.levels)];
-      const Mesh& b = domain.base();
-      for (int v : cur.faces[f]) {
-        if (done[v]) continue;
-        done[v] = 1;
-        on_base[v] = {bt, barycentric(cur.points[v], b.points[bt[0]], b.points[bt[1]], b.points[bt[2]])};
-      }
+  return topo;
+}
+
+// J levels of 1-to-4 refinement of the base, mapped onto the input; `on_input` gets where each vertex lies.
+// subdivide() lists the 4^J faces of base face f at f 4^J .. (f + 1) 4^J - 1, so each vertex's weights in its
+// base face come from its refined position.
+Mesh refined_base_on_input(const BaseParametrization& domain, int levels, std::vector<SurfacePoint>& on_input) {
+  Mesh cur = subdivide(domain.base(), SubdivisionScheme::kMidpoint, levels);
+  std::vector<SurfacePoint> on_base(cur.num_vertices());
+  std::vector<std::uint8_t> done(cur.num_vertices(), 0);
+  const Mesh& b = domain.base();
+  for (int f = 0; f < cur.num_faces(); ++f) {
+    const Tri& bt = b.faces[f >> (2 * levels)];
+    for (int v : cur.faces[f]) {
+      if (done[v]) continue;
+      done[v] = 1;
+      on_base[v] = {bt, barycentric(cur.points[v], b.points[bt[0]], b.points[bt[1]], b.points[bt[2]])};
     }
-    cur.points = domain.to_input(on_base, &on_input);
   }
+  cur.points = domain.to_input(on_base, &on_input);
+  return cur;
+}
+
+// Each vertex's input face and barycentric weights, from the map's surface points.
+std::vector<OnInput> places_on_input(const Mesh& input, const Mesh& cur, const std::vector<SurfacePoint>& on_input) {
+  std::unordered_map<std::uint64_t, int> face_of;
+  for (int f = 0; f < input.num_faces(); ++f) face_of[triangle_key(input.faces[f][0], input.faces[f][1], input.faces[f][2])] = f;
+  std::vector<OnInput> where(cur.num_vertices());
+  for (int v = 0; v < cur.num_vertices(); ++v) {
+    const SurfacePoint& p = on_input[v];
+    const int f = face_of.at(triangle_key(p.tri[0], p.tri[1], p.tri[2]));
+    where[v] = {f, barycentric(cur.points[v], input.points[input.faces[f][0]], input.points[input.faces[f][1]],
+                               input.points[input.faces[f][2]])};
+  }
+  return where;
+}
+
+// One pass over the remesh. Relaxation of every vertex off the features, for evenly spread vertices (the map
+// leaves them as uneven as its stretch; the WCVs of an uneven mesh are mostly tangential, and an attacker's
+// smoothing moves exactly those), except in the last pass. Coverage, untangling and repair then undo what it
+// cost at tips and creases. The repair may need to pass a triangle below the floor to unfold another: it runs
+// without the floor, and the angles are raised again after it (the mover then never folds a triangle).
+void improve_pass(SurfaceMover& mover, Mesh& cur, const Mesh& input, const RemeshOptions& o, int pass) {
+  for (int r = 0; pass + 1 < o.passes && r < o.relax_rounds; ++r)
+    for (int v = 0; v < cur.num_vertices(); ++v)
+      if (mover.kind(v) != SurfaceMover::Kind::kFree || !mover.on_feature(v)) mover.move(v, mover.relaxed(v, o.relaxation));
+  if (o.coverage > 0 && o.coverage_rounds > 0) {
+    std::vector<Vec3> sample_normals;
+    const std::vector<Vec3> samples = area_samples(input, 4LL * cur.num_vertices(), 0x72656d657368ULL + pass, &sample_normals);
+    cover_protrusions(mover, cur, samples, sample_normals, o.coverage_rounds, o.coverage);
+  }
+  untangle(mover, cur, o.iterations, o.relaxation);
+  mover.set_base_frozen(false);
+  mover.set_strict(true);
+  improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
+  mover.set_angle_floor(0);
+  repair_folds(mover, cur, o.repair_rounds);
+  mover.set_angle_floor(o.min_angle_deg);
+  improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
+  mover.set_strict(false);
+  mover.set_base_frozen(true);
+}
+
+// The report of a remesh `m` of `input` on `base`: its quality, level by level (levels 0 .. J - 1: the base
+// refined j times, subdivide() keeping the coarser vertices first), and the targets it misses.
+RemeshReport assess_remesh(const Mesh& m, const Mesh& input, const Mesh& base, const RemeshOptions& o) {
+  RemeshReport r;
+  r.base_vertices = base.num_vertices();
+  r.levels = o.levels;
+  r.vertices = m.num_vertices();
+  r.faces = m.num_faces();
+  remesh_quality(m, input, r);
+  const TriangleBvh ref(input);
+  Mesh level = base;
+  for (int j = 0; j <= o.levels; ++j) {
+    if (j > 0) level = subdivide(level, SubdivisionScheme::kMidpoint, 1);
+    LevelQuality q;
+    q.level = j, q.vertices = level.num_vertices(), q.faces = level.num_faces();
+    if (j == o.levels) {
+      q.min_angle_deg = r.min_angle_deg, q.max_aspect = r.max_aspect, q.flipped = r.flipped;
+    } else {
+      Mesh at = level;
+      std::copy(m.points.begin(), m.points.begin() + level.num_vertices(), at.points.begin());
+      q.min_angle_deg = 180;
+      for (const Tri& t : at.faces) {
+        const auto [m0, aspect] = triangle_quality(at.points[t[0]], at.points[t[1]], at.points[t[2]]);
+        q.min_angle_deg = std::min(q.min_angle_deg, m0), q.max_aspect = std::max(q.max_aspect, aspect);
+      }
+      q.flipped = static_cast<int>(flipped_faces(at, input, ref).size());
+    }
+    r.level_quality.push_back(q);
+  }
+  r.missed = missed_targets(r, o);
+  return r;
+}
+
+}  // namespace
+
+// The base (decimation and parametrisation, remesh/maps.h), its refinement mapped onto the input, the passes
+// of the surface mover, then the best of the states reached.
+Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Progress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Topology topo = checked_input_topology(input, o);
+  const BaseParametrization domain(input, o.base_vertices, progress);
+  progress.update(0.3);
+  std::vector<SurfacePoint> on_input;
+  Mesh cur = refined_base_on_input(domain, o.levels, on_input);
   progress.update(0.5);
   std::vector<std::vector<Vec3>> snapshots;
   {
-    std::unordered_map<std::uint64_t, int> face_of;
-    for (int f = 0; f < input.num_faces(); ++f) face_of[triangle_key(input.faces[f][0], input.faces[f][1], input.faces[f][2])] = f;
-    std::vector<OnInput> where(cur.num_vertices());
-    for (int v = 0; v < cur.num_vertices(); ++v) {
-      const SurfacePoint& p = on_input[v];
-      const int f = face_of.at(triangle_key(p.tri[0], p.tri[1], p.tri[2]));
-      where[v] = {f, barycentric(cur.points[v], input.points[input.faces[f][0]], input.points[input.faces[f][1]],
-                                 input.points[input.faces[f][2]])};
-    }
+    std::vector<OnInput> where = places_on_input(input, cur, on_input);
     const TriangleBvh input_index(input, SpatialIndex::kGrid);
     SurfaceMover mover(cur, where, input, topo, input_index);
     mover.set_angle_floor(o.min_angle_deg);
@@ -160,76 +240,21 @@ Mesh remesh(const Mesh& input, const RemeshOptions& o, RemeshReport* report, Pro
     mover.set_base_frozen(true);
     snapshots.push_back(cur.points);  // the map's own placement
     for (int pass = 0; pass < o.passes; ++pass) {
-      // Relaxation of every vertex off the features, for evenly spread vertices (the map leaves them as
-      // uneven as its stretch; the WCVs of an uneven mesh are mostly tangential, and an attacker's smoothing
-      // moves exactly those). Coverage, untangling and repair then undo what it cost at tips and creases;
-      // the last pass only does those.
-      for (int r = 0; pass + 1 < o.passes && r < o.relax_rounds; ++r)
-        for (int v = 0; v < cur.num_vertices(); ++v)
-          if (mover.kind(v) != SurfaceMover::Kind::kFree || !mover.on_feature(v)) mover.move(v, mover.relaxed(v, o.relaxation));
-      if (o.coverage > 0 && o.coverage_rounds > 0) {
-        std::vector<Vec3> sample_normals;
-        const std::vector<Vec3> samples =
-            area_samples(input, 4LL * cur.num_vertices(), 0x72656d657368ULL + pass, &sample_normals);
-        cover_protrusions(mover, cur, samples, sample_normals, o.coverage_rounds, o.coverage);
-      }
-      untangle(mover, cur, o.iterations, o.relaxation);
-      // The repair may need to pass a triangle below the floor to unfold another: it runs without the
-      // floor, and the angles are raised again after it (the mover then never folds a triangle).
-      mover.set_base_frozen(false);
-      mover.set_strict(true);
-      improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
-      mover.set_angle_floor(0);
-      repair_folds(mover, cur, o.repair_rounds);
-      mover.set_angle_floor(o.min_angle_deg);
-      improve_angles(mover, cur, o.min_angle_deg, o.angle_rounds);
-      mover.set_strict(false);
-      mover.set_base_frozen(true);
+      improve_pass(mover, cur, input, o, pass);
       if (pass + 1 < o.passes) snapshots.push_back(cur.points);
       progress.update(0.5 + 0.45 * (pass + 1) / o.passes);
       progress.check();
     }
   }
-  // The report of the output as it stands; when it misses a target, the states after the earlier passes and
-  // the map's own placement are assessed too, latest first, and the one that misses least is returned (on a
-  // piecewise flat input the map alone can be exact, and the passes only cost it).
-  auto assess = [&](const Mesh& m) {
-    RemeshReport r;
-    r.base_vertices = base;
-    r.levels = o.levels;
-    r.vertices = m.num_vertices();
-    r.faces = m.num_faces();
-    remesh_quality(m, input, r);
-    // Levels 0 .. J - 1: the base refined j times; subdivide() keeps the coarser vertices first.
-    const TriangleBvh ref(input);
-    Mesh level = domain.base();
-    for (int j = 0; j <= o.levels; ++j) {
-      if (j > 0) level = subdivide(level, SubdivisionScheme::kMidpoint, 1);
-      LevelQuality q;
-      q.level = j, q.vertices = level.num_vertices(), q.faces = level.num_faces();
-      if (j == o.levels) {
-        q.min_angle_deg = r.min_angle_deg, q.max_aspect = r.max_aspect, q.flipped = r.flipped;
-      } else {
-        Mesh at = level;
-        std::copy(m.points.begin(), m.points.begin() + level.num_vertices(), at.points.begin());
-        q.min_angle_deg = 180;
-        for (const Tri& t : at.faces) {
-          const auto [m0, aspect] = triangle_quality(at.points[t[0]], at.points[t[1]], at.points[t[2]]);
-          q.min_angle_deg = std::min(q.min_angle_deg, m0), q.max_aspect = std::max(q.max_aspect, aspect);
-        }
-        q.flipped = static_cast<int>(flipped_faces(at, input, ref).size());
-      }
-      r.level_quality.push_back(q);
-    }
-    r.missed = missed_targets(r, o);
-    return r;
-  };
-  RemeshReport best = assess(cur);
+  // When the output misses a target, the states after the earlier passes and the map's own placement are
+  // assessed too, latest first, and the one that misses least is returned (on a piecewise flat input the map
+  // alone can be exact, and the passes only cost it).
+  RemeshReport best = assess_remesh(cur, input, domain.base(), o);
   for (auto it = snapshots.rbegin(); !best.targets_met() && it != snapshots.rend(); ++it) {
     progress.check();
     Mesh earlier = cur;
     earlier.points = std::move(*it);
-    RemeshReport r = assess(earlier);
+    RemeshReport r = assess_remesh(earlier, input, domain.base(), o);
     if (r.missed.size() < best.missed.size()) best = std::move(r), cur = std::move(earlier);
   }
   if (report) {
