@@ -111,8 +111,10 @@ void eval_options_from_json(const json& j, EvalOptions& o, const std::string& wh
   if (o.roc_runs < 2 && o.roc) throw ParameterError(where + ": roc_runs must be at least 2");
 }
 
-json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::string& mesh_name, const std::string& dir) {
-  fs::create_directories(dir);
+namespace {
+
+// results.json's summary: the mesh, the embedding's figures, the robust mode and the parameters.
+json summary_json(const EvalResult& r, const EvalOptions& o, const std::string& mesh_name) {
   json j;
   j["mesh"] = mesh_name;
   j["vertices"] = r.vertices;
@@ -127,25 +129,35 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
                  {"G", o.params.hc.group}, {"epsilon_hc", o.params.hc.epsilon}, {"M", o.params.fragile.symbols},
                  {"delta_theta", o.params.fragile.delta_theta}, {"delta_r", o.params.fragile.delta_r},
                  {"max_levels", o.params.max_levels}};
+  return j;
+}
+
+// The grid's rows as results.csv and as results.json's "attacks".
+std::string rows_csv(const EvalResult& r) {
   std::ostringstream csv;
   csv << "family,level,attack,runs,mrms_1e3,hd_1e3,msdm,correlation,ber,hc_intact,fragile_invalid_fraction,structure_lost\n";
-  json rows = json::array();
-  for (const EvalRow& row : r.rows) {
+  for (const EvalRow& row : r.rows)
     csv << '"' << row.family << "\",\"" << row.label << "\",\"" << row.description << "\"," << row.runs << ','
         << fmt(row.mrms, "%.6g") << ',' << fmt(row.hd, "%.6g") << ',' << (row.msdm >= 0 ? fmt(row.msdm, "%.6g") : "") << ','
-        << fmt(row.correlation, "%.6g") << ','
-        << fmt(row.ber, "%.6g") << ',' << row.hc_intact << ',' << fmt(row.fragile_invalid, "%.6g") << ','
-        << (row.structure_lost ? 1 : 0) << "\n";
+        << fmt(row.correlation, "%.6g") << ',' << fmt(row.ber, "%.6g") << ',' << row.hc_intact << ','
+        << fmt(row.fragile_invalid, "%.6g") << ',' << (row.structure_lost ? 1 : 0) << "\n";
+  return csv.str();
+}
+
+json rows_json(const EvalResult& r) {
+  json rows = json::array();
+  for (const EvalRow& row : r.rows)
     rows.push_back({{"family", row.family}, {"level", row.label}, {"attack", row.description}, {"runs", row.runs},
-                    {"mrms_1e3", row.mrms}, {"hd_1e3", row.hd}, {"msdm", row.msdm >= 0 ? json(row.msdm) : json(nullptr)}, {"correlation", row.correlation},
-                    {"ber", row.ber}, {"hc_intact", row.hc_intact},
+                    {"mrms_1e3", row.mrms}, {"hd_1e3", row.hd}, {"msdm", row.msdm >= 0 ? json(row.msdm) : json(nullptr)},
+                    {"correlation", row.correlation}, {"ber", row.ber}, {"hc_intact", row.hc_intact},
                     {"compare_correlation", cmp_or_null(row.compare_correlation)},
                     {"paper_correlation", cmp_or_null(row.paper_correlation)}, {"fragile_invalid_fraction", row.fragile_invalid},
                     {"structure_lost", row.structure_lost}});
-  }
-  j["attacks"] = rows;
-  write_file_atomically(dir + "/results.csv", csv.str());
+  return rows;
+}
 
+// results.md's opening: what the columns mean, Table III, the robust mode (and the compared one).
+std::string watermark_markdown(const EvalResult& r, const EvalOptions& o, const std::string& mesh_name) {
   std::ostringstream md;
   md << "# Evaluation of " << mesh_name << "\n\n";
   md << "MRMS and HD in 1e-3 of the unit-sphere mesh (the input is normalised first, as in Section VII-A); Metro "
@@ -158,13 +170,18 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
   md << "| " << mesh_name << " | " << r.vertices << " | " << r.levels << " | " << fmt(r.mrms) << " | " << fmt(r.hd)
      << " | " << fmt(r.msdm, "%.3f") << " | " << fmt(r.correlation, "%.2f") << " | " << (r.hc_intact ? "yes" : "no") << " | " << r.fragile_invalid
      << " | " << fmt(r.embed_ms, "%.1f") << " | " << fmt(r.extract_ms, "%.1f") << " |\n";
-  std::string family;
-  const bool cmp = o.compare.has_value();
   md << "\nRobust mode: **" << robust_mode_name(o.params.robust) << "**";
-  if (cmp)
+  if (o.compare)
     md << "; compared with **" << robust_mode_name(*o.compare) << "** (its own embedding: MRMS " << fmt(r.compare_mrms)
        << ", correlation without attack " << fmt(r.compare_correlation, "%.2f") << ")";
   md << ". Paper: the Rabbit's correlation in Tables IV-VI where the level is the paper's.\n";
+  return md.str();
+}
+
+// One table per attack family (Tables IV to VI for noise, smoothing and quantisation).
+std::string attack_tables_markdown(const EvalResult& r, bool cmp) {
+  std::ostringstream md;
+  std::string family;
   for (const EvalRow& row : r.rows) {
     if (row.family != family) {
       family = row.family;
@@ -182,48 +199,82 @@ json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::str
        << fmt(row.ber, "%.3f")
        << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | " << fmt(row.fragile_invalid * 100, "%.1f") << "% |\n";
   }
+  return md.str();
+}
+
+// The connectivity attacks read informed: results.md's table and results.json's "connectivity".
+std::string connectivity_markdown(const EvalResult& r, bool cmp) {
+  std::ostringstream md;
+  md << "\n## Connectivity attacks, informed extraction (docs/informed.md)\n\nThe watermarked mesh is the reference; "
+        "the blind columns read the attacked mesh alone, which these attacks leave without its semiregular structure.\n\n"
+        "| Attack | V | Correlation (informed) | Intact | Erased edges | RMS residual | Time (ms) | Correlation (blind) |"
+     << (cmp ? " Correlation (compared, blind) |" : "") << "\n|---|---|---|---|---|---|---|---|" << (cmp ? "---|" : "") << "\n";
+  for (const ConnectivityRow& c : r.connectivity)
+    md << "| " << c.label << " | " << c.vertices << " | " << fmt(c.informed_correlation, "%.2f") << " | "
+       << (c.informed_intact ? "yes" : "no") << " | " << c.erased_edges << " of " << c.marked_edges << " | "
+       << fmt(c.rms_residual, "%.2e") << " | " << fmt(c.ms, "%.0f") << " | "
+       << (c.structure_lost ? std::string("lost") : fmt(c.blind_correlation, "%.2f")) << " |"
+       << (cmp ? " " + (c.structure_lost ? std::string("lost") : fmt(c.compare_blind_correlation, "%.2f")) + " |" : std::string()) << "\n";
+  return md.str();
+}
+
+json connectivity_json(const EvalResult& r) {
+  json cj = json::array();
+  for (const ConnectivityRow& c : r.connectivity)
+    cj.push_back({{"attack", c.label}, {"description", c.description}, {"vertices", c.vertices},
+                  {"informed_correlation", c.informed_correlation}, {"informed_intact", c.informed_intact},
+                  {"erased_edges", c.erased_edges}, {"marked_edges", c.marked_edges},
+                  {"rms_residual", c.rms_residual}, {"time_ms", c.ms}, {"structure_lost", c.structure_lost},
+                  {"blind_correlation", c.structure_lost ? json(nullptr) : json(c.blind_correlation)},
+                  {"compare_blind_correlation", cmp_or_null(c.compare_blind_correlation)}});
+  return cj;
+}
+
+// The ROC: results.md's table, roc.csv, roc.png, and results.json's "roc".
+std::string roc_markdown(const EvalResult& r, const EvalOptions& o) {
+  std::ostringstream md;
+  md << "\n## ROC (Section VII-C, Fig. 11)\n\n" << o.roc_runs
+     << " random payloads and keys; right key and payload against a wrong key and payload; Gaussian fits.\n\n"
+        "| Attack | mean right | sd right | mean wrong | sd wrong | EER | threshold |\n|---|---|---|---|---|---|---|\n";
+  for (const RocCurve& c : r.roc)
+    md << "| " << c.attack << " | " << fmt(c.mean_right) << " | " << fmt(c.sd_right) << " | " << fmt(c.mean_wrong)
+       << " | " << fmt(c.sd_wrong) << " | " << fmt(c.eer, "%.2e") << " | " << fmt(c.eer_threshold) << " |\n";
+  return md.str();
+}
+
+json write_roc(const EvalResult& r, const std::string& dir) {
+  std::ostringstream roc;
+  roc << "attack,threshold,p_fp,p_fn\n";
+  json rj = json::array();
+  for (const RocCurve& c : r.roc) {
+    for (const auto& p : c.points) roc << '"' << c.attack << "\"," << fmt(p[0], "%.4f") << ',' << fmt(p[1], "%.6e") << ',' << fmt(p[2], "%.6e") << "\n";
+    rj.push_back({{"attack", c.attack}, {"mean_right", c.mean_right}, {"sd_right", c.sd_right},
+                  {"mean_wrong", c.mean_wrong}, {"sd_wrong", c.sd_wrong}, {"eer", c.eer},
+                  {"eer_threshold", c.eer_threshold}, {"right", c.right}, {"wrong", c.wrong}});
+  }
+  write_file_atomically(dir + "/roc.csv", roc.str());
+  engine::write_png(roc_plot(r.roc), dir + "/roc.png");
+  return rj;
+}
+
+}  // namespace
+
+json write_eval_report(const EvalResult& r, const EvalOptions& o, const std::string& mesh_name, const std::string& dir) {
+  fs::create_directories(dir);
+  json j = summary_json(r, o, mesh_name);
+  j["attacks"] = rows_json(r);
+  write_file_atomically(dir + "/results.csv", rows_csv(r));
+  const bool cmp = o.compare.has_value();
+  std::string md = watermark_markdown(r, o, mesh_name) + attack_tables_markdown(r, cmp);
   if (!r.connectivity.empty()) {
-    md << "\n## Connectivity attacks, informed extraction (docs/informed.md)\n\nThe watermarked mesh is the reference; "
-          "the blind columns read the attacked mesh alone, which these attacks leave without its semiregular structure.\n\n"
-          "| Attack | V | Correlation (informed) | Intact | Erased edges | RMS residual | Time (ms) | Correlation (blind) |"
-       << (cmp ? " Correlation (compared, blind) |" : "") << "\n|---|---|---|---|---|---|---|---|" << (cmp ? "---|" : "") << "\n";
-    json cj = json::array();
-    for (const ConnectivityRow& c : r.connectivity) {
-      md << "| " << c.label << " | " << c.vertices << " | " << fmt(c.informed_correlation, "%.2f") << " | "
-         << (c.informed_intact ? "yes" : "no") << " | " << c.erased_edges << " of " << c.marked_edges << " | "
-         << fmt(c.rms_residual, "%.2e") << " | " << fmt(c.ms, "%.0f") << " | "
-         << (c.structure_lost ? std::string("lost") : fmt(c.blind_correlation, "%.2f")) << " |"
-         << (cmp ? " " + (c.structure_lost ? std::string("lost") : fmt(c.compare_blind_correlation, "%.2f")) + " |" : std::string()) << "\n";
-      cj.push_back({{"attack", c.label}, {"description", c.description}, {"vertices", c.vertices},
-                    {"informed_correlation", c.informed_correlation}, {"informed_intact", c.informed_intact},
-                    {"erased_edges", c.erased_edges}, {"marked_edges", c.marked_edges},
-                    {"rms_residual", c.rms_residual}, {"time_ms", c.ms}, {"structure_lost", c.structure_lost},
-                    {"blind_correlation", c.structure_lost ? json(nullptr) : json(c.blind_correlation)},
-                    {"compare_blind_correlation", cmp_or_null(c.compare_blind_correlation)}});
-    }
-    j["connectivity"] = cj;
+    md += connectivity_markdown(r, cmp);
+    j["connectivity"] = connectivity_json(r);
   }
   if (!r.roc.empty()) {
-    md << "\n## ROC (Section VII-C, Fig. 11)\n\n" << o.roc_runs
-       << " random payloads and keys; right key and payload against a wrong key and payload; Gaussian fits.\n\n"
-          "| Attack | mean right | sd right | mean wrong | sd wrong | EER | threshold |\n|---|---|---|---|---|---|---|\n";
-    for (const RocCurve& c : r.roc)
-      md << "| " << c.attack << " | " << fmt(c.mean_right) << " | " << fmt(c.sd_right) << " | " << fmt(c.mean_wrong)
-         << " | " << fmt(c.sd_wrong) << " | " << fmt(c.eer, "%.2e") << " | " << fmt(c.eer_threshold) << " |\n";
-    std::ostringstream roc;
-    roc << "attack,threshold,p_fp,p_fn\n";
-    json rj = json::array();
-    for (const RocCurve& c : r.roc) {
-      for (const auto& p : c.points) roc << '"' << c.attack << "\"," << fmt(p[0], "%.4f") << ',' << fmt(p[1], "%.6e") << ',' << fmt(p[2], "%.6e") << "\n";
-      rj.push_back({{"attack", c.attack}, {"mean_right", c.mean_right}, {"sd_right", c.sd_right},
-                    {"mean_wrong", c.mean_wrong}, {"sd_wrong", c.sd_wrong}, {"eer", c.eer},
-                    {"eer_threshold", c.eer_threshold}, {"right", c.right}, {"wrong", c.wrong}});
-    }
-    write_file_atomically(dir + "/roc.csv", roc.str());
-    engine::write_png(roc_plot(r.roc), dir + "/roc.png");
-    j["roc"] = rj;
+    md += roc_markdown(r, o);
+    j["roc"] = write_roc(r, dir);
   }
-  write_file_atomically(dir + "/results.md", md.str());
+  write_file_atomically(dir + "/results.md", md);
   write_file_atomically(dir + "/results.json", j.dump(2) + "\n");
   return j;
 }

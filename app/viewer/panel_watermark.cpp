@@ -4,12 +4,20 @@
 namespace hwm::app {
 
 void Viewer::draw_watermark() {
-  WatermarkParams& w = settings_.params;
-  static char key[256] = "";
-  if (!key_init_) {
-    std::snprintf(key, sizeof key, "%s", settings_.key.c_str());
-    key_init_ = true;
-  }
+  draw_params_toolbar();
+  draw_key_and_levels();
+  ImGui::Separator();
+  draw_robust_settings();
+  ImGui::Separator();
+  draw_high_capacity_settings();
+  ImGui::Separator();
+  draw_fragile_settings();
+  ImGui::Separator();
+  draw_informed_and_metrics();
+}
+
+// Save / Load / Reset / Undo / Redo of the parameters, and the CLI commands of the current settings.
+void Viewer::draw_params_toolbar() {
   if (ImGui::Button("Save params...")) {
     browser_save_ = kBrowseSaveParams;
     browser_.open(FileBrowser::Mode::kSave, "Save the parameters (no key): hwm embed / extract --params FILE");
@@ -40,6 +48,15 @@ void Viewer::draw_watermark() {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(0.5f, 1, 0.5f, 1), "copied");
   }
+}
+
+// The key (hidden unless shown) and the analysis depth and output precision.
+void Viewer::draw_key_and_levels() {
+  static char key[256] = "";
+  if (!key_init_) {
+    std::snprintf(key, sizeof key, "%s", settings_.key.c_str());
+    key_init_ = true;
+  }
   if (ImGui::InputText("key", key, sizeof key, show_key_ ? 0 : ImGuiInputTextFlags_Password)) settings_.key = key;
   remember_item("key");
   tooltip("The secret passphrase: K_rob, K_hc, K_m1, K_theta, K_t_theta, K_m2, K_r and K_t_r derive from it (docs/keys.md)");
@@ -47,7 +64,11 @@ void Viewer::draw_watermark() {
   ImGui::Checkbox("show##key", &show_key_);
   if (fields_.field("max_levels", settings_.params)) levels_auto_ = false;
   fields_.field("precision", settings_.params);
-  ImGui::Separator();
+}
+
+// The robust payload, checked as typed, and the robust mark's parameters and scheme.
+void Viewer::draw_robust_settings() {
+  WatermarkParams& w = settings_.params;
   ImGui::Checkbox("robust", &settings_.robust);
   char hex[129];
   std::snprintf(hex, sizeof hex, "%s", settings_.robust_hex.c_str());
@@ -93,7 +114,9 @@ void Viewer::draw_watermark() {
       fields_.field("rings", settings_.params);
     fields_.field("unsmooth", settings_.params);
   }
-  ImGui::Separator();
+}
+
+void Viewer::draw_high_capacity_settings() {
   ImGui::Checkbox("high-capacity", &settings_.high_capacity);
   char text[1024];
   std::snprintf(text, sizeof text, "%s", settings_.hc_text.c_str());
@@ -103,7 +126,11 @@ void Viewer::draw_watermark() {
   fields_.field("hc_level", settings_.params);
   fields_.field("G", settings_.params);
   fields_.field("epsilon_hc", settings_.params, 5);
-  ImGui::Separator();
+}
+
+// The fragile mark: M, the storage it must survive, and the paper's steps (only with the paper's scheme).
+void Viewer::draw_fragile_settings() {
+  WatermarkParams& w = settings_.params;
   ImGui::Checkbox("fragile", &settings_.fragile);
   fields_.field("M", settings_.params);
   {
@@ -126,7 +153,10 @@ void Viewer::draw_watermark() {
   fields_.field("alpha_r", settings_.params, 0.01);
   ImGui::EndDisabled();
   fields_.field("fragile_tolerance", settings_.params, 0.0001);
-  ImGui::Separator();
+}
+
+// The informed extraction's reference, and whether MSDM / MSDM2 are measured.
+void Viewer::draw_informed_and_metrics() {
   input_text("reference", &reference_path_, "The owner's semiregular mesh (the watermarked or the original file) for the informed extraction; empty: the watermarked mesh in memory (docs/informed.md)");
   ImGui::BeginDisabled(runner_.busy() || !versions_[left_version_].mesh);
   if (ImGui::Button("Extract with reference")) check_informed_job(left_version_);

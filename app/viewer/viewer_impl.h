@@ -253,6 +253,13 @@ class Viewer {
   void remesh_job();
 
   void draw_watermark();
+  // The Watermark panel's sections (panel_watermark.cpp).
+  void draw_params_toolbar();
+  void draw_key_and_levels();
+  void draw_robust_settings();
+  void draw_high_capacity_settings();
+  void draw_fragile_settings();
+  void draw_informed_and_metrics();
 
   void draw_attack();
 
@@ -292,6 +299,11 @@ class Viewer {
   bool script_next_is_input() const;
 
   void run_script(int w, int h);
+  // One script action of each group (viewer_script.cpp); false for an action of another group.
+  bool script_work_action(const json& a, const std::string& act);
+  bool script_view_action(const json& a, const std::string& act);
+  bool script_file_action(const json& a, const std::string& act, int w, int h);
+  void script_expect(const json& a);
 
   static double median(std::vector<double> v);
 

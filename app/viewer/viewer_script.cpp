@@ -35,137 +35,171 @@ void Viewer::run_script(int w, int h) {
   if (runner_.busy() && waits) return;  // wait for the job
   ++script_pos_;
   try {
-    if (act == "open") open(a.at("file").get<std::string>());
-    else if (act == "embed") embed();
-    else if (act == "extract") check(left_version_);
-    else if (act == "extract_reference") {
-      reference_path_ = a.value("reference", std::string());
-      check_informed_job(a.contains("version") ? version_index(a["version"]) : left_version_);
-    }
-    else if (act == "attack") {
-      attack_ = cli::attack_from_json(a.at("attack"), "script");
-      attack_fields_.reset();
-      attack();
-    } else if (act == "params") {  // all or nothing: a refused value leaves the settings as they were
-      WatermarkParams next = settings_.params;
-      cli::params_from_json(a.at("params"), next, "script");
-      settings_.params = next;
-      fields_.reset();
-    } else if (act == "type") {  // a value typed into a parameter's field, as a user would
-      const std::string text = a.at("value").is_string() ? a["value"].get<std::string>() : a["value"].dump();
-      const std::string problem = fields_.type(a.at("field").get<std::string>(), text, settings_.params);
-      if (!problem.empty()) {  // shown beside the field, as when typed; no popup
-        messages_.push_back({problem, true});
-        events_.push_back("field refused: " + problem);
-      }
-    } else if (act == "remesh") {
-      if (a.contains("base_vertices") && a["base_vertices"].is_string()) remesh_auto_ = a["base_vertices"] == "auto";
-      else remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices), remesh_auto_ = false;
-      remesh_.levels = a.value("levels", remesh_.levels);
-      remesh_.min_angle_deg = a.value("min_angle_deg", remesh_.min_angle_deg);
-      remesh_search_.budget_s = a.value("budget_s", remesh_search_.budget_s);
-      remesh_job();
-    } else if (act == "view") {
-      if (a.contains("left")) left_version_ = version_index(a["left"]);
-      if (a.contains("right")) right_version_ = version_index(a["right"]), side_by_side_ = true;
-      if (a.contains("side_by_side")) side_by_side_ = a["side_by_side"].get<bool>();
-      if (a.contains("map")) map_ = a["map"].get<std::string>();
-      if (a.contains("wireframe")) wireframe_ = a["wireframe"].get<bool>();
-      if (a.contains("flat")) flat_ = a["flat"].get<bool>();
-      if (a.contains("light")) headlight_ = a["light"] == "headlight";
-      if (a.contains("background"))
-        for (int k = 0; k < 3; ++k) background_[k] = a["background"][k].get<float>();
-      if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
-      if (a.contains("preset")) view_preset(a["preset"].get<std::string>());
-      if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
-      // The next frames are drawn as during a drag (with the proxies of a large mesh).
-      if (a.contains("moving_frames")) moving_frames_ = a["moving_frames"].get<int>();
-      if (a.contains("range")) {
-        const std::string m = a["range"].get<std::string>();
-        set_range_mode(m == "fixed" ? engine::ScalarRange::Mode::kFixed
-                       : m == "symmetric" ? engine::ScalarRange::Mode::kSymmetric : engine::ScalarRange::Mode::kAuto);
-      }
-    } else if (act == "frames") wait_frames_ = a.value("count", 1);
-    else if (act == "cancel") {  // "when_phase": once the job is in that step
-      if (a.contains("when_phase") && waiting_for_phase(a["when_phase"].get<std::string>())) return;
-      cancel_job();
-    }
-    else if (act == "msdm") perceptual_ = a.value("on", true);
-    else if (act == "expect_busy") {
-      if (!runner_.busy()) throw std::runtime_error("expected a running job");
-    } else if (act == "screenshot") {
-      // The window as the user sees it (UI included), read from the back buffer of this frame.
-      std::vector<std::uint8_t> rows(4 * static_cast<size_t>(w) * h);
-      glPixelStorei(GL_PACK_ALIGNMENT, 1);
-      glReadBuffer(GL_BACK);
-      glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
-      engine::Image img(w, h);
-      for (int y = 0; y < h; ++y) std::copy_n(&rows[4 * static_cast<size_t>(h - 1 - y) * w], 4 * static_cast<size_t>(w), img.at(0, y));
-      for (size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = 255;
-      engine::write_png(img, a.at("file").get<std::string>());
-      log("screenshot " + a["file"].get<std::string>());
-    } else if (act == "render") {
-      screenshot(a.at("file").get<std::string>(), a.value("width", 800), a.value("height", 600));
-    } else if (act == "save") {
-      save(version_index(a.at("version")), a.at("file").get<std::string>(), a.value("overwrite", false));
-    } else if (act == "save_params") save_params(a.at("file").get<std::string>());
-    else if (act == "load_params") load_params(a.at("file").get<std::string>());
-    else if (act == "reset_params") reset_params();
-    else if (act == "copy_command") copy_cli_commands();
-    else if (act == "key") shortcut(a.at("key").get<std::string>());
-    else if (act == "pick") {  // a click at window pixel (x, y), or a vertex id on a version
-      const bool centre = a.value("centre", false);
-      if (a.contains("vertex"))
-        pick_vertex(a.contains("version") ? version_index(a["version"]) : left_version_, a["vertex"].get<int>(), centre);
-      else if (!pick_at(a.at("x").get<float>(), a.at("y").get<float>(), centre))
-        throw std::runtime_error("no mesh under pixel (" + a["x"].dump() + ", " + a["y"].dump() + ")");
-    } else if (act == "shot") shot(a.at("file").get<std::string>(), a.value("scale", shot_scale_));
-    else if (act == "panels") {
-      open_all_panels_ = true;
-      if (a.contains("only"))
-        for (const auto& n : a["only"]) panels_only_.insert(n.get<std::string>());
-    }
-    else if (act == "payload") {  // as typed into the payload fields
-      if (a.contains("robust")) settings_.robust_hex = a["robust"].get<std::string>();
-      if (a.contains("text")) settings_.hc_text = a["text"].get<std::string>();
-    }
-    else if (act == "scroll") scroll_to_bottom_ = true;
-    else if (act == "ui_scale") {
-      ui_scale_ = a.at("scale").get<float>();
-      ui_scale_dirty_ = true;
-    }
-    else if (act == "quit") quit_ = true;
-    else if (act == "undo") undo_params();
-    else if (act == "redo") redo_params();
-    else if (act == "history") {
-      if (a.contains("show")) show_attack(a["show"].get<size_t>() - 1);
-      if (a.contains("compare")) compare_attack(a["compare"].get<size_t>() - 1);
-      if (a.contains("drop")) drop_attack(a["drop"].get<size_t>() - 1);
-    }
-    else if (is_input_action(act)) script_input(a);
-    else if (act == "wait_phase") {  // until the running job is in this step (it ran past it: fails)
-      if (!runner_.busy()) throw std::runtime_error("no job is running to reach " + a["phase"].dump());
-      if (waiting_for_phase(a["phase"].get<std::string>())) return;
-    } else if (act == "expect") {  // checks of the state, failing the script with what was found
-      if (a.contains("param")) {
-        const ParamSpec* p = find_parameter(a["param"].get<std::string>());
-        const double v = p->get(settings_.params);
-        if (v != a.at("value").get<double>())
-          throw std::runtime_error(p->key + " is " + field_text(v, false) + ", not " + a["value"].dump());
-      }
-      if (a.contains("map") && map_ != a["map"].get<std::string>()) throw std::runtime_error("the map is " + map_);
-      if (a.contains("left") && left_version_ != version_index(a["left"]))
-        throw std::runtime_error(std::string("the left part shows the ") + kVersionNames[left_version_] + " mesh");
-      if (a.contains("history") && a["history"].get<size_t>() != history_.size())
-        throw std::runtime_error("the history holds " + std::to_string(history_.size()) + " attacks");
-      if (a.contains("error_shown") && a["error_shown"].get<bool>() == error_popup_.empty())
-        throw std::runtime_error(error_popup_.empty() ? "no error is shown" : "an error is shown: " + error_popup_);
-    }
-    else throw std::runtime_error("unknown script action \"" + act + "\"");
+    if (is_input_action(act)) script_input(a);
+    else if (act == "expect") script_expect(a);
+    else if (!script_work_action(a, act) && !script_view_action(a, act) && !script_file_action(a, act, w, h))
+      throw std::runtime_error("unknown script action \"" + act + "\"");
   } catch (const std::exception& e) {
     log_error("script action " + std::to_string(script_pos_ - 1) + ": " + e.what());
     script_failed_ = true;
   }
+}
+
+bool Viewer::script_work_action(const json& a, const std::string& act) {
+  if (act == "open") {
+    open(a.at("file").get<std::string>());
+  } else if (act == "embed") {
+    embed();
+  } else if (act == "extract") {
+    check(left_version_);
+  } else if (act == "extract_reference") {
+    reference_path_ = a.value("reference", std::string());
+    check_informed_job(a.contains("version") ? version_index(a["version"]) : left_version_);
+  } else if (act == "attack") {
+    attack_ = cli::attack_from_json(a.at("attack"), "script");
+    attack_fields_.reset();
+    attack();
+  } else if (act == "params") {  // all or nothing: a refused value leaves the settings as they were
+    WatermarkParams next = settings_.params;
+    cli::params_from_json(a.at("params"), next, "script");
+    settings_.params = next;
+    fields_.reset();
+  } else if (act == "type") {  // a value typed into a parameter's field, as a user would
+    const std::string text = a.at("value").is_string() ? a["value"].get<std::string>() : a["value"].dump();
+    const std::string problem = fields_.type(a.at("field").get<std::string>(), text, settings_.params);
+    if (!problem.empty()) {  // shown beside the field, as when typed; no popup
+      messages_.push_back({problem, true});
+      events_.push_back("field refused: " + problem);
+    }
+  } else if (act == "remesh") {
+    if (a.contains("base_vertices") && a["base_vertices"].is_string()) remesh_auto_ = a["base_vertices"] == "auto";
+    else remesh_.base_vertices = a.value("base_vertices", remesh_.base_vertices), remesh_auto_ = false;
+    remesh_.levels = a.value("levels", remesh_.levels);
+    remesh_.min_angle_deg = a.value("min_angle_deg", remesh_.min_angle_deg);
+    remesh_search_.budget_s = a.value("budget_s", remesh_search_.budget_s);
+    remesh_job();
+  } else if (act == "frames") {
+    wait_frames_ = a.value("count", 1);
+  } else if (act == "cancel") {  // "when_phase": once the job is in that step
+    if (a.contains("when_phase") && waiting_for_phase(a["when_phase"].get<std::string>())) return true;
+    cancel_job();
+  } else if (act == "msdm") {
+    perceptual_ = a.value("on", true);
+  } else if (act == "expect_busy") {
+    if (!runner_.busy()) throw std::runtime_error("expected a running job");
+  } else if (act == "payload") {  // as typed into the payload fields
+    if (a.contains("robust")) settings_.robust_hex = a["robust"].get<std::string>();
+    if (a.contains("text")) settings_.hc_text = a["text"].get<std::string>();
+  } else if (act == "wait_phase") {  // until the running job is in this step (it ran past it: fails)
+    if (!runner_.busy()) throw std::runtime_error("no job is running to reach " + a["phase"].dump());
+    waiting_for_phase(a["phase"].get<std::string>());
+  } else if (act == "reset_params") {
+    reset_params();
+  } else if (act == "undo") {
+    undo_params();
+  } else if (act == "redo") {
+    redo_params();
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool Viewer::script_view_action(const json& a, const std::string& act) {
+  if (act == "view") {
+    if (a.contains("left")) left_version_ = version_index(a["left"]);
+    if (a.contains("right")) right_version_ = version_index(a["right"]), side_by_side_ = true;
+    if (a.contains("side_by_side")) side_by_side_ = a["side_by_side"].get<bool>();
+    if (a.contains("map")) map_ = a["map"].get<std::string>();
+    if (a.contains("wireframe")) wireframe_ = a["wireframe"].get<bool>();
+    if (a.contains("flat")) flat_ = a["flat"].get<bool>();
+    if (a.contains("light")) headlight_ = a["light"] == "headlight";
+    if (a.contains("background"))
+      for (int k = 0; k < 3; ++k) background_[k] = a["background"][k].get<float>();
+    if (a.contains("colormap")) colormap_ = engine::colormap_from_name(a["colormap"].get<std::string>());
+    if (a.contains("preset")) view_preset(a["preset"].get<std::string>());
+    if (a.contains("yaw") || a.contains("pitch")) camera_.orbit(a.value("yaw", 0.0f), a.value("pitch", 0.0f));
+    // The next frames are drawn as during a drag (with the proxies of a large mesh).
+    if (a.contains("moving_frames")) moving_frames_ = a["moving_frames"].get<int>();
+    if (a.contains("range")) {
+      const std::string m = a["range"].get<std::string>();
+      set_range_mode(m == "fixed" ? engine::ScalarRange::Mode::kFixed
+                     : m == "symmetric" ? engine::ScalarRange::Mode::kSymmetric : engine::ScalarRange::Mode::kAuto);
+    }
+  } else if (act == "key") {
+    shortcut(a.at("key").get<std::string>());
+  } else if (act == "pick") {  // a click at window pixel (x, y), or a vertex id on a version
+    const bool centre = a.value("centre", false);
+    if (a.contains("vertex"))
+      pick_vertex(a.contains("version") ? version_index(a["version"]) : left_version_, a["vertex"].get<int>(), centre);
+    else if (!pick_at(a.at("x").get<float>(), a.at("y").get<float>(), centre))
+      throw std::runtime_error("no mesh under pixel (" + a["x"].dump() + ", " + a["y"].dump() + ")");
+  } else if (act == "panels") {
+    open_all_panels_ = true;
+    if (a.contains("only"))
+      for (const auto& n : a["only"]) panels_only_.insert(n.get<std::string>());
+  } else if (act == "scroll") {
+    scroll_to_bottom_ = true;
+  } else if (act == "ui_scale") {
+    ui_scale_ = a.at("scale").get<float>();
+    ui_scale_dirty_ = true;
+  } else if (act == "quit") {
+    quit_ = true;
+  } else if (act == "history") {
+    if (a.contains("show")) show_attack(a["show"].get<size_t>() - 1);
+    if (a.contains("compare")) compare_attack(a["compare"].get<size_t>() - 1);
+    if (a.contains("drop")) drop_attack(a["drop"].get<size_t>() - 1);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool Viewer::script_file_action(const json& a, const std::string& act, int w, int h) {
+  if (act == "screenshot") {
+    // The window as the user sees it (UI included), read from the back buffer of this frame.
+    std::vector<std::uint8_t> rows(4 * static_cast<size_t>(w) * h);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+    engine::Image img(w, h);
+    for (int y = 0; y < h; ++y) std::copy_n(&rows[4 * static_cast<size_t>(h - 1 - y) * w], 4 * static_cast<size_t>(w), img.at(0, y));
+    for (size_t i = 3; i < img.rgba.size(); i += 4) img.rgba[i] = 255;
+    engine::write_png(img, a.at("file").get<std::string>());
+    log("screenshot " + a["file"].get<std::string>());
+  } else if (act == "render") {
+    screenshot(a.at("file").get<std::string>(), a.value("width", 800), a.value("height", 600));
+  } else if (act == "save") {
+    save(version_index(a.at("version")), a.at("file").get<std::string>(), a.value("overwrite", false));
+  } else if (act == "save_params") {
+    save_params(a.at("file").get<std::string>());
+  } else if (act == "load_params") {
+    load_params(a.at("file").get<std::string>());
+  } else if (act == "copy_command") {
+    copy_cli_commands();
+  } else if (act == "shot") {
+    shot(a.at("file").get<std::string>(), a.value("scale", shot_scale_));
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Checks of the state, failing the script with what was found.
+void Viewer::script_expect(const json& a) {
+  if (a.contains("param")) {
+    const ParamSpec* p = find_parameter(a["param"].get<std::string>());
+    const double v = p->get(settings_.params);
+    if (v != a.at("value").get<double>())
+      throw std::runtime_error(p->key + " is " + field_text(v, false) + ", not " + a["value"].dump());
+  }
+  if (a.contains("map") && map_ != a["map"].get<std::string>()) throw std::runtime_error("the map is " + map_);
+  if (a.contains("left") && left_version_ != version_index(a["left"]))
+    throw std::runtime_error(std::string("the left part shows the ") + kVersionNames[left_version_] + " mesh");
+  if (a.contains("history") && a["history"].get<size_t>() != history_.size())
+    throw std::runtime_error("the history holds " + std::to_string(history_.size()) + " attacks");
+  if (a.contains("error_shown") && a["error_shown"].get<bool>() == error_popup_.empty())
+    throw std::runtime_error(error_popup_.empty() ? "no error is shown" : "an error is shown: " + error_popup_);
 }
 
 bool Viewer::waiting_for_phase(const std::string& phase) {

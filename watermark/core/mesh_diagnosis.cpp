@@ -41,19 +41,12 @@ std::string count_of(int n, const std::string& one, const std::string& many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
-}  // namespace
-
-MeshDiagnosis diagnose_mesh(const Mesh& mesh) {
-  MeshDiagnosis d;
+// Faces whose indices are all in range and distinct (`good`) take part in the edge analysis; the others are
+// degenerate. Vertices no face uses are isolated.
+void check_faces(const Mesh& mesh, MeshDiagnosis& d, std::vector<unsigned char>& good, std::vector<unsigned char>& used) {
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
-  d.vertices = nv;
-  d.faces = nf;
-  for (int v = 0; v < nv; ++v)
-    if (!is_finite(mesh.points[v])) ++d.non_finite_vertices;
-
-  // Faces whose indices are all in range and distinct take part in the edge analysis.
-  std::vector<unsigned char> good(nf, 1);
-  std::vector<unsigned char> used(nv, 0);
+  good.assign(nf, 1);
+  used.assign(nv, 0);
   for (int f = 0; f < nf; ++f) {
     const Tri& t = mesh.faces[f];
     for (int v : t)
@@ -75,32 +68,37 @@ MeshDiagnosis diagnose_mesh(const Mesh& mesh) {
       ++d.isolated_vertices;
       keep_example(d.isolated_examples, v);
     }
+}
 
-  // Duplicate faces: the same sorted vertex triple.
-  {
-    std::vector<std::pair<Tri, int>> keys;
-    keys.reserve(nf);
-    for (int f = 0; f < nf; ++f) {
-      if (!good[f]) continue;
-      Tri t = mesh.faces[f];
-      std::sort(t.begin(), t.end());
-      keys.push_back({t, f});
-    }
-    std::sort(keys.begin(), keys.end());
-    for (size_t i = 1; i < keys.size(); ++i)
-      if (keys[i].first == keys[i - 1].first) ++d.duplicate_faces;
+// Duplicate faces: the same sorted vertex triple.
+int count_duplicate_faces(const Mesh& mesh, const std::vector<unsigned char>& good) {
+  std::vector<std::pair<Tri, int>> keys;
+  keys.reserve(mesh.faces.size());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (!good[f]) continue;
+    Tri t = mesh.faces[f];
+    std::sort(t.begin(), t.end());
+    keys.push_back({t, f});
   }
+  std::sort(keys.begin(), keys.end());
+  int n = 0;
+  for (size_t i = 1; i < keys.size(); ++i)
+    if (keys[i].first == keys[i - 1].first) ++n;
+  return n;
+}
 
-  // Edges: every half-edge of a good face keyed by its undirected edge, grouped by sorting.
-  struct HalfEdge {
-    int a, b;     // a < b
-    int face, corner;
-    bool forward;  // runs a -> b in its face
-    bool operator<(const HalfEdge& o) const { return a != o.a ? a < o.a : b != o.b ? b < o.b : face < o.face; }
-  };
+// Every half-edge of a good face keyed by its undirected edge, grouped by sorting.
+struct HalfEdge {
+  int a, b;  // a < b
+  int face, corner;
+  bool forward;  // runs a -> b in its face
+  bool operator<(const HalfEdge& o) const { return a != o.a ? a < o.a : b != o.b ? b < o.b : face < o.face; }
+};
+
+std::vector<HalfEdge> sorted_half_edges(const Mesh& mesh, const std::vector<unsigned char>& good) {
   std::vector<HalfEdge> hes;
-  hes.reserve(3 * static_cast<size_t>(nf));
-  for (int f = 0; f < nf; ++f) {
+  hes.reserve(3 * mesh.faces.size());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
     if (!good[f]) continue;
     const Tri& t = mesh.faces[f];
     for (int i = 0; i < 3; ++i) {
@@ -109,11 +107,14 @@ MeshDiagnosis diagnose_mesh(const Mesh& mesh) {
     }
   }
   std::sort(hes.begin(), hes.end());
-  // Corners (3 f + i) of one vertex are joined when their faces share a two-face edge at that vertex; a
-  // vertex with more than one group of corners has more than one fan.
-  UnionFind corners(3 * nf);
-  UnionFind boundary_graph(nv);
-  std::vector<unsigned char> on_boundary(nv, 0);
+  return hes;
+}
+
+// The edges: boundary, non-manifold and inconsistently oriented ones counted; the corners (3 f + i) of one
+// vertex joined in `corners` when their faces share a two-face edge at that vertex (a vertex with more than
+// one group of corners has more than one fan); the boundary edges joined into loops in `boundary_graph`.
+void classify_edges(const Mesh& mesh, const std::vector<HalfEdge>& hes, MeshDiagnosis& d, UnionFind& corners,
+                    UnionFind& boundary_graph, std::vector<unsigned char>& on_boundary) {
   auto corner_of = [&](int f, int v) {
     const Tri& t = mesh.faces[f];
     return 3 * f + (t[0] == v ? 0 : t[1] == v ? 1 : 2);
@@ -142,35 +143,56 @@ MeshDiagnosis diagnose_mesh(const Mesh& mesh) {
     }
     i = j;
   }
-  {
-    std::vector<int> first_root(nv, -1);
-    std::vector<unsigned char> flagged(nv, 0);
-    for (int f = 0; f < nf; ++f) {
-      if (!good[f]) continue;
-      for (int i = 0; i < 3; ++i) {
-        const int v = mesh.faces[f][i];
-        const int r = corners.find(3 * f + i);
-        if (first_root[v] < 0) first_root[v] = r;
-        else if (first_root[v] != r && !flagged[v]) flagged[v] = 1;
-      }
+}
+
+// Vertices whose corners form more than one fan.
+void count_non_manifold_vertices(const Mesh& mesh, const std::vector<unsigned char>& good, UnionFind& corners,
+                                 MeshDiagnosis& d) {
+  const int nv = mesh.num_vertices();
+  std::vector<int> first_root(nv, -1);
+  std::vector<unsigned char> flagged(nv, 0);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (!good[f]) continue;
+    for (int i = 0; i < 3; ++i) {
+      const int v = mesh.faces[f][i];
+      const int r = corners.find(3 * f + i);
+      if (first_root[v] < 0) first_root[v] = r;
+      else if (first_root[v] != r && !flagged[v]) flagged[v] = 1;
     }
-    for (int v = 0; v < nv; ++v)
-      if (flagged[v]) {
-        ++d.non_manifold_vertices;
-        keep_example(d.non_manifold_vertex_examples, v);
-      }
   }
-  {
-    UnionFind parts(nv);
-    for (int f = 0; f < nf; ++f)
-      if (good[f]) {
-        parts.unite(mesh.faces[f][0], mesh.faces[f][1]);
-        parts.unite(mesh.faces[f][0], mesh.faces[f][2]);
-      }
-    for (int v = 0; v < nv; ++v) {
-      if (used[v] && parts.find(v) == v) ++d.components;
-      if (on_boundary[v] && boundary_graph.find(v) == v) ++d.boundary_loops;
+  for (int v = 0; v < nv; ++v)
+    if (flagged[v]) {
+      ++d.non_manifold_vertices;
+      keep_example(d.non_manifold_vertex_examples, v);
     }
+}
+
+}  // namespace
+
+MeshDiagnosis diagnose_mesh(const Mesh& mesh) {
+  MeshDiagnosis d;
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+  d.vertices = nv;
+  d.faces = nf;
+  for (int v = 0; v < nv; ++v)
+    if (!is_finite(mesh.points[v])) ++d.non_finite_vertices;
+  std::vector<unsigned char> good, used;
+  check_faces(mesh, d, good, used);
+  d.duplicate_faces = count_duplicate_faces(mesh, good);
+  UnionFind corners(3 * nf), boundary_graph(nv);
+  std::vector<unsigned char> on_boundary(nv, 0);
+  classify_edges(mesh, sorted_half_edges(mesh, good), d, corners, boundary_graph, on_boundary);
+  count_non_manifold_vertices(mesh, good, corners, d);
+  // Components (of the used vertices) and boundary loops.
+  UnionFind parts(nv);
+  for (int f = 0; f < nf; ++f)
+    if (good[f]) {
+      parts.unite(mesh.faces[f][0], mesh.faces[f][1]);
+      parts.unite(mesh.faces[f][0], mesh.faces[f][2]);
+    }
+  for (int v = 0; v < nv; ++v) {
+    if (used[v] && parts.find(v) == v) ++d.components;
+    if (on_boundary[v] && boundary_graph.find(v) == v) ++d.boundary_loops;
   }
   return d;
 }

@@ -265,6 +265,106 @@ std::vector<char> untransformed_meshes(const tinygltf::Model& model) {
   return placed;
 }
 
+// A candidate's parts read and welded as the reader would, for the caller's filter.
+Mesh welded_parts(GltfFile& file, const std::vector<GltfPrimitiveInfo>& all, const std::vector<int>& c,
+                  const ReadOptions& options) {
+  Mesh candidate;
+  std::vector<std::pair<int, int>> parts;
+  for (int i : c) parts.emplace_back(all[i].mesh, all[i].primitive);
+  read_parts(file, parts, candidate);
+  ReadOptions w;
+  w.weld = options.weld;
+  w.weld_tolerance = options.weld_tolerance;
+  weld_mesh(candidate, w);
+  return candidate;
+}
+
+// The candidates: every triangle primitive, and every mesh's triangle primitives together (an exporter splits
+// a model by material), largest first; `largest` is the largest single primitive, read when no filter chooses.
+struct Candidates {
+  std::vector<int> largest;
+  std::vector<std::vector<int>> parts;
+};
+
+Candidates triangle_candidates(const GltfFile& file, const std::vector<GltfPrimitiveInfo>& all) {
+  Candidates c;
+  std::map<int, std::vector<int>> of_mesh;
+  for (int i = 0; i < static_cast<int>(all.size()); ++i)
+    if (all[i].mode == TINYGLTF_MODE_TRIANGLES && all[i].triangles > 0) {
+      c.parts.push_back({i});
+      of_mesh[all[i].mesh].push_back(i);
+    }
+  if (c.parts.empty()) return c;
+  const auto size = [&](const std::vector<int>& p) {
+    long long n = 0;
+    for (int i : p) n += all[i].vertices;
+    return n;
+  };
+  std::stable_sort(c.parts.begin(), c.parts.end(), [&](const auto& a, const auto& b) { return size(a) > size(b); });
+  c.largest = c.parts[0];
+  for (const auto& [m, parts] : of_mesh)
+    if (parts.size() > 1) c.parts.push_back(parts);
+  // Every triangle primitive of the scene together, when the meshes holding them are all placed without a
+  // transform (an exporter that writes one mesh per material, as assimp does): their coordinates are then
+  // in one frame.
+  const std::vector<char> placed = untransformed_meshes(file.model);
+  std::vector<int> scene;
+  for (const auto& [m, parts] : of_mesh)
+    if (m < static_cast<int>(placed.size()) && placed[m]) scene.insert(scene.end(), parts.begin(), parts.end());
+  if (of_mesh.size() > 1 && scene.size() > 1 && std::all_of(of_mesh.begin(), of_mesh.end(), [&](const auto& e) {
+        return e.first < static_cast<int>(placed.size()) && placed[e.first];
+      }))
+    c.parts.push_back(scene);
+  std::stable_sort(c.parts.begin(), c.parts.end(), [&](const auto& a, const auto& b) { return size(a) > size(b); });
+  return c;
+}
+
+// The first candidate the caller's filter takes (a semiregular one), else the largest single primitive.
+std::vector<int> choose_parts(GltfFile& file, const std::vector<GltfPrimitiveInfo>& all, const Candidates& c,
+                              const ReadOptions& options) {
+  if (options.primitive_filter && c.parts.size() > 1)
+    for (const std::vector<int>& parts : c.parts) {
+      try {
+        if (options.primitive_filter(welded_parts(file, all, parts, options))) return parts;
+      } catch (const Error&) {
+      }
+    }
+  return c.largest;
+}
+
+// The distinct positions of every other triangle primitive, and whether it is semiregular, for hwm info.
+void describe_other_primitives(GltfFile& file, std::vector<GltfPrimitiveInfo>& all, const std::vector<int>& chosen_parts,
+                               const ReadOptions& options) {
+  for (GltfPrimitiveInfo& info : all) {
+    if (info.mode != TINYGLTF_MODE_TRIANGLES) continue;
+    if (std::find(chosen_parts.begin(), chosen_parts.end(), static_cast<int>(&info - all.data())) != chosen_parts.end()) continue;
+    try {
+      Mesh other;
+      read_primitive(file, info.mesh, info.primitive, other);
+      ReadOptions w;
+      w.weld = options.weld;
+      w.weld_tolerance = options.weld_tolerance;
+      weld_mesh(other, w);
+      info.positions = other.num_vertices();
+      if (options.primitive_filter) info.semiregular = options.primitive_filter(other) ? 1 : 0;
+    } catch (const Error&) {
+    }
+  }
+}
+
+// What an output of the input's file keeps beside the positions (the asset's capture).
+void capture_file(const std::shared_ptr<GltfFile>& file, size_t primitives, size_t read, FileCapture& capture) {
+  capture.gltf = file;
+  const tinygltf::Primitive& prim = file->model.meshes[file->mesh].primitives[file->primitive];
+  for (const auto& [name, accessor] : prim.attributes)
+    if (name != "POSITION") capture.extras.push_back("attribute " + name);
+  if (!file->model.materials.empty()) capture.extras.push_back(std::to_string(file->model.materials.size()) + " materials");
+  if (!file->model.images.empty()) capture.extras.push_back(std::to_string(file->model.images.size()) + " images");
+  if (primitives > read) capture.extras.push_back(std::to_string(primitives - read) + " other primitives");
+  if (!file->model.animations.empty()) capture.extras.push_back("animations");
+  if (!file->model.skins.empty()) capture.extras.push_back("skins");
+}
+
 }  // namespace
 
 Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions& options) {
@@ -274,24 +374,16 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
   for (int m = 0; m < static_cast<int>(file->model.meshes.size()); ++m)
     for (int p = 0; p < static_cast<int>(file->model.meshes[m].primitives.size()); ++p) all.push_back(describe(*file, m, p));
   if (all.empty()) gltf_fail(path, "the glTF file holds no mesh");
-  Mesh mesh;
   int chosen = options.primitive;
   if (chosen >= static_cast<int>(all.size()))
     gltf_fail(path, "--primitive " + std::to_string(chosen) + ": the file has " + std::to_string(all.size()) +
                         " primitives (0 to " + std::to_string(all.size() - 1) + "; hwm info lists them)");
   std::vector<int> chosen_parts;  // indices into `all`
-  if (chosen >= 0) chosen_parts = {chosen};
-  if (chosen < 0) {
-    // The candidates: every triangle primitive, and every mesh's triangle primitives together (an exporter
-    // splits a model by material), largest first; the first semiregular one is read, else the largest primitive.
-    std::vector<std::vector<int>> candidates;
-    std::map<int, std::vector<int>> of_mesh;
-    for (int i = 0; i < static_cast<int>(all.size()); ++i)
-      if (all[i].mode == TINYGLTF_MODE_TRIANGLES && all[i].triangles > 0) {
-        candidates.push_back({i});
-        of_mesh[all[i].mesh].push_back(i);
-      }
-    if (candidates.empty()) {
+  if (chosen >= 0) {
+    chosen_parts = {chosen};
+  } else {
+    const Candidates c = triangle_candidates(*file, all);
+    if (c.parts.empty()) {
       // hwm info describes such a file (a point cloud, lines) as it does any other; the other commands refuse it.
       if (options.lenient && options.report) {
         options.report->format = file->binary ? "glTF binary (GLB)" : "glTF";
@@ -301,66 +393,14 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
       gltf_fail(path, "the glTF file holds no triangle primitive (" + std::to_string(all.size()) +
                           " primitive(s) of points or lines; hwm info lists them)");
     }
-    const auto size = [&](const std::vector<int>& c) {
-      long long n = 0;
-      for (int i : c) n += all[i].vertices;
-      return n;
-    };
-    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) { return size(a) > size(b); });
-    chosen_parts = candidates[0];
-    for (const auto& [m, parts] : of_mesh)
-      if (parts.size() > 1) candidates.push_back(parts);
-    // Every triangle primitive of the scene together, when the meshes holding them are all placed without a
-    // transform (an exporter that writes one mesh per material, as assimp does): their coordinates are then
-    // in one frame.
-    const std::vector<char> placed = untransformed_meshes(file->model);
-    std::vector<int> scene;
-    for (const auto& [m, parts] : of_mesh)
-      if (m < static_cast<int>(placed.size()) && placed[m]) scene.insert(scene.end(), parts.begin(), parts.end());
-    if (of_mesh.size() > 1 && scene.size() > 1 && std::all_of(of_mesh.begin(), of_mesh.end(), [&](const auto& e) {
-          return e.first < static_cast<int>(placed.size()) && placed[e.first];
-        }))
-      candidates.push_back(scene);
-    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) { return size(a) > size(b); });
-    if (options.primitive_filter && candidates.size() > 1) {
-      for (const std::vector<int>& c : candidates) {
-        Mesh candidate;
-        try {
-          std::vector<std::pair<int, int>> parts;
-          for (int i : c) parts.emplace_back(all[i].mesh, all[i].primitive);
-          read_parts(*file, parts, candidate);
-          ReadOptions w;
-          w.weld = options.weld;
-          w.weld_tolerance = options.weld_tolerance;
-          weld_mesh(candidate, w);
-          if (options.primitive_filter(candidate)) {
-            chosen_parts = c;
-            break;
-          }
-        } catch (const Error&) {
-        }
-      }
-    }
+    chosen_parts = choose_parts(*file, all, c, options);
     chosen = chosen_parts[0];
   }
   if (options.report) {
     options.report->format = file->binary ? "glTF binary (GLB)" : "glTF";
-    for (GltfPrimitiveInfo& info : all) {
-      if (info.mode != TINYGLTF_MODE_TRIANGLES) continue;
-      if (std::find(chosen_parts.begin(), chosen_parts.end(), static_cast<int>(&info - all.data())) != chosen_parts.end()) continue;
-      try {  // the distinct positions of every other triangle primitive, and whether it is semiregular, for hwm info
-        Mesh other;
-        read_primitive(*file, info.mesh, info.primitive, other);
-        ReadOptions w;
-        w.weld = options.weld;
-        w.weld_tolerance = options.weld_tolerance;
-        weld_mesh(other, w);
-        info.positions = other.num_vertices();
-        if (options.primitive_filter) info.semiregular = options.primitive_filter(other) ? 1 : 0;
-      } catch (const Error&) {
-      }
-    }
+    describe_other_primitives(*file, all, chosen_parts, options);
   }
+  Mesh mesh;
   std::vector<std::pair<int, int>> parts;
   for (int i : chosen_parts) parts.emplace_back(all[i].mesh, all[i].primitive);
   read_parts(*file, parts, mesh);
@@ -369,18 +409,7 @@ Mesh read_gltf(std::string_view data, const std::string& path, const ReadOptions
     options.report->primitive_read = chosen;
     options.report->primitives_read = chosen_parts;
   }
-  if (options.capture) {
-    options.capture->gltf = file;
-    const tinygltf::Primitive& prim = file->model.meshes[file->mesh].primitives[file->primitive];
-    for (const auto& [name, accessor] : prim.attributes)
-      if (name != "POSITION") options.capture->extras.push_back("attribute " + name);
-    if (!file->model.materials.empty()) options.capture->extras.push_back(std::to_string(file->model.materials.size()) + " materials");
-    if (!file->model.images.empty()) options.capture->extras.push_back(std::to_string(file->model.images.size()) + " images");
-    if (all.size() > chosen_parts.size())
-      options.capture->extras.push_back(std::to_string(all.size() - chosen_parts.size()) + " other primitives");
-    if (!file->model.animations.empty()) options.capture->extras.push_back("animations");
-    if (!file->model.skins.empty()) options.capture->extras.push_back("skins");
-  }
+  if (options.capture) capture_file(file, all.size(), chosen_parts.size(), *options.capture);
   return mesh;
 }
 

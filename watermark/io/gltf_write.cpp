@@ -258,19 +258,10 @@ std::string serialized(const tinygltf::Model& model, bool glb) {
 
 }  // namespace
 
-namespace gltf_detail {
+namespace {
 
-// The files of `model` (the file's model after the writing changed it) for `out`, `out` last: the file's
-// own JSON with only what the writing changed replaced (the chosen primitive's accessors, its Draco
-// extension, new bufferViews, the buffers' lengths and places), so that every other property keeps its
-// value, its key order and any property tinygltf does not know. A .glb holds buffer 0 in its BIN chunk;
-// every other buffer, and all of a .gltf's, goes to a .bin file beside the output named after it (a data:
-// URI buffer stays embedded); external images are copied beside the output when it goes to another folder.
-Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const std::string& out, bool compress,
-                    std::vector<std::string>* notes, const std::vector<std::pair<int, int>>& removed) {
-  ojson j = ojson::parse(src.json_text);
-  tinygltf::Model model = model_in;
-  const tinygltf::Model& was = src.model;
+// The accessors the writing changed or added, into the file's JSON.
+void patch_accessors(ojson& j, const tinygltf::Model& model, const tinygltf::Model& was) {
   ojson& accessors = j["accessors"];
   for (size_t i = 0; i < model.accessors.size(); ++i) {
     const tinygltf::Accessor& a = model.accessors[i];
@@ -302,6 +293,13 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
     if (v.target > 0) n["target"] = v.target;
     j["bufferViews"].push_back(n);
   }
+}
+
+// The written primitives (indices, attributes, targets, material, Draco extension); a remesh of several parts is
+// one primitive: the others are removed from their mesh (from the last); the extension lists.
+void patch_primitives(ojson& j, const GltfFile& src, const tinygltf::Model& model,
+                      const std::vector<std::pair<int, int>>& removed) {
+  const tinygltf::Model& was = src.model;
   for (const auto& [m, p] : src.parts) {
     if (std::find(removed.begin(), removed.end(), std::make_pair(m, p)) != removed.end()) continue;
     const tinygltf::Primitive& prim = model.meshes[m].primitives[p];
@@ -322,7 +320,6 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
       if (jp["extensions"].empty()) jp.erase("extensions");
     }
   }
-  // A remesh of several parts is one primitive: the others are removed from their mesh (from the last).
   std::vector<std::pair<int, int>> gone = removed;
   std::sort(gone.rbegin(), gone.rend());
   for (const auto& [m, p] : gone) j["meshes"][m]["primitives"].erase(static_cast<size_t>(p));
@@ -332,41 +329,56 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
       if (now->empty()) j.erase(key);
       else j[key] = *now;
     }
-  if (compress) {
-    std::vector<std::vector<unsigned char>> buffers;
-    for (const tinygltf::Buffer& b : model.buffers) buffers.push_back(b.data);
-    if (compactable(j)) {
-      const size_t saved = compact(j, buffers);
-      for (size_t i = 0; i < buffers.size(); ++i) model.buffers[i].data = std::move(buffers[i]);
-      if (notes && saved) notes->push_back("the bytes no part of the file names any more were dropped (" + std::to_string(saved) + " bytes)");
-    } else if (notes) {
-      notes->push_back("an extension of the file may name bufferViews: the uncompressed attribute bytes are left in the buffer");
-    }
+}
+
+// The bytes no part of the file names any more dropped from the buffers, where the file allows it.
+void compact_buffers(ojson& j, tinygltf::Model& model, std::vector<std::string>* notes) {
+  std::vector<std::vector<unsigned char>> buffers;
+  for (const tinygltf::Buffer& b : model.buffers) buffers.push_back(b.data);
+  if (compactable(j)) {
+    const size_t saved = compact(j, buffers);
+    for (size_t i = 0; i < buffers.size(); ++i) model.buffers[i].data = std::move(buffers[i]);
+    if (notes && saved) notes->push_back("the bytes no part of the file names any more were dropped (" + std::to_string(saved) + " bytes)");
+  } else if (notes) {
+    notes->push_back("an extension of the file may name bufferViews: the uncompressed attribute bytes are left in the buffer");
   }
-  const bool glb = glb_path(out);
-  const std::filesystem::path out_folder = std::filesystem::path(out).parent_path();
-  const std::string stem = std::filesystem::path(out).stem().string();
-  Files files;
-  // The input's own files (its .gltf, external buffers and images) are never written over: an output name
-  // that is one of them takes a suffix (b.gltf beside an a.gltf whose buffer is b.bin writes b_1.bin).
-  std::vector<std::string> inputs{src.path};
-  for (const tinygltf::Buffer& b : was.buffers)
-    if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0) inputs.push_back((std::filesystem::path(src.folder) / b.uri).string());
-  for (const tinygltf::Image& im : was.images)
-    if (!im.uri.empty() && im.uri.rfind("data:", 0) != 0) inputs.push_back((std::filesystem::path(src.folder) / im.uri).string());
-  const auto is_input = [&](const std::filesystem::path& p) {
-    for (const std::string& in : inputs)
+}
+
+// Names for the output's files beside it. The input's own files (its .gltf, external buffers and images) are
+// never written over: an output name that is one of them takes a suffix (b.gltf beside an a.gltf whose buffer
+// is b.bin writes b_1.bin).
+class OutputNames {
+ public:
+  OutputNames(const GltfFile& src, const std::filesystem::path& folder) : folder_(folder), inputs_{src.path} {
+    for (const tinygltf::Buffer& b : src.model.buffers)
+      if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0) inputs_.push_back((std::filesystem::path(src.folder) / b.uri).string());
+    for (const tinygltf::Image& im : src.model.images)
+      if (!im.uri.empty() && im.uri.rfind("data:", 0) != 0) inputs_.push_back((std::filesystem::path(src.folder) / im.uri).string());
+  }
+  std::string free_name(const std::string& base, const std::string& ext) {
+    std::string name = base + ext;
+    for (int k = 1; is_input(folder_ / name) || std::find(taken_.begin(), taken_.end(), name) != taken_.end(); ++k)
+      name = base + "_" + std::to_string(k) + ext;
+    taken_.push_back(name);
+    return name;
+  }
+
+ private:
+  bool is_input(const std::filesystem::path& p) const {
+    for (const std::string& in : inputs_)
       if (same_file(p.string(), in)) return true;
     return false;
-  };
-  std::vector<std::string> taken;  // names given to this output's files so far
-  const auto free_name = [&](const std::string& base, const std::string& ext) {
-    std::string name = base + ext;
-    for (int k = 1; is_input(out_folder / name) || std::find(taken.begin(), taken.end(), name) != taken.end(); ++k)
-      name = base + "_" + std::to_string(k) + ext;
-    taken.push_back(name);
-    return name;
-  };
+  }
+  std::filesystem::path folder_;
+  std::vector<std::string> inputs_;
+  std::vector<std::string> taken_;  // names given to this output's files so far
+};
+
+// The buffers: a .glb's buffer 0 goes to its BIN chunk (returned), a data: URI buffer stays embedded, every
+// other buffer to a .bin file beside the output.
+const std::vector<unsigned char>* place_buffers(ojson& j, const tinygltf::Model& model, const tinygltf::Model& was,
+                                                bool glb, const std::filesystem::path& out_folder, const std::string& stem,
+                                                OutputNames& names, Files& files) {
   const std::vector<unsigned char>* bin = nullptr;
   for (size_t i = 0; i < model.buffers.size(); ++i) {
     const tinygltf::Buffer& b = model.buffers[i];
@@ -381,13 +393,18 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
         jb["uri"] = "data:application/octet-stream;base64," +
                     tinygltf::base64_encode(b.data.data(), static_cast<unsigned int>(b.data.size()));
     } else {
-      const std::string uri = free_name(stem + (i == 0 ? "" : "_" + std::to_string(i)), ".bin");
+      const std::string uri = names.free_name(stem + (i == 0 ? "" : "_" + std::to_string(i)), ".bin");
       jb["uri"] = uri;
       files.emplace_back((out_folder / uri).string(), std::string(b.data.begin(), b.data.end()));
     }
   }
-  // External images keep their relative name beside the output: copied there when it goes to another
-  // folder; where that name holds another file, the copy takes a name of its own (said in a note).
+  return bin;
+}
+
+// External images keep their relative name beside the output: copied there when it goes to another folder;
+// where that name holds another file, the copy takes a name of its own (said in a note).
+void copy_images(ojson& j, const GltfFile& src, const tinygltf::Model& model, const std::filesystem::path& out_folder,
+                 const std::string& stem, OutputNames& names, Files& files, std::vector<std::string>* notes) {
   std::error_code ec;
   for (size_t i = 0; i < model.images.size(); ++i) {
     const tinygltf::Image& im = model.images[i];
@@ -398,7 +415,7 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
     if (std::filesystem::exists(to, ec)) {
       if (read_file(to.string()) == bytes) continue;  // the same image is already there
       const std::filesystem::path rel(im.uri);
-      const std::string uri = (rel.parent_path() / free_name(stem + "_" + rel.stem().string(), rel.extension().string())).string();
+      const std::string uri = (rel.parent_path() / names.free_name(stem + "_" + rel.stem().string(), rel.extension().string())).string();
       j["images"][i]["uri"] = uri;
       if (notes) notes->push_back(to.string() + " holds another image: this output's copy of " + im.uri + " is " + uri);
       files.emplace_back((out_folder / uri).string(), bytes);
@@ -406,6 +423,30 @@ Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const 
     }
     files.emplace_back(to.string(), bytes);
   }
+}
+
+}  // namespace
+
+namespace gltf_detail {
+
+// The files of `model` (the file's model after the writing changed it) for `out`, `out` last: the file's
+// own JSON with only what the writing changed replaced (the chosen primitive's accessors, its Draco
+// extension, new bufferViews, the buffers' lengths and places), so that every other property keeps its
+// value, its key order and any property tinygltf does not know.
+Files patched_files(const GltfFile& src, const tinygltf::Model& model_in, const std::string& out, bool compress,
+                    std::vector<std::string>* notes, const std::vector<std::pair<int, int>>& removed) {
+  ojson j = ojson::parse(src.json_text);
+  tinygltf::Model model = model_in;
+  patch_accessors(j, model, src.model);
+  patch_primitives(j, src, model, removed);
+  if (compress) compact_buffers(j, model, notes);
+  const bool glb = glb_path(out);
+  const std::filesystem::path out_folder = std::filesystem::path(out).parent_path();
+  const std::string stem = std::filesystem::path(out).stem().string();
+  Files files;
+  OutputNames names(src, out_folder);
+  const std::vector<unsigned char>* bin = place_buffers(j, model, src.model, glb, out_folder, stem, names, files);
+  copy_images(j, src, model, out_folder, stem, names, files, notes);
   files.emplace_back(out, glb ? glb_bytes(j.dump(), bin) : j.dump(2) + "\n");
   return files;
 }

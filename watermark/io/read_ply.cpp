@@ -74,27 +74,30 @@ class BinaryCursor {
   const std::string& path_;
 };
 
-}  // namespace
+struct PlyHeader {
+  std::string format;
+  std::vector<PlyElement> elements;
+  long long vertices = -1;
+};
 
-Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions& opt) {
-  Lines lines(data);
+// The header up to end_header: the format, the elements and their properties.
+PlyHeader read_ply_header(Lines& lines, const std::string& path) {
   std::string_view line;
   std::vector<std::string_view> tok;
   if (!lines.next(line) || line != "ply") fail(path, "not a PLY file (first line is not 'ply')");
-  std::string format;
-  std::vector<PlyElement> elements;
+  PlyHeader h;
   bool header_done = false;
   while (lines.next(line)) {
     split(line, tok);
     if (tok.empty()) continue;
     if (tok[0] == "format") {
       if (tok.size() < 2) fail(path, "bad format line");
-      format = tok[1];
+      h.format = tok[1];
     } else if (tok[0] == "element") {
       if (tok.size() < 3) fail(path, "line " + std::to_string(lines.number()) + ": bad element line");
-      elements.push_back({std::string(tok[1]), parse_int(tok[2], path, lines.number()), {}});
+      h.elements.push_back({std::string(tok[1]), parse_int(tok[2], path, lines.number()), {}});
     } else if (tok[0] == "property") {
-      if (elements.empty()) fail(path, "property before any element");
+      if (h.elements.empty()) fail(path, "property before any element");
       PlyProperty p;
       if (tok.size() >= 5 && tok[1] == "list") {
         p.count_type = tok[2];
@@ -108,131 +111,173 @@ Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions&
       }
       if (ply_type_size(p.type) == 0 || (!p.count_type.empty() && ply_type_size(p.count_type) == 0))
         fail(path, "line " + std::to_string(lines.number()) + ": unknown PLY type");
-      elements.back().props.push_back(p);
+      h.elements.back().props.push_back(p);
     } else if (tok[0] == "end_header") {
       header_done = true;
       break;
     }
   }
   if (!header_done) fail(path, "truncated PLY header (no end_header)");
-  if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
-    fail(path, "unknown PLY format '" + format + "'");
-  Mesh m;
-  long long nv_total = -1;
-  for (const PlyElement& e : elements)
-    if (e.name == "vertex") nv_total = e.count;
-  if (nv_total < 0) fail(path, "PLY file has no vertex element");
-  if (opt.report) opt.report->format = format == "ascii" ? "PLY ascii" : format == "binary_little_endian"
-                                                              ? "PLY binary little-endian" : "PLY binary big-endian";
-  {
-    // Every entry takes at least its scalars' bytes (binary) or two characters per property (ASCII).
-    long double needed = 0;
-    std::string what;
-    for (const PlyElement& e : elements) {
-      if (e.count < 0) fail(path, "element '" + e.name + "' has a negative count");
-      long double entry = 0;
-      for (const PlyProperty& p : e.props)
-        entry += format == "ascii" ? 2 : ply_type_size(p.count_type.empty() ? p.type : p.count_type);
-      // An ASCII entry is a line even without properties (a forged count of such entries took 20 s to read;
-      // found by fuzzing); a binary entry without properties holds nothing and is skipped.
-      if (format == "ascii") entry = std::max<long double>(entry, 2);
-      needed += entry * e.count;
-      what += (what.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name + " entries";
-    }
-    check_counts_fit(needed, data.size() - std::min(data.size(), lines.position()), what, path);
-    check_vertex_limit(nv_total, opt, path);
+  if (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian")
+    fail(path, "unknown PLY format '" + h.format + "'");
+  for (const PlyElement& e : h.elements)
+    if (e.name == "vertex") h.vertices = e.count;
+  if (h.vertices < 0) fail(path, "PLY file has no vertex element");
+  return h;
+}
+
+// Every entry takes at least its scalars' bytes (binary) or two characters per property (ASCII): counts that
+// the rest of the file cannot hold are refused before anything is allocated.
+void check_ply_counts(const PlyHeader& h, size_t bytes_left, const ReadOptions& opt, const std::string& path) {
+  long double needed = 0;
+  std::string what;
+  for (const PlyElement& e : h.elements) {
+    if (e.count < 0) fail(path, "element '" + e.name + "' has a negative count");
+    long double entry = 0;
+    for (const PlyProperty& p : e.props) entry += h.format == "ascii" ? 2 : ply_type_size(p.count_type.empty() ? p.type : p.count_type);
+    // An ASCII entry is a line even without properties (a forged count of such entries took 20 s to read;
+    // found by fuzzing); a binary entry without properties holds nothing and is skipped.
+    if (h.format == "ascii") entry = std::max<long double>(entry, 2);
+    needed += entry * e.count;
+    what += (what.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name + " entries";
   }
-  std::vector<int> poly;
-  const bool ascii = format == "ascii";
-  BinaryCursor cur(data, lines.position(), format == "binary_big_endian", path);
-  std::vector<double> values;
-  for (const PlyElement& e : elements) {
-    int ix = -1, iy = -1, iz = -1, ir = -1, ig = -1, ib = -1, iface = -1;
+  check_counts_fit(needed, bytes_left, what, path);
+  check_vertex_limit(h.vertices, opt, path);
+}
+
+// Where an element's properties of interest are: positions, colours, the face list.
+struct PlyColumns {
+  int x = -1, y = -1, z = -1, r = -1, g = -1, b = -1, face = -1;
+  explicit PlyColumns(const PlyElement& e) {
     for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
       const std::string& n = e.props[k].name;
-      if (n == "x") ix = k;
-      if (n == "y") iy = k;
-      if (n == "z") iz = k;
-      if (n == "red") ir = k;
-      if (n == "green") ig = k;
-      if (n == "blue") ib = k;
-      if ((n == "vertex_indices" || n == "vertex_index") && !e.props[k].count_type.empty()) iface = k;
+      if (n == "x") x = k;
+      if (n == "y") y = k;
+      if (n == "z") z = k;
+      if (n == "red") r = k;
+      if (n == "green") g = k;
+      if (n == "blue") b = k;
+      if ((n == "vertex_indices" || n == "vertex_index") && !e.props[k].count_type.empty()) face = k;
     }
+  }
+};
+
+// The body of a PLY file, element after element, into a mesh (the asset's capture noted on the way).
+class PlyBody {
+ public:
+  PlyBody(std::string_view data, Lines& lines, const PlyHeader& h, const ReadOptions& opt, const std::string& path)
+      : data_(data), lines_(lines), h_(h), opt_(opt), path_(path), ascii_(h.format == "ascii"),
+        cur_(data, lines.position(), h.format == "binary_big_endian", path) {}
+
+  void read_element(const PlyElement& e, Mesh& m) {
+    const PlyColumns c(e);
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
-    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) fail(path, "PLY vertex element lacks x, y or z");
-    if (opt.capture) {
-      if (!is_vertex && !is_face) note_extra(*opt.capture, "element '" + e.name + "'");
+    if (is_vertex && (c.x < 0 || c.y < 0 || c.z < 0)) fail(path_, "PLY vertex element lacks x, y or z");
+    if (opt_.capture) {
+      if (!is_vertex && !is_face) note_extra(*opt_.capture, "element '" + e.name + "'");
       for (int k = 0; k < static_cast<int>(e.props.size()); ++k)
-        if ((is_vertex && k != ix && k != iy && k != iz) || (is_face && k != iface))
-          note_extra(*opt.capture, e.name + " property '" + e.props[k].name + "'");
+        if ((is_vertex && k != c.x && k != c.y && k != c.z) || (is_face && k != c.face))
+          note_extra(*opt_.capture, e.name + " property '" + e.props[k].name + "'");
     }
-    const bool colors = is_vertex && ir >= 0 && ig >= 0 && ib >= 0;
-    if (!ascii && e.props.empty()) continue;  // nothing stored
+    const bool colors = is_vertex && c.r >= 0 && c.g >= 0 && c.b >= 0;
+    if (!ascii_ && e.props.empty()) return;  // nothing stored
     for (long long i = 0; i < e.count; ++i) {
-      values.clear();
-      poly.clear();
-      std::vector<std::string_view> ascii_tok;
-      size_t t = 0;
-      if (ascii) {
-        do {
-          if (!lines.next(line))
-            fail(path, "truncated: element '" + e.name + "' announces " + std::to_string(e.count) +
-                           " entries, file ends after " + std::to_string(i));
-          split(line, ascii_tok);
-        } while (ascii_tok.empty());
-      }
-      auto read_value = [&](const std::string& type) -> double {
-        if (!ascii) return cur.read(type, e.name + " " + std::to_string(i));
-        if (t >= ascii_tok.size())
-          fail(path, "line " + std::to_string(lines.number()) + ": too few values for element " + e.name);
-        return parse_double(ascii_tok[t++], path, lines.number());
-      };
-      for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
-        const PlyProperty& p = e.props[k];
-        if (opt.capture && is_vertex && (k == ix || k == iy || k == iz)) {
-          const int axis = k == ix ? 0 : k == iy ? 1 : 2;
-          const int vertex = static_cast<int>(i);
-          if (ascii) {
-            if (t < ascii_tok.size())
-              opt.capture->text_spans.push_back({static_cast<size_t>(ascii_tok[t].data() - data.data()),
-                                                 ascii_tok[t].size(), vertex, axis});
-          } else {
-            const char type = p.type == "float" || p.type == "float32" ? 'f'
-                              : p.type == "double" || p.type == "float64" ? 'd' : 'i';
-            opt.capture->binary_fields.push_back({cur.position(), vertex, axis, type, format == "binary_big_endian"});
-          }
-        }
-        if (p.count_type.empty()) {
-          values.push_back(read_value(p.type));
-        } else {
-          const double n = read_value(p.count_type);
-          if (!(n >= 0 && n <= 1e6) || n != std::floor(n)) fail(path, "bad list length in element " + e.name);
-          values.push_back(0);
-          for (int q = 0; q < static_cast<int>(n); ++q) {
-            const double idx = read_value(p.type);
-            if (k == iface) {
-              if (!(idx >= 0 && idx < static_cast<double>(nv_total)) || idx != std::floor(idx))
-                fail(path, "face " + std::to_string(i) + " references vertex " +
-                               (std::isfinite(idx) && std::abs(idx) < 1e18 ? std::to_string(static_cast<long long>(idx))
-                                                                          : std::string("NaN or infinity")) +
-                               ", out of range or not an integer (" + std::to_string(nv_total) + " vertices)");
-              poly.push_back(static_cast<int>(idx));
-            }
-          }
-        }
-      }
+      read_entry(e, c, i, is_vertex);
       if (is_vertex) {
-        m.points.push_back({values[ix], values[iy], values[iz]});
+        m.points.push_back({values_[c.x], values_[c.y], values_[c.z]});
         if (colors) {
-          const bool is_float = e.props[ir].type.find("float") == 0 || e.props[ir].type == "double";
+          const bool is_float = e.props[c.r].type.find("float") == 0 || e.props[c.r].type == "double";
           auto c8 = [&](double v) { return to_channel(is_float ? v * 255.0 + 0.5 : v); };
-          m.colors.push_back({c8(values[ir]), c8(values[ig]), c8(values[ib])});
+          m.colors.push_back({c8(values_[c.r]), c8(values_[c.g]), c8(values_[c.b])});
         }
-      } else if (is_face && iface >= 0) {
-        add_polygon(m, poly, opt, path, ascii ? lines.number() : static_cast<int>(i));
+      } else if (is_face && c.face >= 0) {
+        add_polygon(m, poly_, opt_, path_, ascii_ ? lines_.number() : static_cast<int>(i));
       }
     }
   }
+
+ private:
+  // Entry i of `e` into values_ (a list as 0) and, for the face list, poly_.
+  void read_entry(const PlyElement& e, const PlyColumns& c, long long i, bool is_vertex) {
+    values_.clear();
+    poly_.clear();
+    t_ = 0;
+    if (ascii_) {
+      std::string_view line;
+      do {
+        if (!lines_.next(line))
+          fail(path_, "truncated: element '" + e.name + "' announces " + std::to_string(e.count) +
+                          " entries, file ends after " + std::to_string(i));
+        split(line, tok_);
+      } while (tok_.empty());
+    }
+    for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+      const PlyProperty& p = e.props[k];
+      if (opt_.capture && is_vertex && (k == c.x || k == c.y || k == c.z)) capture_coordinate(p, k == c.x ? 0 : k == c.y ? 1 : 2, i);
+      if (p.count_type.empty()) {
+        values_.push_back(value(p.type, e, i));
+        continue;
+      }
+      const double n = value(p.count_type, e, i);
+      if (!(n >= 0 && n <= 1e6) || n != std::floor(n)) fail(path_, "bad list length in element " + e.name);
+      values_.push_back(0);
+      for (int q = 0; q < static_cast<int>(n); ++q) {
+        const double idx = value(p.type, e, i);
+        if (k != c.face) continue;
+        const double nv = static_cast<double>(h_.vertices);
+        if (!(idx >= 0 && idx < nv) || idx != std::floor(idx))
+          fail(path_, "face " + std::to_string(i) + " references vertex " +
+                          (std::isfinite(idx) && std::abs(idx) < 1e18 ? std::to_string(static_cast<long long>(idx))
+                                                                     : std::string("NaN or infinity")) +
+                          ", out of range or not an integer (" + std::to_string(h_.vertices) + " vertices)");
+        poly_.push_back(static_cast<int>(idx));
+      }
+    }
+  }
+
+  double value(const std::string& type, const PlyElement& e, long long i) {
+    if (!ascii_) return cur_.read(type, e.name + " " + std::to_string(i));
+    if (t_ >= tok_.size()) fail(path_, "line " + std::to_string(lines_.number()) + ": too few values for element " + e.name);
+    return parse_double(tok_[t_++], path_, lines_.number());
+  }
+
+  // Where vertex i's coordinate `axis` is in the file, for an output that keeps every other byte.
+  void capture_coordinate(const PlyProperty& p, int axis, long long i) {
+    const int vertex = static_cast<int>(i);
+    if (ascii_) {
+      if (t_ < tok_.size())
+        opt_.capture->text_spans.push_back({static_cast<size_t>(tok_[t_].data() - data_.data()), tok_[t_].size(), vertex, axis});
+    } else {
+      const char type = p.type == "float" || p.type == "float32" ? 'f' : p.type == "double" || p.type == "float64" ? 'd' : 'i';
+      opt_.capture->binary_fields.push_back({cur_.position(), vertex, axis, type, h_.format == "binary_big_endian"});
+    }
+  }
+
+  std::string_view data_;
+  Lines& lines_;
+  const PlyHeader& h_;
+  const ReadOptions& opt_;
+  const std::string& path_;
+  const bool ascii_;
+  BinaryCursor cur_;
+  std::vector<double> values_;
+  std::vector<int> poly_;
+  std::vector<std::string_view> tok_;
+  size_t t_ = 0;  // the next ASCII token of the entry
+};
+
+}  // namespace
+
+Mesh read_ply(std::string_view data, const std::string& path, const ReadOptions& opt) {
+  Lines lines(data);
+  const PlyHeader h = read_ply_header(lines, path);
+  if (opt.report)
+    opt.report->format = h.format == "ascii" ? "PLY ascii"
+                         : h.format == "binary_little_endian" ? "PLY binary little-endian" : "PLY binary big-endian";
+  check_ply_counts(h, data.size() - std::min(data.size(), lines.position()), opt, path);
+  Mesh m;
+  PlyBody body(data, lines, h, opt, path);
+  for (const PlyElement& e : h.elements) body.read_element(e, m);
   return m;
 }
 

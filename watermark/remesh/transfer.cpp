@@ -21,32 +21,22 @@ std::array<double, 3> plane_barycentric(const Vec3& p, const Vec3& a, const Vec3
   return {1 - v - w, v, w};
 }
 
-}  // namespace
-
-TransferredMesh transfer_attributes(const Mesh& remeshed, const std::vector<Vec3>& file_points,
-                                    const std::vector<Tri>& file_faces, const std::vector<VertexAttribute>& attributes) {
-  Mesh input;
-  input.points = file_points;
-  input.faces = file_faces;
-  const TriangleBvh bvh(input);
-  const int n = remeshed.num_vertices();
-  std::vector<int> land(n);
-  std::vector<std::array<double, 3>> weight(n);
-  for (int v = 0; v < n; ++v) {
-    const ClosestHit h = bvh.closest(remeshed.points[v]);
-    land[v] = h.face;
-    const Tri& t = file_faces[h.face];
-    weight[v] = barycentric(h.point, file_points[t[0]], file_points[t[1]], file_points[t[2]]);
+// The file's attribute values on its triangles: evaluated at barycentric weights (integers from the nearest
+// corner, normals renormalised), the tolerance of extending a triangle's values beyond it, and closeness.
+class AttributeSampler {
+ public:
+  AttributeSampler(const std::vector<Tri>& faces, const std::vector<VertexAttribute>& attributes)
+      : faces_(faces), attributes_(attributes) {
+    for (const VertexAttribute& a : attributes) width_ += a.components;
   }
-  size_t width = 0;  // the values of one vertex, all attributes one after the other
-  for (const VertexAttribute& a : attributes) width += a.components;
-  // The attribute values at barycentric weights `w` of input face `face`.
-  const auto evaluate = [&](int face, const std::array<double, 3>& w) {
-    const Tri& t = file_faces[face];
+
+  // The attribute values at barycentric weights `w` of input face `face`, all attributes one after the other.
+  std::vector<double> evaluate(int face, const std::array<double, 3>& w) const {
+    const Tri& t = faces_[face];
     const int nearest = static_cast<int>(std::max_element(w.begin(), w.end()) - w.begin());
-    std::vector<double> value(width, 0.0);
+    std::vector<double> value(width_, 0.0);
     size_t at = 0;
-    for (const VertexAttribute& in : attributes) {
+    for (const VertexAttribute& in : attributes_) {
       for (int k = 0; k < in.components; ++k) {
         double& x = value[at + k];
         if (in.integer) x = in.values[static_cast<size_t>(t[nearest]) * in.components + k];
@@ -61,13 +51,14 @@ TransferredMesh transfer_attributes(const Mesh& remeshed, const std::vector<Vec3
       at += in.components;
     }
     return value;
-  };
+  }
+
   // How far each value may stray when a triangle's values are extended beyond it: twice their spread on it.
-  const auto tolerance = [&](int face) {
-    const Tri& t = file_faces[face];
-    std::vector<double> tol(width, 1e-9);
+  std::vector<double> tolerance(int face) const {
+    const Tri& t = faces_[face];
+    std::vector<double> tol(width_, 1e-9);
     size_t at = 0;
-    for (const VertexAttribute& in : attributes) {
+    for (const VertexAttribute& in : attributes_) {
       for (int k = 0; k < in.components; ++k)
         for (int a = 0; a < 3; ++a)
           for (int b = a + 1; b < 3; ++b)
@@ -76,24 +67,78 @@ TransferredMesh transfer_attributes(const Mesh& remeshed, const std::vector<Vec3
       at += in.components;
     }
     return tol;
-  };
-  const auto close = [&](const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& tol) {
+  }
+
+  bool close(const std::vector<double>& a, const std::vector<double>& b, const std::vector<double>& tol) const {
     size_t at = 0;
-    for (const VertexAttribute& in : attributes) {
+    for (const VertexAttribute& in : attributes_) {
       if (!in.integer)
         for (int k = 0; k < in.components; ++k)
           if (std::abs(a[at + k] - b[at + k]) > tol[at + k]) return false;
       at += in.components;
     }
     return true;
-  };
-  TransferredMesh out;
+  }
+
+ private:
+  const std::vector<Tri>& faces_;
+  const std::vector<VertexAttribute>& attributes_;
+  size_t width_ = 0;  // the values of one vertex
+};
+
+// Where each remesh vertex lands on the file's surface: the closest face and the weights there.
+struct Landing {
+  std::vector<int> face;
+  std::vector<std::array<double, 3>> weight;
+};
+
+Landing land_on_file(const Mesh& remeshed, const std::vector<Vec3>& file_points, const std::vector<Tri>& file_faces) {
+  Mesh input;
+  input.points = file_points;
+  input.faces = file_faces;
+  const TriangleBvh bvh(input);
+  const int n = remeshed.num_vertices();
+  Landing l;
+  l.face.resize(n);
+  l.weight.resize(n);
+  for (int v = 0; v < n; ++v) {
+    const ClosestHit h = bvh.closest(remeshed.points[v]);
+    l.face[v] = h.face;
+    const Tri& t = file_faces[h.face];
+    l.weight[v] = barycentric(h.point, file_points[t[0]], file_points[t[1]], file_points[t[2]]);
+  }
+  return l;
+}
+
+// The per-vertex values into the output's attributes (names, widths, values in vertex order).
+void fill_attributes(const std::vector<VertexAttribute>& attributes, const std::vector<std::vector<double>>& values,
+                     TransferredMesh& out) {
   out.attributes.resize(attributes.size());
   for (size_t a = 0; a < attributes.size(); ++a) {
     out.attributes[a].name = attributes[a].name;
     out.attributes[a].components = attributes[a].components;
     out.attributes[a].integer = attributes[a].integer;
   }
+  for (const std::vector<double>& value : values) {
+    size_t at = 0;
+    for (size_t a = 0; a < attributes.size(); ++a) {
+      out.attributes[a].values.insert(out.attributes[a].values.end(), value.begin() + at, value.begin() + at + attributes[a].components);
+      at += attributes[a].components;
+    }
+  }
+}
+
+}  // namespace
+
+// Each face is evaluated on its first corner's input triangle: a corner that lands on a triangle whose values
+// do not continue that triangle's (the two sides of a seam) takes the extended values instead, in a copy of
+// the vertex (one per distinct set of values).
+TransferredMesh transfer_attributes(const Mesh& remeshed, const std::vector<Vec3>& file_points,
+                                    const std::vector<Tri>& file_faces, const std::vector<VertexAttribute>& attributes) {
+  const Landing land = land_on_file(remeshed, file_points, file_faces);
+  const AttributeSampler sampler(file_faces, attributes);
+  const int n = remeshed.num_vertices();
+  TransferredMesh out;
   std::vector<std::vector<double>> values;  // per output vertex
   const auto emit = [&](int v, std::vector<double> value) {
     out.points.push_back(remeshed.points[v]);
@@ -105,28 +150,26 @@ TransferredMesh transfer_attributes(const Mesh& remeshed, const std::vector<Vec3
   std::vector<std::vector<int>> copies(n);  // v's copies evaluated in a neighbouring chart
   out.faces.reserve(remeshed.faces.size());
   for (const Tri& t : remeshed.faces) {
-    // The face is evaluated on its first corner's input triangle: a corner that lands on a triangle whose
-    // values do not continue that triangle's (the two sides of a seam) takes the extended values instead.
-    const int ref = land[t[0]];
-    const std::vector<double> tol = tolerance(ref);
+    const int ref = land.face[t[0]];
+    const std::vector<double> tol = sampler.tolerance(ref);
     const Tri& r = file_faces[ref];
     Tri o;
     for (int k = 0; k < 3; ++k) {
       const int v = t[k];
-      if (own[v] < 0) own[v] = emit(v, evaluate(land[v], weight[v]));
-      if (land[v] == ref) {
+      if (own[v] < 0) own[v] = emit(v, sampler.evaluate(land.face[v], land.weight[v]));
+      if (land.face[v] == ref) {
         o[k] = own[v];
         continue;
       }
-      const std::vector<double> extended =
-          evaluate(ref, plane_barycentric(remeshed.points[v], file_points[r[0]], file_points[r[1]], file_points[r[2]]));
-      if (close(values[own[v]], extended, tol)) {
+      const std::vector<double> extended = sampler.evaluate(
+          ref, plane_barycentric(remeshed.points[v], file_points[r[0]], file_points[r[1]], file_points[r[2]]));
+      if (sampler.close(values[own[v]], extended, tol)) {
         o[k] = own[v];
         continue;
       }
       int found = -1;
       for (int c : copies[v])
-        if (close(values[c], extended, tol)) found = c;
+        if (sampler.close(values[c], extended, tol)) found = c;
       if (found < 0) {
         found = emit(v, extended);
         copies[v].push_back(found);
@@ -136,13 +179,7 @@ TransferredMesh transfer_attributes(const Mesh& remeshed, const std::vector<Vec3
     }
     out.faces.push_back(o);
   }
-  for (const std::vector<double>& value : values) {
-    size_t at = 0;
-    for (size_t a = 0; a < attributes.size(); ++a) {
-      out.attributes[a].values.insert(out.attributes[a].values.end(), value.begin() + at, value.begin() + at + attributes[a].components);
-      at += attributes[a].components;
-    }
-  }
+  fill_attributes(attributes, values, out);
   return out;
 }
 

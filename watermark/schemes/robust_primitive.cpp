@@ -41,11 +41,17 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   const int J = h.num_levels();
   if (J < 1) throw NotSemiregularError("the smoothed robust primitive needs at least one subdivision level");
   if (rings < 1) throw ParameterError("the smoothed robust primitive needs at least one ring");
+  grow_balls(h, make_keys(h));
+  compute_gains(h, pull_back_balls(h));
+}
+
+// Keys: the dense vertices of the odd points and ends of the coarsest edges (keys_ per edge); returns each
+// key's dense vertex.
+std::vector<int> SmoothedPrimitive::make_keys(const Hierarchy& h) {
+  const int J = h.num_levels();
   const DetailLevel& d = h.details[J];
   const int n = static_cast<int>(d.edges.size());
   const int v0 = static_cast<int>(h.levels[0].points.size());
-
-  // Keys: the dense vertices of the odd points and ends, each with its ball of `rings` rings.
   std::vector<int> key_of(v0, -1), key_vertex;
   auto key = [&](int dense) {
     if (key_of[dense] < 0) key_of[dense] = static_cast<int>(key_vertex.size()), key_vertex.push_back(dense);
@@ -55,6 +61,13 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   for (int e = 0; e < n; ++e)
     keys_[e] = {key(dense_index(h, J - 1, d.odd[e])), key(dense_index(h, J, d.edges[e][0])),
                 key(dense_index(h, J, d.edges[e][1]))};
+  return key_vertex;
+}
+
+// Each key's ball of `rings` rings (ball_offset_, ball_vertex_), and every ball vertex once (dense_).
+void SmoothedPrimitive::grow_balls(const Hierarchy& h, const std::vector<int>& key_vertex) {
+  const int v0 = static_cast<int>(h.levels[0].points.size());
+  const int rings = rings_;
   const Topology topo = level0_topology(h);
   // Only the balls' vertices need their one-rings: each is taken from the topology when first reached (in
   // the fan order rings() gives, so the balls' order and the means' sums are unchanged).
@@ -95,6 +108,8 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   for (int v = 0; v < v0; ++v)
     if (stamp[v] >= 0) dense_.push_back(v);
 
+}
+
   // Gains from the hat function of each odd vertex: 1 at the odd vertex of level J - 1, then each finer
   // level's odd vertices take the mean of their edge's ends (the midpoint prediction), down to level 0; an
   // edge's gain is the hat's mean over its odd vertex's ball less the mean of its means over the ends' balls.
@@ -102,6 +117,8 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
   // read at the odd vertex: each key's ball is pulled back once (its support shrinks fourfold per level)
   // instead of each edge's hat being spread over the whole of level 0. Every value on the way is a
   // dyadic fraction and every sum exact, so the gains are the spread hats' to the bit.
+std::vector<std::vector<std::pair<int, double>>> SmoothedPrimitive::pull_back_balls(const Hierarchy& h) const {
+  const int J = h.num_levels();
   std::vector<std::vector<int>> role(J);  // per level j >= 1, per vertex of level j - 1: its coarse index, or -2 - edge
   for (int j = 1; j < J; ++j) {
     const DetailLevel& dj = h.details[j];
@@ -145,6 +162,13 @@ SmoothedPrimitive::SmoothedPrimitive(const Hierarchy& h, int rings) : rings_(rin
     }
   });
   });
+  return pulled;
+}
+
+// An edge's gain from the pulled-back balls of its three keys, and the mean gain.
+void SmoothedPrimitive::compute_gains(const Hierarchy& h, const std::vector<std::vector<std::pair<int, double>>>& pulled) {
+  const DetailLevel& d = h.details[h.num_levels()];
+  const int n = static_cast<int>(d.edges.size());
   gain_.resize(n);
   for (int e = 0; e < n; ++e) {
     double m[3];

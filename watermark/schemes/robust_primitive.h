@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <utility>
 #include <vector>
 
 #include "wavelet/lazy_wavelet.h"
@@ -40,6 +41,11 @@ class SmoothedPrimitive {
   double mean_gain() const { return mean_gain_; }
 
  private:
+  // The construction's steps (robust_primitive.cpp).
+  std::vector<int> make_keys(const Hierarchy& h);
+  void grow_balls(const Hierarchy& h, const std::vector<int>& key_vertex);
+  std::vector<std::vector<std::pair<int, double>>> pull_back_balls(const Hierarchy& h) const;
+  void compute_gains(const Hierarchy& h, const std::vector<std::vector<std::pair<int, double>>>& pulled);
   int rings_ = 0;
   std::vector<int> ball_offset_, ball_vertex_;  // per key (a dense vertex used by some edge), CSR
   std::vector<int> dense_;                      // every ball vertex once, increasing
