@@ -31,7 +31,7 @@ class Render : public testing::Test {
     a.region.radius = 0.15;
     a.seed = 2;
     attacked_ = new AttackResult(apply_attacks(embedded_->mesh, a));
-    checked_ = new app::Checked(app::check_mesh(attacked_->mesh, s));
+    checked_ = new app::MarksRead(app::read_marks(attacked_->mesh, s));
   }
   static void TearDownTestSuite() {
     delete checked_;
@@ -49,13 +49,13 @@ class Render : public testing::Test {
   static engine::MeshRenderer* renderer_;
   static app::Embedded* embedded_;
   static AttackResult* attacked_;
-  static app::Checked* checked_;
+  static app::MarksRead* checked_;
 };
 engine::OsmesaContext* Render::gl_ = nullptr;
 engine::MeshRenderer* Render::renderer_ = nullptr;
 app::Embedded* Render::embedded_ = nullptr;
 AttackResult* Render::attacked_ = nullptr;
-app::Checked* Render::checked_ = nullptr;
+app::MarksRead* Render::checked_ = nullptr;
 
 TEST_F(Render, HeatmapWithColourBarMatchesGolden) {
   app::upload_mesh(*renderer_, embedded_->mesh);

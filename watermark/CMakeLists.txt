@@ -18,6 +18,7 @@ add_library(hwm_watermark STATIC
   io/weld.cpp
   io/gltf_io.cpp
   io/gltf_accessors.cpp
+  io/gltf_patch.cpp
   io/gltf_write.cpp
   io/gltf_look.cpp
   io/openmesh_bridge.cpp

@@ -291,7 +291,7 @@ class BatchRun {
   void embed_and_check() {
     if (reference_file_ && !embed_) {
       log(quiet_, "informed extraction against the reference");
-      summary_["informed"] = check_informed(loaded_.mesh, *reference_file_, s_).json;
+      summary_["informed"] = read_marks_informed(loaded_.mesh, *reference_file_, s_).json;
     }
     if (!embed_) return;
     if (!loaded_.semiregular) throw NotSemiregularError(input_.string() + ": not semiregular: " + loaded_.stats.reason);
@@ -304,7 +304,7 @@ class BatchRun {
     versions_["original"].fields = w.fields;
     summary_["embed"] = embed_summary(em.report, em.ms);
     if (job_.contains("save_watermarked")) save_watermarked(em.mesh);
-    const Checked c = check_mesh(em.mesh, s_);
+    const MarksRead c = read_marks(em.mesh, s_);
     w.fields["authentication"] = c.invalid;
     summary_["watermarked"] = c.json;
     if (job_.value("metrics", true)) {
@@ -434,7 +434,7 @@ class BatchRun {
     }
     if (embed_) {
       try {
-        const Checked c = check_mesh(r.mesh, s_);
+        const MarksRead c = read_marks(r.mesh, s_);
         entry["extraction"] = c.json;
         v.fields["authentication"] = c.invalid;
         if (!r.region.empty()) {
@@ -447,7 +447,7 @@ class BatchRun {
     }
     if (r.connectivity_changed && (reference_file_ || embed_) && s_.robust) {
       log(quiet_, "informed extraction of " + name);
-      entry["informed"] = check_informed(r.mesh, reference_file_ ? *reference_file_ : reference, s_).json;
+      entry["informed"] = read_marks_informed(r.mesh, reference_file_ ? *reference_file_ : reference, s_).json;
     }
     return entry;
   }

@@ -126,6 +126,29 @@ nlohmann::json bbox_json(const BoundingBox& b) {
   return {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}, {"diagonal", b.diagonal()}};
 }
 
+// A glTF file's primitives: what each holds and whether it was read.
+nlohmann::json primitives_json(const FileDescription& d) {
+  const MeshDiagnosis& g = d.diagnosis;
+  nlohmann::json list = nlohmann::json::array();
+  const auto was_read = [&](size_t i) {
+    return std::find(d.report.primitives_read.begin(), d.report.primitives_read.end(), static_cast<int>(i)) !=
+           d.report.primitives_read.end();
+  };
+  for (size_t i = 0; i < d.report.primitives.size(); ++i) {
+    const GltfPrimitiveInfo& p = d.report.primitives[i];
+    list.push_back({{"index", i}, {"mesh", p.mesh}, {"primitive", p.primitive}, {"mesh_name", p.mesh_name},
+                               {"mode", p.mode}, {"vertices", p.vertices},
+                               {"positions", static_cast<int>(i) == d.report.primitive_read && d.report.primitives_read.size() == 1 ? g.vertices : p.positions},
+                               {"triangles", p.triangles}, {"attributes", p.attributes}, {"material", p.material},
+                               {"material_name", p.material_name}, {"draco", p.draco}, {"position_type", p.position_type},
+                               {"semiregular", static_cast<int>(i) == d.report.primitive_read
+                                                   ? nlohmann::json(d.stats && d.stats->semiregular)
+                                                   : p.semiregular < 0 ? nlohmann::json(nullptr) : nlohmann::json(p.semiregular == 1)},
+                               {"read", was_read(i)}});
+  }
+  return list;
+}
+
 nlohmann::json description_json(const std::string& path, const FileDescription& d) {
   const MeshDiagnosis& g = d.diagnosis;
   nlohmann::json j;
@@ -151,23 +174,7 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
   j["weld_collapsed_faces"] = d.report.weld_collapsed;
   if (!d.report.weld_refused.empty()) j["weld_refused"] = d.report.weld_refused;
   if (!d.report.primitives.empty()) {
-    j["primitives"] = nlohmann::json::array();
-    const auto was_read = [&](size_t i) {
-      return std::find(d.report.primitives_read.begin(), d.report.primitives_read.end(), static_cast<int>(i)) !=
-             d.report.primitives_read.end();
-    };
-    for (size_t i = 0; i < d.report.primitives.size(); ++i) {
-      const GltfPrimitiveInfo& p = d.report.primitives[i];
-      j["primitives"].push_back({{"index", i}, {"mesh", p.mesh}, {"primitive", p.primitive}, {"mesh_name", p.mesh_name},
-                                 {"mode", p.mode}, {"vertices", p.vertices},
-                                 {"positions", static_cast<int>(i) == d.report.primitive_read && d.report.primitives_read.size() == 1 ? g.vertices : p.positions},
-                                 {"triangles", p.triangles}, {"attributes", p.attributes}, {"material", p.material},
-                                 {"material_name", p.material_name}, {"draco", p.draco}, {"position_type", p.position_type},
-                                 {"semiregular", static_cast<int>(i) == d.report.primitive_read
-                                                     ? nlohmann::json(d.stats && d.stats->semiregular)
-                                                     : p.semiregular < 0 ? nlohmann::json(nullptr) : nlohmann::json(p.semiregular == 1)},
-                                 {"read", was_read(i)}});
-    }
+    j["primitives"] = primitives_json(d);
     j["primitive_read"] = d.report.primitive_read;
     j["primitives_read"] = d.report.primitives_read;
   }
@@ -212,6 +219,59 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
   return j;
 }
 
+// The primitives of a glTF file, one line each, the ones read marked *.
+std::string primitives_text(const FileDescription& d) {
+  const MeshDiagnosis& g = d.diagnosis;
+  std::ostringstream o;
+  o << "  primitives (--primitive N; the one read is marked *):\n";
+  for (size_t i = 0; i < d.report.primitives.size(); ++i) {
+    const GltfPrimitiveInfo& p = d.report.primitives[i];
+    const bool read = std::find(d.report.primitives_read.begin(), d.report.primitives_read.end(), static_cast<int>(i)) !=
+                      d.report.primitives_read.end();
+    o << "   " << (read ? '*' : ' ') << " " << i << ": mesh " << p.mesh;
+    if (!p.mesh_name.empty()) o << " '" << p.mesh_name << "'";
+    o << " primitive " << p.primitive << ", ";
+    if (p.mode != 4) o << "mode " << p.mode << " (not triangles), ";
+    o << p.vertices << " vertices";
+    const long long positions = read && d.report.primitives_read.size() == 1 ? g.vertices : p.positions;
+    if (positions > 0) o << " at " << positions << " positions";
+    o << ", " << p.triangles << " triangles, " << (p.position_type.empty() ? "" : p.position_type + " positions, ");
+    o << "attributes";
+    for (const std::string& a : p.attributes) o << " " << a;
+    if (p.material >= 0) o << ", material " << p.material << (p.material_name.empty() ? "" : " '" + p.material_name + "'");
+    if (p.draco) o << ", Draco";
+    if (!read && p.semiregular >= 0) o << (p.semiregular ? ", semiregular" : ", not semiregular");
+    o << "\n";
+  }
+  if (d.report.primitives_read.size() > 1) {
+    o << "  read together (a model its exporter split by material): primitives";
+    for (int i : d.report.primitives_read) o << " " << i;
+    o << ", " << g.vertices << " positions\n";
+  }
+  return o.str();
+}
+
+// Whether the mesh is semiregular, and its levels and base valences when it is.
+std::string levels_text(const MeshStats& s) {
+  std::ostringstream o;
+  if (!s.semiregular) {
+    o << "  not semiregular: " << s.reason << "\n";
+  } else {
+    o << "  semiregular, J = " << s.levels << " levels (" << s.reason << ")\n";
+    o << "  level  vertices     faces     edges  mean edge length\n";
+    for (const LevelStats& l : s.per_level) {
+      char line[128];
+      std::snprintf(line, sizeof line, "  %5d %9d %9d %9d  %.6g\n", l.level, l.vertices, l.faces, l.edges,
+                    l.mean_edge_length);
+      o << line;
+    }
+    o << "  base mesh valences:";
+    for (const auto& [valence, count] : s.base_valence_histogram) o << " " << valence << ":" << count;
+    o << "\n";
+  }
+  return o.str();
+}
+
 std::string description_text(const std::string& path, const FileDescription& d) {
   const MeshDiagnosis& g = d.diagnosis;
   std::ostringstream o;
@@ -240,33 +300,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
   if (!d.report.weld_refused.empty())
     o << "  vertices at one position left apart: welding them would make the surface invalid ("
       << d.report.weld_refused << ")\n";
-  if (!d.report.primitives.empty()) {
-    o << "  primitives (--primitive N; the one read is marked *):\n";
-    for (size_t i = 0; i < d.report.primitives.size(); ++i) {
-      const GltfPrimitiveInfo& p = d.report.primitives[i];
-      const bool read = std::find(d.report.primitives_read.begin(), d.report.primitives_read.end(), static_cast<int>(i)) !=
-                        d.report.primitives_read.end();
-      o << "   " << (read ? '*' : ' ') << " " << i << ": mesh " << p.mesh;
-      if (!p.mesh_name.empty()) o << " '" << p.mesh_name << "'";
-      o << " primitive " << p.primitive << ", ";
-      if (p.mode != 4) o << "mode " << p.mode << " (not triangles), ";
-      o << p.vertices << " vertices";
-      const long long positions = read && d.report.primitives_read.size() == 1 ? g.vertices : p.positions;
-      if (positions > 0) o << " at " << positions << " positions";
-      o << ", " << p.triangles << " triangles, " << (p.position_type.empty() ? "" : p.position_type + " positions, ");
-      o << "attributes";
-      for (const std::string& a : p.attributes) o << " " << a;
-      if (p.material >= 0) o << ", material " << p.material << (p.material_name.empty() ? "" : " '" + p.material_name + "'");
-      if (p.draco) o << ", Draco";
-      if (!read && p.semiregular >= 0) o << (p.semiregular ? ", semiregular" : ", not semiregular");
-      o << "\n";
-    }
-    if (d.report.primitives_read.size() > 1) {
-      o << "  read together (a model its exporter split by material): primitives";
-      for (int i : d.report.primitives_read) o << " " << i;
-      o << ", " << g.vertices << " positions\n";
-    }
-  }
+  if (!d.report.primitives.empty()) o << primitives_text(d);
   o << "  components " << g.components << ", boundary loops " << g.boundary_loops;
   if (d.stats) o << ", genus " << d.stats->genus;
   o << "\n";
@@ -280,24 +314,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
   if (d.usable) o << "  a valid triangle mesh\n";
   else if (d.usable_with_triangulate) o << "  a valid triangle mesh once triangulated (--triangulate)\n";
   else o << "  not usable as it is: " << (d.invalid.empty() ? "it holds faces with fewer than 3 vertices" : d.invalid) << "\n";
-  if (d.stats) {
-    const MeshStats& s = *d.stats;
-    if (!s.semiregular) {
-      o << "  not semiregular: " << s.reason << "\n";
-    } else {
-      o << "  semiregular, J = " << s.levels << " levels (" << s.reason << ")\n";
-      o << "  level  vertices     faces     edges  mean edge length\n";
-      for (const LevelStats& l : s.per_level) {
-        char line[128];
-        std::snprintf(line, sizeof line, "  %5d %9d %9d %9d  %.6g\n", l.level, l.vertices, l.faces, l.edges,
-                      l.mean_edge_length);
-        o << line;
-      }
-      o << "  base mesh valences:";
-      for (const auto& [valence, count] : s.base_valence_histogram) o << " " << valence << ":" << count;
-      o << "\n";
-    }
-  }
+  if (d.stats) o << levels_text(*d.stats);
   for (const std::string& s : d.suggestions) o << "  next: " << s << "\n";
   return o.str();
 }

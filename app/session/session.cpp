@@ -107,7 +107,7 @@ std::optional<Bits> expected_payload(const Settings& s, int& bits) {
 }
 }  // namespace
 
-Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
+MarksRead read_marks(const Mesh& mesh, const Settings& s, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const Keys keys = s.keys();
   int bits = 0;
@@ -117,7 +117,7 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   progress.update(1);
   progress.set_range(0, 1);
   progress.update(0.5);
-  Checked c;
+  MarksRead c;
   if (h.num_levels() >= 1) {
     c.extraction = extract_at_any_level(h, keys, s.params, bits, expected, progress);
   } else {
@@ -140,14 +140,14 @@ Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress) {
   return c;
 }
 
-InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const Settings& s, Progress& progress) {
+InformedMarksRead read_marks_informed(const Mesh& suspect, const Mesh& reference, const Settings& s, Progress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const Keys keys = s.keys();
   int bits = 0;
   const std::optional<Bits> expected = expected_payload(s, bits);
   validate_soup(suspect, "the suspect");
   const Hierarchy h = analyze_semiregular(reference, "the reference", 1, analysis_options(s.params));
-  InformedCheck c;
+  InformedMarksRead c;
   c.extraction = extract_informed(suspect, reference, h, keys, s.params, bits, expected, {}, progress);
   c.json = report::informed_json(c.extraction, bits);
   if (c.extraction.matched) {

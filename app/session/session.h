@@ -77,7 +77,7 @@ struct Embedded {
 };
 Embedded embed_mesh(const Mesh& original, const Settings& s, Progress& progress = null_progress());
 
-struct Checked {
+struct MarksRead {
   Extraction extraction;
   nlohmann::json json;          // as `hwm extract --json`
   // Per vertex, for the authentication map (Fig. 12): engine::kAuthValid, kAuthInvalid, or kAuthLost where the
@@ -86,11 +86,11 @@ struct Checked {
   double ms = 0;
 };
 // Extracts all three marks; throws NotSemiregularError when the structure is gone.
-Checked check_mesh(const Mesh& mesh, const Settings& s, Progress& progress = null_progress());
+MarksRead read_marks(const Mesh& mesh, const Settings& s, Progress& progress = null_progress());
 
 // Informed extraction of the robust mark (docs/informed.md): `suspect` of any connectivity against the owner's
 // semiregular `reference`. A suspect that does not match is reported in the JSON (registration.matched false).
-struct InformedCheck {
+struct InformedMarksRead {
   InformedExtraction extraction;
   nlohmann::json json;           // as `hwm extract SUSPECT --reference REF --json`
   Mesh aligned;                  // the suspect moved onto the reference (empty when it did not match)
@@ -99,7 +99,7 @@ struct InformedCheck {
   double ms = 0;
 };
 // Throws NotSemiregularError naming the reference when it has no level.
-InformedCheck check_informed(const Mesh& suspect, const Mesh& reference, const Settings& s,
+InformedMarksRead read_marks_informed(const Mesh& suspect, const Mesh& reference, const Settings& s,
                              Progress& progress = null_progress());
 
 // Fragile localisation against an attacked region: true positives are region vertices flagged invalid.

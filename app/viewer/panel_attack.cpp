@@ -21,19 +21,38 @@ CommitFields::Check within(const std::string& label, double lo, double hi, bool 
 CommitFields::Check finite(const std::string& label) {
   return [label](double v) { return std::isfinite(v) ? std::string() : label + " must be a finite number"; };
 }
+// A committed real or integer field of the attack (CommitFields: applied on Enter or leaving the field).
+bool real_field(CommitFields& f, const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
+  return f.field(label, v, false, c, help, step);
+}
+bool integer_field(CommitFields& f, const char* label, int* v, const CommitFields::Check& c, const char* help) {
+  double d = *v;
+  const bool changed = f.field(label, &d, true, c, help, 1);
+  if (changed) *v = static_cast<int>(d);
+  return changed;
+}
 }  // namespace
 
 void Viewer::draw_attack() {
+  draw_global_attacks();
+  ImGui::Separator();
+  draw_local_attacks();
+  ImGui::Separator();
+  draw_connectivity_attacks();
+  draw_apply_attack();
+  ImGui::Separator();
+  draw_history();
+}
+
+// The seed, reordering, similarity, noise, smoothing, quantisation and rounding.
+void Viewer::draw_global_attacks() {
   AttackOptions& a = attack_;
   CommitFields& f = attack_fields_;
   auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
-    return f.field(label, v, false, c, help, step);
+    return real_field(f, label, v, c, help, step);
   };
   auto integer = [&](const char* label, int* v, const CommitFields::Check& c, const char* help) {
-    double d = *v;
-    const bool changed = f.field(label, &d, true, c, help, 1);
-    if (changed) *v = static_cast<int>(d);
-    return changed;
+    return integer_field(f, label, v, c, help);
   };
   {
     double seed = static_cast<double>(a.seed);
@@ -74,7 +93,18 @@ void Viewer::draw_attack() {
   if (ImGui::Combo("quantize mode", &qm, "center\0bbox\0")) a.quantize_mode = qm ? QuantizeMode::kBBox : QuantizeMode::kCenter;
   integer("precision##attack", &a.precision, within("precision", 0, 17, false, "0 (none) or 1 to 17 digits"),
           "Round every coordinate to N significant digits (0: none)");
-  ImGui::Separator();
+}
+
+// Noise, a pull or a rotation inside a region around a centre vertex (Fig. 12).
+void Viewer::draw_local_attacks() {
+  AttackOptions& a = attack_;
+  CommitFields& f = attack_fields_;
+  auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
+    return real_field(f, label, v, c, help, step);
+  };
+  auto integer = [&](const char* label, int* v, const CommitFields::Check& c, const char* help) {
+    return integer_field(f, label, v, c, help);
+  };
   real("local noise", &a.local_noise, at_least("local noise", 0, "a number >= 0"), "Noise inside the region only (Fig. 12(b))", 0.0005);
   real("local pull", &a.local_pull, finite("local pull"), "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
   real("local rotate", &a.local_rotate, finite("local rotate"), "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
@@ -91,11 +121,25 @@ void Viewer::draw_attack() {
   ImGui::SameLine();
   if (button(picking_ ? "click..." : "Pick")) picking_ = !picking_;
   real("radius", &a.region.radius, at_least("radius", 0, "a number >= 0"), "Region radius in mesh units", 0.01);
-  ImGui::Separator();
+}
+
+// Crop, simplification, subdivision.
+void Viewer::draw_connectivity_attacks() {
+  AttackOptions& a = attack_;
+  CommitFields& f = attack_fields_;
+  auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
+    return real_field(f, label, v, c, help, step);
+  };
   real("crop", &a.crop, within("crop", 0, 1, true, "a fraction in [0, 1)"), "Remove this fraction of the bounding box along its longest axis", 0.05);
   real("simplify", &a.simplify, within("simplify", 0, 1, true, "a vertex ratio in [0, 1)"), "Quadric simplification to this vertex ratio", 0.05);
   int sub = a.subdivide == "midpoint" ? 1 : (a.subdivide == "loop" ? 2 : 0);
   if (ImGui::Combo("subdivide", &sub, "none\0midpoint\0loop\0")) a.subdivide = sub == 1 ? "midpoint" : (sub == 2 ? "loop" : "");
+}
+
+// Apply, or the reason it cannot be applied yet.
+void Viewer::draw_apply_attack() {
+  const AttackOptions& a = attack_;
+  const CommitFields& f = attack_fields_;
   const bool local = a.local_noise > 0 || a.local_pull != 0 || a.local_rotate != 0;
   std::string why;
   if (!f.errors().empty()) why = "fix " + f.errors().begin()->first.substr(0, f.errors().begin()->first.find("##")) + " first";
@@ -109,8 +153,6 @@ void Viewer::draw_attack() {
   tooltip("Attacks the watermarked mesh (or the original when nothing is embedded), then extracts and verifies");
   // Its own line, always drawn (one line, the whole reason in its tooltip), so a reason moves nothing.
   one_line(why.empty() ? "ready" : why, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-  ImGui::Separator();
-  draw_history();
 }
 
 }  // namespace hwm::app

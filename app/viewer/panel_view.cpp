@@ -6,6 +6,14 @@
 namespace hwm::app {
 
 void Viewer::draw_view() {
+  draw_versions_and_maps();
+  draw_shading();
+  draw_camera_controls();
+  draw_screenshot_controls();
+}
+
+// The versions shown, the map, its colormap and range.
+void Viewer::draw_versions_and_maps() {
   ImGui::Combo("left", &left_version_, kVersionNames, kVersionCount);
   ImGui::Checkbox("side by side", &side_by_side_);
   if (side_by_side_) ImGui::Combo("right", &right_version_, kVersionNames, kVersionCount);
@@ -38,6 +46,10 @@ void Viewer::draw_view() {
         }, "The value drawn with the colormap's last colour"))
       range_.hi = static_cast<float>(hi), range_dirty_ = true;
   }
+}
+
+// The light, the surface and background colours, flat shading, the wireframe and the colour bar.
+void Viewer::draw_shading() {
   int light = headlight_ ? 0 : 1;
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.35f);
   if (ImGui::Combo("light", &light, "headlight\0fixed\0")) headlight_ = light == 0;
@@ -52,6 +64,10 @@ void Viewer::draw_view() {
   ImGui::Checkbox("wireframe", &wireframe_);
   ImGui::SameLine();
   ImGui::Checkbox("colour bar", &colorbar_);
+}
+
+// Fit, save and load the camera, the presets.
+void Viewer::draw_camera_controls() {
   if (ImGui::Button("Fit")) fit_pending_ = true;
   ImGui::SameLine();
   if (ImGui::Button("Save camera")) {
@@ -77,6 +93,10 @@ void Viewer::draw_view() {
     if (ImGui::SmallButton(p)) view_preset(p);
   }
   tooltip("Camera presets: the mesh seen from the front (+z towards you), back, left, right, top or bottom, fitted");
+}
+
+// The screenshot's scale, transparency and file, and the UI scale.
+void Viewer::draw_screenshot_controls() {
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.35f);
   ImGui::SliderInt("scale##shot", &shot_scale_, 1, 4);
   tooltip("The screenshot is the 3D area as shown (both parts side by side, colour bars, labels), this many times its size on screen");

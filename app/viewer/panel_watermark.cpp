@@ -159,7 +159,7 @@ void Viewer::draw_fragile_settings() {
 void Viewer::draw_informed_and_metrics() {
   input_text("reference", &reference_path_, "The owner's semiregular mesh (the watermarked or the original file) for the informed extraction; empty: the watermarked mesh in memory (docs/informed.md)");
   ImGui::BeginDisabled(runner_.busy() || !versions_[left_version_].mesh);
-  if (ImGui::Button("Extract with reference")) check_informed_job(left_version_);
+  if (ImGui::Button("Extract with reference")) extract_informed_job(left_version_);
   tooltip("Aligns the mesh shown on the left (any connectivity: decimated, remeshed, cut) to the reference, resamples it and reads the robust mark; shows the reference with the distance and erased maps beside the aligned suspect");
   ImGui::EndDisabled();
   ImGui::Checkbox("MSDM / MSDM2", &perceptual_);
@@ -207,7 +207,7 @@ void Viewer::draw_actions() {
   ImGui::SameLine();
   // Reading needs no room for a payload: only a semiregular mesh, accepted fields and no running job.
   ImGui::BeginDisabled(runner_.busy() || !fields_.errors().empty() || !loaded_ || !loaded_->semiregular);
-  if (button("Extract / verify")) check(left_version_);
+  if (button("Extract / verify")) extract_job(left_version_);
   tooltip("Extracts the robust and high-capacity marks and verifies the fragile mark of the mesh shown on the left");
   ImGui::EndDisabled();
   // Its own line, always: a reason appearing moves nothing.

@@ -59,7 +59,7 @@ enum VersionId { kOriginal = 0, kWatermarked = 1, kAttacked = 2, kReference = 3,
 struct Version {
   std::optional<Mesh> mesh;
   std::map<std::string, std::vector<float>> fields;
-  std::optional<Checked> check;
+  std::optional<MarksRead> check;
   std::vector<std::uint8_t> region;
   std::string description;
   int generation = 0;  // bumped when the mesh changes, so renderers re-upload
@@ -116,11 +116,11 @@ class Viewer {
 
   void attack();
 
-  void check(int version);
+  void extract_job(int version);
 
   // Informed extraction of the mesh shown on the left against the reference file, or against the watermarked
   // mesh when no file is named; the reference and the aligned suspect become the last two versions.
-  void check_informed_job(int version);
+  void extract_informed_job(int version);
 
   void draw_informed();
 
@@ -262,6 +262,11 @@ class Viewer {
   void draw_informed_and_metrics();
 
   void draw_attack();
+  // The Attack panel's sections (panel_attack.cpp).
+  void draw_global_attacks();
+  void draw_local_attacks();
+  void draw_connectivity_attacks();
+  void draw_apply_attack();
 
   // ---------------------------------------------------------------- history (viewer_history.cpp)
   // The attack history: each applied attack is kept; one is shown as "attacked", another may be compared
@@ -282,6 +287,11 @@ class Viewer {
   static json settings_key(const Settings& s);
 
   void draw_view();
+  // The View panel's sections (panel_view.cpp).
+  void draw_versions_and_maps();
+  void draw_shading();
+  void draw_camera_controls();
+  void draw_screenshot_controls();
 
   void draw_check(const Version& v);
 
@@ -330,7 +340,7 @@ class Viewer {
   std::vector<Settings> undo_, redo_;
   Settings settings_seen_;  // the settings as of the last frame (what an undo step goes back to)
   json settings_seen_key_;
-  std::optional<InformedCheck> informed_;
+  std::optional<InformedMarksRead> informed_;
   std::string reference_path_;
   Slot slots_[2];
   std::optional<EmbedReport> report_;

@@ -87,7 +87,7 @@ void Viewer::embed() {
     p.phase("embedding");
     auto e = std::make_shared<Embedded>(embed_mesh(original, s, p));
     p.phase("extracting");
-    auto c = std::make_shared<Checked>(check_mesh(e->mesh, s, p));
+    auto c = std::make_shared<MarksRead>(read_marks(e->mesh, s, p));
     p.phase("measuring");
     auto d = std::make_shared<Distortion>(measure_distortion(original, e->mesh, perceptual, p));
     return [this, e, c, d] {
@@ -140,13 +140,13 @@ void Viewer::attack() {
     p.phase("measuring");
     auto d = std::make_shared<Distortion>(measure_distortion(mesh, r->mesh, perceptual, p));
     p.phase("extracting");
-    std::shared_ptr<Checked> c;
+    std::shared_ptr<MarksRead> c;
     std::string lost;
     if (marked) {
       // The attacked mesh is shown whatever its reading: a mesh the marks cannot be read from (no longer
       // semiregular, or the fragile steps cannot be derived from its geometry) says why, and loses nothing.
       try {
-        c = std::make_shared<Checked>(check_mesh(r->mesh, s, p));
+        c = std::make_shared<MarksRead>(read_marks(r->mesh, s, p));
       } catch (const Cancelled&) {
         throw;
       } catch (const Error& e) {
@@ -179,7 +179,7 @@ void Viewer::attack() {
   });
 }
 
-void Viewer::check(int version) {
+void Viewer::extract_job(int version) {
   if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to check");
   const Mesh mesh = *versions_[version].mesh;
   Settings s = settings_;
@@ -187,7 +187,7 @@ void Viewer::check(int version) {
   if (levels_auto_) s.params.max_levels = -1;
   runner_.start("extract", [this, mesh, s, version](Progress& p) -> JobRunner::Commit {
     p.phase("extracting");
-    auto c = std::make_shared<Checked>(check_mesh(mesh, s, p));
+    auto c = std::make_shared<MarksRead>(read_marks(mesh, s, p));
     return [this, c, version] {
       versions_[version].check = *c;
       versions_[version].fields["authentication"] = c->invalid;
@@ -199,7 +199,7 @@ void Viewer::check(int version) {
   });
 }
 
-void Viewer::check_informed_job(int version) {
+void Viewer::extract_informed_job(int version) {
   if (!versions_[version].mesh) return log_error(std::string("no ") + kVersionNames[version] + " mesh to read");
   if (reference_path_.empty() && !versions_[kWatermarked].mesh)
     return log_error("name a reference file (the owner's semiregular mesh) or embed first");
@@ -211,7 +211,7 @@ void Viewer::check_informed_job(int version) {
     ReadOptions ro;
     ro.primitive_filter = has_semiregular_levels;
     auto reference = std::make_shared<Mesh>(path.empty() ? *in_memory : read_mesh(path, ro));
-    auto c = std::make_shared<InformedCheck>(check_informed(suspect, *reference, s, p));
+    auto c = std::make_shared<InformedMarksRead>(read_marks_informed(suspect, *reference, s, p));
     return [this, c, reference, path] {
       informed_ = *c;
       const InformedExtraction& x = c->extraction;

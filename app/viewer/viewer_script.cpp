@@ -51,10 +51,10 @@ bool Viewer::script_work_action(const json& a, const std::string& act) {
   } else if (act == "embed") {
     embed();
   } else if (act == "extract") {
-    check(left_version_);
+    extract_job(left_version_);
   } else if (act == "extract_reference") {
     reference_path_ = a.value("reference", std::string());
-    check_informed_job(a.contains("version") ? version_index(a["version"]) : left_version_);
+    extract_informed_job(a.contains("version") ? version_index(a["version"]) : left_version_);
   } else if (act == "attack") {
     attack_ = cli::attack_from_json(a.at("attack"), "script");
     attack_fields_.reset();

@@ -1,8 +1,8 @@
 // What the glTF sources of watermark/io share: the model as read (GltfFile) and the accessor helpers.
 // gltf_accessors.cpp holds the helpers, gltf_io.cpp reads (tinygltf, Draco decoding, the choice of the
-// primitives), gltf_write.cpp writes back (the JSON patch, Draco encoding, compaction, a new file),
-// gltf_look.cpp carries a file's look (attributes onto a remesh, the base colour per vertex). tinygltf's
-// header stays inside these four files.
+// primitives), gltf_write.cpp writes back (positions, Draco encoding, a new file), gltf_patch.cpp patches the
+// file's own JSON, gltf_look.cpp carries a file's look (attributes onto a remesh, the base colour per vertex).
+// tinygltf's header stays inside these five files.
 #pragma once
 
 #include <memory>

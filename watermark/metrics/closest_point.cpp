@@ -309,9 +309,27 @@ void TriangleBvh::scan_cell(long long x, long long y, long long z, const Vec3& p
   }
 }
 
-void TriangleBvh::build_grid() {
+// The fine cells of a triangle's box, for a, b, c its corners from the grid origin.
+void TriangleBvh::cell_box(const Vec3& a, const Vec3& b, const Vec3& c, long long* lo, long long* hi) const {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
+    hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
+  }
+}
+
+// A grid only pays where triangles are of similar sizes: a few huge ones (a vertex thrown 1e9 away) would
+// cover millions of cells each, and push the rest of the surface into a handful of crowded cells, and every
+// query would then read thousands of triangles. Such a mesh gets the hierarchy alone (the same answers).
+void TriangleBvh::drop_grid() {
+  block_of_.clear(), block_of_.shrink_to_fit();
+  frame_.clear(), frame_.shrink_to_fit();
+  inv_cell_ = 0;
+}
+
+// The grid's cell from the mean edge length, bounded so that the coarse grid stays within a few cells per
+// triangle whatever the shape; the origin, the dimensions; 0 when the mesh's extent is not finite.
+double TriangleBvh::size_grid() {
   const int n = num_triangles();
-  if (n == 0 || has_grid()) return;
   double edges = 0;
   for (int t = 0; t < n; ++t)
     edges += norm(tri_[3 * t + 1] - tri_[3 * t]) + norm(tri_[3 * t + 2] - tri_[3 * t + 1]) + norm(tri_[3 * t] - tri_[3 * t + 2]);
@@ -320,8 +338,7 @@ void TriangleBvh::build_grid() {
   for (int k = 0; k < 3; ++k) ext[k] = box.max[k] - box.min[k];
   const double largest = std::max({ext[0], ext[1], ext[2]});
   double cell = kGridCellScale * edges / (3.0 * n);
-  if (!std::isfinite(largest) || !std::isfinite(cell)) return;
-  // Bounded so that the coarse grid stays within a few cells per triangle whatever the shape.
+  if (!std::isfinite(largest) || !std::isfinite(cell)) return 0;
   cell = std::max({cell, largest / 65536, 1e-300});
   auto coarse_cells = [&](double s) {
     double c = 1;
@@ -338,26 +355,14 @@ void TriangleBvh::build_grid() {
   frame_.assign(16 * static_cast<size_t>(n), 0.0f);
   frame_scale_ = ext[0] + ext[1] + ext[2];
   block_of_.assign(static_cast<size_t>(block_dims_[0] * block_dims_[1] * block_dims_[2]), -1);
-  // The fine cells of a triangle's box, for a, b, c its corners from the grid origin.
-  auto cell_box = [&](const Vec3& a, const Vec3& b, const Vec3& c, long long* lo, long long* hi) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::clamp(static_cast<long long>(std::floor(std::min({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
-      hi[k] = std::clamp(static_cast<long long>(std::floor(std::max({a[k], b[k], c[k]}) * inv_cell_)), 0LL, dims_[k] - 1);
-    }
-  };
-  // Three passes over the triangles (in Morton order, so spatially coherent): the first numbers the blocks
-  // their boxes reach in the order they are first reached, the second counts each fine cell's triangles,
-  // the third files them, in slot order within a cell.
-  // A grid only pays where triangles are of similar sizes: a few huge ones (a vertex thrown 1e9 away) would
-  // cover millions of cells each, and push the rest of the surface into a handful of crowded cells, and every
-  // query would then read thousands of triangles. Such a mesh gets the hierarchy alone (the same answers):
-  // the first pass gives up as soon as the boxes have covered more cells than the bound allows (before the
-  // box that passes it is walked), the second when a cell would hold too many triangles.
-  auto no_grid = [&] {
-    block_of_.clear(), block_of_.shrink_to_fit();
-    frame_.clear(), frame_.shrink_to_fit();
-    inv_cell_ = 0;
-  };
+  return cell;
+}
+
+// The first pass (in Morton order, so spatially coherent): the blocks the triangles' boxes reach numbered in the
+// order they are first reached. Gives up (-1) as soon as the boxes have covered more cells than the bound
+// allows, before the box that passes it is walked.
+int TriangleBvh::number_blocks() {
+  const int n = num_triangles();
   const double max_box_cells = kGridMaxBoxCellsPerTriangle * n + 4096;
   double box_cells = 0;
   int blocks = 0;
@@ -365,7 +370,7 @@ void TriangleBvh::build_grid() {
     long long lo[3], hi[3];
     cell_box(tri_[3 * t] - grid_origin_, tri_[3 * t + 1] - grid_origin_, tri_[3 * t + 2] - grid_origin_, lo, hi);
     box_cells += static_cast<double>(hi[0] - lo[0] + 1) * static_cast<double>(hi[1] - lo[1] + 1) * static_cast<double>(hi[2] - lo[2] + 1);
-    if (box_cells > max_box_cells) return no_grid();
+    if (box_cells > max_box_cells) return -1;
     for (long long z = lo[2] >> kBlockBits; z <= hi[2] >> kBlockBits; ++z)
       for (long long y = lo[1] >> kBlockBits; y <= hi[1] >> kBlockBits; ++y)
         for (long long x = lo[0] >> kBlockBits; x <= hi[0] >> kBlockBits; ++x) {
@@ -373,11 +378,44 @@ void TriangleBvh::build_grid() {
           if (block < 0) block = blocks++;
         }
   }
+  return blocks;
+}
+
+// Triangle t's frame, column by column (x, y, z, offset) over the rows: the plane, then the three edge lines
+// negated, so that row . (q, -1) is the height for the first and the outside distance for the others. A
+// degenerate triangle keeps the zero frame: bound 0, computed exactly.
+void TriangleBvh::set_frame(int t, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& nrm, double area2) {
+  float* f = &frame_[16 * static_cast<size_t>(t)];
+  const Vec3 un = nrm / area2;
+  f[0] = static_cast<float>(un.x), f[4] = static_cast<float>(un.y), f[8] = static_cast<float>(un.z);
+  f[12] = static_cast<float>(dot(un, a));
+  const Vec3* v[3] = {&a, &b, &c};
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e = *v[(i + 1) % 3] - *v[i];
+    const double len = norm(e);
+    if (!(len > 0)) continue;
+    const Vec3 m = cross(un, e) / len;  // in the plane, pointing into the triangle
+    f[1 + i] = static_cast<float>(-m.x), f[5 + i] = static_cast<float>(-m.y), f[9 + i] = static_cast<float>(-m.z);
+    f[13 + i] = static_cast<float>(-dot(m, *v[i]));
+  }
+}
+
+// Three passes over the triangles (in Morton order, so spatially coherent): the first numbers the blocks their
+// boxes reach in the order they are first reached, the second counts each fine cell's triangles (and sets the
+// frames), the third files them, in slot order within a cell, only in the cells the triangle's plane crosses
+// (with a wide margin against rounding). The second gives up when a cell would hold too many triangles.
+void TriangleBvh::build_grid() {
+  const int n = num_triangles();
+  if (n == 0 || has_grid()) return;
+  const double cell = size_grid();
+  if (!(cell > 0)) return;
+  const int blocks = number_blocks();
+  if (blocks < 0) return drop_grid();
   std::vector<unsigned> start(static_cast<size_t>(blocks) * kBlockCells + 1, 0);
   std::vector<int> tris;
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
-      if (*std::max_element(start.begin(), start.end()) > kGridMaxCellTriangles) return no_grid();
+      if (*std::max_element(start.begin(), start.end()) > kGridMaxCellTriangles) return drop_grid();
       for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
       tris.resize(start.back());
     }
@@ -389,35 +427,15 @@ void TriangleBvh::build_grid() {
       cell_box(a, b, c, lo, hi);
       const Vec3 nrm = cross(b - a, c - a);
       const double area2 = norm(nrm);
-      if (pass == 0 && area2 > 0) {  // a degenerate triangle keeps the zero frame: bound 0, computed exactly
-        // Column by column (x, y, z, offset) over the rows: the plane, then the three edge lines negated,
-        // so that row . (q, -1) is the height for the first and the outside distance for the others.
-        float* f = &frame_[16 * static_cast<size_t>(t)];
-        const Vec3 un = nrm / area2;
-        f[0] = static_cast<float>(un.x), f[4] = static_cast<float>(un.y), f[8] = static_cast<float>(un.z);
-        f[12] = static_cast<float>(dot(un, a));
-        const Vec3* v[3] = {&a, &b, &c};
-        for (int i = 0; i < 3; ++i) {
-          const Vec3 e = *v[(i + 1) % 3] - *v[i];
-          const double len = norm(e);
-          if (!(len > 0)) continue;
-          const Vec3 m = cross(un, e) / len;  // in the plane, pointing into the triangle
-          f[1 + i] = static_cast<float>(-m.x), f[5 + i] = static_cast<float>(-m.y), f[9 + i] = static_cast<float>(-m.z);
-          f[13 + i] = static_cast<float>(-dot(m, *v[i]));
-        }
-      }
-      // Only the cells the triangle's plane crosses (with a wide margin against rounding).
+      if (pass == 0 && area2 > 0) set_frame(t, a, b, c, nrm, area2);
       const double reach = 0.5 * cell * (std::fabs(nrm.x) + std::fabs(nrm.y) + std::fabs(nrm.z)) * (1 + 1e-6);
       for (long long z = lo[2]; z <= hi[2]; ++z)
         for (long long y = lo[1]; y <= hi[1]; ++y)
           for (long long x = lo[0]; x <= hi[0]; ++x) {
             const Vec3 centre{(x + 0.5) * cell, (y + 0.5) * cell, (z + 0.5) * cell};
             if (!(std::fabs(dot(nrm, centre - a)) <= reach)) continue;
-            if (pass == 0) {
-              ++start[fine_cell(x, y, z) + 1];
-            } else {
-              tris[fill[fine_cell(x, y, z)]++] = t;
-            }
+            if (pass == 0) ++start[fine_cell(x, y, z) + 1];
+            else tris[fill[fine_cell(x, y, z)]++] = t;
           }
     }
   }

@@ -66,6 +66,12 @@ class TriangleBvh {
   void build_hierarchy(std::vector<Vec3> tri, std::vector<int> face);
   void build(int node, int begin, int end, std::vector<Vec3>& centroid, std::vector<int>& order);
   void build_grid();
+  // build_grid's steps (closest_point.cpp).
+  double size_grid();
+  int number_blocks();
+  void set_frame(int t, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& nrm, double area2);
+  void cell_box(const Vec3& a, const Vec3& b, const Vec3& c, long long* lo, long long* hi) const;
+  void drop_grid();
   const TriangleBvh& tree() const;  // the hierarchy: this one, or with kGrid one built on first use
   std::vector<Node> nodes_;
   // Triangles by slot: leaf order of the hierarchy, or Morton order with kGrid.

@@ -275,7 +275,7 @@ class Embedding {
   std::vector<Vec3> original_;  // level 0 as analysed
   int hc_level_ = -1;
   std::optional<RobustPlan> robust_plan_;
-  LevelOneStars level1_stars_;  // the fragile check's face lists, for the marker's measurement of level 1
+  LevelOneFaceLists level1_stars_;  // the fragile check's face lists, for the marker's measurement of level 1
   std::unique_ptr<LevelMarker> robust_, hc_, fragile_;
 };
 

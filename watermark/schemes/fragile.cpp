@@ -60,7 +60,7 @@ class FragileReader {
   }
 
   void read(int precision) {
-    const FragileSteps chosen = steps_for(sc_, o_, precision);
+    const FragileSteps chosen = resolve_steps(sc_, o_, precision);
     v_.steps_source = o_.steps ? "parameters" : (chosen.tolerant() ? "derived" : chosen.storage);
     if (!chosen.tolerant()) {
       count_paper(chosen, &valid_);
@@ -126,7 +126,7 @@ class FragileReader {
   // cannot re-roll a local edit's cells into validity.
   void read_tolerant(const FragileSteps& chosen) {
     const Tables t = make_tables(keys_, M_, chosen);
-    const Pattern p = residue_pattern(M_);
+    const ResiduePattern p = residue_pattern(M_);
     Lattice l{chosen, chosen.lattice_step * sc_.unit, chosen.rho * sc_.unit, 0};
     l.best = count_lattice(t, p, M_, l.steps, l.cell0, l.dis, edges_, INFINITY, l.cell0, &valid_);
     v_.candidates = 1;
@@ -162,7 +162,7 @@ class FragileReader {
   // within 1% of the best sample count (at most 8, the best first) that read at least half of the sample are
   // read on all edges, and the one reading the most (the nearest to the derived one on a tie) is kept if it
   // reads clearly more than the derived one.
-  void search_class(const Tables& t, const Pattern& p, Lattice& l) {
+  void search_class(const Tables& t, const ResiduePattern& p, Lattice& l) {
     std::vector<EdgeView> sample;
     const int stride = std::max(1, ne_ / 4096);
     for (int e = 0; e < ne_; e += stride) sample.push_back(edges_[e]);
@@ -205,7 +205,7 @@ class FragileReader {
 
   // The scale of the cell, 1 unless another reads clearly more edges. A few failing edges (a local edit that
   // also moved the median a little) get only the fine stage around 1, with a smaller margin.
-  double search_scale(const Tables& t, const Pattern& p, Lattice& l) {
+  double search_scale(const Tables& t, const ResiduePattern& p, Lattice& l) {
     const bool wide = l.best < ne_ - std::max(1, ne_ / 50);
     const int margin = wide ? std::max(10, ne_ / 100) : std::max(4, ne_ / 2000);
     if (l.best >= ne_) return 1;

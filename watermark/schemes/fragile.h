@@ -78,7 +78,7 @@ struct FragileOptions {
 // The level-1 faces of each vertex in increasing order (compressed rows), which the local lengths merge per
 // edge. They depend on the connectivity only, so fragile_steps can leave them for make_fragile_marker
 // (embed_watermarks measures level 1 before and after marking).
-struct LevelOneStars {
+struct LevelOneFaceLists {
   std::vector<int> first, star;
 };
 
@@ -90,13 +90,13 @@ double median_length(const std::vector<double>& values);
 // The steps for `h`: the saved ones, the paper's, or derived from the tolerance. `precision` (significant
 // digits of the output, 0 exact) adds its rounding to Dis at embedding. `stars`, when given, receives the
 // face lists it measured with (left empty when the steps need no measurement).
-FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision = 0, LevelOneStars* stars = nullptr);
+FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision = 0, LevelOneFaceLists* stars = nullptr);
 
 // The marker, with the steps fragile_steps(h, o, precision) gives written to `steps` (embed_watermarks reports
 // them), both from one measurement of level 1; embed_watermarks makes it once level 1 is final. `stars`, when
 // given and not empty, are fragile_steps' face lists of this hierarchy.
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 int precision, FragileSteps& steps, const LevelOneStars* stars = nullptr);
+                                                 int precision, FragileSteps& steps, const LevelOneFaceLists* stars = nullptr);
 
 // Edges of a fragile marker whose codeword could not keep the whole tolerance (0 on every shared mesh).
 int fragile_unguaranteed_edges(const LevelMarker& marker);

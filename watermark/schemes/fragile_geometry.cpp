@@ -110,10 +110,10 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c) {
 
 // Each vertex's faces in increasing order (compressed rows), so that the faces around an edge's two ends
 // are a merge of two sorted lists, summed in increasing face order.
-LevelOneStars level_one_stars(const Hierarchy& h) {
+LevelOneFaceLists level_one_stars(const Hierarchy& h) {
   const Level& l = h.levels[1];
   const size_t nv = l.points.size();
-  LevelOneStars s;
+  LevelOneFaceLists s;
   s.first.assign(nv + 1, 0);
   s.star.resize(3 * l.faces.size());
   for (const Tri& t : l.faces)
@@ -135,7 +135,7 @@ double face_perimeter(const Level& l, const Tri& t) {
 // `perimeters`, when given, receives each level-1 face's perimeter (as local_frame computes it); `stars`,
 // when given, are level_one_stars(h).
 std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perimeters,
-                                  const LevelOneStars* stars) {
+                                  const LevelOneFaceLists* stars) {
   const Level& l = h.levels[1];
   const DetailLevel& d = h.details[1];
   const size_t ne = d.edges.size();
@@ -144,7 +144,7 @@ std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perim
   tbb::parallel_for(tbb::blocked_range<size_t>(0, l.faces.size(), 8192), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t f = r.begin(); f < r.end(); ++f) perimeter[f] = face_perimeter(l, l.faces[f]);
   });
-  LevelOneStars built;
+  LevelOneFaceLists built;
   if (!stars) {
     built = level_one_stars(h);
     stars = &built;
@@ -221,8 +221,8 @@ LocalFrame local_frame(const Hierarchy& h, int e, const std::vector<double>* per
   return fr;
 }
 
-Pattern residue_pattern(int M) {
-  Pattern best;
+ResiduePattern residue_pattern(int M) {
+  ResiduePattern best;
   double best_len = -1;
   const long long lim = std::min<long long>(16, M - 1);
   for (long long a = 1; a <= lim; ++a)
@@ -248,7 +248,7 @@ Pattern residue_pattern(int M) {
   return best;
 }
 
-int residue(const Pattern& p, int M, long long i, long long j, long long k) {
+int residue(const ResiduePattern& p, int M, long long i, long long j, long long k) {
   const long long r = (i + p.a * j + p.b * k) % M;
   return static_cast<int>(r < 0 ? r + M : r);
 }
@@ -259,7 +259,7 @@ std::array<double, 3> local_coordinates(const LocalFrame& f, const Vec3& c) {
 }
 
 // The paper's scheme: theta's symbol must equal r's, both with the dithers of value range `range`.
-Reading read_paper(const Tables& t, double theta, double ratio, long long range) {
+SymbolReading read_paper(const Tables& t, double theta, double ratio, long long range) {
   ScalarCosta qt = t.theta, qr = t.r;
   qt.dither = t.dither_theta[table_entry(t.scramble_theta, range)];
   qr.dither = t.dither_r[table_entry(t.scramble_r, range)];
@@ -273,7 +273,7 @@ Reading read_paper(const Tables& t, double theta, double ratio, long long range)
 // of |c|, so v is at most kSafety (2 + |u| cell turn) Dis from u, Euclidean. `cell_turn` is the cell times
 // the frame's turn (LocalFrame::turn); where the bound reaches half a cell (the codeword of an unguaranteed
 // edge, |c| turn > kTurnBudget), the whole cell reads as before.
-Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<double, 3>& v,
+SymbolReading read_lattice(const Tables& t, const ResiduePattern& p, int M, const std::array<double, 3>& v,
                      long long range, double cell_turn) {
   const int entry = table_entry(t.scramble_theta, range);
   long long idx[3];

@@ -72,7 +72,7 @@ EdgeFrame frame(const Hierarchy& h, int e, const Vec3& c);
 
 // Each vertex's faces in increasing order (compressed rows), so that the faces around an edge's two ends
 // are a merge of two sorted lists, summed in increasing face order.
-LevelOneStars level_one_stars(const Hierarchy& h);
+LevelOneFaceLists level_one_stars(const Hierarchy& h);
 
 double face_perimeter(const Level& l, const Tri& t);
 
@@ -81,7 +81,7 @@ double face_perimeter(const Level& l, const Tri& t);
 // `perimeters`, when given, receives each level-1 face's perimeter (as local_frame computes it); `stars`,
 // when given, are level_one_stars(h).
 std::vector<double> local_lengths(const Hierarchy& h, std::vector<double>* perimeters = nullptr,
-                                  const LevelOneStars* stars = nullptr);
+                                  const LevelOneFaceLists* stars = nullptr);
 
 // Tolerant scheme: an orthonormal frame of edge k from level-1 points and the faces' winding only (the mark
 // moves neither, reordering and similarities keep both): t along e as the larger incident face winds it, n
@@ -99,24 +99,24 @@ LocalFrame local_frame(const Hierarchy& h, int e, const std::vector<double>* per
 // The lattice residue pattern: codeword (i, j, k) carries residue (i + a j + b k) mod M, with a and b chosen
 // so that the codewords of one residue are spread as evenly as the integer lattice allows (the longest
 // shortest vector among 1 <= a, b <= 16).
-struct Pattern {
+struct ResiduePattern {
   long long a = 1, b = 1;
 };
 
-Pattern residue_pattern(int M);
+ResiduePattern residue_pattern(int M);
 
-int residue(const Pattern& p, int M, long long i, long long j, long long k);
+int residue(const ResiduePattern& p, int M, long long i, long long j, long long k);
 
 // Coordinates of c in the local frame.
 std::array<double, 3> local_coordinates(const LocalFrame& f, const Vec3& c);
 
-struct Reading {
+struct SymbolReading {
   bool valid = false;
   int symbol = -1;
 };
 
 // The paper's scheme: theta's symbol must equal r's, both with the dithers of value range `range`.
-Reading read_paper(const Tables& t, double theta, double ratio, long long range);
+SymbolReading read_paper(const Tables& t, double theta, double ratio, long long range);
 
 // Dis in cells: the lattice step is kCellPerDis Dis (lattice_steps).
 constexpr double kDisPerCell = 1.0 / kCellPerDis;
@@ -127,7 +127,7 @@ constexpr double kDisPerCell = 1.0 / kCellPerDis;
 // of |c|, so v is at most kSafety (2 + |u| cell turn) Dis from u, Euclidean. `cell_turn` is the cell times
 // the frame's turn (LocalFrame::turn); where the bound reaches half a cell (the codeword of an unguaranteed
 // edge, |c| turn > kTurnBudget), the whole cell reads as before.
-Reading read_lattice(const Tables& t, const Pattern& p, int M, const std::array<double, 3>& v,
+SymbolReading read_lattice(const Tables& t, const ResiduePattern& p, int M, const std::array<double, 3>& v,
                      long long range, double cell_turn);
 
 // Sizes of level 1 that the mark does not change: the median local length (the lattice's unit), the RMS
@@ -182,11 +182,11 @@ struct EdgeView {
 // Valid edges under tolerant steps `s` with the cell `cell` (mesh units); `limit` skips edges more than that
 // many cells of `limit_cell` from the origin (the coarse passes of the scale search use a fixed subset);
 // `valid` receives the per-edge result.
-int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& s, double cell, double dis,
+int count_lattice(const Tables& t, const ResiduePattern& p, int M, const FragileSteps& s, double cell, double dis,
                   const std::vector<EdgeView>& edges, double limit, double limit_cell,
                   std::vector<std::uint8_t>* valid, bool strict = false);
 
 // fragile_steps for level-1 sizes already measured.
-FragileSteps steps_for(const LevelOneScale& sc, const FragileOptions& o, int precision);
+FragileSteps resolve_steps(const LevelOneScale& sc, const FragileOptions& o, int precision);
 
 }  // namespace hwm::fragile_detail

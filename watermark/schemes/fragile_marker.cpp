@@ -35,7 +35,7 @@ struct RowSolver {
   int M = 1, period = 1, step_j = 0;
   std::vector<int> first_t;  // by (want - r0) mod M: the least t >= 0, or -1
   RowSolver() = default;
-  RowSolver(const Pattern& p, int symbols) : M(symbols), first_t(symbols, -1) {
+  RowSolver(const ResiduePattern& p, int symbols) : M(symbols), first_t(symbols, -1) {
     const int s = static_cast<int>(((p.b % M) + M) % M);
     step_j = static_cast<int>(((p.a % M) + M) % M);
     const int g = std::gcd(s, M);
@@ -47,6 +47,96 @@ struct RowSolver {
   }
   int first(int r0, int want) const { return first_t[want >= r0 ? want - r0 : want - r0 + M]; }
   int next_row(int r0) const { return r0 + step_j >= M ? r0 + step_j - M : r0 + step_j; }
+};
+
+// The search for an edge's codeword on the tolerant lattice: v the WCV in cells of the edge's frame, `base` the
+// cell it falls in, `want` the residue its symbol needs. The nearest admissible codeword (its norm within the
+// turn budget) and the nearest of any are kept, the first of equally near ones in the scan's order.
+struct LatticeSearch {
+  const ResiduePattern& pattern;
+  const RowSolver& row;
+  int M;
+  double cell, turn;  // the cell's size and the frame's turn per unit length
+  std::array<double, 3> v;
+  const std::array<double, 3>& dith;
+  int want;
+  long long base[3];
+  double best = INFINITY, best_any = INFINITY;
+  std::array<double, 3> pick{}, pick_any{};
+
+  double distance2(const std::array<double, 3>& u) const {
+    return (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
+  }
+  bool admissible(const std::array<double, 3>& u) const {
+    const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell;
+    return cn * turn <= kTurnBudget;
+  }
+
+  // The box of the given radius is scanned in a fixed order. Two prunings leave the choice as a full scan
+  // makes it. A row is skipped when its distance so far exceeds `bound`, the distance of an admissible
+  // codeword known beforehand, or reaches the best found so far (a sum of squares never falls below its
+  // partial sums, in floating point too). Along a row the residue steps by b mod M, so the cells carrying the
+  // wanted residue are found by solving the congruence.
+  void scan(long long radius, double bound) {
+    for (long long di = -radius; di <= radius; ++di) {
+      const long long i = base[0] + di;
+      const double dx = i + dith[0] - v[0], dx2 = dx * dx;
+      if (dx2 > bound || dx2 >= best) continue;
+      int r0 = residue(pattern, M, i, base[1] - radius, base[2] - radius);
+      for (long long dj = -radius; dj <= radius; ++dj, r0 = row.next_row(r0)) {
+        const long long j = base[1] + dj;
+        const double dy = j + dith[1] - v[1], dxy2 = dx2 + dy * dy;
+        if (dxy2 > bound || dxy2 >= best) continue;
+        const int t0 = row.first(r0, want);
+        if (t0 < 0) continue;
+        for (long long t = t0; t <= 2 * radius; t += row.period) {
+          const long long k = base[2] - radius + t;
+          const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
+          const double d2 = distance2(u);
+          if (d2 < best_any) {
+            best_any = d2;
+            pick_any = u;
+          }
+          if (d2 < best && admissible(u)) {
+            best = d2;
+            pick = u;
+          }
+        }
+      }
+    }
+  }
+
+  // The nearest admissible codeword of the box of radius 1 or 2, the first of equally near ones in the scan's
+  // (lexicographic) order: the scan's pick there (its prunings never drop a nearer codeword). The cells
+  // carrying the wanted residue (`cells`, offsets from the base cell) are looked up, not scanned.
+  void nearest_in_box(int radius, const std::array<int, 3>* cells, int count) {
+    best = INFINITY;
+    for (int c = 0; c < count; ++c) {
+      const std::array<int, 3>& o = cells[c];
+      if (std::abs(o[0]) > radius || std::abs(o[1]) > radius || std::abs(o[2]) > radius) continue;
+      const long long i = base[0] + o[0], j = base[1] + o[1], k = base[2] + o[2];
+      const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
+      const double d2 = distance2(u);
+      if (d2 < best && admissible(u)) {
+        best = d2;
+        pick = u;
+      }
+    }
+  }
+
+  // A lower bound on the squared distance of every codeword outside the box of radius `reach` - 1. Outside
+  // the box of radius R some coordinate is R + 1 cells from the base cell, whose centre is within half a cell
+  // of v: at least R + 1 - f_c away, f_c that coordinate's offset from the base cell's centre. Coordinates
+  // beyond 2^20 cells (`near` false) get no bound.
+  double outside(double reach, bool near) const {
+    if (!near) return -HUGE_VAL;
+    double lo = INFINITY;
+    for (int k = 0; k < 3; ++k) {
+      const double g = reach - std::abs(static_cast<double>(base[k]) + dith[k] - v[k]);
+      lo = std::min(lo, g * g);
+    }
+    return lo - 1e-6;
+  }
 };
 
 class FragileMarker : public LevelMarker {
@@ -87,7 +177,7 @@ class FragileMarker : public LevelMarker {
     const std::vector<double>* perimeters = perimeters_.empty() ? nullptr : &perimeters_;
     // Each edge's new WCV depends on level-1 points and its own WCV only, so the edges are worked out and set
     // in parallel, and their moves listed in edge order afterwards (the same result for any thread count).
-    std::vector<Target> target(ne);
+    std::vector<EdgeMove> target(ne);
     const Hierarchy& ch = h;
     tbb::parallel_for(tbb::blocked_range<int>(0, ne, 2048), [&](const tbb::blocked_range<int>& r) {
       for (int e = r.begin(); e < r.end(); ++e) {
@@ -97,7 +187,7 @@ class FragileMarker : public LevelMarker {
     });
     tbb::parallel_for(tbb::blocked_range<int>(0, ne, 4096), [&](const tbb::blocked_range<int>& r) {
       for (int e = r.begin(); e < r.end(); ++e) {
-        Target& t = target[e];
+        EdgeMove& t = target[e];
         if (!t.apply) continue;
         const Vec3 move = t.wcv - h.details[1].wcv[e];
         h.set_wcv(1, e, t.wcv);
@@ -126,7 +216,7 @@ class FragileMarker : public LevelMarker {
   // The embedded symbol must come back, valid, from the point as the file will hold it.
   bool keeps(const Hierarchy& h, int e, const Vec3& p) const override {
     const Vec3 c = wcv_for(h, 1, e, p);
-    Reading r;
+    SymbolReading r;
     if (steps_.tolerant()) {
       // The frame again, from level 1's points, which are final and unchanged since embed() (keeping the
       // frames of every edge would take about 80 bytes per input vertex).
@@ -153,14 +243,14 @@ class FragileMarker : public LevelMarker {
  private:
   // What embedding does to one edge: its new WCV (unless nothing could be embedded there) and whether the
   // codeword's margin is not guaranteed.
-  struct Target {
+  struct EdgeMove {
     Vec3 wcv{};
     bool apply = false, unguaranteed = false;
     // Local coordinates of 2^20 cells or more, or no codeword found: reads_back_exactly() makes no promise.
     bool far = false;
   };
   // Eqs. (4) to (6): theta to its nearest codeword (symbol s), r to the nearest codeword carrying s.
-  Target embed_paper(const Hierarchy& h, int e) {
+  EdgeMove embed_paper(const Hierarchy& h, int e) {
     const int M = o_.symbols;
     const Vec3 c = h.details[1].wcv[e];
     const EdgeFrame f = frame(h, e, c);
@@ -181,7 +271,7 @@ class FragileMarker : public LevelMarker {
   // Tolerant scheme: c moves onto the nearest lattice codeword whose cell carries the expected symbol and
   // whose margin (half a cell, 2 + kTurnBudget times Dis with the safety factor) covers the change of c
   // (2 Dis) and the frame's turn (|c| turn Dis).
-  Target embed_lattice(const Hierarchy& h, int e, const LocalFrame& fr) {
+  EdgeMove embed_lattice(const Hierarchy& h, int e, const LocalFrame& fr) {
     const int M = o_.symbols;
     const Vec3 c = h.details[1].wcv[e];
     const int entry = table_entry(tables_.scramble_theta, range_[e]);
@@ -195,111 +285,36 @@ class FragileMarker : public LevelMarker {
       return {{}, false, true, true};
     // Within 2^20 cells, rounding cannot blur the margins the shortcuts below and reads_back_exactly() use.
     const bool near = std::abs(v[0]) < 1048576.0 && std::abs(v[1]) < 1048576.0 && std::abs(v[2]) < 1048576.0;
-    const auto& dith = tables_.dither_cell[entry];
-    long long base[3];
-    for (int k = 0; k < 3; ++k) base[k] = static_cast<long long>(std::floor(v[k] - dith[k] + 0.5));
-    double best = INFINITY, best_any = INFINITY;
-    std::array<double, 3> pick{}, pick_any{};
-    // The box of the given radius is scanned in a fixed order, and the first of equally near codewords
-    // wins: the nearest admissible one (its norm within the turn budget) and the nearest of any. Two
-    // prunings leave that choice as a full scan makes it. A row is skipped when its distance so far exceeds
-    // `bound`, the distance of an admissible codeword known beforehand, or reaches the best found so far
-    // (a sum of squares never falls below its partial sums, in floating point too). Along a row the residue
-    // steps by b mod M, so the cells carrying the wanted residue are found by solving the congruence.
-    auto scan = [&](long long radius, double bound) {
-      for (long long di = -radius; di <= radius; ++di) {
-        const long long i = base[0] + di;
-        const double dx = i + dith[0] - v[0], dx2 = dx * dx;
-        if (dx2 > bound || dx2 >= best) continue;
-        int r0 = residue(pattern_, M, i, base[1] - radius, base[2] - radius);
-        for (long long dj = -radius; dj <= radius; ++dj, r0 = row_.next_row(r0)) {
-          const long long j = base[1] + dj;
-          const double dy = j + dith[1] - v[1], dxy2 = dx2 + dy * dy;
-          if (dxy2 > bound || dxy2 >= best) continue;
-          const int t0 = row_.first(r0, want);
-          if (t0 < 0) continue;
-          for (long long t = t0; t <= 2 * radius; t += row_.period) {
-            const long long k = base[2] - radius + t;
-            const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
-            const double d2 =
-                (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
-            if (d2 < best_any) {
-              best_any = d2;
-              pick_any = u;
-            }
-            if (d2 < best) {
-              const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_;
-              if (cn * fr.turn <= kTurnBudget) {
-                best = d2;
-                pick = u;
-              }
-            }
-          }
-        }
-      }
-    };
-    // The nearest admissible codeword of the box of radius 1 or 2, the first of equally near ones in the
-    // scan's (lexicographic) order: the scan's pick there (its prunings never drop a nearer codeword). The
-    // cells carrying the wanted residue are looked up, not scanned.
-    const int delta = (want - residue(pattern_, M, base[0], base[1], base[2]) + M) % M;
-    const auto nearest_in_box = [&](int radius) {
-      best = INFINITY;
-      for (int c = box_first_[delta]; c < box_first_[delta + 1]; ++c) {
-        const std::array<int, 3>& o = box_cells_[c];
-        if (std::abs(o[0]) > radius || std::abs(o[1]) > radius || std::abs(o[2]) > radius) continue;
-        const long long i = base[0] + o[0], j = base[1] + o[1], k = base[2] + o[2];
-        const std::array<double, 3> u = {i + dith[0], j + dith[1], k + dith[2]};
-        const double d2 =
-            (u[0] - v[0]) * (u[0] - v[0]) + (u[1] - v[1]) * (u[1] - v[1]) + (u[2] - v[2]) * (u[2] - v[2]);
-        if (d2 < best) {
-          const double cn = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * cell_;
-          if (cn * fr.turn <= kTurnBudget) {
-            best = d2;
-            pick = u;
-          }
-        }
-      }
-    };
-    // The 3x3x3 box gives the bound (usually an admissible codeword within it); the boxes of radius 3, 6,
-    // 12, ... are then scanned until a codeword is found, as the search always did.
-    nearest_in_box(1);
-    const double bound = best;
-    // A box's admissible best is the radius-3 scan's answer too when every codeword outside the box lies
-    // farther (on the 65k bunny 54% of the edges stop at radius 1, 45% at radius 2). Outside the
-    // box of radius R some coordinate is R + 1 cells from the base cell, whose centre is within half a cell
-    // of v: at least R + 1 - f_c away, f_c that coordinate's offset from the base cell's centre. The ties
-    // within the box are broken in the same lexicographic order by both scans, so the pick is the same
-    // codeword. Coordinates beyond 2^20 cells take the full scan.
-    const auto outside = [&](double reach) {
-      if (!near) return -HUGE_VAL;
-      double lo = INFINITY;
-      for (int k = 0; k < 3; ++k) {
-        const double g = reach - std::abs(static_cast<double>(base[k]) + dith[k] - v[k]);
-        lo = std::min(lo, g * g);
-      }
-      return lo - 1e-6;
-    };
-    const auto wcv_at = [&](const std::array<double, 3>& u) {
-      return (fr.t * u[0] + fr.b * u[1] + fr.n * u[2]) * cell_;
-    };
-    if (best < outside(2)) return {wcv_at(pick), true, false};
-    nearest_in_box(2);
-    if (best < outside(3)) return {wcv_at(pick), true, false};
-    best = best_any = INFINITY;  // the larger boxes go on from the radius-3 scan's best
-    for (long long radius = 3; !std::isfinite(best_any) || (radius == 3 && !std::isfinite(best));
-         radius *= 2) {
-      scan(radius, radius == 3 ? bound : INFINITY);
+    LatticeSearch q{pattern_, row_, M, cell_, fr.turn, v, tables_.dither_cell[entry], want, {}};
+    for (int k = 0; k < 3; ++k) q.base[k] = static_cast<long long>(std::floor(v[k] - q.dith[k] + 0.5));
+    const auto wcv_at = [&](const std::array<double, 3>& u) { return (fr.t * u[0] + fr.b * u[1] + fr.n * u[2]) * cell_; };
+    // The 3x3x3 box gives the bound (usually an admissible codeword within it). A box's admissible best is the
+    // radius-3 scan's answer too when every codeword outside the box lies farther (on the 65k bunny 54% of the
+    // edges stop at radius 1, 45% at radius 2): the ties within the box are broken in the same lexicographic
+    // order by both scans, so the pick is the same codeword. Otherwise the boxes of radius 3, 6, 12, ... are
+    // scanned until a codeword is found, as the search always did.
+    const int delta = (want - residue(pattern_, M, q.base[0], q.base[1], q.base[2]) + M) % M;
+    const std::array<int, 3>* cells = box_cells_.data() + box_first_[delta];
+    const int count = box_first_[delta + 1] - box_first_[delta];
+    q.nearest_in_box(1, cells, count);
+    const double bound = q.best;
+    if (q.best < q.outside(2, near)) return {wcv_at(q.pick), true, false};
+    q.nearest_in_box(2, cells, count);
+    if (q.best < q.outside(3, near)) return {wcv_at(q.pick), true, false};
+    q.best = q.best_any = INFINITY;  // the larger boxes go on from the radius-3 scan's best
+    for (long long radius = 3; !std::isfinite(q.best_any) || (radius == 3 && !std::isfinite(q.best)); radius *= 2) {
+      q.scan(radius, radius == 3 ? bound : INFINITY);
       if (radius > 1024) break;
     }
-    const bool unguaranteed = !std::isfinite(best);
-    if (unguaranteed) pick = pick_any;
-    const bool far = !near || !std::isfinite(unguaranteed ? best_any : best);
-    return {wcv_at(pick), true, unguaranteed, far};
+    const bool unguaranteed = !std::isfinite(q.best);
+    if (unguaranteed) q.pick = q.pick_any;
+    const bool far = !near || !std::isfinite(unguaranteed ? q.best_any : q.best);
+    return {wcv_at(q.pick), true, unguaranteed, far};
   }
 
   FragileSteps steps_;
   Tables tables_;
-  Pattern pattern_;
+  ResiduePattern pattern_;
   RowSolver row_;
   std::vector<int> box_first_;                 // by added residue: where its cells start in box_cells_
   std::vector<std::array<int, 3>> box_cells_;  // offsets from the base cell, |offset| <= 2
@@ -317,14 +332,14 @@ class FragileMarker : public LevelMarker {
 }  // namespace
 
 std::unique_ptr<LevelMarker> make_fragile_marker(const Hierarchy& h, const Keys& keys, const FragileOptions& o,
-                                                 int precision, FragileSteps& steps, const LevelOneStars* stars) {
+                                                 int precision, FragileSteps& steps, const LevelOneFaceLists* stars) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
   std::optional<LevelOneScale> sc;
   std::vector<double> ll, perimeters;
   if (!o.steps && !o.paper) ll = local_lengths(h, &perimeters, stars && !stars->first.empty() ? stars : nullptr);
   if (!o.steps && !o.paper) sc = level_one_scale(h, ll);
-  steps = steps_for(sc ? *sc : LevelOneScale{}, o, precision);
+  steps = resolve_steps(sc ? *sc : LevelOneScale{}, o, precision);
   auto marker = std::make_unique<FragileMarker>(h, keys, o, steps);
   if (sc) marker->set_level_one(sc->unit, std::move(perimeters));
   return marker;

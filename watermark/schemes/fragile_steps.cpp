@@ -92,7 +92,7 @@ FragileSteps lattice_steps(double rho) {
 // Valid edges under tolerant steps `s` with the cell `cell` (mesh units); `limit` skips edges more than that
 // many cells of `limit_cell` from the origin (the coarse passes of the scale search use a fixed subset);
 // `valid` receives the per-edge result.
-int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& s, double cell, double dis,
+int count_lattice(const Tables& t, const ResiduePattern& p, int M, const FragileSteps& s, double cell, double dis,
                   const std::vector<EdgeView>& edges, double limit, double limit_cell,
                   std::vector<std::uint8_t>* valid, bool strict) {
   // Each edge reads on its own; the count is a sum of integers (the same for any thread count).
@@ -127,7 +127,7 @@ int count_lattice(const Tables& t, const Pattern& p, int M, const FragileSteps& 
 }
 
 // fragile_steps for level-1 sizes already measured.
-FragileSteps steps_for(const LevelOneScale& sc, const FragileOptions& o, int precision) {
+FragileSteps resolve_steps(const LevelOneScale& sc, const FragileOptions& o, int precision) {
   if (o.steps) {
     check_steps(*o.steps, o.symbols);
     return *o.steps;
@@ -242,12 +242,12 @@ double median_length(const std::vector<double>& v) {
   return select(std::move(in), k - below);
 }
 
-FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision, LevelOneStars* stars) {
+FragileSteps fragile_steps(const Hierarchy& h, const FragileOptions& o, int precision, LevelOneFaceLists* stars) {
   if (h.num_levels() < 1) throw NotSemiregularError("the fragile mark needs at least one subdivision level");
   check_options(o);
-  if (o.steps || o.paper) return steps_for(LevelOneScale{}, o, precision);
-  LevelOneStars built = level_one_stars(h);
-  const FragileSteps s = steps_for(level_one_scale(h, local_lengths(h, nullptr, &built)), o, precision);
+  if (o.steps || o.paper) return resolve_steps(LevelOneScale{}, o, precision);
+  LevelOneFaceLists built = level_one_stars(h);
+  const FragileSteps s = resolve_steps(level_one_scale(h, local_lengths(h, nullptr, &built)), o, precision);
   if (stars) *stars = std::move(built);
   return s;
 }
