@@ -28,7 +28,7 @@
 #include "attacks/attacks.h"
 #include "informed/informed.h"
 #include "io/mesh_io.h"
-#include "io/openmesh_bridge.h"
+#include "core/openmesh_bridge.h"
 #include "schemes/hierarchical.h"
 
 using namespace hwm;

@@ -21,7 +21,7 @@ add_library(hwm_watermark STATIC
   io/gltf_patch.cpp
   io/gltf_write.cpp
   io/gltf_look.cpp
-  io/openmesh_bridge.cpp
+  core/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
   wavelet/hierarchy.cpp
   wavelet/partial_analysis.cpp
@@ -83,8 +83,8 @@ target_link_libraries(hwm_watermark
 # loading Open3D. It carries its own copy of the two core files it calls.
 if(NOT HWM_FUZZ)  # the fuzz targets never reach the registration
   set(HWM_MODULE_DIR ${CMAKE_BINARY_DIR}/lib)
-  add_library(hwm_registration MODULE informed/registration.cpp informed/surface_geometry.cpp core/mesh.cpp
-    core/topology.cpp)
+  add_library(hwm_registration MODULE informed/registration.cpp informed/registration_entry.cpp
+    informed/surface_geometry.cpp core/mesh.cpp core/topology.cpp)
   target_include_directories(hwm_registration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(hwm_registration PRIVATE Open3D::Open3D embree)
   set_target_properties(hwm_registration PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${HWM_MODULE_DIR}

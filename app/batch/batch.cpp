@@ -60,16 +60,16 @@ int remesh_int(const json& rj, const char* name, int fallback, const std::string
 }
 
 // The "remesh" object: the options, "base_vertices" a number or "auto" (then `automatic` is set, with
-// "budget_s"), the targets, and "allow_missed".
+// "budget_s"), the targets, "allow_missed" (the default) and "strict".
 RemeshOptions remesh_options_from_json(const json& rj, const std::string& where, std::optional<AutoBase>* automatic = nullptr) {
   if (!rj.is_object()) throw InvalidParameter(where + ": \"remesh\" must be an object");
   static const std::set<std::string> known = {"base_vertices", "levels", "iterations", "passes", "relax_rounds",
                                               "coverage_rounds", "repair_rounds", "angle_rounds", "normalize",
                                               "min_angle_deg", "max_hd_relative", "max_rms_relative", "max_flipped",
-                                              "budget_s", "allow_missed"};
+                                              "budget_s", "allow_missed", "strict"};
   for (const auto& [k, v] : rj.items())
     if (!known.count(k)) throw InvalidParameter(where + ": unknown remesh field \"" + k + "\"");
-  for (const char* b : {"normalize", "allow_missed"})
+  for (const char* b : {"normalize", "allow_missed", "strict"})
     if (rj.contains(b) && !rj[b].is_boolean()) throw InvalidParameter(where + ": remesh." + b + " must be true or false");
   RemeshOptions ro;
   const bool is_auto = rj.contains("base_vertices") && rj["base_vertices"].is_string();
@@ -399,10 +399,12 @@ class BatchRun {
     if (rr.targets_met()) return;
     std::string missed;
     for (const std::string& m : rr.missed) missed += (missed.empty() ? "" : ", ") + m;
-    if (!rj.value("allow_missed", false))
+    // As hwm remesh: the job goes on with the best state reached, after a warning; "strict": true (or
+    // "allow_missed": false) fails it.
+    if (rj.value("strict", false) || !rj.value("allow_missed", true))
       throw Error(input_.string() + ": the remesh at " + std::to_string(rr.base_vertices) + " base vertices misses " + missed +
-                  " (\"base_vertices\": \"auto\" searches a size that meets them; \"allow_missed\": true goes on anyway)");
-    log(quiet_, "warning: the remesh misses " + missed + " (allow_missed)");
+                  " (\"base_vertices\": \"auto\" searches a size that meets them; without \"strict\" the job goes on)");
+    log(quiet_, "warning: the remesh misses " + missed + "; the job goes on with the best state reached (\"strict\": true fails it)");
   }
 
   void save_watermarked(const Mesh& marked) {

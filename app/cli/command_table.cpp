@@ -85,13 +85,17 @@ std::vector<CommandForm> make_table() {
       {"remesh", "hwm remesh IN OUT --base-vertices N|auto --levels J [--normalize] [--json]",
        "          [--passes N] [--relax-rounds N] [--coverage-rounds N] [--iterations N] [--repair-rounds N]\n"
        "          [--angle-rounds N] [--coverage W] [--relaxation W] [--max-hd PERCENT] [--max-rms PERCENT]\n"
-       "          [--min-angle DEG] [--max-flipped N] [--budget S] [--allow-missed] [--no-propose] [--precision N]\n"
-       "          a missed target writes nothing (exit 3) and proposes the base size that meets them all",
+       "          [--min-angle DEG] [--max-flipped N] [--budget S] [--strict | --allow-missed] [--no-propose]\n"
+       "          [--precision N]\n"
+       "          a missed target writes the best state reached after a warning and proposes the base size that\n"
+       "          meets them all (verified by remeshing at it, within --budget S, 60 s by default); --strict writes\n"
+       "          nothing and exits 3",
        "semiregular remeshing of any manifold mesh",
        "semiregular remeshing of a manifold mesh, checked against HD, RMS, flipped triangles and an angle floor at "
-       "every level; a missed target writes nothing, exits 3 and proposes a base size (`--allow-missed` writes "
-       "anyway); `auto` searches the smallest size that meets them (`--budget S`); JSON `level_quality`, "
-       "`targets`, `targets_met`, `missed`, `tried`, `proposed_base_vertices`",
+       "every level; a missed target writes the best state reached after a warning and proposes a base size "
+       "(`--strict` writes nothing and exits 3); `auto` searches the smallest size that meets them (`--budget S`, "
+       "60 s by default); JSON `level_quality`, `targets`, `targets_met`, `missed`, `written`, `tried`, "
+       "`proposed_base_vertices`",
        "docs/remesh.md"},
       {"stress-shapes", "hwm stress-shapes OUT_DIR [--only NAME,...]", "          [--precision N] [--binary] [--json]",
        "the remesher's stress catalogue as OFF files",

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "report/reports.h"
 
 namespace hwm::cli {
 
@@ -16,13 +17,6 @@ nlohmann::json params_to_json(const WatermarkParams& p) {
     else j[spec.key] = spec.get(p);
   }
   return j;
-}
-
-nlohmann::json fragile_steps_to_json(const FragileSteps& s) {
-  return {{"delta_theta", s.delta_theta}, {"delta_r", s.delta_r}, {"lattice_step", s.lattice_step},
-          {"ratio_bin", s.ratio_bin}, {"rho", s.rho},
-          {"tolerance", s.tolerance}, {"coordinate_error", s.coordinate_error}, {"storage", s.storage},
-          {"tolerance_class", s.tolerance_class}};
 }
 
 FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string& source) {
@@ -88,7 +82,7 @@ void params_from_json(const nlohmann::json& j, WatermarkParams& p, const std::st
 
 nlohmann::json saved_params_json(const WatermarkParams& p, const FragileSteps* steps) {
   nlohmann::json j = params_to_json(p);
-  if (steps) j["fragile_steps"] = fragile_steps_to_json(*steps);
+  if (steps) j["fragile_steps"] = report::fragile_steps_json(*steps);
   return j;
 }
 

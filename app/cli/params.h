@@ -23,9 +23,6 @@ nlohmann::json saved_params_json(const WatermarkParams& p, const FragileSteps* s
 // Reads a parameters file (--params, the viewer's "Load params") into `p`; InvalidParameter names the file.
 void params_from_file(const std::string& path, WatermarkParams& p);
 void params_from_json(const nlohmann::json& j, WatermarkParams& p, const std::string& source);
-// The fragile steps an embedding used, saved beside the parameters ("fragile_steps") so that verification
-// quantises with exactly them.
-nlohmann::json fragile_steps_to_json(const FragileSteps& s);
 FragileSteps fragile_steps_from_json(const nlohmann::json& j, const std::string& source);
 
 }  // namespace hwm::cli

@@ -117,7 +117,7 @@ std::string remesh_text(const std::string& in, const std::string& out, bool writ
 }  // namespace
 
 int cmd_remesh(int argc, char** argv) {
-  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize", "allow-missed", "no-propose"});
+  Args args(argc, argv, 2, {"json", "triangulate", "binary", "normalize", "allow-missed", "strict", "no-propose"});
   if (args.positionals().size() != 2) throw usage_error("remesh");
   const std::string in = args.positionals()[0], out = args.positionals()[1];
   const bool as_json = args.flag("json");
@@ -125,7 +125,10 @@ int cmd_remesh(int argc, char** argv) {
   const RemeshOptions o = remesh_options(args, automatic);
   AutoBase ab;
   ab.budget_s = args.number("budget", ab.budget_s);
-  const bool allow_missed = args.flag("allow-missed"), propose = !args.flag("no-propose");
+  // A missed target writes the best state reached, after a warning (--allow-missed says so explicitly);
+  // --strict writes nothing and exits 3, as the remesher did before.
+  const bool asked_allow = args.flag("allow-missed"), strict = args.flag("strict"), propose = !args.flag("no-propose");
+  if (asked_allow && strict) throw InvalidParameter("give either --allow-missed or --strict, not both");
   const bool normalize = args.flag("normalize");
   const WriteOptions wo = write_options(args);
   // The file is kept, so that the remesh can carry its look (UVs, colours, normals, materials; mesh_asset.h).
@@ -139,7 +142,7 @@ int cmd_remesh(int argc, char** argv) {
   RemeshReport r;
   std::optional<RemeshReport> proposal;
   const Mesh result = remesh_and_propose(mesh, in, o, automatic, propose, ab, r, proposal);
-  const bool write = r.targets_met() || allow_missed;
+  const bool write = r.targets_met() || !strict;
   std::vector<std::string> notes;
   if (write && !memory_output(out)) write_remesh(asset, surface, result, normalize, out, wo, &notes);
   if (write) keep_output(result);
@@ -153,11 +156,14 @@ int cmd_remesh(int argc, char** argv) {
     const std::string what = automatic ? "no base size tried within the budget meets every target; the best (" +
                                              std::to_string(r.base_vertices) + " base vertices) misses "
                                        : "at " + std::to_string(r.base_vertices) + " base vertices the remesh misses ";
+    const std::string written = asked_allow ? "; written to " + out + " as asked (--allow-missed)"
+                                            : "; written to " + out + " anyway, the best state reached (--strict writes "
+                                              "nothing and exits 3)";
     warn("remesh", std::string(write ? "warning" : "error") + ": " + in + ": " + what + joined(r.missed) + advice +
-                       (write ? "; written to " + out + " as asked (--allow-missed)" : "; nothing written"));
+                       (write ? written : "; nothing written (--strict)"));
   }
   print(as_json ? j.dump(2) + "\n" : remesh_text(in, out, write, automatic, h.num_levels(), r, notes));
-  return write ? 0 : 3;  // 3: a target missed and nothing written
+  return write ? 0 : 3;  // 3: a target missed under --strict, nothing written
 }
 
 int cmd_stress_shapes(int argc, char** argv) {

@@ -24,6 +24,9 @@ std::optional<std::string> robust_text(const Bits& bits);
 std::string tolerance_text(const FragileSteps& s);
 
 nlohmann::json displacement_json(const Displacement& d);
+// The fragile steps an embedding used, as reports show them and as params files save them beside the parameters
+// ("fragile_steps", read back by cli::fragile_steps_from_json) so that verification quantises with exactly them.
+nlohmann::json fragile_steps_json(const FragileSteps& s);
 // What an embedding did, mark by mark (every mark's object, whether it was asked for or not): `levels`,
 // `robust.{edges_used, repetitions, delta, displacement}`, `high_capacity.{level, G, capacity_bits, used_bits,
 // groups_used, displacement}`, `fragile.{edges, unguaranteed_edges, unmarked_edges, delta_theta, delta_r, steps,

@@ -1,7 +1,6 @@
 // The shared JSON reports (report/reports.h) of the watermarks: embedding, extraction, verification.
 #include "report/reports.h"
 
-#include "cli/params.h"
 #include "schemes/robust_coding.h"
 
 namespace hwm::report {
@@ -53,6 +52,13 @@ std::string tolerance_text(const FragileSteps& s) {
   return o.str();
 }
 
+json fragile_steps_json(const FragileSteps& s) {
+  return {{"delta_theta", s.delta_theta}, {"delta_r", s.delta_r}, {"lattice_step", s.lattice_step},
+          {"ratio_bin", s.ratio_bin}, {"rho", s.rho},
+          {"tolerance", s.tolerance}, {"coordinate_error", s.coordinate_error}, {"storage", s.storage},
+          {"tolerance_class", s.tolerance_class}};
+}
+
 json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
 
 static std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
@@ -69,7 +75,7 @@ json embed_json(const EmbedReport& r) {
                        {"unmarked_edges", r.fragile_unmarked},
                        {"delta_theta", r.fragile_steps.delta_theta},
                        {"delta_r", r.fragile_steps.delta_r},
-                       {"steps", cli::fragile_steps_to_json(r.fragile_steps)},
+                       {"steps", fragile_steps_json(r.fragile_steps)},
                        {"displacement", displacement_json(r.fragile_displacement)}}},
           {"displacement", displacement_json(r.total_displacement)},
           {"unrepresentable_points", r.unrepresentable}};
@@ -82,7 +88,7 @@ json fragile_json(const FragileVerification& v, bool with_ids) {
             {"invalid_vertices", v.invalid_vertices},
             {"structure_lost_vertices", v.structure_lost_vertices},
             {"partial", v.partial},
-            {"steps", cli::fragile_steps_to_json(v.steps)},
+            {"steps", fragile_steps_json(v.steps)},
             {"found", v.found},
             {"steps_source", v.steps_source},
             {"tolerance_class", v.steps.tolerance_class},

@@ -6,7 +6,6 @@
 #include "core/error.h"
 #include "engine/colormap.h"
 #include "core/stopwatch.h"
-#include "cli/commands.h"
 #include "io/mesh_io.h"
 #include "metrics/msdm.h"
 #include "report/reports.h"

@@ -1,5 +1,6 @@
-# The remesher's command line (sourced by run_cli_tests.sh): issue 23. The stress catalogue is written by
-# hwm stress-shapes; a missed target writes nothing, exits 3 and proposes a size; auto finds one; --batch too.
+# The remesher's command line (sourced by run_cli_tests.sh). The stress catalogue is written by hwm
+# stress-shapes; a missed target writes the best state reached after a warning and proposes a size (--strict:
+# nothing written, exit 3); auto finds one; --batch too.
 "$HWM" stress-shapes --list --json > "$T/ss_list.json"
 check "stress-shapes --list names the catalogue" python3 -c "import json; n=[s['name'] for s in json.load(open('$T/ss_list.json'))]; assert n[:3] == ['quadruped', 'hand', 'figure'] and len(n) == 9, n"
 "$HWM" stress-shapes "$T/ss" --only creases,open_tube --json > "$T/ss.json"
@@ -12,12 +13,21 @@ check "the refusal names the known shapes" grep -q "unknown stress shape 'camel'
 "$HWM" stress-shapes "$T/ss2" --only creases > /dev/null
 check "the catalogue is the same file on every run" cmp -s "$T/ss/creases.off" "$T/ss2/creases.off"
 
-# A target no base size can meet (HD 1e-7 on a curved tube; the prism's map alone is exact, so not on it):
-# nothing written, exit 3, the miss and the sizes searched said.
-"$HWM" remesh "$T/ss/open_tube.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --budget 20 --json \
+# A target no base size can meet (HD 1e-7 on a curved tube; the prism's map alone is exact, so not on it).
+# By default the best state is written after a warning (exit 0); --strict writes nothing and exits 3.
+"$HWM" remesh "$T/ss/open_tube.off" "$T/c_best.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --budget 20 --json \
+  > "$T/c_best.json" 2> "$T/c_best.err"
+check "a missed target still writes the best state (exit 0)" test $? -eq 0 -a -s "$T/c_best.off"
+check "the warning names the miss, the file and --strict" grep -q "warning: .*open_tube.off: at 60 base vertices the remesh misses HD.*written to .*c_best.off anyway, the best state reached (--strict" "$T/c_best.err"
+check "the JSON says the targets missed and the mesh written" python3 -c "
+import json; d=json.load(open('$T/c_best.json'))
+assert not d['targets_met'] and d['written'] and d['missed'][0].startswith('HD'), d"
+"$HWM" info "$T/c_best.off" --json > "$T/c_best_info.json"
+check "the best state written is semiregular with J = 2" test "$(json "$T/c_best_info.json" "['levels']")" = 2
+"$HWM" remesh "$T/ss/open_tube.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --budget 20 --json --strict \
   > "$T/c_miss.json" 2> "$T/c_miss.err"
-check "a missed target exits 3" test $? -eq 3
-check "a missed target writes nothing" test ! -e "$T/c_out.off"
+check "--strict: a missed target exits 3" test $? -eq 3
+check "--strict: a missed target writes nothing" test ! -e "$T/c_out.off"
 check "the miss is said, with the file" grep -q "open_tube.off: at 60 base vertices the remesh misses HD" "$T/c_miss.err"
 check "the JSON says what missed and that nothing was written" python3 -c "
 import json; d=json.load(open('$T/c_miss.json'))
@@ -60,6 +70,12 @@ assert d['auto'] and d['targets_met'] and len(d['level_quality']) == 3 and d['an
 cat > "$T/remesh_job2.json" <<EOF
 {"input": "$T/ss/open_tube.off", "remesh": {"base_vertices": 60, "levels": 2, "max_hd_relative": 1e-7}}
 EOF
-"$HWM" --batch "$T/remesh_job2.json" --out "$T/rj2" --quiet 2> "$T/rj2.err"
-check "batch: a missed target fails the job" test $? -ne 0
-check "batch: the failure names the file and the miss" grep -q "open_tube.off: the remesh at 60 base vertices misses HD" "$T/rj2.err"
+"$HWM" --batch "$T/remesh_job2.json" --out "$T/rj2" 2> "$T/rj2.err"
+check "batch: a missed target goes on with the best state" test $? -eq 0 -a -s "$T/rj2/summary.json"
+check "batch: the warning names the miss" grep -q "warning: the remesh misses HD.*the job goes on" "$T/rj2.err"
+cat > "$T/remesh_job3.json" <<EOF
+{"input": "$T/ss/open_tube.off", "remesh": {"base_vertices": 60, "levels": 2, "max_hd_relative": 1e-7, "strict": true}}
+EOF
+"$HWM" --batch "$T/remesh_job3.json" --out "$T/rj3" --quiet 2> "$T/rj3.err"
+check "batch: \"strict\": a missed target fails the job" test $? -ne 0
+check "batch: the failure names the file and the miss" grep -q "open_tube.off: the remesh at 60 base vertices misses HD" "$T/rj3.err"

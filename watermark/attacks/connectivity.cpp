@@ -9,7 +9,7 @@
 #include "attacks/attacks.h"
 #include "attacks/decimation.h"
 #include "core/error.h"
-#include "io/openmesh_bridge.h"
+#include "core/openmesh_bridge.h"
 
 namespace hwm {
 

@@ -5,7 +5,7 @@
 
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 
-#include "io/openmesh_bridge.h"
+#include "core/openmesh_bridge.h"
 
 namespace hwm {
 

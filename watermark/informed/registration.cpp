@@ -1,7 +1,8 @@
 // The one file that includes Open3D (its headers are heavy): registration, closest-point resampling and
 // Open3D's mesh operators for the informed extraction; the rays (Embree) and the surface moments are in
-// surface_geometry.cpp. See registration.h for the method. Built as the run-time module libhwm_registration.so
-// (registration_module.h), so that only the informed extraction loads Open3D.
+// surface_geometry.cpp, the module's guarded entry in registration_entry.cpp. See registration.h for the method.
+// Built as the run-time module libhwm_registration.so (registration_module.h), so that only the informed
+// extraction loads Open3D.
 #include "informed/registration.h"
 #include "informed/registration_module.h"
 
@@ -583,54 +584,4 @@ Mesh quadric_decimation_open3d(const Mesh& m, int target_faces) {
   return from_open3d(*to_open3d(m).SimplifyQuadricDecimation(target_faces, 1e30, 1.0));
 }
 
-namespace {
-// Open3D reports its failures as std::runtime_error with terminal colour codes ("[Open3D Error] (...)
-// PointCloud::VoxelDownSample ... voxel_size is too small"): they leave the module as hwm's own error, in
-// plain words, never as an abort.
-std::string plain(const char* what) {
-  std::string out;
-  for (const char* c = what; *c; ++c) {
-    if (*c == '\x1b') {  // ESC [ ... m
-      while (*c && *c != 'm') ++c;
-      if (!*c) break;
-      continue;
-    }
-    out += *c;
-  }
-  return out;
-}
-template <class F>
-auto guarded(const char* what, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error(std::string(what) + " failed inside Open3D: " + plain(e.what()));
-  }
-}
-Registration guarded_register(const Mesh& s, const Mesh& r, const RegistrationOptions& o, Progress& p) {
-  return guarded("the registration", [&] { return register_to_reference_open3d(s, r, o, p); });
-}
-Resampling guarded_resample(const Mesh& s, const Mesh& r, double bound) {
-  return guarded("the resampling", [&] { return resample_at_reference_open3d(s, r, bound); });
-}
-Mesh guarded_clustering(const Mesh& m, double cell) {
-  return guarded("the vertex clustering", [&] { return vertex_clustering_open3d(m, cell); });
-}
-Mesh guarded_quadric(const Mesh& m, int faces) {
-  return guarded("the quadric decimation", [&] { return quadric_decimation_open3d(m, faces); });
-}
-}  // namespace
-
-const RegistrationModule* registration_module() {
-  static const RegistrationModule m{kRegistrationModuleAbi, &guarded_register, &guarded_resample,
-                                    &guarded_clustering, &guarded_quadric};
-  return &m;
-}
-
 }  // namespace hwm
-
-extern "C" __attribute__((visibility("default"))) const hwm::RegistrationModule* hwm_registration_module() {
-  return hwm::registration_module();
-}

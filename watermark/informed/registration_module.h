@@ -23,6 +23,14 @@ struct RegistrationModule {
   Mesh (*quadric_decimation)(const Mesh& m, int target_faces);
 };
 
+// Inside the module: the Open3D implementations (registration.cpp) that the table points to, each behind a
+// guard (registration_entry.cpp).
+Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
+                                          Progress& progress);
+Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound);
+Mesh vertex_clustering_open3d(const Mesh& m, double cell);
+Mesh quadric_decimation_open3d(const Mesh& m, int target_faces);
+
 }  // namespace hwm
 
 // The module's one exported symbol.

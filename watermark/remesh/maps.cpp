@@ -7,7 +7,7 @@
 
 #include "attacks/decimation.h"
 #include "core/error.h"
-#include "io/openmesh_bridge.h"
+#include "core/openmesh_bridge.h"
 #include "metrics/closest_point.h"
 
 namespace hwm {

@@ -80,7 +80,7 @@ std::vector<std::string> missed_targets(const RemeshReport& r, const RemeshOptio
 // every try.
 struct AutoBase {
   double growth = 1.5;
-  double budget_s = 300;
+  double budget_s = 60;
 };
 Mesh remesh_auto(const Mesh& input, const RemeshOptions& o, const AutoBase& a, RemeshReport* report = nullptr,
                  Progress& progress = null_progress());

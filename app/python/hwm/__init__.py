@@ -280,9 +280,10 @@ def metrics(a, b, *, progress: Progress = None, **options) -> dict:
 def remesh(mesh, faces=None, *, base_vertices=200, levels: int = 4, out=None, progress: Progress = None,
            **options) -> Result:
     """Remeshes any 2-manifold triangle mesh into a semiregular one (`hwm remesh`): base_vertices=N or
-    'auto', levels=J, normalize=True, allow_missed=True, the targets (max_hd, max_rms in percent of the
+    'auto', levels=J, normalize=True, strict=True, the targets (max_hd, max_rms in percent of the
     diagonal, min_angle, max_flipped). Returns a Result whose report is `hwm remesh --json`'s; where a
-    target is missed and allow_missed is not set, vertices is None and an HwmWarning says what missed."""
+    target is missed an HwmWarning says what missed and the best state reached is returned (with strict=True,
+    vertices is None instead)."""
     inputs = _Inputs()
     name = inputs.add(mesh, faces)
     args = [name, _os.fspath(out) if out else _MEMORY] + _options(dict(base_vertices=base_vertices, levels=levels,

@@ -1,4 +1,4 @@
-#include "io/openmesh_bridge.h"
+#include "core/openmesh_bridge.h"
 
 #include <OpenMesh/Core/System/omstream.hh>
 
