@@ -48,12 +48,6 @@ void Viewer::draw_attack() {
 void Viewer::draw_global_attacks() {
   AttackOptions& a = attack_;
   CommitFields& f = attack_fields_;
-  auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
-    return real_field(f, label, v, c, help, step);
-  };
-  auto integer = [&](const char* label, int* v, const CommitFields::Check& c, const char* help) {
-    return integer_field(f, label, v, c, help);
-  };
   {
     double seed = static_cast<double>(a.seed);
     if (f.field("seed", &seed, true, within("seed", 0, 4294967295.0, false, "an integer from 0 to 4294967295"),
@@ -75,23 +69,23 @@ void Viewer::draw_global_attacks() {
     Similarity& g = *a.similarity_given;
     double axis[3] = {g.axis.x, g.axis.y, g.axis.z}, tr[3] = {g.translation.x, g.translation.y, g.translation.z};
     if (ImGui::InputScalarN("axis", ImGuiDataType_Double, axis, 3)) g.axis = {axis[0], axis[1], axis[2]};
-    real("angle (deg)", &g.angle_deg, finite("angle (deg)"), "Rotation angle about the axis, degrees", 5);
+    real_field(f, "angle (deg)", &g.angle_deg, finite("angle (deg)"), "Rotation angle about the axis, degrees", 5);
     if (ImGui::InputScalarN("translate", ImGuiDataType_Double, tr, 3)) g.translation = {tr[0], tr[1], tr[2]};
-    real("scale", &g.scale, [](double v) { return std::isfinite(v) && v > 0 ? "" : "scale must be positive, not " + field_text(v, false); },
+    real_field(f, "scale", &g.scale, [](double v) { return std::isfinite(v) && v > 0 ? "" : "scale must be positive, not " + field_text(v, false); },
          "Uniform scale factor (> 0)", 0.1);
   }
-  real("noise", &a.noise, at_least("noise", 0, "a number >= 0"),
+  real_field(f, "noise", &a.noise, at_least("noise", 0, "a number >= 0"),
        "Uniform noise amplitude, fraction of the mean vertex-to-centre distance (0.0025 = 0.25%)", 0.0005);
   int kind = static_cast<int>(a.noise_kind);
   if (ImGui::Combo("noise kind", &kind, "uniform\0gaussian\0binary\0")) a.noise_kind = static_cast<NoiseKind>(kind);
   tooltip("uniform in [-A d, A d], Gaussian with sigma A d, or binary +-A d (Fig. 12(b)); also for local noise");
-  integer("smooth", &a.smooth, within("smooth", 0, 1000000, false, "an integer from 0 to 1000000"),
+  integer_field(f, "smooth", &a.smooth, within("smooth", 0, 1000000, false, "an integer from 0 to 1000000"),
           "Laplacian smoothing iterations (uniform weights, simultaneous update)");
-  real("lambda", &a.lambda, within("lambda", 0, 1, false, "a number in [0, 1]"), "Laplacian smoothing factor lambda (the paper: 0.10)", 0.01);
-  integer("quantize", &a.quantize, within("quantize", 0, 30, false, "0 (none) or 1 to 30 bits"), "Quantisation bits (0: none)");
+  real_field(f, "lambda", &a.lambda, within("lambda", 0, 1, false, "a number in [0, 1]"), "Laplacian smoothing factor lambda (the paper: 0.10)", 0.01);
+  integer_field(f, "quantize", &a.quantize, within("quantize", 0, 30, false, "0 (none) or 1 to 30 bits"), "Quantisation bits (0: none)");
   int qm = a.quantize_mode == QuantizeMode::kBBox;
   if (ImGui::Combo("quantize mode", &qm, "center\0bbox\0")) a.quantize_mode = qm ? QuantizeMode::kBBox : QuantizeMode::kCenter;
-  integer("precision##attack", &a.precision, within("precision", 0, 17, false, "0 (none) or 1 to 17 digits"),
+  integer_field(f, "precision##attack", &a.precision, within("precision", 0, 17, false, "0 (none) or 1 to 17 digits"),
           "Round every coordinate to N significant digits (0: none)");
 }
 
@@ -99,19 +93,13 @@ void Viewer::draw_global_attacks() {
 void Viewer::draw_local_attacks() {
   AttackOptions& a = attack_;
   CommitFields& f = attack_fields_;
-  auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
-    return real_field(f, label, v, c, help, step);
-  };
-  auto integer = [&](const char* label, int* v, const CommitFields::Check& c, const char* help) {
-    return integer_field(f, label, v, c, help);
-  };
-  real("local noise", &a.local_noise, at_least("local noise", 0, "a number >= 0"), "Noise inside the region only (Fig. 12(b))", 0.0005);
-  real("local pull", &a.local_pull, finite("local pull"), "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
-  real("local rotate", &a.local_rotate, finite("local rotate"), "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
+  real_field(f, "local noise", &a.local_noise, at_least("local noise", 0, "a number >= 0"), "Noise inside the region only (Fig. 12(b))", 0.0005);
+  real_field(f, "local pull", &a.local_pull, finite("local pull"), "Pull the region along the centre's normal with a smooth falloff (Fig. 12(c))", 0.01);
+  real_field(f, "local rotate", &a.local_rotate, finite("local rotate"), "Rotate the region rigidly, degrees (Fig. 12(d))", 1);
   // Narrower than the other fields, so that the Pick button beside it stays inside the panel.
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.45f);
   const int n = versions_[kOriginal].mesh ? versions_[kOriginal].mesh->num_vertices() : 0;
-  integer("centre vertex", &a.region.center,
+  integer_field(f, "centre vertex", &a.region.center,
           [n](double v) {
             return v == -1 || (v >= 0 && v < n) ? std::string()
                                                 : "centre vertex must be -1 (none) or a vertex from 0 to " + std::to_string(n - 1) +
@@ -120,18 +108,15 @@ void Viewer::draw_local_attacks() {
           "The region's centre; shift+click on the mesh or press Pick");
   ImGui::SameLine();
   if (button(picking_ ? "click..." : "Pick")) picking_ = !picking_;
-  real("radius", &a.region.radius, at_least("radius", 0, "a number >= 0"), "Region radius in mesh units", 0.01);
+  real_field(f, "radius", &a.region.radius, at_least("radius", 0, "a number >= 0"), "Region radius in mesh units", 0.01);
 }
 
 // Crop, simplification, subdivision.
 void Viewer::draw_connectivity_attacks() {
   AttackOptions& a = attack_;
   CommitFields& f = attack_fields_;
-  auto real = [&](const char* label, double* v, const CommitFields::Check& c, const char* help, double step) {
-    return real_field(f, label, v, c, help, step);
-  };
-  real("crop", &a.crop, within("crop", 0, 1, true, "a fraction in [0, 1)"), "Remove this fraction of the bounding box along its longest axis", 0.05);
-  real("simplify", &a.simplify, within("simplify", 0, 1, true, "a vertex ratio in [0, 1)"), "Quadric simplification to this vertex ratio", 0.05);
+  real_field(f, "crop", &a.crop, within("crop", 0, 1, true, "a fraction in [0, 1)"), "Remove this fraction of the bounding box along its longest axis", 0.05);
+  real_field(f, "simplify", &a.simplify, within("simplify", 0, 1, true, "a vertex ratio in [0, 1)"), "Quadric simplification to this vertex ratio", 0.05);
   int sub = a.subdivide == "midpoint" ? 1 : (a.subdivide == "loop" ? 2 : 0);
   if (ImGui::Combo("subdivide", &sub, "none\0midpoint\0loop\0")) a.subdivide = sub == 1 ? "midpoint" : (sub == 2 ? "loop" : "");
 }
