@@ -179,6 +179,26 @@ TEST(CommandTable, EveryUsageErrorAndHelpComesFromTheTable) {
   EXPECT_EQ(names.size(), 14u);
 }
 
+// A mistyped option is named (with the nearest one the command knows), a value option given without its value
+// says so, the batch runner and the viewer have help entries, and hwm info checks --max-levels as every other
+// command does.
+TEST(CommandTable, MistypedOptionsAreNamed) {
+  const std::string bunny = std::string(HWM_SOURCE_DIR) + "/assets/bunny_semiregular.off";
+  std::string out;
+  EXPECT_EQ(run(hwm() + " info " + bunny + " --jsn", &out), 2) << out;
+  EXPECT_NE(out.find("unknown option --jsn (did you mean --json?)"), std::string::npos) << out;
+  EXPECT_EQ(run(hwm() + " embed a.off b.off --bogus --key k --fragile", &out), 2) << out;
+  EXPECT_NE(out.find("unknown option --bogus"), std::string::npos) << out;
+  EXPECT_EQ(run(hwm() + " attack a.off b.off --seed 3 --noise", &out), 2) << out;
+  EXPECT_NE(out.find("option --noise needs a value"), std::string::npos) << out;
+  EXPECT_EQ(run(hwm() + " info " + bunny + " --max-levels 0", &out), 2) << out;
+  EXPECT_NE(out.find("--max-levels must be"), std::string::npos) << out;
+  ASSERT_EQ(run(hwm() + " help --batch", &out), 0) << out;
+  EXPECT_EQ(out, cli::command_help("--batch"));
+  ASSERT_EQ(run(hwm() + " help viewer", &out), 0) << out;
+  EXPECT_EQ(out, cli::command_help(""));
+}
+
 // Every refused value of every parameter through the four parsers the routes use, in process: the command
 // line's (parse_params over an argv), a params file's (params_from_json), a batch job's check and a GUI
 // script's check, each before any work.

@@ -1,5 +1,5 @@
 // Minimal command-line parsing for the hwm subcommands: positionals, --flag, --option VALUE and
-// --option=VALUE, with every unknown or unused option reported as an error.
+// --option=VALUE, with every unknown or unused option reported as an error (InvalidParameter, exit 2).
 #pragma once
 
 #include <map>
@@ -21,13 +21,17 @@ class Args {
   std::string get_or(const std::string& name, const std::string& fallback);
   double number(const std::string& name, double fallback);
   int integer(const std::string& name, int fallback);
-  bool has(const std::string& name) const { return values_.count(name) > 0; }
-  // Throws ParameterError naming any option that was given but never read.
+  bool has(const std::string& name) const { return values_.count(name) > 0 || missing_.count(name) > 0; }
+  // Throws InvalidParameter naming any option that was given but never read (with the nearest option the
+  // command knows, when one is a typing slip away).
   void finish() const;
 
  private:
   std::vector<std::string> positionals_;
   std::map<std::string, std::string> values_;
+  // Options given without a value (last on the line, or followed by another --option): a typo of a flag is
+  // then reported as an unknown option, and a value option read without its value as needing one.
+  std::set<std::string> missing_;
   mutable std::set<std::string> used_;
 };
 

@@ -115,7 +115,7 @@ std::vector<CommandForm> make_table() {
        "`false_positive_bound_max`, `expected_false_positives`, `ecc`, `punctured`; exit 1 when any wrong key reads "
        "an intact payload",
        "docs/robust_sync.md"},
-      {"help", "hwm help [COMMAND] [--markdown | --readme]", "", "this list, a command's options, or the documents' command lists",
+      {"help", "hwm help [COMMAND | batch | viewer] [--markdown | --readme]", "", "this list, a command's options, or the documents' command lists",
        "`hwm --help` or a command's `--help`; `--markdown` prints this table, `--readme` the README's command list",
        "docs/cli.md"},
       {"", "hwm [FILE] [--size WxH] [--ui-scale S] [--script ACTIONS.json [--script-report OUT.json]]", "",
@@ -199,17 +199,21 @@ std::string commands_readme() {
 }
 
 int cmd_help(int argc, char** argv) {
-  Args args(argc, argv, 2, {"markdown", "readme"});
-  const bool markdown = args.flag("markdown"), readme = args.flag("readme");
+  Args args(argc, argv, 2, {"markdown", "readme", "batch"});
+  const bool markdown = args.flag("markdown"), readme = args.flag("readme"), batch = args.flag("batch");
   args.finish();
-  if (args.positionals().size() > 1 || (markdown && readme) ||
-      ((markdown || readme) && !args.positionals().empty()))
+  if (args.positionals().size() > 1 || markdown + readme + batch > 1 ||
+      ((markdown || readme || batch) && !args.positionals().empty()))
     throw usage_error("help");
+  // The batch runner and the viewer by name too: hwm help --batch, hwm help batch, hwm help viewer.
+  const std::string name = batch ? "--batch" : args.positionals().empty() ? "" : args.positionals()[0];
   if (markdown) print(commands_markdown());
   else if (readme) print(commands_readme());
-  else if (args.positionals().empty()) print(usage_text());
-  else if (is_command(args.positionals()[0])) print(command_help(args.positionals()[0]));
-  else throw InvalidParameter("unknown command '" + args.positionals()[0] + "'; `hwm help` lists them");
+  else if (name.empty() && !batch) print(usage_text());
+  else if (name == "--batch" || name == "batch") print(command_help("--batch"));
+  else if (name == "viewer") print(command_help(""));
+  else if (is_command(name)) print(command_help(name));
+  else throw InvalidParameter("unknown command '" + name + "'; `hwm help` lists them");
   return 0;
 }
 

@@ -8,6 +8,7 @@
 #include "cli/command_context.h"
 #include "cli/command_table.h"
 #include "cli/commands.h"
+#include "schemes/parameters.h"
 #include "core/error.h"
 #include "core/mesh_diagnosis.h"
 #include "core/mesh_stats.h"
@@ -328,7 +329,11 @@ int cmd_info(int argc, char** argv) {
   const std::string path = args.positionals()[0];
   const bool json = args.flag("json");
   AnalysisOptions ao;
-  ao.max_levels = args.integer("max-levels", -1);
+  if (const auto levels = args.get("max-levels")) {  // checked as every other command checks it
+    WatermarkParams checked;
+    set_parameter_text(checked, *find_parameter("max_levels"), *levels, "", "--max-levels");
+    ao.max_levels = checked.max_levels;
+  }
   ReadOptions ro = read_options(args);
   args.finish();
   ReadReport report;

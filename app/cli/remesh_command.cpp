@@ -91,7 +91,7 @@ std::string proposal_advice(const std::optional<RemeshReport>& proposal, const R
   return met ? "; " + std::to_string(met->base_vertices) + " base vertices meet every target: rerun with --base-vertices " +
                    std::to_string(met->base_vertices) + " (or auto)"
              : "; no base size up to " + std::to_string(proposal->tried.back().base_vertices) +
-                   " met them within the budget (--budget S searches longer; --allow-missed writes the mesh anyway)";
+                   " met them within the budget (--budget S searches longer)";
 }
 
 std::string remesh_text(const std::string& in, const std::string& out, bool write, bool automatic, int levels,

@@ -132,6 +132,9 @@ def test_errors_carry_the_cli_messages(tmp_path):
     with pytest.raises(hwm.InvalidParameter, match="epsilon") as e:
         hwm.embed(v, f, key=KEY, robust=PAYLOAD, epsilon_rob=-1)
     assert e.value.field == "epsilon_rob"
+    with pytest.raises(hwm.InvalidParameter, match="--levels") as e:
+        hwm.remesh(v, f, base_vertices=10, levels=9)
+    assert e.value.field == "levels"
     with pytest.raises(hwm.InvalidParameter, match="no-such-option"):
         hwm.embed(v, f, key=KEY, robust=PAYLOAD, no_such_option=3)
     with pytest.raises(hwm.ParameterError, match="nothing to embed"):

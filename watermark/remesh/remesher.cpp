@@ -94,17 +94,27 @@ std::vector<std::string> missed_targets(const RemeshReport& r, const RemeshOptio
 }
 
 void check_remesh_options(const RemeshOptions& o) {
-  if (o.levels < 1 || o.levels > 8) throw InvalidParameter("--levels must be between 1 and 8");
-  if (o.base_vertices < 4) throw InvalidParameter("--base-vertices must be at least 4");
-  if (o.passes < 0 || o.relax_rounds < 0 || o.coverage_rounds < 0 || o.iterations < 0 || o.repair_rounds < 0 ||
-      o.angle_rounds < 0)
-    throw InvalidParameter(
-        "--passes, --relax-rounds, --coverage-rounds, --iterations, --repair-rounds and --angle-rounds must not be negative");
-  if (!(o.min_angle_deg >= 0 && o.min_angle_deg <= 20)) throw InvalidParameter("--min-angle must be in [0, 20] degrees");
-  if (!(o.max_hd > 0) || !(o.max_rms > 0) || o.max_flipped < 0)
-    throw InvalidParameter("--max-hd and --max-rms must be positive, --max-flipped not negative");
-  if (!(o.coverage >= 0 && o.coverage <= 1) || !(o.relaxation >= 0 && o.relaxation <= 1))
-    throw InvalidParameter("--coverage and --relaxation must be in [0, 1]");
+  const auto refuse = [](const std::string& option, const std::string& field, const std::string& range, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    throw InvalidParameter(option + " must be " + range + ", not " + b, field);
+  };
+  if (o.levels < 1 || o.levels > 8) refuse("--levels", "levels", "between 1 and 8", o.levels);
+  if (o.base_vertices < 4) refuse("--base-vertices", "base_vertices", "at least 4", o.base_vertices);
+  const std::pair<const char*, int> rounds[] = {{"passes", o.passes},           {"relax-rounds", o.relax_rounds},
+                                                {"coverage-rounds", o.coverage_rounds}, {"iterations", o.iterations},
+                                                {"repair-rounds", o.repair_rounds}, {"angle-rounds", o.angle_rounds}};
+  for (const auto& [name, v] : rounds) {
+    std::string field = name;
+    std::replace(field.begin(), field.end(), '-', '_');
+    if (v < 0) refuse(std::string("--") + name, field, "a count >= 0", v);
+  }
+  if (!(o.min_angle_deg >= 0 && o.min_angle_deg <= 20)) refuse("--min-angle", "min_angle_deg", "in [0, 20] degrees", o.min_angle_deg);
+  if (!(o.max_hd > 0)) refuse("--max-hd", "max_hd_relative", "a positive percentage of the diagonal", o.max_hd * 100);
+  if (!(o.max_rms > 0)) refuse("--max-rms", "max_rms_relative", "a positive percentage of the diagonal", o.max_rms * 100);
+  if (o.max_flipped < 0) refuse("--max-flipped", "max_flipped", "a count >= 0", o.max_flipped);
+  if (!(o.coverage >= 0 && o.coverage <= 1)) refuse("--coverage", "coverage", "in [0, 1]", o.coverage);
+  if (!(o.relaxation >= 0 && o.relaxation <= 1)) refuse("--relaxation", "relaxation", "in [0, 1]", o.relaxation);
 }
 
 namespace {
