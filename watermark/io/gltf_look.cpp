@@ -63,31 +63,12 @@ void gltf_primitive_data(const GltfFile& source, std::vector<Vec3>& points, std:
   }
 }
 
-std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const GltfFile& source, const TransferredMesh& mesh,
-                                                                      const std::string& out, std::vector<std::string>* notes) {
-  GltfFile file = source;
-  tinygltf::Model& model = file.model;
-  tinygltf::Primitive& prim = model.meshes[file.mesh].primitives[file.primitive];
-  bool draco = false, targets = false;
-  for (const auto& [m, p] : file.parts) {
-    tinygltf::Primitive& part = model.meshes[m].primitives[p];
-    draco = draco || has_draco(part);
-    targets = targets || !part.targets.empty();
-    part.extensions.erase(kDraco);
-    part.targets.clear();
-  }
-  file.decoded.clear();
-  drop_extension_if_unused(model, kDraco);
-  if (notes && draco) notes->push_back("the Draco primitive is written uncompressed");
-  if (notes && targets) notes->push_back("the primitive's morph targets cannot follow a remesh: dropped");
-  // Several parts (a model split by material) become one primitive, the first part's, with its material.
-  const std::vector<std::pair<int, int>> removed(file.parts.begin() + 1, file.parts.end());
-  if (notes && !removed.empty())
-    notes->push_back("the mesh's " + std::to_string(file.parts.size()) + " primitives become one, with the first's material (" +
-                     std::to_string(removed.size()) + " removed)");
-  const int b = binary_buffer(model);
-  const size_t n = mesh.points.size();
-  // The primitive's old accessors that nothing else names lose their data (compaction drops its bytes).
+namespace {
+
+// The remeshed parts' old accessors that nothing else in the file names (another primitive, a morph target, an
+// animation, a skin): they lose their data, and compaction drops its bytes.
+std::vector<int> orphaned_accessors(const GltfFile& file) {
+  const tinygltf::Model& model = file.model;
   std::vector<int> old_accessors;
   for (const auto& [m, p] : file.parts) {
     const tinygltf::Primitive& part = model.meshes[m].primitives[p];
@@ -112,8 +93,18 @@ std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const Gltf
       mark(sm.input);
       mark(sm.output);
     }
-  for (const tinygltf::Skin& sk : model.skins)
-    mark(sk.inverseBindMatrices);
+  for (const tinygltf::Skin& sk : model.skins) mark(sk.inverseBindMatrices);
+  std::vector<int> orphans;
+  for (int a : old_accessors)
+    if (a >= 0 && a < static_cast<int>(named_elsewhere.size()) && !named_elsewhere[a]) orphans.push_back(a);
+  return orphans;
+}
+
+// One new accessor per attribute of the primitive, with the remesh's values (POSITION its points), in buffer
+// `b`; the attributes the transfer could not carry are dropped with a note. Returns name -> accessor.
+std::map<std::string, int> replaced_attributes(tinygltf::Model& model, const tinygltf::Primitive& prim, int b,
+                                               const TransferredMesh& mesh, std::vector<std::string>* notes) {
+  const size_t n = mesh.points.size();
   std::map<std::string, int> replaced;
   for (const auto& [name, old_index] : prim.attributes) {
     const tinygltf::Accessor old = model.accessors[old_index];
@@ -146,13 +137,41 @@ std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const Gltf
     model.accessors.push_back(a);
     replaced[name] = static_cast<int>(model.accessors.size()) - 1;
   }
-  prim.attributes = replaced;
+  return replaced;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> format_gltf_replaced(const GltfFile& source, const TransferredMesh& mesh,
+                                                                      const std::string& out, std::vector<std::string>* notes) {
+  GltfFile file = source;
+  tinygltf::Model& model = file.model;
+  tinygltf::Primitive& prim = model.meshes[file.mesh].primitives[file.primitive];
+  bool draco = false, targets = false;
+  for (const auto& [m, p] : file.parts) {
+    tinygltf::Primitive& part = model.meshes[m].primitives[p];
+    draco = draco || has_draco(part);
+    targets = targets || !part.targets.empty();
+    part.extensions.erase(kDraco);
+    part.targets.clear();
+  }
+  file.decoded.clear();
+  drop_extension_if_unused(model, kDraco);
+  if (notes && draco) notes->push_back("the Draco primitive is written uncompressed");
+  if (notes && targets) notes->push_back("the primitive's morph targets cannot follow a remesh: dropped");
+  // Several parts (a model split by material) become one primitive, the first part's, with its material.
+  const std::vector<std::pair<int, int>> removed(file.parts.begin() + 1, file.parts.end());
+  if (notes && !removed.empty())
+    notes->push_back("the mesh's " + std::to_string(file.parts.size()) + " primitives become one, with the first's material (" +
+                     std::to_string(removed.size()) + " removed)");
+  const int b = binary_buffer(model);
+  const std::vector<int> orphans = orphaned_accessors(file);
+  prim.attributes = replaced_attributes(model, prim, b, mesh, notes);
   prim.indices = append_index_accessor(model, b, mesh.faces);
-  for (int a : old_accessors)
-    if (a >= 0 && a < static_cast<int>(named_elsewhere.size()) && !named_elsewhere[a]) {
-      model.accessors[a].bufferView = -1;
-      model.accessors[a].byteOffset = 0;
-    }
+  for (int a : orphans) {
+    model.accessors[a].bufferView = -1;
+    model.accessors[a].byteOffset = 0;
+  }
   return patched_files(source, model, out, true, notes, removed);
 }
 
