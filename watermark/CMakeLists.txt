@@ -24,6 +24,7 @@ add_library(hwm_watermark STATIC
   core/openmesh_bridge.cpp
   wavelet/lazy_wavelet.cpp
   wavelet/hierarchy.cpp
+  wavelet/semiregular_parts.cpp
   wavelet/partial_analysis.cpp
   wavelet/hat_fit.cpp
   attacks/subdivision.cpp

@@ -1,6 +1,6 @@
 // The analysis of the lazy wavelet (wavelet/lazy_wavelet.h): one decomposition step at a time (Decomposer: the
-// faces typed by propagation, the canonical choice among hypotheses), analyze() down to J levels, and the test
-// of whether a mesh has semiregular levels at all. The Hierarchy's own operations are in hierarchy.cpp.
+// faces typed by propagation, the canonical choice among hypotheses) and analyze() down to J levels. The
+// Hierarchy's own operations are in hierarchy.cpp, the semiregular part of a mesh in semiregular_parts.cpp.
 #include "wavelet/lazy_wavelet.h"
 
 #include <tbb/parallel_invoke.h>
@@ -210,10 +210,24 @@ class Decomposer {
   // and finds each odd vertex's coarse edge. queue_ ends as the component's faces in index order.
   Attempt attempt(const Hypothesis& seed, bool want_energy) {
     Attempt res;
-    auto fail = [&](std::string w) {
-      res.reason = std::move(w);
-      return res;
-    };
+    res.reason = type_faces(seed);
+    if (res.reason.empty()) res.reason = label_vertices();
+    if (res.reason.empty()) res.reason = find_coarse_edges();
+    if (!res.reason.empty()) return res;
+    res.ok = true;
+    if (!want_energy) return res;
+    for (int v : verts_) {
+      if (label_[v] != kOdd) continue;
+      const Vec3 c = fine_.points[v] - midpoint(fine_.points[ea_[v]], fine_.points[eb_[v]]);
+      res.energy += norm2(c);
+    }
+    return res;
+  }
+
+  // The faces' roles by propagation across edges (a middle triangle is surrounded by corners, a corner's side
+  // edges lead to corners at the same even vertex and its third edge to a middle triangle); the first
+  // contradiction, or "".
+  std::string type_faces(const Hypothesis& seed) {
     const auto& faces = fine_.faces;
     queue_.clear();
     type_[seed.face] = seed.type;
@@ -226,7 +240,7 @@ class Decomposer {
         signed char want;
         if (ty == kMiddle || i == (ty + 1) % 3) {
           if (o < 0)
-            return fail("face " + std::to_string(g) + " would be " + role(g, ty) + " of a split triangle but its edge (" +
+            return std::string("face " + std::to_string(g) + " would be " + role(g, ty) + " of a split triangle but its edge (" +
                         std::to_string(faces[g][i]) + ", " + std::to_string(faces[g][(i + 1) % 3]) +
                         ") lies on the boundary");
           want = ty == kMiddle ? static_cast<signed char>((o % 3 + 2) % 3) : kMiddle;
@@ -240,16 +254,21 @@ class Decomposer {
           type_[n] = want;
           queue_.push_back(n);
         } else if (type_[n] != want) {
-          return fail("face " + std::to_string(n) + " would be both " + role(n, type_[n]) + " and " + role(n, want) +
+          return std::string("face " + std::to_string(n) + " would be both " + role(n, type_[n]) + " and " + role(n, want) +
                       " of a 1-to-4 split (no subdivision connectivity around face " + std::to_string(g) + ")");
         }
       }
     }
+    return "";
+  }
+
+  // Vertex roles: a corner's split vertex is even, every other vertex odd; the first contradiction, or "".
+  std::string label_vertices() {
+    const auto& faces = fine_.faces;
     // Later passes read the faces in index order (far fewer cache misses than the search order).
     if (queue_.size() == fine_.faces.size()) std::iota(queue_.begin(), queue_.end(), 0);
     else std::sort(queue_.begin(), queue_.end());
     const std::vector<int>& comp = queue_;
-    // Vertex roles: a corner's split vertex is even, every other vertex odd.
     verts_.clear();
     for (int f : comp) {
       const signed char ty = type_[f];
@@ -261,41 +280,40 @@ class Decomposer {
           verts_.push_back(v);
         } else if (label_[v] != want) {
           if (want == kOdd && !regular(v))
-            return fail(std::string(boundary_[v] ? "boundary vertex " : "vertex ") + std::to_string(v) +
+            return std::string(boundary_[v] ? "boundary vertex " : "vertex ") + std::to_string(v) +
                         " has valence " + std::to_string(valence(v)) + "; as an odd vertex of " + role(f, ty) +
-                        " " + std::to_string(f) + " it would need valence " + (boundary_[v] ? "4" : "6"));
-          return fail("vertex " + std::to_string(v) + " would have to be both odd and even");
+                        " " + std::to_string(f) + " it would need valence " + (boundary_[v] ? "4" : "6");
+          return std::string("vertex " + std::to_string(v) + " would have to be both odd and even");
         }
       }
     }
-    // The coarse edge of each odd vertex: the even vertices of the corners on either side of it in a
-    // middle triangle (the same pair from both middle triangles of an interior odd vertex).
+    return "";
+  }
+
+  // The coarse edge of each odd vertex: the even vertices of the corners on either side of it in a middle
+  // triangle (the same pair from both middle triangles of an interior odd vertex); the first contradiction, or "".
+  std::string find_coarse_edges() {
+    const auto& faces = fine_.faces;
+    const std::vector<int>& comp = queue_;
     for (int f : comp) {
       if (type_[f] != kMiddle) continue;
       const int x[3] = {corner_even(f, 0), corner_even(f, 1), corner_even(f, 2)};
       for (int i = 0; i < 3; ++i) {
         const int m = faces[f][i], a = x[(i + 2) % 3], b = x[i];
         if (a == b)
-          return fail("vertex " + std::to_string(m) + " would split a coarse edge from vertex " + std::to_string(a) +
+          return std::string("vertex " + std::to_string(m) + " would split a coarse edge from vertex " + std::to_string(a) +
                       " to itself");
         if (ea_[m] < 0) {
           ea_[m] = a;
           eb_[m] = b;
         } else if (!((ea_[m] == a && eb_[m] == b) || (ea_[m] == b && eb_[m] == a))) {
-          return fail("vertex " + std::to_string(m) + " would be odd with more than two even neighbours (" +
+          return std::string("vertex " + std::to_string(m) + " would be odd with more than two even neighbours (" +
                       std::to_string(ea_[m]) + ", " + std::to_string(eb_[m]) + ", " +
                       std::to_string(ea_[m] == a || eb_[m] == a ? b : a) + ")");
         }
       }
     }
-    res.ok = true;
-    if (!want_energy) return res;
-    for (int v : verts_) {
-      if (label_[v] != kOdd) continue;
-      const Vec3 c = fine_.points[v] - midpoint(fine_.points[ea_[v]], fine_.points[eb_[v]]);
-      res.energy += norm2(c);
-    }
-    return res;
+    return "";
   }
 
   // Lists the coarse level from the labels, then runs its three independent passes at once: the
@@ -545,55 +563,6 @@ Hierarchy analyze_semiregular(const Mesh& mesh, const std::string& name, int min
 Hierarchy analyze_semiregular(Mesh&& mesh, const std::string& name, int min_levels,
                               const AnalysisOptions& options, Progress& progress, std::vector<int> opposites) {
   return require_levels(analyze(std::move(mesh), options, progress, std::move(opposites)), name, min_levels);
-}
-
-bool has_semiregular_levels(const Mesh& mesh) {
-  try {
-    validate_mesh(mesh, "primitive");
-    AnalysisOptions o;
-    o.max_levels = 1;  // one level decides; the analysis stops there
-    return analyze(mesh, o).num_levels() >= 1;
-  } catch (const Error&) {
-    return false;
-  }
-}
-
-Hierarchy analyze_largest_component(const Mesh& mesh, const AnalysisOptions& options, std::vector<int>& component,
-                                    int& components) {
-  const int n = mesh.num_vertices();
-  const std::vector<int> label = vertex_components(mesh);
-  std::map<int, int> faces_of;  // component -> faces
-  for (const Tri& t : mesh.faces) ++faces_of[label[t[0]]];
-  components = static_cast<int>(faces_of.size());
-  component.clear();
-  Hierarchy none;
-  none.levels.push_back(Level{});
-  none.stop_reason = "no component of the mesh is semiregular";
-  if (components < 2) return none;
-  std::vector<std::pair<int, int>> order(faces_of.begin(), faces_of.end());  // (label, faces), largest first, label breaks ties
-  std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-  for (const auto& [id, count] : order) {
-    if (count < 8) break;  // the smallest subdivided mesh (a tetrahedron split once) has 16 faces
-    // Level 0 keeps the mesh's vertex order within the component.
-    std::vector<int> vertices, index(n, -1);
-    for (int v = 0; v < n; ++v)
-      if (label[v] == id) index[v] = static_cast<int>(vertices.size()), vertices.push_back(v);
-    Mesh part;
-    for (int v : vertices) part.points.push_back(mesh.points[v]);
-    for (const Tri& t : mesh.faces)
-      if (label[t[0]] == id) part.faces.push_back({index[t[0]], index[t[1]], index[t[2]]});
-    try {
-      validate_mesh(part, "component");
-    } catch (const Error&) {
-      continue;
-    }
-    Hierarchy h = analyze(std::move(part), options);
-    if (h.num_levels() >= 1) {
-      component = std::move(vertices);
-      return h;
-    }
-  }
-  return none;
 }
 
 }  // namespace hwm
