@@ -171,6 +171,10 @@ TEST(CommandTable, EveryUsageErrorAndHelpComesFromTheTable) {
     EXPECT_NE(out.find(f.usage), std::string::npos) << f.name << ": " << out;
     EXPECT_EQ(out, cli::command_help(f.name));
   }
+  // Every parameter's option is in the help of a watermark command (embed, extract or verify).
+  const std::string marks = cli::command_help("embed") + cli::command_help("extract") + cli::command_help("verify");
+  for (const ParamSpec& p : parameter_table())
+    if (!p.flag.empty()) EXPECT_NE(marks.find("--" + p.flag + " "), std::string::npos) << "--" << p.flag;
   // Every command the dispatcher knows is in the table, and the top-level help lists each.
   std::string out;
   ASSERT_EQ(run(hwm() + " --help", &out), 0) << out;

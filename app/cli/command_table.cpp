@@ -30,7 +30,8 @@ std::vector<CommandForm> make_table() {
        "          [--precision N] [--params FILE.json] [--save-params FILE.json] [--json]",
        "          [--key-file F] [--sync length|topology] [--ecc none|check|conv] [--soft-decoding | --hard-decoding]\n"
        "          [--paper] [--robust-primitive norm|smoothed] [--robust-rings N]\n"
-       "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--hc-level H] [--G G] [--epsilon-hc E]\n"
+       "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--seed-candidates N] [--hc-level H] [--G G]\n"
+       "          [--epsilon-hc E] [--alpha-hc A]\n"
        "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
        "          [--storage default|exact|float32|digits:N|decimals:N]\n"
        "          [--max-levels J] [--binary] [--draco-bits N] [--recompute-normals] [--primitive N]",
