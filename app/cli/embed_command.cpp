@@ -287,7 +287,8 @@ std::string embed_command_text(const EmbedOptions& e, const AnalysedInput& a, co
       << r.robust_displacement.mean << "\n";
   if (req.high_capacity)
     o << "  high-capacity: level " << r.hc_level << ", " << r.hc_used_bits << " of " << r.hc_capacity_bits
-      << " bits (" << r.hc_groups_used << " groups of " << r.hc_group << "), displacement max "
+      << " bits (" << r.hc_groups_used << (r.hc_groups_used == 1 ? " group of " : " groups of ") << r.hc_group
+      << "), displacement max "
       << r.hc_displacement.max << " mean " << r.hc_displacement.mean << "\n";
   if (req.fragile) {
     o << "  fragile: " << r.fragile_edges << " edges, ";

@@ -1,6 +1,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -96,6 +97,13 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao, command_progress(), std::move(opposites)));
 
   auto& s = d.suggestions;
+  // The commands to run next, on this file: its name (quoted when it holds a space) and outputs beside it.
+  const std::filesystem::path fp(path);
+  const auto beside = [&](const std::string& suffix) {
+    return (fp.parent_path() / (fp.stem().string() + suffix + fp.extension().string())).string();
+  };
+  const auto quote = [](const std::string& x) { return x.find(' ') == std::string::npos ? x : "'" + x + "'"; };
+  const std::string quoted = quote(path), remeshed = quote(beside("_semiregular")), marked = quote(beside("_marked"));
   if (d.diagnosis.faces == 0) {
     s.push_back("no surface to mark: hwm marks triangle meshes; reconstruct a surface from the points first "
                 "(for example MeshLab's screened Poisson reconstruction)");
@@ -115,10 +123,10 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
                 "duplicate faces and unreferenced vertices, repair non-manifold edges and vertices), then "
                 "`hwm remesh` it");
   else if (d.stats && !d.stats->semiregular)
-    s.push_back(std::string("`hwm remesh IN OUT --base-vertices 200 --levels 4") +
+    s.push_back("`hwm remesh " + quoted + " " + remeshed + " --base-vertices 200 --levels 4" +
                 (d.polygons > 0 ? " --triangulate" : "") + "` makes a semiregular mesh that can be marked");
   else if (d.stats && d.stats->semiregular)
-    s.push_back(std::string("ready to mark: `hwm embed IN OUT --key K ...`") +
+    s.push_back("ready to mark: `hwm embed " + quoted + " " + marked + " --key K ...`" +
                 (d.polygons > 0 ? " with --triangulate" : ""));
   return d;
 }
