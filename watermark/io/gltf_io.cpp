@@ -265,6 +265,14 @@ std::vector<char> untransformed_meshes(const tinygltf::Model& model) {
   return placed;
 }
 
+// `m` welded as the reader welds its output (only the weld settings of `options`).
+void weld_as_read(Mesh& m, const ReadOptions& options) {
+  ReadOptions w;
+  w.weld = options.weld;
+  w.weld_tolerance = options.weld_tolerance;
+  weld_mesh(m, w);
+}
+
 // A candidate's parts read and welded as the reader would, for the caller's filter.
 Mesh welded_parts(GltfFile& file, const std::vector<GltfPrimitiveInfo>& all, const std::vector<int>& c,
                   const ReadOptions& options) {
@@ -272,10 +280,7 @@ Mesh welded_parts(GltfFile& file, const std::vector<GltfPrimitiveInfo>& all, con
   std::vector<std::pair<int, int>> parts;
   for (int i : c) parts.emplace_back(all[i].mesh, all[i].primitive);
   read_parts(file, parts, candidate);
-  ReadOptions w;
-  w.weld = options.weld;
-  w.weld_tolerance = options.weld_tolerance;
-  weld_mesh(candidate, w);
+  weld_as_read(candidate, options);
   return candidate;
 }
 
@@ -341,10 +346,7 @@ void describe_other_primitives(GltfFile& file, std::vector<GltfPrimitiveInfo>& a
     try {
       Mesh other;
       read_primitive(file, info.mesh, info.primitive, other);
-      ReadOptions w;
-      w.weld = options.weld;
-      w.weld_tolerance = options.weld_tolerance;
-      weld_mesh(other, w);
+      weld_as_read(other, options);
       info.positions = other.num_vertices();
       if (options.primitive_filter) info.semiregular = options.primitive_filter(other) ? 1 : 0;
     } catch (const Error&) {
