@@ -51,6 +51,7 @@ add_library(hwm_watermark STATIC
   schemes/robust_informed.cpp
   schemes/robust_coding.cpp
   schemes/robust_primitive.cpp
+  schemes/hc_coded.cpp
   schemes/high_capacity.cpp
   schemes/fragile.cpp
   schemes/fragile_geometry.cpp

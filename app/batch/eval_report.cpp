@@ -124,9 +124,16 @@ json summary_json(const EvalResult& r, const EvalOptions& o, const std::string& 
   j["watermark"] = {{"mrms_1e3", r.mrms}, {"hd_1e3", r.hd}, {"msdm", r.msdm}, {"correlation", r.correlation},
                     {"hc_intact", r.hc_intact}, {"fragile_invalid_vertices", r.fragile_invalid}};
   j["robust_mode"] = robust_mode_name(o.params.robust);
-  if (o.compare) j["compare_mode"] = robust_mode_name(*o.compare);
+  if (o.compare) {
+    j["compare_mode"] = robust_mode_name(*o.compare);
+    j["compare"] = {{"mrms_1e3", cmp_or_null(r.compare_mrms)}, {"msdm", cmp_or_null(r.compare_msdm)},
+                    {"correlation", cmp_or_null(r.compare_correlation)}, {"hc_intact", r.compare_hc_intact},
+                    {"hc_scheme", "paper"}};
+  }
+  j["hc_scheme"] = hc_scheme_name(o.params.hc.scheme);
   j["params"] = {{"epsilon_rob", o.params.robust.epsilon}, {"alpha_rob", o.params.robust.alpha},
-                 {"G", o.params.hc.group}, {"epsilon_hc", o.params.hc.epsilon}, {"M", o.params.fragile.symbols},
+                 {"G", o.params.hc.group}, {"epsilon_hc", o.params.hc.epsilon}, {"hc_step", o.params.hc.step},
+                 {"M", o.params.fragile.symbols},
                  {"delta_theta", o.params.fragile.delta_theta}, {"delta_r", o.params.fragile.delta_r},
                  {"max_levels", o.params.max_levels}};
   return j;
@@ -135,12 +142,15 @@ json summary_json(const EvalResult& r, const EvalOptions& o, const std::string& 
 // The grid's rows as results.csv and as results.json's "attacks".
 std::string rows_csv(const EvalResult& r) {
   std::ostringstream csv;
-  csv << "family,level,attack,runs,mrms_1e3,hd_1e3,msdm,correlation,ber,hc_intact,fragile_invalid_fraction,structure_lost\n";
+  csv << "family,level,attack,runs,mrms_1e3,hd_1e3,msdm,correlation,ber,hc_intact,fragile_invalid_fraction,structure_lost,"
+         "compare_hc_intact,paper_hc\n";
   for (const EvalRow& row : r.rows)
     csv << '"' << row.family << "\",\"" << row.label << "\",\"" << row.description << "\"," << row.runs << ','
         << fmt(row.mrms, "%.6g") << ',' << fmt(row.hd, "%.6g") << ',' << (row.msdm >= 0 ? fmt(row.msdm, "%.6g") : "") << ','
         << fmt(row.correlation, "%.6g") << ',' << fmt(row.ber, "%.6g") << ',' << row.hc_intact << ','
-        << fmt(row.fragile_invalid, "%.6g") << ',' << (row.structure_lost ? 1 : 0) << "\n";
+        << fmt(row.fragile_invalid, "%.6g") << ',' << (row.structure_lost ? 1 : 0) << ','
+        << (std::isnan(row.compare_hc_intact) ? std::string() : fmt(row.compare_hc_intact, "%.6g")) << ',' << row.paper_hc
+        << "\n";
   return csv.str();
 }
 
@@ -152,6 +162,8 @@ json rows_json(const EvalResult& r) {
                     {"correlation", row.correlation}, {"ber", row.ber}, {"hc_intact", row.hc_intact},
                     {"compare_correlation", cmp_or_null(row.compare_correlation)},
                     {"paper_correlation", cmp_or_null(row.paper_correlation)}, {"fragile_invalid_fraction", row.fragile_invalid},
+                    {"compare_hc_intact", cmp_or_null(row.compare_hc_intact)},
+                    {"paper_hc", row.paper_hc.empty() ? json(nullptr) : json(row.paper_hc)},
                     {"structure_lost", row.structure_lost}});
   return rows;
 }
@@ -163,8 +175,11 @@ std::string watermark_markdown(const EvalResult& r, const EvalOptions& o, const 
   md << "MRMS and HD in 1e-3 of the unit-sphere mesh (the input is normalised first, as in Section VII-A); Metro "
         "default sampling. Correlation: normalised correlation of the robust payload (Section VII-B), averaged over "
         "the seeds. Parameters: epsilon_rob " << o.params.robust.epsilon << ", alpha_rob " << o.params.robust.alpha
-     << ", G " << o.params.hc.group << ", epsilon_hc " << o.params.hc.epsilon << ", M " << o.params.fragile.symbols
-     << ".\n\n";
+     << ", high-capacity " << hc_scheme_name(o.params.hc.scheme)
+     << (o.params.hc.scheme == HighCapacityOptions::Scheme::kPaper
+             ? " (G " + fmt(o.params.hc.group, "%g") + ", epsilon_hc " + fmt(o.params.hc.epsilon, "%g") + ")"
+             : " (step " + fmt(o.params.hc.step, "%g") + ")")
+     << ", M " << o.params.fragile.symbols << ".\n\n";
   md << "## Watermarking (Table III)\n\n| Model | V | J | MRMS | HD | MSDM | Correlation | HC intact | Fragile invalid | "
         "Embedding (ms) | Extraction (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   md << "| " << mesh_name << " | " << r.vertices << " | " << r.levels << " | " << fmt(r.mrms) << " | " << fmt(r.hd)
@@ -172,9 +187,12 @@ std::string watermark_markdown(const EvalResult& r, const EvalOptions& o, const 
      << " | " << fmt(r.embed_ms, "%.1f") << " | " << fmt(r.extract_ms, "%.1f") << " |\n";
   md << "\nRobust mode: **" << robust_mode_name(o.params.robust) << "**";
   if (o.compare)
-    md << "; compared with **" << robust_mode_name(*o.compare) << "** (its own embedding: MRMS " << fmt(r.compare_mrms)
-       << ", correlation without attack " << fmt(r.compare_correlation, "%.2f") << ")";
-  md << ". Paper: the Rabbit's correlation in Tables IV-VI where the level is the paper's.\n";
+    md << "; compared with **" << robust_mode_name(*o.compare) << "** and the paper's high-capacity permutation code "
+       << "(its own embedding: MRMS " << fmt(r.compare_mrms) << ", MSDM " << fmt(r.compare_msdm, "%.3f")
+       << ", correlation without attack " << fmt(r.compare_correlation, "%.2f") << ", HC intact "
+       << (r.compare_hc_intact ? "yes" : "no") << ")";
+  md << ". Paper: the Rabbit's correlation in Tables IV-VI where the level is the paper's; Paper HC: what Section "
+        "VII-B says of its high-capacity mark (it \"can resist until about 0.002% to 0.004% random additive noise\").\n";
   return md.str();
 }
 
@@ -188,8 +206,9 @@ std::string attack_tables_markdown(const EvalResult& r, bool cmp) {
       const char* table = family == "noise" ? " (Table IV)" : family == "smoothing" ? " (Table V)"
                           : family == "quantization" ? " (Table VI)" : "";
       md << "\n## " << family << table << "\n\n| Attack | MRMS | HD | MSDM | Correlation |"
-         << (cmp ? " Correlation (compared) |" : "") << " Paper (Rabbit) | BER | HC intact | Fragile invalid |\n"
-         << "|---|---|---|---|---|" << (cmp ? "---|" : "") << "---|---|---|---|\n";
+         << (cmp ? " Correlation (compared) |" : "") << " Paper (Rabbit) | BER | HC intact |"
+         << (cmp ? " HC intact (paper's code) |" : "") << " Paper HC | Fragile invalid |\n"
+         << "|---|---|---|---|---|" << (cmp ? "---|" : "") << "---|---|---|" << (cmp ? "---|" : "") << "---|---|\n";
     }
     md << "| " << row.label << (row.runs > 1 ? " (" + std::to_string(row.runs) + " seeds)" : "") << " | "
        << fmt(row.mrms) << " | " << fmt(row.hd) << " | " << (row.msdm >= 0 ? fmt(row.msdm) : std::string("-")) << " | "
@@ -197,7 +216,10 @@ std::string attack_tables_markdown(const EvalResult& r, bool cmp) {
        << (cmp ? fmt(row.compare_correlation, "%.2f") + " | " : std::string())
        << (std::isnan(row.paper_correlation) ? std::string("-") : fmt(row.paper_correlation, "%.2f")) << " | "
        << fmt(row.ber, "%.3f")
-       << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | " << fmt(row.fragile_invalid * 100, "%.1f") << "% |\n";
+       << " | " << fmt(row.hc_intact * 100, "%.0f") << "% | "
+       << (cmp ? fmt(row.compare_hc_intact * 100, "%.0f") + "% | " : std::string())
+       << (row.paper_hc.empty() ? std::string("-") : row.paper_hc) << " | " << fmt(row.fragile_invalid * 100, "%.1f")
+       << "% |\n";
   }
   return md.str();
 }

@@ -139,9 +139,13 @@ AnalysedInput read_and_analyse(EmbedOptions& e, Progress& progress) {
   if (awo.recompute_normals && !(a.keep_file && (a.asset.extension == ".glb" || a.asset.extension == ".gltf")))
     throw InvalidParameter("--recompute-normals: only a glTF output of a glTF input has its NORMAL recomputed (an OBJ's vn "
                            "and a PLY's nx, ny, nz are kept as they are)");
-  if (awo.draco_bits > 0 && (e.req.high_capacity || e.req.fragile))
-    a.notes.push_back("--draco-bits " + std::to_string(awo.draco_bits) + " quantizes the positions: the robust mark survives it, "
-                      "the high-capacity and fragile marks do not (write without --draco-bits to keep them)");
+  const bool paper_hc = e.req.high_capacity && e.params.hc.scheme == HighCapacityOptions::Scheme::kPaper;
+  if (awo.draco_bits > 0 && (paper_hc || e.req.fragile))
+    a.notes.push_back("--draco-bits " + std::to_string(awo.draco_bits) + " quantizes the positions: the robust mark survives it" +
+                      (e.req.high_capacity && !paper_hc ? ", the coded high-capacity mark as far as its report says" : "") +
+                      ", " + (paper_hc ? std::string("the paper's high-capacity mark") : std::string("")) +
+                      (paper_hc && e.req.fragile ? " and " : "") + (e.req.fragile ? "the fragile mark" : "") +
+                      " not (write without --draco-bits to keep " + (paper_hc && e.req.fragile ? "them" : "it") + ")");
   const auto analyse = [&](std::vector<int> opposites) {
     a.h = analyze_semiregular(std::move(a.mesh), e.in, 1, analysis_options(e.params), progress, std::move(opposites));
   };
@@ -285,11 +289,21 @@ std::string embed_command_text(const EmbedOptions& e, const AnalysedInput& a, co
       << r.robust_repetitions << " repetitions on " << r.robust_edges
       << " edges, Delta_rob " << r.robust_delta << ", displacement max " << r.robust_displacement.max << " mean "
       << r.robust_displacement.mean << "\n";
-  if (req.high_capacity)
-    o << "  high-capacity: level " << r.hc_level << ", " << r.hc_used_bits << " of " << r.hc_capacity_bits
+  if (req.high_capacity && r.hc.scheme == HighCapacityOptions::Scheme::kPaper)
+    o << "  high-capacity (paper): level " << r.hc_level << ", " << r.hc_used_bits << " of " << r.hc_capacity_bits
       << " bits (" << r.hc_groups_used << (r.hc_groups_used == 1 ? " group of " : " groups of ") << r.hc_group
       << "), displacement max "
       << r.hc_displacement.max << " mean " << r.hc_displacement.mean << "\n";
+  if (req.high_capacity && r.hc.scheme == HighCapacityOptions::Scheme::kCoded) {
+    const CodedSurvival& s = r.hc.survives;
+    o << "  high-capacity: level " << r.hc_level << ", " << r.hc_used_bits / 8 << " of " << r.hc_capacity_bits / 8
+      << " bytes, " << r.hc.symbol_bits << " bit" << (r.hc.symbol_bits == 1 ? "" : "s") << " per edge, "
+      << r.hc.copies << (r.hc.copies == 1 ? " copy" : " copies") << " on " << r.hc.coefficients
+      << " edges; made to survive noise of " << s.noise_fraction * 100 << "% and "
+      << (s.quantize_bits > 0 ? std::to_string(s.quantize_bits) + "-bit quantisation" : std::string("no quantisation"))
+      << " (docs/high_capacity.md), displacement max " << r.hc_displacement.max << " mean " << r.hc_displacement.mean
+      << "\n";
+  }
   if (req.fragile) {
     o << "  fragile: " << r.fragile_edges << " edges, ";
     if (!r.fragile_steps.tolerant())

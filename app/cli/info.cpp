@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/mesh_diagnosis.h"
 #include "core/mesh_stats.h"
+#include "schemes/high_capacity.h"
 #include "wavelet/level_stats.h"
 #include "io/atomic_file.h"
 #include "io/mesh_asset.h"
@@ -73,6 +74,7 @@ struct FileDescription {
   bool usable = false;           // what embed takes as it is
   bool usable_with_triangulate = false;
   std::optional<MeshStats> stats;  // the analysis, when the triangles are valid
+  std::vector<HcTradeoff> hc;      // the high-capacity mark's capacity against robustness per level
   std::vector<std::string> suggestions;
 };
 
@@ -94,7 +96,11 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   const bool complete = report.short_faces == 0;
   d.usable = d.invalid.empty() && complete && d.polygons == 0;
   d.usable_with_triangulate = d.invalid.empty() && complete && d.polygons > 0;
-  if (d.invalid.empty()) d.stats = mesh_stats(mesh, analyze(mesh, ao, command_progress(), std::move(opposites)));
+  if (d.invalid.empty()) {
+    const Hierarchy h = analyze(mesh, ao, command_progress(), std::move(opposites));
+    d.stats = mesh_stats(mesh, h);
+    if (d.stats->semiregular) d.hc = hc_tradeoff(h, HighCapacityOptions{});
+  }
 
   auto& s = d.suggestions;
   // The commands to run next, on this file: its name (quoted when it holds a space) and outputs beside it.
@@ -222,6 +228,17 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
   for (const LevelStats& l : s.per_level)
     j["per_level"].push_back({{"level", l.level}, {"vertices", l.vertices}, {"faces", l.faces},
                               {"edges", l.edges}, {"mean_edge_length", l.mean_edge_length}});
+  j["high_capacity"] = nlohmann::json::array();
+  for (const HcTradeoff& t : d.hc) {
+    nlohmann::json at = nlohmann::json::object();
+    for (size_t i = 0; i < t.bytes_at.size(); ++i) at[std::to_string(kTradeoffBits[i])] = t.bytes_at[i];
+    j["high_capacity"].push_back(
+        {{"level", t.level}, {"edges", t.edges}, {"paper_bits", t.paper_bits}, {"coded_bytes", t.coded_bytes},
+         {"bytes_surviving_quantization", at},
+         {"text64_survives", {{"noise_percent", t.text64.noise_fraction * 100},
+                              {"quantization_bits", t.text64.quantize_bits > 0 ? nlohmann::json(t.text64.quantize_bits)
+                                                                               : nlohmann::json(nullptr)}}}});
+  }
   nlohmann::json hist = nlohmann::json::object();
   for (const auto& [valence, count] : s.base_valence_histogram) hist[std::to_string(valence)] = count;
   j["base_valence_histogram"] = hist;
@@ -281,6 +298,35 @@ std::string levels_text(const MeshStats& s) {
   return o.str();
 }
 
+// The high-capacity mark's capacity against robustness at each level H (1 < H < J).
+std::string tradeoff_text(const std::vector<HcTradeoff>& t) {
+  if (t.empty()) return "";
+  std::ostringstream o;
+  o << "  high-capacity capacity against robustness (--hc-level H; the coded scheme at --hc-step "
+    << HighCapacityOptions{}.step << ", docs/high_capacity.md):\n";
+  o << "  level     edges  paper bits  coded bytes  bytes surviving";
+  for (int b : kTradeoffBits) o << " " << b;
+  o << "-bit  a 64-byte text survives\n";
+  for (const HcTradeoff& r : t) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %5d %9d %11lld %12d  ", r.level, r.edges, r.paper_bits, r.coded_bytes);
+    o << line;
+    std::string at;
+    for (size_t i = 0; i < r.bytes_at.size(); ++i) at += (i ? "/" : "") + std::to_string(r.bytes_at[i]);
+    std::snprintf(line, sizeof line, "%-27s", at.c_str());
+    o << line;
+    if (r.text64.sigma > 0) {
+      std::snprintf(line, sizeof line, "  noise %.3g%%, %s\n", r.text64.noise_fraction * 100,
+                    r.text64.quantize_bits > 0 ? (std::to_string(r.text64.quantize_bits) + "-bit quantisation").c_str()
+                                               : "no quantisation");
+      o << line;
+    } else {
+      o << "  (does not fit)\n";
+    }
+  }
+  return o.str();
+}
+
 std::string description_text(const std::string& path, const FileDescription& d) {
   const MeshDiagnosis& g = d.diagnosis;
   std::ostringstream o;
@@ -323,7 +369,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
   if (d.usable) o << "  a valid triangle mesh\n";
   else if (d.usable_with_triangulate) o << "  a valid triangle mesh once triangulated (--triangulate)\n";
   else o << "  not usable as it is: " << (d.invalid.empty() ? "it holds faces with fewer than 3 vertices" : d.invalid) << "\n";
-  if (d.stats) o << levels_text(*d.stats);
+  if (d.stats) o << levels_text(*d.stats) << tradeoff_text(d.hc);
   for (const std::string& s : d.suggestions) o << "  next: " << s << "\n";
   return o.str();
 }

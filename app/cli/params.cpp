@@ -113,6 +113,7 @@ WatermarkParams parse_params(Args& args) {
   if (args.flag("paper")) {
     p.robust = paper_robust_mode(p.robust);
     p.fragile.paper = true;
+    p.hc.scheme = HighCapacityOptions::Scheme::kPaper;
   }
   validate_parameters(p);
   return p;

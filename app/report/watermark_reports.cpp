@@ -63,13 +63,34 @@ json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean",
 
 static std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
+// The high-capacity part of an embedding's report: the scheme's own fields beside the common ones.
+static json hc_embed_json(const EmbedReport& r) {
+  json j = {{"scheme", hc_scheme_name(r.hc.scheme)}, {"level", r.hc_level},     {"capacity_bits", r.hc_capacity_bits},
+            {"used_bits", r.hc_used_bits},           {"displacement", displacement_json(r.hc_displacement)}};
+  if (r.hc.scheme == HighCapacityOptions::Scheme::kPaper) {
+    j["G"] = r.hc_group;
+    j["groups_used"] = r.hc_groups_used;
+    return j;
+  }
+  const CodedSurvival& s = r.hc.survives;
+  j["capacity_bytes"] = r.hc_capacity_bits / 8;
+  j["coefficients"] = r.hc.coefficients;
+  j["step"] = r.hc.step;
+  j["symbol_bits"] = r.hc.symbol_bits;
+  j["copies"] = r.hc.copies;
+  j["codewords"] = r.hc.codewords;
+  j["survives"] = {{"sigma", s.sigma},
+                   {"noise", s.noise_fraction},
+                   {"noise_percent", s.noise_fraction * 100},
+                   {"quantization_bits", s.quantize_bits > 0 ? json(s.quantize_bits) : json(nullptr)}};
+  return j;
+}
+
 json embed_json(const EmbedReport& r) {
   return {{"levels", r.levels},
           {"robust", {{"edges_used", r.robust_edges}, {"repetitions", r.robust_repetitions}, {"delta", r.robust_delta},
                       {"displacement", displacement_json(r.robust_displacement)}}},
-          {"high_capacity", {{"level", r.hc_level}, {"G", r.hc_group}, {"capacity_bits", r.hc_capacity_bits},
-                             {"used_bits", r.hc_used_bits}, {"groups_used", r.hc_groups_used},
-                             {"displacement", displacement_json(r.hc_displacement)}}},
+          {"high_capacity", hc_embed_json(r)},
           {"fragile", {{"edges", r.fragile_edges},
                        {"unguaranteed_edges", r.fragile_unguaranteed},
                        {"unmarked_edges", r.fragile_unmarked},
@@ -184,8 +205,18 @@ json extraction_json(const Extraction& x, int robust_bits) {
   }
   if (x.high_capacity) {
     const HighCapacityExtraction& h = *x.high_capacity;
-    json hc = {{"level", h.level}, {"intact", h.payload.intact}, {"capacity_bits", h.capacity_bits},
-               {"groups_read", h.groups_read}};
+    json hc = {{"scheme", hc_scheme_name(h.scheme)}, {"level", h.level}, {"intact", h.payload.intact},
+               {"capacity_bits", h.capacity_bits}, {"hypotheses", h.hypotheses},
+               {"false_positive_bound", h.false_positive_bound}};
+    if (h.scheme == HighCapacityOptions::Scheme::kPaper) {
+      hc["groups_read"] = h.groups_read;
+    } else if (h.payload.intact) {
+      hc["seed_candidate"] = h.seed_candidate;
+      hc["symbol_bits"] = h.symbol_bits;
+      hc["copies"] = h.copies;
+      hc["corrected_bytes"] = h.corrected_bytes;
+      hc["erased_bytes"] = h.erased_bytes;
+    }
     if (h.payload.intact) {
       hc["hex"] = hex_of(h.payload.bytes);
       if (printable(h.payload.bytes)) hc["text"] = std::string(h.payload.bytes.begin(), h.payload.bytes.end());

@@ -123,9 +123,20 @@ void Viewer::draw_high_capacity_settings() {
   if (ImGui::InputTextMultiline("##hc_text", text, sizeof text, ImVec2(-1, 40))) settings_.hc_text = text;
   remember_item("high-capacity text");
   tooltip("The high-capacity payload (Section V), framed with its length and a checksum");
+  HighCapacityOptions& hc = settings_.params.hc;
+  int scheme = static_cast<int>(hc.scheme);
+  if (ImGui::Combo("hc scheme", &scheme, "coded\0paper\0")) hc.scheme = static_cast<HighCapacityOptions::Scheme>(scheme);
+  remember_item("hc scheme");
+  tooltip("coded: topology sync, dither modulation of the WCV's tangential components, convolutional and Reed-Solomon "
+          "codes; survives noise and quantisation (docs/high_capacity.md). paper: Section V's permutation code");
   fields_.field("hc_level", settings_.params);
-  fields_.field("G", settings_.params);
-  fields_.field("epsilon_hc", settings_.params, 5);
+  if (hc.scheme == HighCapacityOptions::Scheme::kPaper) {
+    fields_.field("G", settings_.params);
+    fields_.field("epsilon_hc", settings_.params, 5);
+  } else {
+    fields_.field("hc_step", settings_.params, 0.0005);
+    fields_.field("hc_robustness", settings_.params);
+  }
 }
 
 // The fragile mark: M, the storage it must survive, and the paper's steps (only with the paper's scheme).

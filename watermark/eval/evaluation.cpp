@@ -23,7 +23,7 @@ namespace {
 
 GridLevel level(const std::string& family, const std::string& label, AttackOptions a, int seeds = 1,
                 double paper = NAN) {
-  return {family, label, a, seeds, paper};
+  return {family, label, a, seeds, paper, ""};
 }
 
 // The paper's Rabbit (Tables IV, V, VI).
@@ -138,6 +138,28 @@ std::vector<GridLevel> default_grid(bool benchmark) {
       a.quantize_mode = QuantizeMode::kBBox;
       g.push_back(level("quantization (bbox)", std::to_string(q) + " bits", a));
     }
+  // The high-capacity family: the paper's claim (0.002% to 0.004% noise) and what asset pipelines do.
+  for (double n : {0.00002, 0.00004, 0.00005, 0.0002, 0.0005}) {
+    a = {};
+    a.noise = n;
+    char b[32];
+    std::snprintf(b, sizeof b, "noise %g%%", n * 100);
+    GridLevel l = level("high capacity", b, a, 3);
+    l.paper_hc = n <= 0.00004 ? "yes" : "no";
+    g.push_back(l);
+  }
+  for (int q : {16, 14, 12, 11}) {
+    a = {};
+    a.quantize = q;
+    a.quantize_mode = QuantizeMode::kBBox;
+    g.push_back(level("high capacity", "bbox quantization " + std::to_string(q) + " bits", a));
+  }
+  a = {};
+  a.similarity = a.reorder = true;
+  a.precision = 7;
+  GridLevel l = level("high capacity", "similarity + reordering, 7 digits", a);
+  l.paper_hc = "yes";
+  g.push_back(l);
   return g;
 }
 
@@ -235,14 +257,20 @@ class Evaluation {
     res_.fragile_invalid = x0.fragile.invalid_vertices;
     if (o_.compare) {
       cparams_.robust = *o_.compare;
+      cparams_.hc.scheme = HighCapacityOptions::Scheme::kPaper;
       cmarked_ = embed_copy(mesh_, req_, keys_, cparams_, nullptr);
-      res_.compare_correlation = robust_correlation(extract_unattacked(cmarked_, keys_, cparams_, o_.robust));
+      const Extraction cx = extract_unattacked(cmarked_, keys_, cparams_, o_.robust);
+      res_.compare_correlation = robust_correlation(cx);
+      res_.compare_hc_intact = cx.high_capacity && cx.high_capacity->payload.intact;
     }
     const MeshDistance d0 = mesh_distance(mesh_, marked_, dopt_);
     res_.mrms = d0.mrms * 1e3;
     res_.hd = d0.hd * 1e3;
     res_.msdm = msdm(mesh_, marked_).msdm;
-    if (o_.compare) res_.compare_mrms = mesh_distance(mesh_, cmarked_, dopt_).mrms * 1e3;
+    if (o_.compare) {
+      res_.compare_mrms = mesh_distance(mesh_, cmarked_, dopt_).mrms * 1e3;
+      res_.compare_msdm = msdm(mesh_, cmarked_).msdm;
+    }
   }
 
   // The grid: one task per (level, seed), all at once; then one row per level, the mean of its runs.
@@ -306,7 +334,7 @@ class Evaluation {
   };
   struct Outcome {
     double mrms = 0, hd = 0, msdm = -1, corr = 0, ber = 1, invalid = 1, ccorr = 0, cber = 1;
-    bool hc = false, lost = false;
+    bool hc = false, chc = false, lost = false;
   };
 
   void step(const std::string& what) {
@@ -345,6 +373,10 @@ class Evaluation {
           oc.ccorr = *xr.correlation, oc.cber = *xr.ber;
         } catch (const Error&) {
         }
+        if (req_.high_capacity) try {
+            oc.chc = extract_high_capacity(hb, keys_, cparams_.hc).payload.intact;
+          } catch (const Error&) {
+          }
       }
     }
     return oc;
@@ -356,7 +388,8 @@ class Evaluation {
     row.label = o_.grid[l].label;
     row.description = o_.grid[l].attack.describe();
     row.paper_correlation = o_.grid[l].paper_correlation;
-    double cc = 0, cb = 0, msdm_sum = 0;
+    row.paper_hc = o_.grid[l].paper_hc;
+    double cc = 0, cb = 0, chc = 0, msdm_sum = 0;
     bool msdm_every_run = true;  // MSDM needs shared connectivity: -1 for the row unless every run has it
     for (size_t i = 0; i < tasks.size(); ++i) {
       if (tasks[i].level != l) continue;
@@ -366,12 +399,12 @@ class Evaluation {
       msdm_sum += oc.msdm;
       msdm_every_run = msdm_every_run && oc.msdm >= 0;
       row.hc_intact += oc.hc, row.fragile_invalid += oc.invalid;
-      cc += oc.ccorr, cb += oc.cber;
+      cc += oc.ccorr, cb += oc.cber, chc += oc.chc;
       row.structure_lost |= oc.lost;
     }
     const double n = std::max(1, row.runs);
     row.msdm = msdm_every_run ? msdm_sum / n : -1;
-    if (o_.compare) row.compare_correlation = cc / n, row.compare_ber = cb / n;
+    if (o_.compare) row.compare_correlation = cc / n, row.compare_ber = cb / n, row.compare_hc_intact = chc / n;
     row.mrms /= n, row.hd /= n, row.correlation /= n, row.ber /= n, row.hc_intact /= n, row.fragile_invalid /= n;
     return row;
   }

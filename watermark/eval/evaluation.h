@@ -23,10 +23,15 @@ struct GridLevel {
   AttackOptions attack;
   int seeds = 1;       // the attack is run with seeds 1..seeds and averaged (five for noise, as the paper)
   double paper_correlation = NAN;  // the paper's Rabbit (Tables IV-VI), where the level is in the paper
+  // What the paper says of its high-capacity mark at this level (Section VII-B: it "can resist until about
+  // 0.002% to 0.004% random additive noise"): "yes", "no", or empty where it says nothing.
+  std::string paper_hc;
 };
 // The paper's grid (noise 0.05 / 0.25 / 0.5 %, smoothing 10 / 30 / 50 at lambda 0.1, centre quantisation
 // 9 / 8 / 7 bits) and, with `benchmark`, the SMI 2010 benchmark's levels (noise 0.1 / 0.3 %, smoothing 5,
-// bbox quantisation 11 / 10 / 9 / 8 / 7 bits), plus vertex reordering and a similarity transform.
+// bbox quantisation 11 / 10 / 9 / 8 / 7 bits), plus vertex reordering and a similarity transform, and the
+// high-capacity family (docs/high_capacity.md): noise 0.002 / 0.004 / 0.005 / 0.02 / 0.05 %, bbox quantisation
+// 16 / 14 / 12 / 11 bits, a similarity with reordering stored at 7 digits.
 std::vector<GridLevel> default_grid(bool benchmark = true);
 
 // Connectivity attacks read by the informed extraction with the watermarked mesh as the reference
@@ -42,7 +47,8 @@ struct EvalOptions {
   std::vector<GridLevel> grid = default_grid();
   std::vector<GridLevel> connectivity = connectivity_grid();  // empty: no informed rows
   // A second robust configuration run on the same grid side by side (its own embedding, same payload, key
-  // and other parameters): by default the paper's length sync with a majority vote.
+  // and other parameters): by default the paper's length sync with a majority vote, and then the paper's
+  // high-capacity scheme too.
   std::optional<RobustOptions> compare;
   bool roc = true;
   int roc_runs = 100;
@@ -61,6 +67,8 @@ struct EvalRow {
   double compare_correlation = NAN, compare_ber = NAN;  // the compared configuration
   double paper_correlation = NAN;
   double hc_intact = 0;             // fraction of runs whose high-capacity payload came back intact
+  double compare_hc_intact = NAN;   // the same for the compared configuration (the paper's permutation code)
+  std::string paper_hc;             // GridLevel::paper_hc
   double fragile_invalid = 0;       // fraction of vertices the fragile mark flags
   bool structure_lost = false;
 };
@@ -93,8 +101,8 @@ struct EvalResult {
   double mrms = 0, hd = 0;  // of the watermark, 1e-3 of the unit sphere
   double msdm = 0;
   double correlation = 0;   // without attack
-  double compare_mrms = NAN, compare_correlation = NAN;
-  bool hc_intact = false;
+  double compare_mrms = NAN, compare_correlation = NAN, compare_msdm = NAN;
+  bool hc_intact = false, compare_hc_intact = false;
   int fragile_invalid = 0;
   EmbedReport report;
   std::vector<EvalRow> rows;

@@ -204,13 +204,14 @@ class Embedding {
       marker = robust_.get();
     }
     if (j == hc_level_) {
-      HighCapacityPlan plan = plan_high_capacity(h_, keys_, params_.hc);
-      rep_.hc_level = plan.level;
-      rep_.hc_group = plan.group;
-      rep_.hc_capacity_bits = plan.capacity_bits;
-      rep_.hc_used_bits = static_cast<long long>(req_.high_capacity->size()) * 8 + kFrameOverheadBits;
-      rep_.hc_groups_used = static_cast<int>((rep_.hc_used_bits + plan.bits_per_group - 1) / plan.bits_per_group);
-      hc_ = make_high_capacity_marker(std::move(plan), *req_.high_capacity, keys_, params_.hc.alpha);
+      HighCapacityEmbedding hc;
+      hc_ = make_hc_marker(h_, keys_, params_.hc, *req_.high_capacity, &hc);
+      rep_.hc_level = hc.level;
+      rep_.hc_group = hc.group;
+      rep_.hc_capacity_bits = hc.capacity_bits;
+      rep_.hc_used_bits = hc.used_bits;
+      rep_.hc_groups_used = hc.groups_used;
+      rep_.hc = hc;
       marker = hc_.get();
     }
     if (j == 1 && req_.fragile) {

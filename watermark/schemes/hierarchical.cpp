@@ -63,14 +63,17 @@ void search_lower_levels(const Hierarchy& h, const Keys& keys, const WatermarkPa
                          const std::optional<Bits>& expected, const Progress& progress, bool high_capacity,
                          Extraction& first) {
   if (params.max_levels >= 0 || h.num_levels() <= 1) return;
-  const auto reads = [](const Extraction& x) {
-    return (x.robust && x.robust->checked && x.robust->intact) || (x.high_capacity && x.high_capacity->payload.intact);
-  };
+  const auto robust_reads = [](const Extraction& x) { return x.robust && x.robust->checked && x.robust->intact; };
+  const auto hc_reads = [](const Extraction& x) { return x.high_capacity && x.high_capacity->payload.intact; };
   int hypotheses = first.robust ? first.robust->hypotheses : 0, tried = 1;
-  if (!reads(first)) {
+  if (!robust_reads(first)) {
+    // The coded high-capacity mark lives at level 2 whatever J is: it may read at a J where the robust mark
+    // does not, so the search goes on for the robust mark and keeps the first intact high-capacity reading.
+    std::optional<HighCapacityExtraction> hc_read;
+    if (hc_reads(first)) hc_read = first.high_capacity;
     Hierarchy coarser = h;
     bool found = false;
-    std::optional<Extraction> deepest_read;
+    std::optional<Extraction> deepest_read, hc_first;
     for (int j = h.num_levels() - 1; j >= 1; --j) {
       coarser.truncate(j);
       Extraction x;
@@ -78,17 +81,20 @@ void search_lower_levels(const Hierarchy& h, const Keys& keys, const WatermarkPa
       read_payload_marks(coarser, keys, params, robust_bits, expected, progress, x, high_capacity);
       ++tried;
       if (x.robust) hypotheses += x.robust->hypotheses;
-      if (reads(x)) {
+      if (robust_reads(x)) {
+        if (!hc_reads(x) && hc_read) x.high_capacity = hc_read, x.hc_error.clear();
         x.fragile = std::move(first.fragile);
         first = std::move(x);
         found = true;
         break;
       }
-      if (!first.robust && !deepest_read && x.robust) deepest_read = std::move(x);
+      if (!hc_read && hc_reads(x)) hc_read = x.high_capacity, hc_first = std::move(x);
+      else if (!first.robust && !deepest_read && x.robust) deepest_read = std::move(x);
     }
-    if (!found && deepest_read) {
-      deepest_read->fragile = std::move(first.fragile);
-      first = std::move(*deepest_read);
+    if (!found && !hc_reads(first) && (hc_first || deepest_read)) {
+      Extraction& x = hc_first ? *hc_first : *deepest_read;
+      x.fragile = std::move(first.fragile);
+      first = std::move(x);
     }
   }
   first.levels_tried = tried;
@@ -191,9 +197,12 @@ std::string embed_problem_at(const Hierarchy& h, const EmbedRequest& request, co
     read.max_levels = J;
     const Capacities c = capacities(h, read);
     if (!c.hc_problem.empty()) return "high-capacity" + at + ": " + c.hc_problem;
-    const long long need = static_cast<long long>(frame_payload(*request.high_capacity, Key32{}).size());
+    const long long need = params.hc.scheme == HighCapacityOptions::Scheme::kPaper
+                               ? static_cast<long long>(frame_payload(*request.high_capacity, Key32{}).size())
+                               : 8LL * static_cast<long long>(request.high_capacity->size());
     if (c.hc_bits < need)
-      return "the high-capacity payload needs " + std::to_string(need) + " bits with its frame; level " +
+      return "the high-capacity payload needs " + std::to_string(need) +
+             (params.hc.scheme == HighCapacityOptions::Scheme::kPaper ? " bits with its frame" : " bits") + "; level " +
              std::to_string(c.hc_level) + " holds " + std::to_string(c.hc_bits);
   }
   return "";
@@ -267,8 +276,7 @@ Capacities capacities(const Hierarchy& h, const WatermarkParams& params) {
   try {
     check_high_capacity_options(params.hc);  // before G divides anything
     c.hc_level = resolve_hc_level(h, params.hc, J);
-    const int groups = static_cast<int>(h.details[c.hc_level].edges.size()) / params.hc.group;
-    c.hc_bits = static_cast<long long>(groups) * permutation_bits(params.hc.group);
+    c.hc_bits = hc_capacity_bits(h, params.hc, c.hc_level);
   } catch (const Error& e) {
     c.hc_problem = e.what();
   }

@@ -56,6 +56,7 @@ struct EmbedReport {
   // High capacity
   int hc_level = 0, hc_group = 0, hc_groups_used = 0;
   long long hc_capacity_bits = 0, hc_used_bits = 0;
+  HighCapacityEmbedding hc;  // the whole report of the high-capacity mark (the fields above are its summary)
   Displacement hc_displacement;
   // Fragile
   int fragile_edges = 0;

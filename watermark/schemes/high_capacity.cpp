@@ -76,17 +76,26 @@ Bits rank_permutation(const std::vector<int>& perm, int bits, bool* in_range) {
 
 int resolve_hc_level(const Hierarchy& h, const HighCapacityOptions& o, int levels) {
   const int J = levels >= 0 ? std::min(levels, h.num_levels()) : h.num_levels();
-  const int H = o.level < 0 ? J - 1 : o.level;
+  // The paper's permutation code at the intermediate level J - 1; the coded scheme's step does not shrink with
+  // the edges, so it takes the densest level it may, 2, where it has the most slots.
+  const int H = o.level >= 0 ? o.level : o.scheme == HighCapacityOptions::Scheme::kPaper ? J - 1 : 2;
   if (J < 3) throw NotSemiregularError("the high-capacity mark needs J >= 3 levels (1 < H < J); this mesh has J = " + std::to_string(J));
   if (H <= 1 || H >= J)
     throw ParameterError("high-capacity level H = " + std::to_string(H) + " must satisfy 1 < H < J = " + std::to_string(J));
   return H;
 }
 
+const char* hc_scheme_name(HighCapacityOptions::Scheme s) {
+  return s == HighCapacityOptions::Scheme::kPaper ? "paper" : "coded";
+}
+
 void check_high_capacity_options(const HighCapacityOptions& o) {
   if (o.group < 2 || o.group > 100000) throw ParameterError("G must be between 2 and 100000");
   if (!(o.epsilon > 0)) throw ParameterError("epsilon_hc must be positive");
   if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_hc must be in (0, 1]");
+  if (!(o.step > 0 && o.step <= 0.1)) throw ParameterError("hc_step must be in (0, 0.1]");
+  if (o.robustness != 0 && (o.robustness < 6 || o.robustness > 24))
+    throw ParameterError("hc_robustness must be 0 (automatic) or from 6 to 24 bits");
 }
 
 HighCapacityPlan plan_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {
@@ -172,9 +181,118 @@ std::unique_ptr<LevelMarker> make_high_capacity_marker(HighCapacityPlan plan, co
   return std::make_unique<HighCapacityMarker>(std::move(plan), framed, alpha);
 }
 
+namespace {
+
+// The largest bounding-box side and the mean centroid distance of the finest points (what the attacks scale by).
+std::pair<double, double> extent_and_size(const std::vector<Vec3>& pts) {
+  Vec3 lo = pts.empty() ? Vec3{} : pts[0], hi = lo, c;
+  for (const Vec3& p : pts) {
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+    c += p;
+  }
+  c = c / static_cast<double>(std::max<size_t>(1, pts.size()));
+  double s = 0;
+  for (const Vec3& p : pts) s += norm(p - c);
+  return {std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}), s / static_cast<double>(std::max<size_t>(1, pts.size()))};
+}
+
+HighCapacityExtraction extract_paper(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o);
+
+}  // namespace
+
+std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o,
+                                            const std::vector<std::uint8_t>& payload, HighCapacityEmbedding* report) {
+  HighCapacityEmbedding r;
+  r.scheme = o.scheme;
+  std::unique_ptr<LevelMarker> marker;
+  if (o.scheme == HighCapacityOptions::Scheme::kPaper) {
+    HighCapacityPlan plan = plan_high_capacity(h, keys, o);
+    r.level = plan.level;
+    r.group = plan.group;
+    r.capacity_bits = plan.capacity_bits;
+    r.used_bits = static_cast<long long>(payload.size()) * 8 + kFrameOverheadBits;
+    r.groups_used = static_cast<int>((r.used_bits + plan.bits_per_group - 1) / plan.bits_per_group);
+    marker = make_high_capacity_marker(std::move(plan), payload, keys, o.alpha);
+  } else {
+    check_high_capacity_options(o);
+    CodedPlan plan = plan_coded(h, keys, resolve_hc_level(h, o), o.step);
+    const int slots = 2 * plan.edges;
+    const CodedLayout l = coded_layout(slots, static_cast<int>(payload.size()));
+    const auto [extent, size] = extent_and_size(h.levels[0].points);
+    r.level = plan.level;
+    r.coefficients = slots;
+    r.step = plan.step;
+    r.capacity_bits = 8LL * (o.robustness ? coded_capacity_at(slots, plan.step, o.robustness, extent)
+                                          : coded_capacity_bytes(slots));
+    r.used_bits = 8LL * static_cast<long long>(payload.size());
+    r.symbol_bits = l.symbol_bits;
+    r.copies = l.min_copies;
+    r.codewords = static_cast<int>(l.data_bytes.size());
+    r.survives = coded_survival(l, plan.step, size, extent);
+    if (o.robustness && l.fits && coded_failure_probability(l, plan.step, quantization_sigma(o.robustness, extent)) > 1e-3)
+      throw ParameterError("high-capacity payload of " + std::to_string(payload.size()) + " bytes would not survive " +
+                           std::to_string(o.robustness) + "-bit quantisation at level " + std::to_string(plan.level) +
+                           ": " + std::to_string(r.capacity_bits / 8) + " bytes do (hc_robustness " +
+                           std::to_string(o.robustness) + "); use a shorter text, fewer bits of robustness or a larger "
+                           "--hc-step");
+    marker = make_coded_marker(std::move(plan), payload, keys);
+  }
+  if (report) *report = r;
+  return marker;
+}
+
+long long hc_capacity_bits(const Hierarchy& h, const HighCapacityOptions& o, int level) {
+  const int edges = static_cast<int>(h.details[level].edges.size());
+  if (o.scheme == HighCapacityOptions::Scheme::kPaper)
+    return static_cast<long long>(edges / o.group) * permutation_bits(o.group);
+  if (o.robustness == 0) return 8LL * coded_capacity_bytes(2 * edges);
+  return 8LL * coded_capacity_at(2 * edges, coded_step(h, level, o.step), o.robustness,
+                                 extent_and_size(h.levels[0].points).first);
+}
+
+std::vector<HcTradeoff> hc_tradeoff(const Hierarchy& h, const HighCapacityOptions& o) {
+  std::vector<HcTradeoff> t;
+  const auto [extent, size] = extent_and_size(h.levels[0].points);
+  for (int H = 2; H < h.num_levels(); ++H) {
+    HcTradeoff r;
+    r.level = H;
+    r.edges = static_cast<int>(h.details[H].edges.size());
+    r.paper_bits = static_cast<long long>(r.edges / o.group) * permutation_bits(o.group);
+    r.coded_bytes = coded_capacity_bytes(2 * r.edges);
+    const double step = coded_step(h, H, o.step);
+    for (int b : kTradeoffBits) r.bytes_at.push_back(coded_capacity_at(2 * r.edges, step, b, extent));
+    r.text64 = coded_survival(coded_layout(2 * r.edges, 64), step, size, extent);
+    t.push_back(r);
+  }
+  return t;
+}
+
 HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {
+  if (o.scheme == HighCapacityOptions::Scheme::kPaper) return extract_paper(h, keys, o);
+  check_high_capacity_options(o);
+  HighCapacityExtraction x;
+  x.level = resolve_hc_level(h, o);
+  const CodedReading r = extract_coded(h, keys, x.level, o.step);
+  x.payload = r.payload;
+  x.capacity_bits = r.capacity_bits;
+  x.hypotheses = r.hypotheses;
+  x.seed_candidate = r.seed_candidate;
+  x.symbol_bits = r.symbol_bits;
+  x.copies = r.copies;
+  x.corrected_bytes = r.corrected_bytes;
+  x.erased_bytes = r.erased_bytes;
+  x.false_positive_bound = std::ldexp(static_cast<double>(r.hypotheses), -64);
+  return x;
+}
+
+namespace {
+
+HighCapacityExtraction extract_paper(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o) {
   const HighCapacityPlan p = plan_high_capacity(h, keys, o);
   HighCapacityExtraction x;
+  x.scheme = HighCapacityOptions::Scheme::kPaper;
+  x.hypotheses = 1;
+  x.false_positive_bound = std::ldexp(1.0, -32);
   x.level = p.level;
   x.capacity_bits = p.capacity_bits;
   const DetailLevel& d = h.details[p.level];
@@ -203,5 +321,7 @@ HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& key
   x.payload = unframe_payload(bits, keys.get(KeyId::kHc));
   return x;
 }
+
+}  // namespace
 
 }  // namespace hwm

@@ -1,4 +1,6 @@
-// Blind high-capacity watermark (Section V, Algorithm 2, eq. (3)): at level H the edges, by descending
+// Blind high-capacity watermark at level H, two schemes. The default is hwm's coded mark (hc_coded.h:
+// topology-synchronised dither modulation under a Reed-Solomon code, docs/high_capacity.md); --paper or
+// --hc-scheme paper gives Section V's permutation code (Algorithm 2, eq. (3)): at level H the edges, by descending
 // length, form groups of G; in each group the ascending order of the WCV-norm residues modulo
 // p = l_av / epsilon_hc is a permutation that carries floor(log2 G!) bits (lexicographic ranking, exact
 // with GMP). New norms by eq. (3), then the compensation alpha_hc and a keyed dither from K_hc (step 9):
@@ -11,17 +13,25 @@
 #include <vector>
 
 #include "keys/keys.h"
+#include "schemes/hc_coded.h"
 #include "schemes/marker.h"
 #include "schemes/payload.h"
 
 namespace hwm {
 
 struct HighCapacityOptions {
-  int level = -1;        // H, 1 < H < J; -1: J - 1
+  enum class Scheme { kCoded, kPaper };
+  Scheme scheme = Scheme::kCoded;
+  int level = -1;        // H, 1 < H < J; -1: 2 (coded), J - 1 (paper)
+  // The paper's scheme:
   int group = 40;        // G
   double epsilon = 100;  // epsilon_hc: p = l_av / epsilon_hc
   double alpha = 1.0;    // compensation of the residue (1: exact eq. (3)); below 1 the slots shrink
+  // The coded scheme:
+  double step = 0.002;   // the modulation step over the mean centroid distance of level H's points
+  int robustness = 0;    // 0: any payload that fits; B: the payload must survive B-bit bbox quantisation (model)
 };
+const char* hc_scheme_name(HighCapacityOptions::Scheme s);  // "coded", "paper"
 
 struct HighCapacityPlan {
   int level = 0, group = 0, edges = 0, groups = 0, bits_per_group = 0;
@@ -44,11 +54,46 @@ std::unique_ptr<LevelMarker> make_high_capacity_marker(HighCapacityPlan plan, co
                                                        const Keys& keys, double alpha);
 
 struct HighCapacityExtraction {
+  HighCapacityOptions::Scheme scheme = HighCapacityOptions::Scheme::kCoded;
   Unframed payload;
-  int level = 0, groups_read = 0, invalid_groups = 0;
+  int level = 0, groups_read = 0, invalid_groups = 0;  // the paper's scheme
   long long capacity_bits = 0;
+  // The coded scheme: synchronisation hypotheses decoded, the one that verified, the symbol size and the
+  // fewest copies of a symbol, bytes the Reed-Solomon decoder corrected and erased.
+  int hypotheses = 0, seed_candidate = -1, symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0;
+  double false_positive_bound = 0;  // hypotheses x 2^-64 (coded), 2^-32 (the paper's frame)
 };
+
+// What the embedder reports of the high-capacity mark (EmbedReport::hc).
+struct HighCapacityEmbedding {
+  HighCapacityOptions::Scheme scheme = HighCapacityOptions::Scheme::kCoded;
+  int level = 0, group = 0, groups_used = 0;
+  long long capacity_bits = 0, used_bits = 0;
+  // The coded scheme:
+  int symbol_bits = 0, copies = 0, codewords = 0, coefficients = 0;
+  double step = 0;
+  CodedSurvival survives;
+};
+// The marker of `payload` at the options' level (the caller resolved it), with its report. Throws
+// ParameterError when the payload does not fit, or (coded, robustness B) does not survive B bits.
+std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o,
+                                            const std::vector<std::uint8_t>& payload, HighCapacityEmbedding* report);
+// The payload capacity in bits at the options (level resolved for `levels`, as resolve_hc_level).
+long long hc_capacity_bits(const Hierarchy& h, const HighCapacityOptions& o, int level);
 HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o);
+
+// The capacity against robustness at each level H of `h` (hwm info): the paper's capacity in bits, the coded
+// capacity in bytes, the bytes that survive each of kTradeoffBits by the noise model, and what a 64-byte text
+// survives, at the options' step.
+inline constexpr int kTradeoffBits[] = {16, 14, 12, 11, 10};
+struct HcTradeoff {
+  int level = 0, edges = 0;
+  long long paper_bits = 0;
+  int coded_bytes = 0;
+  std::vector<int> bytes_at;  // per kTradeoffBits
+  CodedSurvival text64;
+};
+std::vector<HcTradeoff> hc_tradeoff(const Hierarchy& h, const HighCapacityOptions& o);
 
 // Lexicographic ranking of permutations of 1..n (exposed for tests): rank <-> sequence.
 std::vector<int> unrank_permutation(const Bits& bits, int n);

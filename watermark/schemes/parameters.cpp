@@ -138,9 +138,25 @@ std::vector<ParamSpec> make_table() {
                       HWM_NUM(robust.unsmooth)));
   t.push_back(real("unsmooth_lambda", "unsmooth-lambda", "-", "undo lambda", 0, true, 0.5, true, "",
                    "the lambda of the undone smoothing iterations", HWM_NUM(robust.unsmooth_lambda)));
-  // High-capacity mark (Section V).
-  t.push_back(integer("hc_level", "hc-level", "H", "level H", 2, 30, -1, "J - 1",
+  // High-capacity mark (Section V; the coded scheme, docs/high_capacity.md).
+  t.push_back(choice("hc_scheme", "hc-scheme", "scheme", {"coded", "paper"},
+                     "coded: topology-synchronised dither modulation under a Reed-Solomon code, which survives noise and "
+                     "quantisation (docs/high_capacity.md); paper: Section V's permutation code (--paper)",
+                     [](const WatermarkParams& s) { return std::string(hc_scheme_name(s.hc.scheme)); },
+                     [](WatermarkParams& s, const std::string& v, const std::string& where) {
+                       if (v == "coded") s.hc.scheme = HighCapacityOptions::Scheme::kCoded;
+                       else if (v == "paper") s.hc.scheme = HighCapacityOptions::Scheme::kPaper;
+                       else refuse_choice(*find_parameter("hc_scheme"), v, where);
+                     }));
+  t.push_back(integer("hc_level", "hc-level", "H", "level H", 2, 30, -1, "2 (coded), J - 1 (paper)",
                       "the level of the high-capacity mark, 1 < H < J (Algorithm 2)", HWM_NUM(hc.level)));
+  t.push_back(real("hc_step", "hc-step", "-", "hc step", 0, true, 0.1, false, "",
+                   "coded scheme: the modulation step over the mean centroid distance of level H; each WCV norm moves "
+                   "at most half of it (larger: more robust, more distortion)", HWM_NUM(hc.step)));
+  t.push_back(integer("hc_robustness", "hc-robustness", "-", "hc robustness", 6, 24, 0, "automatic",
+                      "coded scheme: the bbox quantisation depth (bits) the payload must survive by the noise model; "
+                      "capacity shrinks as it falls (automatic: any payload that fits; the report says what it survives)",
+                      HWM_NUM(hc.robustness)));
   t.push_back(integer("G", "G", "G", "G", 2, 100000, std::nullopt, "",
                       "edges per group: floor(log2 G!) bits per group, eq. (3)", HWM_NUM(hc.group)));
   t.push_back(real("epsilon_hc", "epsilon-hc", "epsilon_hc", "epsilon_hc", 0, true, 1e6, false, "",

@@ -18,7 +18,9 @@ constexpr int kPolyA = V27POLYA, kPolyB = V27POLYB, kTail = 6;
 
 int parity(unsigned x) { return __builtin_parity(x); }
 
-Bits convolve(const Bits& message) {
+}  // namespace
+
+Bits convolve_k7(const Bits& message) {
   Bits out;
   unsigned state = 0;
   for (size_t i = 0; i < message.size() + kTail; ++i) {
@@ -29,6 +31,27 @@ Bits convolve(const Bits& message) {
   }
   return out;
 }
+
+Bits viterbi_k7(const std::vector<double>& soft, int nbits) {
+  if (static_cast<int>(soft.size()) != 2 * (nbits + kTail)) throw Error("Viterbi decoder: wrong number of coded bits");
+  double scale = 0;
+  for (double s : soft) scale = std::max(scale, std::abs(s));
+  if (scale <= 0) scale = 1;
+  std::vector<unsigned char> sym(soft.size());
+  for (size_t i = 0; i < soft.size(); ++i)  // 0 = certain 0, 255 = certain 1, 128 = no information
+    sym[i] = static_cast<unsigned char>(std::clamp(std::lround(127.5 + 127.5 * soft[i] / scale), 0L, 255L));
+  std::unique_ptr<void, void (*)(void*)> vp(create_viterbi27_port(nbits), delete_viterbi27_port);
+  if (!vp) throw Error("Viterbi decoder: libfec could not allocate the decoder");
+  init_viterbi27_port(vp.get(), 0);
+  update_viterbi27_blk_port(vp.get(), sym.data(), nbits + kTail);
+  std::vector<unsigned char> data((nbits + 7) / 8, 0);
+  chainback_viterbi27_port(vp.get(), data.data(), static_cast<unsigned>(nbits), 0);
+  Bits message(nbits);
+  for (int i = 0; i < nbits; ++i) message[i] = (data[i / 8] >> (7 - i % 8)) & 1;
+  return message;
+}
+
+namespace {
 
 // Rate 2/3 puncturing: of the coded bits A0 B0 A1 B1 of every two message bits, B1 is not sent.
 bool sent(size_t i) { return i % 4 != 3; }
@@ -57,7 +80,7 @@ int robust_coded_bits(int payload_bits, bool punctured) {
 }
 
 Bits encode_robust(const Bits& payload, const Key32& key, bool punctured) {
-  const Bits full = convolve(append_robust_check(payload, key));
+  const Bits full = convolve_k7(append_robust_check(payload, key));
   return punctured ? puncture(full) : full;
 }
 
@@ -75,24 +98,11 @@ std::vector<double> depuncture_robust(const std::vector<double>& soft, int paylo
 RobustDecoded decode_robust(const std::vector<double>& received, int payload_bits, const Key32& key, bool punctured) {
   const int nbits = payload_bits + kRobustCheckBits;
   const std::vector<double> soft = depuncture_robust(received, payload_bits, punctured);
-  double scale = 0;
-  for (double s : soft) scale = std::max(scale, std::abs(s));
-  if (scale <= 0) scale = 1;
-  std::vector<unsigned char> sym(soft.size());
-  for (size_t i = 0; i < soft.size(); ++i)  // 0 = certain 0, 255 = certain 1, 128 = no information
-    sym[i] = static_cast<unsigned char>(std::clamp(std::lround(127.5 + 127.5 * soft[i] / scale), 0L, 255L));
-  std::unique_ptr<void, void (*)(void*)> vp(create_viterbi27_port(nbits), delete_viterbi27_port);
-  if (!vp) throw Error("robust decoder: libfec could not allocate the Viterbi decoder");
-  init_viterbi27_port(vp.get(), 0);
-  update_viterbi27_blk_port(vp.get(), sym.data(), nbits + kTail);
-  std::vector<unsigned char> data((nbits + 7) / 8, 0);
-  chainback_viterbi27_port(vp.get(), data.data(), static_cast<unsigned>(nbits), 0);
-  Bits message(nbits);
-  for (int i = 0; i < nbits; ++i) message[i] = (data[i / 8] >> (7 - i % 8)) & 1;
+  const Bits message = viterbi_k7(soft, nbits);
   RobustDecoded r;
   r.payload.assign(message.begin(), message.begin() + payload_bits);
   r.intact = append_robust_check(r.payload, key) == message;
-  const Bits code = convolve(message);
+  const Bits code = convolve_k7(message);
   double agree = 0, total = 0;
   for (size_t i = 0; i < soft.size(); ++i) {
     agree += (code[i] ? 1 : -1) * soft[i];

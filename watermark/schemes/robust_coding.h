@@ -28,6 +28,13 @@ Bits encode_robust(const Bits& payload, const Key32& key, bool punctured = false
 // was not sent); an unpunctured input is returned as it is.
 std::vector<double> depuncture_robust(const std::vector<double>& soft, int payload_bits, bool punctured);
 
+// The K = 7, rate 1/2 code itself (also the coded high-capacity mark's inner code, hc_coded.h): 2 (n + 6)
+// coded bits for n message bits, six zero tail bits.
+Bits convolve_k7(const Bits& message);
+// Karn's soft-decision Viterbi decoder (libfec's portable path) of `nbits` message bits from 2 (nbits + 6)
+// soft values (positive for 1, magnitude a confidence, any scale).
+Bits viterbi_k7(const std::vector<double>& soft, int nbits);
+
 struct RobustDecoded {
   Bits payload;
   bool intact = false;  // the keyed check matches

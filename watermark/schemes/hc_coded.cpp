@@ -1,0 +1,523 @@
+#include "schemes/hc_coded.h"
+
+extern "C" {
+#include <fec.h>
+}
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numeric>
+
+#include "core/error.h"
+#include "schemes/edge_order.h"
+#include "schemes/robust_coding.h"
+
+namespace hwm {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+constexpr double kFailureTarget = 1e-3;
+constexpr std::uint64_t kPermutationStream = 11, kDitherStream = 12;
+
+// The header: the 16-bit length through the K = 7 code (44 coded bits), repeated on about 1/16 of the slots
+// (two copies at the least), so that it holds where the payload does.
+constexpr int kHeaderCoded = 2 * (kCodedLengthBits + 6);
+int header_copies(int n) { return std::max(2, n / 16 / kHeaderCoded); }
+Bits length_bits(int length) {
+  Bits b(kCodedLengthBits);
+  for (int i = 0; i < kCodedLengthBits; ++i) b[i] = static_cast<std::uint8_t>((length >> (kCodedLengthBits - 1 - i)) & 1);
+  return b;
+}
+
+double q_function(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
+
+// P(Binomial(n, p) > t).
+double binomial_tail(int n, double p, int t) {
+  if (p <= 0) return 0;
+  if (p >= 1) return t < n ? 1 : 0;
+  double sum = 0;
+  const double lp = std::log(p), lq = std::log1p(-p);
+  for (int k = t + 1; k <= n; ++k)
+    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * lp + (n - k) * lq);
+  return std::min(1.0, sum);
+}
+
+// Symbols a byte's 8 bits touch at most (m = 3 straddles byte boundaries).
+int symbols_per_byte(int m) { return 8 / m + (8 % m != 0 ? 1 : 0); }
+
+// The K = 7, rate 1/2 code's bit-error weights B_d at distances 10, 12, .. 18 (its union bound).
+constexpr int kConvDistance[] = {10, 12, 14, 16, 18};
+constexpr double kConvWeight[] = {36, 211, 1404, 11633, 77433};
+constexpr int kConvTail = 6;
+
+// Stream position -> byte of the codewords laid end to end: byte j of every codeword, then byte j + 1.
+std::vector<int> interleaving(const std::vector<int>& data_bytes) {
+  std::vector<int> start, len;
+  int at = 0, longest = 0;
+  for (int d : data_bytes) start.push_back(at), len.push_back(d + kCodedParity), at += d + kCodedParity;
+  for (int l : len) longest = std::max(longest, l);
+  std::vector<int> order;
+  order.reserve(static_cast<size_t>(at));
+  for (int j = 0; j < longest; ++j)
+    for (size_t i = 0; i < len.size(); ++i)
+      if (j < len[i]) order.push_back(start[i] + j);
+  return order;
+}
+
+struct Rs {
+  explicit Rs(int data) : rs(init_rs_char(8, 0x11d, 1, 1, kCodedParity, 255 - kCodedParity - data)) {
+    if (!rs) throw Error("high-capacity code: libfec could not set up the Reed-Solomon code");
+  }
+  ~Rs() { free_rs_char(rs); }
+  Rs(const Rs&) = delete;
+  Rs& operator=(const Rs&) = delete;
+  void* rs;
+};
+
+// The checked frame: the 64-bit keyed BLAKE2b of "hwm hc coded", the length and the payload.
+std::uint64_t frame_check(const std::vector<std::uint8_t>& payload, const Keys& keys) {
+  static const char kDomain[] = "hwm hc coded";
+  std::vector<std::uint8_t> m(kDomain, kDomain + sizeof kDomain - 1);
+  m.push_back(static_cast<std::uint8_t>(payload.size() >> 8));
+  m.push_back(static_cast<std::uint8_t>(payload.size() & 0xff));
+  m.insert(m.end(), payload.begin(), payload.end());
+  return keyed_checksum64(m, keys.get(KeyId::kHc));
+}
+
+int gray(int v) { return v ^ (v >> 1); }
+int ungray(int g) {
+  int v = 0;
+  for (; g; g >>= 1) v ^= g;
+  return v;
+}
+
+double mean_centroid_distance(const std::vector<Vec3>& pts) {
+  Vec3 c;
+  for (const Vec3& p : pts) c += p;
+  c = c / static_cast<double>(std::max<size_t>(1, pts.size()));
+  double s = 0;
+  for (const Vec3& p : pts) s += norm(p - c);
+  return s / static_cast<double>(std::max<size_t>(1, pts.size()));
+}
+
+// The tangential frame of edge e of level j: u along the edge, w = n x u, n the mean normal of its faces.
+void tangent_frame(const Hierarchy& h, int j, int e, Vec3& u, Vec3& w) {
+  const Level& l = h.levels[j];
+  const DetailLevel& d = h.details[j];
+  const Vec3 a = l.points[d.edges[e][0]], b = l.points[d.edges[e][1]];
+  u = b - a;
+  const double len = norm(u);
+  u = len > 0 ? u / len : Vec3{1, 0, 0};
+  Vec3 n;
+  for (int f : d.edge_faces[e]) {
+    if (f < 0) continue;
+    const Tri& t = l.faces[f];
+    const Vec3 fn = cross(l.points[t[1]] - l.points[t[0]], l.points[t[2]] - l.points[t[0]]);
+    const double fl = norm(fn);
+    if (fl > 0) n += fn / fl;
+  }
+  n = n - u * dot(n, u);
+  if (!(norm(n) > 0)) n = std::abs(u.x) < 0.9 ? cross(u, Vec3{1, 0, 0}) : cross(u, Vec3{0, 1, 0});
+  n = n / norm(n);
+  w = cross(n, u);
+}
+
+// Slot k's value and alphabet size under layout `l` for the coded bytes `coded`.
+struct SlotTargets {
+  std::vector<int> value, alphabet;
+};
+SlotTargets slot_targets(const CodedLayout& l, const std::vector<std::uint8_t>& stream) {
+  SlotTargets t;
+  t.value.resize(l.coefficients);
+  t.alphabet.resize(l.coefficients);
+  const Bits header = convolve_k7(length_bits(l.payload_bytes));
+  for (int k = 0; k < l.header_slots; ++k) {
+    t.value[k] = header[k % kHeaderCoded];
+    t.alphabet[k] = 2;
+  }
+  const int m = l.symbol_bits;
+  std::vector<int> symbol(l.symbols, 0);
+  if (l.convolutional) {
+    const Bits coded = convolve_k7(bits_from_bytes(stream));
+    for (int s = 0; s < l.symbols; ++s) symbol[s] = coded[s];
+  } else {
+    for (int s = 0; s < l.symbols; ++s) {
+      int v = 0;
+      for (int b = 0; b < m; ++b) {
+        const long long bit = static_cast<long long>(s) * m + b;
+        const int x = bit < 8LL * l.coded_bytes ? (stream[bit / 8] >> (7 - bit % 8)) & 1 : 0;
+        v = (v << 1) | x;
+      }
+      symbol[s] = gray(v);
+    }
+  }
+  for (int k = l.header_slots; k < l.coefficients; ++k) {
+    t.value[k] = symbol[(k - l.header_slots) % l.symbols];
+    t.alphabet[k] = 1 << m;
+  }
+  return t;
+}
+
+// The residue target of value v of an alphabet of a, in units of the step.
+double target_fraction(double dither, int v, int a) {
+  const double f = dither + static_cast<double>(v) / a;
+  return f - std::floor(f);
+}
+
+class CodedMarker : public LevelMarker {
+ public:
+  CodedMarker(CodedPlan plan, SlotTargets targets)
+      : plan_(std::move(plan)), t_(std::move(targets)), slot_(2 * static_cast<size_t>(plan_.edges), -1) {
+    for (int k = 0; k < 2 * plan_.edges; ++k) {
+      const int p = plan_.slot_position[k];
+      slot_[2 * static_cast<size_t>(plan_.order[p / 2]) + p % 2] = k;
+    }
+  }
+  int level() const override { return plan_.level; }
+  bool marked(int) const override { return true; }
+  void embed(Hierarchy& h) override {
+    for (int e = 0; e < plan_.edges; ++e) {
+      const Vec3 c = h.details[level()].wcv[e];
+      Vec3 moved = c;
+      for (int i = 0; i < 2; ++i) {
+        const Vec3& dir = i == 0 ? plan_.u[e] : plan_.w[e];
+        const int k = slot_[2 * static_cast<size_t>(e) + i];
+        // |c . u|: the edge's direction, and so u and w, has no orientation a renumbering keeps.
+        const double x = dot(c, dir), ax = std::abs(x), step = plan_.step;
+        const double tau = target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]) * step;
+        double y = tau + step * std::round((ax - tau) / step);
+        while (y < 0.25 * step) y += step;  // clear of 0, where noise would fold |x|
+        moved += dir * ((x < 0 ? -y : y) - x);
+      }
+      set(h, e, moved);
+    }
+  }
+  bool keeps(const Hierarchy& h, int e, const Vec3& pt) const override {
+    const Vec3 c = wcv_for(h, level(), e, pt);
+    for (int i = 0; i < 2; ++i) {
+      const int k = slot_[2 * static_cast<size_t>(e) + i];
+      const double u = std::abs(dot(c, i == 0 ? plan_.u[e] : plan_.w[e])) / plan_.step -
+                       target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]);
+      if (!(std::abs(u - std::round(u)) < 1.0 / (8 * t_.alphabet[k]))) return false;
+    }
+    return true;
+  }
+
+ private:
+  CodedPlan plan_;
+  SlotTargets t_;
+  std::vector<int> slot_;  // edge x 2 + component -> slot
+};
+
+struct Symbol {
+  int value = 0;
+  double reliability = 0;  // in [0, 1]
+};
+// The circular mean of the phases of `slots` read at alphabet a.
+Symbol read_symbol(const std::vector<std::complex<double>>& phasor, int first, int stride, int end, int a) {
+  std::complex<double> z = 0;
+  int n = 0;
+  for (int k = first; k < end; k += stride, ++n) z += phasor[k];
+  Symbol s;
+  if (n == 0 || std::abs(z) == 0) return s;
+  double x = std::arg(z) / kTwoPi * a;
+  if (x < 0) x += a;
+  const double r = std::round(x);
+  s.value = static_cast<int>(r) % a;
+  s.reliability = 2 * (0.5 - std::abs(x - r)) * std::abs(z) / n;
+  return s;
+}
+
+// The soft value of binary symbol `first` (positive for 1): minus the real part of its copies' phasor sum.
+double soft_bit(const std::vector<std::complex<double>>& phasor, int first, int stride, int end) {
+  double x = 0;
+  for (int k = first; k < end; k += stride) x -= phasor[k].real();
+  return x;
+}
+
+}  // namespace
+
+CodedLayout coded_layout(int coefficients, int payload_bytes) {
+  CodedLayout l;
+  l.coefficients = coefficients;
+  l.payload_bytes = payload_bytes;
+  l.header_slots = kHeaderCoded * header_copies(coefficients);
+  if (payload_bytes < 0 || payload_bytes >= (1 << kCodedLengthBits)) return l;
+  const int frame = payload_bytes + kCodedCheckBytes;
+  const int codewords = (frame + kCodedMaxData - 1) / kCodedMaxData;
+  for (int i = 0; i < codewords; ++i) l.data_bytes.push_back(frame / codewords + (i < frame % codewords ? 1 : 0));
+  l.coded_bytes = frame + kCodedParity * codewords;
+  const int slots = coefficients - l.header_slots;
+  if (slots <= 0) return l;
+  const long long conv_symbols = 2 * (8LL * l.coded_bytes + kConvTail);
+  if (conv_symbols <= slots) {
+    l.convolutional = true;
+    l.symbol_bits = 1;
+    l.symbols = static_cast<int>(conv_symbols);
+  }
+  for (int m = 1; m <= 4 && !l.convolutional && l.symbols == 0; ++m) {
+    const long long symbols = (8LL * l.coded_bytes + m - 1) / m;
+    if (symbols <= slots) l.symbol_bits = m, l.symbols = static_cast<int>(symbols);
+  }
+  if (l.symbols == 0) return l;
+  l.min_copies = slots / l.symbols;
+  l.fits = true;
+  return l;
+}
+
+int coded_capacity_bytes(int coefficients) {
+  int lo = 0, hi = (1 << kCodedLengthBits) - 1;
+  if (!coded_layout(coefficients, 0).fits) return 0;
+  while (lo < hi) {
+    const int mid = lo + (hi - lo + 1) / 2;
+    if (coded_layout(coefficients, mid).fits) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
+namespace {
+
+// The union bound of the K = 7 code's bit error rate after Viterbi for binary symbols whose soft values have
+// a Gaussian-equivalent signal-to-noise ratio x.
+double conv_bit_error(double x) {
+  double bit = 0;
+  for (int i = 0; i < 5; ++i) bit += kConvWeight[i] * q_function(std::sqrt(kConvDistance[i]) * x);
+  return std::min(0.5, bit);
+}
+
+// The sum of C copies' cos(phase) of a binary symbol, the phase's noise std s (radians): mean C e^(-s^2/2),
+// variance C ((1 + e^(-2 s^2)) / 2 - e^(-s^2)); where the noise is small the residues' own Gaussian tail
+// (boundary step / 4, pi / 2 in phase) is the tighter, and the smaller of the two is taken.
+double binary_snr(double s, int copies) {
+  if (s <= 0) return INFINITY;
+  const double mean = std::exp(-s * s / 2);
+  const double var = std::max(1e-300, (1 + std::exp(-2 * s * s)) / 2 - std::exp(-s * s));
+  return std::sqrt(static_cast<double>(copies)) * std::min(mean / std::sqrt(var), kTwoPi / 4 / s);
+}
+
+// A 2^m-ary symbol read as the angle of its copies' phasor sum: angle std sqrt((1 - e^(-2 s^2)) / (2 C)) /
+// e^(-s^2 / 2), wrong past pi / 2^m on either side.
+double symbol_error(double s, int copies, int m) {
+  if (s <= 0) return 0;
+  const double spread = std::sqrt((1 - std::exp(-2 * s * s)) / (2.0 * copies)) / std::exp(-s * s / 2);
+  return std::min(1.0, 2 * q_function(kTwoPi / 2 / (1 << m) / spread));
+}
+
+}  // namespace
+
+double coded_failure_probability(const CodedLayout& l, double step, double sigma) {
+  if (!l.fits) return 1;
+  if (sigma <= 0) return 0;
+  const double s = kTwoPi * std::sqrt(1.5) * sigma / step;  // the phase noise of one copy
+  double ok = 1 - std::min(1.0, kCodedLengthBits * conv_bit_error(binary_snr(s, header_copies(l.coefficients))));
+  double pb = 0;
+  if (l.convolutional) {
+    pb = std::min(1.0, 8 * conv_bit_error(binary_snr(s, l.min_copies)));
+  } else {
+    const double ps = symbol_error(s, l.min_copies, l.symbol_bits);
+    pb = 1 - std::pow(1 - ps, symbols_per_byte(l.symbol_bits));
+  }
+  for (int d : l.data_bytes) ok *= 1 - binomial_tail(d + kCodedParity, pb, kCodedParity / 2);
+  return 1 - ok;
+}
+
+double quantization_sigma(int bits, double extent) { return extent / (std::ldexp(1.0, bits) - 1) / std::sqrt(12.0); }
+
+CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent) {
+  CodedSurvival s;
+  if (!l.fits) return s;
+  double lo = 0, hi = step;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (coded_failure_probability(l, step, mid) <= kFailureTarget ? lo : hi) = mid;
+  }
+  s.sigma = lo;
+  s.noise_fraction = size > 0 ? std::sqrt(3.0) * lo / size : 0;
+  for (int b = 1; b <= 30 && s.quantize_bits == 0; ++b)
+    if (quantization_sigma(b, extent) <= lo) s.quantize_bits = b;
+  return s;
+}
+
+int coded_capacity_at(int coefficients, double step, int bits, double extent) {
+  const double sigma = quantization_sigma(bits, extent);
+  auto survives = [&](int L) {
+    return coded_failure_probability(coded_layout(coefficients, L), step, sigma) <= kFailureTarget;
+  };
+  if (!survives(0)) return 0;
+  int lo = 0, hi = coded_capacity_bytes(coefficients);
+  while (lo < hi) {
+    const int mid = lo + (hi - lo + 1) / 2;
+    if (survives(mid)) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
+double coded_step(const Hierarchy& h, int level, double step_fraction) {
+  return step_fraction * mean_centroid_distance(h.levels[level].points);
+}
+
+CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction, int seed_candidate,
+                     int direction, const std::vector<int>* length_order, TraversalCache* traversals) {
+  CodedPlan p;
+  p.level = level;
+  p.edges = static_cast<int>(h.details[level].edges.size());
+  if (p.edges == 0) throw ParameterError("high-capacity level " + std::to_string(level) + " has no edges");
+  p.size = mean_centroid_distance(h.levels[level].points);
+  p.step = step_fraction * p.size;
+  if (!(p.step > 0) || !std::isfinite(p.step))
+    throw ParameterError("high-capacity level " + std::to_string(level) + " has no extent to set a step on");
+  std::vector<int> own;
+  if (!length_order) own = edges_by_length(h, level), length_order = &own;
+  if (seed_candidate < 0 || seed_candidate >= p.edges) throw ParameterError("no such high-capacity seed candidate");
+  p.seed = (*length_order)[seed_candidate];
+  p.seed_reversed = direction < 0 ? canonical_seed_reversed(h, level, p.seed) : direction == 1;
+  p.order = traversals ? traversals->get(h, level, p.seed, p.seed_reversed)
+                       : edges_by_traversal(h, level, p.seed, p.seed_reversed);
+  p.u.resize(p.edges);
+  p.w.resize(p.edges);
+  for (int e = 0; e < p.edges; ++e) tangent_frame(h, level, e, p.u[e], p.w[e]);
+  p.slot_position = keyed_permutation(keys.get(KeyId::kHc), 2 * p.edges, kPermutationStream);
+  KeyedStream s(keys.get(KeyId::kHc), kDitherStream);
+  p.dither.resize(2 * static_cast<size_t>(p.edges));
+  for (double& t : p.dither) t = s.next_double();
+  return p;
+}
+
+std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
+                                               const Keys& keys) {
+  const CodedLayout l = coded_layout(2 * plan.edges, static_cast<int>(payload.size()));
+  if (!l.fits)
+    throw ParameterError("high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes, but the " +
+                         std::to_string(plan.edges) + " edges of level " + std::to_string(plan.level) + " hold " +
+                         std::to_string(coded_capacity_bytes(2 * plan.edges)) +
+                         " bytes with the code (docs/high_capacity.md; --hc-scheme paper holds more, unprotected)");
+  std::vector<std::uint8_t> frame = payload;
+  const std::uint64_t check = frame_check(payload, keys);
+  for (int i = 7; i >= 0; --i) frame.push_back(static_cast<std::uint8_t>(check >> (8 * i)));
+  std::vector<std::uint8_t> codewords;
+  size_t at = 0;
+  for (int d : l.data_bytes) {
+    Rs rs(d);
+    std::vector<std::uint8_t> block(frame.begin() + static_cast<long>(at), frame.begin() + static_cast<long>(at + d));
+    std::vector<std::uint8_t> parity(kCodedParity);
+    encode_rs_char(rs.rs, block.data(), parity.data());
+    codewords.insert(codewords.end(), block.begin(), block.end());
+    codewords.insert(codewords.end(), parity.begin(), parity.end());
+    at += static_cast<size_t>(d);
+  }
+  const std::vector<int> order = interleaving(l.data_bytes);
+  std::vector<std::uint8_t> stream(order.size());
+  for (size_t p = 0; p < order.size(); ++p) stream[p] = codewords[static_cast<size_t>(order[p])];
+  return std::make_unique<CodedMarker>(std::move(plan), slot_targets(l, stream));
+}
+
+CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction) {
+  CodedReading x;
+  const int n = 2 * static_cast<int>(h.details[level].edges.size());
+  x.capacity_bits = 8LL * coded_capacity_bytes(n);
+  if (!coded_layout(n, 0).fits) {
+    x.payload.problem = "level " + std::to_string(level) + " has " + std::to_string(n) + " edges, too few for the code";
+    return x;
+  }
+  const std::vector<int> lengths = edges_by_length(h, level);
+  TraversalCache traversals;
+  const CodedPlan base = plan_coded(h, keys, level, step_fraction, 0, -1, &lengths, &traversals);
+  const DetailLevel& d = h.details[level];
+  std::vector<std::complex<double>> phasor(n);
+  std::string last_problem = "no synchronisation hypothesis was decoded";
+  const int candidates = std::min(kCodedSeedCandidates, n / 2);
+  for (int c = 0; c < candidates; ++c) {
+    const int seed = lengths[c];
+    const bool canonical = canonical_seed_reversed(h, level, seed);
+    for (int flip = 0; flip < 2; ++flip) {
+      const std::vector<int>& order = traversals.get(h, level, seed, flip ? !canonical : canonical);
+      ++x.hypotheses;
+      for (int k = 0; k < n; ++k) {
+        const int p = base.slot_position[k], e = order[p / 2];
+        const double u = std::abs(dot(d.wcv[e], p % 2 ? base.w[e] : base.u[e])) / base.step - base.dither[k];
+        phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
+      }
+      const int hs = kHeaderCoded * header_copies(n);
+      std::vector<double> hsoft(kHeaderCoded);
+      for (int b = 0; b < kHeaderCoded; ++b) hsoft[b] = soft_bit(phasor, b, kHeaderCoded, hs);
+      int length = 0;
+      for (std::uint8_t b : viterbi_k7(hsoft, kCodedLengthBits)) length = (length << 1) | b;
+      const CodedLayout l = coded_layout(n, length);
+      if (!l.fits) {
+        last_problem = "the length header reads " + std::to_string(length) + " bytes, more than the level holds";
+        continue;
+      }
+      const int m = l.symbol_bits, a = 1 << m;
+      std::vector<std::uint8_t> stream(static_cast<size_t>(l.coded_bytes), 0);
+      std::vector<double> stream_rel(static_cast<size_t>(l.coded_bytes), 1.0);
+      if (l.convolutional) {
+        std::vector<double> soft(static_cast<size_t>(l.symbols));
+        for (int b = 0; b < l.symbols; ++b) soft[b] = soft_bit(phasor, hs + b, l.symbols, n);
+        stream = bytes_from_bits(viterbi_k7(soft, 8 * l.coded_bytes));
+      } else {
+        for (int s = 0; s < l.symbols; ++s) {
+          const Symbol sym = read_symbol(phasor, hs + s, l.symbols, n, a);
+          const int v = ungray(sym.value);
+          for (int b = 0; b < m; ++b) {
+            const long long bit = static_cast<long long>(s) * m + b;
+            if (bit >= 8LL * l.coded_bytes) break;
+            if ((v >> (m - 1 - b)) & 1) stream[bit / 8] |= static_cast<std::uint8_t>(1 << (7 - bit % 8));
+            stream_rel[bit / 8] = std::min(stream_rel[bit / 8], sym.reliability);
+          }
+        }
+      }
+      const std::vector<int> bytes_order = interleaving(l.data_bytes);
+      std::vector<std::uint8_t> coded(stream.size());
+      std::vector<double> byte_rel(stream.size());
+      for (size_t p = 0; p < bytes_order.size(); ++p)
+        coded[bytes_order[p]] = stream[p], byte_rel[bytes_order[p]] = stream_rel[p];
+      std::vector<std::uint8_t> frame;
+      int corrected = 0, erased = 0;
+      size_t at = 0;
+      for (int dbytes : l.data_bytes) {
+        const int len = dbytes + kCodedParity;
+        std::vector<std::uint8_t> block(coded.begin() + static_cast<long>(at), coded.begin() + static_cast<long>(at + len));
+        std::vector<int> weak;
+        for (int i = 0; i < len; ++i)
+          if (!l.convolutional && byte_rel[at + i] < 0.2) weak.push_back(i);
+        std::stable_sort(weak.begin(), weak.end(), [&](int i, int j) { return byte_rel[at + i] < byte_rel[at + j]; });
+        if (static_cast<int>(weak.size()) > kCodedParity / 2) weak.resize(kCodedParity / 2);
+        Rs rs(dbytes);
+        std::vector<std::uint8_t> trial = block;
+        int r = weak.empty() ? -1 : decode_rs_char(rs.rs, trial.data(), weak.data(), static_cast<int>(weak.size()));
+        if (r >= 0) erased += static_cast<int>(weak.size());
+        if (r < 0) {
+          trial = block;
+          r = decode_rs_char(rs.rs, trial.data(), nullptr, 0);
+        }
+        if (r < 0) trial = block;  // beyond the code: the check below refuses it
+        else corrected += r;
+        frame.insert(frame.end(), trial.begin(), trial.begin() + dbytes);
+        at += static_cast<size_t>(len);
+      }
+      std::vector<std::uint8_t> payload(frame.begin(), frame.begin() + length);
+      std::uint64_t stored = 0;
+      for (int i = 0; i < kCodedCheckBytes; ++i) stored = (stored << 8) | frame[static_cast<size_t>(length + i)];
+      if (stored != frame_check(payload, keys)) {
+        last_problem = "no synchronisation hypothesis gave a frame whose keyed check matches";
+        continue;
+      }
+      x.payload.intact = true;
+      x.payload.bytes = std::move(payload);
+      x.seed_candidate = c;
+      x.symbol_bits = m;
+      x.copies = l.min_copies;
+      x.corrected_bytes = corrected;
+      x.erased_bytes = erased;
+      return x;
+    }
+  }
+  x.payload.problem = last_problem + " (" + std::to_string(x.hypotheses) + " hypotheses)";
+  return x;
+}
+
+}  // namespace hwm

@@ -1,0 +1,112 @@
+// hwm's coded high-capacity mark (the default; --paper keeps Section V's permutation code, high_capacity.h):
+// error correction for what pipelines do to positions (docs/high_capacity.md).
+// - Synchronisation by connectivity: the edges of level H in the order of a face traversal from a seed edge
+//   (edge_order.h), tried from the longest edges at extraction, so noise and quantisation cannot reorder them.
+// - Modulation: 2^m-ary dither modulation of the WCV's two tangential components (the paper's Section V remark
+//   on the WCV's other degrees of freedom): x - t = v step / 2^m (mod step) for x = |c . u| and |c . w| (absolute
+//   values: a renumbering may turn u round; kept at step / 4 or more, clear of the fold at 0), u the edge's
+//   direction, w = n x u with n the mean normal of its faces at level H, t a keyed dither per slot, step =
+//   step_fraction x the mean centroid distance of level H; each component moves to the nearest such value (at
+//   most step / 2). Sliding the odd point along the surface leaves the shape, and so MRMS and MSDM, nearly
+//   unchanged where moving the norm (the paper's primitive) pushes it off the surface (docs/high_capacity.md).
+// - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
+//   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a 16-bit length
+//   header in binary on its own slots.
+// - Inner code: where it fits, the bytes go through the K = 7, rate 1/2 convolutional code (robust_coding.h)
+//   on binary symbols, decoded by the soft Viterbi decoder (the CCSDS concatenation); else the RS bytes go as
+//   Gray-coded symbols of m = 1 to 4 bits, the smallest m that fits.
+// - Interleaving and repetition: every coefficient of the level is a slot; a keyed permutation maps slots to the
+//   traversal, slot k carrying symbol k mod S, so each symbol has copies spread over the surface; the shorter
+//   the payload, the more copies.
+// - Soft decoding: each symbol from the phasor sum of its copies' residues (their circular mean): the soft
+//   values of the Viterbi decoder, or (without it) a symbol and its reliability, the least reliable bytes
+//   erased for the RS decoder.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "keys/keys.h"
+#include "schemes/marker.h"
+#include "schemes/payload.h"
+
+namespace hwm {
+
+class TraversalCache;
+
+// How the frame of an L-byte payload lies on the N coefficients of level H.
+struct CodedLayout {
+  int coefficients = 0;  // N: two per edge of level H
+  int header_slots = 0;  // 16 x header copies
+  int payload_bytes = 0;
+  bool convolutional = false;  // the inner K = 7 code on binary symbols
+  int symbol_bits = 0;          // m, 1 to 4 (1 with the inner code)
+  std::vector<int> data_bytes;  // frame bytes per RS codeword (each adds kCodedParity)
+  int coded_bytes = 0;
+  int symbols = 0;  // S per copy: 2 (8 coded_bytes + 6) with the inner code, else ceil(8 coded_bytes / m)
+  int min_copies = 0;
+  bool fits = false;
+};
+inline constexpr int kCodedParity = 32;      // RS parity bytes per codeword: 16 errors or 32 erasures
+inline constexpr int kCodedMaxData = 223;    // frame bytes per codeword
+inline constexpr int kCodedCheckBytes = 8;   // the 64-bit keyed check
+inline constexpr int kCodedLengthBits = 16;  // the header
+inline constexpr int kCodedSeedCandidates = 16;  // longest edges tried as seeds, both directions each
+CodedLayout coded_layout(int coefficients, int payload_bytes);
+// The longest payload (bytes) that fits N coefficients; 0 when none does.
+int coded_capacity_bytes(int coefficients);
+
+// The noise model of docs/high_capacity.md: each coordinate plus independent noise of std sigma gives each WCV
+// norm noise of std sqrt(3/2) sigma; the circular mean of C copies divides it by sqrt(C). Binary symbols sit
+// step / 4 from their decision boundary, 2^m-ary ones step / 2^(m+1). With the inner code, the union bound of
+// the K = 7 code's distance spectrum gives the bit error rate after Viterbi, a byte wrong with 8 times that;
+// without it a symbol is wrong past its boundary (both sides) and a byte when any of its symbols is. A codeword
+// fails beyond 16 wrong bytes. The probability that the header or any codeword fails:
+double coded_failure_probability(const CodedLayout& l, double step, double sigma);
+struct CodedSurvival {
+  double sigma = 0;           // the largest per-coordinate noise std with failure probability <= 1e-3
+  double noise_fraction = 0;  // the uniform noise of that std, amplitude sqrt(3) sigma, / the mean centroid distance
+  int quantize_bits = 0;      // the coarsest bbox quantisation whose rounding (std step / sqrt 12) is within sigma
+};
+// `size` is the mesh's mean centroid distance, `extent` its largest bounding-box side.
+CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent);
+// The rounding std of `bits`-bit quantisation over `extent`: extent / (2^bits - 1) / sqrt(12).
+double quantization_sigma(int bits, double extent);
+// The longest payload (bytes) that survives `bits`-bit quantisation by the model; 0 when none does.
+int coded_capacity_at(int coefficients, double step, int bits, double extent);
+
+// The modulation step at `level`: step_fraction x the mean distance of its points to their centroid.
+double coded_step(const Hierarchy& h, int level, double step_fraction);
+
+struct CodedPlan {
+  int level = 0, edges = 0;
+  double size = 0, step = 0;  // mean centroid distance of level H's points; the modulation step
+  int seed = -1;
+  bool seed_reversed = false;
+  std::vector<int> order;          // traversal position -> edge
+  std::vector<Vec3> u, w;          // per edge, the tangential directions of its two slots
+  std::vector<int> slot_position;  // slot -> traversal position x 2 + component (keyed); 2 slots per edge
+  std::vector<double> dither;      // per slot, a fraction of the step in [0, 1)
+};
+// seed_candidate: which of the longest edges seeds the traversal; direction -1: its canonical direction,
+// 0 / 1 as stored / reversed. `length_order` and `traversals` may be given to share work between hypotheses.
+CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction, int seed_candidate = 0,
+                     int direction = -1, const std::vector<int>* length_order = nullptr,
+                     TraversalCache* traversals = nullptr);
+
+// Throws ParameterError when the payload does not fit (naming the capacity).
+std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
+                                               const Keys& keys);
+
+struct CodedReading {
+  Unframed payload;
+  int hypotheses = 0;         // synchronisation hypotheses decoded
+  int seed_candidate = -1;    // the one that verified
+  int symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0;
+  long long capacity_bits = 0;
+};
+CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction);
+
+}  // namespace hwm
