@@ -76,6 +76,9 @@ static json hc_embed_json(const EmbedReport& r) {
   j["capacity_bytes"] = r.hc_capacity_bits / 8;
   j["coefficients"] = r.hc.coefficients;
   j["step"] = r.hc.step;
+  j["max_step"] = r.hc.max_step;
+  j["robustness_bits"] = r.hc.target_bits;
+  j["robustness_met"] = r.hc.target_met;
   j["symbol_bits"] = r.hc.symbol_bits;
   j["copies"] = r.hc.copies;
   j["codewords"] = r.hc.codewords;
@@ -215,6 +218,7 @@ json extraction_json(const Extraction& x, int robust_bits) {
       hc["symbol_bits"] = h.symbol_bits;
       hc["copies"] = h.copies;
       hc["corrected_bytes"] = h.corrected_bytes;
+      hc["step_index"] = h.step_index;
       hc["erased_bytes"] = h.erased_bytes;
     }
     if (h.payload.intact) {

@@ -296,6 +296,12 @@ std::vector<std::string> embed_warnings(const EmbedReport& r) {
                 "the vertices around them; a higher --precision keeps them");
   if (r.unrepresentable)
     w.push_back(std::to_string(r.unrepresentable) + " points could not keep their mark at this precision");
+  if (r.hc_level > 0 && r.hc.scheme == HighCapacityOptions::Scheme::kCoded && !r.hc.target_met)
+    w.push_back("the high-capacity payload (" + std::to_string(r.hc_used_bits / 8) + " bytes) is too long to survive " +
+                std::to_string(r.hc.target_bits) + "-bit quantisation: at the largest step it survives " +
+                (r.hc.survives.quantize_bits > 0 ? std::to_string(r.hc.survives.quantize_bits) + "-bit quantisation"
+                                                 : std::string("no quantisation")) +
+                "; a shorter text survives more (hwm info shows the trade-off, docs/high_capacity.md)");
   return w;
 }
 

@@ -7,7 +7,10 @@ extern "C" {
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <map>
 #include <numeric>
+#include <tuple>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "schemes/edge_order.h"
@@ -19,15 +22,21 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 constexpr double kFailureTarget = 1e-3;
+constexpr double kDesignMargin = 1.1;  // the noise a robustness target is designed for, over its own
 constexpr std::uint64_t kPermutationStream = 11, kDitherStream = 12;
 
 // The header: the 16-bit length through the K = 7 code (44 coded bits), repeated on about 1/16 of the slots
 // (two copies at the least), so that it holds where the payload does.
-constexpr int kHeaderCoded = 2 * (kCodedLengthBits + 6);
-int header_copies(int n) { return std::max(2, n / 16 / kHeaderCoded); }
-Bits length_bits(int length) {
-  Bits b(kCodedLengthBits);
-  for (int i = 0; i < kCodedLengthBits; ++i) b[i] = static_cast<std::uint8_t>((length >> (kCodedLengthBits - 1 - i)) & 1);
+// The header: the 16-bit length and the 4-bit step index through the K = 7 code (52 coded bits) at the
+// largest step, repeated on about 1/32 of the slots (six copies at the least), so that it holds where the
+// payload does.
+constexpr int kHeaderBits = kCodedLengthBits + kCodedStepBits;
+constexpr int kHeaderCoded = 2 * (kHeaderBits + 6);
+int header_copies(int n) { return std::max(6, n / 32 / kHeaderCoded); }
+Bits header_bits(int length, int step_index) {
+  const int v = (length << kCodedStepBits) | step_index;
+  Bits b(kHeaderBits);
+  for (int i = 0; i < kHeaderBits; ++i) b[i] = static_cast<std::uint8_t>((v >> (kHeaderBits - 1 - i)) & 1);
   return b;
 }
 
@@ -102,37 +111,47 @@ double mean_centroid_distance(const std::vector<Vec3>& pts) {
   return s / static_cast<double>(std::max<size_t>(1, pts.size()));
 }
 
-// The tangential frame of edge e of level j: u along the edge, w = n x u, n the mean normal of its faces.
-void tangent_frame(const Hierarchy& h, int j, int e, Vec3& u, Vec3& w) {
+// The unit direction of the edges of level j, each turned to run from the endpoint the traversal `order` meets
+// first to the other: connectivity alone decides, so a renumbering or noise cannot turn it round. The seed's
+// endpoints are met together: it runs as the hypothesis walks it; other components' first edges, by coordinates.
+std::vector<Vec3> edge_directions(const Hierarchy& h, int j, const std::vector<int>& order, int seed, bool reversed) {
   const Level& l = h.levels[j];
   const DetailLevel& d = h.details[j];
-  const Vec3 a = l.points[d.edges[e][0]], b = l.points[d.edges[e][1]];
-  u = b - a;
-  const double len = norm(u);
-  u = len > 0 ? u / len : Vec3{1, 0, 0};
-  Vec3 n;
-  for (int f : d.edge_faces[e]) {
-    if (f < 0) continue;
-    const Tri& t = l.faces[f];
-    const Vec3 fn = cross(l.points[t[1]] - l.points[t[0]], l.points[t[2]] - l.points[t[0]]);
-    const double fl = norm(fn);
-    if (fl > 0) n += fn / fl;
+  std::vector<long long> rank(l.points.size(), -1);
+  for (size_t i = 0; i < order.size(); ++i) {
+    int a = d.edges[order[i]][0], b = d.edges[order[i]][1];
+    if (rank[a] < 0 && rank[b] < 0) {
+      const Vec3 pa = l.points[a], pb = l.points[b];
+      const bool swap = order[i] == seed ? reversed : std::tie(pb.x, pb.y, pb.z) < std::tie(pa.x, pa.y, pa.z);
+      if (swap) std::swap(a, b);
+    }
+    for (int v : {a, b})
+      if (rank[v] < 0) rank[v] = 2 * static_cast<long long>(i) + (v == b);
   }
-  n = n - u * dot(n, u);
-  if (!(norm(n) > 0)) n = std::abs(u.x) < 0.9 ? cross(u, Vec3{1, 0, 0}) : cross(u, Vec3{0, 1, 0});
-  n = n / norm(n);
-  w = cross(n, u);
+  std::vector<Vec3> u(d.edges.size());
+  for (size_t e = 0; e < d.edges.size(); ++e) {
+    int a = d.edges[e][0], b = d.edges[e][1];
+    if (rank[b] < rank[a]) std::swap(a, b);
+    const Vec3 v = l.points[b] - l.points[a];
+    const double len = norm(v);
+    u[e] = len > 0 ? v / len : Vec3{1, 0, 0};
+  }
+  return u;
 }
 
 // Slot k's value and alphabet size under layout `l` for the coded bytes `coded`.
 struct SlotTargets {
   std::vector<int> value, alphabet;
+  int header_slots = 0;
+  double payload_factor = 1;  // the payload's step over the header's
 };
 SlotTargets slot_targets(const CodedLayout& l, const std::vector<std::uint8_t>& stream) {
   SlotTargets t;
   t.value.resize(l.coefficients);
   t.alphabet.resize(l.coefficients);
-  const Bits header = convolve_k7(length_bits(l.payload_bytes));
+  t.header_slots = l.header_slots;
+  t.payload_factor = coded_step_factor(l.step_index);
+  const Bits header = convolve_k7(header_bits(l.payload_bytes, l.step_index));
   for (int k = 0; k < l.header_slots; ++k) {
     t.value[k] = header[k % kHeaderCoded];
     t.alphabet[k] = 2;
@@ -169,46 +188,32 @@ double target_fraction(double dither, int v, int a) {
 class CodedMarker : public LevelMarker {
  public:
   CodedMarker(CodedPlan plan, SlotTargets targets)
-      : plan_(std::move(plan)), t_(std::move(targets)), slot_(2 * static_cast<size_t>(plan_.edges), -1) {
-    for (int k = 0; k < 2 * plan_.edges; ++k) {
-      const int p = plan_.slot_position[k];
-      slot_[2 * static_cast<size_t>(plan_.order[p / 2]) + p % 2] = k;
-    }
+      : plan_(std::move(plan)), t_(std::move(targets)), slot_(static_cast<size_t>(plan_.edges), -1) {
+    for (int k = 0; k < plan_.edges; ++k) slot_[plan_.order[plan_.slot_position[k]]] = k;
   }
   int level() const override { return plan_.level; }
   bool marked(int) const override { return true; }
   void embed(Hierarchy& h) override {
     for (int e = 0; e < plan_.edges; ++e) {
       const Vec3 c = h.details[level()].wcv[e];
-      Vec3 moved = c;
-      for (int i = 0; i < 2; ++i) {
-        const Vec3& dir = i == 0 ? plan_.u[e] : plan_.w[e];
-        const int k = slot_[2 * static_cast<size_t>(e) + i];
-        // |c . u|: the edge's direction, and so u and w, has no orientation a renumbering keeps.
-        const double x = dot(c, dir), ax = std::abs(x), step = plan_.step;
-        const double tau = target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]) * step;
-        double y = tau + step * std::round((ax - tau) / step);
-        while (y < 0.25 * step) y += step;  // clear of 0, where noise would fold |x|
-        moved += dir * ((x < 0 ? -y : y) - x);
-      }
-      set(h, e, moved);
+      const int k = slot_[e];
+      const double x = dot(c, plan_.u[e]), step = step_of(k);
+      const double tau = target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]) * step;
+      set(h, e, c + plan_.u[e] * (tau + step * std::round((x - tau) / step) - x));
     }
   }
   bool keeps(const Hierarchy& h, int e, const Vec3& pt) const override {
-    const Vec3 c = wcv_for(h, level(), e, pt);
-    for (int i = 0; i < 2; ++i) {
-      const int k = slot_[2 * static_cast<size_t>(e) + i];
-      const double u = std::abs(dot(c, i == 0 ? plan_.u[e] : plan_.w[e])) / plan_.step -
-                       target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]);
-      if (!(std::abs(u - std::round(u)) < 1.0 / (8 * t_.alphabet[k]))) return false;
-    }
-    return true;
+    const int k = slot_[e];
+    const double u = dot(wcv_for(h, level(), e, pt), plan_.u[e]) / step_of(k) -
+                     target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]);
+    return std::abs(u - std::round(u)) < 1.0 / (8 * t_.alphabet[k]);
   }
 
  private:
+  double step_of(int slot) const { return slot < t_.header_slots ? plan_.step : plan_.step * t_.payload_factor; }
   CodedPlan plan_;
   SlotTargets t_;
-  std::vector<int> slot_;  // edge x 2 + component -> slot
+  std::vector<int> slot_;  // edge -> slot
 };
 
 struct Symbol {
@@ -311,8 +316,9 @@ double symbol_error(double s, int copies, int m) {
 double coded_failure_probability(const CodedLayout& l, double step, double sigma) {
   if (!l.fits) return 1;
   if (sigma <= 0) return 0;
-  const double s = kTwoPi * std::sqrt(1.5) * sigma / step;  // the phase noise of one copy
-  double ok = 1 - std::min(1.0, kCodedLengthBits * conv_bit_error(binary_snr(s, header_copies(l.coefficients))));
+  const double sh = kTwoPi * std::sqrt(1.5) * sigma / step;  // the phase noise of one copy: header, payload
+  const double s = sh / coded_step_factor(l.step_index);
+  double ok = 1 - std::min(1.0, kHeaderBits * conv_bit_error(binary_snr(sh, header_copies(l.coefficients))));
   double pb = 0;
   if (l.convolutional) {
     pb = std::min(1.0, 8 * conv_bit_error(binary_snr(s, l.min_copies)));
@@ -325,6 +331,8 @@ double coded_failure_probability(const CodedLayout& l, double step, double sigma
 }
 
 double quantization_sigma(int bits, double extent) { return extent / (std::ldexp(1.0, bits) - 1) / std::sqrt(12.0); }
+
+double coded_step_factor(int step_index) { return std::exp2(-step_index / 4.0); }
 
 CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent) {
   CodedSurvival s;
@@ -341,11 +349,19 @@ CodedSurvival coded_survival(const CodedLayout& l, double step, double size, dou
   return s;
 }
 
+int choose_step_index(const CodedLayout& l, double step, int bits, double extent) {
+  if (!l.fits) return -1;
+  const double sigma = kDesignMargin * quantization_sigma(bits, extent);
+  CodedLayout t = l;
+  for (int k = (1 << kCodedStepBits) - 1; k >= 0; --k) {
+    t.step_index = k;
+    if (coded_failure_probability(t, step, sigma) <= kFailureTarget) return k;
+  }
+  return -1;
+}
+
 int coded_capacity_at(int coefficients, double step, int bits, double extent) {
-  const double sigma = quantization_sigma(bits, extent);
-  auto survives = [&](int L) {
-    return coded_failure_probability(coded_layout(coefficients, L), step, sigma) <= kFailureTarget;
-  };
+  auto survives = [&](int L) { return choose_step_index(coded_layout(coefficients, L), step, bits, extent) >= 0; };
   if (!survives(0)) return 0;
   int lo = 0, hi = coded_capacity_bytes(coefficients);
   while (lo < hi) {
@@ -360,8 +376,55 @@ double coded_step(const Hierarchy& h, int level, double step_fraction) {
   return step_fraction * mean_centroid_distance(h.levels[level].points);
 }
 
+namespace {
+
+// The seeds of the traversal at level H come from the base mesh (level J), whose edges differ in length far
+// more than level H's do, so that noise does not reorder the longest (the robust mark's seeds): the c-th longest
+// base edge, walked from one endpoint, is followed down its subdivision (the half that starts at that endpoint,
+// level by level) to a half-edge of level H.
+class SeedDescent {
+ public:
+  SeedDescent(const Hierarchy& h, int level) : h_(h), level_(level), base_(h.num_levels()) {
+    lengths_ = edges_by_length(h, base_);
+    for (int j = base_ - 1; j >= level; --j) {
+      auto& m = index_[j];
+      const auto& edges = h.details[j].edges;
+      m.reserve(edges.size());
+      for (size_t e = 0; e < edges.size(); ++e) m.emplace(key(edges[e][0], edges[e][1]), static_cast<int>(e));
+    }
+  }
+  int candidates() const { return static_cast<int>(lengths_.size()); }
+  int base_edge(int c) const { return lengths_[c]; }
+  bool canonical(int c) const { return canonical_seed_reversed(h_, base_, lengths_[c]); }
+  // The level-H edge and whether it runs from its second endpoint to its first.
+  std::pair<int, bool> seed(int c, bool reversed) const {
+    int e = lengths_[c];
+    for (int j = base_; j > level_; --j) {
+      const DetailLevel& d = h_.details[j];
+      const int from = d.even[d.edges[e][reversed ? 1 : 0]], odd = d.odd[e];
+      const auto it = index_.at(j - 1).find(key(from, odd));
+      if (it == index_.at(j - 1).end()) throw Error("high-capacity seed: the subdivision of a base edge is not in level " + std::to_string(j - 1));
+      e = it->second;
+      reversed = h_.details[j - 1].edges[e][0] != from;
+    }
+    return {e, reversed};
+  }
+
+ private:
+  static std::uint64_t key(int a, int b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  }
+  const Hierarchy& h_;
+  int level_, base_;
+  std::vector<int> lengths_;
+  std::map<int, std::unordered_map<std::uint64_t, int>> index_;
+};
+
+}  // namespace
+
 CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction, int seed_candidate,
-                     int direction, const std::vector<int>* length_order, TraversalCache* traversals) {
+                     int direction, TraversalCache* traversals) {
   CodedPlan p;
   p.level = level;
   p.edges = static_cast<int>(h.details[level].edges.size());
@@ -370,30 +433,29 @@ CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double ste
   p.step = step_fraction * p.size;
   if (!(p.step > 0) || !std::isfinite(p.step))
     throw ParameterError("high-capacity level " + std::to_string(level) + " has no extent to set a step on");
-  std::vector<int> own;
-  if (!length_order) own = edges_by_length(h, level), length_order = &own;
-  if (seed_candidate < 0 || seed_candidate >= p.edges) throw ParameterError("no such high-capacity seed candidate");
-  p.seed = (*length_order)[seed_candidate];
-  p.seed_reversed = direction < 0 ? canonical_seed_reversed(h, level, p.seed) : direction == 1;
+  const SeedDescent seeds(h, level);
+  if (seed_candidate < 0 || seed_candidate >= seeds.candidates())
+    throw ParameterError("no such high-capacity seed candidate");
+  const bool reversed = direction < 0 ? seeds.canonical(seed_candidate) : direction == 1;
+  std::tie(p.seed, p.seed_reversed) = seeds.seed(seed_candidate, reversed);
   p.order = traversals ? traversals->get(h, level, p.seed, p.seed_reversed)
                        : edges_by_traversal(h, level, p.seed, p.seed_reversed);
-  p.u.resize(p.edges);
-  p.w.resize(p.edges);
-  for (int e = 0; e < p.edges; ++e) tangent_frame(h, level, e, p.u[e], p.w[e]);
-  p.slot_position = keyed_permutation(keys.get(KeyId::kHc), 2 * p.edges, kPermutationStream);
+  p.u = edge_directions(h, level, p.order, p.seed, p.seed_reversed);
+  p.slot_position = keyed_permutation(keys.get(KeyId::kHc), p.edges, kPermutationStream);
   KeyedStream s(keys.get(KeyId::kHc), kDitherStream);
-  p.dither.resize(2 * static_cast<size_t>(p.edges));
+  p.dither.resize(static_cast<size_t>(p.edges));
   for (double& t : p.dither) t = s.next_double();
   return p;
 }
 
 std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
-                                               const Keys& keys) {
-  const CodedLayout l = coded_layout(2 * plan.edges, static_cast<int>(payload.size()));
+                                               const Keys& keys, int step_index) {
+  CodedLayout l = coded_layout(plan.edges, static_cast<int>(payload.size()));
+  l.step_index = step_index;
   if (!l.fits)
     throw ParameterError("high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes, but the " +
                          std::to_string(plan.edges) + " edges of level " + std::to_string(plan.level) + " hold " +
-                         std::to_string(coded_capacity_bytes(2 * plan.edges)) +
+                         std::to_string(coded_capacity_bytes(plan.edges)) +
                          " bytes with the code (docs/high_capacity.md; --hc-scheme paper holds more, unprotected)");
   std::vector<std::uint8_t> frame = payload;
   const std::uint64_t check = frame_check(payload, keys);
@@ -417,36 +479,45 @@ std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector
 
 CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction) {
   CodedReading x;
-  const int n = 2 * static_cast<int>(h.details[level].edges.size());
+  const int n = static_cast<int>(h.details[level].edges.size());
   x.capacity_bits = 8LL * coded_capacity_bytes(n);
   if (!coded_layout(n, 0).fits) {
     x.payload.problem = "level " + std::to_string(level) + " has " + std::to_string(n) + " edges, too few for the code";
     return x;
   }
-  const std::vector<int> lengths = edges_by_length(h, level);
   TraversalCache traversals;
-  const CodedPlan base = plan_coded(h, keys, level, step_fraction, 0, -1, &lengths, &traversals);
+  const CodedPlan base = plan_coded(h, keys, level, step_fraction, 0, -1, &traversals);
+  const SeedDescent seeds(h, level);
   const DetailLevel& d = h.details[level];
   std::vector<std::complex<double>> phasor(n);
   std::string last_problem = "no synchronisation hypothesis was decoded";
-  const int candidates = std::min(kCodedSeedCandidates, n / 2);
+  const int candidates = std::min(kCodedSeedCandidates, seeds.candidates());
   for (int c = 0; c < candidates; ++c) {
-    const int seed = lengths[c];
-    const bool canonical = canonical_seed_reversed(h, level, seed);
+    const bool canonical = seeds.canonical(c);
     for (int flip = 0; flip < 2; ++flip) {
-      const std::vector<int>& order = traversals.get(h, level, seed, flip ? !canonical : canonical);
+      const auto [seed, reversed] = seeds.seed(c, flip ? !canonical : canonical);
+      const std::vector<int>& order = traversals.get(h, level, seed, reversed);
+      const std::vector<Vec3> dir = edge_directions(h, level, order, seed, reversed);
       ++x.hypotheses;
       for (int k = 0; k < n; ++k) {
-        const int p = base.slot_position[k], e = order[p / 2];
-        const double u = std::abs(dot(d.wcv[e], p % 2 ? base.w[e] : base.u[e])) / base.step - base.dither[k];
+        const int e = order[base.slot_position[k]];
+        const double u = dot(d.wcv[e], dir[e]) / base.step - base.dither[k];
         phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
       }
       const int hs = kHeaderCoded * header_copies(n);
       std::vector<double> hsoft(kHeaderCoded);
       for (int b = 0; b < kHeaderCoded; ++b) hsoft[b] = soft_bit(phasor, b, kHeaderCoded, hs);
-      int length = 0;
-      for (std::uint8_t b : viterbi_k7(hsoft, kCodedLengthBits)) length = (length << 1) | b;
-      const CodedLayout l = coded_layout(n, length);
+      int header = 0;
+      for (std::uint8_t b : viterbi_k7(hsoft, kHeaderBits)) header = (header << 1) | b;
+      const int length = header >> kCodedStepBits, step_index = header & ((1 << kCodedStepBits) - 1);
+      CodedLayout l = coded_layout(n, length);
+      l.step_index = step_index;
+      const double factor = coded_step_factor(step_index);
+      for (int k = hs; k < n; ++k) {  // the payload's residues at its own step
+        const double u = dot(d.wcv[order[base.slot_position[k]]], dir[order[base.slot_position[k]]]) /
+                             (base.step * factor) - base.dither[k];
+        phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
+      }
       if (!l.fits) {
         last_problem = "the length header reads " + std::to_string(length) + " bytes, more than the level holds";
         continue;
@@ -510,6 +581,7 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
       x.payload.bytes = std::move(payload);
       x.seed_candidate = c;
       x.symbol_bits = m;
+      x.step_index = step_index;
       x.copies = l.min_copies;
       x.corrected_bytes = corrected;
       x.erased_bytes = erased;

@@ -1,14 +1,14 @@
 // hwm's coded high-capacity mark (the default; --paper keeps Section V's permutation code, high_capacity.h):
 // error correction for what pipelines do to positions (docs/high_capacity.md).
-// - Synchronisation by connectivity: the edges of level H in the order of a face traversal from a seed edge
-//   (edge_order.h), tried from the longest edges at extraction, so noise and quantisation cannot reorder them.
-// - Modulation: 2^m-ary dither modulation of the WCV's two tangential components (the paper's Section V remark
-//   on the WCV's other degrees of freedom): x - t = v step / 2^m (mod step) for x = |c . u| and |c . w| (absolute
-//   values: a renumbering may turn u round; kept at step / 4 or more, clear of the fold at 0), u the edge's
-//   direction, w = n x u with n the mean normal of its faces at level H, t a keyed dither per slot, step =
-//   step_fraction x the mean centroid distance of level H; each component moves to the nearest such value (at
-//   most step / 2). Sliding the odd point along the surface leaves the shape, and so MRMS and MSDM, nearly
-//   unchanged where moving the norm (the paper's primitive) pushes it off the surface (docs/high_capacity.md).
+// - Synchronisation by connectivity: the edges of level H in the order of a face traversal (edge_order.h) from a
+//   seed half-edge, the subdivision at level H of one of the longest base edges (tried at extraction, both ways
+//   round, as the robust mark's seeds), so noise and quantisation cannot reorder them.
+// - Modulation: 2^m-ary dither modulation of the WCV's component along its edge (the paper's Section V remark
+//   on the WCV's other degrees of freedom): c . u - t = v step / 2^m (mod step), u the edge's direction at
+//   level H (turned by the traversal, which connectivity alone decides), t a keyed dither per edge, step =
+//   step_fraction x the mean centroid distance of level H; the component moves to the nearest such value (at most
+//   step / 2). The odd point slides along its edge's chord, nearly parallel to the surface, where moving the
+//   norm (the paper's primitive) pushes it off: MRMS and MSDM barely change (docs/high_capacity.md).
 // - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
 //   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a 16-bit length
 //   header in binary on its own slots.
@@ -38,7 +38,7 @@ class TraversalCache;
 
 // How the frame of an L-byte payload lies on the N coefficients of level H.
 struct CodedLayout {
-  int coefficients = 0;  // N: two per edge of level H
+  int coefficients = 0;  // N: the edges of level H
   int header_slots = 0;  // 16 x header copies
   int payload_bytes = 0;
   bool convolutional = false;  // the inner K = 7 code on binary symbols
@@ -47,13 +47,15 @@ struct CodedLayout {
   int coded_bytes = 0;
   int symbols = 0;  // S per copy: 2 (8 coded_bytes + 6) with the inner code, else ceil(8 coded_bytes / m)
   int min_copies = 0;
+  int step_index = 0;  // the payload's step: the largest step x 2^(-index / 4) (the header says which)
   bool fits = false;
 };
 inline constexpr int kCodedParity = 32;      // RS parity bytes per codeword: 16 errors or 32 erasures
 inline constexpr int kCodedMaxData = 223;    // frame bytes per codeword
 inline constexpr int kCodedCheckBytes = 8;   // the 64-bit keyed check
-inline constexpr int kCodedLengthBits = 16;  // the header
-inline constexpr int kCodedSeedCandidates = 16;  // longest edges tried as seeds, both directions each
+inline constexpr int kCodedLengthBits = 16;  // the header: the length
+inline constexpr int kCodedStepBits = 4;     // and the step index
+inline constexpr int kCodedSeedCandidates = 16;  // longest base edges tried as seeds, both directions each
 CodedLayout coded_layout(int coefficients, int payload_bytes);
 // The longest payload (bytes) that fits N coefficients; 0 when none does.
 int coded_capacity_bytes(int coefficients);
@@ -70,11 +72,16 @@ struct CodedSurvival {
   double noise_fraction = 0;  // the uniform noise of that std, amplitude sqrt(3) sigma, / the mean centroid distance
   int quantize_bits = 0;      // the coarsest bbox quantisation whose rounding (std step / sqrt 12) is within sigma
 };
-// `size` is the mesh's mean centroid distance, `extent` its largest bounding-box side.
+// `step` is the largest step (the header's); `size` the mesh's mean centroid distance, `extent` its largest
+// bounding-box side.
 CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent);
+double coded_step_factor(int step_index);  // 2^(-index / 4)
+// The largest step index (the smallest payload step, the least displacement) with which `l` survives 10%
+// more than `bits`-bit quantisation over `extent` by the model; -1 when even the largest step does not.
+int choose_step_index(const CodedLayout& l, double step, int bits, double extent);
 // The rounding std of `bits`-bit quantisation over `extent`: extent / (2^bits - 1) / sqrt(12).
 double quantization_sigma(int bits, double extent);
-// The longest payload (bytes) that survives `bits`-bit quantisation by the model; 0 when none does.
+// The longest payload (bytes) for which choose_step_index finds a step; 0 when none does.
 int coded_capacity_at(int coefficients, double step, int bits, double extent);
 
 // The modulation step at `level`: step_fraction x the mean distance of its points to their centroid.
@@ -82,29 +89,29 @@ double coded_step(const Hierarchy& h, int level, double step_fraction);
 
 struct CodedPlan {
   int level = 0, edges = 0;
-  double size = 0, step = 0;  // mean centroid distance of level H's points; the modulation step
+  double size = 0, step = 0;  // mean centroid distance of level H's points; the largest (the header's) step
   int seed = -1;
   bool seed_reversed = false;
   std::vector<int> order;          // traversal position -> edge
-  std::vector<Vec3> u, w;          // per edge, the tangential directions of its two slots
-  std::vector<int> slot_position;  // slot -> traversal position x 2 + component (keyed); 2 slots per edge
+  std::vector<Vec3> u;             // per edge, its direction (turned by the traversal)
+  std::vector<int> slot_position;  // slot -> traversal position (keyed)
   std::vector<double> dither;      // per slot, a fraction of the step in [0, 1)
 };
-// seed_candidate: which of the longest edges seeds the traversal; direction -1: its canonical direction,
-// 0 / 1 as stored / reversed. `length_order` and `traversals` may be given to share work between hypotheses.
+// seed_candidate: which of the longest base edges (level J) seeds the traversal, followed down its subdivision
+// to level H; direction -1: its canonical direction, 0 / 1 as stored / reversed. `traversals` may be given to
+// share work between hypotheses.
 CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction, int seed_candidate = 0,
-                     int direction = -1, const std::vector<int>* length_order = nullptr,
-                     TraversalCache* traversals = nullptr);
+                     int direction = -1, TraversalCache* traversals = nullptr);
 
 // Throws ParameterError when the payload does not fit (naming the capacity).
 std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
-                                               const Keys& keys);
+                                               const Keys& keys, int step_index = 0);
 
 struct CodedReading {
   Unframed payload;
   int hypotheses = 0;         // synchronisation hypotheses decoded
   int seed_candidate = -1;    // the one that verified
-  int symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0;
+  int symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0, step_index = 0;
   long long capacity_bits = 0;
 };
 CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction);

@@ -216,12 +216,17 @@ std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys
   } else {
     check_high_capacity_options(o);
     CodedPlan plan = plan_coded(h, keys, resolve_hc_level(h, o), o.step);
-    const int slots = 2 * plan.edges;
-    const CodedLayout l = coded_layout(slots, static_cast<int>(payload.size()));
+    const int slots = plan.edges;
+    CodedLayout l = coded_layout(slots, static_cast<int>(payload.size()));
     const auto [extent, size] = extent_and_size(h.levels[0].points);
+    const int target = o.robustness ? o.robustness : kHcDefaultTarget;
+    l.step_index = std::max(0, choose_step_index(l, plan.step, target, extent));
     r.level = plan.level;
     r.coefficients = slots;
-    r.step = plan.step;
+    r.max_step = plan.step;
+    r.step = plan.step * coded_step_factor(l.step_index);
+    r.target_bits = target;
+    r.target_met = choose_step_index(l, plan.step, target, extent) >= 0;
     r.capacity_bits = 8LL * (o.robustness ? coded_capacity_at(slots, plan.step, o.robustness, extent)
                                           : coded_capacity_bytes(slots));
     r.used_bits = 8LL * static_cast<long long>(payload.size());
@@ -229,13 +234,13 @@ std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys
     r.copies = l.min_copies;
     r.codewords = static_cast<int>(l.data_bytes.size());
     r.survives = coded_survival(l, plan.step, size, extent);
-    if (o.robustness && l.fits && coded_failure_probability(l, plan.step, quantization_sigma(o.robustness, extent)) > 1e-3)
+    if (o.robustness && l.fits && !r.target_met)
       throw ParameterError("high-capacity payload of " + std::to_string(payload.size()) + " bytes would not survive " +
                            std::to_string(o.robustness) + "-bit quantisation at level " + std::to_string(plan.level) +
-                           ": " + std::to_string(r.capacity_bits / 8) + " bytes do (hc_robustness " +
-                           std::to_string(o.robustness) + "); use a shorter text, fewer bits of robustness or a larger "
-                           "--hc-step");
-    marker = make_coded_marker(std::move(plan), payload, keys);
+                           " even at the largest step: " + std::to_string(r.capacity_bits / 8) +
+                           " bytes do (--hc-robustness " + std::to_string(o.robustness) +
+                           "); use a shorter text, fewer bits of robustness or a larger --hc-step");
+    marker = make_coded_marker(std::move(plan), payload, keys, l.step_index);
   }
   if (report) *report = r;
   return marker;
@@ -245,8 +250,8 @@ long long hc_capacity_bits(const Hierarchy& h, const HighCapacityOptions& o, int
   const int edges = static_cast<int>(h.details[level].edges.size());
   if (o.scheme == HighCapacityOptions::Scheme::kPaper)
     return static_cast<long long>(edges / o.group) * permutation_bits(o.group);
-  if (o.robustness == 0) return 8LL * coded_capacity_bytes(2 * edges);
-  return 8LL * coded_capacity_at(2 * edges, coded_step(h, level, o.step), o.robustness,
+  if (o.robustness == 0) return 8LL * coded_capacity_bytes(edges);
+  return 8LL * coded_capacity_at(edges, coded_step(h, level, o.step), o.robustness,
                                  extent_and_size(h.levels[0].points).first);
 }
 
@@ -258,10 +263,12 @@ std::vector<HcTradeoff> hc_tradeoff(const Hierarchy& h, const HighCapacityOption
     r.level = H;
     r.edges = static_cast<int>(h.details[H].edges.size());
     r.paper_bits = static_cast<long long>(r.edges / o.group) * permutation_bits(o.group);
-    r.coded_bytes = coded_capacity_bytes(2 * r.edges);
+    r.coded_bytes = coded_capacity_bytes(r.edges);
     const double step = coded_step(h, H, o.step);
-    for (int b : kTradeoffBits) r.bytes_at.push_back(coded_capacity_at(2 * r.edges, step, b, extent));
-    r.text64 = coded_survival(coded_layout(2 * r.edges, 64), step, size, extent);
+    for (int b : kTradeoffBits) r.bytes_at.push_back(coded_capacity_at(r.edges, step, b, extent));
+    CodedLayout l = coded_layout(r.edges, 64);
+    l.step_index = std::max(0, choose_step_index(l, step, kHcDefaultTarget, extent));
+    r.text64 = coded_survival(l, step, size, extent);
     t.push_back(r);
   }
   return t;
@@ -281,6 +288,7 @@ HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& key
   x.copies = r.copies;
   x.corrected_bytes = r.corrected_bytes;
   x.erased_bytes = r.erased_bytes;
+  x.step_index = r.step_index;
   x.false_positive_bound = std::ldexp(static_cast<double>(r.hypotheses), -64);
   return x;
 }

@@ -28,10 +28,13 @@ struct HighCapacityOptions {
   double epsilon = 100;  // epsilon_hc: p = l_av / epsilon_hc
   double alpha = 1.0;    // compensation of the residue (1: exact eq. (3)); below 1 the slots shrink
   // The coded scheme:
-  double step = 0.002;   // the modulation step over the mean centroid distance of level H's points
-  int robustness = 0;    // 0: any payload that fits; B: the payload must survive B-bit bbox quantisation (model)
+  double step = 0.0025;  // the largest modulation step over the mean centroid distance of level H's points
+  // B: the payload must survive B-bit bbox quantisation by the model, with the smallest step that does it;
+  // 0 (automatic): the same for kHcDefaultTarget bits where the payload can have it, else the largest step.
+  int robustness = 0;
 };
 const char* hc_scheme_name(HighCapacityOptions::Scheme s);  // "coded", "paper"
+inline constexpr int kHcDefaultTarget = 12;
 
 struct HighCapacityPlan {
   int level = 0, group = 0, edges = 0, groups = 0, bits_per_group = 0;
@@ -61,6 +64,7 @@ struct HighCapacityExtraction {
   // The coded scheme: synchronisation hypotheses decoded, the one that verified, the symbol size and the
   // fewest copies of a symbol, bytes the Reed-Solomon decoder corrected and erased.
   int hypotheses = 0, seed_candidate = -1, symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0;
+  int step_index = 0;
   double false_positive_bound = 0;  // hypotheses x 2^-64 (coded), 2^-32 (the paper's frame)
 };
 
@@ -71,7 +75,9 @@ struct HighCapacityEmbedding {
   long long capacity_bits = 0, used_bits = 0;
   // The coded scheme:
   int symbol_bits = 0, copies = 0, codewords = 0, coefficients = 0;
-  double step = 0;
+  double step = 0, max_step = 0;  // the payload's step and the largest (the header's), absolute
+  int target_bits = 0;            // the quantisation the step was chosen for
+  bool target_met = false;        // false: the payload only has the largest step (robustness automatic)
   CodedSurvival survives;
 };
 // The marker of `payload` at the options' level (the caller resolved it), with its report. Throws
@@ -83,8 +89,8 @@ long long hc_capacity_bits(const Hierarchy& h, const HighCapacityOptions& o, int
 HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o);
 
 // The capacity against robustness at each level H of `h` (hwm info): the paper's capacity in bits, the coded
-// capacity in bytes, the bytes that survive each of kTradeoffBits by the noise model, and what a 64-byte text
-// survives, at the options' step.
+// capacity in bytes, the bytes that survive each of kTradeoffBits by the noise model at the options' largest
+// step, and what a 64-byte text embedded with the automatic robustness survives.
 inline constexpr int kTradeoffBits[] = {16, 14, 12, 11, 10};
 struct HcTradeoff {
   int level = 0, edges = 0;

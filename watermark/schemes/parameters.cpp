@@ -151,18 +151,14 @@ std::vector<ParamSpec> make_table() {
   t.push_back(integer("hc_level", "hc-level", "H", "level H", 2, 30, -1, "2 (coded), J - 1 (paper)",
                       "the level of the high-capacity mark, 1 < H < J (Algorithm 2)", HWM_NUM(hc.level)));
   t.push_back(real("hc_step", "hc-step", "-", "hc step", 0, true, 0.1, false, "",
-                   "coded scheme: the modulation step over the mean centroid distance of level H; each WCV norm moves "
-                   "at most half of it (larger: more robust, more distortion)", HWM_NUM(hc.step)));
-  t.push_back(integer("hc_robustness", "hc-robustness", "-", "hc robustness", 6, 24, 0, "automatic",
-                      "coded scheme: the bbox quantisation depth (bits) the payload must survive by the noise model; "
-                      "capacity shrinks as it falls (automatic: any payload that fits; the report says what it survives)",
+                   "coded scheme: the largest modulation step over the mean centroid distance of level H (the "
+                   "header's; the payload's is the smallest that meets the robustness, at most this); each WCV moves "
+                   "at most half a step along its edge", HWM_NUM(hc.step)));
+  t.push_back(integer("hc_robustness", "hc-robustness", "-", "hc robustness", 6, 24, 0,
+                      "automatic: 12 bits where the payload can have it, else the largest step",
+                      "coded scheme: the bbox quantisation depth (bits) the payload must survive by the noise model, "
+                      "with the smallest step that does it; fewer bits, less capacity (hwm info shows the trade-off)",
                       HWM_NUM(hc.robustness)));
-  t.push_back(integer("G", "G", "G", "G", 2, 100000, std::nullopt, "",
-                      "edges per group: floor(log2 G!) bits per group, eq. (3)", HWM_NUM(hc.group)));
-  t.push_back(real("epsilon_hc", "epsilon-hc", "epsilon_hc", "epsilon_hc", 0, true, 1e6, false, "",
-                   "p = l_av / epsilon_hc, the residue modulus (Section V-A)", HWM_NUM(hc.epsilon)));
-  t.push_back(real("alpha_hc", "alpha-hc", "-", "alpha_hc", 0, true, 1, false, "",
-                   "compensation of the residue (Algorithm 2 step 9); below 1 the slots shrink", HWM_NUM(hc.alpha)));
   // Fragile mark (Section VI).
   t.push_back(integer("M", "M", "M", "M", 2, 4096, std::nullopt, "",
                       "the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)",
