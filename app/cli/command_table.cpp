@@ -15,13 +15,15 @@ namespace {
 std::vector<CommandForm> make_table() {
   return {
       {"info", "hwm info FILE [--json] [--max-levels N]",
-       "          [--triangulate] [--primitive N] [--max-vertices N] [--no-weld] [--weld-tolerance D]",
-       "counts, topology, problems and what would fix them, levels J, per-level statistics",
+       "          [--hc-step S] [--triangulate] [--primitive N] [--max-vertices N] [--no-weld] [--weld-tolerance D]",
+       "counts, topology, problems and what would fix them, levels J, per-level statistics, high-capacity trade-off",
        "describes any file it can parse (exit 0): format, counts, faces by sides, components, boundary loops, every "
        "problem (isolated, degenerate, duplicate, non-manifold, inconsistently oriented) with examples, whether it "
        "is usable and what would make it so (`usable`, `usable_with_triangulate`, `problems`, `suggestions`); for "
-       "a valid mesh, levels J and per-level statistics; exit 1 only for a file it cannot parse",
-       "docs/formats.md, docs/wavelet.md"},
+       "a valid mesh, levels J, per-level statistics and the high-capacity mark's capacity against robustness at "
+       "each level H (`high_capacity`; `--hc-step S`: at another largest step); exit 1 only for a file it cannot "
+       "parse",
+       "docs/formats.md, docs/wavelet.md, docs/high_capacity.md"},
       {"normalize", "hwm normalize IN OUT [--precision N]", "          [--binary] [--triangulate]",
        "bounding-box centre to the origin, into the unit sphere",
        "bounding-box centre to the origin, farthest vertex at distance 1", "Section VII-A"},
@@ -30,8 +32,8 @@ std::vector<CommandForm> make_table() {
        "          [--precision N] [--params FILE.json] [--save-params FILE.json] [--json]",
        "          [--key-file F] [--sync length|topology] [--ecc none|check|conv] [--soft-decoding | --hard-decoding]\n"
        "          [--paper] [--robust-primitive norm|smoothed] [--robust-rings N]\n"
-       "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--seed-candidates N] [--hc-level H] [--G G]\n"
-       "          [--epsilon-hc E] [--alpha-hc A]\n"
+       "          [--epsilon-rob E] [--alpha-rob A] [--robust-max-edges N] [--seed-candidates N] [--hc-level H]\n"
+       "          [--hc-scheme coded|paper] [--hc-step S] [--hc-robustness B] [--G G] [--epsilon-hc E] [--alpha-hc A]\n"
        "          [--M M] [--delta-theta D] [--delta-r D] [--alpha-theta A] [--alpha-r A] [--fragile-tolerance D]\n"
        "          [--storage default|exact|float32|digits:N|decimals:N]\n"
        "          [--max-levels J] [--binary] [--draco-bits N] [--recompute-normals] [--primitive N]",

@@ -75,11 +75,12 @@ struct FileDescription {
   bool usable_with_triangulate = false;
   std::optional<MeshStats> stats;  // the analysis, when the triangles are valid
   std::vector<HcTradeoff> hc;      // the high-capacity mark's capacity against robustness per level
+  double hc_step = 0;              // at this largest step
   std::vector<std::string> suggestions;
 };
 
 FileDescription describe_file(const std::string& path, const Mesh& mesh, const ReadReport& report,
-                              const AnalysisOptions& ao) {
+                              const AnalysisOptions& ao, const HighCapacityOptions& hc) {
   FileDescription d;
   d.report = report;
   d.diagnosis = diagnose_mesh(mesh);
@@ -99,7 +100,7 @@ FileDescription describe_file(const std::string& path, const Mesh& mesh, const R
   if (d.invalid.empty()) {
     const Hierarchy h = analyze(mesh, ao, command_progress(), std::move(opposites));
     d.stats = mesh_stats(mesh, h);
-    if (d.stats->semiregular) d.hc = hc_tradeoff(h, HighCapacityOptions{});
+    if (d.stats->semiregular) d.hc = hc_tradeoff(h, hc), d.hc_step = hc.step;
   }
 
   auto& s = d.suggestions;
@@ -299,11 +300,11 @@ std::string levels_text(const MeshStats& s) {
 }
 
 // The high-capacity mark's capacity against robustness at each level H (1 < H < J).
-std::string tradeoff_text(const std::vector<HcTradeoff>& t) {
+std::string tradeoff_text(const std::vector<HcTradeoff>& t, double step) {
   if (t.empty()) return "";
   std::ostringstream o;
   o << "  high-capacity capacity against robustness (--hc-level H; the coded scheme at --hc-step "
-    << HighCapacityOptions{}.step << ", docs/high_capacity.md):\n";
+    << step << ", docs/high_capacity.md):\n";
   o << "  level     edges  paper bits  coded bytes  bytes surviving";
   for (int b : kTradeoffBits) o << " " << b;
   o << "-bit  a 64-byte text survives\n";
@@ -369,7 +370,7 @@ std::string description_text(const std::string& path, const FileDescription& d) 
   if (d.usable) o << "  a valid triangle mesh\n";
   else if (d.usable_with_triangulate) o << "  a valid triangle mesh once triangulated (--triangulate)\n";
   else o << "  not usable as it is: " << (d.invalid.empty() ? "it holds faces with fewer than 3 vertices" : d.invalid) << "\n";
-  if (d.stats) o << levels_text(*d.stats) << tradeoff_text(d.hc);
+  if (d.stats) o << levels_text(*d.stats) << tradeoff_text(d.hc, d.hc_step);
   for (const std::string& s : d.suggestions) o << "  next: " << s << "\n";
   return o.str();
 }
@@ -388,6 +389,8 @@ int cmd_info(int argc, char** argv) {
     set_parameter_text(checked, *find_parameter("max_levels"), *levels, "", "--max-levels");
     ao.max_levels = checked.max_levels;
   }
+  WatermarkParams hc;  // --hc-step: the trade-off at another largest step
+  if (const auto step = args.get("hc-step")) set_parameter_text(hc, *find_parameter("hc_step"), *step, "", "--hc-step");
   ReadOptions ro = read_options(args);
   args.finish();
   ReadReport report;
@@ -396,7 +399,7 @@ int cmd_info(int argc, char** argv) {
   ro.lenient = true;
   ro.report = &report;
   const Mesh mesh = read_input(path, ro);
-  const FileDescription d = describe_file(path, mesh, report, ao);
+  const FileDescription d = describe_file(path, mesh, report, ao, hc.hc);
   print(json ? description_json(path, d).dump(2) + "\n" : description_text(path, d));
   return 0;
 }

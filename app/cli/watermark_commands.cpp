@@ -224,10 +224,32 @@ int cmd_extract(int argc, char** argv) {
   if (e.reference) return extract_with_reference(e.in, *e.reference, p, e.keys, e.expected, e.read, e.as_json);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int> opposites;
-  const Mesh mesh = read_keeping_opposites(e.in, e.read, opposites);
+  ReadReport report;
+  ReadOptions ro = e.read;
+  if (!ro.report) ro.report = &report;
+  Mesh mesh = read_keeping_opposites(e.in, ro, opposites);
   std::vector<int> component;
   int components = 1;
-  const Hierarchy h = analyse_for_extraction(mesh, e, std::move(opposites), component, components);
+  Hierarchy h;
+  std::string weld_note;
+  try {
+    h = analyse_for_extraction(mesh, e, std::move(opposites), component, components);
+  } catch (const NotSemiregularError&) {
+    // A quantised file (Draco, a coarse grid) can put two vertices of the mesh at one position: welding them,
+    // which mends the seams of glTF and OBJ files, then breaks the connectivity the marks are read on. The
+    // copies read apart are tried before giving up.
+    if (!ro.weld || ro.report->welded_copies == 0) throw;
+    ReadOptions apart = ro;
+    apart.weld = false;
+    std::vector<int> opp;
+    Mesh unwelded = read_keeping_opposites(e.in, apart, opp);
+    component.clear();
+    h = analyse_for_extraction(unwelded, e, std::move(opp), component, components);
+    weld_note = std::to_string(ro.report->welded_copies) +
+                " vertices share a position with another (a quantised file): read apart, as --no-weld does, since "
+                "welding them broke the semiregular connectivity";
+    mesh = std::move(unwelded);
+  }
   Progress& progress = command_progress();
   progress.phase("extracting");
   progress.set_range(0.2, 1);
@@ -244,8 +266,10 @@ int cmd_extract(int argc, char** argv) {
   const bool hc_read = x.high_capacity && x.high_capacity->payload.intact;
   j["found"] = robust_read || hc_read;
   j["time_ms"] = ms_since(t0);
+  if (!weld_note.empty()) j["read_note"] = weld_note;
   print(e.as_json ? j.dump(2) + "\n"
-                  : extraction_text(e, x, j, h.num_levels(), component, components, mesh.num_vertices()));
+                  : (weld_note.empty() ? std::string() : "note: " + weld_note + "\n") +
+                        extraction_text(e, x, j, h.num_levels(), component, components, mesh.num_vertices()));
   return 0;
 }
 

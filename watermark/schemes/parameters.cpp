@@ -159,6 +159,13 @@ std::vector<ParamSpec> make_table() {
                       "coded scheme: the bbox quantisation depth (bits) the payload must survive by the noise model, "
                       "with the smallest step that does it; fewer bits, less capacity (hwm info shows the trade-off)",
                       HWM_NUM(hc.robustness)));
+  t.push_back(integer("G", "G", "G", "G", 2, 100000, std::nullopt, "",
+                      "the paper's scheme: edges per group, floor(log2 G!) bits per group, eq. (3)", HWM_NUM(hc.group)));
+  t.push_back(real("epsilon_hc", "epsilon-hc", "epsilon_hc", "epsilon_hc", 0, true, 1e6, false, "",
+                   "the paper's scheme: p = l_av / epsilon_hc, the residue modulus (Section V-A)", HWM_NUM(hc.epsilon)));
+  t.push_back(real("alpha_hc", "alpha-hc", "-", "alpha_hc", 0, true, 1, false, "",
+                   "the paper's scheme: compensation of the residue (Algorithm 2 step 9); below 1 the slots shrink",
+                   HWM_NUM(hc.alpha)));
   // Fragile mark (Section VI).
   t.push_back(integer("M", "M", "M", "M", 2, 4096, std::nullopt, "",
                       "the number of legal symbols of the M-symbol scalar Costa scheme, eqs. (4)-(6)",
