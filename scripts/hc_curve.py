@@ -7,6 +7,7 @@ fewer bits: the table gives the largest noise every seed survives and the fewest
 docs/high_capacity.md quotes its output.
 
 usage: scripts/hc_curve.py MESH [--hwm build/app/hwm] [--sizes 8,64,256,1024] [--seeds 3] [--markdown]
+       [--schemes coded,paper] [--options "--hc-robustness 11 --hc-step 0.006"] (added to the coded scheme's)
 """
 import argparse
 import json
@@ -35,12 +36,14 @@ def main():
     ap.add_argument("--sizes", default="8,64,256,1024")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--markdown", action="store_true")
+    ap.add_argument("--schemes", default="coded,paper")
+    ap.add_argument("--options", default="", help="more embed and extract options for the coded scheme")
     a = ap.parse_args()
     noises = [0.000005 * math.sqrt(2) ** k for k in range(17)]  # 0.0005% .. 0.128%
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for scheme in ("coded", "paper"):
-            extra = ["--hc-scheme", scheme] + (["--paper"] if scheme == "paper" else [])
+        for scheme in a.schemes.split(","):
+            extra = ["--hc-scheme", scheme] + (["--paper"] if scheme == "paper" else a.options.split())
             for size in [int(s) for s in a.sizes.split(",")]:
                 text = "".join(chr(33 + (i * 7) % 90) for i in range(size))
                 marked = os.path.join(tmp, "m.off")
@@ -77,9 +80,9 @@ def main():
         print("|---|---|---|---|---|")
     for scheme, size, noise, bits, model, why in rows:
         if noise is None:
-            line = (scheme, size, "does not fit: " + why, "-", "-")
+            line = (scheme + (" " + a.options if a.options and scheme == "coded" else ""), size, "refused: " + why, "-", "-")
         else:
-            line = (scheme, size, "%.4g" % noise if noise > 0 else "< 0.0005", bits if bits else "> 20",
+            line = (scheme + (" " + a.options if a.options and scheme == "coded" else ""), size, "%.4g" % noise if noise > 0 else "< 0.0005", bits if bits else "> 20",
                     "%.3g" % model if model is not None else "-")
         print(("| " + " | ".join(str(x) for x in line) + " |") if a.markdown else "  ".join(str(x) for x in line))
     return 0
