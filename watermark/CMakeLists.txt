@@ -52,6 +52,7 @@ add_library(hwm_watermark STATIC
   schemes/robust_coding.cpp
   schemes/robust_primitive.cpp
   schemes/hc_coded.cpp
+  schemes/hc_model.cpp
   schemes/high_capacity.cpp
   schemes/fragile.cpp
   schemes/fragile_geometry.cpp

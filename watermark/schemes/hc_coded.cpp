@@ -21,8 +21,6 @@ namespace hwm {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
-constexpr double kFailureTarget = 1e-3;
-constexpr double kDesignMargin = 1.1;  // the noise a robustness target is designed for, over its own
 constexpr std::uint64_t kPermutationStream = 11, kDitherStream = 12;
 
 // The header: the 16-bit length through the K = 7 code (44 coded bits), repeated on about 1/16 of the slots
@@ -30,9 +28,9 @@ constexpr std::uint64_t kPermutationStream = 11, kDitherStream = 12;
 // The header: the 16-bit length and the 4-bit step index through the K = 7 code (52 coded bits) at the
 // largest step, repeated on about 1/32 of the slots (six copies at the least), so that it holds where the
 // payload does.
-constexpr int kHeaderBits = kCodedLengthBits + kCodedStepBits;
+constexpr int kHeaderBits = kCodedHeaderBits;
 constexpr int kHeaderCoded = 2 * (kHeaderBits + 6);
-int header_copies(int n) { return std::max(6, n / 32 / kHeaderCoded); }
+int header_copies(int n) { return coded_header_copies(n); }
 Bits header_bits(int length, int step_index) {
   const int v = (length << kCodedStepBits) | step_index;
   Bits b(kHeaderBits);
@@ -40,25 +38,6 @@ Bits header_bits(int length, int step_index) {
   return b;
 }
 
-double q_function(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
-
-// P(Binomial(n, p) > t).
-double binomial_tail(int n, double p, int t) {
-  if (p <= 0) return 0;
-  if (p >= 1) return t < n ? 1 : 0;
-  double sum = 0;
-  const double lp = std::log(p), lq = std::log1p(-p);
-  for (int k = t + 1; k <= n; ++k)
-    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * lp + (n - k) * lq);
-  return std::min(1.0, sum);
-}
-
-// Symbols a byte's 8 bits touch at most (m = 3 straddles byte boundaries).
-int symbols_per_byte(int m) { return 8 / m + (8 % m != 0 ? 1 : 0); }
-
-// The K = 7, rate 1/2 code's bit-error weights B_d at distances 10, 12, .. 18 (its union bound).
-constexpr int kConvDistance[] = {10, 12, 14, 16, 18};
-constexpr double kConvWeight[] = {36, 211, 1404, 11633, 77433};
 constexpr int kConvTail = 6;
 
 // Stream position -> byte of the codewords laid end to end: byte j of every codeword, then byte j + 1.
@@ -283,95 +262,6 @@ int coded_capacity_bytes(int coefficients) {
   return lo;
 }
 
-namespace {
-
-// The union bound of the K = 7 code's bit error rate after Viterbi for binary symbols whose soft values have
-// a Gaussian-equivalent signal-to-noise ratio x.
-double conv_bit_error(double x) {
-  double bit = 0;
-  for (int i = 0; i < 5; ++i) bit += kConvWeight[i] * q_function(std::sqrt(kConvDistance[i]) * x);
-  return std::min(0.5, bit);
-}
-
-// The sum of C copies' cos(phase) of a binary symbol, the phase's noise std s (radians): mean C e^(-s^2/2),
-// variance C ((1 + e^(-2 s^2)) / 2 - e^(-s^2)); where the noise is small the residues' own Gaussian tail
-// (boundary step / 4, pi / 2 in phase) is the tighter, and the smaller of the two is taken.
-double binary_snr(double s, int copies) {
-  if (s <= 0) return INFINITY;
-  const double mean = std::exp(-s * s / 2);
-  const double var = std::max(1e-300, (1 + std::exp(-2 * s * s)) / 2 - std::exp(-s * s));
-  return std::sqrt(static_cast<double>(copies)) * std::min(mean / std::sqrt(var), kTwoPi / 4 / s);
-}
-
-// A 2^m-ary symbol read as the angle of its copies' phasor sum: angle std sqrt((1 - e^(-2 s^2)) / (2 C)) /
-// e^(-s^2 / 2), wrong past pi / 2^m on either side.
-double symbol_error(double s, int copies, int m) {
-  if (s <= 0) return 0;
-  const double spread = std::sqrt((1 - std::exp(-2 * s * s)) / (2.0 * copies)) / std::exp(-s * s / 2);
-  return std::min(1.0, 2 * q_function(kTwoPi / 2 / (1 << m) / spread));
-}
-
-}  // namespace
-
-double coded_failure_probability(const CodedLayout& l, double step, double sigma) {
-  if (!l.fits) return 1;
-  if (sigma <= 0) return 0;
-  const double sh = kTwoPi * std::sqrt(1.5) * sigma / step;  // the phase noise of one copy: header, payload
-  const double s = sh / coded_step_factor(l.step_index);
-  double ok = 1 - std::min(1.0, kHeaderBits * conv_bit_error(binary_snr(sh, header_copies(l.coefficients))));
-  double pb = 0;
-  if (l.convolutional) {
-    pb = std::min(1.0, 8 * conv_bit_error(binary_snr(s, l.min_copies)));
-  } else {
-    const double ps = symbol_error(s, l.min_copies, l.symbol_bits);
-    pb = 1 - std::pow(1 - ps, symbols_per_byte(l.symbol_bits));
-  }
-  for (int d : l.data_bytes) ok *= 1 - binomial_tail(d + kCodedParity, pb, kCodedParity / 2);
-  return 1 - ok;
-}
-
-double quantization_sigma(int bits, double extent) { return extent / (std::ldexp(1.0, bits) - 1) / std::sqrt(12.0); }
-
-double coded_step_factor(int step_index) { return std::exp2(-step_index / 4.0); }
-
-CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent) {
-  CodedSurvival s;
-  if (!l.fits) return s;
-  double lo = 0, hi = step;
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (coded_failure_probability(l, step, mid) <= kFailureTarget ? lo : hi) = mid;
-  }
-  s.sigma = lo;
-  s.noise_fraction = size > 0 ? std::sqrt(3.0) * lo / size : 0;
-  for (int b = 1; b <= 30 && s.quantize_bits == 0; ++b)
-    if (quantization_sigma(b, extent) <= lo) s.quantize_bits = b;
-  return s;
-}
-
-int choose_step_index(const CodedLayout& l, double step, int bits, double extent) {
-  if (!l.fits) return -1;
-  const double sigma = kDesignMargin * quantization_sigma(bits, extent);
-  CodedLayout t = l;
-  for (int k = (1 << kCodedStepBits) - 1; k >= 0; --k) {
-    t.step_index = k;
-    if (coded_failure_probability(t, step, sigma) <= kFailureTarget) return k;
-  }
-  return -1;
-}
-
-int coded_capacity_at(int coefficients, double step, int bits, double extent) {
-  auto survives = [&](int L) { return choose_step_index(coded_layout(coefficients, L), step, bits, extent) >= 0; };
-  if (!survives(0)) return 0;
-  int lo = 0, hi = coded_capacity_bytes(coefficients);
-  while (lo < hi) {
-    const int mid = lo + (hi - lo + 1) / 2;
-    if (survives(mid)) lo = mid;
-    else hi = mid - 1;
-  }
-  return lo;
-}
-
 double coded_step(const Hierarchy& h, int level, double step_fraction) {
   return step_fraction * mean_centroid_distance(h.levels[level].points);
 }
@@ -477,6 +367,74 @@ std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector
   return std::make_unique<CodedMarker>(std::move(plan), slot_targets(l, stream));
 }
 
+namespace {
+
+// The coded bytes of layout `l` from the slots' phasors (the header's `hs` slots first), in stream order:
+// through the Viterbi decoder, or symbol by symbol with each byte's reliability (the least of its symbols').
+std::vector<std::uint8_t> read_stream(const CodedLayout& l, const std::vector<std::complex<double>>& phasor, int hs,
+                                      std::vector<double>& reliability) {
+  const int n = static_cast<int>(phasor.size()), m = l.symbol_bits;
+  std::vector<std::uint8_t> stream(static_cast<size_t>(l.coded_bytes), 0);
+  reliability.assign(static_cast<size_t>(l.coded_bytes), 1.0);
+  if (l.convolutional) {
+    std::vector<double> soft(static_cast<size_t>(l.symbols));
+    for (int b = 0; b < l.symbols; ++b) soft[b] = soft_bit(phasor, hs + b, l.symbols, n);
+    return bytes_from_bits(viterbi_k7(soft, 8 * l.coded_bytes));
+  }
+  for (int s = 0; s < l.symbols; ++s) {
+    const Symbol sym = read_symbol(phasor, hs + s, l.symbols, n, 1 << m);
+    const int v = ungray(sym.value);
+    for (int b = 0; b < m; ++b) {
+      const long long bit = static_cast<long long>(s) * m + b;
+      if (bit >= 8LL * l.coded_bytes) break;
+      if ((v >> (m - 1 - b)) & 1) stream[bit / 8] |= static_cast<std::uint8_t>(1 << (7 - bit % 8));
+      reliability[bit / 8] = std::min(reliability[bit / 8], sym.reliability);
+    }
+  }
+  return stream;
+}
+
+struct CodewordsRead {
+  std::vector<std::uint8_t> frame;  // the data bytes of every codeword, corrected where the code could
+  int corrected = 0, erased = 0;
+};
+// The stream de-interleaved and each codeword decoded: with the least reliable bytes (below 0.2, at most 16)
+// erased where there are reliabilities, else, or when that fails, errors only; beyond the code, as read (the
+// keyed check then refuses the frame).
+CodewordsRead decode_codewords(const CodedLayout& l, const std::vector<std::uint8_t>& stream,
+                               const std::vector<double>& reliability) {
+  const std::vector<int> order = interleaving(l.data_bytes);
+  std::vector<std::uint8_t> coded(stream.size());
+  std::vector<double> rel(stream.size());
+  for (size_t p = 0; p < order.size(); ++p) coded[order[p]] = stream[p], rel[order[p]] = reliability[p];
+  CodewordsRead out;
+  size_t at = 0;
+  for (int dbytes : l.data_bytes) {
+    const int len = dbytes + kCodedParity;
+    const std::vector<std::uint8_t> block(coded.begin() + static_cast<long>(at), coded.begin() + static_cast<long>(at + len));
+    std::vector<int> weak;
+    for (int i = 0; i < len; ++i)
+      if (!l.convolutional && rel[at + i] < 0.2) weak.push_back(i);
+    std::stable_sort(weak.begin(), weak.end(), [&](int i, int j) { return rel[at + i] < rel[at + j]; });
+    if (static_cast<int>(weak.size()) > kCodedParity / 2) weak.resize(kCodedParity / 2);
+    Rs rs(dbytes);
+    std::vector<std::uint8_t> trial = block;
+    int r = weak.empty() ? -1 : decode_rs_char(rs.rs, trial.data(), weak.data(), static_cast<int>(weak.size()));
+    if (r >= 0) out.erased += static_cast<int>(weak.size());
+    if (r < 0) {
+      trial = block;
+      r = decode_rs_char(rs.rs, trial.data(), nullptr, 0);
+    }
+    if (r < 0) trial = block;
+    else out.corrected += r;
+    out.frame.insert(out.frame.end(), trial.begin(), trial.begin() + dbytes);
+    at += static_cast<size_t>(len);
+  }
+  return out;
+}
+
+}  // namespace
+
 CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction) {
   CodedReading x;
   const int n = static_cast<int>(h.details[level].edges.size());
@@ -499,11 +457,15 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
       const std::vector<int>& order = traversals.get(h, level, seed, reversed);
       const std::vector<Vec3> dir = edge_directions(h, level, order, seed, reversed);
       ++x.hypotheses;
-      for (int k = 0; k < n; ++k) {
-        const int e = order[base.slot_position[k]];
-        const double u = dot(d.wcv[e], dir[e]) / base.step - base.dither[k];
-        phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
-      }
+      // Slot k's residue at `step` as a unit phasor.
+      const auto read_slots = [&](int from, double step) {
+        for (int k = from; k < n; ++k) {
+          const int e = order[base.slot_position[k]];
+          const double u = dot(d.wcv[e], dir[e]) / step - base.dither[k];
+          phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
+        }
+      };
+      read_slots(0, base.step);
       const int hs = kHeaderCoded * header_copies(n);
       std::vector<double> hsoft(kHeaderCoded);
       for (int b = 0; b < kHeaderCoded; ++b) hsoft[b] = soft_bit(phasor, b, kHeaderCoded, hs);
@@ -512,64 +474,15 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
       const int length = header >> kCodedStepBits, step_index = header & ((1 << kCodedStepBits) - 1);
       CodedLayout l = coded_layout(n, length);
       l.step_index = step_index;
-      const double factor = coded_step_factor(step_index);
-      for (int k = hs; k < n; ++k) {  // the payload's residues at its own step
-        const double u = dot(d.wcv[order[base.slot_position[k]]], dir[order[base.slot_position[k]]]) /
-                             (base.step * factor) - base.dither[k];
-        phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
-      }
+      read_slots(hs, base.step * coded_step_factor(step_index));  // the payload's residues at its own step
       if (!l.fits) {
         last_problem = "the length header reads " + std::to_string(length) + " bytes, more than the level holds";
         continue;
       }
-      const int m = l.symbol_bits, a = 1 << m;
-      std::vector<std::uint8_t> stream(static_cast<size_t>(l.coded_bytes), 0);
-      std::vector<double> stream_rel(static_cast<size_t>(l.coded_bytes), 1.0);
-      if (l.convolutional) {
-        std::vector<double> soft(static_cast<size_t>(l.symbols));
-        for (int b = 0; b < l.symbols; ++b) soft[b] = soft_bit(phasor, hs + b, l.symbols, n);
-        stream = bytes_from_bits(viterbi_k7(soft, 8 * l.coded_bytes));
-      } else {
-        for (int s = 0; s < l.symbols; ++s) {
-          const Symbol sym = read_symbol(phasor, hs + s, l.symbols, n, a);
-          const int v = ungray(sym.value);
-          for (int b = 0; b < m; ++b) {
-            const long long bit = static_cast<long long>(s) * m + b;
-            if (bit >= 8LL * l.coded_bytes) break;
-            if ((v >> (m - 1 - b)) & 1) stream[bit / 8] |= static_cast<std::uint8_t>(1 << (7 - bit % 8));
-            stream_rel[bit / 8] = std::min(stream_rel[bit / 8], sym.reliability);
-          }
-        }
-      }
-      const std::vector<int> bytes_order = interleaving(l.data_bytes);
-      std::vector<std::uint8_t> coded(stream.size());
-      std::vector<double> byte_rel(stream.size());
-      for (size_t p = 0; p < bytes_order.size(); ++p)
-        coded[bytes_order[p]] = stream[p], byte_rel[bytes_order[p]] = stream_rel[p];
-      std::vector<std::uint8_t> frame;
-      int corrected = 0, erased = 0;
-      size_t at = 0;
-      for (int dbytes : l.data_bytes) {
-        const int len = dbytes + kCodedParity;
-        std::vector<std::uint8_t> block(coded.begin() + static_cast<long>(at), coded.begin() + static_cast<long>(at + len));
-        std::vector<int> weak;
-        for (int i = 0; i < len; ++i)
-          if (!l.convolutional && byte_rel[at + i] < 0.2) weak.push_back(i);
-        std::stable_sort(weak.begin(), weak.end(), [&](int i, int j) { return byte_rel[at + i] < byte_rel[at + j]; });
-        if (static_cast<int>(weak.size()) > kCodedParity / 2) weak.resize(kCodedParity / 2);
-        Rs rs(dbytes);
-        std::vector<std::uint8_t> trial = block;
-        int r = weak.empty() ? -1 : decode_rs_char(rs.rs, trial.data(), weak.data(), static_cast<int>(weak.size()));
-        if (r >= 0) erased += static_cast<int>(weak.size());
-        if (r < 0) {
-          trial = block;
-          r = decode_rs_char(rs.rs, trial.data(), nullptr, 0);
-        }
-        if (r < 0) trial = block;  // beyond the code: the check below refuses it
-        else corrected += r;
-        frame.insert(frame.end(), trial.begin(), trial.begin() + dbytes);
-        at += static_cast<size_t>(len);
-      }
+      std::vector<double> reliability;
+      const std::vector<std::uint8_t> stream = read_stream(l, phasor, hs, reliability);
+      const CodewordsRead cw = decode_codewords(l, stream, reliability);
+      const std::vector<std::uint8_t>& frame = cw.frame;
       std::vector<std::uint8_t> payload(frame.begin(), frame.begin() + length);
       std::uint64_t stored = 0;
       for (int i = 0; i < kCodedCheckBytes; ++i) stored = (stored << 8) | frame[static_cast<size_t>(length + i)];
@@ -580,11 +493,11 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
       x.payload.intact = true;
       x.payload.bytes = std::move(payload);
       x.seed_candidate = c;
-      x.symbol_bits = m;
+      x.symbol_bits = l.symbol_bits;
       x.step_index = step_index;
       x.copies = l.min_copies;
-      x.corrected_bytes = corrected;
-      x.erased_bytes = erased;
+      x.corrected_bytes = cw.corrected;
+      x.erased_bytes = cw.erased;
       return x;
     }
   }

@@ -55,12 +55,15 @@ inline constexpr int kCodedMaxData = 223;    // frame bytes per codeword
 inline constexpr int kCodedCheckBytes = 8;   // the 64-bit keyed check
 inline constexpr int kCodedLengthBits = 16;  // the header: the length
 inline constexpr int kCodedStepBits = 4;     // and the step index
+inline constexpr int kCodedHeaderBits = kCodedLengthBits + kCodedStepBits;
 inline constexpr int kCodedSeedCandidates = 16;  // longest base edges tried as seeds, both directions each
 CodedLayout coded_layout(int coefficients, int payload_bytes);
+// Copies of the header (its 20 bits through the K = 7 code) on n slots: about 1/32 of them, six at the least.
+int coded_header_copies(int n);
 // The longest payload (bytes) that fits N coefficients; 0 when none does.
 int coded_capacity_bytes(int coefficients);
 
-// The noise model of docs/high_capacity.md: each coordinate plus independent noise of std sigma gives each WCV
+// The noise model (hc_model.cpp, docs/high_capacity.md): each coordinate plus independent noise of std sigma gives each WCV
 // norm noise of std sqrt(3/2) sigma; the circular mean of C copies divides it by sqrt(C). Binary symbols sit
 // step / 4 from their decision boundary, 2^m-ary ones step / 2^(m+1). With the inner code, the union bound of
 // the K = 7 code's distance spectrum gives the bit error rate after Viterbi, a byte wrong with 8 times that;
