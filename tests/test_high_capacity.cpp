@@ -104,7 +104,7 @@ TEST(CodedLayout, TheModelGrowsWithNoiseAndTheStepIsTheSmallestThatMeetsTheTarge
   CodedLayout t = l;
   t.step_index = k;
   EXPECT_LE(coded_failure_probability(t, 0.003, 1.1 * quantization_sigma(12, 1.0)), 1e-3);
-  if (k < 15) {
+  if (k < (1 << kCodedStepBits) - 1) {
     t.step_index = k + 1;
     EXPECT_GT(coded_failure_probability(t, 0.003, 1.1 * quantization_sigma(12, 1.0)), 1e-3);
   }

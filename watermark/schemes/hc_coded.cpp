@@ -90,10 +90,12 @@ double mean_centroid_distance(const std::vector<Vec3>& pts) {
   return s / static_cast<double>(std::max<size_t>(1, pts.size()));
 }
 
-// The unit direction of the edges of level j, each turned to run from the endpoint the traversal `order` meets
-// first to the other: connectivity alone decides, so a renumbering or noise cannot turn it round. The seed's
-// endpoints are met together: it runs as the hypothesis walks it; other components' first edges, by coordinates.
-std::vector<Vec3> edge_directions(const Hierarchy& h, int j, const std::vector<int>& order, int seed, bool reversed) {
+// The unit direction of the edges of level j, each turned to run from the endpoint the traversal `order`
+// meets first to the other: connectivity alone decides, so a renumbering or noise cannot turn it round. The
+// seed's endpoints are met together: it runs as the hypothesis walks it; other components' first edges, by
+// coordinates.
+std::vector<Vec3> edge_directions(const Hierarchy& h, int j, const std::vector<int>& order, int seed,
+                                  bool reversed) {
   const Level& l = h.levels[j];
   const DetailLevel& d = h.details[j];
   std::vector<long long> rank(l.points.size(), -1);
@@ -122,7 +124,7 @@ std::vector<Vec3> edge_directions(const Hierarchy& h, int j, const std::vector<i
 struct SlotTargets {
   std::vector<int> value, alphabet;
   int header_slots = 0;
-  double payload_factor = 1;  // the payload's step over the header's
+  double payload_factor = 1;  // the step of every slot over the largest
 };
 SlotTargets slot_targets(const CodedLayout& l, const std::vector<std::uint8_t>& stream) {
   SlotTargets t;
@@ -189,7 +191,7 @@ class CodedMarker : public LevelMarker {
   }
 
  private:
-  double step_of(int slot) const { return slot < t_.header_slots ? plan_.step : plan_.step * t_.payload_factor; }
+  double step_of(int) const { return plan_.step * t_.payload_factor; }
   CodedPlan plan_;
   SlotTargets t_;
   std::vector<int> slot_;  // edge -> slot
@@ -231,7 +233,8 @@ CodedLayout coded_layout(int coefficients, int payload_bytes) {
   if (payload_bytes < 0 || payload_bytes >= (1 << kCodedLengthBits)) return l;
   const int frame = payload_bytes + kCodedCheckBytes;
   const int codewords = (frame + kCodedMaxData - 1) / kCodedMaxData;
-  for (int i = 0; i < codewords; ++i) l.data_bytes.push_back(frame / codewords + (i < frame % codewords ? 1 : 0));
+  for (int i = 0; i < codewords; ++i)
+    l.data_bytes.push_back(frame / codewords + (i < frame % codewords ? 1 : 0));
   l.coded_bytes = frame + kCodedParity * codewords;
   const int slots = coefficients - l.header_slots;
   if (slots <= 0) return l;
@@ -256,8 +259,10 @@ int coded_capacity_bytes(int coefficients) {
   if (!coded_layout(coefficients, 0).fits) return 0;
   while (lo < hi) {
     const int mid = lo + (hi - lo + 1) / 2;
-    if (coded_layout(coefficients, mid).fits) lo = mid;
-    else hi = mid - 1;
+    if (coded_layout(coefficients, mid).fits)
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   return lo;
 }
@@ -269,9 +274,9 @@ double coded_step(const Hierarchy& h, int level, double step_fraction) {
 namespace {
 
 // The seeds of the traversal at level H come from the base mesh (level J), whose edges differ in length far
-// more than level H's do, so that noise does not reorder the longest (the robust mark's seeds): the c-th longest
-// base edge, walked from one endpoint, is followed down its subdivision (the half that starts at that endpoint,
-// level by level) to a half-edge of level H.
+// more than level H's do, so that noise does not reorder the longest (the robust mark's seeds): the c-th
+// longest base edge, walked from one endpoint, is followed down its subdivision (the half that starts at that
+// endpoint, level by level) to a half-edge of level H.
 class SeedDescent {
  public:
   SeedDescent(const Hierarchy& h, int level) : h_(h), level_(level), base_(h.num_levels()) {
@@ -293,7 +298,9 @@ class SeedDescent {
       const DetailLevel& d = h_.details[j];
       const int from = d.even[d.edges[e][reversed ? 1 : 0]], odd = d.odd[e];
       const auto it = index_.at(j - 1).find(key(from, odd));
-      if (it == index_.at(j - 1).end()) throw Error("high-capacity seed: the subdivision of a base edge is not in level " + std::to_string(j - 1));
+      if (it == index_.at(j - 1).end())
+        throw Error("high-capacity seed: the subdivision of a base edge is not in level " +
+                    std::to_string(j - 1));
       e = it->second;
       reversed = h_.details[j - 1].edges[e][0] != from;
     }
@@ -313,8 +320,8 @@ class SeedDescent {
 
 }  // namespace
 
-CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction, int seed_candidate,
-                     int direction, TraversalCache* traversals) {
+CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction,
+                     int seed_candidate, int direction, TraversalCache* traversals) {
   CodedPlan p;
   p.level = level;
   p.edges = static_cast<int>(h.details[level].edges.size());
@@ -343,10 +350,11 @@ std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector
   CodedLayout l = coded_layout(plan.edges, static_cast<int>(payload.size()));
   l.step_index = step_index;
   if (!l.fits)
-    throw ParameterError("high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes, but the " +
-                         std::to_string(plan.edges) + " edges of level " + std::to_string(plan.level) + " hold " +
-                         std::to_string(coded_capacity_bytes(plan.edges)) +
-                         " bytes with the code (docs/high_capacity.md; --hc-scheme paper holds more, unprotected)");
+    throw ParameterError(
+        "high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes, but the " +
+        std::to_string(plan.edges) + " edges of level " + std::to_string(plan.level) + " hold " +
+        std::to_string(coded_capacity_bytes(plan.edges)) +
+        " bytes with the code (docs/high_capacity.md; --hc-scheme paper holds more, unprotected)");
   std::vector<std::uint8_t> frame = payload;
   const std::uint64_t check = frame_check(payload, keys);
   for (int i = 7; i >= 0; --i) frame.push_back(static_cast<std::uint8_t>(check >> (8 * i)));
@@ -354,7 +362,8 @@ std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector
   size_t at = 0;
   for (int d : l.data_bytes) {
     Rs rs(d);
-    std::vector<std::uint8_t> block(frame.begin() + static_cast<long>(at), frame.begin() + static_cast<long>(at + d));
+    std::vector<std::uint8_t> block(frame.begin() + static_cast<long>(at),
+                                    frame.begin() + static_cast<long>(at + d));
     std::vector<std::uint8_t> parity(kCodedParity);
     encode_rs_char(rs.rs, block.data(), parity.data());
     codewords.insert(codewords.end(), block.begin(), block.end());
@@ -371,8 +380,8 @@ namespace {
 
 // The coded bytes of layout `l` from the slots' phasors (the header's `hs` slots first), in stream order:
 // through the Viterbi decoder, or symbol by symbol with each byte's reliability (the least of its symbols').
-std::vector<std::uint8_t> read_stream(const CodedLayout& l, const std::vector<std::complex<double>>& phasor, int hs,
-                                      std::vector<double>& reliability) {
+std::vector<std::uint8_t> read_stream(const CodedLayout& l, const std::vector<std::complex<double>>& phasor,
+                                      int hs, std::vector<double>& reliability) {
   const int n = static_cast<int>(phasor.size()), m = l.symbol_bits;
   std::vector<std::uint8_t> stream(static_cast<size_t>(l.coded_bytes), 0);
   reliability.assign(static_cast<size_t>(l.coded_bytes), 1.0);
@@ -411,7 +420,8 @@ CodewordsRead decode_codewords(const CodedLayout& l, const std::vector<std::uint
   size_t at = 0;
   for (int dbytes : l.data_bytes) {
     const int len = dbytes + kCodedParity;
-    const std::vector<std::uint8_t> block(coded.begin() + static_cast<long>(at), coded.begin() + static_cast<long>(at + len));
+    const std::vector<std::uint8_t> block(coded.begin() + static_cast<long>(at),
+                                          coded.begin() + static_cast<long>(at + len));
     std::vector<int> weak;
     for (int i = 0; i < len; ++i)
       if (!l.convolutional && rel[at + i] < 0.2) weak.push_back(i);
@@ -419,14 +429,17 @@ CodewordsRead decode_codewords(const CodedLayout& l, const std::vector<std::uint
     if (static_cast<int>(weak.size()) > kCodedParity / 2) weak.resize(kCodedParity / 2);
     Rs rs(dbytes);
     std::vector<std::uint8_t> trial = block;
-    int r = weak.empty() ? -1 : decode_rs_char(rs.rs, trial.data(), weak.data(), static_cast<int>(weak.size()));
+    int r =
+        weak.empty() ? -1 : decode_rs_char(rs.rs, trial.data(), weak.data(), static_cast<int>(weak.size()));
     if (r >= 0) out.erased += static_cast<int>(weak.size());
     if (r < 0) {
       trial = block;
       r = decode_rs_char(rs.rs, trial.data(), nullptr, 0);
     }
-    if (r < 0) trial = block;
-    else out.corrected += r;
+    if (r < 0)
+      trial = block;
+    else
+      out.corrected += r;
     out.frame.insert(out.frame.end(), trial.begin(), trial.begin() + dbytes);
     at += static_cast<size_t>(len);
   }
@@ -440,7 +453,8 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
   const int n = static_cast<int>(h.details[level].edges.size());
   x.capacity_bits = 8LL * coded_capacity_bytes(n);
   if (!coded_layout(n, 0).fits) {
-    x.payload.problem = "level " + std::to_string(level) + " has " + std::to_string(n) + " edges, too few for the code";
+    x.payload.problem =
+        "level " + std::to_string(level) + " has " + std::to_string(n) + " edges, too few for the code";
     return x;
   }
   TraversalCache traversals;
@@ -448,7 +462,7 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
   const SeedDescent seeds(h, level);
   const DetailLevel& d = h.details[level];
   std::vector<std::complex<double>> phasor(n);
-  std::string last_problem = "no synchronisation hypothesis was decoded";
+  std::string last_problem = "no header names the step it was read at";
   const int candidates = std::min(kCodedSeedCandidates, seeds.candidates());
   for (int c = 0; c < candidates; ++c) {
     const bool canonical = seeds.canonical(c);
@@ -456,49 +470,57 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
       const auto [seed, reversed] = seeds.seed(c, flip ? !canonical : canonical);
       const std::vector<int>& order = traversals.get(h, level, seed, reversed);
       const std::vector<Vec3> dir = edge_directions(h, level, order, seed, reversed);
-      ++x.hypotheses;
-      // Slot k's residue at `step` as a unit phasor.
-      const auto read_slots = [&](int from, double step) {
-        for (int k = from; k < n; ++k) {
+      // Slots [from, to)'s residues at `step` as unit phasors.
+      const auto read_slots = [&](int from, int to, double step) {
+        for (int k = from; k < to; ++k) {
           const int e = order[base.slot_position[k]];
           const double u = dot(d.wcv[e], dir[e]) / step - base.dither[k];
           phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
         }
       };
-      read_slots(0, base.step);
       const int hs = kHeaderCoded * header_copies(n);
-      std::vector<double> hsoft(kHeaderCoded);
-      for (int b = 0; b < kHeaderCoded; ++b) hsoft[b] = soft_bit(phasor, b, kHeaderCoded, hs);
-      int header = 0;
-      for (std::uint8_t b : viterbi_k7(hsoft, kHeaderBits)) header = (header << 1) | b;
-      const int length = header >> kCodedStepBits, step_index = header & ((1 << kCodedStepBits) - 1);
-      CodedLayout l = coded_layout(n, length);
-      l.step_index = step_index;
-      read_slots(hs, base.step * coded_step_factor(step_index));  // the payload's residues at its own step
-      if (!l.fits) {
-        last_problem = "the length header reads " + std::to_string(length) + " bytes, more than the level holds";
-        continue;
+      // Every slot is at the payload's step, which the header names: each step is tried on the header, and
+      // only a header that names the step it was read at, with a length that fits, goes on to the payload.
+      for (int step_index = 0; step_index < (1 << kCodedStepBits); ++step_index) {
+        ++x.hypotheses;
+        const double step = base.step * coded_step_factor(step_index);
+        read_slots(0, hs, step);
+        std::vector<double> hsoft(kHeaderCoded);
+        for (int b = 0; b < kHeaderCoded; ++b) hsoft[b] = soft_bit(phasor, b, kHeaderCoded, hs);
+        int header = 0;
+        for (std::uint8_t b : viterbi_k7(hsoft, kHeaderBits)) header = (header << 1) | b;
+        const int length = header >> kCodedStepBits;
+        if ((header & ((1 << kCodedStepBits) - 1)) != step_index) continue;
+        CodedLayout l = coded_layout(n, length);
+        l.step_index = step_index;
+        if (!l.fits) {
+          last_problem =
+              "the length header reads " + std::to_string(length) + " bytes, more than the level holds";
+          continue;
+        }
+        read_slots(hs, n, step);
+        std::vector<double> reliability;
+        const std::vector<std::uint8_t> stream = read_stream(l, phasor, hs, reliability);
+        const CodewordsRead cw = decode_codewords(l, stream, reliability);
+        const std::vector<std::uint8_t>& frame = cw.frame;
+        std::vector<std::uint8_t> payload(frame.begin(), frame.begin() + length);
+        std::uint64_t stored = 0;
+        for (int i = 0; i < kCodedCheckBytes; ++i)
+          stored = (stored << 8) | frame[static_cast<size_t>(length + i)];
+        if (stored != frame_check(payload, keys)) {
+          last_problem = "no synchronisation hypothesis gave a frame whose keyed check matches";
+          continue;
+        }
+        x.payload.intact = true;
+        x.payload.bytes = std::move(payload);
+        x.seed_candidate = c;
+        x.symbol_bits = l.symbol_bits;
+        x.step_index = step_index;
+        x.copies = l.min_copies;
+        x.corrected_bytes = cw.corrected;
+        x.erased_bytes = cw.erased;
+        return x;
       }
-      std::vector<double> reliability;
-      const std::vector<std::uint8_t> stream = read_stream(l, phasor, hs, reliability);
-      const CodewordsRead cw = decode_codewords(l, stream, reliability);
-      const std::vector<std::uint8_t>& frame = cw.frame;
-      std::vector<std::uint8_t> payload(frame.begin(), frame.begin() + length);
-      std::uint64_t stored = 0;
-      for (int i = 0; i < kCodedCheckBytes; ++i) stored = (stored << 8) | frame[static_cast<size_t>(length + i)];
-      if (stored != frame_check(payload, keys)) {
-        last_problem = "no synchronisation hypothesis gave a frame whose keyed check matches";
-        continue;
-      }
-      x.payload.intact = true;
-      x.payload.bytes = std::move(payload);
-      x.seed_candidate = c;
-      x.symbol_bits = l.symbol_bits;
-      x.step_index = step_index;
-      x.copies = l.min_copies;
-      x.corrected_bytes = cw.corrected;
-      x.erased_bytes = cw.erased;
-      return x;
     }
   }
   x.payload.problem = last_problem + " (" + std::to_string(x.hypotheses) + " hypotheses)";

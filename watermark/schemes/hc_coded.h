@@ -1,21 +1,23 @@
 // hwm's coded high-capacity mark (the default; --paper keeps Section V's permutation code, high_capacity.h):
 // error correction for what pipelines do to positions (docs/high_capacity.md).
-// - Synchronisation by connectivity: the edges of level H in the order of a face traversal (edge_order.h) from a
-//   seed half-edge, the subdivision at level H of one of the longest base edges (tried at extraction, both ways
-//   round, as the robust mark's seeds), so noise and quantisation cannot reorder them.
+// - Synchronisation by connectivity: the edges of level H in the order of a face traversal (edge_order.h)
+// from a
+//   seed half-edge, the subdivision at level H of one of the longest base edges (tried at extraction, both
+//   ways round, as the robust mark's seeds), so noise and quantisation cannot reorder them.
 // - Modulation: 2^m-ary dither modulation of the WCV's component along its edge (the paper's Section V remark
 //   on the WCV's other degrees of freedom): c . u - t = v step / 2^m (mod step), u the edge's direction at
 //   level H (turned by the traversal, which connectivity alone decides), t a keyed dither per edge, step =
-//   step_fraction x the mean centroid distance of level H; the component moves to the nearest such value (at most
-//   step / 2). The odd point slides along its edge's chord, nearly parallel to the surface, where moving the
-//   norm (the paper's primitive) pushes it off: MRMS and MSDM barely change (docs/high_capacity.md).
+//   step_fraction x the mean centroid distance of level H; the component moves to the nearest such value (at
+//   most step / 2). The odd point slides along its edge's chord, nearly parallel to the surface, where moving
+//   the norm (the paper's primitive) pushes it off: MRMS and MSDM barely change (docs/high_capacity.md).
 // - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
 //   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a 16-bit length
 //   header in binary on its own slots.
 // - Inner code: where it fits, the bytes go through the K = 7, rate 1/2 convolutional code (robust_coding.h)
 //   on binary symbols, decoded by the soft Viterbi decoder (the CCSDS concatenation); else the RS bytes go as
 //   Gray-coded symbols of m = 1 to 4 bits, the smallest m that fits.
-// - Interleaving and repetition: every coefficient of the level is a slot; a keyed permutation maps slots to the
+// - Interleaving and repetition: every coefficient of the level is a slot; a keyed permutation maps slots to
+// the
 //   traversal, slot k carrying symbol k mod S, so each symbol has copies spread over the surface; the shorter
 //   the payload, the more copies.
 // - Soft decoding: each symbol from the phasor sum of its copies' residues (their circular mean): the soft
@@ -41,44 +43,46 @@ struct CodedLayout {
   int coefficients = 0;  // N: the edges of level H
   int header_slots = 0;  // 16 x header copies
   int payload_bytes = 0;
-  bool convolutional = false;  // the inner K = 7 code on binary symbols
+  bool convolutional = false;   // the inner K = 7 code on binary symbols
   int symbol_bits = 0;          // m, 1 to 4 (1 with the inner code)
   std::vector<int> data_bytes;  // frame bytes per RS codeword (each adds kCodedParity)
   int coded_bytes = 0;
   int symbols = 0;  // S per copy: 2 (8 coded_bytes + 6) with the inner code, else ceil(8 coded_bytes / m)
   int min_copies = 0;
-  int step_index = 0;  // the payload's step: the largest step x 2^(-index / 4) (the header says which)
+  int step_index = 0;  // the step of every slot: the largest x 2^(-index / 8) (the header says which)
   bool fits = false;
 };
 inline constexpr int kCodedParity = 32;      // RS parity bytes per codeword: 16 errors or 32 erasures
 inline constexpr int kCodedMaxData = 223;    // frame bytes per codeword
 inline constexpr int kCodedCheckBytes = 8;   // the 64-bit keyed check
 inline constexpr int kCodedLengthBits = 16;  // the header: the length
-inline constexpr int kCodedStepBits = 4;     // and the step index
+inline constexpr int kCodedStepBits = 5;     // and the step index
 inline constexpr int kCodedHeaderBits = kCodedLengthBits + kCodedStepBits;
 inline constexpr int kCodedSeedCandidates = 16;  // longest base edges tried as seeds, both directions each
 CodedLayout coded_layout(int coefficients, int payload_bytes);
-// Copies of the header (its 20 bits through the K = 7 code) on n slots: about 1/32 of them, six at the least.
+// Copies of the header (its 21 bits through the K = 7 code) on n slots: about 1/32 of them, six at the least.
 int coded_header_copies(int n);
 // The longest payload (bytes) that fits N coefficients; 0 when none does.
 int coded_capacity_bytes(int coefficients);
 
-// The noise model (hc_model.cpp, docs/high_capacity.md): each coordinate plus independent noise of std sigma gives each WCV
-// norm noise of std sqrt(3/2) sigma; the circular mean of C copies divides it by sqrt(C). Binary symbols sit
-// step / 4 from their decision boundary, 2^m-ary ones step / 2^(m+1). With the inner code, the union bound of
-// the K = 7 code's distance spectrum gives the bit error rate after Viterbi, a byte wrong with 8 times that;
-// without it a symbol is wrong past its boundary (both sides) and a byte when any of its symbols is. A codeword
-// fails beyond 16 wrong bytes. The probability that the header or any codeword fails:
+// The noise model (hc_model.cpp, docs/high_capacity.md): each coordinate plus independent noise of std sigma
+// gives each WCV norm noise of std sqrt(3/2) sigma; the circular mean of C copies divides it by sqrt(C).
+// Binary symbols sit step / 4 from their decision boundary, 2^m-ary ones step / 2^(m+1). With the inner code,
+// the union bound of the K = 7 code's distance spectrum gives the bit error rate after Viterbi, a byte wrong
+// with 8 times that; without it a symbol is wrong past its boundary (both sides) and a byte when any of its
+// symbols is. A codeword fails beyond 16 wrong bytes. The probability that the header or any codeword fails:
 double coded_failure_probability(const CodedLayout& l, double step, double sigma);
 struct CodedSurvival {
-  double sigma = 0;           // the largest per-coordinate noise std with failure probability <= 1e-3
-  double noise_fraction = 0;  // the uniform noise of that std, amplitude sqrt(3) sigma, / the mean centroid distance
-  int quantize_bits = 0;      // the coarsest bbox quantisation whose rounding (std step / sqrt 12) is within sigma
+  double sigma = 0;  // the largest per-coordinate noise std with failure probability <= 1e-3
+  double noise_fraction =
+      0;  // the uniform noise of that std, amplitude sqrt(3) sigma, / the mean centroid distance
+  int quantize_bits =
+      0;  // the coarsest bbox quantisation whose rounding (std step / sqrt 12) is within sigma
 };
 // `step` is the largest step (the header's); `size` the mesh's mean centroid distance, `extent` its largest
 // bounding-box side.
 CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent);
-double coded_step_factor(int step_index);  // 2^(-index / 4)
+double coded_step_factor(int step_index);  // 2^(-index / 8)
 // The largest step index (the smallest payload step, the least displacement) with which `l` survives 10%
 // more than `bits`-bit quantisation over `extent` by the model; -1 when even the largest step does not.
 int choose_step_index(const CodedLayout& l, double step, int bits, double extent);
@@ -100,11 +104,11 @@ struct CodedPlan {
   std::vector<int> slot_position;  // slot -> traversal position (keyed)
   std::vector<double> dither;      // per slot, a fraction of the step in [0, 1)
 };
-// seed_candidate: which of the longest base edges (level J) seeds the traversal, followed down its subdivision
-// to level H; direction -1: its canonical direction, 0 / 1 as stored / reversed. `traversals` may be given to
-// share work between hypotheses.
-CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction, int seed_candidate = 0,
-                     int direction = -1, TraversalCache* traversals = nullptr);
+// seed_candidate: which of the longest base edges (level J) seeds the traversal, followed down its
+// subdivision to level H; direction -1: its canonical direction, 0 / 1 as stored / reversed. `traversals` may
+// be given to share work between hypotheses.
+CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction,
+                     int seed_candidate = 0, int direction = -1, TraversalCache* traversals = nullptr);
 
 // Throws ParameterError when the payload does not fit (naming the capacity).
 std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
@@ -112,8 +116,8 @@ std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector
 
 struct CodedReading {
   Unframed payload;
-  int hypotheses = 0;         // synchronisation hypotheses decoded
-  int seed_candidate = -1;    // the one that verified
+  int hypotheses = 0;       // synchronisation hypotheses x the steps tried on each (each at most one check)
+  int seed_candidate = -1;  // the one that verified
   int symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0, step_index = 0;
   long long capacity_bits = 0;
 };

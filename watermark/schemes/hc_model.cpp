@@ -1,5 +1,6 @@
-// The noise model of the coded high-capacity mark (hc_coded.h, docs/high_capacity.md): the failure probability
-// of a layout at a noise, what it survives, the step that meets a robustness target, the capacity at one.
+// The noise model of the coded high-capacity mark (hc_coded.h, docs/high_capacity.md): the failure
+// probability of a layout at a noise, what it survives, the step that meets a robustness target, the capacity
+// at one.
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,8 @@ double binomial_tail(int n, double p, int t) {
   double sum = 0;
   const double lp = std::log(p), lq = std::log1p(-p);
   for (int k = t + 1; k <= n; ++k)
-    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * lp + (n - k) * lq);
+    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * lp +
+                    (n - k) * lq);
   return std::min(1.0, sum);
 }
 
@@ -67,9 +69,10 @@ int coded_header_copies(int n) { return std::max(6, n / 32 / (2 * (kCodedHeaderB
 double coded_failure_probability(const CodedLayout& l, double step, double sigma) {
   if (!l.fits) return 1;
   if (sigma <= 0) return 0;
-  const double sh = kTwoPi * std::sqrt(1.5) * sigma / step;  // the phase noise of one copy: header, payload
-  const double s = sh / coded_step_factor(l.step_index);
-  double ok = 1 - std::min(1.0, kCodedHeaderBits * conv_bit_error(binary_snr(sh, coded_header_copies(l.coefficients))));
+  // The phase noise of one copy at the payload's step (the header's too).
+  const double s = kTwoPi * std::sqrt(1.5) * sigma / (step * coded_step_factor(l.step_index));
+  double ok = 1 - std::min(1.0, kCodedHeaderBits *
+                                    conv_bit_error(binary_snr(s, coded_header_copies(l.coefficients))));
   double pb = 0;
   if (l.convolutional) {
     pb = std::min(1.0, 8 * conv_bit_error(binary_snr(s, l.min_copies)));
@@ -81,9 +84,11 @@ double coded_failure_probability(const CodedLayout& l, double step, double sigma
   return 1 - ok;
 }
 
-double quantization_sigma(int bits, double extent) { return extent / (std::ldexp(1.0, bits) - 1) / std::sqrt(12.0); }
+double quantization_sigma(int bits, double extent) {
+  return extent / (std::ldexp(1.0, bits) - 1) / std::sqrt(12.0);
+}
 
-double coded_step_factor(int step_index) { return std::exp2(-step_index / 4.0); }
+double coded_step_factor(int step_index) { return std::exp2(-step_index / 8.0); }
 
 CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent) {
   CodedSurvival s;
@@ -112,13 +117,17 @@ int choose_step_index(const CodedLayout& l, double step, int bits, double extent
 }
 
 int coded_capacity_at(int coefficients, double step, int bits, double extent) {
-  auto survives = [&](int L) { return choose_step_index(coded_layout(coefficients, L), step, bits, extent) >= 0; };
+  auto survives = [&](int L) {
+    return choose_step_index(coded_layout(coefficients, L), step, bits, extent) >= 0;
+  };
   if (!survives(0)) return 0;
   int lo = 0, hi = coded_capacity_bytes(coefficients);
   while (lo < hi) {
     const int mid = lo + (hi - lo + 1) / 2;
-    if (survives(mid)) lo = mid;
-    else hi = mid - 1;
+    if (survives(mid))
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   return lo;
 }
