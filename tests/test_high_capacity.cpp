@@ -179,8 +179,9 @@ TEST(CodedHighCapacity, AStrongerSettingSurvivesStrongerNoiseAndItsCapacityIsSta
   const Marked w = embed_all(m, p, k, kText64);
   EXPECT_TRUE(w.report.hc.target_met);
   EXPECT_GE(w.report.hc_capacity_bits, 8 * 64);
+  // Read with the defaults: the header names the step, the extractor needs no --hc-step.
   for (const Survival& s : {Survival{"noise 0.05%", noise(0.0005)}, Survival{"bbox 11 bits", bbox(11)}}) {
-    const HighCapacityExtraction x = read_hc(attacked(w.mesh, s.attack), p, k, w.report.levels);
+    const HighCapacityExtraction x = read_hc(attacked(w.mesh, s.attack), WatermarkParams{}, k, w.report.levels);
     EXPECT_TRUE(x.payload.intact) << s.what << ": " << x.payload.problem;
   }
   // A payload longer than that capacity is refused with the capacity named.

@@ -297,7 +297,7 @@ std::string embed_command_text(const EmbedOptions& e, const AnalysedInput& a, co
   if (req.high_capacity && r.hc.scheme == HighCapacityOptions::Scheme::kCoded) {
     const CodedSurvival& s = r.hc.survives;
     o << "  high-capacity: level " << r.hc_level << ", " << r.hc_used_bits / 8 << " of " << r.hc_capacity_bits / 8
-      << " bytes, " << r.hc.symbol_bits << " bit" << (r.hc.symbol_bits == 1 ? "" : "s") << " per edge, "
+      << " bytes, " << r.hc.symbol_bits << "-bit symbols, "
       << r.hc.copies << (r.hc.copies == 1 ? " copy" : " copies") << " on " << r.hc.coefficients
       << " edges; made to survive noise of " << s.noise_fraction * 100 << "% and "
       << (s.quantize_bits > 0 ? std::to_string(s.quantize_bits) + "-bit quantisation" : std::string("no quantisation"))

@@ -23,11 +23,8 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 constexpr std::uint64_t kPermutationStream = 11, kDitherStream = 12;
 
-// The header: the 16-bit length through the K = 7 code (44 coded bits), repeated on about 1/16 of the slots
-// (two copies at the least), so that it holds where the payload does.
-// The header: the 16-bit length and the 4-bit step index through the K = 7 code (52 coded bits) at the
-// largest step, repeated on about 1/32 of the slots (six copies at the least), so that it holds where the
-// payload does.
+// The header: the 16-bit length and the 6-bit step index through the K = 7 code (56 coded bits), at the step it
+// names, repeated on coded_header_copies slots (about 1/32 of them, three copies at the least).
 constexpr int kHeaderBits = kCodedHeaderBits;
 constexpr int kHeaderCoded = 2 * (kHeaderBits + 6);
 int header_copies(int n) { return coded_header_copies(n); }
@@ -320,14 +317,14 @@ class SeedDescent {
 
 }  // namespace
 
-CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction,
-                     int seed_candidate, int direction, TraversalCache* traversals) {
+CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_candidate, int direction,
+                     TraversalCache* traversals) {
   CodedPlan p;
   p.level = level;
   p.edges = static_cast<int>(h.details[level].edges.size());
   if (p.edges == 0) throw ParameterError("high-capacity level " + std::to_string(level) + " has no edges");
   p.size = mean_centroid_distance(h.levels[level].points);
-  p.step = step_fraction * p.size;
+  p.step = kCodedTopStep * p.size;
   if (!(p.step > 0) || !std::isfinite(p.step))
     throw ParameterError("high-capacity level " + std::to_string(level) + " has no extent to set a step on");
   const SeedDescent seeds(h, level);
@@ -448,7 +445,7 @@ CodewordsRead decode_codewords(const CodedLayout& l, const std::vector<std::uint
 
 }  // namespace
 
-CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction) {
+CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level) {
   CodedReading x;
   const int n = static_cast<int>(h.details[level].edges.size());
   x.capacity_bits = 8LL * coded_capacity_bytes(n);
@@ -458,7 +455,7 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, doub
     return x;
   }
   TraversalCache traversals;
-  const CodedPlan base = plan_coded(h, keys, level, step_fraction, 0, -1, &traversals);
+  const CodedPlan base = plan_coded(h, keys, level, 0, -1, &traversals);
   const SeedDescent seeds(h, level);
   const DetailLevel& d = h.details[level];
   std::vector<std::complex<double>> phasor(n);

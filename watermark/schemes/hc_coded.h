@@ -7,12 +7,12 @@
 // - Modulation: 2^m-ary dither modulation of the WCV's component along its edge (the paper's Section V remark
 //   on the WCV's other degrees of freedom): c . u - t = v step / 2^m (mod step), u the edge's direction at
 //   level H (turned by the traversal, which connectivity alone decides), t a keyed dither per edge, step =
-//   step_fraction x the mean centroid distance of level H; the component moves to the nearest such value (at
+//   the mean centroid distance of level H x one of 64 fractions (kCodedTopStep x 2^(-k/8)); the component moves to the nearest such value (at
 //   most step / 2). The odd point slides along its edge's chord, nearly parallel to the surface, where moving
 //   the norm (the paper's primitive) pushes it off: MRMS and MSDM barely change (docs/high_capacity.md).
 // - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
-//   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a 16-bit length
-//   header in binary on its own slots.
+//   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a header (the
+//   length and the step's index) on its own slots, through the convolutional code.
 // - Inner code: where it fits, the bytes go through the K = 7, rate 1/2 convolutional code (robust_coding.h)
 //   on binary symbols, decoded by the soft Viterbi decoder (the CCSDS concatenation); else the RS bytes go as
 //   Gray-coded symbols of m = 1 to 4 bits, the smallest m that fits.
@@ -49,18 +49,21 @@ struct CodedLayout {
   int coded_bytes = 0;
   int symbols = 0;  // S per copy: 2 (8 coded_bytes + 6) with the inner code, else ceil(8 coded_bytes / m)
   int min_copies = 0;
-  int step_index = 0;  // the step of every slot: the largest x 2^(-index / 8) (the header says which)
+  int step_index = 0;  // the step of every slot: the top step x 2^(-index / 8) (the header says which)
   bool fits = false;
 };
 inline constexpr int kCodedParity = 32;      // RS parity bytes per codeword: 16 errors or 32 erasures
 inline constexpr int kCodedMaxData = 223;    // frame bytes per codeword
 inline constexpr int kCodedCheckBytes = 8;   // the 64-bit keyed check
 inline constexpr int kCodedLengthBits = 16;  // the header: the length
-inline constexpr int kCodedStepBits = 5;     // and the step index
+inline constexpr int kCodedStepBits = 6;     // and the step index
+// The top of the step grid, over the mean centroid distance of level H: the 64 steps run from it down by
+// 2^(1/8) each, so that the extractor needs no step (--hc-step only caps the embedder's choice).
+inline constexpr double kCodedTopStep = 0.02;
 inline constexpr int kCodedHeaderBits = kCodedLengthBits + kCodedStepBits;
 inline constexpr int kCodedSeedCandidates = 16;  // longest base edges tried as seeds, both directions each
 CodedLayout coded_layout(int coefficients, int payload_bytes);
-// Copies of the header (its 21 bits through the K = 7 code) on n slots: about 1/32 of them, six at the least.
+// Copies of the header (its 22 bits through the K = 7 code) on n slots: about 1/32 of them, three at the least.
 int coded_header_copies(int n);
 // The longest payload (bytes) that fits N coefficients; 0 when none does.
 int coded_capacity_bytes(int coefficients);
@@ -79,24 +82,27 @@ struct CodedSurvival {
   int quantize_bits =
       0;  // the coarsest bbox quantisation whose rounding (std step / sqrt 12) is within sigma
 };
-// `step` is the largest step (the header's); `size` the mesh's mean centroid distance, `extent` its largest
+// `step` is the top step (absolute); `size` the mesh's mean centroid distance, `extent` its largest
 // bounding-box side.
 CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent);
 double coded_step_factor(int step_index);  // 2^(-index / 8)
 // The largest step index (the smallest payload step, the least displacement) with which `l` survives 10%
 // more than `bits`-bit quantisation over `extent` by the model; -1 when even the largest step does not.
-int choose_step_index(const CodedLayout& l, double step, int bits, double extent);
+// Only indices from `min_index` (the cap --hc-step sets, coded_min_index) are taken.
+int choose_step_index(const CodedLayout& l, double step, int bits, double extent, int min_index = 0);
+// The first index whose step is at most `step_fraction` (over the size): ceil(8 log2(top / fraction)).
+int coded_min_index(double step_fraction);
 // The rounding std of `bits`-bit quantisation over `extent`: extent / (2^bits - 1) / sqrt(12).
 double quantization_sigma(int bits, double extent);
 // The longest payload (bytes) for which choose_step_index finds a step; 0 when none does.
-int coded_capacity_at(int coefficients, double step, int bits, double extent);
+int coded_capacity_at(int coefficients, double step, int bits, double extent, int min_index = 0);
 
 // The modulation step at `level`: step_fraction x the mean distance of its points to their centroid.
 double coded_step(const Hierarchy& h, int level, double step_fraction);
 
 struct CodedPlan {
   int level = 0, edges = 0;
-  double size = 0, step = 0;  // mean centroid distance of level H's points; the largest (the header's) step
+  double size = 0, step = 0;  // mean centroid distance of level H's points; the top step (kCodedTopStep x size)
   int seed = -1;
   bool seed_reversed = false;
   std::vector<int> order;          // traversal position -> edge
@@ -107,8 +113,8 @@ struct CodedPlan {
 // seed_candidate: which of the longest base edges (level J) seeds the traversal, followed down its
 // subdivision to level H; direction -1: its canonical direction, 0 / 1 as stored / reversed. `traversals` may
 // be given to share work between hypotheses.
-CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction,
-                     int seed_candidate = 0, int direction = -1, TraversalCache* traversals = nullptr);
+CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_candidate = 0, int direction = -1,
+                     TraversalCache* traversals = nullptr);
 
 // Throws ParameterError when the payload does not fit (naming the capacity).
 std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
@@ -121,6 +127,6 @@ struct CodedReading {
   int symbol_bits = 0, copies = 0, corrected_bytes = 0, erased_bytes = 0, step_index = 0;
   long long capacity_bits = 0;
 };
-CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level, double step_fraction);
+CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level);
 
 }  // namespace hwm

@@ -64,7 +64,7 @@ double symbol_error(double s, int copies, int m) {
 
 }  // namespace
 
-int coded_header_copies(int n) { return std::max(6, n / 32 / (2 * (kCodedHeaderBits + 6))); }
+int coded_header_copies(int n) { return std::max(3, n / 32 / (2 * (kCodedHeaderBits + 6))); }
 
 double coded_failure_probability(const CodedLayout& l, double step, double sigma) {
   if (!l.fits) return 1;
@@ -105,20 +105,26 @@ CodedSurvival coded_survival(const CodedLayout& l, double step, double size, dou
   return s;
 }
 
-int choose_step_index(const CodedLayout& l, double step, int bits, double extent) {
+int coded_min_index(double step_fraction) {
+  if (!(step_fraction > 0)) return (1 << kCodedStepBits) - 1;
+  const int k = static_cast<int>(std::ceil(8 * std::log2(kCodedTopStep / step_fraction) - 1e-9));
+  return std::clamp(k, 0, (1 << kCodedStepBits) - 1);
+}
+
+int choose_step_index(const CodedLayout& l, double step, int bits, double extent, int min_index) {
   if (!l.fits) return -1;
   const double sigma = kDesignMargin * quantization_sigma(bits, extent);
   CodedLayout t = l;
-  for (int k = (1 << kCodedStepBits) - 1; k >= 0; --k) {
+  for (int k = (1 << kCodedStepBits) - 1; k >= min_index; --k) {
     t.step_index = k;
     if (coded_failure_probability(t, step, sigma) <= kFailureTarget) return k;
   }
   return -1;
 }
 
-int coded_capacity_at(int coefficients, double step, int bits, double extent) {
+int coded_capacity_at(int coefficients, double step, int bits, double extent, int min_index) {
   auto survives = [&](int L) {
-    return choose_step_index(coded_layout(coefficients, L), step, bits, extent) >= 0;
+    return choose_step_index(coded_layout(coefficients, L), step, bits, extent, min_index) >= 0;
   };
   if (!survives(0)) return 0;
   int lo = 0, hi = coded_capacity_bytes(coefficients);

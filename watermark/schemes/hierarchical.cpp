@@ -202,7 +202,11 @@ std::string embed_problem_at(const Hierarchy& h, const EmbedRequest& request, co
                                : 8LL * static_cast<long long>(request.high_capacity->size());
     if (c.hc_bits < need)
       return "the high-capacity payload needs " + std::to_string(need) +
-             (params.hc.scheme == HighCapacityOptions::Scheme::kPaper ? " bits with its frame" : " bits") + "; level " +
+             (params.hc.scheme == HighCapacityOptions::Scheme::kPaper ? " bits with its frame" : " bits") +
+             (params.hc.scheme == HighCapacityOptions::Scheme::kCoded && params.hc.robustness
+                  ? " to survive " + std::to_string(params.hc.robustness) + "-bit quantisation (--hc-robustness)"
+                  : std::string()) +
+             "; level " +
              std::to_string(c.hc_level) + " holds " + std::to_string(c.hc_bits);
   }
   return "";

@@ -93,7 +93,7 @@ void check_high_capacity_options(const HighCapacityOptions& o) {
   if (o.group < 2 || o.group > 100000) throw ParameterError("G must be between 2 and 100000");
   if (!(o.epsilon > 0)) throw ParameterError("epsilon_hc must be positive");
   if (!(o.alpha > 0 && o.alpha <= 1)) throw ParameterError("alpha_hc must be in (0, 1]");
-  if (!(o.step > 0 && o.step <= 0.1)) throw ParameterError("hc_step must be in (0, 0.1]");
+  if (!(o.step > 0 && o.step <= kCodedTopStep)) throw ParameterError("hc_step must be in (0, 0.02]");
   if (o.robustness != 0 && (o.robustness < 6 || o.robustness > 24))
     throw ParameterError("hc_robustness must be 0 (automatic) or from 6 to 24 bits");
 }
@@ -215,19 +215,20 @@ std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys
     marker = make_high_capacity_marker(std::move(plan), payload, keys, o.alpha);
   } else {
     check_high_capacity_options(o);
-    CodedPlan plan = plan_coded(h, keys, resolve_hc_level(h, o), o.step);
+    CodedPlan plan = plan_coded(h, keys, resolve_hc_level(h, o));
     const int slots = plan.edges;
     CodedLayout l = coded_layout(slots, static_cast<int>(payload.size()));
     const auto [extent, size] = extent_and_size(h.levels[0].points);
-    const int target = o.robustness ? o.robustness : kHcDefaultTarget;
-    l.step_index = std::max(0, choose_step_index(l, plan.step, target, extent));
+    const int target = o.robustness ? o.robustness : kHcDefaultTarget, cap = coded_min_index(o.step);
+    const int chosen = choose_step_index(l, plan.step, target, extent, cap);
+    l.step_index = chosen >= 0 ? chosen : cap;
     r.level = plan.level;
     r.coefficients = slots;
-    r.max_step = plan.step;
+    r.max_step = plan.step * coded_step_factor(cap);
     r.step = plan.step * coded_step_factor(l.step_index);
     r.target_bits = target;
-    r.target_met = choose_step_index(l, plan.step, target, extent) >= 0;
-    r.capacity_bits = 8LL * (o.robustness ? coded_capacity_at(slots, plan.step, o.robustness, extent)
+    r.target_met = chosen >= 0;
+    r.capacity_bits = 8LL * (o.robustness ? coded_capacity_at(slots, plan.step, o.robustness, extent, cap)
                                           : coded_capacity_bytes(slots));
     r.used_bits = 8LL * static_cast<long long>(payload.size());
     r.symbol_bits = l.symbol_bits;
@@ -251,8 +252,8 @@ long long hc_capacity_bits(const Hierarchy& h, const HighCapacityOptions& o, int
   if (o.scheme == HighCapacityOptions::Scheme::kPaper)
     return static_cast<long long>(edges / o.group) * permutation_bits(o.group);
   if (o.robustness == 0) return 8LL * coded_capacity_bytes(edges);
-  return 8LL * coded_capacity_at(edges, coded_step(h, level, o.step), o.robustness,
-                                 extent_and_size(h.levels[0].points).first);
+  return 8LL * coded_capacity_at(edges, coded_step(h, level, kCodedTopStep), o.robustness,
+                                 extent_and_size(h.levels[0].points).first, coded_min_index(o.step));
 }
 
 std::vector<HcTradeoff> hc_tradeoff(const Hierarchy& h, const HighCapacityOptions& o) {
@@ -264,10 +265,12 @@ std::vector<HcTradeoff> hc_tradeoff(const Hierarchy& h, const HighCapacityOption
     r.edges = static_cast<int>(h.details[H].edges.size());
     r.paper_bits = static_cast<long long>(r.edges / o.group) * permutation_bits(o.group);
     r.coded_bytes = coded_capacity_bytes(r.edges);
-    const double step = coded_step(h, H, o.step);
-    for (int b : kTradeoffBits) r.bytes_at.push_back(coded_capacity_at(r.edges, step, b, extent));
+    const double step = coded_step(h, H, kCodedTopStep);
+    const int cap = coded_min_index(o.step);
+    for (int b : kTradeoffBits) r.bytes_at.push_back(coded_capacity_at(r.edges, step, b, extent, cap));
     CodedLayout l = coded_layout(r.edges, 64);
-    l.step_index = std::max(0, choose_step_index(l, step, kHcDefaultTarget, extent));
+    const int chosen = choose_step_index(l, step, kHcDefaultTarget, extent, cap);
+    l.step_index = chosen >= 0 ? chosen : cap;
     r.text64 = coded_survival(l, step, size, extent);
     t.push_back(r);
   }
@@ -279,7 +282,7 @@ HighCapacityExtraction extract_high_capacity(const Hierarchy& h, const Keys& key
   check_high_capacity_options(o);
   HighCapacityExtraction x;
   x.level = resolve_hc_level(h, o);
-  const CodedReading r = extract_coded(h, keys, x.level, o.step);
+  const CodedReading r = extract_coded(h, keys, x.level);
   x.payload = r.payload;
   x.capacity_bits = r.capacity_bits;
   x.hypotheses = r.hypotheses;

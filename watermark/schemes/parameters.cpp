@@ -150,10 +150,10 @@ std::vector<ParamSpec> make_table() {
                      }));
   t.push_back(integer("hc_level", "hc-level", "H", "level H", 2, 30, -1, "2 (coded), J - 1 (paper)",
                       "the level of the high-capacity mark, 1 < H < J (Algorithm 2)", HWM_NUM(hc.level)));
-  t.push_back(real("hc_step", "hc-step", "-", "hc step", 0, true, 0.1, false, "",
-                   "coded scheme: the largest modulation step over the mean centroid distance of level H (the "
-                   "header's; the payload's is the smallest that meets the robustness, at most this); each WCV moves "
-                   "at most half a step along its edge", HWM_NUM(hc.step)));
+  t.push_back(real("hc_step", "hc-step", "-", "hc step", 0, true, 0.02, false, "",
+                   "coded scheme: the largest modulation step the embedder may take, over the mean centroid distance "
+                   "of level H (it takes the smallest that meets the robustness; the extractor needs none); each WCV "
+                   "moves at most half a step along its edge", HWM_NUM(hc.step)));
   t.push_back(integer("hc_robustness", "hc-robustness", "-", "hc robustness", 6, 24, 0,
                       "automatic: 12 bits where the payload can have it, else the largest step",
                       "coded scheme: the bbox quantisation depth (bits) the payload must survive by the noise model, "
