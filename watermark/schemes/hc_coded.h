@@ -1,23 +1,21 @@
 // hwm's coded high-capacity mark (the default; --paper keeps Section V's permutation code, high_capacity.h):
 // error correction for what pipelines do to positions (docs/high_capacity.md).
 // - Synchronisation by connectivity: the edges of level H in the order of a face traversal (edge_order.h)
-// from a
-//   seed half-edge, the subdivision at level H of one of the longest base edges (tried at extraction, both
-//   ways round, as the robust mark's seeds), so noise and quantisation cannot reorder them.
+//   from a seed half-edge, the subdivision at level H of one of the longest base edges (tried at extraction,
+//   both ways round, as the robust mark's seeds), so noise and quantisation cannot reorder them.
 // - Modulation: 2^m-ary dither modulation of the WCV's component along its edge (the paper's Section V remark
 //   on the WCV's other degrees of freedom): c . u - t = v step / 2^m (mod step), u the edge's direction at
 //   level H (turned by the traversal, which connectivity alone decides), t a keyed dither per edge, step =
-//   the mean centroid distance of level H x one of 64 fractions (kCodedTopStep x 2^(-k/8)); the component moves to the nearest such value (at
-//   most step / 2). The odd point slides along its edge's chord, nearly parallel to the surface, where moving
-//   the norm (the paper's primitive) pushes it off: MRMS and MSDM barely change (docs/high_capacity.md).
+//   the mean centroid distance of level H x one of 64 fractions (kCodedTopStep x 2^(-k/8)); the component
+//   moves to the nearest such value (at most step / 2). The odd point slides along its edge's chord, nearly
+//   parallel to the surface, where moving the norm (the paper's primitive) pushes it off.
 // - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
 //   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a header (the
 //   length and the step's index) on its own slots, through the convolutional code.
 // - Inner code: where it fits, the bytes go through the K = 7, rate 1/2 convolutional code (robust_coding.h)
 //   on binary symbols, decoded by the soft Viterbi decoder (the CCSDS concatenation); else the RS bytes go as
 //   Gray-coded symbols of m = 1 to 4 bits, the smallest m that fits.
-// - Interleaving and repetition: every coefficient of the level is a slot; a keyed permutation maps slots to
-// the
+// - Interleaving and repetition: every edge of the level is a slot; a keyed permutation maps slots to the
 //   traversal, slot k carrying symbol k mod S, so each symbol has copies spread over the surface; the shorter
 //   the payload, the more copies.
 // - Soft decoding: each symbol from the phasor sum of its copies' residues (their circular mean): the soft
