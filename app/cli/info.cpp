@@ -17,6 +17,7 @@
 #include "wavelet/level_stats.h"
 #include "io/atomic_file.h"
 #include "io/mesh_asset.h"
+#include "report/reports.h"
 #include "wavelet/lazy_wavelet.h"
 
 namespace hwm::cli {
@@ -236,9 +237,7 @@ nlohmann::json description_json(const std::string& path, const FileDescription& 
     j["high_capacity"].push_back(
         {{"level", t.level}, {"edges", t.edges}, {"paper_bits", t.paper_bits}, {"coded_bytes", t.coded_bytes},
          {"bytes_surviving_quantization", at},
-         {"text64_survives", {{"noise_percent", t.text64.noise_fraction * 100},
-                              {"quantization_bits", t.text64.quantize_bits > 0 ? nlohmann::json(t.text64.quantize_bits)
-                                                                               : nlohmann::json(nullptr)}}}});
+         {"text64_survives", report::survival_json(t.text64)}});
   }
   nlohmann::json hist = nlohmann::json::object();
   for (const auto& [valence, count] : s.base_valence_histogram) hist[std::to_string(valence)] = count;

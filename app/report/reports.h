@@ -24,6 +24,8 @@ std::optional<std::string> robust_text(const Bits& bits);
 std::string tolerance_text(const FragileSteps& s);
 
 nlohmann::json displacement_json(const Displacement& d);
+// What the coded high-capacity mark is made to survive (`sigma`, `noise`, `noise_percent`, `quantization_bits`).
+nlohmann::json survival_json(const CodedSurvival& s);
 // The fragile steps an embedding used, as reports show them and as params files save them beside the parameters
 // ("fragile_steps", read back by cli::fragile_steps_from_json) so that verification quantises with exactly them.
 nlohmann::json fragile_steps_json(const FragileSteps& s);

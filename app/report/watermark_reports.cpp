@@ -61,6 +61,13 @@ json fragile_steps_json(const FragileSteps& s) {
 
 json displacement_json(const Displacement& d) { return {{"max", d.max}, {"mean", d.mean}}; }
 
+json survival_json(const CodedSurvival& s) {
+  return {{"sigma", s.sigma},
+          {"noise", s.noise_fraction},
+          {"noise_percent", s.noise_fraction * 100},
+          {"quantization_bits", s.quantize_bits > 0 ? json(s.quantize_bits) : json(nullptr)}};
+}
+
 static std::string hex_of(const std::vector<std::uint8_t>& bytes) { return bits_to_hex(bits_from_bytes(bytes)); }
 
 // The high-capacity part of an embedding's report: the scheme's own fields beside the common ones.
@@ -72,7 +79,6 @@ static json hc_embed_json(const EmbedReport& r) {
     j["groups_used"] = r.hc_groups_used;
     return j;
   }
-  const CodedSurvival& s = r.hc.survives;
   j["capacity_bytes"] = r.hc_capacity_bits / 8;
   j["coefficients"] = r.hc.coefficients;
   j["step"] = r.hc.step;
@@ -82,10 +88,7 @@ static json hc_embed_json(const EmbedReport& r) {
   j["symbol_bits"] = r.hc.symbol_bits;
   j["copies"] = r.hc.copies;
   j["codewords"] = r.hc.codewords;
-  j["survives"] = {{"sigma", s.sigma},
-                   {"noise", s.noise_fraction},
-                   {"noise_percent", s.noise_fraction * 100},
-                   {"quantization_bits", s.quantize_bits > 0 ? json(s.quantize_bits) : json(nullptr)}};
+  j["survives"] = survival_json(r.hc.survives);
   return j;
 }
 
