@@ -26,14 +26,18 @@ namespace {
 
 // Displacement of the input's vertices caused by WCV changes at one level: synthesis is linear, so the
 // change propagates from a zero base through midpoint prediction.
-std::vector<double> displacement_field(const Hierarchy& h, int level, const std::vector<std::pair<int, Vec3>>& deltas) {
+// `anchored`: the marker turned the finer WCVs so that the finer points stay (the coded high-capacity mark):
+// only its own odd points move.
+std::vector<double> displacement_field(const Hierarchy& h, int level, const std::vector<std::pair<int, Vec3>>& deltas,
+                                       bool anchored = false) {
   std::vector<Vec3> cur(h.levels[level].points.size());
   std::vector<Vec3> fine;
   for (int j = level; j >= 1; --j) {
     const DetailLevel& d = h.details[j];
     fine.assign(h.levels[j - 1].points.size(), Vec3{});
     for (size_t i = 0; i < d.even.size(); ++i) fine[d.even[i]] = cur[i];
-    for (size_t e = 0; e < d.edges.size(); ++e) fine[d.odd[e]] = midpoint(cur[d.edges[e][0]], cur[d.edges[e][1]]);
+    if (!(anchored && j < level))
+      for (size_t e = 0; e < d.edges.size(); ++e) fine[d.odd[e]] = midpoint(cur[d.edges[e][0]], cur[d.edges[e][1]]);
     if (j == level)
       for (const auto& [e, dc] : deltas) fine[d.odd[e]] += dc;
     cur.swap(fine);
@@ -160,7 +164,8 @@ class Embedding {
         },
         [&] {
           if (!hc_) return;
-          rep_.hc_field = displacement_field(h_, hc_->level(), hc_->deltas());
+          rep_.hc_field = displacement_field(h_, hc_->level(), hc_->deltas(),
+                                             params_.hc.scheme == HighCapacityOptions::Scheme::kCoded);
           rep_.hc_displacement = summarize(rep_.hc_field);
         },
         [&] {

@@ -179,6 +179,25 @@ class CodedMarker : public LevelMarker {
       const double tau = target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]) * step;
       set(h, e, c + plan_.u[e] * (tau + step * std::round((x - tau) / step) - x));
     }
+    anchor_finer_levels(h);
+  }
+  // The finer levels' WCVs turned so that only the moved odd points move: a point of level H - 1 slid by d
+  // would drag the finer points of its edges by d / 2 (their predictions are midpoints), and with them the
+  // details they carry; each finer WCV takes the shift of its prediction off.
+  void anchor_finer_levels(Hierarchy& h) const {
+    const int H = level();
+    std::vector<Vec3> shift(h.levels[H - 1].points.size());
+    for (const auto& [e, d] : deltas_) shift[h.details[H].odd[e]] += d;
+    for (int j = H - 1; j >= 1; --j) {
+      const DetailLevel& d = h.details[j];
+      std::vector<Vec3> next(h.levels[j - 1].points.size());
+      for (size_t v = 0; v < d.even.size(); ++v) next[d.even[v]] = shift[v];
+      for (size_t e = 0; e < d.edges.size(); ++e) {
+        const Vec3 s = (shift[d.edges[e][0]] + shift[d.edges[e][1]]) * 0.5;
+        if (s.x != 0 || s.y != 0 || s.z != 0) h.set_wcv(j, static_cast<int>(e), d.wcv[e] - s);
+      }
+      shift = std::move(next);
+    }
   }
   bool keeps(const Hierarchy& h, int e, const Vec3& pt) const override {
     const int k = slot_[e];

@@ -8,7 +8,8 @@
 //   level H (turned by the traversal, which connectivity alone decides), t a keyed dither per edge, step =
 //   the mean centroid distance of level H x one of 64 fractions (kCodedTopStep x 2^(-k/8)); the component
 //   moves to the nearest such value (at most step / 2). The odd point slides along its edge's chord, nearly
-//   parallel to the surface, where moving the norm (the paper's primitive) pushes it off.
+//   parallel to the surface, where moving the norm (the paper's primitive) pushes it off; the finer WCVs are
+//   turned so that the finer points, and the details they carry, stay where they were.
 // - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
 //   Reed-Solomon codewords of at most 223 + 32 bytes (libfec), interleaved byte by byte; a header (the
 //   length and the step's index) on its own slots, through the convolutional code.
