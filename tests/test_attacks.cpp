@@ -118,7 +118,7 @@ TEST(Attacks, TheKnownSimilarityIsUndoneForMeasuring) {
 
 TEST(Attacks, UniformNoiseStaysWithinAmplitude) {
   const Mesh m = bunny();
-  const double d = mean_distance_to_center(m);
+  const double d = mean_distance_to_center(m.points);
   for (NoiseKind kind : {NoiseKind::kUniform, NoiseKind::kGaussian}) {
     AttackOptions a;
     a.noise = 0.005;

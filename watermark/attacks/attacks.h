@@ -44,7 +44,7 @@ enum class NoiseKind { kUniform, kGaussian, kBinary };
 // "binary invisible noise" of Fig. 12(b)), d the mean distance from the vertices to their centroid (Section VII-B). With a mask, only masked vertices move.
 void add_noise(Mesh& mesh, double amplitude, NoiseKind kind, std::uint64_t seed,
                const std::vector<std::uint8_t>* mask = nullptr);
-double mean_distance_to_center(const Mesh& mesh);
+// d: mean_distance_to_center (core/mesh_stats.h).
 
 // laplacian_smooth and its inverse (the robust extractor's smoothing hypotheses) are in core/laplacian.h.
 

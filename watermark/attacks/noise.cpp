@@ -4,21 +4,13 @@
 #include <numbers>
 
 #include "attacks/attacks.h"
+#include "core/mesh_stats.h"
 #include "keys/keys.h"
 
 namespace hwm {
 
-double mean_distance_to_center(const Mesh& mesh) {
-  Vec3 c;
-  for (const Vec3& p : mesh.points) c += p;
-  c = c / static_cast<double>(mesh.points.size());
-  double d = 0;
-  for (const Vec3& p : mesh.points) d += norm(p - c);
-  return d / static_cast<double>(mesh.points.size());
-}
-
 void add_noise(Mesh& mesh, double amplitude, NoiseKind kind, std::uint64_t seed, const std::vector<std::uint8_t>* mask) {
-  const double a = amplitude * mean_distance_to_center(mesh);
+  const double a = amplitude * mean_distance_to_center(mesh.points);
   KeyedStream s(seed_key(seed), kind == NoiseKind::kUniform ? 4 : kind == NoiseKind::kGaussian ? 5 : 6);
   auto gaussian = [&s]() {
     const double u1 = 1.0 - s.next_double();  // (0, 1]

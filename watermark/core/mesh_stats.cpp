@@ -6,6 +6,16 @@
 
 namespace hwm {
 
+double mean_distance_to_center(const std::vector<Vec3>& points) {
+  if (points.empty()) return 0;
+  Vec3 c;
+  for (const Vec3& p : points) c += p;
+  c = c / static_cast<double>(points.size());
+  double d = 0;
+  for (const Vec3& p : points) d += norm(p - c);
+  return d / static_cast<double>(points.size());
+}
+
 double mean_edge_length(const std::vector<Vec3>& points, const std::vector<std::array<int, 2>>& edges) {
   if (edges.empty()) return 0;
   double sum = 0;

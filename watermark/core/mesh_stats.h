@@ -10,6 +10,9 @@
 namespace hwm {
 
 double mean_edge_length(const std::vector<Vec3>& points, const std::vector<std::array<int, 2>>& edges);
+// The mean distance from the points to their centroid (the scale of the noise attacks, Section VII-B, and of
+// the coded high-capacity mark's step); 0 for no points.
+double mean_distance_to_center(const std::vector<Vec3>& points);
 // Unique undirected edges of a triangle list (each once, first < second), in a deterministic order.
 std::vector<std::array<int, 2>> unique_edges(const std::vector<Tri>& faces, int num_vertices);
 

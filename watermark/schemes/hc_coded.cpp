@@ -13,6 +13,7 @@ extern "C" {
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/mesh_stats.h"
 #include "schemes/edge_order.h"
 #include "schemes/robust_coding.h"
 
@@ -76,15 +77,6 @@ int ungray(int g) {
   int v = 0;
   for (; g; g >>= 1) v ^= g;
   return v;
-}
-
-double mean_centroid_distance(const std::vector<Vec3>& pts) {
-  Vec3 c;
-  for (const Vec3& p : pts) c += p;
-  c = c / static_cast<double>(std::max<size_t>(1, pts.size()));
-  double s = 0;
-  for (const Vec3& p : pts) s += norm(p - c);
-  return s / static_cast<double>(std::max<size_t>(1, pts.size()));
 }
 
 // The unit direction of the edges of level j, each turned to run from the endpoint the traversal `order`
@@ -284,7 +276,7 @@ int coded_capacity_bytes(int coefficients) {
 }
 
 double coded_step(const Hierarchy& h, int level, double step_fraction) {
-  return step_fraction * mean_centroid_distance(h.levels[level].points);
+  return step_fraction * mean_distance_to_center(h.levels[level].points);
 }
 
 namespace {
@@ -334,6 +326,23 @@ class SeedDescent {
   std::map<int, std::unordered_map<std::uint64_t, int>> index_;
 };
 
+// What depends on the key and the edge count alone: the slot permutation and the dithers.
+void keyed_slots(const Keys& keys, int edges, std::vector<int>& slot_position, std::vector<double>& dither) {
+  slot_position = keyed_permutation(keys.get(KeyId::kHc), edges, kPermutationStream);
+  KeyedStream s(keys.get(KeyId::kHc), kDitherStream);
+  dither.resize(static_cast<size_t>(edges));
+  for (double& t : dither) t = s.next_double();
+}
+
+// The top step of level H; throws ParameterError where the level has no edges or no extent.
+double top_step(const Hierarchy& h, int level) {
+  if (h.details[level].edges.empty()) throw ParameterError("high-capacity level " + std::to_string(level) + " has no edges");
+  const double step = coded_step(h, level, kCodedTopStep);
+  if (!(step > 0) || !std::isfinite(step))
+    throw ParameterError("high-capacity level " + std::to_string(level) + " has no extent to set a step on");
+  return step;
+}
+
 }  // namespace
 
 CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_candidate, int direction,
@@ -341,11 +350,8 @@ CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_c
   CodedPlan p;
   p.level = level;
   p.edges = static_cast<int>(h.details[level].edges.size());
-  if (p.edges == 0) throw ParameterError("high-capacity level " + std::to_string(level) + " has no edges");
-  p.size = mean_centroid_distance(h.levels[level].points);
-  p.step = kCodedTopStep * p.size;
-  if (!(p.step > 0) || !std::isfinite(p.step))
-    throw ParameterError("high-capacity level " + std::to_string(level) + " has no extent to set a step on");
+  p.step = top_step(h, level);
+  p.size = p.step / kCodedTopStep;
   const SeedDescent seeds(h, level);
   if (seed_candidate < 0 || seed_candidate >= seeds.candidates())
     throw ParameterError("no such high-capacity seed candidate");
@@ -354,10 +360,7 @@ CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_c
   p.order = traversals ? traversals->get(h, level, p.seed, p.seed_reversed)
                        : edges_by_traversal(h, level, p.seed, p.seed_reversed);
   p.u = edge_directions(h, level, p.order, p.seed, p.seed_reversed);
-  p.slot_position = keyed_permutation(keys.get(KeyId::kHc), p.edges, kPermutationStream);
-  KeyedStream s(keys.get(KeyId::kHc), kDitherStream);
-  p.dither.resize(static_cast<size_t>(p.edges));
-  for (double& t : p.dither) t = s.next_double();
+  keyed_slots(keys, p.edges, p.slot_position, p.dither);
   return p;
 }
 
@@ -474,7 +477,10 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level) {
     return x;
   }
   TraversalCache traversals;
-  const CodedPlan base = plan_coded(h, keys, level, 0, -1, &traversals);
+  const double top = top_step(h, level);
+  std::vector<int> slot_position;
+  std::vector<double> dither;
+  keyed_slots(keys, n, slot_position, dither);
   const SeedDescent seeds(h, level);
   const DetailLevel& d = h.details[level];
   std::vector<std::complex<double>> phasor(n);
@@ -489,8 +495,8 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level) {
       // Slots [from, to)'s residues at `step` as unit phasors.
       const auto read_slots = [&](int from, int to, double step) {
         for (int k = from; k < to; ++k) {
-          const int e = order[base.slot_position[k]];
-          const double u = dot(d.wcv[e], dir[e]) / step - base.dither[k];
+          const int e = order[slot_position[k]];
+          const double u = dot(d.wcv[e], dir[e]) / step - dither[k];
           phasor[k] = std::polar(1.0, kTwoPi * (u - std::floor(u)));
         }
       };
@@ -499,7 +505,7 @@ CodedReading extract_coded(const Hierarchy& h, const Keys& keys, int level) {
       // only a header that names the step it was read at, with a length that fits, goes on to the payload.
       for (int step_index = 0; step_index < (1 << kCodedStepBits); ++step_index) {
         ++x.hypotheses;
-        const double step = base.step * coded_step_factor(step_index);
+        const double step = top * coded_step_factor(step_index);
         read_slots(0, hs, step);
         std::vector<double> hsoft(kHeaderCoded);
         for (int b = 0; b < kHeaderCoded; ++b) hsoft[b] = soft_bit(phasor, b, kHeaderCoded, hs);

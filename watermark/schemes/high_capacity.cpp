@@ -185,15 +185,9 @@ namespace {
 
 // The largest bounding-box side and the mean centroid distance of the finest points (what the attacks scale by).
 std::pair<double, double> extent_and_size(const std::vector<Vec3>& pts) {
-  Vec3 lo = pts.empty() ? Vec3{} : pts[0], hi = lo, c;
-  for (const Vec3& p : pts) {
-    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
-    c += p;
-  }
-  c = c / static_cast<double>(std::max<size_t>(1, pts.size()));
-  double s = 0;
-  for (const Vec3& p : pts) s += norm(p - c);
-  return {std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}), s / static_cast<double>(std::max<size_t>(1, pts.size()))};
+  const BoundingBox b = bounding_box(pts);
+  const Vec3 side = b.max - b.min;
+  return {std::max({side.x, side.y, side.z}), mean_distance_to_center(pts)};
 }
 
 HighCapacityExtraction extract_paper(const Hierarchy& h, const Keys& keys, const HighCapacityOptions& o);
