@@ -4,6 +4,7 @@
 // meshes never read intact; the paper's permutation code stays reachable and is as fragile as the paper says.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "attacks/attacks.h"
@@ -108,6 +109,25 @@ TEST(CodedLayout, TheModelGrowsWithNoiseAndTheStepIsTheSmallestThatMeetsTheTarge
     t.step_index = k + 1;
     EXPECT_GT(coded_failure_probability(t, 0.003, 1.1 * quantization_sigma(12, 1.0)), 1e-3);
   }
+  // The embedder's choice spends less displacement than the whole way at k: it moves part of the way (the
+  // compensation) at a step where the model still passes, where the header's copies leave the payload room.
+  CodedLayout c = l;
+  ASSERT_TRUE(choose_step(c, 0.003, 12, 1.0));
+  EXPECT_LT(c.compensation, 1);
+  EXPECT_GE(c.compensation, 0.55);
+  EXPECT_LE(c.step_index, k);
+  EXPECT_LT(std::pow(c.compensation * coded_step_factor(c.step_index), 2), std::pow(coded_step_factor(k), 2));
+  EXPECT_LE(coded_failure_probability(c, 0.003, 1.1 * quantization_sigma(12, 1.0)), 1e-3);
+  // Self-noise costs robustness at a fixed step.
+  t.step_index = k;
+  c.step_index = k;
+  EXPECT_GE(coded_failure_probability(c, 0.003, 1.1 * quantization_sigma(12, 1.0)),
+            coded_failure_probability(t, 0.003, 1.1 * quantization_sigma(12, 1.0)));
+  // An unreachable target keeps the cap at the whole way.
+  CodedLayout u = l;
+  EXPECT_FALSE(choose_step(u, 0.003, 4, 1.0, 20));
+  EXPECT_EQ(u.step_index, 20);
+  EXPECT_EQ(u.compensation, 1);
   // Fewer bits of quantisation, less capacity.
   EXPECT_GE(coded_capacity_at(3072, 0.003, 14, 1.0), coded_capacity_at(3072, 0.003, 12, 1.0));
   EXPECT_GE(coded_capacity_at(3072, 0.003, 12, 1.0), coded_capacity_at(3072, 0.003, 10, 1.0));

@@ -83,6 +83,7 @@ static json hc_embed_json(const EmbedReport& r) {
   j["coefficients"] = r.hc.coefficients;
   j["step"] = r.hc.step;
   j["max_step"] = r.hc.max_step;
+  j["compensation"] = r.hc.compensation;
   j["robustness_bits"] = r.hc.target_bits;
   j["robustness_met"] = r.hc.target_met;
   j["symbol_bits"] = r.hc.symbol_bits;

@@ -114,6 +114,7 @@ struct SlotTargets {
   std::vector<int> value, alphabet;
   int header_slots = 0;
   double payload_factor = 1;  // the step of every slot over the largest
+  double compensation = 1;    // of the payload's slots (the header's move the whole way)
 };
 SlotTargets slot_targets(const CodedLayout& l, const std::vector<std::uint8_t>& stream) {
   SlotTargets t;
@@ -121,6 +122,7 @@ SlotTargets slot_targets(const CodedLayout& l, const std::vector<std::uint8_t>& 
   t.alphabet.resize(l.coefficients);
   t.header_slots = l.header_slots;
   t.payload_factor = coded_step_factor(l.step_index);
+  t.compensation = l.compensation;
   const Bits header = convolve_k7(header_bits(l.payload_bytes, l.step_index));
   for (int k = 0; k < l.header_slots; ++k) {
     t.value[k] = header[k % kHeaderCoded];
@@ -158,7 +160,10 @@ double target_fraction(double dither, int v, int a) {
 class CodedMarker : public LevelMarker {
  public:
   CodedMarker(CodedPlan plan, SlotTargets targets)
-      : plan_(std::move(plan)), t_(std::move(targets)), slot_(static_cast<size_t>(plan_.edges), -1) {
+      : plan_(std::move(plan)),
+        t_(std::move(targets)),
+        slot_(static_cast<size_t>(plan_.edges), -1),
+        offset_(static_cast<size_t>(plan_.edges), 0.0) {
     for (int k = 0; k < plan_.edges; ++k) slot_[plan_.order[plan_.slot_position[k]]] = k;
   }
   int level() const override { return plan_.level; }
@@ -169,7 +174,10 @@ class CodedMarker : public LevelMarker {
       const int k = slot_[e];
       const double x = dot(c, plan_.u[e]), step = step_of(k);
       const double tau = target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]) * step;
-      set(h, e, c + plan_.u[e] * (tau + step * std::round((x - tau) / step) - x));
+      const double move = tau + step * std::round((x - tau) / step) - x;
+      const double alpha = k < t_.header_slots ? 1.0 : t_.compensation;
+      if (alpha != 1) offset_[e] = (alpha - 1) * move / step;
+      set(h, e, c + plan_.u[e] * (alpha * move));
     }
     anchor_finer_levels(h);
   }
@@ -194,7 +202,7 @@ class CodedMarker : public LevelMarker {
   bool keeps(const Hierarchy& h, int e, const Vec3& pt) const override {
     const int k = slot_[e];
     const double u = dot(wcv_for(h, level(), e, pt), plan_.u[e]) / step_of(k) -
-                     target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]);
+                     target_fraction(plan_.dither[k], t_.value[k], t_.alphabet[k]) - offset_[e];
     return std::abs(u - std::round(u)) < 1.0 / (8 * t_.alphabet[k]);
   }
 
@@ -202,7 +210,8 @@ class CodedMarker : public LevelMarker {
   double step_of(int) const { return plan_.step * t_.payload_factor; }
   CodedPlan plan_;
   SlotTargets t_;
-  std::vector<int> slot_;  // edge -> slot
+  std::vector<int> slot_;       // edge -> slot
+  std::vector<double> offset_;  // edge -> where embed() left it from its lattice point, in steps (compensation)
 };
 
 struct Symbol {
@@ -365,9 +374,10 @@ CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_c
 }
 
 std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
-                                               const Keys& keys, int step_index) {
+                                               const Keys& keys, int step_index, double compensation) {
   CodedLayout l = coded_layout(plan.edges, static_cast<int>(payload.size()));
   l.step_index = step_index;
+  l.compensation = compensation;
   if (!l.fits)
     throw ParameterError(
         "high-capacity payload does not fit: " + std::to_string(payload.size()) + " bytes, but the " +

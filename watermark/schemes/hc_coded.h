@@ -7,7 +7,8 @@
 //   on the WCV's other degrees of freedom): c . u - t = v step / 2^m (mod step), u the edge's direction at
 //   level H (turned by the traversal, which connectivity alone decides), t a keyed dither per edge, step =
 //   the mean centroid distance of level H x one of 64 fractions (kCodedTopStep x 2^(-k/8)); the component
-//   moves to the nearest such value (at most step / 2). The odd point slides along its edge's chord, nearly
+//   moves a fraction (the compensation, 0.55 to 1, which the model chooses) of the way to the nearest such
+//   value (at most step / 2), the rest left as self-noise. The odd point slides along its edge's chord, nearly
 //   parallel to the surface, where moving the norm (the paper's primitive) pushes it off; the finer WCVs are
 //   turned so that the finer points, and the details they carry, stay where they were.
 // - Frame: the payload and a 64-bit keyed BLAKE2b check (of the length and the payload), cut into
@@ -49,6 +50,10 @@ struct CodedLayout {
   int symbols = 0;  // S per copy: 2 (8 coded_bytes + 6) with the inner code, else ceil(8 coded_bytes / m)
   int min_copies = 0;
   int step_index = 0;  // the step of every slot: the top step x 2^(-index / 8) (the header says which)
+  // The fraction of the way to its lattice point that each payload slot moves (distortion compensation, as
+  // in Chen and Wornell's DC-QIM): the rest stays as self-noise, uniform over (1 - compensation) of the step,
+  // which the model counts. The extractor needs none of it; the header's slots always move the whole way.
+  double compensation = 1;
   bool fits = false;
 };
 inline constexpr int kCodedParity = 32;      // RS parity bytes per codeword: 16 errors or 32 erasures
@@ -85,10 +90,14 @@ struct CodedSurvival {
 // bounding-box side.
 CodedSurvival coded_survival(const CodedLayout& l, double step, double size, double extent);
 double coded_step_factor(int step_index);  // 2^(-index / 8)
-// The largest step index (the smallest payload step, the least displacement) with which `l` survives 10%
-// more than `bits`-bit quantisation over `extent` by the model; -1 when even the largest step does not.
-// Only indices from `min_index` (the cap --hc-step sets, coded_min_index) are taken.
+// The largest step index (the smallest payload step) with which `l` survives 10% more than `bits`-bit
+// quantisation over `extent` by the model at its compensation; -1 when even the largest step does not. Only
+// indices from `min_index` (the cap --hc-step sets, coded_min_index) are taken.
 int choose_step_index(const CodedLayout& l, double step, int bits, double extent, int min_index = 0);
+// The embedder's choice: the step index and compensation (1, 0.95, .. 0.55) of least mean displacement,
+// (compensation x step)^2, with which `l` survives `bits` bits as above (ties to the larger compensation); when
+// none does, the cap's index at compensation 1. Sets both in `l` and says whether the target is met.
+bool choose_step(CodedLayout& l, double step, int bits, double extent, int min_index = 0);
 // The first index whose step is at most `step_fraction` (over the size): ceil(8 log2(top / fraction)).
 int coded_min_index(double step_fraction);
 // The rounding std of `bits`-bit quantisation over `extent`: extent / (2^bits - 1) / sqrt(12).
@@ -117,7 +126,7 @@ CodedPlan plan_coded(const Hierarchy& h, const Keys& keys, int level, int seed_c
 
 // Throws ParameterError when the payload does not fit (naming the capacity).
 std::unique_ptr<LevelMarker> make_coded_marker(CodedPlan plan, const std::vector<std::uint8_t>& payload,
-                                               const Keys& keys, int step_index = 0);
+                                               const Keys& keys, int step_index = 0, double compensation = 1);
 
 struct CodedReading {
   Unframed payload;

@@ -44,21 +44,25 @@ double conv_bit_error(double x) {
   return std::min(0.5, bit);
 }
 
-// The sum of C copies' cos(phase) of a binary symbol, the phase's noise std s (radians): mean C e^(-s^2/2),
-// variance C ((1 + e^(-2 s^2)) / 2 - e^(-s^2)); where the noise is small the residues' own Gaussian tail
-// (boundary step / 4, pi / 2 in phase) is the tighter, and the smaller of the two is taken.
-double binary_snr(double s, int copies) {
+double sinc(double x) { return x == 0 ? 1 : std::sin(kTwoPi / 2 * x) / (kTwoPi / 2 * x); }
+
+// The sum of C copies' cos(phase) of a binary symbol, the phase's noise std s (radians) plus the embedder's
+// self-noise, uniform over +-pi b (b = 1 - compensation): mean C sinc(b) e^(-s^2/2), variance
+// C ((1 + sinc(2 b) e^(-2 s^2)) / 2 - mean^2 / C^2); where the noise is small the residues' own Gaussian tail
+// (a margin of pi / 2 in phase) is the tighter, and the smaller of the two is taken.
+double binary_snr(double s, double b, int copies) {
   if (s <= 0) return INFINITY;
-  const double mean = std::exp(-s * s / 2);
-  const double var = std::max(1e-300, (1 + std::exp(-2 * s * s)) / 2 - std::exp(-s * s));
+  const double mean = sinc(b) * std::exp(-s * s / 2);
+  const double var = std::max(1e-300, (1 + sinc(2 * b) * std::exp(-2 * s * s)) / 2 - mean * mean);
   return std::sqrt(static_cast<double>(copies)) * std::min(mean / std::sqrt(var), kTwoPi / 4 / s);
 }
 
-// A 2^m-ary symbol read as the angle of its copies' phasor sum: angle std sqrt((1 - e^(-2 s^2)) / (2 C)) /
-// e^(-s^2 / 2), wrong past pi / 2^m on either side.
-double symbol_error(double s, int copies, int m) {
+// A 2^m-ary symbol read as the angle of its copies' phasor sum: angle std
+// sqrt((1 - sinc(2 b) e^(-2 s^2)) / (2 C)) / (sinc(b) e^(-s^2 / 2)), wrong past pi / 2^m on either side.
+double symbol_error(double s, double b, int copies, int m) {
   if (s <= 0) return 0;
-  const double spread = std::sqrt((1 - std::exp(-2 * s * s)) / (2.0 * copies)) / std::exp(-s * s / 2);
+  const double spread = std::sqrt((1 - sinc(2 * b) * std::exp(-2 * s * s)) / (2.0 * copies)) /
+                        (sinc(b) * std::exp(-s * s / 2));
   return std::min(1.0, 2 * q_function(kTwoPi / 2 / (1 << m) / spread));
 }
 
@@ -71,13 +75,14 @@ double coded_failure_probability(const CodedLayout& l, double step, double sigma
   if (sigma <= 0) return 0;
   // The phase noise of one copy at the payload's step (the header's too).
   const double s = kTwoPi * std::sqrt(1.5) * sigma / (step * coded_step_factor(l.step_index));
+  const double b = 1 - l.compensation;
   double ok = 1 - std::min(1.0, kCodedHeaderBits *
-                                    conv_bit_error(binary_snr(s, coded_header_copies(l.coefficients))));
+                                    conv_bit_error(binary_snr(s, 0, coded_header_copies(l.coefficients))));
   double pb = 0;
   if (l.convolutional) {
-    pb = std::min(1.0, 8 * conv_bit_error(binary_snr(s, l.min_copies)));
+    pb = std::min(1.0, 8 * conv_bit_error(binary_snr(s, b, l.min_copies)));
   } else {
-    const double ps = symbol_error(s, l.min_copies, l.symbol_bits);
+    const double ps = symbol_error(s, b, l.min_copies, l.symbol_bits);
     pb = 1 - std::pow(1 - ps, symbols_per_byte(l.symbol_bits));
   }
   for (int d : l.data_bytes) ok *= 1 - binomial_tail(d + kCodedParity, pb, kCodedParity / 2);
@@ -120,6 +125,22 @@ int choose_step_index(const CodedLayout& l, double step, int bits, double extent
     if (coded_failure_probability(t, step, sigma) <= kFailureTarget) return k;
   }
   return -1;
+}
+
+bool choose_step(CodedLayout& l, double step, int bits, double extent, int min_index) {
+  CodedLayout t = l;
+  int best_index = -1;
+  double best_compensation = 1, best_cost = INFINITY;
+  for (int c = 20; c >= 11; --c) {
+    t.compensation = c / 20.0;
+    const int k = choose_step_index(t, step, bits, extent, min_index);
+    if (k < 0) continue;
+    const double cost = std::pow(t.compensation * coded_step_factor(k), 2);
+    if (cost < best_cost) best_index = k, best_compensation = t.compensation, best_cost = cost;
+  }
+  l.step_index = best_index >= 0 ? best_index : std::clamp(min_index, 0, (1 << kCodedStepBits) - 1);
+  l.compensation = best_compensation;
+  return best_index >= 0;
 }
 
 int coded_capacity_at(int coefficients, double step, int bits, double extent, int min_index) {

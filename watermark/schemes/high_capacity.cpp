@@ -214,14 +214,13 @@ std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys
     CodedLayout l = coded_layout(slots, static_cast<int>(payload.size()));
     const auto [extent, size] = extent_and_size(h.levels[0].points);
     const int target = o.robustness ? o.robustness : kHcDefaultTarget, cap = coded_min_index(o.step);
-    const int chosen = choose_step_index(l, plan.step, target, extent, cap);
-    l.step_index = chosen >= 0 ? chosen : cap;
+    r.target_met = choose_step(l, plan.step, target, extent, cap);
     r.level = plan.level;
     r.coefficients = slots;
     r.max_step = plan.step * coded_step_factor(cap);
     r.step = plan.step * coded_step_factor(l.step_index);
     r.target_bits = target;
-    r.target_met = chosen >= 0;
+    r.compensation = l.compensation;
     r.capacity_bits = 8LL * (o.robustness ? coded_capacity_at(slots, plan.step, o.robustness, extent, cap)
                                           : coded_capacity_bytes(slots));
     r.used_bits = 8LL * static_cast<long long>(payload.size());
@@ -235,7 +234,7 @@ std::unique_ptr<LevelMarker> make_hc_marker(const Hierarchy& h, const Keys& keys
                            " even at the largest step: " + std::to_string(r.capacity_bits / 8) +
                            " bytes do (--hc-robustness " + std::to_string(o.robustness) +
                            "); use a shorter text, fewer bits of robustness or a larger --hc-step");
-    marker = make_coded_marker(std::move(plan), payload, keys, l.step_index);
+    marker = make_coded_marker(std::move(plan), payload, keys, l.step_index, l.compensation);
   }
   if (report) *report = r;
   return marker;
@@ -263,8 +262,7 @@ std::vector<HcTradeoff> hc_tradeoff(const Hierarchy& h, const HighCapacityOption
     const int cap = coded_min_index(o.step);
     for (int b : kTradeoffBits) r.bytes_at.push_back(coded_capacity_at(r.edges, step, b, extent, cap));
     CodedLayout l = coded_layout(r.edges, 64);
-    const int chosen = choose_step_index(l, step, kHcDefaultTarget, extent, cap);
-    l.step_index = chosen >= 0 ? chosen : cap;
+    choose_step(l, step, kHcDefaultTarget, extent, cap);
     r.text64 = coded_survival(l, step, size, extent);
     t.push_back(r);
   }

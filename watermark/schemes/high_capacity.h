@@ -78,6 +78,7 @@ struct HighCapacityEmbedding {
   double step = 0, max_step = 0;  // the payload's step and the largest (the header's), absolute
   int target_bits = 0;            // the quantisation the step was chosen for
   bool target_met = false;        // false: the payload only has the largest step (robustness automatic)
+  double compensation = 1;        // the fraction of the way to its lattice point each payload slot moved
   CodedSurvival survives;
 };
 // The marker of `payload` at the options' level (the caller resolved it), with its report. Throws
