@@ -131,6 +131,34 @@ TEST_P(InformedAttack, ReadsTheMarkWithEitherReference) {
 INSTANTIATE_TEST_SUITE_P(Shared, InformedAttack, testing::ValuesIn(cases()),
                          [](const auto& i) { return std::string(i.param.name); });
 
+// A suspect that kept its connectivity (quantised, moved, renumbered) reads blind on it first, so that the route
+// never reads below plain `hwm extract`; the blind reading's hypotheses count in the bound, which a wrong key
+// keeps within 1e-9.
+TEST(Informed, ASuspectThatKeptItsConnectivityReadsBlindFirst) {
+  const Marked& m = dragon();
+  AttackOptions q;
+  q.quantize = 11;
+  q.quantize_mode = QuantizeMode::kBBox;
+  const Mesh kept = received(m.watermarked, q, 11);
+  for (const Mesh* ref : {&m.watermarked, &m.original}) {
+    const InformedExtraction x = informed(kept, *ref, m, m.keys);
+    expect_intact(x, "quantised to 11 bits");
+    EXPECT_EQ(x.reading, "blind");
+    EXPECT_EQ(x.poses_read, 0);
+  }
+  AttackOptions s;
+  s.simplify = 0.5;
+  const Mesh decimated = received(m.watermarked, s, 11);
+  const Keys wrong = Keys::from_passphrase("not the owner");
+  const InformedExtraction wk = informed(kept, m.watermarked, m, wrong);
+  const InformedExtraction wd = informed(decimated, m.watermarked, m, wrong);
+  ASSERT_TRUE(wk.robust && wd.robust);
+  EXPECT_FALSE(wk.robust->intact);
+  EXPECT_FALSE(wd.robust->intact);
+  EXPECT_GT(wk.robust->hypotheses, wd.robust->hypotheses);  // the blind reading's, counted
+  EXPECT_LE(robust_false_positive_bound(wk.robust->hypotheses), 1e-9);
+}
+
 TEST(Informed, AnotherShapeIsRefusedWithTheResidual) {
   const Marked& m = bunny();
   Mesh other = read_mesh(test::shared("semiregular/neuralsubdiv_cartoon_elephant_001_subd2.obj"));

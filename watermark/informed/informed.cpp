@@ -29,9 +29,10 @@ std::string mismatch_message(const Registration& r, const InformedOptions& o) {
 
 namespace {
 
-// One informed extraction (informed.h): the registration, the resampling at the reference's vertices, then each
-// pose read (the winner, then a symmetric shape's images) in every fit variant, and the plain resampled surface
-// as one more reading, until one verifies or the false-positive budget is spent.
+// One informed extraction (informed.h): the registration, the resampling at the reference's vertices, the
+// suspect read blind on its own connectivity when it has one, then each pose read (the winner, then a symmetric
+// shape's images) in every fit variant, and the plain resampled surface as one more reading, until one verifies
+// or the false-positive budget is spent.
 class InformedReader {
  public:
   InformedReader(const Mesh& suspect, const Mesh& reference, const Hierarchy& reference_h, const Keys& keys,
@@ -84,12 +85,47 @@ class InformedReader {
     }
   }
 
+  // The suspect read blind on its own connectivity, when it has a level: a suspect that kept the connectivity
+  // (stored, quantised, moved, or an untouched copy of a shape whose symmetry leaves the pose to the mark) reads
+  // there whatever the registration says, so the route never reads below plain `hwm extract`. Without the
+  // smoothing hypotheses, and at the J and frame length the reference told when it told them, so that its
+  // hypotheses (counted in the bound) stay few. True when it verified.
+  bool read_blind() {
+    Mesh own = suspect_;
+    std::vector<int> opposites;
+    try {
+      validate_mesh(own, "suspect", &opposites);
+    } catch (const Error&) {
+      return false;  // a soup or a non-manifold suspect has no levels of its own
+    }
+    Hierarchy h = analyze(std::move(own), AnalysisOptions{}, null_progress(), std::move(opposites));
+    if (h.num_levels() < 1) return false;
+    WatermarkParams p = params_;
+    p.robust.unsmooth = 0;
+    if (x_.reference_read) {
+      if (h.num_levels() < deepest_) return false;
+      h.truncate(deepest_);
+      p.max_levels = deepest_;
+    }
+    progress_.check();
+    const Extraction b = extract_robust_at_any_level(h, keys_, p, robust_bits_, expected_, progress_);
+    if (!b.robust) return false;
+    blind_hypotheses_ = b.robust->hypotheses;
+    if (!b.robust->intact) return false;
+    x_.robust = *b.robust;
+    x_.levels = b.levels;
+    x_.reading = "blind";
+    x_.poses_read = 0;
+    return true;
+  }
+
   // The poses in order while the bound allows one more pose's hypotheses (as many as the first's); every
-  // pose's hypotheses count in the bound.
+  // pose's hypotheses count in the bound, the blind reading's too.
   void read_poses() {
-    int hypotheses = 0;
+    int hypotheses = blind_hypotheses_;
     for (size_t k = 0; k < poses_.size(); ++k) {
-      if (k > 0 && robust_false_positive_bound(hypotheses + hypotheses / static_cast<int>(k)) > kInformedFalsePositiveBudget) {
+      if (k > 0 && robust_false_positive_bound(hypotheses + (hypotheses - blind_hypotheses_) / static_cast<int>(k)) >
+                       kInformedFalsePositiveBudget) {
         x_.poses_skipped = static_cast<int>(poses_.size() - k);
         break;
       }
@@ -243,6 +279,7 @@ class InformedReader {
   int deepest_ = 0, lowest_ = 1;
   std::optional<int> known_length_;
   std::optional<bool> reference_marked_;  // unframed: whether the reference carries the mark, learnt once
+  int blind_hypotheses_ = 0;              // the blind reading's, on the suspect's own connectivity
 };
 
 }  // namespace
@@ -257,7 +294,7 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
   if (!reader.register_suspect()) return reader.finish_unmatched();
   try {
     reader.learn_from_reference();
-    reader.read_poses();
+    if (!reader.read_blind()) reader.read_poses();
   } catch (const ParameterError& e) {
     reader.set_error(e.what());
   } catch (const NotSemiregularError& e) {

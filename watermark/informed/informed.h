@@ -37,10 +37,11 @@ struct InformedExtraction {
   std::optional<RobustExtraction> robust;  // only when matched
   std::string robust_error;
   int levels = 0;  // the reference's J
-  // Which reading gave `robust`: "hat fit" (the moves of the coarsest WCVs fitted to the suspect's
-  // normal offsets, the method of docs/informed.md) or "resampled surface" (the resampled points on the
-  // reference's connectivity through the blind detector, the plain baseline), tried when the hat fit does not
-  // verify; the hypotheses of both count in the bound.
+  // Which reading gave `robust`: "blind" (the suspect's own connectivity, when it has a level, read first),
+  // "hat fit" (the moves of the coarsest WCVs fitted to the suspect's normal offsets, the method of
+  // docs/informed.md) or "resampled surface" (the resampled points on the reference's connectivity through the
+  // blind detector, the plain baseline), tried when the hat fit does not verify; the hypotheses of all count in
+  // the bound.
   std::string reading = "hat fit";
   // The reference read blind with this key (the watermarked copy): J and the frame's length came from it.
   bool reference_read = false;

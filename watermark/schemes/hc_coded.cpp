@@ -6,6 +6,7 @@ extern "C" {
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <complex>
 #include <map>
 #include <numeric>
@@ -21,7 +22,7 @@ namespace hwm {
 
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586476925286766559;
+constexpr double kTwoPi = 2 * std::numbers::pi;
 constexpr std::uint64_t kPermutationStream = 11, kDitherStream = 12;
 
 // The header: the 16-bit length and the 6-bit step index through the K = 7 code (56 coded bits), at the step it

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "schemes/hc_coded.h"
 
@@ -11,7 +12,7 @@ namespace hwm {
 
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586476925286766559;
+constexpr double kTwoPi = 2 * std::numbers::pi;
 constexpr double kFailureTarget = 1e-3;
 constexpr double kDesignMargin = 1.1;  // the noise a robustness target is designed for, over its own
 
