@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -97,6 +99,29 @@ TEST(ClosestPoint, GridAnswersAsTheHierarchyWhateverTheHint) {
         ASSERT_EQ(fg.face, fw.face);
       }
     }
+  }
+}
+
+// A CAD cap (a fan of long slivers meeting at its hub, as OpenSCAD writes a cylinder's end) crowds the cells
+// round the hub: there the grid would read every triangle for each query (a remesh of such a part spent
+// minutes in it), so the index keeps the hierarchy alone, with the same answers.
+TEST(ClosestPoint, ACrowdedFanGetsTheHierarchyAlone) {
+  Mesh fan;
+  fan.points.push_back({0, 0, 0});
+  const int n = 200;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * std::numbers::pi * k / n;
+    fan.points.push_back({std::cos(a), std::sin(a), 0});
+  }
+  for (int k = 0; k < n; ++k) fan.faces.push_back({0, 1 + k, 1 + (k + 1) % n});
+  const TriangleBvh plain(fan), grid(fan, SpatialIndex::kGrid);
+  EXPECT_FALSE(grid.has_grid());
+  KeyedStream s(seed_key(13));
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 p{s.uniform(-0.05, 0.05), s.uniform(-0.05, 0.05), s.uniform(-0.01, 0.01)};
+    const ClosestHit got = grid.closest_from(p, static_cast<int>(s.below(n))), want = plain.closest(p);
+    ASSERT_EQ(got.distance2, want.distance2);
+    ASSERT_EQ(got.face, want.face);
   }
 }
 

@@ -190,7 +190,7 @@ typedef float F4 __attribute__((vector_size(16)));  // GCC and Clang vector exte
 constexpr double kGridCellScale = 0.7;        // cell side over the mean edge length
 constexpr long long kGridCellsPerQuery = 27; // beyond this many cells the hierarchy is faster
 constexpr double kGridMaxBoxCellsPerTriangle = 64;  // more, on average, and the grid costs more than it saves
-constexpr unsigned kGridMaxCellTriangles = 512;     // a cell this crowded reads like a linear scan
+constexpr unsigned kGridMaxCellTriangles = 64;      // a cell this crowded costs more than the hierarchy
 
 inline double box_distance2(const double* lo, const double* hi, const Vec3& p) {
   double d = 0;

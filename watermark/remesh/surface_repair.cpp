@@ -80,6 +80,8 @@ int repair_folds(SurfaceMover& mover, Mesh& m, int rounds) {
 // (towards its neighbours' mean by a quarter, a half and all the way; away from the opposite edge's line by
 // a half and all of its distance to it; away from either other corner, for a needle) and keeps the one that leaves the largest smallest angle around it,
 // if larger than now (the mover never lets a move fold a triangle). Returns the triangles left below it.
+constexpr int kStalledAngleCount = 1000;
+
 int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
   const double sin_floor = std::sin(floor_deg * std::numbers::pi / 180);
   auto min_sine = [&](const Tri& t) { return min_angle_sine(m.points[t[0]], m.points[t[1]], m.points[t[2]]); };
@@ -89,8 +91,13 @@ int improve_angles(SurfaceMover& mover, Mesh& m, double floor_deg, int rounds) {
     mover.each_triangle([&](const Tri& t) {
       if (min_sine(t) < sin_floor) bad.push_back(t);
     });
+    const int before = left;
     left = static_cast<int>(bad.size());
     if (left == 0 || round == rounds) break;
+    // Thousands below the floor that a round barely thins (a CAD part whose map squeezes whole strips between
+    // feature lines: 35,562 then 34,728 on an OpenSCAD example, a minute a round) are not the few needles
+    // these moves are for; the rounds stop there, and the report names the miss.
+    if (round > 0 && left >= kStalledAngleCount && left > 0.95 * before) break;
     for (const Tri& f : bad)
       for (int k = 0; k < 3; ++k) {
         const int v = f[k];
