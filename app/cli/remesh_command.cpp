@@ -58,15 +58,25 @@ RemeshOptions remesh_options(Args& args, bool& automatic) {
 
 // The remesh at the asked size (or the searched one), and for a fixed size that misses a target, the search
 // of the sizes above it for one that meets them all (`proposal`). Errors name the input.
+// The search is not started when one try at the next size would already take longer than the budget (a try
+// costs about the remesh's own time times the growth): a CAD part whose remesh took 447 s then spent as long
+// again on a proposal that the 60 s budget could not hold. `skipped` says why.
 Mesh remesh_and_propose(const Mesh& mesh, const std::string& in, const RemeshOptions& o, bool automatic, bool propose,
-                        const AutoBase& ab, RemeshReport& r, std::optional<RemeshReport>& proposal) {
+                        const AutoBase& ab, RemeshReport& r, std::optional<RemeshReport>& proposal,
+                        std::string& skipped) {
   try {
     command_progress().phase("remeshing");
     Mesh result = automatic ? remesh_auto(mesh, o, ab, &r, command_progress()) : remesh(mesh, o, &r, command_progress());
     if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {
       RemeshOptions from = o;
       from.base_vertices = static_cast<int>(std::lround(o.base_vertices * ab.growth));
-      if (from.base_vertices < mesh.num_vertices()) {
+      const double estimate = r.ms / 1000 * ab.growth;
+      if (from.base_vertices < mesh.num_vertices() && estimate > ab.budget_s) {
+        std::ostringstream why;
+        why << "a try at " << from.base_vertices << " base vertices would take about " << std::lround(estimate)
+            << " s, over the --budget of " << ab.budget_s << " s, so no larger size was searched";
+        skipped = why.str();
+      } else if (from.base_vertices < mesh.num_vertices()) {
         RemeshReport p;
         remesh_auto(mesh, from, ab, &p);
         proposal = p;
@@ -81,7 +91,13 @@ Mesh remesh_and_propose(const Mesh& mesh, const std::string& in, const RemeshOpt
 }
 
 // The proposal's fields in `j`, and the advice the warning gives.
-std::string proposal_advice(const std::optional<RemeshReport>& proposal, const RemeshOptions& o, nlohmann::json& j) {
+std::string proposal_advice(const std::optional<RemeshReport>& proposal, const std::string& skipped,
+                            const RemeshOptions& o, nlohmann::json& j) {
+  if (!skipped.empty()) {
+    j["proposed_base_vertices"] = nullptr;
+    j["proposal_skipped"] = skipped;
+    return "; " + skipped + " (--budget S searches)";
+  }
   if (!proposal) return "";
   const RemeshTry* met = nullptr;
   for (const RemeshTry& t : proposal->tried)
@@ -141,7 +157,8 @@ int cmd_remesh(int argc, char** argv) {
   if (normalize) normalize_to_unit_sphere(mesh);
   RemeshReport r;
   std::optional<RemeshReport> proposal;
-  const Mesh result = remesh_and_propose(mesh, in, o, automatic, propose, ab, r, proposal);
+  std::string skipped;
+  const Mesh result = remesh_and_propose(mesh, in, o, automatic, propose, ab, r, proposal, skipped);
   const bool write = r.targets_met() || !strict;
   std::vector<std::string> notes;
   if (write && !memory_output(out)) write_remesh(asset, surface, result, normalize, out, wo, &notes);
@@ -151,7 +168,7 @@ int cmd_remesh(int argc, char** argv) {
   j["input"] = in, j["output"] = out, j["written"] = write, j["analysed_levels"] = h.num_levels();
   j["auto"] = automatic;
   j["notes"] = notes;
-  const std::string advice = proposal_advice(proposal, o, j);
+  const std::string advice = proposal_advice(proposal, skipped, o, j);
   if (!r.targets_met()) {
     const std::string what = automatic ? "no base size tried within the budget meets every target; the best (" +
                                              std::to_string(r.base_vertices) + " base vertices) misses "

@@ -35,6 +35,15 @@ assert not d['targets_met'] and not d['written'] and d['missed'][0].startswith('
 assert d['proposed_base_vertices'] is None and len(d['proposal_tried']) >= 1 and d['proposal_tried'][0]['base_vertices'] == 90, d['proposal_tried']
 assert len(d['level_quality']) == 3 and abs(d['targets']['max_hd_relative'] - 1e-7) < 1e-20"
 check "no size met it within the budget, said so" grep -q "no base size up to .* met them within the budget" "$T/c_miss.err"
+# A budget shorter than one try: no search is started, and the warning and the JSON say why.
+"$HWM" remesh "$T/ss/open_tube.off" "$T/c_fast.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --budget 0.01 --json \
+  > "$T/c_fast.json" 2> "$T/c_fast.err"
+check "a budget shorter than one try still writes the best state (exit 0)" test $? -eq 0 -a -s "$T/c_fast.off"
+check "the JSON says the search was skipped and why" python3 -c "
+import json; d = json.load(open('$T/c_fast.json'))
+assert d['proposed_base_vertices'] is None and 'over the --budget of 0.01 s' in d['proposal_skipped'], d.get('proposal_skipped')
+assert 'proposal_tried' not in d"
+check "the warning says no larger size was searched" grep -q "so no larger size was searched (--budget S searches)" "$T/c_fast.err"
 "$HWM" remesh "$T/ss/open_tube.off" "$T/c_out.off" --base-vertices 60 --levels 2 --max-hd 0.00001 --allow-missed --no-propose \
   > /dev/null 2> "$T/c_allow.err"
 check "--allow-missed writes the mesh and warns" test $? -eq 0 -a -s "$T/c_out.off"
