@@ -68,8 +68,10 @@ Mesh remesh_and_propose(const Mesh& mesh, const std::string& in, const RemeshOpt
     command_progress().phase("remeshing");
     Mesh result = automatic ? remesh_auto(mesh, o, ab, &r, command_progress()) : remesh(mesh, o, &r, command_progress());
     if (!automatic && !r.targets_met() && propose && o.base_vertices < mesh.num_vertices() / 2) {
+      // From the size the decimation reached, when it stopped above the one asked (a CAD part asked for 200
+      // stops at 389; a search from 300 remeshed it again to the same result).
       RemeshOptions from = o;
-      from.base_vertices = static_cast<int>(std::lround(o.base_vertices * ab.growth));
+      from.base_vertices = static_cast<int>(std::lround(std::max(o.base_vertices, r.base_vertices) * ab.growth));
       const double estimate = r.ms / 1000 * ab.growth;
       if (from.base_vertices < mesh.num_vertices() && estimate > ab.budget_s) {
         std::ostringstream why;
