@@ -73,12 +73,14 @@ Mesh remesh_and_propose(const Mesh& mesh, const std::string& in, const RemeshOpt
       RemeshOptions from = o;
       from.base_vertices = static_cast<int>(std::lround(std::max(o.base_vertices, r.base_vertices) * ab.growth));
       const double estimate = r.ms / 1000 * ab.growth;
-      if (from.base_vertices < mesh.num_vertices() && estimate > ab.budget_s) {
+      if (from.base_vertices >= mesh.num_vertices()) {
+        // no larger size to try
+      } else if (estimate > ab.budget_s) {
         std::ostringstream why;
         why << "a try at " << from.base_vertices << " base vertices would take about " << std::lround(estimate)
             << " s, over the --budget of " << ab.budget_s << " s, so no larger size was searched";
         skipped = why.str();
-      } else if (from.base_vertices < mesh.num_vertices()) {
+      } else {
         RemeshReport p;
         remesh_auto(mesh, from, ab, &p);
         proposal = p;

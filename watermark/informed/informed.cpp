@@ -91,14 +91,13 @@ class InformedReader {
   // smoothing hypotheses, and at the J and frame length the reference told when it told them, so that its
   // hypotheses (counted in the bound) stay few. True when it verified.
   bool read_blind() {
-    Mesh own = suspect_;
     std::vector<int> opposites;
     try {
-      validate_mesh(own, "suspect", &opposites);
+      validate_mesh(suspect_, "suspect", &opposites);
     } catch (const Error&) {
       return false;  // a soup or a non-manifold suspect has no levels of its own
     }
-    Hierarchy h = analyze(std::move(own), AnalysisOptions{}, null_progress(), std::move(opposites));
+    Hierarchy h = analyze(suspect_, AnalysisOptions{}, null_progress(), std::move(opposites));
     if (h.num_levels() < 1) return false;
     WatermarkParams p = params_;
     p.robust.unsmooth = 0;
