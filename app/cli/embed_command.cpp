@@ -268,6 +268,7 @@ json embed_command_json(const EmbedOptions& e, const AnalysedInput& a, const Emb
   j["file_kept"] = a.keep_file;
   j["welded_copies"] = a.asset.welded_copies;
   j["notes"] = a.notes;
+  for (const std::string& n : embed_notes(r)) j["notes"].push_back(n);
   return j;
 }
 
@@ -322,6 +323,7 @@ std::string embed_command_text(const EmbedOptions& e, const AnalysedInput& a, co
               : std::string())
       << "\n";
   for (const std::string& n : a.notes) o << "  note: " << n << "\n";
+  for (const std::string& n : embed_notes(r)) o << "  note: " << n << "\n";
   for (const std::string& w : embed_warnings(r)) o << "  warning: " << w << "\n";
   return o.str();
 }

@@ -28,6 +28,7 @@ void Viewer::draw_results() {
                 report_->total_displacement.mean);
     if (embed_distortion_) wrappedf("against the original: %s", distortion_text(*embed_distortion_).c_str());
     static const float kAmber[4] = {1, 0.75f, 0.3f, 1};
+    for (const std::string& n : embed_notes(*report_)) wrapped("note: " + n);
     for (const std::string& w : embed_warnings(*report_)) wrapped("warning: " + w, kAmber);
   }
   // The original too once it was read: an opened file is version 0, and what it carries is the answer.

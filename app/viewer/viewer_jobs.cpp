@@ -115,6 +115,7 @@ void Viewer::embed() {
       if (map_ == "none") map_ = "total";
       log("embedded in " + std::to_string(static_cast<int>(e->ms)) + " ms; max displacement " +
           std::to_string(e->report.total_displacement.max) + "; " + distortion_text(*d));
+      for (const std::string& note : embed_notes(e->report)) log("note: " + note);
       for (const std::string& warning : embed_warnings(e->report)) log("warning: " + warning);
     };
   });

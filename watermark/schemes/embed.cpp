@@ -287,13 +287,20 @@ class Embedding {
 
 }  // namespace
 
+std::vector<std::string> embed_notes(const EmbedReport& r) {
+  std::vector<std::string> n;
+  if (r.fragile_unguaranteed > r.fragile_unmarked) {
+    const int count = r.fragile_unguaranteed - r.fragile_unmarked;
+    const long tenths = std::lround(1000.0 * count / std::max(1, r.fragile_edges));  // of a percent
+    n.push_back(std::to_string(count) + " of " + std::to_string(r.fragile_edges) + " fragile edges (" +
+                std::to_string(tenths / 10) + "." + std::to_string(tenths % 10) + "%) keep the storage tolerance short of the worst case (a long WCV on a short or thin face, whose "
+                "frame could turn more than its cell allows); none failed a storage test (docs/fragile.md)");
+  }
+  return n;
+}
+
 std::vector<std::string> embed_warnings(const EmbedReport& r) {
   std::vector<std::string> w;
-  if (r.fragile_unguaranteed > r.fragile_unmarked)
-    w.push_back(std::to_string(r.fragile_unguaranteed - r.fragile_unmarked) + " of " +
-                std::to_string(r.fragile_edges) +
-                " fragile edges cannot keep the whole tolerance in the worst case (a long WCV on a short or thin "
-                "face, whose frame could turn more than its cell allows; docs/fragile.md)");
   if (r.fragile_unmarked)
     w.push_back(std::to_string(r.fragile_unmarked) +
                 " level-1 edges have no frame at this precision (an edge of zero length or faces of zero area: "

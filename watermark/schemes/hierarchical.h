@@ -71,9 +71,12 @@ struct EmbedReport {
   std::vector<double> robust_field, hc_field, fragile_field, total_field;
 };
 
-// What an embedding could not fully deliver, one sentence each ("181 fragile edges cannot keep the whole
-// tolerance"): `hwm embed` prints them as warnings, the viewer shows them with the embedding's figures.
+// What an embedding could not fully deliver, one sentence each ("12 level-1 edges have no frame at this
+// precision"): `hwm embed` prints them as warnings, the viewer shows them with the embedding's figures.
 std::vector<std::string> embed_warnings(const EmbedReport& r);
+// What it delivered short of its guarantee, where no test has seen it matter ("182 of 12288 fragile edges
+// (1.5%) keep the storage tolerance short of the worst case"): printed as notes, shown beside the warnings.
+std::vector<std::string> embed_notes(const EmbedReport& r);
 
 // Embeds into `h` (analysed from the original mesh) in place; h.levels[0].points is the result.
 // Throws ParameterError when nothing is asked or a payload does not fit.
