@@ -89,7 +89,9 @@ if(NOT HWM_FUZZ)  # the fuzz targets never reach the registration
   add_library(hwm_registration MODULE informed/registration.cpp informed/registration_entry.cpp
     informed/surface_geometry.cpp core/mesh.cpp core/topology.cpp)
   target_include_directories(hwm_registration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(hwm_registration PRIVATE Open3D::Open3D embree)
+  # OpenMP: the RANSAC runs on one OpenMP thread (registration.cpp), for which the module sets the thread count.
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+  target_link_libraries(hwm_registration PRIVATE Open3D::Open3D embree OpenMP::OpenMP_CXX)
   set_target_properties(hwm_registration PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${HWM_MODULE_DIR}
                         CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_compile_definitions(hwm_watermark PRIVATE HWM_MODULE_DIR="${HWM_MODULE_DIR}")

@@ -26,6 +26,8 @@
 
 #include <open3d/t/geometry/RaycastingScene.h>
 
+#include <omp.h>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
@@ -42,6 +44,18 @@ namespace o3 = open3d;
 namespace reg = open3d::pipelines::registration;
 
 namespace {
+
+// Sets OpenMP's thread count to one for its lifetime and restores it after.
+class SingleOpenMpThread {
+ public:
+  SingleOpenMpThread() : threads_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~SingleOpenMpThread() { omp_set_num_threads(threads_); }
+  SingleOpenMpThread(const SingleOpenMpThread&) = delete;
+  SingleOpenMpThread& operator=(const SingleOpenMpThread&) = delete;
+
+ private:
+  int threads_;
+};
 
 Eigen::Vector3d ev(const Vec3& p) { return {p.x, p.y, p.z}; }
 
@@ -283,6 +297,11 @@ class Registrar {
     auto down = c.samples->VoxelDownSample(v_);
     down->EstimateNormals(o3::geometry::KDTreeSearchParamHybrid(2 * v_, 30));
     auto fpfh = reg::ComputeFPFHFeature(*down, o3::geometry::KDTreeSearchParamHybrid(5 * v_, 100));
+    // Open3D's RANSAC draws its samples from one seeded generator shared by its OpenMP threads, so with more
+    // than one thread the draws, and the pose found, depend on how the threads were scheduled (a test of a
+    // nearly symmetric knob landed 1.9e-4 of the diagonal off under load and 1e-5 idle). On one thread the
+    // same seed gives the same pose on every machine and at any load.
+    const SingleOpenMpThread one_thread;
     o3::utility::random::Seed(o_.seed);
     const reg::CorrespondenceCheckerBasedOnEdgeLength by_length(0.9);
     const reg::CorrespondenceCheckerBasedOnDistance by_distance(1.5 * v_);
