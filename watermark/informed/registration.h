@@ -10,7 +10,8 @@
 // with the scale, then point to plane with a Tukey kernel, and the one that puts most of the suspect on the
 // reference surface wins. The reference's rotational symmetries are then found, the winner's turns about each
 // symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide.
-// Open3D's random stream is seeded, so a run repeats itself on the same build. Resampled hits are lifted onto
+// Open3D's random stream is seeded and its RANSAC runs on one OpenMP thread (its threads share the stream),
+// so a run repeats itself at any load and on any machine. Resampled hits are lifted onto
 // the suspect's Phong tessellation (resample_at_reference). The same module gives the attacks Open3D's vertex
 // clustering and quadric decimation (another tool's operators).
 #pragma once
