@@ -1,6 +1,7 @@
 #include "core/digits.h"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 
 namespace hwm {
@@ -16,6 +17,12 @@ double round_to_digits(double x, int digits) {
 
 Vec3 round_to_digits(const Vec3& v, int digits) {
   return {round_to_digits(v.x, digits), round_to_digits(v.y, digits), round_to_digits(v.z, digits)};
+}
+
+std::string percent_text(double fraction, int significant) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.*g%%", significant, 100 * fraction);
+  return b;
 }
 
 }  // namespace hwm

@@ -1,7 +1,7 @@
 #include "informed/informed.h"
 
-#include <cstdio>
 
+#include "core/digits.h"
 #include "core/stopwatch.h"
 
 #include "core/error.h"
@@ -9,11 +9,7 @@
 namespace hwm {
 
 namespace {
-std::string percent(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2g%%", 100 * x);
-  return b;
-}
+std::string percent(double x) { return percent_text(x, 2); }
 }  // namespace
 
 std::string mismatch_message(const Registration& r, const InformedOptions& o) {

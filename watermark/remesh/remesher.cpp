@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "attacks/subdivision.h"
+#include "core/digits.h"
 #include "core/error.h"
 #include "core/stopwatch.h"
 #include "core/topology.h"
@@ -38,11 +39,7 @@ std::pair<double, double> triangle_quality(const Vec3& a, const Vec3& b, const V
   return {m0, aspect};
 }
 
-std::string percent(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g%%", x * 100);
-  return b;
-}
+std::string percent(double x) { return percent_text(x, 3); }
 
 }  // namespace
 

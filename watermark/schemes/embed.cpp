@@ -291,9 +291,9 @@ std::vector<std::string> embed_notes(const EmbedReport& r) {
   std::vector<std::string> n;
   if (r.fragile_unguaranteed > r.fragile_unmarked) {
     const int count = r.fragile_unguaranteed - r.fragile_unmarked;
-    const long tenths = std::lround(1000.0 * count / std::max(1, r.fragile_edges));  // of a percent
     n.push_back(std::to_string(count) + " of " + std::to_string(r.fragile_edges) + " fragile edges (" +
-                std::to_string(tenths / 10) + "." + std::to_string(tenths % 10) + "%) keep the storage tolerance short of the worst case (a long WCV on a short or thin face, whose "
+                percent_text(static_cast<double>(count) / std::max(1, r.fragile_edges), 2) +
+                ") keep the storage tolerance short of the worst case (a long WCV on a short or thin face, whose "
                 "frame could turn more than its cell allows); none failed a storage test (docs/fragile.md)");
   }
   return n;
