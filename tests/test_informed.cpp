@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "attacks/attacks.h"
 #include "core/mesh_stats.h"
@@ -519,6 +520,70 @@ TEST(Informed, ANearlySymmetricKnobReadsInEveryPose) {
     EXPECT_LE(robust_false_positive_bound(x.robust->hypotheses), kInformedFalsePositiveBudget);
   }
   EXPECT_GE(symmetric, 2);
+}
+
+// A vase: a surface of revolution with no flute or mark of its own (a continuous symmetry), semiregular by
+// construction like the knob. `bulge` shapes the profile.
+Mesh vase(double bulge) {
+  Mesh m = knob();
+  for (Vec3& p : m.points) {
+    const double rxy = std::hypot(p.x, p.y);
+    if (rxy < 1e-12) continue;
+    const double r = 0.3 + bulge * std::sin(2.4 * p.z + 0.4) + 0.06 * std::cos(5.0 * p.z);
+    p.x *= r / rxy, p.y *= r / rxy;
+  }
+  return m;
+}
+
+// Against the original, the geometry of a surface of revolution cannot tell the angle about its axis: the
+// registration finds the continuous symmetry and fits its axis, the turns are screened by the mark, and the
+// payload reads after a crop and a decimation (each turned by an angle the registration cannot see); the
+// unmarked vase and a wrong key never read intact, the screened turns counted nowhere but every full reading
+// counted in the bound.
+TEST(Informed, ASurfaceOfRevolutionReadsAgainstTheOriginalByTheMark) {
+  Marked m;
+  m.original = vase(0.18);
+  normalize_to_unit_sphere(m.original);
+  m.h_original = analyze(m.original, analysis_options(m.params));
+  Hierarchy h = m.h_original;
+  EmbedRequest req;
+  req.robust = kPayload;
+  embed_watermarks(h, req, m.keys, m.params);
+  m.watermarked = m.original;
+  m.watermarked.points = h.levels[0].points;
+  auto turned = [](Mesh x, double deg) {
+    const double a = deg * M_PI / 180;
+    for (Vec3& p : x.points) p = Vec3{std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z};
+    return x;
+  };
+  AttackOptions crop, decimate;
+  crop.crop = 0.3;
+  decimate.simplify = 0.3;
+  int read_by_turn = 0;
+  for (const auto& [name, attack, deg] : {std::tuple{"crop to 70%", crop, 100.0}, std::tuple{"decimation to 30%", decimate, 217.0}}) {
+    const Mesh suspect = received(turned(m.watermarked, deg), attack, 11);
+    const InformedExtraction x = extract_informed(suspect, m.original, m.h_original, m.keys, m.params, 64, kPayload);
+    expect_intact(x, name);
+    ASSERT_FALSE(x.registration.symmetries.empty()) << name;
+    const Symmetry& sym = x.registration.symmetries.front();
+    EXPECT_TRUE(sym.continuous) << name;
+    EXPECT_GT(std::abs(sym.axis.z), 0.999) << name;
+    EXPECT_LT(std::hypot(sym.center.x, sym.center.y), 1e-3) << name;
+    read_by_turn += x.turn_deg != 0;
+    EXPECT_LE(robust_false_positive_bound(x.robust->hypotheses), kInformedFalsePositiveBudget) << name;
+  }
+  EXPECT_GE(read_by_turn, 1);
+  // The unmarked vase, cropped, against the original; a marked crop with a wrong key.
+  const Mesh plain = received(turned(m.original, 40), crop, 12);
+  const Mesh marked = received(m.watermarked, crop, 13);
+  for (const auto& [name, suspect, keys] : {std::tuple{"unmarked", &plain, m.keys}, std::tuple{"wrong key", &marked, Keys::from_passphrase("not the key")}}) {
+    const InformedExtraction x = extract_informed(*suspect, m.original, m.h_original, keys, m.params, 64);
+    ASSERT_TRUE(x.matched) << name;
+    ASSERT_TRUE(x.robust) << name;
+    EXPECT_FALSE(x.robust->intact) << name;
+    EXPECT_GT(x.turns_screened, 0) << name;
+    EXPECT_LE(robust_false_positive_bound(x.robust->hypotheses), kInformedFalsePositiveBudget) << name;
+  }
 }
 
 }  // namespace

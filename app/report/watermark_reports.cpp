@@ -181,9 +181,16 @@ json informed_json(const InformedExtraction& x, int robust_bits) {
     // Symmetric shapes: the reference's symmetries found, the poses nearly as good as the winner,
     // which of them was read (0: the winner) and how many were.
     json sym = json::array();
-    for (const Symmetry& s : r.symmetries)
-      sym.push_back({{"axis", {s.axis.x, s.axis.y, s.axis.z}}, {"angle_deg", s.angle_deg}, {"rms_residual", s.rms_residual}});
+    for (const Symmetry& s : r.symmetries) {
+      json e = {{"axis", {s.axis.x, s.axis.y, s.axis.z}}, {"angle_deg", s.angle_deg}, {"rms_residual", s.rms_residual},
+                {"continuous", s.continuous}};
+      if (s.continuous) e["center"] = {s.center.x, s.center.y, s.center.z};
+      sym.push_back(e);
+    }
     g["symmetries"] = sym;
+    // A continuous symmetry: the turns about its axis screened by the mark, and the one that read (0: none).
+    g["turns_screened"] = x.turns_screened;
+    g["turn_deg"] = x.turn_deg;
     g["alternatives"] = r.alternatives.size();
     g["poses_refined"] = r.poses_refined;
     g["pose"] = x.pose;

@@ -1,5 +1,8 @@
 #include "informed/informed.h"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 
 #include "core/digits.h"
 #include "core/stopwatch.h"
@@ -139,6 +142,80 @@ class InformedReader {
     x_.robust->hypotheses = hypotheses;
   }
 
+  // A surface of revolution (a continuous symmetry found on the reference): the geometry cannot tell the angle
+  // about its axis, so the winner's turns are screened by the mark (screen_scores: per frame length, at the
+  // deepest level) on a grid of twice InformedOptions::turn_step_deg, the best `turns_read` refined one step
+  // either way, and the best (turn, length) pairs read in full at that length, each at least two steps from a
+  // turn already read at it, while the bound allows one more reading. Against a watermarked reference each
+  // turn read is refined first (its mark lets the fine stage lock on).
+  void read_turns() {
+    if (!x_.robust || x_.robust->intact || x_.poses_read == 0) return;
+    const Symmetry* axis = nullptr;
+    for (const Symmetry& s : x_.registration.symmetries)
+      if (s.continuous) axis = &s;
+    const double step = options_.turn_step_deg;
+    if (!axis || !(step > 0) || options_.turns_read < 1) return;
+    const int n = std::max(2, static_cast<int>(std::lround(180.0 / step)));
+    const double coarse = 360.0 / n;
+    struct Turn {
+      double score, deg;
+      int length;
+    };
+    std::vector<Turn> scored;
+    auto screen = [&](double deg) {
+      progress_.check();
+      Clock::time_point t0 = Clock::now();
+      const Resampling rs = resample(turned(poses_[0], *axis, deg));
+      x_.resampling_ms += ms_since(t0);
+      for (const auto& [score, length] : screen_scores(rs)) scored.push_back({score, deg, length});
+      ++x_.turns_screened;
+    };
+    auto by_score = [](const Turn& a, const Turn& b) { return a.score > b.score; };
+    for (int k = 1; k < n; ++k) screen(coarse * k);
+    std::stable_sort(scored.begin(), scored.end(), by_score);
+    std::vector<double> peaks;
+    for (const Turn& t : scored) {
+      if (static_cast<int>(peaks.size()) == options_.turns_read) break;
+      if (std::find(peaks.begin(), peaks.end(), t.deg) == peaks.end()) peaks.push_back(t.deg);
+    }
+    for (double deg : peaks)
+      for (double d : {deg - coarse / 2, deg + coarse / 2}) screen(d);
+    std::stable_sort(scored.begin(), scored.end(), by_score);
+    int hypotheses = x_.robust->hypotheses;
+    std::vector<Turn> read;
+    int per_reading = 1;
+    for (const Turn& t : scored) {
+      if (static_cast<int>(read.size()) == options_.turns_read) break;
+      bool near = false;
+      for (const Turn& r : read) near = near || (r.length == t.length && std::abs(std::remainder(t.deg - r.deg, 360.0)) < 1.5 * coarse);
+      if (near) continue;
+      if (robust_false_positive_bound(hypotheses + per_reading) > kInformedFalsePositiveBudget) break;
+      read.push_back(t);
+      poses_.push_back(turned(poses_[0], *axis, t.deg));
+      if (x_.reference_read || reference_marked_.value_or(false)) {
+        RegistrationOptions fine = options_.registration;
+        fine.start = poses_.back().transform;
+        Clock::time_point t0 = Clock::now();
+        const Registration r = register_to_reference(suspect_, reference_, fine, progress_);
+        x_.registration_ms += ms_since(t0);
+        if (r.rms_residual < poses_.back().rms_residual) poses_.back() = {r.transform, r.rms_residual, r.overlap};
+      }
+      Clock::time_point t0 = Clock::now();
+      Resampling rs = resample(poses_.back());
+      x_.resampling_ms += ms_since(t0);
+      PoseReading r = robust_bits_ > 0 ? read_pose(rs) : read_at_length(rs, t.length);
+      hypotheses += r.hypotheses;
+      per_reading = std::max(per_reading, r.hypotheses);
+      ++x_.poses_read;
+      if (r.robust->intact) {
+        take(poses_.size() - 1, std::move(r), std::move(rs));
+        x_.turn_deg = t.deg;
+        break;
+      }
+    }
+    x_.robust->hypotheses = hypotheses;
+  }
+
   void set_error(const std::string& e) { x_.robust_error = e; }
 
   InformedExtraction finish() {
@@ -159,6 +236,65 @@ class InformedReader {
     const double ms = ms_since(t_);
     t_ = Clock::now();
     return ms;
+  }
+
+  // `pose` followed by a turn of `deg` degrees about the axis of `axis` (in the reference's frame).
+  static Pose turned(const Pose& pose, const Symmetry& axis, double deg) {
+    const double a = deg * M_PI / 180, c = std::cos(a), s = std::sin(a), t = 1 - c;
+    const Vec3 u = axis.axis / norm(axis.axis);
+    const std::array<double, 9> R{t * u.x * u.x + c,       t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y,
+                                  t * u.x * u.y + s * u.z, t * u.y * u.y + c,       t * u.y * u.z - s * u.x,
+                                  t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, t * u.z * u.z + c};
+    auto rotate = [&](const Vec3& p) {
+      return Vec3{R[0] * p.x + R[1] * p.y + R[2] * p.z, R[3] * p.x + R[4] * p.y + R[5] * p.z,
+                  R[6] * p.x + R[7] * p.y + R[8] * p.z};
+    };
+    Pose out = pose;
+    const std::array<double, 9>& q = pose.transform.rotation;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) out.transform.rotation[3 * i + j] = R[3 * i] * q[j] + R[3 * i + 1] * q[3 + j] + R[3 * i + 2] * q[6 + j];
+    out.transform.translation = rotate(pose.transform.translation - axis.center) + axis.center;
+    return out;
+  }
+
+  // The screen of one turn, per frame length (the one the reference told, or each; robust_bits when read
+  // unframed): the first fit variant at the deepest level, and screen_of its reading. No check.
+  std::vector<std::pair<double, int>> screen_scores(const Resampling& rs) const {
+    const FitVariant& variant = informed_fit_variants().front();
+    if (robust_bits_ > 0) {
+      const InformedReading reading = fit_informed_reading(reference_h_, rs.points, rs.erased, unframed_, variant);
+      return {{screen_of(extract_robust_informed(reference_h_, reading, robust_bits_, keys_, unframed_, std::nullopt)), robust_bits_}};
+    }
+    std::vector<int> lengths = robust_frame_lengths(at_, framed_, expected_);
+    if (known_length_) lengths = {*known_length_};
+    const InformedReading reading = fit_informed_reading(at_, rs.points, rs.erased, framed_, variant);
+    std::vector<std::pair<double, int>> out;
+    for (int f : lengths) out.emplace_back(screen_of(extract_robust_informed(at_, reading, f, keys_, framed_)), f);
+    return out;
+  }
+
+  // A framed reading at the deepest level and one frame length, in every fit variant until one verifies.
+  PoseReading read_at_length(const Resampling& rs, int length) const {
+    PoseReading out;
+    out.levels = at_.num_levels();
+    for (const FitVariant& variant : informed_fit_variants()) {
+      progress_.check();
+      const InformedReading reading = fit_informed_reading(at_, rs.points, rs.erased, framed_, variant);
+      RobustExtraction r = finish_framed_reading({extract_robust_informed(at_, reading, length, keys_, framed_)}, {length}, expected_);
+      out.hypotheses += r.hypotheses;
+      if (!out.robust || r.intact) out.robust = std::move(r);
+      if (out.robust->intact) break;
+    }
+    return out;
+  }
+
+  // How far the copies' agreement lies above chance, in standard deviations of the agreement of as many pairs
+  // of random symbols (so that frame lengths with few pairs, whose agreement is noisy, do not win the maximum;
+  // the Viterbi decoder's agreement with its own re-encoding is about 0.9 at every turn of a half-cropped
+  // vase); with one copy, the soft agreement.
+  static double screen_of(const RobustExtraction& r) {
+    if (r.copy_pairs == 0) return r.score;
+    return (r.copy_agreement - 0.5) * 2 * std::sqrt(static_cast<double>(r.copy_pairs));
   }
 
   Resampling resample(const Pose& pose) const {
@@ -289,7 +425,10 @@ InformedExtraction extract_informed(const Mesh& suspect, const Mesh& reference, 
   if (!reader.register_suspect()) return reader.finish_unmatched();
   try {
     reader.learn_from_reference();
-    if (!reader.read_blind()) reader.read_poses();
+    if (!reader.read_blind()) {
+      reader.read_poses();
+      reader.read_turns();
+    }
   } catch (const ParameterError& e) {
     reader.set_error(e.what());
   } catch (const NotSemiregularError& e) {

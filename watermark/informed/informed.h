@@ -3,8 +3,10 @@
 // level), so a suspect of any connectivity, pose and scale, possibly decimated, remeshed, subdivided, cropped
 // or non-manifold, is aligned to it (informed/registration.h), its surface is resampled at the reference's
 // vertices, and the robust detector reads the mark on the reference's connectivity with the embedding's own
-// synchronisation, vertices without suspect surface being erasures. A suspect that does not lie on the
-// reference's surface after alignment is refused with a message and no payload.
+// synchronisation, vertices without suspect surface being erasures. A symmetric shape's poses are read in turn;
+// a surface of revolution's angle about its axis is searched by the mark (InformedOptions::turn_step_deg). A
+// suspect that does not lie on the reference's surface after alignment is refused with a message and no
+// payload.
 #pragma once
 
 #include <optional>
@@ -27,6 +29,13 @@ struct InformedOptions {
   double min_overlap = 0.5;
   // Resampling bound along the normals, fraction of the diagonal (registration.h: resample_at_reference).
   double bound = 0.01;
+  // A continuous symmetry (registration.h: a surface of revolution), when no pose verified: the winner turned
+  // about the fitted axis in steps of `turn_step_deg` is screened by the mark's soft score (one reading at the
+  // deepest level with the first fit variant: the agreement of the soft values with their re-encoded codeword;
+  // no check is evaluated, so a screen claims nothing), and the `turns_read` best turns are read in full, every
+  // hypothesis of those counted in the bound.
+  double turn_step_deg = 2;
+  int turns_read = 6;
 };
 
 struct InformedExtraction {
@@ -48,6 +57,9 @@ struct InformedExtraction {
   // Which of the registration's poses gave `robust` (0: its winner; k: alternatives[k - 1]) and how many were
   // read (a symmetric shape's images are read until one verifies).
   int pose = 0, poses_read = 0, poses_skipped = 0;
+  // A continuous symmetry: the turns screened, and the turn about its axis (degrees) that gave `robust` (0: none).
+  int turns_screened = 0;
+  double turn_deg = 0;
   double registration_ms = 0, resampling_ms = 0, detection_ms = 0;
 };
 

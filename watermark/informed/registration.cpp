@@ -30,6 +30,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -141,13 +142,62 @@ struct Quiet {  // Open3D prints progress and warnings on stdout by default; the
   Quiet() { o3::utility::SetVerbosityLevel(o3::utility::VerbosityLevel::Error); }
 };
 
+// The RMS distance (fraction of the diagonal) of `probe` (points relative to `c`) turned about `axis` through `c`
+// by 360 k / steps degrees, k = 1 .. steps - 1, to the reference surface: every turn's probes in one query (one
+// call per turn cost 0.3 s on a 42k-vertex knob). Entry 0 is the unturned probes' own distance.
+std::vector<double> turn_residuals(const std::vector<Eigen::Vector3d>& probe, Scene& scene, const Eigen::Vector3d& c,
+                                   const Eigen::Vector3d& axis, int steps, double diag) {
+  std::vector<Vec3> q;
+  q.reserve(static_cast<size_t>(steps) * probe.size());
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(2 * M_PI * k / steps, axis).toRotationMatrix();
+    for (const Eigen::Vector3d& p : probe) {
+      const Eigen::Vector3d r = c + R * p;
+      q.push_back(Vec3{r.x(), r.y(), r.z()});
+    }
+  }
+  const std::vector<double> d = scene.distances(q);
+  std::vector<double> rms(steps, 0.0);
+  for (int k = 0; k < steps; ++k) {
+    double sum2 = 0;
+    for (size_t i = 0; i < probe.size(); ++i) sum2 += d[k * probe.size() + i] * d[k * probe.size() + i];
+    rms[k] = std::sqrt(sum2 / probe.size()) / diag;
+  }
+  return rms;
+}
+
+// The exact axis of a surface of revolution near (`axis` through `c`): the reference's samples turned by 90
+// degrees about it are registered back onto themselves (point to plane), which can only slide them about the
+// true axis; that rotation's axis, and the point of it nearest `c`.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> fit_axis(const o3::geometry::PointCloud& fine, const Eigen::Vector3d& c,
+                                                      const Eigen::Vector3d& axis, double distance) {
+  const Eigen::Matrix3d R0 = Eigen::AngleAxisd(M_PI / 2, axis).toRotationMatrix();
+  Eigen::Matrix4d start = Eigen::Matrix4d::Identity();
+  start.block<3, 3>(0, 0) = R0;
+  start.block<3, 1>(0, 3) = c - R0 * c;
+  const Eigen::Matrix4d t = reg::RegistrationICP(fine, fine, distance, start, reg::TransformationEstimationPointToPlane(),
+                                                 reg::ICPConvergenceCriteria(1e-9, 1e-9, 50))
+                                .transformation_;
+  const Eigen::Matrix3d R = t.block<3, 3>(0, 0);
+  Eigen::Vector3d a = Eigen::AngleAxisd(R).axis();
+  if (a.dot(axis) < 0) a = -a;
+  // Points x on the axis satisfy (I - R) x = t; the least change from c (I - R has rank 2).
+  const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() - R;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  svd.setThreshold(1e-6);
+  const Eigen::Vector3d center = c + svd.solve(Eigen::Vector3d(t.block<3, 1>(0, 3)) - A * c);
+  return {center, a.normalized()};
+}
+
 // Rotations about the principal axes of the reference's samples through `centroid`, in steps of 360 /
 // symmetry_scan_steps degrees, under which at most 200 of the samples land within symmetry_residual (RMS) of the
 // reference's own surface (or within `threshold`, when the winner itself lies further off): the local minima of
-// that residual along each axis. More than max_alternatives are
-// thinned evenly (a surface of revolution matches at every step).
-std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, Scene& scene, const Vec3& centroid,
-                                      double diag, const RegistrationOptions& o, double threshold) {
+// that residual along each axis. An axis about which every turn stays within the threshold is fitted
+// (fit_axis, on `fine`) and, when every turn about the fitted axis stays within continuous_residual, kept as
+// one continuous symmetry instead. More than max_alternatives discrete ones are thinned evenly.
+std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, const o3::geometry::PointCloud& fine,
+                                      Scene& scene, const Vec3& centroid, double diag, const RegistrationOptions& o,
+                                      double threshold) {
   const size_t n = samples.points_.size();
   if (n < 3 || o.symmetry_scan_steps < 4) return {};
   const Eigen::Vector3d c = ev(centroid);
@@ -157,38 +207,39 @@ std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, S
   const size_t stride = std::max<size_t>(1, n / 200);
   std::vector<Eigen::Vector3d> probe;
   for (size_t i = 0; i < n; i += stride) probe.push_back(samples.points_[i] - c);
-  // Every rotation's probes in one query (one call per rotation cost 0.3 s on a 42k-vertex knob).
   const int steps = o.symmetry_scan_steps;
-  std::vector<Eigen::Vector3d> axes;
-  std::vector<Vec3> q;
-  q.reserve(3 * (steps - 1) * probe.size());
+  std::vector<Symmetry> found, continuous;
   for (int axis = 0; axis < 3; ++axis) {
-    axes.push_back(pca.eigenvectors().col(axis).normalized());
-    for (int k = 1; k < steps; ++k) {
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(2 * M_PI * k / steps, axes.back()).toRotationMatrix();
-      for (const Eigen::Vector3d& p : probe) {
-        const Eigen::Vector3d r = c + R * p;
-        q.push_back(Vec3{r.x(), r.y(), r.z()});
+    const Eigen::Vector3d a = pca.eigenvectors().col(axis).normalized();
+    const std::vector<double> rms = turn_residuals(probe, scene, c, a, steps, diag);
+    if (*std::max_element(rms.begin() + 1, rms.end()) < threshold && continuous.empty()) {
+      const auto [center, fitted] = fit_axis(fine, c, a, 0.05 * diag);
+      std::vector<Eigen::Vector3d> about;
+      for (const Eigen::Vector3d& p : probe) about.push_back(p + c - center);
+      const std::vector<double> turned = turn_residuals(about, scene, center, fitted, steps, diag);
+      const double worst = *std::max_element(turned.begin() + 1, turned.end());
+      if (worst <= o.continuous_residual) {
+        Symmetry s;
+        s.axis = Vec3{fitted.x(), fitted.y(), fitted.z()};
+        s.rms_residual = worst;
+        s.continuous = true;
+        s.center = Vec3{center.x(), center.y(), center.z()};
+        continuous.push_back(s);
+        continue;
       }
-    }
-  }
-  const std::vector<double> d = scene.distances(q);
-  std::vector<Symmetry> found;
-  for (int axis = 0; axis < 3; ++axis) {
-    const Eigen::Vector3d& a = axes[axis];
-    std::vector<double> rms(steps, 0.0);
-    for (int k = 1; k < steps; ++k) {
-      const size_t first = (static_cast<size_t>(axis) * (steps - 1) + (k - 1)) * probe.size();
-      double sum2 = 0;
-      for (size_t i = 0; i < probe.size(); ++i) sum2 += d[first + i] * d[first + i];
-      rms[k] = std::sqrt(sum2 / probe.size()) / diag;
     }
     // A minimum next to the identity (one step either way) is the identity's own basin, not a symmetry.
     for (int k = 2; k < steps - 1; ++k) {
       const int prev = k - 1, next = k + 1;
       const bool minimum = rms[k] <= rms[prev] && rms[k] <= rms[next];
-      if (minimum && rms[k] < threshold)
-        found.push_back({Vec3{a.x(), a.y(), a.z()}, 360.0 * k / steps, rms[k]});
+      if (minimum && rms[k] < threshold) {
+        Symmetry s;
+        s.axis = Vec3{a.x(), a.y(), a.z()};
+        s.angle_deg = 360.0 * k / steps;
+        s.rms_residual = rms[k];
+        s.center = centroid;
+        found.push_back(s);
+      }
     }
   }
   if (static_cast<int>(found.size()) > o.max_alternatives && o.max_alternatives > 0) {
@@ -197,6 +248,7 @@ std::vector<Symmetry> find_symmetries(const o3::geometry::PointCloud& samples, S
     for (int i = 0; i < o.max_alternatives; ++i) thinned.push_back(found[static_cast<size_t>(i * step)]);
     found = std::move(thinned);
   }
+  found.insert(found.begin(), continuous.begin(), continuous.end());
   return found;
 }
 
@@ -217,8 +269,9 @@ class Registrar {
     out_.diagonal = diag_;
   }
 
-  // Normals of the reference's samples from the mesh (vertex normals, face normals), averaged by the voxel grid.
-  void prepare_reference() {
+  // Normals of the reference's samples from the mesh (vertex normals, face normals), averaged by the voxel grid;
+  // the FPFH features only for the global stage.
+  void prepare_reference(bool features = true) {
     auto ref_samples = surface_samples(reference_, [](const Vec3& p) { return p; });
     const std::vector<Vec3> ref_vn = vertex_normals(reference_.points, reference_.faces);
     for (const Vec3& n : ref_vn) ref_samples->normals_.push_back(ev(n));
@@ -229,7 +282,7 @@ class Registrar {
     }
     ref_down_ = ref_samples->VoxelDownSample(v_);
     ref_down_->NormalizeNormals();
-    ref_fpfh_ = reg::ComputeFPFHFeature(*ref_down_, o3::geometry::KDTreeSearchParamHybrid(5 * v_, 100));
+    if (features) ref_fpfh_ = reg::ComputeFPFHFeature(*ref_down_, o3::geometry::KDTreeSearchParamHybrid(5 * v_, 100));
     ref_fine_ = ref_samples->VoxelDownSample(v_ / 4);
     ref_fine_->NormalizeNormals();
     progress_.update(0.1);
@@ -253,6 +306,21 @@ class Registrar {
       progress_.check();
       if (refine(c) || ++refined_count == 2) break;
     }
+  }
+
+  // The fine stage alone, from a given pose (RegistrationOptions::start).
+  Registration refine_from(const Similarity3& start) {
+    Eigen::Matrix4d n = Eigen::Matrix4d::Identity();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) n(i, j) = start.scale * start.rotation[3 * i + j];
+    n.block<3, 1>(0, 3) = ev(start.translation);
+    const auto samples = surface_samples(suspect_, [&](const Vec3& p) { return start.apply(p); });
+    icp(samples->VoxelDownSample(v_ / 4), Eigen::Matrix4d::Identity(), n, 1.0);
+    const Refined& w = refined_[best_];
+    out_.transform = w.pose.transform;
+    out_.overlap = w.pose.overlap;
+    out_.rms_residual = w.pose.rms_residual;
+    return out_;
   }
 
   // The shape's symmetries: the winning pose composed with each is refined too; the poses nearly as good as
@@ -321,15 +389,18 @@ class Registrar {
 
   // Fine stage: point to point with the scale on denser samples, then point to plane with a robust kernel;
   // the pose is judged by the aligned suspect's vertices against the reference surface. Returns its overlap.
+  // `plane_only`: the last stage alone (rigid: the scale stays the start's).
   double icp(const std::shared_ptr<o3::geometry::PointCloud>& fine, Eigen::Matrix4d t, const Eigen::Matrix4d& normalise,
-             double correction) {
+             double correction, bool plane_only = false) {
     const double v = v_;
-    t = reg::RegistrationICP(*fine, *ref_fine_, 2 * v, t, reg::TransformationEstimationPointToPoint(true),
-                             reg::ICPConvergenceCriteria(1e-6, 1e-6, 30))
-            .transformation_;
-    t = reg::RegistrationICP(*fine, *ref_fine_, v / 2, t, reg::TransformationEstimationPointToPoint(true),
-                             reg::ICPConvergenceCriteria(1e-7, 1e-7, 30))
-            .transformation_;
+    if (!plane_only) {
+      t = reg::RegistrationICP(*fine, *ref_fine_, 2 * v, t, reg::TransformationEstimationPointToPoint(true),
+                               reg::ICPConvergenceCriteria(1e-6, 1e-6, 30))
+              .transformation_;
+      t = reg::RegistrationICP(*fine, *ref_fine_, v / 2, t, reg::TransformationEstimationPointToPoint(true),
+                               reg::ICPConvergenceCriteria(1e-7, 1e-7, 30))
+              .transformation_;
+    }
     t = reg::RegistrationICP(*fine, *ref_fine_, v / 2, t,
                              reg::TransformationEstimationPointToPlane(std::make_shared<reg::TukeyLoss>(v / 4)),
                              reg::ICPConvergenceCriteria(1e-8, 1e-8, 30))
@@ -375,6 +446,50 @@ class Registrar {
     return std::make_pair(std::sqrt(sum2 / std::max<size_t>(1, moved.size())) / diag_, t);
   }
 
+  // A surface of revolution: the suspect's own axis (fit_axis on its samples in the winner's pose) is put on the
+  // reference's and the fine stage run again from there; the better pose wins. A cropped vase's fine stage
+  // can settle tilted or slid along the axis, 1e-3 of the diagonal off where the mark is 4e-4.
+  void refine_on_axis(const Symmetry& sym) {
+    const Refined winner = refined_[best_];
+    auto aligned = std::make_shared<o3::geometry::PointCloud>(*winner.fine);
+    aligned->Transform(winner.t);
+    aligned->EstimateNormals(o3::geometry::KDTreeSearchParamHybrid(v_ / 2, 30));
+    const Eigen::Vector3d c_ref = ev(sym.center), a_ref = ev(sym.axis);
+    const auto [c_s, a_s] = fit_axis(*aligned, c_ref, a_ref, 0.05 * diag_);
+    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(a_s, a_ref).toRotationMatrix();
+    const Eigen::Vector3d foot = c_ref + a_ref * a_ref.dot(c_s - c_ref);
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    M.block<3, 3>(0, 0) = R;
+    M.block<3, 1>(0, 3) = foot - R * c_s;
+    try {
+      icp(winner.fine, M * winner.t, winner.normalise, winner.correction);
+      // The scale of a profile that the crop shortened is weakly held (a vase cropped to 70% settled 0.56% small
+      // and slid along its axis): the best pose scaled about its samples' centroid by a few tenths of a percent
+      // either way, each refined rigidly, until no step lowers the residual.
+      for (double step : {0.004, 0.0015}) {
+        for (bool improved = true; improved;) {
+          improved = false;
+          const Refined base = refined_[best_];
+          for (double f : {1 - step, 1 + step}) {
+            auto moved = std::make_shared<o3::geometry::PointCloud>(*base.fine);
+            moved->Transform(base.t);
+            const Eigen::Vector3d c = moved->GetCenter();
+            Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+            S.block<3, 3>(0, 0) *= f;
+            S.block<3, 1>(0, 3) = c - f * c;
+            const int before = best_;
+            icp(base.fine, S * base.t, base.normalise, base.correction, true);
+            if (best_ != before) {
+              improved = true;
+              break;
+            }
+          }
+        }
+      }
+    } catch (const std::exception&) {
+    }
+  }
+
   // Every turn about each symmetry axis found, not only the symmetries: where the shape is nearly a surface of
   // revolution (a bolt: a shank and a small hexagonal head), the global stage can land turned by an angle that
   // is no symmetry (30 degrees), and only a turn that is not one of them undoes it.
@@ -382,6 +497,7 @@ class Registrar {
     std::vector<std::pair<Vec3, double>> turns;
     std::vector<Vec3> axes;
     for (const Symmetry& sym : out_.symmetries) {
+      if (sym.continuous) continue;  // every turn is as good: the mark decides (informed.cpp)
       bool known = false;
       for (const Vec3& a : axes) known = known || std::abs(dot(a, sym.axis)) > 0.99;
       if (known) continue;
@@ -400,7 +516,8 @@ class Registrar {
     if (!o_.symmetry || !matches) return;
     // A winner this far off the surface may be a symmetric image that far from the truth.
     const double threshold = std::max(o_.symmetry_residual, 2 * refined_[best_].pose.rms_residual);
-    out_.symmetries = find_symmetries(*ref_down_, ref_scene_, mr_.centroid, diag_, o_, threshold);
+    out_.symmetries = find_symmetries(*ref_down_, *ref_fine_, ref_scene_, mr_.centroid, diag_, o_, threshold);
+    if (!out_.symmetries.empty() && out_.symmetries.front().continuous) refine_on_axis(out_.symmetries.front());
     const Refined winner = refined_[best_];
     const auto coarse = winner.fine->VoxelDownSample(v_);
     std::vector<std::pair<double, Eigen::Matrix4d>> images;
@@ -487,6 +604,10 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
                                           Progress& progress) {
   static const Quiet quiet;
   Registrar r(suspect, reference, o, progress);
+  if (o.start) {
+    r.prepare_reference(false);
+    return r.refine_from(*o.start);
+  }
   r.prepare_reference();
   r.align();
   return r.finish();

@@ -9,7 +9,9 @@
 // suspect's radius smaller than the shape's); the promising candidates are refined by ICP, point to point
 // with the scale, then point to plane with a Tukey kernel, and the one that puts most of the suspect on the
 // reference surface wins. The reference's rotational symmetries are then found, the winner's turns about each
-// symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide.
+// symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide. A surface
+// of revolution (a continuous symmetry) has its axis fitted instead, the suspect's own axis put on it and the
+// pose's scale searched along it; its angle is left to the mark (informed.h: the turns screened).
 // Open3D's random stream is seeded and its RANSAC runs on one OpenMP thread (its threads share the stream),
 // so a run repeats itself at any load and on any machine. Resampled hits are lifted onto
 // the suspect's Phong tessellation (resample_at_reference). The same module gives the attacks Open3D's vertex
@@ -18,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,7 +50,11 @@ struct RegistrationOptions {
   // `pose_tolerance`) of the best screened residual are refined in full (at most `max_refined_images`), and every refined pose whose RMS residual is within
   // max(best, `pose_tolerance`) of the best one's is kept as an alternative for the mark to decide
   // (Registration::alternatives).
+  // A principal axis about which every scanned turn stays within the symmetry residual is fitted and kept as
+  // a continuous symmetry when, about the fitted axis, every turn stays within `continuous_residual` (RMS,
+  // fraction of the diagonal) of the reference's own surface; its discrete turns are then not screened.
   bool symmetry = true;
+  double continuous_residual = 1e-3;
   int symmetry_steps = 72;       // the turns screened about a symmetry axis found
   int symmetry_scan_steps = 24;  // the rotations tried to find the symmetries (15 degrees)
   double symmetry_residual = 0.005;
@@ -70,13 +77,23 @@ struct RegistrationOptions {
   double inlier_distance = 0.005;
   int ransac_iterations = 30000;
   int seed = 1;
+  // Refine this pose only (the fine stage of the registration from it: no global stage, no symmetry search);
+  // the informed reading of a surface of revolution refines each turn it reads against a watermarked reference,
+  // whose mark lets the fine stage lock on once the turn is right.
+  std::optional<Similarity3> start;
 };
 
-// A rotation about the reference's centroid that maps it nearly onto itself.
+// A rotation about the reference's centroid that maps it nearly onto itself, or a continuous symmetry.
 struct Symmetry {
   Vec3 axis;               // a principal axis of the reference's surface (unit)
   double angle_deg = 0;
   double rms_residual = 0;  // of the reference's samples so rotated, against its surface / diagonal
+  // A surface of revolution: every turn about `axis` through `center` maps the reference onto itself within
+  // the symmetry residual, so the geometry cannot tell the angle and only the mark can (informed.h). The axis
+  // is then fitted (a self-registration of the reference turned by 90 degrees), `angle_deg` is 0 and
+  // `rms_residual` the largest over the turns tried. For a discrete symmetry, `center` is the centroid.
+  bool continuous = false;
+  Vec3 center;
 };
 
 // One refined pose and how well it puts the suspect on the reference.

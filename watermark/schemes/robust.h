@@ -158,6 +158,11 @@ struct RobustExtraction {
   bool checked = false;  // ecc: the payload carries a keyed check
   bool intact = false;   // ecc: the check matches
   double score = 0;      // detection score in [-1, 1] (soft agreement; for the ROC analysis)
+  // Of every pair of edges that carry the same coded bit and were both read, the fraction whose symbols agree
+  // (about 1/2 where there is no mark, near 1 on the mark; copy_pairs 0 with one copy): a statistic of the
+  // repetition alone, which no check enters (the informed route's screen of a surface of revolution's turns).
+  double copy_agreement = 0;
+  int copy_pairs = 0;
   int seed_candidate = -1;
   int smoothing_undone = 0;  // smoothing iterations undone before the payload verified (RobustOptions::unsmooth)
   // Informed extraction (extract_robust_informed): marked edges whose primitive touches an erased vertex, and

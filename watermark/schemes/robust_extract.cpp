@@ -54,6 +54,14 @@ RobustExtraction decode_plan(const std::vector<double>& value, const RobustPlan&
     // Signed confidence: distance to the decision boundary, positive when the edge votes for 1.
     soft[j] += (sym ? 1.0 : -1.0) * std::max(0.0, q.margin(norm_c)) / (p.delta / 4);
   }
+  double agreeing = 0, pairs = 0;
+  for (int j = 0; j < n; ++j) {
+    const double c = count[j], o = ones[j];
+    pairs += c * (c - 1) / 2;
+    agreeing += o * (o - 1) / 2 + (c - o) * (c - o - 1) / 2;
+  }
+  r.copy_pairs = static_cast<int>(pairs);
+  r.copy_agreement = pairs > 0 ? agreeing / pairs : 0;
   r.bits.resize(bits);
   r.margins.resize(bits);
   r.soft.resize(bits);
