@@ -57,7 +57,8 @@ std::vector<CommandForm> make_table() {
        "informed extraction of the robust mark from any triangle mesh (decimated, remeshed, subdivided, cropped, "
        "non-manifold, in any pose and scale): registration to the semiregular REF (the watermarked or the original "
        "mesh), resampling, detection with erasures; JSON `registration.{scale, rotation, translation, "
-       "rms_residual, overlap, matched, resampled, erased}` and `robust.{erased_edges, bits_read, hypotheses}`; "
+       "rms_residual, overlap, matched, resampled, erased, symmetries, turns_screened, turn_deg}` and "
+       "`robust.{erased_edges, bits_read, hypotheses}`; "
        "exit 1 and \"the suspect does not match the reference: ...\" when the suspect is not REF's shape",
        "docs/informed.md"},
       {"verify", "hwm verify IN --key K [--map OUT.ply] [--params FILE.json] [--storage S | --fragile-tolerance D] [--json]",

@@ -71,21 +71,8 @@ int extract_with_reference(const std::string& in, const std::string& ref, const 
   std::ostringstream o;
   o << in << " against " << ref << " (J = " << x.levels << ")\n";
   o << "  registration: scale " << r.transform.scale << ", RMS residual " << r.rms_residual * 100
-    << "% of the diagonal, overlap " << r.overlap * 100 << "%\n";
-  const bool revolution = !r.symmetries.empty() && r.symmetries.front().continuous;
-  if (revolution) {
-    const Vec3& a = r.symmetries.front().axis;
-    char axis[96];
-    std::snprintf(axis, sizeof axis, "(%.3f, %.3f, %.3f)", a.x + 0.0, a.y + 0.0, a.z + 0.0);
-    o << "  symmetry: the reference is a surface of revolution about " << axis << ", so only the mark tells the angle: " << x.turns_screened << " turns screened, " << x.poses_read
-      << " poses read";
-    if (x.turn_deg != 0) o << ", the mark found " << x.turn_deg << " degrees about the axis from the registration's pose";
-    o << "\n";
-  } else if (!r.symmetries.empty()) {
-    o << "  symmetry: the reference nearly maps onto itself under " << r.symmetries.size() << " rotation"
-      << (r.symmetries.size() == 1 ? "" : "s") << "; " << x.poses_read << " of " << r.alternatives.size() + 1
-      << " candidate poses read" << (x.pose > 0 ? ", the mark found at pose " + std::to_string(x.pose) : std::string()) << "\n";
-  }
+    << "% of the diagonal, " << r.overlap * 100 << "% of the suspect's vertices on the reference surface\n";
+  if (const std::string sym = report::symmetry_text(x); !sym.empty()) o << "  symmetry: " << sym << "\n";
   o << "  resampled " << x.resampling.by_ray + x.resampling.by_closest << " of " << reference.num_vertices()
     << " reference vertices, " << x.resampling.erased_count << " erased\n";
   if (!x.robust) o << "  robust: " << x.robust_error << "\n";

@@ -39,6 +39,9 @@ nlohmann::json extraction_json(const Extraction& x, int robust_bits);
 nlohmann::json fragile_json(const FragileVerification& v, bool with_ids);
 // The JSON of `hwm extract SUSPECT --reference REF` (registration, robust).
 nlohmann::json informed_json(const InformedExtraction& x, int robust_bits);
+// The symmetry the registration found and how the pose among its images was chosen, in words ("" when the
+// reference has none).
+std::string symmetry_text(const InformedExtraction& x);
 // The JSON of a remesh report (quality, level by level, the targets and what missed them, the sizes tried).
 nlohmann::json remesh_json(const RemeshReport& r, const RemeshOptions& o);
 

@@ -1,5 +1,11 @@
-// The shared JSON reports (report/reports.h) of the watermarks: embedding, extraction, verification.
+// The shared reports (report/reports.h) of the watermarks: embedding, extraction, verification (JSON), and the
+// informed reading's symmetry in words.
 #include "report/reports.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include "schemes/robust_coding.h"
 
@@ -161,6 +167,49 @@ static json robust_json(const RobustExtraction& r, int robust_bits) {
   return j;
 }
 
+// The symmetry the registration found and how the pose among its images was chosen, in words ("" when the
+// reference has none): the CLI's and the viewer's informed reports.
+std::string symmetry_text(const InformedExtraction& x) {
+  const Registration& r = x.registration;
+  if (r.symmetries.empty()) return {};
+  auto axis_text = [](const Vec3& a) {
+    char t[96];
+    std::snprintf(t, sizeof t, "(%.3f, %.3f, %.3f)", a.x + 0.0, a.y + 0.0, a.z + 0.0);
+    return std::string(t);
+  };
+  std::ostringstream o;
+  if (r.symmetries.front().continuous) {
+    o << "the reference is a surface of revolution about " << axis_text(r.symmetries.front().axis);
+    if (x.turn_found)
+      o << "; only the mark tells the angle: " << x.turns_screened << " turns screened, the mark found "
+        << x.turn_deg << " degrees about the axis from the registration's pose";
+    else if (x.turns_screened > 0)
+      o << "; only the mark tells the angle: " << x.turns_screened << " turns screened, " << x.poses_read
+        << " poses read, none verified";
+    else
+      o << "; the registration's pose read (one of its turns fitted the reference)";
+    return o.str();
+  }
+  // The turns found, grouped by axis.
+  std::vector<std::pair<Vec3, std::string>> axes;
+  for (const Symmetry& s : r.symmetries) {
+    auto it = std::find_if(axes.begin(), axes.end(), [&](const auto& a) { return std::abs(dot(a.first, s.axis)) > 0.99; });
+    if (it == axes.end()) {
+      axes.emplace_back(s.axis, "");
+      it = axes.end() - 1;
+    }
+    char deg[32];
+    std::snprintf(deg, sizeof deg, "%s%g", it->second.empty() ? "" : ", ", s.angle_deg);
+    it->second += deg;
+  }
+  o << "the reference nearly maps onto itself under " << r.symmetries.size() << " rotation"
+    << (r.symmetries.size() == 1 ? "" : "s");
+  for (const auto& [a, degs] : axes) o << "; about " << axis_text(a) << " by " << degs << " degrees";
+  o << "; " << x.poses_read << " of " << r.alternatives.size() + 1 << " candidate poses read";
+  if (x.pose > 0) o << ", the mark found at pose " << x.pose;
+  return o.str();
+}
+
 json informed_json(const InformedExtraction& x, int robust_bits) {
   const Registration& r = x.registration;
   json g = {{"scale", r.transform.scale},
@@ -188,9 +237,9 @@ json informed_json(const InformedExtraction& x, int robust_bits) {
       sym.push_back(e);
     }
     g["symmetries"] = sym;
-    // A continuous symmetry: the turns about its axis screened by the mark, and the one that read (0: none).
+    // A continuous symmetry: the turns about its axis screened by the mark, and the one that read (null: none).
     g["turns_screened"] = x.turns_screened;
-    g["turn_deg"] = x.turn_deg;
+    g["turn_deg"] = x.turn_found ? json(x.turn_deg) : json(nullptr);
     g["alternatives"] = r.alternatives.size();
     g["poses_refined"] = r.poses_refined;
     g["pose"] = x.pose;

@@ -1,6 +1,8 @@
 // The Results and Messages panels: embedding figures, what each version reads, the informed extraction.
 #include "viewer/viewer_impl.h"
 
+#include "report/reports.h"
+
 namespace hwm::app {
 
 namespace {
@@ -127,9 +129,10 @@ void Viewer::draw_informed() {
   ImGui::Separator();
   ImGui::TextUnformatted("informed extraction (with the reference)");
   const Registration& g = x.registration;
-  wrappedf("  registration: scale %.4g, RMS residual %.3g%% of the diagonal, overlap %.1f%%", g.transform.scale,
-           100 * g.rms_residual, 100 * g.overlap);
+  wrappedf("  registration: scale %.4g, RMS residual %.3g%% of the diagonal, %.1f%% of the suspect's vertices on the "
+           "reference surface", g.transform.scale, 100 * g.rms_residual, 100 * g.overlap);
   if (!x.matched) return ImGui::TextColored(ImVec4(1, 0.35f, 0.35f, 1), "  %s", x.mismatch.c_str());
+  if (const std::string sym = report::symmetry_text(x); !sym.empty()) wrappedf("  symmetry: %s", sym.c_str());
   wrappedf("  %d reference vertices resampled, %d erased", x.resampling.by_ray + x.resampling.by_closest,
            x.resampling.erased_count);
   if (!x.robust) return wrappedf("  robust: %s", x.robust_error.c_str());

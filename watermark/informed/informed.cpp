@@ -162,24 +162,34 @@ class InformedReader {
       int length;
     };
     std::vector<Turn> scored;
-    auto screen = [&](double deg) {
-      progress_.check();
+    Mesh aligned = suspect_;
+    for (Vec3& p : aligned.points) p = poses_[0].transform.apply(p);
+    auto screen = [&](const std::vector<double>& degrees) {
       Clock::time_point t0 = Clock::now();
-      const Resampling rs = resample(turned(poses_[0], *axis, deg));
-      x_.resampling_ms += ms_since(t0);
-      for (const auto& [score, length] : screen_scores(rs)) scored.push_back({score, deg, length});
-      ++x_.turns_screened;
+      double detection = 0;
+      resample_turned(aligned, reference_, options_.bound * x_.registration.diagonal, axis->center, axis->axis, degrees,
+                      [&](size_t k, const Resampling& rs) {
+                        progress_.check();
+                        Clock::time_point t1 = Clock::now();
+                        for (const auto& [score, length] : screen_scores(rs)) scored.push_back({score, degrees[k], length});
+                        detection += ms_since(t1);
+                        ++x_.turns_screened;
+                      });
+      x_.resampling_ms += ms_since(t0) - detection;
     };
     auto by_score = [](const Turn& a, const Turn& b) { return a.score > b.score; };
-    for (int k = 1; k < n; ++k) screen(coarse * k);
+    std::vector<double> grid;
+    for (int k = 1; k < n; ++k) grid.push_back(coarse * k);
+    screen(grid);
     std::stable_sort(scored.begin(), scored.end(), by_score);
-    std::vector<double> peaks;
+    std::vector<double> peaks, around;
     for (const Turn& t : scored) {
       if (static_cast<int>(peaks.size()) == options_.turns_read) break;
-      if (std::find(peaks.begin(), peaks.end(), t.deg) == peaks.end()) peaks.push_back(t.deg);
+      if (std::find(peaks.begin(), peaks.end(), t.deg) != peaks.end()) continue;
+      peaks.push_back(t.deg);
+      around.insert(around.end(), {t.deg - coarse / 2, t.deg + coarse / 2});
     }
-    for (double deg : peaks)
-      for (double d : {deg - coarse / 2, deg + coarse / 2}) screen(d);
+    screen(around);
     std::stable_sort(scored.begin(), scored.end(), by_score);
     int hypotheses = x_.robust->hypotheses;
     std::vector<Turn> read;
@@ -210,6 +220,7 @@ class InformedReader {
       if (r.robust->intact) {
         take(poses_.size() - 1, std::move(r), std::move(rs));
         x_.turn_deg = t.deg;
+        x_.turn_found = true;
         break;
       }
     }

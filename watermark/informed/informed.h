@@ -57,9 +57,11 @@ struct InformedExtraction {
   // Which of the registration's poses gave `robust` (0: its winner; k: alternatives[k - 1]) and how many were
   // read (a symmetric shape's images are read until one verifies).
   int pose = 0, poses_read = 0, poses_skipped = 0;
-  // A continuous symmetry: the turns screened, and the turn about its axis (degrees) that gave `robust` (0: none).
+  // A continuous symmetry: the turns screened, and the turn about its axis (degrees from the registration's
+  // pose) that gave `robust`, when one did (turn_found).
   int turns_screened = 0;
   double turn_deg = 0;
+  bool turn_found = false;
   double registration_ms = 0, resampling_ms = 0, detection_ms = 0;
 };
 

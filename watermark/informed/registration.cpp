@@ -465,10 +465,10 @@ class Registrar {
       icp(winner.fine, M * winner.t, winner.normalise, winner.correction);
       // The scale of a profile that the crop shortened is weakly held (a vase cropped to 70% settled 0.56% small
       // and slid along its axis): the best pose scaled about its samples' centroid by a few tenths of a percent
-      // either way, each refined rigidly, until no step lowers the residual.
+      // either way, each refined rigidly, until no step lowers the residual (at most 6 steps of each size).
       for (double step : {0.004, 0.0015}) {
-        for (bool improved = true; improved;) {
-          improved = false;
+        for (int steps = 0, improved = 1; improved && steps < 6; ++steps) {
+          improved = 0;
           const Refined base = refined_[best_];
           for (double f : {1 - step, 1 + step}) {
             auto moved = std::make_shared<o3::geometry::PointCloud>(*base.fine);
@@ -480,7 +480,7 @@ class Registrar {
             const int before = best_;
             icp(base.fine, S * base.t, base.normalise, base.correction, true);
             if (best_ != before) {
-              improved = true;
+              improved = 1;
               break;
             }
           }
@@ -493,18 +493,43 @@ class Registrar {
   // Every turn about each symmetry axis found, not only the symmetries: where the shape is nearly a surface of
   // revolution (a bolt: a shank and a small hexagonal head), the global stage can land turned by an angle that
   // is no symmetry (30 degrees), and only a turn that is not one of them undoes it.
-  std::vector<std::pair<Vec3, double>> turns_about_symmetry_axes() const {
-    std::vector<std::pair<Vec3, double>> turns;
+  // About a continuous symmetry's fitted axis too: against a watermarked reference one of its turns screens
+  // clearly best and snaps onto the mark (4e-6 of the diagonal on a vase, against 4e-4 for the others).
+  // Each turn also after a half turn about an axis perpendicular to the symmetry axis: a part that is also
+  // symmetric top to bottom (six lobes, mirrored) has half turns about horizontal axes as symmetries, one per
+  // lobe, and a half turn about any one perpendicular axis composed with every turn reaches them all (a
+  // decimated six-lobed part read the wrong one of its 12 poses without them).
+  struct Turn {
+    Vec3 axis, center;
+    double angle;
+    bool flipped;
+  };
+  std::vector<Turn> turns_about_symmetry_axes() const {
+    std::vector<Turn> turns;
     std::vector<Vec3> axes;
     for (const Symmetry& sym : out_.symmetries) {
-      if (sym.continuous) continue;  // every turn is as good: the mark decides (informed.cpp)
       bool known = false;
       for (const Vec3& a : axes) known = known || std::abs(dot(a, sym.axis)) > 0.99;
       if (known) continue;
       axes.push_back(sym.axis);
-      for (int k = 1; k < o_.symmetry_steps; ++k) turns.emplace_back(sym.axis, 360.0 * k / o_.symmetry_steps);
+      for (bool flipped : {false, true})
+        for (int k = flipped ? 0 : 1; k < o_.symmetry_steps; ++k)
+          turns.push_back({sym.axis, sym.center, 360.0 * k / o_.symmetry_steps, flipped});
     }
     return turns;
+  }
+  // The rigid map of a turn, about its axis through its centre (after the half turn when flipped).
+  static Eigen::Matrix4d turn_matrix(const Turn& turn) {
+    const Eigen::Vector3d a = ev(turn.axis).normalized();
+    Eigen::Matrix3d R = Eigen::AngleAxisd(turn.angle * M_PI / 180, a).toRotationMatrix();
+    if (turn.flipped) {
+      const Eigen::Vector3d p = a.unitOrthogonal();
+      R = R * Eigen::AngleAxisd(M_PI, p).toRotationMatrix();
+    }
+    Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
+    S.block<3, 3>(0, 0) = R;
+    S.block<3, 1>(0, 3) = ev(turn.center) - R * ev(turn.center);
+    return S;
   }
 
   // A winner that does not match the reference at all (another shape) is not a symmetric image of a match: its
@@ -523,14 +548,11 @@ class Registrar {
     std::vector<std::pair<double, Eigen::Matrix4d>> images;
     // The winner's own screened residual, the yardstick for its images (only where there are images).
     double least = std::numeric_limits<double>::infinity();
-    const std::vector<std::pair<Vec3, double>> turns = turns_about_symmetry_axes();
+    const std::vector<Turn> turns = turns_about_symmetry_axes();
     if (!turns.empty()) least = screen(*coarse, winner, winner.t).first;
-    for (const auto& [axis, angle] : turns) {
+    for (const Turn& turn : turns) {
       progress_.check();
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(angle * M_PI / 180, ev(axis)).toRotationMatrix();
-      Eigen::Matrix4d S = Eigen::Matrix4d::Identity();
-      S.block<3, 3>(0, 0) = R;
-      S.block<3, 1>(0, 3) = ev(mr_.centroid) - R * ev(mr_.centroid);
+      const Eigen::Matrix4d S = turn_matrix(turn);
       // An image Open3D cannot process (it throws on a degenerate cloud) is skipped, not the extraction.
       try {
         images.push_back(screen(*coarse, winner, S * winner.t));
@@ -553,7 +575,10 @@ class Registrar {
 
   // Alternatives: nearly as good, and not the same pose again (the suspect's bounding-box corners land within
   // 0.2% of the diagonal of where another kept pose puts them).
+  // A surface of revolution keeps none: every turn is as good to the geometry, and the informed reading
+  // searches the turns by the mark instead (informed.h).
   void keep_alternatives() {
+    if (!out_.symmetries.empty() && out_.symmetries.front().continuous) return;
     const Refined& w = refined_[best_];
     std::vector<int> order(refined_.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
@@ -613,87 +638,145 @@ Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& refer
   return r.finish();
 }
 
-Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
-  static const Quiet quiet;
-  const int n = reference.num_vertices();
-  Resampling r;
-  r.points = reference.points;
-  r.erased.assign(n, 1);
-  r.distance.assign(n, std::numeric_limits<double>::quiet_NaN());
-  const Vec3 origin = bounding_box(reference.points).center();
-  Scene sus(aligned_suspect, origin);
-  const std::vector<Vec3> normal = vertex_normals(reference.points, reference.faces);
+namespace {
 
-  // Two rays per vertex, along the normal and against it.
-  const RayScene rays(aligned_suspect, origin);
-  std::vector<RayScene::Hit> hit(2 * static_cast<size_t>(n));
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024), [&](const tbb::blocked_range<int>& range) {
-    for (int i = range.begin(); i < range.end(); ++i)
-      for (int s = 0; s < 2; ++s) hit[2 * i + s] = rays.cast(reference.points[i] - origin, normal[i] * (s ? -1.0 : 1.0));
-  });
+// The aligned suspect's surface, built once for any number of resamplings (registration.h:
+// resample_at_reference): its closest-point and ray scenes, vertex normals and boundary edges.
+class SuspectSurface {
+ public:
+  SuspectSurface(const Mesh& aligned_suspect, const Vec3& origin)
+      : s_(aligned_suspect), origin_(origin), closest_(aligned_suspect, origin), rays_(aligned_suspect, origin),
+        normal_(vertex_normals(aligned_suspect.points, aligned_suspect.faces)) {
+    for (const Tri& f : s_.faces)
+      for (int k = 0; k < 3; ++k) edges_.push_back(std::minmax(f[k], f[(k + 1) % 3]));
+    std::sort(edges_.begin(), edges_.end());
+  }
+
+  // The suspect at `points` (the reference's vertices, or those turned into the suspect's frame) along
+  // `normal`; a hit is mapped by `back` (the identity, or the turn) before it is stored.
+  Resampling at(const std::vector<Vec3>& points, const std::vector<Vec3>& normal, double bound,
+                const std::function<Vec3(const Vec3&)>& back) {
+    const int n = static_cast<int>(points.size());
+    Resampling r;
+    r.points.resize(n);
+    r.erased.assign(n, 1);
+    r.distance.assign(n, std::numeric_limits<double>::quiet_NaN());
+    // Two rays per vertex, along the normal and against it.
+    std::vector<RayScene::Hit> hit(2 * static_cast<size_t>(n));
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1024), [&](const tbb::blocked_range<int>& range) {
+      for (int i = range.begin(); i < range.end(); ++i)
+        for (int s = 0; s < 2; ++s) hit[2 * i + s] = rays_.cast(points[i] - origin_, normal[i] * (s ? -1.0 : 1.0));
+    });
+    auto store = [&](int i, const Vec3& p) {
+      r.points[i] = back(p);
+      r.distance[i] = norm(p - points[i]);
+      r.erased[i] = 0;
+    };
+    std::vector<int> missed;
+    for (int i = 0; i < n; ++i) {
+      const double up = hit[2 * i].t, down = hit[2 * i + 1].t;
+      const double t = std::min(up, down);
+      if (std::isfinite(t) && t <= bound) {
+        const RayScene::Hit& h = hit[up <= down ? 2 * i : 2 * i + 1];
+        const double sign = up <= down ? 1.0 : -1.0;
+        store(i, lifted(points[i] + normal[i] * (sign * t), h.prim, h.u, h.w));
+        ++r.by_ray;
+      } else {
+        missed.push_back(i);
+      }
+    }
+    if (!missed.empty()) {
+      // The closest point, unless it lies on the suspect's boundary (the surface ends there: cropped or a hole).
+      std::vector<Vec3> q(missed.size());
+      for (size_t k = 0; k < missed.size(); ++k) q[k] = points[missed[k]];
+      const auto cp = closest_.scene.ComputeClosestPoints(closest_.queries(q));
+      const float* pts = cp.at("points").GetDataPtr<float>();
+      const uint32_t* prim = cp.at("primitive_ids").GetDataPtr<uint32_t>();
+      const float* uv = cp.at("primitive_uvs").GetDataPtr<float>();
+      constexpr double kOnEdge = 1e-5;
+      for (size_t k = 0; k < missed.size(); ++k) {
+        const int i = missed[k];
+        const Vec3 c = Vec3{pts[3 * k], pts[3 * k + 1], pts[3 * k + 2]} + origin_;
+        const double dist = norm(c - points[i]);
+        if (!(dist <= bound / 4) || prim[k] >= closest_.face_of.size()) continue;
+        const uint32_t face = closest_.face_of[prim[k]];
+        const Tri& f = s_.faces[face];
+        const double u = uv[2 * k], w = uv[2 * k + 1], b0 = 1 - u - w;  // p = b0 v0 + u v1 + w v2
+        const bool on_boundary = (b0 < kOnEdge && boundary(f[1], f[2])) || (u < kOnEdge && boundary(f[0], f[2])) ||
+                                 (w < kOnEdge && boundary(f[0], f[1]));
+        if (on_boundary) continue;
+        store(i, lifted(c, face, u, w));
+        ++r.by_closest;
+      }
+    }
+    for (int i = 0; i < n; ++i)
+      if (r.erased[i]) r.points[i] = back(points[i]);
+    r.erased_count = static_cast<int>(std::count(r.erased.begin(), r.erased.end(), 1));
+    return r;
+  }
+
+ private:
   // A flat triangle cuts the chord under a curved surface: a suspect of long edges (vertex clustering,
   // remeshing) lies inside the reference by a sagitta that would read as a mark. The hit is lifted onto the
-  // Phong tessellation of the suspect (Boubekeur and Alexa 2008) with shape factor 1/2, which is exact to second
-  // order on a sphere: q + 1/2 sum_k w_k ((p_k - q) . n_k) n_k, n_k the suspect's vertex normals.
-  const std::vector<Vec3> sus_normal = vertex_normals(aligned_suspect.points, aligned_suspect.faces);
-  auto lifted = [&](const Vec3& q, uint32_t prim, double u, double w) {
-    if (prim >= aligned_suspect.faces.size()) return q;
-    const Tri& f = aligned_suspect.faces[prim];
+  // Phong tessellation of the suspect (Boubekeur and Alexa 2008) with shape factor 1/2, which is exact to
+  // second order on a sphere: q + 1/2 sum_k w_k ((p_k - q) . n_k) n_k, n_k the suspect's vertex normals.
+  Vec3 lifted(const Vec3& q, uint32_t prim, double u, double w) const {
+    if (prim >= s_.faces.size()) return q;
+    const Tri& f = s_.faces[prim];
     const double b[3] = {1 - u - w, u, w};
     Vec3 lift;
     for (int k = 0; k < 3; ++k) {
-      const Vec3& nk = sus_normal[f[k]];
-      lift += nk * (b[k] * dot(aligned_suspect.points[f[k]] - q, nk));
+      const Vec3& nk = normal_[f[k]];
+      lift += nk * (b[k] * dot(s_.points[f[k]] - q, nk));
     }
     return q + lift * 0.5;
+  }
+  // An edge of one face only.
+  bool boundary(int a, int b) const {
+    const std::pair<int, int> e = std::minmax(a, b);
+    const auto range = std::equal_range(edges_.begin(), edges_.end(), e);
+    return range.second - range.first == 1;
+  }
+
+  const Mesh& s_;
+  const Vec3 origin_;
+  Scene closest_;
+  const RayScene rays_;
+  const std::vector<Vec3> normal_;
+  std::vector<std::pair<int, int>> edges_;  // every face's edges, sorted (an edge listed once is a boundary)
+};
+
+}  // namespace
+
+Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound) {
+  static const Quiet quiet;
+  SuspectSurface surface(aligned_suspect, bounding_box(reference.points).center());
+  return surface.at(reference.points, vertex_normals(reference.points, reference.faces), bound,
+                    [](const Vec3& p) { return p; });
+}
+
+void resample_turned_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound, const Vec3& center,
+                            const Vec3& axis, const std::vector<double>& degrees,
+                            const std::function<void(size_t, const Resampling&)>& each) {
+  static const Quiet quiet;
+  SuspectSurface surface(aligned_suspect, bounding_box(reference.points).center());
+  const std::vector<Vec3> normal = vertex_normals(reference.points, reference.faces);
+  const Eigen::Vector3d c = ev(center), a = ev(axis).normalized();
+  auto apply = [](const Eigen::Matrix3d& R, const Eigen::Vector3d& o, const Vec3& p) {
+    const Eigen::Vector3d q = R * (ev(p) - o) + o;
+    return Vec3{q.x(), q.y(), q.z()};
   };
-  std::vector<int> missed;
-  for (int i = 0; i < n; ++i) {
-    const double up = hit[2 * i].t, down = hit[2 * i + 1].t;
-    const double t = std::min(up, down);
-    if (std::isfinite(t) && t <= bound) {
-      const RayScene::Hit& h = hit[up <= down ? 2 * i : 2 * i + 1];
-      const double sign = up <= down ? 1.0 : -1.0;
-      r.points[i] = lifted(reference.points[i] + normal[i] * (sign * t), h.prim, h.u, h.w);
-      r.distance[i] = norm(r.points[i] - reference.points[i]);
-      r.erased[i] = 0;
-      ++r.by_ray;
-    } else {
-      missed.push_back(i);
+  std::vector<Vec3> points(reference.points.size()), normals(normal.size());
+  for (size_t k = 0; k < degrees.size(); ++k) {
+    // Turning the suspect by R is turning the reference's vertices and normals back by R^T, then the hits by R.
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(degrees[k] * M_PI / 180, a).toRotationMatrix();
+    const Eigen::Matrix3d Rt = R.transpose();
+    for (size_t i = 0; i < points.size(); ++i) {
+      points[i] = apply(Rt, c, reference.points[i]);
+      normals[i] = apply(Rt, Eigen::Vector3d::Zero(), normal[i]);
     }
+    each(k, surface.at(points, normals, bound, [&](const Vec3& p) { return apply(R, c, p); }));
   }
-  if (!missed.empty()) {
-    // The closest point, unless it lies on the suspect's boundary (the surface ends there: cropped or a hole).
-    std::map<std::pair<int, int>, int> edge_use;
-    for (const Tri& f : aligned_suspect.faces)
-      for (int k = 0; k < 3; ++k) ++edge_use[std::minmax(f[k], f[(k + 1) % 3])];
-    auto boundary = [&](int a, int b) { return edge_use[std::minmax(a, b)] == 1; };
-    std::vector<Vec3> q(missed.size());
-    for (size_t k = 0; k < missed.size(); ++k) q[k] = reference.points[missed[k]];
-    const auto cp = sus.scene.ComputeClosestPoints(sus.queries(q));
-    const float* pts = cp.at("points").GetDataPtr<float>();
-    const uint32_t* prim = cp.at("primitive_ids").GetDataPtr<uint32_t>();
-    const float* uv = cp.at("primitive_uvs").GetDataPtr<float>();
-    constexpr double kOnEdge = 1e-5;
-    for (size_t k = 0; k < missed.size(); ++k) {
-      const int i = missed[k];
-      const Vec3 c = Vec3{pts[3 * k], pts[3 * k + 1], pts[3 * k + 2]} + origin;
-      const double dist = norm(c - reference.points[i]);
-      if (!(dist <= bound / 4) || prim[k] >= sus.face_of.size()) continue;
-      const uint32_t face = sus.face_of[prim[k]];
-      const Tri& f = aligned_suspect.faces[face];
-      const double u = uv[2 * k], w = uv[2 * k + 1], b0 = 1 - u - w;  // p = b0 v0 + u v1 + w v2
-      const bool on_boundary = (b0 < kOnEdge && boundary(f[1], f[2])) || (u < kOnEdge && boundary(f[0], f[2])) ||
-                               (w < kOnEdge && boundary(f[0], f[1]));
-      if (on_boundary) continue;
-      r.points[i] = lifted(c, face, u, w);
-      r.distance[i] = norm(r.points[i] - reference.points[i]);
-      r.erased[i] = 0;
-      ++r.by_closest;
-    }
-  }
-  r.erased_count = static_cast<int>(std::count(r.erased.begin(), r.erased.end(), 1));
-  return r;
 }
 
 namespace {

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,7 +53,8 @@ struct RegistrationOptions {
   // (Registration::alternatives).
   // A principal axis about which every scanned turn stays within the symmetry residual is fitted and kept as
   // a continuous symmetry when, about the fitted axis, every turn stays within `continuous_residual` (RMS,
-  // fraction of the diagonal) of the reference's own surface; its discrete turns are then not screened.
+  // fraction of the diagonal) of the reference's own surface; its turns are screened as a discrete
+  // symmetry's, but no alternatives are kept (the informed reading searches the angle by the mark).
   bool symmetry = true;
   double continuous_residual = 1e-3;
   int symmetry_steps = 72;       // the turns screened about a symmetry axis found
@@ -133,6 +135,13 @@ struct Resampling {
 // the suspect (shape factor 1/2), so that long flat triangles do not read as a move. `aligned_suspect` is in
 // the reference's frame and may be non-manifold.
 Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& reference, double bound);
+
+// resample_at_reference of `aligned_suspect` turned by each of `degrees` about `axis` through `center`, handed
+// to `each(k, resampling)` in order; the suspect's scenes are built once (the reference's vertices and normals
+// are turned back instead, the hits turned forward), so that a surface of revolution's turns cost rays only.
+void resample_turned(const Mesh& aligned_suspect, const Mesh& reference, double bound, const Vec3& center,
+                     const Vec3& axis, const std::vector<double>& degrees,
+                     const std::function<void(size_t, const Resampling&)>& each);
 
 // Another tool's operators for the attacks (tested against implementations we did not write), from Open3D in the
 // same run-time module: vertex clustering with cubic cells of side `cell` (absolute; the cell's vertices

@@ -39,6 +39,10 @@ Registration guarded_register(const Mesh& s, const Mesh& r, const RegistrationOp
 Resampling guarded_resample(const Mesh& s, const Mesh& r, double bound) {
   return guarded("the resampling", [&] { return resample_at_reference_open3d(s, r, bound); });
 }
+void guarded_turned(const Mesh& s, const Mesh& r, double bound, const Vec3& center, const Vec3& axis,
+                    const std::vector<double>& degrees, const std::function<void(size_t, const Resampling&)>& each) {
+  guarded("the resampling", [&] { resample_turned_open3d(s, r, bound, center, axis, degrees, each); });
+}
 Mesh guarded_clustering(const Mesh& m, double cell) {
   return guarded("the vertex clustering", [&] { return vertex_clustering_open3d(m, cell); });
 }
@@ -49,7 +53,7 @@ Mesh guarded_quadric(const Mesh& m, int faces) {
 
 const RegistrationModule* registration_module() {
   static const RegistrationModule m{kRegistrationModuleAbi, &guarded_register, &guarded_resample,
-                                    &guarded_clustering, &guarded_quadric};
+                                    &guarded_turned, &guarded_clustering, &guarded_quadric};
   return &m;
 }
 

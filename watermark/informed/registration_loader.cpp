@@ -78,6 +78,12 @@ Resampling resample_at_reference(const Mesh& aligned_suspect, const Mesh& refere
   return module().resample_at_reference(aligned_suspect, reference, bound);
 }
 
+void resample_turned(const Mesh& aligned_suspect, const Mesh& reference, double bound, const Vec3& center,
+                     const Vec3& axis, const std::vector<double>& degrees,
+                     const std::function<void(size_t, const Resampling&)>& each) {
+  module().resample_turned(aligned_suspect, reference, bound, center, axis, degrees, each);
+}
+
 Mesh open3d_vertex_clustering(const Mesh& m, double cell) { return module().vertex_clustering(m, cell); }
 
 Mesh open3d_quadric_decimation(const Mesh& m, int target_faces) { return module().quadric_decimation(m, target_faces); }

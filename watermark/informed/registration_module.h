@@ -12,13 +12,16 @@
 
 namespace hwm {
 
-inline constexpr int kRegistrationModuleAbi = 6;  // raised whenever this table or the types it passes change
+inline constexpr int kRegistrationModuleAbi = 7;  // raised whenever this table or the types it passes change
 
 struct RegistrationModule {
   int abi;
   Registration (*register_to_reference)(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
                                         Progress& progress);
   Resampling (*resample_at_reference)(const Mesh& aligned_suspect, const Mesh& reference, double bound);
+  void (*resample_turned)(const Mesh& aligned_suspect, const Mesh& reference, double bound, const Vec3& center,
+                          const Vec3& axis, const std::vector<double>& degrees,
+                          const std::function<void(size_t, const Resampling&)>& each);
   Mesh (*vertex_clustering)(const Mesh& m, double cell);
   Mesh (*quadric_decimation)(const Mesh& m, int target_faces);
 };
@@ -28,6 +31,9 @@ struct RegistrationModule {
 Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
                                           Progress& progress);
 Resampling resample_at_reference_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound);
+void resample_turned_open3d(const Mesh& aligned_suspect, const Mesh& reference, double bound, const Vec3& center,
+                            const Vec3& axis, const std::vector<double>& degrees,
+                            const std::function<void(size_t, const Resampling&)>& each);
 Mesh vertex_clustering_open3d(const Mesh& m, double cell);
 Mesh quadric_decimation_open3d(const Mesh& m, int target_faces);
 
