@@ -136,8 +136,13 @@ void Viewer::draw_informed() {
   wrappedf("  %d reference vertices resampled, %d erased", x.resampling.by_ray + x.resampling.by_closest,
            x.resampling.erased_count);
   if (!x.robust) return wrappedf("  robust: %s", x.robust_error.c_str());
-  wrappedf("  robust: %s%s", bits_to_hex(x.robust->bits).c_str(), x.robust->intact ? "  intact" : "  not intact");
-  if (x.robust->correlation) ImGui::Text("  correlation %.3f, BER %.3f", *x.robust->correlation, *x.robust->ber);
+  // The payload as read, its digits that differ from the panel's payload (hex) marked as in the plain check;
+  // the correlation is against that panel payload, which need not be the one embedded in this file.
+  ImGui::TextUnformatted("  robust:");
+  draw_hex(bits_to_hex(x.robust->bits), settings_.robust ? settings_.robust_hex : "");
+  ImGui::Text("  %s", x.robust->intact ? "intact" : "not intact");
+  if (x.robust->correlation)
+    ImGui::Text("  correlation %.3f, BER %.3f against the panel's payload (hex)", *x.robust->correlation, *x.robust->ber);
   ImGui::Text("  %d of %d marked edges erased", x.robust->erased_edges, x.robust->edges_used);
 }
 

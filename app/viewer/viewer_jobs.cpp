@@ -233,6 +233,7 @@ void Viewer::extract_informed_job(int version) {
       right_version_ = kAligned;
       side_by_side_ = true;
       map_ = "informed_distance";
+      fit_pending_ = true;  // the reference's frame, not the suspect's
       log("informed extraction: " + (x.robust ? std::string(x.robust->intact ? "intact" : "not intact") : x.robust_error) +
           ", RMS residual " + std::to_string(100 * x.registration.rms_residual) + "% of the diagonal, " +
           std::to_string(x.resampling.erased_count) + " vertices erased");

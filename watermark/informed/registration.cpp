@@ -405,9 +405,13 @@ class Registrar {
                              reg::TransformationEstimationPointToPlane(std::make_shared<reg::TukeyLoss>(v / 4)),
                              reg::ICPConvergenceCriteria(1e-8, 1e-8, 30))
             .transformation_;
+    // A stage left without correspondences can hand back a matrix that is not finite; such a pose is dropped
+    // (its aligned suspect would have no triangle with area).
+    if (!t.allFinite() || !(t * normalise).allFinite()) return 0;
     Refined r;
     r.t = t, r.normalise = normalise, r.fine = fine, r.correction = correction;
     r.pose.transform = from_matrix(t * normalise);
+    if (!std::isfinite(r.pose.transform.scale) || !(r.pose.transform.scale > 0)) return 0;
     std::vector<Vec3> moved(suspect_.points.size());
     for (size_t i = 0; i < moved.size(); ++i) moved[i] = r.pose.transform.apply(suspect_.points[i]);
     const std::vector<double> d = ref_scene_.distances(moved);
@@ -437,6 +441,7 @@ class Registrar {
     t = reg::RegistrationICP(coarse, *ref_down_, v / 2, t, reg::TransformationEstimationPointToPlane(),
                              reg::ICPConvergenceCriteria(1e-7, 1e-7, 20))
             .transformation_;
+    if (!t.allFinite()) return std::make_pair(std::numeric_limits<double>::infinity(), start);
     const Similarity3 sim = from_matrix(t * winner.normalise);
     const size_t stride = std::max<size_t>(1, suspect_.points.size() / 4000);
     std::vector<Vec3> moved;
@@ -628,6 +633,10 @@ class Registrar {
 Registration register_to_reference_open3d(const Mesh& suspect, const Mesh& reference, const RegistrationOptions& o,
                                           Progress& progress) {
   static const Quiet quiet;
+  // Every Open3D stage on one OpenMP thread: its parallel reductions (ICP's sums, the normals) add in an order
+  // that depends on the thread count and scheduling, and near a tie between a symmetric shape's images a
+  // last-digit difference picked another pose (a vase read intact once and failed the next run).
+  const SingleOpenMpThread one_thread;
   Registrar r(suspect, reference, o, progress);
   if (o.start) {
     r.prepare_reference(false);

@@ -12,8 +12,9 @@
 // symmetry axis screened, and the poses nearly as good kept as alternatives for the mark to decide. A surface
 // of revolution (a continuous symmetry) has its axis fitted instead, the suspect's own axis put on it and the
 // pose's scale searched along it; its angle is left to the mark (informed.h: the turns screened).
-// Open3D's random stream is seeded and its RANSAC runs on one OpenMP thread (its threads share the stream),
-// so a run repeats itself at any load and on any machine. Resampled hits are lifted onto
+// Open3D's random stream is seeded and the whole registration runs on one OpenMP thread (the RANSAC's threads
+// share the stream, the other stages' parallel sums add in a scheduling-dependent order), so a run repeats
+// itself at any load and on any machine. Resampled hits are lifted onto
 // the suspect's Phong tessellation (resample_at_reference). The same module gives the attacks Open3D's vertex
 // clustering and quadric decimation (another tool's operators).
 #pragma once
