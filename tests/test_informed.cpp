@@ -29,11 +29,12 @@ struct Marked {
   Keys keys = Keys::from_passphrase("informed key");
 };
 
-Marked mark(const std::string& rel, int max_levels) {
+// A mesh put in the unit sphere and marked with kPayload; both hierarchies analysed, as an owner would keep them.
+Marked mark_mesh(Mesh original, const WatermarkParams& params = {}) {
   Marked r;
-  r.original = read_mesh(test::shared(rel));
+  r.original = std::move(original);
   normalize_to_unit_sphere(r.original);
-  r.params.max_levels = max_levels;
+  r.params = params;
   Hierarchy h = analyze(r.original, analysis_options(r.params));
   EmbedRequest req;
   req.robust = kPayload;
@@ -43,6 +44,12 @@ Marked mark(const std::string& rel, int max_levels) {
   r.h_original = analyze(r.original, analysis_options(r.params));
   r.h_watermarked = analyze(r.watermarked, analysis_options(r.params));
   return r;
+}
+
+Marked mark(const std::string& rel, int max_levels) {
+  WatermarkParams params;
+  params.max_levels = max_levels;
+  return mark_mesh(read_mesh(test::shared(rel)), params);
 }
 
 // The dragon at J = 3 (32000 vertices, 1472 marked edges: seven copies of the code, the paper's primitive).
@@ -489,17 +496,8 @@ Mesh knob() {
 // about its axis near multiples of 45 degrees), every image of the winning pose is screened, and the mark
 // reads intact whichever pose the global stage found first.
 TEST(Informed, ANearlySymmetricKnobReadsInEveryPose) {
-  Marked m;
-  m.original = knob();
-  normalize_to_unit_sphere(m.original);
-  Hierarchy h = analyze(m.original, analysis_options(m.params));
-  ASSERT_EQ(h.num_levels(), 3);
-  EmbedRequest req;
-  req.robust = kPayload;
-  embed_watermarks(h, req, m.keys, m.params);
-  m.watermarked = m.original;
-  m.watermarked.points = h.levels[0].points;
-  m.h_watermarked = analyze(m.watermarked, analysis_options(m.params));
+  const Marked m = mark_mesh(knob());
+  ASSERT_EQ(m.h_original.num_levels(), 3);
   int symmetric = 0;
   // Turn 5 (seed 305) is left out: its global stage lands 5.8e-3 of the diagonal off and none of the screened
   // images recovers it (docs/informed.md, "Where it fails").
@@ -540,16 +538,7 @@ Mesh vase(double bulge) {
 // payload reads after a crop (turned by an angle the registration cannot see); the unmarked vase never reads
 // intact, the screened turns counted nowhere but every full reading counted in the bound.
 TEST(Informed, ASurfaceOfRevolutionReadsAgainstTheOriginalByTheMark) {
-  Marked m;
-  m.original = vase(0.18);
-  normalize_to_unit_sphere(m.original);
-  m.h_original = analyze(m.original, analysis_options(m.params));
-  Hierarchy h = m.h_original;
-  EmbedRequest req;
-  req.robust = kPayload;
-  embed_watermarks(h, req, m.keys, m.params);
-  m.watermarked = m.original;
-  m.watermarked.points = h.levels[0].points;
+  const Marked m = mark_mesh(vase(0.18));
   auto turned = [](Mesh x, double deg) {
     const double a = deg * M_PI / 180;
     for (Vec3& p : x.points) p = Vec3{std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z};
@@ -592,30 +581,21 @@ TEST(Informed, ASurfaceOfRevolutionReadsAgainstTheOriginalByTheMark) {
 // right image screen best). Against the original the 12 images tie and only the 3 best screened are refined,
 // so the right one may be missed (docs/informed.md, "Where it fails").
 TEST(Informed, AMirroredSixLobedPartReadsInAFlippedPose) {
-  Marked m;
-  m.original = knob();
-  for (Vec3& p : m.original.points) {
+  Mesh lobes = knob();
+  for (Vec3& p : lobes.points) {
     const double rxy = std::hypot(p.x, p.y);
     if (rxy < 1e-12) continue;
     const double t = std::atan2(p.y, p.x), u = p.z - 1;  // u in [-1, 1]: the same profile above and below
     const double r = (0.25 + 0.5 * std::sqrt(std::max(0.0, 1 - u * u))) * (1 + 0.12 * std::cos(6 * t));
     p.x *= r / rxy, p.y *= r / rxy;
   }
-  normalize_to_unit_sphere(m.original);
-  m.h_original = analyze(m.original, analysis_options(m.params));
-  Hierarchy h = m.h_original;
-  EmbedRequest req;
-  req.robust = kPayload;
-  embed_watermarks(h, req, m.keys, m.params);
-  m.watermarked = m.original;
-  m.watermarked.points = h.levels[0].points;
+  const Marked m = mark_mesh(std::move(lobes));
   // Turned upside down before the decimation and the similarity.
   Mesh flipped = m.watermarked;
   for (Vec3& p : flipped.points) p = Vec3{p.x, -p.y, -p.z};
   AttackOptions decimate;
   decimate.simplify = 0.3;
   const Mesh suspect = received(flipped, decimate, 21);
-  m.h_watermarked = analyze(m.watermarked, analysis_options(m.params));
   const InformedExtraction x = extract_informed(suspect, m.watermarked, m.h_watermarked, m.keys, m.params, 64, kPayload);
   expect_intact(x, "flipped six lobes");
   EXPECT_LT(x.registration.rms_residual, 1e-4);
