@@ -53,22 +53,13 @@ Similarity random_similarity(std::uint64_t seed, double diagonal) {
   return sim;
 }
 
-namespace {
-
-// Rodrigues rotation of v about the unit axis k.
-Vec3 rotate(const Vec3& v, const Vec3& k, double c, double s) {
-  return v * c + cross(k, v) * s + k * (dot(k, v) * (1 - c));
-}
-
-}  // namespace
-
 void apply_similarity(Mesh& mesh, const Similarity& sim) {
   const Vec3 k = normalized(sim.axis);
   if (norm2(k) == 0) throw ParameterError("the rotation axis must not be zero");
   if (!(sim.scale > 0) || !std::isfinite(sim.scale)) throw ParameterError("the similarity scale must be positive");
   const double t = sim.angle_deg * std::numbers::pi / 180;
   const double c = std::cos(t), s = std::sin(t);
-  for (Vec3& p : mesh.points) p = rotate(p, k, c, s) * sim.scale + sim.translation;
+  for (Vec3& p : mesh.points) p = rotate_about(p, k, c, s) * sim.scale + sim.translation;
 }
 
 void undo_similarity(Mesh& mesh, const Similarity& sim) {
@@ -76,7 +67,7 @@ void undo_similarity(Mesh& mesh, const Similarity& sim) {
   if (norm2(k) == 0) throw ParameterError("the rotation axis must not be zero");
   const double t = -sim.angle_deg * std::numbers::pi / 180;
   const double c = std::cos(t), s = std::sin(t);
-  for (Vec3& p : mesh.points) p = rotate((p - sim.translation) / sim.scale, k, c, s);
+  for (Vec3& p : mesh.points) p = rotate_about((p - sim.translation) / sim.scale, k, c, s);
 }
 
 Mesh aligned_to_input(const AttackResult& r) {

@@ -38,6 +38,10 @@ inline Vec3 normalized(const Vec3& a) {
   const double n = norm(a);
   return n > 0 ? a / n : Vec3{};
 }
+// `v` turned about the unit axis `k` by the angle whose cosine and sine are `c` and `s` (Rodrigues' formula).
+inline constexpr Vec3 rotate_about(const Vec3& v, const Vec3& k, double c, double s) {
+  return v * c + cross(k, v) * s + k * (dot(k, v) * (1 - c));
+}
 // The lazy-wavelet prediction (Fig. 1): the midpoint of the two even vertices. Written once so that
 // analysis, synthesis and every extractor compute it with the same operations.
 inline constexpr Vec3 midpoint(const Vec3& a, const Vec3& b) { return (a + b) * 0.5; }

@@ -250,21 +250,17 @@ class InformedReader {
   }
 
   // `pose` followed by a turn of `deg` degrees about the axis of `axis` (in the reference's frame).
+  // The rotation's columns and the translation turned.
   static Pose turned(const Pose& pose, const Symmetry& axis, double deg) {
-    const double a = deg * M_PI / 180, c = std::cos(a), s = std::sin(a), t = 1 - c;
-    const Vec3 u = axis.axis / norm(axis.axis);
-    const std::array<double, 9> R{t * u.x * u.x + c,       t * u.x * u.y - s * u.z, t * u.x * u.z + s * u.y,
-                                  t * u.x * u.y + s * u.z, t * u.y * u.y + c,       t * u.y * u.z - s * u.x,
-                                  t * u.x * u.z - s * u.y, t * u.y * u.z + s * u.x, t * u.z * u.z + c};
-    auto rotate = [&](const Vec3& p) {
-      return Vec3{R[0] * p.x + R[1] * p.y + R[2] * p.z, R[3] * p.x + R[4] * p.y + R[5] * p.z,
-                  R[6] * p.x + R[7] * p.y + R[8] * p.z};
-    };
+    const double a = deg * M_PI / 180, c = std::cos(a), s = std::sin(a);
+    const Vec3 u = normalized(axis.axis);
     Pose out = pose;
-    const std::array<double, 9>& q = pose.transform.rotation;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) out.transform.rotation[3 * i + j] = R[3 * i] * q[j] + R[3 * i + 1] * q[3 + j] + R[3 * i + 2] * q[6 + j];
-    out.transform.translation = rotate(pose.transform.translation - axis.center) + axis.center;
+    std::array<double, 9>& q = out.transform.rotation;
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 col = rotate_about(Vec3{q[j], q[3 + j], q[6 + j]}, u, c, s);
+      q[j] = col.x, q[3 + j] = col.y, q[6 + j] = col.z;
+    }
+    out.transform.translation = rotate_about(pose.transform.translation - axis.center, u, c, s) + axis.center;
     return out;
   }
 
